@@ -1,0 +1,53 @@
+# sidiff: the two commands (`make demo`, `make test`) and the rest.
+# Everything is built with Debian's packages and Debian's /usr/bin/python3.
+
+PYTHON   ?= /usr/bin/python3
+BUILD    ?= build
+JOBS     ?= 2
+APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
+                python3-dev python3-numpy python3-scipy python3-pytest \
+                python3-hypothesis python3-matplotlib
+
+.PHONY: all deps configure build test demo bench golden clean
+
+all: build
+
+# Install the Debian packages that are missing (quick when none is).
+deps:
+	@missing=""; \
+	for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "sidiff: installing Debian packages:$$missing"; \
+	  if [ "$$(id -u)" != 0 ]; then echo "sidiff: run as root (or install:$$missing)" >&2; exit 1; fi; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON)
+
+configure: deps $(BUILD)/CMakeCache.txt
+
+# Builds the library's tools, tests and the sidiff._core module (into python/sidiff).
+build: configure
+	cmake --build $(BUILD) -j$(JOBS)
+
+# C++ tests, golden files and pytest, all through ctest.
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+# The main job.
+demo: build
+	PYTHONPATH=python $(PYTHON) -m sidiff demo
+
+# Benchmarks (not tests): figures printed and written to build/bench.json.
+bench: build
+	PYTHONPATH=python $(PYTHON) bench/bench.py --build $(BUILD)
+
+# Regenerate the committed golden files with the NumPy reference.
+golden: deps
+	PYTHONPATH=python $(PYTHON) tests/data/generate_golden.py
+
+clean:
+	rm -rf $(BUILD) python/sidiff/_core*.so

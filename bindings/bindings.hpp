@@ -1,0 +1,12 @@
+// sidiff._core: one binding function per exposed concept.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace sidiff::python {
+
+void bind_config(pybind11::module_& m);
+void bind_cascade(pybind11::module_& m);
+void bind_filters(pybind11::module_& m);
+
+}  // namespace sidiff::python

@@ -1,0 +1,20 @@
+// sidiff._core: the C++ library bound with pybind11. The Python package
+// (python/sidiff) wraps it; use `sidiff.Cascade` rather than this module.
+#include "bindings.hpp"
+
+#include <sidiff/sidiff.hpp>
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "C++ core of sidiff: the θ-projector cascade of Michel et al. (eq. (7), (9), (10)).";
+  m.attr("version") = pybind11::str("0.1.0");
+  pybind11::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const sidiff::ConfigError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+  sidiff::python::bind_config(m);
+  sidiff::python::bind_cascade(m);
+  sidiff::python::bind_filters(m);
+}

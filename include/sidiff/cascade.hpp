@@ -1,0 +1,269 @@
+// sidiff: the cascade of two semi-implicit stages (Section III.C, Fig. 2, spec §3).
+//
+//   stage a: input u^a_k = y_k             → z1^a (position), z2^a (velocity)
+//   stage b: input u^b_k = z2^a_k (before this step's update)
+//                                          → z1^b (smoothed velocity), z2^b (acceleration)
+//
+// Both stages advance together from the states at step k (a synchronous
+// discrete system); after step k the estimates refer to t_{k+1} = (k+1) h.
+// Each stage has a constant θ (Case 1) or an adaptive one (Case 2, eq. (10)).
+//
+// Real-time contract: the constructor / `configure()` validate the
+// configuration and design the filters; `step()` is noexcept, allocates
+// nothing, does no I/O and runs in bounded time (two `pow`, at most eight
+// biquads, no loop that depends on the data). The object holds everything in
+// fixed-size members; `sizeof(Cascade<double>)` is its whole footprint.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "sidiff/adaptation.hpp"
+#include "sidiff/config.hpp"
+#include "sidiff/stage.hpp"
+#include "sidiff/status.hpp"
+
+namespace sidiff {
+
+/// What one step produced: the row of spec §9 without `t` and `y`.
+template <class Scalar>
+struct Estimate {
+  Scalar z1_a{};     ///< position estimate
+  Scalar z2_a{};     ///< velocity estimate
+  Scalar z1_b{};     ///< smoothed velocity estimate
+  Scalar z2_b{};     ///< acceleration estimate
+  Scalar theta_a{};  ///< θ^a_k used in the step
+  Scalar theta_b{};  ///< θ^b_k used in the step
+  Scalar r_a{};      ///< r^a_{k+1} (0 without adaptation)
+  Scalar r_b{};      ///< r^b_{k+1}
+  Scalar hp_a{};     ///< hp^a_k (0 without adaptation or for a held step)
+  Scalar hp_b{};     ///< hp^b_k
+  bool valid = false;  ///< false when an input was not finite (spec §7)
+
+  Scalar position() const noexcept { return z1_a; }
+  Scalar velocity() const noexcept { return z2_a; }
+  Scalar acceleration() const noexcept { return z2_b; }
+};
+
+/// Internal state of one stage: (z1, z2), the low-pass state r and the
+/// high-pass section states (s0, s1) per section, flattened.
+template <class Scalar>
+struct StageState {
+  Scalar z1{};
+  Scalar z2{};
+  Scalar r{};
+  std::array<Scalar, 2 * ((kMaxHpOrder + 1) / 2)> hp{};  ///< s0, s1 of section 0, then section 1, …
+
+  bool operator==(const StageState& o) const noexcept {
+    return z1 == o.z1 && z2 == o.z2 && r == o.r && hp == o.hp;
+  }
+};
+
+/// The whole internal state of a cascade: restoring it into a cascade built
+/// from the same configuration continues the computation bit for bit.
+template <class Scalar>
+struct CascadeState {
+  StageState<Scalar> a{};
+  StageState<Scalar> b{};
+  std::uint64_t steps = 0;  ///< samples consumed since construction / reset
+  bool seeded = false;      ///< stage a seeded from the first finite sample (spec §5)
+
+  bool operator==(const CascadeState& o) const noexcept {
+    return a == o.a && b == o.b && steps == o.steps && seeded == o.seeded;
+  }
+};
+
+namespace detail {
+
+/// A stage with its θ source (constant or adaptive).
+template <class Scalar>
+struct StageUnit {
+  Stage<Scalar> stage{};
+  NoiseAdaptation<Scalar> adaptation{};
+  Scalar theta{};  ///< constant θ when not adaptive
+  bool adaptive = false;
+
+  StageUnit() noexcept = default;
+  StageUnit(const StageConfig& c, double h_s, Projector projector) noexcept
+      : stage(StageParams<Scalar>::from(c, h_s, projector)),
+        adaptation(c.adaptive ? NoiseAdaptation<Scalar>(c.adaptation, h_s) : NoiseAdaptation<Scalar>()),
+        theta(static_cast<Scalar>(c.theta)),
+        adaptive(c.adaptive) {}
+
+  /// One step on input u; writes θ_k, hp_k and r_{k+1}.
+  void step(Scalar u, Scalar& theta_k, Scalar& hp_k, Scalar& r_next) noexcept {
+    if (finite(u)) {
+      if (adaptive) {
+        const AdaptationStep<Scalar> a = adaptation.update(u);
+        theta_k = a.theta;
+        hp_k = a.hp;
+      } else {
+        theta_k = theta;
+        hp_k = Scalar(0);
+      }
+      stage.update(u, theta_k);
+    } else {
+      theta_k = adaptive ? adaptation.theta() : theta;
+      hp_k = Scalar(0);
+      stage.predict();
+    }
+    r_next = adaptive ? adaptation.r() : Scalar(0);
+  }
+
+  void reset() noexcept {
+    stage.set(Scalar(0), Scalar(0));
+    adaptation.reset();
+  }
+
+  StageState<Scalar> save() const noexcept {
+    StageState<Scalar> s;
+    s.z1 = stage.z1();
+    s.z2 = stage.z2();
+    s.r = adaptation.r();
+    const auto& st = adaptation.highpass().state();
+    for (int i = 0; i < adaptation.highpass().sections(); ++i) {
+      s.hp[static_cast<std::size_t>(2 * i)] = st(i, 0);
+      s.hp[static_cast<std::size_t>(2 * i + 1)] = st(i, 1);
+    }
+    return s;
+  }
+
+  bool restorable(const StageState<Scalar>& s) const noexcept {
+    bool ok = finite(s.z1) && finite(s.z2) && finite(s.r) && s.r >= Scalar(0);
+    for (Scalar v : s.hp) ok = ok && finite(v);
+    return ok;
+  }
+
+  void restore(const StageState<Scalar>& s) noexcept {
+    stage.set(s.z1, s.z2);
+    adaptation.set_r(adaptive ? s.r : Scalar(0));
+    auto& st = adaptation.highpass().state();
+    for (int i = 0; i < adaptation.highpass().sections(); ++i) {
+      st(i, 0) = s.hp[static_cast<std::size_t>(2 * i)];
+      st(i, 1) = s.hp[static_cast<std::size_t>(2 * i + 1)];
+    }
+  }
+};
+
+}  // namespace detail
+
+/// The θ-projector cascade. `Scalar` is `float` or `double`.
+template <class Scalar>
+class Cascade {
+ public:
+  using scalar_type = Scalar;
+
+  /// The paper's Case 1 (`presets::paper_constant()`).
+  Cascade() noexcept { load(Config{}); }
+
+#if SIDIFF_HAS_EXCEPTIONS
+  /// Validate and load `config`; throws `ConfigError` when it is invalid.
+  explicit Cascade(const Config& config) {
+    const Validation v = validate_for<Scalar>(config);
+    if (!v.ok()) throw ConfigError(v);
+    load(config);
+  }
+#endif
+
+  /// Validate `config` and, when valid, load it and reset the state. On an
+  /// invalid configuration nothing changes. Never throws; not real-time.
+  Validation configure(const Config& config) noexcept {
+    const Validation v = validate_for<Scalar>(config);
+    if (v.ok()) load(config);
+    return v;
+  }
+
+  /// Consume the sample y_k (spec §3, §5, §7). Real-time.
+  Estimate<Scalar> step(Scalar y) noexcept {
+    Estimate<Scalar> out;
+    if (!seeded_ && seed_on_first_ && detail::finite(y)) seed(y);  // spec §5, just before the step
+    const Scalar u_b = a_.stage.z2();  // stage b's input: z2^a before this step's update
+    a_.step(y, out.theta_a, out.hp_a, out.r_a);
+    b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
+    out.z1_a = a_.stage.z1();
+    out.z2_a = a_.stage.z2();
+    out.z1_b = b_.stage.z1();
+    out.z2_b = b_.stage.z2();
+    out.valid = detail::finite(y) && detail::finite(u_b);
+    ++steps_;
+    return out;
+  }
+
+  /// `step()` over `n` samples, writing `n` estimates. Real-time (O(n)).
+  void process(const Scalar* y, std::size_t n, Estimate<Scalar>* out) noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = step(y[i]);
+  }
+
+  /// Back to the initial state of spec §5 (not seeded, everything zero).
+  void reset() noexcept {
+    a_.reset();
+    b_.reset();
+    steps_ = 0;
+    seeded_ = false;
+  }
+
+  /// Reset, then seed stage a from `y0` as the first finite sample would
+  /// (z^a = (y0, 0), high-pass in steady state): no start-up kick.
+  void reset(Scalar y0) noexcept {
+    reset();
+    if (detail::finite(y0)) seed(y0);
+  }
+
+  /// The whole internal state.
+  CascadeState<Scalar> state() const noexcept {
+    CascadeState<Scalar> s;
+    s.a = a_.save();
+    s.b = b_.save();
+    s.steps = steps_;
+    s.seeded = seeded_;
+    return s;
+  }
+
+  /// Restore a state saved from a cascade with the same configuration.
+  /// Non-finite values or a negative r give `Status::invalid_state` and change nothing.
+  Validation set_state(const CascadeState<Scalar>& s) noexcept {
+    if (!a_.restorable(s.a)) return {Status::invalid_state, Where::stage_a};
+    if (!b_.restorable(s.b)) return {Status::invalid_state, Where::stage_b};
+    a_.restore(s.a);
+    b_.restore(s.b);
+    steps_ = s.steps;
+    seeded_ = s.seeded;
+    return {};
+  }
+
+  const Config& config() const noexcept { return config_; }
+  std::uint64_t steps() const noexcept { return steps_; }
+  bool seeded() const noexcept { return seeded_; }
+  /// High-pass section count of stage a / b (0 without adaptation).
+  int hp_sections_a() const noexcept { return a_.adaptive ? a_.adaptation.highpass().sections() : 0; }
+  int hp_sections_b() const noexcept { return b_.adaptive ? b_.adaptation.highpass().sections() : 0; }
+
+ private:
+  void load(const Config& c) noexcept {
+    config_ = c;
+    a_ = detail::StageUnit<Scalar>(c.a, c.h_s, c.projector);
+    b_ = detail::StageUnit<Scalar>(c.b, c.h_s, c.projector);
+    seed_on_first_ = c.init == Init::first_sample;
+    reset();
+  }
+
+  void seed(Scalar y) noexcept {
+    a_.stage.set(y, Scalar(0));
+    if (a_.adaptive) a_.adaptation.highpass().set_steady_state(y);
+    seeded_ = true;
+  }
+
+  Config config_{};
+  detail::StageUnit<Scalar> a_{};
+  detail::StageUnit<Scalar> b_{};
+  std::uint64_t steps_ = 0;
+  bool seed_on_first_ = true;
+  bool seeded_ = false;
+};
+
+using CascadeD = Cascade<double>;
+using CascadeF = Cascade<float>;
+
+}  // namespace sidiff

@@ -1,0 +1,178 @@
+// sidiff: configuration of the cascade (spec §6, §8, §9) and its validation.
+//
+// The configuration is a plain aggregate in double precision whatever the
+// scalar of the cascade: it is read once, at construction, which is not on
+// the real-time path. Its default values are the paper's Case 1
+// (`presets::paper_constant()`), so `Config{}` is valid.
+//
+// `validate()` returns a `Validation` (code + field + range) and never throws;
+// `validate_or_throw()` is the convenience for hosts that allow exceptions.
+#pragma once
+
+#include <cmath>
+#include <initializer_list>
+
+#include "sidiff/status.hpp"
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)
+#define SIDIFF_HAS_EXCEPTIONS 1
+#include <stdexcept>
+#include <string>
+#else
+#define SIDIFF_HAS_EXCEPTIONS 0
+#endif
+
+namespace sidiff {
+
+/// Zone test of the θ-projector (9), spec §2.
+enum class Projector : std::int32_t {
+  continuous = 0,  ///< saturated when (1−θ)|e|^(1−α) ≥ λ1 h (continuous in e)
+  printed = 1,     ///< saturated when |e|^(1−α) ≥ λ1 h, as printed in (9)
+};
+
+/// Initial state, spec §5.
+enum class Init : std::int32_t {
+  first_sample = 0,  ///< stage a seeded from the first finite sample
+  zero = 1,          ///< every state zero
+};
+
+/// Discretisation of the first-order low-pass of eq. (10), spec §4.
+enum class LowPass : std::int32_t {
+  euler = 0,  ///< r⁺ = (1 − h/τ) r + (h/τ)|hp|, needs h ≤ τ
+  exact = 1,  ///< r⁺ = a r + (1 − a)|hp|, a = exp(−h/τ)
+};
+
+/// Highest Butterworth order the library designs (4 second-order sections).
+inline constexpr int kMaxHpOrder = 8;
+
+/// θ adaptation of one stage (eq. (10), Fig. 3).
+struct AdaptationConfig {
+  double gain = 2.44;          ///< g > 0 of θ = min(θ_max, g r/(r + ε))
+  double epsilon = 1e-3;       ///< ε > 0, in the unit of the stage's input
+  double tau_s = 0.2;          ///< τ > 0, time constant of the low-pass [s]
+  int hp_order = 4;            ///< Butterworth high-pass order, 1 … 8
+  double hp_cutoff_hz = 1.0;   ///< high-pass cut-off [Hz], 0 < f_c < 1/(2h)
+  LowPass lp = LowPass::euler; ///< low-pass discretisation
+  double theta_max = 1.0;      ///< upper bound of θ, in (0, 1]
+};
+
+/// One semi-implicit stage (eq. (7) with the projector (9)).
+struct StageConfig {
+  double lambda1 = 1.5;      ///< λ1 > 0
+  double lambda2 = 0.625;    ///< λ2 > 0
+  double alpha = 0.75;       ///< α ∈ [0, 1)
+  double theta = 0.5;        ///< constant θ ∈ [0, 1]; validated even when adaptive
+  bool adaptive = false;     ///< θ adapted on line (Case 2) instead of constant
+  AdaptationConfig adaptation{};  ///< used when `adaptive`
+};
+
+/// The whole cascade (Section III.C, Fig. 2). Defaults: the paper's Case 1.
+struct Config {
+  double h_s = 0.2;                          ///< sampling period [s], finite, > 0
+  Projector projector = Projector::continuous;
+  Init init = Init::first_sample;
+  StageConfig a{1.5, 0.625, 0.75, 0.5, false, AdaptationConfig{}};  ///< position → velocity
+  StageConfig b{1.5, 0.625, 0.70, 0.5, false, AdaptationConfig{2.6, 1e-3, 0.2, 4, 1.0,
+                                                               LowPass::euler, 1.0}};  ///< velocity → acceleration
+};
+
+namespace presets {
+
+/// Case 1 of the paper (Section V.A): θ^a = θ^b = 0.5.
+inline Config paper_constant() noexcept { return Config{}; }
+
+/// Case 2 of the paper: adaptation on both stages, g^a = 2.44, g^b = 2.6,
+/// ε = 1e-3, τ = 0.2 s, 4th-order high-pass at 1 Hz, "euler" low-pass.
+inline Config paper_adaptive() noexcept {
+  Config c{};
+  c.a.adaptive = true;
+  c.a.adaptation = AdaptationConfig{2.44, 1e-3, 0.2, 4, 1.0, LowPass::euler, 1.0};
+  c.b.adaptive = true;
+  c.b.adaptation = AdaptationConfig{2.6, 1e-3, 0.2, 4, 1.0, LowPass::euler, 1.0};
+  return c;
+}
+
+}  // namespace presets
+
+namespace detail {
+
+inline bool positive_finite(double x) noexcept { return std::isfinite(x) && x > 0.0; }
+
+inline Validation validate_stage(const StageConfig& s, double h, Where w) noexcept {
+  if (!positive_finite(s.lambda1)) return {Status::invalid_lambda1, w};
+  if (!positive_finite(s.lambda2)) return {Status::invalid_lambda2, w};
+  if (!(s.alpha >= 0.0 && s.alpha < 1.0)) return {Status::invalid_alpha, w};
+  if (!(s.theta >= 0.0 && s.theta <= 1.0)) return {Status::invalid_theta, w};
+  if (!s.adaptive) return {};
+  const AdaptationConfig& ad = s.adaptation;
+  if (!positive_finite(ad.gain)) return {Status::invalid_gain, w};
+  if (!positive_finite(ad.epsilon)) return {Status::invalid_epsilon, w};
+  if (!positive_finite(ad.tau_s)) return {Status::invalid_tau, w};
+  if (ad.hp_order < 1 || ad.hp_order > kMaxHpOrder) return {Status::invalid_hp_order, w};
+  if (!(ad.hp_cutoff_hz > 0.0 && ad.hp_cutoff_hz < 1.0 / (2.0 * h)))
+    return {Status::invalid_hp_cutoff, w};
+  if (ad.lp != LowPass::euler && ad.lp != LowPass::exact) return {Status::invalid_lp, w};
+  if (!(ad.theta_max > 0.0 && ad.theta_max <= 1.0)) return {Status::invalid_theta_max, w};
+  if (ad.lp == LowPass::euler && !(h <= ad.tau_s)) return {Status::euler_needs_h_le_tau, w};
+  return {};
+}
+
+}  // namespace detail
+
+/// Check every rule of spec §6, in the order of the JSON schema; the first
+/// violated rule is returned. Never throws, never allocates.
+inline Validation validate(const Config& c) noexcept {
+  if (!detail::positive_finite(c.h_s)) return {Status::invalid_h, Where::config};
+  if (c.projector != Projector::continuous && c.projector != Projector::printed)
+    return {Status::invalid_projector, Where::config};
+  if (c.init != Init::first_sample && c.init != Init::zero)
+    return {Status::invalid_init, Where::config};
+  if (const Validation v = detail::validate_stage(c.a, c.h_s, Where::stage_a); !v.ok()) return v;
+  return detail::validate_stage(c.b, c.h_s, Where::stage_b);
+}
+
+/// The configuration as a cascade of scalar `Scalar` will see it: every real
+/// parameter rounded to `Scalar` and back. Validating it too catches values
+/// that are valid in double but not in float (h = 1e-50 rounds to 0).
+template <class Scalar>
+Config rounded_to(Config c) noexcept {
+  auto r = [](double& x) { x = static_cast<double>(static_cast<Scalar>(x)); };
+  r(c.h_s);
+  for (StageConfig* s : {&c.a, &c.b}) {
+    r(s->lambda1);
+    r(s->lambda2);
+    r(s->alpha);
+    r(s->theta);
+    r(s->adaptation.gain);
+    r(s->adaptation.epsilon);
+    r(s->adaptation.tau_s);
+    r(s->adaptation.theta_max);
+  }
+  return c;
+}
+
+/// `validate(c)`, then the same rules on `c` rounded to `Scalar`.
+template <class Scalar>
+Validation validate_for(const Config& c) noexcept {
+  if (const Validation v = validate(c); !v.ok()) return v;
+  return validate(rounded_to<Scalar>(c));
+}
+
+#if SIDIFF_HAS_EXCEPTIONS
+/// Thrown by the throwing conveniences; `status` and `where` identify the rule.
+class ConfigError : public std::invalid_argument {
+ public:
+  explicit ConfigError(Validation v)
+      : std::invalid_argument(std::string(v.field()) + ": out of range, allowed " + v.range() +
+                              " (" + to_string(v.status) + ")"),
+        validation(v) {}
+  Validation validation;
+};
+
+/// Throw `ConfigError` when `validate(c)` fails.
+inline void validate_or_throw(const Config& c) {
+  if (const Validation v = validate(c); !v.ok()) throw ConfigError(v);
+}
+#endif
+
+}  // namespace sidiff

@@ -1,0 +1,107 @@
+// sidiff: one semi-implicit homogeneous stage, eq. (7) with the θ-projector (9).
+//
+// State (z1, z2); parameters λ1, λ2 > 0, α ∈ [0, 1), sampling period h; at each
+// step an input u and a θ ∈ [0, 1]. With e = u − z1 (spec §2):
+//
+//   saturated zone, N = sgn(e):
+//     z2⁺ = z2 + h λ2 |e|^(2α−1) sgn(e)
+//     z1⁺ = z1 + h (z2⁺ + λ1 |e|^α sgn(e))
+//   linear zone, N = (1−θ)⌈e⌋^(1−α)/(λ1 h), products simplified exactly:
+//     z2⁺ = z2 + (λ2/λ1)(1−θ)⌈e⌋^α
+//     z1⁺ = z1 + h z2⁺ + (1−θ) e
+//
+// The zone test is (1−θ)|e|^(1−α) ≥ λ1 h for Projector::continuous and
+// |e|^(1−α) ≥ λ1 h for Projector::printed. z1⁺ uses z2⁺: the semi-implicit part.
+//
+// Cost: one `pow` per step. With p = |e|^α (e ≠ 0), |e|^(1−α) = |e|/p and
+// |e|^(2α−1) = p·(p/|e|), so the test becomes (1−θ)|e| ≥ λ1 h·p. At e = 0 the
+// stage is in the linear zone and nothing changes, for every α (no 0^negative).
+// A non-finite input only predicts: z1⁺ = z1 + h z2, z2⁺ = z2 (spec §7).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "sidiff/config.hpp"
+#include "sidiff/detail/math.hpp"
+
+namespace sidiff {
+
+/// Precomputed parameters of one stage, in the cascade's scalar.
+template <class Scalar>
+struct StageParams {
+  Scalar h{};           ///< sampling period [s]
+  Scalar lambda1{};     ///< λ1
+  Scalar lambda2{};     ///< λ2
+  Scalar alpha{};       ///< α
+  Scalar h_lambda1{};   ///< λ1 h, the zone threshold
+  Scalar h_lambda2{};   ///< λ2 h
+  Scalar ratio{};       ///< λ2 / λ1
+  bool continuous = true;  ///< Projector::continuous
+
+  static StageParams from(const StageConfig& c, double h_s, Projector projector) noexcept {
+    StageParams p;
+    p.h = static_cast<Scalar>(h_s);
+    p.lambda1 = static_cast<Scalar>(c.lambda1);
+    p.lambda2 = static_cast<Scalar>(c.lambda2);
+    p.alpha = static_cast<Scalar>(c.alpha);
+    p.h_lambda1 = static_cast<Scalar>(c.lambda1 * h_s);
+    p.h_lambda2 = static_cast<Scalar>(h_s * c.lambda2);
+    p.ratio = static_cast<Scalar>(c.lambda2 / c.lambda1);
+    p.continuous = projector == Projector::continuous;
+    return p;
+  }
+};
+
+/// One semi-implicit stage; its state is z = (z1, z2).
+template <class Scalar>
+class Stage {
+ public:
+  using Vector = Eigen::Matrix<Scalar, 2, 1>;
+
+  Stage() noexcept = default;
+  explicit Stage(const StageParams<Scalar>& p) noexcept : p_(p) {}
+
+  /// One step of (7)/(9) for a finite input `u` with projector parameter `theta`.
+  void update(Scalar u, Scalar theta) noexcept {
+    const Scalar z1 = z_(0), z2 = z_(1);
+    const Scalar e = u - z1;
+    const Scalar abs_e = std::fabs(e);
+    const Scalar s = detail::sgn(e);
+    const Scalar one_minus_theta = Scalar(1) - theta;
+    const Scalar pw = std::pow(abs_e, p_.alpha);  // |e|^α
+    // Zone test of (9): (1−θ)|e|^(1−α) ≥ λ1 h  ⇔  (1−θ)|e| ≥ λ1 h |e|^α  (e ≠ 0).
+    const Scalar weight = p_.continuous ? one_minus_theta : Scalar(1);
+    const bool saturated = abs_e > Scalar(0) && weight * abs_e >= p_.h_lambda1 * pw;
+    Scalar z2n, z1n;
+    if (saturated) {
+      z2n = z2 + p_.h_lambda2 * (pw * (pw / abs_e)) * s;  // |e|^(2α−1) = |e|^α·|e|^(α−1)
+      z1n = z1 + p_.h * (z2n + p_.lambda1 * pw * s);
+    } else {
+      z2n = z2 + p_.ratio * one_minus_theta * (pw * s);  // (λ2/λ1)(1−θ)⌈e⌋^α
+      z1n = z1 + p_.h * z2n + one_minus_theta * e;
+    }
+    z_(0) = z1n;
+    z_(1) = z2n;
+  }
+
+  /// Prediction only, for a non-finite input (spec §7).
+  void predict() noexcept { z_(0) = z_(0) + p_.h * z_(1); }
+
+  /// Set the state (z1, z2).
+  void set(Scalar z1, Scalar z2) noexcept {
+    z_(0) = z1;
+    z_(1) = z2;
+  }
+
+  Scalar z1() const noexcept { return z_(0); }
+  Scalar z2() const noexcept { return z_(1); }
+  const Vector& z() const noexcept { return z_; }
+  const StageParams<Scalar>& params() const noexcept { return p_; }
+
+ private:
+  StageParams<Scalar> p_{};
+  Vector z_ = Vector::Zero();
+};
+
+}  // namespace sidiff

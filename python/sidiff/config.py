@@ -1,0 +1,395 @@
+"""Configuration of the cascade: dataclasses mirroring the JSON schema (spec §9).
+
+Every field is named after its JSON key, so an error message can name the
+field by its JSON path (``stages.a.alpha``).  Validation follows spec §6 in
+a fixed order; the first violated rule raises a :class:`ValueError` whose
+message names the field and its allowed range.  The C++ library applies the
+same rules in the same order (``include/sidiff/config.hpp``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Callable, Dict, Mapping, Optional, Union
+
+__all__ = [
+    "Adaptation",
+    "Stage",
+    "Stages",
+    "Config",
+    "ConfigError",
+    "PROJECTORS",
+    "INITS",
+    "LOW_PASS_MODES",
+    "PRESETS",
+    "preset",
+    "paper_constant",
+    "paper_adaptive",
+]
+
+PROJECTORS = ("continuous", "printed")
+INITS = ("first_sample", "zero")
+LOW_PASS_MODES = ("euler", "exact")
+MAX_HP_ORDER = 8
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, of the wrong type or out of range.
+
+    ``field`` is the JSON path of the offending value (``stages.b.tau``).
+    """
+
+    def __init__(self, field_path: str, message: str) -> None:
+        super().__init__(f"{field_path}: {message}")
+        self.field = field_path
+
+
+@dataclass
+class Adaptation:
+    """θ adaptation of one stage, eq. (10) and Fig. 3.
+
+    Attributes
+    ----------
+    gain : float
+        Output gain ``g`` of the θ law ``θ = min(θ_max, g·r/(r+ε))``, > 0.
+    epsilon : float
+        Scaling factor ``ε`` of the θ law, in the input's unit, > 0.
+    tau : float
+        Time constant ``τ`` of the first-order low-pass, seconds, > 0.
+    lp : str
+        Low-pass discretisation: ``"euler"`` (eq. (10), sign corrected,
+        needs ``h ≤ τ``) or ``"exact"`` (zero-order hold).
+    hp_order : int
+        Order of the Butterworth high-pass, 1 … 8.
+    hp_cutoff_hz : float
+        Cut-off of the high-pass, Hz, in ``(0, 1/(2h))``.
+    theta_max : float
+        Upper bound of θ, in ``(0, 1]``.
+    """
+
+    gain: float
+    epsilon: float
+    tau: float
+    lp: str = "euler"
+    hp_order: int = 4
+    hp_cutoff_hz: float = 1.0
+    theta_max: float = 1.0
+
+
+@dataclass
+class Stage:
+    """One semi-implicit stage, eq. (7) with the θ-projector (9).
+
+    Attributes
+    ----------
+    lambda1, lambda2 : float
+        Gains ``λ1``, ``λ2`` > 0.
+    alpha : float
+        Homogeneity exponent ``α`` in ``[0, 1)``.
+    theta : float
+        Constant θ in ``[0, 1]`` (Case 1); unused but validated when
+        ``adaptation`` is set.
+    adaptation : Adaptation or None
+        θ adaptation (Case 2), or ``None`` for a constant θ.
+    """
+
+    lambda1: float
+    lambda2: float
+    alpha: float
+    theta: float
+    adaptation: Optional[Adaptation] = None
+
+
+@dataclass
+class Stages:
+    """The two stages of the cascade (Fig. 2): ``a`` (position → velocity)
+    and ``b`` (velocity → acceleration)."""
+
+    a: Stage
+    b: Stage
+
+
+@dataclass
+class Config:
+    """Configuration of the whole cascade (spec §9).
+
+    Attributes
+    ----------
+    h : float
+        Sampling period, seconds, finite and > 0.
+    stages : Stages
+        Parameters of stages ``a`` and ``b``.
+    projector : str
+        ``"continuous"`` (default) or ``"printed"`` (spec §2).
+    init : str
+        ``"first_sample"`` (default) or ``"zero"`` (spec §5).
+    """
+
+    h: float
+    stages: Stages
+    projector: str = "continuous"
+    init: str = "first_sample"
+
+    # -- validation --------------------------------------------------------
+    def validate(self) -> "Config":
+        """Check every rule of spec §6; raise :class:`ConfigError` on the first
+        violated one.  Returns ``self`` so that calls can be chained."""
+        _check_real("h", self.h, math.inf, lower_open=True)
+        _check_choice("projector", self.projector, PROJECTORS)
+        _check_choice("init", self.init, INITS)
+        for name in ("a", "b"):
+            stage = getattr(self.stages, name)
+            if not isinstance(stage, Stage):
+                raise ConfigError(f"stages.{name}", "must be a stage object")
+            _validate_stage(f"stages.{name}", stage, self.h)
+        return self
+
+    # -- dict / JSON -------------------------------------------------------
+    def to_dict(self) -> Dict[str, Any]:
+        """The JSON object of spec §9, every key present."""
+        return {
+            "h": self.h,
+            "projector": self.projector,
+            "init": self.init,
+            "stages": {name: _stage_to_dict(getattr(self.stages, name)) for name in ("a", "b")},
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Config":
+        """Build and validate a configuration from the JSON object of spec §9.
+
+        Unknown keys, missing required keys, wrong types and out-of-range
+        values raise :class:`ConfigError` naming the field.
+        """
+        top = _as_mapping("config", data)
+        _check_keys("", top, required=("h", "stages"), optional=("projector", "init"))
+        stages = _as_mapping("stages", top["stages"])
+        _check_keys("stages.", stages, required=("a", "b"), optional=())
+        config = cls(
+            h=_number("h", top["h"]),
+            stages=Stages(a=_stage_from_dict("stages.a", stages["a"]),
+                          b=_stage_from_dict("stages.b", stages["b"])),
+            projector=_string("projector", top.get("projector", "continuous")),
+            init=_string("init", top.get("init", "first_sample")),
+        )
+        return config.validate()
+
+    def to_json(self, indent: Optional[int] = 2) -> str:
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Config":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+        return cls.from_dict(data)
+
+    def save(self, path: Union[str, Path]) -> None:
+        """Write the configuration as JSON."""
+        Path(path).write_text(self.to_json() + "\n", encoding="utf-8")
+
+    @classmethod
+    def load(cls, path: Union[str, Path]) -> "Config":
+        """Read and validate a JSON configuration file."""
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
+        return cls.from_json(text)
+
+    def copy(self) -> "Config":
+        """A deep copy (the dataclasses are mutable)."""
+        return Config(
+            h=self.h,
+            stages=Stages(a=_copy_stage(self.stages.a), b=_copy_stage(self.stages.b)),
+            projector=self.projector,
+            init=self.init,
+        )
+
+
+# ---------------------------------------------------------------------------
+# Presets (spec §8, Section V.A of the paper)
+# ---------------------------------------------------------------------------
+
+def paper_constant() -> Config:
+    """Case 1 of the paper: θ^a = θ^b = 0.5, no adaptation."""
+    return Config(
+        h=0.2,
+        stages=Stages(
+            a=Stage(lambda1=1.5, lambda2=0.625, alpha=0.75, theta=0.5, adaptation=None),
+            b=Stage(lambda1=1.5, lambda2=0.625, alpha=0.7, theta=0.5, adaptation=None),
+        ),
+    )
+
+
+def paper_adaptive() -> Config:
+    """Case 2 of the paper: θ adapted on both stages (eq. (10))."""
+    config = paper_constant()
+    config.stages.a.adaptation = Adaptation(gain=2.44, epsilon=1e-3, tau=0.2, lp="euler",
+                                            hp_order=4, hp_cutoff_hz=1.0, theta_max=1.0)
+    config.stages.b.adaptation = Adaptation(gain=2.6, epsilon=1e-3, tau=0.2, lp="euler",
+                                            hp_order=4, hp_cutoff_hz=1.0, theta_max=1.0)
+    return config
+
+
+PRESETS: Dict[str, Callable[[], Config]] = {
+    "paper-constant": paper_constant,
+    "paper-adaptive": paper_adaptive,
+}
+
+
+def preset(name: str) -> Config:
+    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``)."""
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        raise ConfigError("preset", f"unknown preset {name!r}; allowed: {', '.join(PRESETS)}") from None
+
+
+# ---------------------------------------------------------------------------
+# Helpers
+# ---------------------------------------------------------------------------
+
+def _validate_stage(path: str, stage: Stage, h: float) -> None:
+    _check_real(f"{path}.lambda1", stage.lambda1, math.inf, lower_open=True)
+    _check_real(f"{path}.lambda2", stage.lambda2, math.inf, lower_open=True)
+    _check_real(f"{path}.alpha", stage.alpha, 1.0, lower_open=False, upper_open=True, lower=0.0)
+    _check_real(f"{path}.theta", stage.theta, 1.0, lower_open=False, upper_open=False, lower=0.0)
+    ad = stage.adaptation
+    if ad is None:
+        return
+    if not isinstance(ad, Adaptation):
+        raise ConfigError(f"{path}.adaptation", "must be null or an adaptation object")
+    p = f"{path}.adaptation"
+    _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
+    _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
+    _check_real(f"{p}.tau", ad.tau, math.inf, lower_open=True)
+    if isinstance(ad.hp_order, bool) or not isinstance(ad.hp_order, int) \
+            or not 1 <= ad.hp_order <= MAX_HP_ORDER:
+        raise ConfigError(f"{p}.hp_order", f"{ad.hp_order!r} is out of range: must be an integer in {{1, ..., 8}}")
+    nyquist = 1.0 / (2.0 * h)
+    _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True, upper_open=True,
+                range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
+    _check_choice(f"{p}.lp", ad.lp, LOW_PASS_MODES)
+    _check_real(f"{p}.theta_max", ad.theta_max, 1.0, lower_open=True, upper_open=False)
+    if ad.lp == "euler" and not h <= ad.tau:
+        raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
+
+
+def _fmt_range(lower: float, upper: float, lower_open: bool, upper_open: bool) -> str:
+    lo = "(" if lower_open else "["
+    hi = ")" if upper_open else "]"
+    up = "inf" if upper == math.inf else f"{upper:g}"
+    return f"{lo}{lower:g}, {up}{hi}"
+
+
+def _check_real(path: str, value: Any, upper: float, *, lower_open: bool, upper_open: bool = True,
+                lower: float = 0.0, range_text: Optional[str] = None) -> None:
+    text = range_text or _fmt_range(lower, upper, lower_open, upper_open)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(path, f"must be a number in {text}, got {value!r}")
+    v = float(value)
+    ok = math.isfinite(v)
+    ok = ok and (v > lower if lower_open else v >= lower)
+    ok = ok and (v < upper if upper_open else v <= upper)
+    if not ok:
+        raise ConfigError(path, f"{value!r} is out of range: must be finite and in {text}")
+
+
+def _check_choice(path: str, value: Any, allowed: tuple) -> None:
+    if value not in allowed:
+        raise ConfigError(path, f"unknown value {value!r}; allowed: {', '.join(repr(a) for a in allowed)}")
+
+
+def _as_mapping(path: str, value: Any) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ConfigError(path, f"must be an object, got {type(value).__name__}")
+    return value
+
+
+def _check_keys(prefix: str, data: Mapping[str, Any], required: tuple, optional: tuple) -> None:
+    for key in data:
+        if key not in required and key not in optional:
+            allowed = ", ".join(required + optional)
+            raise ConfigError(f"{prefix}{key}", f"unknown key; allowed keys: {allowed}")
+    for key in required:
+        if key not in data:
+            raise ConfigError(f"{prefix}{key}", "required key is missing")
+
+
+def _number(path: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(path, f"must be a number, got {value!r}")
+    return float(value)
+
+
+def _string(path: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise ConfigError(path, f"must be a string, got {value!r}")
+    return value
+
+
+def _integer(path: str, value: Any) -> int:
+    if isinstance(value, bool):
+        raise ConfigError(path, f"must be an integer, got {value!r}")
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    raise ConfigError(path, f"must be an integer in {{1, ..., 8}}, got {value!r}")
+
+
+def _stage_from_dict(path: str, data: Any) -> Stage:
+    d = _as_mapping(path, data)
+    _check_keys(f"{path}.", d, required=("lambda1", "lambda2", "alpha", "theta", "adaptation"), optional=())
+    adaptation = None
+    if d["adaptation"] is not None:
+        p = f"{path}.adaptation"
+        ad = _as_mapping(p, d["adaptation"])
+        _check_keys(f"{p}.", ad, required=("gain", "epsilon", "tau", "lp"),
+                    optional=("hp_order", "hp_cutoff_hz", "theta_max"))
+        adaptation = Adaptation(
+            gain=_number(f"{p}.gain", ad["gain"]),
+            epsilon=_number(f"{p}.epsilon", ad["epsilon"]),
+            tau=_number(f"{p}.tau", ad["tau"]),
+            lp=_string(f"{p}.lp", ad["lp"]),
+            hp_order=_integer(f"{p}.hp_order", ad.get("hp_order", 4)),
+            hp_cutoff_hz=_number(f"{p}.hp_cutoff_hz", ad.get("hp_cutoff_hz", 1.0)),
+            theta_max=_number(f"{p}.theta_max", ad.get("theta_max", 1.0)),
+        )
+    return Stage(
+        lambda1=_number(f"{path}.lambda1", d["lambda1"]),
+        lambda2=_number(f"{path}.lambda2", d["lambda2"]),
+        alpha=_number(f"{path}.alpha", d["alpha"]),
+        theta=_number(f"{path}.theta", d["theta"]),
+        adaptation=adaptation,
+    )
+
+
+def _stage_to_dict(stage: Stage) -> Dict[str, Any]:
+    ad = stage.adaptation
+    return {
+        "lambda1": stage.lambda1,
+        "lambda2": stage.lambda2,
+        "alpha": stage.alpha,
+        "theta": stage.theta,
+        "adaptation": None if ad is None else {
+            "gain": ad.gain,
+            "epsilon": ad.epsilon,
+            "tau": ad.tau,
+            "hp_order": ad.hp_order,
+            "hp_cutoff_hz": ad.hp_cutoff_hz,
+            "lp": ad.lp,
+            "theta_max": ad.theta_max,
+        },
+    }
+
+
+def _copy_stage(stage: Stage) -> Stage:
+    ad = stage.adaptation
+    return Stage(stage.lambda1, stage.lambda2, stage.alpha, stage.theta,
+                 None if ad is None else replace(ad))

@@ -1,0 +1,398 @@
+"""NumPy/SciPy reference of the θ-adaptive semi-implicit cascade.
+
+A plain, per-step float64 transcription of the numerical contract
+(``shared/spec.md``, "§n" below) and of the paper it is taken from (Michel,
+Ghanes, Plestan, Aoustin, Barbot, "A noise less-sensing semi-implicit
+discretization of a homogeneous differentiator", "(n)" is its equation n).
+It is written to be read beside the paper, not for speed: the C++ library
+implements the same steps and is checked against this module.
+
+This module uses no C++ code.  The stage arithmetic is done on Python floats
+with :mod:`math`; only the Butterworth high-pass uses SciPy
+(``scipy.signal.butter`` / ``sosfilt`` / ``sosfilt_zi``, §4).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Mapping, Optional, Tuple
+
+import numpy as np
+import scipy.signal
+
+from .config import PROJECTORS, Adaptation, Config, Stage
+from .trace import Estimate, Trace
+
+__all__ = [
+    "signed_power",
+    "stage_update",
+    "stage_predict",
+    "theta_law",
+    "low_pass",
+    "design_highpass",
+    "ReferenceCascade",
+]
+
+
+# ---------------------------------------------------------------------------
+# Scalar building blocks
+# ---------------------------------------------------------------------------
+
+def signed_power(x: float, p: float) -> float:
+    """``⌈x⌋^p = |x|^p · sgn(x)`` with ``sgn(0) = 0`` (§1).
+
+    So ``signed_power(0, p) == 0`` for every ``p``, including ``p = 0``
+    (where ``|0|^0 = 1`` but ``sgn(0) = 0``).  A NaN ``x`` gives NaN.
+    """
+    x = float(x)
+    if x > 0.0:
+        return math.pow(x, p)
+    if x < 0.0:
+        return -math.pow(-x, p)
+    if x == 0.0:
+        return 0.0
+    return math.nan
+
+
+def _sgn(x: float) -> float:
+    """``sgn`` with ``sgn(0) = 0`` (§1)."""
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
+                 lambda1: float, lambda2: float, alpha: float,
+                 projector: str) -> Tuple[float, float]:
+    """One step of one stage: eq. (7) with the θ-projector (9), §2.
+
+    ``u`` must be finite (a non-finite input is handled by
+    :func:`stage_predict`, §7).  Returns ``(z1⁺, z2⁺)``.
+
+    ``projector`` selects the zone test of (9):
+
+    - ``"continuous"``: saturated iff ``(1−θ)·|e|^(1−α) ≥ λ1·h``;
+    - ``"printed"``:    saturated iff ``|e|^(1−α) ≥ λ1·h``.
+    """
+    if projector not in PROJECTORS:
+        raise ValueError(f"projector: unknown value {projector!r}; allowed: "
+                         + ", ".join(repr(p) for p in PROJECTORS))
+    z1 = float(z1)
+    z2 = float(z2)
+    theta = float(theta)
+    h = float(h)
+    lambda1 = float(lambda1)
+    lambda2 = float(lambda2)
+    alpha = float(alpha)
+
+    e = float(u) - z1                              # e_1^i = y^i − z_1^i (Sec. III.C)
+    abs_e_pow = math.pow(abs(e), 1.0 - alpha)      # |e|^(1−α), the argument of (9)
+
+    if projector == "continuous":
+        saturated = (1.0 - theta) * abs_e_pow >= lambda1 * h   # (9) as a saturation, §2
+    else:
+        saturated = abs_e_pow >= lambda1 * h                    # (9) as printed, §2
+
+    if saturated:
+        # N = sgn(e) in (7); here |e| ≥ (λ1 h)^(1/(1−α)) > 0, so |e|^(2α−1) is finite.
+        s = _sgn(e)
+        z2_next = z2 + h * lambda2 * math.pow(abs(e), 2.0 * alpha - 1.0) * s
+        z1_next = z1 + h * (z2_next + lambda1 * math.pow(abs(e), alpha) * s)   # uses z2⁺ (semi-implicit)
+    else:
+        # N = (1−θ)⌈e⌋^(1−α)/(λ1 h) in (7), products simplified exactly (§2):
+        #   h·λ2·|e|^(2α−1)·N = (λ2/λ1)(1−θ)⌈e⌋^α,   h·λ1·|e|^α·N = (1−θ)·e.
+        z2_next = z2 + (lambda2 / lambda1) * (1.0 - theta) * signed_power(e, alpha)
+        z1_next = z1 + h * z2_next + (1.0 - theta) * e
+    return z1_next, z2_next
+
+
+def stage_predict(z1: float, z2: float, h: float) -> Tuple[float, float]:
+    """Prediction only, for a non-finite input (§7): ``z1⁺ = z1 + h·z2``, ``z2⁺ = z2``."""
+    z1 = float(z1)
+    z2 = float(z2)
+    return z1 + float(h) * z2, z2
+
+
+def theta_law(r: float, gain: float, epsilon: float, theta_max: float) -> float:
+    """The θ law of eq. (10) with the clip of §4: ``min(θ_max, g·r/(r+ε))``."""
+    r = float(r)
+    return min(float(theta_max), float(gain) * r / (r + float(epsilon)))
+
+
+def low_pass(r: float, x: float, h: float, tau: float, mode: str) -> float:
+    """First-order unit-gain low-pass of eq. (10) / Fig. 3, one step (§4).
+
+    ``x`` is ``|hp_k|``.
+
+    - ``"euler"``: ``(1 − h/τ)·r + (h/τ)·x``, eq. (10) with its sign typo
+      corrected (printed ``1 + h/τ`` diverges);
+    - ``"exact"``: ``a·r + (1 − a)·x`` with ``a = exp(−h/τ)`` (zero-order hold).
+    """
+    r = float(r)
+    x = float(x)
+    h = float(h)
+    tau = float(tau)
+    if mode == "euler":
+        return (1.0 - h / tau) * r + (h / tau) * x
+    if mode == "exact":
+        a = math.exp(-h / tau)
+        return a * r + (1.0 - a) * x
+    raise ValueError(f"lp: unknown value {mode!r}; allowed: 'euler', 'exact'")
+
+
+def design_highpass(order: int, cutoff_hz: float, h: float) -> np.ndarray:
+    """Butterworth high-pass of Fig. 3 as second-order sections (§4):
+    ``scipy.signal.butter(order, cutoff_hz, "highpass", fs=1/h, output="sos")``."""
+    return scipy.signal.butter(order, cutoff_hz, "highpass", fs=1.0 / h, output="sos")
+
+
+# ---------------------------------------------------------------------------
+# The cascade (Sec. III.C, Fig. 2 and Fig. 3)
+# ---------------------------------------------------------------------------
+
+class _StageRuntime:
+    """Parameters and state of one stage ``a`` or ``b``."""
+
+    def __init__(self, stage: Stage) -> None:
+        self.params: Stage = stage
+        self.adaptation: Optional[Adaptation] = stage.adaptation
+        # HP design (set by the cascade, which knows h); None without adaptation.
+        self.sos: Optional[np.ndarray] = None
+        self.zi_unit: Optional[np.ndarray] = None
+        self.z1 = 0.0
+        self.z2 = 0.0
+        self.r = 0.0
+        self.zi: Optional[np.ndarray] = None
+
+    def n_hp(self) -> int:
+        """Length of the flattened HP state (2 per section, 0 without adaptation)."""
+        return 0 if self.sos is None else 2 * int(self.sos.shape[0])
+
+    def reset(self) -> None:
+        self.z1 = 0.0
+        self.z2 = 0.0
+        self.r = 0.0
+        self.zi = None if self.sos is None else np.zeros((self.sos.shape[0], 2), dtype=np.float64)
+
+    def theta(self) -> float:
+        """θ_k of this stage: the constant θ (Case 1) or eq. (10) on the held r_k (Case 2)."""
+        ad = self.adaptation
+        if ad is None:
+            return float(self.params.theta)
+        return theta_law(self.r, ad.gain, ad.epsilon, ad.theta_max)
+
+    def step(self, u: float, h: float, projector: str) -> Tuple[float, float, float]:
+        """Advance by one step on input ``u``; returns ``(θ_k, r_{k+1}, hp_k)``
+        as reported in the §9 row (``r`` and ``hp`` are 0 without adaptation)."""
+        p = self.params
+        ad = self.adaptation
+        if not math.isfinite(u):
+            # §7: prediction only; HP, LP and θ states held; hp reported as 0.
+            theta = self.theta()
+            self.z1, self.z2 = stage_predict(self.z1, self.z2, h)
+            return theta, self.r, 0.0
+        if ad is None:
+            theta = float(p.theta)                      # Case 1, constant θ
+            self.z1, self.z2 = stage_update(self.z1, self.z2, u, theta, h,
+                                            p.lambda1, p.lambda2, p.alpha, projector)
+            return theta, 0.0, 0.0
+        # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); θ_k from r_k; r_{k+1} = LP(r_k, |hp_k|).
+        out, self.zi = scipy.signal.sosfilt(self.sos, [u], zi=self.zi)
+        hp = float(out[0])
+        theta = theta_law(self.r, ad.gain, ad.epsilon, ad.theta_max)   # uses r_k, before the update
+        self.z1, self.z2 = stage_update(self.z1, self.z2, u, theta, h,
+                                        p.lambda1, p.lambda2, p.alpha, projector)
+        self.r = low_pass(self.r, abs(hp), h, ad.tau, ad.lp)
+        return theta, self.r, hp
+
+    def get_state(self) -> Dict[str, Any]:
+        hp: List[float] = [] if self.zi is None else [float(v) for v in self.zi.reshape(-1)]
+        return {"z1": float(self.z1), "z2": float(self.z2), "r": float(self.r), "hp": hp}
+
+
+class ReferenceCascade:
+    """The two-stage cascade of Sec. III.C / Fig. 2, θ per stage as in
+    Sec. IV (constant, Case 1, or adapted, Case 2 / Fig. 3), one sample per
+    :meth:`step`.
+
+    Parameters
+    ----------
+    config : Config
+        Validated on construction (raises :class:`ValueError`, namely
+        :class:`sidiff.config.ConfigError`).  A copy is kept as
+        :attr:`config`, so later changes to the argument do not affect the
+        cascade.
+
+    Notes
+    -----
+    Step ``k`` (``k = 0, 1, …`` since construction or :meth:`reset`)
+    consumes ``y_k``: stage ``a`` gets ``u^a_k = y_k``, stage ``b`` gets
+    ``u^b_k = z2^a_k`` (stage a's velocity before this step's update, §3;
+    the paper's "y^b = z_2^b" is a typo), and both stages advance from their
+    states at step k.
+    """
+
+    def __init__(self, config: Config) -> None:
+        config.validate()
+        self.config: Config = config.copy()
+        h = float(self.config.h)
+        self._h = h
+        self._stages: Dict[str, _StageRuntime] = {}
+        for name in ("a", "b"):
+            rt = _StageRuntime(getattr(self.config.stages, name))
+            ad = rt.adaptation
+            if ad is not None:
+                rt.sos = design_highpass(ad.hp_order, ad.hp_cutoff_hz, h)
+                rt.zi_unit = scipy.signal.sosfilt_zi(rt.sos)   # steady state for a unit constant input
+            self._stages[name] = rt
+        self._steps = 0
+        self._seeded = False
+        self.reset()
+
+    # -- state ---------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the initial state of §5: every state zero, ``r = 0``, not
+        seeded, step counter 0 (the ``"first_sample"`` seeding happens at the
+        first finite sample)."""
+        for rt in self._stages.values():
+            rt.reset()
+        self._steps = 0
+        self._seeded = False
+
+    def get_state(self) -> Dict[str, Any]:
+        """The state as a plain dict (format shared with the C++ backend)::
+
+            {"steps": int, "seeded": bool,
+             "a": {"z1": float, "z2": float, "r": float, "hp": [floats]},
+             "b": {...}}
+
+        ``hp`` is the SOS state flattened section by section
+        (``[s0_zi0, s0_zi1, s1_zi0, …]``), empty without adaptation.
+        """
+        return {
+            "steps": int(self._steps),
+            "seeded": bool(self._seeded),
+            "a": self._stages["a"].get_state(),
+            "b": self._stages["b"].get_state(),
+        }
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        """Restore a state produced by :meth:`get_state` (this backend or the
+        C++ one, same configuration).
+
+        Raises :class:`ValueError` naming the key on a missing or unknown
+        key, a wrong type, a wrong ``hp`` length, a non-finite value, a
+        negative ``steps`` or a non-zero ``r`` for a stage without
+        adaptation; the cascade is then left unchanged.
+        """
+        if not isinstance(state, Mapping):
+            raise ValueError(f"state: must be a dict, got {type(state).__name__}")
+        _check_state_keys("", state, ("steps", "seeded", "a", "b"))
+        steps = state["steps"]
+        if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)):
+            raise ValueError(f"steps: must be an integer, got {steps!r}")
+        if steps < 0:
+            raise ValueError(f"steps: must be >= 0, got {steps!r}")
+        seeded = state["seeded"]
+        if not isinstance(seeded, (bool, np.bool_)):
+            raise ValueError(f"seeded: must be a bool, got {seeded!r}")
+
+        parsed = {}
+        for name in ("a", "b"):
+            rt = self._stages[name]
+            sub = state[name]
+            if not isinstance(sub, Mapping):
+                raise ValueError(f"{name}: must be a dict, got {type(sub).__name__}")
+            _check_state_keys(f"{name}.", sub, ("z1", "z2", "r", "hp"))
+            z1 = _finite_float(f"{name}.z1", sub["z1"])
+            z2 = _finite_float(f"{name}.z2", sub["z2"])
+            r = _finite_float(f"{name}.r", sub["r"])
+            hp_list = sub["hp"]
+            if isinstance(hp_list, (str, bytes)) or not hasattr(hp_list, "__len__"):
+                raise ValueError(f"{name}.hp: must be a list of floats, got {hp_list!r}")
+            if len(hp_list) != rt.n_hp():
+                raise ValueError(f"{name}.hp: wrong length {len(hp_list)}, expected {rt.n_hp()} "
+                                 "(2 per second-order section, 0 without adaptation)")
+            hp_vals = [_finite_float(f"{name}.hp[{i}]", v) for i, v in enumerate(hp_list)]
+            if rt.sos is None:
+                if r != 0.0:
+                    raise ValueError(f"{name}.r: must be 0.0 for a stage without adaptation, got {r!r}")
+                zi = None
+            else:
+                zi = np.array(hp_vals, dtype=np.float64).reshape(rt.sos.shape[0], 2)
+            parsed[name] = (z1, z2, r, zi)
+
+        # Everything checked: commit.
+        for name, (z1, z2, r, zi) in parsed.items():
+            rt = self._stages[name]
+            rt.z1, rt.z2, rt.r, rt.zi = z1, z2, r, zi
+        self._steps = int(steps)
+        self._seeded = bool(seeded)
+
+    # -- stepping ------------------------------------------------------------
+    def step(self, y: float) -> Estimate:
+        """Consume one sample ``y_k``; return the §9 row of step ``k``."""
+        y = float(y)
+        h = self._h
+        projector = self.config.projector
+        sa = self._stages["a"]
+        sb = self._stages["b"]
+        k = self._steps
+
+        # §5 "first_sample": seed stage a just before the step that consumes
+        # the first finite sample (z^a = (y_f, 0), HP in the steady state of y_f).
+        if self.config.init == "first_sample" and not self._seeded and math.isfinite(y):
+            sa.z1 = y
+            sa.z2 = 0.0
+            if sa.zi_unit is not None:
+                sa.zi = sa.zi_unit * y
+            self._seeded = True
+
+        u_a = y            # §3: u^a_k = y_k
+        u_b = sa.z2        # §3: u^b_k = z2^a_k, before this step's update
+
+        theta_a, r_a, hp_a = sa.step(u_a, h, projector)
+        theta_b, r_b, hp_b = sb.step(u_b, h, projector)
+
+        self._steps = k + 1
+        return Estimate(
+            t=float(k + 1) * h,       # estimates refer to t_{k+1} = (k+1)·h (§3, §9)
+            y=y,
+            z1_a=sa.z1, z2_a=sa.z2, z1_b=sb.z1, z2_b=sb.z2,
+            theta_a=theta_a, theta_b=theta_b,
+            r_a=r_a, r_b=r_b,
+            hp_a=hp_a, hp_b=hp_b,
+            valid=bool(math.isfinite(u_a) and math.isfinite(u_b)),
+        )
+
+    def process(self, y: Any) -> Trace:
+        """Run :meth:`step` over a 1-D array-like, continuing from the
+        current state; returns the rows as a :class:`Trace`."""
+        arr = np.asarray(y, dtype=np.float64)
+        if arr.ndim != 1:
+            raise ValueError(f"y: must be 1-D, got an array of shape {arr.shape}")
+        return Trace.from_estimates(self.step(v) for v in arr)
+
+
+# ---------------------------------------------------------------------------
+# set_state helpers
+# ---------------------------------------------------------------------------
+
+def _check_state_keys(prefix: str, data: Mapping[str, Any], keys: Tuple[str, ...]) -> None:
+    for key in keys:
+        if key not in data:
+            raise ValueError(f"{prefix}{key}: required key is missing")
+    for key in data:
+        if key not in keys:
+            raise ValueError(f"{prefix}{key}: unknown key; allowed keys: {', '.join(keys)}")
+
+
+def _finite_float(path: str, value: Any) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{path}: must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{path}: must be finite, got {v!r}")
+    return v

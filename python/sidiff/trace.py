@@ -1,0 +1,128 @@
+"""The per-step output of a cascade: the spec §9 CSV columns as NumPy arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Dict, Iterable, Union
+
+import numpy as np
+
+__all__ = ["COLUMNS", "Estimate", "Trace", "write_csv"]
+
+#: Column order of the output CSV (spec §9).
+COLUMNS = ("t", "y", "z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b",
+           "r_a", "r_b", "hp_a", "hp_b", "valid")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The result of one step k: one row of the §9 table.
+
+    ``t = (k+1)·h`` is the time the estimates refer to; ``y`` is the sample
+    consumed; ``z*`` are the states after the step; ``theta_*`` and ``hp_*``
+    are the values used in the step; ``r_*`` is the low-pass state
+    ``r_{k+1}``; ``valid`` is False when the sample was not finite (spec §7).
+    """
+
+    t: float
+    y: float
+    z1_a: float
+    z2_a: float
+    z1_b: float
+    z2_b: float
+    theta_a: float
+    theta_b: float
+    r_a: float
+    r_b: float
+    hp_a: float
+    hp_b: float
+    valid: bool
+
+    @property
+    def position(self) -> float:
+        """Position estimate ``z1^a``."""
+        return self.z1_a
+
+    @property
+    def velocity(self) -> float:
+        """Velocity estimate ``z2^a``."""
+        return self.z2_a
+
+    @property
+    def acceleration(self) -> float:
+        """Acceleration estimate ``z2^b``."""
+        return self.z2_b
+
+
+@dataclass
+class Trace:
+    """Outputs of a run, one array per §9 column (``valid`` is boolean)."""
+
+    t: np.ndarray
+    y: np.ndarray
+    z1_a: np.ndarray
+    z2_a: np.ndarray
+    z1_b: np.ndarray
+    z2_b: np.ndarray
+    theta_a: np.ndarray
+    theta_b: np.ndarray
+    r_a: np.ndarray
+    r_b: np.ndarray
+    hp_a: np.ndarray
+    hp_b: np.ndarray
+    valid: np.ndarray
+
+    @property
+    def position(self) -> np.ndarray:
+        """Position estimate ``z1^a`` (at ``t``)."""
+        return self.z1_a
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Velocity estimate ``z2^a`` (``z1_b`` is the smoothed one)."""
+        return self.z2_a
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        """Acceleration estimate ``z2^b``."""
+        return self.z2_b
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The columns in §9 order."""
+        return {name: getattr(self, name) for name in COLUMNS}
+
+    @classmethod
+    def from_estimates(cls, rows: Iterable[Estimate]) -> "Trace":
+        rows = list(rows)
+        data = {}
+        for f in fields(Estimate):
+            dtype = bool if f.name == "valid" else np.float64
+            data[f.name] = np.array([getattr(r, f.name) for r in rows], dtype=dtype)
+        return cls(**data)
+
+    @classmethod
+    def concatenate(cls, traces: Iterable["Trace"]) -> "Trace":
+        traces = list(traces)
+        return cls(**{name: np.concatenate([getattr(t, name) for t in traces]) for name in COLUMNS})
+
+    def to_csv(self, path: Union[str, Path]) -> None:
+        """Write the §9 CSV (17 significant digits, ``nan``/``inf`` as such)."""
+        write_csv(path, self)
+
+
+def write_csv(path: Union[str, Path], trace: Trace) -> None:
+    """Write ``trace`` as the §9 CSV: header, then one row per step, floats
+    with 17 significant digits so that they read back exactly."""
+    n = len(trace)
+    table = np.empty((n, len(COLUMNS)), dtype=np.float64)
+    for j, name in enumerate(COLUMNS):
+        table[:, j] = getattr(trace, name)
+    fmt = ["%.17g"] * (len(COLUMNS) - 1) + ["%d"]
+    with open(path, "w", encoding="ascii", newline="\n") as fh:
+        fh.write(",".join(COLUMNS) + "\n")
+        if n:
+            np.savetxt(fh, table, fmt=fmt, delimiter=",")

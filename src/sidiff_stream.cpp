@@ -1,0 +1,211 @@
+// sidiff_stream: stream samples from stdin through the cascade, write the
+// spec §9 CSV on stdout. No Python needed; firmware-like use of the library.
+//
+//   sidiff_stream --preset paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv
+//
+// FIELD is a JSON path of spec §9 (h, projector, init, stages.a.alpha,
+// stages.b.adaptation.tau, ...); `stages.X.adaptation=null` switches the
+// adaptation of a stage off, `stages.X.adaptation=on` on (with the preset's
+// or the library's default values). The input has a header and a column `y`,
+// or columns `t,y` (t is ignored). Empty fields, nan, inf, -inf are non-finite
+// samples (spec §7). Bad arguments or input: exit status 2 and one line on stderr.
+#include <sidiff/sidiff.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+[[noreturn]] void fail(const std::string& msg) {
+  std::fprintf(stderr, "sidiff_stream: error: %s\n", msg.c_str());
+  std::exit(2);
+}
+
+double parse_number(const std::string& text, const std::string& what) {
+  const char* s = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s, &end);
+  if (end == s || *end != '\0') fail(what + ": not a number: '" + text + "'");
+  return v;
+}
+
+int parse_int(const std::string& text, const std::string& what) {
+  const double v = parse_number(text, what);
+  if (!(v == std::floor(v)) || std::fabs(v) > 1e9) fail(what + ": not an integer: '" + text + "'");
+  return static_cast<int>(v);
+}
+
+void set_field(sidiff::Config& c, const std::string& key, const std::string& value) {
+  using namespace sidiff;
+  if (key == "h") return void(c.h_s = parse_number(value, key));
+  if (key == "projector") {
+    if (value == "continuous") return void(c.projector = Projector::continuous);
+    if (value == "printed") return void(c.projector = Projector::printed);
+    fail("projector: unknown value '" + value + "'; allowed: continuous, printed");
+  }
+  if (key == "init") {
+    if (value == "first_sample") return void(c.init = Init::first_sample);
+    if (value == "zero") return void(c.init = Init::zero);
+    fail("init: unknown value '" + value + "'; allowed: first_sample, zero");
+  }
+  const std::string pa = "stages.a.", pb = "stages.b.";
+  StageConfig* s = nullptr;
+  std::string rest;
+  if (key.compare(0, pa.size(), pa) == 0) {
+    s = &c.a;
+    rest = key.substr(pa.size());
+  } else if (key.compare(0, pb.size(), pb) == 0) {
+    s = &c.b;
+    rest = key.substr(pb.size());
+  } else {
+    fail(key + ": unknown field");
+  }
+  if (rest == "lambda1") return void(s->lambda1 = parse_number(value, key));
+  if (rest == "lambda2") return void(s->lambda2 = parse_number(value, key));
+  if (rest == "alpha") return void(s->alpha = parse_number(value, key));
+  if (rest == "theta") return void(s->theta = parse_number(value, key));
+  if (rest == "adaptation") {
+    if (value == "null") return void(s->adaptive = false);
+    if (value == "on") return void(s->adaptive = true);
+    fail(key + ": allowed values: null, on");
+  }
+  AdaptationConfig& a = s->adaptation;
+  if (rest == "adaptation.gain") return void(a.gain = parse_number(value, key));
+  if (rest == "adaptation.epsilon") return void(a.epsilon = parse_number(value, key));
+  if (rest == "adaptation.tau") return void(a.tau_s = parse_number(value, key));
+  if (rest == "adaptation.hp_order") return void(a.hp_order = parse_int(value, key));
+  if (rest == "adaptation.hp_cutoff_hz") return void(a.hp_cutoff_hz = parse_number(value, key));
+  if (rest == "adaptation.theta_max") return void(a.theta_max = parse_number(value, key));
+  if (rest == "adaptation.lp") {
+    if (value == "euler") return void(a.lp = LowPass::euler);
+    if (value == "exact") return void(a.lp = LowPass::exact);
+    fail(key + ": unknown value '" + value + "'; allowed: euler, exact");
+  }
+  fail(key + ": unknown field");
+}
+
+std::string trim(const std::string& s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return s.substr(b, e - b);
+}
+
+// A sample field: empty, nan, inf, -inf are non-finite samples (spec §9).
+double parse_sample(const std::string& field, std::size_t line) {
+  const std::string f = trim(field);
+  if (f.empty()) return std::nan("");
+  const char* s = f.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end == s || *end != '\0') fail("input line " + std::to_string(line) + ": not a number: '" + f + "'");
+  return v;
+}
+
+void write_number(std::string& out, double v) {
+  char buf[40];
+  if (std::isnan(v)) {
+    out += "nan";
+    return;
+  }
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  out += buf;
+}
+
+template <class Scalar>
+void run(const sidiff::Config& config, const std::vector<double>& y) {
+  sidiff::Cascade<Scalar> cascade;
+  const sidiff::Validation v = cascade.configure(config);
+  if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
+  std::string out = "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n";
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const sidiff::Estimate<Scalar> e = cascade.step(static_cast<Scalar>(y[k]));
+    const double cols[] = {static_cast<double>(k + 1) * config.h_s,
+                           y[k],
+                           static_cast<double>(e.z1_a),
+                           static_cast<double>(e.z2_a),
+                           static_cast<double>(e.z1_b),
+                           static_cast<double>(e.z2_b),
+                           static_cast<double>(e.theta_a),
+                           static_cast<double>(e.theta_b),
+                           static_cast<double>(e.r_a),
+                           static_cast<double>(e.r_b),
+                           static_cast<double>(e.hp_a),
+                           static_cast<double>(e.hp_b)};
+    for (double c : cols) {
+      write_number(out, c);
+      out += ',';
+    }
+    out += e.valid ? "1\n" : "0\n";
+    if (out.size() > (1u << 16)) {
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      out.clear();
+    }
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sidiff::Config config;
+  bool have_preset = false, use_float = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--preset" && i + 1 < argc) {
+      const std::string name = argv[++i];
+      if (name == "paper-constant") config = sidiff::presets::paper_constant();
+      else if (name == "paper-adaptive") config = sidiff::presets::paper_adaptive();
+      else fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive");
+      have_preset = true;
+    } else if (arg == "--set" && i + 1 < argc) {
+      if (!have_preset) fail("--set must come after --preset");
+      const std::string kv = argv[++i];
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) fail("--set: expected FIELD=VALUE, got '" + kv + "'");
+      set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
+    } else if (arg == "--float") {
+      use_float = true;
+    } else if (arg == "--help" || arg == "-h") {
+      std::puts("usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
+      return 0;
+    } else {
+      fail("unknown or incomplete argument '" + arg + "'");
+    }
+  }
+  if (!have_preset) fail("--preset is required");
+
+  // Read the whole input: header, then one sample per line.
+  std::string line;
+  if (!std::getline(std::cin, line)) fail("input: empty, expected a header 'y' or 't,y'");
+  const std::string header = trim(line);
+  bool two_columns;
+  if (header == "y") two_columns = false;
+  else if (header == "t,y") two_columns = true;
+  else fail("input: header must be 'y' or 't,y', got '" + header + "'");
+  std::vector<double> y;
+  std::size_t number = 1;
+  while (std::getline(std::cin, line)) {
+    ++number;
+    if (two_columns) {
+      const std::size_t comma = line.find(',');
+      if (comma == std::string::npos || line.find(',', comma + 1) != std::string::npos)
+        fail("input line " + std::to_string(number) + ": expected two fields 't,y'");
+      y.push_back(parse_sample(line.substr(comma + 1), number));
+    } else {
+      if (line.find(',') != std::string::npos)
+        fail("input line " + std::to_string(number) + ": expected one field 'y'");
+      y.push_back(parse_sample(line, number));
+    }
+  }
+  if (use_float) run<float>(config, y);
+  else run<double>(config, y);
+  return 0;
+}

@@ -1,0 +1,228 @@
+// The cascade (spec §3, §5, §7): step order, initialisation, bad samples,
+// state save/restore, and accuracy on signals with known derivatives.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sidiff/sidiff.hpp>
+#include <vector>
+
+using namespace sidiff;
+
+namespace {
+
+template <class S>
+std::vector<S> noisy_sine(int n, double h, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> d(0.0, noise);
+  std::vector<S> y(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) y[static_cast<std::size_t>(k)] = static_cast<S>(0.04 * std::sin(0.15 * k * h) + d(rng));
+  return y;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("stage b consumes z2^a from before the step (synchronous cascade)", "[cascade]", double, float) {
+  using S = TestType;
+  Cascade<S> c(presets::paper_constant());
+  // Mirror the cascade with two free stages.
+  Stage<S> a(StageParams<S>::from(c.config().a, 0.2, Projector::continuous));
+  Stage<S> b(StageParams<S>::from(c.config().b, 0.2, Projector::continuous));
+  const auto y = noisy_sine<S>(200, 0.2, 1e-4, 1);
+  a.set(y[0], S(0));
+  for (S v : y) {
+    const S ub = a.z2();
+    a.update(v, S(0.5));
+    b.update(ub, S(0.5));
+    const Estimate<S> e = c.step(v);
+    REQUIRE(e.z1_a == a.z1());
+    REQUIRE(e.z2_a == a.z2());
+    REQUIRE(e.z1_b == b.z1());
+    REQUIRE(e.z2_b == b.z2());
+    REQUIRE(e.theta_a == S(0.5));
+    REQUIRE(e.r_a == S(0));
+    REQUIRE(e.hp_b == S(0));
+  }
+}
+
+TEMPLATE_TEST_CASE("first_sample init: an offset makes no transient", "[cascade]", double, float) {
+  using S = TestType;
+  Cascade<S> c(presets::paper_adaptive());
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  // Leading bad samples: prediction from the zero state, not seeded yet.
+  for (int k = 0; k < 3; ++k) {
+    const Estimate<S> e = c.step(nan);
+    CHECK_FALSE(e.valid);
+    CHECK(e.z1_a == S(0));
+  }
+  CHECK_FALSE(c.seeded());
+  for (int k = 0; k < 100; ++k) {
+    const Estimate<S> e = c.step(S(3.5));
+    CHECK(e.valid);
+    CHECK(e.z1_a == S(3.5));
+    CHECK(e.z2_a == S(0));
+    CHECK(e.z2_b == S(0));
+    // HP of a constant from its steady state: rounding only (input 3.5).
+    CHECK(std::fabs(e.hp_a) < (std::is_same<S, float>::value ? 1e-5 : 1e-13));
+  }
+  CHECK(c.seeded());
+}
+
+TEST_CASE("zero init: the offset is a step seen by both stages", "[cascade]") {
+  Config cfg = presets::paper_adaptive();
+  cfg.init = Init::zero;
+  Cascade<double> c(cfg);
+  const Estimate<double> e = c.step(3.5);
+  CHECK(e.z1_a != 3.5);
+  CHECK(std::fabs(e.hp_a) > 0.1);
+  CHECK_FALSE(c.seeded());
+}
+
+TEMPLATE_TEST_CASE("non-finite samples: predict, hold HP/LP/theta, resume (spec §7)", "[cascade]", double, float) {
+  using S = TestType;
+  Cascade<S> c(presets::paper_adaptive());
+  const auto y = noisy_sine<S>(300, 0.2, 1e-3, 2);
+  for (int k = 0; k < 200; ++k) c.step(y[static_cast<std::size_t>(k)]);
+  const CascadeState<S> before = c.state();
+  const S theta_before = Cascade<S>(c).step(y[200]).theta_a;  // θ of the held r (copy steps once)
+  for (S bad : {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
+                -std::numeric_limits<S>::infinity()}) {
+    const CascadeState<S> s0 = c.state();
+    const Estimate<S> e = c.step(bad);
+    const CascadeState<S> s1 = c.state();
+    CHECK_FALSE(e.valid);
+    CHECK(e.hp_a == S(0));
+    CHECK(e.theta_a == theta_before);
+    CHECK(s1.a.z1 == s0.a.z1 + S(0.2) * s0.a.z2);  // prediction
+    CHECK(s1.a.z2 == s0.a.z2);
+    CHECK(s1.a.r == s0.a.r);                        // LP held
+    CHECK(s1.a.hp == s0.a.hp);                      // HP held
+    CHECK(e.r_a == s0.a.r);
+    CHECK(std::isfinite(e.z2_b));
+  }
+  CHECK(c.state().a.r == before.a.r);
+  // Stage b proceeds normally: its input z2^a is finite.
+  CHECK(c.state().b.hp != before.b.hp);
+  const Estimate<S> e = c.step(y[200]);
+  CHECK(e.valid);
+  CHECK(e.hp_a != S(0));
+}
+
+TEMPLATE_TEST_CASE("state save/restore continues bit for bit", "[cascade]", double, float) {
+  using S = TestType;
+  for (const Config& cfg : {presets::paper_adaptive(), presets::paper_constant()}) {
+    auto y = noisy_sine<S>(2000, 0.2, 1e-3, 3);
+    for (int k = 500; k < 520; ++k) y[static_cast<std::size_t>(k)] = std::numeric_limits<S>::quiet_NaN();
+    Cascade<S> whole(cfg);
+    std::vector<Estimate<S>> ref(y.size());
+    whole.process(y.data(), y.size(), ref.data());
+    for (std::size_t k : {std::size_t(0), std::size_t(1), std::size_t(510), std::size_t(1234)}) {
+      Cascade<S> first(cfg);
+      for (std::size_t i = 0; i < k; ++i) first.step(y[i]);
+      Cascade<S> second(cfg);
+      REQUIRE(second.set_state(first.state()).ok());
+      CHECK(second.state() == first.state());
+      for (std::size_t i = k; i < y.size(); ++i) {
+        const Estimate<S> e = second.step(y[i]);
+        REQUIRE(e.z1_a == ref[i].z1_a);
+        REQUIRE(e.z2_a == ref[i].z2_a);
+        REQUIRE(e.z1_b == ref[i].z1_b);
+        REQUIRE(e.z2_b == ref[i].z2_b);
+        REQUIRE(e.theta_b == ref[i].theta_b);
+        REQUIRE(e.r_b == ref[i].r_b);
+      }
+      CHECK(second.state() == whole.state());
+    }
+  }
+}
+
+TEST_CASE("set_state rejects non-finite values and changes nothing", "[cascade]") {
+  Cascade<double> c(presets::paper_adaptive());
+  for (int k = 0; k < 50; ++k) c.step(0.001 * k);
+  const CascadeState<double> good = c.state();
+  CascadeState<double> bad = good;
+  bad.b.hp[3] = std::numeric_limits<double>::infinity();
+  const Validation v = c.set_state(bad);
+  CHECK(v.status == Status::invalid_state);
+  CHECK(v.where == Where::stage_b);
+  CHECK(c.state() == good);
+  bad = good;
+  bad.a.r = -1.0;
+  CHECK(c.set_state(bad).status == Status::invalid_state);
+  CHECK(c.state() == good);
+}
+
+TEST_CASE("reset and reset(y0)", "[cascade]") {
+  Cascade<double> c(presets::paper_adaptive());
+  const auto y = noisy_sine<double>(100, 0.2, 1e-3, 4);
+  std::vector<Estimate<double>> a(y.size()), b(y.size());
+  c.process(y.data(), y.size(), a.data());
+  c.reset();
+  CHECK(c.steps() == 0);
+  CHECK_FALSE(c.seeded());
+  c.process(y.data(), y.size(), b.data());
+  for (std::size_t i = 0; i < y.size(); ++i) CHECK(a[i].z2_b == b[i].z2_b);
+  c.reset(y[0]);  // seeding by hand equals seeding by the first sample
+  CHECK(c.seeded());
+  for (std::size_t i = 0; i < y.size(); ++i) CHECK(c.step(y[i]).z2_b == a[i].z2_b);
+}
+
+TEMPLATE_TEST_CASE("constant in, zero derivative out; ramp in, slope out", "[cascade]", double, float) {
+  using S = TestType;
+  Config cfg = presets::paper_constant();
+  cfg.h_s = 0.01;
+  Cascade<S> c(cfg);
+  Estimate<S> e;
+  for (int k = 0; k < 5000; ++k) e = c.step(S(0.3) + S(0.02) * static_cast<S>(k) * S(0.01));
+  // A ramp is tracked exactly by the semi-implicit scheme once converged:
+  // z2^a → slope, z2^b → 0 (float: 24-bit rounding of the 0.3 offset dominates).
+  const double tol = std::is_same<S, float>::value ? 2e-4 : 1e-9;
+  CHECK(std::fabs(static_cast<double>(e.z2_a) - 0.02) < tol);
+  CHECK(std::fabs(static_cast<double>(e.z1_b) - 0.02) < tol);
+  CHECK(std::fabs(static_cast<double>(e.z2_b)) < 10 * tol);
+}
+
+TEST_CASE("random finite input never gives a non-finite state", "[cascade]") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1e3, 1e3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    Config cfg = presets::paper_adaptive();
+    cfg.a.alpha = 0.99 * unit(rng);
+    cfg.b.alpha = 0.99 * unit(rng);
+    cfg.projector = trial % 2 ? Projector::printed : Projector::continuous;
+    cfg.a.adaptation.theta_max = 0.01 + 0.99 * unit(rng);
+    cfg.a.adaptation.lp = trial % 3 ? LowPass::euler : LowPass::exact;
+    Cascade<double> c(cfg);
+    for (int k = 0; k < 2000; ++k) {
+      const Estimate<double> e = c.step(u(rng) * (k % 7 == 0 ? 1.0 : 1e-3));
+      REQUIRE(std::isfinite(e.z1_a));
+      REQUIRE(std::isfinite(e.z2_a));
+      REQUIRE(std::isfinite(e.z1_b));
+      REQUIRE(std::isfinite(e.z2_b));
+      REQUIRE(e.theta_a >= 0.0);
+      REQUIRE(e.theta_a <= cfg.a.adaptation.theta_max);
+    }
+  }
+}
+
+TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
+  // Paper signal, adaptive preset, 1000 steps (200 s). Bound: float rounds
+  // each input and parameter to 2^-24 relative; the cascade is stable, so the
+  // difference stays a modest multiple of eps_f times the signal scale. Over
+  // the run we observed |Δz2^a| ~ 1e-7 m/s (signal 6e-3 m/s); we require
+  // 1e-5 absolute, i.e. < 0.2 % of the velocity amplitude and ~1e-3 of the
+  // acceleration amplitude bound below.
+  Cascade<double> d(presets::paper_adaptive());
+  Cascade<float> f(presets::paper_adaptive());
+  const auto yd = noisy_sine<double>(1000, 0.2, 2e-6, 6);
+  double worst_v = 0, worst_a = 0;
+  for (double v : yd) {
+    const auto ed = d.step(v);
+    const auto ef = f.step(static_cast<float>(v));
+    worst_v = std::fmax(worst_v, std::fabs(ed.z2_a - static_cast<double>(ef.z2_a)));
+    worst_a = std::fmax(worst_a, std::fabs(ed.z2_b - static_cast<double>(ef.z2_b)));
+  }
+  CHECK(worst_v < 1e-5);
+  CHECK(worst_a < 1e-5);
+}

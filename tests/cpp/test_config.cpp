@@ -1,0 +1,160 @@
+// Validation (spec §6): every rule has its own status and names its field.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <sidiff/sidiff.hpp>
+#include <string>
+
+using namespace sidiff;
+
+namespace {
+
+struct Rule {
+  const char* name;
+  std::function<void(Config&)> breaks;
+  Status status;
+  const char* field;
+};
+
+const double inf = std::numeric_limits<double>::infinity();
+const double qnan = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+TEST_CASE("presets hold the paper's values (Section V.A)", "[config]") {
+  const Config c = presets::paper_constant();
+  CHECK(c.h_s == 0.2);
+  CHECK(c.a.lambda1 == 1.5);
+  CHECK(c.a.lambda2 == 0.625);
+  CHECK(c.b.lambda1 == 1.5);
+  CHECK(c.b.lambda2 == 0.625);
+  CHECK(c.a.alpha == 0.75);
+  CHECK(c.b.alpha == 0.7);
+  CHECK(c.a.theta == 0.5);
+  CHECK(c.b.theta == 0.5);
+  CHECK_FALSE(c.a.adaptive);
+  CHECK_FALSE(c.b.adaptive);
+  CHECK(c.projector == Projector::continuous);
+  CHECK(c.init == Init::first_sample);
+  const Config d = presets::paper_adaptive();
+  CHECK(d.a.adaptive);
+  CHECK(d.b.adaptive);
+  CHECK(d.a.adaptation.gain == 2.44);
+  CHECK(d.b.adaptation.gain == 2.6);
+  for (const AdaptationConfig& a : {d.a.adaptation, d.b.adaptation}) {
+    CHECK(a.epsilon == 1e-3);
+    CHECK(a.tau_s == 0.2);
+    CHECK(a.hp_order == 4);
+    CHECK(a.hp_cutoff_hz == 1.0);
+    CHECK(a.lp == LowPass::euler);
+    CHECK(a.theta_max == 1.0);
+  }
+  CHECK(validate(c).ok());
+  CHECK(validate(d).ok());
+}
+
+TEST_CASE("every rule of spec §6 gives its own status naming the field", "[config]") {
+  const std::vector<Rule> rules = {
+      {"h <= 0", [](Config& c) { c.h_s = 0.0; }, Status::invalid_h, "h"},
+      {"h inf", [](Config& c) { c.h_s = inf; }, Status::invalid_h, "h"},
+      {"h nan", [](Config& c) { c.h_s = qnan; }, Status::invalid_h, "h"},
+      {"projector", [](Config& c) { c.projector = static_cast<Projector>(7); }, Status::invalid_projector, "projector"},
+      {"init", [](Config& c) { c.init = static_cast<Init>(-1); }, Status::invalid_init, "init"},
+      {"lambda1", [](Config& c) { c.a.lambda1 = 0.0; }, Status::invalid_lambda1, "stages.a.lambda1"},
+      {"lambda1 nan", [](Config& c) { c.b.lambda1 = qnan; }, Status::invalid_lambda1, "stages.b.lambda1"},
+      {"lambda2", [](Config& c) { c.b.lambda2 = -1.0; }, Status::invalid_lambda2, "stages.b.lambda2"},
+      {"alpha = 1", [](Config& c) { c.a.alpha = 1.0; }, Status::invalid_alpha, "stages.a.alpha"},
+      {"alpha < 0", [](Config& c) { c.b.alpha = -0.1; }, Status::invalid_alpha, "stages.b.alpha"},
+      {"theta > 1", [](Config& c) { c.a.theta = 1.5; }, Status::invalid_theta, "stages.a.theta"},
+      {"theta < 0 (adaptive)", [](Config& c) { c.b.theta = -0.5; }, Status::invalid_theta, "stages.b.theta"},
+      {"gain", [](Config& c) { c.a.adaptation.gain = 0.0; }, Status::invalid_gain, "stages.a.adaptation.gain"},
+      {"epsilon", [](Config& c) { c.b.adaptation.epsilon = 0.0; }, Status::invalid_epsilon,
+       "stages.b.adaptation.epsilon"},
+      {"tau", [](Config& c) { c.a.adaptation.tau_s = -0.2; }, Status::invalid_tau, "stages.a.adaptation.tau"},
+      {"hp_order 0", [](Config& c) { c.a.adaptation.hp_order = 0; }, Status::invalid_hp_order,
+       "stages.a.adaptation.hp_order"},
+      {"hp_order 9", [](Config& c) { c.b.adaptation.hp_order = 9; }, Status::invalid_hp_order,
+       "stages.b.adaptation.hp_order"},
+      {"cutoff 0", [](Config& c) { c.a.adaptation.hp_cutoff_hz = 0.0; }, Status::invalid_hp_cutoff,
+       "stages.a.adaptation.hp_cutoff_hz"},
+      {"cutoff at Nyquist", [](Config& c) { c.b.adaptation.hp_cutoff_hz = 2.5; }, Status::invalid_hp_cutoff,
+       "stages.b.adaptation.hp_cutoff_hz"},
+      {"lp", [](Config& c) { c.a.adaptation.lp = static_cast<LowPass>(3); }, Status::invalid_lp,
+       "stages.a.adaptation.lp"},
+      {"theta_max 0", [](Config& c) { c.a.adaptation.theta_max = 0.0; }, Status::invalid_theta_max,
+       "stages.a.adaptation.theta_max"},
+      {"theta_max > 1", [](Config& c) { c.b.adaptation.theta_max = 1.01; }, Status::invalid_theta_max,
+       "stages.b.adaptation.theta_max"},
+      {"euler h > tau", [](Config& c) { c.b.adaptation.tau_s = 0.1; }, Status::euler_needs_h_le_tau,
+       "stages.b.adaptation.tau"},
+  };
+  for (const Rule& r : rules) {
+    INFO(r.name);
+    Config c = presets::paper_adaptive();
+    r.breaks(c);
+    const Validation v = validate(c);
+    CHECK(v.status == r.status);
+    CHECK(std::string(v.field()) == r.field);
+    CHECK(std::strlen(v.range()) > 0);
+    CHECK_THROWS_AS(validate_or_throw(c), ConfigError);
+    Cascade<double> cascade;
+    CHECK(cascade.configure(c).status == r.status);
+    CHECK_THROWS_AS(Cascade<double>(c), ConfigError);
+  }
+}
+
+TEST_CASE("rules that only apply with adaptation", "[config]") {
+  Config c = presets::paper_constant();
+  c.a.adaptation.gain = -1.0;  // ignored: stage a is not adaptive
+  c.b.adaptation.tau_s = 0.01;
+  CHECK(validate(c).ok());
+  Config e = presets::paper_adaptive();
+  e.a.adaptation.lp = LowPass::exact;
+  e.a.adaptation.tau_s = 0.01;  // exact low-pass: any tau > 0
+  CHECK(validate(e).ok());
+  e.a.adaptation.lp = LowPass::euler;
+  CHECK(validate(e).status == Status::euler_needs_h_le_tau);
+  e.a.adaptation.tau_s = e.h_s;  // h = tau is allowed (the paper's case)
+  CHECK(validate(e).ok());
+}
+
+TEST_CASE("boundaries of the ranges", "[config]") {
+  Config c = presets::paper_adaptive();
+  c.a.alpha = 0.0;
+  c.a.theta = 0.0;
+  c.b.theta = 1.0;
+  c.a.adaptation.theta_max = 1e-9;
+  c.b.adaptation.hp_order = 8;
+  c.a.adaptation.hp_order = 1;
+  c.b.adaptation.hp_cutoff_hz = std::nextafter(2.5, 0.0);
+  CHECK(validate(c).ok());
+}
+
+TEST_CASE("an invalid configuration leaves the cascade unchanged", "[config]") {
+  Cascade<double> c(presets::paper_adaptive());
+  for (int k = 0; k < 10; ++k) c.step(0.01 * k);
+  const CascadeState<double> before = c.state();
+  Config bad = presets::paper_adaptive();
+  bad.a.alpha = 2.0;
+  CHECK(c.configure(bad).status == Status::invalid_alpha);
+  CHECK(c.state() == before);
+  CHECK(c.config().a.alpha == 0.75);
+}
+
+TEST_CASE("float cascades reject values that vanish in float", "[config]") {
+  Config c = presets::paper_constant();
+  c.h_s = 1e-50;  // valid in double, 0 in float
+  CHECK(validate(c).ok());
+  CHECK(validate_for<float>(c).status == Status::invalid_h);
+  Cascade<float> f;
+  CHECK(f.configure(c).status == Status::invalid_h);
+}
+
+TEST_CASE("status strings", "[config]") {
+  CHECK(std::string(to_string(Status::ok)) == "ok");
+  CHECK(std::string(to_string(Status::invalid_hp_cutoff)) == "invalid_hp_cutoff");
+  CHECK(static_cast<int>(Status::euler_needs_h_le_tau) == 15);
+  CHECK(std::string(range_text(Status::invalid_alpha)) == "[0, 1)");
+}
