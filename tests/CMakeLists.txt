@@ -34,10 +34,12 @@ add_test(NAME realtime.no_exceptions COMMAND test_no_exceptions)
 # tests/data/README.md), checked through the sidiff_stream program.
 add_executable(golden_compare cpp/golden_compare.cpp)
 target_compile_options(golden_compare PRIVATE ${SIDIFF_WARNINGS})
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/manifest.txt)
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/manifest.txt SIDIFF_GOLDEN REGEX "^[^#]")
 foreach(line IN LISTS SIDIFF_GOLDEN)
-  string(REGEX MATCH "^[^ ]+" name "${line}")
-  string(REGEX REPLACE "^[^ ]+ *" "" args "${line}")
+  string(REGEX MATCH "^([^ ]+) +(.*)$" _match "${line}")
+  set(name "${CMAKE_MATCH_1}")
+  set(args "${CMAKE_MATCH_2}")
   add_test(NAME golden.${name}
     COMMAND ${CMAKE_COMMAND}
       -DSTREAM=$<TARGET_FILE:sidiff_stream>
@@ -51,7 +53,7 @@ endforeach()
 
 # Python tests, one ctest entry per file so that ctest -j runs them in parallel.
 if(SIDIFF_BUILD_PYTHON)
-  file(GLOB SIDIFF_PYTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  file(GLOB SIDIFF_PYTESTS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
   foreach(f IN LISTS SIDIFF_PYTESTS)
     add_test(NAME pytest.${f}
       COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${f}

@@ -167,19 +167,23 @@ TEST_CASE("reset and reset(y0)", "[cascade]") {
   for (std::size_t i = 0; i < y.size(); ++i) CHECK(c.step(y[i]).z2_b == a[i].z2_b);
 }
 
-TEMPLATE_TEST_CASE("constant in, zero derivative out; ramp in, slope out", "[cascade]", double, float) {
+TEMPLATE_TEST_CASE("a ramp in gives its slope out and zero acceleration", "[cascade]", double, float) {
   using S = TestType;
   Config cfg = presets::paper_constant();
   cfg.h_s = 0.01;
   Cascade<S> c(cfg);
   Estimate<S> e;
   for (int k = 0; k < 5000; ++k) e = c.step(S(0.3) + S(0.02) * static_cast<S>(k) * S(0.01));
-  // A ramp is tracked exactly by the semi-implicit scheme once converged:
-  // z2^a → slope, z2^b → 0 (float: 24-bit rounding of the 0.3 offset dominates).
-  const double tol = std::is_same<S, float>::value ? 2e-4 : 1e-9;
-  CHECK(std::fabs(static_cast<double>(e.z2_a) - 0.02) < tol);
-  CHECK(std::fabs(static_cast<double>(e.z1_b) - 0.02) < tol);
-  CHECK(std::fabs(static_cast<double>(e.z2_b)) < 10 * tol);
+  // A ramp is a fixed point of the scheme: z2^a → slope, z2^b → 0. With
+  // θ = 0.5 the convergence is asymptotic (Section IV.A); after 50 s the
+  // velocity error is below 1e-9 and the acceleration decays more slowly
+  // (stage b sees stage a's converging output): 1e-6 is 5e-5 of the slope.
+  // float: 24-bit rounding of the 0.3..1.3 ramp (6e-8 per sample, divided by
+  // h = 0.01) dominates.
+  const bool f = std::is_same<S, float>::value;
+  CHECK(std::fabs(static_cast<double>(e.z2_a) - 0.02) < (f ? 2e-4 : 1e-9));
+  CHECK(std::fabs(static_cast<double>(e.z1_b) - 0.02) < (f ? 2e-4 : 1e-9));
+  CHECK(std::fabs(static_cast<double>(e.z2_b)) < (f ? 2e-3 : 1e-6));
 }
 
 TEST_CASE("random finite input never gives a non-finite state", "[cascade]") {

@@ -1,0 +1,153 @@
+"""Scenarios shared by the golden tests: the live comparison of the C++
+backend with the NumPy reference (tests/python/test_golden_live.py) and the
+committed golden files (generate_golden.py, checked by ctest through
+sidiff_stream).
+
+A scenario is a preset plus overrides written as sidiff_stream's
+``--set FIELD=VALUE`` arguments, and a generated input signal.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from typing import List, Tuple
+
+import numpy as np
+
+from sidiff.config import Config, preset
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    preset: str
+    sets: Tuple[str, ...] = ()
+    n: int = 2000
+    signal: str = "paper"          # paper | multisine | accel_steps
+    noise: float = 2e-6            # white Gaussian noise std
+    quantisation: float = 0.0
+    offset: float = 0.0
+    bad: Tuple[Tuple[int, int, str], ...] = ()   # (start, length, "nan"|"inf"|"-inf"|"mix")
+    seed: int = 0
+    golden: bool = False           # also a committed golden file
+    golden_rows: int = 600         # rows kept in the committed file
+
+    def config(self) -> Config:
+        return apply_sets(preset(self.preset), self.sets)
+
+    def stream_args(self) -> List[str]:
+        args = ["--preset", self.preset]
+        for s in self.sets:
+            args += ["--set", s]
+        return args
+
+    def samples(self, n: int = 0) -> np.ndarray:
+        n = n or self.n
+        h = self.config().h
+        t = np.arange(n) * h
+        rng = np.random.default_rng(self.seed)
+        if self.signal == "paper":
+            x = 0.04 * np.sin(0.15 * t)
+        elif self.signal == "multisine":
+            x = 0.02 * np.sin(2.0 * t) + 0.005 * np.sin(11.0 * t + 0.3) + 0.001 * np.sin(40.0 * t)
+        elif self.signal == "accel_steps":
+            # Piecewise-constant acceleration: integrate twice.
+            acc = np.where((t // 2.0) % 2 == 0, 0.5, -0.5)
+            v = np.cumsum(acc) * h
+            x = np.cumsum(v) * h
+        else:
+            raise ValueError(self.signal)
+        y = x + self.offset + rng.normal(0.0, self.noise, n)
+        if self.quantisation > 0:
+            y = self.quantisation * np.round(y / self.quantisation)
+        for start, length, kind in self.bad:
+            for k in range(start, min(start + length, n)):
+                if kind == "mix":
+                    y[k] = (np.nan, np.inf, -np.inf)[k % 3]
+                else:
+                    y[k] = float(kind)
+        return y
+
+
+def apply_sets(config: Config, sets) -> Config:
+    """Apply ``FIELD=VALUE`` overrides (sidiff_stream's --set syntax)."""
+    d = copy.deepcopy(config.to_dict())
+    for item in sets:
+        key, value = item.split("=", 1)
+        path = key.split(".")
+        node = d
+        for p in path[:-1]:
+            node = node[p]
+        leaf = path[-1]
+        if leaf == "adaptation":
+            if value != "null":
+                raise ValueError("only adaptation=null is supported here")
+            node[leaf] = None
+        elif leaf in ("projector", "init", "lp"):
+            node[leaf] = value
+        elif leaf == "hp_order":
+            node[leaf] = int(value)
+        else:
+            node[leaf] = float(value)
+    return Config.from_dict(d)
+
+
+SCENARIOS: List[Scenario] = [
+    Scenario("paper_constant", "paper-constant", golden=True),
+    Scenario("paper_adaptive", "paper-adaptive", golden=True),
+    Scenario("paper_adaptive_noisy_long", "paper-adaptive", n=10000, noise=1e-4, quantisation=1e-5),
+    Scenario("printed_constant", "paper-constant", ("projector=printed",), noise=1e-4, golden=True),
+    Scenario("printed_adaptive", "paper-adaptive", ("projector=printed",), noise=1e-4),
+    Scenario("zero_init_constant", "paper-constant", ("init=zero",), offset=0.5, golden=True),
+    Scenario("zero_init_adaptive", "paper-adaptive", ("init=zero",), offset=0.5),
+    Scenario("lp_exact", "paper-adaptive",
+             ("stages.a.adaptation.lp=exact", "stages.b.adaptation.lp=exact",
+              "stages.a.adaptation.tau=0.5", "stages.b.adaptation.tau=1.5"), noise=1e-4, golden=True),
+    Scenario("lp_exact_tau_below_h", "paper-adaptive",
+             ("stages.a.adaptation.lp=exact", "stages.b.adaptation.lp=exact",
+              "stages.a.adaptation.tau=0.05", "stages.b.adaptation.tau=0.01"), noise=1e-4),
+    Scenario("alpha_zero", "paper-constant", ("h=0.01", "stages.a.alpha=0", "stages.b.alpha=0"),
+             signal="multisine", noise=1e-5),
+    Scenario("alpha_below_half", "paper-adaptive",
+             ("h=0.01", "stages.a.alpha=0.3", "stages.b.alpha=0.4",
+              "stages.a.adaptation.tau=0.05", "stages.b.adaptation.tau=0.05"),
+             signal="multisine", noise=1e-5, golden=True),
+    Scenario("alpha_high", "paper-adaptive", ("stages.a.alpha=0.95", "stages.b.alpha=0.9"), noise=1e-4),
+    Scenario("super_twisting", "paper-constant",
+             ("h=0.01", "stages.a.alpha=0.5", "stages.b.alpha=0.5", "stages.a.lambda1=3",
+              "stages.a.lambda2=4", "stages.b.lambda1=3", "stages.b.lambda2=4"), signal="multisine"),
+    Scenario("h_1ms_adaptive_long", "paper-adaptive",
+             ("h=0.001", "stages.a.adaptation.hp_cutoff_hz=20", "stages.b.adaptation.hp_cutoff_hz=20",
+              "stages.a.adaptation.tau=0.02", "stages.b.adaptation.tau=0.02",
+              "stages.a.lambda1=20", "stages.a.lambda2=100", "stages.b.lambda1=20", "stages.b.lambda2=100"),
+             n=10000, signal="multisine", noise=1e-5, golden=True),
+    Scenario("h_1ms_theta_zero", "paper-constant",
+             ("h=0.001", "stages.a.theta=0", "stages.b.theta=0"), n=10000, signal="multisine", noise=1e-6),
+    Scenario("theta_one_and_high", "paper-constant", ("h=0.02", "stages.a.theta=0.9", "stages.b.theta=1"),
+             signal="multisine", noise=1e-5),
+    Scenario("nan_bursts_adaptive", "paper-adaptive", noise=1e-4,
+             bad=((100, 5, "nan"), (400, 30, "nan"), (1500, 1, "nan")), golden=True),
+    Scenario("inf_bursts_printed", "paper-constant", ("projector=printed",), noise=1e-4,
+             bad=((50, 3, "inf"), (300, 4, "-inf"), (500, 9, "mix")), golden=True),
+    Scenario("leading_nans", "paper-adaptive", offset=0.1, bad=((0, 7, "nan"),), golden=True),
+    Scenario("hp_orders_1_8", "paper-adaptive",
+             ("h=0.01", "stages.a.adaptation.hp_order=1", "stages.b.adaptation.hp_order=8",
+              "stages.a.adaptation.hp_cutoff_hz=2", "stages.b.adaptation.hp_cutoff_hz=5",
+              "stages.a.adaptation.tau=0.05", "stages.b.adaptation.tau=0.05"),
+             signal="multisine", noise=1e-4, golden=True),
+    Scenario("hp_orders_3_5_theta_max", "paper-adaptive",
+             ("h=0.05", "stages.a.adaptation.hp_order=3", "stages.b.adaptation.hp_order=5",
+              "stages.a.adaptation.hp_cutoff_hz=3", "stages.b.adaptation.hp_cutoff_hz=7",
+              "stages.a.adaptation.theta_max=0.8", "stages.b.adaptation.theta_max=0.6"),
+             signal="multisine", noise=1e-3),
+    Scenario("large_gains_accel_steps", "paper-constant",
+             ("h=0.01", "stages.a.lambda1=10", "stages.a.lambda2=50", "stages.b.lambda1=10",
+              "stages.b.lambda2=50", "stages.a.theta=0.2"), n=4000, signal="accel_steps", noise=1e-5),
+    Scenario("mixed_adaptive_a_constant_b", "paper-adaptive", ("stages.b.adaptation=null",), noise=1e-4),
+    Scenario("long_noisy_h5ms", "paper-adaptive",
+             ("h=0.005", "stages.a.adaptation.hp_cutoff_hz=10", "stages.b.adaptation.hp_cutoff_hz=10",
+              "stages.a.adaptation.lp=exact", "stages.b.adaptation.lp=exact",
+              "stages.a.adaptation.theta_max=0.9", "stages.b.adaptation.theta_max=0.9"),
+             n=20000, signal="multisine", noise=1e-3, bad=((5000, 50, "mix"),)),
+]

@@ -1,0 +1,7 @@
+"""Shared test set-up: make tests/data importable (scenarios.py)."""
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests" / "data"))
