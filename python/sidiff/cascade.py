@@ -22,9 +22,13 @@ _INIT = {"first_sample": _core.Init.first_sample, "zero": _core.Init.zero}
 _LP = {"euler": _core.LowPass.euler, "exact": _core.LowPass.exact}
 
 
-def to_core_config(config: Config) -> "_core.Config":
-    """Convert a validated :class:`Config` into the C++ aggregate."""
-    config.validate()
+def to_core_config(config: Config, validate: bool = True) -> "_core.Config":
+    """Convert a :class:`Config` into the C++ aggregate.
+
+    With ``validate=False`` the values are copied as they are, so that the C++
+    validator (``_core.validate``) can be exercised on invalid ones."""
+    if validate:
+        config.validate()
     core = _core.Config()
     core.h_s = float(config.h)
     core.projector = _PROJECTOR[config.projector]

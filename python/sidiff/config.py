@@ -321,9 +321,11 @@ def _check_keys(prefix: str, data: Mapping[str, Any], required: tuple, optional:
             raise ConfigError(f"{prefix}{key}", "required key is missing")
 
 
-def _number(path: str, value: Any) -> float:
+def _number(path: str, value: Any) -> Any:
+    """A JSON number as float; anything else is passed on unchanged so that
+    ``validate()`` reports it with the field's allowed range."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(path, f"must be a number, got {value!r}")
+        return value
     return float(value)
 
 
@@ -335,7 +337,7 @@ def _string(path: str, value: Any) -> str:
 
 def _integer(path: str, value: Any) -> int:
     if isinstance(value, bool):
-        raise ConfigError(path, f"must be an integer, got {value!r}")
+        raise ConfigError(path, f"must be an integer in {{1, ..., 8}}, got {value!r}")
     if isinstance(value, int):
         return value
     if isinstance(value, float) and value.is_integer():

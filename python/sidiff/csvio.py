@@ -19,6 +19,9 @@ def _sample(field: str, line_no: int) -> float:
     text = field.strip()
     if text == "":
         return math.nan  # an empty field is a non-finite sample (spec §7)
+    if "_" in text or not text.isascii():
+        # float() also reads "1_0" as 10 and non-ASCII digits: not CSV numbers
+        raise InputError(f"input line {line_no}: not a number: {text!r}")
     try:
         return float(text)
     except ValueError:

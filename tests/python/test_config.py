@@ -1,0 +1,565 @@
+"""Tests of the Python configuration (python/sidiff/config.py) against
+shared/spec.md §6 (validation), §8 (presets) and §9 (JSON schema), and of its
+agreement with the C++ validator (include/sidiff/config.hpp via sidiff._core).
+
+Run: cd /work/main && PYTHONPATH=python /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python/test_config.py
+
+All comparisons are exact: configuration values are copied, never computed,
+so no tolerance is needed anywhere in this file.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import pytest
+
+import sidiff
+from sidiff import _core
+from sidiff.cascade import to_core_config
+from sidiff.config import Adaptation, Config, ConfigError, Stage, Stages, preset
+
+# The JSON example of spec §9, copied verbatim.
+SPEC_EXAMPLE_JSON = """
+{
+  "h": 0.2,
+  "projector": "continuous",
+  "init": "first_sample",
+  "stages": {
+    "a": {"lambda1": 1.5, "lambda2": 0.625, "alpha": 0.75, "theta": 0.5,
+          "adaptation": {"gain": 2.44, "epsilon": 0.001, "tau": 0.2,
+                         "hp_order": 4, "hp_cutoff_hz": 1.0, "lp": "euler",
+                         "theta_max": 1.0}},
+    "b": {"lambda1": 1.5, "lambda2": 0.625, "alpha": 0.7, "theta": 0.5,
+          "adaptation": null}
+  }
+}
+"""
+SPEC_EXAMPLE = json.loads(SPEC_EXAMPLE_JSON)
+ADAPTATION_KEYS = set(SPEC_EXAMPLE["stages"]["a"]["adaptation"])
+
+
+def example() -> dict:
+    """A fresh deep copy of the §9 example with adaptation on BOTH stages, so
+    that every adaptation field of either stage can be mutated."""
+    d = copy.deepcopy(SPEC_EXAMPLE)
+    d["stages"]["b"]["adaptation"] = dict(d["stages"]["a"]["adaptation"], gain=2.6)
+    return d
+
+
+def _walk(d: dict, path: str):
+    """(parent dict, last key) of a dotted JSON path."""
+    keys = path.split(".")
+    node = d
+    for k in keys[:-1]:
+        node = node[k]
+    return node, keys[-1]
+
+
+def with_value(path: str, value) -> dict:
+    d = example()
+    node, key = _walk(d, path)
+    node[key] = value
+    return d
+
+
+def without(path: str) -> dict:
+    d = example()
+    node, key = _walk(d, path)
+    del node[key]
+    return d
+
+
+def expect_error(fn, field: str, *fragments: str) -> ConfigError:
+    """fn() must raise a ValueError that is a ConfigError for ``field``, whose
+    message contains the field's JSON path and every fragment (the range)."""
+    with pytest.raises(ValueError) as info:
+        fn()
+    err = info.value
+    assert isinstance(err, ConfigError), repr(err)
+    assert err.field == field, f"field {err.field!r} != {field!r}: {err}"
+    msg = str(err)
+    assert field in msg, msg
+    for frag in fragments:
+        assert frag in msg, f"{frag!r} not in {msg!r}"
+    return err
+
+
+# ---------------------------------------------------------------------------
+# §8 presets
+# ---------------------------------------------------------------------------
+
+def _check_common_preset(c: Config) -> None:
+    assert c.h == 0.2
+    assert c.projector == "continuous"
+    assert c.init == "first_sample"
+    for s in (c.stages.a, c.stages.b):
+        assert s.lambda1 == 1.5
+        assert s.lambda2 == 0.625
+    assert c.stages.a.alpha == 0.75
+    assert c.stages.b.alpha == 0.7
+
+
+def test_preset_paper_constant():
+    c = preset("paper-constant")
+    _check_common_preset(c)
+    assert c.stages.a.theta == 0.5 and c.stages.b.theta == 0.5
+    assert c.stages.a.adaptation is None and c.stages.b.adaptation is None
+    assert c.validate() is c
+
+
+def test_preset_paper_adaptive():
+    c = preset("paper-adaptive")
+    _check_common_preset(c)
+    for s, g in ((c.stages.a, 2.44), (c.stages.b, 2.6)):
+        ad = s.adaptation
+        assert isinstance(ad, Adaptation)
+        assert ad.gain == g
+        assert ad.epsilon == 1e-3
+        assert ad.tau == 0.2
+        assert ad.hp_order == 4 and type(ad.hp_order) is int
+        assert ad.hp_cutoff_hz == 1.0
+        assert ad.lp == "euler"
+        assert ad.theta_max == 1.0
+    assert c.validate() is c
+
+
+def test_preset_matches_spec_example_and_cpp_presets():
+    # Stage a of paper-adaptive is exactly the §9 example's stage a, and the
+    # C++ presets hold the same numbers.
+    d = preset("paper-adaptive").to_dict()
+    assert d["stages"]["a"] == SPEC_EXAMPLE["stages"]["a"]
+    for name, core in (("paper-constant", _core.paper_constant()), ("paper-adaptive", _core.paper_adaptive())):
+        py = preset(name)
+        assert core.h_s == py.h
+        assert core.projector == _core.Projector.continuous and core.init == _core.Init.first_sample
+        for sn in ("a", "b"):
+            ps, cs = getattr(py.stages, sn), getattr(core, sn)
+            assert (cs.lambda1, cs.lambda2, cs.alpha, cs.theta) == (ps.lambda1, ps.lambda2, ps.alpha, ps.theta)
+            assert cs.adaptive == (ps.adaptation is not None)
+            if ps.adaptation is not None:
+                pa, ca = ps.adaptation, cs.adaptation
+                assert (ca.gain, ca.epsilon, ca.tau_s, ca.hp_order, ca.hp_cutoff_hz, ca.theta_max) == \
+                    (pa.gain, pa.epsilon, pa.tau, pa.hp_order, pa.hp_cutoff_hz, pa.theta_max)
+                assert ca.lp == _core.LowPass.euler
+
+
+def test_preset_returns_fresh_copy():
+    c = preset("paper-adaptive")
+    c.stages.a.adaptation.gain = 99.0
+    c.h = 1.0
+    fresh = preset("paper-adaptive")
+    assert fresh.stages.a.adaptation.gain == 2.44 and fresh.h == 0.2
+
+
+def test_unknown_preset():
+    err = expect_error(lambda: preset("nope"), "preset", "paper-constant", "paper-adaptive")
+    assert "nope" in str(err)
+
+
+# ---------------------------------------------------------------------------
+# §9 dict / JSON
+# ---------------------------------------------------------------------------
+
+def key_tree(obj):
+    """The nested key structure of a JSON value (leaves and null -> None)."""
+    if isinstance(obj, dict):
+        return {k: key_tree(v) for k, v in obj.items()}
+    return None
+
+
+def test_to_dict_has_every_key_of_spec_example():
+    # The example's own config: keys and values identical.
+    c = Config.from_dict(SPEC_EXAMPLE)
+    assert key_tree(c.to_dict()) == key_tree(SPEC_EXAMPLE)
+    assert c.to_dict() == SPEC_EXAMPLE
+    # paper-adaptive: stage b's adaptation has exactly stage a's keys.
+    expected = key_tree(example())
+    assert key_tree(preset("paper-adaptive").to_dict()) == expected
+    # paper-constant: both adaptations null, the rest as the example.
+    tree = key_tree(preset("paper-constant").to_dict())
+    assert tree["stages"]["a"]["adaptation"] is None and tree["stages"]["b"]["adaptation"] is None
+    assert set(tree) == set(SPEC_EXAMPLE) and set(tree["stages"]["a"]) == set(SPEC_EXAMPLE["stages"]["a"])
+
+
+def _awkward() -> Config:
+    """A valid config whose floats do not survive a lossy (e.g. %g) writer."""
+    c = preset("paper-adaptive")
+    c.h = 0.1 + 0.2                      # 0.30000000000000004
+    c.projector = "printed"
+    c.init = "zero"
+    c.stages.a.lambda1 = math.pi
+    c.stages.a.lambda2 = 1.0 / 3.0
+    c.stages.a.alpha = math.nextafter(1.0, 0.0)   # largest valid alpha
+    c.stages.a.theta = 5e-324                     # smallest subnormal
+    c.stages.a.adaptation.epsilon = 1e-3 / 7.0
+    c.stages.a.adaptation.lp = "exact"            # tau 0.2 < h allowed with exact
+    c.stages.a.adaptation.hp_order = 7
+    c.stages.a.adaptation.hp_cutoff_hz = math.nextafter(1.0 / (2.0 * c.h), 0.0)
+    c.stages.a.adaptation.theta_max = 0.9
+    c.stages.b.adaptation.tau = 12345.678901234567
+    return c.validate()
+
+
+@pytest.mark.parametrize("make", [lambda: preset("paper-constant"), lambda: preset("paper-adaptive"),
+                                  lambda: Config.from_dict(SPEC_EXAMPLE), _awkward],
+                         ids=["constant", "adaptive", "example", "awkward"])
+def test_dict_and_json_round_trip(make, tmp_path):
+    c = make()
+    d = c.to_dict()
+    back = Config.from_dict(d)
+    assert back == c                     # dataclass equality: every field
+    assert back.to_dict() == d
+    path = tmp_path / "cfg.json"
+    c.save(path)
+    loaded = Config.load(path)
+    assert loaded == c
+    assert loaded.to_dict() == d
+    # also exact as JSON text (no value rewritten on the way)
+    assert json.loads(path.read_text(encoding="utf-8")) == d
+    assert Config.from_json(c.to_json()) == c
+
+
+def test_from_dict_returns_validated_config_with_python_types():
+    c = Config.from_dict(SPEC_EXAMPLE)
+    assert isinstance(c.stages, Stages) and isinstance(c.stages.a, Stage)
+    assert isinstance(c.stages.a.adaptation, Adaptation) and c.stages.b.adaptation is None
+    assert type(c.stages.a.adaptation.hp_order) is int
+
+
+def test_optional_keys_default():
+    d = example()
+    del d["projector"], d["init"]
+    for s in ("a", "b"):
+        for k in ("hp_order", "hp_cutoff_hz", "theta_max"):
+            del d["stages"][s]["adaptation"][k]
+    c = Config.from_dict(d)
+    assert c.projector == "continuous" and c.init == "first_sample"
+    for s in (c.stages.a, c.stages.b):
+        assert s.adaptation.hp_order == 4
+        assert s.adaptation.hp_cutoff_hz == 1.0
+        assert s.adaptation.theta_max == 1.0
+    # and the dataclass defaults agree with the JSON defaults
+    ad = Adaptation(gain=1.0, epsilon=1.0, tau=1.0)
+    assert (ad.lp, ad.hp_order, ad.hp_cutoff_hz, ad.theta_max) == ("euler", 4, 1.0, 1.0)
+    cfg = Config(h=0.2, stages=preset("paper-constant").stages)
+    assert (cfg.projector, cfg.init) == ("continuous", "first_sample")
+
+
+def test_adaptation_null_accepted():
+    d = example()
+    d["stages"]["a"]["adaptation"] = None
+    d["stages"]["b"]["adaptation"] = None
+    c = Config.from_dict(d)
+    assert c.stages.a.adaptation is None and c.stages.b.adaptation is None
+
+
+def test_json_syntax_error_and_missing_file(tmp_path):
+    expect_error(lambda: Config.from_json('{"h": 0.2,'), "config", "JSON")
+    p = tmp_path / "bad.json"
+    p.write_text("{h: 0.2}", encoding="utf-8")
+    expect_error(lambda: Config.load(p), "config", "JSON")
+    expect_error(lambda: Config.load(tmp_path / "missing.json"), "config", "missing.json")
+    expect_error(lambda: Config.from_json("[1, 2]"), "config", "object")
+
+
+# ---------------------------------------------------------------------------
+# §6 validation rules
+# ---------------------------------------------------------------------------
+
+# Allowed-range fragments that each message must contain (config.py's texts).
+POS = "(0, inf)"
+RANGE_ALPHA = "[0, 1)"
+RANGE_THETA = "[0, 1]"
+RANGE_THETA_MAX = "(0, 1]"
+RANGE_ORDER = "{1, ..., 8}"
+RANGE_CUTOFF = "(0, 1/(2h))"
+
+# (JSON path, bad value, range fragment).  Every rule of §6, both stages for
+# the stage rules.
+RANGE_CASES = [
+    ("h", 0.0, POS), ("h", -0.2, POS), ("h", math.inf, POS), ("h", math.nan, POS),
+]
+for _s in ("a", "b"):
+    _p = f"stages.{_s}"
+    _ad = f"{_p}.adaptation"
+    RANGE_CASES += [
+        (f"{_p}.lambda1", 0.0, POS), (f"{_p}.lambda1", -1.5, POS), (f"{_p}.lambda1", math.inf, POS),
+        (f"{_p}.lambda1", math.nan, POS),
+        (f"{_p}.lambda2", 0.0, POS), (f"{_p}.lambda2", -0.625, POS), (f"{_p}.lambda2", math.nan, POS),
+        (f"{_p}.alpha", 1.0, RANGE_ALPHA), (f"{_p}.alpha", -0.01, RANGE_ALPHA), (f"{_p}.alpha", math.nan, RANGE_ALPHA),
+        (f"{_p}.theta", -0.01, RANGE_THETA), (f"{_p}.theta", 1.01, RANGE_THETA), (f"{_p}.theta", math.nan, RANGE_THETA),
+        (f"{_ad}.gain", 0.0, POS), (f"{_ad}.gain", -2.44, POS), (f"{_ad}.gain", math.inf, POS),
+        (f"{_ad}.epsilon", 0.0, POS), (f"{_ad}.epsilon", -1e-3, POS), (f"{_ad}.epsilon", math.nan, POS),
+        (f"{_ad}.tau", 0.0, POS), (f"{_ad}.tau", -0.2, POS), (f"{_ad}.tau", math.inf, POS),
+        (f"{_ad}.hp_order", 0, RANGE_ORDER), (f"{_ad}.hp_order", 9, RANGE_ORDER),
+        (f"{_ad}.hp_order", -1, RANGE_ORDER),
+        (f"{_ad}.hp_cutoff_hz", 0.0, RANGE_CUTOFF), (f"{_ad}.hp_cutoff_hz", 2.5, RANGE_CUTOFF),  # 2.5 = 1/(2h)
+        (f"{_ad}.hp_cutoff_hz", -1.0, RANGE_CUTOFF), (f"{_ad}.hp_cutoff_hz", math.nan, RANGE_CUTOFF),
+        (f"{_ad}.theta_max", 0.0, RANGE_THETA_MAX), (f"{_ad}.theta_max", 1.0000001, RANGE_THETA_MAX),
+        (f"{_ad}.theta_max", math.nan, RANGE_THETA_MAX),
+        # euler needs h <= tau: the field reported is tau
+        (f"{_ad}.tau", 0.1, "tau >= h"),
+    ]
+
+# hp_order values that are not integers: only expressible in Python/JSON.
+TYPE_ORDER_CASES = [2.5, "4", True, None]
+
+
+def _set_attr(cfg: Config, path: str, value) -> Config:
+    obj = cfg
+    parts = path.split(".")
+    for p in parts[:-1]:
+        obj = getattr(obj, p)
+    setattr(obj, parts[-1], value)
+    return cfg
+
+
+@pytest.mark.parametrize("path,value,rng", RANGE_CASES, ids=[f"{p}={v!r}" for p, v, _ in RANGE_CASES])
+def test_range_rule_from_dict(path, value, rng):
+    expect_error(lambda: Config.from_dict(with_value(path, value)), path, rng)
+
+
+@pytest.mark.parametrize("path,value,rng", RANGE_CASES, ids=[f"{p}={v!r}" for p, v, _ in RANGE_CASES])
+def test_range_rule_validate_dataclass(path, value, rng):
+    cfg = _set_attr(preset("paper-adaptive"), path, value)
+    expect_error(cfg.validate, path, rng)
+
+
+@pytest.mark.parametrize("stage", ["a", "b"])
+@pytest.mark.parametrize("value", TYPE_ORDER_CASES, ids=repr)
+def test_hp_order_must_be_integer(stage, value):
+    path = f"stages.{stage}.adaptation.hp_order"
+    expect_error(lambda: Config.from_dict(with_value(path, value)), path, RANGE_ORDER)
+    cfg = _set_attr(preset("paper-adaptive"), path, value)
+    expect_error(cfg.validate, path, RANGE_ORDER)
+
+
+@pytest.mark.parametrize("path,value,allowed", [
+    ("projector", "Continuous", ("'continuous'", "'printed'")),
+    ("projector", "", ("'continuous'", "'printed'")),
+    ("init", "first-sample", ("'first_sample'", "'zero'")),
+    ("stages.a.adaptation.lp", "zoh", ("'euler'", "'exact'")),
+    ("stages.b.adaptation.lp", "Euler", ("'euler'", "'exact'")),
+])
+def test_enum_rules(path, value, allowed):
+    expect_error(lambda: Config.from_dict(with_value(path, value)), path, *allowed)
+    cfg = _set_attr(preset("paper-adaptive"), path, value)
+    expect_error(cfg.validate, path, *allowed)
+
+
+def test_theta_validated_even_with_adaptation():
+    cfg = preset("paper-adaptive")
+    cfg.stages.b.theta = 1.5
+    expect_error(cfg.validate, "stages.b.theta", RANGE_THETA)
+    expect_error(lambda: Config.from_dict(with_value("stages.a.theta", -0.5)), "stages.a.theta", RANGE_THETA)
+
+
+def test_cutoff_range_depends_on_h():
+    # f_c = 2 Hz is valid at h = 0.2 (Nyquist 2.5 Hz) but not at h = 0.25 (Nyquist 2 Hz).
+    d = with_value("stages.a.adaptation.hp_cutoff_hz", 2.0)
+    Config.from_dict(d)
+    d["h"] = 0.25
+    d["stages"]["a"]["adaptation"]["tau"] = d["stages"]["b"]["adaptation"]["tau"] = 0.25
+    expect_error(lambda: Config.from_dict(d), "stages.a.adaptation.hp_cutoff_hz", "(0, 1/(2h)) = (0, 2)")
+
+
+@pytest.mark.parametrize("path,value", [
+    ("stages.a.alpha", 0.0), ("stages.b.alpha", 0.0),
+    ("stages.a.theta", 0.0), ("stages.a.theta", 1.0), ("stages.b.theta", 1.0),
+    ("stages.a.adaptation.theta_max", 1.0), ("stages.b.adaptation.theta_max", 5e-324),
+    ("stages.a.adaptation.tau", 0.2),          # tau == h with euler
+    ("stages.a.adaptation.hp_order", 1), ("stages.b.adaptation.hp_order", 8),
+    ("stages.a.adaptation.hp_cutoff_hz", math.nextafter(2.5, 0.0)),
+    ("stages.a.alpha", math.nextafter(1.0, 0.0)),
+    ("h", 5e-324),                              # tiny but positive (adaptation off below)
+])
+def test_valid_boundaries(path, value):
+    d = with_value(path, value)
+    if path == "h":
+        d["stages"]["a"]["adaptation"] = d["stages"]["b"]["adaptation"] = None
+    c = Config.from_dict(d)
+    assert _get(c.to_dict(), path) == value
+    # the C++ validator agrees
+    assert _core.validate(core_config(c)).ok
+
+
+def test_exact_low_pass_allows_tau_below_h():
+    d = example()
+    for s in ("a", "b"):
+        d["stages"][s]["adaptation"]["lp"] = "exact"
+        d["stages"][s]["adaptation"]["tau"] = 0.05
+    c = Config.from_dict(d)
+    assert c.stages.a.adaptation.tau == 0.05
+    assert _core.validate(core_config(c)).ok
+    # the same tau with euler is rejected, naming tau
+    d["stages"]["b"]["adaptation"]["lp"] = "euler"
+    expect_error(lambda: Config.from_dict(d), "stages.b.adaptation.tau", "tau >= h")
+
+
+def _get(d, path):
+    node, key = _walk(d, path)
+    return node[key]
+
+
+# -- unknown keys, missing keys, wrong types ---------------------------------
+
+@pytest.mark.parametrize("where,key,field", [
+    ("", "hh", "hh"),
+    ("", "adaptation", "adaptation"),
+    ("stages", "c", "stages.c"),
+    ("stages.a", "lambda3", "stages.a.lambda3"),
+    ("stages.b", "Theta", "stages.b.Theta"),
+    ("stages.a.adaptation", "order", "stages.a.adaptation.order"),
+    ("stages.b.adaptation", "tau_s", "stages.b.adaptation.tau_s"),
+])
+def test_unknown_keys(where, key, field):
+    d = example()
+    node = d
+    for k in (where.split(".") if where else []):
+        node = node[k]
+    node[key] = 1.0
+    err = expect_error(lambda: Config.from_dict(d), field, "unknown key")
+    # the message lists the allowed keys of that level
+    allowed = {"": "stages", "stages": "a, b", "stages.a": "lambda1", "stages.b": "lambda1",
+               "stages.a.adaptation": "epsilon", "stages.b.adaptation": "epsilon"}[where]
+    assert allowed in str(err)
+
+
+@pytest.mark.parametrize("path", [
+    "h", "stages", "stages.a", "stages.b",
+    "stages.a.lambda1", "stages.a.lambda2", "stages.a.alpha", "stages.a.theta", "stages.a.adaptation",
+    "stages.b.lambda1", "stages.b.adaptation",
+    "stages.a.adaptation.gain", "stages.a.adaptation.epsilon", "stages.a.adaptation.tau",
+    "stages.a.adaptation.lp", "stages.b.adaptation.gain", "stages.b.adaptation.lp",
+])
+def test_missing_required_key(path):
+    expect_error(lambda: Config.from_dict(without(path)), path, "missing")
+
+
+@pytest.mark.parametrize("path,value", [
+    ("h", "0.2"), ("h", True), ("h", None), ("h", [0.2]),
+    ("stages.a.lambda1", "1.5"), ("stages.a.lambda2", False), ("stages.b.alpha", "0.7"),
+    ("stages.b.theta", True), ("stages.a.adaptation.gain", "2.44"), ("stages.a.adaptation.epsilon", True),
+    ("stages.b.adaptation.tau", "0.2"), ("stages.b.adaptation.hp_cutoff_hz", True),
+    ("stages.a.adaptation.theta_max", "1"), ("projector", 1), ("init", None), ("stages.a.adaptation.lp", 0),
+    ("stages", [1, 2]), ("stages.a", "stage"), ("stages.b.adaptation", 1.0), ("stages.a.adaptation", []),
+])
+def test_wrong_types(path, value):
+    # Wrong-type messages name the field and the offending value.
+    err = expect_error(lambda: Config.from_dict(with_value(path, value)), path)
+    assert repr(value) in str(err) or type(value).__name__ in str(err)
+
+
+def test_wrong_types_in_dataclass():
+    cfg = preset("paper-constant")
+    cfg.stages.a.lambda1 = "1.5"
+    expect_error(cfg.validate, "stages.a.lambda1", POS)
+    cfg = preset("paper-constant")
+    cfg.h = True
+    expect_error(cfg.validate, "h", POS)
+    cfg = preset("paper-constant")
+    cfg.stages.b.adaptation = {"gain": 1.0}
+    expect_error(cfg.validate, "stages.b.adaptation")
+
+
+def test_top_level_not_an_object():
+    expect_error(lambda: Config.from_dict([SPEC_EXAMPLE]), "config", "object")
+
+
+def test_first_violated_rule_in_schema_order():
+    # Several faults: the first in schema order is reported (same order as C++).
+    d = with_value("stages.b.alpha", 2.0)
+    d["stages"]["a"]["adaptation"]["theta_max"] = 0.0
+    d["stages"]["a"]["theta"] = 3.0
+    expect_error(lambda: Config.from_dict(d), "stages.a.theta", RANGE_THETA)
+
+
+# ---------------------------------------------------------------------------
+# Agreement with the C++ validator
+# ---------------------------------------------------------------------------
+
+def core_config(c: Config) -> "_core.Config":
+    """The C++ aggregate of ``c`` WITHOUT validating (the default
+    to_core_config validates first, which would hide the C++ validator)."""
+    return to_core_config(c, validate=False)
+
+
+def test_core_config_builder_is_faithful():
+    # The hand-built aggregate of a preset equals the C++ preset field by field
+    # (so the comparisons below exercise the same values on both sides).
+    for name, ref in (("paper-adaptive", _core.paper_adaptive()), ("paper-constant", _core.paper_constant())):
+        mine = core_config(preset(name))
+        assert _core.validate(mine).ok
+        assert mine.h_s == ref.h_s
+        for sn in ("a", "b"):
+            m, r = getattr(mine, sn), getattr(ref, sn)
+            assert (m.lambda1, m.lambda2, m.alpha, m.theta, m.adaptive) == \
+                (r.lambda1, r.lambda2, r.alpha, r.theta, r.adaptive)
+
+
+@pytest.mark.parametrize("path,value,rng", RANGE_CASES, ids=[f"{p}={v!r}" for p, v, _ in RANGE_CASES])
+def test_cpp_validator_names_same_field(path, value, rng):
+    cfg = _set_attr(preset("paper-adaptive"), path, value)
+    with pytest.raises(ConfigError) as info:
+        cfg.validate()
+    v = _core.validate(core_config(cfg))
+    assert not v.ok and not bool(v)
+    assert v.field == info.value.field == path
+    assert v.range != ""
+
+
+@pytest.mark.parametrize("faults,expected", [
+    ({"stages.a.alpha": 1.0, "stages.a.adaptation.gain": 0.0}, "stages.a.alpha"),
+    ({"h": 0.0, "stages.a.lambda1": -1.0}, "h"),
+    ({"stages.a.adaptation.theta_max": 0.0, "stages.b.lambda1": 0.0}, "stages.a.adaptation.theta_max"),
+    ({"stages.b.adaptation.tau": 0.1, "stages.b.adaptation.theta_max": 2.0}, "stages.b.adaptation.theta_max"),
+    ({"stages.b.adaptation.hp_order": 9, "stages.b.adaptation.hp_cutoff_hz": 0.0}, "stages.b.adaptation.hp_order"),
+    ({"stages.a.theta": 2.0, "stages.a.adaptation.epsilon": 0.0}, "stages.a.theta"),
+])
+def test_cpp_and_python_agree_on_order(faults, expected):
+    cfg = preset("paper-adaptive")
+    for p, v in faults.items():
+        _set_attr(cfg, p, v)
+    with pytest.raises(ConfigError) as info:
+        cfg.validate()
+    assert info.value.field == expected
+    assert _core.validate(core_config(cfg)).field == expected
+
+
+def test_cpp_ignores_adaptation_when_not_adaptive_like_python():
+    # adaptation None in Python <=> adaptive False in C++: an invalid
+    # (unused) AdaptationConfig is not checked by either.
+    cfg = preset("paper-constant")
+    core = core_config(cfg)
+    ca = _core.AdaptationConfig()
+    ca.gain = -1.0
+    s = core.a
+    s.adaptation = ca
+    core.a = s
+    assert not core.a.adaptive and core.a.adaptation.gain == -1.0
+    assert _core.validate(core).ok
+    assert cfg.validate() is cfg
+
+
+@pytest.mark.parametrize("path,value", [
+    ("h", 0.0), ("stages.a.alpha", 1.0), ("stages.b.theta", -0.1),
+    ("stages.b.adaptation.tau", 0.1), ("stages.a.adaptation.hp_order", 9),
+    ("projector", "nope"), ("stages.a.adaptation.lp", "nope"),
+])
+def test_cascade_rejects_bad_config(path, value):
+    cfg = _set_attr(preset("paper-adaptive"), path, value)
+    err = expect_error(lambda: sidiff.Cascade(cfg), path)
+    assert isinstance(err, ValueError)
+    expect_error(lambda: sidiff.ReferenceCascade(cfg), path)
+
+
+def test_cascade_accepts_boundary_config():
+    cfg = preset("paper-adaptive")
+    cfg.stages.a.alpha = 0.0
+    cfg.stages.b.theta = 1.0
+    cfg.stages.a.adaptation.tau = cfg.h
+    tr = sidiff.Cascade(cfg).process([0.0, 1.0, 2.0])
+    assert len(tr) == 3
