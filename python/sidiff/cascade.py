@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _core
 from .config import Config
-from .trace import COLUMNS, Estimate, Trace
+from .trace import Estimate, Trace
 
 __all__ = ["Cascade", "to_core_config"]
 
@@ -118,4 +118,3 @@ class Cascade:
         return f"Cascade(h={self.config.h}, dtype={self.dtype.name}, steps={self.steps})"
 
 
-assert COLUMNS[0] == "t" and COLUMNS[1] == "y"
