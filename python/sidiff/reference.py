@@ -1,7 +1,7 @@
 """NumPy/SciPy reference of the θ-adaptive semi-implicit cascade.
 
 A plain, per-step float64 transcription of the numerical contract
-(``shared/spec.md``, "§n" below) and of the paper it is taken from (Michel,
+(``docs/spec.md``, "§n" below) and of the paper it is taken from (Michel,
 Ghanes, Plestan, Aoustin, Barbot, "A noise less-sensing semi-implicit
 discretization of a homogeneous differentiator", "(n)" is its equation n).
 It is written to be read beside the paper, not for speed: the C++ library

@@ -1,8 +1,8 @@
 """Tests of the command line ``python3 -m sidiff`` (python/sidiff/cli.py,
-csvio.py) against shared/spec.md §9, run as subprocesses exactly as external
+csvio.py) against docs/spec.md §9, run as subprocesses exactly as external
 tools run it.
 
-Run: cd /work/main && PYTHONPATH=python /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python/test_cli.py
+Run from the repository root: PYTHONPATH=python /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python/test_cli.py
 
 Each CLI start costs ~0.35 s (NumPy/SciPy import), so the many independent
 invocations (error cases, input forms) are launched concurrently by

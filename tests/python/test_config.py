@@ -1,8 +1,8 @@
 """Tests of the Python configuration (python/sidiff/config.py) against
-shared/spec.md §6 (validation), §8 (presets) and §9 (JSON schema), and of its
+docs/spec.md §6 (validation), §8 (presets) and §9 (JSON schema), and of its
 agreement with the C++ validator (include/sidiff/config.hpp via sidiff._core).
 
-Run: cd /work/main && PYTHONPATH=python /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python/test_config.py
+Run from the repository root: PYTHONPATH=python /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python/test_config.py
 
 All comparisons are exact: configuration values are copied, never computed,
 so no tolerance is needed anywhere in this file.

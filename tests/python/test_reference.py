@@ -1,8 +1,8 @@
 """Unit tests of the NumPy/SciPy reference (python/sidiff/reference.py).
 
-Run: cd /work/main && PYTHONPATH=python /usr/bin/python3 -m pytest -q tests/python/test_reference.py
+Run from the repository root: PYTHONPATH=python /usr/bin/python3 -m pytest -q tests/python/test_reference.py
 
-"§n" refers to shared/spec.md, "(n)" to the paper's equation n.  Unless a
+"§n" refers to docs/spec.md, "(n)" to the paper's equation n.  Unless a
 comment says otherwise, comparisons are exact: the reference is specified
 operation by operation, so a formula that differs (not only rounds
 differently) from the spec shows up as an inequality.
