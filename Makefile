@@ -6,9 +6,10 @@ BUILD    ?= build
 JOBS     ?= 2
 APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-dev python3-numpy python3-scipy python3-pytest \
-                python3-hypothesis python3-matplotlib
+                python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
+                python3-distributed
 
-.PHONY: all deps configure build test demo bench golden clean
+.PHONY: all deps configure build test demo tune bench golden clean
 
 all: build
 
@@ -37,9 +38,14 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
-# The main job.
+# The main job: the paper's experiment on the simulated bench (figures,
+# SSE tables and CSV in results/paper, summary printed).
 demo: build
-	PYTHONPATH=python $(PYTHON) -m sidiff demo
+	PYTHONPATH=python $(PYTHON) -m sidiff reproduce --out results/paper
+
+# SSE-based tuning of the adaptation (best configuration in results/tune).
+tune: build
+	PYTHONPATH=python $(PYTHON) -m sidiff tune --out results/tune/best.json
 
 # Benchmarks (not tests): figures printed and written to build/bench.json.
 bench: build

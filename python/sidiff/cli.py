@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import List, Optional
 
 import numpy as np
@@ -58,6 +59,84 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _experiment_from_args(args: argparse.Namespace):
+    from .experiments.paper import Experiment
+    from .plant import Scenario, SensorParams
+
+    if args.seeds < 1:
+        raise UsageError("--seeds: must be >= 1")
+    if not args.duration > args.steady_from:
+        raise UsageError("--duration: must exceed --steady-from")
+    sensor = SensorParams(noise_std_m=args.noise, quantisation_m=args.quantisation)
+    scenario = Scenario(duration_s=args.duration, disturbance=args.disturbance, friction=args.friction,
+                        perturbation_cylinder=args.perturbation_cylinder,
+                        temperature_drift_K=args.temperature_drift)
+    return Experiment(sensor=sensor, scenario=scenario, steady_from_s=args.steady_from,
+                      seeds=tuple(range(args.first_seed, args.first_seed + args.seeds)))
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .experiments.paper import reproduce
+    exp = _experiment_from_args(args)
+    command = "python3 -m sidiff " + " ".join(args.argv)
+    summary = reproduce(exp, args.out, command=command, figures=not args.no_figures)
+    print((Path(args.out) / "summary.md").read_text(encoding="utf-8"))
+    return 0 if summary else 1
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    import json as _json
+    from .experiments.tune import Space, dask_executor, tune
+    if args.train_seeds < 1 or args.heldout_seeds < 1:
+        raise UsageError("--train-seeds and --heldout-seeds: must be >= 1")
+    args.seeds, args.first_seed = 1, 0
+    exp = _experiment_from_args(args)
+    train = tuple(range(args.train_seeds))
+    held = tuple(range(1000, 1000 + args.heldout_seeds))
+    client = executor = None
+    if args.executor == "dask":
+        client, executor = dask_executor(args.workers)
+    try:
+        adaptive = args.base == "paper-adaptive"
+        space = Space(adaptation=adaptive, gains=args.tune_gains, alpha=args.tune_alpha, theta=not adaptive)
+        res = tune(exp, train, held, space, against=args.against, maxiter=args.maxiter, popsize=args.popsize,
+                   seed=args.seed, executor=executor, progress=True, base=preset(args.base))
+    finally:
+        if client is not None:
+            client.close()
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    res.config.save(out)
+    report = res.to_dict()
+    report.update({"command": "python3 -m sidiff " + " ".join(args.argv), "train_seeds": list(train),
+                   "heldout_seeds": list(held), "against": args.against})
+    report_path = out.with_name(out.stem + "_report.json")
+    report_path.write_text(_json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    print(f"score J (2 = as good as paper-constant; lower is better), against the {args.against}:")
+    print(f"  tuned:          train {res.train_score:.4f}   held-out {res.heldout_score:.4f}")
+    print(f"  paper-adaptive: train {res.paper_adaptive_train:.4f}   held-out {res.paper_adaptive_heldout:.4f}")
+    for name, value in zip(res.names, res.values):
+        print(f"  {name} = {value:.6g}")
+    print(f"{res.evaluations} evaluations in {res.seconds:.1f} s; configuration written to {out}, report to {report_path}")
+    return 0
+
+
+def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
+    from .plant.params import DISTURBANCES, FRICTION_MODELS
+    if seeds:
+        p.add_argument("--seeds", type=int, default=1, help="number of noise seeds (Monte-Carlo), default 1")
+        p.add_argument("--first-seed", type=int, default=0, help="first seed, default 0")
+    p.add_argument("--noise", type=float, default=2e-6, help="sensor noise std [m], default 2e-6")
+    p.add_argument("--quantisation", type=float, default=1e-5, help="sensor quantisation [m], default 1e-5")
+    p.add_argument("--duration", type=float, default=200.0, help="run length [s], default 200")
+    p.add_argument("--steady-from", type=float, default=20.0, help="start of the SSE window [s], default 20")
+    p.add_argument("--disturbance", choices=DISTURBANCES, default="sine", help="perturbation force, default sine")
+    p.add_argument("--friction", choices=FRICTION_MODELS, default="karnopp", help="friction model, default karnopp")
+    p.add_argument("--perturbation-cylinder", action="store_true",
+                   help="simulate the perturbation actuator as a second cylinder")
+    p.add_argument("--temperature-drift", type=float, default=0.0, help="slow temperature drift [K], default 0")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python3 -m sidiff",
                      description="θ-adaptive semi-implicit homogeneous differentiator (Michel et al.).")
@@ -74,6 +153,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="C++ core (default) or the NumPy reference")
     d.set_defaults(func=_cmd_differentiate)
 
+    r = sub.add_parser("reproduce", help="the paper's experiment on the simulated bench (Figs. 4-12, SSE)")
+    r.add_argument("--out", default="results/paper", help="output folder, default results/paper")
+    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _add_bench_options(r)
+    r.set_defaults(func=_cmd_reproduce)
+
+    tu = sub.add_parser("tune", help="tune the adaptation by minimising the SSE on the simulated bench")
+    tu.add_argument("--out", default="results/tune/best.json", help="best configuration (JSON for --config)")
+    tu.add_argument("--train-seeds", type=int, default=3, help="training noise seeds, default 3")
+    tu.add_argument("--heldout-seeds", type=int, default=3, help="held-out noise seeds, default 3")
+    tu.add_argument("--maxiter", type=int, default=30, help="differential-evolution generations, default 30")
+    tu.add_argument("--popsize", type=int, default=10, help="population size multiplier, default 10")
+    tu.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
+    tu.add_argument("--against", choices=("reference", "truth"), default="reference",
+                    help="SSE against the reference derivatives (the paper's way) or the true states")
+    tu.add_argument("--base", choices=("paper-adaptive", "paper-constant"), default="paper-adaptive",
+                    help="start from Case 2 and tune g, ε, τ (default), or from Case 1 and tune the constant θ")
+    tu.add_argument("--tune-gains", action="store_true", help="also tune λ1, λ2 of both stages")
+    tu.add_argument("--tune-alpha", action="store_true", help="also tune α of both stages")
+    tu.add_argument("--executor", choices=("process", "dask"), default="process",
+                    help="local process pool (default) or a dask.distributed local cluster")
+    tu.add_argument("--workers", type=int, default=2, help="dask workers, default 2")
+    _add_bench_options(tu, seeds=False)
+    tu.set_defaults(func=_cmd_tune)
+
     m = sub.add_parser("demo", help="both presets on a generated noisy paper signal")
     m.add_argument("--duration", type=float, default=200.0, help="seconds of signal (default 200)")
     m.add_argument("--seed", type=int, default=0, help="noise seed")
@@ -85,6 +189,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)
         return int(args.func(args))
     except (UsageError, ConfigError, InputError, ValueError) as exc:
         msg = " ".join(str(exc).split())  # one line

@@ -1,0 +1,1 @@
+"""Experiments on the simulated bench: the paper's experiment and tuning."""

@@ -1,0 +1,116 @@
+"""Figures 4–12 of the paper, redrawn from the simulated bench (PNG)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Dict, List
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["FIGURE_FILES", "paper_figures"]
+
+FIGURE_FILES = (
+    "fig04_position.png",
+    "fig05_normalised_sse.png",
+    "fig06_velocity_constant.png",
+    "fig07_acceleration_constant.png",
+    "fig08_velocity_adaptive.png",
+    "fig09_acceleration_adaptive.png",
+    "fig10_highpass.png",
+    "fig11_lowpass.png",
+    "fig12_theta.png",
+)
+
+
+def _save(fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _smoothed(run, x, t, window_s=1.0):
+    """x of the 1 kHz log averaged over a centred window, at times t."""
+    n = max(1, int(round(window_s / run.period_s)))
+    avg = np.convolve(x, np.ones(n) / n, mode="same")
+    return np.interp(t, run.t, avg)
+
+
+def _estimate_plot(path, t, est_list, ref, truth, ylabel, title):
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    ax.plot(t, truth, color="0.6", lw=1.0, label="true plant state (1 s average)")
+    ax.plot(t, ref, "k--", lw=1.2, label="reference derivative")
+    for label, est in est_list:
+        ax.plot(t, est, lw=1.0, label=label)
+    # Scale to the estimates and the reference: the instantaneous plant state
+    # jitters (stick-slip, control noise) far beyond them.
+    lim = 1.3 * max(np.max(np.abs(ref)), max(np.percentile(np.abs(e), 99.5) for _, e in est_list))
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    _save(fig, path)
+
+
+def paper_figures(out: Path, run, s, cases: Dict[str, Any], summary: Dict[str, Any]) -> List[Path]:
+    out = Path(out)
+    paths = [out / f for f in FIGURE_FILES]
+    c, a = cases["constant"].trace, cases["adaptive"].trace
+
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    ax.plot(run.t, run.y_ref, "k--", lw=1.2, label="reference $y_{ref}$")
+    ax.plot(run.t, run.y_meas, lw=0.8, label="measured position (1 kHz)")
+    ax.plot(s.t - s.h, s.y, ".", ms=2.5, label=f"sampled at h = {s.h} s")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("position (m)")
+    ax.set_title("Fig. 4: reference and measured position")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    _save(fig, paths[0])
+
+    ns = summary["normalised_sse"]
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.6), sharey=True)
+    labels = ["velocity $z_2^a$", "velocity $z_1^b$", "acceleration $z_2^b$"]
+    keys = ["velocity_z2a", "velocity_z1b", "acceleration"]
+    for ax, against in zip(axes, ("reference", "truth")):
+        x = np.arange(3)
+        ax.bar(x - 0.18, [1.0, 1.0, 1.0], 0.36, label="Case 1: θ constant")
+        ax.bar(x + 0.18, [ns[against][k] for k in keys], 0.36, label="Case 2: θ adaptive")
+        ax.set_xticks(x)
+        ax.set_xticklabels(labels, fontsize=8)
+        ax.set_title(f"against the {against}" if against == "truth" else "against the reference derivatives",
+                     fontsize=9)
+        ax.axhline(1.0, color="k", lw=0.6)
+        ax.grid(alpha=0.3, axis="y")
+    axes[0].set_ylabel("normalised SSE")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Fig. 5: normalised SSE (Case 1 = 1)")
+    _save(fig, paths[1])
+
+    for path, tr, case in ((paths[2], c, "constant"), (paths[4], a, "variable")):
+        _estimate_plot(path, s.t, [("$z_2^a$", tr.z2_a), ("$z_1^b$", tr.z1_b)], s.v_ref, _smoothed(run, run.v, s.t),
+                       "velocity (m/s)", f"Fig. {6 if case == 'constant' else 8}: estimated velocity, θ {case}")
+    for path, tr, case in ((paths[3], c, "constant"), (paths[5], a, "variable")):
+        _estimate_plot(path, s.t, [("$z_2^b$", tr.z2_b)], s.a_ref, _smoothed(run, run.a, s.t), "acceleration (m/s²)",
+                       f"Fig. {7 if case == 'constant' else 9}: estimated acceleration, θ {case}")
+
+    for path, cols, ylabel, title in (
+        (paths[6], ("hp_a", "hp_b"), "high-pass output", "Fig. 10: HP filter outputs, θ adaptive"),
+        (paths[7], ("r_a", "r_b"), "low-pass output r", "Fig. 11: LP filter outputs, θ adaptive"),
+        (paths[8], ("theta_a", "theta_b"), "θ", "Fig. 12: θ variations, θ adaptive"),
+    ):
+        fig, ax = plt.subplots(figsize=(8, 3.6))
+        for col in cols:
+            ax.plot(s.t, getattr(a, col), lw=1.0, label=col.replace("_a", "$^a$").replace("_b", "$^b$"))
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        _save(fig, path)
+    return paths
