@@ -49,7 +49,9 @@ if(SIDIFF_BUILD_PYTHON)
     bindings/module.cpp
     bindings/config.cpp
     bindings/cascade.cpp
-    bindings/filters.cpp)
+    bindings/filters.cpp
+    bindings/baselines.cpp
+    bindings/bank.cpp)
   target_link_libraries(_core PRIVATE sidiff::sidiff)
   target_compile_options(_core PRIVATE ${SIDIFF_FP_FLAGS})
   # Put the module in the package, where PYTHONPATH=python finds it.

@@ -8,5 +8,7 @@ namespace sidiff::python {
 void bind_config(pybind11::module_& m);
 void bind_cascade(pybind11::module_& m);
 void bind_filters(pybind11::module_& m);
+void bind_baselines(pybind11::module_& m);
+void bind_bank(pybind11::module_& m);
 
 }  // namespace sidiff::python

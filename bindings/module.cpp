@@ -17,4 +17,6 @@ PYBIND11_MODULE(_core, m) {
   sidiff::python::bind_config(m);
   sidiff::python::bind_cascade(m);
   sidiff::python::bind_filters(m);
+  sidiff::python::bind_baselines(m);
+  sidiff::python::bind_bank(m);
 }

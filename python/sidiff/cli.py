@@ -178,6 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bench_options(tu, seeds=False)
     tu.set_defaults(func=_cmd_tune)
 
+    from .lab import cli as lab_cli  # the comparison lab registers `compare`
+    lab_cli.add_parser(sub)
+
     m = sub.add_parser("demo", help="both presets on a generated noisy paper signal")
     m.add_argument("--duration", type=float, default=200.0, help="seconds of signal (default 200)")
     m.add_argument("--seed", type=int, default=0, help="noise seed")

@@ -1,0 +1,1 @@
+"""The comparison lab: sidiff and other differentiators on the same data."""
