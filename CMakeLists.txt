@@ -40,6 +40,15 @@ if(SIDIFF_BUILD_TOOLS)
   add_executable(sidiff_bench bench/bench.cpp)
   target_link_libraries(sidiff_bench PRIVATE sidiff::sidiff)
   target_compile_options(sidiff_bench PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS} -O2)
+  # The same benchmark for this machine's instruction set (AVX, AVX-512, ...):
+  # what firmware compiled for its CPU gets; the SIMD bank depends on it.
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native SIDIFF_HAS_MARCH_NATIVE)
+  if(SIDIFF_HAS_MARCH_NATIVE)
+    add_executable(sidiff_bench_native bench/bench.cpp)
+    target_link_libraries(sidiff_bench_native PRIVATE sidiff::sidiff)
+    target_compile_options(sidiff_bench_native PRIVATE ${SIDIFF_FP_FLAGS} -O2 -march=native)
+  endif()
 endif()
 
 if(SIDIFF_BUILD_PYTHON)

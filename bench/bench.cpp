@@ -3,8 +3,10 @@
 // on a shared machine. Writes JSON to the path given as argument (or stdout).
 //
 // Each figure is the median over `reps` runs of `n` samples of a noisy sine.
-// The floor is, per sample, two `pow` (one per stage) plus, for the adaptive
-// case, the two 4th-order high-pass filters.
+// The floor is, per sample, two `pow` (one per stage, each on the serial
+// dependency chain of its stage's recursion) plus, for the adaptive case, the
+// two 4th-order high-pass filters: see floor_ns().
+#include <sidiff/bank.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <algorithm>
@@ -61,29 +63,49 @@ double cascade_ns(const sidiff::Config& config, const std::vector<Scalar>& y, in
   });
 }
 
-// Two pow per sample plus the two high-pass filters: what the adaptive cascade
-// cannot avoid. The pow arguments depend on the data, as in the cascade.
+// The floor: what any implementation of this recursion must compute per
+// sample. Each stage needs |e|^α of its own error e = u − z, and z depends on
+// the previous |e|^α, so one pow per stage sits on a serial dependency chain
+// (as in the cascade); the adaptive case adds the two high-pass filters (on
+// y and on stage a's output, as in the cascade). Nothing else: no zone test,
+// no second state, no θ law, no low-pass.
 template <class Scalar>
 double floor_ns(const sidiff::Config& config, const std::vector<Scalar>& y, int reps, bool filters) {
   const sidiff::SosDesign d = sidiff::butterworth_highpass(4, 1.0, config.h_s);
   sidiff::SosFilter<Scalar> fa(d), fb(d);
   const Scalar aa = static_cast<Scalar>(config.a.alpha), ab = static_cast<Scalar>(config.b.alpha);
+  const Scalar ka = static_cast<Scalar>(config.h_s * config.a.lambda1);
+  const Scalar kb = static_cast<Scalar>(config.h_s * config.b.lambda1);
   return median_ns(reps, y.size(), [&] {
     fa.reset();
     fb.reset();
-    Scalar acc = 0, prev = 0;
+    Scalar za = 0, zb = 0, acc = 0;
     for (Scalar v : y) {
-      const Scalar pa = std::pow(std::fabs(v - prev), aa);
-      Scalar ha = 0, hb = 0;
-      if (filters) {
-        ha = fa.step(v);
-        hb = fb.step(pa);
-      }
-      const Scalar pb = std::pow(std::fabs(pa - acc * Scalar(1e-9)), ab);
-      acc += pb + ha + hb;
-      prev = v;
+      const Scalar ea = v - za, eb = za - zb;
+      const Scalar pa = std::pow(std::fabs(ea), aa), pb = std::pow(std::fabs(eb), ab);
+      if (filters) acc += fa.step(v) + fb.step(za);
+      za += ka * (ea < 0 ? -pa : pa);
+      zb += kb * (eb < 0 ? -pb : pb);
     }
-    g_sink = g_sink + static_cast<double>(acc);
+    g_sink = g_sink + static_cast<double>(acc + zb);
+  });
+}
+
+// Bank<Scalar, C>: ns per channel-sample, C lanes of the same signal with
+// per-lane offsets (the lanes are independent, so their content does not
+// matter for the cost as long as it is realistic).
+template <class Scalar, int C>
+double bank_ns(const sidiff::Config& config, const std::vector<Scalar>& y, int reps) {
+  sidiff::Bank<Scalar, C> bank;
+  if (!bank.configure(config).ok()) std::abort();
+  using A = typename sidiff::Bank<Scalar, C>::Array;
+  A offs;
+  for (int c = 0; c < C; ++c) offs(c) = static_cast<Scalar>(1e-3 * c);
+  return median_ns(reps, y.size() * static_cast<std::size_t>(C), [&] {
+    bank.reset();
+    A acc = A::Zero();
+    for (Scalar v : y) acc += bank.step(offs + v).z2_b;
+    g_sink = g_sink + static_cast<double>(acc.sum());
   });
 }
 
@@ -144,11 +166,16 @@ int main(int argc, char** argv) {
   const double ff = floor_ns<float>(adaptive_1k, yf, reps, true);
   const double fcd = floor_ns<double>(constant_1k, yd, reps, false);
   const double fcf = floor_ns<float>(constant_1k, yf, reps, false);
+  const std::size_t n_bank = std::min<std::size_t>(n, 2000000u);
+  const std::vector<float> yf_bank(yf.begin(), yf.begin() + static_cast<std::ptrdiff_t>(n_bank));
+  const std::vector<double> yd_bank(yd.begin(), yd.begin() + static_cast<std::ptrdiff_t>(n_bank));
+  const double bf16 = bank_ns<float, 16>(adaptive_1k, yf_bank, reps);
+  const double bd8 = bank_ns<double, 8>(adaptive_1k, yd_bank, reps);
   const std::size_t n_cols = std::min<std::size_t>(n, 1000000u);
   const std::vector<double> ycols(yd.begin(), yd.begin() + static_cast<std::ptrdiff_t>(n_cols));
   const double loop = columns_loop_ns(adaptive_1k, ycols, reps);
 
-  char buf[2048];
+  char buf[4096];
   std::snprintf(buf, sizeof buf,
                 "{\n"
                 "  \"samples\": %zu,\n  \"repetitions\": %d,\n  \"h_s\": %g,\n"
@@ -161,10 +188,16 @@ int main(int argc, char** argv) {
                 "  \"cpp_columns_loop_ns\": %.3f,\n  \"cpp_columns_loop_samples\": %zu,\n"
                 "  \"sizeof_cascade_double\": %zu,\n  \"sizeof_cascade_float\": %zu,\n"
                 "  \"sizeof_sos_filter_double\": %zu,\n  \"sizeof_config\": %zu,\n"
-                "  \"sizeof_state_double\": %zu\n}\n",
+                "  \"sizeof_state_double\": %zu,\n"
+                "  \"bank_float16_per_channel_ns\": %.3f,\n  \"bank_double8_per_channel_ns\": %.3f,\n"
+                "  \"bank_float16_speedup\": %.3f,\n  \"bank_double8_speedup\": %.3f,\n"
+                "  \"floor_bound_ratio\": %.3f,\n"
+                "  \"sizeof_bank_float16\": %zu,\n  \"sizeof_bank_double8\": %zu,\n"
+                "  \"simd\": \"%s\"\n}\n",
                 n, reps, h, ad, af, cd, cf, fd, ff, fcd, fcf, ad / fd, af / ff, cd / fcd, cf / fcf, loop, n_cols,
                 sizeof(sidiff::Cascade<double>), sizeof(sidiff::Cascade<float>), sizeof(sidiff::SosFilter<double>),
-                sizeof(sidiff::Config), sizeof(sidiff::CascadeState<double>));
+                sizeof(sidiff::Config), sizeof(sidiff::CascadeState<double>), bf16, bd8, af / bf16, ad / bd8,
+                ad / fd, sizeof(sidiff::Bank<float, 16>), sizeof(sidiff::Bank<double, 8>), Eigen::SimdInstructionSetsInUse());
   if (argc > 1 && std::string(argv[1]) != "-") {
     FILE* f = std::fopen(argv[1], "w");
     if (!f) return 2;

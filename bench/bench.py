@@ -39,6 +39,12 @@ def main() -> int:
     subprocess.run([str(build / "sidiff_bench"), str(cpp_json), str(int(args.samples)), str(args.reps)],
                    check=True, stdout=subprocess.DEVNULL)
     res = json.loads(cpp_json.read_text())
+    native = None
+    if (build / "sidiff_bench_native").exists():
+        native_json = build / "bench_cpp_native.json"
+        subprocess.run([str(build / "sidiff_bench_native"), str(native_json), str(int(args.samples)),
+                        str(args.reps)], check=True, stdout=subprocess.DEVNULL)
+        native = json.loads(native_json.read_text())
 
     cfg = sidiff.preset("paper-adaptive")
     cfg.h = res["h_s"]
@@ -67,6 +73,10 @@ def main() -> int:
     res["reference_samples"] = n_ref
     res["reference_over_cpp"] = res["reference_ns"] / res["cascade_adaptive_double_ns"]
 
+    res["build_flags"] = "-O2 (x86-64 baseline: " + res["simd"] + ")"
+    if native is not None:
+        native["build_flags"] = "-O2 -march=native (" + native["simd"] + ")"
+        res["native"] = native
     (build / "bench.json").write_text(json.dumps(res, indent=2) + "\n")
     rows = [
         ("Cascade<double> adaptive", res["cascade_adaptive_double_ns"], res["floor_double_ns"]),
@@ -80,6 +90,15 @@ def main() -> int:
     print("|---|---|---|---|")
     for name, ns, fl in rows:
         print(f"| {name} | {ns:.2f} | {fl:.2f} | {ns / fl:.2f} |")
+    print()
+    print()
+    print("| build | adaptive double / floor (target ≤ 1.3) | Bank<float,16> speed-up (≥ 6) | Bank<double,8> speed-up (≥ 3) |")
+    print("|---|---|---|---|")
+    for r in [res] + ([native] if native else []):
+        print(f"| {r['build_flags']} | {r['floor_bound_ratio']:.2f} ({r['cascade_adaptive_double_ns']:.1f} / "
+              f"{r['floor_double_ns']:.1f} ns) | {r['bank_float16_speedup']:.2f} "
+              f"({r['bank_float16_per_channel_ns']:.2f} ns/channel) | {r['bank_double8_speedup']:.2f} "
+              f"({r['bank_double8_per_channel_ns']:.2f} ns/channel) |")
     print()
     print(f"C++ loop storing the 12 columns (as the bindings do): {res['cpp_columns_loop_ns']:.2f} ns/sample")
     print(f"Python Cascade.process, 10^6 samples: {res['python_process_ns']:.2f} ns/sample "

@@ -62,3 +62,13 @@ if(SIDIFF_BUILD_PYTHON)
       ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()
+
+# The multi-channel bank: its own Catch2 executable and no-allocation check.
+add_executable(bank_tests cpp/main.cpp cpp/test_bank.cpp)
+target_link_libraries(bank_tests PRIVATE sidiff::sidiff Catch2::Catch2)
+target_compile_options(bank_tests PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
+catch_discover_tests(bank_tests TEST_PREFIX "bank.")
+add_executable(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
+target_link_libraries(test_bank_no_alloc PRIVATE sidiff::sidiff)
+target_compile_options(test_bank_no_alloc PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
+add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)

@@ -16,6 +16,7 @@ from .reference import ReferenceCascade
 try:
     from . import _core
     from .cascade import Cascade
+    from .bank import Bank
 except ImportError as exc:  # the extension is built by `make build`
     _core = None
     _import_error = exc
@@ -29,7 +30,7 @@ except ImportError as exc:  # the extension is built by `make build`
 __version__ = "0.1.0"
 
 __all__ = [
-    "Adaptation", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate",
+    "Adaptation", "Bank", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate",
     "PRESETS", "ReferenceCascade", "Stage", "Stages", "Trace",
     "paper_adaptive", "paper_constant", "preset",
 ]

@@ -1,0 +1,287 @@
+// sidiff: a bank of identical cascades for independent channels (a robot's
+// joints), in structure-of-arrays form so that the per-step arithmetic,
+// transcendental functions included, runs in SIMD lanes.
+//
+// Bank<Scalar, Channels> runs, for every channel c, exactly the cascade of
+// cascade.hpp (eq. (7), (9), (10); spec §2–§7) with one configuration shared
+// by all channels. Each quantity is an Eigen::Array<Scalar, Channels, 1>;
+// branches (saturated or linear zone, finite or not, seeded or not) become
+// lane-wise selects, so both sides are computed and one is kept.
+//
+// The one difference from the scalar cascade: |e|^α is computed as
+// exp(α·log|e|) with Eigen's vectorised exp and log instead of libm's pow.
+// Those differ from the correctly rounded result by a few ulp, so a channel
+// of the bank matches Cascade<Scalar> fed the same samples to a few ulp per
+// step, not bit for bit (tests/cpp/test_bank.cpp states the bound).
+//
+// Real-time contract as for Cascade: configure() validates and designs;
+// step() is noexcept, allocates nothing, does no I/O, runs in bounded time.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "sidiff/butterworth.hpp"
+#include "sidiff/config.hpp"
+#include "sidiff/status.hpp"
+
+// Packet types carry vector attributes that GCC warns about when they are
+// template arguments; they are Eigen's own types, used as Eigen uses them.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wignored-attributes"
+#endif
+
+namespace sidiff {
+
+/// What one step of the bank produced, one lane per channel.
+template <class Scalar, int Channels>
+struct BankEstimate {
+  using Array = Eigen::Array<Scalar, Channels, 1>;
+  Array z1_a, z2_a, z1_b, z2_b;  ///< position, velocity, smoothed velocity, acceleration
+  Array theta_a, theta_b;        ///< θ used in the step
+  Array r_a, r_b;                ///< low-pass states after the step
+  Array hp_a, hp_b;              ///< high-pass outputs (0 for held lanes)
+  Eigen::Array<bool, Channels, 1> valid;  ///< false where a sample was not finite
+};
+
+namespace detail {
+
+/// One stage for all channels (SoA), with its θ source.
+template <class Scalar, int Channels>
+struct BankStage {
+  using Array = Eigen::Array<Scalar, Channels, 1>;
+  using Mask = Eigen::Array<bool, Channels, 1>;
+  static constexpr int kSections = (kMaxHpOrder + 1) / 2;
+  // SIMD packet of Scalar; when Channels is not a multiple of its width the
+  // bank falls back to one lane at a time (Eigen's scalar "packets").
+  // The widest packet whose size divides Channels (Eigen picks half packets);
+  // one lane at a time (Eigen's scalar "packets") when none does.
+  using Best = typename Eigen::internal::find_best_packet<Scalar, Channels>::type;
+  static constexpr int kBest = Eigen::internal::unpacket_traits<Best>::size;
+  using Packet = std::conditional_t<Channels % kBest == 0, Best, Scalar>;
+  static constexpr int P = Channels % kBest == 0 ? kBest : 1;
+
+  // Parameters (scalars shared by all lanes).
+  Scalar h{}, lambda1{}, h_lambda1{}, h_lambda2{}, ratio{}, alpha{}, theta_const{};
+  bool continuous = true, adaptive = false;
+  Scalar gain{}, epsilon{1}, theta_max{1}, keep{}, take{};
+  int sections = 0;
+  Scalar b0[kSections]{}, b1[kSections]{}, b2[kSections]{}, a1[kSections]{}, a2[kSections]{};
+  Scalar zi0[kSections]{}, zi1[kSections]{};  // unit steady state
+  // State.
+  Array z1 = Array::Zero(), z2 = Array::Zero(), r = Array::Zero();
+  Array s0[kSections], s1[kSections];
+
+  void load(const StageConfig& c, double h_s, Projector p) noexcept {
+    h = static_cast<Scalar>(h_s);
+    lambda1 = static_cast<Scalar>(c.lambda1);
+    h_lambda1 = static_cast<Scalar>(c.lambda1 * h_s);
+    h_lambda2 = static_cast<Scalar>(h_s * c.lambda2);
+    ratio = static_cast<Scalar>(c.lambda2 / c.lambda1);
+    alpha = static_cast<Scalar>(c.alpha);
+    theta_const = static_cast<Scalar>(c.theta);
+    continuous = p == Projector::continuous;
+    adaptive = c.adaptive;
+    sections = 0;
+    if (adaptive) {
+      const AdaptationConfig& a = c.adaptation;
+      gain = static_cast<Scalar>(a.gain);
+      epsilon = static_cast<Scalar>(a.epsilon);
+      theta_max = static_cast<Scalar>(a.theta_max);
+      if (a.lp == LowPass::euler) {
+        keep = static_cast<Scalar>(1.0 - h_s / a.tau_s);
+        take = static_cast<Scalar>(h_s / a.tau_s);
+      } else {
+        const double e = std::exp(-h_s / a.tau_s);
+        keep = static_cast<Scalar>(e);
+        take = static_cast<Scalar>(1.0 - e);
+      }
+      const SosFilter<Scalar> f(butterworth_highpass(a.hp_order, a.hp_cutoff_hz, h_s));
+      sections = f.sections();
+      for (int s = 0; s < sections; ++s) {
+        b0[s] = f.coefficients()(s, 0);
+        b1[s] = f.coefficients()(s, 1);
+        b2[s] = f.coefficients()(s, 2);
+        a1[s] = f.coefficients()(s, 3);
+        a2[s] = f.coefficients()(s, 4);
+        zi0[s] = f.unit_steady_state()(s, 0);
+        zi1[s] = f.unit_steady_state()(s, 1);
+      }
+    }
+    reset();
+  }
+
+  void reset() noexcept {
+    z1.setZero();
+    z2.setZero();
+    r.setZero();
+    for (int s = 0; s < kSections; ++s) {
+      s0[s].setZero();
+      s1[s].setZero();
+    }
+  }
+
+  /// Seed the lanes in `m` from y (spec §5): z = (y, 0), HP in steady state.
+  void seed(const Mask& m, const Array& y) noexcept {
+    z1 = m.select(y, z1);
+    z2 = m.select(Array::Zero(), z2);
+    for (int s = 0; s < sections; ++s) {
+      s0[s] = m.select(zi0[s] * y, s0[s]);
+      s1[s] = m.select(zi1[s] * y, s1[s]);
+    }
+  }
+
+  /// One step on input u (non-finite lanes predict and hold, spec §7).
+  /// Written with Eigen's packet primitives (pexp, plog, pcmp_*, pselect) so
+  /// that compares and selects vectorise too; P lanes at a time.
+  void step(const Array& u, Array& theta_out, Array& hp_out, Array& r_out) noexcept {
+    using namespace Eigen::internal;
+    const Packet zero = pset1<Packet>(Scalar(0)), one = pset1<Packet>(Scalar(1));
+    const Packet tiny = pset1<Packet>(std::numeric_limits<Scalar>::min());
+    const Packet p_h = pset1<Packet>(h), p_l1 = pset1<Packet>(lambda1), p_hl1 = pset1<Packet>(h_lambda1);
+    const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio), p_alpha = pset1<Packet>(alpha);
+    const Packet p_gain = pset1<Packet>(gain), p_eps = pset1<Packet>(epsilon), p_tmax = pset1<Packet>(theta_max);
+    const Packet p_keep = pset1<Packet>(keep), p_take = pset1<Packet>(take), p_theta = pset1<Packet>(theta_const);
+    for (int i = 0; i < Channels; i += P) {
+      const Packet ui = ploadu<Packet>(u.data() + i);
+      const Packet ok = pcmp_eq(psub(ui, ui), zero);  // finite: x − x = 0 (NaN otherwise)
+      const Packet uu = pselect(ok, ui, zero);
+      Packet r_i = ploadu<Packet>(r.data() + i);
+      Packet theta, hp = zero;
+      if (adaptive) {
+        theta = pmin(pdiv(pmul(p_gain, r_i), padd(r_i, p_eps)), p_tmax);
+        Packet x = uu;
+        for (int s = 0; s < sections; ++s) {
+          const Packet s0i = ploadu<Packet>(s0[s].data() + i), s1i = ploadu<Packet>(s1[s].data() + i);
+          const Packet y = padd(pmul(pset1<Packet>(b0[s]), x), s0i);
+          const Packet n0 = padd(psub(pmul(pset1<Packet>(b1[s]), x), pmul(pset1<Packet>(a1[s]), y)), s1i);
+          const Packet n1 = psub(pmul(pset1<Packet>(b2[s]), x), pmul(pset1<Packet>(a2[s]), y));
+          pstoreu(s0[s].data() + i, pselect(ok, n0, s0i));
+          pstoreu(s1[s].data() + i, pselect(ok, n1, s1i));
+          x = y;
+        }
+        hp = pselect(ok, x, zero);
+        r_i = pselect(ok, padd(pmul(p_keep, r_i), pmul(p_take, pabs(x))), r_i);
+        pstoreu(r.data() + i, r_i);
+      } else {
+        theta = p_theta;
+      }
+      pstoreu(theta_out.data() + i, theta);
+      pstoreu(hp_out.data() + i, hp);
+      pstoreu(r_out.data() + i, r_i);
+
+      // Stage update, eq. (7)/(9) with the exact linear-zone forms (spec §2).
+      const Packet z1i = ploadu<Packet>(z1.data() + i), z2i = ploadu<Packet>(z2.data() + i);
+      const Packet e = psub(uu, z1i);
+      const Packet ae = pabs(e);
+      const Packet sg = pselect(pcmp_lt(zero, e), one, pselect(pcmp_lt(e, zero), pnegate(one), zero));
+      const Packet omt = psub(one, theta);
+      const Packet nz = pcmp_lt(zero, ae);
+      const Packet ae_safe = pmax(ae, tiny);
+      // |e|^α = exp(α log|e|); 0 at e = 0 for α > 0, 1 for α = 0 (as pow).
+      const Packet pw = alpha == Scalar(0) ? one : pselect(nz, pexp(pmul(p_alpha, plog(ae_safe))), zero);
+      const Packet weight = continuous ? omt : one;
+      const Packet sat = pand(nz, pcmp_le(pmul(p_hl1, pw), pmul(weight, ae)));
+      const Packet q = pdiv(pw, ae_safe);  // |e|^(α−1), only used where saturated
+      const Packet z2_sat = padd(z2i, pmul(pmul(p_hl2, pmul(pw, q)), sg));
+      const Packet z1_sat = padd(z1i, pmul(p_h, padd(z2_sat, pmul(pmul(p_l1, pw), sg))));
+      const Packet z2_lin = padd(z2i, pmul(pmul(p_ratio, omt), pmul(pw, sg)));
+      const Packet z1_lin = padd(padd(z1i, pmul(p_h, z2_lin)), pmul(omt, e));
+      const Packet z1_pred = padd(z1i, pmul(p_h, z2i));
+      pstoreu(z1.data() + i, pselect(ok, pselect(sat, z1_sat, z1_lin), z1_pred));
+      pstoreu(z2.data() + i, pselect(ok, pselect(sat, z2_sat, z2_lin), z2i));
+    }
+  }
+};
+
+}  // namespace detail
+
+/// `Channels` independent cascades sharing one configuration.
+template <class Scalar, int Channels>
+class Bank {
+ public:
+  using Array = Eigen::Array<Scalar, Channels, 1>;
+  using Mask = Eigen::Array<bool, Channels, 1>;
+  using Estimate = BankEstimate<Scalar, Channels>;
+  static constexpr int channels = Channels;
+
+  /// The paper's Case 1 on every channel.
+  Bank() noexcept { load(Config{}); }
+
+#if SIDIFF_HAS_EXCEPTIONS
+  /// Validate and load; throws ConfigError when invalid.
+  explicit Bank(const Config& config) {
+    const Validation v = validate_for<Scalar>(config);
+    if (!v.ok()) throw ConfigError(v);
+    load(config);
+  }
+#endif
+
+  /// Validate and, when valid, load and reset. Never throws; not real-time.
+  Validation configure(const Config& config) noexcept {
+    const Validation v = validate_for<Scalar>(config);
+    if (v.ok()) load(config);
+    return v;
+  }
+
+  /// One sample per channel. Real-time.
+  Estimate step(const Array& y) noexcept {
+    Estimate out;
+    const Mask fin = y.isFinite();
+    if (seed_on_first_ && !all_seeded_) {
+      const Mask first = fin && !seeded_;
+      a_.seed(first, y);
+      seeded_ = seeded_ || first;
+      all_seeded_ = seeded_.all();
+    }
+    const Array u_b = a_.z2;  // stage b's input: z2^a before this step's update
+    a_.step(y, out.theta_a, out.hp_a, out.r_a);
+    b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
+    out.z1_a = a_.z1;
+    out.z2_a = a_.z2;
+    out.z1_b = b_.z1;
+    out.z2_b = b_.z2;
+    out.valid = fin && u_b.isFinite();
+    ++steps_;
+    return out;
+  }
+
+  /// Back to the initial state (spec §5).
+  void reset() noexcept {
+    a_.reset();
+    b_.reset();
+    seeded_.setConstant(false);
+    all_seeded_ = false;
+    steps_ = 0;
+  }
+
+  const Config& config() const noexcept { return config_; }
+  std::uint64_t steps() const noexcept { return steps_; }
+
+ private:
+  void load(const Config& c) noexcept {
+    config_ = c;
+    a_.load(c.a, c.h_s, c.projector);
+    b_.load(c.b, c.h_s, c.projector);
+    seed_on_first_ = c.init == Init::first_sample;
+    reset();
+  }
+
+  Config config_{};
+  detail::BankStage<Scalar, Channels> a_{};
+  detail::BankStage<Scalar, Channels> b_{};
+  Mask seeded_ = Mask::Constant(false);
+  bool all_seeded_ = false;  // skips the seeding selects once every lane is seeded
+  bool seed_on_first_ = true;
+  std::uint64_t steps_ = 0;
+};
+
+}  // namespace sidiff
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

@@ -1,0 +1,130 @@
+// The multi-channel bank (bank.hpp) against the scalar cascade, channel by
+// channel, and its lane independence.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sidiff/bank.hpp>
+#include <sidiff/cascade.hpp>
+#include <vector>
+
+using namespace sidiff;
+
+namespace {
+
+// Lane c: the paper's reference scaled per lane, a fast component, noise;
+// lane 1 starts with 5 bad samples, lane 2 has a NaN/Inf burst.
+template <class S>
+std::vector<std::vector<S>> lanes(int channels, int n, double h) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  std::vector<std::vector<S>> y(static_cast<std::size_t>(channels), std::vector<S>(static_cast<std::size_t>(n)));
+  for (int c = 0; c < channels; ++c)
+    for (int k = 0; k < n; ++k) {
+      const double t = k * h;
+      double v = 0.04 * (1 + 0.1 * c) * std::sin(0.15 * t * (1 + c)) + 0.005 * std::sin(3.0 * t) + noise(rng);
+      if (c == 1 && k < 5) v = std::numeric_limits<double>::quiet_NaN();
+      if (c == 2 && k >= 300 && k < 320) v = (k % 2) ? std::numeric_limits<double>::infinity() : std::nan("");
+      y[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)] = static_cast<S>(v);
+    }
+  return y;
+}
+
+template <class S, int C>
+void compare(const Config& cfg, double tol_pos, double tol_vel, double tol_acc, double tol_theta, int n = 3000) {
+  Bank<S, C> bank(cfg);
+  std::vector<Cascade<S>> scalar(C, Cascade<S>(cfg));
+  const auto y = lanes<S>(C, n, cfg.h_s);
+  // Errors relative to each lane's column scale max(1e-3, max|x|) (the
+  // columns are small: 0.04 m, 0.006–0.2 m/s).
+  double err[C][5] = {}, scale[C][5] = {};
+  for (int k = 0; k < n; ++k) {
+    typename Bank<S, C>::Array in;
+    for (int c = 0; c < C; ++c) in(c) = y[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)];
+    const auto e = bank.step(in);
+    for (int c = 0; c < C; ++c) {
+      const auto s = scalar[static_cast<std::size_t>(c)].step(in(c));
+      REQUIRE(e.valid(c) == s.valid);
+      const S got[5] = {e.z1_a(c), e.z2_a(c), e.z2_b(c), e.theta_b(c), e.z1_b(c)};
+      const S want[5] = {s.z1_a, s.z2_a, s.z2_b, s.theta_b, s.z1_b};
+      for (int j = 0; j < 5; ++j) {
+        err[c][j] = std::fmax(err[c][j], std::fabs(static_cast<double>(got[j]) - static_cast<double>(want[j])));
+        scale[c][j] = std::fmax(scale[c][j], std::fabs(static_cast<double>(want[j])));
+      }
+    }
+  }
+  double worst[5] = {0, 0, 0, 0, 0};
+  for (int c = 0; c < C; ++c)
+    for (int j = 0; j < 5; ++j) worst[j] = std::fmax(worst[j], err[c][j] / std::fmax(1e-3, scale[c][j]));
+  worst[1] = std::fmax(worst[1], worst[4]);  // velocity: z2_a and z1_b
+  INFO("worst relative position " << worst[0] << " velocity " << worst[1] << " acceleration " << worst[2]
+                                  << " theta_b " << worst[3]);
+  CHECK(worst[0] <= tol_pos);
+  CHECK(worst[1] <= tol_vel);
+  CHECK(worst[2] <= tol_acc);
+  CHECK(worst[3] <= tol_theta);
+}
+
+}  // namespace
+
+// Tolerances, relative to each lane's column scale. The bank computes |e|^α
+// as exp(α·log|e|) with Eigen's vectorised exp/log, which differ from libm's
+// pow by a few ulp. In double that is ~1e-15 relative per step and the
+// cascade contracts: we require 1e-9 (the golden tolerance; measured 1e-13).
+// In float a few ulp is ~3e-7 relative, and ⌈e⌋^α amplifies a perturbation δ
+// near e = 0 to ~(λ2/λ1)·δ^α, as for float against double
+// (tests/python/test_cascade.py): measured 4e-7 (position), 4e-4 (velocity,
+// z1_b), 3e-4 (acceleration), 2e-5 (θ); we require 1e-5, 5e-3, 5e-3, 1e-3.
+TEST_CASE("Bank<double, 8> matches the scalar cascade channel by channel", "[bank]") {
+  compare<double, 8>(presets::paper_adaptive(), 1e-9, 1e-9, 1e-9, 1e-9);
+  compare<double, 8>(presets::paper_constant(), 1e-9, 1e-9, 1e-9, 1e-9);
+  Config c = presets::paper_adaptive();
+  c.h_s = 0.01;
+  c.a.alpha = 0.0;  // α = 0: |e|^0 = 1 without exp/log
+  c.b.alpha = 0.3;
+  c.a.adaptation.tau_s = c.b.adaptation.tau_s = 0.05;
+  c.a.adaptation.lp = LowPass::exact;
+  c.init = Init::zero;
+  compare<double, 8>(c, 1e-9, 1e-9, 1e-9, 1e-9);
+}
+
+TEST_CASE("Bank<double, 4> and Bank<double, 3> (scalar lanes) match too", "[bank]") {
+  compare<double, 4>(presets::paper_adaptive(), 1e-9, 1e-9, 1e-9, 1e-9);
+  compare<double, 3>(presets::paper_adaptive(), 1e-9, 1e-9, 1e-9, 1e-9);
+}
+
+TEST_CASE("Bank<float, 16> matches the scalar float cascade within the stated bound", "[bank]") {
+  compare<float, 16>(presets::paper_adaptive(), 1e-5, 5e-3, 5e-3, 1e-3);
+  compare<float, 16>(presets::paper_constant(), 1e-5, 5e-3, 5e-3, 1e-3);
+}
+
+TEST_CASE("lanes are independent: bad samples in one lane change no other lane", "[bank]") {
+  const Config cfg = presets::paper_adaptive();
+  Bank<double, 8> clean(cfg), dirty(cfg);
+  const auto y = lanes<double>(8, 600, cfg.h_s);
+  for (int k = 0; k < 600; ++k) {
+    Bank<double, 8>::Array a, b;
+    for (int c = 0; c < 8; ++c) a(c) = b(c) = y[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)];
+    if (k % 50 < 7) b(5) = std::numeric_limits<double>::quiet_NaN();
+    const auto ea = clean.step(a), eb = dirty.step(b);
+    for (int c = 0; c < 8; ++c) {
+      if (c == 5) continue;
+      REQUIRE(ea.z2_b(c) == eb.z2_b(c));
+      REQUIRE(ea.theta_b(c) == eb.theta_b(c));
+    }
+    if (k % 50 < 7) {
+      REQUIRE_FALSE(eb.valid(5));
+      REQUIRE(eb.hp_a(5) == 0.0);
+    }
+    REQUIRE(std::isfinite(eb.z2_b(5)));
+  }
+}
+
+TEST_CASE("bank configure rejects invalid configurations and keeps the old one", "[bank]") {
+  Bank<float, 16> b;
+  Config bad = presets::paper_adaptive();
+  bad.a.theta = 2.0;
+  CHECK(b.configure(bad).status == Status::invalid_theta);
+  CHECK_FALSE(b.config().a.adaptive);
+  CHECK_THROWS_AS((Bank<double, 8>(bad)), ConfigError);
+}
