@@ -25,21 +25,28 @@ def test_readme_opens_with_the_two_commands():
     assert "make demo" in head and "make test" in head
 
 
-@pytest.mark.skipif(shutil.which("g++") is None, reason="g++ not installed")
-def test_cpp_quick_start_compiles_and_runs(tmp_path):
-    (block,) = _blocks("cpp")
-    src = tmp_path / "quick.cpp"
+def _compile_and_run(block, tmp_path, name):
+    src = tmp_path / f"{name}.cpp"
     src.write_text(block)
-    exe = tmp_path / "quick"
+    exe = tmp_path / name
     subprocess.run(["g++", "-std=c++17", "-O1", "-Wall", "-Wextra", "-Werror", "-I", str(ROOT / "include"),
                     "-isystem", "/usr/include/eigen3", str(src), "-o", str(exe)], check=True)
-    out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
-    lines = out.strip().splitlines()
+    return subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+
+
+@pytest.mark.skipif(shutil.which("g++") is None, reason="g++ not installed")
+def test_cpp_quick_start_compiles_and_runs(tmp_path):
+    quick, bank = _blocks("cpp")
+    lines = _compile_and_run(quick, tmp_path, "quick").strip().splitlines()
     assert len(lines) == 5
     # The printed velocity is that of 0.04 sin(0.15 t): |v| ≤ 0.006 m/s.
     for line in lines:
         v = float(line.split()[1])
         assert abs(v) < 0.0062
+    # The bank example: 0.04 sin(0.03 k + φ) at h = 0.2 s has velocity
+    # amplitude 0.04·0.15 = 0.006 and acceleration amplitude 9e-4.
+    v, a = map(float, _compile_and_run(bank, tmp_path, "bank").split())
+    assert abs(v) < 0.0065 and abs(a) < 2e-3
 
 
 def test_python_quick_start_runs():
