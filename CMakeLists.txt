@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(sidiff VERSION 0.1.0 DESCRIPTION "Semi-implicit θ-adaptive homogeneous differentiator" LANGUAGES CXX)
+project(sidiff VERSION 0.1.0 DESCRIPTION "Semi-implicit θ-adaptive homogeneous differentiator" LANGUAGES C CXX)
 
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
   set(SIDIFF_TOP_LEVEL ON)
@@ -10,6 +10,10 @@ endif()
 option(SIDIFF_BUILD_TESTS "Build the C++ tests and register the Python tests in ctest" ${SIDIFF_TOP_LEVEL})
 option(SIDIFF_BUILD_PYTHON "Build the pybind11 module sidiff._core" ${SIDIFF_TOP_LEVEL})
 option(SIDIFF_BUILD_TOOLS "Build the sidiff_stream command-line program and the benchmark" ${SIDIFF_TOP_LEVEL})
+option(SIDIFF_BUILD_BENCH "Build the benchmark programs (make bench)" ${SIDIFF_BUILD_TOOLS})
+option(SIDIFF_INSTALL "Generate the install rules and the package configuration" ON)
+option(SIDIFF_BUILD_C "Build the C API (static library sidiff::c)" ON)
+option(SIDIFF_C_FLOAT "C API scalar: float instead of double" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -26,6 +30,47 @@ target_include_directories(sidiff INTERFACE
 target_compile_features(sidiff INTERFACE cxx_std_17)
 target_link_libraries(sidiff INTERFACE Eigen3::Eigen)
 
+# The C API: a static library (sidiff::c) for firmware and C callers, built
+# without exceptions or RTTI, and a shared variant for foreign-function use.
+if(SIDIFF_BUILD_C)
+  foreach(kind STATIC SHARED)
+    if(kind STREQUAL "STATIC")
+      set(lib sidiff_c)
+    else()
+      set(lib sidiff_c_shared)
+    endif()
+    add_library(${lib} ${kind} src/sidiff_c.cpp)
+    target_link_libraries(${lib} PRIVATE sidiff)
+    target_include_directories(${lib} PUBLIC
+      $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+    target_compile_options(${lib} PRIVATE -fno-exceptions -fno-rtti)
+    if(SIDIFF_C_FLOAT)
+      target_compile_definitions(${lib} PUBLIC SIDIFF_C_FLOAT)
+    endif()
+    set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON OUTPUT_NAME ${lib})
+  endforeach()
+  set_target_properties(sidiff_c_shared PROPERTIES OUTPUT_NAME sidiff_c)
+  add_library(sidiff::c ALIAS sidiff_c)
+endif()
+
+# Installation: headers and an arch-independent, relocatable package config
+# (share/cmake/sidiff): find_package(sidiff CONFIG) then sidiff::sidiff.
+if(SIDIFF_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set(SIDIFF_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/sidiff)
+  install(DIRECTORY include/sidiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
+  install(TARGETS sidiff EXPORT sidiffTargets)
+  install(EXPORT sidiffTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_CMAKE_DIR})
+  configure_package_config_file(cmake/sidiffConfig.cmake.in ${PROJECT_BINARY_DIR}/sidiffConfig.cmake
+    INSTALL_DESTINATION ${SIDIFF_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/sidiffConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/sidiffConfig.cmake ${PROJECT_BINARY_DIR}/sidiffConfigVersion.cmake
+    DESTINATION ${SIDIFF_CMAKE_DIR})
+endif()
+
 # Warnings for the project's own targets (not forced on users of the library).
 # -ffp-contract=off: no fused multiply-add, so that results do not depend on
 # the optimisation level and match the NumPy reference operation by operation.
@@ -36,10 +81,23 @@ if(SIDIFF_BUILD_TOOLS)
   add_executable(sidiff_stream src/sidiff_stream.cpp)
   target_link_libraries(sidiff_stream PRIVATE sidiff::sidiff)
   target_compile_options(sidiff_stream PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
+  if(SIDIFF_BUILD_TESTS)
+    # The same program without optimisation: the determinism test compares
+    # its output with the optimised one byte for byte.
+    add_executable(sidiff_stream_O0 src/sidiff_stream.cpp)
+    target_link_libraries(sidiff_stream_O0 PRIVATE sidiff::sidiff)
+    target_compile_options(sidiff_stream_O0 PRIVATE ${SIDIFF_FP_FLAGS} -O0)
+  endif()
 
+endif()
+
+if(SIDIFF_BUILD_BENCH)
   add_executable(sidiff_bench bench/bench.cpp)
   target_link_libraries(sidiff_bench PRIVATE sidiff::sidiff)
   target_compile_options(sidiff_bench PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS} -O2)
+  add_executable(sidiff_soak bench/soak.cpp)
+  target_link_libraries(sidiff_soak PRIVATE sidiff::sidiff)
+  target_compile_options(sidiff_soak PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS} -O2)
   # The same benchmark for this machine's instruction set (AVX, AVX-512, ...):
   # what firmware compiled for its CPU gets; the SIMD bank depends on it.
   include(CheckCXXCompilerFlag)

@@ -7,9 +7,9 @@ JOBS     ?= 2
 APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-dev python3-numpy python3-scipy python3-pytest \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
-                python3-distributed
+                python3-distributed python3-venv
 
-.PHONY: all deps configure build test demo tune bench golden clean
+.PHONY: all deps configure build test demo tune bench compare golden clean
 
 all: build
 
@@ -50,6 +50,25 @@ tune: build
 # Benchmarks (not tests): figures printed and written to build/bench.json.
 bench: build
 	PYTHONPATH=python $(PYTHON) bench/bench.py --build $(BUILD)
+
+# The comparison lab: sidiff, the baselines and the peer libraries pynumdiff
+# and derivative on the same data (report, CSV and figures in results/compare).
+# The peers go into .venv, which sees Debian's packages; numpy and scipy are
+# pinned to Debian's (numba and the compiled module need them), and a failed
+# pip install only leaves the peers out of the comparison.
+VENV ?= .venv
+compare: build
+	@test -x $(VENV)/bin/python || $(PYTHON) -m venv --system-site-packages $(VENV) \
+	  || echo "sidiff: could not create $(VENV): comparing without the peer packages" >&2
+	@if test -x $(VENV)/bin/python; then \
+	  $(PYTHON) -c "import numpy, scipy; print('numpy==' + numpy.__version__); print('scipy==' + scipy.__version__)" \
+	    > $(VENV)/constraints.txt; \
+	  if $(VENV)/bin/pip install -q --disable-pip-version-check -c $(VENV)/constraints.txt pynumdiff derivative; then \
+	    echo "sidiff: peer packages in $(VENV): $$($(VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative')))")"; \
+	  else echo "sidiff: pip could not install pynumdiff and derivative: comparing without them" >&2; fi; \
+	fi
+	PYTHONPATH=python $$(test -x $(VENV)/bin/python && echo $(VENV)/bin/python || echo $(PYTHON)) \
+	  -m sidiff compare --out results/compare
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

@@ -2,6 +2,7 @@
 // spec §9 CSV on stdout. No Python needed; firmware-like use of the library.
 //
 //   sidiff_stream --preset paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv
+//   sidiff_stream --method NAME [--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv
 //
 // FIELD is a JSON path of spec §9 (h, projector, init, stages.a.alpha,
 // stages.b.adaptation.tau, ...); `stages.X.adaptation=null` switches the
@@ -9,6 +10,12 @@
 // or the library's default values). The input has a header and a column `y`,
 // or columns `t,y` (t is ignored). Empty fields, nan, inf, -inf are non-finite
 // samples (spec §7). Bad arguments or input: exit status 2 and one line on stderr.
+//
+// --method NAME runs a baseline differentiator instead (include/sidiff/baselines/:
+// explicit_euler, implicit_euler, levant2, hgo, kalman, lowpass_diff, foaw)
+// with its defaults at h (XConfig::defaults(h), h = 0.2 unless `--set h=...`),
+// then the `--set params.NAME=VALUE` overrides, and writes the columns
+// t,y,position,velocity,acceleration,valid (t = (k+1) h).
 #include <sidiff/sidiff.hpp>
 
 #include <cerrno>
@@ -18,6 +25,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -152,35 +160,120 @@ void run(const sidiff::Config& config, const std::vector<double>& y) {
   std::fwrite(out.data(), 1, out.size(), stdout);
 }
 
+// -- baselines (--method) -----------------------------------------------------
+
+using Sets = std::vector<std::pair<std::string, std::string>>;
+
+template <class Impl>
+void run_baseline_impl(const typename Impl::config_type& config, const std::vector<double>& y) {
+  Impl diff;
+  const sidiff::Validation v = diff.configure(config);
+  if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
+  std::string out = "t,y,position,velocity,acceleration,valid\n";
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    using Scalar = typename Impl::scalar_type;
+    const sidiff::baselines::BaselineEstimate<Scalar> e = diff.step(static_cast<Scalar>(y[k]));
+    const double cols[] = {static_cast<double>(k + 1) * config.h_s, y[k], static_cast<double>(e.position),
+                           static_cast<double>(e.velocity), static_cast<double>(e.acceleration)};
+    for (double c : cols) {
+      write_number(out, c);
+      out += ',';
+    }
+    out += e.valid ? "1\n" : "0\n";
+    if (out.size() > (1u << 16)) {
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      out.clear();
+    }
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+}
+
+// Defaults of the method at h, the params overrides, then run in double or float.
+template <template <class> class Method>
+void run_baseline(const char* name, const Sets& sets, bool use_float, const std::vector<double>& y) {
+  using Config = typename Method<double>::config_type;
+  double h = 0.2;
+  for (const auto& kv : sets)
+    if (kv.first == "h") h = parse_number(kv.second, "h");
+  Config config = Config::defaults(h);
+  for (const auto& kv : sets) {
+    if (kv.first == "h") continue;
+    const std::string prefix = "params.";
+    if (kv.first.compare(0, prefix.size(), prefix) != 0)
+      fail(kv.first + ": unknown field (baselines take h and params.NAME)");
+    const std::string param = kv.first.substr(prefix.size());
+    switch (sidiff::baselines::set_param(config, param.c_str(), parse_number(kv.second, kv.first))) {
+      case sidiff::baselines::ParamResult::ok: break;
+      case sidiff::baselines::ParamResult::not_integer: fail(kv.first + ": not an integer: '" + kv.second + "'");
+      case sidiff::baselines::ParamResult::unknown: {
+        std::string allowed;
+        for (const auto& p : sidiff::baselines::ParamTable<Config>::params)
+          allowed += (allowed.empty() ? "" : ", ") + std::string(p.name);
+        fail(kv.first + ": unknown parameter of method '" + name + "'; allowed: " + allowed);
+      }
+    }
+  }
+  if (use_float) run_baseline_impl<Method<float>>(config, y);
+  else run_baseline_impl<Method<double>>(config, y);
+}
+
+void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_float, const std::vector<double>& y) {
+  namespace bl = sidiff::baselines;
+  const char* name = bl::to_string(m);
+  switch (m) {
+    case bl::Method::explicit_euler: return run_baseline<bl::ExplicitEuler>(name, sets, use_float, y);
+    case bl::Method::implicit_euler: return run_baseline<bl::ImplicitEuler>(name, sets, use_float, y);
+    case bl::Method::levant2: return run_baseline<bl::Levant2>(name, sets, use_float, y);
+    case bl::Method::hgo: return run_baseline<bl::Hgo>(name, sets, use_float, y);
+    case bl::Method::kalman: return run_baseline<bl::Kalman>(name, sets, use_float, y);
+    case bl::Method::lowpass_diff: return run_baseline<bl::LowpassDiff>(name, sets, use_float, y);
+    case bl::Method::foaw: return run_baseline<bl::Foaw>(name, sets, use_float, y);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   sidiff::Config config;
   bool have_preset = false, use_float = false;
+  bool have_method = false;
+  sidiff::baselines::Method method = sidiff::baselines::Method::explicit_euler;
+  Sets baseline_sets;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--preset" && i + 1 < argc) {
+    if (arg == "--method" && i + 1 < argc) {
+      if (have_preset || have_method) fail("--method: only one of --preset, --method");
+      const std::string name = argv[++i];
+      if (!sidiff::baselines::parse_method(name.c_str(), method))
+        fail("--method: unknown method '" + name + "'; allowed: explicit_euler, implicit_euler, levant2, hgo, kalman, "
+             "lowpass_diff, foaw");
+      have_method = true;
+    } else if (arg == "--preset" && i + 1 < argc) {
+      if (have_method) fail("--preset: only one of --preset, --method");
       const std::string name = argv[++i];
       if (name == "paper-constant") config = sidiff::presets::paper_constant();
       else if (name == "paper-adaptive") config = sidiff::presets::paper_adaptive();
       else fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive");
       have_preset = true;
     } else if (arg == "--set" && i + 1 < argc) {
-      if (!have_preset) fail("--set must come after --preset");
+      if (!have_preset && !have_method) fail("--set must come after --preset or --method");
       const std::string kv = argv[++i];
       const std::size_t eq = kv.find('=');
       if (eq == std::string::npos) fail("--set: expected FIELD=VALUE, got '" + kv + "'");
-      set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
+      if (have_method) baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      else set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
     } else if (arg == "--float") {
       use_float = true;
     } else if (arg == "--help" || arg == "-h") {
       std::puts("usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
+      std::puts("       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
+                "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
       return 0;
     } else {
       fail("unknown or incomplete argument '" + arg + "'");
     }
   }
-  if (!have_preset) fail("--preset is required");
+  if (!have_preset && !have_method) fail("--preset or --method is required");
 
   // Read the whole input: header, then one sample per line.
   std::string line;
@@ -205,7 +298,8 @@ int main(int argc, char** argv) {
       y.push_back(parse_sample(line, number));
     }
   }
-  if (use_float) run<float>(config, y);
+  if (have_method) dispatch_baseline(method, baseline_sets, use_float, y);
+  else if (use_float) run<float>(config, y);
   else run<double>(config, y);
   return 0;
 }

@@ -13,7 +13,8 @@ add_executable(sidiff_tests
   cpp/test_config.cpp
   cpp/test_stage.cpp
   cpp/test_butterworth.cpp
-  cpp/test_cascade.cpp)
+  cpp/test_cascade.cpp
+  cpp/test_baselines.cpp)
 target_link_libraries(sidiff_tests PRIVATE sidiff::sidiff Catch2::Catch2)
 target_compile_options(sidiff_tests PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
 catch_discover_tests(sidiff_tests TEST_PREFIX "cpp.")
@@ -72,3 +73,41 @@ add_executable(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
 target_link_libraries(test_bank_no_alloc PRIVATE sidiff::sidiff)
 target_compile_options(test_bank_no_alloc PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
 add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)
+
+# Consumers: the installed package (find_package) and add_subdirectory.
+foreach(mode installed subdirectory)
+  add_test(NAME package.consumer_${mode}
+    COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+endforeach()
+
+# The C API from a C program.
+if(SIDIFF_BUILD_C)
+  add_executable(test_c_api c/test_c_api.c)
+  target_link_libraries(test_c_api PRIVATE sidiff::c m)
+  set_target_properties(test_c_api PROPERTIES LINKER_LANGUAGE CXX)
+  target_compile_options(test_c_api PRIVATE -Wall -Wextra -Wpedantic -Werror -std=c11)
+  add_test(NAME c_api.test COMMAND test_c_api)
+endif()
+
+# The firmware preset configures and builds (float C API, -Os, no exceptions/RTTI).
+add_test(NAME package.firmware_preset
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/firmware_preset
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_firmware_preset.cmake)
+
+# Determinism across runs and across -O0/-O2 (see run_determinism.cmake).
+if(TARGET sidiff_stream_O0)
+  add_test(NAME determinism.O0_O2_runs
+    COMMAND ${CMAKE_COMMAND} -DSTREAM=$<TARGET_FILE:sidiff_stream> -DSTREAM_O0=$<TARGET_FILE:sidiff_stream_O0>
+            -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/golden/nan_bursts_adaptive.in.csv
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/run_determinism.cmake)
+endif()
+
+# Seeded random fuzzing of validation and step(); a short run here, a long
+# one behind `make fuzz`. The verdicts are compared with the Python
+# validator in tests/python/test_fuzz.py.
+add_executable(fuzz_cascade fuzz/fuzz_cascade.cpp)
+target_link_libraries(fuzz_cascade PRIVATE sidiff::sidiff)
+target_compile_options(fuzz_cascade PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
+add_test(NAME fuzz.short COMMAND fuzz_cascade 3000 1)

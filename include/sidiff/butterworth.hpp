@@ -151,7 +151,10 @@ inline SosDesign butterworth(int order, double cutoff_hz, double fs_hz, FilterTy
     for (int i = idx; i + 1 < nz; ++i) z[static_cast<std::size_t>(i)] = z[static_cast<std::size_t>(i + 1)];
     --nz;
   };
-  // Pole closest to the unit circle (first one on ties, like argmin).
+  // Pole closest to the unit circle (first one on ties, like argmin). Always
+  // an index in range, even for degenerate (non-finite) designs, e.g. a
+  // sampling rate 1/h that overflows: the coefficients are then NaN, never
+  // an out-of-bounds access (found by the fuzzer).
   auto worst = [&](bool real_only) {
     int best = -1;
     double best_d = 0.0;
@@ -163,7 +166,7 @@ inline SosDesign butterworth(int order, double cutoff_hz, double fs_hz, FilterTy
         best_d = d;
       }
     }
-    return best;
+    return best < 0 ? 0 : best;
   };
   auto nearest_zero = [&](Cx to) {
     int best = 0;

@@ -14,6 +14,7 @@
 #include "sidiff/butterworth.hpp"  // Butterworth design, SOS filtering
 #include "sidiff/adaptation.hpp"   // θ adaptation, eq. (10)
 #include "sidiff/cascade.hpp"      // the two-stage cascade, Fig. 2
+#include "sidiff/baselines.hpp"    // baseline differentiators (explicit Euler, Levant, Kalman, FOAW, ...)
 
 #define SIDIFF_VERSION_MAJOR 0
 #define SIDIFF_VERSION_MINOR 1

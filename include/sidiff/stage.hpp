@@ -14,7 +14,7 @@
 // |e|^(1−α) ≥ λ1 h for Projector::printed. z1⁺ uses z2⁺: the semi-implicit part.
 //
 // Cost: one `pow` per step. With p = |e|^α (e ≠ 0), |e|^(1−α) = |e|/p and
-// |e|^(2α−1) = p·p·(1/|e|), so the test becomes (1−θ)|e| ≥ λ1 h·p. At e = 0 the
+// |e|^(2α−1) = p·(p/|e|), so the test becomes (1−θ)|e| ≥ λ1 h·p. At e = 0 the
 // stage is in the linear zone and nothing changes, for every α (no 0^negative).
 // A non-finite input only predicts: z1⁺ = z1 + h z2, z2⁺ = z2 (spec §7).
 #pragma once
@@ -69,16 +69,15 @@ class Stage {
     const Scalar abs_e = std::fabs(e);
     const Scalar s = detail::sgn(e);
     const Scalar one_minus_theta = Scalar(1) - theta;
-    // 1/|e| is computed before the pow call so that the division overlaps it
-    // (it is only used in the saturated zone, where |e| > 0).
-    const Scalar inv_abs_e = Scalar(1) / abs_e;
     const Scalar pw = std::pow(abs_e, p_.alpha);  // |e|^α
     // Zone test of (9): (1−θ)|e|^(1−α) ≥ λ1 h  ⇔  (1−θ)|e| ≥ λ1 h |e|^α  (e ≠ 0).
     const Scalar weight = p_.continuous ? one_minus_theta : Scalar(1);
     const bool saturated = abs_e > Scalar(0) && weight * abs_e >= p_.h_lambda1 * pw;
     Scalar z2n, z1n;
     if (saturated) {
-      z2n = z2 + p_.h_lambda2 * (pw * (pw * inv_abs_e)) * s;  // |e|^(2α−1) = |e|^α·|e|^α/|e|
+      // |e|^(2α−1) = |e|^α·(|e|^α/|e|): the quotient stays finite for a
+      // subnormal |e|, where 1/|e| would overflow (found by the fuzzer).
+      z2n = z2 + p_.h_lambda2 * (pw * (pw / abs_e)) * s;
       z1n = z1 + p_.h * (z2n + p_.lambda1 * pw * s);
     } else {
       z2n = z2 + p_.ratio * one_minus_theta * (pw * s);  // (λ2/λ1)(1−θ)⌈e⌋^α

@@ -29,6 +29,27 @@ enum class Status : std::int32_t {
   invalid_theta_max = 14,    ///< θ_max must be in (0, 1]
   euler_needs_h_le_tau = 15, ///< the "euler" low-pass needs h ≤ τ
   invalid_state = 16,        ///< a state to restore holds a non-finite or negative value
+  // Baseline differentiators (include/sidiff/baselines/): fields "params.<name>";
+  // Where::stage_a / stage_b select the `_a` / `_b` parameter of a cascaded
+  // method, or FOAW's position (d, n_max) / velocity (d_v, n_max_v) window.
+  invalid_method = 17,          ///< method must be one of the seven baseline identifiers
+  invalid_param_lambda1 = 18,   ///< params.lambda1_a / _b must be finite and > 0
+  invalid_param_lambda2 = 19,   ///< params.lambda2_a / _b must be finite and > 0
+  invalid_param_alpha = 20,     ///< params.alpha_a / _b must be in [0.5, 1) (explicit Euler)
+  hgo_unstable_lambda1 = 21,    ///< HGO: λ1 h < 2 (stable discretisation)
+  hgo_unstable_lambda2 = 22,    ///< HGO: λ2 h² < 4 − 2 λ1 h (stable discretisation)
+  invalid_param_L = 23,         ///< levant2: L must be finite and > 0
+  invalid_param_k1 = 24,        ///< levant2: k1 must be finite and > 0
+  invalid_param_k2 = 25,        ///< levant2: k2 must be finite and > 0
+  invalid_param_k3 = 26,        ///< levant2: k3 must be finite and > 0
+  invalid_param_q = 27,         ///< kalman: q must be finite and > 0
+  invalid_param_r = 28,         ///< kalman: r must be finite and > 0
+  kalman_bandwidth = 29,        ///< kalman: (q/r)^(1/6) h must be in [1e-9, 1e9]
+  kalman_not_converged = 30,    ///< kalman: the Riccati doubling did not converge
+  invalid_lp_order = 31,        ///< lowpass_diff: order must be in {1, ..., 8}
+  invalid_lp_cutoff = 32,       ///< lowpass_diff: cutoff_hz must be in (0, 1/(2h))
+  invalid_foaw_d = 33,          ///< foaw: d / d_v must be finite and > 0
+  invalid_foaw_n_max = 34,      ///< foaw: n_max / n_max_v must be in {1, ..., 64}
 };
 
 /// The stage a status concerns.
@@ -62,6 +83,24 @@ inline const char* field_name(Status s, Where w) noexcept {
       return a ? "stages.a.adaptation.tau" : "stages.b.adaptation.tau";
     case Status::invalid_state:
       return w == Where::config ? "state" : (a ? "state.a" : "state.b");
+    case Status::invalid_method: return "method";
+    case Status::invalid_param_lambda1:
+    case Status::hgo_unstable_lambda1: return a ? "params.lambda1_a" : "params.lambda1_b";
+    case Status::invalid_param_lambda2:
+    case Status::hgo_unstable_lambda2: return a ? "params.lambda2_a" : "params.lambda2_b";
+    case Status::invalid_param_alpha: return a ? "params.alpha_a" : "params.alpha_b";
+    case Status::invalid_param_L: return "params.L";
+    case Status::invalid_param_k1: return "params.k1";
+    case Status::invalid_param_k2: return "params.k2";
+    case Status::invalid_param_k3: return "params.k3";
+    case Status::invalid_param_q:
+    case Status::kalman_bandwidth:
+    case Status::kalman_not_converged: return "params.q";
+    case Status::invalid_param_r: return "params.r";
+    case Status::invalid_lp_order: return "params.order";
+    case Status::invalid_lp_cutoff: return "params.cutoff_hz";
+    case Status::invalid_foaw_d: return w == Where::stage_b ? "params.d_v" : "params.d";
+    case Status::invalid_foaw_n_max: return w == Where::stage_b ? "params.n_max_v" : "params.n_max";
   }
   return "?";
 }
@@ -88,6 +127,26 @@ inline const char* range_text(Status s) noexcept {
     case Status::invalid_theta_max: return "(0, 1]";
     case Status::euler_needs_h_le_tau: return ">= h (the \"euler\" low-pass needs h <= tau)";
     case Status::invalid_state: return "finite values, r >= 0";
+    case Status::invalid_method:
+      return "one of \"explicit_euler\", \"implicit_euler\", \"levant2\", \"hgo\", \"kalman\", "
+             "\"lowpass_diff\", \"foaw\"";
+    case Status::invalid_param_lambda1: return "finite, > 0";
+    case Status::invalid_param_lambda2: return "finite, > 0";
+    case Status::invalid_param_alpha: return "[0.5, 1) (explicit Euler: |e|^(2*alpha-1) must stay bounded as e -> 0)";
+    case Status::hgo_unstable_lambda1: return "(0, 2/h) (stable discretisation)";
+    case Status::hgo_unstable_lambda2: return "(0, (4 - 2*lambda1*h)/h^2) (stable discretisation)";
+    case Status::invalid_param_L: return "finite, > 0 (m/s^3, bound of the third derivative)";
+    case Status::invalid_param_k1: return "finite, > 0";
+    case Status::invalid_param_k2: return "finite, > 0";
+    case Status::invalid_param_k3: return "finite, > 0";
+    case Status::invalid_param_q: return "finite, > 0 (m^2/s^5, white-jerk spectral density)";
+    case Status::invalid_param_r: return "finite, > 0 (m^2, measurement variance)";
+    case Status::kalman_bandwidth: return "such that the bandwidth (q/r)^(1/6)*h is in [1e-9, 1e9]";
+    case Status::kalman_not_converged: return "q/r for which the steady-state Riccati equation converges";
+    case Status::invalid_lp_order: return "{1, ..., 8}";
+    case Status::invalid_lp_cutoff: return "(0, 1/(2h)) Hz";
+    case Status::invalid_foaw_d: return "finite, > 0 (noise bound, unit of the window's signal)";
+    case Status::invalid_foaw_n_max: return "{1, ..., 64}";
   }
   return "?";
 }
@@ -112,6 +171,24 @@ inline const char* to_string(Status s) noexcept {
     case Status::invalid_theta_max: return "invalid_theta_max";
     case Status::euler_needs_h_le_tau: return "euler_needs_h_le_tau";
     case Status::invalid_state: return "invalid_state";
+    case Status::invalid_method: return "invalid_method";
+    case Status::invalid_param_lambda1: return "invalid_param_lambda1";
+    case Status::invalid_param_lambda2: return "invalid_param_lambda2";
+    case Status::invalid_param_alpha: return "invalid_param_alpha";
+    case Status::hgo_unstable_lambda1: return "hgo_unstable_lambda1";
+    case Status::hgo_unstable_lambda2: return "hgo_unstable_lambda2";
+    case Status::invalid_param_L: return "invalid_param_L";
+    case Status::invalid_param_k1: return "invalid_param_k1";
+    case Status::invalid_param_k2: return "invalid_param_k2";
+    case Status::invalid_param_k3: return "invalid_param_k3";
+    case Status::invalid_param_q: return "invalid_param_q";
+    case Status::invalid_param_r: return "invalid_param_r";
+    case Status::kalman_bandwidth: return "kalman_bandwidth";
+    case Status::kalman_not_converged: return "kalman_not_converged";
+    case Status::invalid_lp_order: return "invalid_lp_order";
+    case Status::invalid_lp_cutoff: return "invalid_lp_cutoff";
+    case Status::invalid_foaw_d: return "invalid_foaw_d";
+    case Status::invalid_foaw_n_max: return "invalid_foaw_n_max";
   }
   return "unknown";
 }

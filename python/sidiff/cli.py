@@ -37,15 +37,33 @@ def _load_config(args: argparse.Namespace) -> Config:
 
 
 def _cmd_differentiate(args: argparse.Namespace) -> int:
-    config = _load_config(args)
+    # A baseline differentiator (sidiff.baselines) when --method is given or
+    # the --config JSON has a top-level "method" key; the cascade otherwise.
+    import json as _json
+    from .baselines import BaselineConfig, default_config, make
+
+    baseline = None
+    if args.method is not None:
+        baseline = default_config(args.method, 0.2 if args.h is None else args.h)
+    elif args.h is not None:
+        raise UsageError("argument --h: only with --method (a configuration file has its own h)")
+    elif args.config is not None:
+        try:
+            data = _json.loads(Path(args.config).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError):
+            data = None  # Config.load reports the error as it always has
+        if isinstance(data, dict) and "method" in data:
+            baseline = BaselineConfig.from_dict(data)
+    config = _load_config(args) if baseline is None else None
     y = read_samples(args.input)
-    if args.backend == "reference":
+    if baseline is not None:
+        trace = make(baseline, backend=args.backend).process(y)
+    elif args.backend == "reference":
         from .reference import ReferenceCascade
-        cascade = ReferenceCascade(config)
+        trace = ReferenceCascade(config).process(y)
     else:
         from .cascade import Cascade
-        cascade = Cascade(config)
-    trace = cascade.process(y)
+        trace = Cascade(config).process(y)
     try:
         trace.to_csv(args.output)
     except OSError as exc:
@@ -143,12 +161,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     sub.required = True
 
-    d = sub.add_parser("differentiate", help="run the cascade over a CSV of samples")
+    from .baselines import METHODS as _BASELINES
+    d = sub.add_parser("differentiate", help="run the cascade (or a baseline differentiator) over a CSV of samples")
     src = d.add_mutually_exclusive_group(required=True)
-    src.add_argument("--config", metavar="CFG.json", help="configuration file (spec §9)")
+    src.add_argument("--config", metavar="CFG.json",
+                     help="configuration file (spec §9; a baseline's when it has a top-level \"method\")")
     src.add_argument("--preset", choices=sorted(PRESETS), help="named preset")
+    src.add_argument("--method", choices=_BASELINES,
+                     help="a baseline differentiator with its default parameters (sidiff.baselines)")
+    d.add_argument("--h", type=float, default=None, metavar="H",
+                   help="sampling period [s] of --method, default 0.2")
     d.add_argument("--input", required=True, metavar="IN.csv", help="header 'y' or 't,y'")
-    d.add_argument("--output", required=True, metavar="OUT.csv", help="spec §9 columns")
+    d.add_argument("--output", required=True, metavar="OUT.csv",
+                   help="spec §9 columns; for a baseline t,y,position,velocity,acceleration,valid")
     d.add_argument("--backend", choices=("cpp", "reference"), default="cpp",
                    help="C++ core (default) or the NumPy reference")
     d.set_defaults(func=_cmd_differentiate)

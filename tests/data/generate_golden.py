@@ -6,6 +6,11 @@ For each scenario of scenarios.py marked ``golden``, writes
 golden/NAME.in.csv (the input, header ``y``) and golden/NAME.out.csv (the
 reference's spec §9 output), and golden/manifest.txt (one line per case:
 the name and the sidiff_stream arguments), which tests/CMakeLists.txt reads.
+Then the same for the baseline differentiators: each scenario of
+baseline_scenarios.py marked ``golden`` gives golden/baseline_NAME.in.csv,
+golden/baseline_NAME.out.csv (the Python reference of sidiff.baselines,
+columns t,y,position,velocity,acceleration,valid) and a manifest line with
+the ``sidiff_stream --method`` arguments, after the cascade's lines.
 The files are never edited by hand.
 """
 
@@ -17,7 +22,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from baseline_scenarios import BASELINE_SCENARIOS  # noqa: E402
 from scenarios import SCENARIOS  # noqa: E402
+from sidiff.baselines import make  # noqa: E402
 from sidiff.reference import ReferenceCascade  # noqa: E402
 
 
@@ -42,6 +49,18 @@ def main() -> int:
         ReferenceCascade(sc.config()).process(y).to_csv(out / f"{sc.name}.out.csv")
         manifest.append(f"{sc.name} " + " ".join(sc.stream_args()))
         print(f"wrote {sc.name}: {len(y)} rows")
+    for sc in BASELINE_SCENARIOS:
+        if not sc.golden:
+            continue
+        name = f"baseline_{sc.name}"
+        y = sc.samples(sc.golden_rows)
+        with open(out / f"{name}.in.csv", "w", encoding="ascii", newline="\n") as fh:
+            fh.write("y\n")
+            for v in y:
+                fh.write(("" if v != v else _fmt(v)) + "\n")  # NaN as an empty field
+        make(sc.config(), backend="reference").process(y).to_csv(out / f"{name}.out.csv")
+        manifest.append(f"{name} " + " ".join(sc.stream_args()))
+        print(f"wrote {name}: {len(y)} rows")
     (out / "manifest.txt").write_text("\n".join(manifest) + "\n", encoding="ascii")
     return 0
 

@@ -1,0 +1,103 @@
+// sidiff baselines: `hgo`, the linear second-order high-gain observer, the
+// α → 1 limit of the stage (7) (|e|^α → |e|, |e|^(2α−1) → |e|), with the same
+// semi-implicit (symplectic Euler) order as (7): z1⁺ uses z2⁺. Per stage,
+// e = u − z1:
+//
+//   z2⁺ = z2 + h λ2 e
+//   z1⁺ = z1 + h (z2⁺ + λ1 e)
+//
+// cascaded as the paper's Fig. 2 (two_stage.hpp). Continuous-time poles: the
+// roots of s² + λ1 s + λ2 (a bandwidth ω with λ1 = 2ω, λ2 = ω² is critically
+// damped). The error dynamics for a constant input, in (e, h z2), has the
+// characteristic polynomial μ² − (2 − λ1 h − λ2 h²) μ + (1 − λ1 h); by Jury's
+// test it is stable iff 0 < λ1 h < 2 and λ2 h² < 4 − 2 λ1 h, which the
+// validation requires (so that finite input never yields a non-finite state).
+// Outputs z1^a, z2^a, z2^b refer to t_{k+1}. Non-finite sample: stage a
+// predicts (z1⁺ = z1 + h z2, z2⁺ = z2), stage b proceeds; not valid.
+#pragma once
+
+#include <algorithm>
+
+#include "sidiff/baselines/two_stage.hpp"
+
+namespace sidiff::baselines {
+
+/// Parameters (JSON `params`).
+struct HgoConfig {
+  double h_s = 0.2;          ///< sampling period [s]
+  double lambda1_a = 1.5;    ///< λ1 of stage a, > 0, λ1 h < 2
+  double lambda2_a = 0.625;  ///< λ2 of stage a, > 0, λ2 h² < 4 − 2 λ1 h
+  double lambda1_b = 1.5;
+  double lambda2_b = 0.625;
+
+  /// Defaults: the paper's gains λ1 = 1.5, λ2 = 0.625 while λ1 h ≤ 1; for
+  /// larger h, λ1 = 1/h and λ2 = min(0.625, 1/h²) (inside the stability region).
+  static HgoConfig defaults(double h_s) noexcept {
+    HgoConfig c;
+    c.h_s = h_s;
+    if (!(1.5 * h_s <= 1.0)) {
+      const double l1 = 1.0 / h_s, l2 = std::min(0.625, 1.0 / (h_s * h_s));
+      c.lambda1_a = c.lambda1_b = l1;
+      c.lambda2_a = c.lambda2_b = l2;
+    }
+    return c;
+  }
+};
+
+template <>
+struct ParamTable<HgoConfig> {
+  using C = HgoConfig;
+  static constexpr Param<C> params[] = {
+      {"lambda1_a", &C::lambda1_a, nullptr},
+      {"lambda2_a", &C::lambda2_a, nullptr},
+      {"lambda1_b", &C::lambda1_b, nullptr},
+      {"lambda2_b", &C::lambda2_b, nullptr},
+  };
+};
+
+/// h, then per stage: λ1, λ2 finite > 0, λ1 h < 2, λ2 h² < 4 − 2 λ1 h.
+inline Validation validate(const HgoConfig& c) noexcept {
+  if (const Validation v = detail::validate_h(c.h_s); !v.ok()) return v;
+  const double h = c.h_s;
+  const double l1[] = {c.lambda1_a, c.lambda1_b}, l2[] = {c.lambda2_a, c.lambda2_b};
+  for (int i = 0; i < 2; ++i) {
+    const Where w = i == 0 ? Where::stage_a : Where::stage_b;
+    if (const Validation v = detail::validate_gains(l1[i], l2[i], w); !v.ok()) return v;
+    if (!(l1[i] * h < 2.0)) return {Status::hgo_unstable_lambda1, w};
+    if (!(l2[i] * h * h < 4.0 - 2.0 * l1[i] * h)) return {Status::hgo_unstable_lambda2, w};
+  }
+  return {};
+}
+
+namespace detail {
+
+template <class Scalar>
+struct HgoStage {
+  Scalar h{};
+  Scalar lambda1{};
+  Scalar h_lambda2{};  ///< h λ2
+
+  static HgoStage make(const HgoConfig& c, Where w) noexcept {
+    const bool a = w == Where::stage_a;
+    HgoStage s;
+    s.h = static_cast<Scalar>(c.h_s);
+    s.lambda1 = static_cast<Scalar>(a ? c.lambda1_a : c.lambda1_b);
+    s.h_lambda2 = static_cast<Scalar>(c.h_s * (a ? c.lambda2_a : c.lambda2_b));
+    return s;
+  }
+
+  void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
+    const Scalar e = u - z1;
+    const Scalar z2n = z2 + h_lambda2 * e;     // z2 + h λ2 e
+    z1 = z1 + h * (z2n + lambda1 * e);         // z1 + h (z2⁺ + λ1 e)
+    z2 = z2n;
+  }
+};
+
+}  // namespace detail
+
+/// The linear high-gain-observer cascade. `Scalar` is `float` or `double`.
+template <class Scalar>
+using Hgo = Baseline<Scalar, detail::TwoStageCore<Scalar, detail::HgoStage<Scalar>, HgoConfig>>;
+
+}  // namespace sidiff::baselines

@@ -1,0 +1,108 @@
+// sidiff baselines: the cascade of two second-order stages shared by
+// explicit_euler, implicit_euler and hgo (Section III.C, Fig. 2, spec §3).
+//
+//   stage a: input y_k                         → z1^a (position), z2^a (velocity)
+//   stage b: input z2^a_k (before this step)   → z1^b (smoothed velocity), z2^b (acceleration)
+//
+// Both stages advance together from the states at step k; after step k the
+// estimates refer to t_{k+1} = (k+1) h. Seeding (first finite sample y_f):
+// stage a = (y_f, 0), stage b stays (0, 0). A non-finite y_k: stage a only
+// predicts, z1⁺ = z1 + h z2, z2⁺ = z2; stage b proceeds normally (its input
+// z2^a is finite). `Stage` provides `update(z1, z2, u)` for a finite input.
+#pragma once
+
+#include <cstdint>
+
+#include "sidiff/baselines/common.hpp"
+
+namespace sidiff::baselines {
+
+/// State of a two-stage baseline.
+template <class Scalar>
+struct TwoStageState {
+  Scalar z1_a{};
+  Scalar z2_a{};
+  Scalar z1_b{};
+  Scalar z2_b{};
+  std::uint64_t steps = 0;  ///< samples consumed since construction / reset
+  bool seeded = false;      ///< seeded from the first finite sample
+
+  bool operator==(const TwoStageState& o) const noexcept {
+    return z1_a == o.z1_a && z2_a == o.z2_a && z1_b == o.z1_b && z2_b == o.z2_b && steps == o.steps &&
+           seeded == o.seeded;
+  }
+};
+
+namespace detail {
+
+/// The cascade of two `Stage`s; `Stage::make(config, where)` builds stage a / b.
+template <class Scalar, class Stage, class Config>
+class TwoStageCore {
+ public:
+  using config_type = Config;
+  using state_type = TwoStageState<Scalar>;
+
+  TwoStageCore() noexcept = default;
+  explicit TwoStageCore(const Config& c) noexcept
+      : a_(Stage::make(c, Where::stage_a)), b_(Stage::make(c, Where::stage_b)), h_(static_cast<Scalar>(c.h_s)) {}
+
+  void zero() noexcept { z1a_ = z2a_ = z1b_ = z2b_ = Scalar(0); }
+
+  void seed(Scalar y) noexcept {
+    z1a_ = y;
+    z2a_ = Scalar(0);
+  }
+
+  BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+    const Scalar u_b = z2a_;  // stage b's input: z2^a before this step's update
+    if (finite_y) {
+      a_.update(z1a_, z2a_, y);
+    } else {
+      z1a_ = z1a_ + h_ * z2a_;  // prediction only
+    }
+    b_.update(z1b_, z2b_, u_b);
+    BaselineEstimate<Scalar> out;
+    out.position = z1a_;
+    out.velocity = z2a_;
+    out.acceleration = z2b_;
+    return out;
+  }
+
+  state_type save() const noexcept {
+    state_type s;
+    s.z1_a = z1a_;
+    s.z2_a = z2a_;
+    s.z1_b = z1b_;
+    s.z2_b = z2b_;
+    return s;
+  }
+  bool restorable(const state_type& s) const noexcept {
+    return finite(s.z1_a) && finite(s.z2_a) && finite(s.z1_b) && finite(s.z2_b);
+  }
+  void restore(const state_type& s) noexcept {
+    z1a_ = s.z1_a;
+    z2a_ = s.z2_a;
+    z1b_ = s.z1_b;
+    z2b_ = s.z2_b;
+  }
+
+  const Stage& stage_a() const noexcept { return a_; }
+  const Stage& stage_b() const noexcept { return b_; }
+
+ private:
+  Stage a_{};
+  Stage b_{};
+  Scalar h_{};
+  Scalar z1a_{}, z2a_{}, z1b_{}, z2b_{};
+};
+
+/// Rules shared by the cascaded methods: λ1, λ2 finite and > 0.
+inline Validation validate_gains(double lambda1, double lambda2, Where w) noexcept {
+  if (!positive_finite(lambda1)) return {Status::invalid_param_lambda1, w};
+  if (!positive_finite(lambda2)) return {Status::invalid_param_lambda2, w};
+  return {};
+}
+
+}  // namespace detail
+
+}  // namespace sidiff::baselines

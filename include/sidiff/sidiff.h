@@ -1,0 +1,143 @@
+/* sidiff: C API of the θ-projector cascade (Michel et al.), for firmware and
+ * for any language with a C foreign-function interface.
+ *
+ *   sidiff_config cfg;
+ *   sidiff_config_paper_adaptive(&cfg);
+ *   static unsigned char mem[SIDIFF_CASCADE_MAX_SIZE];   // or sidiff_cascade_create()
+ *   sidiff_cascade* c;
+ *   if (sidiff_cascade_init(mem, sizeof mem, &cfg, &c) != SIDIFF_OK) { ... }
+ *   sidiff_estimate e = sidiff_cascade_step(c, y);        // e.z2_a velocity, e.z2_b acceleration
+ *
+ * Real-time contract: after creation, step, process, reset, save and restore
+ * allocate nothing, do no I/O and run in bounded time. The scalar is double,
+ * or float when the library is built with SIDIFF_C_FLOAT (the `firmware`
+ * CMake preset); sidiff_real names it. Status values are those of the C++
+ * library (include/sidiff/status.hpp) plus the argument errors below.
+ */
+#ifndef SIDIFF_SIDIFF_H
+#define SIDIFF_SIDIFF_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#ifdef SIDIFF_C_FLOAT
+typedef float sidiff_real;
+#else
+typedef double sidiff_real;
+#endif
+
+/** Status codes; 0 is success. 1–16 mirror sidiff::Status. */
+typedef enum sidiff_status {
+  SIDIFF_OK = 0,
+  SIDIFF_INVALID_H = 1,
+  SIDIFF_INVALID_PROJECTOR = 2,
+  SIDIFF_INVALID_INIT = 3,
+  SIDIFF_INVALID_LAMBDA1 = 4,
+  SIDIFF_INVALID_LAMBDA2 = 5,
+  SIDIFF_INVALID_ALPHA = 6,
+  SIDIFF_INVALID_THETA = 7,
+  SIDIFF_INVALID_GAIN = 8,
+  SIDIFF_INVALID_EPSILON = 9,
+  SIDIFF_INVALID_TAU = 10,
+  SIDIFF_INVALID_HP_ORDER = 11,
+  SIDIFF_INVALID_HP_CUTOFF = 12,
+  SIDIFF_INVALID_LP = 13,
+  SIDIFF_INVALID_THETA_MAX = 14,
+  SIDIFF_EULER_NEEDS_H_LE_TAU = 15,
+  SIDIFF_INVALID_STATE = 16,
+  SIDIFF_NULL_ARGUMENT = 100,     /**< a required pointer is NULL */
+  SIDIFF_BUFFER_TOO_SMALL = 101,  /**< caller memory smaller than required */
+  SIDIFF_BUFFER_MISALIGNED = 102, /**< caller memory not aligned to sidiff_cascade_align() */
+  SIDIFF_STATE_MISMATCH = 103     /**< a saved state from another build or scalar type */
+} sidiff_status;
+
+enum { SIDIFF_PROJECTOR_CONTINUOUS = 0, SIDIFF_PROJECTOR_PRINTED = 1 };
+enum { SIDIFF_INIT_FIRST_SAMPLE = 0, SIDIFF_INIT_ZERO = 1 };
+enum { SIDIFF_LP_EULER = 0, SIDIFF_LP_EXACT = 1 };
+
+/** θ adaptation of one stage (eq. (10)); units as in the C++ AdaptationConfig. */
+typedef struct sidiff_adaptation_config {
+  double gain;          /**< g > 0 */
+  double epsilon;       /**< ε > 0 */
+  double tau_s;         /**< τ > 0 [s] */
+  int hp_order;         /**< 1 … 8 */
+  double hp_cutoff_hz;  /**< (0, 1/(2h)) [Hz] */
+  int lp;               /**< SIDIFF_LP_EULER or SIDIFF_LP_EXACT */
+  double theta_max;     /**< (0, 1] */
+} sidiff_adaptation_config;
+
+/** One stage (eq. (7), (9)). */
+typedef struct sidiff_stage_config {
+  double lambda1;  /**< > 0 */
+  double lambda2;  /**< > 0 */
+  double alpha;    /**< [0, 1) */
+  double theta;    /**< [0, 1], constant θ */
+  int adaptive;    /**< nonzero: θ adapted (Case 2) */
+  sidiff_adaptation_config adaptation;
+} sidiff_stage_config;
+
+/** The cascade (Fig. 2). */
+typedef struct sidiff_config {
+  double h_s;     /**< sampling period [s] */
+  int projector;  /**< SIDIFF_PROJECTOR_* */
+  int init;       /**< SIDIFF_INIT_* */
+  sidiff_stage_config a, b;
+} sidiff_config;
+
+/** One step's output (the spec §9 row without t and y). */
+typedef struct sidiff_estimate {
+  sidiff_real z1_a, z2_a, z1_b, z2_b;  /**< position, velocity, smoothed velocity, acceleration */
+  sidiff_real theta_a, theta_b, r_a, r_b, hp_a, hp_b;
+  int valid; /**< 0 when the sample was not finite */
+} sidiff_estimate;
+
+typedef struct sidiff_cascade sidiff_cascade; /**< opaque */
+
+/** Upper bound of sidiff_cascade_size() for static buffers. */
+#define SIDIFF_CASCADE_MAX_SIZE 2048
+
+void sidiff_config_paper_constant(sidiff_config* cfg);
+void sidiff_config_paper_adaptive(sidiff_config* cfg);
+
+/** Validate (spec §6). On failure, *field (if not NULL) names the field, e.g.
+ *  "stages.b.adaptation.tau", and *range (if not NULL) its allowed range. */
+sidiff_status sidiff_validate(const sidiff_config* cfg, const char** field, const char** range);
+
+/** Memory a cascade needs, and its alignment. */
+size_t sidiff_cascade_size(void);
+size_t sidiff_cascade_align(void);
+
+/** Construct in caller memory (no allocation at all). */
+sidiff_status sidiff_cascade_init(void* memory, size_t size, const sidiff_config* cfg, sidiff_cascade** out);
+/** Construct with one heap allocation; free with sidiff_cascade_destroy. */
+sidiff_status sidiff_cascade_create(const sidiff_config* cfg, sidiff_cascade** out);
+/** Destroy a cascade from sidiff_cascade_create (NULL is allowed). Not for
+ *  caller memory: a cascade from sidiff_cascade_init needs no clean-up. */
+void sidiff_cascade_destroy(sidiff_cascade* c);
+
+/** Consume one sample. */
+sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y);
+/** Consume n samples, writing n estimates. */
+void sidiff_cascade_process(sidiff_cascade* c, const sidiff_real* y, size_t n, sidiff_estimate* out);
+/** Back to the initial state (spec §5). */
+void sidiff_cascade_reset(sidiff_cascade* c);
+
+/** Bytes of a saved state. */
+size_t sidiff_state_size(void);
+/** Save the whole internal state into buffer (at least sidiff_state_size() bytes). */
+sidiff_status sidiff_cascade_save(const sidiff_cascade* c, void* buffer, size_t size);
+/** Restore a state saved by sidiff_cascade_save from a cascade with the same
+ *  configuration; on error nothing changes. */
+sidiff_status sidiff_cascade_restore(sidiff_cascade* c, const void* buffer, size_t size);
+
+/** Name of a status ("invalid_alpha"). */
+const char* sidiff_status_string(sidiff_status s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SIDIFF_SIDIFF_H */

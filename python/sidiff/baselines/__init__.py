@@ -1,0 +1,77 @@
+"""Baseline differentiators, to compare with the paper's cascade on the same data.
+
+Seven methods (identifiers of :data:`METHODS`), each in C++
+(``include/sidiff/baselines/``, via ``sidiff._core.baselines``) and as a
+per-step Python reference (:mod:`sidiff.baselines.reference`, where every
+discretisation and non-finite rule is written out):
+
+- ``explicit_euler``: eq. (5) with sgn(e), explicit Euler, cascaded
+  (α = 1/2 is Levant's first-order robust exact differentiator);
+- ``implicit_euler``: eq. (3)–(4), the Acary–Brogliato projector, cascaded;
+- ``levant2``: Levant's second-order robust exact differentiator, explicit Euler;
+- ``hgo``: linear high-gain observer (α → 1 limit of the stage), cascaded;
+- ``kalman``: steady-state Kalman filter, constant-acceleration model;
+- ``lowpass_diff``: Butterworth low-pass, then backward differences;
+- ``foaw``: first-order adaptive windowing (end-fit), twice.
+
+>>> import numpy as np
+>>> from sidiff.baselines import default_config, make
+>>> y = 0.04 * np.sin(0.15 * 0.2 * np.arange(500))
+>>> trace = make(default_config("kalman", 0.2)).process(y)
+>>> trace.velocity.shape
+(500,)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig,
+                     default_config, param_space)
+from .trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
+
+__all__ = [
+    "BASELINE_COLUMNS",
+    "BaselineConfig",
+    "BaselineEstimate",
+    "BaselineTrace",
+    "FOAW_MAX_WINDOW",
+    "INTEGER_PARAMS",
+    "METHODS",
+    "PARAMS",
+    "default_config",
+    "make",
+    "param_space",
+]
+
+BACKENDS = ("cpp", "reference")
+
+
+def make(config: BaselineConfig, backend: str = "cpp", dtype: Any = np.float64):
+    """A differentiator for ``config`` with ``process(y) -> BaselineTrace``,
+    ``step(y) -> BaselineEstimate``, ``reset()``, ``get_state()``,
+    ``set_state(state)``.
+
+    ``backend``: ``"cpp"`` (the C++ library; ``process`` runs its loop with
+    the GIL released; ``dtype`` float64 or float32 selects its scalar) or
+    ``"reference"`` (the per-step Python reference, float64 only).
+    Raises :class:`ValueError` on an invalid configuration (naming the
+    field), backend or dtype.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend: unknown value {backend!r}; allowed: 'cpp', 'reference'")
+    if not isinstance(config, BaselineConfig):
+        raise ValueError(f"config: must be a BaselineConfig, got {type(config).__name__}")
+    config.validate()
+    dt = np.dtype(dtype)
+    if dt not in (np.float64, np.float32):
+        raise ValueError(f"dtype: must be float64 or float32, got {dt}")
+    if backend == "reference":
+        if dt != np.float64:
+            raise ValueError("dtype: the reference backend computes in float64 only")
+        from .reference import make_reference
+        return make_reference(config)
+    from .cpp import CppBaseline
+    return CppBaseline(config, dt)

@@ -1,0 +1,470 @@
+"""Outputs of ``compare``: results.csv, results.json, report.md, the figures
+(PNG) and one CSV per figure."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+__all__ = ["RESULT_COLUMNS", "FIGURES", "write_all", "read_results"]
+
+#: Columns of results.csv, one row per method and scenario.
+RESULT_COLUMNS = (
+    "method", "family", "causal", "scenario", "signal", "noise_std_m", "quantisation_m", "h_s", "n_samples",
+    "window_from_s", "status", "reason",
+    "rms_velocity", "rms_acceleration", "sse_velocity", "sse_acceleration",
+    "lag_velocity", "rms_at_lag_velocity", "lag_acceleration", "rms_at_lag_acceleration",
+    "peak_velocity", "peak_acceleration", "score_train", "score_heldout", "ns_per_sample",
+    "evaluations", "budget", "tune_seconds", "params", "library", "timed", "notes",
+)
+#: Figure files and the CSV that holds each one's data.
+FIGURES = {"accuracy_vs_cost.png": "accuracy_vs_cost.csv", "error_vs_noise_h{h}.png": "error_vs_noise.csv"}
+PEER_FAMILIES = ("pynumdiff", "derivative")
+CAUSAL_FOOTNOTE = ("causal: *yes* = the estimate after sample k uses samples 0…k only (usable in a control "
+                   "loop); *no* = offline: the method sees the whole record, future samples included, so its "
+                   "errors are not comparable with a real-time differentiator's.")
+
+
+def _yn(b: Any) -> str:
+    return "yes" if b else "no"
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return _yn(v)
+    if isinstance(v, (float, np.floating)):
+        return "nan" if not math.isfinite(v) else f"{float(v):.9g}"
+    if isinstance(v, dict):
+        return json.dumps(v, sort_keys=True)
+    return str(v)
+
+
+def _g(v: Any, digits: int = 3) -> str:
+    """Short number for the markdown tables."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+        return str(int(v))
+    v = float(v)
+    if v == 0:
+        return "0"
+    return f"{v:.{digits}g}" if 1e-3 <= abs(v) < 1e4 else f"{v:.{digits - 1}e}"
+
+
+def _params(p: Optional[Dict[str, float]]) -> str:
+    if not p:
+        return "–"
+    return ", ".join(f"{k}={_g(v)}" for k, v in p.items())
+
+
+def write_all(out_dir: Path, rows: List[Dict[str, Any]], meta: Dict[str, Any]) -> None:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _write_results_csv(out_dir / "results.csv", rows)
+    (out_dir / "results.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1, default=_json_default)
+                                          + "\n", encoding="utf-8")
+    figures = _figures(out_dir, rows)
+    (out_dir / "report.md").write_text(report_markdown(rows, meta, figures), encoding="utf-8")
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return str(o)
+
+
+def _write_results_csv(path: Path, rows: Sequence[Dict[str, Any]]) -> None:
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(RESULT_COLUMNS)
+        for r in rows:
+            w.writerow([_fmt(r.get(c, math.nan if c.startswith(("rms", "sse", "lag", "peak", "score", "ns")) else ""))
+                        for c in RESULT_COLUMNS])
+
+
+def read_results(path: Path) -> List[Dict[str, str]]:
+    with open(path, encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(header)
+        for r in rows:
+            w.writerow([_fmt(v) for v in r])
+
+
+# ---------------------------------------------------------------------------
+# Aggregates
+# ---------------------------------------------------------------------------
+
+def _methods_in_order(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    seen: List[str] = []
+    for r in rows:
+        if r["method"] not in seen:
+            seen.append(r["method"])
+    return seen
+
+
+def _by_method(rows: Sequence[Dict[str, Any]]) -> Dict[str, List[Dict[str, Any]]]:
+    out: Dict[str, List[Dict[str, Any]]] = {}
+    for r in rows:
+        out.setdefault(r["method"], []).append(r)
+    return out
+
+
+def _median(values: Iterable[float]) -> float:
+    v = [x for x in values if isinstance(x, (int, float)) and math.isfinite(x)]
+    return float(np.median(v)) if v else math.nan
+
+
+def cost_table(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
+    """Per method: median ns/sample and median held-out J over its scenarios."""
+    out = []
+    for name, rs in _by_method(rows).items():
+        ok = [r for r in rs if r["status"] == "ok"]
+        out.append({"method": name, "family": rs[0]["family"], "causal": rs[0]["causal"],
+                    "median_ns_per_sample": _median(r.get("ns_per_sample", math.nan) for r in ok),
+                    "median_score_heldout": _median(r.get("score_heldout", math.nan) for r in ok),
+                    "scenarios_ok": len(ok), "scenarios_failed": sum(r["status"] == "failed" for r in rs),
+                    "scenarios_skipped": sum(r["status"] == "skipped" for r in rs), "scenarios_total": len(rs)})
+    return out
+
+
+def speed_ratios(rows: Sequence[Dict[str, Any]], reference: str) -> List[Dict[str, Any]]:
+    """ns/sample of every method over the reference's, scenario by scenario (median of the ratios)."""
+    ref = {r["scenario"]: r.get("ns_per_sample", math.nan) for r in rows
+           if r["method"] == reference and r["status"] == "ok"}
+    out = []
+    for name, rs in _by_method(rows).items():
+        if name == reference:
+            continue
+        ratios = [r["ns_per_sample"] / ref[r["scenario"]] for r in rs
+                  if r["status"] == "ok" and r["scenario"] in ref and math.isfinite(r.get("ns_per_sample", math.nan))
+                  and ref[r["scenario"]] > 0]
+        out.append({"method": name, "family": rs[0]["family"], "causal": rs[0]["causal"],
+                    "median_ns_per_sample": _median(r.get("ns_per_sample", math.nan) for r in rs if r["status"] == "ok"),
+                    "ratio": _median(ratios), "scenarios": len(ratios)})
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------
+
+def _figures(out_dir: Path, rows: Sequence[Dict[str, Any]]) -> List[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written: List[str] = []
+    methods = _methods_in_order(rows)
+    causal = {r["method"]: r["causal"] for r in rows}
+    cmap = plt.get_cmap("tab20")
+    colour = {m: cmap(i % 20) for i, m in enumerate(methods)}
+
+    # Error against noise level, one figure per h.
+    _write_csv(out_dir / "error_vs_noise.csv",
+               ("method", "causal", "signal", "h_s", "noise_std_m", "status", "rms_velocity", "rms_acceleration"),
+               [(r["method"], r["causal"], r["signal"], r["h_s"], r["noise_std_m"], r["status"],
+                 r.get("rms_velocity", math.nan), r.get("rms_acceleration", math.nan)) for r in rows])
+    for h in sorted({r["h_s"] for r in rows}, reverse=True):
+        hr = [r for r in rows if r["h_s"] == h]
+        signals = list(dict.fromkeys(r["signal"] for r in hr))
+        fig, axes = plt.subplots(len(signals), 2, figsize=(11, 2.8 * len(signals) + 1.2), squeeze=False)
+        for i, sig in enumerate(signals):
+            sr = [r for r in hr if r["signal"] == sig]
+            noises = sorted({r["noise_std_m"] for r in sr})
+            for j, (key, unit) in enumerate((("rms_velocity", "m/s"), ("rms_acceleration", "m/s²"))):
+                ax = axes[i][j]
+                for m in methods:
+                    pts = {r["noise_std_m"]: r.get(key, math.nan) for r in sr if r["method"] == m and r["status"] == "ok"}
+                    ys = [pts.get(n, math.nan) for n in noises]
+                    if not any(math.isfinite(y) and y > 0 for y in ys):
+                        continue
+                    ax.plot(range(len(noises)), ys, "-" if causal[m] else "--", marker="o" if causal[m] else "x",
+                            color=colour[m], label=m, lw=1.2, ms=4)
+                ax.set_yscale("log")
+                ax.set_xticks(range(len(noises)))
+                ax.set_xticklabels([f"{n:g}" for n in noises])
+                ax.set_title(f"{sig}, h = {h:g} s: RMS {key.split('_')[1]} error [{unit}]", fontsize=9)
+                ax.grid(True, which="both", alpha=0.3)
+                if i == len(signals) - 1:
+                    ax.set_xlabel("position noise σ [m]")
+        handles, labels = axes[0][0].get_legend_handles_labels()
+        for ax in axes.flat:
+            for hd, lb in zip(*ax.get_legend_handles_labels()):
+                if lb not in labels:
+                    handles.append(hd)
+                    labels.append(lb)
+        fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=7, frameon=False)
+        fig.suptitle("Held-out RMS error against the noise level (solid: causal, dashed: offline)", fontsize=10)
+        fig.tight_layout(rect=(0, 0.04 + 0.012 * math.ceil(len(labels) / 4), 1, 0.97))
+        name = FIGURES_ERROR.format(h=f"{h:g}")
+        fig.savefig(out_dir / name, dpi=100)
+        plt.close(fig)
+        written.append(name)
+
+    # Accuracy against cost.
+    table = cost_table(rows)
+    _write_csv(out_dir / "accuracy_vs_cost.csv",
+               ("method", "family", "causal", "median_ns_per_sample", "median_score_heldout", "scenarios_ok",
+                "scenarios_failed", "scenarios_skipped", "scenarios_total"),
+               [(t["method"], t["family"], t["causal"], t["median_ns_per_sample"], t["median_score_heldout"],
+                 t["scenarios_ok"], t["scenarios_failed"], t["scenarios_skipped"], t["scenarios_total"]) for t in table])
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    for t in table:
+        x, y = t["median_ns_per_sample"], t["median_score_heldout"]
+        if not (math.isfinite(x) and math.isfinite(y) and x > 0 and y > 0):
+            continue
+        c = colour[t["method"]]
+        ax.scatter([x], [y], s=40, marker="o", facecolors=c if t["causal"] else "none", edgecolors=c)
+        ax.annotate(t["method"], (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("median ns/sample (wall time of the call / samples)")
+    ax.set_ylabel("median held-out J = SSE_v/var(v) + SSE_a/var(a)")
+    ax.set_title("Accuracy against cost over all scenarios (filled: causal, hollow: offline)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out_dir / "accuracy_vs_cost.png", dpi=100)
+    plt.close(fig)
+    written.append("accuracy_vs_cost.png")
+    return written
+
+
+FIGURES_ERROR = "error_vs_noise_h{h}.png"
+
+
+# ---------------------------------------------------------------------------
+# report.md
+# ---------------------------------------------------------------------------
+
+def _best(rows: Sequence[Dict[str, Any]], pred) -> Optional[Dict[str, Any]]:
+    cand = [r for r in rows if pred(r) and r["status"] == "ok" and math.isfinite(r.get("score_heldout", math.nan))]
+    return min(cand, key=lambda r: r["score_heldout"]) if cand else None
+
+
+def _metric_row(r: Dict[str, Any], with_params: bool = True) -> str:
+    status = r["status"] if r["status"] != "ok" else ""
+    cells = [r["method"], _yn(r["causal"])]
+    if r["status"] != "ok":
+        reason = r.get("reason", "").replace("|", "/")
+        cells += [f"**{status}**: {reason}"] + ["–"] * 9
+    else:
+        cells += [_params(r.get("params")) if with_params else "",
+                  _g(r.get("rms_velocity")), _g(r.get("rms_acceleration")),
+                  _g(r.get("sse_velocity")), _g(r.get("sse_acceleration")),
+                  f"{r.get('lag_velocity')} ({_g(r.get('rms_at_lag_velocity'))})",
+                  f"{r.get('lag_acceleration')} ({_g(r.get('rms_at_lag_acceleration'))})",
+                  f"{_g(r.get('peak_velocity'))} / {_g(r.get('peak_acceleration'))}",
+                  _g(r.get("score_heldout")), _g(r.get("ns_per_sample"))]
+    return "| " + " | ".join(cells) + " |"
+
+
+METRIC_HEADER = ("| method | causal | tuned parameters | RMS v [m/s] | RMS a [m/s²] | SSE v | SSE a "
+                 "| lag v (RMS at lag) | lag a (RMS at lag) | peak v / a | J held-out | ns/sample |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figures: Sequence[str]) -> str:
+    st = meta["settings"]
+    bud = st["budget"]
+    sec = meta["seconds"]
+    L: List[str] = ["# Comparison lab: sidiff against baselines and peer libraries", ""]
+    L += [f"Command: `{meta['command']}`", "",
+          f"Mode: {'quick (reduced grid)' if st['quick'] else 'full'}; {len(meta['scenarios'])} scenarios, "
+          f"{len(meta['methods'])} methods, {len(rows)} rows. Run time {sec['total']:.1f} s "
+          f"(tuning and scoring {sec['tuning_and_scoring']:.1f} s on {st['jobs']} worker(s), timing "
+          f"{sec['timing']:.1f} s alone) on {meta['machine']['cpus']} CPUs, Python {meta['machine']['python']}, "
+          f"NumPy {meta['machine']['numpy']}.", "",
+          f"Seeds: training {st['train_seeds']}, held-out {st['heldout_seeds']}; optimiser: scipy "
+          f"differential_evolution, seed {bud['seed']}, {bud['population']} members × {bud['generations']} "
+          f"generations = at most {bud['evaluations']} evaluations per method and scenario (the same for every "
+          f"method), log10 search where marked, initial population a seeded Latin hypercube whose first member "
+          f"is the method's default; a method whose estimated tuning time exceeds {bud['max_seconds']:g} s is "
+          f"skipped on that scenario (reported). Objective on the training seed and score on the held-out seeds: "
+          f"J = SSE_v/var(v) + SSE_a/var(a) over the metrics window (variances of the true derivatives; "
+          f"2 ≈ as bad as the mean).", ""]
+    L += ["## Availability", ""]
+    if meta["absent"]:
+        for note in meta["absent"]:
+            L.append(f"- {note}")
+    else:
+        L.append("- every package was available")
+    if meta["versions"]:
+        L.append("- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items()))
+    L.append("")
+
+    L += _headline(rows, meta)
+    L += _methods_section(meta)
+    L += _noise_summary(rows)
+    L += _cost_section(rows, figures)
+    L += _speed_section(rows)
+    L += _failures(rows)
+    L += ["## Per scenario", "",
+          "Held-out metrics (mean over the held-out seeds) in the window; " + CAUSAL_FOOTNOTE, ""]
+    for sc in meta["scenarios"]:
+        sr = [r for r in rows if r["scenario"] == sc["name"]]
+        if not sr:
+            continue
+        label = (f"{sc['family']}, h = {sc['h_s']:g} s, σ = {sc['noise_std_m']:g} m"
+                 + (f", quantisation {sc['quantisation_m']:g} m" if sc["quantisation_m"] else "")
+                 + f", {sc['duration_s']:g} s, window t ≥ {sc['steady_from_s']:g} s")
+        L += [f"### {sc['name']}", "", label, "", METRIC_HEADER]
+        L += [_metric_row(r) for r in sr]
+        L.append("")
+    L += _definitions(meta)
+    return "\n".join(L) + "\n"
+
+
+def _headline(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any]) -> List[str]:
+    bench = [s for s in meta["scenarios"] if s["family"] == "bench"]
+    if not bench:
+        return []
+    sc = bench[0]["name"]
+    sr = [r for r in rows if r["scenario"] == sc]
+    picks: List[Tuple[str, Optional[Dict[str, Any]]]] = []
+    for name in ("sidiff-case1", "sidiff-case2", "sidiff-paper-case1", "sidiff-paper-case2"):
+        picks.append((name, next((r for r in sr if r["method"] == name), None)))
+    picks.append(("best baseline", _best(sr, lambda r: r["family"] == "baseline")))
+    picks.append(("best causal peer", _best(sr, lambda r: r["family"] in PEER_FAMILIES and r["causal"])))
+    picks.append(("best offline peer", _best(sr, lambda r: r["family"] in PEER_FAMILIES and not r["causal"])))
+    L = ["## Headline: the bench with the paper's settings", "",
+         f"Scenario `{sc}` (true plant states as the truth; their acceleration carries stick-slip and control "
+         "jitter that no 5 Hz estimate follows, so every acceleration error is large against it). Best = lowest "
+         "held-out J.", "",
+         "| pick | method | causal | RMS v [m/s] | RMS a [m/s²] | lag v | lag a | J held-out | ns/sample |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    for label, r in picks:
+        if r is None:
+            L.append(f"| {label} | (not run) | | | | | | | |")
+        elif r["status"] != "ok":
+            L.append(f"| {label} | {r['method']} | {_yn(r['causal'])} | {r['status']} | | | | | |")
+        else:
+            L.append(f"| {label} | {r['method']} | {_yn(r['causal'])} | {_g(r['rms_velocity'])} | "
+                     f"{_g(r['rms_acceleration'])} | {r['lag_velocity']} | {r['lag_acceleration']} | "
+                     f"{_g(r['score_heldout'])} | {_g(r['ns_per_sample'])} |")
+    L.append("")
+    return L
+
+
+def _methods_section(meta: Dict[str, Any]) -> List[str]:
+    L = ["## Methods", "", "Parameters and bounds at h = 0.2 s (some bounds depend on h).", "",
+         "| method | family | causal | library | timed | tuned parameters [bounds] | note |",
+         "|---|---|---|---|---|---|---|"]
+    for m in meta["methods"]:
+        space = ", ".join(f"{p['name']} [{_g(p['low'])}, {_g(p['high'])}{', log' if p['log'] else ''}"
+                          f"{', int' if p['integer'] else ''}]" for p in m["space"]) or "none (not tuned)"
+        L.append(f"| {m['name']} | {m['family']} | {_yn(m['causal'])} | {m['library']} | {m['timed']} | {space} "
+                 f"| {m['note']} |")
+    L += ["", CAUSAL_FOOTNOTE, ""]
+    return L
+
+
+def _noise_summary(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    L = ["## Error against noise level", "",
+         "Held-out RMS velocity error / RMS acceleration error per method (– : failed or skipped). "
+         "Figures: `error_vs_noise_h*.png`, data `error_vs_noise.csv`.", ""]
+    methods = _methods_in_order(rows)
+    causal = {r["method"]: r["causal"] for r in rows}
+    for sig in dict.fromkeys(r["signal"] for r in rows):
+        for h in sorted({r["h_s"] for r in rows if r["signal"] == sig}, reverse=True):
+            sr = [r for r in rows if r["signal"] == sig and r["h_s"] == h]
+            noises = sorted({r["noise_std_m"] for r in sr})
+            L += [f"### {sig}, h = {h:g} s", "",
+                  "| method | causal | " + " | ".join(f"σ = {n:g} m" for n in noises) + " |",
+                  "|---|---|" + "---|" * len(noises)]
+            for m in methods:
+                cells = []
+                for n in noises:
+                    r = next((x for x in sr if x["method"] == m and x["noise_std_m"] == n), None)
+                    if r is None:
+                        cells.append("")
+                    elif r["status"] != "ok":
+                        cells.append(r["status"])
+                    else:
+                        cells.append(f"{_g(r['rms_velocity'])} / {_g(r['rms_acceleration'])}")
+                L.append(f"| {m} | {_yn(causal[m])} | " + " | ".join(cells) + " |")
+            L.append("")
+    return L
+
+
+def _cost_section(rows: Sequence[Dict[str, Any]], figures: Sequence[str]) -> List[str]:
+    L = ["## Accuracy against cost", "",
+         "Medians over the scenarios where the method ran (`accuracy_vs_cost.png`, data `accuracy_vs_cost.csv`). "
+         "ns/sample is the wall time of one call on the held-out run divided by its length (median of up to "
+         "a few calls; for sidiff and the baselines the C++ `process` call, including the Python binding's "
+         "fixed cost per call, which matters on runs of 1000–2000 samples).", "",
+         "| method | causal | median ns/sample | median J held-out | ok / failed / skipped |",
+         "|---|---|---|---|---|"]
+    for t in sorted(cost_table(rows), key=lambda t: (not t["causal"], t["median_score_heldout"]
+                                                    if math.isfinite(t["median_score_heldout"]) else math.inf)):
+        L.append(f"| {t['method']} | {_yn(t['causal'])} | {_g(t['median_ns_per_sample'])} | "
+                 f"{_g(t['median_score_heldout'])} | {t['scenarios_ok']} / {t['scenarios_failed']} / "
+                 f"{t['scenarios_skipped']} |")
+    L.append("")
+    return L
+
+
+def _speed_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    L = ["## Speed of the sidiff C++ cascade against the others", "",
+         "Ratio = ns/sample of the method / ns/sample of the sidiff cascade on the same scenario, median over "
+         "the scenarios (above 1: sidiff is faster). Causal methods first; the offline methods are listed "
+         "for context only (they do a different job: they smooth a whole record).", ""]
+    names = {r["method"] for r in rows}
+    refs = [n for n in ("sidiff-case2", "sidiff-case1") if n in names]
+    if not refs:
+        return L + ["(sidiff was not run)", ""]
+    tables = {ref: {t["method"]: t for t in speed_ratios(rows, ref)} for ref in refs}
+    ref_ns = {ref: _median(r.get("ns_per_sample", math.nan) for r in rows if r["method"] == ref and r["status"] == "ok")
+              for ref in refs}
+    L.append("sidiff medians: " + ", ".join(f"{ref} {_g(ref_ns[ref])} ns/sample" for ref in refs) + ".")
+    L.append("")
+    L += ["| method | causal | median ns/sample | " + " | ".join(f"ratio to {ref}" for ref in refs) + " |",
+          "|---|---|---|" + "---|" * len(refs)]
+    others = [m for m in _methods_in_order(rows) if m not in refs]
+    others.sort(key=lambda m: not next(r["causal"] for r in rows if r["method"] == m))
+    for m in others:
+        t0 = next((tables[ref][m] for ref in refs if m in tables[ref]), None)
+        if t0 is None:
+            continue
+        cells = [_g(tables[ref][m]["ratio"]) if m in tables[ref] else "–" for ref in refs]
+        L.append(f"| {m} | {_yn(t0['causal'])} | {_g(t0['median_ns_per_sample'])} | " + " | ".join(cells) + " |")
+    L.append("")
+    return L
+
+
+def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    bad = [r for r in rows if r["status"] != "ok"]
+    L = ["## Failed and skipped", ""]
+    if not bad:
+        return L + ["None: every method ran on every scenario and gave finite estimates.", ""]
+    L += ["| method | scenario | status | reason |", "|---|---|---|---|"]
+    for r in bad:
+        L.append(f"| {r['method']} | {r['scenario']} | {r['status']} | {r.get('reason', '').replace('|', '/')} |")
+    L.append("")
+    return L
+
+
+def _definitions(meta: Dict[str, Any]) -> List[str]:
+    return ["## Definitions", "",
+            "- Time convention: the estimate after sample k (measured at t_k = k h) is compared with the truth "
+            "at t_{k+1} (spec §3). Offline methods estimate at the sample times; their value at t_{k+1} is "
+            "their estimate at index k+1 (the last one extrapolated).",
+            "- Window: synthetic runs from 10 % of the run on, the bench from t = 20 s on (the paper's).",
+            "- SSE = (1/n) Σ e² (the paper's index: the mean, not the sum), RMS = √SSE, peak = max |e|, over the "
+            "window, pooled over the held-out seeds (mean SSE, max peak).",
+            f"- Lag: the shift L in −{meta['max_lag']}…+{meta['max_lag']} samples minimising the SSE of "
+            "est[k] − truth[k − L] (positive: the estimate comes L samples late), with the RMS at that lag.",
+            "- J = SSE_v/var(v) + SSE_a/var(a), the variances of the true derivatives over the window of the "
+            "same run: scale-free, used for tuning (training seed) and scoring (held-out seeds).",
+            "- " + CAUSAL_FOOTNOTE, ""]

@@ -1,0 +1,178 @@
+// sidiff: the C API (include/sidiff/sidiff.h) over sidiff::Cascade<sidiff_real>.
+// Built without exceptions or RTTI; nothing here allocates after creation.
+#include "sidiff/sidiff.h"
+
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include "sidiff/cascade.hpp"
+#include "sidiff/config.hpp"
+
+using Real = sidiff_real;
+using CascadeT = sidiff::Cascade<Real>;
+
+struct sidiff_cascade {
+  CascadeT impl;
+  bool owned;  // created with sidiff_cascade_create
+};
+
+namespace {
+
+// Saved-state layout: a header that identifies the build, then the state.
+struct SavedState {
+  std::uint32_t magic;
+  std::uint32_t scalar_size;
+  std::uint32_t state_size;
+  std::uint32_t reserved;
+  sidiff::CascadeState<Real> state;
+};
+constexpr std::uint32_t kMagic = 0x53494446u;  // "SIDF"
+
+sidiff::Config to_cpp(const sidiff_config& c) {
+  sidiff::Config out;
+  out.h_s = c.h_s;
+  out.projector = static_cast<sidiff::Projector>(c.projector);
+  out.init = static_cast<sidiff::Init>(c.init);
+  const sidiff_stage_config* in[2] = {&c.a, &c.b};
+  sidiff::StageConfig* st[2] = {&out.a, &out.b};
+  for (int i = 0; i < 2; ++i) {
+    st[i]->lambda1 = in[i]->lambda1;
+    st[i]->lambda2 = in[i]->lambda2;
+    st[i]->alpha = in[i]->alpha;
+    st[i]->theta = in[i]->theta;
+    st[i]->adaptive = in[i]->adaptive != 0;
+    const sidiff_adaptation_config& a = in[i]->adaptation;
+    st[i]->adaptation = sidiff::AdaptationConfig{a.gain,         a.epsilon, a.tau_s, a.hp_order,
+                                                 a.hp_cutoff_hz, static_cast<sidiff::LowPass>(a.lp),
+                                                 a.theta_max};
+  }
+  return out;
+}
+
+void from_cpp(const sidiff::Config& c, sidiff_config* out) {
+  out->h_s = c.h_s;
+  out->projector = static_cast<int>(c.projector);
+  out->init = static_cast<int>(c.init);
+  const sidiff::StageConfig* st[2] = {&c.a, &c.b};
+  sidiff_stage_config* o[2] = {&out->a, &out->b};
+  for (int i = 0; i < 2; ++i) {
+    o[i]->lambda1 = st[i]->lambda1;
+    o[i]->lambda2 = st[i]->lambda2;
+    o[i]->alpha = st[i]->alpha;
+    o[i]->theta = st[i]->theta;
+    o[i]->adaptive = st[i]->adaptive ? 1 : 0;
+    const sidiff::AdaptationConfig& a = st[i]->adaptation;
+    o[i]->adaptation = sidiff_adaptation_config{a.gain,         a.epsilon, a.tau_s, a.hp_order,
+                                                a.hp_cutoff_hz, static_cast<int>(a.lp), a.theta_max};
+  }
+}
+
+sidiff_status to_c(sidiff::Status s) { return static_cast<sidiff_status>(static_cast<int>(s)); }
+
+sidiff_estimate to_c(const sidiff::Estimate<Real>& e) {
+  return sidiff_estimate{e.z1_a, e.z2_a, e.z1_b, e.z2_b, e.theta_a, e.theta_b,
+                         e.r_a,  e.r_b,  e.hp_a, e.hp_b, e.valid ? 1 : 0};
+}
+
+}  // namespace
+
+extern "C" {
+
+void sidiff_config_paper_constant(sidiff_config* cfg) {
+  if (cfg) from_cpp(sidiff::presets::paper_constant(), cfg);
+}
+
+void sidiff_config_paper_adaptive(sidiff_config* cfg) {
+  if (cfg) from_cpp(sidiff::presets::paper_adaptive(), cfg);
+}
+
+sidiff_status sidiff_validate(const sidiff_config* cfg, const char** field, const char** range) {
+  if (!cfg) return SIDIFF_NULL_ARGUMENT;
+  const sidiff::Validation v = sidiff::validate_for<Real>(to_cpp(*cfg));
+  if (field) *field = v.field();
+  if (range) *range = v.range();
+  return to_c(v.status);
+}
+
+size_t sidiff_cascade_size(void) { return sizeof(sidiff_cascade); }
+size_t sidiff_cascade_align(void) { return alignof(sidiff_cascade); }
+
+sidiff_status sidiff_cascade_init(void* memory, size_t size, const sidiff_config* cfg, sidiff_cascade** out) {
+  if (!memory || !cfg || !out) return SIDIFF_NULL_ARGUMENT;
+  if (size < sizeof(sidiff_cascade)) return SIDIFF_BUFFER_TOO_SMALL;
+  if (reinterpret_cast<std::uintptr_t>(memory) % alignof(sidiff_cascade) != 0) return SIDIFF_BUFFER_MISALIGNED;
+  const sidiff::Config c = to_cpp(*cfg);
+  const sidiff::Validation v = sidiff::validate_for<Real>(c);
+  if (!v.ok()) return to_c(v.status);
+  sidiff_cascade* p = new (memory) sidiff_cascade{CascadeT{}, false};
+  (void)p->impl.configure(c);
+  *out = p;
+  return SIDIFF_OK;
+}
+
+sidiff_status sidiff_cascade_create(const sidiff_config* cfg, sidiff_cascade** out) {
+  if (!cfg || !out) return SIDIFF_NULL_ARGUMENT;
+  const sidiff::Config c = to_cpp(*cfg);
+  const sidiff::Validation v = sidiff::validate_for<Real>(c);
+  if (!v.ok()) return to_c(v.status);
+  void* mem = std::aligned_alloc(alignof(sidiff_cascade),
+                                 (sizeof(sidiff_cascade) + alignof(sidiff_cascade) - 1) / alignof(sidiff_cascade) *
+                                     alignof(sidiff_cascade));
+  if (!mem) return SIDIFF_BUFFER_TOO_SMALL;
+  sidiff_cascade* p = new (mem) sidiff_cascade{CascadeT{}, true};
+  (void)p->impl.configure(c);
+  *out = p;
+  return SIDIFF_OK;
+}
+
+void sidiff_cascade_destroy(sidiff_cascade* c) {
+  if (!c || !c->owned) return;
+  c->~sidiff_cascade();
+  std::free(c);
+}
+
+sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y) { return to_c(c->impl.step(y)); }
+
+void sidiff_cascade_process(sidiff_cascade* c, const sidiff_real* y, size_t n, sidiff_estimate* out) {
+  for (size_t i = 0; i < n; ++i) out[i] = to_c(c->impl.step(y[i]));
+}
+
+void sidiff_cascade_reset(sidiff_cascade* c) { c->impl.reset(); }
+
+size_t sidiff_state_size(void) { return sizeof(SavedState); }
+
+sidiff_status sidiff_cascade_save(const sidiff_cascade* c, void* buffer, size_t size) {
+  if (!c || !buffer) return SIDIFF_NULL_ARGUMENT;
+  if (size < sizeof(SavedState)) return SIDIFF_BUFFER_TOO_SMALL;
+  SavedState s{kMagic, sizeof(Real), sizeof(sidiff::CascadeState<Real>), 0u, c->impl.state()};
+  std::memcpy(buffer, &s, sizeof s);
+  return SIDIFF_OK;
+}
+
+sidiff_status sidiff_cascade_restore(sidiff_cascade* c, const void* buffer, size_t size) {
+  if (!c || !buffer) return SIDIFF_NULL_ARGUMENT;
+  if (size < sizeof(SavedState)) return SIDIFF_BUFFER_TOO_SMALL;
+  SavedState s;
+  std::memcpy(&s, buffer, sizeof s);
+  if (s.magic != kMagic || s.scalar_size != sizeof(Real) || s.state_size != sizeof(sidiff::CascadeState<Real>))
+    return SIDIFF_STATE_MISMATCH;
+  return to_c(c->impl.set_state(s.state).status);
+}
+
+const char* sidiff_status_string(sidiff_status s) {
+  switch (s) {
+    case SIDIFF_NULL_ARGUMENT: return "null_argument";
+    case SIDIFF_BUFFER_TOO_SMALL: return "buffer_too_small";
+    case SIDIFF_BUFFER_MISALIGNED: return "buffer_misaligned";
+    case SIDIFF_STATE_MISMATCH: return "state_mismatch";
+    default: break;
+  }
+  if (static_cast<int>(s) >= 0 && static_cast<int>(s) <= 16) return sidiff::to_string(static_cast<sidiff::Status>(s));
+  return "unknown";
+}
+
+}  // extern "C"
+
+static_assert(sizeof(sidiff_cascade) <= SIDIFF_CASCADE_MAX_SIZE, "raise SIDIFF_CASCADE_MAX_SIZE");

@@ -1,0 +1,93 @@
+/* The C API from C: validation, step, process, reset, save/restore into a
+ * caller buffer, caller-provided memory, status strings. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "sidiff/sidiff.h"
+
+static int failures = 0;
+#define CHECK(cond)                                                \
+  do {                                                             \
+    if (!(cond)) {                                                 \
+      printf("FAILED line %d: %s\n", __LINE__, #cond);             \
+      ++failures;                                                  \
+    }                                                              \
+  } while (0)
+
+/* Static, suitably aligned storage: no heap in a firmware build. */
+static union {
+  unsigned char bytes[SIDIFF_CASCADE_MAX_SIZE];
+  long double align_ld;
+  void* align_p;
+} storage, storage2;
+
+int main(void) {
+  sidiff_config cfg;
+  sidiff_config_paper_adaptive(&cfg);
+  const char* field = NULL;
+  const char* range = NULL;
+  CHECK(sidiff_validate(&cfg, &field, &range) == SIDIFF_OK);
+  CHECK(cfg.h_s == 0.2 && cfg.a.adaptive && cfg.b.adaptation.gain == 2.6);
+
+  /* Every rule reports its own status and field. */
+  sidiff_config bad = cfg;
+  bad.b.adaptation.tau_s = 0.1;
+  CHECK(sidiff_validate(&bad, &field, &range) == SIDIFF_EULER_NEEDS_H_LE_TAU);
+  CHECK(strcmp(field, "stages.b.adaptation.tau") == 0);
+  bad = cfg;
+  bad.a.alpha = 1.0;
+  CHECK(sidiff_validate(&bad, &field, &range) == SIDIFF_INVALID_ALPHA);
+  CHECK(strcmp(field, "stages.a.alpha") == 0 && strcmp(range, "[0, 1)") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_ALPHA), "invalid_alpha") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_BUFFER_TOO_SMALL), "buffer_too_small") == 0);
+
+  sidiff_cascade* c = NULL;
+  CHECK(sidiff_cascade_size() <= sizeof storage.bytes);
+  CHECK(sidiff_cascade_init(storage.bytes, 16, &cfg, &c) == SIDIFF_BUFFER_TOO_SMALL);
+  CHECK(sidiff_cascade_init(storage.bytes, sizeof storage.bytes, &bad, &c) == SIDIFF_INVALID_ALPHA);
+  CHECK(sidiff_cascade_init(storage.bytes, sizeof storage.bytes, &cfg, &c) == SIDIFF_OK);
+  CHECK(sidiff_cascade_init(NULL, 0, &cfg, &c) == SIDIFF_NULL_ARGUMENT);
+
+  /* 1000 steps of the paper signal; NaN burst in the middle. */
+  enum { N = 1000 };
+  static sidiff_real y[N];
+  static sidiff_estimate whole[N];
+  for (int k = 0; k < N; ++k) y[k] = (sidiff_real)(0.04 * sin(0.15 * 0.2 * k));
+  for (int k = 400; k < 410; ++k) y[k] = (sidiff_real)NAN;
+  sidiff_cascade_process(c, y, N, whole);
+  CHECK(!whole[405].valid && whole[500].valid);
+  double v = 0.04 * 0.15 * cos(0.15 * 0.2 * N);
+  CHECK(fabs((double)whole[N - 1].z2_a - v) < 1e-3);
+
+  /* Save after k steps, restore into a fresh cascade: identical continuation. */
+  sidiff_cascade_reset(c);
+  int prefix_same = 1;
+  for (int k = 0; k < 600; ++k) prefix_same = prefix_same && sidiff_cascade_step(c, y[k]).z2_b == whole[k].z2_b;
+  CHECK(prefix_same); /* reset gives the same run again */
+  static unsigned char buffer[4096];
+  CHECK(sidiff_state_size() <= sizeof buffer);
+  CHECK(sidiff_cascade_save(c, buffer, 8) == SIDIFF_BUFFER_TOO_SMALL);
+  CHECK(sidiff_cascade_save(c, buffer, sizeof buffer) == SIDIFF_OK);
+  sidiff_cascade* d = NULL;
+  CHECK(sidiff_cascade_init(storage2.bytes, sizeof storage2.bytes, &cfg, &d) == SIDIFF_OK);
+  CHECK(sidiff_cascade_restore(d, buffer, sizeof buffer) == SIDIFF_OK);
+  int same = 1;
+  for (int k = 600; k < N; ++k) {
+    sidiff_estimate e = sidiff_cascade_step(d, y[k]);
+    same = same && e.z2_b == whole[k].z2_b && e.z1_a == whole[k].z1_a;
+  }
+  CHECK(same);
+  buffer[0] ^= 0xFF; /* a corrupted header is refused */
+  CHECK(sidiff_cascade_restore(d, buffer, sizeof buffer) == SIDIFF_STATE_MISMATCH);
+
+  /* Heap variant. */
+  sidiff_cascade* h = NULL;
+  CHECK(sidiff_cascade_create(&cfg, &h) == SIDIFF_OK);
+  sidiff_estimate e = sidiff_cascade_step(h, y[0]);
+  CHECK(e.valid && e.z1_a == whole[0].z1_a);
+  sidiff_cascade_destroy(h);
+
+  printf("C API: %d failure(s)\n", failures);
+  return failures == 0 ? 0 : 1;
+}

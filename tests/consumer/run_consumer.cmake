@@ -1,0 +1,36 @@
+# ctest driver for the consumer projects.
+#   MODE=installed:    install the build tree into a temporary prefix, then
+#                      configure, build and run the consumer against it.
+#   MODE=subdirectory: configure, build and run the add_subdirectory consumer.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+if(MODE STREQUAL "installed")
+  execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/prefix
+                  RESULT_VARIABLE rc OUTPUT_QUIET)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "install failed")
+  endif()
+  if(NOT EXISTS ${WORK}/prefix/share/cmake/sidiff/sidiffConfig.cmake)
+    message(FATAL_ERROR "no arch-independent package config in share/cmake/sidiff")
+  endif()
+  # Relocatable: move the prefix before using it.
+  file(RENAME ${WORK}/prefix ${WORK}/moved-prefix)
+  set(extra -DCMAKE_PREFIX_PATH=${WORK}/moved-prefix)
+  set(src ${SOURCE_DIR}/tests/consumer/installed)
+else()
+  set(extra -DSIDIFF_SOURCE_DIR=${SOURCE_DIR})
+  set(src ${SOURCE_DIR}/tests/consumer/subdirectory)
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${src} -B ${WORK}/build ${extra} -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "consumer configure failed")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "consumer build failed")
+endif()
+execute_process(COMMAND ${WORK}/build/app RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "consumer program failed")
+endif()

@@ -1,0 +1,161 @@
+"""Scenarios of the baseline differentiators, shared by the live comparison
+of the C++ backend with the Python reference
+(tests/python/test_baselines_golden.py) and the committed golden files
+(golden/baseline_*.csv, written by generate_golden.py, checked by ctest
+through ``sidiff_stream --method``).
+
+A scenario is a method, ``--set`` overrides in sidiff_stream's syntax
+(``h=VALUE``, ``params.NAME=VALUE``) applied over ``default_config(method, h)``,
+and a generated input signal (the generator of scenarios.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Tuple
+
+import numpy as np
+
+from sidiff.baselines import INTEGER_PARAMS, BaselineConfig, default_config
+
+
+@dataclass(frozen=True)
+class BaselineScenario:
+    name: str
+    method: str
+    sets: Tuple[str, ...] = ()
+    n: int = 2000
+    signal: str = "paper"          # paper | multisine | accel_steps | ramp
+    noise: float = 2e-6            # white Gaussian noise std
+    quantisation: float = 0.0
+    offset: float = 0.0
+    bad: Tuple[Tuple[int, int, str], ...] = ()   # (start, length, "nan"|"inf"|"-inf"|"mix")
+    seed: int = 0
+    golden: bool = False           # also a committed golden file (golden/baseline_<name>.*)
+    golden_rows: int = 600         # rows kept in the committed file
+
+    @property
+    def h(self) -> float:
+        for s in self.sets:
+            key, value = s.split("=", 1)
+            if key == "h":
+                return float(value)
+        return 0.2
+
+    def config(self) -> BaselineConfig:
+        """default_config(method, h), then the params overrides, validated."""
+        cfg = default_config(self.method, self.h)
+        params = dict(cfg.params)
+        for s in self.sets:
+            key, value = s.split("=", 1)
+            if key == "h":
+                continue
+            assert key.startswith("params."), key
+            name = key[len("params."):]
+            params[name] = int(value) if name in INTEGER_PARAMS else float(value)
+        return BaselineConfig(self.method, self.h, params).validate()
+
+    def stream_args(self) -> List[str]:
+        args = ["--method", self.method]
+        for s in self.sets:
+            args += ["--set", s]
+        return args
+
+    def samples(self, n: int = 0) -> np.ndarray:
+        n = n or self.n
+        h = self.h
+        t = np.arange(n) * h
+        rng = np.random.default_rng(self.seed)
+        if self.signal == "paper":
+            x = 0.04 * np.sin(0.15 * t)
+        elif self.signal == "multisine":
+            x = 0.02 * np.sin(2.0 * t) + 0.005 * np.sin(11.0 * t + 0.3) + 0.001 * np.sin(40.0 * t)
+        elif self.signal == "accel_steps":
+            acc = np.where((t // 2.0) % 2 == 0, 0.5, -0.5)
+            v = np.cumsum(acc) * h
+            x = np.cumsum(v) * h
+        elif self.signal == "ramp":
+            x = 0.01 * t
+        else:
+            raise ValueError(self.signal)
+        y = x + self.offset + rng.normal(0.0, self.noise, n)
+        if self.quantisation > 0:
+            y = self.quantisation * np.round(y / self.quantisation)
+        for start, length, kind in self.bad:
+            for k in range(start, min(start + length, n)):
+                if kind == "mix":
+                    y[k] = (np.nan, np.inf, -np.inf)[k % 3]
+                else:
+                    y[k] = float(kind)
+        return y
+
+
+NAN_BURSTS = ((100, 5, "nan"), (400, 30, "nan"), (1500, 1, "nan"))
+INF_BURSTS = ((50, 3, "inf"), (300, 4, "-inf"), (500, 9, "mix"))
+
+BASELINE_SCENARIOS: List[BaselineScenario] = [
+    # explicit_euler
+    BaselineScenario("ee_paper", "explicit_euler", golden=True),
+    BaselineScenario("ee_levant1_h1ms_long", "explicit_euler",
+                     ("h=0.001", "params.alpha_a=0.5", "params.alpha_b=0.5", "params.lambda1_a=2.6",
+                      "params.lambda2_a=3.3", "params.lambda1_b=10", "params.lambda2_b=60"),
+                     n=10000, signal="multisine", noise=1e-5, bad=((7000, 20, "nan"),)),
+    BaselineScenario("ee_noisy_mix_bursts", "explicit_euler",
+                     ("h=0.01", "params.alpha_a=0.6", "params.alpha_b=0.55", "params.lambda1_a=5",
+                      "params.lambda2_a=10", "params.lambda1_b=5", "params.lambda2_b=10"),
+                     signal="multisine", noise=1e-3, bad=INF_BURSTS, golden=True),
+    # implicit_euler
+    BaselineScenario("ie_paper", "implicit_euler", golden=True),
+    BaselineScenario("ie_h1ms_long", "implicit_euler",
+                     ("h=0.001", "params.lambda1_a=20", "params.lambda2_a=100", "params.lambda1_b=20",
+                      "params.lambda2_b=100"), n=10000, signal="multisine", noise=1e-5),
+    BaselineScenario("ie_inf_bursts", "implicit_euler", ("h=0.05",), noise=1e-3, bad=INF_BURSTS, golden=True),
+    BaselineScenario("ie_accel_steps_offset", "implicit_euler",
+                     ("h=0.01", "params.lambda1_a=10", "params.lambda2_a=50", "params.lambda1_b=10",
+                      "params.lambda2_b=50"), n=4000, signal="accel_steps", noise=1e-5, offset=0.5),
+    # levant2
+    BaselineScenario("lv_paper", "levant2", golden=True),
+    BaselineScenario("lv_h1ms_long", "levant2", ("h=0.001", "params.L=100"), n=10000, signal="multisine",
+                     noise=1e-6),
+    BaselineScenario("lv_nan_bursts_leading", "levant2", ("h=0.02", "params.L=1"), signal="multisine",
+                     noise=1e-4, offset=0.3, bad=((0, 7, "nan"),) + NAN_BURSTS, golden=True),
+    BaselineScenario("lv_gains", "levant2", ("h=0.005", "params.L=20", "params.k1=2", "params.k2=2.5",
+                                             "params.k3=1.5"), signal="accel_steps", noise=1e-5),
+    # hgo
+    BaselineScenario("hgo_paper", "hgo", golden=True),
+    BaselineScenario("hgo_h1ms_long", "hgo",
+                     ("h=0.001", "params.lambda1_a=40", "params.lambda2_a=400", "params.lambda1_b=40",
+                      "params.lambda2_b=400"), n=10000, signal="multisine", noise=1e-5,
+                     bad=((2000, 50, "mix"),)),
+    BaselineScenario("hgo_near_stability_limit", "hgo",
+                     ("h=0.1", "params.lambda1_a=19", "params.lambda2_a=15", "params.lambda1_b=10",
+                      "params.lambda2_b=100"), noise=1e-3, bad=NAN_BURSTS, golden=True),
+    # kalman
+    BaselineScenario("kf_paper", "kalman", golden=True),
+    BaselineScenario("kf_h1ms_long", "kalman", ("h=0.001", "params.q=10", "params.r=1e-10"), n=10000,
+                     signal="multisine", noise=1e-5),
+    BaselineScenario("kf_bursts_noisy", "kalman", ("h=0.05", "params.q=1e-4", "params.r=1e-6"), noise=1e-3,
+                     offset=-0.2, bad=((0, 3, "nan"),) + INF_BURSTS, golden=True),
+    BaselineScenario("kf_low_bandwidth", "kalman", ("h=0.01", "params.q=1e-12", "params.r=1e-4"),
+                     signal="accel_steps", noise=1e-2),
+    # lowpass_diff
+    BaselineScenario("lp_paper", "lowpass_diff", golden=True),
+    BaselineScenario("lp_h1ms_long", "lowpass_diff", ("h=0.001", "params.order=4", "params.cutoff_hz=20"),
+                     n=10000, signal="multisine", noise=1e-5),
+    BaselineScenario("lp_order1", "lowpass_diff", ("h=0.01", "params.order=1", "params.cutoff_hz=5"),
+                     signal="multisine", noise=1e-4, bad=NAN_BURSTS),
+    BaselineScenario("lp_order8_bursts", "lowpass_diff", ("h=0.01", "params.order=8", "params.cutoff_hz=3"),
+                     signal="multisine", noise=1e-4, offset=0.1, bad=INF_BURSTS, golden=True),
+    # foaw
+    BaselineScenario("foaw_paper", "foaw", golden=True),
+    BaselineScenario("foaw_h1ms_long", "foaw", ("h=0.001", "params.d=2e-5", "params.d_v=0.02"), n=10000,
+                     signal="multisine", noise=5e-6),
+    BaselineScenario("foaw_noisy_bursts", "foaw",
+                     ("h=0.01", "params.d=3e-3", "params.n_max=32", "params.d_v=0.5", "params.n_max_v=8"),
+                     signal="multisine", noise=1e-3, bad=NAN_BURSTS + ((1800, 12, "mix"),), golden=True),
+    BaselineScenario("foaw_quantised", "foaw", ("h=0.002", "params.d=1e-5", "params.n_max=64", "params.d_v=1e-3",
+                                                "params.n_max_v=64"),
+                     n=4000, signal="paper", noise=0.0, quantisation=1e-5),
+    BaselineScenario("foaw_ramp_windows_1", "foaw", ("h=0.1", "params.n_max=1", "params.n_max_v=1"),
+                     signal="ramp", noise=1e-6),
+]
