@@ -121,8 +121,13 @@ if(SIDIFF_BUILD_PYTHON)
     bindings/bank.cpp)
   target_link_libraries(_core PRIVATE sidiff::sidiff)
   target_compile_options(_core PRIVATE ${SIDIFF_FP_FLAGS})
-  # Put the module in the package, where PYTHONPATH=python finds it.
-  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python/sidiff)
+  if(SKBUILD)
+    # Wheel build (pyproject.toml, scikit-build-core): into the package.
+    install(TARGETS _core LIBRARY DESTINATION sidiff)
+  else()
+    # Put the module in the package, where PYTHONPATH=python finds it.
+    set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python/sidiff)
+  endif()
 endif()
 
 if(SIDIFF_BUILD_TESTS)
