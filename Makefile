@@ -67,8 +67,9 @@ compare: build
 	    echo "sidiff: peer packages in $(VENV): $$($(VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative')))")"; \
 	  else echo "sidiff: pip could not install pynumdiff and derivative: comparing without them" >&2; fi; \
 	fi
-	PYTHONPATH=python $$(test -x $(VENV)/bin/python && echo $(VENV)/bin/python || echo $(PYTHON)) \
-	  -m sidiff compare --out results/compare
+	@py=$(PYTHON); test -x $(VENV)/bin/python && py=$(VENV)/bin/python; \
+	  echo "PYTHONPATH=python $$py -m sidiff compare --out results/compare"; \
+	  PYTHONPATH=python $$py -m sidiff compare --out results/compare
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

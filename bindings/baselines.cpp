@@ -58,10 +58,10 @@ template <class Config>
 py::dict params_dict(const Config& c) {
   py::dict d;
   for (const bl::Param<Config>& p : bl::ParamTable<Config>::params) {
-    if (p.real != nullptr)
-      d[p.name] = c.*(p.real);
+    if (p.integer)
+      d[p.name] = static_cast<int>(p.get(c));
     else
-      d[p.name] = c.*(p.integer);
+      d[p.name] = p.get(c);
   }
   return d;
 }

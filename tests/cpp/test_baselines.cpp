@@ -447,7 +447,7 @@ TEST_CASE("baselines: float objects reject values that vanish in float", "[basel
 // explicit_euler
 // ---------------------------------------------------------------------------
 
-TEMPLATE_TEST_CASE("explicit_euler: one step is eq. (5) with sgn, explicit; stage b gets z2^a before the step",
+TEMPLATE_TEST_CASE("explicit_euler: one step is eq. (5) with sgn, explicit, stage b fed z2^a from before the step",
                    "[baselines][explicit_euler]", double, float) {
   using S = TestType;
   ExplicitEulerConfig c;  // h = 0.2, λ = (1.5, 0.625), α = (0.75, 0.7)
@@ -613,7 +613,7 @@ TEMPLATE_TEST_CASE("cascaded baselines: sine in, cosine out", "[baselines][expli
   }
 }
 
-TEMPLATE_TEST_CASE("explicit_euler: random alpha in [0.5, 1) and tiny errors stay finite", "[baselines][explicit_euler]",
+TEMPLATE_TEST_CASE("explicit_euler: random alpha from 0.5 to 1 and tiny errors stay finite", "[baselines][explicit_euler]",
                    double, float) {
   // The reason for α ≥ 1/2: |e|^(2α−1) ≤ 1 for |e| ≤ 1, so samples landing
   // within one ulp of z1 give bounded kicks.
@@ -817,7 +817,7 @@ TEMPLATE_TEST_CASE("kalman: exact on quadratics, the non-finite rule, sine in co
 // lowpass_diff
 // ---------------------------------------------------------------------------
 
-TEMPLATE_TEST_CASE("lowpass_diff: the filter then backward differences; the non-finite prediction",
+TEMPLATE_TEST_CASE("lowpass_diff: the filter then backward differences, and the non-finite prediction",
                    "[baselines][lowpass_diff]", double, float) {
   using S = TestType;
   LowpassDiffConfig c;

@@ -162,7 +162,8 @@ def test_quick_run_writes_every_output(quick):
                  "error_vs_noise_h0.2.png", "error_vs_noise.csv"):
         assert (out / name).stat().st_size > 0, name
     assert "Headline" in stdout
-    assert seconds < 60.0
+    peers = any(importlib.util.find_spec(p) is not None for p in ("pynumdiff", "derivative"))
+    assert seconds < (120.0 if peers else 60.0)        # "well under a minute" without the peers: ~5 s
 
 
 def test_results_csv_has_one_row_per_method_and_scenario(quick):
@@ -220,3 +221,16 @@ def test_report_names_absent_peer_packages(quick):
         if not present:
             assert f"{package}: not installed" in report
     assert "python3 -m sidiff compare" in report and "held-out (1001,)" in report
+
+
+def test_report_only_writes_the_report_again_from_results_json(quick):
+    out, _, _, _ = quick
+    (out / "report.md").unlink()
+    env = {"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}
+    p = subprocess.run([sys.executable, "-m", "sidiff", "compare", "--out", str(out), "--report-only"],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 0, p.stderr
+    assert "## Per scenario" in (out / "report.md").read_text()
+    p = subprocess.run([sys.executable, "-m", "sidiff", "compare", "--out", str(out / "missing"), "--report-only"],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "results.json" in p.stderr

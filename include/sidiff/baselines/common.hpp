@@ -83,13 +83,29 @@ struct BaselineEstimate {
   bool valid = false;  ///< false when the sample was not finite
 };
 
-/// One named parameter of a configuration: a real or an integer member.
+/// One named parameter of a configuration: a real (double) or an integer
+/// (int) member, read and written through small generated functions.
 template <class Config>
 struct Param {
   const char* name;
-  double Config::*real;  ///< the member when real, else nullptr
-  int Config::*integer;  ///< the member when integer, else nullptr
+  bool integer;                                  ///< an int member (else double)
+  double (*get)(const Config&) noexcept;         ///< the value as a double
+  void (*set)(Config&, double value) noexcept;   ///< store (ints: value must be integral)
 };
+
+/// The table entry of the double member `M`.
+template <class Config, double Config::*M>
+constexpr Param<Config> real_param(const char* name) noexcept {
+  return {name, false, [](const Config& c) noexcept { return c.*M; },
+          [](Config& c, double value) noexcept { c.*M = value; }};
+}
+
+/// The table entry of the int member `M`.
+template <class Config, int Config::*M>
+constexpr Param<Config> int_param(const char* name) noexcept {
+  return {name, true, [](const Config& c) noexcept { return static_cast<double>(c.*M); },
+          [](Config& c, double value) noexcept { c.*M = static_cast<int>(value); }};
+}
 
 /// The parameter table of a configuration (specialised next to each config):
 /// `static constexpr Param<Config> params[]`, in validation order.
@@ -100,18 +116,13 @@ struct ParamTable;
 enum class ParamResult : std::int32_t { ok = 0, unknown = 1, not_integer = 2 };
 
 /// Set the parameter `name` of `c` (no validation of the value's range).
-/// Integer parameters need an integral value. Not real-time.
+/// Integer parameters need an integral value (|value| ≤ 1e9). Not real-time.
 template <class Config>
 ParamResult set_param(Config& c, const char* name, double value) noexcept {
   for (const Param<Config>& p : ParamTable<Config>::params) {
     if (std::strcmp(p.name, name) != 0) continue;
-    if (p.real != nullptr) {
-      c.*(p.real) = value;
-      return ParamResult::ok;
-    }
-    if (p.integer == nullptr) return ParamResult::unknown;
-    if (!(value == std::floor(value)) || std::fabs(value) > 1e9) return ParamResult::not_integer;
-    c.*(p.integer) = static_cast<int>(value);
+    if (p.integer && (!(value == std::floor(value)) || std::fabs(value) > 1e9)) return ParamResult::not_integer;
+    p.set(c, value);
     return ParamResult::ok;
   }
   return ParamResult::unknown;
@@ -122,15 +133,8 @@ template <class Config>
 bool get_param(const Config& c, const char* name, double& value) noexcept {
   for (const Param<Config>& p : ParamTable<Config>::params) {
     if (std::strcmp(p.name, name) != 0) continue;
-    if (p.real != nullptr) {
-      value = c.*(p.real);
-      return true;
-    }
-    if (p.integer != nullptr) {
-      value = static_cast<double>(c.*(p.integer));
-      return true;
-    }
-    return false;
+    value = p.get(c);
+    return true;
   }
   return false;
 }
@@ -148,7 +152,7 @@ template <class Scalar, class Config>
 Config rounded_to(Config c) noexcept {
   c.h_s = static_cast<double>(static_cast<Scalar>(c.h_s));
   for (const Param<Config>& p : ParamTable<Config>::params)
-    if (p.real != nullptr) c.*(p.real) = static_cast<double>(static_cast<Scalar>(c.*(p.real)));
+    if (!p.integer) p.set(c, static_cast<double>(static_cast<Scalar>(p.get(c))));
   return c;
 }
 

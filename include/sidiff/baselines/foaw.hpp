@@ -21,7 +21,6 @@
 // y_f, the velocity window full of 0 (as if the signal had been y_f forever).
 #pragma once
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -48,9 +47,9 @@ struct FoawConfig {
   static FoawConfig defaults(double h_s) noexcept {
     FoawConfig c;
     c.h_s = h_s;
-    const double w = 3.2 / h_s;
-    const int n = w >= static_cast<double>(kFoawMaxWindow) ? kFoawMaxWindow : static_cast<int>(std::floor(w + 0.5));
-    c.n_max = c.n_max_v = std::min(kFoawMaxWindow, std::max(2, n));
+    const double w = 3.2 / h_s;  // any h: NaN, inf and negative give 64 or 2, no overflowing cast
+    c.n_max = c.n_max_v = !(w < static_cast<double>(kFoawMaxWindow)) ? kFoawMaxWindow
+                          : (w < 2.0 ? 2 : static_cast<int>(std::floor(w + 0.5)));
     return c;
   }
 };
@@ -58,10 +57,10 @@ struct FoawConfig {
 template <>
 struct ParamTable<FoawConfig> {
   using C = FoawConfig;
-  static constexpr Param<C> params[] = {{"d", &C::d, nullptr},
-                                        {"n_max", nullptr, &C::n_max},
-                                        {"d_v", &C::d_v, nullptr},
-                                        {"n_max_v", nullptr, &C::n_max_v}};
+  static constexpr Param<C> params[] = {real_param<C, &C::d>("d"),
+                                        int_param<C, &C::n_max>("n_max"),
+                                        real_param<C, &C::d_v>("d_v"),
+                                        int_param<C, &C::n_max_v>("n_max_v")};
 };
 
 /// h, d > 0, n_max ∈ {1, …, 64}, d_v > 0, n_max_v ∈ {1, …, 64}.

@@ -48,10 +48,10 @@ template <>
 struct ParamTable<HgoConfig> {
   using C = HgoConfig;
   static constexpr Param<C> params[] = {
-      {"lambda1_a", &C::lambda1_a, nullptr},
-      {"lambda2_a", &C::lambda2_a, nullptr},
-      {"lambda1_b", &C::lambda1_b, nullptr},
-      {"lambda2_b", &C::lambda2_b, nullptr},
+      real_param<C, &C::lambda1_a>("lambda1_a"),
+      real_param<C, &C::lambda2_a>("lambda2_a"),
+      real_param<C, &C::lambda1_b>("lambda1_b"),
+      real_param<C, &C::lambda2_b>("lambda2_b"),
   };
 };
 

@@ -57,7 +57,7 @@ struct KalmanConfig {
 template <>
 struct ParamTable<KalmanConfig> {
   using C = KalmanConfig;
-  static constexpr Param<C> params[] = {{"q", &C::q, nullptr}, {"r", &C::r, nullptr}};
+  static constexpr Param<C> params[] = {real_param<C, &C::q>("q"), real_param<C, &C::r>("r")};
 };
 
 /// The discretised model and the steady-state solution (double precision).

@@ -47,7 +47,7 @@ template <>
 struct ParamTable<Levant2Config> {
   using C = Levant2Config;
   static constexpr Param<C> params[] = {
-      {"L", &C::L, nullptr}, {"k1", &C::k1, nullptr}, {"k2", &C::k2, nullptr}, {"k3", &C::k3, nullptr}};
+      real_param<C, &C::L>("L"), real_param<C, &C::k1>("k1"), real_param<C, &C::k2>("k2"), real_param<C, &C::k3>("k3")};
 };
 
 /// h, L, k1, k2, k3: each finite and > 0.

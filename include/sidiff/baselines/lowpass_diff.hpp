@@ -39,7 +39,7 @@ struct LowpassDiffConfig {
 template <>
 struct ParamTable<LowpassDiffConfig> {
   using C = LowpassDiffConfig;
-  static constexpr Param<C> params[] = {{"order", nullptr, &C::order}, {"cutoff_hz", &C::cutoff_hz, nullptr}};
+  static constexpr Param<C> params[] = {int_param<C, &C::order>("order"), real_param<C, &C::cutoff_hz>("cutoff_hz")};
 };
 
 /// h, order ∈ {1, …, 8}, cutoff_hz ∈ (0, 1/(2h)).

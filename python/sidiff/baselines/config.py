@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, Mapping, Optional, Tuple, Union
@@ -242,10 +243,13 @@ def _hgo_default_gains(h: float) -> Tuple[float, float]:
 
 
 def _foaw_default_window(h: float) -> int:
-    # round half away from zero, as C++ std::lround
+    # round(3.2/h) clipped to [2, 64], written as FoawConfig::defaults does
     w = 3.2 / h
-    n = int(math.floor(w + 0.5)) if w < 1e9 else FOAW_MAX_WINDOW
-    return min(FOAW_MAX_WINDOW, max(2, n))
+    if not w < FOAW_MAX_WINDOW:
+        return FOAW_MAX_WINDOW
+    if w < 2.0:
+        return 2
+    return int(math.floor(w + 0.5))
 
 
 def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[Any, Any, bool]]:
@@ -313,14 +317,23 @@ def _json_number(key: str, value: Any) -> Any:
     return float(value)
 
 
+def _real(value: Any) -> Any:
+    """NumPy scalars (an optimiser's output) as Python floats; other values unchanged."""
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, int, float)) \
+            and not type(value).__name__ == "bool_":
+        return float(value)
+    return value
+
+
 def _positive(p: Mapping[str, Any], name: str) -> float:
-    _check_real(f"params.{name}", p[name], math.inf, lower_open=True)
+    _check_real(f"params.{name}", _real(p[name]), math.inf, lower_open=True)
     return float(p[name])
 
 
 def _integer_in(p: Mapping[str, Any], name: str, low: int, high: int) -> int:
-    v = p[name]
-    ok = not isinstance(v, bool) and (isinstance(v, int) or (isinstance(v, float) and v.is_integer()))
+    v = _real(p[name]) if not isinstance(p[name], numbers.Integral) else p[name]
+    ok = not isinstance(v, bool) and type(v).__name__ != "bool_" and (
+        isinstance(v, numbers.Integral) or (isinstance(v, float) and v.is_integer()))
     if not ok or not low <= v <= high:
         raise ConfigError(f"params.{name}", f"{v!r} is out of range: must be an integer in {{{low}, ..., {high}}}")
     return int(v)
@@ -330,7 +343,7 @@ def _rules_explicit(p: Mapping[str, Any], h: float) -> None:
     for s in ("a", "b"):
         _positive(p, f"lambda1_{s}")
         _positive(p, f"lambda2_{s}")
-        _check_real(f"params.alpha_{s}", p[f"alpha_{s}"], 1.0, lower_open=False, upper_open=True, lower=0.5,
+        _check_real(f"params.alpha_{s}", _real(p[f"alpha_{s}"]), 1.0, lower_open=False, upper_open=True, lower=0.5,
                     range_text="[0.5, 1) (explicit Euler: |e|^(2*alpha-1) must stay bounded as e -> 0)")
 
 
@@ -372,7 +385,7 @@ def _rules_kalman(p: Mapping[str, Any], h: float) -> None:
 def _rules_lowpass(p: Mapping[str, Any], h: float) -> None:
     _integer_in(p, "order", 1, MAX_LP_ORDER)
     nyquist = 1.0 / (2.0 * h)
-    _check_real("params.cutoff_hz", p["cutoff_hz"], nyquist, lower_open=True, upper_open=True,
+    _check_real("params.cutoff_hz", _real(p["cutoff_hz"]), nyquist, lower_open=True, upper_open=True,
                 range_text=f"(0, 1/(2h)) = (0, {nyquist:g}) Hz")
 
 

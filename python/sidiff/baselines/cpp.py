@@ -9,7 +9,7 @@ from typing import Any, Dict
 import numpy as np
 
 from .. import _core
-from .config import BaselineConfig
+from .config import INTEGER_PARAMS, BaselineConfig
 from .trace import BaselineEstimate, BaselineTrace
 
 __all__ = ["CppBaseline", "CORE_CLASSES"]
@@ -29,7 +29,7 @@ CORE_CLASSES = {
 def _core_params(config: BaselineConfig) -> Dict[str, Any]:
     # integral floats of integer parameters are passed as ints; the C++ side
     # checks the integer value again
-    return {k: (int(v) if isinstance(v, float) and v.is_integer() and k in ("order", "n_max", "n_max_v") else v)
+    return {k: (int(v) if isinstance(v, float) and v.is_integer() and k in INTEGER_PARAMS else v)
             for k, v in config.params.items()}
 
 

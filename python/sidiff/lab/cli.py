@@ -1,6 +1,7 @@
 """``python3 -m sidiff compare``: registered by sidiff.cli through add_parser().
 
     python3 -m sidiff compare --out DIR [--quick] [--jobs N] [--budget P G] [--methods a,b] [--no-peers]
+    python3 -m sidiff compare --out DIR --report-only     # report again from DIR/results.json
 
 Writes DIR/report.md, results.csv, results.json, the figures and their CSV,
 and prints the headline of the report.
@@ -24,12 +25,14 @@ def add_parser(sub) -> None:
     p.add_argument("--budget", type=int, nargs=2, metavar=("POPULATION", "GENERATIONS"),
                    help="tuning budget per method and scenario (default 10 10, --quick 6 4)")
     p.add_argument("--max-tune-seconds", type=float, default=None,
-                   help="skip a method whose estimated tuning time exceeds this (default 30, --quick 5)")
+                   help="skip a method whose estimated tuning time exceeds this (default 15, --quick 5)")
     p.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
     p.add_argument("--methods", default=None, help="comma-separated method names (default: all available)")
     p.add_argument("--no-peers", action="store_true", help="leave out the peer packages even if installed")
     p.add_argument("--max-samples", type=int, default=2000,
                    help="longest synthetic run in samples (duration min(200 s, N h)), default 2000")
+    p.add_argument("--report-only", action="store_true",
+                   help="write report.md, figures and CSV again from DIR/results.json (no run)")
     p.set_defaults(func=run)
 
 
@@ -37,6 +40,11 @@ def run(args: argparse.Namespace) -> int:
     from .compare import Settings, compare
     from .tuning import Budget
 
+    if args.report_only:
+        from .report import rewrite
+        rewrite(Path(args.out))
+        print(f"report: {Path(args.out) / 'report.md'}")
+        return 0
     if args.jobs < 1:
         raise ValueError("--jobs: must be >= 1")
     if args.max_samples < 200:

@@ -11,7 +11,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ["RESULT_COLUMNS", "FIGURES", "write_all", "read_results"]
+__all__ = ["RESULT_COLUMNS", "FIGURES", "write_all", "rewrite", "read_results"]
 
 #: Columns of results.csv, one row per method and scenario.
 RESULT_COLUMNS = (
@@ -23,7 +23,8 @@ RESULT_COLUMNS = (
     "evaluations", "budget", "tune_seconds", "params", "library", "timed", "notes",
 )
 #: Figure files and the CSV that holds each one's data.
-FIGURES = {"accuracy_vs_cost.png": "accuracy_vs_cost.csv", "error_vs_noise_h{h}.png": "error_vs_noise.csv"}
+FIGURES_ERROR = "error_vs_noise_h{h}.png"
+FIGURES = {"accuracy_vs_cost.png": "accuracy_vs_cost.csv", FIGURES_ERROR: "error_vs_noise.csv"}
 PEER_FAMILIES = ("pynumdiff", "derivative")
 CAUSAL_FOOTNOTE = ("causal: *yes* = the estimate after sample k uses samples 0…k only (usable in a control "
                    "loop); *no* = offline: the method sees the whole record, future samples included, so its "
@@ -70,6 +71,19 @@ def write_all(out_dir: Path, rows: List[Dict[str, Any]], meta: Dict[str, Any]) -
                                           + "\n", encoding="utf-8")
     figures = _figures(out_dir, rows)
     (out_dir / "report.md").write_text(report_markdown(rows, meta, figures), encoding="utf-8")
+
+
+def rewrite(out_dir: Path) -> None:
+    """Write report.md, the figures and the CSV again from ``out_dir/results.json``."""
+    out_dir = Path(out_dir)
+    try:
+        data = json.loads((out_dir / "results.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"--report-only: cannot read {out_dir / 'results.json'}: {exc}") from None
+    rows = data["rows"]
+    for r in rows:                       # JSON has no NaN: json.dumps wrote NaN, loads reads it back
+        r.setdefault("ns_per_sample", math.nan)
+    write_all(out_dir, rows, data["meta"])
 
 
 def _json_default(o: Any) -> Any:
@@ -241,8 +255,6 @@ def _figures(out_dir: Path, rows: Sequence[Dict[str, Any]]) -> List[str]:
     return written
 
 
-FIGURES_ERROR = "error_vs_noise_h{h}.png"
-
 
 # ---------------------------------------------------------------------------
 # report.md
@@ -340,8 +352,8 @@ def _headline(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any]) -> List[str]
     picks.append(("best offline peer", _best(sr, lambda r: r["family"] in PEER_FAMILIES and not r["causal"])))
     L = ["## Headline: the bench with the paper's settings", "",
          f"Scenario `{sc}` (true plant states as the truth; their acceleration carries stick-slip and control "
-         "jitter that no 5 Hz estimate follows, so every acceleration error is large against it). Best = lowest "
-         "held-out J.", "",
+         "jitter that no 5 Hz estimate follows, so every acceleration error is large against it and its best lag "
+         "says little). Best = lowest held-out J.", "",
          "| pick | method | causal | RMS v [m/s] | RMS a [m/s²] | lag v | lag a | J held-out | ns/sample |",
          "|---|---|---|---|---|---|---|---|---|"]
     for label, r in picks:
@@ -354,6 +366,20 @@ def _headline(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any]) -> List[str]
                      f"{_g(r['rms_acceleration'])} | {r['lag_velocity']} | {r['lag_acceleration']} | "
                      f"{_g(r['score_heldout'])} | {_g(r['ns_per_sample'])} |")
     L.append("")
+    ref = next((r for r in sr if r["method"] == "sidiff-case2" and r["status"] == "ok"), None)
+    if ref is not None and math.isfinite(ref.get("ns_per_sample", math.nan)):
+        causal = [r for r in sr if r["causal"] and r["family"] != "sidiff" and r["status"] == "ok"
+                  and math.isfinite(r.get("ns_per_sample", math.nan))]
+        offline = [r for r in sr if not r["causal"] and r["status"] == "ok"
+                   and math.isfinite(r.get("ns_per_sample", math.nan))]
+        L.append(f"Speed on this scenario: sidiff-case2 {_g(ref['ns_per_sample'])} ns/sample; the others' "
+                 "ns/sample over it (above 1: sidiff is faster): causal "
+                 + (", ".join(f"{r['method']} {_g(r['ns_per_sample'] / ref['ns_per_sample'])}" for r in causal)
+                    or "none")
+                 + "; offline, for context: "
+                 + (", ".join(f"{r['method']} {_g(r['ns_per_sample'] / ref['ns_per_sample'])}" for r in offline)
+                    or "none") + ".")
+        L.append("")
     return L
 
 

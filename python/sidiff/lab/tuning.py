@@ -18,8 +18,11 @@ score). A failed or non-finite evaluation scores :data:`PENALTY`.
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Dict, List, Sequence, Tuple
 
@@ -28,7 +31,7 @@ import numpy as np
 from .methods import Method, Param
 from .scenarios import Signal
 
-__all__ = ["PENALTY", "Budget", "TuneResult", "score", "tune", "encode", "decode"]
+__all__ = ["PENALTY", "Budget", "EvaluationTimeout", "TuneResult", "score", "tune", "encode", "decode"]
 
 PENALTY = 1e6
 
@@ -40,7 +43,7 @@ class Budget:
     population: int = 10
     generations: int = 10
     seed: int = 0
-    max_seconds: float = 30.0     # skip a method whose estimated tuning time exceeds this
+    max_seconds: float = 15.0     # per tuning: skip above this estimate, stop when it is spent
 
     @property
     def evaluations(self) -> int:
@@ -80,9 +83,38 @@ def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
     return j
 
 
-def _safe(method: Method, runs: Sequence[Signal], params: Dict[str, float]) -> float:
+class EvaluationTimeout(Exception):
+    """An evaluation ran over its time limit."""
+
+
+class _OutOfTime(Exception):
+    pass
+
+
+@contextmanager
+def _time_limit(seconds: float):
+    """Raise :class:`EvaluationTimeout` in the block after ``seconds`` (main thread, POSIX; else no limit)."""
+    if not (seconds and math.isfinite(seconds) and hasattr(signal, "setitimer")
+            and threading.current_thread() is threading.main_thread()):
+        yield
+        return
+
+    def handler(signum, frame):
+        raise EvaluationTimeout(f"over {seconds:.2g} s")
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
-        j = float(np.mean([score(method, s, params) for s in runs]))
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def _safe(method: Method, runs: Sequence[Signal], params: Dict[str, float], limit_s: float = math.inf) -> float:
+    try:
+        with _time_limit(limit_s):
+            j = float(np.mean([score(method, s, params) for s in runs]))
     except Exception:
         return PENALTY
     return j if math.isfinite(j) else PENALTY
@@ -105,7 +137,7 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
         return TuneResult(default, math.nan, 1, time.perf_counter() - t0, time.perf_counter() - t0, "failed",
                           f"{type(exc).__name__}: {_one_line(exc)}")
     probe = time.perf_counter() - t0
-    if space and probe * budget.evaluations > budget.max_seconds:
+    if space and budget.max_seconds < probe * budget.evaluations < 3.0 * budget.max_seconds:
         # The first call may carry one-time costs (imports, caches): time a second one.
         t1 = time.perf_counter()
         with warnings.catch_warnings():
@@ -122,38 +154,44 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
                           f"> the {budget.max_seconds:g} s limit per tuning")
 
     count = [0]
+    timeouts = [0]
     best = [math.inf, None]
+    # An evaluation may take 10 times the default's, and at least its share of the time (× 3).
+    limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / budget.evaluations)
 
     def objective(x: np.ndarray) -> float:
+        if time.perf_counter() - t0 > budget.max_seconds:
+            raise _OutOfTime()
         count[0] += 1
         p = decode(space, x)
-        j = _safe(method, runs, p)
+        t1 = time.perf_counter()
+        j = _safe(method, runs, p, limit_s)
+        if j >= PENALTY and time.perf_counter() - t1 >= limit_s:
+            timeouts[0] += 1
         if j < best[0]:
             best[0], best[1] = j, dict(p)
         return j
-
-    stop = {"early": False}
-
-    def callback(xk, convergence=None) -> bool:
-        if time.perf_counter() - t0 > 2.0 * budget.max_seconds:
-            stop["early"] = True
-            return True
-        return False
 
     lo_hi = bounds(space)
     init = qmc.LatinHypercube(d=len(space), seed=budget.seed).random(budget.population)
     init = qmc.scale(init, [b[0] for b in lo_hi], [b[1] for b in lo_hi])
     x0 = encode(space, default)
     init[0] = x0
+    out_of_time = False
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        differential_evolution(objective, lo_hi, maxiter=max(budget.generations - 1, 0), init=init,
-                               seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate",
-                               callback=callback)
+        try:
+            differential_evolution(objective, lo_hi, maxiter=max(budget.generations - 1, 0), init=init,
+                                   seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate")
+        except _OutOfTime:
+            out_of_time = True
     res = TuneResult(best[1] if best[1] is not None else default, best[0], count[0],
                      time.perf_counter() - t0, probe)
-    if stop["early"]:
-        res.notes.append(f"tuning stopped at {count[0]} evaluations: over twice the {budget.max_seconds:g} s limit")
+    if out_of_time:
+        res.notes.append(f"tuning stopped at {count[0]} of {budget.evaluations} evaluations: "
+                         f"the {budget.max_seconds:g} s limit was spent")
+    if timeouts[0]:
+        res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s")
     if not best[0] < PENALTY:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
     return res

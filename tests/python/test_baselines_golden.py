@@ -1,0 +1,133 @@
+"""Golden, live: the C++ baselines (sidiff._core.baselines) against the
+per-step Python reference (sidiff.baselines.reference) on every scenario of
+tests/data/baseline_scenarios.py (seven methods; noise from 0 to 1e-3;
+quantisation; h from 0.001 to 0.2; NaN/Inf bursts, leading NaNs; at least
+one run of 10^4 steps per method), and the committed golden files
+(golden/baseline_*.csv) against a fresh reference run.
+
+Tolerance: every column within 1e-9 · max(1, max|column|), as for the
+cascade (tests/python/test_golden_live.py). Both backends run the same
+float64 operations in the same order, with the same libm ``pow`` (Python's
+math.pow is the C library's), so explicit_euler, implicit_euler, levant2,
+hgo and foaw agree bit for bit (asserted below: their explicit schemes
+chatter, which could amplify a rounding difference, and FOAW's window choice
+is a discrete decision). kalman and lowpass_diff differ by the rounding of
+their designs only (SciPy's Butterworth and NumPy's 3×3 algebra against the
+C++ ones, ~1e-16 relative in the coefficients), propagated by stable linear
+filters and by the differences /h and /h² of lowpass_diff: observed worst
+2.4e-11 of the column scale at h = 1 ms, so 1e-9 leaves a margin of 40 while
+a formula or ordering error shows at 1e-3 or more.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baseline_scenarios import BASELINE_SCENARIOS
+from sidiff.baselines import BASELINE_COLUMNS, METHODS, make
+
+GOLDEN = Path(__file__).resolve().parents[1] / "data" / "golden"
+BIT_EXACT = {"explicit_euler", "implicit_euler", "levant2", "hgo", "foaw"}
+TOL = 1e-9
+
+
+def compare(a, b):
+    """Worst relative error of the float columns; asserts the rest."""
+    worst = 0.0
+    for name in BASELINE_COLUMNS:
+        x, z = getattr(a, name), getattr(b, name)
+        assert x.shape == z.shape, name
+        if name == "valid":
+            assert np.array_equal(x, z), name
+            continue
+        assert np.array_equal(np.isnan(x), np.isnan(z)), name
+        finite = np.isfinite(z)
+        other = ~finite & ~np.isnan(z)
+        assert np.array_equal(x[other], z[other]), name
+        scale = max(1.0, float(np.max(np.abs(z[finite]), initial=0.0)))
+        err = float(np.max(np.abs(x[finite] - z[finite]), initial=0.0)) / scale
+        assert err <= TOL, f"{name}: relative error {err:.3g}"
+        worst = max(worst, err)
+    return worst
+
+
+def test_scenarios_span_the_brief():
+    methods = {s.method for s in BASELINE_SCENARIOS}
+    assert methods == set(METHODS)
+    for m in METHODS:
+        mine = [s for s in BASELINE_SCENARIOS if s.method == m]
+        assert len(mine) >= 3, m
+        assert any(s.n >= 10000 for s in mine), m           # a long run per method
+        assert any(s.golden for s in mine), m               # a committed golden file per method
+        assert any(s.bad for s in mine), m                  # non-finite samples per method
+        hs = [s.h for s in mine]
+        assert min(hs) <= 0.001 and max(hs) >= 0.2, m
+    noises = {s.noise for s in BASELINE_SCENARIOS}
+    assert min(noises) == 0.0 and max(noises) >= 1e-3
+    kinds = {kind for s in BASELINE_SCENARIOS for _, _, kind in s.bad}
+    assert kinds == {"nan", "inf", "-inf", "mix"}
+    assert any(start == 0 for s in BASELINE_SCENARIOS for start, _, _ in s.bad)   # leading bad samples
+
+
+@pytest.mark.parametrize("sc", BASELINE_SCENARIOS, ids=[s.name for s in BASELINE_SCENARIOS])
+def test_cpp_matches_reference(sc):
+    y = sc.samples()
+    cfg = sc.config()
+    cpp = make(cfg).process(y)
+    ref = make(cfg, backend="reference").process(y)
+    compare(cpp, ref)
+    if sc.method in BIT_EXACT:
+        for name in ("position", "velocity", "acceleration"):
+            a, b = getattr(cpp, name), getattr(ref, name)
+            assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), name
+    # finite input never yields a non-finite state
+    for name in ("position", "velocity", "acceleration"):
+        assert np.all(np.isfinite(getattr(cpp, name))), name
+    assert np.array_equal(cpp.valid, np.isfinite(y))
+
+
+def _read_csv(path: Path):
+    lines = path.read_text(encoding="ascii").splitlines()
+    header = lines[0].split(",")
+    rows = [[float(f) for f in ln.split(",")] for ln in lines[1:]]
+    return header, np.array(rows, dtype=np.float64)
+
+
+GOLDEN_SCENARIOS = [s for s in BASELINE_SCENARIOS if s.golden]
+
+
+def test_manifest_lists_every_baseline_golden_file():
+    lines = [ln for ln in (GOLDEN / "manifest.txt").read_text(encoding="ascii").splitlines()
+             if ln.startswith("baseline_")]
+    expected = [f"baseline_{s.name} " + " ".join(s.stream_args()) for s in GOLDEN_SCENARIOS]
+    assert lines == expected
+    on_disk = sorted(p.name for p in GOLDEN.glob("baseline_*.csv"))
+    assert on_disk == sorted([f"baseline_{s.name}.in.csv" for s in GOLDEN_SCENARIOS]
+                             + [f"baseline_{s.name}.out.csv" for s in GOLDEN_SCENARIOS])
+
+
+@pytest.mark.parametrize("sc", GOLDEN_SCENARIOS, ids=[s.name for s in GOLDEN_SCENARIOS])
+def test_committed_golden_file_is_the_reference_output(sc):
+    """The committed files are what `make golden` writes (never hand-edited):
+    the input is the scenario's signal, the output the reference's, read back
+    exactly (17 significant digits); tolerance 1e-12 of the column scale for
+    a different NumPy/SciPy build's design rounding (kalman, lowpass_diff)."""
+    text = (GOLDEN / f"baseline_{sc.name}.in.csv").read_text(encoding="ascii").splitlines()
+    assert text[0] == "y"
+    y = np.array([math.nan if f == "" else float(f) for f in text[1:]])
+    expected = sc.samples(sc.golden_rows)
+    assert np.array_equal(np.isnan(y), np.isnan(expected))
+    assert np.array_equal(y[~np.isnan(y)], expected[~np.isnan(expected)])
+    header, table = _read_csv(GOLDEN / f"baseline_{sc.name}.out.csv")
+    assert header == list(BASELINE_COLUMNS)
+    ref = make(sc.config(), backend="reference").process(expected)
+    for j, name in enumerate(BASELINE_COLUMNS):
+        col, want = table[:, j], getattr(ref, name).astype(np.float64)
+        assert np.array_equal(np.isnan(col), np.isnan(want)), name
+        fin = np.isfinite(want)
+        scale = max(1.0, float(np.max(np.abs(want[fin]), initial=0.0)))
+        assert float(np.max(np.abs(col[fin] - want[fin]), initial=0.0)) <= 1e-12 * scale, name
