@@ -1,4 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 project(sidiff VERSION 0.1.0 DESCRIPTION "Semi-implicit θ-adaptive homogeneous differentiator" LANGUAGES C CXX)
 
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
@@ -14,6 +15,14 @@ option(SIDIFF_BUILD_BENCH "Build the benchmark programs (make bench)" ${SIDIFF_B
 option(SIDIFF_INSTALL "Generate the install rules and the package configuration" ON)
 option(SIDIFF_BUILD_C "Build the C API (static library sidiff::c)" ON)
 option(SIDIFF_C_FLOAT "C API scalar: float instead of double" OFF)
+
+if(SIDIFF_TOP_LEVEL)
+  # Explicit -std=c++17 on every command line (GCC 12 would default to
+  # gnu++17 silently; clang-tidy and other compilers would not).
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -7,9 +7,9 @@ JOBS     ?= 2
 APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-dev python3-numpy python3-scipy python3-pytest \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
-                python3-distributed python3-venv
+                python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build test demo tune bench compare golden clean
+.PHONY: all deps configure build test sanitize demo tune bench compare golden memcheck fuzz soak lint clean
 
 all: build
 
@@ -34,9 +34,51 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD) -j$(JOBS)
 
-# C++ tests, golden files and pytest, all through ctest.
-test: build
+# C++ tests, golden files and pytest, all through ctest; then the C++ tests
+# again in a separate tree built with AddressSanitizer and UBSan.
+test: build sanitize
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j$(JOBS)
+
+# The sanitizer tree (CMake preset asan-ubsan: no Python module, no benchmark).
+SAN_BUILD ?= $(BUILD)/asan-ubsan
+sanitize: deps
+	@test -f $(SAN_BUILD)/CMakeCache.txt || cmake -S . -B $(SAN_BUILD) --preset asan-ubsan > /dev/null
+	cmake --build $(SAN_BUILD) -j$(JOBS)
+
+# Install the Debian tools an optional target needs.
+define need
+	@for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q "install ok installed" \
+	  || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$p; }; done
+endef
+
+# valgrind memcheck on the C++ test programs (not in CI: minutes).
+memcheck: build
+	$(call need,valgrind)
+	@for t in tests/sidiff_tests tests/bank_tests tests/test_no_exceptions tests/test_c_api; do \
+	  echo "valgrind $$t"; \
+	  valgrind --tool=memcheck --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q \
+	    $(BUILD)/$$t > /dev/null || exit 1; \
+	done; echo "memcheck: clean"
+
+# A long seeded fuzz run under the sanitizers (make test runs a short one).
+FUZZ_ITERATIONS ?= 1000000
+FUZZ_SEED ?= 7
+fuzz: sanitize
+	$(SAN_BUILD)/tests/fuzz_cascade $(FUZZ_ITERATIONS) $(FUZZ_SEED)
+
+# 10^9 steps of the adaptive cascade: error statistics and time per block.
+soak: build
+	$(BUILD)/sidiff_soak 1e9 10
+
+# clang-format and clang-tidy (Debian's clang 14); warnings are errors.
+LINT_FILES = $(shell git ls-files '*.hpp' '*.cpp' '*.h' '*.c')
+lint: build
+	$(call need,clang-format-14 clang-tidy-14)
+	clang-format-14 --dry-run --Werror $(LINT_FILES)
+	clang-tidy-14 -p $(BUILD) --quiet src/sidiff_c.cpp src/sidiff_stream.cpp bench/bench.cpp
+	@echo "lint: clean"
 
 # The main job: the paper's experiment on the simulated bench (figures,
 # SSE tables and CSV in results/paper, summary printed).

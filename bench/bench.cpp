@@ -196,8 +196,8 @@ int main(int argc, char** argv) {
                 "  \"simd\": \"%s\"\n}\n",
                 n, reps, h, ad, af, cd, cf, fd, ff, fcd, fcf, ad / fd, af / ff, cd / fcd, cf / fcf, loop, n_cols,
                 sizeof(sidiff::Cascade<double>), sizeof(sidiff::Cascade<float>), sizeof(sidiff::SosFilter<double>),
-                sizeof(sidiff::Config), sizeof(sidiff::CascadeState<double>), bf16, bd8, af / bf16, ad / bd8,
-                ad / fd, sizeof(sidiff::Bank<float, 16>), sizeof(sidiff::Bank<double, 8>), Eigen::SimdInstructionSetsInUse());
+                sizeof(sidiff::Config), sizeof(sidiff::CascadeState<double>), bf16, bd8, af / bf16, ad / bd8, ad / fd,
+                sizeof(sidiff::Bank<float, 16>), sizeof(sidiff::Bank<double, 8>), Eigen::SimdInstructionSetsInUse());
   if (argc > 1 && std::string(argv[1]) != "-") {
     FILE* f = std::fopen(argv[1], "w");
     if (!f) return 2;

@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   for (int b = 0; b < blocks; ++b) {
     const auto t0 = std::chrono::steady_clock::now();
     double acc = 0.0;
-    for (long i = 0; i < per_block / 10; ++i) acc += c.step(0.005).z2_b;
+    for (long i = 0; i < per_block / 10; ++i) acc += c.step(0.005).z2_b;  // a tenth of the steps
     const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
                       static_cast<double>(per_block / 10);
     const auto s = c.state();

@@ -42,8 +42,8 @@ void bind_width(py::module_& m, const char* name) {
               for (py::ssize_t k = 0; k < n; ++k) {
                 for (int c = 0; c < W; ++c) a(c) = static_cast<Scalar>(in[k * W + c]);
                 const auto e = bank.step(a);
-                const typename B::Array* src[10] = {&e.z1_a,    &e.z2_a,    &e.z1_b, &e.z2_b, &e.theta_a,
-                                                    &e.theta_b, &e.r_a,     &e.r_b,  &e.hp_a, &e.hp_b};
+                const typename B::Array* src[10] = {&e.z1_a,    &e.z2_a, &e.z1_b, &e.z2_b, &e.theta_a,
+                                                    &e.theta_b, &e.r_a,  &e.r_b,  &e.hp_a, &e.hp_b};
                 for (int j = 0; j < 10; ++j)
                   for (int c = 0; c < W; ++c) p[j][k * W + c] = static_cast<double>((*src[j])(c));
                 for (int c = 0; c < W; ++c) pv[k * W + c] = e.valid(c);

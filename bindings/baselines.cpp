@@ -24,8 +24,8 @@ namespace {
 namespace bl = sidiff::baselines;
 
 [[noreturn]] void invalid(const Validation& v) {
-  throw py::value_error(std::string(v.field()) + ": out of range, allowed " + v.range() + " (" +
-                        to_string(v.status) + ")");
+  throw py::value_error(std::string(v.field()) + ": out of range, allowed " + v.range() + " (" + to_string(v.status) +
+                        ")");
 }
 
 double number(const py::handle& h, const std::string& path) {
@@ -46,9 +46,12 @@ Config config_from(double h, const py::dict& params) {
     const std::string path = "params." + name;
     const double value = number(item.second, path);
     switch (bl::set_param(c, name.c_str(), value)) {
-      case bl::ParamResult::ok: break;
-      case bl::ParamResult::unknown: throw py::value_error(path + ": unknown parameter");
-      case bl::ParamResult::not_integer: throw py::value_error(path + ": must be an integer");
+      case bl::ParamResult::ok:
+        break;
+      case bl::ParamResult::unknown:
+        throw py::value_error(path + ": unknown parameter");
+      case bl::ParamResult::not_integer:
+        throw py::value_error(path + ": must be an integer");
     }
   }
   return c;
@@ -207,7 +210,8 @@ void set_state(Impl& impl, const py::dict& d) {
   s.seeded = d["seeded"].cast<bool>();
   values_from(d, impl, s);
   const Validation v = impl.set_state(s);
-  if (!v.ok()) throw py::value_error(std::string(v.field()) + ": must hold finite values (" + to_string(v.status) + ")");
+  if (!v.ok())
+    throw py::value_error(std::string(v.field()) + ": must hold finite values (" + to_string(v.status) + ")");
 }
 
 // -- method-specific read-only properties -----------------------------------
@@ -235,8 +239,9 @@ void extras(py::class_<bl::Kalman<Scalar>>& cls) {
             return out;
           },
           "Steady-state prediction covariance P.")
-      .def_property_readonly("iterations", [](const K& k) { return k.core().design().iterations; },
-                             "Doubling iterations of the Riccati solution.");
+      .def_property_readonly(
+          "iterations", [](const K& k) { return k.core().design().iterations; },
+          "Doubling iterations of the Riccati solution.");
 }
 
 template <class Scalar>
@@ -306,8 +311,8 @@ void bind_method(py::module_& m, const char* name, const char* doc) {
       .def_property_readonly("steps", &Impl::steps)
       .def_property_readonly("seeded", &Impl::seeded)
       .def_property_readonly("h", [](const Impl& b) { return b.config().h_s; })
-      .def_property_readonly("params", [](const Impl& b) { return params_dict(b.config()); },
-                             "The parameters as loaded (name -> value).")
+      .def_property_readonly(
+          "params", [](const Impl& b) { return params_dict(b.config()); }, "The parameters as loaded (name -> value).")
       .def("get_state", &get_state<Impl>, "The whole state as a dict (layout of the Python reference).")
       .def("set_state", &set_state<Impl>, py::arg("state"),
            "Restore a state from get_state(); raises ValueError and changes nothing when invalid.")
@@ -344,7 +349,8 @@ bl::Method method_of(const std::string& name) {
 
 void bind_baselines(py::module_& m) {
   py::module_ b = m.def_submodule("baselines", "Baseline differentiators (include/sidiff/baselines/).");
-  bind_method<bl::ExplicitEuler<double>>(b, "ExplicitEulerD", "explicit_euler: eq. (5) with sgn, explicit Euler, cascaded.");
+  bind_method<bl::ExplicitEuler<double>>(b, "ExplicitEulerD",
+                                         "explicit_euler: eq. (5) with sgn, explicit Euler, cascaded.");
   bind_method<bl::ExplicitEuler<float>>(b, "ExplicitEulerF", "explicit_euler, float.");
   bind_method<bl::ImplicitEuler<double>>(b, "ImplicitEulerD", "implicit_euler: eq. (3)-(4), cascaded.");
   bind_method<bl::ImplicitEuler<float>>(b, "ImplicitEulerF", "implicit_euler, float.");
@@ -359,22 +365,32 @@ void bind_baselines(py::module_& m) {
   bind_method<bl::Foaw<double>>(b, "FoawD", "foaw: first-order adaptive windowing (end-fit), twice.");
   bind_method<bl::Foaw<float>>(b, "FoawF", "foaw, float.");
 
-  b.def("methods", []() {
-    py::list l;
-    for (int i = 0; i < bl::kMethodCount; ++i) l.append(bl::to_string(static_cast<bl::Method>(i)));
-    return l;
-  }, "The method identifiers in the order of sidiff::baselines::Method.");
+  b.def(
+      "methods",
+      []() {
+        py::list l;
+        for (int i = 0; i < bl::kMethodCount; ++i) l.append(bl::to_string(static_cast<bl::Method>(i)));
+        return l;
+      },
+      "The method identifiers in the order of sidiff::baselines::Method.");
   b.def(
       "defaults",
       [](const std::string& method, double h) -> py::dict {
         switch (method_of(method)) {
-          case bl::Method::explicit_euler: return defaults_of<bl::ExplicitEulerConfig>(h);
-          case bl::Method::implicit_euler: return defaults_of<bl::ImplicitEulerConfig>(h);
-          case bl::Method::levant2: return defaults_of<bl::Levant2Config>(h);
-          case bl::Method::hgo: return defaults_of<bl::HgoConfig>(h);
-          case bl::Method::kalman: return defaults_of<bl::KalmanConfig>(h);
-          case bl::Method::lowpass_diff: return defaults_of<bl::LowpassDiffConfig>(h);
-          case bl::Method::foaw: return defaults_of<bl::FoawConfig>(h);
+          case bl::Method::explicit_euler:
+            return defaults_of<bl::ExplicitEulerConfig>(h);
+          case bl::Method::implicit_euler:
+            return defaults_of<bl::ImplicitEulerConfig>(h);
+          case bl::Method::levant2:
+            return defaults_of<bl::Levant2Config>(h);
+          case bl::Method::hgo:
+            return defaults_of<bl::HgoConfig>(h);
+          case bl::Method::kalman:
+            return defaults_of<bl::KalmanConfig>(h);
+          case bl::Method::lowpass_diff:
+            return defaults_of<bl::LowpassDiffConfig>(h);
+          case bl::Method::foaw:
+            return defaults_of<bl::FoawConfig>(h);
         }
         return py::dict();
       },
@@ -383,13 +399,20 @@ void bind_baselines(py::module_& m) {
       "validate",
       [](const std::string& method, double h, const py::dict& params, bool as_float) -> py::dict {
         switch (method_of(method)) {
-          case bl::Method::explicit_euler: return validation_of<bl::ExplicitEulerConfig>(h, params, as_float);
-          case bl::Method::implicit_euler: return validation_of<bl::ImplicitEulerConfig>(h, params, as_float);
-          case bl::Method::levant2: return validation_of<bl::Levant2Config>(h, params, as_float);
-          case bl::Method::hgo: return validation_of<bl::HgoConfig>(h, params, as_float);
-          case bl::Method::kalman: return validation_of<bl::KalmanConfig>(h, params, as_float);
-          case bl::Method::lowpass_diff: return validation_of<bl::LowpassDiffConfig>(h, params, as_float);
-          case bl::Method::foaw: return validation_of<bl::FoawConfig>(h, params, as_float);
+          case bl::Method::explicit_euler:
+            return validation_of<bl::ExplicitEulerConfig>(h, params, as_float);
+          case bl::Method::implicit_euler:
+            return validation_of<bl::ImplicitEulerConfig>(h, params, as_float);
+          case bl::Method::levant2:
+            return validation_of<bl::Levant2Config>(h, params, as_float);
+          case bl::Method::hgo:
+            return validation_of<bl::HgoConfig>(h, params, as_float);
+          case bl::Method::kalman:
+            return validation_of<bl::KalmanConfig>(h, params, as_float);
+          case bl::Method::lowpass_diff:
+            return validation_of<bl::LowpassDiffConfig>(h, params, as_float);
+          case bl::Method::foaw:
+            return validation_of<bl::FoawConfig>(h, params, as_float);
         }
         return py::dict();
       },

@@ -57,8 +57,8 @@ StageState<Scalar> stage_state_from(const py::handle& obj, const std::string& na
 template <class Scalar>
 py::tuple estimate_tuple(const Estimate<Scalar>& e) {
   auto d = [](Scalar v) { return static_cast<double>(v); };
-  return py::make_tuple(d(e.z1_a), d(e.z2_a), d(e.z1_b), d(e.z2_b), d(e.theta_a), d(e.theta_b), d(e.r_a),
-                        d(e.r_b), d(e.hp_a), d(e.hp_b), e.valid);
+  return py::make_tuple(d(e.z1_a), d(e.z2_a), d(e.z1_b), d(e.z2_b), d(e.theta_a), d(e.theta_b), d(e.r_a), d(e.r_b),
+                        d(e.hp_a), d(e.hp_b), e.valid);
 }
 
 template <class Scalar>
@@ -69,9 +69,7 @@ void bind_one(py::module_& m, const char* name) {
                 "Constructed from a validated Config (raises ValueError naming the field otherwise).")
       .def(py::init<const Config&>(), py::arg("config"))
       .def(
-          "step",
-          [](C& c, double y) { return estimate_tuple(c.step(static_cast<Scalar>(y))); },
-          py::arg("y"),
+          "step", [](C& c, double y) { return estimate_tuple(c.step(static_cast<Scalar>(y))); }, py::arg("y"),
           "Consume one sample; returns (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid).")
       .def(
           "process",

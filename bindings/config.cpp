@@ -30,7 +30,10 @@ void bind_config(py::module_& m) {
       .value("euler_needs_h_le_tau", Status::euler_needs_h_le_tau)
       .value("invalid_state", Status::invalid_state);
 
-  py::enum_<Where>(m, "Where").value("config", Where::config).value("stage_a", Where::stage_a).value("stage_b", Where::stage_b);
+  py::enum_<Where>(m, "Where")
+      .value("config", Where::config)
+      .value("stage_a", Where::stage_a)
+      .value("stage_b", Where::stage_b);
   py::enum_<Projector>(m, "Projector").value("continuous", Projector::continuous).value("printed", Projector::printed);
   py::enum_<Init>(m, "Init").value("first_sample", Init::first_sample).value("zero", Init::zero);
   py::enum_<LowPass>(m, "LowPass").value("euler", LowPass::euler).value("exact", LowPass::exact);

@@ -44,9 +44,8 @@ sidiff::Config to_cpp(const sidiff_config& c) {
     st[i]->theta = in[i]->theta;
     st[i]->adaptive = in[i]->adaptive != 0;
     const sidiff_adaptation_config& a = in[i]->adaptation;
-    st[i]->adaptation = sidiff::AdaptationConfig{a.gain,         a.epsilon, a.tau_s, a.hp_order,
-                                                 a.hp_cutoff_hz, static_cast<sidiff::LowPass>(a.lp),
-                                                 a.theta_max};
+    st[i]->adaptation = sidiff::AdaptationConfig{
+        a.gain, a.epsilon, a.tau_s, a.hp_order, a.hp_cutoff_hz, static_cast<sidiff::LowPass>(a.lp), a.theta_max};
   }
   return out;
 }
@@ -64,15 +63,15 @@ void from_cpp(const sidiff::Config& c, sidiff_config* out) {
     o[i]->theta = st[i]->theta;
     o[i]->adaptive = st[i]->adaptive ? 1 : 0;
     const sidiff::AdaptationConfig& a = st[i]->adaptation;
-    o[i]->adaptation = sidiff_adaptation_config{a.gain,         a.epsilon, a.tau_s, a.hp_order,
-                                                a.hp_cutoff_hz, static_cast<int>(a.lp), a.theta_max};
+    o[i]->adaptation = sidiff_adaptation_config{
+        a.gain, a.epsilon, a.tau_s, a.hp_order, a.hp_cutoff_hz, static_cast<int>(a.lp), a.theta_max};
   }
 }
 
 sidiff_status to_c(sidiff::Status s) { return static_cast<sidiff_status>(static_cast<int>(s)); }
 
 sidiff_estimate to_c(const sidiff::Estimate<Real>& e) {
-  return sidiff_estimate{e.z1_a, e.z2_a, e.z1_b, e.z2_b, e.theta_a, e.theta_b,
+  return sidiff_estimate{e.z1_a, e.z2_a, e.z1_b, e.z2_b, e.theta_a,      e.theta_b,
                          e.r_a,  e.r_b,  e.hp_a, e.hp_b, e.valid ? 1 : 0};
 }
 
@@ -117,9 +116,7 @@ sidiff_status sidiff_cascade_create(const sidiff_config* cfg, sidiff_cascade** o
   const sidiff::Config c = to_cpp(*cfg);
   const sidiff::Validation v = sidiff::validate_for<Real>(c);
   if (!v.ok()) return to_c(v.status);
-  void* mem = std::aligned_alloc(alignof(sidiff_cascade),
-                                 (sizeof(sidiff_cascade) + alignof(sidiff_cascade) - 1) / alignof(sidiff_cascade) *
-                                     alignof(sidiff_cascade));
+  void* mem = ::operator new(sizeof(sidiff_cascade), std::align_val_t(alignof(sidiff_cascade)), std::nothrow);
   if (!mem) return SIDIFF_BUFFER_TOO_SMALL;
   sidiff_cascade* p = new (mem) sidiff_cascade{CascadeT{}, true};
   (void)p->impl.configure(c);
@@ -130,7 +127,7 @@ sidiff_status sidiff_cascade_create(const sidiff_config* cfg, sidiff_cascade** o
 void sidiff_cascade_destroy(sidiff_cascade* c) {
   if (!c || !c->owned) return;
   c->~sidiff_cascade();
-  std::free(c);
+  ::operator delete(c, std::align_val_t(alignof(sidiff_cascade)));
 }
 
 sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y) { return to_c(c->impl.step(y)); }
@@ -163,11 +160,16 @@ sidiff_status sidiff_cascade_restore(sidiff_cascade* c, const void* buffer, size
 
 const char* sidiff_status_string(sidiff_status s) {
   switch (s) {
-    case SIDIFF_NULL_ARGUMENT: return "null_argument";
-    case SIDIFF_BUFFER_TOO_SMALL: return "buffer_too_small";
-    case SIDIFF_BUFFER_MISALIGNED: return "buffer_misaligned";
-    case SIDIFF_STATE_MISMATCH: return "state_mismatch";
-    default: break;
+    case SIDIFF_NULL_ARGUMENT:
+      return "null_argument";
+    case SIDIFF_BUFFER_TOO_SMALL:
+      return "buffer_too_small";
+    case SIDIFF_BUFFER_MISALIGNED:
+      return "buffer_misaligned";
+    case SIDIFF_STATE_MISMATCH:
+      return "state_mismatch";
+    default:
+      break;
   }
   if (static_cast<int>(s) >= 0 && static_cast<int>(s) <= 16) return sidiff::to_string(static_cast<sidiff::Status>(s));
   return "unknown";

@@ -203,8 +203,10 @@ void run_baseline(const char* name, const Sets& sets, bool use_float, const std:
       fail(kv.first + ": unknown field (baselines take h and params.NAME)");
     const std::string param = kv.first.substr(prefix.size());
     switch (sidiff::baselines::set_param(config, param.c_str(), parse_number(kv.second, kv.first))) {
-      case sidiff::baselines::ParamResult::ok: break;
-      case sidiff::baselines::ParamResult::not_integer: fail(kv.first + ": not an integer: '" + kv.second + "'");
+      case sidiff::baselines::ParamResult::ok:
+        break;
+      case sidiff::baselines::ParamResult::not_integer:
+        fail(kv.first + ": not an integer: '" + kv.second + "'");
       case sidiff::baselines::ParamResult::unknown: {
         std::string allowed;
         for (const auto& p : sidiff::baselines::ParamTable<Config>::params)
@@ -213,21 +215,30 @@ void run_baseline(const char* name, const Sets& sets, bool use_float, const std:
       }
     }
   }
-  if (use_float) run_baseline_impl<Method<float>>(config, y);
-  else run_baseline_impl<Method<double>>(config, y);
+  if (use_float)
+    run_baseline_impl<Method<float>>(config, y);
+  else
+    run_baseline_impl<Method<double>>(config, y);
 }
 
 void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_float, const std::vector<double>& y) {
   namespace bl = sidiff::baselines;
   const char* name = bl::to_string(m);
   switch (m) {
-    case bl::Method::explicit_euler: return run_baseline<bl::ExplicitEuler>(name, sets, use_float, y);
-    case bl::Method::implicit_euler: return run_baseline<bl::ImplicitEuler>(name, sets, use_float, y);
-    case bl::Method::levant2: return run_baseline<bl::Levant2>(name, sets, use_float, y);
-    case bl::Method::hgo: return run_baseline<bl::Hgo>(name, sets, use_float, y);
-    case bl::Method::kalman: return run_baseline<bl::Kalman>(name, sets, use_float, y);
-    case bl::Method::lowpass_diff: return run_baseline<bl::LowpassDiff>(name, sets, use_float, y);
-    case bl::Method::foaw: return run_baseline<bl::Foaw>(name, sets, use_float, y);
+    case bl::Method::explicit_euler:
+      return run_baseline<bl::ExplicitEuler>(name, sets, use_float, y);
+    case bl::Method::implicit_euler:
+      return run_baseline<bl::ImplicitEuler>(name, sets, use_float, y);
+    case bl::Method::levant2:
+      return run_baseline<bl::Levant2>(name, sets, use_float, y);
+    case bl::Method::hgo:
+      return run_baseline<bl::Hgo>(name, sets, use_float, y);
+    case bl::Method::kalman:
+      return run_baseline<bl::Kalman>(name, sets, use_float, y);
+    case bl::Method::lowpass_diff:
+      return run_baseline<bl::LowpassDiff>(name, sets, use_float, y);
+    case bl::Method::foaw:
+      return run_baseline<bl::Foaw>(name, sets, use_float, y);
   }
 }
 
@@ -245,29 +256,38 @@ int main(int argc, char** argv) {
       if (have_preset || have_method) fail("--method: only one of --preset, --method");
       const std::string name = argv[++i];
       if (!sidiff::baselines::parse_method(name.c_str(), method))
-        fail("--method: unknown method '" + name + "'; allowed: explicit_euler, implicit_euler, levant2, hgo, kalman, "
+        fail("--method: unknown method '" + name +
+             "'; allowed: explicit_euler, implicit_euler, levant2, hgo, kalman, "
              "lowpass_diff, foaw");
       have_method = true;
     } else if (arg == "--preset" && i + 1 < argc) {
       if (have_method) fail("--preset: only one of --preset, --method");
       const std::string name = argv[++i];
-      if (name == "paper-constant") config = sidiff::presets::paper_constant();
-      else if (name == "paper-adaptive") config = sidiff::presets::paper_adaptive();
-      else fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive");
+      if (name == "paper-constant")
+        config = sidiff::presets::paper_constant();
+      else if (name == "paper-adaptive")
+        config = sidiff::presets::paper_adaptive();
+      else
+        fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive");
       have_preset = true;
     } else if (arg == "--set" && i + 1 < argc) {
       if (!have_preset && !have_method) fail("--set must come after --preset or --method");
       const std::string kv = argv[++i];
       const std::size_t eq = kv.find('=');
       if (eq == std::string::npos) fail("--set: expected FIELD=VALUE, got '" + kv + "'");
-      if (have_method) baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-      else set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
+      if (have_method)
+        baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      else
+        set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
     } else if (arg == "--float") {
       use_float = true;
     } else if (arg == "--help" || arg == "-h") {
-      std::puts("usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
-      std::puts("       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
-                "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
+      std::puts(
+          "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
+          "out.csv");
+      std::puts(
+          "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
+          "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
       return 0;
     } else {
       fail("unknown or incomplete argument '" + arg + "'");
@@ -280,9 +300,12 @@ int main(int argc, char** argv) {
   if (!std::getline(std::cin, line)) fail("input: empty, expected a header 'y' or 't,y'");
   const std::string header = trim(line);
   bool two_columns;
-  if (header == "y") two_columns = false;
-  else if (header == "t,y") two_columns = true;
-  else fail("input: header must be 'y' or 't,y', got '" + header + "'");
+  if (header == "y")
+    two_columns = false;
+  else if (header == "t,y")
+    two_columns = true;
+  else
+    fail("input: header must be 'y' or 't,y', got '" + header + "'");
   std::vector<double> y;
   std::size_t number = 1;
   while (std::getline(std::cin, line)) {
@@ -298,8 +321,11 @@ int main(int argc, char** argv) {
       y.push_back(parse_sample(line, number));
     }
   }
-  if (have_method) dispatch_baseline(method, baseline_sets, use_float, y);
-  else if (use_float) run<float>(config, y);
-  else run<double>(config, y);
+  if (have_method)
+    dispatch_baseline(method, baseline_sets, use_float, y);
+  else if (use_float)
+    run<float>(config, y);
+  else
+    run<double>(config, y);
   return 0;
 }

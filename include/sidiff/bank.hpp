@@ -41,10 +41,10 @@ namespace sidiff {
 template <class Scalar, int Channels>
 struct BankEstimate {
   using Array = Eigen::Array<Scalar, Channels, 1>;
-  Array z1_a, z2_a, z1_b, z2_b;  ///< position, velocity, smoothed velocity, acceleration
-  Array theta_a, theta_b;        ///< θ used in the step
-  Array r_a, r_b;                ///< low-pass states after the step
-  Array hp_a, hp_b;              ///< high-pass outputs (0 for held lanes)
+  Array z1_a, z2_a, z1_b, z2_b;           ///< position, velocity, smoothed velocity, acceleration
+  Array theta_a, theta_b;                 ///< θ used in the step
+  Array r_a, r_b;                         ///< low-pass states after the step
+  Array hp_a, hp_b;                       ///< high-pass outputs (0 for held lanes)
   Eigen::Array<bool, Channels, 1> valid;  ///< false where a sample was not finite
 };
 

@@ -61,11 +61,11 @@ inline bool creal(Cx a) noexcept { return a.im == 0.0; }
 /// Design a digital Butterworth filter of order 1 … 8 (spec §4). `cutoff_hz`
 /// must lie in (0, fs_hz/2); callers validate (see `validate()`). Not real-time.
 inline SosDesign butterworth(int order, double cutoff_hz, double fs_hz, FilterType type) noexcept {
-  using detail::Cx;
   using detail::cadd;
   using detail::cdiv;
   using detail::cmul;
   using detail::csub;
+  using detail::Cx;
   constexpr double pi = 3.14159265358979323846;
   const int n = order < 1 ? 1 : (order > 8 ? 8 : order);
 
@@ -108,7 +108,8 @@ inline SosDesign butterworth(int order, double cutoff_hz, double fs_hz, FilterTy
     for (int i = 0; i < n; ++i) z[static_cast<std::size_t>(nz++)] = -1.0;  // zeros at infinity → −1
   }
   for (int i = 0; i < n; ++i)
-    p[static_cast<std::size_t>(i)] = cdiv(cadd(fs2, p[static_cast<std::size_t>(i)]), csub(fs2, p[static_cast<std::size_t>(i)]));
+    p[static_cast<std::size_t>(i)] =
+        cdiv(cadd(fs2, p[static_cast<std::size_t>(i)]), csub(fs2, p[static_cast<std::size_t>(i)]));
 
   // zpk2sos, pairing "nearest". Keep one pole of each conjugate pair (the one
   // with positive imaginary part) and the real ones; pad odd orders with a
@@ -240,7 +241,11 @@ class SosFilter {
   using Coefficients = Eigen::Matrix<Scalar, MaxSections, 5, Eigen::RowMajor>;  // b0 b1 b2 a1 a2
   using State = Eigen::Matrix<Scalar, MaxSections, 2, Eigen::RowMajor>;
 
-  SosFilter() noexcept { coeffs_.setZero(); zi_unit_.setZero(); state_.setZero(); }
+  SosFilter() noexcept {
+    coeffs_.setZero();
+    zi_unit_.setZero();
+    state_.setZero();
+  }
 
   /// Load a design (not real-time). Also precomputes the steady state of a unit
   /// constant input, as `scipy.signal.sosfilt_zi`.

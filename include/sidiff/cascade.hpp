@@ -30,16 +30,16 @@ namespace sidiff {
 /// What one step produced: the row of spec §9 without `t` and `y`.
 template <class Scalar>
 struct Estimate {
-  Scalar z1_a{};     ///< position estimate
-  Scalar z2_a{};     ///< velocity estimate
-  Scalar z1_b{};     ///< smoothed velocity estimate
-  Scalar z2_b{};     ///< acceleration estimate
-  Scalar theta_a{};  ///< θ^a_k used in the step
-  Scalar theta_b{};  ///< θ^b_k used in the step
-  Scalar r_a{};      ///< r^a_{k+1} (0 without adaptation)
-  Scalar r_b{};      ///< r^b_{k+1}
-  Scalar hp_a{};     ///< hp^a_k (0 without adaptation or for a held step)
-  Scalar hp_b{};     ///< hp^b_k
+  Scalar z1_a{};       ///< position estimate
+  Scalar z2_a{};       ///< velocity estimate
+  Scalar z1_b{};       ///< smoothed velocity estimate
+  Scalar z2_b{};       ///< acceleration estimate
+  Scalar theta_a{};    ///< θ^a_k used in the step
+  Scalar theta_b{};    ///< θ^b_k used in the step
+  Scalar r_a{};        ///< r^a_{k+1} (0 without adaptation)
+  Scalar r_b{};        ///< r^b_{k+1}
+  Scalar hp_a{};       ///< hp^a_k (0 without adaptation or for a held step)
+  Scalar hp_b{};       ///< hp^b_k
   bool valid = false;  ///< false when an input was not finite (spec §7)
 
   Scalar position() const noexcept { return z1_a; }
@@ -56,9 +56,7 @@ struct StageState {
   Scalar r{};
   std::array<Scalar, 2 * ((kMaxHpOrder + 1) / 2)> hp{};  ///< s0, s1 of section 0, then section 1, …
 
-  bool operator==(const StageState& o) const noexcept {
-    return z1 == o.z1 && z2 == o.z2 && r == o.r && hp == o.hp;
-  }
+  bool operator==(const StageState& o) const noexcept { return z1 == o.z1 && z2 == o.z2 && r == o.r && hp == o.hp; }
 };
 
 /// The whole internal state of a cascade: restoring it into a cascade built
@@ -179,7 +177,7 @@ class Cascade {
   Estimate<Scalar> step(Scalar y) noexcept {
     Estimate<Scalar> out;
     if (!seeded_ && seed_on_first_ && detail::finite(y)) seed(y);  // spec §5, just before the step
-    const Scalar u_b = a_.stage.z2();  // stage b's input: z2^a before this step's update
+    const Scalar u_b = a_.stage.z2();                              // stage b's input: z2^a before this step's update
     a_.step(y, out.theta_a, out.hp_a, out.r_a);
     b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
     out.z1_a = a_.stage.z1();

@@ -47,33 +47,34 @@ inline constexpr int kMaxHpOrder = 8;
 
 /// θ adaptation of one stage (eq. (10), Fig. 3).
 struct AdaptationConfig {
-  double gain = 2.44;          ///< g > 0 of θ = min(θ_max, g r/(r + ε))
-  double epsilon = 1e-3;       ///< ε > 0, in the unit of the stage's input
-  double tau_s = 0.2;          ///< τ > 0, time constant of the low-pass [s]
-  int hp_order = 4;            ///< Butterworth high-pass order, 1 … 8
-  double hp_cutoff_hz = 1.0;   ///< high-pass cut-off [Hz], 0 < f_c < 1/(2h)
-  LowPass lp = LowPass::euler; ///< low-pass discretisation
-  double theta_max = 1.0;      ///< upper bound of θ, in (0, 1]
+  double gain = 2.44;           ///< g > 0 of θ = min(θ_max, g r/(r + ε))
+  double epsilon = 1e-3;        ///< ε > 0, in the unit of the stage's input
+  double tau_s = 0.2;           ///< τ > 0, time constant of the low-pass [s]
+  int hp_order = 4;             ///< Butterworth high-pass order, 1 … 8
+  double hp_cutoff_hz = 1.0;    ///< high-pass cut-off [Hz], 0 < f_c < 1/(2h)
+  LowPass lp = LowPass::euler;  ///< low-pass discretisation
+  double theta_max = 1.0;       ///< upper bound of θ, in (0, 1]
 };
 
 /// One semi-implicit stage (eq. (7) with the projector (9)).
 struct StageConfig {
-  double lambda1 = 1.5;      ///< λ1 > 0
-  double lambda2 = 0.625;    ///< λ2 > 0
-  double alpha = 0.75;       ///< α ∈ [0, 1)
-  double theta = 0.5;        ///< constant θ ∈ [0, 1]; validated even when adaptive
-  bool adaptive = false;     ///< θ adapted on line (Case 2) instead of constant
+  double lambda1 = 1.5;           ///< λ1 > 0
+  double lambda2 = 0.625;         ///< λ2 > 0
+  double alpha = 0.75;            ///< α ∈ [0, 1)
+  double theta = 0.5;             ///< constant θ ∈ [0, 1]; validated even when adaptive
+  bool adaptive = false;          ///< θ adapted on line (Case 2) instead of constant
   AdaptationConfig adaptation{};  ///< used when `adaptive`
 };
 
 /// The whole cascade (Section III.C, Fig. 2). Defaults: the paper's Case 1.
 struct Config {
-  double h_s = 0.2;                          ///< sampling period [s], finite, > 0
+  double h_s = 0.2;  ///< sampling period [s], finite, > 0
   Projector projector = Projector::continuous;
   Init init = Init::first_sample;
   StageConfig a{1.5, 0.625, 0.75, 0.5, false, AdaptationConfig{}};  ///< position → velocity
-  StageConfig b{1.5, 0.625, 0.70, 0.5, false, AdaptationConfig{2.6, 1e-3, 0.2, 4, 1.0,
-                                                               LowPass::euler, 1.0}};  ///< velocity → acceleration
+  StageConfig b{1.5,   0.625,
+                0.70,  0.5,
+                false, AdaptationConfig{2.6, 1e-3, 0.2, 4, 1.0, LowPass::euler, 1.0}};  ///< velocity → acceleration
 };
 
 namespace presets {
@@ -109,8 +110,7 @@ inline Validation validate_stage(const StageConfig& s, double h, Where w) noexce
   if (!positive_finite(ad.epsilon)) return {Status::invalid_epsilon, w};
   if (!positive_finite(ad.tau_s)) return {Status::invalid_tau, w};
   if (ad.hp_order < 1 || ad.hp_order > kMaxHpOrder) return {Status::invalid_hp_order, w};
-  if (!(ad.hp_cutoff_hz > 0.0 && ad.hp_cutoff_hz < 1.0 / (2.0 * h)))
-    return {Status::invalid_hp_cutoff, w};
+  if (!(ad.hp_cutoff_hz > 0.0 && ad.hp_cutoff_hz < 1.0 / (2.0 * h))) return {Status::invalid_hp_cutoff, w};
   if (ad.lp != LowPass::euler && ad.lp != LowPass::exact) return {Status::invalid_lp, w};
   if (!(ad.theta_max > 0.0 && ad.theta_max <= 1.0)) return {Status::invalid_theta_max, w};
   if (ad.lp == LowPass::euler && !(h <= ad.tau_s)) return {Status::euler_needs_h_le_tau, w};
@@ -125,8 +125,7 @@ inline Validation validate(const Config& c) noexcept {
   if (!detail::positive_finite(c.h_s)) return {Status::invalid_h, Where::config};
   if (c.projector != Projector::continuous && c.projector != Projector::printed)
     return {Status::invalid_projector, Where::config};
-  if (c.init != Init::first_sample && c.init != Init::zero)
-    return {Status::invalid_init, Where::config};
+  if (c.init != Init::first_sample && c.init != Init::zero) return {Status::invalid_init, Where::config};
   if (const Validation v = detail::validate_stage(c.a, c.h_s, Where::stage_a); !v.ok()) return v;
   return detail::validate_stage(c.b, c.h_s, Where::stage_b);
 }
@@ -163,8 +162,8 @@ Validation validate_for(const Config& c) noexcept {
 class ConfigError : public std::invalid_argument {
  public:
   explicit ConfigError(Validation v)
-      : std::invalid_argument(std::string(v.field()) + ": out of range, allowed " + v.range() +
-                              " (" + to_string(v.status) + ")"),
+      : std::invalid_argument(std::string(v.field()) + ": out of range, allowed " + v.range() + " (" +
+                              to_string(v.status) + ")"),
         validation(v) {}
   Validation validation;
 };

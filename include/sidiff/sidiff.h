@@ -60,36 +60,36 @@ enum { SIDIFF_LP_EULER = 0, SIDIFF_LP_EXACT = 1 };
 
 /** θ adaptation of one stage (eq. (10)); units as in the C++ AdaptationConfig. */
 typedef struct sidiff_adaptation_config {
-  double gain;          /**< g > 0 */
-  double epsilon;       /**< ε > 0 */
-  double tau_s;         /**< τ > 0 [s] */
-  int hp_order;         /**< 1 … 8 */
-  double hp_cutoff_hz;  /**< (0, 1/(2h)) [Hz] */
-  int lp;               /**< SIDIFF_LP_EULER or SIDIFF_LP_EXACT */
-  double theta_max;     /**< (0, 1] */
+  double gain;         /**< g > 0 */
+  double epsilon;      /**< ε > 0 */
+  double tau_s;        /**< τ > 0 [s] */
+  int hp_order;        /**< 1 … 8 */
+  double hp_cutoff_hz; /**< (0, 1/(2h)) [Hz] */
+  int lp;              /**< SIDIFF_LP_EULER or SIDIFF_LP_EXACT */
+  double theta_max;    /**< (0, 1] */
 } sidiff_adaptation_config;
 
 /** One stage (eq. (7), (9)). */
 typedef struct sidiff_stage_config {
-  double lambda1;  /**< > 0 */
-  double lambda2;  /**< > 0 */
-  double alpha;    /**< [0, 1) */
-  double theta;    /**< [0, 1], constant θ */
-  int adaptive;    /**< nonzero: θ adapted (Case 2) */
+  double lambda1; /**< > 0 */
+  double lambda2; /**< > 0 */
+  double alpha;   /**< [0, 1) */
+  double theta;   /**< [0, 1], constant θ */
+  int adaptive;   /**< nonzero: θ adapted (Case 2) */
   sidiff_adaptation_config adaptation;
 } sidiff_stage_config;
 
 /** The cascade (Fig. 2). */
 typedef struct sidiff_config {
-  double h_s;     /**< sampling period [s] */
-  int projector;  /**< SIDIFF_PROJECTOR_* */
-  int init;       /**< SIDIFF_INIT_* */
+  double h_s;    /**< sampling period [s] */
+  int projector; /**< SIDIFF_PROJECTOR_* */
+  int init;      /**< SIDIFF_INIT_* */
   sidiff_stage_config a, b;
 } sidiff_config;
 
 /** One step's output (the spec §9 row without t and y). */
 typedef struct sidiff_estimate {
-  sidiff_real z1_a, z2_a, z1_b, z2_b;  /**< position, velocity, smoothed velocity, acceleration */
+  sidiff_real z1_a, z2_a, z1_b, z2_b; /**< position, velocity, smoothed velocity, acceleration */
   sidiff_real theta_a, theta_b, r_a, r_b, hp_a, hp_b;
   int valid; /**< 0 when the sample was not finite */
 } sidiff_estimate;

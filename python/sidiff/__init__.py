@@ -18,13 +18,33 @@ try:
     from .cascade import Cascade
     from .bank import Bank
 except ImportError as exc:  # the extension is built by `make build`
-    _core = None
+    # mypy checks the package with the module's stubs (_core.pyi), so these
+    # fallbacks redefine names it already knows: hence the ignores.
+    _core = None  # type: ignore[assignment]
     _import_error = exc
 
     class Cascade:  # type: ignore[no-redef]
-        """Placeholder raising a clear error when the C++ module is not built."""
+        """Placeholder raising a clear error when the C++ module is not built.
 
-        def __init__(self, *args, **kwargs):
+        Parameters
+        ----------
+        *args, **kwargs : object
+            Ignored.
+        """
+
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            raise ImportError(f"sidiff._core is not built (run `make build`): {_import_error}")
+
+    class Bank:  # type: ignore[no-redef]
+        """Placeholder raising a clear error when the C++ module is not built.
+
+        Parameters
+        ----------
+        *args, **kwargs : object
+            Ignored.
+        """
+
+        def __init__(self, *args: object, **kwargs: object) -> None:
             raise ImportError(f"sidiff._core is not built (run `make build`): {_import_error}")
 
 __version__ = "0.1.0"

@@ -3,9 +3,10 @@ robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp)."""
 
 from __future__ import annotations
 
-from typing import Any, Dict
+from typing import Any, Dict, List, Type, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _core
 from .cascade import to_core_config
@@ -30,10 +31,11 @@ class Bank:
         ``np.float64`` (lanes of 8) or ``np.float32`` (lanes of 16).
     """
 
-    def __init__(self, config: Config, channels: int, dtype: Any = np.float64) -> None:
+    def __init__(self, config: Config, channels: int, dtype: npt.DTypeLike = np.float64) -> None:
         if not isinstance(channels, (int, np.integer)) or channels < 1:
             raise ValueError(f"channels: must be a positive integer, got {channels!r}")
         dt = np.dtype(dtype)
+        cls: Union[Type[_core.BankD8], Type[_core.BankF16]]
         if dt == np.float64:
             cls = _core.BankD8
         elif dt == np.float32:
@@ -47,15 +49,31 @@ class Bank:
         core = to_core_config(self.config)
         self._banks = [cls(core) for _ in range((self.channels + self.width - 1) // self.width)]
 
-    def process(self, y: Any) -> Dict[str, np.ndarray]:
+    def process(self, y: npt.ArrayLike) -> Dict[str, npt.NDArray[Any]]:
         """Run over an ``(n, channels)`` array; returns the §9 columns (without
         ``t`` and ``y``) as ``(n, channels)`` arrays, continuing from the
-        current state."""
+        current state.
+
+        Parameters
+        ----------
+        y : array_like, shape (n, channels)
+            One column of samples per channel, converted to float64.
+
+        Returns
+        -------
+        dict of str to ndarray
+            :data:`BANK_COLUMNS` → ``(n, channels)`` arrays (float64; ``valid`` bool).
+
+        Raises
+        ------
+        ValueError
+            If ``y`` does not have the shape ``(n, channels)``.
+        """
         arr = np.ascontiguousarray(y, dtype=np.float64)
         if arr.ndim != 2 or arr.shape[1] != self.channels:
             raise ValueError(f"y: must have shape (n, {self.channels}), got {arr.shape}")
         n = arr.shape[0]
-        parts = []
+        parts: List[List[npt.NDArray[Any]]] = []
         for i, bank in enumerate(self._banks):
             lo = i * self.width
             block = np.zeros((n, self.width))
@@ -65,5 +83,6 @@ class Bank:
         return {name: np.concatenate([p[j] for p in parts], axis=1) for j, name in enumerate(BANK_COLUMNS)}
 
     def reset(self) -> None:
+        """Every channel back to the initial state (spec §5)."""
         for b in self._banks:
             b.reset()

@@ -9,24 +9,29 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import List, Optional
+from typing import TYPE_CHECKING, List, NoReturn, Optional, Union
 
 import numpy as np
 
 from .config import Config, ConfigError, PRESETS, preset
 from .csvio import InputError, read_samples
 
+if TYPE_CHECKING:
+    from .baselines import BaselineTrace
+    from .experiments.paper import Experiment
+    from .trace import Trace
+
 __all__ = ["main"]
 
 
 class UsageError(Exception):
-    pass
+    """Bad command-line arguments (exit status 2, one line on stderr)."""
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse that reports errors as one line (no usage block)."""
 
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         raise UsageError(message)
 
 
@@ -54,16 +59,17 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
             data = None  # Config.load reports the error as it always has
         if isinstance(data, dict) and "method" in data:
             baseline = BaselineConfig.from_dict(data)
-    config = _load_config(args) if baseline is None else None
+    source: Union[BaselineConfig, Config] = baseline if baseline is not None else _load_config(args)
     y = read_samples(args.input)
-    if baseline is not None:
-        trace = make(baseline, backend=args.backend).process(y)
+    trace: Union[Trace, BaselineTrace]
+    if isinstance(source, BaselineConfig):
+        trace = make(source, backend=args.backend).process(y)
     elif args.backend == "reference":
         from .reference import ReferenceCascade
-        trace = ReferenceCascade(config).process(y)
+        trace = ReferenceCascade(source).process(y)
     else:
         from .cascade import Cascade
-        trace = Cascade(config).process(y)
+        trace = Cascade(source).process(y)
     try:
         trace.to_csv(args.output)
     except OSError as exc:
@@ -77,7 +83,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _experiment_from_args(args: argparse.Namespace):
+def _experiment_from_args(args: argparse.Namespace) -> Experiment:
     from .experiments.paper import Experiment
     from .plant import Scenario, SensorParams
 
@@ -156,6 +162,14 @@ def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python3 -m sidiff`` and its subcommands.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Each subcommand sets ``func``, the function that runs it; errors
+        raise :class:`UsageError` instead of exiting.
+    """
     parser = _Parser(prog="python3 -m sidiff",
                      description="θ-adaptive semi-implicit homogeneous differentiator (Michel et al.).")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
@@ -214,6 +228,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success, 1 when ``reproduce`` wrote no
+        summary, 2 on an error (one line on stderr), 130 on Ctrl-C.
+    """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

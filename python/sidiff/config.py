@@ -13,7 +13,7 @@ import json
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, Mapping, Optional, Union
+from typing import Any, Callable, Dict, Mapping, Optional, Tuple, Union
 
 __all__ = [
     "Adaptation",
@@ -40,6 +40,14 @@ class ConfigError(ValueError):
     """A configuration value is missing, of the wrong type or out of range.
 
     ``field`` is the JSON path of the offending value (``stages.b.tau``).
+
+    Parameters
+    ----------
+    field_path : str
+        JSON path of the offending value; kept as :attr:`field`.
+    message : str
+        What is wrong, with the allowed range; the exception's text is
+        ``"<field_path>: <message>"``.
     """
 
     def __init__(self, field_path: str, message: str) -> None:
@@ -106,7 +114,13 @@ class Stage:
 @dataclass
 class Stages:
     """The two stages of the cascade (Fig. 2): ``a`` (position → velocity)
-    and ``b`` (velocity → acceleration)."""
+    and ``b`` (velocity → acceleration).
+
+    Attributes
+    ----------
+    a, b : Stage
+        Parameters of stage ``a`` (input ``y``) and stage ``b`` (input ``z2^a``, spec §3).
+    """
 
     a: Stage
     b: Stage
@@ -136,7 +150,18 @@ class Config:
     # -- validation --------------------------------------------------------
     def validate(self) -> "Config":
         """Check every rule of spec §6; raise :class:`ConfigError` on the first
-        violated one.  Returns ``self`` so that calls can be chained."""
+        violated one.  Returns ``self`` so that calls can be chained.
+
+        Returns
+        -------
+        Config
+            ``self``.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field (``stages.a.alpha``) and its allowed range.
+        """
         _check_real("h", self.h, math.inf, lower_open=True)
         _check_choice("projector", self.projector, PROJECTORS)
         _check_choice("init", self.init, INITS)
@@ -149,7 +174,13 @@ class Config:
 
     # -- dict / JSON -------------------------------------------------------
     def to_dict(self) -> Dict[str, Any]:
-        """The JSON object of spec §9, every key present."""
+        """The JSON object of spec §9, every key present.
+
+        Returns
+        -------
+        dict
+            Plain JSON types (``adaptation`` is ``None`` for a constant θ).
+        """
         return {
             "h": self.h,
             "projector": self.projector,
@@ -163,6 +194,23 @@ class Config:
 
         Unknown keys, missing required keys, wrong types and out-of-range
         values raise :class:`ConfigError` naming the field.
+
+        Parameters
+        ----------
+        data : mapping
+            The JSON object; ``projector``, ``init`` and the adaptation's
+            ``hp_order``, ``hp_cutoff_hz``, ``theta_max`` may be omitted
+            (defaults ``"continuous"``, ``"first_sample"``, 4, 1.0, 1.0).
+
+        Returns
+        -------
+        Config
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field.
         """
         top = _as_mapping("config", data)
         _check_keys("", top, required=("h", "stages"), optional=("projector", "init"))
@@ -178,10 +226,39 @@ class Config:
         return config.validate()
 
     def to_json(self, indent: Optional[int] = 2) -> str:
+        """The JSON text of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        indent : int or None, optional
+            Indentation passed to :func:`json.dumps` (default 2; ``None``: one line).
+
+        Returns
+        -------
+        str
+            The JSON text, without a final newline.
+        """
         return json.dumps(self.to_dict(), indent=indent)
 
     @classmethod
     def from_json(cls, text: str) -> "Config":
+        """Parse and validate a JSON configuration (:meth:`from_dict`).
+
+        Parameters
+        ----------
+        text : str
+            The JSON text.
+
+        Returns
+        -------
+        Config
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            ``config`` for text that is not JSON, else naming the field.
+        """
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
@@ -189,12 +266,35 @@ class Config:
         return cls.from_dict(data)
 
     def save(self, path: Union[str, Path]) -> None:
-        """Write the configuration as JSON."""
+        """Write the configuration as JSON.
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file (UTF-8, overwritten).
+        """
         Path(path).write_text(self.to_json() + "\n", encoding="utf-8")
 
     @classmethod
     def load(cls, path: Union[str, Path]) -> "Config":
-        """Read and validate a JSON configuration file."""
+        """Read and validate a JSON configuration file.
+
+        Parameters
+        ----------
+        path : str or Path
+            A JSON file in the form of spec §9.
+
+        Returns
+        -------
+        Config
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            ``config`` when the file cannot be read or is not JSON, else
+            naming the field.
+        """
         try:
             text = Path(path).read_text(encoding="utf-8")
         except OSError as exc:
@@ -202,7 +302,13 @@ class Config:
         return cls.from_json(text)
 
     def copy(self) -> "Config":
-        """A deep copy (the dataclasses are mutable)."""
+        """A deep copy (the dataclasses are mutable).
+
+        Returns
+        -------
+        Config
+            A new configuration sharing no mutable part with ``self``.
+        """
         return Config(
             h=self.h,
             stages=Stages(a=_copy_stage(self.stages.a), b=_copy_stage(self.stages.b)),
@@ -216,7 +322,13 @@ class Config:
 # ---------------------------------------------------------------------------
 
 def paper_constant() -> Config:
-    """Case 1 of the paper: θ^a = θ^b = 0.5, no adaptation."""
+    """Case 1 of the paper: θ^a = θ^b = 0.5, no adaptation.
+
+    Returns
+    -------
+    Config
+        h = 0.2 s; λ1 = 1.5, λ2 = 0.625 on both stages, α^a = 0.75, α^b = 0.7.
+    """
     return Config(
         h=0.2,
         stages=Stages(
@@ -227,7 +339,14 @@ def paper_constant() -> Config:
 
 
 def paper_adaptive() -> Config:
-    """Case 2 of the paper: θ adapted on both stages (eq. (10))."""
+    """Case 2 of the paper: θ adapted on both stages (eq. (10)).
+
+    Returns
+    -------
+    Config
+        :func:`paper_constant` with the adaptation of Section V.A
+        (g^a = 2.44, g^b = 2.6, ε = 1e-3, τ = 0.2 s, 4th-order 1 Hz high-pass).
+    """
     config = paper_constant()
     config.stages.a.adaptation = Adaptation(gain=2.44, epsilon=1e-3, tau=0.2, lp="euler",
                                             hp_order=4, hp_cutoff_hz=1.0, theta_max=1.0)
@@ -243,7 +362,23 @@ PRESETS: Dict[str, Callable[[], Config]] = {
 
 
 def preset(name: str) -> Config:
-    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``)."""
+    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS`.
+
+    Returns
+    -------
+    Config
+        A new configuration (changing it does not change the preset).
+
+    Raises
+    ------
+    ConfigError
+        ``preset`` for an unknown name.
+    """
     try:
         return PRESETS[name]()
     except KeyError:
@@ -300,7 +435,7 @@ def _check_real(path: str, value: Any, upper: float, *, lower_open: bool, upper_
         raise ConfigError(path, f"{value!r} is out of range: must be finite and in {text}")
 
 
-def _check_choice(path: str, value: Any, allowed: tuple) -> None:
+def _check_choice(path: str, value: Any, allowed: Tuple[str, ...]) -> None:
     if value not in allowed:
         raise ConfigError(path, f"unknown value {value!r}; allowed: {', '.join(repr(a) for a in allowed)}")
 
@@ -311,7 +446,7 @@ def _as_mapping(path: str, value: Any) -> Mapping[str, Any]:
     return value
 
 
-def _check_keys(prefix: str, data: Mapping[str, Any], required: tuple, optional: tuple) -> None:
+def _check_keys(prefix: str, data: Mapping[str, Any], required: Tuple[str, ...], optional: Tuple[str, ...]) -> None:
     for key in data:
         if key not in required and key not in optional:
             allowed = ", ".join(required + optional)

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Union
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["InputError", "read_samples"]
 
@@ -28,12 +29,27 @@ def _sample(field: str, line_no: int) -> float:
         raise InputError(f"input line {line_no}: not a number: {text!r}") from None
 
 
-def read_samples(path: Union[str, Path]) -> np.ndarray:
+def read_samples(path: Union[str, Path]) -> npt.NDArray[np.float64]:
     """Samples of a CSV with a header and a column ``y`` or columns ``t,y``.
 
     Empty fields, ``nan``, ``inf`` and ``-inf`` give non-finite samples; in the
     one-column form an empty line is an empty field; the final newline ends
     the last line and adds no sample.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (UTF-8); ``t`` is read but ignored.
+
+    Returns
+    -------
+    ndarray of float64
+        The ``y`` column.
+
+    Raises
+    ------
+    InputError
+        Naming the line when the file cannot be read or is malformed.
     """
     try:
         text = Path(path).read_text(encoding="utf-8")

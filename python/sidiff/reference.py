@@ -18,6 +18,7 @@ import math
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from .config import PROJECTORS, Adaptation, Config, Stage
@@ -43,6 +44,18 @@ def signed_power(x: float, p: float) -> float:
 
     So ``signed_power(0, p) == 0`` for every ``p``, including ``p = 0``
     (where ``|0|^0 = 1`` but ``sgn(0) = 0``).  A NaN ``x`` gives NaN.
+
+    Parameters
+    ----------
+    x : float
+        The base.
+    p : float
+        The exponent, >= 0.
+
+    Returns
+    -------
+    float
+        ``|x|^p · sgn(x)``.
     """
     x = float(x)
     if x > 0.0:
@@ -75,6 +88,33 @@ def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
 
     - ``"continuous"``: saturated iff ``(1−θ)·|e|^(1−α) ≥ λ1·h``;
     - ``"printed"``:    saturated iff ``|e|^(1−α) ≥ λ1·h``.
+
+    Parameters
+    ----------
+    z1, z2 : float
+        State of the stage before the step.
+    u : float
+        Input of the stage (``y_k`` for stage a, ``z2^a_k`` for stage b, §3), finite.
+    theta : float
+        θ of the step, in ``[0, 1]``.
+    h : float
+        Sampling period, seconds.
+    lambda1, lambda2 : float
+        Gains ``λ1``, ``λ2`` > 0.
+    alpha : float
+        Exponent ``α`` in ``[0, 1)``.
+    projector : str
+        ``"continuous"`` or ``"printed"`` (:data:`sidiff.config.PROJECTORS`).
+
+    Returns
+    -------
+    tuple of float
+        ``(z1⁺, z2⁺)``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``projector``.
     """
     if projector not in PROJECTORS:
         raise ValueError(f"projector: unknown value {projector!r}; allowed: "
@@ -109,14 +149,44 @@ def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
 
 
 def stage_predict(z1: float, z2: float, h: float) -> Tuple[float, float]:
-    """Prediction only, for a non-finite input (§7): ``z1⁺ = z1 + h·z2``, ``z2⁺ = z2``."""
+    """Prediction only, for a non-finite input (§7): ``z1⁺ = z1 + h·z2``, ``z2⁺ = z2``.
+
+    Parameters
+    ----------
+    z1, z2 : float
+        State of the stage before the step.
+    h : float
+        Sampling period, seconds.
+
+    Returns
+    -------
+    tuple of float
+        ``(z1⁺, z2⁺)``.
+    """
     z1 = float(z1)
     z2 = float(z2)
     return z1 + float(h) * z2, z2
 
 
 def theta_law(r: float, gain: float, epsilon: float, theta_max: float) -> float:
-    """The θ law of eq. (10) with the clip of §4: ``min(θ_max, g·r/(r+ε))``."""
+    """The θ law of eq. (10) with the clip of §4: ``min(θ_max, g·r/(r+ε))``.
+
+    Parameters
+    ----------
+    r : float
+        Low-pass state ``r_k`` (>= 0).
+    gain : float
+        Output gain ``g`` > 0.
+    epsilon : float
+        Scaling factor ``ε`` > 0.
+    theta_max : float
+        Upper bound of θ, in ``(0, 1]``.
+
+    Returns
+    -------
+    float
+        ``θ_k``.
+    """
     r = float(r)
     return min(float(theta_max), float(gain) * r / (r + float(epsilon)))
 
@@ -129,6 +199,29 @@ def low_pass(r: float, x: float, h: float, tau: float, mode: str) -> float:
     - ``"euler"``: ``(1 − h/τ)·r + (h/τ)·x``, eq. (10) with its sign typo
       corrected (printed ``1 + h/τ`` diverges);
     - ``"exact"``: ``a·r + (1 − a)·x`` with ``a = exp(−h/τ)`` (zero-order hold).
+
+    Parameters
+    ----------
+    r : float
+        State ``r_k``.
+    x : float
+        Input ``|hp_k|``.
+    h : float
+        Sampling period, seconds.
+    tau : float
+        Time constant ``τ`` > 0, seconds.
+    mode : str
+        ``"euler"`` or ``"exact"``.
+
+    Returns
+    -------
+    float
+        ``r_{k+1}``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``mode``.
     """
     r = float(r)
     x = float(x)
@@ -142,10 +235,26 @@ def low_pass(r: float, x: float, h: float, tau: float, mode: str) -> float:
     raise ValueError(f"lp: unknown value {mode!r}; allowed: 'euler', 'exact'")
 
 
-def design_highpass(order: int, cutoff_hz: float, h: float) -> np.ndarray:
+def design_highpass(order: int, cutoff_hz: float, h: float) -> npt.NDArray[np.float64]:
     """Butterworth high-pass of Fig. 3 as second-order sections (§4):
-    ``scipy.signal.butter(order, cutoff_hz, "highpass", fs=1/h, output="sos")``."""
-    return scipy.signal.butter(order, cutoff_hz, "highpass", fs=1.0 / h, output="sos")
+    ``scipy.signal.butter(order, cutoff_hz, "highpass", fs=1/h, output="sos")``.
+
+    Parameters
+    ----------
+    order : int
+        Filter order, 1 … 8.
+    cutoff_hz : float
+        Cut-off, Hz, in ``(0, 1/(2h))``.
+    h : float
+        Sampling period, seconds.
+
+    Returns
+    -------
+    ndarray, shape (ceil(order/2), 6)
+        The sections in SciPy's layout ``[b0, b1, b2, a0, a1, a2]``.
+    """
+    sos: npt.NDArray[np.float64] = scipy.signal.butter(order, cutoff_hz, "highpass", fs=1.0 / h, output="sos")
+    return sos
 
 
 # ---------------------------------------------------------------------------
@@ -159,12 +268,12 @@ class _StageRuntime:
         self.params: Stage = stage
         self.adaptation: Optional[Adaptation] = stage.adaptation
         # HP design (set by the cascade, which knows h); None without adaptation.
-        self.sos: Optional[np.ndarray] = None
-        self.zi_unit: Optional[np.ndarray] = None
+        self.sos: Optional[npt.NDArray[np.float64]] = None
+        self.zi_unit: Optional[npt.NDArray[np.float64]] = None
         self.z1 = 0.0
         self.z2 = 0.0
         self.r = 0.0
-        self.zi: Optional[np.ndarray] = None
+        self.zi: Optional[npt.NDArray[np.float64]] = None
 
     def n_hp(self) -> int:
         """Length of the flattened HP state (2 per section, 0 without adaptation)."""
@@ -270,6 +379,11 @@ class ReferenceCascade:
 
         ``hp`` is the SOS state flattened section by section
         (``[s0_zi0, s0_zi1, s1_zi0, …]``), empty without adaptation.
+
+        Returns
+        -------
+        dict
+            A new dict of plain Python values.
         """
         return {
             "steps": int(self._steps),
@@ -286,6 +400,11 @@ class ReferenceCascade:
         key, a wrong type, a wrong ``hp`` length, a non-finite value, a
         negative ``steps`` or a non-zero ``r`` for a stage without
         adaptation; the cascade is then left unchanged.
+
+        Parameters
+        ----------
+        state : mapping
+            A state of this configuration, in the layout of :meth:`get_state`.
         """
         if not isinstance(state, Mapping):
             raise ValueError(f"state: must be a dict, got {type(state).__name__}")
@@ -333,7 +452,18 @@ class ReferenceCascade:
 
     # -- stepping ------------------------------------------------------------
     def step(self, y: float) -> Estimate:
-        """Consume one sample ``y_k``; return the §9 row of step ``k``."""
+        """Consume one sample ``y_k``; return the §9 row of step ``k``.
+
+        Parameters
+        ----------
+        y : float
+            The sample; a non-finite one is not used (§7).
+
+        Returns
+        -------
+        Estimate
+            The row of step ``k``, ``t = (k+1)·h``.
+        """
         y = float(y)
         h = self._h
         projector = self.config.projector
@@ -367,9 +497,25 @@ class ReferenceCascade:
             valid=bool(math.isfinite(u_a) and math.isfinite(u_b)),
         )
 
-    def process(self, y: Any) -> Trace:
+    def process(self, y: npt.ArrayLike) -> Trace:
         """Run :meth:`step` over a 1-D array-like, continuing from the
-        current state; returns the rows as a :class:`Trace`."""
+        current state; returns the rows as a :class:`Trace`.
+
+        Parameters
+        ----------
+        y : array_like, 1-D
+            The samples, converted to float64.
+
+        Returns
+        -------
+        Trace
+            One row per sample.
+
+        Raises
+        ------
+        ValueError
+            If ``y`` is not 1-D.
+        """
         arr = np.asarray(y, dtype=np.float64)
         if arr.ndim != 1:
             raise ValueError(f"y: must be 1-D, got an array of shape {arr.shape}")

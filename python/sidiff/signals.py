@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["PaperSignal", "paper_signal"]
 
@@ -17,13 +18,22 @@ class PaperSignal:
     ``t`` are the sample times ``k·h``; ``velocity``/``acceleration`` are the
     exact derivatives at ``t + h``, where the cascade's estimates after step k
     refer (spec §3).
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times ``k·h``, s.
+    y : ndarray
+        The samples, m.
+    position, velocity, acceleration : ndarray
+        The exact ``x``, ``ẋ``, ``ẍ`` at ``t + h``.
     """
 
-    t: np.ndarray
-    y: np.ndarray
-    position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
+    t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
+    position: npt.NDArray[np.float64]
+    velocity: npt.NDArray[np.float64]
+    acceleration: npt.NDArray[np.float64]
 
 
 def paper_signal(duration_s: float = 200.0, h: float = 0.2, noise_std_m: float = 2e-6,
@@ -31,7 +41,28 @@ def paper_signal(duration_s: float = 200.0, h: float = 0.2, noise_std_m: float =
                  seed: Optional[int] = 0) -> PaperSignal:
     """The reference ``0.04 sin(0.15 t)`` m of Section V.A, sampled at ``h``,
     with white Gaussian noise of std ``noise_std_m`` and an optional
-    quantisation step. Derivatives are given at ``t + h``."""
+    quantisation step. Derivatives are given at ``t + h``.
+
+    Parameters
+    ----------
+    duration_s : float, optional
+        Length, s (default 200); ``round(duration_s/h)`` samples.
+    h : float, optional
+        Sampling period, s (default 0.2).
+    noise_std_m : float, optional
+        Standard deviation of the noise, m (default 2e-6; 0: none).
+    quantisation_m : float, optional
+        Quantisation step, m (default 0: none).
+    amplitude_m, omega : float, optional
+        ``x(t) = amplitude_m · sin(omega · t)`` (defaults 0.04 m, 0.15 rad/s).
+    seed : int or None, optional
+        Seed of the noise (default 0; ``None``: fresh entropy).
+
+    Returns
+    -------
+    PaperSignal
+        Samples and exact derivatives.
+    """
     n = int(round(duration_s / h))
     t = np.arange(n) * h
     rng = np.random.default_rng(seed)

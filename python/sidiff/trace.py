@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Dict, Iterable, Union
+from typing import Any, Dict, Iterable, Union
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["COLUMNS", "Estimate", "Trace", "write_csv"]
 
@@ -23,6 +24,26 @@ class Estimate:
     consumed; ``z*`` are the states after the step; ``theta_*`` and ``hp_*``
     are the values used in the step; ``r_*`` is the low-pass state
     ``r_{k+1}``; ``valid`` is False when the sample was not finite (spec §7).
+
+    Attributes
+    ----------
+    t : float
+        ``(k+1)·h``, seconds.
+    y : float
+        The sample ``y_k``.
+    z1_a, z2_a : float
+        State of stage ``a`` after the step: position and velocity.
+    z1_b, z2_b : float
+        State of stage ``b`` after the step: smoothed velocity and acceleration.
+    theta_a, theta_b : float
+        θ of each stage used in the step (eq. (9), (10)).
+    r_a, r_b : float
+        Low-pass state ``r_{k+1}`` of each stage (0 without adaptation).
+    hp_a, hp_b : float
+        High-pass output of each stage (0 without adaptation or for a
+        non-finite input).
+    valid : bool
+        False when the sample was not finite (spec §7).
     """
 
     t: float
@@ -57,48 +78,74 @@ class Estimate:
 
 @dataclass
 class Trace:
-    """Outputs of a run, one array per §9 column (``valid`` is boolean)."""
+    """Outputs of a run, one array per §9 column (``valid`` is boolean).
 
-    t: np.ndarray
-    y: np.ndarray
-    z1_a: np.ndarray
-    z2_a: np.ndarray
-    z1_b: np.ndarray
-    z2_b: np.ndarray
-    theta_a: np.ndarray
-    theta_b: np.ndarray
-    r_a: np.ndarray
-    r_b: np.ndarray
-    hp_a: np.ndarray
-    hp_b: np.ndarray
-    valid: np.ndarray
+    Attributes
+    ----------
+    t, y, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b : ndarray of float64
+        The §9 columns, one value per step, as in :class:`Estimate`.
+    valid : ndarray of bool
+        False where the sample was not finite (spec §7).
+    """
+
+    t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
+    z1_a: npt.NDArray[np.float64]
+    z2_a: npt.NDArray[np.float64]
+    z1_b: npt.NDArray[np.float64]
+    z2_b: npt.NDArray[np.float64]
+    theta_a: npt.NDArray[np.float64]
+    theta_b: npt.NDArray[np.float64]
+    r_a: npt.NDArray[np.float64]
+    r_b: npt.NDArray[np.float64]
+    hp_a: npt.NDArray[np.float64]
+    hp_b: npt.NDArray[np.float64]
+    valid: npt.NDArray[np.bool_]
 
     @property
-    def position(self) -> np.ndarray:
+    def position(self) -> npt.NDArray[np.float64]:
         """Position estimate ``z1^a`` (at ``t``)."""
         return self.z1_a
 
     @property
-    def velocity(self) -> np.ndarray:
+    def velocity(self) -> npt.NDArray[np.float64]:
         """Velocity estimate ``z2^a`` (``z1_b`` is the smoothed one)."""
         return self.z2_a
 
     @property
-    def acceleration(self) -> np.ndarray:
+    def acceleration(self) -> npt.NDArray[np.float64]:
         """Acceleration estimate ``z2^b``."""
         return self.z2_b
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
-    def columns(self) -> Dict[str, np.ndarray]:
-        """The columns in §9 order."""
+    def columns(self) -> Dict[str, npt.NDArray[Any]]:
+        """The columns in §9 order.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Column name (:data:`COLUMNS`) → array (the arrays themselves, not copies).
+        """
         return {name: getattr(self, name) for name in COLUMNS}
 
     @classmethod
     def from_estimates(cls, rows: Iterable[Estimate]) -> "Trace":
+        """Stack per-step rows into a trace.
+
+        Parameters
+        ----------
+        rows : iterable of Estimate
+            The rows, in step order (may be empty).
+
+        Returns
+        -------
+        Trace
+            One array element per row.
+        """
         rows = list(rows)
-        data = {}
+        data: Dict[str, npt.NDArray[Any]] = {}
         for f in fields(Estimate):
             dtype = bool if f.name == "valid" else np.float64
             data[f.name] = np.array([getattr(r, f.name) for r in rows], dtype=dtype)
@@ -106,17 +153,43 @@ class Trace:
 
     @classmethod
     def concatenate(cls, traces: Iterable["Trace"]) -> "Trace":
+        """Join traces end to end (e.g. the pieces of a run continued by ``process``).
+
+        Parameters
+        ----------
+        traces : iterable of Trace
+            At least one trace.
+
+        Returns
+        -------
+        Trace
+            Every column concatenated in order.
+        """
         traces = list(traces)
         return cls(**{name: np.concatenate([getattr(t, name) for t in traces]) for name in COLUMNS})
 
     def to_csv(self, path: Union[str, Path]) -> None:
-        """Write the §9 CSV (17 significant digits, ``nan``/``inf`` as such)."""
+        """Write the §9 CSV (17 significant digits, ``nan``/``inf`` as such).
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file, overwritten.
+        """
         write_csv(path, self)
 
 
 def write_csv(path: Union[str, Path], trace: Trace) -> None:
     """Write ``trace`` as the §9 CSV: header, then one row per step, floats
-    with 17 significant digits so that they read back exactly."""
+    with 17 significant digits so that they read back exactly.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file, overwritten.
+    trace : Trace
+        The run to write; ``valid`` is written as 1/0.
+    """
     n = len(trace)
     table = np.empty((n, len(COLUMNS)), dtype=np.float64)
     for j, name in enumerate(COLUMNS):

@@ -7,12 +7,12 @@
 #include "sidiff/sidiff.h"
 
 static int failures = 0;
-#define CHECK(cond)                                                \
-  do {                                                             \
-    if (!(cond)) {                                                 \
-      printf("FAILED line %d: %s\n", __LINE__, #cond);             \
-      ++failures;                                                  \
-    }                                                              \
+#define CHECK(cond)                                    \
+  do {                                                 \
+    if (!(cond)) {                                     \
+      printf("FAILED line %d: %s\n", __LINE__, #cond); \
+      ++failures;                                      \
+    }                                                  \
   } while (0)
 
 /* Static, suitably aligned storage: no heap in a firmware build. */

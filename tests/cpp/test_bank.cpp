@@ -57,8 +57,8 @@ void compare(const Config& cfg, double tol_pos, double tol_vel, double tol_acc, 
   for (int c = 0; c < C; ++c)
     for (int j = 0; j < 5; ++j) worst[j] = std::fmax(worst[j], err[c][j] / std::fmax(1e-3, scale[c][j]));
   worst[1] = std::fmax(worst[1], worst[4]);  // velocity: z2_a and z1_b
-  INFO("worst relative position " << worst[0] << " velocity " << worst[1] << " acceleration " << worst[2]
-                                  << " theta_b " << worst[3]);
+  INFO("worst relative position " << worst[0] << " velocity " << worst[1] << " acceleration " << worst[2] << " theta_b "
+                                  << worst[3]);
   CHECK(worst[0] <= tol_pos);
   CHECK(worst[1] <= tol_vel);
   CHECK(worst[2] <= tol_acc);

@@ -43,7 +43,10 @@ long count(const sidiff::Config& cfg) {
 
 int main() {
   const long before = g_allocations;
-  { std::vector<int> v(10); v[0] = 1; }
+  {
+    std::vector<int> v(10);
+    v[0] = 1;
+  }
   if (g_allocations == before) {
     std::printf("FAIL: allocation counter does not count\n");
     return 1;

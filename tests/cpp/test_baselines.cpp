@@ -19,10 +19,10 @@
 using namespace sidiff;
 using namespace sidiff::baselines;
 
-#define SIDIFF_ALL_BASELINES                                                                                   \
-  ExplicitEuler<double>, ExplicitEuler<float>, ImplicitEuler<double>, ImplicitEuler<float>, Levant2<double>, \
-      Levant2<float>, Hgo<double>, Hgo<float>, Kalman<double>, Kalman<float>, LowpassDiff<double>,           \
-      LowpassDiff<float>, Foaw<double>, Foaw<float>
+#define SIDIFF_ALL_BASELINES                                                                                           \
+  ExplicitEuler<double>, ExplicitEuler<float>, ImplicitEuler<double>, ImplicitEuler<float>, Levant2<double>,           \
+      Levant2<float>, Hgo<double>, Hgo<float>, Kalman<double>, Kalman<float>, LowpassDiff<double>, LowpassDiff<float>, \
+      Foaw<double>, Foaw<float>
 
 namespace {
 
@@ -36,7 +36,8 @@ constexpr bool is_float() {
 
 template <class B>
 constexpr bool is_lowpass() {
-  return std::is_same<typename B::core_type, sidiff::baselines::detail::LowpassDiffCore<typename B::scalar_type>>::value;
+  return std::is_same<typename B::core_type,
+                      sidiff::baselines::detail::LowpassDiffCore<typename B::scalar_type>>::value;
 }
 
 template <class S>
@@ -45,14 +46,14 @@ std::vector<S> noisy_sine(int n, double h, double noise, unsigned seed) {
   std::normal_distribution<double> d(0.0, noise);
   std::vector<S> y(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k)
-    y[static_cast<std::size_t>(k)] = static_cast<S>(0.04 * std::sin(0.15 * k * h) + 0.001 * std::sin(3.0 * k * h) + d(rng));
+    y[static_cast<std::size_t>(k)] =
+        static_cast<S>(0.04 * std::sin(0.15 * k * h) + 0.001 * std::sin(3.0 * k * h) + d(rng));
   return y;
 }
 
 template <class S>
 bool same(const BaselineEstimate<S>& a, const BaselineEstimate<S>& b) {
-  return a.position == b.position && a.velocity == b.velocity && a.acceleration == b.acceleration &&
-         a.valid == b.valid;
+  return a.position == b.position && a.velocity == b.velocity && a.acceleration == b.acceleration && a.valid == b.valid;
 }
 
 template <class S>
@@ -62,15 +63,25 @@ bool all_finite(const BaselineEstimate<S>& e) {
 
 // Number of Scalars at the start of each state struct (before `steps`).
 template <class S>
-constexpr std::size_t scalar_count(const TwoStageState<S>*) { return 4; }
+constexpr std::size_t scalar_count(const TwoStageState<S>*) {
+  return 4;
+}
 template <class S>
-constexpr std::size_t scalar_count(const Levant2State<S>*) { return 3; }
+constexpr std::size_t scalar_count(const Levant2State<S>*) {
+  return 3;
+}
 template <class S>
-constexpr std::size_t scalar_count(const KalmanState<S>*) { return 3; }
+constexpr std::size_t scalar_count(const KalmanState<S>*) {
+  return 3;
+}
 template <class S>
-constexpr std::size_t scalar_count(const LowpassDiffState<S>*) { return 8 + 3; }
+constexpr std::size_t scalar_count(const LowpassDiffState<S>*) {
+  return 8 + 3;
+}
 template <class S>
-constexpr std::size_t scalar_count(const FoawState<S>*) { return 2 * kFoawCapacity; }
+constexpr std::size_t scalar_count(const FoawState<S>*) {
+  return 2 * kFoawCapacity;
+}
 
 template <class Config>
 struct Rule {
@@ -129,13 +140,15 @@ SineErrors sine_errors(B& b, double h, int n, int last, double shift_p, double s
 // Shared behaviour, every method and scalar
 // ---------------------------------------------------------------------------
 
-TEMPLATE_TEST_CASE("baselines: leading bad samples keep the zero state, the first finite sample seeds "
-                   "without transient", "[baselines]", SIDIFF_ALL_BASELINES) {
+TEMPLATE_TEST_CASE(
+    "baselines: leading bad samples keep the zero state, the first finite sample seeds "
+    "without transient",
+    "[baselines]", SIDIFF_ALL_BASELINES) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;  // the defaults at h = 0.2 s
-  for (S bad : {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
-                -std::numeric_limits<S>::infinity()}) {
+  for (S bad :
+       {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(), -std::numeric_limits<S>::infinity()}) {
     const BaselineEstimate<S> e = b.step(bad);
     CHECK_FALSE(e.valid);
     CHECK(e.position == S(0));
@@ -162,8 +175,10 @@ TEMPLATE_TEST_CASE("baselines: leading bad samples keep the zero state, the firs
   CHECK(b.steps() == 203u);
 }
 
-TEMPLATE_TEST_CASE("baselines: bad samples are not valid, keep the state finite, and the next finite sample "
-                   "resumes", "[baselines]", SIDIFF_ALL_BASELINES) {
+TEMPLATE_TEST_CASE(
+    "baselines: bad samples are not valid, keep the state finite, and the next finite sample "
+    "resumes",
+    "[baselines]", SIDIFF_ALL_BASELINES) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;
@@ -387,14 +402,23 @@ TEST_CASE("levant2: validation", "[baselines][levant2]") {
 
 TEST_CASE("kalman: validation", "[baselines][kalman]") {
   using C = KalmanConfig;
-  check_rules<Kalman<double>>(
-      {{"h", [](C& c) { c.h_s = qnan; }, Status::invalid_h, "h"},
-       {"q", [](C& c) { c.q = 0.0; }, Status::invalid_param_q, "params.q"},
-       {"r", [](C& c) { c.r = -1.0; }, Status::invalid_param_r, "params.r"},
-       // (q/r)^(1/6) h: q = 1e-80, r = 1 gives 2e-14 < 1e-9; q = 1e80 gives 4e12 > 1e9
-       {"bandwidth low", [](C& c) { c.q = 1e-80; c.r = 1.0; }, Status::kalman_bandwidth, "params.q"},
-       {"bandwidth high", [](C& c) { c.q = 1e80; c.r = 1.0; }, Status::kalman_bandwidth, "params.q"}},
-      0.2);
+  check_rules<Kalman<double>>({{"h", [](C& c) { c.h_s = qnan; }, Status::invalid_h, "h"},
+                               {"q", [](C& c) { c.q = 0.0; }, Status::invalid_param_q, "params.q"},
+                               {"r", [](C& c) { c.r = -1.0; }, Status::invalid_param_r, "params.r"},
+                               // (q/r)^(1/6) h: q = 1e-80, r = 1 gives 2e-14 < 1e-9; q = 1e80 gives 4e12 > 1e9
+                               {"bandwidth low",
+                                [](C& c) {
+                                  c.q = 1e-80;
+                                  c.r = 1.0;
+                                },
+                                Status::kalman_bandwidth, "params.q"},
+                               {"bandwidth high",
+                                [](C& c) {
+                                  c.q = 1e80;
+                                  c.r = 1.0;
+                                },
+                                Status::kalman_bandwidth, "params.q"}},
+                              0.2);
   CHECK(std::string(range_text(Status::kalman_not_converged)).size() > 0);
   CHECK(std::string(Validation{Status::kalman_not_converged, Where::config}.field()) == "params.q");
 }
@@ -416,14 +440,13 @@ TEST_CASE("lowpass_diff: validation", "[baselines][lowpass_diff]") {
 
 TEST_CASE("foaw: validation", "[baselines][foaw]") {
   using C = FoawConfig;
-  check_rules<Foaw<double>>(
-      {{"h", [](C& c) { c.h_s = 0.0; }, Status::invalid_h, "h"},
-       {"d", [](C& c) { c.d = 0.0; }, Status::invalid_foaw_d, "params.d"},
-       {"n_max 0", [](C& c) { c.n_max = 0; }, Status::invalid_foaw_n_max, "params.n_max"},
-       {"n_max 65", [](C& c) { c.n_max = 65; }, Status::invalid_foaw_n_max, "params.n_max"},
-       {"d_v", [](C& c) { c.d_v = qnan; }, Status::invalid_foaw_d, "params.d_v"},
-       {"n_max_v", [](C& c) { c.n_max_v = -1; }, Status::invalid_foaw_n_max, "params.n_max_v"}},
-      0.2);
+  check_rules<Foaw<double>>({{"h", [](C& c) { c.h_s = 0.0; }, Status::invalid_h, "h"},
+                             {"d", [](C& c) { c.d = 0.0; }, Status::invalid_foaw_d, "params.d"},
+                             {"n_max 0", [](C& c) { c.n_max = 0; }, Status::invalid_foaw_n_max, "params.n_max"},
+                             {"n_max 65", [](C& c) { c.n_max = 65; }, Status::invalid_foaw_n_max, "params.n_max"},
+                             {"d_v", [](C& c) { c.d_v = qnan; }, Status::invalid_foaw_d, "params.d_v"},
+                             {"n_max_v", [](C& c) { c.n_max_v = -1; }, Status::invalid_foaw_n_max, "params.n_max_v"}},
+                            0.2);
   FoawConfig c;
   c.n_max = 1;
   c.n_max_v = kFoawMaxWindow;
@@ -509,8 +532,8 @@ TEMPLATE_TEST_CASE("cascaded baselines: a non-finite sample predicts stage a, st
   check(hg);
 }
 
-TEMPLATE_TEST_CASE("cascaded baselines: a ramp is an exact fixed point", "[baselines][explicit_euler][implicit_euler][hgo]",
-                   double, float) {
+TEMPLATE_TEST_CASE("cascaded baselines: a ramp is an exact fixed point",
+                   "[baselines][explicit_euler][implicit_euler][hgo]", double, float) {
   // Dyadic ramp y_k = 3 + k·h·s with h = 2^-5, s = 0.75: every sum is exact,
   // so on the fixed point (z1^a = y_k, z2^a = z1^b = s, z2^b = 0) every e is
   // exactly 0 and the outputs are exactly (y_{k+1}, s, 0), for ever.
@@ -613,8 +636,8 @@ TEMPLATE_TEST_CASE("cascaded baselines: sine in, cosine out", "[baselines][expli
   }
 }
 
-TEMPLATE_TEST_CASE("explicit_euler: random alpha from 0.5 to 1 and tiny errors stay finite", "[baselines][explicit_euler]",
-                   double, float) {
+TEMPLATE_TEST_CASE("explicit_euler: random alpha from 0.5 to 1 and tiny errors stay finite",
+                   "[baselines][explicit_euler]", double, float) {
   // The reason for α ≥ 1/2: |e|^(2α−1) ≤ 1 for |e| ≤ 1, so samples landing
   // within one ulp of z1 give bounded kicks.
   using S = TestType;
@@ -938,8 +961,10 @@ TEMPLATE_TEST_CASE("foaw: the longest window that fits the band", "[baselines][f
   CHECK(b3.step(S(0.15)).velocity == S(0.15) / S(2));
 }
 
-TEMPLATE_TEST_CASE("foaw: exact on a ramp once the windows hold it, n_max = 1 is the backward difference, "
-                   "the non-finite prediction", "[baselines][foaw]", double, float) {
+TEMPLATE_TEST_CASE(
+    "foaw: exact on a ramp once the windows hold it, n_max = 1 is the backward difference, "
+    "the non-finite prediction",
+    "[baselines][foaw]", double, float) {
   using S = TestType;
   {
     // Dyadic ramp: every slope (w_0 − w_n)/(n h) of exact multiples is exact.

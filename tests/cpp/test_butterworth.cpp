@@ -46,8 +46,7 @@ TEST_CASE("Butterworth responses: -3 dB at the cut-off, unit gain in the pass ba
   }
 }
 
-TEMPLATE_TEST_CASE("steady-state initialisation: a constant input gives no transient", "[butterworth]", double,
-                   float) {
+TEMPLATE_TEST_CASE("steady-state initialisation: a constant input gives no transient", "[butterworth]", double, float) {
   using S = TestType;
   for (int order = 1; order <= 8; ++order) {
     SosFilter<S> f(butterworth(order, 1.0, 5.0, FilterType::highpass));

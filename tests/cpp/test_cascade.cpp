@@ -85,8 +85,8 @@ TEMPLATE_TEST_CASE("non-finite samples: predict, hold HP/LP/theta, resume (spec 
   for (int k = 0; k < 200; ++k) c.step(y[static_cast<std::size_t>(k)]);
   const CascadeState<S> before = c.state();
   const S theta_before = Cascade<S>(c).step(y[200]).theta_a;  // θ of the held r (copy steps once)
-  for (S bad : {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
-                -std::numeric_limits<S>::infinity()}) {
+  for (S bad :
+       {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(), -std::numeric_limits<S>::infinity()}) {
     const CascadeState<S> s0 = c.state();
     const Estimate<S> e = c.step(bad);
     const CascadeState<S> s1 = c.state();
@@ -95,8 +95,8 @@ TEMPLATE_TEST_CASE("non-finite samples: predict, hold HP/LP/theta, resume (spec 
     CHECK(e.theta_a == theta_before);
     CHECK(s1.a.z1 == s0.a.z1 + S(0.2) * s0.a.z2);  // prediction
     CHECK(s1.a.z2 == s0.a.z2);
-    CHECK(s1.a.r == s0.a.r);                        // LP held
-    CHECK(s1.a.hp == s0.a.hp);                      // HP held
+    CHECK(s1.a.r == s0.a.r);    // LP held
+    CHECK(s1.a.hp == s0.a.hp);  // HP held
     CHECK(e.r_a == s0.a.r);
     CHECK(std::isfinite(e.z2_b));
   }

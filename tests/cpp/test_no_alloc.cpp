@@ -94,7 +94,10 @@ long baseline_allocations(int n) {
 int main() {
   // The counter works: a vector allocation is seen.
   const long before = g_allocations;
-  { std::vector<int> v(100); v[0] = 1; }
+  {
+    std::vector<int> v(100);
+    v[0] = 1;
+  }
   if (g_allocations == before) {
     std::printf("FAIL: allocation counter does not count\n");
     return 1;

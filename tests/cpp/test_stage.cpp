@@ -8,8 +8,7 @@ using namespace sidiff;
 namespace {
 
 template <class S>
-Stage<S> make(double alpha, Projector p = Projector::continuous, double h = 0.2, double l1 = 1.5,
-              double l2 = 0.625) {
+Stage<S> make(double alpha, Projector p = Projector::continuous, double h = 0.2, double l1 = 1.5, double l2 = 0.625) {
   StageConfig c;
   c.lambda1 = l1;
   c.lambda2 = l2;
@@ -21,8 +20,8 @@ Stage<S> make(double alpha, Projector p = Projector::continuous, double h = 0.2,
 struct Ref {
   long double z1, z2;
 };
-Ref ref(long double z1, long double z2, long double u, long double theta, long double h, long double l1,
-        long double l2, long double a, bool continuous) {
+Ref ref(long double z1, long double z2, long double u, long double theta, long double h, long double l1, long double l2,
+        long double a, bool continuous) {
   const long double e = u - z1, ae = std::fabs(e), s = (e > 0) - (e < 0);
   const long double w = continuous ? (1 - theta) : 1.0L;
   if (w * std::pow(ae, 1 - a) >= l1 * h) {

@@ -23,9 +23,20 @@ using Rng = std::mt19937_64;
 double pick(Rng& rng, double lo, double hi) {
   // Mostly boundary and special values, sometimes an ordinary one.
   const double inf = std::numeric_limits<double>::infinity();
-  const double specials[] = {0.0, -0.0, lo, hi, std::nextafter(lo, -inf), std::nextafter(lo, inf),
-                             std::nextafter(hi, -inf), std::nextafter(hi, inf), 1e-300, -1.0, 1e300,
-                             std::numeric_limits<double>::denorm_min(), inf, -inf,
+  const double specials[] = {0.0,
+                             -0.0,
+                             lo,
+                             hi,
+                             std::nextafter(lo, -inf),
+                             std::nextafter(lo, inf),
+                             std::nextafter(hi, -inf),
+                             std::nextafter(hi, inf),
+                             1e-300,
+                             -1.0,
+                             1e300,
+                             std::numeric_limits<double>::denorm_min(),
+                             inf,
+                             -inf,
                              std::numeric_limits<double>::quiet_NaN()};
   std::uniform_int_distribution<int> which(0, 40);
   const int w = which(rng);
@@ -93,8 +104,8 @@ std::string json(const sidiff::Config& c) {
     const sidiff::AdaptationConfig& a = x.adaptation;
     s += "{\"gain\": " + num(a.gain) + ", \"epsilon\": " + num(a.epsilon) + ", \"tau\": " + num(a.tau_s) +
          ", \"hp_order\": " + std::to_string(a.hp_order) + ", \"hp_cutoff_hz\": " + num(a.hp_cutoff_hz) +
-         ", \"lp\": \"" + enum_name(static_cast<int>(a.lp), "euler", "exact") + "\", \"theta_max\": " +
-         num(a.theta_max) + "}}";
+         ", \"lp\": \"" + enum_name(static_cast<int>(a.lp), "euler", "exact") +
+         "\", \"theta_max\": " + num(a.theta_max) + "}}";
   }
   return s + "}}";
 }
@@ -110,13 +121,20 @@ double random_sample(Rng& rng, bool moderate) {
     return n(rng);
   }
   switch (k) {
-    case 0: return std::numeric_limits<double>::quiet_NaN();
-    case 1: return std::numeric_limits<double>::infinity();
-    case 2: return -std::numeric_limits<double>::infinity();
-    case 3: return 1e300 * n(rng);
-    case 4: return std::numeric_limits<double>::max();
-    case 5: return std::numeric_limits<double>::denorm_min();
-    default: return n(rng);
+    case 0:
+      return std::numeric_limits<double>::quiet_NaN();
+    case 1:
+      return std::numeric_limits<double>::infinity();
+    case 2:
+      return -std::numeric_limits<double>::infinity();
+    case 3:
+      return 1e300 * n(rng);
+    case 4:
+      return std::numeric_limits<double>::max();
+    case 5:
+      return std::numeric_limits<double>::denorm_min();
+    default:
+      return n(rng);
   }
 }
 
@@ -161,8 +179,8 @@ int main(int argc, char** argv) {
     // poles on z = 1 in double and the filter integrates). Outside that
     // domain only "no crash, no UB" is asserted.
     auto normal_gain = [&](const sidiff::StageConfig& s) {
-      return s.lambda1 >= 1e-6 && s.lambda1 <= 1e6 && s.lambda2 >= 1e-6 && s.lambda2 <= 1e6 &&
-             s.lambda1 * c.h_s < 2 && s.lambda2 * c.h_s < 2 &&
+      return s.lambda1 >= 1e-6 && s.lambda1 <= 1e6 && s.lambda2 >= 1e-6 && s.lambda2 <= 1e6 && s.lambda1 * c.h_s < 2 &&
+             s.lambda2 * c.h_s < 2 &&
              (!s.adaptive || (s.adaptation.epsilon >= 1e-12 && s.adaptation.hp_cutoff_hz * c.h_s >= 1e-6));
     };
     const bool moderate = c.h_s >= 1e-6 && c.h_s <= 1.0 && normal_gain(c.a) && normal_gain(c.b);

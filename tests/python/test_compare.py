@@ -126,6 +126,10 @@ def test_a_method_that_raises_or_returns_nan_is_reported_failed():
     res = tune(_fake("nan", lambda y: (np.full_like(y, np.nan), np.zeros_like(y))), s,
                Budget(population=5, generations=2))
     assert res.status == "failed" and not res.score_train < PENALTY
+    # A huge but finite score is a result, not a failure (noise amplification at small h).
+    res = tune(_fake("huge", lambda y: (np.full_like(y, 1e6), np.full_like(y, 1e9))), s,
+               Budget(population=5, generations=2))
+    assert res.status == "ok" and 1e20 < res.score_train < PENALTY
 
 
 def test_tuning_spends_the_budget_and_never_ends_worse_than_the_default():

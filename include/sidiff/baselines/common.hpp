@@ -28,6 +28,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "sidiff/config.hpp"
 #include "sidiff/detail/math.hpp"
@@ -51,13 +52,20 @@ inline constexpr int kMethodCount = 7;
 /// The identifier used in JSON and on command lines ("levant2").
 inline const char* to_string(Method m) noexcept {
   switch (m) {
-    case Method::explicit_euler: return "explicit_euler";
-    case Method::implicit_euler: return "implicit_euler";
-    case Method::levant2: return "levant2";
-    case Method::hgo: return "hgo";
-    case Method::kalman: return "kalman";
-    case Method::lowpass_diff: return "lowpass_diff";
-    case Method::foaw: return "foaw";
+    case Method::explicit_euler:
+      return "explicit_euler";
+    case Method::implicit_euler:
+      return "implicit_euler";
+    case Method::levant2:
+      return "levant2";
+    case Method::hgo:
+      return "hgo";
+    case Method::kalman:
+      return "kalman";
+    case Method::lowpass_diff:
+      return "lowpass_diff";
+    case Method::foaw:
+      return "foaw";
   }
   return "?";
 }
@@ -88,23 +96,42 @@ struct BaselineEstimate {
 template <class Config>
 struct Param {
   const char* name;
-  bool integer;                                  ///< an int member (else double)
-  double (*get)(const Config&) noexcept;         ///< the value as a double
-  void (*set)(Config&, double value) noexcept;   ///< store (ints: value must be integral)
+  bool integer;                                 ///< an int member (else double)
+  double (*get)(const Config&) noexcept;        ///< the value as a double
+  void (*set)(Config&, double value) noexcept;  ///< store (ints: value must be integral)
 };
+
+namespace param_detail {
+// Accessors as function templates, not lambdas, so that the tables are
+// constant expressions for every compiler (clang rejects lambdas there).
+template <class Config, double Config::*M>
+double get_real(const Config& c) noexcept {
+  return c.*M;
+}
+template <class Config, double Config::*M>
+void set_real(Config& c, double value) noexcept {
+  c.*M = value;
+}
+template <class Config, int Config::*M>
+double get_int(const Config& c) noexcept {
+  return static_cast<double>(c.*M);
+}
+template <class Config, int Config::*M>
+void set_int(Config& c, double value) noexcept {
+  c.*M = static_cast<int>(value);
+}
+}  // namespace param_detail
 
 /// The table entry of the double member `M`.
 template <class Config, double Config::*M>
 constexpr Param<Config> real_param(const char* name) noexcept {
-  return {name, false, [](const Config& c) noexcept { return c.*M; },
-          [](Config& c, double value) noexcept { c.*M = value; }};
+  return {name, false, &param_detail::get_real<Config, M>, &param_detail::set_real<Config, M>};
 }
 
 /// The table entry of the int member `M`.
 template <class Config, int Config::*M>
 constexpr Param<Config> int_param(const char* name) noexcept {
-  return {name, true, [](const Config& c) noexcept { return static_cast<double>(c.*M); },
-          [](Config& c, double value) noexcept { c.*M = static_cast<int>(value); }};
+  return {name, true, &param_detail::get_int<Config, M>, &param_detail::set_int<Config, M>};
 }
 
 /// The parameter table of a configuration (specialised next to each config):
@@ -142,7 +169,7 @@ bool get_param(const Config& c, const char* name, double& value) noexcept {
 /// Number of parameters of a configuration.
 template <class Config>
 constexpr std::size_t param_count() noexcept {
-  return sizeof(ParamTable<Config>::params) / sizeof(ParamTable<Config>::params[0]);
+  return std::extent<decltype(ParamTable<Config>::params)>::value;
 }
 
 /// `c` as a differentiator of scalar `Scalar` sees it: h and every real

@@ -23,10 +23,10 @@ namespace sidiff::baselines {
 
 /// Parameters (JSON `params`); defaults: the paper's gains and exponents.
 struct ExplicitEulerConfig {
-  double h_s = 0.2;         ///< sampling period [s]
-  double lambda1_a = 1.5;   ///< λ1 of stage a, > 0
-  double lambda2_a = 0.625; ///< λ2 of stage a, > 0
-  double alpha_a = 0.75;    ///< α of stage a, [0.5, 1)
+  double h_s = 0.2;          ///< sampling period [s]
+  double lambda1_a = 1.5;    ///< λ1 of stage a, > 0
+  double lambda2_a = 0.625;  ///< λ2 of stage a, > 0
+  double alpha_a = 0.75;     ///< α of stage a, [0.5, 1)
   double lambda1_b = 1.5;
   double lambda2_b = 0.625;
   double alpha_b = 0.7;
@@ -88,8 +88,8 @@ struct ExplicitEulerStage {
     }
     const Scalar abs_e = std::fabs(e);
     const Scalar s = sgn(e);
-    const Scalar p = std::pow(abs_e, alpha);                // |e|^α
-    const Scalar z1n = z1 + h * (z2 + lambda1 * p * s);     // z1 + h (z2 + λ1 |e|^α sgn e)
+    const Scalar p = std::pow(abs_e, alpha);                    // |e|^α
+    const Scalar z1n = z1 + h * (z2 + lambda1 * p * s);         // z1 + h (z2 + λ1 |e|^α sgn e)
     const Scalar z2n = z2 + h_lambda2 * (p * (p / abs_e)) * s;  // z2 + h λ2 |e|^(2α−1) sgn e
     z1 = z1n;
     z2 = z2n;

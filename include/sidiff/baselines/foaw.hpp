@@ -48,8 +48,9 @@ struct FoawConfig {
     FoawConfig c;
     c.h_s = h_s;
     const double w = 3.2 / h_s;  // any h: NaN, inf and negative give 64 or 2, no overflowing cast
-    c.n_max = c.n_max_v = !(w < static_cast<double>(kFoawMaxWindow)) ? kFoawMaxWindow
-                          : (w < 2.0 ? 2 : static_cast<int>(std::floor(w + 0.5)));
+    c.n_max = c.n_max_v = !(w < static_cast<double>(kFoawMaxWindow))
+                              ? kFoawMaxWindow
+                              : (w < 2.0 ? 2 : static_cast<int>(std::floor(w + 0.5)));
     return c;
   }
 };
@@ -57,10 +58,8 @@ struct FoawConfig {
 template <>
 struct ParamTable<FoawConfig> {
   using C = FoawConfig;
-  static constexpr Param<C> params[] = {real_param<C, &C::d>("d"),
-                                        int_param<C, &C::n_max>("n_max"),
-                                        real_param<C, &C::d_v>("d_v"),
-                                        int_param<C, &C::n_max_v>("n_max_v")};
+  static constexpr Param<C> params[] = {real_param<C, &C::d>("d"), int_param<C, &C::n_max>("n_max"),
+                                        real_param<C, &C::d_v>("d_v"), int_param<C, &C::n_max_v>("n_max_v")};
 };
 
 /// h, d > 0, n_max ∈ {1, …, 64}, d_v > 0, n_max_v ∈ {1, …, 64}.

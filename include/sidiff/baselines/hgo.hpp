@@ -88,8 +88,8 @@ struct HgoStage {
 
   void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
     const Scalar e = u - z1;
-    const Scalar z2n = z2 + h_lambda2 * e;     // z2 + h λ2 e
-    z1 = z1 + h * (z2n + lambda1 * e);         // z1 + h (z2⁺ + λ1 e)
+    const Scalar z2n = z2 + h_lambda2 * e;  // z2 + h λ2 e
+    z1 = z1 + h * (z2n + lambda1 * e);      // z1 + h (z2⁺ + λ1 e)
     z2 = z2n;
   }
 };

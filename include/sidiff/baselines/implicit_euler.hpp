@@ -75,8 +75,8 @@ struct ImplicitEulerStage {
   void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
     const Scalar e = u - z1;
     const Scalar n = std::fabs(e) < h_lambda1 ? e / h_lambda1 : sgn(e);  // (4) with |e|
-    const Scalar z2n = z2 + h_lambda2 * n;                              // z2 + h λ2 N
-    z1 = z1 + h * (z2n + lambda1 * n);                                  // z1 + h (z2⁺ + λ1 N)
+    const Scalar z2n = z2 + h_lambda2 * n;                               // z2 + h λ2 N
+    z1 = z1 + h * (z2n + lambda1 * n);                                   // z1 + h (z2⁺ + λ1 N)
     z2 = z2n;
   }
 };

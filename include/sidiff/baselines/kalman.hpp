@@ -125,9 +125,7 @@ struct KalmanState {
   std::uint64_t steps = 0;
   bool seeded = false;
 
-  bool operator==(const KalmanState& o) const noexcept {
-    return x == o.x && steps == o.steps && seeded == o.seeded;
-  }
+  bool operator==(const KalmanState& o) const noexcept { return x == o.x && steps == o.steps && seeded == o.seeded; }
 };
 
 namespace detail {

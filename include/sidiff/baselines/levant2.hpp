@@ -46,8 +46,8 @@ struct Levant2Config {
 template <>
 struct ParamTable<Levant2Config> {
   using C = Levant2Config;
-  static constexpr Param<C> params[] = {
-      real_param<C, &C::L>("L"), real_param<C, &C::k1>("k1"), real_param<C, &C::k2>("k2"), real_param<C, &C::k3>("k3")};
+  static constexpr Param<C> params[] = {real_param<C, &C::L>("L"), real_param<C, &C::k1>("k1"),
+                                        real_param<C, &C::k2>("k2"), real_param<C, &C::k3>("k3")};
 };
 
 /// h, L, k1, k2, k3: each finite and > 0.
@@ -85,9 +85,9 @@ class Levant2Core {
   Levant2Core() noexcept = default;
   explicit Levant2Core(const Levant2Config& c) noexcept
       : h_(static_cast<Scalar>(c.h_s)),
-        g0_(static_cast<Scalar>(c.k1 * std::pow(c.L, 1.0 / 3.0))),                     // k1 L^(1/3)
+        g0_(static_cast<Scalar>(c.k1 * std::pow(c.L, 1.0 / 3.0))),                    // k1 L^(1/3)
         g1_(static_cast<Scalar>(c.k2 * std::sqrt(c.k1) * std::pow(c.L, 2.0 / 3.0))),  // k2 √k1 L^(2/3)
-        h_g2_(static_cast<Scalar>(c.h_s * (c.k3 * c.L))),                              // h k3 L
+        h_g2_(static_cast<Scalar>(c.h_s * (c.k3 * c.L))),                             // h k3 L
         third_(static_cast<Scalar>(1.0 / 3.0)) {}
 
   void zero() noexcept { z0_ = z1_ = z2_ = Scalar(0); }

@@ -23,9 +23,9 @@ namespace sidiff::baselines {
 
 /// Parameters (JSON `params`).
 struct LowpassDiffConfig {
-  double h_s = 0.2;         ///< sampling period [s]
-  int order = 2;            ///< Butterworth order, 1 … 8
-  double cutoff_hz = 1.0;   ///< cut-off [Hz], 0 < f_c < 1/(2h)
+  double h_s = 0.2;        ///< sampling period [s]
+  int order = 2;           ///< Butterworth order, 1 … 8
+  double cutoff_hz = 1.0;  ///< cut-off [Hz], 0 < f_c < 1/(2h)
 
   /// Defaults: order 2, cut-off min(1, 0.4/h) Hz (below Nyquist at every h).
   static LowpassDiffConfig defaults(double h_s) noexcept {
@@ -54,9 +54,9 @@ inline Validation validate(const LowpassDiffConfig& c) noexcept {
 template <class Scalar>
 struct LowpassDiffState {
   std::array<Scalar, 2 * ((kMaxHpOrder + 1) / 2)> lp{};  ///< s0, s1 of section 0, then section 1, …
-  Scalar u_prev{};  ///< u_{k−1}, the last input used (sample or prediction)
-  Scalar f_prev{};  ///< f_{k−1}
-  Scalar v_prev{};  ///< v_{k−1}
+  Scalar u_prev{};                                       ///< u_{k−1}, the last input used (sample or prediction)
+  Scalar f_prev{};                                       ///< f_{k−1}
+  Scalar v_prev{};                                       ///< v_{k−1}
   std::uint64_t steps = 0;
   bool seeded = false;
 
@@ -91,9 +91,9 @@ class LowpassDiffCore {
 
   BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u = finite_y ? y : u_prev_ + h_ * v_prev_;  // prediction of a bad sample
-    const Scalar f = lp_.step(u);                           // f_k = LP(u_k)
-    const Scalar v = (f - f_prev_) / h_;                    // v_k = (f_k − f_{k−1})/h
-    const Scalar a = (v - v_prev_) / h_;                    // a_k = (v_k − v_{k−1})/h
+    const Scalar f = lp_.step(u);                            // f_k = LP(u_k)
+    const Scalar v = (f - f_prev_) / h_;                     // v_k = (f_k − f_{k−1})/h
+    const Scalar a = (v - v_prev_) / h_;                     // a_k = (v_k − v_{k−1})/h
     u_prev_ = u;
     f_prev_ = f;
     v_prev_ = v;

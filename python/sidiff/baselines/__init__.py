@@ -24,9 +24,10 @@ discretisation and non-finite rule is written out):
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Dict, Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from .config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig,
                      default_config, param_space)
@@ -35,6 +36,7 @@ from .trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
 __all__ = [
     "BASELINE_COLUMNS",
     "BaselineConfig",
+    "BaselineDifferentiator",
     "BaselineEstimate",
     "BaselineTrace",
     "FOAW_MAX_WINDOW",
@@ -49,7 +51,68 @@ __all__ = [
 BACKENDS = ("cpp", "reference")
 
 
-def make(config: BaselineConfig, backend: str = "cpp", dtype: Any = np.float64):
+class BaselineDifferentiator(Protocol):
+    """The interface of what :func:`make` returns, in either backend
+    (:class:`sidiff.baselines.cpp.CppBaseline` or a class of
+    :mod:`sidiff.baselines.reference`)."""
+
+    config: BaselineConfig
+
+    @property
+    def steps(self) -> int:
+        """Samples consumed since construction or reset."""
+
+    def step(self, y: float) -> BaselineEstimate:
+        """Consume one sample ``y_k``; return the row of step k.
+
+        Parameters
+        ----------
+        y : float
+            The sample; a non-finite one is not used.
+
+        Returns
+        -------
+        BaselineEstimate
+            The row of step k, ``t = (k+1)·h``.
+        """
+
+    def process(self, y: npt.ArrayLike) -> BaselineTrace:
+        """Run over a 1-D array, continuing from the current state.
+
+        Parameters
+        ----------
+        y : array_like, 1-D
+            The samples, converted to float64.
+
+        Returns
+        -------
+        BaselineTrace
+            One row per sample.
+        """
+
+    def reset(self) -> None:
+        """Back to the initial state: zero, not seeded, step counter 0."""
+
+    def get_state(self) -> Dict[str, Any]:
+        """The whole state as a dict (the same layout in both backends).
+
+        Returns
+        -------
+        dict
+            ``steps``, ``seeded`` and the method's state keys.
+        """
+
+    def set_state(self, state: Dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state`; ``ValueError`` and no change if invalid.
+
+        Parameters
+        ----------
+        state : dict
+            A state of the same configuration, from either backend.
+        """
+
+
+def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.float64) -> BaselineDifferentiator:
     """A differentiator for ``config`` with ``process(y) -> BaselineTrace``,
     ``step(y) -> BaselineEstimate``, ``reset()``, ``get_state()``,
     ``set_state(state)``.
@@ -59,6 +122,21 @@ def make(config: BaselineConfig, backend: str = "cpp", dtype: Any = np.float64):
     ``"reference"`` (the per-step Python reference, float64 only).
     Raises :class:`ValueError` on an invalid configuration (naming the
     field), backend or dtype.
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Validated here.
+    backend : str, optional
+        ``"cpp"`` (default) or ``"reference"``.
+    dtype : numpy dtype, optional
+        ``np.float64`` (default) or ``np.float32`` (``"cpp"`` only).
+
+    Returns
+    -------
+    BaselineDifferentiator
+        A :class:`sidiff.baselines.cpp.CppBaseline` or the reference class
+        of ``config.method``, in the initial state.
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend: unknown value {backend!r}; allowed: 'cpp', 'reference'")

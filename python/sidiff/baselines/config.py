@@ -101,7 +101,18 @@ class BaselineConfig:
     # -- validation --------------------------------------------------------
     def validate(self) -> "BaselineConfig":
         """Check every rule (module docstring); raise :class:`ConfigError`
-        naming the field on the first violated one. Returns ``self``."""
+        naming the field on the first violated one. Returns ``self``.
+
+        Returns
+        -------
+        BaselineConfig
+            ``self``.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field (``method``, ``h``, ``params.<name>``) and its range.
+        """
         _check_method(self.method)
         _check_real("h", self.h, math.inf, lower_open=True)
         if not isinstance(self.params, Mapping):
@@ -119,7 +130,13 @@ class BaselineConfig:
 
     # -- dict / JSON -------------------------------------------------------
     def to_dict(self) -> Dict[str, Any]:
-        """The JSON object, every parameter present, in table order."""
+        """The JSON object, every parameter present, in table order.
+
+        Returns
+        -------
+        dict
+            ``{"method", "h", "params"}``.
+        """
         names = PARAMS.get(self.method, tuple(self.params))
         return {"method": self.method, "h": self.h,
                 "params": {k: self.params[k] for k in names if k in self.params}}
@@ -127,7 +144,23 @@ class BaselineConfig:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "BaselineConfig":
         """Build and validate a configuration from its JSON object. Missing
-        parameters take the values of :func:`default_config` (``method``, ``h``)."""
+        parameters take the values of :func:`default_config` (``method``, ``h``).
+
+        Parameters
+        ----------
+        data : mapping
+            ``{"method": str, "h": float, "params": {...}}``, ``params`` optional.
+
+        Returns
+        -------
+        BaselineConfig
+            A validated configuration with every parameter of the method.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field.
+        """
         if not isinstance(data, Mapping):
             raise ConfigError("config", f"must be an object, got {type(data).__name__}")
         for key in data:
@@ -153,10 +186,39 @@ class BaselineConfig:
         return cls(method=method, h=h, params=params).validate()
 
     def to_json(self, indent: Optional[int] = 2) -> str:
+        """The JSON text of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        indent : int or None, optional
+            Indentation passed to :func:`json.dumps` (default 2; ``None``: one line).
+
+        Returns
+        -------
+        str
+            The JSON text, without a final newline.
+        """
         return json.dumps(self.to_dict(), indent=indent)
 
     @classmethod
     def from_json(cls, text: str) -> "BaselineConfig":
+        """Parse and validate a JSON configuration (:meth:`from_dict`).
+
+        Parameters
+        ----------
+        text : str
+            The JSON text.
+
+        Returns
+        -------
+        BaselineConfig
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            ``config`` for text that is not JSON, else naming the field.
+        """
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
@@ -164,12 +226,35 @@ class BaselineConfig:
         return cls.from_dict(data)
 
     def save(self, path: Union[str, Path]) -> None:
-        """Write the configuration as JSON."""
+        """Write the configuration as JSON.
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file (UTF-8, overwritten).
+        """
         Path(path).write_text(self.to_json() + "\n", encoding="utf-8")
 
     @classmethod
     def load(cls, path: Union[str, Path]) -> "BaselineConfig":
-        """Read and validate a JSON configuration file."""
+        """Read and validate a JSON configuration file.
+
+        Parameters
+        ----------
+        path : str or Path
+            A JSON file in the form of the module docstring.
+
+        Returns
+        -------
+        BaselineConfig
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            ``config`` when the file cannot be read or is not JSON, else
+            naming the field.
+        """
         try:
             text = Path(path).read_text(encoding="utf-8")
         except OSError as exc:
@@ -177,6 +262,13 @@ class BaselineConfig:
         return cls.from_json(text)
 
     def copy(self) -> "BaselineConfig":
+        """A copy with its own ``params`` dict.
+
+        Returns
+        -------
+        BaselineConfig
+            A new configuration; changing its parameters leaves ``self`` unchanged.
+        """
         return BaselineConfig(self.method, self.h, dict(self.params))
 
 
@@ -210,6 +302,23 @@ def default_config(method: str, h: float = 0.2) -> BaselineConfig:
       2 µm noise), n_max = min(64, max(2, round(3.2/h))) (windows up to
       3.2 s: 16 samples at h = 0.2), d_v = 2e-4 m/s (about the velocity
       noise of the short windows, 2d/h = 1e-4 m/s, doubled), n_max_v = n_max.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    h : float, optional
+        Sampling period, seconds (default 0.2).
+
+    Returns
+    -------
+    BaselineConfig
+        A validated configuration with every parameter of the method.
+
+    Raises
+    ------
+    ConfigError
+        ``method`` or ``h`` when invalid.
     """
     _check_method(method)
     _check_real("h", h, math.inf, lower_open=True)
@@ -252,7 +361,7 @@ def _foaw_default_window(h: float) -> int:
     return int(math.floor(w + 0.5))
 
 
-def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[Any, Any, bool]]:
+def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bool]]:
     """Bounds for tuning: name → ``(low, high, log)``, both inclusive.
 
     ``log`` True means search ``log(value)`` uniformly. Integer parameters
@@ -263,6 +372,18 @@ def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[Any, Any, bool]]
     ``(method, h)``. Scales are those of the paper's signal (metres,
     0.04 sin(0.15 t)): gains from 1/100 to 100 times the defaults where the
     stability or Nyquist limits allow.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    h : float, optional
+        Sampling period, seconds (default 0.2).
+
+    Returns
+    -------
+    dict of str to (low, high, log)
+        One entry per parameter of :data:`PARAMS` ``[method]``.
     """
     d = default_config(method, h).params
     h = float(h)

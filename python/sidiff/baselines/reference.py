@@ -101,9 +101,10 @@ downwards and the first that fits is taken. Position output ``u_k``
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Mapping, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from .config import FOAW_MAX_WINDOW, BaselineConfig
@@ -143,8 +144,9 @@ class _Reference:
     """Step counter, first-sample seeding, process() and state checks."""
 
     method = ""
-    #: state layout: key -> None (one float) or the length of a list of floats
-    _layout: Dict[str, Any] = {}
+    #: state layout: key -> None (one float), the length of a list of floats,
+    #: or "sections" (the length given by :meth:`_length`)
+    _layout: Dict[str, Optional[Union[int, str]]] = {}
 
     def __init__(self, config: BaselineConfig) -> None:
         config.validate()
@@ -183,10 +185,23 @@ class _Reference:
 
     @property
     def steps(self) -> int:
+        """Samples consumed since construction or reset."""
         return int(self._steps)
 
     def step(self, y: float) -> BaselineEstimate:
-        """Consume one sample ``y_k``; return the row of step k."""
+        """Consume one sample ``y_k``; return the row of step k.
+
+        Parameters
+        ----------
+        y : float
+            The sample; a non-finite one is not used (the method's rule,
+            module docstring).
+
+        Returns
+        -------
+        BaselineEstimate
+            The row of step k, ``t = (k+1)·h``.
+        """
         y = float(y)
         finite = math.isfinite(y)
         if finite and not self._seeded:
@@ -198,15 +213,37 @@ class _Reference:
         return BaselineEstimate(t=float(k + 1) * self._h, y=y, position=p, velocity=v,
                                 acceleration=a, valid=finite)
 
-    def process(self, y: Any) -> BaselineTrace:
-        """Run :meth:`step` over a 1-D array-like, continuing from the current state."""
+    def process(self, y: npt.ArrayLike) -> BaselineTrace:
+        """Run :meth:`step` over a 1-D array-like, continuing from the current state.
+
+        Parameters
+        ----------
+        y : array_like, 1-D
+            The samples, converted to float64.
+
+        Returns
+        -------
+        BaselineTrace
+            One row per sample.
+
+        Raises
+        ------
+        ValueError
+            If ``y`` is not 1-D.
+        """
         arr = np.asarray(y, dtype=np.float64)
         if arr.ndim != 1:
             raise ValueError(f"y: must be 1-D, got an array of shape {arr.shape}")
         return BaselineTrace.from_estimates(self.step(v) for v in arr)
 
     def get_state(self) -> Dict[str, Any]:
-        """The whole state as a dict (layout shared with the C++ backend)."""
+        """The whole state as a dict (layout shared with the C++ backend).
+
+        Returns
+        -------
+        dict
+            ``steps``, ``seeded`` and the method's state keys (module docstring).
+        """
         d: Dict[str, Any] = {"steps": int(self._steps), "seeded": bool(self._seeded)}
         d.update(self._values())
         return d
@@ -215,7 +252,13 @@ class _Reference:
         """Restore a state from :meth:`get_state` (either backend, same
         configuration). Raises :class:`ValueError` naming the key and changes
         nothing on a missing or unknown key, a wrong type or length, or a
-        non-finite value."""
+        non-finite value.
+
+        Parameters
+        ----------
+        state : mapping
+            A state in the layout of :meth:`get_state`.
+        """
         if not isinstance(state, Mapping):
             raise ValueError(f"state: must be a dict, got {type(state).__name__}")
         keys = ("steps", "seeded") + tuple(self._layout)
@@ -310,11 +353,18 @@ class _TwoStage(_Reference):
 
 
 class ReferenceExplicitEuler(_TwoStage):
-    """Eq. (5) with sgn(e) for the projector, explicit Euler, cascaded."""
+    """Eq. (5) with sgn(e) for the projector, explicit Euler, cascaded.
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"explicit_euler"``; validated on construction (``ValueError``
+        naming the field otherwise).
+    """
 
     method = "explicit_euler"
 
-    def _update(self, z1, z2, u, c):
+    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         h = self._h
         e = u - z1
         if e == 0.0:
@@ -328,11 +378,18 @@ class ReferenceExplicitEuler(_TwoStage):
 
 
 class ReferenceImplicitEuler(_TwoStage):
-    """Eq. (3) with the projector (4), read with |e| (Acary–Brogliato), cascaded."""
+    """Eq. (3) with the projector (4), read with |e| (Acary–Brogliato), cascaded.
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"implicit_euler"``; validated on construction (``ValueError``
+        naming the field otherwise).
+    """
 
     method = "implicit_euler"
 
-    def _update(self, z1, z2, u, c):
+    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         h = self._h
         e = u - z1
         thr = c["h_lambda1"]                              # λ1 h
@@ -343,11 +400,18 @@ class ReferenceImplicitEuler(_TwoStage):
 
 
 class ReferenceHgo(_TwoStage):
-    """Linear high-gain observer: the α → 1 limit of (7), semi-implicit order, cascaded."""
+    """Linear high-gain observer: the α → 1 limit of (7), semi-implicit order, cascaded.
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"hgo"``; validated on construction (``ValueError``
+        naming the field otherwise).
+    """
 
     method = "hgo"
 
-    def _update(self, z1, z2, u, c):
+    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         h = self._h
         e = u - z1
         z2n = z2 + c["h_lambda2"] * e                     # z2⁺ = z2 + h λ2 e
@@ -360,23 +424,32 @@ class ReferenceHgo(_TwoStage):
 # ---------------------------------------------------------------------------
 
 class ReferenceLevant2(_Reference):
+    """Levant's second-order robust exact differentiator, explicit Euler (module docstring).
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"levant2"``; validated on construction (``ValueError``
+        naming the field otherwise).
+    """
+
     method = "levant2"
     _layout = {"z0": None, "z1": None, "z2": None}
 
-    def _setup(self, p):
+    def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         L, k1, k2, k3 = (float(p[k]) for k in ("L", "k1", "k2", "k3"))
         self._g0 = k1 * math.pow(L, 1.0 / 3.0)                    # k1 L^(1/3)
         self._g1 = k2 * math.sqrt(k1) * math.pow(L, 2.0 / 3.0)    # k2 √k1 L^(2/3)
         self._h_g2 = h * (k3 * L)                                 # h k3 L
 
-    def _zero(self):
+    def _zero(self) -> None:
         self.z0 = self.z1 = self.z2 = 0.0
 
-    def _seed(self, y):
+    def _seed(self, y: float) -> None:
         self.z0, self.z1, self.z2 = y, 0.0, 0.0
 
-    def _advance(self, y, finite):
+    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         h = self._h
         z0, z1, z2 = self.z0, self.z1, self.z2
         if finite:
@@ -393,10 +466,10 @@ class ReferenceLevant2(_Reference):
             self.z1 = z1 + h * z2
         return self.z0, self.z1, self.z2
 
-    def _values(self):
+    def _values(self) -> Dict[str, Any]:
         return {"z0": self.z0, "z1": self.z1, "z2": self.z2}
 
-    def _load(self, v):
+    def _load(self, v: Dict[str, Any]) -> None:
         self.z0, self.z1, self.z2 = v["z0"], v["z1"], v["z2"]
 
 
@@ -408,10 +481,35 @@ KALMAN_MAX_DOUBLINGS = 64
 KALMAN_TOLERANCE = 1e-12
 
 
-def kalman_design(h: float, q: float, r: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+def kalman_design(h: float, q: float, r: float) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
+                                                         npt.NDArray[np.float64], int]:
     """``(F, Q, P, iterations)``: the exact discretisation and the steady-state
     prediction covariance by structure-preserving doubling on the filter
-    Riccati equation (A = Fᵀ, G = HᵀH/r, H = Q; ``H_i = P_{2^i}``)."""
+    Riccati equation (A = Fᵀ, G = HᵀH/r, H = Q; ``H_i = P_{2^i}``).
+
+    Parameters
+    ----------
+    h : float
+        Sampling period, seconds.
+    q : float
+        Spectral density of the white jerk, m²/s⁵, > 0.
+    r : float
+        Measurement variance, m², > 0.
+
+    Returns
+    -------
+    F, Q, P : ndarray, shape (3, 3)
+        Transition matrix, process noise covariance and steady-state
+        prediction covariance.
+    iterations : int
+        Doublings done (``P = P_{2^iterations}``).
+
+    Raises
+    ------
+    ValueError
+        ``params.q`` when the doubling does not converge within
+        ``KALMAN_MAX_DOUBLINGS`` iterations.
+    """
     h2 = h * h
     h3 = h2 * h
     h4 = h3 * h
@@ -442,10 +540,26 @@ def kalman_design(h: float, q: float, r: float) -> Tuple[np.ndarray, np.ndarray,
 
 
 class ReferenceKalman(_Reference):
+    """Steady-state Kalman filter, constant-acceleration model (module docstring).
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"kalman"``; validated on construction (``ValueError``
+        naming the field otherwise).
+
+    Attributes
+    ----------
+    gain : list of float
+        Steady-state gain ``K = P Hᵀ/(H P Hᵀ + r)``.
+    iterations : int
+        Doublings of the Riccati solution (:func:`kalman_design`).
+    """
+
     method = "kalman"
     _layout = {"x": 3}
 
-    def _setup(self, p):
+    def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         q, r = float(p["q"]), float(p["r"])
         _, _, P, self.iterations = kalman_design(h, q, r)
@@ -453,13 +567,13 @@ class ReferenceKalman(_Reference):
         self.gain = [float(P[0, 0] / s), float(P[1, 0] / s), float(P[2, 0] / s)]   # K = P Hᵀ / s
         self._hh2 = 0.5 * h * h
 
-    def _zero(self):
+    def _zero(self) -> None:
         self.x = [0.0, 0.0, 0.0]
 
-    def _seed(self, y):
+    def _seed(self, y: float) -> None:
         self.x = [y, 0.0, 0.0]
 
-    def _advance(self, y, finite):
+    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         h = self._h
         x0, x1, x2 = self.x
         if finite:
@@ -472,10 +586,10 @@ class ReferenceKalman(_Reference):
         self.x = [x0 + h * x1 + self._hh2 * x2, x1 + h * x2, x2]
         return self.x[0], self.x[1], self.x[2]
 
-    def _values(self):
+    def _values(self) -> Dict[str, Any]:
         return {"x": list(self.x)}
 
-    def _load(self, v):
+    def _load(self, v: Dict[str, Any]) -> None:
         self.x = list(v["x"])
 
 
@@ -484,23 +598,33 @@ class ReferenceKalman(_Reference):
 # ---------------------------------------------------------------------------
 
 class ReferenceLowpassDiff(_Reference):
+    """Butterworth low-pass, then backward differences (module docstring).
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"lowpass_diff"``; validated on construction (``ValueError``
+        naming the field otherwise).
+    """
+
     method = "lowpass_diff"
     _layout = {"lp": "sections", "u_prev": None, "f_prev": None, "v_prev": None}
 
-    def _setup(self, p):
+    def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
-        self.sos = scipy.signal.butter(int(p["order"]), float(p["cutoff_hz"]), "lowpass", fs=1.0 / h, output="sos")
-        self.zi_unit = scipy.signal.sosfilt_zi(self.sos)          # steady state of a unit constant
+        self.sos: npt.NDArray[np.float64] = scipy.signal.butter(int(p["order"]), float(p["cutoff_hz"]), "lowpass",
+                                                                fs=1.0 / h, output="sos")
+        self.zi_unit: npt.NDArray[np.float64] = scipy.signal.sosfilt_zi(self.sos)   # steady state of a unit constant
         self._coef = [[float(v) for v in row] for row in self.sos]
 
-    def _length(self, key):
+    def _length(self, key: str) -> int:
         return 2 * len(self._coef)
 
-    def _zero(self):
+    def _zero(self) -> None:
         self.zi = [[0.0, 0.0] for _ in self._coef]
         self.u_prev = self.f_prev = self.v_prev = 0.0
 
-    def _seed(self, y):
+    def _seed(self, y: float) -> None:
         self.zi = [[float(a), float(b)] for a, b in self.zi_unit * y]
         self.u_prev = y
         self.f_prev = y
@@ -516,7 +640,7 @@ class ReferenceLowpassDiff(_Reference):
             x = out
         return x
 
-    def _advance(self, y, finite):
+    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         h = self._h
         u = y if finite else self.u_prev + h * self.v_prev      # prediction of a bad sample
         f = self._filter(u)                                      # f_k = LP(u_k)
@@ -525,11 +649,11 @@ class ReferenceLowpassDiff(_Reference):
         self.u_prev, self.f_prev, self.v_prev = u, f, v
         return f, v, a
 
-    def _values(self):
+    def _values(self) -> Dict[str, Any]:
         return {"lp": [float(v) for s in self.zi for v in s], "u_prev": self.u_prev,
                 "f_prev": self.f_prev, "v_prev": self.v_prev}
 
-    def _load(self, v):
+    def _load(self, v: Dict[str, Any]) -> None:
         lp = v["lp"]
         self.zi = [[lp[2 * i], lp[2 * i + 1]] for i in range(len(self._coef))]
         self.u_prev, self.f_prev, self.v_prev = v["u_prev"], v["f_prev"], v["v_prev"]
@@ -581,10 +705,19 @@ class _Window:
 
 
 class ReferenceFoaw(_Reference):
+    """End-fit first-order adaptive windowing, twice (module docstring).
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"foaw"``; validated on construction (``ValueError``
+        naming the field otherwise).
+    """
+
     method = "foaw"
     _layout = {"y": FOAW_CAPACITY, "v": FOAW_CAPACITY}
 
-    def _setup(self, p):
+    def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         self._d = float(p["d"])
         self._n = int(p["n_max"])
@@ -594,15 +727,15 @@ class ReferenceFoaw(_Reference):
         self.wy = _Window()
         self.wv = _Window()
 
-    def _zero(self):
+    def _zero(self) -> None:
         self.wy = _Window()
         self.wv = _Window()
 
-    def _seed(self, y):
+    def _seed(self, y: float) -> None:
         self.wy.fill(y)        # as if y_f forever
         self.wv.fill(0.0)
 
-    def _advance(self, y, finite):
+    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         h = self._h
         u = y if finite else self.wy.at(0) + h * self.wv.at(0)  # prediction of a bad sample
         self.wy.push(u)
@@ -611,10 +744,10 @@ class ReferenceFoaw(_Reference):
         a = self.wv.slope(self._n_v, self._d_v, self._ih)
         return u, v, a
 
-    def _values(self):
+    def _values(self) -> Dict[str, Any]:
         return {"y": self.wy.values(), "v": self.wv.values()}
 
-    def _load(self, v):
+    def _load(self, v: Dict[str, Any]) -> None:
         self.wy.load(v["y"])
         self.wv.load(v["v"])
 
@@ -631,6 +764,18 @@ REFERENCE_CLASSES = {
 
 
 def make_reference(config: BaselineConfig) -> _Reference:
-    """The reference implementation of ``config.method``."""
+    """The reference implementation of ``config.method``.
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Validated here (``ValueError`` naming the field).
+
+    Returns
+    -------
+    _Reference
+        An instance of :data:`REFERENCE_CLASSES` ``[config.method]``, in the
+        initial state.
+    """
     config.validate()
     return REFERENCE_CLASSES[config.method](config)

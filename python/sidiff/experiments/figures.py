@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Dict, List
+from typing import TYPE_CHECKING, Any, Dict, List, Sequence, Tuple, Union
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure  # Any here: Debian's matplotlib has no type information
+
+    from ..plant import BenchRun
+    from .paper import CaseResult, SampledRun
 
 __all__ = ["FIGURE_FILES", "paper_figures"]
 
@@ -26,20 +33,22 @@ FIGURE_FILES = (
 )
 
 
-def _save(fig, path: Path) -> None:
+def _save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def _smoothed(run, x, t, window_s=1.0):
+def _smoothed(run: BenchRun, x: npt.NDArray[np.float64], t: npt.NDArray[np.float64],
+              window_s: float = 1.0) -> npt.NDArray[np.float64]:
     """x of the 1 kHz log averaged over a centred window, at times t."""
     n = max(1, int(round(window_s / run.period_s)))
     avg = np.convolve(x, np.ones(n) / n, mode="same")
     return np.interp(t, run.t, avg)
 
 
-def _estimate_plot(path, t, est_list, ref, truth, ylabel, title):
+def _estimate_plot(path: Path, t: npt.NDArray[np.float64], est_list: Sequence[Tuple[str, npt.NDArray[np.float64]]],
+                   ref: npt.NDArray[np.float64], truth: npt.NDArray[np.float64], ylabel: str, title: str) -> None:
     fig, ax = plt.subplots(figsize=(8, 3.6))
     ax.plot(t, truth, color="0.6", lw=1.0, label="true plant state (1 s average)")
     ax.plot(t, ref, "k--", lw=1.2, label="reference derivative")
@@ -57,7 +66,29 @@ def _estimate_plot(path, t, est_list, ref, truth, ylabel, title):
     _save(fig, path)
 
 
-def paper_figures(out: Path, run, s, cases: Dict[str, Any], summary: Dict[str, Any]) -> List[Path]:
+def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Dict[str, CaseResult],
+                  summary: Dict[str, Any]) -> List[Path]:
+    """Draw Figs. 4–12 of the paper as PNG files.
+
+    Parameters
+    ----------
+    out : str or Path
+        Existing folder; the files :data:`FIGURE_FILES` are written into it.
+    run : BenchRun
+        The 1 kHz log of the bench (Fig. 4, and the true states, 1 s averages).
+    s : SampledRun
+        The same run at the differentiator's rate.
+    cases : dict of str to CaseResult
+        ``"constant"`` (Case 1) and ``"adaptive"`` (Case 2).
+    summary : dict
+        The summary of :func:`sidiff.experiments.paper.reproduce`
+        (``normalised_sse`` is drawn as Fig. 5).
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order of :data:`FIGURE_FILES`.
+    """
     out = Path(out)
     paths = [out / f for f in FIGURE_FILES]
     c, a = cases["constant"].trace, cases["adaptive"].trace

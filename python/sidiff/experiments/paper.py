@@ -19,9 +19,10 @@ import platform
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from ..cascade import Cascade
 from ..config import Config, preset
@@ -42,34 +43,88 @@ class SampledRun:
     ``y`` are the measurements at t_k = k h (k = 0 … n−1); the references and
     true states are at t_{k+1}, where the cascade's estimates after step k
     refer (spec §3).
+
+    Attributes
+    ----------
+    h : float
+        Sampling period of the differentiator, s.
+    t : ndarray
+        ``t_{k+1}``, s.
+    y : ndarray
+        Measured position at ``t_k``, m.
+    y_ref, v_ref, a_ref : ndarray
+        Reference position and derivatives at ``t_{k+1}``.
+    y_true, v_true, a_true : ndarray
+        True plant states at ``t_{k+1}``.
     """
 
     h: float
-    t: np.ndarray          # t_{k+1}
-    y: np.ndarray          # y_meas(t_k)
-    y_ref: np.ndarray
-    v_ref: np.ndarray
-    a_ref: np.ndarray
-    y_true: np.ndarray
-    v_true: np.ndarray
-    a_true: np.ndarray
+    t: npt.NDArray[np.float64]          # t_{k+1}
+    y: npt.NDArray[np.float64]          # y_meas(t_k)
+    y_ref: npt.NDArray[np.float64]
+    v_ref: npt.NDArray[np.float64]
+    a_ref: npt.NDArray[np.float64]
+    y_true: npt.NDArray[np.float64]
+    v_true: npt.NDArray[np.float64]
+    a_true: npt.NDArray[np.float64]
 
 
 def sample_run(run: BenchRun, h: float) -> SampledRun:
+    """Sample a bench run at the differentiator's period.
+
+    Parameters
+    ----------
+    run : BenchRun
+        The 1 kHz log.
+    h : float
+        Sampling period, s: a multiple of the log's period.
+
+    Returns
+    -------
+    SampledRun
+        The measurements at the sampling instants ``t_k`` (all but the last
+        one of the log) and the references and true states at ``t_{k+1}``.
+    """
     idx = run.every(h)
     k, k1 = idx[:-1], idx[1:]
     return SampledRun(h=h, t=run.t[k1], y=run.y_meas[k].copy(), y_ref=run.y_ref[k1], v_ref=run.v_ref[k1],
                       a_ref=run.a_ref[k1], y_true=run.y[k1], v_true=run.v[k1], a_true=run.a[k1])
 
 
-def sse(e: np.ndarray) -> float:
-    """The paper's index: (1/n) Σ e² (footnote 2)."""
+def sse(e: npt.NDArray[np.float64]) -> float:
+    """The paper's index: (1/n) Σ e² (footnote 2).
+
+    Parameters
+    ----------
+    e : ndarray
+        The errors over the window.
+
+    Returns
+    -------
+    float
+        The mean of ``e²``.
+    """
     return float(np.mean(np.square(e)))
 
 
 def sse_table(trace: Trace, s: SampledRun, steady_from_s: float) -> Dict[str, Dict[str, float]]:
     """SSE of z2_a, z1_b (velocity) and z2_b (acceleration) against the
-    reference derivatives and against the true states, over t ≥ steady_from_s."""
+    reference derivatives and against the true states, over t ≥ steady_from_s.
+
+    Parameters
+    ----------
+    trace : Trace
+        The cascade's output on ``s.y``.
+    s : SampledRun
+        The run it was computed on.
+    steady_from_s : float
+        Start of the window, s.
+
+    Returns
+    -------
+    dict
+        ``{"reference"|"truth": {"velocity_z2a", "velocity_z1b", "acceleration": SSE}}``.
+    """
     m = s.t >= steady_from_s
     out = {}
     for against, (v, a) in {"reference": (s.v_ref, s.a_ref), "truth": (s.v_true, s.a_true)}.items():
@@ -83,6 +138,20 @@ def sse_table(trace: Trace, s: SampledRun, steady_from_s: float) -> Dict[str, Di
 
 @dataclass
 class CaseResult:
+    """One case of the experiment on one run.
+
+    Attributes
+    ----------
+    name : str
+        ``"constant"`` or ``"adaptive"`` (the keys of ``CASES``).
+    config : Config
+        The cascade's configuration.
+    trace : Trace
+        Its output.
+    sse : dict
+        Its :func:`sse_table`.
+    """
+
     name: str
     config: Config
     trace: Trace
@@ -90,6 +159,27 @@ class CaseResult:
 
 
 def run_cases(s: SampledRun, steady_from_s: float, configs: Optional[Dict[str, Config]] = None) -> Dict[str, CaseResult]:
+    """Run each configuration's cascade on the sampled run and score it.
+
+    Parameters
+    ----------
+    s : SampledRun
+        The run.
+    steady_from_s : float
+        Start of the SSE window, s.
+    configs : dict of str to Config, optional
+        Case name → configuration (default: the presets of ``CASES``).
+
+    Returns
+    -------
+    dict of str to CaseResult
+        One result per case.
+
+    Raises
+    ------
+    ValueError
+        If a configuration's ``h`` differs from the run's.
+    """
     configs = configs or {name: preset(p) for name, p in CASES.items()}
     out = {}
     for name, cfg in configs.items():
@@ -102,7 +192,27 @@ def run_cases(s: SampledRun, steady_from_s: float, configs: Optional[Dict[str, C
 
 @dataclass
 class Experiment:
-    """Settings of ``reproduce``."""
+    """Settings of ``reproduce``.
+
+    Attributes
+    ----------
+    bench : BenchParams
+        The simulated plant.
+    controller : ControllerParams
+        Its position controller.
+    sensor : SensorParams
+        The position sensor of the main runs.
+    scenario : Scenario
+        What the bench does.
+    h : float
+        Sampling period of the differentiator, s.
+    steady_from_s : float
+        Start of the SSE window, s.
+    seeds : tuple of int
+        Noise seeds (Monte-Carlo), at least one.
+    sweep_noise_m : tuple of float
+        Sensor noise levels of the sweep, m.
+    """
 
     bench: BenchParams = field(default_factory=BenchParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
@@ -130,19 +240,46 @@ def _aggregate(per_seed: List[Dict[str, Dict[str, Dict[str, float]]]]) -> Dict[s
     return out
 
 
-def _noise_run(exp: Experiment, sensor: SensorParams, seed: int):
+def _noise_run(exp: Experiment, sensor: SensorParams, seed: int) -> Tuple[BenchRun, SampledRun, Dict[str, CaseResult]]:
     run = simulate(bench=exp.bench, controller=exp.controller, sensor=sensor, scenario=exp.scenario, seed=seed)
     s = sample_run(run, exp.h)
     return run, s, run_cases(s, exp.steady_from_s)
 
 
-def reproduce(exp: Experiment, out_dir: Path, command: str = "", figures: bool = True) -> Dict[str, Any]:
-    """Run the experiment; write figures, summary.md, summary.json and signals.csv into out_dir."""
+def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", figures: bool = True) -> Dict[str, Any]:
+    """Run the experiment; write figures, summary.md, summary.json and signals.csv into out_dir.
+
+    Parameters
+    ----------
+    exp : Experiment
+        The settings (at least one seed).
+    out_dir : str or Path
+        Output folder, created if needed (also gets bench.csv, the 1 kHz log
+        of the first seed).
+    command : str, optional
+        The command line, recorded in the summary.
+    figures : bool, optional
+        Draw Figs. 4–12 (default True).
+
+    Returns
+    -------
+    dict
+        The summary written to summary.json (SSE per seed and their
+        statistics, normalised SSE, mean θ, noise sweep, settings, timing).
+
+    Raises
+    ------
+    ValueError
+        If ``exp.seeds`` is empty.
+    """
     out_dir = Path(out_dir)
+    if not exp.seeds:
+        raise ValueError("seeds: at least one seed is needed")
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    per_seed, timings = [], []
-    first = None
+    per_seed: List[Dict[str, Dict[str, Dict[str, float]]]] = []
+    timings: List[float] = []
+    first: Optional[Tuple[BenchRun, SampledRun, Dict[str, CaseResult]]] = None
     for seed in exp.seeds:
         ts = time.perf_counter()
         run, s, cases = _noise_run(exp, exp.sensor, seed)
@@ -150,6 +287,7 @@ def reproduce(exp: Experiment, out_dir: Path, command: str = "", figures: bool =
         per_seed.append({name: c.sse for name, c in cases.items()})
         if first is None:
             first = (run, s, cases)
+    assert first is not None  # exp.seeds is not empty
     run, s, cases = first
     theta = {name: {"theta_a_mean": float(np.mean(c.trace.theta_a[s.t >= exp.steady_from_s])),
                     "theta_b_mean": float(np.mean(c.trace.theta_b[s.t >= exp.steady_from_s]))}
@@ -195,7 +333,7 @@ def reproduce(exp: Experiment, out_dir: Path, command: str = "", figures: bool =
     return summary
 
 
-def _normalised(per_seed) -> Dict[str, Dict[str, float]]:
+def _normalised(per_seed: List[Dict[str, Dict[str, Dict[str, float]]]]) -> Dict[str, Dict[str, float]]:
     """Fig. 5: Case 2's SSE over Case 1's (Case 1 = 1), mean over seeds."""
     out = {}
     for against in ("reference", "truth"):
@@ -226,6 +364,19 @@ def _write_bench_csv(path: Path, run: BenchRun) -> None:
 
 
 def summary_markdown(summary: Dict[str, Any]) -> str:
+    """The summary as the Markdown text of summary.md.
+
+    Parameters
+    ----------
+    summary : dict
+        As returned by :func:`reproduce`.
+
+    Returns
+    -------
+    str
+        The SSE tables (mean ± std over seeds), the normalised SSE, the
+        noise sweep and the timing.
+    """
     seeds = summary["seeds"]
     st = summary["sse_stats"]
     lines = [
@@ -243,7 +394,9 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
     for case in ("constant", "adaptive"):
         for against in ("reference", "truth"):
             d = st[case][against]
-            cell = (lambda m: f"{d[m]['mean']:.3e}" + (f" ± {d[m]['std']:.1e}" if len(seeds) > 1 else ""))
+
+            def cell(m: str) -> str:
+                return f"{d[m]['mean']:.3e}" + (f" ± {d[m]['std']:.1e}" if len(seeds) > 1 else "")
             lines.append(f"| {case} | {against} | {cell('velocity_z2a')} | {cell('velocity_z1b')} | {cell('acceleration')} |")
     ns = summary["normalised_sse"]
     lines += ["", "Normalised SSE (Fig. 5; Case 1 = 1; below 1 means the adaptive θ is better):", "",

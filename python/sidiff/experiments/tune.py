@@ -23,7 +23,7 @@ import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -33,12 +33,27 @@ from ..config import Adaptation, Config, preset
 from .paper import Experiment, SampledRun, sample_run, sse_table
 from ..plant import simulate
 
+if TYPE_CHECKING:
+    from distributed import Client  # Any here: distributed has no type information
+
 __all__ = ["Space", "Objective", "TuneResult", "prepare", "tune"]
 
 
 @dataclass(frozen=True)
 class Space:
-    """Which parameters are tuned, with their bounds (tuned in log10)."""
+    """Which parameters are tuned, with their bounds (tuned in log10).
+
+    Attributes
+    ----------
+    adaptation : bool
+        g, ε, τ of both stages' adaptation (default True).
+    gains : bool
+        λ1, λ2 of both stages.
+    alpha : bool
+        α of both stages (linear, not log).
+    theta : bool
+        The constant θ of both stages (linear; for a base without adaptation).
+    """
 
     adaptation: bool = True
     gains: bool = False      # λ1, λ2 of both stages
@@ -46,8 +61,24 @@ class Space:
     theta: bool = False      # constant θ of both stages (linear; for a base without adaptation)
 
     def names_bounds(self, h: float) -> List[Tuple[str, float, float, bool]]:
-        """(JSON path, low, high, log) per tuned parameter."""
-        out = []
+        """(JSON path, low, high, log) per tuned parameter.
+
+        Parameters
+        ----------
+        h : float
+            Sampling period, s (the lower bound of τ: the Euler low-pass needs τ ≥ h).
+
+        Returns
+        -------
+        list of (str, float, float, bool)
+            ``log`` True: the parameter is searched in log10.
+
+        Raises
+        ------
+        ValueError
+            If nothing is selected.
+        """
+        out: List[Tuple[str, float, float, bool]] = []
         if self.adaptation:
             for st in ("a", "b"):
                 out += [(f"stages.{st}.adaptation.gain", 0.05, 20.0, True),
@@ -68,9 +99,30 @@ class Space:
 
 
 def apply(base: Config, names: Sequence[str], values: Sequence[float]) -> Config:
+    """A copy of ``base`` with the values set at their JSON paths, validated.
+
+    Parameters
+    ----------
+    base : Config
+        The configuration to start from (not changed).
+    names : sequence of str
+        JSON paths (``stages.a.adaptation.gain``).
+    values : sequence of float
+        One value per path.
+
+    Returns
+    -------
+    Config
+        The new, validated configuration.
+
+    Raises
+    ------
+    ConfigError
+        If a value is out of range.
+    """
     d = base.to_dict()
     for path, v in zip(names, values):
-        node = d
+        node: Dict[str, Any] = d
         parts = path.split(".")
         for p in parts[:-1]:
             node = node[p]
@@ -80,7 +132,25 @@ def apply(base: Config, names: Sequence[str], values: Sequence[float]) -> Config
 
 @dataclass
 class Objective:
-    """Picklable objective: J(x) on a fixed set of sampled bench runs."""
+    """Picklable objective: J(x) on a fixed set of sampled bench runs.
+
+    Attributes
+    ----------
+    base : Config
+        The configuration the tuned values are set into.
+    names : tuple of str
+        JSON paths of the tuned parameters.
+    logs : tuple of bool
+        Per parameter: ``x`` is its log10.
+    runs : tuple of SampledRun
+        The bench runs.
+    reference : tuple of dict
+        Case 1's :func:`sse_table` per run, the normaliser.
+    steady_from_s : float
+        Start of the SSE window, s.
+    against : str
+        ``"reference"`` (the reference derivatives) or ``"truth"`` (the true states).
+    """
 
     base: Config
     names: Tuple[str, ...]
@@ -91,10 +161,34 @@ class Objective:
     against: str = "reference"
 
     def config(self, x: Sequence[float]) -> Config:
+        """The configuration of a point of the search space.
+
+        Parameters
+        ----------
+        x : sequence of float
+            One value per name (log10 where ``logs`` says so).
+
+        Returns
+        -------
+        Config
+            The validated configuration.
+        """
         vals = [10.0 ** v if lg else v for v, lg in zip(x, self.logs)]
         return apply(self.base, self.names, vals)
 
     def score(self, cfg: Config) -> float:
+        """The score J of a configuration (module docstring).
+
+        Parameters
+        ----------
+        cfg : Config
+            The configuration to score.
+
+        Returns
+        -------
+        float
+            J, lower is better (2: as good as Case 1; 1e9 when not finite).
+        """
         total = 0.0
         for run, ref_table in zip(self.runs, self.reference):
             ref = ref_table[self.against]
@@ -104,12 +198,40 @@ class Objective:
         return score if math.isfinite(score) else 1e9
 
     def __call__(self, x: Sequence[float]) -> float:
+        """The score J of a point of the search space (``score(config(x))``).
+
+        Parameters
+        ----------
+        x : sequence of float
+            One value per name (log10 where ``logs`` says so).
+
+        Returns
+        -------
+        float
+            J, lower is better.
+        """
         return self.score(self.config(x))
 
 
 def prepare(exp: Experiment, seeds: Sequence[int]) -> Tuple[Tuple[SampledRun, ...], Tuple[Dict[str, Dict[str, float]], ...]]:
-    """Simulate the bench for the seeds; Case 1's SSE on each (the normaliser)."""
-    runs, refs = [], []
+    """Simulate the bench for the seeds; Case 1's SSE on each (the normaliser).
+
+    Parameters
+    ----------
+    exp : Experiment
+        The bench, controller, sensor, scenario, h and SSE window.
+    seeds : sequence of int
+        Noise seeds, one run each.
+
+    Returns
+    -------
+    runs : tuple of SampledRun
+        The sampled runs.
+    reference : tuple of dict
+        Case 1's :func:`sse_table` on each run.
+    """
+    runs: List[SampledRun] = []
+    refs: List[Dict[str, Dict[str, float]]] = []
     for seed in seeds:
         run = simulate(bench=exp.bench, controller=exp.controller, sensor=exp.sensor, scenario=exp.scenario, seed=seed)
         s = sample_run(run, exp.h)
@@ -121,6 +243,26 @@ def prepare(exp: Experiment, seeds: Sequence[int]) -> Tuple[Tuple[SampledRun, ..
 
 @dataclass
 class TuneResult:
+    """The outcome of :func:`tune`.
+
+    Attributes
+    ----------
+    config : Config
+        The best configuration found.
+    train_score, heldout_score : float
+        Its score J on the training and the held-out seeds.
+    paper_adaptive_train, paper_adaptive_heldout : float
+        The score of the ``paper-adaptive`` preset on the same seeds.
+    evaluations : int
+        Objective evaluations made by the optimiser.
+    names : tuple of str
+        JSON paths of the tuned parameters.
+    values : tuple of float
+        Their best values (not in log).
+    seconds : float
+        Wall-clock time of the tuning.
+    """
+
     config: Config
     train_score: float
     heldout_score: float
@@ -132,6 +274,13 @@ class TuneResult:
     seconds: float
 
     def to_dict(self) -> Dict[str, Any]:
+        """The result as plain JSON types.
+
+        Returns
+        -------
+        dict
+            The scores, counts, ``parameters`` (name → value) and ``config`` (its JSON object).
+        """
         return {"train_score": self.train_score, "heldout_score": self.heldout_score,
                 "paper_adaptive_train": self.paper_adaptive_train,
                 "paper_adaptive_heldout": self.paper_adaptive_heldout,
@@ -143,7 +292,41 @@ def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[in
          against: str = "reference", maxiter: int = 30, popsize: int = 10, seed: int = 0,
          executor: Optional[Executor] = None, progress: bool = True,
          base: Optional[Config] = None) -> TuneResult:
-    """Tune, score on held-out seeds, return the best configuration."""
+    """Tune, score on held-out seeds, return the best configuration.
+
+    Parameters
+    ----------
+    exp : Experiment
+        The bench and the SSE window.
+    train_seeds, heldout_seeds : sequence of int
+        Noise seeds of the training and the held-out runs.
+    space : Space, optional
+        What is tuned (default: the adaptation).
+    against : str, optional
+        ``"reference"`` (default) or ``"truth"``.
+    maxiter, popsize : int, optional
+        Generations and population size multiplier of the differential evolution.
+    seed : int, optional
+        Seed of the optimiser.
+    executor : concurrent.futures.Executor, optional
+        Where the evaluations run (default: a local pool of 2 processes,
+        shut down at the end).
+    progress : bool, optional
+        Show a progress bar (tqdm).
+    base : Config, optional
+        The configuration to start from (default ``paper-adaptive``).
+
+    Returns
+    -------
+    TuneResult
+        The best configuration and its scores.
+
+    Raises
+    ------
+    ValueError
+        On a base without adaptation while tuning it, an unknown
+        ``against``, or an empty :class:`Space`.
+    """
     t0 = time.perf_counter()
     base = base or preset("paper-adaptive")
     if space.adaptation and (base.stages.a.adaptation is None or base.stages.b.adaptation is None):
@@ -159,19 +342,19 @@ def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[in
     obj = Objective(base, names, logs, train_runs, train_ref, exp.steady_from_s, against)
 
     own = executor is None
-    pool = ProcessPoolExecutor(max_workers=2) if own else executor
-    bar = None
+    pool: Executor = ProcessPoolExecutor(max_workers=2) if executor is None else executor
+    bar: Any = None   # a tqdm progress bar (tqdm has no type information)
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=maxiter, desc="tune", unit="gen")
     evaluations = [0]
 
-    def mapper(f: Callable, xs):
+    def mapper(f: Callable[[Sequence[float]], float], xs: Iterable[Sequence[float]]) -> List[float]:
         xs = list(xs)
         evaluations[0] += len(xs)
         return list(pool.map(f, xs))
 
-    def callback(xk, convergence):
+    def callback(xk: Sequence[float], convergence: float) -> bool:
         if bar is not None:
             bar.update(1)
             bar.set_postfix(best=f"{obj(xk):.4f}")
@@ -195,8 +378,21 @@ def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[in
                       seconds=time.perf_counter() - t0)
 
 
-def dask_executor(n_workers: int = 2):
-    """A dask.distributed local cluster and its concurrent.futures executor."""
+def dask_executor(n_workers: int = 2) -> Tuple[Client, Executor]:
+    """A dask.distributed local cluster and its concurrent.futures executor.
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Worker processes, one thread each (default 2).
+
+    Returns
+    -------
+    client : distributed.Client
+        The client of the cluster; close it when done.
+    executor : concurrent.futures.Executor
+        ``client.get_executor()``, for :func:`tune`.
+    """
     from distributed import Client, LocalCluster
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None)
     client = Client(cluster)

@@ -11,7 +11,6 @@ the runner on the first held-out run (construction not timed).
 
 from __future__ import annotations
 
-import json
 import math
 import multiprocessing as mp
 import os
@@ -19,16 +18,16 @@ import platform
 import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from .metrics import MAX_LAG, errors
 from .methods import Method, Registry, get_method, registry
 from .scenarios import ScenarioSpec, generate, grid
-from .tuning import Budget, TuneResult, score, tune
+from .tuning import Budget, tune
 
 __all__ = ["Settings", "run_job", "time_method", "compare"]
 

@@ -31,11 +31,10 @@ lazily: :func:`registry` leaves out what is missing and says so in its notes.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Mapping, Tuple
 
 import numpy as np
 

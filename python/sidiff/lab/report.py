@@ -204,8 +204,10 @@ def _figures(out_dir: Path, rows: Sequence[Dict[str, Any]]) -> List[str]:
                     ys = [pts.get(n, math.nan) for n in noises]
                     if not any(math.isfinite(y) and y > 0 for y in ys):
                         continue
+                    ours = m.startswith("sidiff")
                     ax.plot(range(len(noises)), ys, "-" if causal[m] else "--", marker="o" if causal[m] else "x",
-                            color=colour[m], label=m, lw=1.2, ms=4)
+                            color=colour[m], label=m, lw=2.4 if ours else 1.1, ms=5 if ours else 3.5,
+                            zorder=3 if ours else 2)
                 ax.set_yscale("log")
                 ax.set_xticks(range(len(noises)))
                 ax.set_xticklabels([f"{n:g}" for n in noises])
@@ -241,12 +243,14 @@ def _figures(out_dir: Path, rows: Sequence[Dict[str, Any]]) -> List[str]:
             continue
         c = colour[t["method"]]
         ax.scatter([x], [y], s=40, marker="o", facecolors=c if t["causal"] else "none", edgecolors=c)
-        ax.annotate(t["method"], (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        k = table.index(t)
+        ax.annotate(t["method"], (x, y), fontsize=7, xytext=(4, 6 - 12 * (k % 3)), textcoords="offset points")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("median ns/sample (wall time of the call / samples)")
     ax.set_ylabel("median held-out J = SSE_v/var(v) + SSE_a/var(a)")
-    ax.set_title("Accuracy against cost over all scenarios (filled: causal, hollow: offline)", fontsize=10)
+    ax.set_title("Accuracy against cost: medians over the scenarios each method ran on\n"
+                 "(filled: causal, hollow: offline; see the counts in report.md)", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(out_dir / "accuracy_vs_cost.png", dpi=100)
@@ -270,9 +274,10 @@ def _metric_row(r: Dict[str, Any], with_params: bool = True) -> str:
     cells = [r["method"], _yn(r["causal"])]
     if r["status"] != "ok":
         reason = r.get("reason", "").replace("|", "/")
-        cells += [f"**{status}**: {reason}"] + ["–"] * 9
+        cells += [f"**{status}**: {reason}"] + ["–"] * 10
     else:
-        cells += [_params(r.get("params")) if with_params else "",
+        evals = f"{r.get('evaluations')}/{r.get('budget')}" if r.get("tuned") else "–"
+        cells += [_params(r.get("params")) if with_params else "", evals,
                   _g(r.get("rms_velocity")), _g(r.get("rms_acceleration")),
                   _g(r.get("sse_velocity")), _g(r.get("sse_acceleration")),
                   f"{r.get('lag_velocity')} ({_g(r.get('rms_at_lag_velocity'))})",
@@ -282,9 +287,9 @@ def _metric_row(r: Dict[str, Any], with_params: bool = True) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-METRIC_HEADER = ("| method | causal | tuned parameters | RMS v [m/s] | RMS a [m/s²] | SSE v | SSE a "
+METRIC_HEADER = ("| method | causal | tuned parameters | evals | RMS v [m/s] | RMS a [m/s²] | SSE v | SSE a "
                  "| lag v (RMS at lag) | lag a (RMS at lag) | peak v / a | J held-out | ns/sample |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|")
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figures: Sequence[str]) -> str:
@@ -398,8 +403,9 @@ def _methods_section(meta: Dict[str, Any]) -> List[str]:
 
 def _noise_summary(rows: Sequence[Dict[str, Any]]) -> List[str]:
     L = ["## Error against noise level", "",
-         "Held-out RMS velocity error / RMS acceleration error per method (– : failed or skipped). "
-         "Figures: `error_vs_noise_h*.png`, data `error_vs_noise.csv`.", ""]
+         "Held-out RMS velocity error [m/s] / RMS acceleration error [m/s²] per method; in bold the causal "
+         "method with the lowest held-out J in that column. Figures: `error_vs_noise_h*.png`, data "
+         "`error_vs_noise.csv`.", ""]
     methods = _methods_in_order(rows)
     causal = {r["method"]: r["causal"] for r in rows}
     for sig in dict.fromkeys(r["signal"] for r in rows):
@@ -409,6 +415,7 @@ def _noise_summary(rows: Sequence[Dict[str, Any]]) -> List[str]:
             L += [f"### {sig}, h = {h:g} s", "",
                   "| method | causal | " + " | ".join(f"σ = {n:g} m" for n in noises) + " |",
                   "|---|---|" + "---|" * len(noises)]
+            best = {n: _best([x for x in sr if x["noise_std_m"] == n], lambda x: x["causal"]) for n in noises}
             for m in methods:
                 cells = []
                 for n in noises:
@@ -418,7 +425,8 @@ def _noise_summary(rows: Sequence[Dict[str, Any]]) -> List[str]:
                     elif r["status"] != "ok":
                         cells.append(r["status"])
                     else:
-                        cells.append(f"{_g(r['rms_velocity'])} / {_g(r['rms_acceleration'])}")
+                        cell = f"{_g(r['rms_velocity'])} / {_g(r['rms_acceleration'])}"
+                        cells.append(f"**{cell}**" if best[n] is r else cell)
                 L.append(f"| {m} | {_yn(causal[m])} | " + " | ".join(cells) + " |")
             L.append("")
     return L
@@ -470,14 +478,54 @@ def _speed_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
 
 
 def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    """Failed and skipped rows grouped by method and reason; tunings cut short by the time limit."""
+    import re
     bad = [r for r in rows if r["status"] != "ok"]
-    L = ["## Failed and skipped", ""]
+    L = ["## Failed, skipped and cut short", ""]
     if not bad:
-        return L + ["None: every method ran on every scenario and gave finite estimates.", ""]
-    L += ["| method | scenario | status | reason |", "|---|---|---|---|"]
-    for r in bad:
-        L.append(f"| {r['method']} | {r['scenario']} | {r['status']} | {r.get('reason', '').replace('|', '/')} |")
-    L.append("")
+        L += ["Every method ran on every scenario and gave finite estimates.", ""]
+    else:
+        L += ["| method | status | reason | scenarios |", "|---|---|---|---|"]
+        groups: Dict[Tuple[str, str, str], List[Dict[str, Any]]] = {}
+        for r in bad:
+            reason = r.get("reason", "")
+            key_reason = re.sub(r"\d+(\.\d+)?", "#", reason) if r["status"] == "skipped" else reason
+            groups.setdefault((r["method"], r["status"], key_reason), []).append(r)
+        for (method, status, key_reason), rs in groups.items():
+            if status == "skipped":
+                secs = [float(r.get("probe_seconds", math.nan)) for r in rs]
+                span = _g(min(secs)) if _g(min(secs)) == _g(max(secs)) else f"{_g(min(secs))}–{_g(max(secs))}"
+                least = " at least" if "at least" in key_reason else ""
+                reason = (f"one evaluation takes{least} {span} s: {rs[0].get('budget')} would exceed the time "
+                          "limit per tuning" if len(rs) > 1 else rs[0].get("reason", ""))
+            else:
+                reason = key_reason
+            names = [r["scenario"] for r in rs]
+            where = f"all {len(names)}" if len(names) == len({x["scenario"] for x in rows}) \
+                else f"{len(names)}: " + ", ".join(names)
+            L.append(f"| {method} | {status} | {reason.replace('|', '/')} | {where} |")
+        L.append("")
+        if any(r["status"] == "skipped" for r in bad):
+            L += ["Skipped = the same budget would not fit the time limit per tuning (\"at least\": "
+                  "extrapolated linearly from the first samples, before any full evaluation); "
+                  "`--max-tune-seconds S` raises the limit, at the per-evaluation times above.", ""]
+    cut = [r for r in rows if r["status"] == "ok" and r.get("tuned") and r.get("evaluations", 0) < r.get("budget", 0)]
+    if cut:
+        L += ["Tunings that used fewer evaluations than the budget (the time limit was spent, or differential "
+              "evolution converged: the whole population scored the same), and interrupted evaluations:", "",
+              "| method | scenarios | evaluations used (min–max of the budget) |", "|---|---|---|"]
+        for name in _methods_in_order(cut):
+            rs = [r for r in cut if r["method"] == name]
+            ev = [r["evaluations"] for r in rs]
+            L.append(f"| {name} | {len(rs)} | {min(ev)}–{max(ev)} of {rs[0]['budget']} |")
+        L.append("")
+    slow = [r for r in rows if "interrupted" in (r.get("notes") or "")]
+    if slow:
+        L.append("Evaluations interrupted for running over their limit (10 × the default's time, at least 3 × "
+                 "their share of the time limit) and scored as failed: "
+                 + ", ".join(f"{m} ({sum(1 for r in slow if r['method'] == m)} scenarios)"
+                             for m in _methods_in_order(slow)) + ".")
+        L.append("")
     return L
 
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 from functools import lru_cache
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -96,7 +96,7 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
     """The scenarios: the full grid, or the reduced ``--quick`` one.
 
     Synthetic runs last min(200 s, max_samples·h); the bench runs 200 s at
-    h = 0.2 s and 60 s at 0.02 s. The metrics window starts after the first
+    h = 0.2 s and 40 s at 0.02 s (2000 samples). The metrics window starts after the first
     10 % of a synthetic run and at 20 s on the bench (the paper's)."""
     if quick:
         return [_bench(2e-6, 0.2), _bench(1e-4, 0.2),
@@ -107,7 +107,7 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
 
 
 def _bench(noise: float, h: float) -> ScenarioSpec:
-    return ScenarioSpec("bench", noise, h, 200.0 if h >= 0.1 else 60.0, 20.0, BENCH_QUANTISATION_M)
+    return ScenarioSpec("bench", noise, h, 200.0 if h >= 0.1 else 40.0, 20.0, BENCH_QUANTISATION_M)
 
 
 def _synthetic(family: str, noise: float, h: float, max_samples: int) -> ScenarioSpec:

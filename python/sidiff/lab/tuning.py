@@ -33,7 +33,10 @@ from .scenarios import Signal
 
 __all__ = ["PENALTY", "Budget", "EvaluationTimeout", "TuneResult", "score", "tune", "encode", "decode"]
 
-PENALTY = 1e6
+#: Score of a failed evaluation: above any finite J (noise amplification makes J of 1e9 and more real).
+PENALTY = 1e300
+#: Samples of the first, cheap cost probe.
+PREFIX = 256
 
 
 @dataclass(frozen=True)
@@ -129,6 +132,26 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     space = method.params_space(h)
     default = method.defaults(h)
     t0 = time.perf_counter()
+    n = sum(len(s) for s in runs)
+    if space and n > 2 * PREFIX:
+        # A first look on a short prefix: if even a linear extrapolation blows the limit, skip without
+        # paying for a full evaluation of a slow method (dense solvers take seconds on 2000 samples).
+        head = [_prefix(s, PREFIX) for s in runs]
+        at_least = math.inf
+        for _ in range(2):           # the first call may carry one-time costs (imports): keep the faster
+            t1 = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                _safe(method, head, default)
+            at_least = min(at_least, (time.perf_counter() - t1) * n / (PREFIX * len(runs)))
+            if at_least * budget.evaluations <= budget.max_seconds:
+                break
+        if at_least * budget.evaluations > budget.max_seconds:
+            return TuneResult(default, math.nan, 1, time.perf_counter() - t0, at_least, "skipped",
+                              f"one evaluation takes at least {at_least:.2f} s (from its time on the first "
+                              f"{PREFIX} samples): {budget.evaluations} would take over "
+                              f"{at_least * budget.evaluations:.0f} s > the {budget.max_seconds:g} s limit per tuning")
+        t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -155,6 +178,7 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
 
     count = [0]
     timeouts = [0]
+    succeeded = [0]
     best = [math.inf, None]
     # An evaluation may take 10 times the default's, and at least its share of the time (× 3).
     limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / budget.evaluations)
@@ -166,7 +190,9 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
         p = decode(space, x)
         t1 = time.perf_counter()
         j = _safe(method, runs, p, limit_s)
-        if j >= PENALTY and time.perf_counter() - t1 >= limit_s:
+        if j < PENALTY:
+            succeeded[0] += 1
+        elif time.perf_counter() - t1 >= limit_s:
             timeouts[0] += 1
         if j < best[0]:
             best[0], best[1] = j, dict(p)
@@ -192,9 +218,18 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
                          f"the {budget.max_seconds:g} s limit was spent")
     if timeouts[0]:
         res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s")
-    if not best[0] < PENALTY:
+    if not succeeded[0]:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
+        res.score_train = math.nan
     return res
+
+
+def _prefix(sig: Signal, m: int) -> Signal:
+    """The first m samples of a run, its window starting at the same fraction."""
+    from dataclasses import replace
+    start = min(sig.start, m // 2)
+    return replace(sig, t=sig.t[:m], y=sig.y[:m], velocity=sig.velocity[:m], acceleration=sig.acceleration[:m],
+                   start=start)
 
 
 def _one_line(exc: BaseException) -> str:

@@ -24,16 +24,27 @@ python3-numba) and run as plain Python otherwise (slowly, same results).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any, Callable, Tuple, TypeVar
 
 import numpy as np
+import numpy.typing as npt
 
-try:  # pragma: no cover - exercised by whichever is installed
-    from numba import njit
-except ImportError:  # pragma: no cover
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
+if TYPE_CHECKING:
+    _F = TypeVar("_F", bound=Callable[..., Any])
+
+    def njit(*args: Any, **kwargs: Any) -> Callable[[_F], _F]:
+        """``numba.njit(cache=True)`` as the type checker sees it: the compiled
+        function has the signature of the Python one (numba has no type
+        information of its own)."""
+        raise NotImplementedError
+else:
+    try:  # pragma: no cover - exercised by whichever is installed
+        from numba import njit
+    except ImportError:  # pragma: no cover
+        def njit(*args, **kwargs):
+            if args and callable(args[0]):
+                return args[0]
+            return lambda f: f
 
 # Layout of the parameter vector passed to the compiled kernel.
 P_NAMES = (
@@ -61,8 +72,27 @@ X_LAMINAR = 0.999
 
 
 @njit(cache=True)
-def iso6358(p_up, p_dn, C, b, rho0, T0, T):
-    """Mass flow [kg/s] from p_up to p_dn (negative if p_dn > p_up)."""
+def iso6358(p_up: float, p_dn: float, C: float, b: float, rho0: float, T0: float, T: float) -> float:
+    """Mass flow [kg/s] from p_up to p_dn (negative if p_dn > p_up).
+
+    Parameters
+    ----------
+    p_up, p_dn : float
+        Absolute pressures upstream and downstream, Pa.
+    C : float
+        Sonic conductance, m³/(s·Pa) (0: closed).
+    b : float
+        Critical pressure ratio.
+    rho0, T0 : float
+        ISO 6358 reference density (kg/m³) and temperature (K).
+    T : float
+        Upstream temperature, K.
+
+    Returns
+    -------
+    float
+        ``C ρ0 p_up √(T0/T) Φ(p_dn/p_up)`` (module docstring).
+    """
     if p_up < p_dn:
         return -iso6358(p_dn, p_up, C, b, rho0, T0, T)
     if p_up <= 0.0 or C <= 0.0:
@@ -80,8 +110,25 @@ def iso6358(p_up, p_dn, C, b, rho0, T0, T):
 
 
 @njit(cache=True)
-def valve_flows(u, pP, pN, par, T):
-    """Mass flows into chambers P and N for the spool position u ∈ [−1, 1]."""
+def valve_flows(u: float, pP: float, pN: float, par: npt.NDArray[np.float64], T: float) -> Tuple[float, float]:
+    """Mass flows into chambers P and N for the spool position u ∈ [−1, 1].
+
+    Parameters
+    ----------
+    u : float
+        Spool position; > 0 connects supply → P and N → exhaust.
+    pP, pN : float
+        Chamber pressures, Pa.
+    par : ndarray
+        The parameter vector (:data:`P_NAMES`).
+    T : float
+        Gas temperature, K.
+
+    Returns
+    -------
+    tuple of float
+        ``(q_P, q_N)``, kg/s (null leakage included).
+    """
     C = par[I_C]
     Cl = C * par[I_leak]
     up = u if u > 0.0 else 0.0
@@ -93,10 +140,24 @@ def valve_flows(u, pP, pN, par, T):
 
 
 @njit(cache=True)
-def disturbance(t, par):
-    """Prescribed force F_ext(t) [N] pushed by the perturbation actuator."""
+def disturbance(t: float, par: npt.NDArray[np.float64]) -> float:
+    """Prescribed force F_ext(t) [N] pushed by the perturbation actuator.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    par : ndarray
+        The parameter vector (:data:`P_NAMES`: ``dist`` selects none, sine,
+        step or constant).
+
+    Returns
+    -------
+    float
+        The force, N.
+    """
     kind = int(par[I_dist])
-    F = par[I_dist_N]
+    F: float = par[I_dist_N]
     if kind == 1:
         return F * math.sin(par[I_dist_w] * t)
     if kind == 2:  # smooth step: logistic rise centred on step_t
@@ -107,12 +168,49 @@ def disturbance(t, par):
 
 
 @njit(cache=True)
-def temperature(t, par):
-    return par[I_T] + par[I_dT] * (1.0 - math.exp(-t / par[I_tau_T]))
+def temperature(t: float, par: npt.NDArray[np.float64]) -> float:
+    """Gas temperature ``T + ΔT (1 − exp(−t/τ_T))`` [K] (the slow drift; ΔT = 0: constant).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    par : ndarray
+        The parameter vector (:data:`P_NAMES`).
+
+    Returns
+    -------
+    float
+        The temperature, K.
+    """
+    T: float = par[I_T]
+    dT: float = par[I_dT]
+    return T + dT * (1.0 - math.exp(-t / par[I_tau_T]))
 
 
 @njit(cache=True)
-def chamber_rates(y, v, pP, pN, qP, qN, par, T):
+def chamber_rates(y: float, v: float, pP: float, pN: float, qP: float, qN: float,
+                  par: npt.NDArray[np.float64], T: float) -> Tuple[float, float]:
+    """Pressure rates of both chambers (perfect gas, polytropic, module docstring).
+
+    Parameters
+    ----------
+    y, v : float
+        Piston position (m) and velocity (m/s).
+    pP, pN : float
+        Chamber pressures, Pa.
+    qP, qN : float
+        Mass flows into the chambers, kg/s.
+    par : ndarray
+        The parameter vector (:data:`P_NAMES`).
+    T : float
+        Gas temperature, K.
+
+    Returns
+    -------
+    tuple of float
+        ``(ṗ_P, ṗ_N)``, Pa/s.
+    """
     S, V0, k, r = par[I_S], par[I_V0], par[I_k], par[I_r]
     VP = V0 + S * y
     VN = V0 - S * y
@@ -122,10 +220,28 @@ def chamber_rates(y, v, pP, pN, qP, qN, par, T):
 
 
 @njit(cache=True)
-def run_kernel(par, noise, n_ctrl, out):
+def run_kernel(par: npt.NDArray[np.float64], noise: npt.NDArray[np.float64], n_ctrl: int,
+               out: npt.NDArray[np.float64]) -> int:
     """Simulate n_ctrl control periods of the closed loop; write one log row
     (columns LOG_NAMES) per period into out. noise: (n_ctrl,) sensor noise
-    samples [m]; the quantisation step is par["quant"]."""
+    samples [m]; the quantisation step is par["quant"].
+
+    Parameters
+    ----------
+    par : ndarray
+        The parameter vector (:data:`P_NAMES`, :func:`sidiff.plant.simulate.parameter_vector`).
+    noise : ndarray, shape (n_ctrl,)
+        Sensor noise samples, m.
+    n_ctrl : int
+        Number of control periods.
+    out : ndarray, shape (n_ctrl, len(LOG_NAMES))
+        Filled with the log, row i at ``t = i·period``.
+
+    Returns
+    -------
+    int
+        0.
+    """
     S = par[I_S]
     half = 0.5 * par[I_stroke]
     M, bv = par[I_M], par[I_bv]

@@ -20,7 +20,32 @@ FRICTION_MODELS = ("karnopp", "tanh", "off")
 
 @dataclass
 class BenchParams:
-    """Physical parameters of both actuators (through-rod cylinders) and the valves."""
+    """Physical parameters of both actuators (through-rod cylinders) and the valves.
+
+    Units are in the field names (the others are dimensionless); the comments
+    beside the fields give the source of each value.
+
+    Attributes
+    ----------
+    piston_diameter_m, rod_diameter_m, stroke_m : float
+        Geometry (paper: piston 80 mm, rod 25 mm).
+    dead_volume_m3 : float
+        Volume of each chamber at the end of stroke.
+    r_gas_J_per_kg_K, temperature_K, polytropic_index : float
+        Air as a perfect gas, polytropic index ``k``.
+    mass_kg, viscous_N_s_per_m : float
+        Moving mass ``M`` and viscous friction ``b_v``.
+    coulomb_N, static_N, stribeck_velocity_m_s, stick_velocity_m_s, tanh_velocity_m_s : float
+        Friction: Karnopp with Stribeck stiction, or tanh smoothing.
+    supply_Pa, atmosphere_Pa : float
+        Absolute supply and exhaust pressures.
+    sonic_conductance_m3_s_Pa, critical_ratio, leakage_fraction : float
+        ISO 6358 orifices of the fully open spool, and the null leakage.
+    valve_time_constant_s, valve_gain : float
+        First-order lag of the spool (0: none) and a factor on ``C``.
+    reference_density_kg_m3, reference_temperature_K : float
+        ISO 6358 reference conditions.
+    """
 
     # Geometry. Paper: piston 80 mm, rod 25 mm. A through-rod cylinder has the
     # annular area S = π/4 (0.08² − 0.025²) = 4.536e-3 m² on both sides, and
@@ -64,7 +89,18 @@ class BenchParams:
         return self.area_m2 * (self.supply_Pa - self.atmosphere_Pa)
 
     def varied(self, **factors: float) -> "BenchParams":
-        """A copy with fields multiplied by factors (robustness cases)."""
+        """A copy with fields multiplied by factors (robustness cases).
+
+        Parameters
+        ----------
+        **factors : float
+            Field name → factor (``valve_gain=0.5``).
+
+        Returns
+        -------
+        BenchParams
+            A new parameter set.
+        """
         return replace(self, **{k: getattr(self, k) * v for k, v in factors.items()})
 
 
@@ -80,6 +116,17 @@ class ControllerParams:
     four closed-loop poles of the nominal linearised plant at −λ (see
     :func:`gains`). ``full_state`` replaces the HGO by the true states (the
     ideal-tracking case).
+
+    Attributes
+    ----------
+    period_s : float
+        Control period, s (1 kHz).
+    bandwidth_rad_s : float
+        λ, the closed-loop poles.
+    observer_rad_s : float
+        Poles of the HGO.
+    full_state : bool
+        Use the true states instead of the HGO.
     """
 
     period_s: float = 1e-3
@@ -94,6 +141,17 @@ class ControllerParams:
         pneumatic stiffness ω² = 2 k p_m S²/(M V0) at p_m = (p_s + p_a)/2 and
         g the jerk per unit valve command there. Matching
         s⁴ + (b/M + g k2) s³ + (ω² + g k1) s² + g kp s + g ki = (s + λ)⁴.
+
+        Parameters
+        ----------
+        bench : BenchParams
+            The plant the gains are designed for.
+
+        Returns
+        -------
+        dict of str to float
+            ``c0``, ``c1``, ``c2``, ``phi`` (the boundary layer Φ), and the
+            plant's ``g`` and ``omega2`` (ω²).
         """
         S = bench.area_m2
         V0 = bench.dead_volume_m3 + S * bench.stroke_m / 2.0
@@ -118,7 +176,15 @@ class ControllerParams:
 
 @dataclass
 class SensorParams:
-    """Position sensor: y_meas = quantise(y + n), n white Gaussian."""
+    """Position sensor: y_meas = quantise(y + n), n white Gaussian.
+
+    Attributes
+    ----------
+    noise_std_m : float
+        Standard deviation of ``n``, m (0: no noise).
+    quantisation_m : float
+        Quantisation step, m (0: none).
+    """
 
     noise_std_m: float = 2e-6
     quantisation_m: float = 1e-5
@@ -126,7 +192,27 @@ class SensorParams:
 
 @dataclass
 class Scenario:
-    """What the bench does during a run."""
+    """What the bench does during a run.
+
+    Attributes
+    ----------
+    duration_s : float
+        Length of the run, s.
+    amplitude_m, omega_rad_s : float
+        Reference ``y_ref = amplitude · sin(omega · t)``.
+    disturbance : str
+        One of :data:`DISTURBANCES`.
+    disturbance_N, disturbance_rad_s : float
+        Amplitude and angular frequency of the disturbance force.
+    step_time_s, step_rise_s : float
+        Centre and rise time scale of the ``"step"`` disturbance.
+    perturbation_cylinder : bool
+        Simulate the perturbation actuator as a second cylinder.
+    friction : str
+        One of :data:`FRICTION_MODELS`.
+    temperature_drift_K, temperature_tau_s : float
+        Slow temperature drift ``ΔT (1 − exp(−t/τ_T))`` (0: off).
+    """
 
     duration_s: float = 200.0
     amplitude_m: float = 0.04            # paper: y_ref = 0.04 sin(0.15 t)
@@ -142,9 +228,28 @@ class Scenario:
     temperature_tau_s: float = 100.0
 
     def force_amplitude(self) -> float:
+        """The disturbance amplitude used: 800 N for ``"step"`` left at the default 500 N.
+
+        Returns
+        -------
+        float
+            The amplitude, N.
+        """
         return 800.0 if self.disturbance == "step" and self.disturbance_N == 500.0 else self.disturbance_N
 
     def validate(self) -> "Scenario":
+        """Check the choices and the duration.
+
+        Returns
+        -------
+        Scenario
+            ``self``.
+
+        Raises
+        ------
+        ValueError
+            Naming the field.
+        """
         if self.disturbance not in DISTURBANCES:
             raise ValueError(f"disturbance: unknown {self.disturbance!r}; allowed: {', '.join(DISTURBANCES)}")
         if self.friction not in FRICTION_MODELS:
@@ -155,4 +260,16 @@ class Scenario:
 
 
 def to_dict(obj: Any) -> Dict[str, Any]:
+    """The fields of a parameter dataclass as a dict (:func:`dataclasses.asdict`).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        :class:`BenchParams`, :class:`ControllerParams`, ... .
+
+    Returns
+    -------
+    dict
+        Field name → value.
+    """
     return asdict(obj)

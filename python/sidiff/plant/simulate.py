@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Sequence
+from typing import Any, Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from . import model
 from .params import BenchParams, ControllerParams, FRICTION_MODELS, DISTURBANCES, Scenario, SensorParams
@@ -17,44 +18,114 @@ SUBSTEPS = 10  # plant steps per 1 ms control period (0.1 ms: ω·dt ≈ 0.01 fo
 
 @dataclass
 class BenchRun:
-    """The 1 kHz log of one run (columns of ``model.LOG_NAMES``)."""
+    """The 1 kHz log of one run (columns of ``model.LOG_NAMES``).
 
-    t: np.ndarray
-    y: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    p_P: np.ndarray
-    p_N: np.ndarray
-    u: np.ndarray
-    F_ext: np.ndarray
-    y_meas: np.ndarray
-    y_ref: np.ndarray
-    v_ref: np.ndarray
-    a_ref: np.ndarray
-    T: np.ndarray
+    Attributes
+    ----------
+    t : ndarray
+        Sample times ``i·period_s``, s.
+    y, v, a : ndarray
+        True position (m), velocity (m/s) and acceleration (m/s²).
+    p_P, p_N : ndarray
+        Chamber pressures, Pa.
+    u : ndarray
+        Valve command in ``[−1, 1]``.
+    F_ext : ndarray
+        Disturbance force, N.
+    y_meas : ndarray
+        Measured position (noise and quantisation), m.
+    y_ref, v_ref, a_ref : ndarray
+        Reference trajectory and its derivatives.
+    T : ndarray
+        Gas temperature, K.
+    seed : int
+        Seed of the sensor noise.
+    period_s : float
+        Period of the log (the control period), s.
+    """
+
+    t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
+    v: npt.NDArray[np.float64]
+    a: npt.NDArray[np.float64]
+    p_P: npt.NDArray[np.float64]
+    p_N: npt.NDArray[np.float64]
+    u: npt.NDArray[np.float64]
+    F_ext: npt.NDArray[np.float64]
+    y_meas: npt.NDArray[np.float64]
+    y_ref: npt.NDArray[np.float64]
+    v_ref: npt.NDArray[np.float64]
+    a_ref: npt.NDArray[np.float64]
+    T: npt.NDArray[np.float64]
     seed: int = 0
     period_s: float = 1e-3
 
-    def every(self, h: float) -> np.ndarray:
-        """Indices of the 1 kHz log at the differentiator's sampling times k·h."""
+    def every(self, h: float) -> npt.NDArray[np.int_]:
+        """Indices of the 1 kHz log at the differentiator's sampling times k·h.
+
+        Parameters
+        ----------
+        h : float
+            Sampling period, s: a multiple of :attr:`period_s`.
+
+        Returns
+        -------
+        ndarray of int
+            ``0, h/period_s, 2·h/period_s, …`` within the log.
+
+        Raises
+        ------
+        ValueError
+            If ``h`` is not a multiple of the period.
+        """
         step = int(round(h / self.period_s))
         if step < 1 or abs(step * self.period_s - h) > 1e-9 * h:
             raise ValueError(f"h = {h} must be a multiple of the control period {self.period_s}")
         return np.arange(0, self.t.size, step)
 
     def tracking_rms(self, after_s: float = 5.0) -> float:
-        """RMS of y − y_ref after ``after_s`` seconds [m]."""
+        """RMS of y − y_ref after ``after_s`` seconds [m].
+
+        Parameters
+        ----------
+        after_s : float, optional
+            Start of the window, s (default 5: after the start-up transient).
+
+        Returns
+        -------
+        float
+            The tracking RMS, m.
+        """
         m = self.t >= after_s
         return float(np.sqrt(np.mean((self.y[m] - self.y_ref[m]) ** 2)))
 
 
 def parameter_vector(bench: BenchParams, controller: ControllerParams, sensor: SensorParams,
-                     scenario: Scenario, design: Optional[BenchParams] = None) -> np.ndarray:
+                     scenario: Scenario, design: Optional[BenchParams] = None) -> npt.NDArray[np.float64]:
     """Pack the dataclasses into the kernel's parameter vector (model.P_NAMES).
 
     The controller's gains come from ``design`` (default: the nominal
     BenchParams()), not from ``bench``: a varied plant keeps the nominal
-    controller, as on a real bench whose parameters are poorly known."""
+    controller, as on a real bench whose parameters are poorly known.
+
+    Parameters
+    ----------
+    bench : BenchParams
+        The simulated plant.
+    controller : ControllerParams
+        The position controller.
+    sensor : SensorParams
+        The position sensor (its quantisation; the noise is drawn by :func:`simulate`).
+    scenario : Scenario
+        Validated here.
+    design : BenchParams, optional
+        The plant the controller is designed for (default: nominal).
+
+    Returns
+    -------
+    ndarray of float64
+        One value per name of ``model.P_NAMES``.
+    """
     scenario.validate()
     g = controller.gains(design or BenchParams())
     S = bench.area_m2
@@ -107,7 +178,28 @@ def parameter_vector(bench: BenchParams, controller: ControllerParams, sensor: S
 def simulate(bench: Optional[BenchParams] = None, controller: Optional[ControllerParams] = None,
              sensor: Optional[SensorParams] = None, scenario: Optional[Scenario] = None,
              seed: int = 0, design: Optional[BenchParams] = None) -> BenchRun:
-    """One closed-loop run of the bench; the sensor noise is seeded by ``seed``."""
+    """One closed-loop run of the bench; the sensor noise is seeded by ``seed``.
+
+    Parameters
+    ----------
+    bench : BenchParams, optional
+        The plant (default: nominal).
+    controller : ControllerParams, optional
+        The controller (default: :class:`ControllerParams`).
+    sensor : SensorParams, optional
+        The sensor (default: 2 µm noise, 10 µm quantisation).
+    scenario : Scenario, optional
+        What the bench does (default: 200 s of the paper's reference, sine disturbance).
+    seed : int, optional
+        Seed of the sensor noise (default 0).
+    design : BenchParams, optional
+        The plant the controller is designed for (default: nominal).
+
+    Returns
+    -------
+    BenchRun
+        The 1 kHz log.
+    """
     bench = bench or BenchParams()
     controller = controller or ControllerParams()
     sensor = sensor or SensorParams()
@@ -122,6 +214,20 @@ def simulate(bench: Optional[BenchParams] = None, controller: Optional[Controlle
     return BenchRun(**cols, seed=seed, period_s=controller.period_s)
 
 
-def simulate_seeds(seeds: Sequence[int], **kwargs) -> List[BenchRun]:
-    """Runs for several noise seeds (the compiled kernel makes each run cheap)."""
+def simulate_seeds(seeds: Sequence[int], **kwargs: Any) -> List[BenchRun]:
+    """Runs for several noise seeds (the compiled kernel makes each run cheap).
+
+    Parameters
+    ----------
+    seeds : sequence of int
+        One run per seed.
+    **kwargs
+        The other arguments of :func:`simulate` (``bench``, ``controller``,
+        ``sensor``, ``scenario``, ``design``).
+
+    Returns
+    -------
+    list of BenchRun
+        In the order of ``seeds``.
+    """
     return [simulate(seed=s, **kwargs) for s in seeds]
