@@ -12,11 +12,21 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TypeVar
 
 __all__ = ["add_parser", "run"]
 
+_P = TypeVar("_P", bound=argparse.ArgumentParser)
 
-def add_parser(sub) -> None:
+
+def add_parser(sub: "argparse._SubParsersAction[_P]") -> None:
+    """Add the ``compare`` subcommand to sidiff's command line.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of ``python3 -m sidiff``.
+    """
     p = sub.add_parser("compare", help="compare differentiators on the same data (report in --out)")
     p.add_argument("--out", default="results/compare", help="output folder, default results/compare")
     p.add_argument("--quick", action="store_true",
@@ -37,6 +47,18 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``python3 -m sidiff compare``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status (0).
+    """
     from .compare import Settings, compare
     from .tuning import Budget
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .metrics import MAX_LAG, errors
 from .methods import Method, Registry, get_method, registry
@@ -39,7 +40,31 @@ _CTX = mp.get_context("spawn")
 
 @dataclass
 class Settings:
-    """What ``compare`` does; ``Settings.quick()`` and ``Settings.full()`` are the two modes."""
+    """What ``compare`` does; ``Settings.quick_mode()`` and ``Settings.full()`` are the two modes.
+
+    Attributes
+    ----------
+    quick : bool
+        The reduced ``--quick`` grid of scenarios.
+    budget : Budget
+        Tuning budget, the same for every method.
+    train_seeds : tuple of int
+        Seeds of the training runs (tuning).
+    heldout_seeds : tuple of int
+        Seeds of the held-out runs (scoring; the first one is also timed).
+    jobs : int
+        Worker processes for tuning and scoring.
+    peers : bool
+        Include the peer packages when installed.
+    baselines : bool
+        Include the baselines of ``sidiff.baselines``.
+    methods : tuple of str or None
+        Restrict to these method names (``None``: all available).
+    max_samples : int
+        Longest synthetic run, in samples.
+    timing_repeats : int
+        Timed calls per method and scenario.
+    """
 
     quick: bool = False
     budget: Budget = field(default_factory=Budget)
@@ -53,20 +78,58 @@ class Settings:
     timing_repeats: int = 5
 
     @classmethod
-    def full(cls, **kw) -> "Settings":
+    def full(cls, **kw: Any) -> "Settings":
+        """The full run.
+
+        Parameters
+        ----------
+        **kw : object
+            Fields to set, the others keep their defaults.
+
+        Returns
+        -------
+        Settings
+            The settings.
+        """
         return cls(**kw)
 
     @classmethod
-    def quick_mode(cls, **kw) -> "Settings":
+    def quick_mode(cls, **kw: Any) -> "Settings":
+        """The ``--quick`` run: reduced grid, small budget, one held-out seed, fewer timed calls.
+
+        Parameters
+        ----------
+        **kw : object
+            Fields to set, the others keep the quick mode's values.
+
+        Returns
+        -------
+        Settings
+            The settings.
+        """
         kw.setdefault("budget", Budget(population=6, generations=4, seed=0, max_seconds=5.0))
         kw.setdefault("heldout_seeds", (1001,))
         kw.setdefault("timing_repeats", 3)
         return cls(quick=True, **kw)
 
     def scenarios(self) -> List[ScenarioSpec]:
+        """The scenarios of this run.
+
+        Returns
+        -------
+        list of ScenarioSpec
+            The grid (:func:`sidiff.lab.scenarios.grid`).
+        """
         return grid(self.quick, self.max_samples)
 
     def to_dict(self) -> Dict[str, Any]:
+        """The settings as a dictionary, for results.json (the budget with its evaluations).
+
+        Returns
+        -------
+        dict of str to object
+            Field name to value.
+        """
         d = asdict(self)
         d["budget"]["evaluations"] = self.budget.evaluations
         return d
@@ -77,7 +140,22 @@ def _reg(settings: Settings) -> Registry:
 
 
 def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]:
-    """Tune ``name`` on ``spec``'s training seeds, score it on the held-out seeds: one results row."""
+    """Tune ``name`` on ``spec``'s training seeds, score it on the held-out seeds: one results row.
+
+    Parameters
+    ----------
+    spec : ScenarioSpec
+        The scenario.
+    name : str
+        Name of the method.
+    settings : Settings
+        Seeds, budget and registry options.
+
+    Returns
+    -------
+    dict of str to object
+        The results row (column name to value).
+    """
     method = get_method(name, peers=settings.peers, baselines=settings.baselines)
     row = _row_head(spec, method, settings)
     t0 = time.perf_counter()
@@ -107,8 +185,12 @@ def _row_head(spec: ScenarioSpec, method: Method, settings: Settings) -> Dict[st
 
 
 def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], settings: Settings) -> Dict[str, Any]:
-    vs, as_, tv, ta, js = [], [], [], [], []
-    start = None
+    vs: List[NDArray[np.float64]] = []
+    as_: List[NDArray[np.float64]] = []
+    tv: List[NDArray[np.float64]] = []
+    ta: List[NDArray[np.float64]] = []
+    js: List[float] = []
+    start: Optional[int] = None
     for seed in settings.heldout_seeds:
         sig = generate(spec, seed)
         try:
@@ -128,6 +210,8 @@ def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], setti
         ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
         js.append(float(np.mean(ev * ev) / np.var(sig.velocity[w]) + np.mean(ea * ea) / np.var(sig.acceleration[w])))
         start = sig.start
+    if start is None:
+        return {"status": "failed", "reason": "no held-out seed"}
     out: Dict[str, Any] = {"score_heldout": float(np.mean(js))}
     out.update(errors(vs, tv, start).as_dict("velocity"))
     out.update(errors(as_, ta, start).as_dict("acceleration"))
@@ -147,7 +231,28 @@ def time_method(method: Method, spec: ScenarioSpec, params: Dict[str, float], se
     """Median wall time of the runner's call on the run of ``seed``, per sample [ns].
 
     One untimed warm-up call; then up to ``repeats`` timed calls (at least
-    three, fewer only past ``max_seconds``), each on a freshly built runner."""
+    three, fewer only past ``max_seconds``), each on a freshly built runner.
+
+    Parameters
+    ----------
+    method : Method
+        The method.
+    spec : ScenarioSpec
+        The scenario.
+    params : dict of str to float
+        The method's parameters.
+    seed : int
+        Seed of the timed run.
+    repeats : int, optional
+        Most timed calls.
+    max_seconds : float, optional
+        Time past which no more than three calls are made [s].
+
+    Returns
+    -------
+    float
+        Median time per sample [ns].
+    """
     sig = generate(spec, seed)
     y = np.ascontiguousarray(sig.y, dtype=np.float64)
     times: List[float] = []
@@ -206,7 +311,24 @@ class _Progress:
 
 
 def compare(out_dir: Path, settings: Settings, command: str = "", progress: Optional[bool] = True) -> Dict[str, Any]:
-    """Run everything; write report.md, results.csv, figures and their CSV into ``out_dir``."""
+    """Run everything; write report.md, results.csv, figures and their CSV into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path
+        Output folder (created if missing).
+    settings : Settings
+        What to run.
+    command : str, optional
+        The command line, quoted in the report.
+    progress : bool or None, optional
+        Progress display: a bar on a terminal (``True``), lines on stderr, or none (``None``).
+
+    Returns
+    -------
+    dict of str to object
+        ``rows`` (the results rows) and ``meta`` (settings, methods, versions, times).
+    """
     from .report import write_all
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -34,20 +34,37 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, Dict, List, Mapping, Tuple
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Callable, Dict, FrozenSet, List, Mapping, Tuple
 
 import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from ..config import Config
 
 __all__ = ["Param", "Method", "Registry", "registry", "get_method", "PEER_PACKAGES"]
 
-Runner = Callable[[np.ndarray], Tuple[np.ndarray, np.ndarray]]
+Runner = Callable[[NDArray[np.float64]], Tuple[NDArray[np.float64], NDArray[np.float64]]]
 #: Peer packages installed by ``make compare`` into .venv.
 PEER_PACKAGES = ("pynumdiff", "derivative")
 
 
 @dataclass(frozen=True)
 class Param:
-    """One tuned parameter: bounds, log10 or linear search, integer or real."""
+    """One tuned parameter: bounds, log10 or linear search, integer or real.
+
+    Attributes
+    ----------
+    name : str
+        Name of the parameter (a key of the method's parameters).
+    low, high : float
+        Bounds.
+    log : bool, optional
+        Search in log10 (the bounds must then be positive).
+    integer : bool, optional
+        Round to an integer.
+    """
 
     name: str
     low: float
@@ -56,13 +73,47 @@ class Param:
     integer: bool = False
 
     def clip(self, value: float) -> float:
+        """``value`` clipped to the bounds (and rounded if integer).
+
+        Parameters
+        ----------
+        value : float
+            A value of the parameter.
+
+        Returns
+        -------
+        float
+            The clipped value.
+        """
         v = min(max(float(value), self.low), self.high)
         return float(int(round(v))) if self.integer else v
 
 
 @dataclass
 class Method:
-    """An adapter: see the module docstring."""
+    """An adapter: see the module docstring.
+
+    Attributes
+    ----------
+    name : str
+        Name of the method in the tables.
+    family : str
+        ``sidiff``, ``reference``, ``baseline``, ``pynumdiff`` or ``derivative``.
+    causal : bool
+        The estimate after sample k uses samples 0 … k only.
+    library : str
+        The implementing library and its version.
+    space : callable
+        ``space(h)``: the tuned parameters for sampling period h (empty: not tuned).
+    default : callable
+        ``default(h)``: the default parameters for sampling period h.
+    factory : callable
+        ``factory(h, params)``: builds the runner ``y -> (velocity, acceleration)``.
+    note : str, optional
+        One line for the report.
+    timed : str, optional
+        What ``ns/sample`` measures.
+    """
 
     name: str
     family: str
@@ -75,25 +126,79 @@ class Method:
     timed: str = "Python call"
 
     def params_space(self, h: float) -> Tuple[Param, ...]:
+        """The tuned parameters for sampling period ``h``.
+
+        Parameters
+        ----------
+        h : float
+            Sampling period [s].
+
+        Returns
+        -------
+        tuple of Param
+            The parameter space (empty: not tuned).
+        """
         return tuple(self.space(h))
 
     def defaults(self, h: float) -> Dict[str, float]:
+        """The default parameters for sampling period ``h``, clipped to the bounds.
+
+        Parameters
+        ----------
+        h : float
+            Sampling period [s].
+
+        Returns
+        -------
+        dict of str to float
+            Parameter name to value.
+        """
         space = {p.name: p for p in self.params_space(h)}
         d = dict(self.default(h))
         return {k: (space[k].clip(v) if k in space else v) for k, v in d.items()}
 
     @property
     def tunable(self) -> bool:
+        """Whether the method has parameters to tune (at h = 0.2 s)."""
         return bool(self.params_space(0.2))
 
     def make(self, h: float, params: Mapping[str, float]) -> Runner:
-        """Build the method for sampling period h (not timed); returns the runner."""
+        """Build the method for sampling period h (not timed); returns the runner.
+
+        Parameters
+        ----------
+        h : float
+            Sampling period [s].
+        params : mapping of str to float
+            Parameters; the missing ones take their default.
+
+        Returns
+        -------
+        callable
+            The runner ``y -> (velocity, acceleration)``.
+        """
         full = self.defaults(h)
         full.update(params)
         return self.factory(h, full)
 
-    def run(self, y: np.ndarray, h: float, params: Mapping[str, float]) -> Tuple[np.ndarray, np.ndarray]:
-        """(velocity, acceleration) for the samples y, aligned on t_{k+1}."""
+    def run(self, y: NDArray[np.float64], h: float,
+            params: Mapping[str, float]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(velocity, acceleration) for the samples y, aligned on t_{k+1}.
+
+        Parameters
+        ----------
+        y : numpy.ndarray of float64
+            The position samples [m].
+        h : float
+            Sampling period [s].
+        params : mapping of str to float
+            Parameters; the missing ones take their default.
+
+        Returns
+        -------
+        tuple of numpy.ndarray of float64
+            Velocity and acceleration estimates, one per sample.
+        """
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             v, a = self.make(h, params)(np.ascontiguousarray(y, dtype=np.float64))
@@ -102,14 +207,45 @@ class Method:
 
 @dataclass
 class Registry:
+    """The available methods, and what was left out.
+
+    Attributes
+    ----------
+    methods : list of Method
+        The methods, in the order of the tables.
+    notes : list of str, optional
+        One line per package left out.
+    versions : dict of str to str, optional
+        Version of every optional package used.
+    """
+
     methods: List[Method]
     notes: List[str] = field(default_factory=list)      # one line per package left out
     versions: Dict[str, str] = field(default_factory=dict)
 
     def names(self) -> List[str]:
+        """The names of the methods.
+
+        Returns
+        -------
+        list of str
+            Names, in the order of :attr:`methods`.
+        """
         return [m.name for m in self.methods]
 
     def get(self, name: str) -> Method:
+        """The method called ``name`` (``KeyError`` if absent).
+
+        Parameters
+        ----------
+        name : str
+            Name of the method.
+
+        Returns
+        -------
+        Method
+            The method.
+        """
         for m in self.methods:
             if m.name == name:
                 return m
@@ -138,7 +274,7 @@ def _sidiff_space(adaptive: bool) -> Callable[[float], Tuple[Param, ...]]:
     return space
 
 
-def _sidiff_config(h: float, params: Mapping[str, float], adaptive: bool):
+def _sidiff_config(h: float, params: Mapping[str, float], adaptive: bool) -> Config:
     from ..config import preset
     cfg = preset("paper-adaptive" if adaptive else "paper-constant")
     cfg.h = float(h)
@@ -176,7 +312,7 @@ def _sidiff_factory(adaptive: bool) -> Callable[[float, Dict[str, float]], Runne
         from ..cascade import Cascade
         cascade = Cascade(_sidiff_config(h, params, adaptive))
 
-        def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
             tr = cascade.process(y)
             return tr.velocity, tr.acceleration
         return run
@@ -208,7 +344,7 @@ def _sidiff_methods() -> List[Method]:
 # ---------------------------------------------------------------------------
 
 def _naive_factory(h: float, params: Dict[str, float]) -> Runner:
-    def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
         v = np.empty_like(y)
         v[0] = 0.0
         v[1:] = np.diff(y) / h
@@ -249,11 +385,11 @@ def _baseline_methods(notes: List[str], versions: Dict[str, str]) -> List[Method
     return [_baseline_method(bl, name, integers) for name in bl.METHODS]
 
 
-def _baseline_method(bl, name: str, integers: frozenset) -> Method:
+def _baseline_method(bl: ModuleType, name: str, integers: FrozenSet[str]) -> Method:
     def default(h: float) -> Dict[str, float]:
         return dict(bl.default_config(name, h).params)
 
-    def int_keys(h: float) -> frozenset:
+    def int_keys(h: float) -> FrozenSet[str]:
         if integers:
             return integers
         return frozenset(k for k, v in default(h).items() if isinstance(v, (int, np.integer)) and not isinstance(v, bool))
@@ -268,7 +404,7 @@ def _baseline_method(bl, name: str, integers: frozenset) -> Method:
         typed = {k: (int(round(v)) if k in ints else float(v)) for k, v in params.items()}
         obj = bl.make(bl.BaselineConfig(name, h, typed), backend="cpp")
 
-        def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
             tr = obj.process(y)
             return tr.velocity, tr.acceleration
         return run
@@ -282,7 +418,7 @@ def _baseline_method(bl, name: str, integers: frozenset) -> Method:
 # Peer libraries: pynumdiff and derivative
 # ---------------------------------------------------------------------------
 
-def _to_next(d: np.ndarray) -> np.ndarray:
+def _to_next(d: NDArray[np.float64]) -> NDArray[np.float64]:
     """An offline estimate at t_k, k = 0 … n−1, moved to t_{k+1} (the last one extrapolated linearly)."""
     d = np.asarray(d, dtype=np.float64).reshape(-1)
     out = np.empty_like(d)
@@ -295,7 +431,8 @@ def _pass_key(params: Dict[str, float], key: str, which: int) -> float:
     return params[key if which == 1 else f"{key}2"]
 
 
-def _ca_model(h: float, log_qr: float):
+def _ca_model(h: float, log_qr: float) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                                NDArray[np.float64], NDArray[np.float64]]:
     """Constant-acceleration model, discretised as pynumdiff.rtsdiff(order=2) does."""
     from scipy.linalg import expm
     order = 2
@@ -329,9 +466,10 @@ def _pynumdiff_methods(notes: List[str], versions: Dict[str, str]) -> List[Metho
     twice_note = "offline; acceleration = the same method applied to its velocity"
 
     # fn(x, h, params, pass) -> first derivative of x at the sample times; pass 2 differentiates the velocity.
-    def bind(fn):
+    def bind(fn: Callable[[NDArray[np.float64], float, Dict[str, float], int], Any]
+             ) -> Callable[[float, Dict[str, float]], Runner]:
         def factory(h: float, params: Dict[str, float]) -> Runner:
-            def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
                 v = np.asarray(fn(y, h, params, 1), dtype=np.float64)
                 a = np.asarray(fn(v, h, params, 2), dtype=np.float64)
                 return _to_next(v), _to_next(a)
@@ -377,7 +515,7 @@ def _pynumdiff_methods(notes: List[str], versions: Dict[str, str]) -> List[Metho
         def rts(h: float, params: Dict[str, float]) -> Runner:
             A, Q, C, R, P0 = _ca_model(h, float(params["log_qr"]))
 
-            def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
                 x0 = np.array([y[0], 0.0, 0.0])
                 pre, post, P_pre, P_post = pynumdiff.kalman_filter(y, x0, P0, A, Q, C, R)
                 xs = pynumdiff.rts_smooth(A, pre, post, P_pre, P_post, compute_P_smooth=False)
@@ -387,7 +525,7 @@ def _pynumdiff_methods(notes: List[str], versions: Dict[str, str]) -> List[Metho
         def kf(h: float, params: Dict[str, float]) -> Runner:
             A, Q, C, R, P0 = _ca_model(h, float(params["log_qr"]))
 
-            def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
                 x0 = np.array([y[0], 0.0, 0.0])
                 post = pynumdiff.kalman_filter(y, x0, P0, A, Q, C, R, save_P=False)
                 pred = post @ A.T                     # x̂_{k+1|k}: the estimate for t_{k+1}
@@ -431,11 +569,11 @@ def _derivative_methods(notes: List[str], versions: Dict[str, str]) -> List[Meth
     lib = f"derivative {version}"
     twice_note = "offline; acceleration = the same method applied to its velocity"
 
-    def bind(make_kind):
+    def bind(make_kind: Callable[[Dict[str, float], int], Any]) -> Callable[[float, Dict[str, float]], Runner]:
         def factory(h: float, params: Dict[str, float]) -> Runner:
             first, second = make_kind(params, 1), make_kind(params, 2)
 
-            def run(y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
                 t = np.arange(y.shape[0]) * h
                 v = np.asarray(first.d(y, t), dtype=np.float64)
                 a = np.asarray(second.d(v, t), dtype=np.float64)
@@ -478,7 +616,20 @@ def _derivative_methods(notes: List[str], versions: Dict[str, str]) -> List[Meth
 # ---------------------------------------------------------------------------
 
 def registry(peers: bool = True, baselines: bool = True) -> Registry:
-    """Every available method, and one note per package left out."""
+    """Every available method, and one note per package left out.
+
+    Parameters
+    ----------
+    peers : bool, optional
+        Include the peer packages (pynumdiff, derivative) when installed.
+    baselines : bool, optional
+        Include the baselines of ``sidiff.baselines``.
+
+    Returns
+    -------
+    Registry
+        The methods, notes and versions.
+    """
     notes: List[str] = []
     versions: Dict[str, str] = {}
     methods = _sidiff_methods() + [_naive_method()]
@@ -498,5 +649,20 @@ def _cached(peers: bool, baselines: bool) -> Registry:
 
 
 def get_method(name: str, peers: bool = True, baselines: bool = True) -> Method:
-    """The method called ``name`` (registry built once per process)."""
+    """The method called ``name`` (registry built once per process).
+
+    Parameters
+    ----------
+    name : str
+        Name of the method.
+    peers : bool, optional
+        Include the peer packages in the registry.
+    baselines : bool, optional
+        Include the baselines of ``sidiff.baselines`` in the registry.
+
+    Returns
+    -------
+    Method
+        The method (``KeyError`` if not available).
+    """
     return _cached(peers, baselines).get(name)

@@ -7,7 +7,7 @@ import csv
 import json
 import math
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -64,6 +64,17 @@ def _params(p: Optional[Dict[str, float]]) -> str:
 
 
 def write_all(out_dir: Path, rows: List[Dict[str, Any]], meta: Dict[str, Any]) -> None:
+    """Write results.csv, results.json, the figures and their CSV, and report.md into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path
+        Output folder (created if missing).
+    rows : list of dict
+        The results rows, one per method and scenario.
+    meta : dict of str to object
+        Settings, scenarios, methods, versions and times of the run.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     _write_results_csv(out_dir / "results.csv", rows)
@@ -74,7 +85,13 @@ def write_all(out_dir: Path, rows: List[Dict[str, Any]], meta: Dict[str, Any]) -
 
 
 def rewrite(out_dir: Path) -> None:
-    """Write report.md, the figures and the CSV again from ``out_dir/results.json``."""
+    """Write report.md, the figures and the CSV again from ``out_dir/results.json``.
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path
+        Output folder of an earlier run (``ValueError`` if its results.json cannot be read).
+    """
     out_dir = Path(out_dir)
     try:
         data = json.loads((out_dir / "results.json").read_text(encoding="utf-8"))
@@ -104,6 +121,18 @@ def _write_results_csv(path: Path, rows: Sequence[Dict[str, Any]]) -> None:
 
 
 def read_results(path: Path) -> List[Dict[str, str]]:
+    """The rows of a results.csv.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The CSV file.
+
+    Returns
+    -------
+    list of dict of str to str
+        One dictionary per row, column name to text.
+    """
     with open(path, encoding="utf-8", newline="") as fh:
         return list(csv.DictReader(fh))
 
@@ -141,7 +170,18 @@ def _median(values: Iterable[float]) -> float:
 
 
 def cost_table(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
-    """Per method: median ns/sample and median held-out J over its scenarios."""
+    """Per method: median ns/sample and median held-out J over its scenarios.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The results rows.
+
+    Returns
+    -------
+    list of dict
+        One row per method: medians and counts of ok, failed and skipped scenarios.
+    """
     out = []
     for name, rs in _by_method(rows).items():
         ok = [r for r in rs if r["status"] == "ok"]
@@ -154,7 +194,20 @@ def cost_table(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
 
 
 def speed_ratios(rows: Sequence[Dict[str, Any]], reference: str) -> List[Dict[str, Any]]:
-    """ns/sample of every method over the reference's, scenario by scenario (median of the ratios)."""
+    """ns/sample of every method over the reference's, scenario by scenario (median of the ratios).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The results rows.
+    reference : str
+        Name of the reference method.
+
+    Returns
+    -------
+    list of dict
+        One row per other method: median ns/sample, median ratio, scenarios compared.
+    """
     ref = {r["scenario"]: r.get("ns_per_sample", math.nan) for r in rows
            if r["method"] == reference and r["status"] == "ok"}
     out = []
@@ -264,9 +317,9 @@ def _figures(out_dir: Path, rows: Sequence[Dict[str, Any]]) -> List[str]:
 # report.md
 # ---------------------------------------------------------------------------
 
-def _best(rows: Sequence[Dict[str, Any]], pred) -> Optional[Dict[str, Any]]:
+def _best(rows: Sequence[Dict[str, Any]], pred: Callable[[Dict[str, Any]], Any]) -> Optional[Dict[str, Any]]:
     cand = [r for r in rows if pred(r) and r["status"] == "ok" and math.isfinite(r.get("score_heldout", math.nan))]
-    return min(cand, key=lambda r: r["score_heldout"]) if cand else None
+    return min(cand, key=lambda r: float(r["score_heldout"])) if cand else None
 
 
 def _metric_row(r: Dict[str, Any], with_params: bool = True) -> str:
@@ -293,6 +346,22 @@ METRIC_HEADER = ("| method | causal | tuned parameters | evals | RMS v [m/s] | R
 
 
 def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figures: Sequence[str]) -> str:
+    """The text of report.md.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The results rows.
+    meta : dict of str to object
+        Settings, scenarios, methods, versions and times of the run.
+    figures : sequence of str
+        File names of the figures written.
+
+    Returns
+    -------
+    str
+        The markdown report.
+    """
     st = meta["settings"]
     bud = st["budget"]
     sec = meta["seconds"]

@@ -30,9 +30,10 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 from functools import lru_cache
-from typing import Dict, List, Tuple
+from typing import Dict, List, Tuple, TypedDict
 
 import numpy as np
+from numpy.typing import NDArray
 
 __all__ = ["FAMILIES", "ScenarioSpec", "Signal", "generate", "grid"]
 
@@ -45,12 +46,37 @@ BENCH_QUANTISATION_M = 1e-5
 
 _SINES = ((0.04, 0.024), (0.01, 0.1), (0.002, 0.4))   # (amplitude m, frequency Hz)
 _CHIRP = (0.01, 0.02, 0.5)                              # amplitude m, f0 Hz, f1 Hz
-_MOVES = {"accel_m_s2": 5e-3, "vmax_m_s": 1e-2, "distance_m": (0.01, 0.05), "dwell_s": (0.5, 3.0)}
+
+
+class _MovesSettings(TypedDict):
+    accel_m_s2: float
+    vmax_m_s: float
+    distance_m: Tuple[float, float]
+    dwell_s: Tuple[float, float]
+
+
+_MOVES: _MovesSettings = {"accel_m_s2": 5e-3, "vmax_m_s": 1e-2, "distance_m": (0.01, 0.05), "dwell_s": (0.5, 3.0)}
 
 
 @dataclass(frozen=True)
 class ScenarioSpec:
-    """One cell of the grid. ``steady_from_s``: start of the metrics window."""
+    """One cell of the grid. ``steady_from_s``: start of the metrics window.
+
+    Attributes
+    ----------
+    family : str
+        Signal family, one of :data:`FAMILIES`.
+    noise_std_m : float
+        Standard deviation of the position noise [m].
+    h_s : float
+        Sampling period [s].
+    duration_s : float
+        Length of a run [s].
+    steady_from_s : float
+        Start of the metrics window [s].
+    quantisation_m : float, optional
+        Quantisation step of the bench's sensor [m] (0: none).
+    """
 
     family: str
     noise_std_m: float
@@ -61,31 +87,59 @@ class ScenarioSpec:
 
     @property
     def name(self) -> str:
+        """Unique name of the scenario: ``<family>_h<h>_noise<noise>``."""
         return f"{self.family}_h{self.h_s:g}_noise{self.noise_std_m:g}"
 
     @property
     def label(self) -> str:
+        """Human-readable description of the scenario, for the report."""
         q = f", q = {self.quantisation_m:g} m" if self.quantisation_m > 0 else ""
         return f"{self.family}, h = {self.h_s:g} s, σ = {self.noise_std_m:g} m{q}, {self.duration_s:g} s"
 
     def to_dict(self) -> Dict[str, float]:
+        """The fields as a dictionary.
+
+        Returns
+        -------
+        dict of str to float
+            Field name to value.
+        """
         return asdict(self)
 
 
 @dataclass
 class Signal:
-    """Samples and truth of one run (see the module docstring for the times)."""
+    """Samples and truth of one run (see the module docstring for the times).
+
+    Attributes
+    ----------
+    spec : ScenarioSpec
+        The scenario of the run.
+    seed : int
+        The seed that drew the run.
+    t : numpy.ndarray of float64
+        The times t_{k+1} of the truth [s].
+    y : numpy.ndarray of float64
+        The measurements at t_k [m].
+    velocity : numpy.ndarray of float64
+        True velocity at t_{k+1} [m/s].
+    acceleration : numpy.ndarray of float64
+        True acceleration at t_{k+1} [m/s²].
+    start : int
+        First index of the metrics window.
+    """
 
     spec: ScenarioSpec
     seed: int
-    t: np.ndarray             # t_{k+1}
-    y: np.ndarray             # measurement at t_k
-    velocity: np.ndarray      # truth at t_{k+1}
-    acceleration: np.ndarray  # truth at t_{k+1}
+    t: NDArray[np.float64]             # t_{k+1}
+    y: NDArray[np.float64]             # measurement at t_k
+    velocity: NDArray[np.float64]      # truth at t_{k+1}
+    acceleration: NDArray[np.float64]  # truth at t_{k+1}
     start: int                # first index of the metrics window
 
     @property
     def h(self) -> float:
+        """Sampling period [s] (the spec's ``h_s``)."""
         return self.spec.h_s
 
     def __len__(self) -> int:
@@ -97,7 +151,20 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
 
     Synthetic runs last min(200 s, max_samples·h); the bench runs 200 s at
     h = 0.2 s and 40 s at 0.02 s (2000 samples). The metrics window starts after the first
-    10 % of a synthetic run and at 20 s on the bench (the paper's)."""
+    10 % of a synthetic run and at 20 s on the bench (the paper's).
+
+    Parameters
+    ----------
+    quick : bool, optional
+        The reduced grid of ``--quick`` (4 scenarios at h = 0.2 s) instead of the full one.
+    max_samples : int, optional
+        Longest synthetic run, in samples.
+
+    Returns
+    -------
+    list of ScenarioSpec
+        The scenarios, bench first.
+    """
     if quick:
         return [_bench(2e-6, 0.2), _bench(1e-4, 0.2),
                 _synthetic("sines", 1e-5, 0.2, max_samples), _synthetic("sines", 1e-4, 0.2, max_samples)]
@@ -116,7 +183,20 @@ def _synthetic(family: str, noise: float, h: float, max_samples: int) -> Scenari
 
 
 def generate(spec: ScenarioSpec, seed: int) -> Signal:
-    """The run of ``spec`` for ``seed`` (cached: identical arrays per call, do not modify)."""
+    """The run of ``spec`` for ``seed`` (cached: identical arrays per call, do not modify).
+
+    Parameters
+    ----------
+    spec : ScenarioSpec
+        The scenario.
+    seed : int
+        Seed of the noise and of the random shape of the signal.
+
+    Returns
+    -------
+    Signal
+        The samples and the truth.
+    """
     return _generate(spec, int(seed))
 
 
@@ -133,12 +213,14 @@ def _generate(spec: ScenarioSpec, seed: int) -> Signal:
     x, _, _ = _exact(spec.family, tk, spec.duration_s, rng)
     rng = np.random.default_rng([seed, 0])
     _, v, a = _exact(spec.family, tk + h, spec.duration_s, rng)
-    noise = np.random.default_rng([seed, 1]).normal(0.0, spec.noise_std_m, n) if spec.noise_std_m > 0 else 0.0
+    noise: NDArray[np.float64] | float = (np.random.default_rng([seed, 1]).normal(0.0, spec.noise_std_m, n)
+                                          if spec.noise_std_m > 0 else 0.0)
     start = int(np.searchsorted(tk + h, spec.steady_from_s - 1e-9 * h))
     return Signal(spec, seed, tk + h, x + noise, v, a, start)
 
 
-def _exact(family: str, t: np.ndarray, duration: float, rng: np.random.Generator) -> Tuple[np.ndarray, ...]:
+def _exact(family: str, t: NDArray[np.float64], duration: float,
+           rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
     """Position, velocity, acceleration at times t (the rng draws the shape)."""
     if family == "sines":
         x = np.zeros_like(t)
@@ -162,7 +244,8 @@ def _exact(family: str, t: np.ndarray, duration: float, rng: np.random.Generator
     return _moves(t, duration, rng)
 
 
-def _moves(t: np.ndarray, duration: float, rng: np.random.Generator) -> Tuple[np.ndarray, ...]:
+def _moves(t: NDArray[np.float64], duration: float,
+           rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
     """Trapezoidal point-to-point moves: segments of constant acceleration."""
     A, vmax = _MOVES["accel_m_s2"], _MOVES["vmax_m_s"]
     starts, accels = [0.0], [0.0]

@@ -24,9 +24,11 @@ import time
 import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Dict, List, Sequence, Tuple
+from types import FrameType
+from typing import Dict, Iterator, List, NoReturn, Optional, Sequence, Tuple, Union
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .methods import Method, Param
 from .scenarios import Signal
@@ -41,7 +43,20 @@ PREFIX = 256
 
 @dataclass(frozen=True)
 class Budget:
-    """The same for every method: ``evaluations`` = population × generations."""
+    """The same for every method: ``evaluations`` = population × generations.
+
+    Attributes
+    ----------
+    population : int
+        Members of differential evolution's population.
+    generations : int
+        Generations, the initial population included.
+    seed : int
+        Seed of the optimiser and of the initial Latin hypercube.
+    max_seconds : float
+        Time limit per tuning [s]: a method whose estimated tuning time exceeds
+        it is skipped, and a tuning stops when it is spent.
+    """
 
     population: int = 10
     generations: int = 10
@@ -50,11 +65,34 @@ class Budget:
 
     @property
     def evaluations(self) -> int:
+        """Most evaluations of a tuning: population × generations."""
         return self.population * self.generations
 
 
 @dataclass
 class TuneResult:
+    """Outcome of :func:`tune`.
+
+    Attributes
+    ----------
+    params : dict of str to float
+        The best parameters found (the defaults if not tuned, skipped or failed).
+    score_train : float
+        J of ``params`` on the training runs (NaN if skipped or failed).
+    evaluations : int
+        Evaluations spent.
+    seconds : float
+        Wall time of the tuning [s].
+    probe_seconds : float
+        Time of one evaluation of the defaults [s] (at least, when skipped on the prefix probe).
+    status : str, optional
+        ``ok``, ``failed`` or ``skipped``.
+    reason : str, optional
+        Why it failed or was skipped ('' if ok).
+    notes : list of str, optional
+        Remarks for the report (tuning cut short, interrupted evaluations, ...).
+    """
+
     params: Dict[str, float]
     score_train: float
     evaluations: int
@@ -65,20 +103,75 @@ class TuneResult:
     notes: List[str] = field(default_factory=list)
 
 
-def encode(space: Sequence[Param], params: Dict[str, float]) -> np.ndarray:
+def encode(space: Sequence[Param], params: Dict[str, float]) -> NDArray[np.float64]:
+    """Parameters to the optimiser's coordinates (log10 where marked, clipped to the bounds).
+
+    Parameters
+    ----------
+    space : sequence of Param
+        The parameter space.
+    params : dict of str to float
+        A value for every parameter of ``space``.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        One coordinate per parameter, in the order of ``space``.
+    """
     return np.array([math.log10(p.clip(params[p.name])) if p.log else p.clip(params[p.name]) for p in space])
 
 
-def decode(space: Sequence[Param], x: Sequence[float]) -> Dict[str, float]:
+def decode(space: Sequence[Param], x: Union[Sequence[float], NDArray[np.float64]]) -> Dict[str, float]:
+    """The optimiser's coordinates back to parameters (clipped, integers rounded).
+
+    Parameters
+    ----------
+    space : sequence of Param
+        The parameter space.
+    x : sequence of float or numpy.ndarray of float64
+        One coordinate per parameter, in the order of ``space``.
+
+    Returns
+    -------
+    dict of str to float
+        Parameter name to value.
+    """
     return {p.name: p.clip(10.0 ** v if p.log else v) for p, v in zip(space, x)}
 
 
 def bounds(space: Sequence[Param]) -> List[Tuple[float, float]]:
+    """Bounds of the optimiser's coordinates (log10 where marked).
+
+    Parameters
+    ----------
+    space : sequence of Param
+        The parameter space.
+
+    Returns
+    -------
+    list of (float, float)
+        (low, high) per parameter, in the order of ``space``.
+    """
     return [(math.log10(p.low), math.log10(p.high)) if p.log else (p.low, p.high) for p in space]
 
 
 def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
-    """J of one run (raises on a failure of the method)."""
+    """J of one run (raises on a failure of the method).
+
+    Parameters
+    ----------
+    method : Method
+        The method.
+    sig : Signal
+        The run.
+    params : dict of str to float
+        The method's parameters (missing ones take their default).
+
+    Returns
+    -------
+    float
+        J = SSE_v/var(v) + SSE_a/var(a) over the metrics window.
+    """
     v, a = method.run(sig.y, sig.h, params)
     w = slice(sig.start, None)
     ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
@@ -95,14 +188,14 @@ class _OutOfTime(Exception):
 
 
 @contextmanager
-def _time_limit(seconds: float):
+def _time_limit(seconds: float) -> Iterator[None]:
     """Raise :class:`EvaluationTimeout` in the block after ``seconds`` (main thread, POSIX; else no limit)."""
     if not (seconds and math.isfinite(seconds) and hasattr(signal, "setitimer")
             and threading.current_thread() is threading.main_thread()):
         yield
         return
 
-    def handler(signum, frame):
+    def handler(signum: int, frame: Optional[FrameType]) -> NoReturn:
         raise EvaluationTimeout(f"over {seconds:.2g} s")
 
     old = signal.signal(signal.SIGALRM, handler)
@@ -124,7 +217,22 @@ def _safe(method: Method, runs: Sequence[Signal], params: Dict[str, float], limi
 
 
 def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
-    """Tune ``method`` on the training runs (all of the same h)."""
+    """Tune ``method`` on the training runs (all of the same h).
+
+    Parameters
+    ----------
+    method : Method
+        The method.
+    runs : sequence of Signal
+        The training runs, all of the same sampling period.
+    budget : Budget
+        Population, generations, seed and time limit.
+
+    Returns
+    -------
+    TuneResult
+        The best parameters and how the tuning went.
+    """
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
 
@@ -179,11 +287,12 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     count = [0]
     timeouts = [0]
     succeeded = [0]
-    best = [math.inf, None]
+    best_score = [math.inf]
+    best_params: List[Optional[Dict[str, float]]] = [None]
     # An evaluation may take 10 times the default's, and at least its share of the time (× 3).
     limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / budget.evaluations)
 
-    def objective(x: np.ndarray) -> float:
+    def objective(x: NDArray[np.float64]) -> float:
         if time.perf_counter() - t0 > budget.max_seconds:
             raise _OutOfTime()
         count[0] += 1
@@ -194,8 +303,8 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
             succeeded[0] += 1
         elif time.perf_counter() - t1 >= limit_s:
             timeouts[0] += 1
-        if j < best[0]:
-            best[0], best[1] = j, dict(p)
+        if j < best_score[0]:
+            best_score[0], best_params[0] = j, dict(p)
         return j
 
     lo_hi = bounds(space)
@@ -211,7 +320,7 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
                                    seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate")
         except _OutOfTime:
             out_of_time = True
-    res = TuneResult(best[1] if best[1] is not None else default, best[0], count[0],
+    res = TuneResult(best_params[0] if best_params[0] is not None else default, best_score[0], count[0],
                      time.perf_counter() - t0, probe)
     if out_of_time:
         res.notes.append(f"tuning stopped at {count[0]} of {budget.evaluations} evaluations: "

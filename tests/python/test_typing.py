@@ -1,0 +1,209 @@
+"""Typed Python: ``mypy --strict`` passes on the package (with the stubs of the
+C++ module, ``python/sidiff/_core.pyi``), and every public name has a
+numpydoc docstring (the comparison lab, ``python/sidiff/lab/``, included).
+"""
+
+import dataclasses
+import importlib
+import inspect
+import pkgutil
+import re
+import subprocess
+from pathlib import Path
+from types import ModuleType
+from typing import Any, Iterator, List, Set, Tuple
+
+import pytest
+
+import sidiff
+
+ROOT = Path(__file__).resolve().parents[2]
+PACKAGE = ROOT / "python" / "sidiff"
+PYTHON = "/usr/bin/python3"  # Debian's interpreter, which has Debian's mypy
+
+#: Modules whose public names must have numpydoc docstrings (with their submodules).
+PUBLIC_MODULES = ("sidiff.config", "sidiff.trace", "sidiff.cascade", "sidiff.bank", "sidiff.reference",
+                  "sidiff.plant", "sidiff.experiments", "sidiff.baselines",
+                  "sidiff.cli", "sidiff.csvio", "sidiff.demo", "sidiff.signals", "sidiff.lab")
+#: Not checked: running on import (``__main__``).
+SKIP_MODULES = ("sidiff.__main__",)
+
+
+def _has_mypy() -> bool:
+    if not Path(PYTHON).exists():
+        return False
+    probe = subprocess.run([PYTHON, "-c", "import mypy"], capture_output=True)
+    return probe.returncode == 0
+
+
+def test_stub_files_are_in_the_package():
+    # The wheel takes python/sidiff as it is (pyproject.toml: wheel.packages),
+    # so these files are installed with the module.
+    assert (PACKAGE / "_core.pyi").is_file()
+    assert (PACKAGE / "py.typed").is_file()
+    assert (PACKAGE / "py.typed").read_text() == ""
+
+
+@pytest.fixture(scope="module")
+def mypy_run(tmp_path_factory: pytest.TempPathFactory) -> "subprocess.CompletedProcess[str]":
+    """One ``mypy --strict python/sidiff`` run, shared by the tests below."""
+    if not _has_mypy():
+        pytest.skip("mypy is not installed for /usr/bin/python3 (apt-get install python3-mypy, or `make deps`)")
+    # The settings are in pyproject.toml ([tool.mypy] strict, files, overrides);
+    # the cache goes to a temporary directory so the test leaves nothing in the tree.
+    cache = tmp_path_factory.mktemp("mypy_cache")
+    return subprocess.run([PYTHON, "-m", "mypy", "--strict", "--cache-dir", str(cache), "python/sidiff"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+
+
+def test_mypy_strict_passes(mypy_run):
+    out = mypy_run.stdout + mypy_run.stderr
+    assert mypy_run.returncode == 0, out[-6000:]
+    assert "Success" in mypy_run.stdout, out[-6000:]
+
+
+def test_mypy_strict_has_no_error_outside_the_lab(mypy_run):
+    # The lab (python/sidiff/lab/) is typed by whoever writes it; every other
+    # module must stay clean whatever the state of the lab.
+    errors = [line for line in mypy_run.stdout.splitlines() if ": error:" in line]
+    outside = [line for line in errors if not line.replace("\\", "/").startswith("python/sidiff/lab/")]
+    assert not outside, "\n".join(outside)
+    assert mypy_run.returncode in (0, 1), mypy_run.stdout[-3000:] + mypy_run.stderr[-3000:]  # 2: crash or bad usage
+
+
+# ---------------------------------------------------------------------------
+# Docstrings
+# ---------------------------------------------------------------------------
+
+def _modules() -> List[ModuleType]:
+    out: List[ModuleType] = []
+    for name in PUBLIC_MODULES:
+        mod = importlib.import_module(name)
+        out.append(mod)
+        if hasattr(mod, "__path__"):
+            for info in pkgutil.walk_packages(mod.__path__, prefix=name + "."):
+                if not info.name.startswith(SKIP_MODULES) and not info.name.split(".")[-1].startswith("_"):
+                    out.append(importlib.import_module(info.name))
+    return out
+
+
+def _unwrap(obj: Any) -> Any:
+    """The Python function of a numba dispatcher (``njit``), else ``obj``."""
+    return getattr(obj, "py_func", obj)
+
+
+def _public_names(mod: ModuleType) -> Set[str]:
+    """``__all__`` and every public function or class defined in the module."""
+    names = set(getattr(mod, "__all__", ()))
+    for name, obj in vars(mod).items():
+        obj = _unwrap(obj)
+        if not name.startswith("_") and (inspect.isfunction(obj) or inspect.isclass(obj)) \
+                and getattr(obj, "__module__", None) == mod.__name__:
+            names.add(name)
+    return names
+
+
+def _objects() -> Iterator[Tuple[str, Any]]:
+    """(qualified name, object) of every module, public name and public method."""
+    seen: Set[int] = set()
+    roots: List[Tuple[str, Any]] = [("sidiff", sidiff)]
+    roots += [(f"sidiff.{n}", getattr(sidiff, n)) for n in sidiff.__all__]
+    for mod in _modules():
+        roots.append((mod.__name__, mod))
+        roots += [(f"{mod.__name__}.{n}", _unwrap(getattr(mod, n))) for n in sorted(_public_names(mod))]
+    for qual, obj in roots:
+        if not (inspect.ismodule(obj) or inspect.isclass(obj) or inspect.isfunction(obj)):
+            continue  # constants (COLUMNS, PRESETS, ...)
+        if id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        yield qual, obj
+        if inspect.isclass(obj):
+            # its own public methods and those inherited from the package's
+            # (private) base classes
+            for base in inspect.getmro(obj):
+                if not base.__module__.startswith("sidiff."):
+                    continue
+                for name, member in vars(base).items():
+                    if name.startswith("_") and name != "__call__":
+                        continue
+                    if isinstance(member, (staticmethod, classmethod)):
+                        member = member.__func__
+                    if (inspect.isfunction(member) or isinstance(member, property)) and id(member) not in seen:
+                        seen.add(id(member))
+                        yield f"{qual}.{name}", member
+
+
+def _section(doc: str, title: str) -> str:
+    """The body of a numpydoc section (``title`` underlined with dashes), '' if absent."""
+    m = re.search(rf"^{title}\n-{{{len(title)}}}-*\n(.*?)(?=^\S[^\n]*\n-{{3,}}\n|\Z)", doc, re.M | re.S)
+    return m.group(1) if m else ""
+
+
+def _documented(section: str) -> Set[str]:
+    """Names of a Parameters/Attributes section: ``a, b : type`` lines at the left margin."""
+    names: Set[str] = set()
+    for line in section.splitlines():
+        if line and not line[0].isspace():
+            head = line.split(" : ")[0]
+            names.update(n.strip().lstrip("*") for n in head.split(","))
+    return names
+
+
+def _parameters(obj: Any) -> List[str]:
+    """Arguments besides self/cls (a class: its constructor's; a protocol has none)."""
+    if inspect.isclass(obj) and getattr(obj, "_is_protocol", False):
+        return []
+    try:
+        sig = inspect.signature(obj)
+    except (TypeError, ValueError):
+        return []
+    params = [p.name for p in sig.parameters.values()]
+    if params and params[0] in ("self", "cls") and not inspect.isclass(obj):
+        params = params[1:]
+    return params
+
+
+def _returns_value(obj: Any) -> bool:
+    if not inspect.isfunction(obj):
+        return False
+    ann = inspect.signature(obj).return_annotation
+    return ann not in (inspect.Signature.empty, None, "None") and obj.__name__ != "__init__"
+
+
+def test_every_public_name_has_a_numpydoc_docstring():
+    problems: List[str] = []
+    checked = 0
+    for qual, obj in _objects():
+        checked += 1
+        target = obj.fget if isinstance(obj, property) else obj
+        doc = inspect.getdoc(target) or ""
+        lines = doc.splitlines()
+        if not lines or not lines[0].strip():
+            problems.append(f"{qual}: no docstring summary line")
+            continue
+        if isinstance(obj, property) or inspect.ismodule(obj):
+            continue
+        params = _parameters(obj)
+        if params:
+            section = _section(doc, "Parameters")
+            if not section and inspect.isclass(obj) and dataclasses.is_dataclass(obj):
+                section = _section(doc, "Attributes")   # dataclass fields, the constructor's arguments
+            if not section:
+                problems.append(f"{qual}: takes {', '.join(params)} but has no Parameters section")
+            else:
+                missing = [p for p in params if p not in _documented(section)]
+                if missing:
+                    problems.append(f"{qual}: Parameters section does not document {', '.join(missing)}")
+        if _returns_value(obj) and not (_section(doc, "Returns") or _section(doc, "Yields")):
+            problems.append(f"{qual}: returns a value but has no Returns section")
+    assert checked > 100, checked
+    assert not problems, "\n".join(problems)
+
+
+def test_section_parser():
+    doc = "Summary.\n\nParameters\n----------\nx, y : float\n    Coordinates.\n*args : object\n\n" \
+          "Returns\n-------\nfloat\n    The sum.\n"
+    assert _documented(_section(doc, "Parameters")) == {"x", "y", "args"}
+    assert _section(doc, "Returns").startswith("float")
+    assert _section(doc, "Raises") == ""
