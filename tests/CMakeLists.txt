@@ -74,8 +74,8 @@ target_link_libraries(test_bank_no_alloc PRIVATE sidiff::sidiff)
 target_compile_options(test_bank_no_alloc PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
 add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)
 
-# Consumers: the installed package (find_package) and add_subdirectory.
-foreach(mode installed subdirectory)
+# Consumers: the installed package (find_package), add_subdirectory, FetchContent.
+foreach(mode installed subdirectory fetchcontent)
   add_test(NAME package.consumer_${mode}
     COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}

@@ -2,6 +2,7 @@
 #   MODE=installed:    install the build tree into a temporary prefix, then
 #                      configure, build and run the consumer against it.
 #   MODE=subdirectory: configure, build and run the add_subdirectory consumer.
+#   MODE=fetchcontent: the same with FetchContent.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 if(MODE STREQUAL "installed")
@@ -19,7 +20,7 @@ if(MODE STREQUAL "installed")
   set(src ${SOURCE_DIR}/tests/consumer/installed)
 else()
   set(extra -DSIDIFF_SOURCE_DIR=${SOURCE_DIR})
-  set(src ${SOURCE_DIR}/tests/consumer/subdirectory)
+  set(src ${SOURCE_DIR}/tests/consumer/${MODE})
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${src} -B ${WORK}/build ${extra} -DCMAKE_BUILD_TYPE=Release
                 RESULT_VARIABLE rc)
