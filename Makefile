@@ -95,23 +95,21 @@ bench: build
 
 # The comparison lab: sidiff, the baselines and the peer libraries pynumdiff
 # and derivative on the same data (report, CSV and figures in results/compare).
-# The peers go into .venv, which sees Debian's packages; numpy and scipy are
-# pinned to Debian's (numba and the compiled module need them), and a failed
-# pip install only leaves the peers out of the comparison.
-VENV ?= .venv
+# The peers get their own virtual environment, .venv-peers, without Debian's
+# packages (pynumdiff 0.3 needs NumPy 2 and SciPy >= 1.15), and run in their
+# own process (python/sidiff/lab/peer_worker.py) that the lab, on Debian's
+# Python, talks to through a pipe. A failed pip install only leaves the peers
+# out of the comparison.
+PEER_VENV ?= .venv-peers
 compare: build
-	@test -x $(VENV)/bin/python || $(PYTHON) -m venv --system-site-packages $(VENV) \
-	  || echo "sidiff: could not create $(VENV): comparing without the peer packages" >&2
-	@if test -x $(VENV)/bin/python; then \
-	  $(PYTHON) -c "import numpy, scipy; print('numpy==' + numpy.__version__); print('scipy==' + scipy.__version__)" \
-	    > $(VENV)/constraints.txt; \
-	  if $(VENV)/bin/pip install -q --disable-pip-version-check -c $(VENV)/constraints.txt pynumdiff derivative; then \
-	    echo "sidiff: peer packages in $(VENV): $$($(VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative')))")"; \
-	  else echo "sidiff: pip could not install pynumdiff and derivative: comparing without them" >&2; fi; \
+	@test -x $(PEER_VENV)/bin/python || $(PYTHON) -m venv $(PEER_VENV) \
+	  || echo "sidiff: could not create $(PEER_VENV): comparing without the peer packages" >&2
+	@if test -x $(PEER_VENV)/bin/python; then \
+	  if $(PEER_VENV)/bin/python -m pip install -q --disable-pip-version-check --upgrade pynumdiff derivative; then \
+	    echo "sidiff: peer packages in $(PEER_VENV): $$($(PEER_VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative', 'numpy', 'scipy')))")"; \
+	  else echo "sidiff: pip could not install pynumdiff and derivative into $(PEER_VENV): comparing without them" >&2; fi; \
 	fi
-	@py=$(PYTHON); test -x $(VENV)/bin/python && py=$(VENV)/bin/python; \
-	  echo "PYTHONPATH=python $$py -m sidiff compare --out results/compare"; \
-	  PYTHONPATH=python $$py -m sidiff compare --out results/compare
+	PYTHONPATH=python $(PYTHON) -m sidiff compare --out results/compare --peer-python $(PEER_VENV)/bin/python
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

@@ -1,6 +1,8 @@
 """``python3 -m sidiff compare``: registered by sidiff.cli through add_parser().
 
-    python3 -m sidiff compare --out DIR [--quick] [--jobs N] [--budget P G] [--methods a,b] [--no-peers]
+    python3 -m sidiff compare --out DIR [--quick] [--jobs N] [--executor process|dask] [--budget P G]
+                              [--per-dim N] [--protocols oracle,once] [--methods a,b] [--no-peers]
+                              [--peer-python PATH]
     python3 -m sidiff compare --out DIR --report-only     # report again from DIR/results.json
 
 Writes DIR/report.md, results.csv, results.json, the figures and their CSV,
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import TypeVar
 
@@ -32,10 +35,21 @@ def add_parser(sub: "argparse._SubParsersAction[_P]") -> None:
     p.add_argument("--quick", action="store_true",
                    help="reduced grid (2 scenarios x 2 noise levels, h = 0.2 s) and a small tuning budget")
     p.add_argument("--jobs", type=int, default=2, help="worker processes for tuning, default 2")
+    p.add_argument("--executor", choices=("process", "dask"), default="process",
+                   help="process pool (default) or a dask.distributed local cluster of --jobs workers")
     p.add_argument("--budget", type=int, nargs=2, metavar=("POPULATION", "GENERATIONS"),
-                   help="tuning budget per method and scenario (default 10 10, --quick 6 4)")
+                   help="a FIXED budget of POPULATION x GENERATIONS for every method (default: scaled with the "
+                        "number of parameters, run on to convergence)")
+    p.add_argument("--per-dim", type=int, default=None,
+                   help="planned evaluations per tuned parameter of the scaled budget (default 250, --quick 30)")
+    p.add_argument("--protocols", default="oracle,once",
+                   help="comma-separated protocols: oracle (tuned per scenario), once (tuned once per h on the "
+                        "nominal scenario), default both")
+    p.add_argument("--peer-python", default=None,
+                   help="interpreter of the peers' virtual environment (default: $SIDIFF_PEER_PYTHON, else "
+                        ".venv-peers/bin/python if present)")
     p.add_argument("--max-tune-seconds", type=float, default=None,
-                   help="skip a method whose estimated tuning time exceeds this (default 15, --quick 5)")
+                   help="skip a method whose estimated tuning time exceeds this (default 30, --quick 5)")
     p.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
     p.add_argument("--methods", default=None, help="comma-separated method names (default: all available)")
     p.add_argument("--no-peers", action="store_true", help="leave out the peer packages even if installed")
@@ -60,7 +74,6 @@ def run(args: argparse.Namespace) -> int:
         The exit status (0).
     """
     from .compare import Settings, compare
-    from .tuning import Budget
 
     if args.report_only:
         from .report import rewrite
@@ -77,13 +90,18 @@ def run(args: argparse.Namespace) -> int:
         pop, gen = args.budget
         if pop < 5 or gen < 1:
             raise ValueError("--budget: POPULATION must be >= 5 and GENERATIONS >= 1")
-        budget = Budget(population=pop, generations=gen, seed=budget.seed, max_seconds=budget.max_seconds)
-    budget = Budget(population=budget.population, generations=budget.generations, seed=args.seed,
-                    max_seconds=args.max_tune_seconds if args.max_tune_seconds is not None else budget.max_seconds)
+        budget = replace(budget, population=pop, generations=gen)
+    if args.per_dim is not None:
+        if args.per_dim < 1:
+            raise ValueError("--per-dim: must be >= 1")
+        budget = replace(budget, per_dim=args.per_dim)
+    budget = replace(budget, seed=args.seed,
+                     max_seconds=args.max_tune_seconds if args.max_tune_seconds is not None else budget.max_seconds)
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip()) if args.methods else None
-    settings = Settings(quick=base.quick, budget=budget, train_seeds=base.train_seeds,
-                        heldout_seeds=base.heldout_seeds, jobs=args.jobs, peers=not args.no_peers,
-                        methods=methods, max_samples=args.max_samples, timing_repeats=base.timing_repeats)
+    protocols = tuple(x.strip() for x in args.protocols.split(",") if x.strip())
+    settings = replace(base, budget=budget, jobs=args.jobs, peers=not args.no_peers, methods=methods,
+                       max_samples=args.max_samples, protocols=protocols, executor=args.executor,
+                       peer_python=args.peer_python)
     command = "python3 -m sidiff " + " ".join(getattr(args, "argv", sys.argv[1:]))
     out = Path(args.out)
     result = compare(out, settings, command=command, progress=True)

@@ -1,12 +1,25 @@
 """The comparison: every method on every scenario, tuned the same way,
-scored on held-out seeds, timed; results and report written by
-:mod:`sidiff.lab.report`.
+scored on held-out seeds, timed, under two protocols; results and report
+written by :mod:`sidiff.lab.report`.
 
-One job = one (scenario, method): tune on the training seed(s), then score
-the tuned parameters on the held-out seeds. Jobs run in a process pool
-(``jobs`` workers). Timing runs afterwards in the main process, alone, so
-that the two cores do not disturb each other: the median of a few calls of
-the runner on the first held-out run (construction not timed).
+Protocols (:data:`PROTOCOLS`):
+
+- ``oracle``: each method is tuned on the training seeds of the very
+  scenario it is scored on (the best it can do there);
+- ``once``: each method is tuned once per sampling period h on the nominal
+  scenario (:func:`sidiff.lab.scenarios.nominal`: sines, white noise
+  σ = 1e-4 m) and scored, with those parameters unchanged, on every
+  scenario at that h: what a user who tunes once and then meets other
+  noise gets. Its tuning is the oracle tuning of the nominal scenario.
+
+One oracle job = one (scenario, method): tune on the training seeds, then
+score on the held-out seeds. Once a nominal tuning is done, one score job
+per other scenario at its h scores its parameters there. Jobs go through
+a ``concurrent.futures.Executor``: a process pool of ``jobs`` spawned
+workers (default) or a dask.distributed local cluster (``executor =
+"dask"``). Timing runs afterwards in one worker alone, so that the two
+cores do not disturb each other: the median of a few calls of the runner
+on the first held-out run (construction not timed), oracle rows only.
 """
 
 from __future__ import annotations
@@ -17,20 +30,26 @@ import os
 import platform
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Set, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .metrics import MAX_LAG, errors
 from .methods import Method, Registry, get_method, registry
-from .scenarios import ScenarioSpec, generate, grid
+from .scenarios import ScenarioSpec, generate, grid, nominal
 from .tuning import Budget, tune
 
-__all__ = ["Settings", "run_job", "time_method", "compare"]
+__all__ = ["PROTOCOLS", "EXECUTORS", "Settings", "run_job", "score_job", "time_method", "compare"]
+
+#: The two protocols of a run (see the module docstring).
+PROTOCOLS = ("oracle", "once")
+#: Executors: a local process pool, or a dask.distributed local cluster.
+EXECUTORS = ("process", "dask")
 
 #: Workers are spawned (fresh interpreters) with one BLAS/OpenMP thread each:
 #: two workers on two cores, and no BLAS threads of one job spinning against the other.
@@ -64,11 +83,22 @@ class Settings:
         Longest synthetic run, in samples.
     timing_repeats : int
         Timed calls per method and scenario.
+    protocols : tuple of str
+        Protocols to run, of :data:`PROTOCOLS` (``once`` needs the oracle tuning of the nominal scenarios).
+    executor : str
+        ``process`` (a local process pool) or ``dask`` (a dask.distributed local cluster).
+    peer_python : str or None
+        Interpreter of the peers' virtual environment (``None``: found as :mod:`sidiff.lab.peers` says).
+    scenario_list : tuple of ScenarioSpec or None
+        Run these scenarios instead of the grid (tests, special studies).
+    nominal_time_factor : float
+        The time limit per tuning is this many times longer on a nominal scenario, whose tuning serves
+        both protocols (so that a slow method gets its once-tuning where it cannot afford every oracle one).
     """
 
     quick: bool = False
     budget: Budget = field(default_factory=Budget)
-    train_seeds: Tuple[int, ...] = (0,)
+    train_seeds: Tuple[int, ...] = (0, 1, 2)
     heldout_seeds: Tuple[int, ...] = (1001, 1002)
     jobs: int = 2
     peers: bool = True
@@ -76,6 +106,11 @@ class Settings:
     methods: Optional[Tuple[str, ...]] = None     # restrict to these names
     max_samples: int = 2000
     timing_repeats: int = 5
+    protocols: Tuple[str, ...] = PROTOCOLS
+    executor: str = "process"
+    peer_python: Optional[str] = None
+    scenario_list: Optional[Tuple[ScenarioSpec, ...]] = None
+    nominal_time_factor: float = 4.0
 
     @classmethod
     def full(cls, **kw: Any) -> "Settings":
@@ -107,7 +142,8 @@ class Settings:
         Settings
             The settings.
         """
-        kw.setdefault("budget", Budget(population=6, generations=4, seed=0, max_seconds=5.0))
+        kw.setdefault("budget", Budget(per_dim=30, min_evaluations=120, extend=2.0, max_seconds=5.0))
+        kw.setdefault("train_seeds", (0,))
         kw.setdefault("heldout_seeds", (1001,))
         kw.setdefault("timing_repeats", 3)
         return cls(quick=True, **kw)
@@ -120,6 +156,8 @@ class Settings:
         list of ScenarioSpec
             The grid (:func:`sidiff.lab.scenarios.grid`).
         """
+        if self.scenario_list is not None:
+            return list(self.scenario_list)
         return grid(self.quick, self.max_samples)
 
     def to_dict(self) -> Dict[str, Any]:
@@ -131,16 +169,35 @@ class Settings:
             Field name to value.
         """
         d = asdict(self)
-        d["budget"]["evaluations"] = self.budget.evaluations
+        d["budget"]["rule"] = self.budget.describe()
         return d
+
+    def nominal(self, h: float) -> ScenarioSpec:
+        """The nominal scenario of the ``once`` protocol at sampling period ``h``.
+
+        Parameters
+        ----------
+        h : float
+            Sampling period [s].
+
+        Returns
+        -------
+        ScenarioSpec
+            :func:`sidiff.lab.scenarios.nominal` at h for this run's ``max_samples``.
+        """
+        return nominal(h, self.max_samples)
 
 
 def _reg(settings: Settings) -> Registry:
-    return registry(peers=settings.peers, baselines=settings.baselines)
+    return registry(peers=settings.peers, baselines=settings.baselines, peer_python=settings.peer_python)
+
+
+def _method(name: str, settings: Settings) -> Method:
+    return get_method(name, peers=settings.peers, baselines=settings.baselines, peer_python=settings.peer_python)
 
 
 def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]:
-    """Tune ``name`` on ``spec``'s training seeds, score it on the held-out seeds: one results row.
+    """``oracle``: tune ``name`` on ``spec``'s training seeds, score it on the held-out seeds: one results row.
 
     Parameters
     ----------
@@ -154,10 +211,10 @@ def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]
     Returns
     -------
     dict of str to object
-        The results row (column name to value).
+        The results row (column name to value), ``protocol`` = ``oracle``.
     """
-    method = get_method(name, peers=settings.peers, baselines=settings.baselines)
-    row = _row_head(spec, method, settings)
+    method = _method(name, settings)
+    row = _row_head(spec, method, settings, "oracle", spec.name)
     t0 = time.perf_counter()
     try:
         train = [generate(spec, s) for s in settings.train_seeds]
@@ -165,22 +222,65 @@ def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]
         row.update({"status": "failed", "reason": f"scenario not generated: {type(exc).__name__}: {exc}",
                     "notes": "", "params": {}, "evaluations": 0, "job_seconds": time.perf_counter() - t0})
         return row
-    res = tune(method, train, settings.budget)
+    budget = settings.budget
+    if "once" in settings.protocols and spec == settings.nominal(spec.h_s):
+        budget = replace(budget, max_seconds=budget.max_seconds * settings.nominal_time_factor)
+    res = tune(method, train, budget)
     row.update({"status": res.status, "reason": res.reason, "notes": "; ".join(res.notes),
                 "params": res.params, "score_train": res.score_train, "evaluations": res.evaluations,
-                "tune_seconds": res.seconds, "probe_seconds": res.probe_seconds})
+                "planned_evaluations": res.planned, "j25": res.j25, "j50": res.j50, "j100": res.j100,
+                "converged": res.converged, "tune_seconds": res.seconds, "probe_seconds": res.probe_seconds})
     if res.status == "ok":
         row.update(_heldout(method, spec, res.params, settings))
     row["job_seconds"] = time.perf_counter() - t0
     return row
 
 
-def _row_head(spec: ScenarioSpec, method: Method, settings: Settings) -> Dict[str, Any]:
+#: Columns a ``once`` row takes from the tuning on the nominal scenario.
+_TUNING_COLUMNS = ("params", "score_train", "evaluations", "planned_evaluations", "j25", "j50", "j100", "converged",
+                   "tune_seconds", "probe_seconds", "notes")
+
+
+def score_job(spec: ScenarioSpec, name: str, tuned: Dict[str, Any], settings: Settings) -> Dict[str, Any]:
+    """``once``: score the parameters of the nominal tuning row ``tuned``, unchanged, on ``spec``'s held-out seeds.
+
+    Parameters
+    ----------
+    spec : ScenarioSpec
+        The scenario scored (of the same h as the tuning).
+    name : str
+        Name of the method.
+    tuned : dict of str to object
+        The ``oracle`` row of the method on the nominal scenario at this h.
+    settings : Settings
+        Seeds and registry options.
+
+    Returns
+    -------
+    dict of str to object
+        The results row, ``protocol`` = ``once``, ``tuned_on`` = the nominal scenario.
+    """
+    method = _method(name, settings)
+    row = _row_head(spec, method, settings, "once", tuned["scenario"])
+    t0 = time.perf_counter()
+    row.update({k: tuned[k] for k in _TUNING_COLUMNS if k in tuned})
+    if tuned["status"] != "ok":
+        row.update({"status": tuned["status"], "reason": f"tuning on {tuned['scenario']}: {tuned.get('reason', '')}"})
+    else:
+        row.update({"status": "ok", "reason": ""})
+        row.update(_heldout(method, spec, tuned["params"], settings))
+    row["job_seconds"] = time.perf_counter() - t0
+    return row
+
+
+def _row_head(spec: ScenarioSpec, method: Method, settings: Settings, protocol: str, tuned_on: str) -> Dict[str, Any]:
     n = int(round(spec.duration_s / spec.h_s))
-    return {"method": method.name, "family": method.family, "causal": method.causal, "library": method.library,
-            "scenario": spec.name, "signal": spec.family, "noise_std_m": spec.noise_std_m,
+    return {"protocol": protocol, "tuned_on": tuned_on,
+            "method": method.name, "family": method.family, "causal": method.causal, "library": method.library,
+            "scenario": spec.name, "signal": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
             "quantisation_m": spec.quantisation_m, "h_s": spec.h_s, "duration_s": spec.duration_s,
-            "window_from_s": spec.steady_from_s, "n_samples": n, "budget": settings.budget.evaluations,
+            "window_from_s": spec.steady_from_s, "n_samples": n,
+            "budget": settings.budget.planned(len(method.params_space(spec.h_s))),
             "tuned": method.tunable, "timed": method.timed}
 
 
@@ -219,7 +319,7 @@ def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], setti
 
 
 def _time_job(spec: ScenarioSpec, name: str, params: Dict[str, float], settings: Settings) -> Tuple[float, str]:
-    method = get_method(name, peers=settings.peers, baselines=settings.baselines)
+    method = _method(name, settings)
     try:
         return time_method(method, spec, params, settings.heldout_seeds[0], settings.timing_repeats), ""
     except Exception as exc:  # it ran during scoring: should not happen
@@ -265,23 +365,44 @@ def time_method(method: Method, spec: ScenarioSpec, params: Dict[str, float], se
             t0 = time.perf_counter()
             runner(y)
             dt = time.perf_counter() - t0
-            times.append(dt)
+            # A peer runs in its own process: its runner reports the time of the call there (no pipe).
+            inner = getattr(runner, "last_seconds", None)
+            times.append(float(inner) if isinstance(inner, float) and math.isfinite(inner) else dt)
             spent += dt
     return float(np.median(times)) / y.shape[0] * 1e9
 
 
-def _jobs(settings: Settings, reg: Registry) -> List[Tuple[ScenarioSpec, str]]:
+def _names(settings: Settings, reg: Registry) -> List[str]:
     names = reg.names()
     if settings.methods:
         unknown = [m for m in settings.methods if m not in names]
         if unknown:
             raise ValueError(f"--methods: not available: {', '.join(unknown)}; available: {', '.join(names)}")
         names = [m for m in names if m in settings.methods]
-    # The peers' dense global solvers are the slow jobs: start them first, the longest runs first.
+    return names
+
+
+def _specs(settings: Settings) -> List[ScenarioSpec]:
+    """The scenarios of the run, and the nominal scenario of every h (added if the grid lacks it)."""
+    specs = settings.scenarios()
+    if "once" in settings.protocols:
+        for h in dict.fromkeys(s.h_s for s in list(specs)):
+            nom = settings.nominal(h)
+            if nom not in specs:
+                specs.append(nom)
+    return specs
+
+
+def _jobs(settings: Settings, reg: Registry) -> List[Tuple[ScenarioSpec, str]]:
+    names = _names(settings, reg)
+    # The nominal tunings first (the once-scoring waits for them), then the peers' dense global solvers
+    # (the slow jobs), the longest runs first.
     order = {"derivative": 0, "pynumdiff": 1, "baseline": 2, "sidiff": 3, "reference": 4}
     fam = {m.name: m.family for m in reg.methods}
-    jobs = [(spec, name) for spec in settings.scenarios() for name in names]
-    jobs.sort(key=lambda j: (order.get(fam[j[1]], 9), -j[0].duration_s / j[0].h_s))
+    specs = _specs(settings)
+    noms = {settings.nominal(s.h_s) for s in specs} if "once" in settings.protocols else set()
+    jobs = [(spec, name) for spec in specs for name in names]
+    jobs.sort(key=lambda j: (j[0] not in noms, order.get(fam[j[1]], 9), -j[0].duration_s / j[0].h_s))
     return jobs
 
 
@@ -289,14 +410,19 @@ class _Progress:
     """tqdm on a terminal, else a line on stderr at every tenth of the jobs (``None``: silent)."""
 
     def __init__(self, total: int, mode: Optional[bool]) -> None:
-        import sys
         self.total, self.done, self.t0, self.mode = total, 0, time.perf_counter(), mode
-        self.bar = None
-        if mode and sys.stderr.isatty():
+        self.bar: Any = None
+
+    def start(self, total: int) -> None:
+        """Begin counting ``total`` jobs."""
+        import sys
+        self.total, self.t0 = max(total, 1), time.perf_counter()
+        if self.mode and sys.stderr.isatty():
             from tqdm import tqdm
             self.bar = tqdm(total=total, desc="compare", unit="job")
 
     def update(self) -> None:
+        """One more job done."""
         import sys
         self.done += 1
         if self.bar is not None:
@@ -306,8 +432,74 @@ class _Progress:
                   file=sys.stderr, flush=True)
 
     def close(self) -> None:
+        """Close the bar."""
         if self.bar is not None:
             self.bar.close()
+
+
+@contextmanager
+def _executor(settings: Settings, workers: int) -> Iterator[Optional[Executor]]:
+    """The executor of the run (``None``: run in this process)."""
+    if settings.executor not in EXECUTORS:
+        raise ValueError(f"--executor: unknown {settings.executor!r}; allowed: {', '.join(EXECUTORS)}")
+    if settings.executor == "dask":
+        from ..experiments.tune import dask_executor
+        client, ex = dask_executor(workers)
+        try:
+            yield ex
+        finally:
+            client.close()
+            client.cluster.close()
+    elif workers <= 1:
+        yield None
+    else:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=_CTX) as pool:
+            yield pool
+
+
+def _run_all(settings: Settings, reg: Registry, pool: Optional[Executor], bar: "_Progress") -> List[Dict[str, Any]]:
+    """Oracle jobs, and the once-scoring of each nominal tuning as soon as it is done."""
+    jobs = _jobs(settings, reg)
+    specs = _specs(settings)
+    grid_specs = settings.scenarios()
+    once = "once" in settings.protocols
+    noms = {settings.nominal(s.h_s): s.h_s for s in specs} if once else {}
+    bar.start(len(jobs) + (len(grid_specs) * len(_names(settings, reg)) if once else 0))
+    rows: List[Dict[str, Any]] = []
+
+    def followers(row: Dict[str, Any]) -> List[Tuple[ScenarioSpec, str, Dict[str, Any]]]:
+        """The once-scoring jobs of a finished oracle row (none unless it is a nominal tuning)."""
+        spec = next((s for s in specs if s.name == row["scenario"]), None)
+        if spec is None or spec not in noms:
+            return []
+        return [(s, row["method"], row) for s in grid_specs if s.h_s == noms[spec]]
+
+    def finish(row: Dict[str, Any]) -> List[Tuple[ScenarioSpec, str, Dict[str, Any]]]:
+        rows.append(row)
+        bar.update()
+        return followers(row) if row["protocol"] == "oracle" else []
+
+    if pool is None:
+        for spec, name in jobs:
+            for s2, n2, tuned in finish(run_job(spec, name, settings)):
+                finish(_once_or_copy(s2, n2, tuned, settings))
+        return rows
+    pending: Set["Future[Dict[str, Any]]"] = {pool.submit(run_job, spec, name, settings) for spec, name in jobs}
+    while pending:
+        done, pending = wait(pending, return_when=FIRST_COMPLETED)
+        for fut in done:
+            for s2, n2, tuned in finish(fut.result()):
+                pending.add(pool.submit(_once_or_copy, s2, n2, tuned, settings))
+    return rows
+
+
+def _once_or_copy(spec: ScenarioSpec, name: str, tuned: Dict[str, Any], settings: Settings) -> Dict[str, Any]:
+    """The once row of ``spec``: a copy of the nominal oracle row on the nominal scenario itself, else a score job."""
+    if spec.name == tuned["scenario"]:
+        row = dict(tuned)
+        row["protocol"] = "once"
+        return row
+    return score_job(spec, name, tuned, settings)
 
 
 def compare(out_dir: Path, settings: Settings, command: str = "", progress: Optional[bool] = True) -> Dict[str, Any]:
@@ -330,42 +522,45 @@ def compare(out_dir: Path, settings: Settings, command: str = "", progress: Opti
         ``rows`` (the results rows) and ``meta`` (settings, methods, versions, times).
     """
     from .report import write_all
+    bad = [p for p in settings.protocols if p not in PROTOCOLS]
+    if bad or not settings.protocols:
+        raise ValueError(f"--protocols: unknown {', '.join(bad) or '(none)'}; allowed: {', '.join(PROTOCOLS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     reg = _reg(settings)
-    jobs = _jobs(settings, reg)
-    rows: List[Dict[str, Any]] = []
-    bar = _Progress(len(jobs), progress)
-    specs = {s.name: s for s in settings.scenarios()}
+    names = _names(settings, reg)
+    bar = _Progress(0, progress)
+    specs = {s.name: s for s in _specs(settings)}
+    grid_names = {s.name for s in settings.scenarios()}
     saved = {k: os.environ.get(k) for k in _THREAD_VARS}
     os.environ.update({k: "1" for k in _THREAD_VARS})   # read by the BLAS of the spawned workers
     try:
-        if settings.jobs <= 1:
-            for spec, name in jobs:
-                rows.append(run_job(spec, name, settings))
-                bar.update()
-        else:
-            with ProcessPoolExecutor(max_workers=settings.jobs, mp_context=_CTX) as pool:
-                futures = [pool.submit(run_job, spec, name, settings) for spec, name in jobs]
-                for fut in as_completed(futures):
-                    rows.append(fut.result())
-                    bar.update()
+        with _executor(settings, settings.jobs) as pool:
+            rows = _run_all(settings, reg, pool, bar)
+        # A nominal scenario outside the grid was tuned for the once protocol only: keep its tuning out of
+        # the oracle tables (its once rows carry the tuning's columns).
+        rows = [r for r in rows if r["scenario"] in grid_names and (r["protocol"] in settings.protocols)]
         t_tune = time.perf_counter() - t0
-        # Timing: one worker alone, so that nothing else runs on the other core meanwhile.
-        timed = [r for r in rows if r["status"] == "ok"]
+        # Timing: one worker alone, so that nothing else runs on the other core meanwhile (oracle rows).
+        timed = [r for r in rows if r["status"] == "ok" and r["protocol"] == "oracle"]
         for r in rows:
             r["ns_per_sample"] = math.nan
-        if settings.jobs <= 1:
-            results = [_time_job(specs[r["scenario"]], r["method"], r["params"], settings) for r in timed]
-        else:
-            with ProcessPoolExecutor(max_workers=1, mp_context=_CTX) as pool:
-                results = list(pool.map(_time_job, [specs[r["scenario"]] for r in timed], [r["method"] for r in timed],
-                                        [r["params"] for r in timed], [settings] * len(timed)))
+        with _executor(settings, 1) as tpool:
+            if tpool is None:
+                results = [_time_job(specs[r["scenario"]], r["method"], r["params"], settings) for r in timed]
+            else:
+                results = list(tpool.map(_time_job, [specs[r["scenario"]] for r in timed],
+                                         [r["method"] for r in timed], [r["params"] for r in timed],
+                                         [settings] * len(timed)))
         for r, (ns, err) in zip(timed, results):
             r["ns_per_sample"] = ns
             if err:
                 r["notes"] = (r["notes"] + "; " if r["notes"] else "") + f"timing failed: {err}"
+        ns_of = {(r["scenario"], r["method"]): r["ns_per_sample"] for r in timed}
+        for r in rows:
+            if r["protocol"] == "once":
+                r["ns_per_sample"] = ns_of.get((r["scenario"], r["method"]), math.nan)
     finally:
         bar.close()
         for k, v in saved.items():
@@ -376,15 +571,18 @@ def compare(out_dir: Path, settings: Settings, command: str = "", progress: Opti
     t_total = time.perf_counter() - t0
     order = {n: i for i, n in enumerate(reg.names())}
     spec_order = {s: i for i, s in enumerate(specs)}
-    rows.sort(key=lambda r: (spec_order[r["scenario"]], order[r["method"]]))
+    proto_order = {p: i for i, p in enumerate(PROTOCOLS)}
+    rows.sort(key=lambda r: (proto_order[r["protocol"]], spec_order[r["scenario"]], order[r["method"]]))
     meta = {
         "command": command,
         "settings": settings.to_dict(),
-        "scenarios": [s.to_dict() | {"name": s.name} for s in specs.values()],
+        "scenarios": [s.to_dict() | {"name": s.name, "label": s.label} for s in specs.values() if s.name in grid_names],
+        "nominal": {f"{h:g}": settings.nominal(h).name for h in dict.fromkeys(s.h_s for s in specs.values())},
         "methods": [{"name": m.name, "family": m.family, "causal": m.causal, "library": m.library,
                      "note": m.note, "timed": m.timed,
-                     "space": [asdict(p) for p in m.params_space(0.2)]} for m in reg.methods
-                    if not settings.methods or m.name in settings.methods],
+                     "space": [asdict(p) for p in m.params_space(0.2)],
+                     "space_h0.002": [asdict(p) for p in m.params_space(0.002)]} for m in reg.methods
+                    if m.name in names],
         "absent": reg.notes,
         "versions": reg.versions,
         "seconds": {"tuning_and_scoring": t_tune, "timing": t_total - t_tune, "total": t_total},

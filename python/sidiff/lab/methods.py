@@ -25,8 +25,11 @@ estimates after sample k and are compared with the truth at t_{k+1}.
   tuned separately for that second pass.
 
 ``naive-difference`` (backward differences, NumPy) is the floor and always
-there. Peer packages (pynumdiff, derivative) and ``sidiff.baselines`` are imported
-lazily: :func:`registry` leaves out what is missing and says so in its notes.
+there. ``sidiff.baselines`` is imported lazily; the peer packages (pynumdiff,
+derivative) run in a worker process with the interpreter of their own virtual
+environment (:mod:`sidiff.lab.peers`, :mod:`sidiff.lab.peer_worker`), which
+also holds their adapters. :func:`registry` leaves out what is missing and says
+so in its notes.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from types import ModuleType
-from typing import TYPE_CHECKING, Any, Callable, Dict, FrozenSet, List, Mapping, Tuple
+from typing import TYPE_CHECKING, Callable, Dict, FrozenSet, List, Mapping, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,7 +49,7 @@ if TYPE_CHECKING:
 __all__ = ["Param", "Method", "Registry", "registry", "get_method", "PEER_PACKAGES"]
 
 Runner = Callable[[NDArray[np.float64]], Tuple[NDArray[np.float64], NDArray[np.float64]]]
-#: Peer packages installed by ``make compare`` into .venv.
+#: Peer packages, installed by ``make compare`` into .venv-peers and run in their own process.
 PEER_PACKAGES = ("pynumdiff", "derivative")
 
 
@@ -64,6 +67,9 @@ class Param:
         Search in log10 (the bounds must then be positive).
     integer : bool, optional
         Round to an integer.
+    log1m : bool, optional
+        Search in log10(1 − value) (the bounds must then be below 1): for
+        parameters such as θ whose interesting values crowd towards 1.
     """
 
     name: str
@@ -71,6 +77,7 @@ class Param:
     high: float
     log: bool = False
     integer: bool = False
+    log1m: bool = False
 
     def clip(self, value: float) -> float:
         """``value`` clipped to the bounds (and rounded if integer).
@@ -256,21 +263,64 @@ class Registry:
 # sidiff: the cascade of the paper (C++ core)
 # ---------------------------------------------------------------------------
 
-def _lambda_params(st: str) -> Tuple[Param, ...]:
-    return (Param(f"lambda1_{st}", 0.05, 50.0, log=True), Param(f"lambda2_{st}", 0.01, 50.0, log=True))
+#: Every setting of a stage that the lab tunes (spec §9 names); see :func:`sidiff_space`.
+SIDIFF_STAGE_KEYS = ("lambda1", "lambda2", "alpha", "theta")
+SIDIFF_ADAPTATION_KEYS = ("gain", "epsilon", "tau", "theta_max", "hp_cutoff_hz")
+
+
+def sidiff_space(h: float, adaptive: bool) -> Tuple[Param, ...]:
+    """The tuned parameters of the cascade at sampling period ``h``, per stage ``a`` and ``b``.
+
+    Every real setting a user can set is tuned: λ1, λ2, α and the constant θ
+    (Case 1) or the adaptation's g, ε, τ, θ_max and high-pass cut-off
+    (Case 2). The bounds follow h where the physics does:
+
+    - λ1 ∈ [1e-3, 100·(0.2/h)] and λ2 ∈ [1e-5·(h/0.2), 1e3·(0.2/h)], log: the
+      saturated zone corrects by h·λ1 and h·λ2 per step, the linear zone's
+      velocity gain is λ2/λ1 per step, so finer sampling wants larger λ and a
+      smaller ratio;
+    - α ∈ [0, 0.95], linear;
+    - θ ∈ [0, 0.9999] in log10(1 − θ): the linear zone's position gain is
+      1 − θ per step, so at h = 0.002 s the smooth estimates need θ within
+      1e-3 of 1;
+    - g ∈ [0.05, 20], ε ∈ [1e-9, 0.1] m, log; τ ∈ [h, max(20, 100 h)] s, log;
+      θ_max ∈ [0.01, 0.9999] in log10(1 − θ_max); f_c ∈ [min(0.01, 0.05/(2h)),
+      0.9/(2h)] Hz, log (below Nyquist). The high-pass order (4), the low-pass
+      discretisation ("euler") and the projector ("continuous") keep the
+      paper's values.
+
+    Parameters
+    ----------
+    h : float
+        Sampling period [s].
+    adaptive : bool
+        Case 2 (adaptive θ) instead of Case 1 (constant θ).
+
+    Returns
+    -------
+    tuple of Param
+        The parameter space, names ``<key>_<stage>``.
+    """
+    s = 0.2 / h
+    nyq = 1.0 / (2.0 * h)
+    out: Tuple[Param, ...] = ()
+    for st in ("a", "b"):
+        out += (Param(f"lambda1_{st}", 1e-3, 100.0 * max(s, 1.0), log=True),
+                Param(f"lambda2_{st}", 1e-5 * min(1.0 / s, 1.0), 1e3 * max(s, 1.0), log=True),
+                Param(f"alpha_{st}", 0.0, 0.95))
+        if adaptive:
+            out += (Param(f"gain_{st}", 0.05, 20.0, log=True), Param(f"epsilon_{st}", 1e-9, 1e-1, log=True),
+                    Param(f"tau_{st}", h, max(20.0, 100.0 * h), log=True),
+                    Param(f"theta_max_{st}", 0.01, 0.9999, log1m=True),
+                    Param(f"hp_cutoff_hz_{st}", min(0.01, 0.05 * nyq), 0.9 * nyq, log=True))
+        else:
+            out += (Param(f"theta_{st}", 0.0, 0.9999, log1m=True),)
+    return out
 
 
 def _sidiff_space(adaptive: bool) -> Callable[[float], Tuple[Param, ...]]:
     def space(h: float) -> Tuple[Param, ...]:
-        out: Tuple[Param, ...] = ()
-        for st in ("a", "b"):
-            out += _lambda_params(st)
-            if adaptive:
-                out += (Param(f"gain_{st}", 0.05, 20.0, log=True), Param(f"epsilon_{st}", 1e-8, 1e-1, log=True),
-                        Param(f"tau_{st}", max(h, 1e-3), 20.0, log=True))
-            else:
-                out += (Param(f"theta_{st}", 0.0, 0.99),)
-        return out
+        return sidiff_space(h, adaptive)
     return space
 
 
@@ -280,11 +330,11 @@ def _sidiff_config(h: float, params: Mapping[str, float], adaptive: bool) -> Con
     cfg.h = float(h)
     for st in ("a", "b"):
         stage = getattr(cfg.stages, st)
-        for key in ("lambda1", "lambda2", "theta"):
+        for key in SIDIFF_STAGE_KEYS:
             if f"{key}_{st}" in params:
                 setattr(stage, key, float(params[f"{key}_{st}"]))
         if adaptive:
-            for key in ("gain", "epsilon", "tau"):
+            for key in SIDIFF_ADAPTATION_KEYS:
                 if f"{key}_{st}" in params:
                     setattr(stage.adaptation, key, float(params[f"{key}_{st}"]))
     return cfg.validate()
@@ -298,9 +348,12 @@ def _sidiff_default(adaptive: bool) -> Callable[[float], Dict[str, float]]:
         for st in ("a", "b"):
             stage = getattr(cfg.stages, st)
             out[f"lambda1_{st}"], out[f"lambda2_{st}"] = stage.lambda1, stage.lambda2
+            out[f"alpha_{st}"] = stage.alpha
             if adaptive:
                 ad = stage.adaptation
-                out.update({f"gain_{st}": ad.gain, f"epsilon_{st}": ad.epsilon, f"tau_{st}": max(ad.tau, h)})
+                out.update({f"gain_{st}": ad.gain, f"epsilon_{st}": ad.epsilon, f"tau_{st}": max(ad.tau, h),
+                            f"theta_max_{st}": ad.theta_max,
+                            f"hp_cutoff_hz_{st}": min(ad.hp_cutoff_hz, 0.9 / (2.0 * h))})
             else:
                 out[f"theta_{st}"] = stage.theta
         return out
@@ -322,13 +375,13 @@ def _sidiff_factory(adaptive: bool) -> Callable[[float, Dict[str, float]], Runne
 def _sidiff_methods() -> List[Method]:
     from .. import __version__
     lib = f"sidiff {__version__} (C++)"
-    tuned_note = ("λ1, λ2 of both stages and {what} tuned; α = 0.75, 0.7 and the rest as in the paper's "
-                  "preset (which is the first member of the initial population)")
+    tuned_note = ("λ1, λ2, α of both stages and {what} tuned (sidiff.lab.methods.sidiff_space); the rest as in "
+                  "the paper's preset, which is the first member of the initial population")
     out = [
         Method("sidiff-case1", "sidiff", True, lib, _sidiff_space(False), _sidiff_default(False),
                _sidiff_factory(False), tuned_note.format(what="the constant θ"), "C++ process()"),
         Method("sidiff-case2", "sidiff", True, lib, _sidiff_space(True), _sidiff_default(True),
-               _sidiff_factory(True), tuned_note.format(what="the adaptation g, ε, τ"), "C++ process()"),
+               _sidiff_factory(True), tuned_note.format(what="the adaptation g, ε, τ, θ_max, f_c"), "C++ process()"),
         Method("sidiff-paper-case1", "sidiff", True, lib, lambda h: (), _sidiff_default(False),
                _sidiff_factory(False), "not tuned: the paper's Case 1 (preset paper-constant, made for h = 0.2 s)",
                "C++ process()"),
@@ -343,8 +396,19 @@ def _sidiff_methods() -> List[Method]:
 # The floor: plain backward differences (always available)
 # ---------------------------------------------------------------------------
 
+def _hold_last(y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each non-finite sample replaced by the last finite one before it (0 before the first): causal."""
+    ok = np.isfinite(y)
+    if ok.all():
+        return y
+    idx = np.where(ok, np.arange(y.shape[0]), -1)
+    np.maximum.accumulate(idx, out=idx)
+    return np.where(idx >= 0, y[np.maximum(idx, 0)], 0.0)
+
+
 def _naive_factory(h: float, params: Dict[str, float]) -> Runner:
     def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+        y = _hold_last(y)
         v = np.empty_like(y)
         v[0] = 0.0
         v[1:] = np.diff(y) / h
@@ -358,7 +422,8 @@ def _naive_factory(h: float, params: Dict[str, float]) -> Runner:
 
 def _naive_method() -> Method:
     return Method("naive-difference", "reference", True, "NumPy", lambda h: (), lambda h: {}, _naive_factory,
-                  "not tuned: v_k = (y_k − y_{k−1})/h, a_k = (v_k − v_{k−1})/h, the floor any method must beat; "
+                  "not tuned: v_k = (y_k − y_{k−1})/h, a_k = (v_k − v_{k−1})/h, the floor any method must beat "
+                  "(a bad sample is replaced by the last good one); "
                   "refers to t_{k−1/2} and t_{k−1}, so it lags (compared at t_{k+1} like every causal method)",
                   "NumPy call")
 
@@ -415,215 +480,32 @@ def _baseline_method(bl: ModuleType, name: str, integers: FrozenSet[str]) -> Met
 
 
 # ---------------------------------------------------------------------------
-# Peer libraries: pynumdiff and derivative
+# Peer libraries: pynumdiff and derivative, in their own interpreter
 # ---------------------------------------------------------------------------
+# Their adapters live in peer_worker.py, a standalone script run by the
+# interpreter of .venv-peers; sidiff.lab.peers talks to it and builds the
+# Method objects. The worker's to_next is the alignment every offline peer uses.
 
-def _to_next(d: NDArray[np.float64]) -> NDArray[np.float64]:
-    """An offline estimate at t_k, k = 0 … n−1, moved to t_{k+1} (the last one extrapolated linearly)."""
-    d = np.asarray(d, dtype=np.float64).reshape(-1)
-    out = np.empty_like(d)
-    out[:-1] = d[1:]
-    out[-1] = 2.0 * d[-1] - d[-2] if d.size > 1 else d[-1]
-    return out
-
-
-def _pass_key(params: Dict[str, float], key: str, which: int) -> float:
-    return params[key if which == 1 else f"{key}2"]
-
-
-def _ca_model(h: float, log_qr: float) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
-                                                NDArray[np.float64], NDArray[np.float64]]:
-    """Constant-acceleration model, discretised as pynumdiff.rtsdiff(order=2) does."""
-    from scipy.linalg import expm
-    order = 2
-    q = 10.0 ** int(log_qr / 2)
-    r = q / 10.0 ** log_qr
-    A_c = np.diag(np.ones(order), 1)
-    Q_c = np.zeros(A_c.shape)
-    Q_c[-1, -1] = q
-    M = np.block([[A_c, Q_c], [np.zeros(A_c.shape), -A_c.T]])
-    eM = expm(M * h)
-    A_d = eM[:order + 1, :order + 1]
-    Q_d = eM[:order + 1, order + 1:] @ A_d.T
-    C = np.zeros((1, order + 1))
-    C[0, 0] = 1.0
-    return A_d, Q_d, C, np.array([[r]]), 100.0 * np.eye(order + 1)
-
-
-def _pynumdiff_methods(notes: List[str], versions: Dict[str, str]) -> List[Method]:
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "install CVXPY" for the methods we do not use
-            import pynumdiff
-    except Exception as exc:
-        notes.append(f"pynumdiff: not installed ({type(exc).__name__}); its methods were not run "
-                     "(`make compare` installs it into .venv)")
-        return []
-    version = getattr(pynumdiff, "__version__", "?")
-    versions["pynumdiff"] = version
-    lib = f"pynumdiff {version}"
-    out: List[Method] = []
-    twice_note = "offline; acceleration = the same method applied to its velocity"
-
-    # fn(x, h, params, pass) -> first derivative of x at the sample times; pass 2 differentiates the velocity.
-    def bind(fn: Callable[[NDArray[np.float64], float, Dict[str, float], int], Any]
-             ) -> Callable[[float, Dict[str, float]], Runner]:
-        def factory(h: float, params: Dict[str, float]) -> Runner:
-            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-                v = np.asarray(fn(y, h, params, 1), dtype=np.float64)
-                a = np.asarray(fn(v, h, params, 2), dtype=np.float64)
-                return _to_next(v), _to_next(a)
-            return run
-        return factory
-
-    if hasattr(pynumdiff, "finitediff"):
-        out.append(Method(
-            "pynumdiff-finitediff", "pynumdiff", False, lib,
-            lambda h: (Param("num_iterations", 1, 64, log=True, integer=True),),
-            lambda h: {"num_iterations": 1},
-            bind(lambda x, h, p, w: pynumdiff.finitediff(x, h, num_iterations=int(p["num_iterations"]), order=2)[1]),
-            "centred 2nd-order differences, iterated differentiate/integrate smoothing; " + twice_note))
-    if hasattr(pynumdiff, "savgoldiff"):
-        out.append(Method(
-            "pynumdiff-savgoldiff", "pynumdiff", False, lib,
-            lambda h: (Param("degree", 1, 5, integer=True), Param("window_size", 5, 401, log=True, integer=True),
-                       Param("smoothing_win", 1, 401, log=True, integer=True)),
-            lambda h: {"degree": 3, "window_size": 21, "smoothing_win": 21},
-            bind(lambda x, h, p, w: pynumdiff.savgoldiff(
-                x, h, degree=int(p["degree"]), window_size=_odd(p["window_size"]),
-                smoothing_win=int(p["smoothing_win"]))[1]),
-            "Savitzky–Golay (scipy) + Gaussian smoothing; " + twice_note))
-    if hasattr(pynumdiff, "butterdiff"):
-        out.append(Method(
-            "pynumdiff-butterdiff", "pynumdiff", False, lib,
-            lambda h: (Param("filter_order", 1, 6, integer=True), Param("cutoff_freq", 1e-3, 0.99, log=True)),
-            lambda h: {"filter_order": 2, "cutoff_freq": 0.1},
-            bind(lambda x, h, p, w: pynumdiff.butterdiff(
-                x, h, filter_order=int(p["filter_order"]), cutoff_freq=float(p["cutoff_freq"]))[1]),
-            "zero-phase Butterworth (filtfilt) + centred differences; " + twice_note))
-    if hasattr(pynumdiff, "splinediff"):
-        out.append(Method(
-            "pynumdiff-splinediff", "pynumdiff", False, lib,
-            lambda h: (Param("s", 1e-16, 1.0, log=True), Param("s2", 1e-12, 1e3, log=True)),
-            lambda h: {"s": 1e-6, "s2": 1e-3},
-            bind(lambda x, h, p, w: pynumdiff.splinediff(x, h, degree=3, s=float(_pass_key(p, "s", w)))[1]),
-            "smoothing cubic spline (scipy splrep); s for the position, s2 for the velocity pass; " + twice_note))
-    if hasattr(pynumdiff, "kalman_filter") and hasattr(pynumdiff, "rts_smooth"):
-        kspace = lambda h: (Param("log_qr", -4.0, 24.0),)  # noqa: E731
-        kdefault = lambda h: {"log_qr": 8.0}  # noqa: E731
-
-        def rts(h: float, params: Dict[str, float]) -> Runner:
-            A, Q, C, R, P0 = _ca_model(h, float(params["log_qr"]))
-
-            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-                x0 = np.array([y[0], 0.0, 0.0])
-                pre, post, P_pre, P_post = pynumdiff.kalman_filter(y, x0, P0, A, Q, C, R)
-                xs = pynumdiff.rts_smooth(A, pre, post, P_pre, P_post, compute_P_smooth=False)
-                return _to_next(xs[:, 1]), _to_next(xs[:, 2])
-            return run
-
-        def kf(h: float, params: Dict[str, float]) -> Runner:
-            A, Q, C, R, P0 = _ca_model(h, float(params["log_qr"]))
-
-            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-                x0 = np.array([y[0], 0.0, 0.0])
-                post = pynumdiff.kalman_filter(y, x0, P0, A, Q, C, R, save_P=False)
-                pred = post @ A.T                     # x̂_{k+1|k}: the estimate for t_{k+1}
-                return pred[:, 1], pred[:, 2]
-            return run
-
-        out.append(Method(
-            "pynumdiff-kalman-rts", "pynumdiff", False, lib, kspace, kdefault, rts,
-            "constant-acceleration Kalman + RTS smoother (pynumdiff.kalman_filter, rts_smooth; model as "
-            "rtsdiff(order=2)); log_qr = log10(q/r); offline"))
-        out.append(Method(
-            "pynumdiff-kalman-filter", "pynumdiff", True, lib, kspace, kdefault, kf,
-            "constant-acceleration Kalman filter, forward pass only (pynumdiff.kalman_filter), one-step "
-            "prediction x̂_{k+1|k}; causal"))
-    if hasattr(pynumdiff, "iterative_velocity"):
-        out.append(Method(
-            "pynumdiff-tv-iterative", "pynumdiff", False, lib,
-            lambda h: (Param("gamma", 1e-8, 10.0, log=True), Param("num_iterations", 1, 10, integer=True)),
-            lambda h: {"gamma": 1e-3, "num_iterations": 2},
-            bind(lambda x, h, p, w: pynumdiff.iterative_velocity(
-                x, h, num_iterations=int(p["num_iterations"]), gamma=float(p["gamma"]), cg_maxiter=200,
-                scale="large")[1]),
-            "total-variation regularised derivative (Chartrand, iterative; no CVXPY); " + twice_note))
-    return out
-
-
-def _odd(v: float) -> int:
-    n = int(round(v))
-    return n if n % 2 else n + 1
-
-
-def _derivative_methods(notes: List[str], versions: Dict[str, str]) -> List[Method]:
-    try:
-        import derivative
-    except Exception as exc:
-        notes.append(f"derivative: not installed ({type(exc).__name__}); its methods were not run "
-                     "(`make compare` installs it into .venv)")
-        return []
-    version = getattr(derivative, "__version__", "?")
-    versions["derivative"] = version
-    lib = f"derivative {version}"
-    twice_note = "offline; acceleration = the same method applied to its velocity"
-
-    def bind(make_kind: Callable[[Dict[str, float], int], Any]) -> Callable[[float, Dict[str, float]], Runner]:
-        def factory(h: float, params: Dict[str, float]) -> Runner:
-            first, second = make_kind(params, 1), make_kind(params, 2)
-
-            def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-                t = np.arange(y.shape[0]) * h
-                v = np.asarray(first.d(y, t), dtype=np.float64)
-                a = np.asarray(second.d(v, t), dtype=np.float64)
-                return _to_next(v), _to_next(a)
-            return run
-        return factory
-
-    out = [
-        Method("derivative-finitedifference", "derivative", False, lib,
-               lambda h: (Param("k", 1, 50, log=True, integer=True),), lambda h: {"k": 1},
-               bind(lambda p, w: derivative.FiniteDifference(k=int(p["k"]))),
-               "symmetric finite difference through 2k+1 points; " + twice_note),
-        Method("derivative-savitzkygolay", "derivative", False, lib,
-               lambda h: (Param("order", 1, 4, integer=True), Param("half_window", 2, 200, log=True, integer=True)),
-               lambda h: {"order": 2, "half_window": 10},
-               bind(lambda p, w: derivative.SavitzkyGolay(order=int(p["order"]), left=int(p["half_window"]),
-                                                         right=int(p["half_window"]), iwindow=True)),
-               "local least-squares polynomial on ±half_window samples; " + twice_note),
-        Method("derivative-spline", "derivative", False, lib,
-               lambda h: (Param("s", 1e-16, 1.0, log=True), Param("s2", 1e-12, 1e3, log=True)),
-               lambda h: {"s": 1e-6, "s2": 1e-3},
-               bind(lambda p, w: derivative.Spline(s=float(_pass_key(p, "s", w)))),
-               "smoothing cubic spline; s for the position, s2 for the velocity pass; " + twice_note),
-        Method("derivative-kalman", "derivative", False, lib,
-               lambda h: (Param("alpha", 1e-12, 1e6, log=True), Param("alpha2", 1e-12, 1e6, log=True)),
-               lambda h: {"alpha": 1e-4, "alpha2": 1e-2},
-               bind(lambda p, w: derivative.Kalman(alpha=float(_pass_key(p, "alpha", w)))),
-               "Kalman smoother (dense global solve); alpha for the position, alpha2 for the velocity pass; "
-               + twice_note),
-        Method("derivative-trendfiltered", "derivative", False, lib,
-               lambda h: (Param("order", 0, 2, integer=True), Param("alpha", 1e-10, 1e2, log=True)),
-               lambda h: {"order": 1, "alpha": 1e-4},
-               bind(lambda p, w: derivative.TrendFiltered(order=int(p["order"]), alpha=float(p["alpha"]),
-                                                          max_iter=1000)),
-               "trend filtering (sklearn Lasso); " + twice_note),
-    ]
-    return out
+from .peer_worker import to_next as _to_next  # noqa: E402  (re-exported for the tests)
 
 
 # ---------------------------------------------------------------------------
 
-def registry(peers: bool = True, baselines: bool = True) -> Registry:
+def registry(peers: bool = True, baselines: bool = True, peer_python: Optional[str] = None) -> Registry:
     """Every available method, and one note per package left out.
 
     Parameters
     ----------
     peers : bool, optional
-        Include the peer packages (pynumdiff, derivative) when installed.
+        Include the peer packages (pynumdiff, derivative) when their
+        interpreter has them (they run in a worker process of their own:
+        :mod:`sidiff.lab.peers`).
     baselines : bool, optional
         Include the baselines of ``sidiff.baselines``.
+    peer_python : str, optional
+        Interpreter of the peers' virtual environment (default: the
+        ``SIDIFF_PEER_PYTHON`` environment variable, else
+        ``.venv-peers/bin/python`` if it exists).
 
     Returns
     -------
@@ -636,19 +518,22 @@ def registry(peers: bool = True, baselines: bool = True) -> Registry:
     if baselines:
         methods += _baseline_methods(notes, versions)
     if peers:
-        methods += _pynumdiff_methods(notes, versions)
-        methods += _derivative_methods(notes, versions)
+        from .peers import peer_methods
+        found, peer_notes, peer_versions = peer_methods(peer_python)
+        methods += found
+        notes += peer_notes
+        versions.update(peer_versions)
     else:
         notes.append("peer packages (pynumdiff, derivative): left out (--no-peers)")
     return Registry(methods, notes, versions)
 
 
 @lru_cache(maxsize=4)
-def _cached(peers: bool, baselines: bool) -> Registry:
-    return registry(peers, baselines)
+def _cached(peers: bool, baselines: bool, peer_python: Optional[str]) -> Registry:
+    return registry(peers, baselines, peer_python)
 
 
-def get_method(name: str, peers: bool = True, baselines: bool = True) -> Method:
+def get_method(name: str, peers: bool = True, baselines: bool = True, peer_python: Optional[str] = None) -> Method:
     """The method called ``name`` (registry built once per process).
 
     Parameters
@@ -659,10 +544,12 @@ def get_method(name: str, peers: bool = True, baselines: bool = True) -> Method:
         Include the peer packages in the registry.
     baselines : bool, optional
         Include the baselines of ``sidiff.baselines`` in the registry.
+    peer_python : str, optional
+        Interpreter of the peers' virtual environment (see :func:`registry`).
 
     Returns
     -------
     Method
         The method (``KeyError`` if not available).
     """
-    return _cached(peers, baselines).get(name)
+    return _cached(peers, baselines, peer_python).get(name)

@@ -11,17 +11,21 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 
 import numpy as np
 
-__all__ = ["RESULT_COLUMNS", "FIGURES", "write_all", "rewrite", "read_results"]
+__all__ = ["RESULT_COLUMNS", "FIGURES", "NOT_CONVERGED", "write_all", "rewrite", "read_results", "add_ratios",
+           "ranking"]
 
 #: Columns of results.csv, one row per method and scenario.
 RESULT_COLUMNS = (
-    "method", "family", "causal", "scenario", "signal", "noise_std_m", "quantisation_m", "h_s", "n_samples",
-    "window_from_s", "status", "reason",
+    "protocol", "tuned_on", "method", "family", "causal", "scenario", "signal", "noise", "noise_std_m",
+    "quantisation_m", "h_s", "n_samples", "window_from_s", "status", "reason", "ratio_to_best_oracle",
     "rms_velocity", "rms_acceleration", "sse_velocity", "sse_acceleration",
     "lag_velocity", "rms_at_lag_velocity", "lag_acceleration", "rms_at_lag_acceleration",
     "peak_velocity", "peak_acceleration", "score_train", "score_heldout", "ns_per_sample",
-    "evaluations", "budget", "tune_seconds", "params", "library", "timed", "notes",
+    "evaluations", "budget", "planned_evaluations", "j25", "j50", "j100", "converged",
+    "tune_seconds", "params", "library", "timed", "notes",
 )
+#: Mark of a result whose tuning did not converge (in every table).
+NOT_CONVERGED = "†"
 #: Figure files and the CSV that holds each one's data.
 FIGURES_ERROR = "error_vs_noise_h{h}.png"
 FIGURES = {"accuracy_vs_cost.png": "accuracy_vs_cost.csv", FIGURES_ERROR: "error_vs_noise.csv"}
@@ -77,10 +81,15 @@ def write_all(out_dir: Path, rows: List[Dict[str, Any]], meta: Dict[str, Any]) -
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    for r in rows:
+        r.setdefault("protocol", "oracle")
+        r.setdefault("tuned_on", r["scenario"])
+        r.setdefault("noise", "white")
+    add_ratios(rows)
     _write_results_csv(out_dir / "results.csv", rows)
     (out_dir / "results.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1, default=_json_default)
                                           + "\n", encoding="utf-8")
-    figures = _figures(out_dir, rows)
+    figures = _figures(out_dir, [r for r in rows if r["protocol"] == "oracle"])
     (out_dir / "report.md").write_text(report_markdown(rows, meta, figures), encoding="utf-8")
 
 
@@ -167,6 +176,79 @@ def _by_method(rows: Sequence[Dict[str, Any]]) -> Dict[str, List[Dict[str, Any]]
 def _median(values: Iterable[float]) -> float:
     v = [x for x in values if isinstance(x, (int, float)) and math.isfinite(x)]
     return float(np.median(v)) if v else math.nan
+
+
+def _ok_j(r: Dict[str, Any]) -> float:
+    j = r.get("score_heldout", math.nan)
+    return float(j) if r["status"] == "ok" and isinstance(j, (int, float)) and math.isfinite(j) else math.nan
+
+
+def add_ratios(rows: Sequence[Dict[str, Any]]) -> None:
+    """Set ``ratio_to_best_oracle`` of every row: its held-out J over the best oracle J of any causal method.
+
+    The best is taken per scenario over the ``oracle`` rows of causal methods with status ok; a row
+    without a finite J, or a scenario without such a best, gets NaN.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The results rows (changed in place).
+    """
+    best: Dict[str, float] = {}
+    for r in rows:
+        j = _ok_j(r)
+        if r.get("protocol", "oracle") == "oracle" and r["causal"] and math.isfinite(j):
+            best[r["scenario"]] = min(best.get(r["scenario"], math.inf), j)
+    for r in rows:
+        j, b = _ok_j(r), best.get(r["scenario"], math.nan)
+        r["ratio_to_best_oracle"] = j / b if math.isfinite(j) and math.isfinite(b) and b > 0 else math.nan
+
+
+def _is_converged(r: Dict[str, Any]) -> bool:
+    """False only for a tuned row whose tuning ran and did not converge."""
+    c = r.get("converged")
+    return not (r.get("tuned") and r["status"] == "ok" and c is not None and c is not True and c != "yes")
+
+
+def ranking(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
+    """Per method and protocol: median and worst ratio to the best oracle J, over the scenarios.
+
+    A scenario where the method failed or was skipped counts in ``missing`` (not in the ratios).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The results rows, with ``ratio_to_best_oracle`` (:func:`add_ratios`).
+
+    Returns
+    -------
+    list of dict
+        One dict per method: ``method``, ``causal``, ``family`` and, per protocol p, ``p_median``,
+        ``p_worst``, ``p_worst_scenario``, ``p_ok``, ``p_missing``; ``tunings``, ``converged`` (oracle and
+        nominal tunings of the method) and ``gap`` (median held-out J / training J of the oracle rows).
+    """
+    out = []
+    for name, rs in _by_method(rows).items():
+        d: Dict[str, Any] = {"method": name, "causal": rs[0]["causal"], "family": rs[0]["family"]}
+        for proto in ("oracle", "once"):
+            pr = [r for r in rs if r["protocol"] == proto]
+            ok = [r for r in pr if math.isfinite(r.get("ratio_to_best_oracle", math.nan))]
+            ratios = [float(r["ratio_to_best_oracle"]) for r in ok]
+            worst = max(ok, key=lambda r: float(r["ratio_to_best_oracle"])) if ok else None
+            d[f"{proto}_median"] = float(np.median(ratios)) if ratios else math.nan
+            d[f"{proto}_worst"] = float(worst["ratio_to_best_oracle"]) if worst else math.nan
+            d[f"{proto}_worst_scenario"] = worst["scenario"] if worst else ""
+            d[f"{proto}_ok"], d[f"{proto}_missing"] = len(ok), len(pr) - len(ok)
+        tuned = [r for r in rs if r["protocol"] == "oracle" and r.get("tuned") and r["status"] == "ok"]
+        d["tunings"] = len(tuned)
+        d["converged"] = sum(_is_converged(r) for r in tuned)
+        gaps = [_ok_j(r) / float(r["score_train"]) for r in tuned
+                if math.isfinite(_ok_j(r)) and isinstance(r.get("score_train"), (int, float))
+                and math.isfinite(r["score_train"]) and r["score_train"] > 0]
+        d["gap"] = float(np.median(gaps)) if gaps else math.nan
+        d["gap_worst"] = float(np.max(gaps)) if gaps else math.nan
+        out.append(d)
+    return out
 
 
 def cost_table(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
@@ -322,12 +404,17 @@ def _best(rows: Sequence[Dict[str, Any]], pred: Callable[[Dict[str, Any]], Any])
     return min(cand, key=lambda r: float(r["score_heldout"])) if cand else None
 
 
-def _metric_row(r: Dict[str, Any], with_params: bool = True) -> str:
+def _metric_row(r: Dict[str, Any], with_params: bool = True, once: Optional[Dict[str, Any]] = None) -> str:
     status = r["status"] if r["status"] != "ok" else ""
-    cells = [r["method"], _yn(r["causal"])]
+    cells = [r["method"] + _mark(r), _yn(r["causal"])]
+    tail = [_g(r.get("ratio_to_best_oracle")),
+            (_g(once.get("score_heldout")) + _mark(once)) if once and once["status"] == "ok" else
+            (once["status"] if once else "–"),
+            _g(once.get("ratio_to_best_oracle")) if once else "–"]
     if r["status"] != "ok":
         reason = r.get("reason", "").replace("|", "/")
-        cells += [f"**{status}**: {reason}"] + ["–"] * 10
+        cells += [f"**{status}**: {reason}"] + ["–"] * 11 + tail[1:]
+        return "| " + " | ".join(cells) + " |"
     else:
         evals = f"{r.get('evaluations')}/{r.get('budget')}" if r.get("tuned") else "–"
         cells += [_params(r.get("params")) if with_params else "", evals,
@@ -336,13 +423,13 @@ def _metric_row(r: Dict[str, Any], with_params: bool = True) -> str:
                   f"{r.get('lag_velocity')} ({_g(r.get('rms_at_lag_velocity'))})",
                   f"{r.get('lag_acceleration')} ({_g(r.get('rms_at_lag_acceleration'))})",
                   f"{_g(r.get('peak_velocity'))} / {_g(r.get('peak_acceleration'))}",
-                  _g(r.get("score_heldout")), _g(r.get("ns_per_sample"))]
+                  _g(r.get("score_heldout")), _g(r.get("ns_per_sample"))] + tail
     return "| " + " | ".join(cells) + " |"
 
 
 METRIC_HEADER = ("| method | causal | tuned parameters | evals | RMS v [m/s] | RMS a [m/s²] | SSE v | SSE a "
-                 "| lag v (RMS at lag) | lag a (RMS at lag) | peak v / a | J held-out | ns/sample |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+                 "| lag v (RMS at lag) | lag a (RMS at lag) | peak v / a | J held-out | ns/sample | ratio | J once "
+                 "| ratio once |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figures: Sequence[str]) -> str:
@@ -351,7 +438,7 @@ def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figure
     Parameters
     ----------
     rows : sequence of dict
-        The results rows.
+        The results rows (both protocols).
     meta : dict of str to object
         Settings, scenarios, methods, versions and times of the run.
     figures : sequence of str
@@ -365,21 +452,33 @@ def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figure
     st = meta["settings"]
     bud = st["budget"]
     sec = meta["seconds"]
+    orc = [r for r in rows if r.get("protocol", "oracle") == "oracle"]
+    protocols = list(dict.fromkeys(r.get("protocol", "oracle") for r in rows))
+    rule = bud.get("rule") or (f"fixed: population {bud.get('population')} × {bud.get('generations')} generations")
     L: List[str] = ["# Comparison lab: sidiff against baselines and peer libraries", ""]
     L += [f"Command: `{meta['command']}`", "",
           f"Mode: {'quick (reduced grid)' if st['quick'] else 'full'}; {len(meta['scenarios'])} scenarios, "
-          f"{len(meta['methods'])} methods, {len(rows)} rows. Run time {sec['total']:.1f} s "
-          f"(tuning and scoring {sec['tuning_and_scoring']:.1f} s on {st['jobs']} worker(s), timing "
-          f"{sec['timing']:.1f} s alone) on {meta['machine']['cpus']} CPUs, Python {meta['machine']['python']}, "
-          f"NumPy {meta['machine']['numpy']}.", "",
-          f"Seeds: training {st['train_seeds']}, held-out {st['heldout_seeds']}; optimiser: scipy "
-          f"differential_evolution, seed {bud['seed']}, {bud['population']} members × {bud['generations']} "
-          f"generations = at most {bud['evaluations']} evaluations per method and scenario (the same for every "
-          f"method), log10 search where marked, initial population a seeded Latin hypercube whose first member "
-          f"is the method's default; a method whose estimated tuning time exceeds {bud['max_seconds']:g} s is "
-          f"skipped on that scenario (reported). Objective on the training seed and score on the held-out seeds: "
-          f"J = SSE_v/var(v) + SSE_a/var(a) over the metrics window (variances of the true derivatives; "
-          f"2 ≈ as bad as the mean).", ""]
+          f"{len(meta['methods'])} methods, protocols {', '.join(protocols)}, {len(rows)} rows. Run time "
+          f"{sec['total']:.1f} s (tuning and scoring {sec['tuning_and_scoring']:.1f} s on {st['jobs']} worker(s), "
+          f"executor {st.get('executor', 'process')}, timing {sec['timing']:.1f} s alone) on "
+          f"{meta['machine']['cpus']} CPUs, Python {meta['machine']['python']}, NumPy {meta['machine']['numpy']}.", "",
+          f"Seeds: training {st['train_seeds']}, held-out {st['heldout_seeds']}. Optimiser: scipy "
+          f"differential_evolution, seed {bud['seed']}, the same for every method; budget {rule}. Search in "
+          f"log10 where marked (log10(1 − x) for θ-like parameters), initial population a seeded Latin "
+          f"hypercube whose first member is the method's default; a method whose estimated tuning time exceeds "
+          f"{bud['max_seconds']:g} s ({st.get('nominal_time_factor', 1):g}× that on the nominal scenarios, whose "
+          f"tuning serves both protocols) is skipped on that scenario (reported). Objective on the training seeds "
+          f"and score on the held-out seeds: J = SSE_v/var(v) + SSE_a/var(a) over the metrics window "
+          f"(variances of the true derivatives; 2 ≈ as bad as the mean). A tuning has converged when the last "
+          f"half of its evaluations improved its best training J by less than 2 %; {NOT_CONVERGED} marks every "
+          f"result whose tuning did not.", ""]
+    if meta.get("nominal"):
+        L += ["Protocols: **oracle** = each method tuned on the scenario it is scored on; **once** = each method "
+              "tuned once per sampling period on the nominal scenario ("
+              + ", ".join(f"h = {h} s: `{n}`" for h, n in meta["nominal"].items())
+              + ") and scored unchanged on every scenario at that h. Ratio = held-out J / the best oracle "
+              "held-out J of any causal method on that scenario (1 = as good as the best method tuned for it).",
+              ""]
     L += ["## Availability", ""]
     if meta["absent"]:
         for note in meta["absent"]:
@@ -390,26 +489,136 @@ def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figure
         L.append("- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items()))
     L.append("")
 
-    L += _headline(rows, meta)
+    L += _ranking_section(rows)
+    L += _conditions_section(rows)
+    L += _convergence_section(rows)
+    L += _headline(orc, meta)
     L += _methods_section(meta)
-    L += _noise_summary(rows)
-    L += _cost_section(rows, figures)
-    L += _speed_section(rows)
-    L += _failures(rows)
+    L += _noise_summary([r for r in orc if r.get("noise", "white") == "white"])
+    L += _cost_section(orc, figures)
+    L += _speed_section(orc)
+    L += _failures(orc)
+    once = {(r["scenario"], r["method"]): r for r in rows if r.get("protocol") == "once"}
     L += ["## Per scenario", "",
-          "Held-out metrics (mean over the held-out seeds) in the window; " + CAUSAL_FOOTNOTE, ""]
+          "Held-out metrics (mean over the held-out seeds) in the window, oracle protocol; the last columns "
+          "give the once protocol's J and both ratios. " + CAUSAL_FOOTNOTE, ""]
     for sc in meta["scenarios"]:
-        sr = [r for r in rows if r["scenario"] == sc["name"]]
+        sr = [r for r in orc if r["scenario"] == sc["name"]]
         if not sr:
             continue
-        label = (f"{sc['family']}, h = {sc['h_s']:g} s, σ = {sc['noise_std_m']:g} m"
-                 + (f", quantisation {sc['quantisation_m']:g} m" if sc["quantisation_m"] else "")
-                 + f", {sc['duration_s']:g} s, window t ≥ {sc['steady_from_s']:g} s")
-        L += [f"### {sc['name']}", "", label, "", METRIC_HEADER]
-        L += [_metric_row(r) for r in sr]
+        label = sc.get("label") or (f"{sc['family']}, h = {sc['h_s']:g} s, σ = {sc['noise_std_m']:g} m"
+                                    + (f", quantisation {sc['quantisation_m']:g} m" if sc["quantisation_m"] else "")
+                                    + f", {sc['duration_s']:g} s")
+        L += [f"### {sc['name']}", "", f"{label}, window t ≥ {sc['steady_from_s']:g} s", "", METRIC_HEADER]
+        L += [_metric_row(r, once=once.get((r["scenario"], r["method"]))) for r in sr]
         L.append("")
     L += _definitions(meta)
     return "\n".join(L) + "\n"
+
+
+def _mark(r: Optional[Dict[str, Any]]) -> str:
+    return "" if r is None or _is_converged(r) else NOT_CONVERGED
+
+
+def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    rk = ranking(rows)
+    protos = [p for p in ("oracle", "once") if any(r.get("protocol") == p for r in rows)]
+    L = ["## Ranking: ratio to the best oracle-tuned causal method", "",
+         "Per method, over every scenario it ran on: the median and the worst ratio of its held-out J to the "
+         "best oracle J of any causal method on that scenario. Causal methods first, by their worst "
+         "ratio under the last protocol; missing = failed or skipped scenarios (not in the ratios). "
+         "Converged = oracle tunings that converged / tunings; gap = median (worst) held-out J / training J "
+         "of the oracle tunings (above 1: the tuning fitted its training seeds better than it generalises).", ""]
+    head = "| method | causal | " + " | ".join(f"{p} median | {p} worst (scenario) | {p} missing" for p in protos)
+    L += [head + " | converged | gap |", "|---|---|" + "---|---|---|" * len(protos) + "---|---|"]
+    last = protos[-1] if protos else "oracle"
+    rk.sort(key=lambda d: (not d["causal"], d[f"{last}_worst"] if math.isfinite(d[f"{last}_worst"]) else math.inf))
+    for d in rk:
+        mark = NOT_CONVERGED if d["converged"] < d["tunings"] else ""
+        cells = []
+        for p in protos:
+            cells += [_g(d[f"{p}_median"]), f"{_g(d[f'{p}_worst'])} ({d[f'{p}_worst_scenario'] or '–'})",
+                      str(d[f"{p}_missing"])]
+        conv = f"{d['converged']}/{d['tunings']}" if d["tunings"] else "not tuned"
+        L.append(f"| {d['method']}{mark} | {_yn(d['causal'])} | " + " | ".join(cells)
+                 + f" | {conv} | {_g(d['gap'])} ({_g(d['gap_worst'])}) |")
+    L.append("")
+    return L
+
+
+def _condition(r: Dict[str, Any]) -> str:
+    kind = r.get("noise", "white")
+    if kind == "white":
+        return f"σ {float(r['noise_std_m']):g}"
+    return str(kind)
+
+
+def _conditions_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    """Worst ratio per method and noise condition, per protocol and h."""
+    L: List[str] = []
+    methods = _methods_in_order(rows)
+    causal = {r["method"]: r["causal"] for r in rows}
+    for proto in ("once", "oracle"):
+        pr = [r for r in rows if r.get("protocol") == proto]
+        if not pr:
+            continue
+        L += [f"## {proto}: worst ratio per noise condition", "",
+              "Worst ratio over the signal families (bench, sines, chirp, accel_steps, stickslip) with that "
+              "noise, per sampling period; – = not run or failed everywhere.", ""]
+        for h in sorted({r["h_s"] for r in pr}, reverse=True):
+            hr = [r for r in pr if r["h_s"] == h]
+            conds = list(dict.fromkeys(_condition(r) for r in sorted(hr, key=lambda r: (r.get("noise", "white") != "white",
+                                                                                      float(r["noise_std_m"])))))
+            L += [f"### {proto}, h = {h:g} s", "",
+                  "| method | causal | " + " | ".join(conds) + " | worst |", "|---|---|" + "---|" * (len(conds) + 1)]
+            for m in methods:
+                cells, allr = [], []
+                for c in conds:
+                    rs = [r for r in hr if r["method"] == m and _condition(r) == c
+                          and math.isfinite(r.get("ratio_to_best_oracle", math.nan))]
+                    if not rs:
+                        cells.append("–")
+                        continue
+                    w = max(rs, key=lambda r: float(r["ratio_to_best_oracle"]))
+                    allr.append(float(w["ratio_to_best_oracle"]))
+                    cells.append(_g(w["ratio_to_best_oracle"]) + _mark(w))
+                L.append(f"| {m} | {_yn(causal[m])} | " + " | ".join(cells) + f" | {_g(max(allr)) if allr else '–'} |")
+            L.append("")
+    return L
+
+
+def _convergence_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
+    tuned = [r for r in rows if r.get("protocol", "oracle") == "oracle" and r.get("tuned") and r["status"] == "ok"]
+    L = ["## Convergence of the tunings", "",
+         "Per method, over its oracle tunings: evaluations spent (planned), the median over the scenarios of "
+         "J_25% / J_100% and J_50% / J_100% (best training J after 25 % and 50 % of the evaluations, over "
+         "the final best), and how many converged (J_50% − J_100% ≤ 2 % of J_50%).", "",
+         "| method | tunings | evaluations (planned) | median J25/J100 | median J50/J100 | worst J50/J100 | converged |",
+         "|---|---|---|---|---|---|---|"]
+    for name, rs in _by_method(tuned).items():
+        def ratio(r: Dict[str, Any], key: str) -> float:
+            a, b = r.get(key, math.nan), r.get("j100", math.nan)
+            return float(a) / float(b) if isinstance(a, (int, float)) and isinstance(b, (int, float)) \
+                and math.isfinite(a) and math.isfinite(b) and b > 0 else math.nan
+        ev = [int(r.get("evaluations", 0)) for r in rs]
+        pl = [int(r.get("planned_evaluations", 0) or 0) for r in rs]
+        r50 = [ratio(r, "j50") for r in rs]
+        conv = sum(_is_converged(r) for r in rs)
+        L.append(f"| {name}{NOT_CONVERGED if conv < len(rs) else ''} | {len(rs)} | {min(ev)}–{max(ev)} "
+                 f"({min(pl)}–{max(pl)}) | {_g(_median(ratio(r, 'j25') for r in rs))} | {_g(_median(r50))} | "
+                 f"{_g(max((x for x in r50 if math.isfinite(x)), default=math.nan))} | {conv}/{len(rs)} |")
+    L.append("")
+    bad = [r for r in tuned if not _is_converged(r)]
+    if bad:
+        L += ["Tunings that did not converge:", "", "| method | scenario | evaluations | J25 | J50 | J100 |",
+              "|---|---|---|---|---|---|"]
+        for r in bad:
+            L.append(f"| {r['method']} | {r['scenario']} | {r.get('evaluations')} | {_g(r.get('j25'))} | "
+                     f"{_g(r.get('j50'))} | {_g(r.get('j100'))} |")
+        L.append("")
+    else:
+        L += ["Every tuning converged.", ""]
+    return L
 
 
 def _headline(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any]) -> List[str]:
@@ -463,7 +672,8 @@ def _methods_section(meta: Dict[str, Any]) -> List[str]:
          "|---|---|---|---|---|---|---|"]
     for m in meta["methods"]:
         space = ", ".join(f"{p['name']} [{_g(p['low'])}, {_g(p['high'])}{', log' if p['log'] else ''}"
-                          f"{', int' if p['integer'] else ''}]" for p in m["space"]) or "none (not tuned)"
+                          f"{', log(1−x)' if p.get('log1m') else ''}{', int' if p['integer'] else ''}]"
+                          for p in m["space"]) or "none (not tuned)"
         L.append(f"| {m['name']} | {m['family']} | {_yn(m['causal'])} | {m['library']} | {m['timed']} | {space} "
                  f"| {m['note']} |")
     L += ["", CAUSAL_FOOTNOTE, ""]

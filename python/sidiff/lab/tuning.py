@@ -1,18 +1,35 @@
-"""Fair tuning: every method gets the same optimiser and the same budget.
+"""Fair tuning: every method gets the same optimiser and a budget that
+grows with its number of parameters, and every tuning reports whether it
+converged.
 
 scipy's differential evolution with a fixed seed, in log10 for the
-parameters marked ``log`` (integers rounded after decoding), minimises on
-the training run(s)
+parameters marked ``log`` (in log10(1 − x) for those marked ``log1m``, such
+as a θ close to 1; integers rounded after decoding), minimises on the
+training run(s)
 
     J = SSE_v / SSE_v,ref + SSE_a / SSE_a,ref,
 
 where SSE_*,ref is the variance of the true derivative over the metrics
 window of that run: J is scale-free, 2 means "no better than the mean".
-The initial population is a seeded Latin hypercube of ``population``
-members whose first member is the method's default; ``generations``
-generations follow, so every method costs at most population × generations
-evaluations (DE stops earlier only when the whole population has the same
-score). A failed or non-finite evaluation scores :data:`PENALTY`.
+
+Budget (:class:`Budget`): a method with d tuned parameters gets a
+population of clip(``pop_per_dim``·d, ``pop_min``, ``pop_max``) members
+(a seeded Latin hypercube whose first member is the method's default) and
+a *planned* budget of max(``min_evaluations``, ``per_dim``·d)
+evaluations. Past the planned budget the tuning goes on, generation by
+generation, until it has converged or ``extend`` × the planned budget is
+spent. A fixed ``population`` × ``generations`` (``--budget P G``) turns
+the scaling and the extension off.
+
+Convergence (:func:`converged`): with J_f the best J after a fraction f
+of the evaluations spent, a tuning has *converged* when the last half of
+its evaluations improved the best J by less than 2 %:
+(J_50% − J_100%) ≤ 0.02 · J_50%, after at least ten generations (a
+starved search that never improved on its first members is not
+converged). Every result carries J_25%, J_50%,
+J_100% and the flag, so a report can show that each tuning converged.
+
+A failed or non-finite evaluation scores :data:`PENALTY`.
 """
 
 from __future__ import annotations
@@ -25,7 +42,7 @@ import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from types import FrameType
-from typing import Dict, Iterator, List, NoReturn, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, List, NoReturn, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,7 +50,8 @@ from numpy.typing import NDArray
 from .methods import Method, Param
 from .scenarios import Signal
 
-__all__ = ["PENALTY", "Budget", "EvaluationTimeout", "TuneResult", "score", "tune", "encode", "decode"]
+__all__ = ["PENALTY", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "EvaluationTimeout", "TuneResult", "best_at", "converged",
+           "score", "tune", "encode", "decode"]
 
 #: Score of a failed evaluation: above any finite J (noise amplification makes J of 1e9 and more real).
 PENALTY = 1e300
@@ -43,14 +61,20 @@ PREFIX = 256
 
 @dataclass(frozen=True)
 class Budget:
-    """The same for every method: ``evaluations`` = population × generations.
+    """The same rule for every method; see the module docstring.
 
     Attributes
     ----------
-    population : int
-        Members of differential evolution's population.
-    generations : int
-        Generations, the initial population included.
+    per_dim : int
+        Planned evaluations per tuned parameter.
+    min_evaluations : int
+        Planned evaluations at least.
+    extend : float
+        Past the planned budget, go on until converged, up to ``extend`` × planned.
+    pop_per_dim, pop_min, pop_max : int
+        Population = clip(pop_per_dim · d, pop_min, pop_max).
+    population, generations : int or None
+        Both set: a fixed budget of population × generations (no scaling, no extension).
     seed : int
         Seed of the optimiser and of the initial Latin hypercube.
     max_seconds : float
@@ -58,15 +82,139 @@ class Budget:
         it is skipped, and a tuning stops when it is spent.
     """
 
-    population: int = 10
-    generations: int = 10
+    per_dim: int = 250
+    min_evaluations: int = 500
+    extend: float = 4.0
+    pop_per_dim: int = 3
+    pop_min: int = 12
+    pop_max: int = 40
+    population: Optional[int] = None
+    generations: Optional[int] = None
     seed: int = 0
-    max_seconds: float = 15.0     # per tuning: skip above this estimate, stop when it is spent
+    max_seconds: float = 30.0
 
     @property
-    def evaluations(self) -> int:
-        """Most evaluations of a tuning: population × generations."""
-        return self.population * self.generations
+    def fixed(self) -> bool:
+        """Whether the budget is a fixed population × generations."""
+        return self.population is not None and self.generations is not None
+
+    def plan(self, dim: int) -> Tuple[int, int, int]:
+        """(population, planned generations, most generations) for ``dim`` tuned parameters.
+
+        Parameters
+        ----------
+        dim : int
+            Number of tuned parameters.
+
+        Returns
+        -------
+        tuple of int
+            Population, generations of the planned budget (the initial
+            population counts as one) and the most generations with the extension.
+        """
+        if self.fixed:
+            assert self.population is not None and self.generations is not None
+            return self.population, self.generations, self.generations
+        pop = int(min(max(self.pop_per_dim * dim, self.pop_min), self.pop_max))
+        planned = max(self.min_evaluations, self.per_dim * dim)
+        gens = max(2, -(-planned // pop))
+        return pop, gens, max(gens, int(math.ceil(self.extend * gens)))
+
+    def planned(self, dim: int) -> int:
+        """Planned evaluations for ``dim`` tuned parameters (population × planned generations).
+
+        Parameters
+        ----------
+        dim : int
+            Number of tuned parameters.
+
+        Returns
+        -------
+        int
+            Evaluations.
+        """
+        pop, gens, _ = self.plan(dim)
+        return pop * gens
+
+    def most(self, dim: int) -> int:
+        """Most evaluations for ``dim`` tuned parameters, the extension included.
+
+        Parameters
+        ----------
+        dim : int
+            Number of tuned parameters.
+
+        Returns
+        -------
+        int
+            Evaluations.
+        """
+        pop, _, most = self.plan(dim)
+        return pop * most
+
+    def describe(self) -> str:
+        """The budget rule in words, for the report.
+
+        Returns
+        -------
+        str
+            One line.
+        """
+        if self.fixed:
+            return f"fixed: population {self.population} × {self.generations} generations for every method"
+        return (f"scaled: population clip({self.pop_per_dim}·d, {self.pop_min}, {self.pop_max}), "
+                f"planned max({self.min_evaluations}, {self.per_dim}·d) evaluations for d tuned parameters, "
+                f"then on until converged, up to {self.extend:g}× planned; {self.max_seconds:g} s per tuning")
+
+
+#: Convergence: the last half of the evaluations improved the best J by less than this fraction.
+CONVERGED_IMPROVEMENT = 0.02
+#: ... after at least this many generations (a flat start of a starved search is not convergence).
+MIN_GENERATIONS = 10
+
+
+def converged(j50: float, j100: float, generations: Optional[float] = None) -> bool:
+    """Whether a tuning with best J ``j50`` at half and ``j100`` at the end has converged.
+
+    Parameters
+    ----------
+    j50, j100 : float
+        Best J after 50 % and 100 % of the evaluations.
+    generations : float, optional
+        Generations spent (evaluations / population); fewer than :data:`MIN_GENERATIONS` is never converged.
+
+    Returns
+    -------
+    bool
+        (j50 − j100) ≤ :data:`CONVERGED_IMPROVEMENT` · j50, both finite, after enough generations.
+    """
+    if not (math.isfinite(j50) and math.isfinite(j100)) or j50 >= PENALTY:
+        return False
+    if generations is not None and generations < MIN_GENERATIONS:
+        return False
+    return j50 - j100 <= CONVERGED_IMPROVEMENT * abs(j50)
+
+
+def best_at(history: Sequence[float], fraction: float) -> float:
+    """Best J after ``fraction`` of the evaluations of ``history`` (best-so-far per evaluation).
+
+    Parameters
+    ----------
+    history : sequence of float
+        Best J so far after each evaluation.
+    fraction : float
+        In (0, 1].
+
+    Returns
+    -------
+    float
+        The best J after ceil(fraction · n) evaluations (NaN for an empty history).
+    """
+    if not history:
+        return math.nan
+    k = max(1, int(math.ceil(fraction * len(history))))
+    v = float(history[k - 1])
+    return v if v < PENALTY else math.nan
 
 
 @dataclass
@@ -91,6 +239,12 @@ class TuneResult:
         Why it failed or was skipped ('' if ok).
     notes : list of str, optional
         Remarks for the report (tuning cut short, interrupted evaluations, ...).
+    planned : int, optional
+        Planned evaluations (the budget before the extension).
+    j25, j50, j100 : float, optional
+        Best training J after 25 %, 50 % and 100 % of the evaluations spent.
+    converged : bool or None, optional
+        :func:`converged` of (j50, j100); ``None`` when nothing was tuned.
     """
 
     params: Dict[str, float]
@@ -101,6 +255,11 @@ class TuneResult:
     status: str = "ok"            # ok | failed | skipped
     reason: str = ""
     notes: List[str] = field(default_factory=list)
+    planned: int = 0
+    j25: float = math.nan
+    j50: float = math.nan
+    j100: float = math.nan
+    converged: Optional[bool] = None
 
 
 def encode(space: Sequence[Param], params: Dict[str, float]) -> NDArray[np.float64]:
@@ -118,7 +277,19 @@ def encode(space: Sequence[Param], params: Dict[str, float]) -> NDArray[np.float
     numpy.ndarray of float64
         One coordinate per parameter, in the order of ``space``.
     """
-    return np.array([math.log10(p.clip(params[p.name])) if p.log else p.clip(params[p.name]) for p in space])
+    return np.array([_to_x(p, p.clip(params[p.name])) for p in space])
+
+
+def _to_x(p: Param, v: float) -> float:
+    if p.log1m:
+        return math.log10(max(1.0 - v, 1e-300))
+    return math.log10(v) if p.log else v
+
+
+def _from_x(p: Param, x: float) -> float:
+    if p.log1m:
+        return p.clip(1.0 - 10.0 ** x)
+    return p.clip(10.0 ** x if p.log else x)
 
 
 def decode(space: Sequence[Param], x: Union[Sequence[float], NDArray[np.float64]]) -> Dict[str, float]:
@@ -136,7 +307,7 @@ def decode(space: Sequence[Param], x: Union[Sequence[float], NDArray[np.float64]
     dict of str to float
         Parameter name to value.
     """
-    return {p.name: p.clip(10.0 ** v if p.log else v) for p, v in zip(space, x)}
+    return {p.name: _from_x(p, float(v)) for p, v in zip(space, x)}
 
 
 def bounds(space: Sequence[Param]) -> List[Tuple[float, float]]:
@@ -152,7 +323,7 @@ def bounds(space: Sequence[Param]) -> List[Tuple[float, float]]:
     list of (float, float)
         (low, high) per parameter, in the order of ``space``.
     """
-    return [(math.log10(p.low), math.log10(p.high)) if p.log else (p.low, p.high) for p in space]
+    return [tuple(sorted((_to_x(p, p.low), _to_x(p, p.high)))) for p in space]  # type: ignore[misc]
 
 
 def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
@@ -226,12 +397,12 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     runs : sequence of Signal
         The training runs, all of the same sampling period.
     budget : Budget
-        Population, generations, seed and time limit.
+        The budget rule, seed and time limit.
 
     Returns
     -------
     TuneResult
-        The best parameters and how the tuning went.
+        The best parameters, how the tuning went and whether it converged.
     """
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
@@ -239,6 +410,8 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     h = runs[0].h
     space = method.params_space(h)
     default = method.defaults(h)
+    pop, gens, most_gens = budget.plan(len(space))
+    planned, most = pop * gens, pop * most_gens
     t0 = time.perf_counter()
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
@@ -252,13 +425,14 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
                 warnings.simplefilter("ignore")
                 _safe(method, head, default)
             at_least = min(at_least, (time.perf_counter() - t1) * n / (PREFIX * len(runs)))
-            if at_least * budget.evaluations <= budget.max_seconds:
+            if at_least * planned <= budget.max_seconds:
                 break
-        if at_least * budget.evaluations > budget.max_seconds:
+        if at_least * planned > budget.max_seconds:
             return TuneResult(default, math.nan, 1, time.perf_counter() - t0, at_least, "skipped",
                               f"one evaluation takes at least {at_least:.2f} s (from its time on the first "
-                              f"{PREFIX} samples): {budget.evaluations} would take over "
-                              f"{at_least * budget.evaluations:.0f} s > the {budget.max_seconds:g} s limit per tuning")
+                              f"{PREFIX} samples): {planned} would take over "
+                              f"{at_least * planned:.0f} s > the {budget.max_seconds:g} s limit per tuning",
+                              planned=planned)
         t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():
@@ -266,9 +440,9 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
             j0 = float(np.mean([score(method, s, default) for s in runs]))
     except Exception as exc:
         return TuneResult(default, math.nan, 1, time.perf_counter() - t0, time.perf_counter() - t0, "failed",
-                          f"{type(exc).__name__}: {_one_line(exc)}")
+                          f"{type(exc).__name__}: {_one_line(exc)}", planned=planned)
     probe = time.perf_counter() - t0
-    if space and budget.max_seconds < probe * budget.evaluations < 3.0 * budget.max_seconds:
+    if space and budget.max_seconds < probe * planned < 3.0 * budget.max_seconds:
         # The first call may carry one-time costs (imports, caches): time a second one.
         t1 = time.perf_counter()
         with warnings.catch_warnings():
@@ -276,26 +450,25 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
             _safe(method, runs, default)
         probe = min(probe, time.perf_counter() - t1)
     if not space:
-        return TuneResult(default, j0 if math.isfinite(j0) else math.nan, 1, probe, probe,
-                          notes=["not tuned"])
-    estimate = probe * budget.evaluations
+        j = j0 if math.isfinite(j0) else math.nan
+        return TuneResult(default, j, 1, probe, probe, notes=["not tuned"], planned=0, j25=j, j50=j, j100=j)
+    estimate = probe * planned
     if estimate > budget.max_seconds:
         return TuneResult(default, math.nan, 1, probe, probe, "skipped",
-                          f"one evaluation takes {probe:.2f} s: {budget.evaluations} would take ~{estimate:.0f} s "
-                          f"> the {budget.max_seconds:g} s limit per tuning")
+                          f"one evaluation takes {probe:.2f} s: {planned} would take ~{estimate:.0f} s "
+                          f"> the {budget.max_seconds:g} s limit per tuning", planned=planned)
 
-    count = [0]
+    history: List[float] = []        # best J so far, after each evaluation
     timeouts = [0]
     succeeded = [0]
     best_score = [math.inf]
     best_params: List[Optional[Dict[str, float]]] = [None]
     # An evaluation may take 10 times the default's, and at least its share of the time (× 3).
-    limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / budget.evaluations)
+    limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / planned)
 
     def objective(x: NDArray[np.float64]) -> float:
         if time.perf_counter() - t0 > budget.max_seconds:
             raise _OutOfTime()
-        count[0] += 1
         p = decode(space, x)
         t1 = time.perf_counter()
         j = _safe(method, runs, p, limit_s)
@@ -305,31 +478,41 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
             timeouts[0] += 1
         if j < best_score[0]:
             best_score[0], best_params[0] = j, dict(p)
+        history.append(best_score[0])
         return j
 
+    def done(xk: Any = None, convergence: Any = None) -> bool:
+        # After each generation: stop past the planned budget once converged (the scaled budget only).
+        if budget.fixed or len(history) < planned:
+            return False
+        return converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)
+
     lo_hi = bounds(space)
-    init = qmc.LatinHypercube(d=len(space), seed=budget.seed).random(budget.population)
+    init = qmc.LatinHypercube(d=len(space), seed=budget.seed).random(pop)
     init = qmc.scale(init, [b[0] for b in lo_hi], [b[1] for b in lo_hi])
-    x0 = encode(space, default)
-    init[0] = x0
+    init[0] = encode(space, default)
     out_of_time = False
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            differential_evolution(objective, lo_hi, maxiter=max(budget.generations - 1, 0), init=init,
-                                   seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate")
+            differential_evolution(objective, lo_hi, maxiter=max(most_gens - 1, 0), init=init,
+                                   seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate",
+                                   callback=done)
         except _OutOfTime:
             out_of_time = True
-    res = TuneResult(best_params[0] if best_params[0] is not None else default, best_score[0], count[0],
-                     time.perf_counter() - t0, probe)
+    j25, j50, j100 = (best_at(history, f) for f in (0.25, 0.5, 1.0))
+    res = TuneResult(best_params[0] if best_params[0] is not None else default, best_score[0], len(history),
+                     time.perf_counter() - t0, probe, planned=planned, j25=j25, j50=j50, j100=j100,
+                     converged=converged(j50, j100, len(history) / pop))
     if out_of_time:
-        res.notes.append(f"tuning stopped at {count[0]} of {budget.evaluations} evaluations: "
+        res.notes.append(f"tuning stopped at {len(history)} of {planned} planned evaluations: "
                          f"the {budget.max_seconds:g} s limit was spent")
     if timeouts[0]:
         res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s")
     if not succeeded[0]:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
         res.score_train = math.nan
+        res.converged = False
     return res
 
 

@@ -178,16 +178,37 @@ class ControllerParams:
 class SensorParams:
     """Position sensor: y_meas = quantise(y + n), n white Gaussian.
 
+    The noise may change level once during a run (a sensor whose noise
+    rises, for the comparison lab's non-stationary bench): from
+    ``noise_std_m`` before ``noise_change_s`` to ``noise_std_after_m`` at
+    and after it. The defaults (NaN, inf) keep one level, and then the run
+    is bit-identical to a sensor without these fields.
+
     Attributes
     ----------
     noise_std_m : float
-        Standard deviation of ``n``, m (0: no noise).
+        Standard deviation of ``n``, m (0: no noise); before
+        ``noise_change_s`` when the level changes.
     quantisation_m : float
         Quantisation step, m (0: none).
+    noise_std_after_m : float, optional
+        Standard deviation of ``n`` from ``noise_change_s`` on, m (NaN, the
+        default: no change).
+    noise_change_s : float, optional
+        Time of the change, s: the control samples at t_i = i·period ≥
+        ``noise_change_s`` get ``noise_std_after_m`` (inf, the default: no
+        change).
     """
 
     noise_std_m: float = 2e-6
     quantisation_m: float = 1e-5
+    noise_std_after_m: float = math.nan   # NaN: one level for the whole run
+    noise_change_s: float = math.inf      # inf: no change
+
+    @property
+    def noise_changes(self) -> bool:
+        """Whether the noise changes level during a run (both fields set)."""
+        return not math.isnan(self.noise_std_after_m) and math.isfinite(self.noise_change_s)
 
 
 @dataclass

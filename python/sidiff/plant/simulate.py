@@ -187,7 +187,8 @@ def simulate(bench: Optional[BenchParams] = None, controller: Optional[Controlle
     controller : ControllerParams, optional
         The controller (default: :class:`ControllerParams`).
     sensor : SensorParams, optional
-        The sensor (default: 2 µm noise, 10 µm quantisation).
+        The sensor (default: 2 µm noise, 10 µm quantisation); its noise
+        level may change once (``noise_std_after_m`` from ``noise_change_s``).
     scenario : Scenario, optional
         What the bench does (default: 200 s of the paper's reference, sine disturbance).
     seed : int, optional
@@ -206,8 +207,14 @@ def simulate(bench: Optional[BenchParams] = None, controller: Optional[Controlle
     scenario = scenario or Scenario()
     par = parameter_vector(bench, controller, sensor, scenario, design)
     n = int(round(scenario.duration_s / controller.period_s)) + 1
-    noise = np.random.default_rng(seed).normal(0.0, sensor.noise_std_m, n) if sensor.noise_std_m > 0 \
-        else np.zeros(n)
+    if sensor.noise_changes:
+        # σ·z with the same standard normals z as normal(0, σ) draws: the level changes, not the draws.
+        late = np.arange(n) >= sensor.noise_change_s / controller.period_s - 1e-9
+        sigma = np.where(late, sensor.noise_std_after_m, sensor.noise_std_m)
+        noise = sigma * np.random.default_rng(seed).standard_normal(n)
+    else:
+        noise = np.random.default_rng(seed).normal(0.0, sensor.noise_std_m, n) if sensor.noise_std_m > 0 \
+            else np.zeros(n)
     out = np.zeros((n, len(model.LOG_NAMES)))
     model.run_kernel(par, noise, n, out)
     cols = {name: out[:, i].copy() for i, name in enumerate(model.LOG_NAMES)}

@@ -1,0 +1,210 @@
+"""The lab's two protocols and its convergence bookkeeping, on a tiny grid.
+
+- ``oracle`` tunes a method on each scenario; ``once`` tunes it on the
+  nominal scenario of its h and scores those parameters, unchanged, on the
+  others: checked by re-scoring the once parameters independently.
+- The ratio to the best oracle-tuned causal method is 1 for that method
+  and at least 1 for every other causal one.
+- A deliberately under-budgeted tuning is flagged not converged; one with
+  the lab's budget on a two-parameter method is flagged converged.
+"""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sidiff.lab.compare import Settings, compare
+from sidiff.lab.methods import registry, sidiff_space
+from sidiff.lab.report import add_ratios, ranking
+from sidiff.lab.scenarios import ScenarioSpec, generate, nominal
+from sidiff.lab.tuning import Budget, best_at, bounds, converged, decode, encode, score, tune
+
+H = 0.2
+N = 300          # samples per run: 60 s at h = 0.2 s, enough for the sines' slowest component to move
+METHODS = ("baseline-kalman", "baseline-lowpass_diff", "naive-difference")
+
+
+def _specs():
+    nom = nominal(H, N)
+    other = ScenarioSpec("sines", 1e-3, H, nom.duration_s, nom.steady_from_s)
+    switching = ScenarioSpec("sines", 1e-3, H, nom.duration_s, nom.steady_from_s, noise="switching")
+    return nom, other, switching
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    nom, other, switching = _specs()
+    settings = Settings(budget=Budget(per_dim=20, min_evaluations=40, extend=2.0, max_seconds=60.0),
+                        train_seeds=(0,), heldout_seeds=(1001,), jobs=1, peers=False, methods=METHODS,
+                        max_samples=N, timing_repeats=3, scenario_list=(nom, other, switching))
+    out = tmp_path_factory.mktemp("protocols")
+    return compare(out, settings, progress=None), settings, out
+
+
+def test_every_method_has_one_row_per_scenario_and_protocol(run):
+    result, settings, _ = run
+    keys = [(r["protocol"], r["scenario"], r["method"]) for r in result["rows"]]
+    assert len(keys) == len(set(keys)) == 2 * 3 * len(METHODS)
+
+
+def test_once_scores_the_nominal_parameters_unchanged_on_the_other_scenarios(run):
+    result, settings, _ = run
+    rows = result["rows"]
+    nom = nominal(H, N)
+    for m in METHODS:
+        tuned = next(r for r in rows if r["protocol"] == "oracle" and r["scenario"] == nom.name and r["method"] == m)
+        for r in rows:
+            if r["protocol"] != "once" or r["method"] != m:
+                continue
+            assert r["tuned_on"] == nom.name
+            assert r["params"] == tuned["params"]
+            spec = next(s for s in settings.scenario_list if s.name == r["scenario"])
+            # Re-score independently: the same parameters on the held-out seed give the same J, bit for bit.
+            method = registry(peers=False).get(m)
+            j = score(method, generate(spec, settings.heldout_seeds[0]), tuned["params"])
+            assert r["score_heldout"] == j
+    # On the nominal scenario itself the once row is the oracle row.
+    for m in METHODS:
+        a = next(r for r in rows if r["protocol"] == "oracle" and r["scenario"] == nom.name and r["method"] == m)
+        b = next(r for r in rows if r["protocol"] == "once" and r["scenario"] == nom.name and r["method"] == m)
+        assert a["score_heldout"] == b["score_heldout"] and a["params"] == b["params"]
+
+
+def test_oracle_tunes_each_scenario_on_its_own(run):
+    result, settings, _ = run
+    method = registry(peers=False).get("baseline-kalman")
+    rows = [r for r in result["rows"] if r["protocol"] == "oracle" and r["method"] == method.name]
+    assert {r["tuned_on"] for r in rows} == {r["scenario"] for r in rows}
+    for r in rows:
+        # Its training J is the score of its parameters on that scenario's own training seed.
+        spec = next(s for s in settings.scenario_list if s.name == r["scenario"])
+        assert r["score_train"] == score(method, generate(spec, settings.train_seeds[0]), r["params"])
+
+
+def test_ratios_are_one_for_the_best_oracle_method_and_above_for_the_rest(run):
+    result, _, _ = run
+    rows = result["rows"]
+    for sc in {r["scenario"] for r in rows}:
+        orc = [r for r in rows if r["scenario"] == sc and r["protocol"] == "oracle" and r["status"] == "ok"]
+        assert min(r["ratio_to_best_oracle"] for r in orc) == 1.0
+        for r in rows:
+            if r["scenario"] == sc and r["status"] == "ok":
+                if r["protocol"] == "oracle":
+                    assert r["ratio_to_best_oracle"] >= 1.0
+        # once can only be worse than (or equal to) oracle up to the tuning's own luck on held-out seeds:
+        # on the nominal scenario both are the same row.
+    rk = {d["method"]: d for d in ranking(rows)}
+    assert rk["naive-difference"]["once_median"] == rk["naive-difference"]["oracle_median"]   # not tuned
+
+
+def test_report_has_both_protocols_and_the_convergence_columns(run):
+    _, _, out = run
+    text = (out / "report.md").read_text()
+    for needle in ("## Ranking", "once median", "oracle median", "## Convergence of the tunings",
+                   "## once: worst ratio per noise condition", "switching"):
+        assert needle in text, needle
+    header = (out / "results.csv").read_text().splitlines()[0].split(",")
+    for col in ("protocol", "tuned_on", "ratio_to_best_oracle", "j25", "j50", "j100", "converged",
+                "planned_evaluations"):
+        assert col in header
+
+
+def test_add_ratios_uses_causal_oracle_rows_only():
+    rows = [
+        {"scenario": "s", "protocol": "oracle", "causal": True, "status": "ok", "score_heldout": 2.0},
+        {"scenario": "s", "protocol": "oracle", "causal": False, "status": "ok", "score_heldout": 0.5},
+        {"scenario": "s", "protocol": "once", "causal": True, "status": "ok", "score_heldout": 1.0},
+        {"scenario": "s", "protocol": "oracle", "causal": True, "status": "failed", "score_heldout": 0.1},
+    ]
+    add_ratios(rows)
+    assert [r["ratio_to_best_oracle"] for r in rows[:3]] == [1.0, 0.25, 0.5]
+    assert math.isnan(rows[3]["ratio_to_best_oracle"])
+
+
+# -- convergence ----------------------------------------------------------------
+
+def test_the_convergence_rule():
+    assert converged(1.0, 0.99)                  # 1 % better over the last half
+    assert not converged(1.0, 0.97)              # 3 %
+    assert not converged(math.nan, 0.5)
+    assert not converged(1.0, 1.0, generations=2)  # too few generations to tell
+    assert converged(1.0, 1.0, generations=10)
+    hist = [5.0, 4.0, 4.0, 3.0, 3.0, 3.0, 2.0, 2.0]
+    assert (best_at(hist, 0.25), best_at(hist, 0.5), best_at(hist, 1.0)) == (4.0, 3.0, 2.0)
+
+
+def test_an_under_budgeted_tuning_is_flagged_not_converged_and_a_full_one_converged():
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+    reg = registry(peers=False)
+    # sidiff with every parameter free (16 of them) and 2 generations of 5: far from converged.
+    starved = tune(reg.get("sidiff-case2"), train, Budget(population=5, generations=2, max_seconds=60.0))
+    assert starved.status == "ok" and starved.evaluations == 10
+    assert starved.converged is False            # two generations: never called converged
+    # Ten generations of a 5-member population on 16 parameters: still improving by more than 2 %.
+    short = tune(reg.get("sidiff-case2"), train, Budget(population=5, generations=10, max_seconds=60.0))
+    assert short.evaluations == 50 and short.j50 > 1.02 * short.j100 and short.converged is False
+    # The Kalman filter has two parameters: the lab's default rule converges on it.
+    full = tune(reg.get("baseline-kalman"), train, Budget(max_seconds=60.0))
+    assert full.converged is True and full.evaluations >= full.planned
+    assert full.j25 >= full.j50 >= full.j100 == full.score_train
+
+
+def test_the_scaled_budget_grows_with_the_dimension_and_extends_to_convergence():
+    b = Budget()
+    assert b.planned(2) == b.min_evaluations or b.planned(2) >= b.min_evaluations
+    assert b.planned(16) >= 16 * b.per_dim
+    assert b.most(16) >= b.extend * b.planned(16) - b.plan(16)[0]
+    fixed = Budget(population=7, generations=3)
+    assert fixed.planned(16) == fixed.most(16) == 21
+
+
+def test_theta_is_searched_in_log_one_minus_theta():
+    space = sidiff_space(0.002, adaptive=False)
+    theta = next(p for p in space if p.name == "theta_a")
+    assert theta.log1m and theta.high == 0.9999
+    x = encode((theta,), {"theta_a": 0.999})
+    assert x[0] == pytest.approx(-3.0)
+    assert decode((theta,), x)["theta_a"] == pytest.approx(0.999)
+    # Every parameter the user can set on a stage is in the space (Case 2).
+    names = {p.name for p in sidiff_space(0.02, adaptive=True)}
+    for st in "ab":
+        assert {f"{k}_{st}" for k in ("lambda1", "lambda2", "alpha", "gain", "epsilon", "tau", "theta_max",
+                                      "hp_cutoff_hz")} <= names
+    # λ bounds follow h: finer sampling reaches larger gains.
+    l1 = {h: next(p for p in sidiff_space(h, False) if p.name == "lambda1_a").high for h in (0.2, 0.002)}
+    assert l1[0.002] == 100 * l1[0.2]
+
+
+def test_every_point_of_the_sidiff_space_is_a_valid_configuration():
+    from sidiff.lab.methods import _sidiff_config
+    rng = np.random.default_rng(0)
+    for h in (0.2, 0.02, 0.002):
+        for adaptive in (False, True):
+            space = sidiff_space(h, adaptive)
+            lo_hi = bounds(space)
+            corners = [[a for a, _b in lo_hi], [b for _a, b in lo_hi]]
+            for x in corners + [[rng.uniform(a, b) for a, b in lo_hi] for _ in range(20)]:
+                _sidiff_config(h, decode(space, x), adaptive)      # raises ConfigError if not valid
+
+
+def test_a_dask_cluster_gives_the_same_rows_as_the_serial_run(run, tmp_path):
+    import distributed  # noqa: F401  (Debian's python3-distributed, installed by `make deps`: no skip)
+    result, settings, _ = run
+    dask = compare(tmp_path, replace(settings, executor="dask", jobs=2), progress=None)
+
+    def key(rows):
+        return {(r["protocol"], r["scenario"], r["method"]): (r["status"], r["score_heldout"], r["params"])
+                for r in rows}
+    assert key(dask["rows"]) == key(result["rows"])
+
+
+def test_the_naive_floor_holds_the_last_good_sample_over_dropouts():
+    from sidiff.lab.methods import _hold_last
+    y = np.array([np.nan, 1.0, np.nan, np.inf, 3.0, -np.inf])
+    np.testing.assert_array_equal(_hold_last(y), [0.0, 1.0, 1.0, 1.0, 3.0, 3.0])
+    v, a = registry(peers=False).get("naive-difference").run(y, 0.5, {})
+    assert np.all(np.isfinite(v)) and np.all(np.isfinite(a))
+    np.testing.assert_array_equal(v, [0.0, 2.0, 0.0, 0.0, 4.0, 0.0])
