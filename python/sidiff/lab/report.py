@@ -204,6 +204,11 @@ def add_ratios(rows: Sequence[Dict[str, Any]]) -> None:
         r["ratio_to_best_oracle"] = j / b if math.isfinite(j) and math.isfinite(b) and b > 0 else math.nan
 
 
+def _noise_free(r: Dict[str, Any]) -> bool:
+    """A scenario without any noise: white of σ = 0."""
+    return r.get("noise", "white") == "white" and float(r["noise_std_m"]) == 0.0
+
+
 def _is_converged(r: Dict[str, Any]) -> bool:
     """False only for a tuned row whose tuning ran and did not converge."""
     c = r.get("converged")
@@ -211,9 +216,13 @@ def _is_converged(r: Dict[str, Any]) -> bool:
 
 
 def ranking(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
-    """Per method and protocol: median and worst ratio to the best oracle J, over the scenarios.
+    """Per method and protocol: median and worst ratio to the best oracle J, over the scenarios with noise.
 
-    A scenario where the method failed or was skipped counts in ``missing`` (not in the ratios).
+    The noise-free scenarios (white noise of σ = 0) are summarised apart (``p_clean_median``,
+    ``p_clean_worst``): there the best J is a pure lag error, orders of magnitude below the
+    others, so a method tuned for noise has ratios of 10–10⁴ that would hide every other
+    difference. A scenario where the method failed or was skipped counts in ``missing``
+    (not in the ratios).
 
     Parameters
     ----------
@@ -231,7 +240,11 @@ def ranking(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
     for name, rs in _by_method(rows).items():
         d: Dict[str, Any] = {"method": name, "causal": rs[0]["causal"], "family": rs[0]["family"]}
         for proto in ("oracle", "once"):
-            pr = [r for r in rs if r["protocol"] == proto]
+            clean = [float(r["ratio_to_best_oracle"]) for r in rs if r["protocol"] == proto and _noise_free(r)
+                     and math.isfinite(r.get("ratio_to_best_oracle", math.nan))]
+            d[f"{proto}_clean_median"] = float(np.median(clean)) if clean else math.nan
+            d[f"{proto}_clean_worst"] = float(np.max(clean)) if clean else math.nan
+            pr = [r for r in rs if r["protocol"] == proto and not _noise_free(r)]
             ok = [r for r in pr if math.isfinite(r.get("ratio_to_best_oracle", math.nan))]
             ratios = [float(r["ratio_to_best_oracle"]) for r in ok]
             worst = max(ok, key=lambda r: float(r["ratio_to_best_oracle"])) if ok else None
@@ -524,13 +537,16 @@ def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
     rk = ranking(rows)
     protos = [p for p in ("oracle", "once") if any(r.get("protocol") == p for r in rows)]
     L = ["## Ranking: ratio to the best oracle-tuned causal method", "",
-         "Per method, over every scenario it ran on: the median and the worst ratio of its held-out J to the "
-         "best oracle J of any causal method on that scenario. Causal methods first, by their worst "
-         "ratio under the last protocol; missing = failed or skipped scenarios (not in the ratios). "
+         "Per method, over every scenario with noise it ran on: the median and the worst ratio of its held-out "
+         "J to the best oracle J of any causal method on that scenario. Causal methods first, by their worst "
+         "ratio under the last protocol; missing = failed or skipped scenarios (not in the ratios). The "
+         "noise-free scenarios (σ = 0) are in their own columns: there the best J is a pure lag error, orders "
+         "of magnitude below the others, and the ratios of a method tuned for noise would hide the rest. "
          "Converged = oracle tunings that converged / tunings; gap = median (worst) held-out J / training J "
          "of the oracle tunings (above 1: the tuning fitted its training seeds better than it generalises).", ""]
     head = "| method | causal | " + " | ".join(f"{p} median | {p} worst (scenario) | {p} missing" for p in protos)
-    L += [head + " | converged | gap |", "|---|---|" + "---|---|---|" * len(protos) + "---|---|"]
+    head += " | " + " | ".join(f"{p} σ = 0 median (worst)" for p in protos)
+    L += [head + " | converged | gap |", "|---|---|" + "---|---|---|" * len(protos) + "---|" * len(protos) + "---|---|"]
     last = protos[-1] if protos else "oracle"
     rk.sort(key=lambda d: (not d["causal"], d[f"{last}_worst"] if math.isfinite(d[f"{last}_worst"]) else math.inf))
     for d in rk:
@@ -539,6 +555,7 @@ def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
         for p in protos:
             cells += [_g(d[f"{p}_median"]), f"{_g(d[f'{p}_worst'])} ({d[f'{p}_worst_scenario'] or '–'})",
                       str(d[f"{p}_missing"])]
+        cells += [f"{_g(d[f'{p}_clean_median'])} ({_g(d[f'{p}_clean_worst'])})" for p in protos]
         conv = f"{d['converged']}/{d['tunings']}" if d["tunings"] else "not tuned"
         L.append(f"| {d['method']}{mark} | {_yn(d['causal'])} | " + " | ".join(cells)
                  + f" | {conv} | {_g(d['gap'])} ({_g(d['gap_worst'])}) |")

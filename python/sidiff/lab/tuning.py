@@ -57,6 +57,8 @@ __all__ = ["PENALTY", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "Eva
 PENALTY = 1e300
 #: Samples of the first, cheap cost probe.
 PREFIX = 256
+#: Shortest time limit of one evaluation [s].
+EVALUATION_FLOOR_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ class Budget:
 
     per_dim: int = 250
     min_evaluations: int = 500
-    extend: float = 4.0
+    extend: float = 6.0
     pop_per_dim: int = 3
     pop_min: int = 12
     pop_max: int = 40
@@ -415,22 +417,20 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     t0 = time.perf_counter()
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
-        # A first look on a short prefix: if even a linear extrapolation blows the limit, skip without
-        # paying for a full evaluation of a slow method (dense solvers take seconds on 2000 samples).
-        head = [_prefix(s, PREFIX) for s in runs]
+        # A first look on two short prefixes: if even the extrapolation of their times (a fixed cost per
+        # call plus a cost per sample, both from the two lengths) blows the limit, skip without paying for
+        # a full evaluation of a slow method (dense solvers take seconds on 2000 samples).
         at_least = math.inf
-        for _ in range(2):           # the first call may carry one-time costs (imports): keep the faster
-            t1 = time.perf_counter()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                _safe(method, head, default)
-            at_least = min(at_least, (time.perf_counter() - t1) * n / (PREFIX * len(runs)))
+        for _ in range(2):           # the first calls may carry one-time costs (imports): keep the faster
+            t_half, t_full = (_timed(method, [_prefix(s, m) for s in runs], default) for m in (PREFIX // 2, PREFIX))
+            per_sample = max(t_full - t_half, 0.0) / (len(runs) * (PREFIX - PREFIX // 2))
+            at_least = min(at_least, t_full + per_sample * (n - PREFIX * len(runs)))
             if at_least * planned <= budget.max_seconds:
                 break
         if at_least * planned > budget.max_seconds:
             return TuneResult(default, math.nan, 1, time.perf_counter() - t0, at_least, "skipped",
-                              f"one evaluation takes at least {at_least:.2f} s (from its time on the first "
-                              f"{PREFIX} samples): {planned} would take over "
+                              f"one evaluation takes at least {at_least:.2f} s (from its times on the first "
+                              f"{PREFIX // 2} and {PREFIX} samples): {planned} would take over "
                               f"{at_least * planned:.0f} s > the {budget.max_seconds:g} s limit per tuning",
                               planned=planned)
         t0 = time.perf_counter()
@@ -463,8 +463,9 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     succeeded = [0]
     best_score = [math.inf]
     best_params: List[Optional[Dict[str, float]]] = [None]
-    # An evaluation may take 10 times the default's, and at least its share of the time (× 3).
-    limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / planned)
+    # An evaluation may take 10 times the default's, at least 3 × its share of the time and at least
+    # EVALUATION_FLOOR_S (so that a busy machine does not interrupt a fast method's evaluations).
+    limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / planned, EVALUATION_FLOOR_S)
 
     def objective(x: NDArray[np.float64]) -> float:
         if time.perf_counter() - t0 > budget.max_seconds:
@@ -514,6 +515,14 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
         res.score_train = math.nan
         res.converged = False
     return res
+
+
+def _timed(method: Method, runs: Sequence[Signal], params: Dict[str, float]) -> float:
+    t1 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _safe(method, runs, params)
+    return time.perf_counter() - t1
 
 
 def _prefix(sig: Signal, m: int) -> Signal:
