@@ -208,3 +208,20 @@ def test_the_naive_floor_holds_the_last_good_sample_over_dropouts():
     v, a = registry(peers=False).get("naive-difference").run(y, 0.5, {})
     assert np.all(np.isfinite(v)) and np.all(np.isfinite(a))
     np.testing.assert_array_equal(v, [0.0, 2.0, 0.0, 0.0, 4.0, 0.0])
+
+
+def test_the_error_splits_into_lag_and_noise_parts():
+    from sidiff.lab.compare import _heldout
+    method = registry(peers=False).get("baseline-kalman")
+    nom = nominal(H, N)
+    clean = ScenarioSpec("sines", 0.0, H, nom.duration_s, nom.steady_from_s)
+    settings = Settings(heldout_seeds=(1001,))
+    # Noise-free: the whole error is the dynamics' (lag and bias), nothing comes from noise.
+    o = _heldout(method, clean, {}, settings)
+    assert o["j_noise"] == 0.0 and o["j_lag"] == o["score_heldout"]
+    # With noise the lag part is the same (same shape of signal, same estimator) and the noise part is not 0.
+    n = _heldout(method, nom, {}, settings)
+    assert n["j_lag"] == o["j_lag"] and n["j_noise"] > 0.0
+    # The Kalman filter is linear: the error is the sum of the parts but for a cross term of zero mean,
+    # whose size over one run is bounded by 2 sqrt(J_lag J_noise) (Cauchy–Schwarz).
+    assert abs(n["score_heldout"] - n["j_lag"] - n["j_noise"]) <= 2 * math.sqrt(n["j_lag"] * n["j_noise"])

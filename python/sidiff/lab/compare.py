@@ -290,6 +290,8 @@ def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], setti
     tv: List[NDArray[np.float64]] = []
     ta: List[NDArray[np.float64]] = []
     js: List[float] = []
+    lag_parts: List[float] = []
+    noise_parts: List[float] = []
     start: Optional[int] = None
     for seed in settings.heldout_seeds:
         sig = generate(spec, seed)
@@ -310,12 +312,46 @@ def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], setti
         ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
         js.append(float(np.mean(ev * ev) / np.var(sig.velocity[w]) + np.mean(ea * ea) / np.var(sig.acceleration[w])))
         start = sig.start
+        parts = _split(method, spec, seed, params, sig, v, a)
+        if parts is not None:
+            lag_parts.append(parts[0])
+            noise_parts.append(parts[1])
     if start is None:
         return {"status": "failed", "reason": "no held-out seed"}
-    out: Dict[str, Any] = {"score_heldout": float(np.mean(js))}
+    out: Dict[str, Any] = {"score_heldout": float(np.mean(js)),
+                           "j_lag": float(np.mean(lag_parts)) if len(lag_parts) == len(js) else math.nan,
+                           "j_noise": float(np.mean(noise_parts)) if len(noise_parts) == len(js) else math.nan}
     out.update(errors(vs, tv, start).as_dict("velocity"))
     out.update(errors(as_, ta, start).as_dict("acceleration"))
     return out
+
+
+def _split(method: Method, spec: ScenarioSpec, seed: int, params: Dict[str, float], sig: Any,
+           v: NDArray[np.float64], a: NDArray[np.float64]) -> Optional[Tuple[float, float]]:
+    """What the error is made of: (J_lag, J_noise) of one held-out run, or ``None`` (the bench, a failure).
+
+    J_lag is the J of the same method and parameters on the noise-free samples of the same run (the
+    synthetic signal's shape depends on the seed only): the error of the dynamics, lag and bias. J_noise
+    is the J of the difference between the estimates from the noisy and from the noise-free samples: what
+    the noise (and the outliers, the quantisation, the dropouts) adds. For a linear method the error is
+    their sum, up to a cross term of zero mean.
+    """
+    if spec.family == "bench":
+        return None          # a noise-free bench run is another closed-loop trajectory
+    clean = generate(ScenarioSpec(spec.family, 0.0, spec.h_s, spec.duration_s, spec.steady_from_s), seed)
+    if not np.array_equal(clean.velocity, sig.velocity):
+        return None
+    try:
+        vc, ac = method.run(clean.y, clean.h, params)
+    except Exception:
+        return None
+    w = slice(sig.start, None)
+    var_v, var_a = np.var(sig.velocity[w]), np.var(sig.acceleration[w])
+
+    def j(ev: NDArray[np.float64], ea: NDArray[np.float64]) -> float:
+        return float(np.mean(ev[w] ** 2) / var_v + np.mean(ea[w] ** 2) / var_a)
+    jl, jn = j(vc - sig.velocity, ac - sig.acceleration), j(v - vc, a - ac)
+    return (jl, jn) if math.isfinite(jl) and math.isfinite(jn) else None
 
 
 def _time_job(spec: ScenarioSpec, name: str, params: Dict[str, float], settings: Settings) -> Tuple[float, str]:

@@ -18,6 +18,7 @@ __all__ = ["RESULT_COLUMNS", "FIGURES", "NOT_CONVERGED", "write_all", "rewrite",
 RESULT_COLUMNS = (
     "protocol", "tuned_on", "method", "family", "causal", "scenario", "signal", "noise", "noise_std_m",
     "quantisation_m", "h_s", "n_samples", "window_from_s", "status", "reason", "ratio_to_best_oracle",
+    "j_lag", "j_noise",
     "rms_velocity", "rms_acceleration", "sse_velocity", "sse_acceleration",
     "lag_velocity", "rms_at_lag_velocity", "lag_acceleration", "rms_at_lag_acceleration",
     "peak_velocity", "peak_acceleration", "score_train", "score_heldout", "ns_per_sample",
@@ -204,6 +205,10 @@ def add_ratios(rows: Sequence[Dict[str, Any]]) -> None:
         r["ratio_to_best_oracle"] = j / b if math.isfinite(j) and math.isfinite(b) and b > 0 else math.nan
 
 
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _noise_free(r: Dict[str, Any]) -> bool:
     """A scenario without any noise: white of σ = 0."""
     return r.get("noise", "white") == "white" and float(r["noise_std_m"]) == 0.0
@@ -252,6 +257,9 @@ def ranking(rows: Sequence[Dict[str, Any]]) -> List[Dict[str, Any]]:
             d[f"{proto}_worst"] = float(worst["ratio_to_best_oracle"]) if worst else math.nan
             d[f"{proto}_worst_scenario"] = worst["scenario"] if worst else ""
             d[f"{proto}_ok"], d[f"{proto}_missing"] = len(ok), len(pr) - len(ok)
+            shares = [float(r["j_lag"]) / (float(r["j_lag"]) + float(r["j_noise"])) for r in ok
+                      if _finite(r.get("j_lag")) and _finite(r.get("j_noise")) and float(r["j_lag"]) + float(r["j_noise"]) > 0]
+            d[f"{proto}_lag_share"] = float(np.median(shares)) if shares else math.nan
         tuned = [r for r in rs if r["protocol"] == "oracle" and r.get("tuned") and r["status"] == "ok"]
         d["tunings"] = len(tuned)
         d["converged"] = sum(_is_converged(r) for r in tuned)
@@ -420,13 +428,13 @@ def _best(rows: Sequence[Dict[str, Any]], pred: Callable[[Dict[str, Any]], Any])
 def _metric_row(r: Dict[str, Any], with_params: bool = True, once: Optional[Dict[str, Any]] = None) -> str:
     status = r["status"] if r["status"] != "ok" else ""
     cells = [r["method"] + _mark(r), _yn(r["causal"])]
-    tail = [_g(r.get("ratio_to_best_oracle")),
+    tail = [_g(r.get("ratio_to_best_oracle")), f"{_g(r.get('j_lag'))} / {_g(r.get('j_noise'))}",
             (_g(once.get("score_heldout")) + _mark(once)) if once and once["status"] == "ok" else
             (once["status"] if once else "–"),
             _g(once.get("ratio_to_best_oracle")) if once else "–"]
     if r["status"] != "ok":
         reason = r.get("reason", "").replace("|", "/")
-        cells += [f"**{status}**: {reason}"] + ["–"] * 11 + tail[1:]
+        cells += [f"**{status}**: {reason}"] + ["–"] * 12 + tail[2:]
         return "| " + " | ".join(cells) + " |"
     else:
         evals = f"{r.get('evaluations')}/{r.get('budget')}" if r.get("tuned") else "–"
@@ -441,8 +449,9 @@ def _metric_row(r: Dict[str, Any], with_params: bool = True, once: Optional[Dict
 
 
 METRIC_HEADER = ("| method | causal | tuned parameters | evals | RMS v [m/s] | RMS a [m/s²] | SSE v | SSE a "
-                 "| lag v (RMS at lag) | lag a (RMS at lag) | peak v / a | J held-out | ns/sample | ratio | J once "
-                 "| ratio once |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+                 "| lag v (RMS at lag) | lag a (RMS at lag) | peak v / a | J held-out | ns/sample | ratio "
+                 "| J lag / J noise | J once | ratio once |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figures: Sequence[str]) -> str:
@@ -542,11 +551,17 @@ def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
          "ratio under the last protocol; missing = failed or skipped scenarios (not in the ratios). The "
          "noise-free scenarios (σ = 0) are in their own columns: there the best J is a pure lag error, orders "
          "of magnitude below the others, and the ratios of a method tuned for noise would hide the rest. "
+         "Lag share = median over the scenarios with noise of J_lag / (J_lag + J_noise), where J_lag is the "
+         "J of the same estimator on the noise-free samples of the same run (its dynamics: lag and bias) and "
+         "J_noise the J of what the noise adds (synthetic signals only): near 1 the method is too slow for "
+         "the signal, near 0 it lets too much noise through. "
          "Converged = oracle tunings that converged / tunings; gap = median (worst) held-out J / training J "
          "of the oracle tunings (above 1: the tuning fitted its training seeds better than it generalises).", ""]
     head = "| method | causal | " + " | ".join(f"{p} median | {p} worst (scenario) | {p} missing" for p in protos)
     head += " | " + " | ".join(f"{p} σ = 0 median (worst)" for p in protos)
-    L += [head + " | converged | gap |", "|---|---|" + "---|---|---|" * len(protos) + "---|" * len(protos) + "---|---|"]
+    head += " | " + " | ".join(f"{p} lag share" for p in protos)
+    L += [head + " | converged | gap |",
+          "|---|---|" + "---|---|---|" * len(protos) + "---|" * (2 * len(protos)) + "---|---|"]
     last = protos[-1] if protos else "oracle"
     rk.sort(key=lambda d: (not d["causal"], d[f"{last}_worst"] if math.isfinite(d[f"{last}_worst"]) else math.inf))
     for d in rk:
@@ -556,6 +571,7 @@ def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
             cells += [_g(d[f"{p}_median"]), f"{_g(d[f'{p}_worst'])} ({d[f'{p}_worst_scenario'] or '–'})",
                       str(d[f"{p}_missing"])]
         cells += [f"{_g(d[f'{p}_clean_median'])} ({_g(d[f'{p}_clean_worst'])})" for p in protos]
+        cells += [_g(d[f"{p}_lag_share"], 2) for p in protos]
         conv = f"{d['converged']}/{d['tunings']}" if d["tunings"] else "not tuned"
         L.append(f"| {d['method']}{mark} | {_yn(d['causal'])} | " + " | ".join(cells)
                  + f" | {conv} | {_g(d['gap'])} ({_g(d['gap_worst'])}) |")
