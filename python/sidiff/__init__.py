@@ -18,7 +18,7 @@ try:
     from .cascade import Cascade
     from .bank import Bank
 except ImportError as exc:  # the extension is built by `make build`
-    # mypy checks the package with the module's stubs (_core.pyi), so these
+    # mypy checks the package with the module's stubs (_core/*.pyi), so these
     # fallbacks redefine names it already knows: hence the ignores.
     _core = None  # type: ignore[assignment]
     _import_error = exc

@@ -113,6 +113,10 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     from .experiments.tune import Space, dask_executor, tune
     if args.train_seeds < 1 or args.heldout_seeds < 1:
         raise UsageError("--train-seeds and --heldout-seeds: must be >= 1")
+    if (args.maxiter is None) != (args.popsize is None):
+        raise UsageError("--maxiter and --popsize: give both (a fixed budget) or neither (the lab's rule)")
+    if args.maxiter is not None and (args.maxiter < 0 or args.popsize < 1):
+        raise UsageError("--maxiter: must be >= 0; --popsize: must be >= 1")
     args.seeds, args.first_seed = 1, 0
     exp = _experiment_from_args(args)
     train = tuple(range(args.train_seeds))
@@ -128,6 +132,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     finally:
         if client is not None:
             client.close()
+            client.cluster.close()
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     res.config.save(out)
@@ -141,6 +146,8 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     print(f"  paper-adaptive: train {res.paper_adaptive_train:.4f}   held-out {res.paper_adaptive_heldout:.4f}")
     for name, value in zip(res.names, res.values):
         print(f"  {name} = {value:.6g}")
+    print(f"best training J after 25/50/100 % of the evaluations: {res.j25:.4f} / {res.j50:.4f} / {res.j100:.4f} "
+          f"({'converged' if res.converged else 'NOT converged: less than 2 % improvement was not reached'})")
     print(f"{res.evaluations} evaluations in {res.seconds:.1f} s; configuration written to {out}, report to {report_path}")
     return 0
 
@@ -202,8 +209,11 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--out", default="results/tune/best.json", help="best configuration (JSON for --config)")
     tu.add_argument("--train-seeds", type=int, default=3, help="training noise seeds, default 3")
     tu.add_argument("--heldout-seeds", type=int, default=3, help="held-out noise seeds, default 3")
-    tu.add_argument("--maxiter", type=int, default=30, help="differential-evolution generations, default 30")
-    tu.add_argument("--popsize", type=int, default=10, help="population size multiplier, default 10")
+    tu.add_argument("--maxiter", type=int, default=None,
+                    help="with --popsize: a fixed budget of this many generations after the first (default: the "
+                         "comparison lab's budget rule, run on to convergence)")
+    tu.add_argument("--popsize", type=int, default=None,
+                    help="with --maxiter: population = POPSIZE x the number of tuned parameters")
     tu.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
     tu.add_argument("--against", choices=("reference", "truth"), default="reference",
                     help="SSE against the reference derivatives (the paper's way) or the true states")

@@ -120,16 +120,6 @@ class Trace:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
-    def columns(self) -> Dict[str, npt.NDArray[Any]]:
-        """The columns in §9 order.
-
-        Returns
-        -------
-        dict of str to ndarray
-            Column name (:data:`COLUMNS`) → array (the arrays themselves, not copies).
-        """
-        return {name: getattr(self, name) for name in COLUMNS}
-
     @classmethod
     def from_estimates(cls, rows: Iterable[Estimate]) -> "Trace":
         """Stack per-step rows into a trace.

@@ -64,3 +64,22 @@ def test_cli_tune_writes_a_configuration_for_differentiate(tmp_path):
                        text=True, env=env)
     assert d.returncode == 0, d.stderr
     assert len((tmp_path / "out.csv").read_text().splitlines()) == 51
+
+
+def test_there_is_one_tuner_the_labs():
+    # make tune, the lab and any later tuning command share sidiff.lab.tuning.tune: no other module of
+    # the package calls the optimiser.
+    pkg = ROOT / "python" / "sidiff"
+    callers = sorted(str(p.relative_to(pkg)) for p in pkg.rglob("*.py")
+                     if "differential_evolution(" in p.read_text(encoding="utf-8"))
+    assert callers == ["lab/tuning.py"]
+
+
+def test_the_bench_tuner_uses_the_labs_bounds(pooled):
+    from sidiff.lab.methods import sidiff_space
+    lab = {p.name: p for p in sidiff_space(0.2, adaptive=True)}
+    from sidiff.experiments.tune import Space
+    for p in Space().params(0.2, adaptive=True):
+        assert p == lab[p.name]
+    assert {p.name for p in Space(adaptation=False, gains=True, alpha=True).params(0.2, True)} == \
+        {f"{k}_{s}" for k in ("lambda1", "lambda2", "alpha") for s in "ab"}

@@ -1,6 +1,8 @@
 """Typed Python: ``mypy --strict`` passes on the package (with the stubs of the
-C++ module, ``python/sidiff/_core.pyi``), and every public name has a
-numpydoc docstring (the comparison lab, ``python/sidiff/lab/``, included).
+C++ module, ``python/sidiff/_core/__init__.pyi`` and ``baselines.pyi``), the
+stubs match the compiled module (``mypy.stubtest``, baselines included), and
+every public name has a numpydoc docstring (the comparison lab,
+``python/sidiff/lab/``, included).
 """
 
 import dataclasses
@@ -39,7 +41,8 @@ def _has_mypy() -> bool:
 def test_stub_files_are_in_the_package():
     # The wheel takes python/sidiff as it is (pyproject.toml: wheel.packages),
     # so these files are installed with the module.
-    assert (PACKAGE / "_core.pyi").is_file()
+    assert (PACKAGE / "_core" / "__init__.pyi").is_file()
+    assert (PACKAGE / "_core" / "baselines.pyi").is_file()
     assert (PACKAGE / "py.typed").is_file()
     assert (PACKAGE / "py.typed").read_text() == ""
 
@@ -54,6 +57,27 @@ def mypy_run(tmp_path_factory: pytest.TempPathFactory) -> "subprocess.CompletedP
     cache = tmp_path_factory.mktemp("mypy_cache")
     return subprocess.run([PYTHON, "-m", "mypy", "--strict", "--cache-dir", str(cache), "python/sidiff"],
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
+
+
+#: The one difference stubtest finds that is not a defect: a pybind11 class has the metaclass
+#: pybind11_builtins.pybind11_type, which a stub cannot name.
+_METACLASS = re.compile(r"^error: sidiff\._core\.(baselines\.)?[A-Za-z]\w* is inconsistent, metaclass differs$")
+
+
+def test_the_stubs_match_the_compiled_module():
+    # Every name of sidiff._core and sidiff._core.baselines is in the stubs and the other way round
+    # (pybind11 gives no signatures to compare, so this checks presence and kind); the allow-list is
+    # tests/python/stubtest_allowlist.txt.
+    p = subprocess.run([PYTHON, "-m", "mypy.stubtest", "sidiff._core", "--allowlist",
+                        str(ROOT / "tests" / "python" / "stubtest_allowlist.txt"), "--ignore-unused-allowlist"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=600,
+                       env={"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"})
+    errors = [line for line in p.stdout.splitlines() if line.startswith("error:")]
+    assert errors or p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    real = [e for e in errors if not _METACLASS.match(e)]
+    assert not real, "\n".join(real) + "\n" + p.stdout[-3000:]
+    checked = [e for e in errors if _METACLASS.match(e)]
+    assert any(".baselines." in e for e in checked), "the baselines submodule was not checked"
 
 
 def test_mypy_strict_passes(mypy_run):

@@ -28,7 +28,7 @@ CORE_CLASSES = {
 
 
 class _CoreBaseline(Protocol):
-    """What every class of ``sidiff._core.baselines`` has (``_core.pyi``)."""
+    """What every class of ``sidiff._core.baselines`` has (``_core/baselines.pyi``)."""
 
     @property
     def steps(self) -> int: ...

@@ -64,16 +64,6 @@ class BaselineTrace:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
-    def columns(self) -> Dict[str, npt.NDArray[Any]]:
-        """The columns in CSV order.
-
-        Returns
-        -------
-        dict of str to ndarray
-            Column name (:data:`BASELINE_COLUMNS`) → array (not copies).
-        """
-        return {name: getattr(self, name) for name in BASELINE_COLUMNS}
-
     @classmethod
     def from_estimates(cls, rows: Iterable[BaselineEstimate]) -> "BaselineTrace":
         """Stack per-step rows into a trace.

@@ -1,47 +1,55 @@
-"""SSE-based tuning of the adaptation (Section IV.B: "an optimization
-procedure can also be used to adjust these parameters").
+"""SSE-based tuning of the cascade on the simulated bench (Section IV.B: "an
+optimization procedure can also be used to adjust these parameters").
 
-Bounded differential evolution (scipy.optimize) in log space over the
-adaptation parameters g^i, ε^i, τ^i of both stages (optionally λ1, λ2, α of
-both stages), minimising the paper's SSE of velocity (z2^a) and acceleration
-(z2^b) over the steady state, on training seeds of the simulated bench;
-the result is scored on held-out seeds. The score of a configuration is
+The tuner is the comparison lab's (:func:`sidiff.lab.tuning.tune`: the same
+differential evolution, budget rule, convergence report and parameter
+bounds, :func:`sidiff.lab.methods.sidiff_space`); what is particular here is
+the data and the score. The runs are the bench of an :class:`Experiment`
+sampled at its h, on training seeds; the result is scored on held-out
+seeds. The score of a configuration is
 
     J = mean over seeds of  SSE_v / SSE_v(Case 1) + SSE_a / SSE_a(Case 1),
 
-so J = 2 means "as good as the constant-θ preset" and lower is better.
-Evaluations go through a ``concurrent.futures.Executor``: a local process
-pool by default, or any other (``dask.distributed``'s ``Client.get_executor()``
-for a cluster).
+SSE_v of z2^a and SSE_a of z2^b over the steady state, against the
+reference derivatives (the paper's) or the true states, so J = 2 means "as
+good as the constant-θ preset" and lower is better. Each generation's
+members are scored through a ``concurrent.futures.Executor``: a local
+process pool by default, or a dask.distributed cluster's
+(:func:`sidiff.lab.executors.dask_executor`); the result does not depend on
+which.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor
-from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from functools import partial
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
-from scipy.optimize import differential_evolution
 
 from ..cascade import Cascade
-from ..config import Adaptation, Config, preset
-from .paper import Experiment, SampledRun, sample_run, sse_table
+from ..config import Config, preset
+from ..lab.executors import dask_executor, process_executor
+from ..lab.methods import Method, Param, sidiff_config, sidiff_params, sidiff_space
+from ..lab.scenarios import ScenarioSpec, Signal
+from ..lab.tuning import Budget, score
+from ..lab.tuning import tune as lab_tune
 from ..plant import simulate
+from .paper import Experiment, sample_run, sse_table
 
-if TYPE_CHECKING:
-    from distributed import Client  # Any here: distributed has no type information
+__all__ = ["Space", "TuneResult", "prepare", "tune", "dask_executor"]
 
-__all__ = ["Space", "Objective", "TuneResult", "prepare", "tune"]
+#: Parameter keys of the lab's sidiff space per group of :class:`Space`.
+_GROUPS = {"adaptation": ("gain", "epsilon", "tau"), "gains": ("lambda1", "lambda2"), "alpha": ("alpha",),
+           "theta": ("theta",)}
 
 
 @dataclass(frozen=True)
 class Space:
-    """Which parameters are tuned, with their bounds (tuned in log10).
+    """Which parameters are tuned; their bounds are the lab's (:func:`sidiff.lab.methods.sidiff_space`).
 
     Attributes
     ----------
@@ -50,171 +58,114 @@ class Space:
     gains : bool
         λ1, λ2 of both stages.
     alpha : bool
-        α of both stages (linear, not log).
+        α of both stages.
     theta : bool
-        The constant θ of both stages (linear; for a base without adaptation).
+        The constant θ of both stages (for a base without adaptation).
     """
 
     adaptation: bool = True
-    gains: bool = False      # λ1, λ2 of both stages
-    alpha: bool = False      # α of both stages (linear, not log)
-    theta: bool = False      # constant θ of both stages (linear; for a base without adaptation)
+    gains: bool = False
+    alpha: bool = False
+    theta: bool = False
 
-    def names_bounds(self, h: float) -> List[Tuple[str, float, float, bool]]:
-        """(JSON path, low, high, log) per tuned parameter.
+    def params(self, h: float, adaptive: bool) -> Tuple[Param, ...]:
+        """The tuned parameters, in the lab's names (``gain_a``, ``lambda1_b`` …) and bounds.
 
         Parameters
         ----------
         h : float
-            Sampling period, s (the lower bound of τ: the Euler low-pass needs τ ≥ h).
+            Sampling period, s.
+        adaptive : bool
+            Whether the base configuration has adaptation on both stages.
 
         Returns
         -------
-        list of (str, float, float, bool)
-            ``log`` True: the parameter is searched in log10.
+        tuple of Param
+            The selected part of the lab's space.
 
         Raises
         ------
         ValueError
             If nothing is selected.
         """
-        out: List[Tuple[str, float, float, bool]] = []
-        if self.adaptation:
-            for st in ("a", "b"):
-                out += [(f"stages.{st}.adaptation.gain", 0.05, 20.0, True),
-                        (f"stages.{st}.adaptation.epsilon", 1e-7, 1e-1, True),
-                        (f"stages.{st}.adaptation.tau", h, 20.0, True)]
-        if self.gains:
-            for st in ("a", "b"):
-                out += [(f"stages.{st}.lambda1", 0.1, 20.0, True), (f"stages.{st}.lambda2", 0.05, 20.0, True)]
-        if self.alpha:
-            for st in ("a", "b"):
-                out += [(f"stages.{st}.alpha", 0.3, 0.95, False)]
-        if self.theta:
-            for st in ("a", "b"):
-                out += [(f"stages.{st}.theta", 0.0, 0.99, False)]
-        if not out:
+        keys = {k for group, on in asdict_space(self).items() if on for k in _GROUPS[group]}
+        if not keys:
             raise ValueError("nothing to tune: enable adaptation, gains, alpha or theta")
-        return out
+        return tuple(p for p in sidiff_space(h, adaptive) if p.name.rsplit("_", 1)[0] in keys)
 
 
-def apply(base: Config, names: Sequence[str], values: Sequence[float]) -> Config:
-    """A copy of ``base`` with the values set at their JSON paths, validated.
+def asdict_space(space: Space) -> Dict[str, bool]:
+    """The groups of a :class:`Space` and whether each is on.
+
+    Parameters
+    ----------
+    space : Space
+        The space.
+
+    Returns
+    -------
+    dict of str to bool
+        ``adaptation``, ``gains``, ``alpha``, ``theta``.
+    """
+    return {"adaptation": space.adaptation, "gains": space.gains, "alpha": space.alpha, "theta": space.theta}
+
+
+def json_path(name: str) -> str:
+    """The JSON path of a lab parameter name: ``gain_a`` → ``stages.a.adaptation.gain``.
+
+    Parameters
+    ----------
+    name : str
+        ``<key>_<stage>``.
+
+    Returns
+    -------
+    str
+        The configuration field's JSON path (spec §9).
+    """
+    key, st = name.rsplit("_", 1)
+    if key in ("lambda1", "lambda2", "alpha", "theta"):
+        return f"stages.{st}.{key}"
+    return f"stages.{st}.adaptation.{key}"
+
+
+def _space(h: float, params: Tuple[Param, ...]) -> Tuple[Param, ...]:
+    return params
+
+
+def _default(h: float, base: Config, names: Tuple[str, ...]) -> Dict[str, float]:
+    p = sidiff_params(base, h)
+    return {k: p[k] for k in names}
+
+
+def _runner(h: float, params: Dict[str, float], base: Config) -> Any:
+    from ..lab.methods import CascadeRunner
+    return CascadeRunner(sidiff_config(base, params, h))
+
+
+def bench_method(base: Config, params: Tuple[Param, ...] = ()) -> Method:
+    """The cascade of ``base`` as a lab method whose space is ``params`` (picklable).
 
     Parameters
     ----------
     base : Config
-        The configuration to start from (not changed).
-    names : sequence of str
-        JSON paths (``stages.a.adaptation.gain``).
-    values : sequence of float
-        One value per path.
+        The configuration the tuned values are set into.
+    params : tuple of Param, optional
+        The tuned parameters (none: ``base`` as it is).
 
     Returns
     -------
-    Config
-        The new, validated configuration.
-
-    Raises
-    ------
-    ConfigError
-        If a value is out of range.
+    Method
+        A causal lab method.
     """
-    d = base.to_dict()
-    for path, v in zip(names, values):
-        node: Dict[str, Any] = d
-        parts = path.split(".")
-        for p in parts[:-1]:
-            node = node[p]
-        node[parts[-1]] = float(v)
-    return Config.from_dict(d)
+    names = tuple(p.name for p in params)
+    return Method("sidiff-bench", "sidiff", True, "sidiff (C++)", partial(_space, params=params),
+                  partial(_default, base=base, names=names), partial(_runner, base=base),
+                  "the cascade of the base configuration", "C++ process()")
 
 
-@dataclass
-class Objective:
-    """Picklable objective: J(x) on a fixed set of sampled bench runs.
-
-    Attributes
-    ----------
-    base : Config
-        The configuration the tuned values are set into.
-    names : tuple of str
-        JSON paths of the tuned parameters.
-    logs : tuple of bool
-        Per parameter: ``x`` is its log10.
-    runs : tuple of SampledRun
-        The bench runs.
-    reference : tuple of dict
-        Case 1's :func:`sse_table` per run, the normaliser.
-    steady_from_s : float
-        Start of the SSE window, s.
-    against : str
-        ``"reference"`` (the reference derivatives) or ``"truth"`` (the true states).
-    """
-
-    base: Config
-    names: Tuple[str, ...]
-    logs: Tuple[bool, ...]
-    runs: Tuple[SampledRun, ...]
-    reference: Tuple[Dict[str, Dict[str, float]], ...]   # Case 1 SSE table per run
-    steady_from_s: float
-    against: str = "reference"
-
-    def config(self, x: Sequence[float]) -> Config:
-        """The configuration of a point of the search space.
-
-        Parameters
-        ----------
-        x : sequence of float
-            One value per name (log10 where ``logs`` says so).
-
-        Returns
-        -------
-        Config
-            The validated configuration.
-        """
-        vals = [10.0 ** v if lg else v for v, lg in zip(x, self.logs)]
-        return apply(self.base, self.names, vals)
-
-    def score(self, cfg: Config) -> float:
-        """The score J of a configuration (module docstring).
-
-        Parameters
-        ----------
-        cfg : Config
-            The configuration to score.
-
-        Returns
-        -------
-        float
-            J, lower is better (2: as good as Case 1; 1e9 when not finite).
-        """
-        total = 0.0
-        for run, ref_table in zip(self.runs, self.reference):
-            ref = ref_table[self.against]
-            table = sse_table(Cascade(cfg).process(run.y), run, self.steady_from_s)[self.against]
-            total += table["velocity_z2a"] / ref["velocity_z2a"] + table["acceleration"] / ref["acceleration"]
-        score = total / len(self.runs)
-        return score if math.isfinite(score) else 1e9
-
-    def __call__(self, x: Sequence[float]) -> float:
-        """The score J of a point of the search space (``score(config(x))``).
-
-        Parameters
-        ----------
-        x : sequence of float
-            One value per name (log10 where ``logs`` says so).
-
-        Returns
-        -------
-        float
-            J, lower is better.
-        """
-        return self.score(self.config(x))
-
-
-def prepare(exp: Experiment, seeds: Sequence[int]) -> Tuple[Tuple[SampledRun, ...], Tuple[Dict[str, Dict[str, float]], ...]]:
-    """Simulate the bench for the seeds; Case 1's SSE on each (the normaliser).
+def prepare(exp: Experiment, seeds: Sequence[int], against: str = "reference") -> Tuple[Signal, ...]:
+    """Simulate the bench for the seeds, sampled at ``exp.h``, as lab runs normalised by Case 1.
 
     Parameters
     ----------
@@ -222,23 +173,28 @@ def prepare(exp: Experiment, seeds: Sequence[int]) -> Tuple[Tuple[SampledRun, ..
         The bench, controller, sensor, scenario, h and SSE window.
     seeds : sequence of int
         Noise seeds, one run each.
+    against : str, optional
+        ``"reference"`` (the reference derivatives, default) or ``"truth"`` (the true states).
 
     Returns
     -------
-    runs : tuple of SampledRun
-        The sampled runs.
-    reference : tuple of dict
-        Case 1's :func:`sse_table` on each run.
+    tuple of Signal
+        One run per seed: the truth is the reference or true derivatives at t_{k+1}; J's normalisers
+        are Case 1's (``paper-constant``) SSE on the same run.
     """
-    runs: List[SampledRun] = []
-    refs: List[Dict[str, Dict[str, float]]] = []
+    if against not in ("reference", "truth"):
+        raise ValueError("against: must be 'reference' or 'truth'")
+    spec = ScenarioSpec("bench", exp.sensor.noise_std_m, exp.h, exp.scenario.duration_s, exp.steady_from_s,
+                        exp.sensor.quantisation_m)
+    out: List[Signal] = []
     for seed in seeds:
         run = simulate(bench=exp.bench, controller=exp.controller, sensor=exp.sensor, scenario=exp.scenario, seed=seed)
         s = sample_run(run, exp.h)
-        runs.append(s)
-        tr = Cascade(preset("paper-constant")).process(s.y)
-        refs.append(sse_table(tr, s, exp.steady_from_s))
-    return tuple(runs), tuple(refs)
+        ref = sse_table(Cascade(preset("paper-constant")).process(s.y), s, exp.steady_from_s)[against]
+        v, a = (s.v_ref, s.a_ref) if against == "reference" else (s.v_true, s.a_true)
+        start = int(np.searchsorted(s.t, exp.steady_from_s, side="left"))
+        out.append(Signal(spec, seed, s.t, s.y, v, a, start, ref["velocity_z2a"], ref["acceleration"]))
+    return tuple(out)
 
 
 @dataclass
@@ -258,9 +214,13 @@ class TuneResult:
     names : tuple of str
         JSON paths of the tuned parameters.
     values : tuple of float
-        Their best values (not in log).
+        Their best values.
     seconds : float
         Wall-clock time of the tuning.
+    j25, j50, j100 : float
+        Best training J after 25 %, 50 % and 100 % of the evaluations.
+    converged : bool
+        The lab's convergence rule (:func:`sidiff.lab.tuning.converged`).
     """
 
     config: Config
@@ -272,6 +232,10 @@ class TuneResult:
     names: Tuple[str, ...]
     values: Tuple[float, ...]
     seconds: float
+    j25: float = math.nan
+    j50: float = math.nan
+    j100: float = math.nan
+    converged: bool = False
 
     def to_dict(self) -> Dict[str, Any]:
         """The result as plain JSON types.
@@ -279,17 +243,23 @@ class TuneResult:
         Returns
         -------
         dict
-            The scores, counts, ``parameters`` (name → value) and ``config`` (its JSON object).
+            The scores, counts, convergence, ``parameters`` (name → value) and ``config`` (its JSON object).
         """
         return {"train_score": self.train_score, "heldout_score": self.heldout_score,
                 "paper_adaptive_train": self.paper_adaptive_train,
                 "paper_adaptive_heldout": self.paper_adaptive_heldout,
                 "evaluations": self.evaluations, "seconds": self.seconds,
+                "j25": self.j25, "j50": self.j50, "j100": self.j100, "converged": self.converged,
                 "parameters": dict(zip(self.names, self.values)), "config": self.config.to_dict()}
 
 
+def _mean_score(method: Method, runs: Sequence[Signal], params: Dict[str, float]) -> float:
+    j = float(np.mean([score(method, s, params) for s in runs]))
+    return j if math.isfinite(j) else 1e9
+
+
 def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[int], space: Space = Space(),
-         against: str = "reference", maxiter: int = 30, popsize: int = 10, seed: int = 0,
+         against: str = "reference", maxiter: Optional[int] = None, popsize: Optional[int] = None, seed: int = 0,
          executor: Optional[Executor] = None, progress: bool = True,
          base: Optional[Config] = None) -> TuneResult:
     """Tune, score on held-out seeds, return the best configuration.
@@ -305,12 +275,12 @@ def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[in
     against : str, optional
         ``"reference"`` (default) or ``"truth"``.
     maxiter, popsize : int, optional
-        Generations and population size multiplier of the differential evolution.
+        Both given: a fixed budget of ``popsize`` × d members (d tuned parameters) for ``maxiter``
+        generations after the first. Default: the lab's budget rule, on to convergence.
     seed : int, optional
         Seed of the optimiser.
     executor : concurrent.futures.Executor, optional
-        Where the evaluations run (default: a local pool of 2 processes,
-        shut down at the end).
+        Where each generation is scored (default: a local pool of 2 processes, shut down at the end).
     progress : bool, optional
         Show a progress bar (tqdm).
     base : Config, optional
@@ -329,71 +299,42 @@ def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[in
     """
     t0 = time.perf_counter()
     base = base or preset("paper-adaptive")
-    if space.adaptation and (base.stages.a.adaptation is None or base.stages.b.adaptation is None):
+    adaptive = base.stages.a.adaptation is not None and base.stages.b.adaptation is not None
+    if space.adaptation and not adaptive:
         raise ValueError("tuning the adaptation needs a base configuration with adaptation on both stages")
-    if against not in ("reference", "truth"):
-        raise ValueError("against: must be 'reference' or 'truth'")
-    nb = space.names_bounds(base.h)
-    names = tuple(n for n, *_ in nb)
-    logs = tuple(lg for *_, lg in nb)
-    bounds = [(math.log10(lo), math.log10(hi)) if lg else (lo, hi) for _, lo, hi, lg in nb]
-    train_runs, train_ref = prepare(exp, train_seeds)
-    held_runs, held_ref = prepare(exp, heldout_seeds)
-    obj = Objective(base, names, logs, train_runs, train_ref, exp.steady_from_s, against)
-
-    own = executor is None
-    pool: Executor = ProcessPoolExecutor(max_workers=2) if executor is None else executor
+    params = space.params(base.h, adaptive)
+    method = bench_method(base, params)
+    train = prepare(exp, train_seeds, against)
+    held = prepare(exp, heldout_seeds, against)
+    budget = Budget(seed=seed, max_seconds=math.inf)
+    if maxiter is not None and popsize is not None:
+        budget = Budget(population=popsize * len(params), generations=maxiter + 1, seed=seed, max_seconds=math.inf)
     bar: Any = None   # a tqdm progress bar (tqdm has no type information)
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=maxiter, desc="tune", unit="gen")
-    evaluations = [0]
+        bar = tqdm(total=budget.most(len(params)), desc="tune", unit="eval")
 
-    def mapper(f: Callable[[Sequence[float]], float], xs: Iterable[Sequence[float]]) -> List[float]:
-        xs = list(xs)
-        evaluations[0] += len(xs)
-        return list(pool.map(f, xs))
-
-    def callback(xk: Sequence[float], convergence: float) -> bool:
+    def report(done: int, most: int, best: float) -> None:
         if bar is not None:
-            bar.update(1)
-            bar.set_postfix(best=f"{obj(xk):.4f}")
-        return False
+            bar.update(done - bar.n)
+            bar.set_postfix(best=f"{best:.4f}")
 
+    own = executor is None
+    pool: Executor = process_executor(2) if executor is None else executor
     try:
-        res = differential_evolution(obj, bounds, maxiter=maxiter, popsize=popsize, seed=seed, tol=1e-6,
-                                     polish=False, updating="deferred", workers=mapper, callback=callback)
+        res = lab_tune(method, train, budget, executor=pool, progress=report)
     finally:
         if bar is not None:
             bar.close()
         if own:
             pool.shutdown()
-    best = obj.config(res.x)
-    held = replace(obj, runs=held_runs, reference=held_ref)
-    paper = preset("paper-adaptive")
-    values = tuple(10.0 ** v if lg else float(v) for v, lg in zip(res.x, logs))
-    return TuneResult(config=best, train_score=float(res.fun), heldout_score=held.score(best),
-                      paper_adaptive_train=obj.score(paper), paper_adaptive_heldout=held.score(paper),
-                      evaluations=evaluations[0], names=names, values=values,
-                      seconds=time.perf_counter() - t0)
-
-
-def dask_executor(n_workers: int = 2) -> Tuple[Client, Executor]:
-    """A dask.distributed local cluster and its concurrent.futures executor.
-
-    Parameters
-    ----------
-    n_workers : int, optional
-        Worker processes, one thread each (default 2).
-
-    Returns
-    -------
-    client : distributed.Client
-        The client of the cluster; close it when done.
-    executor : concurrent.futures.Executor
-        ``client.get_executor()``, for :func:`tune`.
-    """
-    from distributed import Client, LocalCluster
-    cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    client = Client(cluster)
-    return client, client.get_executor()
+    if res.status != "ok":
+        raise ValueError(f"tuning {res.status}: {res.reason}")
+    best = sidiff_config(base, res.params)
+    paper = bench_method(preset("paper-adaptive"))
+    return TuneResult(config=best, train_score=res.score_train, heldout_score=_mean_score(method, held, res.params),
+                      paper_adaptive_train=_mean_score(paper, train, {}),
+                      paper_adaptive_heldout=_mean_score(paper, held, {}),
+                      evaluations=res.evaluations, names=tuple(json_path(p.name) for p in params),
+                      values=tuple(float(res.params[p.name]) for p in params), seconds=time.perf_counter() - t0,
+                      j25=res.j25, j50=res.j50, j100=res.j100, converged=bool(res.converged))

@@ -310,7 +310,8 @@ def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], setti
         tv.append(sig.velocity)
         ta.append(sig.acceleration)
         ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
-        js.append(float(np.mean(ev * ev) / np.var(sig.velocity[w]) + np.mean(ea * ea) / np.var(sig.acceleration[w])))
+        nv, na = sig.norms()
+        js.append(float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na))
         start = sig.start
         parts = _split(method, spec, seed, params, sig, v, a)
         if parts is not None:
@@ -346,7 +347,7 @@ def _split(method: Method, spec: ScenarioSpec, seed: int, params: Dict[str, floa
     except Exception:
         return None
     w = slice(sig.start, None)
-    var_v, var_a = np.var(sig.velocity[w]), np.var(sig.acceleration[w])
+    var_v, var_a = sig.norms()
 
     def j(ev: NDArray[np.float64], ea: NDArray[np.float64]) -> float:
         return float(np.mean(ev[w] ** 2) / var_v + np.mean(ea[w] ** 2) / var_a)
@@ -479,7 +480,7 @@ def _executor(settings: Settings, workers: int) -> Iterator[Optional[Executor]]:
     if settings.executor not in EXECUTORS:
         raise ValueError(f"--executor: unknown {settings.executor!r}; allowed: {', '.join(EXECUTORS)}")
     if settings.executor == "dask":
-        from ..experiments.tune import dask_executor
+        from .executors import dask_executor
         client, ex = dask_executor(workers)
         try:
             yield ex

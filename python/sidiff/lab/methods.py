@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import lru_cache, partial
 from types import ModuleType
 from typing import TYPE_CHECKING, Callable, Dict, FrozenSet, List, Mapping, Optional, Tuple
 
@@ -318,58 +318,125 @@ def sidiff_space(h: float, adaptive: bool) -> Tuple[Param, ...]:
     return out
 
 
-def _sidiff_space(adaptive: bool) -> Callable[[float], Tuple[Param, ...]]:
-    def space(h: float) -> Tuple[Param, ...]:
-        return sidiff_space(h, adaptive)
-    return space
+def _no_space(h: float) -> Tuple[Param, ...]:
+    return ()
 
 
-def _sidiff_config(h: float, params: Mapping[str, float], adaptive: bool) -> Config:
+def _sidiff_base(h: float, adaptive: bool) -> Config:
     from ..config import preset
     cfg = preset("paper-adaptive" if adaptive else "paper-constant")
     cfg.h = float(h)
+    return cfg
+
+
+def sidiff_params(cfg: Config, h: Optional[float] = None) -> Dict[str, float]:
+    """The tunable settings of a configuration as the lab's parameters (``<key>_<stage>``).
+
+    Parameters
+    ----------
+    cfg : Config
+        A cascade configuration.
+    h : float, optional
+        Sampling period the values are kept valid for (τ ≥ h, f_c below 0.9 × Nyquist; default ``cfg.h``).
+
+    Returns
+    -------
+    dict of str to float
+        λ1, λ2, α and θ per stage, and g, ε, τ, θ_max, f_c of the stages with adaptation.
+    """
+    h = cfg.h if h is None else h
+    out: Dict[str, float] = {}
+    for st in ("a", "b"):
+        stage = getattr(cfg.stages, st)
+        for key in SIDIFF_STAGE_KEYS:
+            out[f"{key}_{st}"] = float(getattr(stage, key))
+        ad = stage.adaptation
+        if ad is not None:
+            out.update({f"gain_{st}": ad.gain, f"epsilon_{st}": ad.epsilon, f"tau_{st}": max(ad.tau, h),
+                        f"theta_max_{st}": ad.theta_max,
+                        f"hp_cutoff_hz_{st}": min(ad.hp_cutoff_hz, 0.9 / (2.0 * h))})
+    return out
+
+
+def sidiff_config(base: Config, params: Mapping[str, float], h: Optional[float] = None) -> Config:
+    """A validated copy of ``base`` with the lab's parameters set (the inverse of :func:`sidiff_params`).
+
+    Parameters
+    ----------
+    base : Config
+        The configuration to start from (not changed).
+    params : mapping of str to float
+        ``<key>_<stage>`` values; absent keys keep the base's value.
+    h : float, optional
+        Sampling period (default: the base's).
+
+    Returns
+    -------
+    Config
+        The new configuration.
+
+    Raises
+    ------
+    ConfigError
+        If a value is out of range.
+    """
+    cfg = base.copy()
+    if h is not None:
+        cfg.h = float(h)
     for st in ("a", "b"):
         stage = getattr(cfg.stages, st)
         for key in SIDIFF_STAGE_KEYS:
             if f"{key}_{st}" in params:
                 setattr(stage, key, float(params[f"{key}_{st}"]))
-        if adaptive:
+        if stage.adaptation is not None:
             for key in SIDIFF_ADAPTATION_KEYS:
                 if f"{key}_{st}" in params:
                     setattr(stage.adaptation, key, float(params[f"{key}_{st}"]))
     return cfg.validate()
 
 
-def _sidiff_default(adaptive: bool) -> Callable[[float], Dict[str, float]]:
-    def default(h: float) -> Dict[str, float]:
-        from ..config import preset
-        cfg = preset("paper-adaptive" if adaptive else "paper-constant")
-        out: Dict[str, float] = {}
-        for st in ("a", "b"):
-            stage = getattr(cfg.stages, st)
-            out[f"lambda1_{st}"], out[f"lambda2_{st}"] = stage.lambda1, stage.lambda2
-            out[f"alpha_{st}"] = stage.alpha
-            if adaptive:
-                ad = stage.adaptation
-                out.update({f"gain_{st}": ad.gain, f"epsilon_{st}": ad.epsilon, f"tau_{st}": max(ad.tau, h),
-                            f"theta_max_{st}": ad.theta_max,
-                            f"hp_cutoff_hz_{st}": min(ad.hp_cutoff_hz, 0.9 / (2.0 * h))})
-            else:
-                out[f"theta_{st}"] = stage.theta
-        return out
-    return default
+def _sidiff_config(h: float, params: Mapping[str, float], adaptive: bool) -> Config:
+    return sidiff_config(_sidiff_base(h, adaptive), params)
 
 
-def _sidiff_factory(adaptive: bool) -> Callable[[float, Dict[str, float]], Runner]:
-    def factory(h: float, params: Dict[str, float]) -> Runner:
+class CascadeRunner:
+    """The lab's runner of a cascade configuration: ``y -> (z2^a, z2^b)`` through the C++ ``process``.
+
+    Parameters
+    ----------
+    cfg : Config
+        The configuration (validated).
+    """
+
+    def __init__(self, cfg: Config) -> None:
         from ..cascade import Cascade
-        cascade = Cascade(_sidiff_config(h, params, adaptive))
+        self.cascade = Cascade(cfg)
 
-        def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-            tr = cascade.process(y)
-            return tr.velocity, tr.acceleration
-        return run
-    return factory
+    def __call__(self, y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Run the cascade over the samples.
+
+        Parameters
+        ----------
+        y : numpy.ndarray of float64
+            The position samples [m].
+
+        Returns
+        -------
+        tuple of numpy.ndarray of float64
+            Velocity z2^a and acceleration z2^b after each sample.
+        """
+        tr = self.cascade.process(y)
+        return tr.velocity, tr.acceleration
+
+
+def _sidiff_default(h: float, adaptive: bool) -> Dict[str, float]:
+    p = sidiff_params(_sidiff_base(h, adaptive), h)
+    keys = {q.name for q in sidiff_space(h, adaptive)}
+    return {k: v for k, v in p.items() if k in keys}
+
+
+def _sidiff_factory(h: float, params: Dict[str, float], adaptive: bool) -> Runner:
+    return CascadeRunner(_sidiff_config(h, params, adaptive))
 
 
 def _sidiff_methods() -> List[Method]:
@@ -377,18 +444,21 @@ def _sidiff_methods() -> List[Method]:
     lib = f"sidiff {__version__} (C++)"
     tuned_note = ("λ1, λ2, α of both stages and {what} tuned (sidiff.lab.methods.sidiff_space); the rest as in "
                   "the paper's preset, which is the first member of the initial population")
-    out = [
-        Method("sidiff-case1", "sidiff", True, lib, _sidiff_space(False), _sidiff_default(False),
-               _sidiff_factory(False), tuned_note.format(what="the constant θ"), "C++ process()"),
-        Method("sidiff-case2", "sidiff", True, lib, _sidiff_space(True), _sidiff_default(True),
-               _sidiff_factory(True), tuned_note.format(what="the adaptation g, ε, τ, θ_max, f_c"), "C++ process()"),
-        Method("sidiff-paper-case1", "sidiff", True, lib, lambda h: (), _sidiff_default(False),
-               _sidiff_factory(False), "not tuned: the paper's Case 1 (preset paper-constant, made for h = 0.2 s)",
-               "C++ process()"),
-        Method("sidiff-paper-case2", "sidiff", True, lib, lambda h: (), _sidiff_default(True),
-               _sidiff_factory(True), "not tuned: the paper's Case 2 (preset paper-adaptive, made for h = 0.2 s)",
-               "C++ process()"),
-    ]
+    out = []
+    for adaptive in (False, True):
+        space = partial(sidiff_space, adaptive=adaptive)
+        default = partial(_sidiff_default, adaptive=adaptive)
+        factory = partial(_sidiff_factory, adaptive=adaptive)
+        case = "case2" if adaptive else "case1"
+        what = "the adaptation g, ε, τ, θ_max, f_c" if adaptive else "the constant θ"
+        out.append(Method(f"sidiff-{case}", "sidiff", True, lib, space, default, factory,
+                          tuned_note.format(what=what), "C++ process()"))
+    for adaptive in (False, True):
+        case, name = ("case2", "paper-adaptive") if adaptive else ("case1", "paper-constant")
+        out.append(Method(f"sidiff-paper-{case}", "sidiff", True, lib, _no_space,
+                          partial(_sidiff_default, adaptive=adaptive), partial(_sidiff_factory, adaptive=adaptive),
+                          f"not tuned: the paper's Case {case[-1]} (preset {name}, made for h = 0.2 s)",
+                          "C++ process()"))
     return out
 
 

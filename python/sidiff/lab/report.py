@@ -807,7 +807,7 @@ def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
             if status == "skipped":
                 secs = [float(r.get("probe_seconds", math.nan)) for r in rs]
                 span = _g(min(secs)) if _g(min(secs)) == _g(max(secs)) else f"{_g(min(secs))}–{_g(max(secs))}"
-                least = " at least" if "at least" in key_reason else ""
+                least = " about" if "about" in key_reason else ""
                 reason = (f"one evaluation takes{least} {span} s: {rs[0].get('budget')} would exceed the time "
                           "limit per tuning" if len(rs) > 1 else rs[0].get("reason", ""))
             else:
@@ -818,8 +818,8 @@ def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
             L.append(f"| {method} | {status} | {reason.replace('|', '/')} | {where} |")
         L.append("")
         if any(r["status"] == "skipped" for r in bad):
-            L += ["Skipped = the same budget would not fit the time limit per tuning (\"at least\": "
-                  "extrapolated linearly from the first samples, before any full evaluation); "
+            L += ["Skipped = the same budget would not fit the time limit per tuning (\"about\": "
+                  "extrapolated from the times on the first 128 and 256 samples, before any full evaluation); "
                   "`--max-tune-seconds S` raises the limit, at the per-evaluation times above.", ""]
     cut = [r for r in rows if r["status"] == "ok" and r.get("tuned") and r.get("evaluations", 0) < r.get("budget", 0)]
     if cut:
@@ -852,5 +852,10 @@ def _definitions(meta: Dict[str, Any]) -> List[str]:
             f"- Lag: the shift L in −{meta['max_lag']}…+{meta['max_lag']} samples minimising the SSE of "
             "est[k] − truth[k − L] (positive: the estimate comes L samples late), with the RMS at that lag.",
             "- J = SSE_v/var(v) + SSE_a/var(a), the variances of the true derivatives over the window of the "
-            "same run: scale-free, used for tuning (training seed) and scoring (held-out seeds).",
+            "same run: scale-free, used for tuning (training seeds) and scoring (held-out seeds).",
+            "- Ratio: held-out J / the best oracle held-out J of any causal method on that scenario. "
+            "J_lag / J_noise: the J of the estimator on the noise-free samples of the same run, and of what the "
+            "noise adds to it (synthetic signals).",
+            "- Converged: the last half of a tuning's evaluations improved its best training J by less than 2 % "
+            "(after at least ten generations); † marks a result whose tuning did not.",
             "- " + CAUSAL_FOOTNOTE, ""]

@@ -265,6 +265,9 @@ class Signal:
         True acceleration at t_{k+1} [m/s²].
     start : int
         First index of the metrics window.
+    norm_velocity, norm_acceleration : float, optional
+        What J divides SSE_v and SSE_a by; NaN (default): the variance of the
+        truth over the metrics window (see :meth:`norms`).
     """
 
     spec: ScenarioSpec
@@ -274,11 +277,27 @@ class Signal:
     velocity: NDArray[np.float64]      # truth at t_{k+1}
     acceleration: NDArray[np.float64]  # truth at t_{k+1}
     start: int                # first index of the metrics window
+    norm_velocity: float = math.nan
+    norm_acceleration: float = math.nan
 
     @property
     def h(self) -> float:
         """Sampling period [s] (the spec's ``h_s``)."""
         return self.spec.h_s
+
+    def norms(self) -> Tuple[float, float]:
+        """The normalisers of J = SSE_v / n_v + SSE_a / n_a for this run.
+
+        Returns
+        -------
+        tuple of float
+            (n_v, n_a): the fields if set, else the variances of the true
+            velocity and acceleration over the metrics window.
+        """
+        w = slice(self.start, None)
+        nv = self.norm_velocity if math.isfinite(self.norm_velocity) else float(np.var(self.velocity[w]))
+        na = self.norm_acceleration if math.isfinite(self.norm_acceleration) else float(np.var(self.acceleration[w]))
+        return nv, na
 
     def __len__(self) -> int:
         return int(self.y.shape[0])
@@ -560,8 +579,7 @@ def bench_change_s(spec: ScenarioSpec) -> float:
 
 
 def _bench_signal(spec: ScenarioSpec, seed: int) -> Signal:
-    from ..experiments.paper import sample_run
-    from ..plant import Scenario, SensorParams, simulate
+    from ..plant import Scenario, SensorParams, sample_run, simulate
     if spec.noise == "switching":      # one change, in the middle of the metrics window, in the plant's sensor
         sensor = SensorParams(noise_std_m=SWITCH_LOW_M, quantisation_m=spec.quantisation_m,
                               noise_std_after_m=SWITCH_HIGH_M, noise_change_s=bench_change_s(spec))

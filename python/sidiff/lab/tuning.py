@@ -39,10 +39,11 @@ import signal
 import threading
 import time
 import warnings
+from concurrent.futures import Executor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from types import FrameType
-from typing import Any, Dict, Iterator, List, NoReturn, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, NoReturn, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -343,12 +344,14 @@ def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
     Returns
     -------
     float
-        J = SSE_v/var(v) + SSE_a/var(a) over the metrics window.
+        J = SSE_v/n_v + SSE_a/n_a over the metrics window (:meth:`Signal.norms`: by default the
+        variances of the true derivatives).
     """
     v, a = method.run(sig.y, sig.h, params)
     w = slice(sig.start, None)
     ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
-    j = float(np.mean(ev * ev) / np.var(sig.velocity[w]) + np.mean(ea * ea) / np.var(sig.acceleration[w]))
+    nv, na = sig.norms()
+    j = float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na)
     return j
 
 
@@ -389,8 +392,16 @@ def _safe(method: Method, runs: Sequence[Signal], params: Dict[str, float], limi
     return j if math.isfinite(j) else PENALTY
 
 
-def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
+def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optional[Executor] = None,
+         progress: Optional[Callable[[int, int, float], None]] = None) -> TuneResult:
     """Tune ``method`` on the training runs (all of the same h).
+
+    Without an executor the evaluations run here, one after the other, and
+    differential evolution updates its population after each (``immediate``).
+    With one, each generation's members are scored in parallel through it
+    (``method`` and the runs must then pickle) and the population is updated
+    once per generation (``deferred``): the result is the same for every
+    executor, and may differ from the serial one.
 
     Parameters
     ----------
@@ -400,6 +411,10 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
         The training runs, all of the same sampling period.
     budget : Budget
         The budget rule, seed and time limit.
+    executor : concurrent.futures.Executor, optional
+        Where to score each generation's members (a process pool, a dask cluster's executor).
+    progress : callable, optional
+        Called after each generation with (evaluations spent, most evaluations, best J so far).
 
     Returns
     -------
@@ -417,20 +432,22 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     t0 = time.perf_counter()
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
-        # A first look on two short prefixes: if even the extrapolation of their times (a fixed cost per
-        # call plus a cost per sample, both from the two lengths) blows the limit, skip without paying for
-        # a full evaluation of a slow method (dense solvers take seconds on 2000 samples).
+        # A first look on two short prefixes: if the extrapolation of their times blows the limit, skip
+        # without paying for a full evaluation of a slow method (dense solvers take seconds on 2000
+        # samples). The cost is taken as t(m) ∝ m^p, p from the two lengths (0: a fixed cost per call,
+        # 1: linear, 2–3: dense solvers), so it neither multiplies a fixed cost by the length nor
+        # misses a superlinear growth.
         at_least = math.inf
         for _ in range(2):           # the first calls may carry one-time costs (imports): keep the faster
             t_half, t_full = (_timed(method, [_prefix(s, m) for s in runs], default) for m in (PREFIX // 2, PREFIX))
-            per_sample = max(t_full - t_half, 0.0) / (len(runs) * (PREFIX - PREFIX // 2))
-            at_least = min(at_least, t_full + per_sample * (n - PREFIX * len(runs)))
+            power = min(max(math.log2(t_full / t_half), 0.0), 3.0) if t_half > 0 and t_full > 0 else 1.0
+            at_least = min(at_least, t_full * (n / (PREFIX * len(runs))) ** power)
             if at_least * planned <= budget.max_seconds:
                 break
         if at_least * planned > budget.max_seconds:
             return TuneResult(default, math.nan, 1, time.perf_counter() - t0, at_least, "skipped",
-                              f"one evaluation takes at least {at_least:.2f} s (from its times on the first "
-                              f"{PREFIX // 2} and {PREFIX} samples): {planned} would take over "
+                              f"one evaluation takes about {at_least:.2g} s (extrapolated from its times on the "
+                              f"first {PREFIX // 2} and {PREFIX} samples): {planned} would take over "
                               f"{at_least * planned:.0f} s > the {budget.max_seconds:g} s limit per tuning",
                               planned=planned)
         t0 = time.perf_counter()
@@ -467,23 +484,43 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     # EVALUATION_FLOOR_S (so that a busy machine does not interrupt a fast method's evaluations).
     limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / planned, EVALUATION_FLOOR_S)
 
+    def record(p: Dict[str, float], j: float, seconds: float) -> None:
+        if j < PENALTY:
+            succeeded[0] += 1
+        elif seconds >= limit_s:
+            timeouts[0] += 1
+        if j < best_score[0]:
+            best_score[0], best_params[0] = j, dict(p)
+        history.append(best_score[0])
+
     def objective(x: NDArray[np.float64]) -> float:
         if time.perf_counter() - t0 > budget.max_seconds:
             raise _OutOfTime()
         p = decode(space, x)
         t1 = time.perf_counter()
         j = _safe(method, runs, p, limit_s)
-        if j < PENALTY:
-            succeeded[0] += 1
-        elif time.perf_counter() - t1 >= limit_s:
-            timeouts[0] += 1
-        if j < best_score[0]:
-            best_score[0], best_params[0] = j, dict(p)
-        history.append(best_score[0])
+        record(p, j, time.perf_counter() - t1)
         return j
+
+    def generation(xs: NDArray[np.float64]) -> NDArray[np.float64]:
+        # vectorized: xs is (d, S), one column per member; chunks of members go to the executor.
+        if time.perf_counter() - t0 > budget.max_seconds:
+            raise _OutOfTime()
+        assert executor is not None
+        ps = [decode(space, xs[:, i]) for i in range(xs.shape[1])]
+        chunks = [ps[i:i + CHUNK] for i in range(0, len(ps), CHUNK)]
+        futures = [executor.submit(_evaluate_many, method, runs, c, limit_s) for c in chunks]
+        out: List[float] = []
+        for fut in futures:
+            for p, (j, seconds) in zip(ps[len(out):], fut.result()):
+                record(p, j, seconds)
+                out.append(j)
+        return np.array(out)
 
     def done(xk: Any = None, convergence: Any = None) -> bool:
         # After each generation: stop past the planned budget once converged (the scaled budget only).
+        if progress is not None:
+            progress(len(history), most, best_score[0])
         if budget.fixed or len(history) < planned:
             return False
         return converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)
@@ -496,9 +533,14 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            differential_evolution(objective, lo_hi, maxiter=max(most_gens - 1, 0), init=init,
-                                   seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate",
-                                   callback=done)
+            if executor is None:
+                differential_evolution(objective, lo_hi, maxiter=max(most_gens - 1, 0), init=init,
+                                       seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate",
+                                       callback=done)
+            else:
+                differential_evolution(generation, lo_hi, maxiter=max(most_gens - 1, 0), init=init,
+                                       seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="deferred",
+                                       vectorized=True, callback=done)
         except _OutOfTime:
             out_of_time = True
     j25, j50, j100 = (best_at(history, f) for f in (0.25, 0.5, 1.0))
@@ -515,6 +557,21 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget) -> TuneResult:
         res.score_train = math.nan
         res.converged = False
     return res
+
+
+#: Members scored per task when a generation goes through an executor.
+CHUNK = 8
+
+
+def _evaluate_many(method: Method, runs: Sequence[Signal], params: Sequence[Dict[str, float]],
+                   limit_s: float) -> List[Tuple[float, float]]:
+    """(J, seconds) of each parameter set: one executor task."""
+    out = []
+    for p in params:
+        t1 = time.perf_counter()
+        j = _safe(method, runs, p, limit_s)
+        out.append((j, time.perf_counter() - t1))
+    return out
 
 
 def _timed(method: Method, runs: Sequence[Signal], params: Dict[str, float]) -> float:

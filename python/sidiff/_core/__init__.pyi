@@ -1,0 +1,325 @@
+"""Type stubs of ``sidiff._core``, the C++ library bound with pybind11
+(``bindings/*.cpp``).
+
+C++ core of sidiff: the θ-projector cascade of Michel et al. (eq. (7), (9),
+(10)). The Python package wraps it; use :class:`sidiff.Cascade` rather than
+this module. Every array returned is a new float64 (or bool) NumPy array;
+every array argument is converted with ``forcecast`` to a C-contiguous
+float64 array, so any array-like of numbers is accepted.
+"""
+
+from typing import Any, ClassVar, Literal, TypedDict
+
+import numpy as np
+import numpy.typing as npt
+
+version: str
+
+_F64 = npt.NDArray[np.float64]
+_Bool = npt.NDArray[np.bool_]
+
+# -- enums (bindings/config.cpp; include/sidiff/status.hpp, config.hpp) ------
+class Status:
+    """Result codes (include/sidiff/status.hpp)."""
+
+    ok: ClassVar[Status]
+    invalid_h: ClassVar[Status]
+    invalid_projector: ClassVar[Status]
+    invalid_init: ClassVar[Status]
+    invalid_lambda1: ClassVar[Status]
+    invalid_lambda2: ClassVar[Status]
+    invalid_alpha: ClassVar[Status]
+    invalid_theta: ClassVar[Status]
+    invalid_gain: ClassVar[Status]
+    invalid_epsilon: ClassVar[Status]
+    invalid_tau: ClassVar[Status]
+    invalid_hp_order: ClassVar[Status]
+    invalid_hp_cutoff: ClassVar[Status]
+    invalid_lp: ClassVar[Status]
+    invalid_theta_max: ClassVar[Status]
+    euler_needs_h_le_tau: ClassVar[Status]
+    invalid_state: ClassVar[Status]
+    __members__: ClassVar[dict[str, Status]]
+    def __init__(self, value: int) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __ne__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __int__(self) -> int: ...
+    def __getstate__(self) -> int: ...
+    def __setstate__(self, state: int) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class Where:
+    """Part of the configuration a validation concerns."""
+
+    config: ClassVar[Where]
+    stage_a: ClassVar[Where]
+    stage_b: ClassVar[Where]
+    __members__: ClassVar[dict[str, Where]]
+    def __init__(self, value: int) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __ne__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __int__(self) -> int: ...
+    def __getstate__(self) -> int: ...
+    def __setstate__(self, state: int) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class Projector:
+    """Zone test of the θ-projector (9) (spec §2)."""
+
+    continuous: ClassVar[Projector]
+    printed: ClassVar[Projector]
+    __members__: ClassVar[dict[str, Projector]]
+    def __init__(self, value: int) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __ne__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __int__(self) -> int: ...
+    def __getstate__(self) -> int: ...
+    def __setstate__(self, state: int) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class Init:
+    """Initial state of the cascade (spec §5)."""
+
+    first_sample: ClassVar[Init]
+    zero: ClassVar[Init]
+    __members__: ClassVar[dict[str, Init]]
+    def __init__(self, value: int) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __ne__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __int__(self) -> int: ...
+    def __getstate__(self) -> int: ...
+    def __setstate__(self, state: int) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class LowPass:
+    """Discretisation of the first-order low-pass of eq. (10) (spec §4)."""
+
+    euler: ClassVar[LowPass]
+    exact: ClassVar[LowPass]
+    __members__: ClassVar[dict[str, LowPass]]
+    def __init__(self, value: int) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __ne__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __int__(self) -> int: ...
+    def __getstate__(self) -> int: ...
+    def __setstate__(self, state: int) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+
+# -- configuration (bindings/config.cpp; include/sidiff/config.hpp) ----------
+
+class Validation:
+    """Outcome of a validation: a status code and the field it concerns.
+
+    Returned by :func:`validate` and :func:`validate_float`; not constructible
+    from Python.
+    """
+
+    @property
+    def status(self) -> Status: ...
+    @property
+    def where(self) -> Where: ...
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def field(self) -> str:
+        """JSON path of the offending value (``stages.b.adaptation.tau``), empty when ok."""
+    @property
+    def range(self) -> str:
+        """Allowed range of the offending value, empty when ok."""
+    def __bool__(self) -> bool: ...
+
+class AdaptationConfig:
+    """θ adaptation of one stage (eq. (10))."""
+
+    gain: float
+    epsilon: float
+    tau_s: float
+    hp_order: int
+    hp_cutoff_hz: float
+    lp: LowPass
+    theta_max: float
+    def __init__(self) -> None: ...
+
+class StageConfig:
+    """One semi-implicit stage (eq. (7), (9))."""
+
+    lambda1: float
+    lambda2: float
+    alpha: float
+    theta: float
+    adaptive: bool
+    adaptation: AdaptationConfig
+    def __init__(self) -> None: ...
+
+class Config:
+    """Configuration of the cascade; defaults are the paper's Case 1."""
+
+    h_s: float
+    projector: Projector
+    init: Init
+    a: StageConfig
+    b: StageConfig
+    def __init__(self) -> None: ...
+
+def paper_constant() -> Config:
+    """Preset of the paper's Case 1 (constant θ)."""
+
+def paper_adaptive() -> Config:
+    """Preset of the paper's Case 2 (adaptive θ)."""
+
+def validate(config: Config) -> Validation:
+    """Check the rules of spec §6; returns a Validation."""
+
+def validate_float(config: Config) -> Validation:
+    """Validate for a float cascade (also checks the values rounded to float)."""
+
+def status_string(arg0: Status) -> str:
+    """The identifier of a status code (``"invalid_h"``)."""
+
+# -- cascades (bindings/cascade.cpp; include/sidiff/cascade.hpp) -------------
+
+#: ``step``: (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid).
+_CascadeRow = tuple[float, float, float, float, float, float, float, float, float, float, bool]
+#: ``process``: (t, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid).
+_CascadeColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _Bool]
+
+class CascadeD:
+    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), ``Cascade<double>``.
+
+    Constructed from a validated Config (raises ValueError naming the field otherwise).
+    """
+
+    sizeof: ClassVar[int]
+    def __init__(self, config: Config) -> None: ...
+    def step(self, y: float) -> _CascadeRow:
+        """Consume one sample; returns (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
+    def process(self, y: npt.ArrayLike) -> _CascadeColumns:
+        """Run the whole loop over a 1-D float64 array in C++ (GIL released); returns the columns
+        (t, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
+    def reset(self) -> None:
+        """Back to the initial state (spec §5)."""
+    def reset_to(self, y0: float) -> None:
+        """Reset and seed stage a from y0 (no start-up transient)."""
+    @property
+    def steps(self) -> int: ...
+    @property
+    def seeded(self) -> bool: ...
+    @property
+    def config(self) -> Config: ...
+    @property
+    def hp_sections_a(self) -> int: ...
+    @property
+    def hp_sections_b(self) -> int: ...
+    def get_state(self) -> dict[str, Any]:
+        """The whole internal state as a dict (same layout as the NumPy reference)."""
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from get_state(); raises ValueError and changes nothing when invalid."""
+
+class CascadeF:
+    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), ``Cascade<float>``.
+
+    Constructed from a validated Config (raises ValueError naming the field otherwise).
+    """
+
+    sizeof: ClassVar[int]
+    def __init__(self, config: Config) -> None: ...
+    def step(self, y: float) -> _CascadeRow:
+        """Consume one sample; returns (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
+    def process(self, y: npt.ArrayLike) -> _CascadeColumns:
+        """Run the whole loop over a 1-D float64 array in C++ (GIL released); returns the columns
+        (t, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
+    def reset(self) -> None:
+        """Back to the initial state (spec §5)."""
+    def reset_to(self, y0: float) -> None:
+        """Reset and seed stage a from y0 (no start-up transient)."""
+    @property
+    def steps(self) -> int: ...
+    @property
+    def seeded(self) -> bool: ...
+    @property
+    def config(self) -> Config: ...
+    @property
+    def hp_sections_a(self) -> int: ...
+    @property
+    def hp_sections_b(self) -> int: ...
+    def get_state(self) -> dict[str, Any]:
+        """The whole internal state as a dict (same layout as the NumPy reference)."""
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from get_state(); raises ValueError and changes nothing when invalid."""
+
+# -- Butterworth design and SOS filtering (bindings/filters.cpp) -------------
+
+def butterworth(order: int, cutoff_hz: float, fs_hz: float,
+                btype: Literal["lowpass", "highpass"] = "highpass") -> _F64:
+    """Butterworth design of the C++ library as an (n_sections, 6) SOS array, SciPy's layout."""
+
+def butterworth_steady_state(order: int, cutoff_hz: float, fs_hz: float,
+                             btype: Literal["lowpass", "highpass"] = "highpass") -> _F64:
+    """Steady state of a unit constant input (as scipy.signal.sosfilt_zi)."""
+
+def sosfilt(order: int, cutoff_hz: float, fs_hz: float, btype: Literal["lowpass", "highpass"],
+            x: npt.ArrayLike, steady_state: bool = False) -> _F64:
+    """Filter x with the C++ design and SosFilter<double> (steady state of x[0] if asked)."""
+
+def sosfilt_float(order: int, cutoff_hz: float, fs_hz: float, btype: Literal["lowpass", "highpass"],
+                  x: npt.ArrayLike, steady_state: bool = False) -> _F64:
+    """As sosfilt, with SosFilter<float>."""
+
+# -- multi-channel banks (bindings/bank.cpp; include/sidiff/bank.hpp) --------
+
+#: ``process``: (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels).
+_BankColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _Bool]
+
+class BankF16:
+    """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp), ``Bank<float, 16>``."""
+
+    channels: ClassVar[int]
+    sizeof: ClassVar[int]
+    def __init__(self, config: Config) -> None: ...
+    @property
+    def steps(self) -> int: ...
+    def reset(self) -> None: ...
+    def process(self, y: npt.ArrayLike) -> _BankColumns:
+        """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
+        (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
+
+class BankD8:
+    """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp), ``Bank<double, 8>``."""
+
+    channels: ClassVar[int]
+    sizeof: ClassVar[int]
+    def __init__(self, config: Config) -> None: ...
+    @property
+    def steps(self) -> int: ...
+    def reset(self) -> None: ...
+    def process(self, y: npt.ArrayLike) -> _BankColumns:
+        """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
+        (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
+
+from . import baselines as baselines
