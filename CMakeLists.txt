@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.18)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The version is written here only: CMake generates sidiff/version.hpp and python/sidiff/_version.py
+# from it, and pyproject.toml reads it from this line.
 project(sidiff VERSION 0.1.0 DESCRIPTION "Semi-implicit θ-adaptive homogeneous differentiator" LANGUAGES C CXX)
 
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
@@ -33,8 +35,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # The library: header-only, C++17, Eigen.
 add_library(sidiff INTERFACE)
 add_library(sidiff::sidiff ALIAS sidiff)
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/sidiff/version.hpp @ONLY)
+if(NOT SKBUILD)  # a wheel has its version in its metadata (pyproject.toml reads this file)
+  configure_file(cmake/_version.py.in ${CMAKE_CURRENT_SOURCE_DIR}/python/sidiff/_version.py @ONLY)
+endif()
 target_include_directories(sidiff INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:include>)
 target_compile_features(sidiff INTERFACE cxx_std_17)
 target_link_libraries(sidiff INTERFACE Eigen3::Eigen)
@@ -70,6 +77,7 @@ if(SIDIFF_INSTALL)
   set(SIDIFF_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/sidiff)
   install(DIRECTORY include/sidiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
+  install(FILES ${PROJECT_BINARY_DIR}/generated/sidiff/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sidiff)
   install(TARGETS sidiff EXPORT sidiffTargets)
   install(EXPORT sidiffTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_CMAKE_DIR})
   configure_package_config_file(cmake/sidiffConfig.cmake.in ${PROJECT_BINARY_DIR}/sidiffConfig.cmake
@@ -125,7 +133,6 @@ if(SIDIFF_BUILD_PYTHON)
     bindings/module.cpp
     bindings/config.cpp
     bindings/cascade.cpp
-    bindings/filters.cpp
     bindings/baselines.cpp
     bindings/bank.cpp)
   target_link_libraries(_core PRIVATE sidiff::sidiff)
@@ -141,5 +148,13 @@ endif()
 
 if(SIDIFF_BUILD_TESTS)
   enable_testing()
+  if(SIDIFF_BUILD_PYTHON AND NOT SKBUILD)
+    # Test-only bindings (Butterworth design, SOS filtering), kept out of the shipped sidiff._core:
+    # into the build tree, where the Python tests find them (tests/CMakeLists.txt, conftest.py).
+    pybind11_add_module(sidiff_testing bindings/testing_module.cpp bindings/filters.cpp)
+    target_link_libraries(sidiff_testing PRIVATE sidiff::sidiff)
+    target_compile_options(sidiff_testing PRIVATE ${SIDIFF_FP_FLAGS})
+    set_target_properties(sidiff_testing PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python_testing)
+  endif()
   add_subdirectory(tests)
 endif()

@@ -7,7 +7,7 @@ namespace sidiff::python {
 
 void bind_config(pybind11::module_& m);
 void bind_cascade(pybind11::module_& m);
-void bind_filters(pybind11::module_& m);
+void bind_filters(pybind11::module_& m);  // test-only module sidiff_testing
 void bind_baselines(pybind11::module_& m);
 void bind_bank(pybind11::module_& m);
 

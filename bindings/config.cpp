@@ -86,9 +86,6 @@ void bind_config(py::module_& m) {
   m.def("paper_constant", &presets::paper_constant, "Preset of the paper's Case 1 (constant θ).");
   m.def("paper_adaptive", &presets::paper_adaptive, "Preset of the paper's Case 2 (adaptive θ).");
   m.def("validate", &validate, py::arg("config"), "Check the rules of spec §6; returns a Validation.");
-  m.def("validate_float", &validate_for<float>, py::arg("config"),
-        "Validate for a float cascade (also checks the values rounded to float).");
-  m.def("status_string", [](Status s) { return std::string(to_string(s)); });
 }
 
 }  // namespace sidiff::python

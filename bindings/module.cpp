@@ -3,10 +3,11 @@
 #include "bindings.hpp"
 
 #include <sidiff/sidiff.hpp>
+#include <sidiff/version.hpp>
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "C++ core of sidiff: the θ-projector cascade of Michel et al. (eq. (7), (9), (10)).";
-  m.attr("version") = pybind11::str("0.1.0");
+  m.attr("version") = pybind11::str(SIDIFF_VERSION_STRING);  // generated from project(VERSION)
   pybind11::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -16,7 +17,6 @@ PYBIND11_MODULE(_core, m) {
   });
   sidiff::python::bind_config(m);
   sidiff::python::bind_cascade(m);
-  sidiff::python::bind_filters(m);
   sidiff::python::bind_baselines(m);
   sidiff::python::bind_bank(m);
 }

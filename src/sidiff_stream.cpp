@@ -16,6 +16,7 @@
 // with its defaults at h (XConfig::defaults(h), h = 0.2 unless `--set h=...`),
 // then the `--set params.NAME=VALUE` overrides, and writes the columns
 // t,y,position,velocity,acceleration,valid (t = (k+1) h).
+#include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <cerrno>

@@ -32,7 +32,6 @@ template <class Scalar>
 struct StageParams {
   Scalar h{};              ///< sampling period [s]
   Scalar lambda1{};        ///< λ1
-  Scalar lambda2{};        ///< λ2
   Scalar alpha{};          ///< α
   Scalar h_lambda1{};      ///< λ1 h, the zone threshold
   Scalar h_lambda2{};      ///< λ2 h
@@ -43,7 +42,6 @@ struct StageParams {
     StageParams p;
     p.h = static_cast<Scalar>(h_s);
     p.lambda1 = static_cast<Scalar>(c.lambda1);
-    p.lambda2 = static_cast<Scalar>(c.lambda2);
     p.alpha = static_cast<Scalar>(c.alpha);
     p.h_lambda1 = static_cast<Scalar>(c.lambda1 * h_s);
     p.h_lambda2 = static_cast<Scalar>(h_s * c.lambda2);
@@ -98,8 +96,6 @@ class Stage {
 
   Scalar z1() const noexcept { return z_(0); }
   Scalar z2() const noexcept { return z_(1); }
-  const Vector& z() const noexcept { return z_; }
-  const StageParams<Scalar>& params() const noexcept { return p_; }
 
  private:
   StageParams<Scalar> p_{};

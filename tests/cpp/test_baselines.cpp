@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
 #include <string>
 #include <type_traits>

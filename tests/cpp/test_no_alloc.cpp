@@ -4,6 +4,7 @@
 // (adaptive and constant, double and float, NaN bursts included) and per
 // baseline differentiator (the seven methods, double and float, at h = 0.2 s
 // and h = 1 ms, FOAW with its longest windows), and requires a count of zero.
+#include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <cmath>

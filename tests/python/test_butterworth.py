@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-from sidiff import _core
+import sidiff_testing as _core   # test-only bindings, built with the tests (not in sidiff._core)
 
 CASES = [(order, fs, fc) for order in range(1, 9)
          for fs, fc in ((5.0, 1.0), (1000.0, 1.0), (1000.0, 50.0), (50.0, 24.0), (200.0, 0.5))]
@@ -80,3 +80,10 @@ def test_float_filter_close_to_double():
 def test_design_rejects_bad_arguments(args):
     with pytest.raises(ValueError):
         _core.butterworth(*args)
+
+
+def test_the_test_only_bindings_are_not_in_the_shipped_module():
+    # sidiff_testing is built with the tests only; the package's module does not carry them.
+    from sidiff import _core as shipped
+    for name in ("butterworth", "butterworth_steady_state", "sosfilt", "sosfilt_float"):
+        assert hasattr(_core, name) and not hasattr(shipped, name)

@@ -132,7 +132,6 @@ class LowpassDiffCore {
 
   /// Number of second-order sections ((order + 1) / 2).
   int sections() const noexcept { return lp_.sections(); }
-  const SosFilter<Scalar>& filter() const noexcept { return lp_; }
 
  private:
   SosFilter<Scalar> lp_{};

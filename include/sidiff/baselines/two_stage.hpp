@@ -86,8 +86,6 @@ class TwoStageCore {
     z2b_ = s.z2_b;
   }
 
-  const Stage& stage_a() const noexcept { return a_; }
-  const Stage& stage_b() const noexcept { return b_; }
 
  private:
   Stage a_{};

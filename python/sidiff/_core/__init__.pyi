@@ -8,7 +8,7 @@ every array argument is converted with ``forcecast`` to a C-contiguous
 float64 array, so any array-like of numbers is accepted.
 """
 
-from typing import Any, ClassVar, Literal, TypedDict
+from typing import Any, ClassVar, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -136,7 +136,7 @@ class LowPass:
 class Validation:
     """Outcome of a validation: a status code and the field it concerns.
 
-    Returned by :func:`validate` and :func:`validate_float`; not constructible
+    Returned by :func:`validate`; not constructible
     from Python.
     """
 
@@ -195,12 +195,6 @@ def paper_adaptive() -> Config:
 
 def validate(config: Config) -> Validation:
     """Check the rules of spec §6; returns a Validation."""
-
-def validate_float(config: Config) -> Validation:
-    """Validate for a float cascade (also checks the values rounded to float)."""
-
-def status_string(arg0: Status) -> str:
-    """The identifier of a status code (``"invalid_h"``)."""
 
 # -- cascades (bindings/cascade.cpp; include/sidiff/cascade.hpp) -------------
 
@@ -272,24 +266,6 @@ class CascadeF:
         """The whole internal state as a dict (same layout as the NumPy reference)."""
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state from get_state(); raises ValueError and changes nothing when invalid."""
-
-# -- Butterworth design and SOS filtering (bindings/filters.cpp) -------------
-
-def butterworth(order: int, cutoff_hz: float, fs_hz: float,
-                btype: Literal["lowpass", "highpass"] = "highpass") -> _F64:
-    """Butterworth design of the C++ library as an (n_sections, 6) SOS array, SciPy's layout."""
-
-def butterworth_steady_state(order: int, cutoff_hz: float, fs_hz: float,
-                             btype: Literal["lowpass", "highpass"] = "highpass") -> _F64:
-    """Steady state of a unit constant input (as scipy.signal.sosfilt_zi)."""
-
-def sosfilt(order: int, cutoff_hz: float, fs_hz: float, btype: Literal["lowpass", "highpass"],
-            x: npt.ArrayLike, steady_state: bool = False) -> _F64:
-    """Filter x with the C++ design and SosFilter<double> (steady state of x[0] if asked)."""
-
-def sosfilt_float(order: int, cutoff_hz: float, fs_hz: float, btype: Literal["lowpass", "highpass"],
-                  x: npt.ArrayLike, steady_state: bool = False) -> _F64:
-    """As sosfilt, with SosFilter<float>."""
 
 # -- multi-channel banks (bindings/bank.cpp; include/sidiff/bank.hpp) --------
 
