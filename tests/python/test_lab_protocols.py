@@ -154,7 +154,9 @@ def test_an_under_budgeted_tuning_is_flagged_not_converged_and_a_full_one_conver
 
 def test_the_scaled_budget_grows_with_the_dimension_and_extends_to_convergence():
     b = Budget()
-    assert b.planned(2) == b.min_evaluations or b.planned(2) >= b.min_evaluations
+    # Two parameters: the floor, rounded up to whole generations of the smallest population.
+    pop2 = b.plan(2)[0]
+    assert pop2 == b.pop_min and b.min_evaluations <= b.planned(2) < b.min_evaluations + pop2
     assert b.planned(16) >= 16 * b.per_dim
     assert b.most(16) >= b.extend * b.planned(16) - b.plan(16)[0]
     fixed = Budget(population=7, generations=3)
