@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from functools import partial
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -88,26 +88,10 @@ class Space:
         ValueError
             If nothing is selected.
         """
-        keys = {k for group, on in asdict_space(self).items() if on for k in _GROUPS[group]}
+        keys = {k for group, on in asdict(self).items() if on for k in _GROUPS[group]}
         if not keys:
             raise ValueError("nothing to tune: enable adaptation, gains, alpha or theta")
         return tuple(p for p in sidiff_space(h, adaptive) if p.name.rsplit("_", 1)[0] in keys)
-
-
-def asdict_space(space: Space) -> Dict[str, bool]:
-    """The groups of a :class:`Space` and whether each is on.
-
-    Parameters
-    ----------
-    space : Space
-        The space.
-
-    Returns
-    -------
-    dict of str to bool
-        ``adaptation``, ``gains``, ``alpha``, ``theta``.
-    """
-    return {"adaptation": space.adaptation, "gains": space.gains, "alpha": space.alpha, "theta": space.theta}
 
 
 def json_path(name: str) -> str:

@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from .metrics import MAX_LAG, errors
 from .methods import Method, Registry, get_method, registry
 from .scenarios import ScenarioSpec, generate, grid, nominal
-from .tuning import Budget, tune
+from .tuning import Budget, error_score, tune
 
 __all__ = ["PROTOCOLS", "EXECUTORS", "Settings", "run_job", "score_job", "time_method", "compare"]
 
@@ -309,9 +309,7 @@ def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], setti
         as_.append(a)
         tv.append(sig.velocity)
         ta.append(sig.acceleration)
-        ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
-        nv, na = sig.norms()
-        js.append(float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na))
+        js.append(error_score(sig, v - sig.velocity, a - sig.acceleration))
         start = sig.start
         parts = _split(method, spec, seed, params, sig, v, a)
         if parts is not None:
@@ -346,12 +344,8 @@ def _split(method: Method, spec: ScenarioSpec, seed: int, params: Dict[str, floa
         vc, ac = method.run(clean.y, clean.h, params)
     except Exception:
         return None
-    w = slice(sig.start, None)
-    var_v, var_a = sig.norms()
-
-    def j(ev: NDArray[np.float64], ea: NDArray[np.float64]) -> float:
-        return float(np.mean(ev[w] ** 2) / var_v + np.mean(ea[w] ** 2) / var_a)
-    jl, jn = j(vc - sig.velocity, ac - sig.acceleration), j(v - vc, a - ac)
+    jl = error_score(sig, vc - sig.velocity, ac - sig.acceleration)
+    jn = error_score(sig, v - vc, a - ac)
     return (jl, jn) if math.isfinite(jl) and math.isfinite(jn) else None
 
 

@@ -52,7 +52,7 @@ from .methods import Method, Param
 from .scenarios import Signal
 
 __all__ = ["PENALTY", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "EvaluationTimeout", "TuneResult", "best_at", "converged",
-           "score", "tune", "encode", "decode"]
+           "error_score", "score", "tune", "encode", "decode"]
 
 #: Score of a failed evaluation: above any finite J (noise amplification makes J of 1e9 and more real).
 PENALTY = 1e300
@@ -348,11 +348,28 @@ def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
         variances of the true derivatives).
     """
     v, a = method.run(sig.y, sig.h, params)
+    return error_score(sig, v - sig.velocity, a - sig.acceleration)
+
+
+def error_score(sig: Signal, ev: NDArray[np.float64], ea: NDArray[np.float64]) -> float:
+    """J of velocity and acceleration errors over the metrics window of ``sig``.
+
+    Parameters
+    ----------
+    sig : Signal
+        The run (its window and normalisers, :meth:`Signal.norms`).
+    ev, ea : numpy.ndarray of float64
+        Velocity and acceleration errors, one per sample of the run.
+
+    Returns
+    -------
+    float
+        SSE_v/n_v + SSE_a/n_a over the window.
+    """
     w = slice(sig.start, None)
-    ev, ea = (v - sig.velocity)[w], (a - sig.acceleration)[w]
     nv, na = sig.norms()
-    j = float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na)
-    return j
+    ev, ea = ev[w], ea[w]
+    return float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na)
 
 
 class EvaluationTimeout(Exception):
