@@ -227,3 +227,68 @@ def test_the_error_splits_into_lag_and_noise_parts():
     # The Kalman filter is linear: the error is the sum of the parts but for a cross term of zero mean,
     # whose size over one run is bounded by 2 sqrt(J_lag J_noise) (Cauchy–Schwarz).
     assert abs(n["score_heldout"] - n["j_lag"] - n["j_noise"]) <= 2 * math.sqrt(n["j_lag"] * n["j_noise"])
+
+
+def _toy(name, space, runner, default):
+    """A method whose runner is ``runner(y, params)``: the tuner's bookkeeping on a known J."""
+    from sidiff.lab.methods import Method
+    return Method(name, "reference", True, "test", lambda h: space, lambda h: dict(default),
+                  lambda h, p: (lambda y: runner(y, p)))
+
+
+def test_a_small_finite_space_is_searched_exhaustively_and_finds_the_optimum():
+    from sidiff.lab.methods import Param
+    from sidiff.lab.tuning import finite_points
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+    space = (Param("k", 1, 20, integer=True, log=True),)
+    # velocity off by (k − 7): J is smallest at k = 7 and nowhere else.
+    m = _toy("offset", space, lambda y, p: (np.full(y.shape, p["k"] - 7.0), np.zeros(y.shape)), {"k": 1.0})
+    assert len(finite_points(space)) == 20
+    res = tune(m, train, Budget(max_seconds=60.0))
+    assert res.params == {"k": 7.0} and res.converged is True
+    assert res.evaluations == res.planned == 20 and "exhaustive" in res.notes[0]
+    # A real parameter makes the space infinite: no exhaustive search.
+    assert finite_points(space + (Param("x", 0.0, 1.0),)) is None
+
+
+def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again():
+    from sidiff.lab.methods import Param
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+    calls = [0]
+
+    def flat(y, p):
+        calls[0] += 1
+        return np.zeros(y.shape), np.zeros(y.shape)
+
+    # J is the same everywhere: the first population collapses at once (all J equal); the search restarts
+    # until the planned budget is spent and then stops, converged (no improvement in the last half).
+    m = _toy("flat", (Param("x", 0.0, 1.0),), flat, {"x": 0.5})
+    res = tune(m, train, Budget(max_seconds=60.0))
+    assert res.status == "ok" and res.converged is True
+    assert res.planned <= res.evaluations < res.planned + 2 * Budget().plan(1)[0]
+    assert any("restart" in n for n in res.notes)
+    # An integer space too large for an exhaustive search: DE revisits points, which are scored once.
+    calls[0] = 0
+    big = _toy("flat-int", (Param("n", 1, 10**6, integer=True, log=True),), flat, {"n": 1.0})
+    res = tune(big, train, Budget(max_seconds=60.0))
+    assert calls[0] <= res.evaluations + 1     # + 1: the default's probe run before the search
+
+
+def test_a_tuning_that_runs_out_of_time_before_its_plan_is_skipped_not_ranked():
+    import time as _time
+    from sidiff.lab.methods import Param
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+
+    def slow_off_default(y, p):
+        if p["x"] != 0.5:               # the default is fast, so the first probe does not predict the cost
+            _time.sleep(0.02)
+        return np.zeros(y.shape), np.zeros(y.shape)
+
+    m = _toy("slow", (Param("x", 0.0, 1.0),), slow_off_default, {"x": 0.5})
+    res = tune(m, train, Budget(max_seconds=0.3))
+    # 0.3 s at 0.02 s per evaluation: at most ~15 of the 504 planned.
+    assert res.status == "skipped" and res.converged is False and res.evaluations < res.planned
+    assert "limit per tuning was spent" in res.reason

@@ -160,9 +160,11 @@ class Method:
         dict of str to float
             Parameter name to value.
         """
-        space = {p.name: p for p in self.params_space(h)}
-        d = dict(self.default(h))
-        return {k: (space[k].clip(v) if k in space else v) for k, v in d.items()}
+        cache: Dict[float, Dict[str, float]] = self.__dict__.setdefault("_defaults", {})
+        if h not in cache:               # once per h: every evaluation of a tuning asks
+            space = {p.name: p for p in self.params_space(h)}
+            cache[h] = {k: (space[k].clip(v) if k in space else v) for k, v in self.default(h).items()}
+        return dict(cache[h])
 
     @property
     def tunable(self) -> bool:
@@ -425,6 +427,7 @@ class CascadeRunner:
         tuple of numpy.ndarray of float64
             Velocity z2^a and acceleration z2^b after each sample.
         """
+        self.cascade.reset()             # a fresh run each call: the runner may be reused (see _sidiff_factory)
         tr = self.cascade.process(y)
         return tr.velocity, tr.acceleration
 
@@ -435,8 +438,16 @@ def _sidiff_default(h: float, adaptive: bool) -> Dict[str, float]:
     return {k: v for k, v in p.items() if k in keys}
 
 
+#: The last runner built: a tuning scores one parameter set on several runs in a row.
+_LAST_RUNNER: Dict[Tuple[float, bool, Tuple[Tuple[str, float], ...]], Runner] = {}
+
+
 def _sidiff_factory(h: float, params: Dict[str, float], adaptive: bool) -> Runner:
-    return CascadeRunner(_sidiff_config(h, params, adaptive))
+    key = (float(h), adaptive, tuple(sorted(params.items())))
+    if key not in _LAST_RUNNER:
+        _LAST_RUNNER.clear()
+        _LAST_RUNNER[key] = CascadeRunner(_sidiff_config(h, params, adaptive))
+    return _LAST_RUNNER[key]
 
 
 def _sidiff_methods() -> List[Method]:

@@ -87,7 +87,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 from functools import lru_cache
-from typing import Dict, List, Tuple, TypedDict, Union
+from typing import Dict, List, Optional, Tuple, TypedDict, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -294,10 +294,14 @@ class Signal:
             (n_v, n_a): the fields if set, else the variances of the true
             velocity and acceleration over the metrics window.
         """
-        w = slice(self.start, None)
-        nv = self.norm_velocity if math.isfinite(self.norm_velocity) else float(np.var(self.velocity[w]))
-        na = self.norm_acceleration if math.isfinite(self.norm_acceleration) else float(np.var(self.acceleration[w]))
-        return nv, na
+        cached: Optional[Tuple[float, float]] = self.__dict__.get("_norms")
+        if cached is None:               # once per run: the tuner asks for every evaluation
+            w = slice(self.start, None)
+            nv = self.norm_velocity if math.isfinite(self.norm_velocity) else float(np.var(self.velocity[w]))
+            na = (self.norm_acceleration if math.isfinite(self.norm_acceleration)
+                  else float(np.var(self.acceleration[w])))
+            cached = self.__dict__["_norms"] = (nv, na)
+        return cached
 
     def __len__(self) -> int:
         return int(self.y.shape[0])

@@ -29,11 +29,25 @@ starved search that never improved on its first members is not
 converged). Every result carries J_25%, J_50%,
 J_100% and the flag, so a report can show that each tuning converged.
 
+Finite spaces and collapsed populations: a space of integer parameters
+only, with no more points than the most evaluations allowed, is searched
+exhaustively (converged by construction). Elsewhere a point the search has
+already scored is not run again (integer coordinates make differential
+evolution revisit points), and when the whole population has the same J
+(differential evolution's own stopping rule, with zero tolerance) the
+search restarts from a fresh Latin hypercube seeded with the best point,
+within the same budget.
+
+Time: a tuning that spends ``max_seconds`` before its planned budget is
+reported ``skipped``, as one whose first evaluations predict it would be;
+the extension past the plan may run to ``extend_time`` × ``max_seconds``.
+
 A failed or non-finite evaluation scores :data:`PENALTY`.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import signal
 import threading
@@ -51,7 +65,7 @@ from numpy.typing import NDArray
 from .methods import Method, Param
 from .scenarios import Signal
 
-__all__ = ["PENALTY", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "EvaluationTimeout", "TuneResult", "best_at", "converged",
+__all__ = ["PENALTY", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "EvaluationTimeout", "TuneResult", "best_at", "converged", "finite_points",
            "error_score", "score", "tune", "encode", "decode"]
 
 #: Score of a failed evaluation: above any finite J (noise amplification makes J of 1e9 and more real).
@@ -81,13 +95,18 @@ class Budget:
     seed : int
         Seed of the optimiser and of the initial Latin hypercube.
     max_seconds : float
-        Time limit per tuning [s]: a method whose estimated tuning time exceeds
-        it is skipped, and a tuning stops when it is spent.
+        Time limit of the planned budget [s]: a method whose estimated tuning
+        time exceeds it is skipped, and so is one that spends it before its
+        planned budget.
+    extend_time : float
+        Past the planned budget the extension may run until ``extend_time`` ×
+        ``max_seconds`` in all (a method fast enough for its plan is given the
+        time to converge; a slow one is skipped as early as before).
     """
 
     per_dim: int = 250
     min_evaluations: int = 500
-    extend: float = 6.0
+    extend: float = 16.0
     pop_per_dim: int = 3
     pop_min: int = 12
     pop_max: int = 40
@@ -95,6 +114,7 @@ class Budget:
     generations: Optional[int] = None
     seed: int = 0
     max_seconds: float = 30.0
+    extend_time: float = 3.0
 
     @property
     def fixed(self) -> bool:
@@ -167,7 +187,8 @@ class Budget:
             return f"fixed: population {self.population} × {self.generations} generations for every method"
         return (f"scaled: population clip({self.pop_per_dim}·d, {self.pop_min}, {self.pop_max}), "
                 f"planned max({self.min_evaluations}, {self.per_dim}·d) evaluations for d tuned parameters, "
-                f"then on until converged, up to {self.extend:g}× planned; {self.max_seconds:g} s per tuning")
+                f"then on until converged, up to {self.extend:g}× planned; {self.max_seconds:g} s for the planned "
+                f"budget, {self.extend_time * self.max_seconds:g} s in all")
 
 
 #: Convergence: the last half of the evaluations improved the best J by less than this fraction.
@@ -247,7 +268,8 @@ class TuneResult:
     j25, j50, j100 : float, optional
         Best training J after 25 %, 50 % and 100 % of the evaluations spent.
     converged : bool or None, optional
-        :func:`converged` of (j50, j100); ``None`` when nothing was tuned.
+        :func:`converged` of (j50, j100), or True for an exhaustive search of a finite space;
+        ``None`` when nothing was tuned.
     """
 
     params: Dict[str, float]
@@ -497,11 +519,16 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     succeeded = [0]
     best_score = [math.inf]
     best_params: List[Optional[Dict[str, float]]] = [None]
+    seen: Dict[Tuple[float, ...], float] = {}     # J of every point scored so far (decoded parameters)
     # An evaluation may take 10 times the default's, at least 3 × its share of the time and at least
     # EVALUATION_FLOOR_S (so that a busy machine does not interrupt a fast method's evaluations).
     limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / planned, EVALUATION_FLOOR_S)
 
+    def key(p: Dict[str, float]) -> Tuple[float, ...]:
+        return tuple(p[q.name] for q in space)
+
     def record(p: Dict[str, float], j: float, seconds: float) -> None:
+        seen[key(p)] = j
         if j < PENALTY:
             succeeded[0] += 1
         elif seconds >= limit_s:
@@ -510,28 +537,48 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             best_score[0], best_params[0] = j, dict(p)
         history.append(best_score[0])
 
+    def out_of_time() -> bool:
+        spent = time.perf_counter() - t0
+        return spent > budget.max_seconds * (budget.extend_time if len(history) >= planned else 1.0)
+
     def objective(x: NDArray[np.float64]) -> float:
-        if time.perf_counter() - t0 > budget.max_seconds:
-            raise _OutOfTime()
         p = decode(space, x)
+        if key(p) in seen:               # a point already scored: same J, no run
+            j = seen[key(p)]
+            history.append(best_score[0])
+            return j
+        if out_of_time():
+            raise _OutOfTime()
         t1 = time.perf_counter()
         j = _safe(method, runs, p, limit_s)
         record(p, j, time.perf_counter() - t1)
         return j
 
     def generation(xs: NDArray[np.float64]) -> NDArray[np.float64]:
-        # vectorized: xs is (d, S), one column per member; chunks of members go to the executor.
-        if time.perf_counter() - t0 > budget.max_seconds:
+        # vectorized: xs is (d, S), one column per member; chunks of new points go to the executor.
+        if out_of_time():
             raise _OutOfTime()
         assert executor is not None
         ps = [decode(space, xs[:, i]) for i in range(xs.shape[1])]
-        chunks = [ps[i:i + CHUNK] for i in range(0, len(ps), CHUNK)]
+        fresh: List[Dict[str, float]] = []
+        for p in ps:
+            if key(p) not in seen and all(key(p) != key(q) for q in fresh):
+                fresh.append(p)
+        chunks = [fresh[i:i + CHUNK] for i in range(0, len(fresh), CHUNK)]
         futures = [executor.submit(_evaluate_many, method, runs, c, limit_s) for c in chunks]
-        out: List[float] = []
+        done_at = 0
+        scored: Dict[Tuple[float, ...], Tuple[float, float]] = {}
         for fut in futures:
-            for p, (j, seconds) in zip(ps[len(out):], fut.result()):
-                record(p, j, seconds)
-                out.append(j)
+            for p, js in zip(fresh[done_at:], fut.result()):
+                scored[key(p)] = js
+                done_at += 1
+        out: List[float] = []
+        for p in ps:                     # record in member order: the same history for every executor
+            if key(p) in scored and key(p) not in seen:
+                record(p, *scored[key(p)])
+            else:
+                history.append(best_score[0])
+            out.append(seen[key(p)])
         return np.array(out)
 
     def done(xk: Any = None, convergence: Any = None) -> bool:
@@ -542,38 +589,97 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             return False
         return converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)
 
+    points = finite_points(space)
+    exhaustive = points is not None and len(points) <= most
     lo_hi = bounds(space)
-    init = qmc.LatinHypercube(d=len(space), seed=budget.seed).random(pop)
-    init = qmc.scale(init, [b[0] for b in lo_hi], [b[1] for b in lo_hi])
-    init[0] = encode(space, default)
-    out_of_time = False
+    stopped = False
+    restarts = 0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            if executor is None:
-                differential_evolution(objective, lo_hi, maxiter=max(most_gens - 1, 0), init=init,
-                                       seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="immediate",
-                                       callback=done)
+            if exhaustive:
+                assert points is not None
+                for p in points:
+                    objective(encode(space, p))
             else:
-                differential_evolution(generation, lo_hi, maxiter=max(most_gens - 1, 0), init=init,
-                                       seed=budget.seed, tol=0.0, atol=0.0, polish=False, updating="deferred",
-                                       vectorized=True, callback=done)
+                start = encode(space, default)
+                while True:
+                    seed = budget.seed + restarts
+                    init = qmc.LatinHypercube(d=len(space), seed=seed).random(pop)
+                    init = qmc.scale(init, [b[0] for b in lo_hi], [b[1] for b in lo_hi])
+                    init[0] = start
+                    left = most_gens - len(history) // pop
+                    if left < 2:
+                        break
+                    if executor is None:
+                        r = differential_evolution(objective, lo_hi, maxiter=left - 1, init=init, seed=seed,
+                                                   tol=0.0, atol=0.0, polish=False, updating="immediate",
+                                                   callback=done)
+                    else:
+                        r = differential_evolution(generation, lo_hi, maxiter=left - 1, init=init, seed=seed,
+                                                   tol=0.0, atol=0.0, polish=False, updating="deferred",
+                                                   vectorized=True, callback=done)
+                    # r.success: stopped by its own rule, the population's J all equal (collapsed), not by
+                    # the callback (converged past the plan) nor by the generation limit.
+                    if not r.success or budget.fixed or not succeeded[0] or (
+                            len(history) >= planned
+                            and converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)):
+                        break
+                    restarts += 1
+                    start = encode(space, best_params[0]) if best_params[0] is not None else start
         except _OutOfTime:
-            out_of_time = True
+            stopped = True
     j25, j50, j100 = (best_at(history, f) for f in (0.25, 0.5, 1.0))
     res = TuneResult(best_params[0] if best_params[0] is not None else default, best_score[0], len(history),
                      time.perf_counter() - t0, probe, planned=planned, j25=j25, j50=j50, j100=j100,
                      converged=converged(j50, j100, len(history) / pop))
-    if out_of_time:
-        res.notes.append(f"tuning stopped at {len(history)} of {planned} planned evaluations: "
-                         f"the {budget.max_seconds:g} s limit was spent")
+    if exhaustive:
+        assert points is not None
+        res.converged = not stopped and math.isfinite(j100)
+        res.planned = len(points)
+        res.notes.append(f"exhaustive: all {len(points)} points of the finite space")
+    if restarts:
+        res.notes.append(f"{restarts} restart(s) after the population collapsed")
+    if len(seen) < len(history):
+        res.notes.append(f"{len(history) - len(seen)} of {len(history)} evaluations revisited a scored point")
     if timeouts[0]:
         res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s")
     if not succeeded[0]:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
         res.score_train = math.nan
         res.converged = False
+    elif stopped and len(history) < res.planned:
+        res.status = "skipped"
+        res.reason = (f"the {budget.max_seconds:g} s limit per tuning was spent after {len(history)} of "
+                      f"{res.planned} planned evaluations (an evaluation took up to "
+                      f"{limit_s if timeouts[0] else (time.perf_counter() - t0) / max(len(seen), 1):.2g} s)")
+        res.converged = False
+    elif stopped:
+        res.notes.append(f"tuning stopped at {len(history)} evaluations (planned {res.planned}): "
+                         f"the {budget.extend_time * budget.max_seconds:g} s limit was spent")
     return res
+
+
+def finite_points(space: Sequence[Param]) -> Optional[List[Dict[str, float]]]:
+    """Every point of a space of integer parameters only (``None`` if a parameter is real).
+
+    Parameters
+    ----------
+    space : sequence of Param
+        The parameter space.
+
+    Returns
+    -------
+    list of dict of str to float, or None
+        Each combination of the integers within the bounds, in lexicographic order
+        (``None`` also when there are more than a million).
+    """
+    if not space or not all(p.integer for p in space):
+        return None
+    values = [list(range(int(math.ceil(p.low)), int(math.floor(p.high)) + 1)) for p in space]
+    if math.prod(len(v) for v in values) > 1_000_000:
+        return None
+    return [{p.name: float(v) for p, v in zip(space, combo)} for combo in itertools.product(*values)]
 
 
 #: Members scored per task when a generation goes through an executor.
