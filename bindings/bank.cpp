@@ -5,8 +5,12 @@
 #include <pybind11/pybind11.h>
 
 #include <sidiff/bank.hpp>
+#include <string>
+#include <vector>
 
 #include "bindings.hpp"
+#include "cascade_state.hpp"
+#include "differentiator.hpp"
 
 namespace py = pybind11;
 
@@ -22,7 +26,38 @@ void bind_width(py::module_& m, const char* name) {
       .def_property_readonly_static("channels", [](const py::object&) { return W; })
       .def_property_readonly_static("sizeof", [](const py::object&) { return sizeof(B); })
       .def_property_readonly("steps", &B::steps)
-      .def("reset", &B::reset)
+      .def("reset", py::overload_cast<>(&B::reset), "Back to the initial state (spec §5).")
+      .def(
+          "reset_to",
+          [](B& bank, py::array_t<double, py::array::c_style | py::array::forcecast> y0) {
+            if (y0.ndim() != 1 || y0.shape(0) != W) throw py::value_error("y0: must have shape (" + std::to_string(W) + ",)");
+            typename B::Array a;
+            for (int c = 0; c < W; ++c) a(c) = static_cast<Scalar>(y0.data()[c]);
+            bank.reset(a);
+          },
+          py::arg("y0"), "Reset, then seed each channel whose y0 is finite (no start-up transient).")
+      .def(
+          "get_state",
+          [](const B& bank) {
+            const auto fields = cascade_state_fields<Scalar>(hp_sections(bank.config().a), hp_sections(bank.config().b));
+            const BankState<Scalar, W> s = bank.state();
+            py::list out;
+            for (const CascadeState<Scalar>& c : s.channel) out.append(detail::to_dict(c, fields));
+            return out;
+          },
+          "The state of every channel: a list of dicts in the layout of Cascade.get_state().")
+      .def(
+          "set_state",
+          [](B& bank, const py::sequence& states) {
+            if (static_cast<int>(py::len(states)) != W)
+              throw py::value_error("state: must be a list of " + std::to_string(W) + " channel states");
+            const auto fields = cascade_state_fields<Scalar>(hp_sections(bank.config().a), hp_sections(bank.config().b));
+            BankState<Scalar, W> s;
+            for (int c = 0; c < W; ++c)
+              s.channel[static_cast<std::size_t>(c)] = detail::from_dict(states[static_cast<std::size_t>(c)], fields);
+            detail::check_restored(bank.set_state(s));
+          },
+          py::arg("state"), "Restore the states from get_state(); ValueError naming the part and no change when invalid.")
       .def(
           "process",
           [](B& bank, py::array_t<double, py::array::c_style | py::array::forcecast> y) {

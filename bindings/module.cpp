@@ -1,6 +1,7 @@
 // sidiff._core: the C++ library bound with pybind11. The Python package
 // (python/sidiff) wraps it; use `sidiff.Cascade` rather than this module.
 #include "bindings.hpp"
+#include "differentiator.hpp"
 
 #include <sidiff/sidiff.hpp>
 #include <sidiff/version.hpp>
@@ -12,7 +13,7 @@ PYBIND11_MODULE(_core, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const sidiff::ConfigError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
+      sidiff::python::set_config_error(e.validation);  // sidiff.config.ConfigError, with .field
     }
   });
   sidiff::python::bind_config(m);

@@ -190,9 +190,9 @@ void run_baseline_impl(const typename Impl::config_type& config, const std::vect
 }
 
 // Defaults of the method at h, the params overrides, then run in double or float.
-template <template <class> class Method>
+template <class Tag>
 void run_baseline(const char* name, const Sets& sets, bool use_float, const std::vector<double>& y) {
-  using Config = typename Method<double>::config_type;
+  using Config = typename Tag::config_type;
   double h = 0.2;
   for (const auto& kv : sets)
     if (kv.first == "h") h = parse_number(kv.second, "h");
@@ -217,30 +217,14 @@ void run_baseline(const char* name, const Sets& sets, bool use_float, const std:
     }
   }
   if (use_float)
-    run_baseline_impl<Method<float>>(config, y);
+    run_baseline_impl<typename Tag::template type<float>>(config, y);
   else
-    run_baseline_impl<Method<double>>(config, y);
+    run_baseline_impl<typename Tag::template type<double>>(config, y);
 }
 
 void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_float, const std::vector<double>& y) {
   namespace bl = sidiff::baselines;
-  const char* name = bl::to_string(m);
-  switch (m) {
-    case bl::Method::explicit_euler:
-      return run_baseline<bl::ExplicitEuler>(name, sets, use_float, y);
-    case bl::Method::implicit_euler:
-      return run_baseline<bl::ImplicitEuler>(name, sets, use_float, y);
-    case bl::Method::levant2:
-      return run_baseline<bl::Levant2>(name, sets, use_float, y);
-    case bl::Method::hgo:
-      return run_baseline<bl::Hgo>(name, sets, use_float, y);
-    case bl::Method::kalman:
-      return run_baseline<bl::Kalman>(name, sets, use_float, y);
-    case bl::Method::lowpass_diff:
-      return run_baseline<bl::LowpassDiff>(name, sets, use_float, y);
-    case bl::Method::foaw:
-      return run_baseline<bl::Foaw>(name, sets, use_float, y);
-  }
+  bl::visit(m, [&](auto tag) { run_baseline<decltype(tag)>(bl::to_string(m), sets, use_float, y); });
 }
 
 }  // namespace

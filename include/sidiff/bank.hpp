@@ -19,12 +19,15 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
 
 #include "sidiff/butterworth.hpp"
+#include "sidiff/cascade.hpp"
 #include "sidiff/config.hpp"
 #include "sidiff/status.hpp"
 
@@ -125,6 +128,35 @@ struct BankStage {
     }
   }
 
+  /// Lane `c` as a scalar stage's state (cascade.hpp layout).
+  StageState<Scalar> save(int c) const noexcept {
+    StageState<Scalar> st;
+    st.z1 = z1(c);
+    st.z2 = z2(c);
+    st.r = r(c);
+    for (int s = 0; s < sections; ++s) {
+      st.hp[static_cast<std::size_t>(2 * s)] = s0[s](c);
+      st.hp[static_cast<std::size_t>(2 * s + 1)] = s1[s](c);
+    }
+    return st;
+  }
+
+  static bool restorable(const StageState<Scalar>& st) noexcept {
+    bool ok = std::isfinite(st.z1) && std::isfinite(st.z2) && std::isfinite(st.r) && st.r >= Scalar(0);
+    for (Scalar v : st.hp) ok = ok && std::isfinite(v);
+    return ok;
+  }
+
+  void restore(int c, const StageState<Scalar>& st) noexcept {
+    z1(c) = st.z1;
+    z2(c) = st.z2;
+    r(c) = adaptive ? st.r : Scalar(0);
+    for (int s = 0; s < sections; ++s) {
+      s0[s](c) = st.hp[static_cast<std::size_t>(2 * s)];
+      s1[s](c) = st.hp[static_cast<std::size_t>(2 * s + 1)];
+    }
+  }
+
   /// Seed the lanes in `m` from y (spec §5): z = (y, 0), HP in steady state.
   void seed(const Mask& m, const Array& y) noexcept {
     z1 = m.select(y, z1);
@@ -200,7 +232,19 @@ struct BankStage {
 
 }  // namespace detail
 
-/// `Channels` independent cascades sharing one configuration.
+/// The whole state of a bank: one cascade state per channel, each in the
+/// layout of `Cascade<Scalar>::state()` (its `steps` is the bank's; its
+/// `seeded` the channel's own).
+template <class Scalar, int Channels>
+struct BankState {
+  std::array<CascadeState<Scalar>, static_cast<std::size_t>(Channels)> channel{};
+
+  bool operator==(const BankState& o) const noexcept { return channel == o.channel; }
+};
+
+/// `Channels` independent cascades sharing one configuration, with the
+/// surface of the scalar cascade (differentiator.hpp) lane-wise: `step`,
+/// `process`, `reset`, `reset(y0)`, `state` / `set_state`.
 template <class Scalar, int Channels>
 class Bank {
  public:
@@ -250,6 +294,13 @@ class Bank {
     return out;
   }
 
+  /// `step()` over `n` samples of every channel: `y` holds n rows of
+  /// `Channels` values (row k = sample k of each channel), `out` n estimates.
+  /// Real-time (O(n)).
+  void process(const Scalar* y, std::size_t n, Estimate* out) noexcept {
+    for (std::size_t k = 0; k < n; ++k) out[k] = step(Eigen::Map<const Array>(y + k * Channels));
+  }
+
   /// Back to the initial state (spec §5).
   void reset() noexcept {
     a_.reset();
@@ -259,8 +310,53 @@ class Bank {
     steps_ = 0;
   }
 
+  /// Reset, then seed each channel whose `y0` is finite as its first finite
+  /// sample would (the others stay unseeded).
+  void reset(const Array& y0) noexcept {
+    reset();
+    const Mask fin = y0.isFinite();
+    a_.seed(fin, fin.select(y0, Array::Zero()));
+    seeded_ = fin;
+    all_seeded_ = seeded_.all();
+  }
+
+  /// The whole internal state, channel by channel.
+  BankState<Scalar, Channels> state() const noexcept {
+    BankState<Scalar, Channels> s;
+    for (int c = 0; c < Channels; ++c) {
+      CascadeState<Scalar>& cs = s.channel[static_cast<std::size_t>(c)];
+      cs.a = a_.save(c);
+      cs.b = b_.save(c);
+      cs.steps = steps_;
+      cs.seeded = seeded_(c);
+    }
+    return s;
+  }
+
+  /// Restore a state saved from a bank with the same configuration. Every
+  /// channel must hold the same `steps`; a non-finite value or a negative r
+  /// gives `Status::invalid_state` naming the stage, and nothing changes.
+  Validation set_state(const BankState<Scalar, Channels>& s) noexcept {
+    for (const CascadeState<Scalar>& cs : s.channel) {
+      if (!detail::BankStage<Scalar, Channels>::restorable(cs.a)) return {Status::invalid_state, Where::stage_a};
+      if (!detail::BankStage<Scalar, Channels>::restorable(cs.b)) return {Status::invalid_state, Where::stage_b};
+      if (cs.steps != s.channel[0].steps) return {Status::invalid_state, Where::config};
+    }
+    for (int c = 0; c < Channels; ++c) {
+      const CascadeState<Scalar>& cs = s.channel[static_cast<std::size_t>(c)];
+      a_.restore(c, cs.a);
+      b_.restore(c, cs.b);
+      seeded_(c) = cs.seeded;
+    }
+    all_seeded_ = seeded_.all();
+    steps_ = s.channel[0].steps;
+    return {};
+  }
+
   const Config& config() const noexcept { return config_; }
   std::uint64_t steps() const noexcept { return steps_; }
+  /// Whether channel `c` has been seeded (spec §5).
+  bool seeded(int c) const noexcept { return seeded_(c); }
 
  private:
   void load(const Config& c) noexcept {

@@ -22,6 +22,7 @@
 
 #include "sidiff/adaptation.hpp"
 #include "sidiff/config.hpp"
+#include "sidiff/differentiator.hpp"
 #include "sidiff/stage.hpp"
 #include "sidiff/status.hpp"
 
@@ -147,118 +148,90 @@ struct StageUnit {
 
 }  // namespace detail
 
-/// The θ-projector cascade. `Scalar` is `float` or `double`.
+namespace detail {
+
+/// The cascade as a core of the shared front end (differentiator.hpp).
 template <class Scalar>
-class Cascade {
+class CascadeCore {
  public:
-  using scalar_type = Scalar;
+  using config_type = Config;
+  using state_type = CascadeState<Scalar>;
+  using estimate_type = Estimate<Scalar>;
 
-  /// The paper's Case 1 (`presets::paper_constant()`).
-  Cascade() noexcept { load(Config{}); }
+  CascadeCore() noexcept = default;
+  explicit CascadeCore(const Config& c) noexcept
+      : a_(c.a, c.h_s, c.projector), b_(c.b, c.h_s, c.projector), seed_on_first_(c.init == Init::first_sample) {}
 
-#if SIDIFF_HAS_EXCEPTIONS
-  /// Validate and load `config`; throws `ConfigError` when it is invalid.
-  explicit Cascade(const Config& config) {
-    const Validation v = validate_for<Scalar>(config);
-    if (!v.ok()) throw ConfigError(v);
-    load(config);
-  }
-#endif
+  bool seeds_on_first() const noexcept { return seed_on_first_; }
 
-  /// Validate `config` and, when valid, load it and reset the state. On an
-  /// invalid configuration nothing changes. Never throws; not real-time.
-  Validation configure(const Config& config) noexcept {
-    const Validation v = validate_for<Scalar>(config);
-    if (v.ok()) load(config);
-    return v;
+  void zero() noexcept {
+    a_.reset();
+    b_.reset();
   }
 
-  /// Consume the sample y_k (spec §3, §5, §7). Real-time.
-  Estimate<Scalar> step(Scalar y) noexcept {
+  /// Spec §5: z^a = (y, 0), stage a's high-pass in the steady state of the constant y.
+  void seed(Scalar y) noexcept {
+    a_.stage.set(y, Scalar(0));
+    if (a_.adaptive) a_.adaptation.highpass().set_steady_state(y);
+  }
+
+  /// One step of spec §3 (stage b's input is z2^a before this step's update), §7.
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     Estimate<Scalar> out;
-    if (!seeded_ && seed_on_first_ && detail::finite(y)) seed(y);  // spec §5, just before the step
-    const Scalar u_b = a_.stage.z2();                              // stage b's input: z2^a before this step's update
+    const Scalar u_b = a_.stage.z2();
     a_.step(y, out.theta_a, out.hp_a, out.r_a);
     b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
     out.z1_a = a_.stage.z1();
     out.z2_a = a_.stage.z2();
     out.z1_b = b_.stage.z1();
     out.z2_b = b_.stage.z2();
-    out.valid = detail::finite(y) && detail::finite(u_b);
-    ++steps_;
+    out.valid = finite_y && finite(u_b);
     return out;
   }
 
-  /// `step()` over `n` samples, writing `n` estimates. Real-time (O(n)).
-  void process(const Scalar* y, std::size_t n, Estimate<Scalar>* out) noexcept {
-    for (std::size_t i = 0; i < n; ++i) out[i] = step(y[i]);
-  }
-
-  /// Back to the initial state of spec §5 (not seeded, everything zero).
-  void reset() noexcept {
-    a_.reset();
-    b_.reset();
-    steps_ = 0;
-    seeded_ = false;
-  }
-
-  /// Reset, then seed stage a from `y0` as the first finite sample would
-  /// (z^a = (y0, 0), high-pass in steady state): no start-up kick.
-  void reset(Scalar y0) noexcept {
-    reset();
-    if (detail::finite(y0)) seed(y0);
-  }
-
-  /// The whole internal state.
-  CascadeState<Scalar> state() const noexcept {
-    CascadeState<Scalar> s;
+  state_type save() const noexcept {
+    state_type s;
     s.a = a_.save();
     s.b = b_.save();
-    s.steps = steps_;
-    s.seeded = seeded_;
     return s;
   }
 
-  /// Restore a state saved from a cascade with the same configuration.
-  /// Non-finite values or a negative r give `Status::invalid_state` and change nothing.
-  Validation set_state(const CascadeState<Scalar>& s) noexcept {
+  /// Non-finite values or a negative r: `Status::invalid_state` naming the stage.
+  Validation restorable(const state_type& s) const noexcept {
     if (!a_.restorable(s.a)) return {Status::invalid_state, Where::stage_a};
     if (!b_.restorable(s.b)) return {Status::invalid_state, Where::stage_b};
-    a_.restore(s.a);
-    b_.restore(s.b);
-    steps_ = s.steps;
-    seeded_ = s.seeded;
     return {};
   }
 
-  const Config& config() const noexcept { return config_; }
-  std::uint64_t steps() const noexcept { return steps_; }
-  bool seeded() const noexcept { return seeded_; }
+  void restore(const state_type& s) noexcept {
+    a_.restore(s.a);
+    b_.restore(s.b);
+  }
+
   /// High-pass section count of stage a / b (0 without adaptation).
   int hp_sections_a() const noexcept { return a_.adaptive ? a_.adaptation.highpass().sections() : 0; }
   int hp_sections_b() const noexcept { return b_.adaptive ? b_.adaptation.highpass().sections() : 0; }
 
  private:
-  void load(const Config& c) noexcept {
-    config_ = c;
-    a_ = detail::StageUnit<Scalar>(c.a, c.h_s, c.projector);
-    b_ = detail::StageUnit<Scalar>(c.b, c.h_s, c.projector);
-    seed_on_first_ = c.init == Init::first_sample;
-    reset();
-  }
-
-  void seed(Scalar y) noexcept {
-    a_.stage.set(y, Scalar(0));
-    if (a_.adaptive) a_.adaptation.highpass().set_steady_state(y);
-    seeded_ = true;
-  }
-
-  Config config_{};
-  detail::StageUnit<Scalar> a_{};
-  detail::StageUnit<Scalar> b_{};
-  std::uint64_t steps_ = 0;
+  StageUnit<Scalar> a_{};
+  StageUnit<Scalar> b_{};
   bool seed_on_first_ = true;
-  bool seeded_ = false;
+};
+
+}  // namespace detail
+
+/// The θ-projector cascade: `CascadeCore` behind the shared front end
+/// (construction and `configure()` validate, `step`, `process`, `reset`,
+/// `reset(y0)`, `state` / `set_state`). `Scalar` is `float` or `double`;
+/// `Cascade{}` is the paper's Case 1 (`presets::paper_constant()`).
+template <class Scalar>
+class Cascade : public Differentiator<Scalar, detail::CascadeCore<Scalar>> {
+ public:
+  using Differentiator<Scalar, detail::CascadeCore<Scalar>>::Differentiator;
+
+  /// High-pass section count of stage a / b (0 without adaptation).
+  int hp_sections_a() const noexcept { return this->core().hp_sections_a(); }
+  int hp_sections_b() const noexcept { return this->core().hp_sections_b(); }
 };
 
 using CascadeD = Cascade<double>;

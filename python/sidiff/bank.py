@@ -86,3 +86,66 @@ class Bank:
         """Every channel back to the initial state (spec §5)."""
         for b in self._banks:
             b.reset()
+
+    def reset_to(self, y0: npt.ArrayLike) -> None:
+        """Reset, then seed each channel from its ``y0`` as its first finite sample would.
+
+        Parameters
+        ----------
+        y0 : array_like, shape (channels,)
+            One position per channel; a channel whose ``y0`` is not finite stays unseeded.
+
+        Raises
+        ------
+        ValueError
+            If ``y0`` does not have the shape ``(channels,)``.
+        """
+        arr = np.ascontiguousarray(y0, dtype=np.float64)
+        if arr.shape != (self.channels,):
+            raise ValueError(f"y0: must have shape ({self.channels},), got {arr.shape}")
+        for i, bank in enumerate(self._banks):
+            block = np.zeros(self.width)
+            lo = i * self.width
+            block[:min(self.width, self.channels - lo)] = arr[lo:lo + self.width]
+            bank.reset_to(block)
+
+    @property
+    def steps(self) -> int:
+        """Samples consumed per channel since construction or reset."""
+        return int(self._banks[0].steps)
+
+    def get_state(self) -> List[Dict[str, Any]]:
+        """The state of every channel, in the layout of :meth:`sidiff.Cascade.get_state`.
+
+        Returns
+        -------
+        list of dict
+            One state per channel (restoring channel c's into a :class:`sidiff.Cascade`
+            of the same configuration continues that channel).
+        """
+        states: List[Dict[str, Any]] = []
+        for bank in self._banks:
+            states += bank.get_state()
+        return states[:self.channels]
+
+    def set_state(self, state: List[Dict[str, Any]]) -> None:
+        """Restore the states from :meth:`get_state`; ``ValueError`` naming the part and no change if invalid.
+
+        Parameters
+        ----------
+        state : list of dict
+            One cascade state per channel, all with the same ``steps``.
+        """
+        if not isinstance(state, (list, tuple)) or len(state) != self.channels:
+            raise ValueError(f"state: must be a list of {self.channels} channel states")
+        pads = self.width * len(self._banks) - self.channels
+        full = list(state) + [dict(state[-1])] * pads      # padded lanes: any valid state
+        blocks = [full[i * self.width:(i + 1) * self.width] for i in range(len(self._banks))]
+        saved = [bank.get_state() for bank in self._banks]
+        try:
+            for bank, block in zip(self._banks, blocks):
+                bank.set_state(block)
+        except ValueError:
+            for bank, old in zip(self._banks, saved):   # nothing changes: put back what was restored
+                bank.set_state(old)
+            raise

@@ -22,6 +22,7 @@ import numpy.typing as npt
 import scipy.signal
 
 from .config import PROJECTORS, Adaptation, Config, Stage
+from .differentiator import StepLoop
 from .trace import Estimate, Trace
 
 __all__ = [
@@ -321,7 +322,7 @@ class _StageRuntime:
         return {"z1": float(self.z1), "z2": float(self.z2), "r": float(self.r), "hp": hp}
 
 
-class ReferenceCascade:
+class ReferenceCascade(StepLoop):
     """The two-stage cascade of Sec. III.C / Fig. 2, θ per stage as in
     Sec. IV (constant, Case 1, or adapted, Case 2 / Fig. 3), one sample per
     :meth:`step`.
@@ -342,6 +343,8 @@ class ReferenceCascade:
     the paper's "y^b = z_2^b" is a typo), and both stages advance from their
     states at step k.
     """
+
+    TRACE = Trace
 
     def __init__(self, config: Config) -> None:
         config.validate()
@@ -496,30 +499,6 @@ class ReferenceCascade:
             hp_a=hp_a, hp_b=hp_b,
             valid=bool(math.isfinite(u_a) and math.isfinite(u_b)),
         )
-
-    def process(self, y: npt.ArrayLike) -> Trace:
-        """Run :meth:`step` over a 1-D array-like, continuing from the
-        current state; returns the rows as a :class:`Trace`.
-
-        Parameters
-        ----------
-        y : array_like, 1-D
-            The samples, converted to float64.
-
-        Returns
-        -------
-        Trace
-            One row per sample.
-
-        Raises
-        ------
-        ValueError
-            If ``y`` is not 1-D.
-        """
-        arr = np.asarray(y, dtype=np.float64)
-        if arr.ndim != 1:
-            raise ValueError(f"y: must be 1-D, got an array of shape {arr.shape}")
-        return Trace.from_estimates(self.step(v) for v in arr)
 
 
 # ---------------------------------------------------------------------------

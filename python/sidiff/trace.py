@@ -1,19 +1,33 @@
-"""The per-step output of a cascade: the spec §9 CSV columns as NumPy arrays."""
+"""The per-step output of a differentiator as NumPy arrays, and its CSV.
+
+One implementation for every method: :class:`Columns` holds what the traces
+share (length, stacking rows, joining runs, the CSV); each method's trace
+only declares its columns. The cascade's are the spec §9 columns
+(:class:`Trace`); every baseline's are ``t, y, position, velocity,
+acceleration, valid`` (:class:`BaselineTrace`), the names and order of the
+C++ binding's ``columns`` between ``t, y`` and ``valid``.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Dict, Iterable, Union
+from typing import Any, ClassVar, Dict, Iterable, Tuple, Type, TypeVar, Union
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["COLUMNS", "Estimate", "Trace", "write_csv"]
+__all__ = ["BASELINE_COLUMNS", "COLUMNS", "BaselineEstimate", "BaselineTrace", "Columns", "Estimate", "Trace",
+           "write_csv"]
 
 #: Column order of the output CSV (spec §9).
 COLUMNS = ("t", "y", "z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b",
            "r_a", "r_b", "hp_a", "hp_b", "valid")
+
+#: Column order of the baseline CSV (written by ``to_csv``, the CLI and ``sidiff_stream --method``).
+BASELINE_COLUMNS = ("t", "y", "position", "velocity", "acceleration", "valid")
+
+T = TypeVar("T", bound="Columns")
 
 
 @dataclass(frozen=True)
@@ -76,9 +90,72 @@ class Estimate:
         return self.z2_b
 
 
+class Columns:
+    """What every trace has: one array per column of ``COLUMNS`` (``valid`` boolean).
+
+    A method's trace is a dataclass deriving from this one, with one field per
+    column and ``COLUMNS`` / ``ROW`` (its per-step row class) set.
+    """
+
+    COLUMNS: ClassVar[Tuple[str, ...]]
+    ROW: ClassVar[Type[Any]]
+    t: npt.NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @classmethod
+    def from_estimates(cls: Type[T], rows: Iterable[Any]) -> T:
+        """Stack per-step rows into a trace.
+
+        Parameters
+        ----------
+        rows : iterable of the method's row class (:class:`Estimate`, :class:`BaselineEstimate`)
+            The rows, in step order (may be empty).
+
+        Returns
+        -------
+        trace of the same class
+            One array element per row.
+        """
+        rows = list(rows)
+        data: Dict[str, npt.NDArray[Any]] = {}
+        for f in fields(cls.ROW):
+            dtype = bool if f.name == "valid" else np.float64
+            data[f.name] = np.array([getattr(r, f.name) for r in rows], dtype=dtype)
+        return cls(**data)
+
+    @classmethod
+    def concatenate(cls: Type[T], traces: Iterable[T]) -> T:
+        """Join traces end to end (e.g. the pieces of a run continued by ``process``).
+
+        Parameters
+        ----------
+        traces : iterable of traces of this class
+            At least one trace.
+
+        Returns
+        -------
+        trace of the same class
+            Every column concatenated in order.
+        """
+        traces = list(traces)
+        return cls(**{name: np.concatenate([getattr(t, name) for t in traces]) for name in cls.COLUMNS})
+
+    def to_csv(self, path: Union[str, Path]) -> None:
+        """Write the CSV of ``COLUMNS`` (17 significant digits, ``nan``/``inf`` as such, ``valid`` 1/0).
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file, overwritten.
+        """
+        write_csv(path, self)
+
+
 @dataclass
-class Trace:
-    """Outputs of a run, one array per §9 column (``valid`` is boolean).
+class Trace(Columns):
+    """Outputs of a cascade run, one array per §9 column (``valid`` is boolean).
 
     Attributes
     ----------
@@ -88,6 +165,8 @@ class Trace:
         False where the sample was not finite (spec §7).
     """
 
+    COLUMNS: ClassVar[Tuple[str, ...]] = COLUMNS
+    ROW: ClassVar[Type[Any]] = Estimate
     t: npt.NDArray[np.float64]
     y: npt.NDArray[np.float64]
     z1_a: npt.NDArray[np.float64]
@@ -117,75 +196,74 @@ class Trace:
         """Acceleration estimate ``z2^b``."""
         return self.z2_b
 
-    def __len__(self) -> int:
-        return int(self.t.shape[0])
 
-    @classmethod
-    def from_estimates(cls, rows: Iterable[Estimate]) -> "Trace":
-        """Stack per-step rows into a trace.
+@dataclass(frozen=True)
+class BaselineEstimate:
+    """The result of step k of a baseline: ``t = (k+1)·h``, the sample
+    ``y_k`` consumed, the estimates after the step and ``valid`` (False when
+    ``y_k`` was not finite). What time the estimates refer to is stated per
+    method (``python/sidiff/baselines/reference.py``).
 
-        Parameters
-        ----------
-        rows : iterable of Estimate
-            The rows, in step order (may be empty).
+    Attributes
+    ----------
+    t : float
+        ``(k+1)·h``, seconds.
+    y : float
+        The sample ``y_k``.
+    position, velocity, acceleration : float
+        The estimates after the step.
+    valid : bool
+        False when ``y_k`` was not finite.
+    """
 
-        Returns
-        -------
-        Trace
-            One array element per row.
-        """
-        rows = list(rows)
-        data: Dict[str, npt.NDArray[Any]] = {}
-        for f in fields(Estimate):
-            dtype = bool if f.name == "valid" else np.float64
-            data[f.name] = np.array([getattr(r, f.name) for r in rows], dtype=dtype)
-        return cls(**data)
-
-    @classmethod
-    def concatenate(cls, traces: Iterable["Trace"]) -> "Trace":
-        """Join traces end to end (e.g. the pieces of a run continued by ``process``).
-
-        Parameters
-        ----------
-        traces : iterable of Trace
-            At least one trace.
-
-        Returns
-        -------
-        Trace
-            Every column concatenated in order.
-        """
-        traces = list(traces)
-        return cls(**{name: np.concatenate([getattr(t, name) for t in traces]) for name in COLUMNS})
-
-    def to_csv(self, path: Union[str, Path]) -> None:
-        """Write the §9 CSV (17 significant digits, ``nan``/``inf`` as such).
-
-        Parameters
-        ----------
-        path : str or Path
-            Output file, overwritten.
-        """
-        write_csv(path, self)
+    t: float
+    y: float
+    position: float
+    velocity: float
+    acceleration: float
+    valid: bool
 
 
-def write_csv(path: Union[str, Path], trace: Trace) -> None:
-    """Write ``trace`` as the §9 CSV: header, then one row per step, floats
-    with 17 significant digits so that they read back exactly.
+@dataclass
+class BaselineTrace(Columns):
+    """Outputs of a baseline run, one array per column (``valid`` is boolean).
+
+    Attributes
+    ----------
+    t, y, position, velocity, acceleration : ndarray of float64
+        The columns, one value per step, as in :class:`BaselineEstimate`.
+    valid : ndarray of bool
+        False where the sample was not finite.
+    """
+
+    COLUMNS: ClassVar[Tuple[str, ...]] = BASELINE_COLUMNS
+    ROW: ClassVar[Type[Any]] = BaselineEstimate
+    t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
+    position: npt.NDArray[np.float64]
+    velocity: npt.NDArray[np.float64]
+    acceleration: npt.NDArray[np.float64]
+    valid: npt.NDArray[np.bool_]
+
+
+def write_csv(path: Union[str, Path], trace: Columns) -> None:
+    """Write ``trace`` as its CSV: the header ``trace.COLUMNS``, then one row
+    per step, floats with 17 significant digits so that they read back exactly.
 
     Parameters
     ----------
     path : str or Path
         Output file, overwritten.
-    trace : Trace
+    trace : Trace or BaselineTrace
         The run to write; ``valid`` is written as 1/0.
     """
+    columns = trace.COLUMNS
     n = len(trace)
-    table = np.empty((n, len(COLUMNS)), dtype=np.float64)
-    for j, name in enumerate(COLUMNS):
+    table = np.empty((n, len(columns)), dtype=np.float64)
+    for j, name in enumerate(columns):
         table[:, j] = getattr(trace, name)
-    fmt = ["%.17g"] * (len(COLUMNS) - 1) + ["%d"]
+    fmt = ["%.17g"] * (len(columns) - 1) + ["%d"]
     with open(path, "w", encoding="ascii", newline="\n") as fh:
-        fh.write(",".join(COLUMNS) + "\n")
+        fh.write(",".join(columns) + "\n")
         if n:
             np.savetxt(fh, table, fmt=fmt, delimiter=",")

@@ -128,3 +128,79 @@ TEST_CASE("bank configure rejects invalid configurations and keeps the old one",
   CHECK_FALSE(b.config().a.adaptive);
   CHECK_THROWS_AS((Bank<double, 8>(bad)), ConfigError);
 }
+
+TEST_CASE("bank state, reset(y0) and process: the surface of the scalar cascade", "[bank]") {
+  const Config cfg = presets::paper_adaptive();
+  using B = Bank<double, 8>;
+  const auto y = lanes<double>(8, 600, cfg.h_s);
+  auto row = [&](int k) {
+    B::Array a;
+    for (int c = 0; c < 8; ++c) a(c) = y[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)];
+    return a;
+  };
+  SECTION("state() after 300 steps restores into a fresh bank and continues bit for bit") {
+    B one(cfg), two(cfg);
+    for (int k = 0; k < 300; ++k) one.step(row(k));
+    REQUIRE(two.set_state(one.state()).ok());
+    CHECK(two.steps() == 300);
+    for (int k = 300; k < 600; ++k) {
+      const auto e1 = one.step(row(k)), e2 = two.step(row(k));
+      REQUIRE((e1.z2_a == e2.z2_a).all());  // same arithmetic on the same state: exact
+      REQUIRE((e1.z2_b == e2.z2_b).all());
+      REQUIRE((e1.r_a == e2.r_a).all());
+    }
+    CHECK(one.state() == two.state());
+  }
+  SECTION("each channel's state has the scalar cascade's layout and values after seeding") {
+    B bank(cfg);
+    Cascade<double> scalar(cfg);
+    bank.step(row(0));
+    scalar.step(y[0][0]);
+    const CascadeState<double> s = bank.state().channel[0], c = scalar.state();
+    CHECK(s.a.z1 == c.a.z1);  // one step from the same seed: z1 equal up to the bank's exp/log power
+    CHECK(s.seeded == c.seeded);
+    CHECK(s.steps == c.steps);
+    for (std::size_t i = 0; i < s.a.hp.size(); ++i) CHECK(s.a.hp[i] == Approx(c.a.hp[i]).margin(1e-15));
+  }
+  SECTION("a state with a NaN or channels of different step counts is refused and changes nothing") {
+    B bank(cfg);
+    for (int k = 0; k < 10; ++k) bank.step(row(k));
+    const auto before = bank.state();
+    auto bad = before;
+    bad.channel[5].b.z2 = std::numeric_limits<double>::quiet_NaN();
+    CHECK(bank.set_state(bad).status == Status::invalid_state);
+    CHECK(bank.set_state(bad).where == Where::stage_b);
+    auto skew = before;
+    skew.channel[3].steps += 1;
+    CHECK(bank.set_state(skew).status == Status::invalid_state);
+    CHECK(bank.state() == before);
+  }
+  SECTION("reset(y0) seeds the finite channels as the scalar cascade's reset(y0), the others stay unseeded") {
+    B bank(cfg);
+    B::Array y0 = B::Array::Constant(0.01);
+    y0(2) = std::numeric_limits<double>::quiet_NaN();
+    bank.reset(y0);
+    Cascade<double> scalar(cfg);
+    scalar.reset(0.01);
+    CHECK(bank.seeded(0));
+    CHECK_FALSE(bank.seeded(2));
+    const CascadeState<double> s = bank.state().channel[0], c = scalar.state();
+    CHECK(s.a.z1 == c.a.z1);
+    CHECK(s.a.z2 == 0.0);
+    for (std::size_t i = 0; i < s.a.hp.size(); ++i) CHECK(s.a.hp[i] == Approx(c.a.hp[i]).margin(1e-15));
+    CHECK(bank.state().channel[2].a.z1 == 0.0);
+  }
+  SECTION("process(y, n, out) equals n calls of step") {
+    B one(cfg), two(cfg);
+    std::vector<double> flat;
+    for (int k = 0; k < 100; ++k)
+      for (int c = 0; c < 8; ++c) flat.push_back(y[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)]);
+    std::vector<B::Estimate> out(100);
+    two.process(flat.data(), 100, out.data());
+    for (int k = 0; k < 100; ++k) {
+      const auto e = one.step(row(k));
+      REQUIRE((e.z2_a == out[static_cast<std::size_t>(k)].z2_a).all());
+      REQUIRE((e.valid == out[static_cast<std::size_t>(k)].valid).all());
+    }
+  }
+}

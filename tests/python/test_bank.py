@@ -70,3 +70,51 @@ def test_bank_argument_errors():
     bad.stages.a.alpha = 1.0
     with pytest.raises(ValueError, match="stages.a.alpha"):
         Bank(bad, 2)
+
+
+def test_bank_state_restores_per_channel_into_a_bank_and_a_cascade():
+    cfg = preset("paper-adaptive")
+    rng = np.random.default_rng(3)
+    y = 0.04 * np.sin(np.arange(400)[:, None] * 0.03 * (1 + np.arange(11))) + 1e-4 * rng.standard_normal((400, 11))
+    a = Bank(cfg, 11)
+    a.process(y[:200])
+    state = a.get_state()
+    assert len(state) == 11 and a.steps == 200 and all(s["steps"] == 200 for s in state)
+    b = Bank(cfg, 11)
+    b.set_state(state)
+    ra, rb = a.process(y[200:]), b.process(y[200:])
+    np.testing.assert_array_equal(ra["z2_a"], rb["z2_a"])      # same state, same arithmetic: exact
+    # Channel 4's state in the scalar cascade's layout: a Cascade continues it to a few ulp (the
+    # bank's exp/log power, tests/cpp/test_bank.cpp); 1e-12 m/s is far above that and far below 1e-4.
+    c = Cascade(cfg)
+    c.set_state(state[4])
+    np.testing.assert_allclose(c.process(y[200:, 4]).velocity, ra["z2_a"][:, 4], rtol=0, atol=1e-12)
+
+
+def test_bank_set_state_refuses_a_bad_channel_and_changes_nothing():
+    cfg = preset("paper-adaptive")
+    bank = Bank(cfg, 11)
+    bank.process(np.ones((10, 11)))
+    before = bank.get_state()
+    bad = [dict(s) for s in before]
+    bad[9] = {**bad[9], "a": {**bad[9]["a"], "z1": float("nan")}}
+    with pytest.raises(ValueError, match=r"^state\.a: must hold finite values"):
+        bank.set_state(bad)
+    assert bank.get_state() == before
+    with pytest.raises(ValueError, match="list of 11"):
+        bank.set_state(before[:3])
+
+
+def test_bank_reset_to_seeds_each_finite_channel():
+    cfg = preset("paper-adaptive")
+    bank = Bank(cfg, 3)
+    y0 = np.array([0.01, np.nan, -0.02])
+    bank.reset_to(y0)
+    s = bank.get_state()
+    c = Cascade(cfg)
+    c.reset_to(0.01)
+    assert s[0]["seeded"] and not s[1]["seeded"] and s[2]["seeded"]
+    assert s[0]["a"]["z1"] == 0.01 and s[2]["a"]["z1"] == -0.02
+    np.testing.assert_allclose(s[0]["a"]["hp"], c.get_state()["a"]["hp"], rtol=0, atol=1e-18)
+    with pytest.raises(ValueError, match=r"y0: must have shape \(3,\)"):
+        bank.reset_to([0.0, 1.0])

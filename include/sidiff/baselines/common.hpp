@@ -1,6 +1,7 @@
 // sidiff baselines: what the baseline differentiators share.
 //
-// Every method follows the cascade's real-time contract (cascade.hpp): a
+// Every method is a core behind the front end of differentiator.hpp, with the
+// cascade's real-time contract (cascade.hpp): a
 // plain configuration aggregate in double precision (h_s and the method's
 // parameters, named as in JSON `params`), `validate()` returning a
 // `Validation` whose `field()` is "h" or "params.<name>", construction that
@@ -32,55 +33,10 @@
 
 #include "sidiff/config.hpp"
 #include "sidiff/detail/math.hpp"
+#include "sidiff/differentiator.hpp"
 #include "sidiff/status.hpp"
 
 namespace sidiff::baselines {
-
-/// The baseline methods; the values are stable (Python `METHODS` order).
-enum class Method : std::int32_t {
-  explicit_euler = 0,  ///< eq. (5) with sgn(e), explicit Euler, cascaded
-  implicit_euler = 1,  ///< eq. (3)–(4), Acary–Brogliato projector, cascaded
-  levant2 = 2,         ///< Levant's second-order robust exact differentiator
-  hgo = 3,             ///< linear high-gain observer (α → 1 limit of (7)), cascaded
-  kalman = 4,          ///< steady-state Kalman filter, constant-acceleration model
-  lowpass_diff = 5,    ///< Butterworth low-pass, then backward differences
-  foaw = 6,            ///< first-order adaptive windowing (end-fit), twice
-};
-
-inline constexpr int kMethodCount = 7;
-
-/// The identifier used in JSON and on command lines ("levant2").
-inline const char* to_string(Method m) noexcept {
-  switch (m) {
-    case Method::explicit_euler:
-      return "explicit_euler";
-    case Method::implicit_euler:
-      return "implicit_euler";
-    case Method::levant2:
-      return "levant2";
-    case Method::hgo:
-      return "hgo";
-    case Method::kalman:
-      return "kalman";
-    case Method::lowpass_diff:
-      return "lowpass_diff";
-    case Method::foaw:
-      return "foaw";
-  }
-  return "?";
-}
-
-/// Parse an identifier; false (and `out` unchanged) when unknown.
-inline bool parse_method(const char* name, Method& out) noexcept {
-  for (int i = 0; i < kMethodCount; ++i) {
-    const Method m = static_cast<Method>(i);
-    if (std::strcmp(name, to_string(m)) == 0) {
-      out = m;
-      return true;
-    }
-  }
-  return false;
-}
 
 /// What one step produced. Which time the estimates refer to is stated per method.
 template <class Scalar>
@@ -204,112 +160,12 @@ inline Validation validate_h(double h_s) noexcept {
 
 }  // namespace detail
 
-/// The shared front end of every baseline: validation, the first-sample
-/// seeding, the step counter, process / reset / state. `Core` holds the
-/// method's parameters and state and provides
-///   Core(const config_type&)                    precompute (not real-time)
-///   void zero()                                  the zero state
-///   void seed(Scalar y_f)                        the steady state of the constant y_f
-///   BaselineEstimate<Scalar> advance(Scalar y, bool finite)   one step (real-time)
-///   state_type save() const; bool restorable(const state_type&) const;
-///   void restore(const state_type&)
+/// A baseline is a core behind the shared front end (differentiator.hpp):
+/// validation, the first-sample seeding, the step counter, process / reset /
+/// state. Its `advance(y, finite)` returns a `BaselineEstimate` with `valid`
+/// = finite.
 template <class Scalar, class Core>
-class Baseline {
- public:
-  using scalar_type = Scalar;
-  using core_type = Core;
-  using config_type = typename Core::config_type;
-  using state_type = typename Core::state_type;
-
-  /// The method's defaults at h = 0.2 s (`config_type{}`).
-  Baseline() noexcept { load(config_type{}); }
-
-#if SIDIFF_HAS_EXCEPTIONS
-  /// Validate and load `config`; throws `ConfigError` when it is invalid.
-  explicit Baseline(const config_type& config) {
-    const Validation v = validate_for<Scalar>(config);
-    if (!v.ok()) throw ConfigError(v);
-    load(config);
-  }
-#endif
-
-  /// Validate `config` and, when valid, load it and reset the state. On an
-  /// invalid configuration nothing changes. Never throws; not real-time.
-  Validation configure(const config_type& config) noexcept {
-    const Validation v = validate_for<Scalar>(config);
-    if (v.ok()) load(config);
-    return v;
-  }
-
-  /// Consume the sample y_k. Real-time: noexcept, no allocation, bounded time.
-  BaselineEstimate<Scalar> step(Scalar y) noexcept {
-    const bool ok = detail::finite(y);
-    if (ok && !seeded_) {  // first_sample: seeded just before the step that consumes y_f
-      core_.seed(y);
-      seeded_ = true;
-    }
-    BaselineEstimate<Scalar> out = core_.advance(y, ok);
-    out.valid = ok;
-    ++steps_;
-    return out;
-  }
-
-  /// `step()` over `n` samples, writing `n` estimates. Real-time (O(n)).
-  void process(const Scalar* y, std::size_t n, BaselineEstimate<Scalar>* out) noexcept {
-    for (std::size_t i = 0; i < n; ++i) out[i] = step(y[i]);
-  }
-
-  /// Back to the initial state: zero, not seeded, step counter 0.
-  void reset() noexcept {
-    core_.zero();
-    steps_ = 0;
-    seeded_ = false;
-  }
-
-  /// Reset, then seed from `y0` as the first finite sample would.
-  void reset(Scalar y0) noexcept {
-    reset();
-    if (detail::finite(y0)) {
-      core_.seed(y0);
-      seeded_ = true;
-    }
-  }
-
-  /// The whole internal state.
-  state_type state() const noexcept {
-    state_type s = core_.save();
-    s.steps = steps_;
-    s.seeded = seeded_;
-    return s;
-  }
-
-  /// Restore a state saved from a differentiator with the same configuration.
-  /// A non-finite value gives `Status::invalid_state` ("state") and changes nothing.
-  Validation set_state(const state_type& s) noexcept {
-    if (!core_.restorable(s)) return {Status::invalid_state, Where::config};
-    core_.restore(s);
-    steps_ = s.steps;
-    seeded_ = s.seeded;
-    return {};
-  }
-
-  const config_type& config() const noexcept { return config_; }
-  const Core& core() const noexcept { return core_; }
-  std::uint64_t steps() const noexcept { return steps_; }
-  bool seeded() const noexcept { return seeded_; }
-
- private:
-  void load(const config_type& c) noexcept {
-    config_ = c;
-    core_ = Core(c);
-    reset();
-  }
-
-  config_type config_{};
-  Core core_{};
-  std::uint64_t steps_ = 0;
-  bool seeded_ = false;
-};
+using Baseline = Differentiator<Scalar, Core>;
 
 namespace detail {
 

@@ -140,6 +140,7 @@ class FoawCore {
  public:
   using config_type = FoawConfig;
   using state_type = FoawState<Scalar>;
+  using estimate_type = BaselineEstimate<Scalar>;
 
   FoawCore() noexcept = default;
   explicit FoawCore(const FoawConfig& c) noexcept
@@ -171,6 +172,7 @@ class FoawCore {
     out.position = u;
     out.velocity = v;
     out.acceleration = a;
+    out.valid = finite_y;
     return out;
   }
 

@@ -135,6 +135,7 @@ class KalmanCore {
  public:
   using config_type = KalmanConfig;
   using state_type = KalmanState<Scalar>;
+  using estimate_type = BaselineEstimate<Scalar>;
 
   KalmanCore() noexcept = default;
   explicit KalmanCore(const KalmanConfig& c) noexcept : design_(kalman_design(c.h_s, c.q, c.r)) {
@@ -160,6 +161,7 @@ class KalmanCore {
     out.position = x_[0];
     out.velocity = x_[1];
     out.acceleration = x_[2];
+    out.valid = finite_y;
     return out;
   }
 

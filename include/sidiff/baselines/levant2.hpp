@@ -81,6 +81,7 @@ class Levant2Core {
  public:
   using config_type = Levant2Config;
   using state_type = Levant2State<Scalar>;
+  using estimate_type = BaselineEstimate<Scalar>;
 
   Levant2Core() noexcept = default;
   explicit Levant2Core(const Levant2Config& c) noexcept
@@ -115,6 +116,7 @@ class Levant2Core {
     out.position = z0_;
     out.velocity = z1_;
     out.acceleration = z2_;
+    out.valid = finite_y;
     return out;
   }
 

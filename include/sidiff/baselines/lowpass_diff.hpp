@@ -73,6 +73,7 @@ class LowpassDiffCore {
  public:
   using config_type = LowpassDiffConfig;
   using state_type = LowpassDiffState<Scalar>;
+  using estimate_type = BaselineEstimate<Scalar>;
 
   LowpassDiffCore() noexcept = default;
   explicit LowpassDiffCore(const LowpassDiffConfig& c) noexcept
@@ -101,6 +102,7 @@ class LowpassDiffCore {
     out.position = f;
     out.velocity = v;
     out.acceleration = a;
+    out.valid = finite_y;
     return out;
   }
 

@@ -41,6 +41,7 @@ class TwoStageCore {
  public:
   using config_type = Config;
   using state_type = TwoStageState<Scalar>;
+  using estimate_type = BaselineEstimate<Scalar>;
 
   TwoStageCore() noexcept = default;
   explicit TwoStageCore(const Config& c) noexcept
@@ -65,6 +66,7 @@ class TwoStageCore {
     out.position = z1a_;
     out.velocity = z2a_;
     out.acceleration = z2b_;
+    out.valid = finite_y;
     return out;
   }
 

@@ -8,7 +8,7 @@ every array argument is converted with ``forcecast`` to a C-contiguous
 float64 array, so any array-like of numbers is accepted.
 """
 
-from typing import Any, ClassVar, TypedDict
+from typing import Any, ClassVar, Generic, Sequence, TypedDict, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +17,8 @@ version: str
 
 _F64 = npt.NDArray[np.float64]
 _Bool = npt.NDArray[np.bool_]
+_Row = TypeVar("_Row")
+_Cols = TypeVar("_Cols")
 
 # -- enums (bindings/config.cpp; include/sidiff/status.hpp, config.hpp) ------
 class Status:
@@ -203,99 +205,69 @@ _CascadeRow = tuple[float, float, float, float, float, float, float, float, floa
 #: ``process``: (t, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid).
 _CascadeColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _Bool]
 
-class CascadeD:
-    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), ``Cascade<double>``.
-
-    Constructed from a validated Config (raises ValueError naming the field otherwise).
-    """
+class _Differentiator(Generic[_Row, _Cols]):
+    """What every bound front end has (bindings/differentiator.hpp); not a runtime class."""
 
     sizeof: ClassVar[int]
-    def __init__(self, config: Config) -> None: ...
-    def step(self, y: float) -> _CascadeRow:
-        """Consume one sample; returns (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
-    def process(self, y: npt.ArrayLike) -> _CascadeColumns:
-        """Run the whole loop over a 1-D float64 array in C++ (GIL released); returns the columns
-        (t, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
+    columns: ClassVar[tuple[str, ...]]
+    def step(self, y: float) -> _Row:
+        """Consume one sample; returns the columns (see `columns`), then valid."""
+    def process(self, y: npt.ArrayLike) -> _Cols:
+        """Run the loop over a 1-D float64 array in C++ (GIL released); returns the arrays
+        (t, the columns, valid)."""
     def reset(self) -> None:
-        """Back to the initial state (spec §5)."""
+        """Back to the initial state (not seeded, step 0)."""
     def reset_to(self, y0: float) -> None:
-        """Reset and seed stage a from y0 (no start-up transient)."""
+        """Reset and seed from y0 as the first finite sample would (no start-up transient)."""
     @property
     def steps(self) -> int: ...
     @property
     def seeded(self) -> bool: ...
+    def get_state(self) -> dict[str, Any]:
+        """The whole internal state as a dict (the reference's layout)."""
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state from get_state(); raises ValueError naming the key and changes nothing when invalid."""
+
+class _Cascade(_Differentiator[_CascadeRow, _CascadeColumns]):
+    def __init__(self, config: Config) -> None:
+        """Validate (ConfigError naming the field) and load the configuration."""
     @property
     def config(self) -> Config: ...
     @property
     def hp_sections_a(self) -> int: ...
     @property
     def hp_sections_b(self) -> int: ...
-    def get_state(self) -> dict[str, Any]:
-        """The whole internal state as a dict (same layout as the NumPy reference)."""
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from get_state(); raises ValueError and changes nothing when invalid."""
 
-class CascadeF:
-    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), ``Cascade<float>``.
+class CascadeD(_Cascade):
+    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), double."""
 
-    Constructed from a validated Config (raises ValueError naming the field otherwise).
-    """
+class CascadeF(_Cascade):
+    """The θ-projector cascade, float."""
 
-    sizeof: ClassVar[int]
-    def __init__(self, config: Config) -> None: ...
-    def step(self, y: float) -> _CascadeRow:
-        """Consume one sample; returns (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
-    def process(self, y: npt.ArrayLike) -> _CascadeColumns:
-        """Run the whole loop over a 1-D float64 array in C++ (GIL released); returns the columns
-        (t, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid)."""
-    def reset(self) -> None:
-        """Back to the initial state (spec §5)."""
-    def reset_to(self, y0: float) -> None:
-        """Reset and seed stage a from y0 (no start-up transient)."""
-    @property
-    def steps(self) -> int: ...
-    @property
-    def seeded(self) -> bool: ...
-    @property
-    def config(self) -> Config: ...
-    @property
-    def hp_sections_a(self) -> int: ...
-    @property
-    def hp_sections_b(self) -> int: ...
-    def get_state(self) -> dict[str, Any]:
-        """The whole internal state as a dict (same layout as the NumPy reference)."""
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state from get_state(); raises ValueError and changes nothing when invalid."""
-
-# -- multi-channel banks (bindings/bank.cpp; include/sidiff/bank.hpp) --------
-
-#: ``process``: (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels).
 _BankColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _Bool]
 
-class BankF16:
+class _Bank:
+    channels: ClassVar[int]
+    sizeof: ClassVar[int]
+    def __init__(self, config: Config) -> None: ...
+    @property
+    def steps(self) -> int: ...
+    def reset(self) -> None:
+        """Back to the initial state (spec §5)."""
+    def reset_to(self, y0: npt.ArrayLike) -> None:
+        """Reset, then seed each channel whose y0 is finite (no start-up transient)."""
+    def get_state(self) -> list[dict[str, Any]]:
+        """The state of every channel: a list of dicts in the layout of Cascade.get_state()."""
+    def set_state(self, state: Sequence[dict[str, Any]]) -> None:
+        """Restore the states from get_state(); ValueError naming the part and no change when invalid."""
+    def process(self, y: npt.ArrayLike) -> _BankColumns:
+        """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
+        (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
+
+class BankF16(_Bank):
     """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp), ``Bank<float, 16>``."""
 
-    channels: ClassVar[int]
-    sizeof: ClassVar[int]
-    def __init__(self, config: Config) -> None: ...
-    @property
-    def steps(self) -> int: ...
-    def reset(self) -> None: ...
-    def process(self, y: npt.ArrayLike) -> _BankColumns:
-        """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
-        (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
-
-class BankD8:
+class BankD8(_Bank):
     """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp), ``Bank<double, 8>``."""
-
-    channels: ClassVar[int]
-    sizeof: ClassVar[int]
-    def __init__(self, config: Config) -> None: ...
-    @property
-    def steps(self) -> int: ...
-    def reset(self) -> None: ...
-    def process(self, y: npt.ArrayLike) -> _BankColumns:
-        """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
-        (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
 
 from . import baselines as baselines

@@ -31,7 +31,7 @@ import numpy.typing as npt
 
 from .config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig,
                      default_config, param_space)
-from .trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
+from ..trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
 
 __all__ = [
     "BASELINE_COLUMNS",

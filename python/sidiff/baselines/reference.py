@@ -108,7 +108,8 @@ import numpy.typing as npt
 import scipy.signal
 
 from .config import FOAW_MAX_WINDOW, BaselineConfig
-from .trace import BaselineEstimate, BaselineTrace
+from ..differentiator import StepLoop
+from ..trace import BaselineEstimate, BaselineTrace
 
 __all__ = [
     "REFERENCE_CLASSES",
@@ -140,13 +141,15 @@ def _sgn(x: float) -> float:
 # Common machinery
 # ---------------------------------------------------------------------------
 
-class _Reference:
+class _Reference(StepLoop):
     """Step counter, first-sample seeding, process() and state checks."""
 
     method = ""
     #: state layout: key -> None (one float), the length of a list of floats,
     #: or "sections" (the length given by :meth:`_length`)
     _layout: Dict[str, Optional[Union[int, str]]] = {}
+
+    TRACE = BaselineTrace
 
     def __init__(self, config: BaselineConfig) -> None:
         config.validate()
@@ -212,29 +215,6 @@ class _Reference:
         self._steps = k + 1
         return BaselineEstimate(t=float(k + 1) * self._h, y=y, position=p, velocity=v,
                                 acceleration=a, valid=finite)
-
-    def process(self, y: npt.ArrayLike) -> BaselineTrace:
-        """Run :meth:`step` over a 1-D array-like, continuing from the current state.
-
-        Parameters
-        ----------
-        y : array_like, 1-D
-            The samples, converted to float64.
-
-        Returns
-        -------
-        BaselineTrace
-            One row per sample.
-
-        Raises
-        ------
-        ValueError
-            If ``y`` is not 1-D.
-        """
-        arr = np.asarray(y, dtype=np.float64)
-        if arr.ndim != 1:
-            raise ValueError(f"y: must be 1-D, got an array of shape {arr.shape}")
-        return BaselineTrace.from_estimates(self.step(v) for v in arr)
 
     def get_state(self) -> Dict[str, Any]:
         """The whole state as a dict (layout shared with the C++ backend).

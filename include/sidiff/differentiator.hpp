@@ -1,0 +1,163 @@
+// sidiff: the front end every differentiator shares, the cascade and the
+// baselines alike: validation in both modes, the first-sample seeding
+// (spec §5), the step counter, process / reset / reset(y0) / state.
+//
+// A method is a `Core`: its parameters, precomputed at construction, and its
+// state. `Differentiator<Scalar, Core>` adds the rest. The core provides
+//
+//   using config_type, state_type, estimate_type;   // plain aggregates
+//   Core(const config_type&)                        precompute (not real-time)
+//   void zero()                                     the zero state (spec §5 "zero")
+//   void seed(Scalar y_f)                           the steady state of the constant y_f
+//   estimate_type advance(Scalar y, bool finite)    one step, `valid` set (real-time)
+//   state_type save() const                         everything but steps / seeded
+//   restorable(const state_type&) const             bool, or a Validation naming the part
+//   void restore(const state_type&)
+//   bool seeds_on_first() const                     optional; true when absent
+//
+// and `validate_for<Scalar>(const config_type&)` found by argument-dependent
+// lookup (the rules, then the same rules on the configuration rounded to
+// Scalar). `state_type` has the members `steps` and `seeded`. docs/api.md
+// says what else a new method needs (its registration and tests).
+//
+// Real-time contract: the constructor and `configure()` validate and
+// precompute; `step()` and `process()` are noexcept, allocate nothing, do no
+// I/O and run in bounded time when the core's `advance` does; the object
+// holds everything in fixed-size members.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "sidiff/config.hpp"
+#include "sidiff/detail/math.hpp"
+#include "sidiff/status.hpp"
+
+namespace sidiff {
+
+namespace detail {
+
+// Whether the core seeds from the first finite sample (the cascade's `init`); true when it does not say.
+template <class Core>
+auto seeds_on_first(const Core& c, int) noexcept -> decltype(c.seeds_on_first()) {
+  return c.seeds_on_first();
+}
+template <class Core>
+bool seeds_on_first(const Core&, long) noexcept {
+  return true;
+}
+
+// A core's verdict on a state to restore, as a Validation.
+inline Validation state_verdict(bool ok) noexcept {
+  return ok ? Validation{} : Validation{Status::invalid_state, Where::config};
+}
+inline Validation state_verdict(Validation v) noexcept { return v; }
+
+}  // namespace detail
+
+/// The shared front end; `Scalar` is `float` or `double`.
+template <class Scalar, class Core>
+class Differentiator {
+ public:
+  using scalar_type = Scalar;
+  using core_type = Core;
+  using config_type = typename Core::config_type;
+  using state_type = typename Core::state_type;
+  using estimate_type = typename Core::estimate_type;
+
+  /// The method's defaults (`config_type{}`).
+  Differentiator() noexcept { load(config_type{}); }
+
+#if SIDIFF_HAS_EXCEPTIONS
+  /// Validate and load `config`; throws `ConfigError` when it is invalid.
+  explicit Differentiator(const config_type& config) {
+    const Validation v = validate_for<Scalar>(config);
+    if (!v.ok()) throw ConfigError(v);
+    load(config);
+  }
+#endif
+
+  /// Validate `config` and, when valid, load it and reset the state. On an
+  /// invalid configuration nothing changes. Never throws; not real-time.
+  Validation configure(const config_type& config) noexcept {
+    const Validation v = validate_for<Scalar>(config);
+    if (v.ok()) load(config);
+    return v;
+  }
+
+  /// Consume the sample y_k (step k, t_k = k h); a non-finite one is not used
+  /// (spec §7). Real-time: noexcept, no allocation, bounded time.
+  estimate_type step(Scalar y) noexcept {
+    const bool ok = detail::finite(y);
+    if (ok && !seeded_ && seed_on_first_) {  // spec §5: seeded just before the step that consumes y_f
+      core_.seed(y);
+      seeded_ = true;
+    }
+    const estimate_type out = core_.advance(y, ok);
+    ++steps_;
+    return out;
+  }
+
+  /// `step()` over `n` samples, writing `n` estimates. Real-time (O(n)).
+  void process(const Scalar* y, std::size_t n, estimate_type* out) noexcept {
+    for (std::size_t i = 0; i < n; ++i) out[i] = step(y[i]);
+  }
+
+  /// Back to the initial state: zero, not seeded, step counter 0.
+  void reset() noexcept {
+    core_.zero();
+    steps_ = 0;
+    seeded_ = false;
+  }
+
+  /// Reset, then seed from `y0` as the first finite sample would (no start-up
+  /// transient); a non-finite `y0` leaves the plain reset.
+  void reset(Scalar y0) noexcept {
+    reset();
+    if (detail::finite(y0)) {
+      core_.seed(y0);
+      seeded_ = true;
+    }
+  }
+
+  /// The whole internal state: restoring it into a differentiator built from
+  /// the same configuration continues the computation bit for bit.
+  state_type state() const noexcept {
+    state_type s = core_.save();
+    s.steps = steps_;
+    s.seeded = seeded_;
+    return s;
+  }
+
+  /// Restore a state saved from a differentiator with the same configuration.
+  /// A non-finite value gives `Status::invalid_state` and changes nothing.
+  Validation set_state(const state_type& s) noexcept {
+    const Validation v = detail::state_verdict(core_.restorable(s));
+    if (!v.ok()) return v;
+    core_.restore(s);
+    steps_ = s.steps;
+    seeded_ = s.seeded;
+    return {};
+  }
+
+  const config_type& config() const noexcept { return config_; }
+  const Core& core() const noexcept { return core_; }
+  std::uint64_t steps() const noexcept { return steps_; }
+  bool seeded() const noexcept { return seeded_; }
+
+ private:
+  void load(const config_type& c) noexcept {
+    config_ = c;
+    core_ = Core(c);
+    seed_on_first_ = detail::seeds_on_first(core_, 0);
+    reset();
+  }
+
+  config_type config_{};
+  Core core_{};
+  std::uint64_t steps_ = 0;
+  bool seed_on_first_ = true;
+  bool seeded_ = false;
+};
+
+}  // namespace sidiff

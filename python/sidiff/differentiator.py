@@ -1,0 +1,232 @@
+"""What every differentiator of the package shares, in either backend.
+
+- :class:`CppDifferentiator`: the wrapper of one C++ front end
+  (``include/sidiff/differentiator.hpp``, bound by one template in
+  ``bindings/differentiator.hpp``): ``step``, ``process`` (the loop in C++
+  with the GIL released), ``reset``, ``reset_to``, ``steps``, ``seeded``,
+  ``get_state`` / ``set_state``. :class:`sidiff.Cascade` and every C++
+  baseline are this class with their own construction.
+- :class:`StepLoop`: ``process`` as a loop over ``step`` for the per-step
+  NumPy references.
+- :func:`samples`: the 1-D float64 check every ``process`` makes.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, Dict, Generic, Iterable, Tuple, Type, TypeVar
+
+import numpy as np
+import numpy.typing as npt
+
+from .trace import Columns
+
+__all__ = ["CppDifferentiator", "StepLoop", "core_class", "samples"]
+
+Tr = TypeVar("Tr", bound=Columns)
+
+
+def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """``y`` as a contiguous 1-D float64 array.
+
+    Parameters
+    ----------
+    y : array_like, 1-D
+        The samples.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        The samples (a copy only when a conversion was needed).
+
+    Raises
+    ------
+    ValueError
+        If ``y`` is not 1-D.
+    """
+    arr = np.ascontiguousarray(y, dtype=np.float64)
+    if arr.ndim != 1:
+        raise ValueError(f"y: must be a 1-D array, got shape {arr.shape}")
+    return arr
+
+
+def core_class(module: Any, stem: str, dtype: npt.DTypeLike) -> Tuple[Any, np.dtype[Any]]:
+    """The C++ class ``<stem>D`` (float64) or ``<stem>F`` (float32) of ``module``.
+
+    Parameters
+    ----------
+    module : module
+        ``sidiff._core`` or ``sidiff._core.baselines``.
+    stem : str
+        The class name without its scalar suffix (``Cascade``, ``Kalman``).
+    dtype : numpy dtype
+        ``np.float64`` or ``np.float32``.
+
+    Returns
+    -------
+    tuple
+        The class and the dtype.
+
+    Raises
+    ------
+    ValueError
+        For any other dtype.
+    """
+    dt = np.dtype(dtype)
+    if dt == np.float64:
+        return getattr(module, stem + "D"), dt
+    if dt == np.float32:
+        return getattr(module, stem + "F"), dt
+    raise ValueError(f"dtype: must be float64 or float32, got {dt}")
+
+
+class CppDifferentiator(Generic[Tr]):
+    """A C++ differentiator; subclasses build ``self._impl`` and set ``TRACE``.
+
+    Attributes
+    ----------
+    TRACE : type
+        The method's trace class; its ``ROW`` is the row :meth:`step` returns.
+    dtype : numpy.dtype
+        The scalar of the C++ object (inputs and outputs are float64 either way).
+    """
+
+    TRACE: ClassVar[Type[Any]]
+    _impl: Any
+    _h: float
+    dtype: np.dtype[Any]
+
+    def step(self, y: float) -> Any:
+        """Consume one sample ``y_k``; return the row of step k (``t = (k+1)·h``).
+
+        Parameters
+        ----------
+        y : float
+            The sample; a non-finite one is not used (spec §7).
+
+        Returns
+        -------
+        the method's row (:class:`sidiff.Estimate`, :class:`sidiff.baselines.BaselineEstimate`)
+            The row of step k.
+        """
+        k = self._impl.steps
+        row = self._impl.step(float(y))
+        return self.TRACE.ROW(float(k + 1) * self._h, float(y), *row)
+
+    def process(self, y: npt.ArrayLike) -> Tr:
+        """Run over a 1-D array in C++ (GIL released), continuing from the current state.
+
+        Parameters
+        ----------
+        y : array_like, 1-D
+            The samples, converted to float64.
+
+        Returns
+        -------
+        the method's trace (:class:`sidiff.Trace`, :class:`sidiff.baselines.BaselineTrace`)
+            One row per sample.
+
+        Raises
+        ------
+        ValueError
+            If ``y`` is not 1-D.
+        """
+        arr = samples(y)
+        cols = self._impl.process(arr)
+        trace: Tr = self.TRACE(cols[0], arr.copy(), *cols[1:])
+        return trace
+
+    def reset(self) -> None:
+        """Back to the initial state (spec §5): not seeded, step counter 0."""
+        self._impl.reset()
+
+    def reset_to(self, y0: float) -> None:
+        """Reset and seed from ``y0`` as the first finite sample would (no start-up transient).
+
+        Parameters
+        ----------
+        y0 : float
+            The position to start from.
+        """
+        self._impl.reset_to(float(y0))
+
+    @property
+    def steps(self) -> int:
+        """Samples consumed since construction or reset."""
+        return int(self._impl.steps)
+
+    @property
+    def seeded(self) -> bool:
+        """Whether the state was seeded from a first finite sample (or ``reset_to``)."""
+        return bool(self._impl.seeded)
+
+    @property
+    def core(self) -> Any:
+        """The underlying ``sidiff._core`` object (e.g. ``core.gain`` for kalman).
+
+        Typed ``Any``: its class (``CascadeD``, ``KalmanD``, ``FoawF``, ...)
+        depends on the method and dtype, and some have extra properties.
+        """
+        return self._impl
+
+    def get_state(self) -> Dict[str, Any]:
+        """The whole internal state as a dict (layout shared with the reference).
+
+        Returns
+        -------
+        dict
+            ``steps``, ``seeded`` and the method's state keys.
+        """
+        state: Dict[str, Any] = self._impl.get_state()
+        return state
+
+    def set_state(self, state: Dict[str, Any]) -> None:
+        """Restore a state from :meth:`get_state`; ``ValueError`` naming the key and no change if invalid.
+
+        Parameters
+        ----------
+        state : dict
+            A state of the same configuration, from either backend.
+        """
+        self._impl.set_state(state)
+
+
+class StepLoop:
+    """``process`` as a loop over ``step``, for the per-step references."""
+
+    TRACE: ClassVar[Type[Any]]
+
+    def step(self, y: float) -> Any:  # pragma: no cover - defined by each reference
+        """Consume one sample; each reference defines it.
+
+        Parameters
+        ----------
+        y : float
+            The sample.
+
+        Returns
+        -------
+        the method's row
+            The row of this step.
+        """
+        raise NotImplementedError
+
+    def process(self, y: npt.ArrayLike) -> Any:
+        """Run :meth:`step` over a 1-D array-like, continuing from the current state.
+
+        Parameters
+        ----------
+        y : array_like, 1-D
+            The samples, converted to float64.
+
+        Returns
+        -------
+        the method's trace
+            One row per sample.
+
+        Raises
+        ------
+        ValueError
+            If ``y`` is not 1-D.
+        """
+        rows: Iterable[Any] = (self.step(v) for v in samples(y))
+        return self.TRACE.from_estimates(rows)
