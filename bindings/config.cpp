@@ -1,34 +1,22 @@
 // Bindings of the configuration aggregate, the presets and validation.
 #include <pybind11/pybind11.h>
 
+#include <pybind11/stl.h>
+
 #include <sidiff/config.hpp>
+#include <sidiff/schema.hpp>
 #include <sstream>
 
 #include "bindings.hpp"
+#include "differentiator.hpp"
 
 namespace py = pybind11;
 
 namespace sidiff::python {
 
 void bind_config(py::module_& m) {
-  py::enum_<Status>(m, "Status", "Result codes (include/sidiff/status.hpp).")
-      .value("ok", Status::ok)
-      .value("invalid_h", Status::invalid_h)
-      .value("invalid_projector", Status::invalid_projector)
-      .value("invalid_init", Status::invalid_init)
-      .value("invalid_lambda1", Status::invalid_lambda1)
-      .value("invalid_lambda2", Status::invalid_lambda2)
-      .value("invalid_alpha", Status::invalid_alpha)
-      .value("invalid_theta", Status::invalid_theta)
-      .value("invalid_gain", Status::invalid_gain)
-      .value("invalid_epsilon", Status::invalid_epsilon)
-      .value("invalid_tau", Status::invalid_tau)
-      .value("invalid_hp_order", Status::invalid_hp_order)
-      .value("invalid_hp_cutoff", Status::invalid_hp_cutoff)
-      .value("invalid_lp", Status::invalid_lp)
-      .value("invalid_theta_max", Status::invalid_theta_max)
-      .value("euler_needs_h_le_tau", Status::euler_needs_h_le_tau)
-      .value("invalid_state", Status::invalid_state);
+  py::enum_<Status> status(m, "Status", "Result codes (include/sidiff/status_table.h), every one.");
+  for (Status st : kStatuses) status.value(to_string(st), st);
 
   py::enum_<Where>(m, "Where")
       .value("config", Where::config)
@@ -77,11 +65,62 @@ void bind_config(py::module_& m) {
       .def_readwrite("init", &Config::init)
       .def_readwrite("a", &Config::a)
       .def_readwrite("b", &Config::b)
-      .def("__repr__", [](const Config& c) {
-        std::ostringstream os;
-        os << "Config(h_s=" << c.h_s << ", a.adaptive=" << c.a.adaptive << ", b.adaptive=" << c.b.adaptive << ")";
-        return os.str();
-      });
+      .def("__repr__",
+           [](const Config& c) {
+             std::ostringstream os;
+             os << "Config(h_s=" << c.h_s << ", a.adaptive=" << c.a.adaptive << ", b.adaptive=" << c.b.adaptive
+                << ")";
+             return os.str();
+           })
+      .def(
+          "get_field",
+          [](const Config& c, const std::string& path) {
+            const ConfigField* f = find_field(path.c_str());
+            if (!f) throw py::value_error(path + ": unknown field");
+            return f->get(c);
+          },
+          py::arg("path"), "The value at a JSON path as a number (choices: the index, flags: 0/1).")
+      .def(
+          "set_field",
+          [](Config& c, const std::string& path, double value) {
+            switch (set_field(c, path.c_str(), value)) {
+              case SetResult::ok:
+                return;
+              case SetResult::unknown_field:
+                throw py::value_error(path + ": unknown field");
+              case SetResult::not_integer:
+                throw py::value_error(path + ": must be an integer");
+              case SetResult::unknown_choice:
+                throw py::value_error(path + ": not one of the allowed values");
+            }
+          },
+          py::arg("path"), py::arg("value"), "Set the value at a JSON path (no range check: validate does that).");
+
+  m.def(
+      "config_fields",
+      []() {
+        static const char* kinds[] = {"real", "integer", "choice", "flag"};
+        py::list out;
+        for (const ConfigField& f : kConfigFields) {
+          py::dict d;
+          d["path"] = f.path;
+          d["kind"] = kinds[static_cast<int>(f.kind)];
+          py::list choices;
+          std::string all = f.choices;
+          for (std::size_t start = 0; !all.empty() && start <= all.size();) {
+            const std::size_t comma = all.find(',', start);
+            choices.append(all.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+            if (comma == std::string::npos) break;
+            start = comma + 1;
+          }
+          d["choices"] = choices;
+          d["status"] = to_string(f.status);
+          d["range"] = range_text(f.status);
+          out.append(d);
+        }
+        return out;
+      },
+      "The configuration schema (include/sidiff/schema.hpp): path, kind, choices, status and range of every field.");
 
   m.def("paper_constant", &presets::paper_constant, "Preset of the paper's Case 1 (constant θ).");
   m.def("paper_adaptive", &presets::paper_adaptive, "Preset of the paper's Case 2 (adaptive θ).");

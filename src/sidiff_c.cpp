@@ -171,7 +171,8 @@ const char* sidiff_status_string(sidiff_status s) {
     default:
       break;
   }
-  if (static_cast<int>(s) >= 0 && static_cast<int>(s) <= 16) return sidiff::to_string(static_cast<sidiff::Status>(s));
+  if (static_cast<int>(s) >= 0 && static_cast<int>(s) < sidiff::kStatusCount)
+    return sidiff::to_string(static_cast<sidiff::Status>(s));
   return "unknown";
 }
 

@@ -17,6 +17,7 @@
 // then the `--set params.NAME=VALUE` overrides, and writes the columns
 // t,y,position,velocity,acceleration,valid (t = (k+1) h).
 #include <sidiff/baselines.hpp>
+#include <sidiff/schema.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <cerrno>
@@ -51,53 +52,37 @@ int parse_int(const std::string& text, const std::string& what) {
   return static_cast<int>(v);
 }
 
+// --set PATH=VALUE through the schema (schema.hpp): numbers, integers, choice names, and
+// "null" / "on" for a stage's adaptation.
 void set_field(sidiff::Config& c, const std::string& key, const std::string& value) {
   using namespace sidiff;
-  if (key == "h") return void(c.h_s = parse_number(value, key));
-  if (key == "projector") {
-    if (value == "continuous") return void(c.projector = Projector::continuous);
-    if (value == "printed") return void(c.projector = Projector::printed);
-    fail("projector: unknown value '" + value + "'; allowed: continuous, printed");
+  const ConfigField* f = find_field(key.c_str());
+  if (!f) fail(key + ": unknown field");
+  double v = 0.0;
+  switch (f->kind) {
+    case FieldKind::real:
+      v = parse_number(value, key);
+      break;
+    case FieldKind::integer:
+      v = parse_int(value, key);
+      break;
+    case FieldKind::choice: {
+      const int i = choice_index(*f, value.c_str());
+      if (i < 0) {
+        std::string allowed = f->choices;
+        for (std::size_t p = allowed.find(','); p != std::string::npos; p = allowed.find(',', p + 2))
+          allowed.replace(p, 1, ", ");
+        fail(key + ": unknown value '" + value + "'; allowed: " + allowed);
+      }
+      v = i;
+      break;
+    }
+    case FieldKind::flag:
+      if (value != "null" && value != "on") fail(key + ": allowed values: null, on");
+      v = value == "on" ? 1.0 : 0.0;
+      break;
   }
-  if (key == "init") {
-    if (value == "first_sample") return void(c.init = Init::first_sample);
-    if (value == "zero") return void(c.init = Init::zero);
-    fail("init: unknown value '" + value + "'; allowed: first_sample, zero");
-  }
-  const std::string pa = "stages.a.", pb = "stages.b.";
-  StageConfig* s = nullptr;
-  std::string rest;
-  if (key.compare(0, pa.size(), pa) == 0) {
-    s = &c.a;
-    rest = key.substr(pa.size());
-  } else if (key.compare(0, pb.size(), pb) == 0) {
-    s = &c.b;
-    rest = key.substr(pb.size());
-  } else {
-    fail(key + ": unknown field");
-  }
-  if (rest == "lambda1") return void(s->lambda1 = parse_number(value, key));
-  if (rest == "lambda2") return void(s->lambda2 = parse_number(value, key));
-  if (rest == "alpha") return void(s->alpha = parse_number(value, key));
-  if (rest == "theta") return void(s->theta = parse_number(value, key));
-  if (rest == "adaptation") {
-    if (value == "null") return void(s->adaptive = false);
-    if (value == "on") return void(s->adaptive = true);
-    fail(key + ": allowed values: null, on");
-  }
-  AdaptationConfig& a = s->adaptation;
-  if (rest == "adaptation.gain") return void(a.gain = parse_number(value, key));
-  if (rest == "adaptation.epsilon") return void(a.epsilon = parse_number(value, key));
-  if (rest == "adaptation.tau") return void(a.tau_s = parse_number(value, key));
-  if (rest == "adaptation.hp_order") return void(a.hp_order = parse_int(value, key));
-  if (rest == "adaptation.hp_cutoff_hz") return void(a.hp_cutoff_hz = parse_number(value, key));
-  if (rest == "adaptation.theta_max") return void(a.theta_max = parse_number(value, key));
-  if (rest == "adaptation.lp") {
-    if (value == "euler") return void(a.lp = LowPass::euler);
-    if (value == "exact") return void(a.lp = LowPass::exact);
-    fail(key + ": unknown value '" + value + "'; allowed: euler, exact");
-  }
-  fail(key + ": unknown field");
+  sidiff::set_field(c, key.c_str(), v);
 }
 
 std::string trim(const std::string& s) {

@@ -17,6 +17,8 @@
 #ifndef SIDIFF_SIDIFF_H
 #define SIDIFF_SIDIFF_H
 
+#include "sidiff/status_table.h"
+
 #include <stddef.h>
 
 #ifdef __cplusplus
@@ -29,25 +31,12 @@ typedef float sidiff_real;
 typedef double sidiff_real;
 #endif
 
-/** Status codes; 0 is success. 1–16 mirror sidiff::Status. */
+/** Status codes; 0 is success. The rows of status_table.h, the same as
+ *  sidiff::Status (the baselines' codes included), then the C API's own. */
 typedef enum sidiff_status {
-  SIDIFF_OK = 0,
-  SIDIFF_INVALID_H = 1,
-  SIDIFF_INVALID_PROJECTOR = 2,
-  SIDIFF_INVALID_INIT = 3,
-  SIDIFF_INVALID_LAMBDA1 = 4,
-  SIDIFF_INVALID_LAMBDA2 = 5,
-  SIDIFF_INVALID_ALPHA = 6,
-  SIDIFF_INVALID_THETA = 7,
-  SIDIFF_INVALID_GAIN = 8,
-  SIDIFF_INVALID_EPSILON = 9,
-  SIDIFF_INVALID_TAU = 10,
-  SIDIFF_INVALID_HP_ORDER = 11,
-  SIDIFF_INVALID_HP_CUTOFF = 12,
-  SIDIFF_INVALID_LP = 13,
-  SIDIFF_INVALID_THETA_MAX = 14,
-  SIDIFF_EULER_NEEDS_H_LE_TAU = 15,
-  SIDIFF_INVALID_STATE = 16,
+#define SIDIFF_C_STATUS(name, NAME, value, field, field_a, field_b, range) SIDIFF_##NAME = value,
+  SIDIFF_STATUS_TABLE(SIDIFF_C_STATUS)
+#undef SIDIFF_C_STATUS
   SIDIFF_NULL_ARGUMENT = 100,     /**< a required pointer is NULL */
   SIDIFF_BUFFER_TOO_SMALL = 101,  /**< caller memory smaller than required */
   SIDIFF_BUFFER_MISALIGNED = 102, /**< caller memory not aligned to sidiff_cascade_align() */

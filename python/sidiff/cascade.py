@@ -13,61 +13,58 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from .config import Config
+from .config import Config, ConfigError
 from .differentiator import CppDifferentiator, core_class
 from .trace import Estimate, Trace
 
 __all__ = ["Cascade", "to_core_config"]
 
-_PROJECTOR = {"continuous": _core.Projector.continuous, "printed": _core.Projector.printed}
-_INIT = {"first_sample": _core.Init.first_sample, "zero": _core.Init.zero}
-_LP = {"euler": _core.LowPass.euler, "exact": _core.LowPass.exact}
+def to_core_config(config: Config, validate: bool = False) -> _core.Config:
+    """Convert a :class:`Config` into the C++ aggregate, field by field through the C++
+    schema (``_core.config_fields()``, include/sidiff/schema.hpp).
 
-
-def to_core_config(config: Config, validate: bool = True) -> _core.Config:
-    """Convert a :class:`Config` into the C++ aggregate.
-
-    With ``validate=False`` the values are copied as they are, so that the C++
-    validator (``_core.validate``) can be exercised on invalid ones.
+    Only the types are checked here (a number, an integer, one of the names); the
+    ranges are the C++ constructor's to check, which raises
+    :class:`sidiff.config.ConfigError` naming the field.
 
     Parameters
     ----------
     config : Config
         The configuration (JSON names: ``h``, ``tau``, strings for the modes).
     validate : bool, optional
-        Validate ``config`` first (default), raising :class:`sidiff.config.ConfigError`.
+        Also run the NumPy reference's validator first (the oracle of the fuzz tests).
 
     Returns
     -------
     sidiff._core.Config
         The C++ aggregate (``h_s``, ``tau_s``, enums; ``adaptive`` set per stage).
+
+    Raises
+    ------
+    ConfigError
+        A value of the wrong type or an unknown name.
     """
     if validate:
         config.validate()
     core = _core.Config()
-    core.h_s = float(config.h)
-    core.projector = _PROJECTOR[config.projector]
-    core.init = _INIT[config.init]
-    for name in ("a", "b"):
-        stage = getattr(config.stages, name)
-        cs = _core.StageConfig()
-        cs.lambda1 = float(stage.lambda1)
-        cs.lambda2 = float(stage.lambda2)
-        cs.alpha = float(stage.alpha)
-        cs.theta = float(stage.theta)
-        cs.adaptive = stage.adaptation is not None
-        if stage.adaptation is not None:
-            ad = stage.adaptation
-            ca = _core.AdaptationConfig()
-            ca.gain = float(ad.gain)
-            ca.epsilon = float(ad.epsilon)
-            ca.tau_s = float(ad.tau)
-            ca.hp_order = int(ad.hp_order)
-            ca.hp_cutoff_hz = float(ad.hp_cutoff_hz)
-            ca.lp = _LP[ad.lp]
-            ca.theta_max = float(ad.theta_max)
-            cs.adaptation = ca
-        setattr(core, name, cs)
+    for f in _core.config_fields():
+        path, kind = f["path"], f["kind"]
+        value = config.get(path)
+        if kind == "flag":
+            core.set_field(path, 1.0 if value is not None else 0.0)
+            continue
+        if value is None:                # below an absent adaptation: keep the C++ defaults
+            continue
+        if kind == "choice":
+            if value not in f["choices"]:
+                raise ConfigError(path, f"unknown value {value!r}; allowed: {', '.join(f['choices'])}")
+            core.set_field(path, float(f["choices"].index(value)))
+            continue
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise ConfigError(path, f"must be a number, got {value!r}")
+        if kind == "integer" and not float(value).is_integer():
+            raise ConfigError(path, f"must be an integer, got {value!r}")
+        core.set_field(path, float(value))
     return core
 
 

@@ -17,9 +17,8 @@ from .config import Config, ConfigError, PRESETS, preset
 from .csvio import InputError, read_samples
 
 if TYPE_CHECKING:
-    from .baselines import BaselineTrace
+    from .baselines import BaselineConfig
     from .experiments.paper import Experiment
-    from .trace import Trace
 
 __all__ = ["main"]
 
@@ -35,41 +34,22 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _load_config(args: argparse.Namespace) -> Config:
-    if args.config is not None:
-        return Config.load(args.config)
-    return preset(args.preset)
-
-
 def _cmd_differentiate(args: argparse.Namespace) -> int:
-    # A baseline differentiator (sidiff.baselines) when --method is given or
-    # the --config JSON has a top-level "method" key; the cascade otherwise.
-    import json as _json
-    from .baselines import BaselineConfig, default_config, make
+    # One loader for every method (sidiff.factory): --method picks a baseline at --h, a --config
+    # JSON names its method (none: the cascade's schema), else the --preset cascade.
+    from .baselines import default_config
+    from .factory import load_config, make
 
-    baseline = None
     if args.method is not None:
-        baseline = default_config(args.method, 0.2 if args.h is None else args.h)
+        source: Union[Config, BaselineConfig] = default_config(args.method, 0.2 if args.h is None else args.h)
     elif args.h is not None:
         raise UsageError("argument --h: only with --method (a configuration file has its own h)")
     elif args.config is not None:
-        try:
-            data = _json.loads(Path(args.config).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, ValueError):
-            data = None  # Config.load reports the error as it always has
-        if isinstance(data, dict) and "method" in data:
-            baseline = BaselineConfig.from_dict(data)
-    source: Union[BaselineConfig, Config] = baseline if baseline is not None else _load_config(args)
-    y = read_samples(args.input)
-    trace: Union[Trace, BaselineTrace]
-    if isinstance(source, BaselineConfig):
-        trace = make(source, backend=args.backend).process(y)
-    elif args.backend == "reference":
-        from .reference import ReferenceCascade
-        trace = ReferenceCascade(source).process(y)
+        source = load_config(args.config)
     else:
-        from .cascade import Cascade
-        trace = Cascade(source).process(y)
+        source = preset(args.preset)
+    y = read_samples(args.input)
+    trace = make(source, backend=args.backend).process(y)
     try:
         trace.to_csv(args.output)
     except OSError as exc:

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, Mapping, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union, get_args, get_type_hints
 
 __all__ = [
     "Adaptation",
@@ -34,6 +34,8 @@ PROJECTORS = ("continuous", "printed")
 INITS = ("first_sample", "zero")
 LOW_PASS_MODES = ("euler", "exact")
 MAX_HP_ORDER = 8
+
+_FIELD_PATHS: Dict[type, Tuple[str, ...]] = {}
 
 
 class ConfigError(ValueError):
@@ -300,6 +302,91 @@ class Config:
         except OSError as exc:
             raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
         return cls.from_json(text)
+
+    # -- fields by JSON path (the C++ schema's paths, include/sidiff/schema.hpp) ---
+    @classmethod
+    def field_paths(cls) -> Tuple[str, ...]:
+        """Every field's JSON path, from the dataclasses (``stages.a.adaptation`` is the
+        stage's adaptation itself, ``None`` or an :class:`Adaptation`).
+
+        Returns
+        -------
+        tuple of str
+            ``h``, ``stages.a.lambda1``, …, ``stages.b.adaptation.theta_max``, ``projector``, ``init``.
+        """
+        if cls in _FIELD_PATHS:
+            return _FIELD_PATHS[cls]
+        out: List[str] = []
+
+        def walk(prefix: str, klass: Any) -> None:
+            hints = get_type_hints(klass)
+            for f in fields(klass):
+                path = prefix + f.name
+                inner = [a for a in get_args(hints[f.name]) if a is not type(None)] or [hints[f.name]]
+                sub = inner[0]
+                if is_dataclass(sub):
+                    if type(None) in get_args(hints[f.name]):
+                        out.append(path)            # an optional part: present or null
+                    walk(path + ".", sub)
+                else:
+                    out.append(path)
+
+        walk("", cls)
+        _FIELD_PATHS[cls] = tuple(out)
+        return _FIELD_PATHS[cls]
+
+    def get(self, path: str) -> Any:
+        """The value at a JSON path (``stages.b.adaptation.tau``).
+
+        Parameters
+        ----------
+        path : str
+            One of :meth:`field_paths`.
+
+        Returns
+        -------
+        object
+            The value; ``None`` below an absent adaptation.
+
+        Raises
+        ------
+        ConfigError
+            If ``path`` names no field.
+        """
+        if path not in self.field_paths():
+            raise ConfigError(path, "unknown field")
+        obj: Any = self
+        for part in path.split("."):
+            if obj is None:
+                return None
+            obj = getattr(obj, part)
+        return obj
+
+    def set(self, path: str, value: Any) -> None:
+        """Set the value at a JSON path; ``stages.<s>.adaptation`` takes ``None`` or an
+        :class:`Adaptation`, and a field below an absent adaptation creates the paper's one.
+
+        Parameters
+        ----------
+        path : str
+            One of :meth:`field_paths`.
+        value : object
+            The new value (not validated: :meth:`validate` or the C++ constructor do that).
+
+        Raises
+        ------
+        ConfigError
+            If ``path`` names no field.
+        """
+        if path not in self.field_paths():
+            raise ConfigError(path, "unknown field")
+        parts = path.split(".")
+        obj: Any = self
+        for part in parts[:-1]:
+            if getattr(obj, part) is None and part == "adaptation":
+                setattr(obj, part, Adaptation(gain=2.44, epsilon=1e-3, tau=0.2))
+            obj = getattr(obj, part)
+        setattr(obj, parts[-1], replace(value) if isinstance(value, Adaptation) else value)
 
     def copy(self) -> "Config":
         """A deep copy (the dataclasses are mutable).

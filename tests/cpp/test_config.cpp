@@ -4,6 +4,9 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <set>
+#include <sidiff/schema.hpp>
+#include <sidiff/sidiff.h>
 #include <sidiff/sidiff.hpp>
 #include <string>
 
@@ -157,4 +160,54 @@ TEST_CASE("status strings", "[config]") {
   CHECK(std::string(to_string(Status::invalid_hp_cutoff)) == "invalid_hp_cutoff");
   CHECK(static_cast<int>(Status::euler_needs_h_le_tau) == 15);
   CHECK(std::string(range_text(Status::invalid_alpha)) == "[0, 1)");
+}
+
+TEST_CASE("the schema table: every field once, named as validation names it, settable by path", "[config][schema]") {
+  std::set<std::string> paths;
+  for (const ConfigField& f : kConfigFields) {
+    CHECK(paths.insert(f.path).second);  // each path once
+    REQUIRE(find_field(f.path) == &f);
+    if (f.status != Status::ok) {
+      // The validator's field name for the rule of this field is the field's path.
+      CHECK(std::string(Validation{f.status, f.where}.field()) == f.path);
+      CHECK(std::string(range_text(f.status)).size() > 0);
+    }
+  }
+  CHECK(paths.size() == 27);  // h, projector, init, and 12 per stage
+  CHECK(find_field("stages.c.alpha") == nullptr);
+
+  Config c = presets::paper_constant();
+  CHECK(set_field(c, "stages.b.adaptation.tau", 0.5) == SetResult::ok);
+  CHECK(c.b.adaptation.tau_s == 0.5);
+  CHECK(set_field(c, "stages.a.adaptation", 1.0) == SetResult::ok);
+  CHECK(c.a.adaptive);
+  CHECK(set_field(c, "stages.a.adaptation.hp_order", 2.5) == SetResult::not_integer);
+  CHECK(set_field(c, "projector", 1.0) == SetResult::ok);
+  CHECK(c.projector == Projector::printed);
+  CHECK(set_field(c, "projector", 2.0) == SetResult::unknown_choice);
+  CHECK(set_field(c, "init", 0.5) == SetResult::not_integer);
+  CHECK(set_field(c, "nope", 1.0) == SetResult::unknown_field);
+  const ConfigField* lp = find_field("stages.b.adaptation.lp");
+  REQUIRE(lp != nullptr);
+  CHECK(choice_index(*lp, "exact") == 1);
+  CHECK(choice_index(*lp, "exac") == -1);
+  // get reads what set wrote, for every field
+  for (const ConfigField& f : kConfigFields) {
+    Config d = presets::paper_adaptive();
+    const double v = f.kind == FieldKind::real ? 0.125 : 1.0;
+    REQUIRE(set_field(d, f.path, v) == SetResult::ok);
+    CHECK(f.get(d) == v);
+  }
+}
+
+TEST_CASE("the status table: values 0 … N-1 in order, every code named, the C API's codes equal", "[config][status]") {
+  std::set<std::string> names;
+  for (int i = 0; i < kStatusCount; ++i) {
+    CHECK(static_cast<int>(kStatuses[i]) == i);
+    CHECK(names.insert(to_string(kStatuses[i])).second);
+    CHECK(std::string(to_string(kStatuses[i])) != "unknown");
+  }
+  CHECK(kStatusCount == 35);
+  CHECK(static_cast<int>(SIDIFF_INVALID_FOAW_N_MAX) == static_cast<int>(Status::invalid_foaw_n_max));
+  CHECK(static_cast<int>(SIDIFF_KALMAN_NOT_CONVERGED) == static_cast<int>(Status::kalman_not_converged));
 }

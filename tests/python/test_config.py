@@ -563,3 +563,58 @@ def test_cascade_accepts_boundary_config():
     cfg.stages.a.adaptation.tau = cfg.h
     tr = sidiff.Cascade(cfg).process([0.0, 1.0, 2.0])
     assert len(tr) == 3
+
+
+def test_the_python_field_list_is_the_cpp_schema():
+    """Config's fields (from its dataclasses) are exactly the C++ table's paths
+    (include/sidiff/schema.hpp), and to_core_config writes each through it."""
+    from sidiff import _core
+    cpp = [f["path"] for f in _core.config_fields()]
+    assert sorted(cpp) == sorted(Config.field_paths())
+    assert len(cpp) == len(set(cpp)) == 27
+    cfg = preset("paper-adaptive")
+    cfg.stages.b.adaptation.tau = 0.7
+    cfg.projector = "printed"
+    core = to_core_config(cfg)
+    assert core.b.adaptation.tau_s == 0.7 and core.projector == _core.Projector.printed
+    for f in _core.config_fields():            # every field reads back as the C++ aggregate holds it
+        v = cfg.get(f["path"])
+        got = core.get_field(f["path"])
+        if f["kind"] == "flag":
+            assert got == (v is not None)
+        elif f["kind"] == "choice":
+            assert f["choices"][int(got)] == v
+        else:
+            assert got == v
+
+
+def test_cpp_is_the_validator_of_the_cpp_path_and_raises_config_error_with_the_field():
+    import numpy as np
+    from sidiff import Cascade
+    cfg = preset("paper-adaptive")
+    cfg.h = 1e-50                                  # valid in double, 0 in float
+    Cascade(cfg)                                   # double: fine
+    with pytest.raises(ConfigError) as info:
+        Cascade(cfg, dtype=np.float32)
+    assert info.value.field == "h"
+    cfg = preset("paper-adaptive")
+    cfg.stages.b.adaptation.hp_cutoff_hz = 10.0    # above Nyquist at h = 0.2 s
+    with pytest.raises(ConfigError) as info:
+        Cascade(cfg)
+    assert info.value.field == "stages.b.adaptation.hp_cutoff_hz" and "(0, 1/(2h)) Hz" in str(info.value)
+    cfg = preset("paper-adaptive")
+    cfg.stages.a.alpha = "0.5"                     # a type error is the conversion's, named too
+    with pytest.raises(ConfigError) as info:
+        Cascade(cfg)
+    assert info.value.field == "stages.a.alpha"
+
+
+def test_every_status_code_is_exposed_to_python():
+    import re
+    from pathlib import Path
+    from sidiff import _core
+    table = (Path(__file__).resolve().parents[2] / "include" / "sidiff" / "status_table.h").read_text()
+    names = re.findall(r"^\s+X\((\w+), ", table, re.M)
+    assert len(names) == 35
+    assert list(_core.Status.__members__) == names
+    assert [int(v) for v in _core.Status.__members__.values()] == list(range(35))

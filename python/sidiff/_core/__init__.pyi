@@ -22,7 +22,7 @@ _Cols = TypeVar("_Cols")
 
 # -- enums (bindings/config.cpp; include/sidiff/status.hpp, config.hpp) ------
 class Status:
-    """Result codes (include/sidiff/status.hpp)."""
+    """Result codes (include/sidiff/status_table.h), every one."""
 
     ok: ClassVar[Status]
     invalid_h: ClassVar[Status]
@@ -41,6 +41,24 @@ class Status:
     invalid_theta_max: ClassVar[Status]
     euler_needs_h_le_tau: ClassVar[Status]
     invalid_state: ClassVar[Status]
+    invalid_method: ClassVar[Status]
+    invalid_param_lambda1: ClassVar[Status]
+    invalid_param_lambda2: ClassVar[Status]
+    invalid_param_alpha: ClassVar[Status]
+    hgo_unstable_lambda1: ClassVar[Status]
+    hgo_unstable_lambda2: ClassVar[Status]
+    invalid_param_L: ClassVar[Status]
+    invalid_param_k1: ClassVar[Status]
+    invalid_param_k2: ClassVar[Status]
+    invalid_param_k3: ClassVar[Status]
+    invalid_param_q: ClassVar[Status]
+    invalid_param_r: ClassVar[Status]
+    kalman_bandwidth: ClassVar[Status]
+    kalman_not_converged: ClassVar[Status]
+    invalid_lp_order: ClassVar[Status]
+    invalid_lp_cutoff: ClassVar[Status]
+    invalid_foaw_d: ClassVar[Status]
+    invalid_foaw_n_max: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
     def __init__(self, value: int) -> None: ...
     def __eq__(self, other: object) -> bool: ...
@@ -188,6 +206,20 @@ class Config:
     a: StageConfig
     b: StageConfig
     def __init__(self) -> None: ...
+    def get_field(self, path: str) -> float:
+        """The value at a JSON path as a number (choices: the index, flags: 0/1)."""
+    def set_field(self, path: str, value: float) -> None:
+        """Set the value at a JSON path (no range check: validate does that)."""
+
+class _ConfigField(TypedDict):
+    path: str
+    kind: str
+    choices: list[str]
+    status: str
+    range: str
+
+def config_fields() -> list[_ConfigField]:
+    """The configuration schema (include/sidiff/schema.hpp): path, kind, choices, status and range of every field."""
 
 def paper_constant() -> Config:
     """Preset of the paper's Case 1 (constant θ)."""

@@ -1,0 +1,117 @@
+"""One factory and one loader for every method: the cascade and the baselines.
+
+- :func:`load_config`: a JSON object (or file) to a configuration,
+  dispatching on ``"method"``: absent (the spec's schema, unchanged) or
+  ``"cascade"`` gives a :class:`sidiff.Config`, a baseline's identifier a
+  :class:`sidiff.baselines.BaselineConfig`.
+- :func:`make`: a configuration to a differentiator, C++ (``dtype`` float64
+  or float32) or the NumPy reference, with ``step``, ``process``, ``reset``,
+  ``get_state``, ``set_state``.
+
+>>> import numpy as np
+>>> from sidiff.factory import load_config, make
+>>> cfg = load_config({"method": "kalman", "h": 0.2, "params": {}})
+>>> make(cfg).process(np.zeros(5)).velocity.shape
+(5,)
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Mapping, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from .baselines.config import METHODS as BASELINE_METHODS
+from .baselines.config import BaselineConfig
+from .config import Config, ConfigError
+
+__all__ = ["METHODS", "load_config", "make"]
+
+#: Every method: the cascade, then the baselines in the C++ order (SIDIFF_BASELINES).
+METHODS: Tuple[str, ...] = ("cascade",) + BASELINE_METHODS
+
+AnyConfig = Union[Config, BaselineConfig]
+
+
+def load_config(source: Union[Mapping[str, Any], str, Path]) -> AnyConfig:
+    """A validated configuration of any method.
+
+    Parameters
+    ----------
+    source : mapping, str or Path
+        The JSON object, or the path of a JSON file. Without ``"method"`` (or
+        with ``"method": "cascade"``) it is the cascade's schema (spec §9).
+
+    Returns
+    -------
+    Config or BaselineConfig
+        The configuration, validated.
+
+    Raises
+    ------
+    ConfigError
+        ``config`` when the file cannot be read or is not a JSON object, else naming the field.
+    """
+    if isinstance(source, (str, Path)):
+        try:
+            text = Path(source).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError("config", f"cannot read {source}: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise ConfigError("config", f"{source} is not UTF-8 text") from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+    else:
+        data = source
+    if not isinstance(data, Mapping):
+        raise ConfigError("config", f"must be a JSON object, got {type(data).__name__}")
+    if data.get("method", "cascade") == "cascade":
+        return Config.from_dict({k: v for k, v in data.items() if k != "method"})
+    return BaselineConfig.from_dict(data)
+
+
+def make(config: AnyConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.float64) -> Any:
+    """A differentiator for ``config``, in its initial state.
+
+    Parameters
+    ----------
+    config : Config or BaselineConfig
+        The method and its parameters.
+    backend : str, optional
+        ``"cpp"`` (default: the C++ library, ``process`` loops with the GIL
+        released) or ``"reference"`` (the per-step NumPy reference, float64 only).
+    dtype : numpy dtype, optional
+        ``np.float64`` (default) or ``np.float32``, the scalar of the C++ object.
+
+    Returns
+    -------
+    object
+        :class:`sidiff.Cascade` or :class:`sidiff.ReferenceCascade` for a
+        :class:`sidiff.Config`; a C++ baseline or its reference for a
+        :class:`sidiff.baselines.BaselineConfig`.
+
+    Raises
+    ------
+    ValueError
+        On an unknown backend, a dtype the backend does not have, or an invalid
+        configuration (a :class:`ConfigError` naming the field).
+    """
+    if isinstance(config, BaselineConfig):
+        from .baselines import make as make_baseline
+        return make_baseline(config, backend=backend, dtype=dtype)
+    if not isinstance(config, Config):
+        raise ValueError(f"config: must be a Config or a BaselineConfig, got {type(config).__name__}")
+    if backend == "reference":
+        if np.dtype(dtype) != np.float64:
+            raise ValueError("dtype: the reference backend computes in float64 only")
+        from .reference import ReferenceCascade
+        return ReferenceCascade(config)
+    if backend != "cpp":
+        raise ValueError(f"backend: unknown value {backend!r}; allowed: 'cpp', 'reference'")
+    from .cascade import Cascade
+    return Cascade(config, dtype)
