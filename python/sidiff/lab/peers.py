@@ -158,8 +158,11 @@ class PeerClient:
     def _start(self) -> subprocess.Popen[bytes]:
         self._discard()
         try:
+            # One BLAS / OpenMP thread: the lab already runs one job per core, and threads fighting
+            # over the cores make the peers' timings (and so the skip decisions) depend on the load.
+            env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
             proc = subprocess.Popen([self.python, "-I", str(self.script)], stdin=subprocess.PIPE,
-                                    stdout=subprocess.PIPE, close_fds=True)
+                                    stdout=subprocess.PIPE, close_fds=True, env=env)
         except OSError as exc:
             raise PeerCrashed(f"cannot start the peer worker with {self.python}: {type(exc).__name__}: {exc}") from exc
         self._proc, self._owner = proc, os.getpid()

@@ -106,7 +106,7 @@ class Budget:
 
     per_dim: int = 250
     min_evaluations: int = 500
-    extend: float = 16.0
+    extend: float = 24.0
     pop_per_dim: int = 3
     pop_min: int = 12
     pop_max: int = 40
@@ -114,7 +114,7 @@ class Budget:
     generations: Optional[int] = None
     seed: int = 0
     max_seconds: float = 30.0
-    extend_time: float = 3.0
+    extend_time: float = 4.0
 
     @property
     def fixed(self) -> bool:
@@ -468,6 +468,11 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     default = method.defaults(h)
     pop, gens, most_gens = budget.plan(len(space))
     planned, most = pop * gens, pop * most_gens
+    points = finite_points(space)
+    exhaustive = points is not None and len(points) <= most
+    if exhaustive:
+        assert points is not None
+        planned = len(points)            # the whole finite space is the plan
     t0 = time.perf_counter()
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
@@ -589,8 +594,6 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             return False
         return converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)
 
-    points = finite_points(space)
-    exhaustive = points is not None and len(points) <= most
     lo_hi = bounds(space)
     stopped = False
     restarts = 0
@@ -636,7 +639,6 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     if exhaustive:
         assert points is not None
         res.converged = not stopped and math.isfinite(j100)
-        res.planned = len(points)
         res.notes.append(f"exhaustive: all {len(points)} points of the finite space")
     if restarts:
         res.notes.append(f"{restarts} restart(s) after the population collapsed")
