@@ -13,7 +13,7 @@ import json
 import math
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union, get_args, get_type_hints
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union, get_args, get_type_hints
 
 __all__ = [
     "Adaptation",
@@ -382,11 +382,55 @@ class Config:
             raise ConfigError(path, "unknown field")
         parts = path.split(".")
         obj: Any = self
-        for part in parts[:-1]:
-            if getattr(obj, part) is None and part == "adaptation":
-                setattr(obj, part, Adaptation(gain=2.44, epsilon=1e-3, tau=0.2))
+        for i, part in enumerate(parts[:-1]):
+            if getattr(obj, part) is None and part == "adaptation":   # the paper's, as C++ keeps it
+                setattr(obj, part, replace(getattr(paper_adaptive().stages, parts[i - 1]).adaptation))
             obj = getattr(obj, part)
         setattr(obj, parts[-1], replace(value) if isinstance(value, Adaptation) else value)
+
+    def apply_sets(self, sets: Iterable[str]) -> "Config":
+        """A validated copy with ``PATH=VALUE`` overrides, in ``sidiff_stream --set`` syntax.
+
+        Numbers for the real fields, integers for ``hp_order``, names for
+        ``projector``, ``init`` and ``lp``, and ``null`` / ``on`` for a stage's
+        ``adaptation`` (``on``: the paper's adaptation of that stage).
+
+        Parameters
+        ----------
+        sets : iterable of str
+            The overrides, applied in order.
+
+        Returns
+        -------
+        Config
+            The new configuration, validated.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field of a malformed override or of an out-of-range value.
+        """
+        out = self.copy()
+        for item in sets:
+            path, sep, text = item.partition("=")
+            if not sep:
+                raise ConfigError(path, "expected PATH=VALUE")
+            old = self.get(path)
+            value: Any
+            if path.endswith(".adaptation"):
+                if text not in ("null", "on"):
+                    raise ConfigError(path, f"allowed values: null, on; got {text!r}")
+                value = None if text == "null" else (old or replace(getattr(paper_adaptive().stages,
+                                                                             path.split(".")[1]).adaptation))
+            elif path in ("projector", "init") or path.endswith(".lp"):
+                value = text
+            else:
+                try:
+                    value = int(text) if path.endswith(".hp_order") else float(text)
+                except ValueError:
+                    raise ConfigError(path, f"not a number: {text!r}") from None
+            out.set(path, value)
+        return out.validate()
 
     def copy(self) -> "Config":
         """A deep copy (the dataclasses are mutable).

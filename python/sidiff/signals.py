@@ -1,14 +1,22 @@
-"""Test signals with analytic derivatives: the paper's reference trajectory."""
+"""The signals of the package, one generator each, used by the experiments, the lab and the tests:
+
+- :func:`paper_signal`: the paper's reference trajectory (Section V.A), with exact derivatives;
+- :func:`exact_signal`: the comparison lab's synthetic families, with exact derivatives;
+- :func:`synthetic_samples`: the inputs of the golden and property tests (``tests/data``).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+import math
+from typing import List, Optional, Tuple, TypedDict
 
 import numpy as np
 import numpy.typing as npt
+from numpy.typing import NDArray
 
-__all__ = ["PaperSignal", "paper_signal"]
+__all__ = ["EXACT_FAMILIES", "PaperSignal", "SYNTHETIC_SIGNALS", "exact_signal", "paper_signal",
+           "synthetic_samples"]
 
 
 @dataclass
@@ -78,3 +86,211 @@ def paper_signal(duration_s: float = 200.0, h: float = 0.2, noise_std_m: float =
         velocity=amplitude_m * omega * np.cos(omega * te),
         acceleration=-amplitude_m * omega ** 2 * np.sin(omega * te),
     )
+
+
+#: The families of :func:`synthetic_samples`.
+SYNTHETIC_SIGNALS = ("paper", "multisine", "accel_steps", "ramp")
+
+
+def synthetic_samples(signal: str, n: int, h: float, noise: float = 0.0, quantisation: float = 0.0,
+                 offset: float = 0.0, bad: Tuple[Tuple[int, int, str], ...] = (), seed: int = 0
+                 ) -> npt.NDArray[np.float64]:
+    """Input samples of the golden and property tests: one generator for every method.
+
+    Parameters
+    ----------
+    signal : str
+        ``paper`` (0.04 sin(0.15 t) m), ``multisine`` (2, 11 and 40 rad/s),
+        ``accel_steps`` (acceleration ±0.5 m/s² switching every 2 s, integrated
+        twice) or ``ramp`` (0.01 m/s).
+    n : int
+        Number of samples (at t = k·h).
+    h : float
+        Sampling period, s.
+    noise : float, optional
+        Standard deviation of the white Gaussian noise, m (drawn even when 0, so
+        that the stream of random numbers does not depend on it).
+    quantisation : float, optional
+        Quantisation step, m (0: none).
+    offset : float, optional
+        Constant added to the signal, m.
+    bad : tuple of (start, length, kind), optional
+        Runs of non-finite samples: kind ``nan``, ``inf``, ``-inf`` or ``mix``
+        (NaN, +inf, −inf in turn).
+    seed : int, optional
+        Seed of the noise.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        The samples.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``signal``.
+    """
+    t = np.arange(n) * h
+    rng = np.random.default_rng(seed)
+    if signal == "paper":
+        x = 0.04 * np.sin(0.15 * t)
+    elif signal == "multisine":
+        x = 0.02 * np.sin(2.0 * t) + 0.005 * np.sin(11.0 * t + 0.3) + 0.001 * np.sin(40.0 * t)
+    elif signal == "accel_steps":
+        acc = np.where((t // 2.0) % 2 == 0, 0.5, -0.5)
+        v = np.cumsum(acc) * h
+        x = np.cumsum(v) * h
+    elif signal == "ramp":
+        x = 0.01 * t
+    else:
+        raise ValueError(f"signal: unknown value {signal!r}; allowed: {', '.join(SYNTHETIC_SIGNALS)}")
+    y: npt.NDArray[np.float64] = x + offset + rng.normal(0.0, noise, n)
+    if quantisation > 0:
+        y = quantisation * np.round(y / quantisation)
+    for start, length, kind in bad:
+        for k in range(start, min(start + length, n)):
+            y[k] = (np.nan, np.inf, -np.inf)[k % 3] if kind == "mix" else float(kind)
+    return y
+
+
+#: The families of :func:`exact_signal`.
+EXACT_FAMILIES = ("sines", "chirp", "accel_steps", "stickslip")
+
+_SINES = ((0.04, 0.024), (0.01, 0.1), (0.002, 0.4))   # (amplitude m, frequency Hz)
+_CHIRP = (0.01, 0.02, 0.5)                              # amplitude m, f0 Hz, f1 Hz
+
+
+class _MovesSettings(TypedDict):
+    accel_m_s2: float
+    vmax_m_s: float
+    distance_m: Tuple[float, float]
+    dwell_s: Tuple[float, float]
+
+
+_MOVES: _MovesSettings = {"accel_m_s2": 5e-3, "vmax_m_s": 1e-2, "distance_m": (0.01, 0.05), "dwell_s": (0.5, 3.0)}
+
+
+class _StickSlipSettings(TypedDict):
+    stick_s: Tuple[float, float]
+    slip_s: Tuple[float, float]
+    peak_m_s: Tuple[float, float]
+    bound_m: float
+
+
+_STICKSLIP: _StickSlipSettings = {"stick_s": (1.0, 4.0), "slip_s": (1.0, 3.0), "peak_m_s": (3e-3, 1e-2),
+                                  "bound_m": 0.02}
+
+
+
+def exact_signal(family: str, t: NDArray[np.float64], duration: float,
+                 rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
+    """Position, velocity and acceleration of a synthetic family at the times ``t``, exactly.
+
+    The families of the comparison lab (``sidiff.lab.scenarios``): ``sines``
+    (three sines, random phases), ``chirp`` (0.02 → 0.5 Hz over the run),
+    ``accel_steps`` (trapezoidal point-to-point moves: piecewise-constant
+    acceleration) and ``stickslip`` (stick and slip phases: jumps of
+    acceleration). Called twice with equal generators it draws the same shape.
+
+    Parameters
+    ----------
+    family : str
+        ``sines``, ``chirp``, ``accel_steps`` or ``stickslip``.
+    t : numpy.ndarray of float64
+        The times, s.
+    duration : float
+        Length of the run, s (the chirp's sweep, the moves' extent).
+    rng : numpy.random.Generator
+        Draws the shape (phases, moves, phases of stick and slip).
+
+    Returns
+    -------
+    tuple of numpy.ndarray of float64
+        Position [m], velocity [m/s], acceleration [m/s²] at ``t``.
+    """
+    if family == "sines":
+        x = np.zeros_like(t)
+        v = np.zeros_like(t)
+        a = np.zeros_like(t)
+        for amp, f in _SINES:
+            w = 2.0 * math.pi * f
+            ph = w * t + rng.uniform(0.0, 2.0 * math.pi)
+            x += amp * np.sin(ph)
+            v += amp * w * np.cos(ph)
+            a -= amp * w * w * np.sin(ph)
+        return x, v, a
+    if family == "chirp":
+        amp, f0, f1 = _CHIRP
+        phi0 = rng.uniform(0.0, 2.0 * math.pi)
+        rate = (f1 - f0) / duration
+        ph = 2.0 * math.pi * (f0 * t + 0.5 * rate * t * t) + phi0
+        d1 = 2.0 * math.pi * (f0 + rate * t)
+        d2 = 2.0 * math.pi * rate
+        return amp * np.sin(ph), amp * np.cos(ph) * d1, amp * (np.cos(ph) * d2 - np.sin(ph) * d1 * d1)
+    if family == "stickslip":
+        return _stickslip(t, duration, rng)
+    return _moves(t, duration, rng)
+
+
+def _moves(t: NDArray[np.float64], duration: float,
+           rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
+    """Trapezoidal point-to-point moves: segments of constant acceleration."""
+    A, vmax = _MOVES["accel_m_s2"], _MOVES["vmax_m_s"]
+    starts, accels = [0.0], [0.0]
+    tc, pos = rng.uniform(*_MOVES["dwell_s"]), 0.0
+    while tc < duration + 10.0:
+        dist = rng.uniform(*_MOVES["distance_m"])
+        sign = -1.0 if pos > 0.02 else (1.0 if pos < -0.02 else rng.choice((-1.0, 1.0)))
+        ta = min(vmax / A, math.sqrt(dist / A))          # time to top speed (or triangle)
+        tcoast = max(0.0, dist / (A * ta) - ta)
+        for dt_seg, acc in ((ta, sign * A), (tcoast, 0.0), (ta, -sign * A), (rng.uniform(*_MOVES["dwell_s"]), 0.0)):
+            starts.append(tc)
+            accels.append(acc)
+            tc += dt_seg
+        pos += sign * dist
+    starts_a = np.array(starts)
+    acc_a = np.array(accels)
+    dur = np.diff(np.append(starts_a, tc))
+    v0 = np.concatenate(([0.0], np.cumsum(acc_a * dur)[:-1]))
+    x0 = np.concatenate(([0.0], np.cumsum(v0 * dur + 0.5 * acc_a * dur * dur)[:-1]))
+    v0[np.abs(v0) < 1e-15] = 0.0
+    j = np.searchsorted(starts_a, t, side="right") - 1
+    s = t - starts_a[j]
+    return x0[j] + v0[j] * s + 0.5 * acc_a[j] * s * s, v0[j] + acc_a[j] * s, acc_a[j].copy()
+
+
+def _stickslip(t: NDArray[np.float64], duration: float,
+               rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
+    """Stick (v = 0) and slip (v = 4V r(1 − r), r = s/T) phases, alternating, a stick first
+    (shortened in a short run, see the module docstring).
+
+    Segment i starts at ``starts[i]``, lasts ``lengths[i]`` and has the
+    signed peak speed ``peaks[i]`` (0 for a stick); in it, with r = s/T,
+    v = 4V r(1 − r), a = (4V/T)(1 − 2r), x = x_i + 4VT (r²/2 − r³/3).
+    """
+    st = _STICKSLIP
+    starts: List[float] = []
+    lengths: List[float] = []
+    peaks: List[float] = []
+    tc, pos = 0.0, 0.0
+    first = min(1.0, 0.3 * duration / st["stick_s"][1])     # a short run gets a short first stick
+    while tc < duration + 10.0:
+        stick = rng.uniform(*st["stick_s"]) * (first if not starts else 1.0)
+        slip = rng.uniform(*st["slip_s"])
+        peak = rng.uniform(*st["peak_m_s"])
+        bound = st["bound_m"]
+        sign = -1.0 if pos > bound else (1.0 if pos < -bound else float(rng.choice((-1.0, 1.0))))
+        starts += [tc, tc + stick]
+        lengths += [stick, slip]
+        peaks += [0.0, sign * peak]
+        tc += stick + slip
+        pos += sign * peak * slip * 2.0 / 3.0
+    starts_a = np.array(starts)
+    T = np.array(lengths)
+    V = np.array(peaks)
+    x0 = np.concatenate(([0.0], np.cumsum(2.0 / 3.0 * V * T)[:-1]))
+    j = np.searchsorted(starts_a, t, side="right") - 1
+    r = (t - starts_a[j]) / T[j]
+    Vj, Tj = V[j], T[j]
+    return (x0[j] + 4.0 * Vj * Tj * (r * r / 2.0 - r * r * r / 3.0), 4.0 * Vj * r * (1.0 - r),
+            4.0 * Vj / Tj * (1.0 - 2.0 * r))

@@ -16,6 +16,8 @@ from typing import List, Tuple
 
 import numpy as np
 
+from sidiff.signals import synthetic_samples
+
 from sidiff.baselines import INTEGER_PARAMS, BaselineConfig, default_config
 
 
@@ -62,32 +64,8 @@ class BaselineScenario:
         return args
 
     def samples(self, n: int = 0) -> np.ndarray:
-        n = n or self.n
-        h = self.h
-        t = np.arange(n) * h
-        rng = np.random.default_rng(self.seed)
-        if self.signal == "paper":
-            x = 0.04 * np.sin(0.15 * t)
-        elif self.signal == "multisine":
-            x = 0.02 * np.sin(2.0 * t) + 0.005 * np.sin(11.0 * t + 0.3) + 0.001 * np.sin(40.0 * t)
-        elif self.signal == "accel_steps":
-            acc = np.where((t // 2.0) % 2 == 0, 0.5, -0.5)
-            v = np.cumsum(acc) * h
-            x = np.cumsum(v) * h
-        elif self.signal == "ramp":
-            x = 0.01 * t
-        else:
-            raise ValueError(self.signal)
-        y = x + self.offset + rng.normal(0.0, self.noise, n)
-        if self.quantisation > 0:
-            y = self.quantisation * np.round(y / self.quantisation)
-        for start, length, kind in self.bad:
-            for k in range(start, min(start + length, n)):
-                if kind == "mix":
-                    y[k] = (np.nan, np.inf, -np.inf)[k % 3]
-                else:
-                    y[k] = float(kind)
-        return y
+        return synthetic_samples(self.signal, n or self.n, self.h, self.noise, self.quantisation, self.offset,
+                                 self.bad, self.seed)
 
 
 NAN_BURSTS = ((100, 5, "nan"), (400, 30, "nan"), (1500, 1, "nan"))

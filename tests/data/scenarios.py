@@ -9,11 +9,12 @@ A scenario is a preset plus overrides written as sidiff_stream's
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, field
 from typing import List, Tuple
 
 import numpy as np
+
+from sidiff.signals import synthetic_samples
 
 from sidiff.config import Config, preset
 
@@ -43,54 +44,13 @@ class Scenario:
         return args
 
     def samples(self, n: int = 0) -> np.ndarray:
-        n = n or self.n
-        h = self.config().h
-        t = np.arange(n) * h
-        rng = np.random.default_rng(self.seed)
-        if self.signal == "paper":
-            x = 0.04 * np.sin(0.15 * t)
-        elif self.signal == "multisine":
-            x = 0.02 * np.sin(2.0 * t) + 0.005 * np.sin(11.0 * t + 0.3) + 0.001 * np.sin(40.0 * t)
-        elif self.signal == "accel_steps":
-            # Piecewise-constant acceleration: integrate twice.
-            acc = np.where((t // 2.0) % 2 == 0, 0.5, -0.5)
-            v = np.cumsum(acc) * h
-            x = np.cumsum(v) * h
-        else:
-            raise ValueError(self.signal)
-        y = x + self.offset + rng.normal(0.0, self.noise, n)
-        if self.quantisation > 0:
-            y = self.quantisation * np.round(y / self.quantisation)
-        for start, length, kind in self.bad:
-            for k in range(start, min(start + length, n)):
-                if kind == "mix":
-                    y[k] = (np.nan, np.inf, -np.inf)[k % 3]
-                else:
-                    y[k] = float(kind)
-        return y
+        return synthetic_samples(self.signal, n or self.n, self.config().h, self.noise, self.quantisation, self.offset,
+                                 self.bad, self.seed)
 
 
 def apply_sets(config: Config, sets) -> Config:
-    """Apply ``FIELD=VALUE`` overrides (sidiff_stream's --set syntax)."""
-    d = copy.deepcopy(config.to_dict())
-    for item in sets:
-        key, value = item.split("=", 1)
-        path = key.split(".")
-        node = d
-        for p in path[:-1]:
-            node = node[p]
-        leaf = path[-1]
-        if leaf == "adaptation":
-            if value != "null":
-                raise ValueError("only adaptation=null is supported here")
-            node[leaf] = None
-        elif leaf in ("projector", "init", "lp"):
-            node[leaf] = value
-        elif leaf == "hp_order":
-            node[leaf] = int(value)
-        else:
-            node[leaf] = float(value)
-    return Config.from_dict(d)
+    """Apply ``FIELD=VALUE`` overrides (sidiff_stream's --set syntax): Config.apply_sets."""
+    return config.apply_sets(sets)
 
 
 SCENARIOS: List[Scenario] = [

@@ -92,6 +92,8 @@ from typing import Dict, List, Optional, Tuple, TypedDict, Union
 import numpy as np
 from numpy.typing import NDArray
 
+from ..signals import exact_signal
+
 __all__ = ["FAMILIES", "NOISE_KINDS", "SWITCH_HIGH_M", "SWITCH_LOW_M", "ScenarioSpec", "Signal", "bench_change_s",
            "generate", "grid", "nominal"]
 
@@ -114,31 +116,6 @@ OUTLIER_SIGMAS = 50.0         # "outliers": the offset, in σ
 DROPOUT_FRACTION = 0.02       # "dropouts": share of the samples set to NaN
 BURST_MAX = 5                 # bursts of outliers and runs of dropouts: 1 to BURST_MAX samples
 QUANTISATION_M = 1e-5         # "quantisation" scenarios of the grid: the encoder's step
-
-_SINES = ((0.04, 0.024), (0.01, 0.1), (0.002, 0.4))   # (amplitude m, frequency Hz)
-_CHIRP = (0.01, 0.02, 0.5)                              # amplitude m, f0 Hz, f1 Hz
-
-
-class _MovesSettings(TypedDict):
-    accel_m_s2: float
-    vmax_m_s: float
-    distance_m: Tuple[float, float]
-    dwell_s: Tuple[float, float]
-
-
-_MOVES: _MovesSettings = {"accel_m_s2": 5e-3, "vmax_m_s": 1e-2, "distance_m": (0.01, 0.05), "dwell_s": (0.5, 3.0)}
-
-
-class _StickSlipSettings(TypedDict):
-    stick_s: Tuple[float, float]
-    slip_s: Tuple[float, float]
-    peak_m_s: Tuple[float, float]
-    bound_m: float
-
-
-_STICKSLIP: _StickSlipSettings = {"stick_s": (1.0, 4.0), "slip_s": (1.0, 3.0), "peak_m_s": (3e-3, 1e-2),
-                                  "bound_m": 0.02}
-
 
 @dataclass(frozen=True)
 class ScenarioSpec:
@@ -416,9 +393,9 @@ def _generate(spec: ScenarioSpec, seed: int) -> Signal:
     n = int(round(spec.duration_s / h))
     tk = np.arange(n) * h
     rng = np.random.default_rng([seed, 0])
-    x, _, _ = _exact(spec.family, tk, spec.duration_s, rng)
+    x, _, _ = exact_signal(spec.family, tk, spec.duration_s, rng)
     rng = np.random.default_rng([seed, 0])
-    _, v, a = _exact(spec.family, tk + h, spec.duration_s, rng)
+    _, v, a = exact_signal(spec.family, tk + h, spec.duration_s, rng)
     start = int(np.searchsorted(tk + h, spec.steady_from_s - 1e-9 * h))
     return Signal(spec, seed, tk + h, _measure(spec, x, seed), v, a, start)
 
@@ -473,97 +450,6 @@ def _bursts(n: int, fraction: float, rng: np.random.Generator) -> List[Tuple[int
     slots = np.sort(rng.choice(free + m, size=m, replace=False))
     firsts = slots + np.concatenate((np.zeros(1, dtype=np.int64), np.cumsum(lengths)[:-1]))
     return [(int(f), length) for f, length in zip(firsts, lengths)]
-
-
-def _exact(family: str, t: NDArray[np.float64], duration: float,
-           rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
-    """Position, velocity, acceleration at times t (the rng draws the shape)."""
-    if family == "sines":
-        x = np.zeros_like(t)
-        v = np.zeros_like(t)
-        a = np.zeros_like(t)
-        for amp, f in _SINES:
-            w = 2.0 * math.pi * f
-            ph = w * t + rng.uniform(0.0, 2.0 * math.pi)
-            x += amp * np.sin(ph)
-            v += amp * w * np.cos(ph)
-            a -= amp * w * w * np.sin(ph)
-        return x, v, a
-    if family == "chirp":
-        amp, f0, f1 = _CHIRP
-        phi0 = rng.uniform(0.0, 2.0 * math.pi)
-        rate = (f1 - f0) / duration
-        ph = 2.0 * math.pi * (f0 * t + 0.5 * rate * t * t) + phi0
-        d1 = 2.0 * math.pi * (f0 + rate * t)
-        d2 = 2.0 * math.pi * rate
-        return amp * np.sin(ph), amp * np.cos(ph) * d1, amp * (np.cos(ph) * d2 - np.sin(ph) * d1 * d1)
-    if family == "stickslip":
-        return _stickslip(t, duration, rng)
-    return _moves(t, duration, rng)
-
-
-def _moves(t: NDArray[np.float64], duration: float,
-           rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
-    """Trapezoidal point-to-point moves: segments of constant acceleration."""
-    A, vmax = _MOVES["accel_m_s2"], _MOVES["vmax_m_s"]
-    starts, accels = [0.0], [0.0]
-    tc, pos = rng.uniform(*_MOVES["dwell_s"]), 0.0
-    while tc < duration + 10.0:
-        dist = rng.uniform(*_MOVES["distance_m"])
-        sign = -1.0 if pos > 0.02 else (1.0 if pos < -0.02 else rng.choice((-1.0, 1.0)))
-        ta = min(vmax / A, math.sqrt(dist / A))          # time to top speed (or triangle)
-        tcoast = max(0.0, dist / (A * ta) - ta)
-        for dt_seg, acc in ((ta, sign * A), (tcoast, 0.0), (ta, -sign * A), (rng.uniform(*_MOVES["dwell_s"]), 0.0)):
-            starts.append(tc)
-            accels.append(acc)
-            tc += dt_seg
-        pos += sign * dist
-    starts_a = np.array(starts)
-    acc_a = np.array(accels)
-    dur = np.diff(np.append(starts_a, tc))
-    v0 = np.concatenate(([0.0], np.cumsum(acc_a * dur)[:-1]))
-    x0 = np.concatenate(([0.0], np.cumsum(v0 * dur + 0.5 * acc_a * dur * dur)[:-1]))
-    v0[np.abs(v0) < 1e-15] = 0.0
-    j = np.searchsorted(starts_a, t, side="right") - 1
-    s = t - starts_a[j]
-    return x0[j] + v0[j] * s + 0.5 * acc_a[j] * s * s, v0[j] + acc_a[j] * s, acc_a[j].copy()
-
-
-def _stickslip(t: NDArray[np.float64], duration: float,
-               rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
-    """Stick (v = 0) and slip (v = 4V r(1 − r), r = s/T) phases, alternating, a stick first
-    (shortened in a short run, see the module docstring).
-
-    Segment i starts at ``starts[i]``, lasts ``lengths[i]`` and has the
-    signed peak speed ``peaks[i]`` (0 for a stick); in it, with r = s/T,
-    v = 4V r(1 − r), a = (4V/T)(1 − 2r), x = x_i + 4VT (r²/2 − r³/3).
-    """
-    st = _STICKSLIP
-    starts: List[float] = []
-    lengths: List[float] = []
-    peaks: List[float] = []
-    tc, pos = 0.0, 0.0
-    first = min(1.0, 0.3 * duration / st["stick_s"][1])     # a short run gets a short first stick
-    while tc < duration + 10.0:
-        stick = rng.uniform(*st["stick_s"]) * (first if not starts else 1.0)
-        slip = rng.uniform(*st["slip_s"])
-        peak = rng.uniform(*st["peak_m_s"])
-        bound = st["bound_m"]
-        sign = -1.0 if pos > bound else (1.0 if pos < -bound else float(rng.choice((-1.0, 1.0))))
-        starts += [tc, tc + stick]
-        lengths += [stick, slip]
-        peaks += [0.0, sign * peak]
-        tc += stick + slip
-        pos += sign * peak * slip * 2.0 / 3.0
-    starts_a = np.array(starts)
-    T = np.array(lengths)
-    V = np.array(peaks)
-    x0 = np.concatenate(([0.0], np.cumsum(2.0 / 3.0 * V * T)[:-1]))
-    j = np.searchsorted(starts_a, t, side="right") - 1
-    r = (t - starts_a[j]) / T[j]
-    Vj, Tj = V[j], T[j]
-    return (x0[j] + 4.0 * Vj * Tj * (r * r / 2.0 - r * r * r / 3.0), 4.0 * Vj * r * (1.0 - r),
-            4.0 * Vj / Tj * (1.0 - 2.0 * r))
 
 
 def bench_change_s(spec: ScenarioSpec) -> float:
