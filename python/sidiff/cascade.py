@@ -68,7 +68,7 @@ def to_core_config(config: Config, validate: bool = False) -> _core.Config:
     return core
 
 
-class Cascade(CppDifferentiator[Trace]):
+class Cascade(CppDifferentiator[Trace, Estimate]):
     """The θ-projector cascade of the paper (Fig. 2, eq. (7), (9), (10)), in C++.
 
     Parameters
@@ -87,22 +87,6 @@ class Cascade(CppDifferentiator[Trace]):
         cls, self.dtype = core_class(_core, "Cascade", dtype)
         self._impl: Union[_core.CascadeD, _core.CascadeF] = cls(to_core_config(self.config))
         self._h = float(self.config.h)
-
-    def step(self, y: float) -> Estimate:
-        """Consume one sample ``y_k``; return the §9 row of step k.
-
-        Parameters
-        ----------
-        y : float
-            The sample; a non-finite one is not used (spec §7).
-
-        Returns
-        -------
-        Estimate
-            The row of step k, ``t = (k+1)·h``.
-        """
-        row: Estimate = super().step(y)
-        return row
 
     def __repr__(self) -> str:
         return f"Cascade(h={self.config.h}, dtype={self.dtype.name}, steps={self.steps})"

@@ -13,7 +13,8 @@ import json
 import math
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union, get_args, get_type_hints
+from typing import (Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union, get_args,
+                    get_type_hints)
 
 __all__ = [
     "Adaptation",
@@ -55,6 +56,117 @@ class ConfigError(ValueError):
     def __init__(self, field_path: str, message: str) -> None:
         super().__init__(f"{field_path}: {message}")
         self.field = field_path
+
+
+C = TypeVar("C", bound="JsonConfig")
+
+
+class JsonConfig:
+    """The JSON side every configuration shares (:class:`Config`, :class:`sidiff.baselines.BaselineConfig`):
+    text and files through the class's ``to_dict`` / ``from_dict``."""
+
+    def to_dict(self) -> Dict[str, Any]:  # pragma: no cover - defined by each configuration
+        """The JSON object.
+
+        Returns
+        -------
+        dict
+            Plain Python values.
+        """
+        raise NotImplementedError
+
+    @classmethod
+    def from_dict(cls: Type[C], data: Mapping[str, Any]) -> C:  # pragma: no cover - defined by each configuration
+        """Build and validate from the JSON object.
+
+        Parameters
+        ----------
+        data : mapping
+            The JSON object.
+
+        Returns
+        -------
+        the configuration class
+            A validated configuration.
+        """
+        raise NotImplementedError
+
+    def to_json(self, indent: Optional[int] = 2) -> str:
+        """The JSON text of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        indent : int or None, optional
+            Indentation passed to :func:`json.dumps` (default 2; ``None``: one line).
+
+        Returns
+        -------
+        str
+            The JSON text, without a final newline.
+        """
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_json(cls: Type[C], text: str) -> C:
+        """Parse and validate a JSON configuration (:meth:`from_dict`).
+
+        Parameters
+        ----------
+        text : str
+            The JSON text.
+
+        Returns
+        -------
+        the configuration class
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            ``config`` for text that is not JSON, else naming the field.
+        """
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+        return cls.from_dict(data)
+
+    def save(self, path: Union[str, Path]) -> None:
+        """Write the configuration as JSON.
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file (UTF-8, overwritten).
+        """
+        Path(path).write_text(self.to_json() + "\n", encoding="utf-8")
+
+    @classmethod
+    def load(cls: Type[C], path: Union[str, Path]) -> C:
+        """Read and validate a JSON configuration file.
+
+        Parameters
+        ----------
+        path : str or Path
+            A JSON file (spec §9 for the cascade).
+
+        Returns
+        -------
+        the configuration class
+            A validated configuration.
+
+        Raises
+        ------
+        ConfigError
+            ``config`` when the file cannot be read or is not JSON, else
+            naming the field.
+        """
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
+        return cls.from_json(text)
+
 
 
 @dataclass
@@ -129,7 +241,7 @@ class Stages:
 
 
 @dataclass
-class Config:
+class Config(JsonConfig):
     """Configuration of the whole cascade (spec §9).
 
     Attributes
@@ -226,82 +338,6 @@ class Config:
             init=_string("init", top.get("init", "first_sample")),
         )
         return config.validate()
-
-    def to_json(self, indent: Optional[int] = 2) -> str:
-        """The JSON text of :meth:`to_dict`.
-
-        Parameters
-        ----------
-        indent : int or None, optional
-            Indentation passed to :func:`json.dumps` (default 2; ``None``: one line).
-
-        Returns
-        -------
-        str
-            The JSON text, without a final newline.
-        """
-        return json.dumps(self.to_dict(), indent=indent)
-
-    @classmethod
-    def from_json(cls, text: str) -> "Config":
-        """Parse and validate a JSON configuration (:meth:`from_dict`).
-
-        Parameters
-        ----------
-        text : str
-            The JSON text.
-
-        Returns
-        -------
-        Config
-            A validated configuration.
-
-        Raises
-        ------
-        ConfigError
-            ``config`` for text that is not JSON, else naming the field.
-        """
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-        return cls.from_dict(data)
-
-    def save(self, path: Union[str, Path]) -> None:
-        """Write the configuration as JSON.
-
-        Parameters
-        ----------
-        path : str or Path
-            Output file (UTF-8, overwritten).
-        """
-        Path(path).write_text(self.to_json() + "\n", encoding="utf-8")
-
-    @classmethod
-    def load(cls, path: Union[str, Path]) -> "Config":
-        """Read and validate a JSON configuration file.
-
-        Parameters
-        ----------
-        path : str or Path
-            A JSON file in the form of spec §9.
-
-        Returns
-        -------
-        Config
-            A validated configuration.
-
-        Raises
-        ------
-        ConfigError
-            ``config`` when the file cannot be read or is not JSON, else
-            naming the field.
-        """
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
-        return cls.from_json(text)
 
     # -- fields by JSON path (the C++ schema's paths, include/sidiff/schema.hpp) ---
     @classmethod

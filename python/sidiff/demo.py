@@ -57,10 +57,8 @@ def run_demo(duration_s: float = 200.0, seed: int = 0) -> str:
 
     Parameters
     ----------
-    duration_s : float, optional
-        Length of the signal, s (default 200).
-    seed : int, optional
-        Seed of the noise (default 0).
+    duration_s, seed : float, int, optional
+        As for :func:`demo_rows`.
 
     Returns
     -------

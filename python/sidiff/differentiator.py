@@ -23,6 +23,7 @@ from .trace import Columns
 __all__ = ["CppDifferentiator", "StepLoop", "core_class", "samples"]
 
 Tr = TypeVar("Tr", bound=Columns)
+Rw = TypeVar("Rw")
 
 
 def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -79,7 +80,7 @@ def core_class(module: Any, stem: str, dtype: npt.DTypeLike) -> Tuple[Any, np.dt
     raise ValueError(f"dtype: must be float64 or float32, got {dt}")
 
 
-class CppDifferentiator(Generic[Tr]):
+class CppDifferentiator(Generic[Tr, Rw]):
     """A C++ differentiator; subclasses build ``self._impl`` and set ``TRACE``.
 
     Attributes
@@ -95,7 +96,7 @@ class CppDifferentiator(Generic[Tr]):
     _h: float
     dtype: np.dtype[Any]
 
-    def step(self, y: float) -> Any:
+    def step(self, y: float) -> Rw:
         """Consume one sample ``y_k``; return the row of step k (``t = (k+1)·h``).
 
         Parameters
@@ -109,8 +110,8 @@ class CppDifferentiator(Generic[Tr]):
             The row of step k.
         """
         k = self._impl.steps
-        row = self._impl.step(float(y))
-        return self.TRACE.ROW(float(k + 1) * self._h, float(y), *row)
+        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, float(y), *self._impl.step(float(y)))
+        return row
 
     def process(self, y: npt.ArrayLike) -> Tr:
         """Run over a 1-D array in C++ (GIL released), continuing from the current state.
@@ -211,22 +212,17 @@ class StepLoop:
         raise NotImplementedError
 
     def process(self, y: npt.ArrayLike) -> Any:
-        """Run :meth:`step` over a 1-D array-like, continuing from the current state.
+        """:meth:`step` on each sample of the 1-D array ``y``, in Python; the rows as the method's trace.
 
         Parameters
         ----------
         y : array_like, 1-D
-            The samples, converted to float64.
+            The samples.
 
         Returns
         -------
         the method's trace
             One row per sample.
-
-        Raises
-        ------
-        ValueError
-            If ``y`` is not 1-D.
         """
         rows: Iterable[Any] = (self.step(v) for v in samples(y))
         return self.TRACE.from_estimates(rows)

@@ -90,16 +90,26 @@ class Estimate:
         return self.z2_b
 
 
+@dataclass
 class Columns:
     """What every trace has: one array per column of ``COLUMNS`` (``valid`` boolean).
 
-    A method's trace is a dataclass deriving from this one, with one field per
-    column and ``COLUMNS`` / ``ROW`` (its per-step row class) set.
+    A method's trace is a dataclass deriving from this one, with a field per
+    column after ``t`` and ``y`` (``valid`` last) and ``COLUMNS`` / ``ROW``
+    (its per-step row class) set.
+
+    Attributes
+    ----------
+    t : ndarray of float64
+        ``(k+1)·h`` of each step, seconds.
+    y : ndarray of float64
+        The samples.
     """
 
     COLUMNS: ClassVar[Tuple[str, ...]]
     ROW: ClassVar[Type[Any]]
     t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -167,8 +177,6 @@ class Trace(Columns):
 
     COLUMNS: ClassVar[Tuple[str, ...]] = COLUMNS
     ROW: ClassVar[Type[Any]] = Estimate
-    t: npt.NDArray[np.float64]
-    y: npt.NDArray[np.float64]
     z1_a: npt.NDArray[np.float64]
     z2_a: npt.NDArray[np.float64]
     z1_b: npt.NDArray[np.float64]
@@ -238,8 +246,6 @@ class BaselineTrace(Columns):
 
     COLUMNS: ClassVar[Tuple[str, ...]] = BASELINE_COLUMNS
     ROW: ClassVar[Type[Any]] = BaselineEstimate
-    t: npt.NDArray[np.float64]
-    y: npt.NDArray[np.float64]
     position: npt.NDArray[np.float64]
     velocity: npt.NDArray[np.float64]
     acceleration: npt.NDArray[np.float64]

@@ -160,6 +160,21 @@ inline Validation validate_h(double h_s) noexcept {
 
 }  // namespace detail
 
+/// `c` with the sampling period `h_s`: the start of every `defaults(h)`.
+template <class Config>
+constexpr Config with_h(Config c, double h_s) noexcept {
+  c.h_s = h_s;
+  return c;
+}
+
+/// The member types of a baseline core: its configuration, its state, a `BaselineEstimate`.
+template <class Config, class State, class Scalar>
+struct BaselineTypes {
+  using config_type = Config;
+  using state_type = State;
+  using estimate_type = BaselineEstimate<Scalar>;
+};
+
 /// A baseline is a core behind the shared front end (differentiator.hpp):
 /// validation, the first-sample seeding, the step counter, process / reset /
 /// state. Its `advance(y, finite)` returns a `BaselineEstimate` with `valid`

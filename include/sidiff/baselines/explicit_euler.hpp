@@ -32,11 +32,7 @@ struct ExplicitEulerConfig {
   double alpha_b = 0.7;
 
   /// Defaults at sampling period `h_s` (the same at every h).
-  static ExplicitEulerConfig defaults(double h_s) noexcept {
-    ExplicitEulerConfig c;
-    c.h_s = h_s;
-    return c;
-  }
+  static ExplicitEulerConfig defaults(double h_s) noexcept { return with_h(ExplicitEulerConfig{}, h_s); }
 };
 
 template <>

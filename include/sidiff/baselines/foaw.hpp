@@ -45,8 +45,7 @@ struct FoawConfig {
   /// Defaults: n_max = n_max_v = min(64, max(2, round(3.2/h))) (windows up to
   /// 3.2 s), d = 1e-5 m, d_v = 2e-4 m/s.
   static FoawConfig defaults(double h_s) noexcept {
-    FoawConfig c;
-    c.h_s = h_s;
+    FoawConfig c = with_h(FoawConfig{}, h_s);
     const double w = 3.2 / h_s;  // any h: NaN, inf and negative give 64 or 2, no overflowing cast
     c.n_max = c.n_max_v = !(w < static_cast<double>(kFoawMaxWindow))
                               ? kFoawMaxWindow
@@ -136,11 +135,8 @@ class FoawWindow {
 };
 
 template <class Scalar>
-class FoawCore {
+class FoawCore : public BaselineTypes<FoawConfig, FoawState<Scalar>, Scalar> {
  public:
-  using config_type = FoawConfig;
-  using state_type = FoawState<Scalar>;
-  using estimate_type = BaselineEstimate<Scalar>;
 
   FoawCore() noexcept = default;
   explicit FoawCore(const FoawConfig& c) noexcept
@@ -168,22 +164,17 @@ class FoawCore {
     const Scalar v = wy_.slope(n_, d_, ih_);
     wv_.push(v);
     const Scalar a = wv_.slope(n_v_, d_v_, ih_);
-    BaselineEstimate<Scalar> out;
-    out.position = u;
-    out.velocity = v;
-    out.acceleration = a;
-    out.valid = finite_y;
-    return out;
+    return {u, v, a, finite_y};
   }
 
-  state_type save() const noexcept {
-    state_type s;
+  FoawState<Scalar> save() const noexcept {
+    FoawState<Scalar> s;
     s.y = wy_.values();
     s.v = wv_.values();
     return s;
   }
-  bool restorable(const state_type& s) const noexcept { return all_finite(s.y) && all_finite(s.v); }
-  void restore(const state_type& s) noexcept {
+  bool restorable(const FoawState<Scalar>& s) const noexcept { return all_finite(s.y) && all_finite(s.v); }
+  void restore(const FoawState<Scalar>& s) noexcept {
     wy_.load(s.y);
     wv_.load(s.v);
   }

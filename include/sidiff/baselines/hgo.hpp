@@ -33,8 +33,7 @@ struct HgoConfig {
   /// Defaults: the paper's gains λ1 = 1.5, λ2 = 0.625 while λ1 h ≤ 1; for
   /// larger h, λ1 = 1/h and λ2 = min(0.625, 1/h²) (inside the stability region).
   static HgoConfig defaults(double h_s) noexcept {
-    HgoConfig c;
-    c.h_s = h_s;
+    HgoConfig c = with_h(HgoConfig{}, h_s);
     if (!(1.5 * h_s <= 1.0)) {
       const double l1 = 1.0 / h_s, l2 = std::min(0.625, 1.0 / (h_s * h_s));
       c.lambda1_a = c.lambda1_b = l1;

@@ -27,11 +27,7 @@ struct ImplicitEulerConfig {
   double lambda2_b = 0.625;
 
   /// Defaults at sampling period `h_s` (the same at every h).
-  static ImplicitEulerConfig defaults(double h_s) noexcept {
-    ImplicitEulerConfig c;
-    c.h_s = h_s;
-    return c;
-  }
+  static ImplicitEulerConfig defaults(double h_s) noexcept { return with_h(ImplicitEulerConfig{}, h_s); }
 };
 
 template <>

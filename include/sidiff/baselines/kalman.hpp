@@ -47,11 +47,7 @@ struct KalmanConfig {
   double r = 1e-11;  ///< measurement variance [m²], > 0
 
   /// Defaults at sampling period `h_s` (the same at every h).
-  static KalmanConfig defaults(double h_s) noexcept {
-    KalmanConfig c;
-    c.h_s = h_s;
-    return c;
-  }
+  static KalmanConfig defaults(double h_s) noexcept { return with_h(KalmanConfig{}, h_s); }
 };
 
 template <>
@@ -131,11 +127,8 @@ struct KalmanState {
 namespace detail {
 
 template <class Scalar>
-class KalmanCore {
+class KalmanCore : public BaselineTypes<KalmanConfig, KalmanState<Scalar>, Scalar> {
  public:
-  using config_type = KalmanConfig;
-  using state_type = KalmanState<Scalar>;
-  using estimate_type = BaselineEstimate<Scalar>;
 
   KalmanCore() noexcept = default;
   explicit KalmanCore(const KalmanConfig& c) noexcept : design_(kalman_design(c.h_s, c.q, c.r)) {
@@ -157,21 +150,12 @@ class KalmanCore {
     }
     // x_{k+1|k} = F x_{k|k} (for a non-finite sample, F x_{k|k−1})
     x_ = {x0 + h_ * x1 + hh2_ * x2, x1 + h_ * x2, x2};
-    BaselineEstimate<Scalar> out;
-    out.position = x_[0];
-    out.velocity = x_[1];
-    out.acceleration = x_[2];
-    out.valid = finite_y;
-    return out;
+    return {x_[0], x_[1], x_[2], finite_y};
   }
 
-  state_type save() const noexcept {
-    state_type s;
-    s.x = x_;
-    return s;
-  }
-  bool restorable(const state_type& s) const noexcept { return all_finite(s.x); }
-  void restore(const state_type& s) noexcept { x_ = s.x; }
+  KalmanState<Scalar> save() const noexcept { return {x_}; }
+  bool restorable(const KalmanState<Scalar>& s) const noexcept { return all_finite(s.x); }
+  void restore(const KalmanState<Scalar>& s) noexcept { x_ = s.x; }
 
   /// The design in double precision (gain, covariance, iterations).
   const KalmanDesign& design() const noexcept { return design_; }

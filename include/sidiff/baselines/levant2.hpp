@@ -36,11 +36,7 @@ struct Levant2Config {
   double k3 = 1.1;   ///< gain of the z2 correction, > 0
 
   /// Defaults at sampling period `h_s` (the same at every h).
-  static Levant2Config defaults(double h_s) noexcept {
-    Levant2Config c;
-    c.h_s = h_s;
-    return c;
-  }
+  static Levant2Config defaults(double h_s) noexcept { return with_h(Levant2Config{}, h_s); }
 };
 
 template <>
@@ -77,11 +73,8 @@ struct Levant2State {
 namespace detail {
 
 template <class Scalar>
-class Levant2Core {
+class Levant2Core : public BaselineTypes<Levant2Config, Levant2State<Scalar>, Scalar> {
  public:
-  using config_type = Levant2Config;
-  using state_type = Levant2State<Scalar>;
-  using estimate_type = BaselineEstimate<Scalar>;
 
   Levant2Core() noexcept = default;
   explicit Levant2Core(const Levant2Config& c) noexcept
@@ -112,23 +105,12 @@ class Levant2Core {
       z0_ = z0 + h_ * z1;
       z1_ = z1 + h_ * z2;
     }
-    BaselineEstimate<Scalar> out;
-    out.position = z0_;
-    out.velocity = z1_;
-    out.acceleration = z2_;
-    out.valid = finite_y;
-    return out;
+    return {z0_, z1_, z2_, finite_y};
   }
 
-  state_type save() const noexcept {
-    state_type s;
-    s.z0 = z0_;
-    s.z1 = z1_;
-    s.z2 = z2_;
-    return s;
-  }
-  bool restorable(const state_type& s) const noexcept { return finite(s.z0) && finite(s.z1) && finite(s.z2); }
-  void restore(const state_type& s) noexcept {
+  Levant2State<Scalar> save() const noexcept { return {z0_, z1_, z2_}; }
+  bool restorable(const Levant2State<Scalar>& s) const noexcept { return finite(s.z0) && finite(s.z1) && finite(s.z2); }
+  void restore(const Levant2State<Scalar>& s) noexcept {
     z0_ = s.z0;
     z1_ = s.z1;
     z2_ = s.z2;

@@ -29,8 +29,7 @@ struct LowpassDiffConfig {
 
   /// Defaults: order 2, cut-off min(1, 0.4/h) Hz (below Nyquist at every h).
   static LowpassDiffConfig defaults(double h_s) noexcept {
-    LowpassDiffConfig c;
-    c.h_s = h_s;
+    LowpassDiffConfig c = with_h(LowpassDiffConfig{}, h_s);
     c.cutoff_hz = std::min(1.0, 0.4 / h_s);
     return c;
   }
@@ -69,11 +68,8 @@ struct LowpassDiffState {
 namespace detail {
 
 template <class Scalar>
-class LowpassDiffCore {
+class LowpassDiffCore : public BaselineTypes<LowpassDiffConfig, LowpassDiffState<Scalar>, Scalar> {
  public:
-  using config_type = LowpassDiffConfig;
-  using state_type = LowpassDiffState<Scalar>;
-  using estimate_type = BaselineEstimate<Scalar>;
 
   LowpassDiffCore() noexcept = default;
   explicit LowpassDiffCore(const LowpassDiffConfig& c) noexcept
@@ -98,16 +94,11 @@ class LowpassDiffCore {
     u_prev_ = u;
     f_prev_ = f;
     v_prev_ = v;
-    BaselineEstimate<Scalar> out;
-    out.position = f;
-    out.velocity = v;
-    out.acceleration = a;
-    out.valid = finite_y;
-    return out;
+    return {f, v, a, finite_y};
   }
 
-  state_type save() const noexcept {
-    state_type s;
+  LowpassDiffState<Scalar> save() const noexcept {
+    LowpassDiffState<Scalar> s;
     const auto& st = lp_.state();
     for (int i = 0; i < lp_.sections(); ++i) {
       s.lp[static_cast<std::size_t>(2 * i)] = st(i, 0);
@@ -118,10 +109,10 @@ class LowpassDiffCore {
     s.v_prev = v_prev_;
     return s;
   }
-  bool restorable(const state_type& s) const noexcept {
+  bool restorable(const LowpassDiffState<Scalar>& s) const noexcept {
     return all_finite(s.lp) && finite(s.u_prev) && finite(s.f_prev) && finite(s.v_prev);
   }
-  void restore(const state_type& s) noexcept {
+  void restore(const LowpassDiffState<Scalar>& s) noexcept {
     auto& st = lp_.state();
     for (int i = 0; i < lp_.sections(); ++i) {
       st(i, 0) = s.lp[static_cast<std::size_t>(2 * i)];

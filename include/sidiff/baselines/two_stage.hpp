@@ -37,11 +37,8 @@ namespace detail {
 
 /// The cascade of two `Stage`s; `Stage::make(config, where)` builds stage a / b.
 template <class Scalar, class Stage, class Config>
-class TwoStageCore {
+class TwoStageCore : public BaselineTypes<Config, TwoStageState<Scalar>, Scalar> {
  public:
-  using config_type = Config;
-  using state_type = TwoStageState<Scalar>;
-  using estimate_type = BaselineEstimate<Scalar>;
 
   TwoStageCore() noexcept = default;
   explicit TwoStageCore(const Config& c) noexcept
@@ -62,26 +59,14 @@ class TwoStageCore {
       z1a_ = z1a_ + h_ * z2a_;  // prediction only
     }
     b_.update(z1b_, z2b_, u_b);
-    BaselineEstimate<Scalar> out;
-    out.position = z1a_;
-    out.velocity = z2a_;
-    out.acceleration = z2b_;
-    out.valid = finite_y;
-    return out;
+    return {z1a_, z2a_, z2b_, finite_y};
   }
 
-  state_type save() const noexcept {
-    state_type s;
-    s.z1_a = z1a_;
-    s.z2_a = z2a_;
-    s.z1_b = z1b_;
-    s.z2_b = z2b_;
-    return s;
-  }
-  bool restorable(const state_type& s) const noexcept {
+  TwoStageState<Scalar> save() const noexcept { return {z1a_, z2a_, z1b_, z2b_}; }
+  bool restorable(const TwoStageState<Scalar>& s) const noexcept {
     return finite(s.z1_a) && finite(s.z2_a) && finite(s.z1_b) && finite(s.z2_b);
   }
-  void restore(const state_type& s) noexcept {
+  void restore(const TwoStageState<Scalar>& s) noexcept {
     z1a_ = s.z1_a;
     z2a_ = s.z2_a;
     z1b_ = s.z1_b;

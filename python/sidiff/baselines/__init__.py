@@ -24,7 +24,7 @@ discretisation and non-finite rule is written out):
 
 from __future__ import annotations
 
-from typing import Any, Dict, Protocol
+from typing import TYPE_CHECKING, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -50,66 +50,14 @@ __all__ = [
 
 BACKENDS = ("cpp", "reference")
 
+if TYPE_CHECKING:
+    from .cpp import CppBaseline
+    from .reference import _Reference
 
-class BaselineDifferentiator(Protocol):
-    """The interface of what :func:`make` returns, in either backend
-    (:class:`sidiff.baselines.cpp.CppBaseline` or a class of
-    :mod:`sidiff.baselines.reference`)."""
 
-    config: BaselineConfig
-
-    @property
-    def steps(self) -> int:
-        """Samples consumed since construction or reset."""
-
-    def step(self, y: float) -> BaselineEstimate:
-        """Consume one sample ``y_k``; return the row of step k.
-
-        Parameters
-        ----------
-        y : float
-            The sample; a non-finite one is not used.
-
-        Returns
-        -------
-        BaselineEstimate
-            The row of step k, ``t = (k+1)·h``.
-        """
-
-    def process(self, y: npt.ArrayLike) -> BaselineTrace:
-        """Run over a 1-D array, continuing from the current state.
-
-        Parameters
-        ----------
-        y : array_like, 1-D
-            The samples, converted to float64.
-
-        Returns
-        -------
-        BaselineTrace
-            One row per sample.
-        """
-
-    def reset(self) -> None:
-        """Back to the initial state: zero, not seeded, step counter 0."""
-
-    def get_state(self) -> Dict[str, Any]:
-        """The whole state as a dict (the same layout in both backends).
-
-        Returns
-        -------
-        dict
-            ``steps``, ``seeded`` and the method's state keys.
-        """
-
-    def set_state(self, state: Dict[str, Any]) -> None:
-        """Restore a state from :meth:`get_state`; ``ValueError`` and no change if invalid.
-
-        Parameters
-        ----------
-        state : dict
-            A state of the same configuration, from either backend.
-        """
+#: What :func:`make` returns: the C++ object or the per-step reference of the method
+#: (the same interface: ``step``, ``process``, ``reset``, ``get_state``, ``set_state``, ``steps``).
+BaselineDifferentiator = Union["CppBaseline", "_Reference"]
 
 
 def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.float64) -> BaselineDifferentiator:

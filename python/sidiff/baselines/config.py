@@ -33,14 +33,12 @@ acceleration stage) of the cascaded methods.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, Mapping, Tuple
 
-from ..config import ConfigError, _check_real
+from ..config import ConfigError, JsonConfig, _check_real
 
 __all__ = [
     "METHODS",
@@ -81,7 +79,7 @@ MAX_LP_ORDER = 8
 
 
 @dataclass
-class BaselineConfig:
+class BaselineConfig(JsonConfig):
     """A baseline differentiator and its parameters.
 
     Attributes
@@ -184,82 +182,6 @@ class BaselineConfig:
                                                    f"allowed: {', '.join(PARAMS[method])}")
             params[key] = _json_number(key, value)
         return cls(method=method, h=h, params=params).validate()
-
-    def to_json(self, indent: Optional[int] = 2) -> str:
-        """The JSON text of :meth:`to_dict`.
-
-        Parameters
-        ----------
-        indent : int or None, optional
-            Indentation passed to :func:`json.dumps` (default 2; ``None``: one line).
-
-        Returns
-        -------
-        str
-            The JSON text, without a final newline.
-        """
-        return json.dumps(self.to_dict(), indent=indent)
-
-    @classmethod
-    def from_json(cls, text: str) -> "BaselineConfig":
-        """Parse and validate a JSON configuration (:meth:`from_dict`).
-
-        Parameters
-        ----------
-        text : str
-            The JSON text.
-
-        Returns
-        -------
-        BaselineConfig
-            A validated configuration.
-
-        Raises
-        ------
-        ConfigError
-            ``config`` for text that is not JSON, else naming the field.
-        """
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-        return cls.from_dict(data)
-
-    def save(self, path: Union[str, Path]) -> None:
-        """Write the configuration as JSON.
-
-        Parameters
-        ----------
-        path : str or Path
-            Output file (UTF-8, overwritten).
-        """
-        Path(path).write_text(self.to_json() + "\n", encoding="utf-8")
-
-    @classmethod
-    def load(cls, path: Union[str, Path]) -> "BaselineConfig":
-        """Read and validate a JSON configuration file.
-
-        Parameters
-        ----------
-        path : str or Path
-            A JSON file in the form of the module docstring.
-
-        Returns
-        -------
-        BaselineConfig
-            A validated configuration.
-
-        Raises
-        ------
-        ConfigError
-            ``config`` when the file cannot be read or is not JSON, else
-            naming the field.
-        """
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
-        return cls.from_json(text)
 
     def copy(self) -> "BaselineConfig":
         """A copy with its own ``params`` dict.

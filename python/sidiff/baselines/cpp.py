@@ -28,7 +28,7 @@ def _core_params(config: BaselineConfig) -> Dict[str, float]:
             for k, v in config.params.items()}
 
 
-class CppBaseline(CppDifferentiator[BaselineTrace]):
+class CppBaseline(CppDifferentiator[BaselineTrace, BaselineEstimate]):
     """A baseline differentiator in C++.
 
     Parameters
@@ -49,22 +49,6 @@ class CppBaseline(CppDifferentiator[BaselineTrace]):
         self._impl = cls(float(config.h), _core_params(config))
         self._h = float(config.h)
         self.method = config.method
-
-    def step(self, y: float) -> BaselineEstimate:
-        """Consume one sample ``y_k``; return the row of step k.
-
-        Parameters
-        ----------
-        y : float
-            The sample; a non-finite one is not used.
-
-        Returns
-        -------
-        BaselineEstimate
-            The row of step k, ``t = (k+1)·h``.
-        """
-        row: BaselineEstimate = super().step(y)
-        return row
 
     def __repr__(self) -> str:
         return f"CppBaseline({self.method!r}, h={self.config.h}, dtype={self.dtype.name}, steps={self.steps})"
