@@ -217,12 +217,12 @@ class StepLoop:
         Parameters
         ----------
         y : array_like, 1-D
-            The samples.
+            The samples (:func:`samples` checks them).
 
         Returns
         -------
         the method's trace
-            One row per sample.
+            One row per sample, in order.
         """
         rows: Iterable[Any] = (self.step(v) for v in samples(y))
         return self.TRACE.from_estimates(rows)

@@ -214,10 +214,8 @@ class BaselineEstimate:
 
     Attributes
     ----------
-    t : float
-        ``(k+1)·h``, seconds.
-    y : float
-        The sample ``y_k``.
+    t, y : float
+        ``(k+1)·h`` [s] and the sample ``y_k``, as in :class:`Estimate`.
     position, velocity, acceleration : float
         The estimates after the step.
     valid : bool

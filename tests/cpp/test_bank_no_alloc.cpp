@@ -1,28 +1,14 @@
-// Real-time rule for the bank: after construction, step() allocates nothing
-// (global allocation functions counted around 10^5 steps).
+// Real-time rule for the bank: after construction, step(), process(), state(),
+// set_state(), reset() and reset(y0) allocate nothing (global allocation
+// functions counted around 10^5 steps).
 #include <sidiff/bank.hpp>
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <vector>
 
-namespace {
-volatile long g_allocations = 0;
-}
-
-void* operator new(std::size_t n) {
-  g_allocations = g_allocations + 1;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "counting_new.hpp"
 
 template <class S, int C>
 long count(const sidiff::Config& cfg) {
@@ -35,6 +21,13 @@ long count(const sidiff::Config& cfg) {
     if (k % 1000 > 995) y(1) = std::numeric_limits<S>::quiet_NaN();
     acc += static_cast<double>(bank.step(y).z2_b.sum());
   }
+  // The rest of the surface, after construction, is real-time too.
+  const auto s = bank.state();
+  (void)bank.set_state(s);
+  S rows[4 * C] = {};
+  typename sidiff::Bank<S, C>::Estimate out[4];
+  bank.process(rows, 4, out);
+  bank.reset(y);
   bank.reset();
   const long after = g_allocations;
   if (!std::isfinite(acc)) std::printf("non-finite output\n");
@@ -42,15 +35,7 @@ long count(const sidiff::Config& cfg) {
 }
 
 int main() {
-  const long before = g_allocations;
-  {
-    std::vector<int> v(10);
-    v[0] = 1;
-  }
-  if (g_allocations == before) {
-    std::printf("FAIL: allocation counter does not count\n");
-    return 1;
-  }
+  if (!counter_counts()) return 1;
   const long total = count<float, 16>(sidiff::presets::paper_adaptive()) +
                      count<double, 8>(sidiff::presets::paper_adaptive()) +
                      count<double, 3>(sidiff::presets::paper_constant());

@@ -16,7 +16,7 @@ from typing import List, Tuple
 
 import numpy as np
 
-from sidiff.signals import synthetic_samples
+from scenarios import scenario_samples, stream_args
 
 from sidiff.baselines import INTEGER_PARAMS, BaselineConfig, default_config
 
@@ -58,14 +58,10 @@ class BaselineScenario:
         return BaselineConfig(self.method, self.h, params).validate()
 
     def stream_args(self) -> List[str]:
-        args = ["--method", self.method]
-        for s in self.sets:
-            args += ["--set", s]
-        return args
+        return stream_args(["--method", self.method], self.sets)
 
     def samples(self, n: int = 0) -> np.ndarray:
-        return synthetic_samples(self.signal, n or self.n, self.h, self.noise, self.quantisation, self.offset,
-                                 self.bad, self.seed)
+        return scenario_samples(self, n, self.h)
 
 
 NAN_BURSTS = ((100, 5, "nan"), (400, 30, "nan"), (1500, 1, "nan"))

@@ -19,6 +19,16 @@ from sidiff.signals import synthetic_samples
 from sidiff.config import Config, preset
 
 
+def stream_args(head: List[str], sets: Tuple[str, ...]) -> List[str]:
+    """sidiff_stream's arguments: ``head`` (the preset or method), then ``--set`` per override."""
+    return head + [arg for item in sets for arg in ("--set", item)]
+
+
+def scenario_samples(sc, n: int, h: float) -> np.ndarray:
+    """The input of a scenario (either kind): sidiff.signals.synthetic_samples of its fields."""
+    return synthetic_samples(sc.signal, n or sc.n, h, sc.noise, sc.quantisation, sc.offset, sc.bad, sc.seed)
+
+
 @dataclass(frozen=True)
 class Scenario:
     name: str
@@ -38,14 +48,10 @@ class Scenario:
         return apply_sets(preset(self.preset), self.sets)
 
     def stream_args(self) -> List[str]:
-        args = ["--preset", self.preset]
-        for s in self.sets:
-            args += ["--set", s]
-        return args
+        return stream_args(["--preset", self.preset], self.sets)
 
     def samples(self, n: int = 0) -> np.ndarray:
-        return synthetic_samples(self.signal, n or self.n, self.config().h, self.noise, self.quantisation, self.offset,
-                                 self.bad, self.seed)
+        return scenario_samples(self, n, self.config().h)
 
 
 def apply_sets(config: Config, sets) -> Config:
@@ -111,3 +117,25 @@ SCENARIOS: List[Scenario] = [
               "stages.a.adaptation.theta_max=0.9", "stages.b.adaptation.theta_max=0.9"),
              n=20000, signal="multisine", noise=1e-3, bad=((5000, 50, "mix"),)),
 ]
+
+
+def compare_traces(a, b, tol: float = 1e-9) -> float:
+    """Worst relative error between two traces of the same method over their
+    float columns (relative to max(1, max |b|) per column; NaN, ±inf and
+    ``valid`` must agree exactly); asserts it is at most ``tol``."""
+    worst = 0.0
+    for name in type(b).COLUMNS:
+        x, z = getattr(a, name), getattr(b, name)
+        assert x.shape == z.shape, name
+        if name == "valid":
+            assert np.array_equal(x, z), name
+            continue
+        assert np.array_equal(np.isnan(x), np.isnan(z)), name
+        finite = np.isfinite(z)
+        other = ~finite & ~np.isnan(z)
+        assert np.array_equal(x[other], z[other]), name
+        scale = max(1.0, float(np.max(np.abs(z[finite]), initial=0.0)))
+        err = float(np.max(np.abs(x[finite] - z[finite]), initial=0.0)) / scale
+        assert err <= tol, f"{name}: relative error {err:.3g}"
+        worst = max(worst, err)
+    return worst

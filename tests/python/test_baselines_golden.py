@@ -28,31 +28,12 @@ import numpy as np
 import pytest
 
 from baseline_scenarios import BASELINE_SCENARIOS
+from scenarios import compare_traces
 from sidiff.baselines import BASELINE_COLUMNS, METHODS, make
 
 GOLDEN = Path(__file__).resolve().parents[1] / "data" / "golden"
 BIT_EXACT = {"explicit_euler", "implicit_euler", "levant2", "hgo", "foaw"}
 TOL = 1e-9
-
-
-def compare(a, b):
-    """Worst relative error of the float columns; asserts the rest."""
-    worst = 0.0
-    for name in BASELINE_COLUMNS:
-        x, z = getattr(a, name), getattr(b, name)
-        assert x.shape == z.shape, name
-        if name == "valid":
-            assert np.array_equal(x, z), name
-            continue
-        assert np.array_equal(np.isnan(x), np.isnan(z)), name
-        finite = np.isfinite(z)
-        other = ~finite & ~np.isnan(z)
-        assert np.array_equal(x[other], z[other]), name
-        scale = max(1.0, float(np.max(np.abs(z[finite]), initial=0.0)))
-        err = float(np.max(np.abs(x[finite] - z[finite]), initial=0.0)) / scale
-        assert err <= TOL, f"{name}: relative error {err:.3g}"
-        worst = max(worst, err)
-    return worst
 
 
 def test_scenarios_span_the_brief():
@@ -79,7 +60,7 @@ def test_cpp_matches_reference(sc):
     cfg = sc.config()
     cpp = make(cfg).process(y)
     ref = make(cfg, backend="reference").process(y)
-    compare(cpp, ref)
+    compare_traces(cpp, ref, TOL)
     if sc.method in BIT_EXACT:
         for name in ("position", "velocity", "acceleration"):
             a, b = getattr(cpp, name), getattr(ref, name)

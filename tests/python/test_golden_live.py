@@ -15,27 +15,8 @@ more).
 import numpy as np
 import pytest
 
-from scenarios import SCENARIOS
+from scenarios import SCENARIOS, compare_traces
 from sidiff import Cascade, ReferenceCascade
-from sidiff.trace import COLUMNS
-
-
-def _compare(cpp, ref):
-    worst = 0.0
-    for name in COLUMNS:
-        a, b = getattr(cpp, name), getattr(ref, name)
-        assert a.shape == b.shape, name
-        if name == "valid":
-            assert np.array_equal(a, b)
-            continue
-        assert np.array_equal(np.isnan(a), np.isnan(b)), name
-        finite = np.isfinite(b)
-        assert np.array_equal(a[~finite & ~np.isnan(b)], b[~finite & ~np.isnan(b)]), name
-        scale = max(1.0, float(np.max(np.abs(b[finite]), initial=0.0)))
-        err = float(np.max(np.abs(a[finite] - b[finite]), initial=0.0)) / scale
-        worst = max(worst, err)
-        assert err <= 1e-9, f"{name}: relative error {err:.3g}"
-    return worst
 
 
 def test_enough_scenarios_spanning_the_spec():
@@ -59,6 +40,6 @@ def test_cpp_matches_reference(sc):
     cfg = sc.config()
     cpp = Cascade(cfg).process(y)
     ref = ReferenceCascade(cfg).process(y)
-    _compare(cpp, ref)
+    compare_traces(cpp, ref)
     # Finite input never yields a non-finite state (spec §7).
     assert np.all(np.isfinite(cpp.z2_b))

@@ -297,10 +297,8 @@ def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bo
 
     Parameters
     ----------
-    method : str
-        One of :data:`METHODS`.
-    h : float, optional
-        Sampling period, seconds (default 0.2).
+    method, h : str, float
+        As for :func:`default_config` (``h`` in seconds, default 0.2).
 
     Returns
     -------

@@ -109,6 +109,7 @@ import scipy.signal
 
 from .config import FOAW_MAX_WINDOW, BaselineConfig
 from ..differentiator import StepLoop
+from ..reference import _sgn
 from ..trace import BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -128,13 +129,6 @@ __all__ = [
 FOAW_CAPACITY = FOAW_MAX_WINDOW + 1
 
 
-def _sgn(x: float) -> float:
-    """sgn with sgn(0) = 0 (spec §1)."""
-    if x > 0.0:
-        return 1.0
-    if x < 0.0:
-        return -1.0
-    return 0.0
 
 
 # ---------------------------------------------------------------------------

@@ -178,7 +178,7 @@ class Settings:
         Parameters
         ----------
         h : float
-            Sampling period [s].
+            Sampling period [s] of the scenarios it serves.
 
         Returns
         -------

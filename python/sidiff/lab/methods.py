@@ -138,7 +138,7 @@ class Method:
         Parameters
         ----------
         h : float
-            Sampling period [s].
+            Sampling period [s] of the runs to tune (the bounds follow it).
 
         Returns
         -------
@@ -153,7 +153,7 @@ class Method:
         Parameters
         ----------
         h : float
-            Sampling period [s].
+            Sampling period [s]; the defaults of some methods depend on it.
 
         Returns
         -------

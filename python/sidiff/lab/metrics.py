@@ -42,7 +42,7 @@ def rms(e: NDArray[np.float64]) -> float:
     Parameters
     ----------
     e : numpy.ndarray of float64
-        Errors (estimate − truth).
+        Errors (estimate − truth), as for :func:`sse`.
 
     Returns
     -------
@@ -58,7 +58,7 @@ def peak(e: NDArray[np.float64]) -> float:
     Parameters
     ----------
     e : numpy.ndarray of float64
-        Errors (estimate − truth).
+        Errors; NaN-free.
 
     Returns
     -------
@@ -174,10 +174,8 @@ def errors(ests: Sequence[NDArray[np.float64]], truths: Sequence[NDArray[np.floa
         The estimates, one per run.
     truths : sequence of numpy.ndarray of float64
         The truths, one per run, in the order of ``ests``.
-    start : int
-        First index of the metrics window.
-    max_lag : int, optional
-        Largest lag searched, in samples (default :data:`MAX_LAG`).
+    start, max_lag : int
+        As for :func:`lag_curve`.
 
     Returns
     -------

@@ -333,7 +333,7 @@ class Adapter:
         Parameters
         ----------
         h : float
-            Sampling period [s].
+            Sampling period [s] the space is for.
 
         Returns
         -------
@@ -349,7 +349,7 @@ class Adapter:
         Parameters
         ----------
         h : float
-            Sampling period [s].
+            Sampling period [s] of the space and defaults listed.
 
         Returns
         -------

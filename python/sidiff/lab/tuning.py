@@ -149,12 +149,12 @@ class Budget:
         Parameters
         ----------
         dim : int
-            Number of tuned parameters.
+            Number of tuned parameters, as for :meth:`plan`.
 
         Returns
         -------
         int
-            Evaluations.
+            Evaluations before the extension.
         """
         pop, gens, _ = self.plan(dim)
         return pop * gens
@@ -170,7 +170,7 @@ class Budget:
         Returns
         -------
         int
-            Evaluations.
+            Evaluations, at most.
         """
         pop, _, most = self.plan(dim)
         return pop * most

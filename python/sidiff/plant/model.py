@@ -173,10 +173,8 @@ def temperature(t: float, par: npt.NDArray[np.float64]) -> float:
 
     Parameters
     ----------
-    t : float
-        Time, s.
-    par : ndarray
-        The parameter vector (:data:`P_NAMES`).
+    t, par : float, ndarray
+        Time [s] and the parameter vector, as for :func:`disturbance`.
 
     Returns
     -------
@@ -201,10 +199,8 @@ def chamber_rates(y: float, v: float, pP: float, pN: float, qP: float, qN: float
         Chamber pressures, Pa.
     qP, qN : float
         Mass flows into the chambers, kg/s.
-    par : ndarray
-        The parameter vector (:data:`P_NAMES`).
-    T : float
-        Gas temperature, K.
+    par, T : ndarray, float
+        The parameter vector and the gas temperature [K], as for :func:`valve_flows`.
 
     Returns
     -------
