@@ -153,7 +153,7 @@ class JsonConfig:
         Returns
         -------
         the configuration class
-            A validated configuration.
+            As :meth:`from_json` of the file's text.
 
         Raises
         ------

@@ -152,7 +152,7 @@ class BaselineConfig(JsonConfig):
         Returns
         -------
         BaselineConfig
-            A validated configuration with every parameter of the method.
+            The configuration, the missing parameters at their defaults, validated.
 
         Raises
         ------

@@ -198,10 +198,8 @@ class Method:
         ----------
         y : numpy.ndarray of float64
             The position samples [m].
-        h : float
-            Sampling period [s].
-        params : mapping of str to float
-            Parameters; the missing ones take their default.
+        h, params : float, mapping of str to float
+            As for :meth:`make`.
 
         Returns
         -------

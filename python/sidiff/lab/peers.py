@@ -320,10 +320,8 @@ class PeerClient:
 
         Parameters
         ----------
-        name : str
-            Name of the peer method.
-        h : float
-            Sampling period [s].
+        name, h : str, float
+            As for :meth:`describe`.
         params : mapping of str to float
             Parameters (the missing ones take their default).
         y : numpy.ndarray

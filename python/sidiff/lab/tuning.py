@@ -127,7 +127,7 @@ class Budget:
         Parameters
         ----------
         dim : int
-            Number of tuned parameters.
+            Number of tuned parameters (the population and the plan grow with it).
 
         Returns
         -------
