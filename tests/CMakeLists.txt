@@ -89,6 +89,10 @@ if(SIDIFF_BUILD_C)
   set_target_properties(test_c_api PROPERTIES LINKER_LANGUAGE CXX)
   target_compile_options(test_c_api PRIVATE -Wall -Wextra -Wpedantic -Werror -std=c11)
   add_test(NAME c_api.test COMMAND test_c_api)
+  add_executable(test_c_schema c/test_c_schema.cpp)
+  target_link_libraries(test_c_schema PRIVATE sidiff::c sidiff::sidiff)
+  target_compile_options(test_c_schema PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  add_test(NAME c_api.schema COMMAND test_c_schema)
 endif()
 
 # The firmware preset configures and builds (float C API, -Os, no exceptions/RTTI).

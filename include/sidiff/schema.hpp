@@ -2,11 +2,12 @@
 //
 // `kConfigFields` lists every field of `Config` under its JSON path, with its
 // kind, the status of the rule that checks it and the member it reads and
-// writes. Everything that maps a configuration by name is derived from it:
-// `sidiff_stream --set`, the C API's struct mapping (its test walks the
-// table), the Python `Config`'s fields (a test proves the two lists equal)
-// and its conversion to the C++ aggregate. `Validation::field()` names the
-// same paths (tests/cpp/test_config.cpp checks every entry).
+// writes. What maps a configuration by name is derived from it:
+// `sidiff_stream --set`, the Python `Config`'s fields (a test proves the two
+// lists equal) and its conversion to the C++ aggregate. The C API's struct
+// has its own layout; tests/c/test_c_schema.cpp walks the table through it.
+// `Validation::field()` names the same paths (tests/cpp/test_config.cpp
+// checks every entry).
 //
 // Not real-time: for command lines, bindings and tests.
 #pragma once
