@@ -599,24 +599,19 @@ TEMPLATE_TEST_CASE("cascaded baselines: sine in, cosine out", "[baselines][expli
     // plus ω h/2 = 0.005 from the half-step of the semi-implicit Euler
     // (measured 0.015 / 0.030): bounds 0.02 and 0.04; position within 1e-3
     // (measured 1e-4 and 5e-4).
-    ImplicitEulerConfig ci;
-    ci.h_s = h;
-    ci.lambda1_a = ci.lambda1_b = 20;
-    ci.lambda2_a = ci.lambda2_b = 2000;
-    ImplicitEuler<S> bi(ci);
-    const SineErrors ei = sine_errors(bi, h, 3000, 1000, h, h, h);
-    CHECK(ei.p < 1e-3);
-    CHECK(ei.v < 0.02);
-    CHECK(ei.a < 0.04);
-    HgoConfig ch;
-    ch.h_s = h;
-    ch.lambda1_a = ch.lambda1_b = 20;
-    ch.lambda2_a = ch.lambda2_b = 2000;
-    Hgo<S> bh(ch);
-    const SineErrors eh = sine_errors(bh, h, 3000, 1000, h, h, h);
-    CHECK(eh.p < 1e-3);
-    CHECK(eh.v < 0.02);
-    CHECK(eh.a < 0.04);
+    auto linear_loop = [&](auto config, auto* front_end) {
+      using D = std::remove_pointer_t<decltype(front_end)>;
+      config.h_s = h;
+      config.lambda1_a = config.lambda1_b = 20;
+      config.lambda2_a = config.lambda2_b = 2000;
+      D d(config);
+      const SineErrors e = sine_errors(d, h, 3000, 1000, h, h, h);
+      CHECK(e.p < 1e-3);
+      CHECK(e.v < 0.02);
+      CHECK(e.a < 0.04);
+    };
+    linear_loop(ImplicitEulerConfig{}, static_cast<ImplicitEuler<S>*>(nullptr));
+    linear_loop(HgoConfig{}, static_cast<Hgo<S>*>(nullptr));
   }
   {
     // explicit_euler with α = 1/2 (Levant's first-order differentiator),

@@ -109,7 +109,7 @@ import scipy.signal
 
 from .config import FOAW_MAX_WINDOW, BaselineConfig
 from ..differentiator import StepLoop
-from ..reference import _sgn
+from ..reference import _finite_float, _sgn
 from ..trace import BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -271,13 +271,6 @@ class _Reference(StepLoop):
         return f"{type(self).__name__}(h={self._h}, steps={self._steps})"
 
 
-def _finite_float(path: str, value: Any) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{path}: must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{path}: must be finite, got {v!r}")
-    return v
 
 
 # ---------------------------------------------------------------------------
