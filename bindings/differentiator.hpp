@@ -108,6 +108,18 @@ inline py::dict parent(py::dict root, const std::string& path, std::string& key,
   return root;
 }
 
+/// Whether `d` holds the dotted `path` (its branches already checked to be dicts).
+inline bool has_path(py::dict d, const std::string& path) {
+  std::size_t start = 0;
+  for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', start)) {
+    const std::string part = path.substr(start, dot - start);
+    if (!d.contains(part.c_str())) return false;
+    d = py::reinterpret_borrow<py::dict>(d[part.c_str()]);
+    start = dot + 1;
+  }
+  return d.contains(path.substr(start).c_str());
+}
+
 /// Every key of `d` (recursively, as dotted paths) must be one of `allowed`,
 /// every one of `allowed` must be there.
 inline void check_keys(const py::dict& d, const std::vector<std::string>& allowed, const std::string& prefix) {
@@ -125,19 +137,8 @@ inline void check_keys(const py::dict& d, const std::vector<std::string>& allowe
     }
   }
   if (!prefix.empty()) return;
-  for (const std::string& a : allowed) {
-    std::string key;
-    py::dict p = d;
-    std::size_t start = 0;
-    bool present = true;
-    for (std::size_t dot = a.find('.'); dot != std::string::npos && present; dot = a.find('.', start)) {
-      const std::string part = a.substr(start, dot - start);
-      present = p.contains(part.c_str());
-      if (present) p = py::reinterpret_borrow<py::dict>(p[part.c_str()]);
-      start = dot + 1;
-    }
-    if (!present || !p.contains(a.substr(start).c_str())) throw py::value_error("state." + a + ": missing");
-  }
+  for (const std::string& a : allowed)
+    if (!has_path(d, a)) throw py::value_error("state." + a + ": missing");
 }
 
 /// `s` as a dict: steps, seeded, then the fields.

@@ -12,6 +12,7 @@
 // Not real-time: for command lines, bindings and tests.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
@@ -162,7 +163,7 @@ enum class SetResult : std::int32_t { ok = 0, unknown_field = 1, not_integer = 2
 inline SetResult set_field(Config& c, const char* path, double value) noexcept {
   const ConfigField* f = find_field(path);
   if (!f) return SetResult::unknown_field;
-  const bool integral = value == static_cast<double>(static_cast<long long>(value)) && value > -1e9 && value < 1e9;
+  const bool integral = value > -1e9 && value < 1e9 && value == std::floor(value);  // false for NaN, ±inf
   if (f->kind != FieldKind::real && !integral) return SetResult::not_integer;
   if (f->kind == FieldKind::flag && value != 0.0 && value != 1.0) return SetResult::unknown_choice;
   if (f->kind == FieldKind::choice) {

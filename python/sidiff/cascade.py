@@ -7,7 +7,7 @@ in C++ with the GIL released.
 
 from __future__ import annotations
 
-from typing import Union
+from typing import List, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +18,16 @@ from .differentiator import CppDifferentiator, core_class
 from .trace import Estimate, Trace
 
 __all__ = ["Cascade", "to_core_config"]
+
+_SCHEMA: List[_core._ConfigField] = []
+
+
+def _schema() -> List[_core._ConfigField]:
+    """``_core.config_fields()``, read once (every construction walks it)."""
+    if not _SCHEMA:
+        _SCHEMA.extend(_core.config_fields())
+    return _SCHEMA
+
 
 def to_core_config(config: Config, validate: bool = False) -> _core.Config:
     """Convert a :class:`Config` into the C++ aggregate, field by field through the C++
@@ -47,7 +57,7 @@ def to_core_config(config: Config, validate: bool = False) -> _core.Config:
     if validate:
         config.validate()
     core = _core.Config()
-    for f in _core.config_fields():
+    for f in _schema():
         path, kind = f["path"], f["kind"]
         value = config.get(path)
         if kind == "flag":

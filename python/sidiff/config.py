@@ -420,7 +420,7 @@ class Config(JsonConfig):
         obj: Any = self
         for i, part in enumerate(parts[:-1]):
             if getattr(obj, part) is None and part == "adaptation":   # the paper's, as C++ keeps it
-                setattr(obj, part, replace(getattr(paper_adaptive().stages, parts[i - 1]).adaptation))
+                setattr(obj, part, _paper_adaptation(parts[i - 1]))
             obj = getattr(obj, part)
         setattr(obj, parts[-1], replace(value) if isinstance(value, Adaptation) else value)
 
@@ -456,8 +456,7 @@ class Config(JsonConfig):
             if path.endswith(".adaptation"):
                 if text not in ("null", "on"):
                     raise ConfigError(path, f"allowed values: null, on; got {text!r}")
-                value = None if text == "null" else (old or replace(getattr(paper_adaptive().stages,
-                                                                             path.split(".")[1]).adaptation))
+                value = None if text == "null" else (old or _paper_adaptation(path.split(".")[1]))
             elif path in ("projector", "init") or path.endswith(".lp"):
                 value = text
             else:
@@ -487,6 +486,13 @@ class Config(JsonConfig):
 # ---------------------------------------------------------------------------
 # Presets (spec §8, Section V.A of the paper)
 # ---------------------------------------------------------------------------
+
+def _paper_adaptation(stage: str) -> Adaptation:
+    """A copy of the adaptation of ``stage`` (``a`` or ``b``) in :func:`paper_adaptive`."""
+    ad: Optional[Adaptation] = getattr(paper_adaptive().stages, stage).adaptation
+    assert ad is not None
+    return replace(ad)
+
 
 def paper_constant() -> Config:
     """Case 1 of the paper: θ^a = θ^b = 0.5, no adaptation.

@@ -157,7 +157,7 @@ TEST_CASE("bank state, reset(y0) and process: the surface of the scalar cascade"
     bank.step(row(0));
     scalar.step(y[0][0]);
     const CascadeState<double> s = bank.state().channel[0], c = scalar.state();
-    CHECK(s.a.z1 == c.a.z1);  // one step from the same seed: z1 equal up to the bank's exp/log power
+    CHECK(s.a.z1 == c.a.z1);  // seeded from y0 and stepped on y0: e = 0, so no power is taken, exactly equal
     CHECK(s.seeded == c.seeded);
     CHECK(s.steps == c.steps);
     for (std::size_t i = 0; i < s.a.hp.size(); ++i) CHECK(s.a.hp[i] == Approx(c.a.hp[i]).margin(1e-15));

@@ -269,11 +269,19 @@ def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again(
     assert res.status == "ok" and res.converged is True
     assert res.planned <= res.evaluations < res.planned + 2 * Budget().plan(1)[0]
     assert any("restart" in n for n in res.notes)
-    # An integer space too large for an exhaustive search: DE revisits points, which are scored once.
+    # An integer space too large for an exhaustive search (20,000 points > the most evaluations): DE
+    # converges on k = 7000 and revisits points there, which are scored once.
     calls[0] = 0
-    big = _toy("flat-int", (Param("n", 1, 10**6, integer=True, log=True),), flat, {"n": 1.0})
+
+    def offset(y, p):
+        calls[0] += 1
+        return np.full(y.shape, (p["k"] - 7000.0) * 1e-3), np.zeros(y.shape)
+
+    big = _toy("offset-int", (Param("k", 1, 20000, integer=True),), offset, {"k": 1.0})
     res = tune(big, train, Budget(max_seconds=60.0))
-    assert calls[0] <= res.evaluations + 1     # + 1: the default's probe run before the search
+    assert Budget().most(1) < 20000
+    assert calls[0] < res.evaluations            # without the cache every evaluation would be a call
+    assert any("revisited a scored point" in n for n in res.notes)
 
 
 def test_a_tuning_that_runs_out_of_time_before_its_plan_is_skipped_not_ranked():

@@ -565,25 +565,21 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             raise _OutOfTime()
         assert executor is not None
         ps = [decode(space, xs[:, i]) for i in range(xs.shape[1])]
-        fresh: List[Dict[str, float]] = []
-        for p in ps:
-            if key(p) not in seen and all(key(p) != key(q) for q in fresh):
-                fresh.append(p)
+        keys = [key(p) for p in ps]
+        fresh = list({k: p for k, p in zip(keys, ps) if k not in seen}.values())   # new points, once each
         chunks = [fresh[i:i + CHUNK] for i in range(0, len(fresh), CHUNK)]
         futures = [executor.submit(_evaluate_many, method, runs, c, limit_s) for c in chunks]
-        done_at = 0
         scored: Dict[Tuple[float, ...], Tuple[float, float]] = {}
-        for fut in futures:
-            for p, js in zip(fresh[done_at:], fut.result()):
+        for chunk, fut in zip(chunks, futures):
+            for p, js in zip(chunk, fut.result()):
                 scored[key(p)] = js
-                done_at += 1
         out: List[float] = []
-        for p in ps:                     # record in member order: the same history for every executor
-            if key(p) in scored and key(p) not in seen:
-                record(p, *scored[key(p)])
+        for k, p in zip(keys, ps):       # record in member order: the same history for every executor
+            if k in scored and k not in seen:
+                record(p, *scored[k])
             else:
                 history.append(best_score[0])
-            out.append(seen[key(p)])
+            out.append(seen[k])
         return np.array(out)
 
     def done(xk: Any = None, convergence: Any = None) -> bool:
