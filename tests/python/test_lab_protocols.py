@@ -107,8 +107,29 @@ def test_report_has_both_protocols_and_the_convergence_columns(run):
         assert needle in text, needle
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
     for col in ("protocol", "tuned_on", "ratio_to_best_oracle", "j25", "j50", "j100", "converged",
-                "planned_evaluations"):
+                "planned_evaluations", "tune_cpu_seconds"):
         assert col in header
+
+
+def test_the_summary_tables_are_the_ranking_and_the_once_ratios_of_the_rows(run):
+    from sidiff.lab.report import _g, _mark
+    result, _, out = run
+    text = (out / "report.md").read_text()
+    summary = text[text.index("## Summary"):text.index("## Ranking")]
+    lines = [ln for ln in summary.splitlines() if ln.startswith("| ")]
+    by_method = {d["method"]: d for d in ranking(result["rows"])}
+    for m in METHODS:                   # every one is causal: one row in each table
+        first, second = [ln for ln in lines if ln.startswith(f"| {m} |")]
+        d = by_method[m]
+        assert f"| {_g(d['oracle_median'])} / {_g(d['oracle_worst'])} |" in first
+        # The second table: the once ratios on the sines at this h, column by column (nominal first).
+        cells = [c.strip() for c in second.strip("|").split("|")][1:]
+        nom, other, switching = _specs()
+        want = [next(r for r in result["rows"] if r["protocol"] == "once" and r["method"] == m
+                     and r["scenario"] == sp.name) for sp in (nom, other, switching)]
+        assert cells == ([_g(r["ratio_to_best_oracle"]) + _mark(r) for r in want]
+                         + [_g(max(r["ratio_to_best_oracle"] for r in want))])
+    assert "σ 0.0001 (nominal)" in summary
 
 
 def test_add_ratios_uses_causal_oracle_rows_only():
@@ -269,7 +290,7 @@ def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again(
     assert res.status == "ok" and res.converged is True
     assert res.planned <= res.evaluations < res.planned + 2 * Budget().plan(1)[0]
     assert any("restart" in n for n in res.notes)
-    # An integer space too large for an exhaustive search (20,000 points > the most evaluations): DE
+    # An integer space too large for an exhaustive search (100,000 points > the most evaluations): DE
     # converges on k = 7000 and revisits points there, which are scored once.
     calls[0] = 0
 
@@ -277,26 +298,77 @@ def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again(
         calls[0] += 1
         return np.full(y.shape, (p["k"] - 7000.0) * 1e-3), np.zeros(y.shape)
 
-    big = _toy("offset-int", (Param("k", 1, 20000, integer=True),), offset, {"k": 1.0})
+    big = _toy("offset-int", (Param("k", 1, 100000, integer=True),), offset, {"k": 1.0})
     res = tune(big, train, Budget(max_seconds=60.0))
-    assert Budget().most(1) < 20000
+    assert Budget().most(1) < 100000
     assert calls[0] < res.evaluations            # without the cache every evaluation would be a call
     assert any("revisited a scored point" in n for n in res.notes)
 
 
-def test_a_tuning_that_runs_out_of_time_before_its_plan_is_skipped_not_ranked():
+def _spin(seconds):
+    """Busy for ``seconds`` of this process's CPU time (the tuner's clock counts CPU, not sleep)."""
     import time as _time
+    c0 = _time.process_time()
+    while _time.process_time() - c0 < seconds:
+        pass
+
+
+def test_a_tuning_that_runs_out_of_time_before_its_plan_is_skipped_not_ranked():
+    from sidiff.lab.methods import Param
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+    cost = {"x": 0.0}
+
+    def slow_off_default(y, p):
+        # The default is fast, so the first probe does not predict the cost; the others get slower and
+        # slower, so the projection from the first tenth does not predict it either.
+        if p["x"] != 0.5:
+            cost["x"] += 0.002
+            _spin(cost["x"])
+        return np.zeros(y.shape), np.zeros(y.shape)
+
+    m = _toy("slow", (Param("x", 0.0, 1.0),), slow_off_default, {"x": 0.5})
+    res = tune(m, train, Budget(max_seconds=0.3))
+    # 0.3 CPU s: the growing cost passes it after ~17 of the 504 planned evaluations.
+    assert res.status == "skipped" and res.converged is False and res.evaluations < res.planned
+    assert "limit per tuning was spent" in res.reason
+    assert 0.3 <= res.cpu_seconds < 0.3 + 0.1     # stopped at the first evaluation past the limit (≤ 0.07 s each)
+
+
+def test_a_tuning_whose_first_tenth_projects_past_the_limit_stops_there():
     from sidiff.lab.methods import Param
     spec = nominal(H, N)
     train = [generate(spec, 0)]
 
     def slow_off_default(y, p):
-        if p["x"] != 0.5:               # the default is fast, so the first probe does not predict the cost
-            _time.sleep(0.02)
+        if p["x"] != 0.5:
+            _spin(0.01)
         return np.zeros(y.shape), np.zeros(y.shape)
 
-    m = _toy("slow", (Param("x", 0.0, 1.0),), slow_off_default, {"x": 0.5})
-    res = tune(m, train, Budget(max_seconds=0.3))
-    # 0.3 s at 0.02 s per evaluation: at most ~15 of the 504 planned.
-    assert res.status == "skipped" and res.converged is False and res.evaluations < res.planned
-    assert "limit per tuning was spent" in res.reason
+    m = _toy("steady", (Param("x", 0.0, 1.0),), slow_off_default, {"x": 0.5})
+    budget = Budget(max_seconds=2.0)
+    res = tune(m, train, budget)
+    # 504 planned at 0.01 CPU s is ~5 s > 2 s: known after a tenth of the plan (50 points, 0.5 s), not after 2 s.
+    assert res.status == "skipped" and res.converged is False
+    assert "the plan would take" in res.reason
+    assert res.planned // 10 <= res.evaluations < res.planned // 10 + 15     # + the rest of that generation
+    assert res.cpu_seconds < budget.max_seconds / 2
+
+
+def test_the_time_limit_counts_cpu_time_not_waiting():
+    import time as _time
+    from sidiff.lab.methods import Param
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+
+    def waits(y, p):
+        _time.sleep(0.01)              # a busy machine: wall time passes, this process's CPU time does not
+        return np.zeros(y.shape), np.zeros(y.shape)
+
+    m = _toy("waits", (Param("x", 0.0, 1.0),), waits, {"x": 0.5})
+    res = tune(m, train, Budget(per_dim=10, min_evaluations=24, extend=1.0, max_seconds=0.2))
+    # 24 evaluations wait ≥ 0.24 s of wall time, more than the 0.2 s limit, but use far less CPU time.
+    assert res.status == "ok" and res.evaluations >= 24 and res.seconds > 0.2
+    assert res.cpu_seconds < 0.2
+
+

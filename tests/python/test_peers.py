@@ -141,6 +141,24 @@ def test_run_equals_a_direct_numpy_computation(client):
         assert seconds >= 0.0
 
 
+def test_a_run_puts_the_workers_cpu_time_on_the_tuners_clock(client, monkeypatch):
+    # The tuner's time limits count CPU seconds (sidiff.lab.clock); a peer run is spent in the worker,
+    # which reports its own CPU time: that is what the client adds, once per run.
+    from sidiff.lab import clock
+    got = []
+    monkeypatch.setattr(clock, "add_child", got.append)
+    y = _signal(n=400_000)
+    t0 = time.perf_counter()
+    client.run("selftest-central", 0.02, {"k": 3}, y)
+    wall = time.perf_counter() - t0
+    # The selftest is single-threaded NumPy: its CPU time is at most the wall time of the whole call.
+    assert len(got) == 1 and 0.0 < got[0] <= wall
+    # A run that gets no result (an error in the worker) counts its wall time instead.
+    with pytest.raises(peers.PeerError):
+        client.run("selftest-central", 0.02, {"k": 0}, y)
+    assert len(got) == 2 and got[1] > 0.0
+
+
 def test_run_fills_nan_samples_by_interpolation(client):
     h = 0.02
     y = _signal(n=200, h=h)

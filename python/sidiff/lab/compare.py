@@ -229,7 +229,8 @@ def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]
     row.update({"status": res.status, "reason": res.reason, "notes": "; ".join(res.notes),
                 "params": res.params, "score_train": res.score_train, "evaluations": res.evaluations,
                 "planned_evaluations": res.planned, "j25": res.j25, "j50": res.j50, "j100": res.j100,
-                "converged": res.converged, "tune_seconds": res.seconds, "probe_seconds": res.probe_seconds})
+                "converged": res.converged, "tune_seconds": res.seconds, "tune_cpu_seconds": res.cpu_seconds,
+                "probe_seconds": res.probe_seconds})
     if res.status == "ok":
         row.update(_heldout(method, spec, res.params, settings))
     row["job_seconds"] = time.perf_counter() - t0
@@ -238,7 +239,7 @@ def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]
 
 #: Columns a ``once`` row takes from the tuning on the nominal scenario.
 _TUNING_COLUMNS = ("params", "score_train", "evaluations", "planned_evaluations", "j25", "j50", "j100", "converged",
-                   "tune_seconds", "probe_seconds", "notes")
+                   "tune_seconds", "tune_cpu_seconds", "probe_seconds", "notes")
 
 
 def score_job(spec: ScenarioSpec, name: str, tuned: Dict[str, Any], settings: Settings) -> Dict[str, Any]:

@@ -713,10 +713,10 @@ class _Server:
                 raise TypeError("params must be a JSON object")
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 v, a = adapter.run(arrays[0], float(msg["h"]), {str(k): float(x) for k, x in params.items()})
-                seconds = time.perf_counter() - t0
-            return {"ok": True, "seconds": seconds}, [v, a]
+                seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
+            return {"ok": True, "seconds": seconds, "cpu_seconds": cpu}, [v, a]
         if op == "sleep":
             time.sleep(float(msg.get("seconds", 0.0)))
             return {"ok": True}, []

@@ -37,12 +37,14 @@ import os
 import select
 import subprocess
 import threading
+import time
 from pathlib import Path
 from typing import IO, Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from . import clock
 from .methods import PEER_PACKAGES, Method, Param
 from .peer_worker import PROTOCOL, ProtocolError, read_message, write_message
 
@@ -335,8 +337,14 @@ class PeerClient:
             Wall time of the method's call inside the worker [s].
         """
         y = np.ascontiguousarray(y, dtype=np.float64).reshape(-1)
-        reply, out = self.call({"op": "run", "name": name, "h": float(h),
-                                "params": {k: float(v) for k, v in params.items()}}, [y])
+        t0 = time.perf_counter()
+        try:
+            reply, out = self.call({"op": "run", "name": name, "h": float(h),
+                                    "params": {k: float(v) for k, v in params.items()}}, [y])
+        except BaseException:
+            clock.add_child(time.perf_counter() - t0)     # no reply: its CPU time is unknown, count the wait
+            raise
+        clock.add_child(float(reply.get("cpu_seconds", time.perf_counter() - t0)))
         if len(out) != 2 or out[0].shape != y.shape or out[1].shape != y.shape:
             raise PeerCrashed(f"{name}: reply with {len(out)} arrays of shapes {[a.shape for a in out]}")
         return out[0], out[1], float(reply.get("seconds", math.nan))

@@ -23,7 +23,7 @@ RESULT_COLUMNS = (
     "lag_velocity", "rms_at_lag_velocity", "lag_acceleration", "rms_at_lag_acceleration",
     "peak_velocity", "peak_acceleration", "score_train", "score_heldout", "ns_per_sample",
     "evaluations", "budget", "planned_evaluations", "j25", "j50", "j100", "converged",
-    "tune_seconds", "params", "library", "timed", "notes",
+    "tune_seconds", "tune_cpu_seconds", "params", "library", "timed", "notes",
 )
 #: Mark of a result whose tuning did not converge (in every table).
 NOT_CONVERGED = "†"
@@ -488,7 +488,7 @@ def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figure
           f"differential_evolution, seed {bud['seed']}, the same for every method; budget {rule}. Search in "
           f"log10 where marked (log10(1 − x) for θ-like parameters), initial population a seeded Latin "
           f"hypercube whose first member is the method's default; a method whose estimated tuning time exceeds "
-          f"{bud['max_seconds']:g} s ({st.get('nominal_time_factor', 1):g}× that on the nominal scenarios, whose "
+          f"{bud['max_seconds']:g} CPU s ({st.get('nominal_time_factor', 1):g}× that on the nominal scenarios, whose "
           f"tuning serves both protocols) is skipped on that scenario (reported). Objective on the training seeds "
           f"and score on the held-out seeds: J = SSE_v/var(v) + SSE_a/var(a) over the metrics window "
           f"(variances of the true derivatives; 2 ≈ as bad as the mean). A tuning has converged when the last "
@@ -511,6 +511,7 @@ def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figure
         L.append("- versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items()))
     L.append("")
 
+    L += _summary_section(rows)
     L += _ranking_section(rows)
     L += _conditions_section(rows)
     L += _convergence_section(rows)
@@ -575,6 +576,48 @@ def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
         conv = f"{d['converged']}/{d['tunings']}" if d["tunings"] else "not tuned"
         L.append(f"| {d['method']}{mark} | {_yn(d['causal'])} | " + " | ".join(cells)
                  + f" | {conv} | {_g(d['gap'])} ({_g(d['gap_worst'])}) |")
+    L.append("")
+    return L
+
+
+def _summary_section(rows: Sequence[Dict[str, Any]], signal: str = "sines") -> List[str]:
+    """The README's two tables: the causal methods' ranking, and tune-once on one signal across its noise
+    (at h = 0.02 s, else the longest h run)."""
+    rk = [d for d in ranking(rows) if d["causal"]]
+    hs = {r["h_s"] for r in rows if r.get("protocol") == "once" and r["signal"] == signal}
+    if not rk or not hs:
+        return []
+    h = 0.02 if 0.02 in hs else max(hs)
+    rk.sort(key=lambda d: d["once_median"] if math.isfinite(d["once_median"]) else math.inf)
+    L = ["## Summary", "",
+         "Causal methods, over the scenarios with noise (σ = 0 apart: there the best J is a pure lag error); "
+         "ratio = held-out J / the best oracle J of any causal method on that scenario; lag share as in the "
+         "ranking below; tunings converged = oracle tunings that converged / tunings.", "",
+         "| method | oracle: median / worst ratio | tune once: median / worst ratio | tune once, σ = 0: median "
+         "| lag share (once) | tunings converged |", "|---|---|---|---|---|---|"]
+    for d in rk:
+        conv = f"{d['converged']}/{d['tunings']}" if d["tunings"] else "not tuned"
+        L.append(f"| {d['method']} | {_g(d['oracle_median'])} / {_g(d['oracle_worst'])} | {_g(d['once_median'])} / "
+                 f"{_g(d['once_worst'])} | {_g(d['once_clean_median'])} | {_g(d['once_lag_share'], 2)} | {conv} |")
+    sr = [r for r in rows if r.get("protocol") == "once" and r["signal"] == signal and r["h_s"] == h
+          and not _noise_free(r)]
+    if sr:
+        conds = list(dict.fromkeys(_condition(r) for r in sorted(
+            sr, key=lambda r: (r.get("noise", "white") != "white", float(r["noise_std_m"])))))
+        nominal_cond = next((_condition(r) for r in sr if r["scenario"] == r.get("tuned_on")), "")
+        L += ["", f"Tuned once on the nominal scenario and scored on the other noise of the same signal ({signal}, "
+              f"h = {h:g} s): ratio to the best oracle-tuned causal method of each column.", "",
+              "| method | " + " | ".join(c + (" (nominal)" if c == nominal_cond else "") for c in conds)
+              + " | worst |", "|---|" + "---|" * (len(conds) + 1)]
+        for d in rk:
+            cells, vals = [], []
+            for c in conds:
+                r = next((x for x in sr if x["method"] == d["method"] and _condition(x) == c), None)
+                v = float(r.get("ratio_to_best_oracle", math.nan)) if r is not None else math.nan
+                cells.append(_g(v) + _mark(r) if math.isfinite(v) else "–")
+                if math.isfinite(v):
+                    vals.append(v)
+            L.append(f"| {d['method']} | " + " | ".join(cells) + f" | {_g(max(vals)) if vals else '–'} |")
     L.append("")
     return L
 
@@ -804,12 +847,23 @@ def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
             key_reason = re.sub(r"\d+(\.\d+)?", "#", reason) if r["status"] == "skipped" else reason
             groups.setdefault((r["method"], r["status"], key_reason), []).append(r)
         for (method, status, key_reason), rs in groups.items():
-            if status == "skipped":
-                secs = [float(r.get("probe_seconds", math.nan)) for r in rs]
+            if status == "skipped" and len(rs) > 1:
+                # The probe's time when the skip came from it, else the mean cost of the evaluations spent.
+                each = [re.search(r"\(([0-9.e+-]+) CPU s each", str(r.get("reason", ""))) for r in rs]
+                secs = [float(e.group(1)) if e else float(r.get("probe_seconds", math.nan)) for e, r in zip(each, rs)]
                 span = _g(min(secs)) if _g(min(secs)) == _g(max(secs)) else f"{_g(min(secs))}–{_g(max(secs))}"
-                least = " about" if "about" in key_reason else ""
-                reason = (f"one evaluation takes{least} {span} s: {rs[0].get('budget')} would exceed the time "
-                          "limit per tuning" if len(rs) > 1 else rs[0].get("reason", ""))
+                if "the plan would take" in key_reason:
+                    reason = (f"after a tenth of the plan, {span} CPU s per evaluation on average: the "
+                              f"{rs[0].get('budget')} planned would exceed the time limit per tuning")
+                elif "was spent" in key_reason:
+                    reason = (f"the time limit per tuning was spent before the {rs[0].get('budget')} planned "
+                              f"evaluations ({span} CPU s each on average)")
+                else:
+                    least = " about" if "about" in key_reason else ""
+                    reason = (f"one evaluation takes{least} {span} CPU s: {rs[0].get('budget')} would exceed the "
+                              "time limit per tuning")
+            elif status == "skipped":
+                reason = rs[0].get("reason", "")
             else:
                 reason = key_reason
             names = [r["scenario"] for r in rs]
@@ -818,9 +872,11 @@ def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
             L.append(f"| {method} | {status} | {reason.replace('|', '/')} | {where} |")
         L.append("")
         if any(r["status"] == "skipped" for r in bad):
-            L += ["Skipped = the same budget would not fit the time limit per tuning (\"about\": "
-                  "extrapolated from the times on the first 128 and 256 samples, before any full evaluation); "
-                  "`--max-tune-seconds S` raises the limit, at the per-evaluation times above.", ""]
+            L += ["Skipped = the same budget would not fit the time limit per tuning, counted in CPU seconds "
+                  "(of the tuning process and of the peer worker it waits on), so that the machine's load does "
+                  "not decide it (\"about\": extrapolated from the times on the first 128 and 256 samples, "
+                  "before any full evaluation); `--max-tune-seconds S` raises the limit, at the per-evaluation "
+                  "times above.", ""]
     cut = [r for r in rows if r["status"] == "ok" and r.get("tuned") and r.get("evaluations", 0) < r.get("budget", 0)]
     if cut:
         L += ["Tunings that used fewer evaluations than the budget (the time limit was spent, or differential "

@@ -31,15 +31,19 @@ J_100% and the flag, so a report can show that each tuning converged.
 
 Finite spaces and collapsed populations: a space of integer parameters
 only, with no more points than the most evaluations allowed, is searched
-exhaustively (converged by construction). Elsewhere a point the search has
+exhaustively, in a seeded random order (converged by construction). Elsewhere a point the search has
 already scored is not run again (integer coordinates make differential
 evolution revisit points), and when the whole population has the same J
 (differential evolution's own stopping rule, with zero tolerance) the
 search restarts from a fresh Latin hypercube seeded with the best point,
 within the same budget.
 
-Time: a tuning that spends ``max_seconds`` before its planned budget is
-reported ``skipped``, as one whose first evaluations predict it would be;
+Time, in CPU seconds (:mod:`.clock`: this process and the peer workers it
+waits on, so that the machine's load does not decide which methods are
+tuned): a tuning is reported ``skipped`` when its first evaluations predict
+that its planned budget would take more than ``max_seconds``, when, once a
+tenth of the plan is scored, the points left at the mean cost so far would
+take it past that limit, or when it spends the limit before the plan ends;
 the extension past the plan may run to ``extend_time`` × ``max_seconds``.
 
 A failed or non-finite evaluation scores :data:`PENALTY`.
@@ -62,6 +66,7 @@ from typing import Any, Callable, Dict, Iterator, List, NoReturn, Optional, Sequ
 import numpy as np
 from numpy.typing import NDArray
 
+from . import clock
 from .methods import Method, Param
 from .scenarios import Signal
 
@@ -74,6 +79,8 @@ PENALTY = 1e300
 PREFIX = 256
 #: Shortest time limit of one evaluation [s].
 EVALUATION_FLOOR_S = 0.5
+#: Fewest scored points before the cost of the plan is projected from their mean (and at least a tenth of it).
+PROJECT_AFTER = 5
 
 
 @dataclass(frozen=True)
@@ -95,7 +102,7 @@ class Budget:
     seed : int
         Seed of the optimiser and of the initial Latin hypercube.
     max_seconds : float
-        Time limit of the planned budget [s]: a method whose estimated tuning
+        Time limit of the planned budget [CPU s, :mod:`.clock`]: a method whose estimated tuning
         time exceeds it is skipped, and so is one that spends it before its
         planned budget.
     extend_time : float
@@ -106,7 +113,7 @@ class Budget:
 
     per_dim: int = 250
     min_evaluations: int = 500
-    extend: float = 24.0
+    extend: float = 40.0
     pop_per_dim: int = 3
     pop_min: int = 12
     pop_max: int = 40
@@ -114,7 +121,7 @@ class Budget:
     generations: Optional[int] = None
     seed: int = 0
     max_seconds: float = 30.0
-    extend_time: float = 4.0
+    extend_time: float = 6.0
 
     @property
     def fixed(self) -> bool:
@@ -187,7 +194,7 @@ class Budget:
             return f"fixed: population {self.population} × {self.generations} generations for every method"
         return (f"scaled: population clip({self.pop_per_dim}·d, {self.pop_min}, {self.pop_max}), "
                 f"planned max({self.min_evaluations}, {self.per_dim}·d) evaluations for d tuned parameters, "
-                f"then on until converged, up to {self.extend:g}× planned; {self.max_seconds:g} s for the planned "
+                f"then on until converged, up to {self.extend:g}× planned; {self.max_seconds:g} CPU s for the planned "
                 f"budget, {self.extend_time * self.max_seconds:g} s in all")
 
 
@@ -256,7 +263,7 @@ class TuneResult:
     seconds : float
         Wall time of the tuning [s].
     probe_seconds : float
-        Time of one evaluation of the defaults [s] (at least, when skipped on the prefix probe).
+        CPU time of one evaluation of the defaults [s] (at least, when skipped on the prefix probe).
     status : str, optional
         ``ok``, ``failed`` or ``skipped``.
     reason : str, optional
@@ -270,6 +277,8 @@ class TuneResult:
     converged : bool or None, optional
         :func:`converged` of (j50, j100), or True for an exhaustive search of a finite space;
         ``None`` when nothing was tuned.
+    cpu_seconds : float, optional
+        CPU time of the evaluations [s] (:mod:`.clock`): what the time limits count.
     """
 
     params: Dict[str, float]
@@ -285,6 +294,7 @@ class TuneResult:
     j50: float = math.nan
     j100: float = math.nan
     converged: Optional[bool] = None
+    cpu_seconds: float = math.nan
 
 
 def encode(space: Sequence[Param], params: Dict[str, float]) -> NDArray[np.float64]:
@@ -422,13 +432,28 @@ def _time_limit(seconds: float) -> Iterator[None]:
         signal.signal(signal.SIGALRM, old)
 
 
-def _safe(method: Method, runs: Sequence[Signal], params: Dict[str, float], limit_s: float = math.inf) -> float:
+def _measured(method: Method, runs: Sequence[Signal], params: Dict[str, float],
+              limit_s: float = math.inf) -> Tuple[float, float, bool]:
+    """(J, CPU seconds, interrupted) of one evaluation on the runs.
+
+    J is :data:`PENALTY` when the evaluation failed, was not finite or was
+    interrupted after ``limit_s`` seconds of wall time (a guard against a
+    hung call; the budget itself counts CPU time, :mod:`.clock`).
+    """
+    c0, t0 = clock.cpu_seconds(), time.perf_counter()
+    interrupted = False
     try:
-        with _time_limit(limit_s):
-            j = float(np.mean([score(method, s, params) for s in runs]))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            with _time_limit(limit_s):
+                j = float(np.mean([score(method, s, params) for s in runs]))
+        j = j if math.isfinite(j) else PENALTY
+    except EvaluationTimeout:
+        j, interrupted = PENALTY, True
     except Exception:
-        return PENALTY
-    return j if math.isfinite(j) else PENALTY
+        j = PENALTY
+        interrupted = time.perf_counter() - t0 >= limit_s     # a timeout re-raised as another error
+    return j, clock.cpu_seconds() - c0, interrupted
 
 
 def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optional[Executor] = None,
@@ -473,7 +498,14 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     if exhaustive:
         assert points is not None
         planned = len(points)            # the whole finite space is the plan
-    t0 = time.perf_counter()
+    t_wall = time.perf_counter()
+    spent = [0.0]                    # CPU seconds of every evaluation so far (the probes included)
+
+    def measured(p: Dict[str, float], limit_s: float = math.inf) -> Tuple[float, float, bool]:
+        out = _measured(method, runs, p, limit_s)
+        spent[0] += out[1]
+        return out
+
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
         # A first look on two short prefixes: if the extrapolation of their times blows the limit, skip
@@ -483,42 +515,40 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         # misses a superlinear growth.
         at_least = math.inf
         for _ in range(2):           # the first calls may carry one-time costs (imports): keep the faster
-            t_half, t_full = (_timed(method, [_prefix(s, m) for s in runs], default) for m in (PREFIX // 2, PREFIX))
+            t_half, t_full = (_measured(method, [_prefix(s, m) for s in runs], default)[1]
+                              for m in (PREFIX // 2, PREFIX))
             power = min(max(math.log2(t_full / t_half), 0.0), 3.0) if t_half > 0 and t_full > 0 else 1.0
             at_least = min(at_least, t_full * (n / (PREFIX * len(runs))) ** power)
             if at_least * planned <= budget.max_seconds:
                 break
         if at_least * planned > budget.max_seconds:
-            return TuneResult(default, math.nan, 1, time.perf_counter() - t0, at_least, "skipped",
-                              f"one evaluation takes about {at_least:.2g} s (extrapolated from its times on the "
-                              f"first {PREFIX // 2} and {PREFIX} samples): {planned} would take over "
+            return TuneResult(default, math.nan, 1, time.perf_counter() - t_wall, at_least, "skipped",
+                              f"one evaluation takes about {at_least:.2g} CPU s (extrapolated from its times on "
+                              f"the first {PREFIX // 2} and {PREFIX} samples): {planned} would take over "
                               f"{at_least * planned:.0f} s > the {budget.max_seconds:g} s limit per tuning",
                               planned=planned)
-        t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
+            c0 = clock.cpu_seconds()
             j0 = float(np.mean([score(method, s, default) for s in runs]))
+            probe = clock.cpu_seconds() - c0
+            spent[0] += probe
     except Exception as exc:
-        return TuneResult(default, math.nan, 1, time.perf_counter() - t0, time.perf_counter() - t0, "failed",
+        return TuneResult(default, math.nan, 1, time.perf_counter() - t_wall, math.nan, "failed",
                           f"{type(exc).__name__}: {_one_line(exc)}", planned=planned)
-    probe = time.perf_counter() - t0
     if space and budget.max_seconds < probe * planned < 3.0 * budget.max_seconds:
         # The first call may carry one-time costs (imports, caches): time a second one.
-        t1 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            _safe(method, runs, default)
-        probe = min(probe, time.perf_counter() - t1)
+        probe = min(probe, measured(default)[1])
     if not space:
         j = j0 if math.isfinite(j0) else math.nan
-        return TuneResult(default, j, 1, probe, probe, notes=["not tuned"], planned=0, j25=j, j50=j, j100=j)
+        return TuneResult(default, j, 1, time.perf_counter() - t_wall, probe, notes=["not tuned"], planned=0,
+                          j25=j, j50=j, j100=j, cpu_seconds=probe)
     estimate = probe * planned
     if estimate > budget.max_seconds:
-        return TuneResult(default, math.nan, 1, probe, probe, "skipped",
-                          f"one evaluation takes {probe:.2f} s: {planned} would take ~{estimate:.0f} s "
-                          f"> the {budget.max_seconds:g} s limit per tuning", planned=planned)
-
+        return TuneResult(default, math.nan, 1, time.perf_counter() - t_wall, probe, "skipped",
+                          f"one evaluation takes {probe:.2f} CPU s: {planned} would take ~{estimate:.0f} s "
+                          f"> the {budget.max_seconds:g} s limit per tuning", planned=planned, cpu_seconds=probe)
     history: List[float] = []        # best J so far, after each evaluation
     timeouts = [0]
     succeeded = [0]
@@ -532,19 +562,32 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     def key(p: Dict[str, float]) -> Tuple[float, ...]:
         return tuple(p[q.name] for q in space)
 
-    def record(p: Dict[str, float], j: float, seconds: float) -> None:
+    def record(p: Dict[str, float], j: float, seconds: float, interrupted: bool) -> None:
         seen[key(p)] = j
+        spent[0] += seconds
         if j < PENALTY:
             succeeded[0] += 1
-        elif seconds >= limit_s:
+        elif interrupted:
             timeouts[0] += 1
         if j < best_score[0]:
             best_score[0], best_params[0] = j, dict(p)
         history.append(best_score[0])
 
+    projected = [math.nan]           # the projected CPU time of the plan, when it stopped the tuning
+
     def out_of_time() -> bool:
-        spent = time.perf_counter() - t0
-        return spent > budget.max_seconds * (budget.extend_time if len(history) >= planned else 1.0)
+        if len(history) >= planned:
+            return spent[0] > budget.max_seconds * budget.extend_time
+        if spent[0] > budget.max_seconds:
+            return True
+        # Within the plan, once a tenth of it is scored: stop if the points left, at the mean cost so far,
+        # would take the plan past its limit (rather than spend the whole limit and be skipped anyway).
+        if len(seen) >= max(PROJECT_AFTER, planned // 10):
+            total = spent[0] + (planned - len(history)) * spent[0] / len(seen)
+            if total > budget.max_seconds:
+                projected[0] = total
+                return True
+        return False
 
     def objective(x: NDArray[np.float64]) -> float:
         p = decode(space, x)
@@ -554,9 +597,8 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             return j
         if out_of_time():
             raise _OutOfTime()
-        t1 = time.perf_counter()
-        j = _safe(method, runs, p, limit_s)
-        record(p, j, time.perf_counter() - t1)
+        j, seconds, interrupted = _measured(method, runs, p, limit_s)
+        record(p, j, seconds, interrupted)
         return j
 
     def generation(xs: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -569,7 +611,7 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         fresh = list({k: p for k, p in zip(keys, ps) if k not in seen}.values())   # new points, once each
         chunks = [fresh[i:i + CHUNK] for i in range(0, len(fresh), CHUNK)]
         futures = [executor.submit(_evaluate_many, method, runs, c, limit_s) for c in chunks]
-        scored: Dict[Tuple[float, ...], Tuple[float, float]] = {}
+        scored: Dict[Tuple[float, ...], Tuple[float, float, bool]] = {}
         for chunk, fut in zip(chunks, futures):
             for p, js in zip(chunk, fut.result()):
                 scored[key(p)] = js
@@ -598,8 +640,10 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         try:
             if exhaustive:
                 assert points is not None
-                for p in points:
-                    objective(encode(space, p))
+                # In a seeded random order, so that the mean cost of the first tenth projects the whole
+                # plan's (a method's cost often grows with its integer parameter: window lengths).
+                for i in np.random.default_rng(budget.seed).permutation(len(points)):
+                    objective(encode(space, points[i]))
             else:
                 start = encode(space, default)
                 while True:
@@ -630,8 +674,8 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             stopped = True
     j25, j50, j100 = (best_at(history, f) for f in (0.25, 0.5, 1.0))
     res = TuneResult(best_params[0] if best_params[0] is not None else default, best_score[0], len(history),
-                     time.perf_counter() - t0, probe, planned=planned, j25=j25, j50=j50, j100=j100,
-                     converged=converged(j50, j100, len(history) / pop))
+                     time.perf_counter() - t_wall, probe, planned=planned, j25=j25, j50=j50, j100=j100,
+                     converged=converged(j50, j100, len(history) / pop), cpu_seconds=spent[0])
     if exhaustive:
         assert points is not None
         res.converged = not stopped and math.isfinite(j100)
@@ -641,16 +685,22 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     if len(seen) < len(history):
         res.notes.append(f"{len(history) - len(seen)} of {len(history)} evaluations revisited a scored point")
     if timeouts[0]:
-        res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s")
+        res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s (wall)")
     if not succeeded[0]:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
         res.score_train = math.nan
         res.converged = False
     elif stopped and len(history) < res.planned:
         res.status = "skipped"
-        res.reason = (f"the {budget.max_seconds:g} s limit per tuning was spent after {len(history)} of "
-                      f"{res.planned} planned evaluations (an evaluation took up to "
-                      f"{limit_s if timeouts[0] else (time.perf_counter() - t0) / max(len(seen), 1):.2g} s)")
+        mean = spent[0] / max(len(seen), 1)
+        if math.isfinite(projected[0]):
+            res.reason = (f"after {len(history)} of {res.planned} planned evaluations ({mean:.2g} CPU s each on "
+                          f"average) the plan would take ~{projected[0]:.0f} s > the {budget.max_seconds:g} s "
+                          f"limit per tuning")
+        else:
+            res.reason = (f"the {budget.max_seconds:g} s limit per tuning was spent after {len(history)} of "
+                          f"{res.planned} planned evaluations ({mean:.2g} CPU s each on average"
+                          + (f"; {timeouts[0]} interrupted after {limit_s:.2g} s)" if timeouts[0] else ")"))
         res.converged = False
     elif stopped:
         res.notes.append(f"tuning stopped at {len(history)} evaluations (planned {res.planned}): "
@@ -685,22 +735,9 @@ CHUNK = 8
 
 
 def _evaluate_many(method: Method, runs: Sequence[Signal], params: Sequence[Dict[str, float]],
-                   limit_s: float) -> List[Tuple[float, float]]:
-    """(J, seconds) of each parameter set: one executor task."""
-    out = []
-    for p in params:
-        t1 = time.perf_counter()
-        j = _safe(method, runs, p, limit_s)
-        out.append((j, time.perf_counter() - t1))
-    return out
-
-
-def _timed(method: Method, runs: Sequence[Signal], params: Dict[str, float]) -> float:
-    t1 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        _safe(method, runs, params)
-    return time.perf_counter() - t1
+                   limit_s: float) -> List[Tuple[float, float, bool]]:
+    """:func:`_measured` of each parameter set: one executor task."""
+    return [_measured(method, runs, p, limit_s) for p in params]
 
 
 def _prefix(sig: Signal, m: int) -> Signal:
