@@ -1,20 +1,24 @@
 """Command line: ``python3 -m sidiff differentiate|demo`` (spec §9).
 
 Bad configuration, unreadable input or bad arguments: exit status 2 and a
-single line on stderr, no traceback.
+single line on stderr, no traceback. An output file is replaced only once
+it is completely written; interrupted (Ctrl-C, SIGTERM), the command
+leaves the target as it was, prints one line and exits with 130 or 143.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, List, NoReturn, Optional, Union
 
 import numpy as np
 
 from .config import Config, ConfigError, PRESETS, preset
-from .csvio import InputError, read_samples
+from .csvio import InputError, check_distinct, read_samples
 
 if TYPE_CHECKING:
     from .baselines import BaselineConfig
@@ -25,6 +29,14 @@ __all__ = ["main"]
 
 class UsageError(Exception):
     """Bad command-line arguments (exit status 2, one line on stderr)."""
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the command is so that its files are cleaned up (exit status 143)."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -48,6 +60,7 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
         source = load_config(args.config)
     else:
         source = preset(args.preset)
+    check_distinct(args.input, args.output)
     y = read_samples(args.input)
     trace = make(source, backend=args.backend).process(y)
     try:
@@ -229,9 +242,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     -------
     int
         The exit status: 0 on success, 1 when ``reproduce`` wrote no
-        summary, 2 on an error (one line on stderr), 130 on Ctrl-C.
+        summary, 2 on an error (one line on stderr), 130 on Ctrl-C and 143
+        on SIGTERM (one line on stderr, no partial output file).
     """
     parser = build_parser()
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:
         args = parser.parse_args(argv)
         args.argv = list(sys.argv[1:] if argv is None else argv)
@@ -241,7 +257,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f"sidiff: error: {msg}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        print("sidiff: interrupted (SIGINT); an output file not yet complete was not written", file=sys.stderr)
         return 130
+    except Terminated:
+        print("sidiff: terminated (SIGTERM); an output file not yet complete was not written", file=sys.stderr)
+        return 143
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

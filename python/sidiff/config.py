@@ -9,12 +9,16 @@ same rules in the same order (``include/sidiff/config.hpp``).
 
 from __future__ import annotations
 
+import decimal
 import json
 import math
+import numbers
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
 from typing import (Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union, get_args,
                     get_type_hints)
+
+import numpy as np
 
 __all__ = [
     "Adaptation",
@@ -22,6 +26,8 @@ __all__ = [
     "Stages",
     "Config",
     "ConfigError",
+    "parse_json",
+    "read_json_file",
     "PROJECTORS",
     "INITS",
     "LOW_PASS_MODES",
@@ -37,6 +43,78 @@ LOW_PASS_MODES = ("euler", "exact")
 MAX_HP_ORDER = 8
 
 _FIELD_PATHS: Dict[type, Tuple[str, ...]] = {}
+
+
+def parse_json(text: str) -> Any:
+    """JSON text as Python values, with the errors a configuration reader needs.
+
+    Stricter than :func:`json.loads` where a configuration must be: a key
+    repeated in one object is refused (the last one would silently win);
+    nesting deeper than Python's recursion limit is a clear error; an
+    integer literal of more than 20 digits is read as the float it is (so
+    that it reaches the field's range check instead of Python's limit on
+    integer digits).
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+
+    Returns
+    -------
+    object
+        The parsed value.
+
+    Raises
+    ------
+    ConfigError
+        ``config``, with the reason in one line.
+    """
+    def unique(pairs: List[Tuple[str, Any]]) -> Dict[str, Any]:
+        out: Dict[str, Any] = {}
+        for key, value in pairs:
+            if key in out:
+                raise ConfigError("config", f"the key {key!r} appears twice in one JSON object")
+            out[key] = value
+        return out
+
+    def integer(literal: str) -> Union[int, float]:
+        return int(literal) if len(literal.lstrip("-")) <= 20 else float(literal)
+
+    try:
+        return json.loads(text, object_pairs_hook=unique, parse_int=integer)
+    except json.JSONDecodeError as exc:
+        raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+    except RecursionError:
+        raise ConfigError("config", "not a configuration: JSON nested too deeply") from None
+
+
+def read_json_file(path: Union[str, Path]) -> Any:
+    """The JSON value of a UTF-8 file (:func:`parse_json`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    object
+        The parsed value.
+
+    Raises
+    ------
+    ConfigError
+        ``config``: the file cannot be read, is not UTF-8 text or not JSON.
+    """
+    from .csvio import decode_utf8
+    try:
+        text = decode_utf8(Path(path).read_bytes())
+    except OSError as exc:
+        raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
+    except ValueError as exc:
+        raise ConfigError("config", f"{path}: {exc}") from None
+    return parse_json(text)
 
 
 class ConfigError(ValueError):
@@ -56,6 +134,12 @@ class ConfigError(ValueError):
     def __init__(self, field_path: str, message: str) -> None:
         super().__init__(f"{field_path}: {message}")
         self.field = field_path
+        self.message = message
+
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]:
+        # Rebuilt from its two arguments (the default would call __init__ with the one text):
+        # errors cross process boundaries (worker pools) intact.
+        return (type(self), (self.field, self.message))
 
 
 C = TypeVar("C", bound="JsonConfig")
@@ -125,11 +209,7 @@ class JsonConfig:
         ConfigError
             ``config`` for text that is not JSON, else naming the field.
         """
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-        return cls.from_dict(data)
+        return cls.from_dict(parse_json(text))
 
     def save(self, path: Union[str, Path]) -> None:
         """Write the configuration as JSON.
@@ -161,11 +241,10 @@ class JsonConfig:
             ``config`` when the file cannot be read or is not JSON, else
             naming the field.
         """
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
-        return cls.from_json(text)
+        data = read_json_file(path)
+        if not isinstance(data, Mapping):
+            raise ConfigError("config", f"must be a JSON object, got {type(data).__name__}")
+        return cls.from_dict(data)
 
 
 
@@ -276,9 +355,11 @@ class Config(JsonConfig):
         ConfigError
             Naming the field (``stages.a.alpha``) and its allowed range.
         """
-        _check_real("h", self.h, math.inf, lower_open=True)
+        self.h = _check_real("h", self.h, math.inf, lower_open=True)
         _check_choice("projector", self.projector, PROJECTORS)
         _check_choice("init", self.init, INITS)
+        if not isinstance(self.stages, Stages):
+            raise ConfigError("stages", f"must be a Stages object (stages a and b), got {self.stages!r}")
         for name in ("a", "b"):
             stage = getattr(self.stages, name)
             if not isinstance(stage, Stage):
@@ -563,27 +644,27 @@ def preset(name: str) -> Config:
 # ---------------------------------------------------------------------------
 
 def _validate_stage(path: str, stage: Stage, h: float) -> None:
-    _check_real(f"{path}.lambda1", stage.lambda1, math.inf, lower_open=True)
-    _check_real(f"{path}.lambda2", stage.lambda2, math.inf, lower_open=True)
-    _check_real(f"{path}.alpha", stage.alpha, 1.0, lower_open=False, upper_open=True, lower=0.0)
-    _check_real(f"{path}.theta", stage.theta, 1.0, lower_open=False, upper_open=False, lower=0.0)
+    # Each value checked is stored back as a Python float (int for hp_order): any real number type is
+    # accepted (NumPy scalars, Fraction, Decimal), and what the library and the JSON see is plain.
+    stage.lambda1 = _check_real(f"{path}.lambda1", stage.lambda1, math.inf, lower_open=True)
+    stage.lambda2 = _check_real(f"{path}.lambda2", stage.lambda2, math.inf, lower_open=True)
+    stage.alpha = _check_real(f"{path}.alpha", stage.alpha, 1.0, lower_open=False, upper_open=True, lower=0.0)
+    stage.theta = _check_real(f"{path}.theta", stage.theta, 1.0, lower_open=False, upper_open=False, lower=0.0)
     ad = stage.adaptation
     if ad is None:
         return
     if not isinstance(ad, Adaptation):
         raise ConfigError(f"{path}.adaptation", "must be null or an adaptation object")
     p = f"{path}.adaptation"
-    _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
-    _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
-    _check_real(f"{p}.tau", ad.tau, math.inf, lower_open=True)
-    if isinstance(ad.hp_order, bool) or not isinstance(ad.hp_order, int) \
-            or not 1 <= ad.hp_order <= MAX_HP_ORDER:
-        raise ConfigError(f"{p}.hp_order", f"{ad.hp_order!r} is out of range: must be an integer in {{1, ..., 8}}")
+    ad.gain = _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
+    ad.epsilon = _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
+    ad.tau = _check_real(f"{p}.tau", ad.tau, math.inf, lower_open=True)
+    ad.hp_order = _integer(f"{p}.hp_order", ad.hp_order)
     nyquist = 1.0 / (2.0 * h)
-    _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True, upper_open=True,
-                range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
+    ad.hp_cutoff_hz = _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True, upper_open=True,
+                                  range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
     _check_choice(f"{p}.lp", ad.lp, LOW_PASS_MODES)
-    _check_real(f"{p}.theta_max", ad.theta_max, 1.0, lower_open=True, upper_open=False)
+    ad.theta_max = _check_real(f"{p}.theta_max", ad.theta_max, 1.0, lower_open=True, upper_open=False)
     if ad.lp == "euler" and not h <= ad.tau:
         raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
 
@@ -595,17 +676,34 @@ def _fmt_range(lower: float, upper: float, lower_open: bool, upper_open: bool) -
     return f"{lo}{lower:g}, {up}{hi}"
 
 
+def _is_real(value: Any) -> bool:
+    """A real number of any type (int, float, NumPy scalars, Fraction, Decimal), not a bool."""
+    return isinstance(value, (numbers.Real, decimal.Decimal)) and not isinstance(value, (bool, np.bool_))
+
+
+def _quoted(value: Any) -> str:
+    """``repr`` of a value for a message, a huge integer as its magnitude rather than all its digits."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool) and abs(int(value)) >= 10 ** 20:
+        return f"an integer of {len(str(abs(int(value))))} digits"
+    return repr(value)
+
+
 def _check_real(path: str, value: Any, upper: float, *, lower_open: bool, upper_open: bool = True,
-                lower: float = 0.0, range_text: Optional[str] = None) -> None:
+                lower: float = 0.0, range_text: Optional[str] = None) -> float:
+    """``value`` as a float if it is a real number in the range; else :class:`ConfigError` naming ``path``."""
     text = range_text or _fmt_range(lower, upper, lower_open, upper_open)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if not _is_real(value):
         raise ConfigError(path, f"must be a number in {text}, got {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except (OverflowError, ValueError):      # 10**400, or a Decimal NaN with a payload
+        v = math.nan
     ok = math.isfinite(v)
     ok = ok and (v > lower if lower_open else v >= lower)
     ok = ok and (v < upper if upper_open else v <= upper)
     if not ok:
-        raise ConfigError(path, f"{value!r} is out of range: must be finite and in {text}")
+        raise ConfigError(path, f"{_quoted(value)} is out of range: must be finite and in {text}")
+    return v
 
 
 def _check_choice(path: str, value: Any, allowed: Tuple[str, ...]) -> None:
@@ -630,11 +728,14 @@ def _check_keys(prefix: str, data: Mapping[str, Any], required: Tuple[str, ...],
 
 
 def _number(path: str, value: Any) -> Any:
-    """A JSON number as float; anything else is passed on unchanged so that
+    """A JSON number as float where it fits one; anything else is passed on unchanged so that
     ``validate()`` reports it with the field's allowed range."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if not _is_real(value):
         return value
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        return value
 
 
 def _string(path: str, value: Any) -> str:
@@ -644,13 +745,19 @@ def _string(path: str, value: Any) -> str:
 
 
 def _integer(path: str, value: Any) -> int:
-    if isinstance(value, bool):
-        raise ConfigError(path, f"must be an integer in {{1, ..., 8}}, got {value!r}")
-    if isinstance(value, int):
-        return value
-    if isinstance(value, float) and value.is_integer():
-        return int(value)
-    raise ConfigError(path, f"must be an integer in {{1, ..., 8}}, got {value!r}")
+    """hp_order: a real number of integral value in {1, ..., MAX_HP_ORDER}, as an int (4, 4.0, Fraction(4))."""
+    allowed = f"an integer in {{1, ..., {MAX_HP_ORDER}}}"
+    if not _is_real(value):
+        raise ConfigError(path, f"must be {allowed}, got {value!r}")
+    try:
+        integral = float(value).is_integer() and value == int(value)
+    except (OverflowError, ValueError):
+        integral = False
+    if not integral:
+        raise ConfigError(path, f"must be {allowed}, got {_quoted(value)}")
+    if not 1 <= value <= MAX_HP_ORDER:
+        raise ConfigError(path, f"{_quoted(value)} is out of range: must be {allowed}")
+    return int(value)
 
 
 def _stage_from_dict(path: str, data: Any) -> Stage:

@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Mapping, Tuple, Union
 
@@ -26,7 +25,7 @@ import numpy.typing as npt
 
 from .baselines.config import METHODS as BASELINE_METHODS
 from .baselines.config import BaselineConfig
-from .config import Config, ConfigError
+from .config import Config, ConfigError, read_json_file
 
 __all__ = ["METHODS", "load_config", "make"]
 
@@ -56,16 +55,7 @@ def load_config(source: Union[Mapping[str, Any], str, Path]) -> AnyConfig:
         ``config`` when the file cannot be read or is not a JSON object, else naming the field.
     """
     if isinstance(source, (str, Path)):
-        try:
-            text = Path(source).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError("config", f"cannot read {source}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise ConfigError("config", f"{source} is not UTF-8 text") from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ConfigError("config", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+        data = read_json_file(source)
     else:
         data = source
     if not isinstance(data, Mapping):

@@ -17,6 +17,8 @@ from typing import Any, ClassVar, Dict, Iterable, Tuple, Type, TypeVar, Union
 import numpy as np
 import numpy.typing as npt
 
+from .csvio import atomic_output
+
 __all__ = ["BASELINE_COLUMNS", "COLUMNS", "BaselineEstimate", "BaselineTrace", "Columns", "Estimate", "Trace",
            "write_csv"]
 
@@ -257,7 +259,7 @@ def write_csv(path: Union[str, Path], trace: Columns) -> None:
     Parameters
     ----------
     path : str or Path
-        Output file, overwritten.
+        Output file, replaced only once the whole file is written (:func:`~sidiff.csvio.atomic_output`).
     trace : Trace or BaselineTrace
         The run to write; ``valid`` is written as 1/0.
     """
@@ -267,7 +269,7 @@ def write_csv(path: Union[str, Path], trace: Columns) -> None:
     for j, name in enumerate(columns):
         table[:, j] = getattr(trace, name)
     fmt = ["%.17g"] * (len(columns) - 1) + ["%d"]
-    with open(path, "w", encoding="ascii", newline="\n") as fh:
+    with atomic_output(path) as fh:
         fh.write(",".join(columns) + "\n")
         if n:
             np.savetxt(fh, table, fmt=fmt, delimiter=",")

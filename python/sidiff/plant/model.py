@@ -19,6 +19,9 @@ x = 1 would make the equations stiff without physical reason).
 
 The kernels are compiled with numba when it is available (Debian
 python3-numba) and run as plain Python otherwise (slowly, same results).
+numba caches them on disk where it finds a writable place (beside this
+file, or the user's cache); where it finds none (a read-only install run
+by a user without a writable home) they are compiled without the cache.
 """
 
 from __future__ import annotations
@@ -46,6 +49,17 @@ else:
                 return args[0]
             return lambda f: f
 
+_K = TypeVar("_K", bound=Callable[..., Any])
+
+
+def _compiled(f: _K) -> _K:
+    """``njit(cache=True)(f)``, or ``njit(f)`` where numba has no writable place for its cache."""
+    try:
+        return njit(cache=True)(f)
+    except RuntimeError:          # numba: "cannot cache function ...: no locator available for file ..."
+        return njit()(f)
+
+
 # Layout of the parameter vector passed to the compiled kernel.
 P_NAMES = (
     "S", "V0", "stroke", "r", "T", "k", "M", "bv", "Fc", "Fs", "vs", "vstick", "vtanh",
@@ -71,7 +85,7 @@ LOG = {name: i for i, name in enumerate(LOG_NAMES)}
 X_LAMINAR = 0.999
 
 
-@njit(cache=True)
+@_compiled
 def iso6358(p_up: float, p_dn: float, C: float, b: float, rho0: float, T0: float, T: float) -> float:
     """Mass flow [kg/s] from p_up to p_dn (negative if p_dn > p_up).
 
@@ -109,7 +123,7 @@ def iso6358(p_up: float, p_dn: float, C: float, b: float, rho0: float, T0: float
     return C * rho0 * p_up * math.sqrt(T0 / T) * phi
 
 
-@njit(cache=True)
+@_compiled
 def valve_flows(u: float, pP: float, pN: float, par: npt.NDArray[np.float64], T: float) -> Tuple[float, float]:
     """Mass flows into chambers P and N for the spool position u ∈ [−1, 1].
 
@@ -139,7 +153,7 @@ def valve_flows(u: float, pP: float, pN: float, par: npt.NDArray[np.float64], T:
     return qP, qN
 
 
-@njit(cache=True)
+@_compiled
 def disturbance(t: float, par: npt.NDArray[np.float64]) -> float:
     """Prescribed force F_ext(t) [N] pushed by the perturbation actuator.
 
@@ -167,7 +181,7 @@ def disturbance(t: float, par: npt.NDArray[np.float64]) -> float:
     return 0.0
 
 
-@njit(cache=True)
+@_compiled
 def temperature(t: float, par: npt.NDArray[np.float64]) -> float:
     """Gas temperature ``T + ΔT (1 − exp(−t/τ_T))`` [K] (the slow drift; ΔT = 0: constant).
 
@@ -186,7 +200,7 @@ def temperature(t: float, par: npt.NDArray[np.float64]) -> float:
     return T + dT * (1.0 - math.exp(-t / par[I_tau_T]))
 
 
-@njit(cache=True)
+@_compiled
 def chamber_rates(y: float, v: float, pP: float, pN: float, qP: float, qN: float,
                   par: npt.NDArray[np.float64], T: float) -> Tuple[float, float]:
     """Pressure rates of both chambers (perfect gas, polytropic, module docstring).
@@ -215,7 +229,7 @@ def chamber_rates(y: float, v: float, pP: float, pN: float, qP: float, qN: float
     return dpP, dpN
 
 
-@njit(cache=True)
+@_compiled
 def run_kernel(par: npt.NDArray[np.float64], noise: npt.NDArray[np.float64], n_ctrl: int,
                out: npt.NDArray[np.float64]) -> int:
     """Simulate n_ctrl control periods of the closed loop; write one log row
