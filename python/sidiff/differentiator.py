@@ -9,11 +9,20 @@
 - :class:`StepLoop`: ``process`` as a loop over ``step`` for the per-step
   NumPy references.
 - :func:`samples`: the 1-D float64 check every ``process`` makes.
+
+Thread safety: one :class:`CppDifferentiator` may be used from several
+threads; its calls are serialised by a lock of its own (``process`` holds
+it, not the GIL, while the C++ loop runs), so each call sees and leaves a
+whole state. Distinct objects run in parallel. ``copy.copy`` and
+``copy.deepcopy`` give an independent object of the same configuration and
+dtype in the same state. The object behind :attr:`CppDifferentiator.core`
+has no lock: it is for one thread at a time.
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Dict, Generic, Iterable, Tuple, Type, TypeVar
+import threading
+from typing import Any, ClassVar, Dict, Generic, Iterable, Optional, Tuple, Type, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -24,6 +33,7 @@ __all__ = ["CppDifferentiator", "StepLoop", "core_class", "samples"]
 
 Tr = TypeVar("Tr", bound=Columns)
 Rw = TypeVar("Rw")
+D = TypeVar("D", bound="CppDifferentiator[Any, Any]")
 
 
 def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -44,10 +54,10 @@ def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
     ValueError
         If ``y`` is not 1-D.
     """
-    arr = np.ascontiguousarray(y, dtype=np.float64)
-    if arr.ndim != 1:
+    arr = np.asarray(y, dtype=np.float64)
+    if arr.ndim != 1:       # checked before ascontiguousarray, which makes a scalar 1-D
         raise ValueError(f"y: must be a 1-D array, got shape {arr.shape}")
-    return arr
+    return np.ascontiguousarray(arr)
 
 
 def core_class(module: Any, stem: str, dtype: npt.DTypeLike) -> Tuple[Any, np.dtype[Any]]:
@@ -95,6 +105,40 @@ class CppDifferentiator(Generic[Tr, Rw]):
     _impl: Any
     _h: float
     dtype: np.dtype[Any]
+    config: Any
+    _lock: threading.Lock
+
+    def __new__(cls: Type[D], *args: Any, **kwargs: Any) -> D:
+        obj = super().__new__(cls)
+        obj._lock = threading.Lock()
+        return obj
+
+    def __copy__(self: D) -> D:
+        """An independent differentiator: same configuration and dtype, the same state, its own C++ object.
+
+        Returns
+        -------
+        the same class
+            The copy.
+        """
+        new = type(self)(self.config, dtype=self.dtype)
+        new.set_state(self.get_state())
+        return new
+
+    def __deepcopy__(self: D, memo: Optional[Dict[int, Any]] = None) -> D:
+        """As :meth:`__copy__` (the configuration is copied either way).
+
+        Parameters
+        ----------
+        memo : dict, optional
+            :func:`copy.deepcopy`'s memo.
+
+        Returns
+        -------
+        the same class
+            The copy.
+        """
+        return self.__copy__()
 
     def step(self, y: float) -> Rw:
         """Consume one sample ``y_k``; return the row of step k (``t = (k+1)·h``).
@@ -109,8 +153,10 @@ class CppDifferentiator(Generic[Tr, Rw]):
         the method's row (:class:`sidiff.Estimate`, :class:`sidiff.baselines.BaselineEstimate`)
             The row of step k.
         """
-        k = self._impl.steps
-        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, float(y), *self._impl.step(float(y)))
+        with self._lock:
+            k = self._impl.steps
+            out = self._impl.step(float(y))
+        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, float(y), *out)
         return row
 
     def process(self, y: npt.ArrayLike) -> Tr:
@@ -132,13 +178,15 @@ class CppDifferentiator(Generic[Tr, Rw]):
             If ``y`` is not 1-D.
         """
         arr = samples(y)
-        cols = self._impl.process(arr)
+        with self._lock:
+            cols = self._impl.process(arr)
         trace: Tr = self.TRACE(cols[0], arr.copy(), *cols[1:])
         return trace
 
     def reset(self) -> None:
         """Back to the initial state (spec §5): not seeded, step counter 0."""
-        self._impl.reset()
+        with self._lock:
+            self._impl.reset()
 
     def reset_to(self, y0: float) -> None:
         """Reset and seed from ``y0`` as the first finite sample would (no start-up transient).
@@ -148,17 +196,20 @@ class CppDifferentiator(Generic[Tr, Rw]):
         y0 : float
             The position to start from.
         """
-        self._impl.reset_to(float(y0))
+        with self._lock:
+            self._impl.reset_to(float(y0))
 
     @property
     def steps(self) -> int:
         """Samples consumed since construction or reset."""
-        return int(self._impl.steps)
+        with self._lock:
+            return int(self._impl.steps)
 
     @property
     def seeded(self) -> bool:
         """Whether the state was seeded from a first finite sample (or ``reset_to``)."""
-        return bool(self._impl.seeded)
+        with self._lock:
+            return bool(self._impl.seeded)
 
     @property
     def core(self) -> Any:
@@ -177,7 +228,8 @@ class CppDifferentiator(Generic[Tr, Rw]):
         dict
             ``steps``, ``seeded`` and the method's state keys.
         """
-        state: Dict[str, Any] = self._impl.get_state()
+        with self._lock:
+            state: Dict[str, Any] = self._impl.get_state()
         return state
 
     def set_state(self, state: Dict[str, Any]) -> None:
@@ -188,7 +240,8 @@ class CppDifferentiator(Generic[Tr, Rw]):
         state : dict
             A state of the same configuration, from either backend.
         """
-        self._impl.set_state(state)
+        with self._lock:
+            self._impl.set_state(state)
 
 
 class StepLoop:
