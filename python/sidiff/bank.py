@@ -3,7 +3,9 @@ robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp)."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Type, Union
+import functools
+import threading
+from typing import Any, Callable, Dict, List, Optional, Type, TypeVar, Union, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -13,6 +15,18 @@ from .cascade import to_core_config
 from .config import Config
 
 __all__ = ["Bank", "BANK_COLUMNS"]
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _locked(method: _F) -> _F:
+    """The method under the bank's lock: one call at a time per bank (see :class:`Bank`)."""
+    @functools.wraps(method)
+    def call(self: "Bank", *args: Any, **kwargs: Any) -> Any:
+        with self._lock:
+            return method(self, *args, **kwargs)
+    return cast(_F, call)
+
 
 BANK_COLUMNS = ("z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b", "r_a", "r_b", "hp_a", "hp_b", "valid")
 
@@ -29,6 +43,12 @@ class Bank:
         8 double lanes, the last one padded with zeros that are discarded).
     dtype : numpy dtype
         ``np.float64`` (lanes of 8) or ``np.float32`` (lanes of 16).
+
+    Notes
+    -----
+    Thread safety as for :class:`sidiff.Cascade`: the calls of one bank are
+    serialised by its own lock, and ``copy.copy``/``copy.deepcopy`` give an
+    independent bank in the same state.
     """
 
     def __init__(self, config: Config, channels: int, dtype: npt.DTypeLike = np.float64) -> None:
@@ -48,7 +68,36 @@ class Bank:
         self.width = cls.channels
         core = to_core_config(self.config)
         self._banks = [cls(core) for _ in range((self.channels + self.width - 1) // self.width)]
+        self._lock = threading.Lock()
 
+    def __copy__(self) -> "Bank":
+        """An independent bank: same configuration, channels and dtype, the same state.
+
+        Returns
+        -------
+        Bank
+            The copy.
+        """
+        new = Bank(self.config, self.channels, self.dtype)
+        new.set_state(self.get_state())
+        return new
+
+    def __deepcopy__(self, memo: Optional[Dict[int, Any]] = None) -> "Bank":
+        """As :meth:`__copy__`.
+
+        Parameters
+        ----------
+        memo : dict, optional
+            :func:`copy.deepcopy`'s memo.
+
+        Returns
+        -------
+        Bank
+            The copy.
+        """
+        return self.__copy__()
+
+    @_locked
     def process(self, y: npt.ArrayLike) -> Dict[str, npt.NDArray[Any]]:
         """Run over an ``(n, channels)`` array; returns the §9 columns (without
         ``t`` and ``y``) as ``(n, channels)`` arrays, continuing from the
@@ -82,11 +131,13 @@ class Bank:
             parts.append([c[:, :width] for c in bank.process(block)])
         return {name: np.concatenate([p[j] for p in parts], axis=1) for j, name in enumerate(BANK_COLUMNS)}
 
+    @_locked
     def reset(self) -> None:
         """Every channel back to the initial state (spec §5)."""
         for b in self._banks:
             b.reset()
 
+    @_locked
     def reset_to(self, y0: npt.ArrayLike) -> None:
         """Reset, then seed each channel from its ``y0`` as its first finite sample would.
 
@@ -114,6 +165,7 @@ class Bank:
         """Samples consumed per channel since construction or reset."""
         return int(self._banks[0].steps)
 
+    @_locked
     def get_state(self) -> List[Dict[str, Any]]:
         """The state of every channel, in the layout of :meth:`sidiff.Cascade.get_state`.
 
@@ -128,6 +180,7 @@ class Bank:
             states += bank.get_state()
         return states[:self.channels]
 
+    @_locked
     def set_state(self, state: List[Dict[str, Any]]) -> None:
         """Restore the states from :meth:`get_state`; ``ValueError`` naming the part and no change if invalid.
 

@@ -77,3 +77,26 @@ def test_process_takes_one_dimensional_input_in_every_backend(bad):
         with pytest.raises(ValueError, match="1-D"):
             d.process(bad)
         assert d.get_state()["steps"] == 0            # nothing consumed
+
+
+def test_a_bank_copies_and_serialises_its_calls_too():
+    from sidiff import Bank
+    bank = Bank(preset("paper-adaptive"), 3)
+    y = np.stack([Y, 2 * Y, -Y], axis=1)
+    bank.process(y[:50])
+    twin = copy.deepcopy(bank)
+    assert twin.get_state() == bank.get_state()
+    a, b = bank.process(y[50:]), twin.process(y[50:])
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])
+    threads = [threading.Thread(target=bank.process, args=(np.tile(y, (10, 1)),)) for _ in range(4)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert bank.steps == len(Y) + 4 * 10 * len(Y)
+    # Whole calls in some order: the state is that of one run over all the samples (the input repeats).
+    solo = Bank(preset("paper-adaptive"), 3)
+    solo.process(y)
+    solo.process(np.tile(y, (40, 1)))
+    assert solo.get_state() == bank.get_state()
