@@ -29,6 +29,7 @@
 #include "sidiff/butterworth.hpp"
 #include "sidiff/cascade.hpp"
 #include "sidiff/config.hpp"
+#include "sidiff/differentiator.hpp"
 #include "sidiff/status.hpp"
 
 // Packet types carry vector attributes that GCC warns about when they are
@@ -258,11 +259,7 @@ class Bank {
 
 #if SIDIFF_HAS_EXCEPTIONS
   /// Validate and load; throws ConfigError when invalid.
-  explicit Bank(const Config& config) {
-    const Validation v = validate_for<Scalar>(config);
-    if (!v.ok()) throw ConfigError(v);
-    load(config);
-  }
+  explicit Bank(const Config& config) { load(detail::validated<Scalar>(config)); }
 #endif
 
   /// Validate and, when valid, load and reset. Never throws; not real-time.

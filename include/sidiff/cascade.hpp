@@ -158,7 +158,6 @@ class CascadeCore {
   using state_type = CascadeState<Scalar>;
   using estimate_type = Estimate<Scalar>;
 
-  CascadeCore() noexcept = default;
   explicit CascadeCore(const Config& c) noexcept
       : a_(c.a, c.h_s, c.projector), b_(c.b, c.h_s, c.projector), seed_on_first_(c.init == Init::first_sample) {}
 

@@ -6,7 +6,7 @@
 // state. `Differentiator<Scalar, Core>` adds the rest. The core provides
 //
 //   using config_type, state_type, estimate_type;   // plain aggregates
-//   Core(const config_type&)                        precompute (not real-time)
+//   Core(const config_type&)                        precompute (not real-time); the only constructor needed
 //   void zero()                                     the zero state (spec §5 "zero")
 //   void seed(Scalar y_f)                           the steady state of the constant y_f
 //   estimate_type advance(Scalar y, bool finite)    one step, `valid` set (real-time)
@@ -53,6 +53,17 @@ inline Validation state_verdict(bool ok) noexcept {
 }
 inline Validation state_verdict(Validation v) noexcept { return v; }
 
+#if SIDIFF_HAS_EXCEPTIONS
+/// `config` when `validate_for<Scalar>(config)` passes; throws `ConfigError`
+/// otherwise (what the throwing constructors load).
+template <class Scalar, class Config>
+const Config& validated(const Config& config) {
+  const Validation v = validate_for<Scalar>(config);
+  if (!v.ok()) throw ConfigError(v);
+  return config;
+}
+#endif
+
 }  // namespace detail
 
 /// The shared front end; `Scalar` is `float` or `double`.
@@ -66,15 +77,11 @@ class Differentiator {
   using estimate_type = typename Core::estimate_type;
 
   /// The method's defaults (`config_type{}`).
-  Differentiator() noexcept { load(config_type{}); }
+  Differentiator() noexcept : Differentiator(config_type{}, Validated{}) {}
 
 #if SIDIFF_HAS_EXCEPTIONS
   /// Validate and load `config`; throws `ConfigError` when it is invalid.
-  explicit Differentiator(const config_type& config) {
-    const Validation v = validate_for<Scalar>(config);
-    if (!v.ok()) throw ConfigError(v);
-    load(config);
-  }
+  explicit Differentiator(const config_type& config) : Differentiator(detail::validated<Scalar>(config), Validated{}) {}
 #endif
 
   /// Validate `config` and, when valid, load it and reset the state. On an
@@ -146,15 +153,17 @@ class Differentiator {
   bool seeded() const noexcept { return seeded_; }
 
  private:
-  void load(const config_type& c) noexcept {
-    config_ = c;
-    core_ = Core(c);
-    seed_on_first_ = detail::seeds_on_first(core_, 0);
+  struct Validated {};  // the tag of the constructor that loads a configuration already checked
+
+  Differentiator(const config_type& c, Validated) noexcept
+      : config_(c), core_(c), seed_on_first_(detail::seeds_on_first(core_, 0)) {
     reset();
   }
 
+  void load(const config_type& c) noexcept { *this = Differentiator(c, Validated{}); }
+
   config_type config_{};
-  Core core_{};
+  Core core_;
   std::uint64_t steps_ = 0;
   bool seed_on_first_ = true;
   bool seeded_ = false;

@@ -47,46 +47,35 @@ struct ParamTable<ExplicitEulerConfig> {
 
 /// h, then per stage λ1, λ2 finite > 0 and α ∈ [0.5, 1), in table order.
 inline Validation validate(const ExplicitEulerConfig& c) noexcept {
-  if (const Validation v = detail::validate_h(c.h_s); !v.ok()) return v;
-  const double l1[] = {c.lambda1_a, c.lambda1_b}, l2[] = {c.lambda2_a, c.lambda2_b}, al[] = {c.alpha_a, c.alpha_b};
-  for (int i = 0; i < 2; ++i) {
-    const Where w = i == 0 ? Where::stage_a : Where::stage_b;
-    if (const Validation v = detail::validate_gains(l1[i], l2[i], w); !v.ok()) return v;
-    if (!(al[i] >= 0.5 && al[i] < 1.0)) return {Status::invalid_param_alpha, w};
-  }
-  return {};
+  return detail::validate_stages(c, [&c](const detail::StageLambdas&, Where w) noexcept -> Validation {
+    const double alpha = w == Where::stage_a ? c.alpha_a : c.alpha_b;
+    if (!(alpha >= 0.5 && alpha < 1.0)) return {Status::invalid_param_alpha, w};
+    return {};
+  });
 }
 
 namespace detail {
 
 template <class Scalar>
 struct ExplicitEulerStage {
-  Scalar h{};
-  Scalar lambda1{};
-  Scalar h_lambda2{};  ///< h λ2
+  StageGains<Scalar> g{};
   Scalar alpha{};
 
   static ExplicitEulerStage make(const ExplicitEulerConfig& c, Where w) noexcept {
-    const bool a = w == Where::stage_a;
-    ExplicitEulerStage s;
-    s.h = static_cast<Scalar>(c.h_s);
-    s.lambda1 = static_cast<Scalar>(a ? c.lambda1_a : c.lambda1_b);
-    s.h_lambda2 = static_cast<Scalar>(c.h_s * (a ? c.lambda2_a : c.lambda2_b));
-    s.alpha = static_cast<Scalar>(a ? c.alpha_a : c.alpha_b);
-    return s;
+    return {StageGains<Scalar>::of(c, w), static_cast<Scalar>(w == Where::stage_a ? c.alpha_a : c.alpha_b)};
   }
 
   void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
     const Scalar e = u - z1;
     if (e == Scalar(0)) {  // both terms are 0 at e = 0
-      z1 = z1 + h * z2;
+      z1 = z1 + g.h * z2;
       return;
     }
     const Scalar abs_e = std::fabs(e);
     const Scalar s = sgn(e);
-    const Scalar p = std::pow(abs_e, alpha);                    // |e|^α
-    const Scalar z1n = z1 + h * (z2 + lambda1 * p * s);         // z1 + h (z2 + λ1 |e|^α sgn e)
-    const Scalar z2n = z2 + h_lambda2 * (p * (p / abs_e)) * s;  // z2 + h λ2 |e|^(2α−1) sgn e
+    const Scalar p = std::pow(abs_e, alpha);                      // |e|^α
+    const Scalar z1n = z1 + g.h * (z2 + g.lambda1 * p * s);       // z1 + h (z2 + λ1 |e|^α sgn e)
+    const Scalar z2n = z2 + g.h_lambda2 * (p * (p / abs_e)) * s;  // z2 + h λ2 |e|^(2α−1) sgn e
     z1 = z1n;
     z2 = z2n;
   }
@@ -96,7 +85,6 @@ struct ExplicitEulerStage {
 
 /// The explicit-Euler cascade. `Scalar` is `float` or `double`.
 template <class Scalar>
-using ExplicitEuler =
-    Baseline<Scalar, detail::TwoStageCore<Scalar, detail::ExplicitEulerStage<Scalar>, ExplicitEulerConfig>>;
+using ExplicitEuler = TwoStageBaseline<Scalar, detail::ExplicitEulerStage, ExplicitEulerConfig>;
 
 }  // namespace sidiff::baselines

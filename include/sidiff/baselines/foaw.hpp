@@ -137,8 +137,6 @@ class FoawWindow {
 template <class Scalar>
 class FoawCore : public BaselineTypes<FoawConfig, FoawState<Scalar>, Scalar> {
  public:
-
-  FoawCore() noexcept = default;
   explicit FoawCore(const FoawConfig& c) noexcept
       : h_(static_cast<Scalar>(c.h_s)),
         d_(static_cast<Scalar>(c.d)),

@@ -44,51 +44,30 @@ struct HgoConfig {
 };
 
 template <>
-struct ParamTable<HgoConfig> {
-  using C = HgoConfig;
-  static constexpr Param<C> params[] = {
-      real_param<C, &C::lambda1_a>("lambda1_a"),
-      real_param<C, &C::lambda2_a>("lambda2_a"),
-      real_param<C, &C::lambda1_b>("lambda1_b"),
-      real_param<C, &C::lambda2_b>("lambda2_b"),
-  };
-};
+struct ParamTable<HgoConfig> : detail::StageGainParams<HgoConfig> {};
 
 /// h, then per stage: λ1, λ2 finite > 0, λ1 h < 2, λ2 h² < 4 − 2 λ1 h.
 inline Validation validate(const HgoConfig& c) noexcept {
-  if (const Validation v = detail::validate_h(c.h_s); !v.ok()) return v;
   const double h = c.h_s;
-  const double l1[] = {c.lambda1_a, c.lambda1_b}, l2[] = {c.lambda2_a, c.lambda2_b};
-  for (int i = 0; i < 2; ++i) {
-    const Where w = i == 0 ? Where::stage_a : Where::stage_b;
-    if (const Validation v = detail::validate_gains(l1[i], l2[i], w); !v.ok()) return v;
-    if (!(l1[i] * h < 2.0)) return {Status::hgo_unstable_lambda1, w};
-    if (!(l2[i] * h * h < 4.0 - 2.0 * l1[i] * h)) return {Status::hgo_unstable_lambda2, w};
-  }
-  return {};
+  return detail::validate_stages(c, [h](const detail::StageLambdas& l, Where w) noexcept -> Validation {
+    if (!(l.lambda1 * h < 2.0)) return {Status::hgo_unstable_lambda1, w};
+    if (!(l.lambda2 * h * h < 4.0 - 2.0 * l.lambda1 * h)) return {Status::hgo_unstable_lambda2, w};
+    return {};
+  });
 }
 
 namespace detail {
 
 template <class Scalar>
 struct HgoStage {
-  Scalar h{};
-  Scalar lambda1{};
-  Scalar h_lambda2{};  ///< h λ2
+  StageGains<Scalar> g{};
 
-  static HgoStage make(const HgoConfig& c, Where w) noexcept {
-    const bool a = w == Where::stage_a;
-    HgoStage s;
-    s.h = static_cast<Scalar>(c.h_s);
-    s.lambda1 = static_cast<Scalar>(a ? c.lambda1_a : c.lambda1_b);
-    s.h_lambda2 = static_cast<Scalar>(c.h_s * (a ? c.lambda2_a : c.lambda2_b));
-    return s;
-  }
+  static HgoStage make(const HgoConfig& c, Where w) noexcept { return {StageGains<Scalar>::of(c, w)}; }
 
   void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
     const Scalar e = u - z1;
-    const Scalar z2n = z2 + h_lambda2 * e;  // z2 + h λ2 e
-    z1 = z1 + h * (z2n + lambda1 * e);      // z1 + h (z2⁺ + λ1 e)
+    const Scalar z2n = z2 + g.h_lambda2 * e;  // z2 + h λ2 e
+    z1 = z1 + g.h * (z2n + g.lambda1 * e);    // z1 + h (z2⁺ + λ1 e)
     z2 = z2n;
   }
 };
@@ -97,6 +76,6 @@ struct HgoStage {
 
 /// The linear high-gain-observer cascade. `Scalar` is `float` or `double`.
 template <class Scalar>
-using Hgo = Baseline<Scalar, detail::TwoStageCore<Scalar, detail::HgoStage<Scalar>, HgoConfig>>;
+using Hgo = TwoStageBaseline<Scalar, detail::HgoStage, HgoConfig>;
 
 }  // namespace sidiff::baselines

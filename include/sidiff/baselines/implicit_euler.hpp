@@ -31,48 +31,29 @@ struct ImplicitEulerConfig {
 };
 
 template <>
-struct ParamTable<ImplicitEulerConfig> {
-  using C = ImplicitEulerConfig;
-  static constexpr Param<C> params[] = {
-      real_param<C, &C::lambda1_a>("lambda1_a"),
-      real_param<C, &C::lambda2_a>("lambda2_a"),
-      real_param<C, &C::lambda1_b>("lambda1_b"),
-      real_param<C, &C::lambda2_b>("lambda2_b"),
-  };
-};
+struct ParamTable<ImplicitEulerConfig> : detail::StageGainParams<ImplicitEulerConfig> {};
 
 /// h, then per stage λ1, λ2 finite > 0.
 inline Validation validate(const ImplicitEulerConfig& c) noexcept {
-  if (const Validation v = detail::validate_h(c.h_s); !v.ok()) return v;
-  if (const Validation v = detail::validate_gains(c.lambda1_a, c.lambda2_a, Where::stage_a); !v.ok()) return v;
-  return detail::validate_gains(c.lambda1_b, c.lambda2_b, Where::stage_b);
+  return detail::validate_stages(c, [](const detail::StageLambdas&, Where) noexcept { return Validation{}; });
 }
 
 namespace detail {
 
 template <class Scalar>
 struct ImplicitEulerStage {
-  Scalar h{};
-  Scalar lambda1{};
+  StageGains<Scalar> g{};
   Scalar h_lambda1{};  ///< λ1 h, the zone threshold
-  Scalar h_lambda2{};  ///< h λ2
 
   static ImplicitEulerStage make(const ImplicitEulerConfig& c, Where w) noexcept {
-    const bool a = w == Where::stage_a;
-    const double l1 = a ? c.lambda1_a : c.lambda1_b, l2 = a ? c.lambda2_a : c.lambda2_b;
-    ImplicitEulerStage s;
-    s.h = static_cast<Scalar>(c.h_s);
-    s.lambda1 = static_cast<Scalar>(l1);
-    s.h_lambda1 = static_cast<Scalar>(l1 * c.h_s);
-    s.h_lambda2 = static_cast<Scalar>(c.h_s * l2);
-    return s;
+    return {StageGains<Scalar>::of(c, w), static_cast<Scalar>(stage_lambdas(c, w).lambda1 * c.h_s)};
   }
 
   void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
     const Scalar e = u - z1;
     const Scalar n = std::fabs(e) < h_lambda1 ? e / h_lambda1 : sgn(e);  // (4) with |e|
-    const Scalar z2n = z2 + h_lambda2 * n;                               // z2 + h λ2 N
-    z1 = z1 + h * (z2n + lambda1 * n);                                   // z1 + h (z2⁺ + λ1 N)
+    const Scalar z2n = z2 + g.h_lambda2 * n;                             // z2 + h λ2 N
+    z1 = z1 + g.h * (z2n + g.lambda1 * n);                               // z1 + h (z2⁺ + λ1 N)
     z2 = z2n;
   }
 };
@@ -81,7 +62,6 @@ struct ImplicitEulerStage {
 
 /// The implicit-Euler (Acary–Brogliato) cascade. `Scalar` is `float` or `double`.
 template <class Scalar>
-using ImplicitEuler =
-    Baseline<Scalar, detail::TwoStageCore<Scalar, detail::ImplicitEulerStage<Scalar>, ImplicitEulerConfig>>;
+using ImplicitEuler = TwoStageBaseline<Scalar, detail::ImplicitEulerStage, ImplicitEulerConfig>;
 
 }  // namespace sidiff::baselines

@@ -129,8 +129,6 @@ namespace detail {
 template <class Scalar>
 class KalmanCore : public BaselineTypes<KalmanConfig, KalmanState<Scalar>, Scalar> {
  public:
-
-  KalmanCore() noexcept = default;
   explicit KalmanCore(const KalmanConfig& c) noexcept : design_(kalman_design(c.h_s, c.q, c.r)) {
     h_ = static_cast<Scalar>(c.h_s);
     hh2_ = static_cast<Scalar>(0.5 * c.h_s * c.h_s);

@@ -75,8 +75,6 @@ namespace detail {
 template <class Scalar>
 class Levant2Core : public BaselineTypes<Levant2Config, Levant2State<Scalar>, Scalar> {
  public:
-
-  Levant2Core() noexcept = default;
   explicit Levant2Core(const Levant2Config& c) noexcept
       : h_(static_cast<Scalar>(c.h_s)),
         g0_(static_cast<Scalar>(c.k1 * std::pow(c.L, 1.0 / 3.0))),                    // k1 L^(1/3)

@@ -70,8 +70,6 @@ namespace detail {
 template <class Scalar>
 class LowpassDiffCore : public BaselineTypes<LowpassDiffConfig, LowpassDiffState<Scalar>, Scalar> {
  public:
-
-  LowpassDiffCore() noexcept = default;
   explicit LowpassDiffCore(const LowpassDiffConfig& c) noexcept
       : lp_(butterworth(c.order, c.cutoff_hz, 1.0 / c.h_s, FilterType::lowpass)), h_(static_cast<Scalar>(c.h_s)) {}
 

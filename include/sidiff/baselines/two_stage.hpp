@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 
 #include "sidiff/baselines/common.hpp"
 
@@ -39,8 +40,6 @@ namespace detail {
 template <class Scalar, class Stage, class Config>
 class TwoStageCore : public BaselineTypes<Config, TwoStageState<Scalar>, Scalar> {
  public:
-
-  TwoStageCore() noexcept = default;
   explicit TwoStageCore(const Config& c) noexcept
       : a_(Stage::make(c, Where::stage_a)), b_(Stage::make(c, Where::stage_b)), h_(static_cast<Scalar>(c.h_s)) {}
 
@@ -73,12 +72,38 @@ class TwoStageCore : public BaselineTypes<Config, TwoStageState<Scalar>, Scalar>
     z2b_ = s.z2_b;
   }
 
-
  private:
   Stage a_{};
   Stage b_{};
   Scalar h_{};
   Scalar z1a_{}, z2a_{}, z1b_{}, z2b_{};
+};
+
+/// λ1, λ2 of one stage of a cascaded method's configuration.
+struct StageLambdas {
+  double lambda1;
+  double lambda2;
+};
+
+/// λ1, λ2 of stage `w`: the members lambda1_a, lambda2_a or lambda1_b, lambda2_b.
+template <class Config>
+StageLambdas stage_lambdas(const Config& c, Where w) noexcept {
+  return w == Where::stage_a ? StageLambdas{c.lambda1_a, c.lambda2_a} : StageLambdas{c.lambda1_b, c.lambda2_b};
+}
+
+/// What the update of every cascaded stage uses: h, λ1 and h λ2 in `Scalar`.
+template <class Scalar>
+struct StageGains {
+  Scalar h{};
+  Scalar lambda1{};
+  Scalar h_lambda2{};  ///< h λ2
+
+  /// The gains of stage `w` of `c`.
+  template <class Config>
+  static StageGains of(const Config& c, Where w) noexcept {
+    const StageLambdas l = stage_lambdas(c, w);
+    return {static_cast<Scalar>(c.h_s), static_cast<Scalar>(l.lambda1), static_cast<Scalar>(c.h_s * l.lambda2)};
+  }
 };
 
 /// Rules shared by the cascaded methods: λ1, λ2 finite and > 0.
@@ -88,6 +113,36 @@ inline Validation validate_gains(double lambda1, double lambda2, Where w) noexce
   return {};
 }
 
+/// The validation of a cascaded method: h, then stage a and stage b in turn,
+/// each with `validate_gains` and then the method's own rules,
+/// `stage_rules(StageLambdas, Where) -> Validation`.
+template <class Config, class StageRules>
+Validation validate_stages(const Config& c, StageRules stage_rules) noexcept {
+  if (const Validation v = validate_h(c.h_s); !v.ok()) return v;
+  for (const Where w : {Where::stage_a, Where::stage_b}) {
+    const StageLambdas l = stage_lambdas(c, w);
+    if (const Validation v = validate_gains(l.lambda1, l.lambda2, w); !v.ok()) return v;
+    if (const Validation v = stage_rules(l, w); !v.ok()) return v;
+  }
+  return {};
+}
+
+/// The parameter table of a method whose parameters are the gains alone:
+/// λ1, λ2 of stage a, then of stage b (implicit_euler, hgo).
+template <class C>
+struct StageGainParams {
+  static constexpr Param<C> params[] = {
+      real_param<C, &C::lambda1_a>("lambda1_a"),
+      real_param<C, &C::lambda2_a>("lambda2_a"),
+      real_param<C, &C::lambda1_b>("lambda1_b"),
+      real_param<C, &C::lambda2_b>("lambda2_b"),
+  };
+};
+
 }  // namespace detail
+
+/// A cascaded method: two `Stage<Scalar>`s in `TwoStageCore` behind the front end.
+template <class Scalar, template <class> class Stage, class Config>
+using TwoStageBaseline = Baseline<Scalar, detail::TwoStageCore<Scalar, Stage<Scalar>, Config>>;
 
 }  // namespace sidiff::baselines
