@@ -64,12 +64,8 @@ struct HgoStage {
 
   static HgoStage make(const HgoConfig& c, Where w) noexcept { return {StageGains<Scalar>::of(c, w)}; }
 
-  void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
-    const Scalar e = u - z1;
-    const Scalar z2n = z2 + g.h_lambda2 * e;  // z2 + h λ2 e
-    z1 = z1 + g.h * (z2n + g.lambda1 * e);    // z1 + h (z2⁺ + λ1 e)
-    z2 = z2n;
-  }
+  /// z2⁺ = z2 + h λ2 e, z1⁺ = z1 + h (z2⁺ + λ1 e).
+  void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept { g.semi_implicit(z1, z2, u - z1); }
 };
 
 }  // namespace detail

@@ -49,12 +49,10 @@ struct ImplicitEulerStage {
     return {StageGains<Scalar>::of(c, w), static_cast<Scalar>(stage_lambdas(c, w).lambda1 * c.h_s)};
   }
 
+  /// z2⁺ = z2 + h λ2 N, z1⁺ = z1 + h (z2⁺ + λ1 N) (3).
   void update(Scalar& z1, Scalar& z2, Scalar u) const noexcept {
     const Scalar e = u - z1;
-    const Scalar n = std::fabs(e) < h_lambda1 ? e / h_lambda1 : sgn(e);  // (4) with |e|
-    const Scalar z2n = z2 + g.h_lambda2 * n;                             // z2 + h λ2 N
-    z1 = z1 + g.h * (z2n + g.lambda1 * n);                               // z1 + h (z2⁺ + λ1 N)
-    z2 = z2n;
+    g.semi_implicit(z1, z2, std::fabs(e) < h_lambda1 ? e / h_lambda1 : sgn(e));  // N: (4) with |e|
   }
 };
 

@@ -104,6 +104,14 @@ struct StageGains {
     const StageLambdas l = stage_lambdas(c, w);
     return {static_cast<Scalar>(c.h_s), static_cast<Scalar>(l.lambda1), static_cast<Scalar>(c.h_s * l.lambda2)};
   }
+
+  /// The semi-implicit (symplectic Euler) update of (3) with the correction
+  /// `n`: z1⁺ uses z2⁺ (implicit_euler: n = N of (4); hgo: n = e).
+  void semi_implicit(Scalar& z1, Scalar& z2, Scalar n) const noexcept {
+    const Scalar z2n = z2 + h_lambda2 * n;  // z2 + h λ2 N
+    z1 = z1 + h * (z2n + lambda1 * n);      // z1 + h (z2⁺ + λ1 N)
+    z2 = z2n;
+  }
 };
 
 /// Rules shared by the cascaded methods: λ1, λ2 finite and > 0.
