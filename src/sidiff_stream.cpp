@@ -20,6 +20,7 @@
 #include <sidiff/schema.hpp>
 #include <sidiff/sidiff.hpp>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -113,28 +114,25 @@ void write_number(std::string& out, double v) {
   out += buf;
 }
 
-template <class Scalar>
-void run(const sidiff::Config& config, const std::vector<double>& y) {
-  sidiff::Cascade<Scalar> cascade;
-  const sidiff::Validation v = cascade.configure(config);
+// Configure the front end `Impl` (the cascade or a baseline) with `config`, step it
+// through `y` and write the CSV: `header`, then per step t = (k+1) h, y_k, the
+// estimate's `columns(e)` and valid (1 or 0).
+template <class Impl, class Columns>
+void stream(const typename Impl::config_type& config, const std::vector<double>& y, const char* header,
+            Columns columns) {
+  using Scalar = typename Impl::scalar_type;
+  Impl diff;
+  const sidiff::Validation v = diff.configure(config);
   if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
-  std::string out = "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n";
+  std::string out = header;
   for (std::size_t k = 0; k < y.size(); ++k) {
-    const sidiff::Estimate<Scalar> e = cascade.step(static_cast<Scalar>(y[k]));
-    const double cols[] = {static_cast<double>(k + 1) * config.h_s,
-                           y[k],
-                           static_cast<double>(e.z1_a),
-                           static_cast<double>(e.z2_a),
-                           static_cast<double>(e.z1_b),
-                           static_cast<double>(e.z2_b),
-                           static_cast<double>(e.theta_a),
-                           static_cast<double>(e.theta_b),
-                           static_cast<double>(e.r_a),
-                           static_cast<double>(e.r_b),
-                           static_cast<double>(e.hp_a),
-                           static_cast<double>(e.hp_b)};
-    for (double c : cols) {
-      write_number(out, c);
+    const typename Impl::estimate_type e = diff.step(static_cast<Scalar>(y[k]));
+    write_number(out, static_cast<double>(k + 1) * config.h_s);
+    out += ',';
+    write_number(out, y[k]);
+    out += ',';
+    for (Scalar c : columns(e)) {
+      write_number(out, static_cast<double>(c));
       out += ',';
     }
     out += e.valid ? "1\n" : "0\n";
@@ -146,32 +144,26 @@ void run(const sidiff::Config& config, const std::vector<double>& y) {
   std::fwrite(out.data(), 1, out.size(), stdout);
 }
 
+template <class Scalar>
+void run(const sidiff::Config& config, const std::vector<double>& y) {
+  stream<sidiff::Cascade<Scalar>>(config, y, "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n",
+                                  [](const sidiff::Estimate<Scalar>& e) {
+                                    return std::array<Scalar, 10>{e.z1_a,    e.z2_a, e.z1_b, e.z2_b, e.theta_a,
+                                                                  e.theta_b, e.r_a,  e.r_b,  e.hp_a, e.hp_b};
+                                  });
+}
+
 // -- baselines (--method) -----------------------------------------------------
 
 using Sets = std::vector<std::pair<std::string, std::string>>;
 
 template <class Impl>
 void run_baseline_impl(const typename Impl::config_type& config, const std::vector<double>& y) {
-  Impl diff;
-  const sidiff::Validation v = diff.configure(config);
-  if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
-  std::string out = "t,y,position,velocity,acceleration,valid\n";
-  for (std::size_t k = 0; k < y.size(); ++k) {
-    using Scalar = typename Impl::scalar_type;
-    const sidiff::baselines::BaselineEstimate<Scalar> e = diff.step(static_cast<Scalar>(y[k]));
-    const double cols[] = {static_cast<double>(k + 1) * config.h_s, y[k], static_cast<double>(e.position),
-                           static_cast<double>(e.velocity), static_cast<double>(e.acceleration)};
-    for (double c : cols) {
-      write_number(out, c);
-      out += ',';
-    }
-    out += e.valid ? "1\n" : "0\n";
-    if (out.size() > (1u << 16)) {
-      std::fwrite(out.data(), 1, out.size(), stdout);
-      out.clear();
-    }
-  }
-  std::fwrite(out.data(), 1, out.size(), stdout);
+  using Scalar = typename Impl::scalar_type;
+  stream<Impl>(config, y, "t,y,position,velocity,acceleration,valid\n",
+               [](const sidiff::baselines::BaselineEstimate<Scalar>& e) {
+                 return std::array<Scalar, 3>{e.position, e.velocity, e.acceleration};
+               });
 }
 
 // Defaults of the method at h, the params overrides, then run in double or float.
