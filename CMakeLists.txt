@@ -94,10 +94,16 @@ endif()
 set(SIDIFF_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror)
 set(SIDIFF_FP_FLAGS -ffp-contract=off)
 
+# A program of the project's own on the library, with the warnings and the
+# floating-point flags: sidiff_program(NAME SOURCE...).
+function(sidiff_program name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sidiff::sidiff)
+  target_compile_options(${name} PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
+endfunction()
+
 if(SIDIFF_BUILD_TOOLS)
-  add_executable(sidiff_stream src/sidiff_stream.cpp)
-  target_link_libraries(sidiff_stream PRIVATE sidiff::sidiff)
-  target_compile_options(sidiff_stream PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
+  sidiff_program(sidiff_stream src/sidiff_stream.cpp)
   if(SIDIFF_BUILD_TESTS)
     # The same program without optimisation: the determinism test compares
     # its output with the optimised one byte for byte.
@@ -109,12 +115,10 @@ if(SIDIFF_BUILD_TOOLS)
 endif()
 
 if(SIDIFF_BUILD_BENCH)
-  add_executable(sidiff_bench bench/bench.cpp)
-  target_link_libraries(sidiff_bench PRIVATE sidiff::sidiff)
-  target_compile_options(sidiff_bench PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS} -O2)
-  add_executable(sidiff_soak bench/soak.cpp)
-  target_link_libraries(sidiff_soak PRIVATE sidiff::sidiff)
-  target_compile_options(sidiff_soak PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS} -O2)
+  sidiff_program(sidiff_bench bench/bench.cpp)
+  target_compile_options(sidiff_bench PRIVATE -O2)
+  sidiff_program(sidiff_soak bench/soak.cpp)
+  target_compile_options(sidiff_soak PRIVATE -O2)
   # The same benchmark for this machine's instruction set (AVX, AVX-512, ...):
   # what firmware compiled for its CPU gets; the SIMD bank depends on it.
   include(CheckCXXCompilerFlag)
