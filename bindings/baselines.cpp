@@ -11,7 +11,6 @@
 #include <cctype>
 #include <cmath>
 #include <memory>
-#include <tuple>
 #include <vector>
 #include <sidiff/baselines.hpp>
 #include <string>
@@ -64,40 +63,32 @@ py::dict params_dict(const Config& c) {
 template <class Impl, class Scalar>
 std::vector<StateField<Impl>> fields(const Impl&, const bl::TwoStageState<Scalar>*) {
   using S = bl::TwoStageState<Scalar>;
-  return {{"z1_a", false, 1, [](S& s) { return &s.z1_a; }},
-          {"z2_a", false, 1, [](S& s) { return &s.z2_a; }},
-          {"z1_b", false, 1, [](S& s) { return &s.z1_b; }},
-          {"z2_b", false, 1, [](S& s) { return &s.z2_b; }}};
+  return {number_field("z1_a", &S::z1_a), number_field("z2_a", &S::z2_a), number_field("z1_b", &S::z1_b),
+          number_field("z2_b", &S::z2_b)};
 }
 
 template <class Impl, class Scalar>
 std::vector<StateField<Impl>> fields(const Impl&, const bl::Levant2State<Scalar>*) {
   using S = bl::Levant2State<Scalar>;
-  return {{"z0", false, 1, [](S& s) { return &s.z0; }},
-          {"z1", false, 1, [](S& s) { return &s.z1; }},
-          {"z2", false, 1, [](S& s) { return &s.z2; }}};
+  return {number_field("z0", &S::z0), number_field("z1", &S::z1), number_field("z2", &S::z2)};
 }
 
 template <class Impl, class Scalar>
 std::vector<StateField<Impl>> fields(const Impl&, const bl::KalmanState<Scalar>*) {
-  using S = bl::KalmanState<Scalar>;
-  return {{"x", true, 3, [](S& s) { return s.x.data(); }}};
+  return {list_field("x", &bl::KalmanState<Scalar>::x)};
 }
 
 template <class Impl, class Scalar>
 std::vector<StateField<Impl>> fields(const Impl& impl, const bl::LowpassDiffState<Scalar>*) {
   using S = bl::LowpassDiffState<Scalar>;
-  return {{"lp", true, static_cast<std::size_t>(2 * impl.core().sections()), [](S& s) { return s.lp.data(); }},
-          {"u_prev", false, 1, [](S& s) { return &s.u_prev; }},
-          {"f_prev", false, 1, [](S& s) { return &s.f_prev; }},
-          {"v_prev", false, 1, [](S& s) { return &s.v_prev; }}};
+  return {list_field("lp", &S::lp, static_cast<std::size_t>(2 * impl.core().sections())),
+          number_field("u_prev", &S::u_prev), number_field("f_prev", &S::f_prev), number_field("v_prev", &S::v_prev)};
 }
 
 template <class Impl, class Scalar>
 std::vector<StateField<Impl>> fields(const Impl&, const bl::FoawState<Scalar>*) {
   using S = bl::FoawState<Scalar>;
-  return {{"y", true, std::tuple_size<decltype(S::y)>::value, [](S& s) { return s.y.data(); }},
-          {"v", true, std::tuple_size<decltype(S::v)>::value, [](S& s) { return s.v.data(); }}};
+  return {list_field("y", &S::y), list_field("v", &S::v)};
 }
 
 // -- method-specific read-only properties -----------------------------------

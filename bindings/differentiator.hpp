@@ -17,6 +17,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -56,6 +57,19 @@ struct Field {
   std::size_t count;
   std::function<Scalar*(State&)> at;
 };
+
+/// The field of the number member `m` of the state, at key `path`.
+template <class State, class Scalar>
+Field<State, Scalar> number_field(const char* path, Scalar State::*m) {
+  return {path, false, 1, [m](State& s) { return &(s.*m); }};
+}
+
+/// The field of the list member `m` of the state, at key `path`: its first
+/// `count` numbers (all of them unless given).
+template <class State, class Scalar, std::size_t N>
+Field<State, Scalar> list_field(const char* path, std::array<Scalar, N> State::*m, std::size_t count = N) {
+  return {path, true, count, [m](State& s) { return (s.*m).data(); }};
+}
 
 /// The fields of the state of the front end `Impl`.
 template <class Impl>
