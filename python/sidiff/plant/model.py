@@ -321,21 +321,11 @@ def run_kernel(par: npt.NDArray[np.float64], noise: npt.NDArray[np.float64], n_c
             elif u2 < -1.0:
                 u2 = -1.0
                 integ2 -= dtc * eF
-        # Log the sample instant (state at t, command computed at t).
+        # Log the sample instant (state at t, command computed at t), in the order of LOG_NAMES.
         F_ext = S * (pP2 - pN2) if cyl2 else F_ref
-        out[i, 0] = t
-        out[i, 1] = y
-        out[i, 2] = v
-        out[i, 3] = acc
-        out[i, 4] = pP
-        out[i, 5] = pN
-        out[i, 6] = u
-        out[i, 7] = F_ext
-        out[i, 8] = ym
-        out[i, 9] = yr
-        out[i, 10] = vr
-        out[i, 11] = ar
-        out[i, 12] = T
+        row = (t, y, v, acc, pP, pN, u, F_ext, ym, yr, vr, ar, T)
+        for col in range(len(row)):
+            out[i, col] = row[col]
         # Integrate the plant over the control period (zero-order hold on u).
         for j in range(nsub):
             ts = t + j * dt
