@@ -505,10 +505,13 @@ class ReferenceCascade(StepLoop):
 # set_state helpers
 # ---------------------------------------------------------------------------
 
-def _check_state_keys(prefix: str, data: Mapping[str, Any], keys: Tuple[str, ...]) -> None:
+def _check_state_keys(prefix: str, data: Mapping[str, Any], keys: Tuple[str, ...],
+                      missing: str = "required key is missing") -> None:
+    """Every one of ``keys`` in ``data`` and no other; else ``ValueError`` naming the
+    key after ``prefix`` (``missing`` the message of an absent one)."""
     for key in keys:
         if key not in data:
-            raise ValueError(f"{prefix}{key}: required key is missing")
+            raise ValueError(f"{prefix}{key}: {missing}")
     for key in data:
         if key not in keys:
             raise ValueError(f"{prefix}{key}: unknown key; allowed keys: {', '.join(keys)}")

@@ -109,7 +109,7 @@ import scipy.signal
 
 from .config import FOAW_MAX_WINDOW, BaselineConfig
 from ..differentiator import StepLoop
-from ..reference import _finite_float, _sgn
+from ..reference import _check_state_keys, _finite_float, _sgn
 from ..trace import BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -136,7 +136,11 @@ FOAW_CAPACITY = FOAW_MAX_WINDOW + 1
 # ---------------------------------------------------------------------------
 
 class _Reference(StepLoop):
-    """Step counter, first-sample seeding, process() and state checks."""
+    """Step counter, first-sample seeding, process() and state checks.
+
+    Every reference is built from a :class:`BaselineConfig` of its ``method``,
+    validated on construction (``ValueError`` naming the field otherwise).
+    """
 
     method = ""
     #: state layout: key -> None (one float), the length of a list of floats,
@@ -235,13 +239,7 @@ class _Reference(StepLoop):
         """
         if not isinstance(state, Mapping):
             raise ValueError(f"state: must be a dict, got {type(state).__name__}")
-        keys = ("steps", "seeded") + tuple(self._layout)
-        for key in keys:
-            if key not in state:
-                raise ValueError(f"state.{key}: missing")
-        for key in state:
-            if key not in keys:
-                raise ValueError(f"state.{key}: unknown key; allowed keys: {', '.join(keys)}")
+        _check_state_keys("state.", state, ("steps", "seeded") + tuple(self._layout), missing="missing")
         steps = state["steps"]
         if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)) or steps < 0:
             raise ValueError(f"state.steps: must be an integer >= 0, got {steps!r}")
@@ -302,6 +300,12 @@ class _TwoStage(_Reference):
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         raise NotImplementedError
 
+    def _semi_implicit(self, z1: float, z2: float, n: float, c: Dict[str, float]) -> Tuple[float, float]:
+        """The semi-implicit update of (3) with the correction ``n`` (z1⁺ uses z2⁺)."""
+        z2n = z2 + c["h_lambda2"] * n                     # z2⁺ = z2 + h λ2 N
+        z1n = z1 + self._h * (z2n + c["lambda1"] * n)     # z1⁺ = z1 + h (z2⁺ + λ1 N)
+        return z1n, z2n
+
     def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         h = self._h
         u_b = self.z2_a                                   # spec §3: z2^a before this step
@@ -325,8 +329,7 @@ class ReferenceExplicitEuler(_TwoStage):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"explicit_euler"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"explicit_euler"``, validated (:func:`make_reference`).
     """
 
     method = "explicit_euler"
@@ -350,20 +353,15 @@ class ReferenceImplicitEuler(_TwoStage):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"implicit_euler"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"implicit_euler"``, validated (:func:`make_reference`).
     """
 
     method = "implicit_euler"
 
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
-        h = self._h
         e = u - z1
         thr = c["h_lambda1"]                              # λ1 h
-        n = e / thr if abs(e) < thr else _sgn(e)          # (4) with |e|
-        z2n = z2 + c["h_lambda2"] * n                     # z2⁺ = z2 + h λ2 N
-        z1n = z1 + h * (z2n + c["lambda1"] * n)           # z1⁺ = z1 + h (z2⁺ + λ1 N)
-        return z1n, z2n
+        return self._semi_implicit(z1, z2, e / thr if abs(e) < thr else _sgn(e), c)   # N: (4) with |e|
 
 
 class ReferenceHgo(_TwoStage):
@@ -372,18 +370,13 @@ class ReferenceHgo(_TwoStage):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"hgo"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"hgo"``, validated (:func:`make_reference`).
     """
 
     method = "hgo"
 
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
-        h = self._h
-        e = u - z1
-        z2n = z2 + c["h_lambda2"] * e                     # z2⁺ = z2 + h λ2 e
-        z1n = z1 + h * (z2n + c["lambda1"] * e)           # z1⁺ = z1 + h (z2⁺ + λ1 e)
-        return z1n, z2n
+        return self._semi_implicit(z1, z2, u - z1, c)     # N = e: z2⁺ = z2 + h λ2 e, z1⁺ = z1 + h (z2⁺ + λ1 e)
 
 
 # ---------------------------------------------------------------------------
@@ -396,8 +389,7 @@ class ReferenceLevant2(_Reference):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"levant2"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"levant2"``, validated (:func:`make_reference`).
     """
 
     method = "levant2"
@@ -512,8 +504,7 @@ class ReferenceKalman(_Reference):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"kalman"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"kalman"``, validated (:func:`make_reference`).
 
     Attributes
     ----------
@@ -570,8 +561,7 @@ class ReferenceLowpassDiff(_Reference):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"lowpass_diff"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"lowpass_diff"``, validated (:func:`make_reference`).
     """
 
     method = "lowpass_diff"
@@ -677,8 +667,7 @@ class ReferenceFoaw(_Reference):
     Parameters
     ----------
     config : BaselineConfig
-        Method ``"foaw"``; validated on construction (``ValueError``
-        naming the field otherwise).
+        Method ``"foaw"``, validated (:func:`make_reference`).
     """
 
     method = "foaw"
@@ -719,15 +708,9 @@ class ReferenceFoaw(_Reference):
         self.wv.load(v["v"])
 
 
-REFERENCE_CLASSES = {
-    "explicit_euler": ReferenceExplicitEuler,
-    "implicit_euler": ReferenceImplicitEuler,
-    "levant2": ReferenceLevant2,
-    "hgo": ReferenceHgo,
-    "kalman": ReferenceKalman,
-    "lowpass_diff": ReferenceLowpassDiff,
-    "foaw": ReferenceFoaw,
-}
+#: The reference class of each method, in the order of ``METHODS``.
+REFERENCE_CLASSES = {cls.method: cls for cls in (ReferenceExplicitEuler, ReferenceImplicitEuler, ReferenceLevant2,
+                                                 ReferenceHgo, ReferenceKalman, ReferenceLowpassDiff, ReferenceFoaw)}
 
 
 def make_reference(config: BaselineConfig) -> _Reference:
