@@ -371,6 +371,12 @@ class Config(JsonConfig):
         _FIELD_PATHS[cls] = tuple(out)
         return _FIELD_PATHS[cls]
 
+    def _field_parts(self, path: str) -> List[str]:
+        """The parts of a field's JSON path; :class:`ConfigError` when ``path`` names no field."""
+        if path not in self.field_paths():
+            raise ConfigError(path, "unknown field")
+        return path.split(".")
+
     def get(self, path: str) -> Any:
         """The value at a JSON path (``stages.b.adaptation.tau``).
 
@@ -389,10 +395,8 @@ class Config(JsonConfig):
         ConfigError
             If ``path`` names no field.
         """
-        if path not in self.field_paths():
-            raise ConfigError(path, "unknown field")
         obj: Any = self
-        for part in path.split("."):
+        for part in self._field_parts(path):
             if obj is None:
                 return None
             obj = getattr(obj, part)
@@ -414,9 +418,7 @@ class Config(JsonConfig):
         ConfigError
             If ``path`` names no field.
         """
-        if path not in self.field_paths():
-            raise ConfigError(path, "unknown field")
-        parts = path.split(".")
+        parts = self._field_parts(path)
         obj: Any = self
         for i, part in enumerate(parts[:-1]):
             if getattr(obj, part) is None and part == "adaptation":   # the paper's, as C++ keeps it
