@@ -95,8 +95,8 @@ class Columns:
     """What every trace has: one array per column of ``COLUMNS`` (``valid`` boolean).
 
     A method's trace is a dataclass deriving from this one, with a field per
-    column after ``t`` and ``y`` (``valid`` last) and ``COLUMNS`` / ``ROW``
-    (its per-step row class) set.
+    column after ``t`` and ``y`` (``valid`` last) and ``ROW`` (its per-step
+    row class) set; its ``COLUMNS`` are the fields of ``ROW``, in order.
 
     Attributes
     ----------
@@ -110,6 +110,10 @@ class Columns:
     ROW: ClassVar[Type[Any]]
     t: npt.NDArray[np.float64]
     y: npt.NDArray[np.float64]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.COLUMNS = tuple(f.name for f in fields(cls.ROW))
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -175,7 +179,6 @@ class Trace(Columns):
         False where the sample was not finite (spec §7).
     """
 
-    COLUMNS: ClassVar[Tuple[str, ...]] = COLUMNS
     ROW: ClassVar[Type[Any]] = Estimate
     z1_a: npt.NDArray[np.float64]
     z2_a: npt.NDArray[np.float64]
@@ -242,7 +245,6 @@ class BaselineTrace(Columns):
         False where the sample was not finite.
     """
 
-    COLUMNS: ClassVar[Tuple[str, ...]] = BASELINE_COLUMNS
     ROW: ClassVar[Type[Any]] = BaselineEstimate
     position: npt.NDArray[np.float64]
     velocity: npt.NDArray[np.float64]
