@@ -336,6 +336,13 @@ def _bad_value_config():
 # name: (files to create {name: text or bytes}, args, fragment expected in stderr)
 OUT = ["--output", "out.csv"]
 PRESET = ["--preset", "paper-constant"]
+
+
+def _bad_input(name, content, fragment):
+    """The case of the input file ``name`` holding ``content``, differentiated with the preset."""
+    return {name: content}, ["differentiate", *PRESET, "--input", name, *OUT], fragment
+
+
 ERRORS = {
     "bad_config_value": ({"cfg.json": _bad_value_config()},
                          ["differentiate", "--config", "cfg.json", "--input", "in.csv", *OUT],
@@ -353,24 +360,16 @@ ERRORS = {
     "missing_output_option": ({}, ["differentiate", *PRESET, "--input", "in.csv"], "--output"),
     "input_missing_file": ({}, ["differentiate", *PRESET, "--input", "absent.csv", *OUT], "absent.csv"),
     "input_is_directory": ({"dir/x": ""}, ["differentiate", *PRESET, "--input", "dir", *OUT], "dir"),
-    "input_not_utf8": ({"bin.csv": b"y\n1\n\xff\xfe\n"},
-                       ["differentiate", *PRESET, "--input", "bin.csv", *OUT], "bin.csv"),
-    "bad_header": ({"h.csv": "x\n1\n"}, ["differentiate", *PRESET, "--input", "h.csv", *OUT], "header"),
-    "bad_header_three_cols": ({"h.csv": "t,y,z\n0,1,2\n"},
-                              ["differentiate", *PRESET, "--input", "h.csv", *OUT], "header"),
-    "non_numeric_sample": ({"s.csv": GOOD_INPUT + "abc\n"},
-                           ["differentiate", *PRESET, "--input", "s.csv", *OUT], "abc"),
-    "non_numeric_sample_two_col": ({"s.csv": "t,y\n0,1\n0.2,1.0.0\n"},
-                                   ["differentiate", *PRESET, "--input", "s.csv", *OUT], "1.0.0"),
+    "input_not_utf8": _bad_input("bin.csv", b"y\n1\n\xff\xfe\n", "bin.csv"),
+    "bad_header": _bad_input("h.csv", "x\n1\n", "header"),
+    "bad_header_three_cols": _bad_input("h.csv", "t,y,z\n0,1,2\n", "header"),
+    "non_numeric_sample": _bad_input("s.csv", GOOD_INPUT + "abc\n", "abc"),
+    "non_numeric_sample_two_col": _bad_input("s.csv", "t,y\n0,1\n0.2,1.0.0\n", "1.0.0"),
     # Python's float() would read "1_0" as 10: not a CSV number
-    "underscore_sample": ({"s.csv": "y\n1\n1_0\n"},
-                          ["differentiate", *PRESET, "--input", "s.csv", *OUT], "1_0"),
-    "two_fields_in_one_col": ({"f.csv": GOOD_INPUT + "1,2\n"},
-                              ["differentiate", *PRESET, "--input", "f.csv", *OUT], "line 2002"),
-    "one_field_in_two_col": ({"f.csv": "t,y\n0,1\n2\n"},
-                             ["differentiate", *PRESET, "--input", "f.csv", *OUT], "line 3"),
-    "three_fields_in_two_col": ({"f.csv": "t,y\n0,1\n0.2,1,3\n"},
-                                ["differentiate", *PRESET, "--input", "f.csv", *OUT], "line 3"),
+    "underscore_sample": _bad_input("s.csv", "y\n1\n1_0\n", "1_0"),
+    "two_fields_in_one_col": _bad_input("f.csv", GOOD_INPUT + "1,2\n", "line 2002"),
+    "one_field_in_two_col": _bad_input("f.csv", "t,y\n0,1\n2\n", "line 3"),
+    "three_fields_in_two_col": _bad_input("f.csv", "t,y\n0,1\n0.2,1,3\n", "line 3"),
     "unknown_backend": ({}, ["differentiate", *PRESET, "--input", "in.csv", *OUT, "--backend", "gpu"], "gpu"),
     "unknown_subcommand": ({}, ["integrate", *PRESET, "--input", "in.csv", *OUT], "integrate"),
     "no_arguments": ({}, [], "command"),
