@@ -16,25 +16,17 @@ from typing import List, Tuple
 
 import numpy as np
 
-from scenarios import scenario_samples, stream_args
+from scenarios import SignalScenario, stream_args
 
 from sidiff.baselines import INTEGER_PARAMS, BaselineConfig, default_config
 
 
 @dataclass(frozen=True)
-class BaselineScenario:
-    name: str
+class BaselineScenario(SignalScenario):
+    """A method and its overrides; the golden file is golden/baseline_<name>.*."""
+
     method: str
     sets: Tuple[str, ...] = ()
-    n: int = 2000
-    signal: str = "paper"          # paper | multisine | accel_steps | ramp
-    noise: float = 2e-6            # white Gaussian noise std
-    quantisation: float = 0.0
-    offset: float = 0.0
-    bad: Tuple[Tuple[int, int, str], ...] = ()   # (start, length, "nan"|"inf"|"-inf"|"mix")
-    seed: int = 0
-    golden: bool = False           # also a committed golden file (golden/baseline_<name>.*)
-    golden_rows: int = 600         # rows kept in the committed file
 
     @property
     def h(self) -> float:
@@ -59,9 +51,6 @@ class BaselineScenario:
 
     def stream_args(self) -> List[str]:
         return stream_args(["--method", self.method], self.sets)
-
-    def samples(self, n: int = 0) -> np.ndarray:
-        return scenario_samples(self, n, self.h)
 
 
 NAN_BURSTS = ((100, 5, "nan"), (400, 30, "nan"), (1500, 1, "nan"))

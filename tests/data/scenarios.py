@@ -9,7 +9,7 @@ A scenario is a preset plus overrides written as sidiff_stream's
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import KW_ONLY, dataclass, field
 from typing import List, Tuple
 
 import numpy as np
@@ -24,18 +24,17 @@ def stream_args(head: List[str], sets: Tuple[str, ...]) -> List[str]:
     return head + [arg for item in sets for arg in ("--set", item)]
 
 
-def scenario_samples(sc, n: int, h: float) -> np.ndarray:
-    """The input of a scenario (either kind): sidiff.signals.synthetic_samples of its fields."""
-    return synthetic_samples(sc.signal, n or sc.n, h, sc.noise, sc.quantisation, sc.offset, sc.bad, sc.seed)
-
-
 @dataclass(frozen=True)
-class Scenario:
+class SignalScenario:
+    """What both kinds of scenario share: the name, the generated input signal
+    (sidiff.signals.synthetic_samples of these fields, at the h of
+    ``config()``) and its golden file. The kinds add what they differentiate
+    with and ``config()``."""
+
     name: str
-    preset: str
-    sets: Tuple[str, ...] = ()
+    _: KW_ONLY
     n: int = 2000
-    signal: str = "paper"          # paper | multisine | accel_steps
+    signal: str = "paper"          # paper | multisine | accel_steps | ramp
     noise: float = 2e-6            # white Gaussian noise std
     quantisation: float = 0.0
     offset: float = 0.0
@@ -44,14 +43,22 @@ class Scenario:
     golden: bool = False           # also a committed golden file
     golden_rows: int = 600         # rows kept in the committed file
 
+    def samples(self, n: int = 0) -> np.ndarray:
+        h = self.config().h
+        return synthetic_samples(self.signal, n or self.n, h, self.noise, self.quantisation, self.offset, self.bad,
+                                 self.seed)
+
+
+@dataclass(frozen=True)
+class Scenario(SignalScenario):
+    preset: str
+    sets: Tuple[str, ...] = ()
+
     def config(self) -> Config:
         return apply_sets(preset(self.preset), self.sets)
 
     def stream_args(self) -> List[str]:
         return stream_args(["--preset", self.preset], self.sets)
-
-    def samples(self, n: int = 0) -> np.ndarray:
-        return scenario_samples(self, n, self.config().h)
 
 
 def apply_sets(config: Config, sets) -> Config:
