@@ -206,14 +206,20 @@ PY_ERRORS = {
     "bad_int": (["--config", "bad_int.json"], "params.n_max: "),
 }
 
+
+def _method_set(method, assignment):
+    """sidiff_stream's arguments for ``method`` with the one override ``--set assignment``."""
+    return ["--method", method, "--set", assignment]
+
+
 STREAM_ERRORS = {
     "unknown_method": (["--method", "savitzky"], "--method: unknown method"),
-    "unknown_param": (["--method", "kalman", "--set", "params.n_max=3"], "params.n_max: unknown parameter"),
-    "not_integer": (["--method", "foaw", "--set", "params.n_max=2.5"], "params.n_max: not an integer"),
-    "out_of_range": (["--method", "hgo", "--set", "params.lambda1_b=10"], "params.lambda1_b: out of range"),
-    "bad_h": (["--method", "levant2", "--set", "h=0"], "h: out of range"),
-    "bad_number": (["--method", "levant2", "--set", "params.L=abc"], "params.L: not a number"),
-    "cascade_field": (["--method", "levant2", "--set", "stages.a.alpha=0.5"], "stages.a.alpha: unknown field"),
+    "unknown_param": (_method_set("kalman", "params.n_max=3"), "params.n_max: unknown parameter"),
+    "not_integer": (_method_set("foaw", "params.n_max=2.5"), "params.n_max: not an integer"),
+    "out_of_range": (_method_set("hgo", "params.lambda1_b=10"), "params.lambda1_b: out of range"),
+    "bad_h": (_method_set("levant2", "h=0"), "h: out of range"),
+    "bad_number": (_method_set("levant2", "params.L=abc"), "params.L: not a number"),
+    "cascade_field": (_method_set("levant2", "stages.a.alpha=0.5"), "stages.a.alpha: unknown field"),
     "both": (["--method", "levant2", "--preset", "paper-constant"], "only one of"),
     "both_other_order": (["--preset", "paper-constant", "--method", "levant2"], "only one of"),
     "set_first": (["--set", "h=0.1", "--method", "levant2"], "--set must come after"),
