@@ -153,7 +153,7 @@ class Differentiator {
   bool seeded() const noexcept { return seeded_; }
 
  private:
-  struct Validated {};  // the tag of the constructor that loads a configuration already checked
+  struct Validated {};  // the tag of the constructor that loads without checking: the defaults or a checked config
 
   Differentiator(const config_type& c, Validated) noexcept
       : config_(c), core_(c), seed_on_first_(detail::seeds_on_first(core_, 0)) {
