@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <new>
 
 #include "sidiff/cascade.hpp"
@@ -130,13 +131,30 @@ void sidiff_cascade_destroy(sidiff_cascade* c) {
   ::operator delete(c, std::align_val_t(alignof(sidiff_cascade)));
 }
 
-sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y) { return to_c(c->impl.step(y)); }
+namespace {
+// What a step without a cascade returns: every value NaN, not valid (a NULL cascade, e.g. after a failed create).
+sidiff_estimate not_valid() {
+  const sidiff_real nan = std::numeric_limits<sidiff_real>::quiet_NaN();
+  return sidiff_estimate{nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0};
+}
+}  // namespace
+
+sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y) {
+  return c ? to_c(c->impl.step(y)) : not_valid();
+}
 
 void sidiff_cascade_process(sidiff_cascade* c, const sidiff_real* y, size_t n, sidiff_estimate* out) {
+  if (!out) return;
+  if (!c || !y) {
+    for (size_t i = 0; i < n; ++i) out[i] = not_valid();
+    return;
+  }
   for (size_t i = 0; i < n; ++i) out[i] = to_c(c->impl.step(y[i]));
 }
 
-void sidiff_cascade_reset(sidiff_cascade* c) { c->impl.reset(); }
+void sidiff_cascade_reset(sidiff_cascade* c) {
+  if (c) c->impl.reset();
+}
 
 size_t sidiff_state_size(void) { return sizeof(SavedState); }
 

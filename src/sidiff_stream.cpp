@@ -9,7 +9,9 @@
 // adaptation of a stage off, `stages.X.adaptation=on` on (with the preset's
 // or the library's default values). The input has a header and a column `y`,
 // or columns `t,y` (t is ignored). Empty fields, nan, inf, -inf are non-finite
-// samples (spec §7). Bad arguments or input: exit status 2 and one line on stderr.
+// samples (spec §7); the input grammar is that of the Python CLI (docs/spec.md §9).
+// Bad arguments or input, or an output that cannot be written: exit status 2
+// and one line on stderr.
 //
 // --method NAME runs a baseline differentiator instead (include/sidiff/baselines/:
 // explicit_euler, implicit_euler, levant2, hgo, kalman, lowpass_diff, foaw)
@@ -27,6 +29,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,12 +41,14 @@ namespace {
   std::exit(2);
 }
 
+// A number as Python's float() reads it, without strtod's extensions (hexadecimal, NaN payloads).
 double parse_number(const std::string& text, const std::string& what) {
+  const bool plain = text.find_first_of(std::string("xX(_\0", 5)) == std::string::npos;
   const char* s = text.c_str();
   char* end = nullptr;
   errno = 0;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0') fail(what + ": not a number: '" + text + "'");
+  const double v = plain ? std::strtod(s, &end) : 0.0;
+  if (!plain || end == s || end != s + text.size()) fail(what + ": not a number: '" + text + "'");
   return v;
 }
 
@@ -59,6 +64,11 @@ void set_field(sidiff::Config& c, const std::string& key, const std::string& val
   using namespace sidiff;
   const ConfigField* f = find_field(key.c_str());
   if (!f) fail(key + ": unknown field");
+  if (f->kind != FieldKind::flag && key.find(".adaptation.") != std::string::npos) {
+    const bool adaptive = key.compare(0, 9, "stages.a.") == 0 ? c.a.adaptive : c.b.adaptive;
+    if (!adaptive)
+      fail(key + ": this stage has no adaptation; set " + key.substr(0, 19) + "=on before its fields");
+  }
   double v = 0.0;
   switch (f->kind) {
     case FieldKind::real:
@@ -93,15 +103,31 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b);
 }
 
-// A sample field: empty, nan, inf, -inf are non-finite samples (spec §9).
+// A sample field: empty, nan, inf, -inf are non-finite samples (spec §9). The grammar is Python's
+// float() without its extensions (docs/spec.md §9): strtod would also read hexadecimal (0x10),
+// NaN payloads (nan(123)) and stop at a NUL byte, which are refused here.
 double parse_sample(const std::string& field, std::size_t line) {
   const std::string f = trim(field);
   if (f.empty()) return std::nan("");
+  const bool plain = f.find_first_of(std::string("xX(_\0", 5)) == std::string::npos;
   const char* s = f.c_str();
   char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0') fail("input line " + std::to_string(line) + ": not a number: '" + f + "'");
+  const double v = plain ? std::strtod(s, &end) : 0.0;
+  if (!plain || end == s || end != s + f.size())
+    fail("input line " + std::to_string(line) + ": not a number: '" + f + "'");
   return v;
+}
+
+// Every write is checked: a full disk, a closed stdout or a broken pipe is one line and status 2.
+void write_all(const std::string& out) {
+  if (out.empty()) return;
+  if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size())
+    fail(std::string("writing the output: ") + std::strerror(errno));
+}
+
+void finish_output() {
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) fail(std::string("writing the output: ") + std::strerror(errno));
+  if (std::fclose(stdout) != 0) fail(std::string("closing the output: ") + std::strerror(errno));
 }
 
 void write_number(std::string& out, double v) {
@@ -137,11 +163,12 @@ void stream(const typename Impl::config_type& config, const std::vector<double>&
     }
     out += e.valid ? "1\n" : "0\n";
     if (out.size() > (1u << 16)) {
-      std::fwrite(out.data(), 1, out.size(), stdout);
+      write_all(out);
       out.clear();
     }
   }
-  std::fwrite(out.data(), 1, out.size(), stdout);
+  write_all(out);
+  finish_output();
 }
 
 template <class Scalar>
@@ -224,6 +251,7 @@ int main(int argc, char** argv) {
       have_method = true;
     } else if (arg == "--preset" && i + 1 < argc) {
       if (have_method) fail("--preset: only one of --preset, --method");
+      if (have_preset) fail("--preset: given twice (a later one would drop the --set before it)");
       const std::string name = argv[++i];
       if (name == "paper-constant")
         config = sidiff::presets::paper_constant();
@@ -257,10 +285,23 @@ int main(int argc, char** argv) {
   }
   if (!have_preset && !have_method) fail("--preset or --method is required");
 
-  // Read the whole input: header, then one sample per line.
-  std::string line;
-  if (!std::getline(std::cin, line)) fail("input: empty, expected a header 'y' or 't,y'");
-  const std::string header = trim(line);
+  // Read the whole input: header, then one sample per line. Line ends \n, \r\n or \r alone; a UTF-8
+  // byte-order mark before the header is not data; spaces in the header are ignored ("t, y").
+  std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+  if (std::cin.bad()) fail(std::string("reading the input: ") + std::strerror(errno));
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+  std::vector<std::string> lines;
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t e = text.find_first_of("\r\n", i);
+    lines.push_back(text.substr(i, e == std::string::npos ? std::string::npos : e - i));
+    if (e == std::string::npos) break;
+    i = e + ((text[e] == '\r' && e + 1 < text.size() && text[e + 1] == '\n') ? 2 : 1);
+  }
+  if (lines.empty()) fail("input: empty, expected a header 'y' or 't,y'");
+  std::string header;
+  for (char ch : lines[0])
+    if (ch != ' ') header += ch;
+  header = trim(header);
   bool two_columns;
   if (header == "y")
     two_columns = false;
@@ -270,7 +311,8 @@ int main(int argc, char** argv) {
     fail("input: header must be 'y' or 't,y', got '" + header + "'");
   std::vector<double> y;
   std::size_t number = 1;
-  while (std::getline(std::cin, line)) {
+  for (std::size_t li = 1; li < lines.size(); ++li) {
+    const std::string& line = lines[li];
     ++number;
     if (two_columns) {
       const std::size_t comma = line.find(',');

@@ -70,7 +70,7 @@ struct BankStage {
   static constexpr int P = Channels % kBest == 0 ? kBest : 1;
 
   // Parameters (scalars shared by all lanes).
-  Scalar h{}, lambda1{}, h_lambda1{}, h_lambda2{}, ratio{}, alpha{}, theta_const{};
+  Scalar h{}, lambda1{}, h_lambda1{}, h_lambda2{}, ratio{}, one_minus_alpha{}, theta_const{};
   bool continuous = true, adaptive = false;
   Scalar gain{}, epsilon{1}, theta_max{1}, keep{}, take{};
   int sections = 0;
@@ -86,7 +86,7 @@ struct BankStage {
     h_lambda1 = static_cast<Scalar>(c.lambda1 * h_s);
     h_lambda2 = static_cast<Scalar>(h_s * c.lambda2);
     ratio = static_cast<Scalar>(c.lambda2 / c.lambda1);
-    alpha = static_cast<Scalar>(c.alpha);
+    one_minus_alpha = static_cast<Scalar>(1.0 - c.alpha);
     theta_const = static_cast<Scalar>(c.theta);
     continuous = p == Projector::continuous;
     adaptive = c.adaptive;
@@ -176,7 +176,7 @@ struct BankStage {
     const Packet zero = pset1<Packet>(Scalar(0)), one = pset1<Packet>(Scalar(1));
     const Packet tiny = pset1<Packet>(std::numeric_limits<Scalar>::min());
     const Packet p_h = pset1<Packet>(h), p_l1 = pset1<Packet>(lambda1), p_hl1 = pset1<Packet>(h_lambda1);
-    const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio), p_alpha = pset1<Packet>(alpha);
+    const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio), p_oma = pset1<Packet>(one_minus_alpha);
     const Packet p_gain = pset1<Packet>(gain), p_eps = pset1<Packet>(epsilon), p_tmax = pset1<Packet>(theta_max);
     const Packet p_keep = pset1<Packet>(keep), p_take = pset1<Packet>(take), p_theta = pset1<Packet>(theta_const);
     for (int i = 0; i < Channels; i += P) {
@@ -215,12 +215,13 @@ struct BankStage {
       const Packet omt = psub(one, theta);
       const Packet nz = pcmp_lt(zero, ae);
       const Packet ae_safe = pmax(ae, tiny);
-      // |e|^α = exp(α log|e|); 0 at e = 0 for α > 0, 1 for α = 0 (as pow).
-      const Packet pw = alpha == Scalar(0) ? one : pselect(nz, pexp(pmul(p_alpha, plog(ae_safe))), zero);
+      // The scalar stage's forms (stage.hpp): q = |e|^(1−α) = exp((1−α) log|e|), exactly |e| for α = 0;
+      // |e|^α = |e|/q (0 at e = 0); the zone test of (9) on q as spec §2 writes it; |e|^(2α−1) = (|e|/q)/q.
+      const Packet q = one_minus_alpha == Scalar(1) ? ae_safe : pexp(pmul(p_oma, plog(ae_safe)));
+      const Packet pw = pselect(nz, pdiv(ae, q), zero);
       const Packet weight = continuous ? omt : one;
-      const Packet sat = pand(nz, pcmp_le(pmul(p_hl1, pw), pmul(weight, ae)));
-      const Packet q = pdiv(pw, ae_safe);  // |e|^(α−1), only used where saturated
-      const Packet z2_sat = padd(z2i, pmul(pmul(p_hl2, pmul(pw, q)), sg));
+      const Packet sat = pand(nz, pcmp_le(p_hl1, pmul(weight, q)));
+      const Packet z2_sat = padd(z2i, pmul(pmul(p_hl2, pdiv(pw, q)), sg));
       const Packet z1_sat = padd(z1i, pmul(p_h, padd(z2_sat, pmul(pmul(p_l1, pw), sg))));
       const Packet z2_lin = padd(z2i, pmul(pmul(p_ratio, omt), pmul(pw, sg)));
       const Packet z1_lin = padd(padd(z1i, pmul(p_h, z2_lin)), pmul(omt, e));

@@ -259,7 +259,10 @@ class SosFilter {
       coeffs_(s, 4) = static_cast<Scalar>(r[5]);
       // Steady state of this section for a constant input `scale`: output g·scale
       // with the DC gain g = Σb / Σa; then s1 = b2 x − a2 y, s0 = b1 x − a1 y + s1.
-      const double g = (r[0] + r[1] + r[2]) / (r[3] + r[4] + r[5]);
+      // A high-pass section has Σb = 0 exactly (b ∝ [1, −2, 1]): g = 0 however
+      // small Σa is (it rounds to 0 when f_c·h is tiny, and 0/0 would be NaN).
+      const double sum_b = r[0] + r[1] + r[2];
+      const double g = sum_b == 0.0 ? 0.0 : sum_b / (r[3] + r[4] + r[5]);
       const double x = scale, y = g * scale;
       const double s1 = r[2] * x - r[5] * y;
       const double s0 = r[1] * x - r[4] * y + s1;

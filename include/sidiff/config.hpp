@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 
 #include "sidiff/status.hpp"
 
@@ -132,10 +133,25 @@ inline Validation validate(const Config& c) noexcept {
 
 /// The configuration as a cascade of scalar `Scalar` will see it: every real
 /// parameter rounded to `Scalar` and back. Validating it too catches values
-/// that are valid in double but not in float (h = 1e-50 rounds to 0).
+/// that are valid in double but not in float (h = 1e-50 rounds to 0). The
+/// range is checked explicitly against `std::numeric_limits<Scalar>`, the same
+/// on every path: above its max (gain = 1e39 in float) the value becomes NaN,
+/// below its smallest normal (epsilon = 1e-46, or a subnormal 1e-40) it becomes
+/// 0, so that a rule needing > 0 refuses it with that field's status while
+/// α = 1e-308 is the α = 0 float holds. (Converting a double outside float's
+/// range is undefined behaviour, which the compiler may assume away.)
+template <class Scalar>
+constexpr double rounded_to(double x) noexcept {
+  const double a = x < 0.0 ? -x : x;
+  if (a > static_cast<double>(std::numeric_limits<Scalar>::max())) return std::numeric_limits<double>::quiet_NaN();
+  if (a < static_cast<double>(std::numeric_limits<Scalar>::min())) return x < 0.0 ? -0.0 : 0.0;
+  return static_cast<double>(static_cast<Scalar>(x));
+}
+
+/// `rounded_to<Scalar>(double)` of every real parameter of the cascade.
 template <class Scalar>
 Config rounded_to(Config c) noexcept {
-  auto r = [](double& x) { x = static_cast<double>(static_cast<Scalar>(x)); };
+  auto r = [](double& x) { x = rounded_to<Scalar>(x); };
   r(c.h_s);
   for (StageConfig* s : {&c.a, &c.b}) {
     r(s->lambda1);

@@ -107,11 +107,13 @@ sidiff_status sidiff_cascade_create(const sidiff_config* cfg, sidiff_cascade** o
  *  caller memory: a cascade from sidiff_cascade_init needs no clean-up. */
 void sidiff_cascade_destroy(sidiff_cascade* c);
 
-/** Consume one sample. */
+/** Consume one sample. With c NULL (e.g. after a failed create): an
+ *  estimate of NaNs with valid = 0. */
 sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y);
-/** Consume n samples, writing n estimates. */
+/** Consume n samples, writing n estimates. With c or y NULL, n estimates of
+ *  NaNs with valid = 0; with out NULL, nothing. */
 void sidiff_cascade_process(sidiff_cascade* c, const sidiff_real* y, size_t n, sidiff_estimate* out);
-/** Back to the initial state (spec §5). */
+/** Back to the initial state (spec §5); nothing with c NULL. */
 void sidiff_cascade_reset(sidiff_cascade* c);
 
 /** Bytes of a saved state. */

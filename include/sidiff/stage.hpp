@@ -13,9 +13,12 @@
 // The zone test is (1−θ)|e|^(1−α) ≥ λ1 h for Projector::continuous and
 // |e|^(1−α) ≥ λ1 h for Projector::printed. z1⁺ uses z2⁺: the semi-implicit part.
 //
-// Cost: one `pow` per step. With p = |e|^α (e ≠ 0), |e|^(1−α) = |e|/p and
-// |e|^(2α−1) = p·(p/|e|), so the test becomes (1−θ)|e| ≥ λ1 h·p. At e = 0 the
-// stage is in the linear zone and nothing changes, for every α (no 0^negative).
+// Cost: one `pow` per step, q = |e|^(1−α), the argument of (9): the zone test
+// is computed exactly as written above (and as the NumPy reference computes
+// it, so both backends put every e in the same zone, to the last bit). Then
+// |e|^α = |e|/q and |e|^(2α−1) = (|e|/q)/q (e ≠ 0; q ≥ |e| for |e| < 1, so
+// neither overflows for a subnormal |e|). At e = 0 the stage is in the linear
+// zone and nothing changes, for every α (no 0^negative).
 // A non-finite input only predicts: z1⁺ = z1 + h z2, z2⁺ = z2 (spec §7).
 #pragma once
 
@@ -32,7 +35,7 @@ template <class Scalar>
 struct StageParams {
   Scalar h{};              ///< sampling period [s]
   Scalar lambda1{};        ///< λ1
-  Scalar alpha{};          ///< α
+  Scalar one_minus_alpha{};  ///< 1 − α, the exponent of the zone test
   Scalar h_lambda1{};      ///< λ1 h, the zone threshold
   Scalar h_lambda2{};      ///< λ2 h
   Scalar ratio{};          ///< λ2 / λ1
@@ -42,7 +45,7 @@ struct StageParams {
     StageParams p;
     p.h = static_cast<Scalar>(h_s);
     p.lambda1 = static_cast<Scalar>(c.lambda1);
-    p.alpha = static_cast<Scalar>(c.alpha);
+    p.one_minus_alpha = static_cast<Scalar>(1.0 - c.alpha);
     p.h_lambda1 = static_cast<Scalar>(c.lambda1 * h_s);
     p.h_lambda2 = static_cast<Scalar>(h_s * c.lambda2);
     p.ratio = static_cast<Scalar>(c.lambda2 / c.lambda1);
@@ -67,15 +70,14 @@ class Stage {
     const Scalar abs_e = std::fabs(e);
     const Scalar s = detail::sgn(e);
     const Scalar one_minus_theta = Scalar(1) - theta;
-    const Scalar pw = std::pow(abs_e, p_.alpha);  // |e|^α
-    // Zone test of (9): (1−θ)|e|^(1−α) ≥ λ1 h  ⇔  (1−θ)|e| ≥ λ1 h |e|^α  (e ≠ 0).
-    const Scalar weight = p_.continuous ? one_minus_theta : Scalar(1);
-    const bool saturated = abs_e > Scalar(0) && weight * abs_e >= p_.h_lambda1 * pw;
+    const Scalar q = std::pow(abs_e, p_.one_minus_alpha);  // |e|^(1−α)
+    const Scalar pw = abs_e > Scalar(0) ? abs_e / q : Scalar(0);  // |e|^α
+    // Zone test of (9), spec §2: (1−θ)|e|^(1−α) ≥ λ1 h (continuous), |e|^(1−α) ≥ λ1 h (printed).
+    const bool saturated = (p_.continuous ? one_minus_theta * q : q) >= p_.h_lambda1 && abs_e > Scalar(0);
     Scalar z2n, z1n;
     if (saturated) {
-      // |e|^(2α−1) = |e|^α·(|e|^α/|e|): the quotient stays finite for a
-      // subnormal |e|, where 1/|e| would overflow (found by the fuzzer).
-      z2n = z2 + p_.h_lambda2 * (pw * (pw / abs_e)) * s;
+      // |e|^(2α−1) = |e|^α / |e|^(1−α), with q ≥ λ1 h > 0 here.
+      z2n = z2 + p_.h_lambda2 * (pw / q) * s;
       z1n = z1 + p_.h * (z2n + p_.lambda1 * pw * s);
     } else {
       z2n = z2 + p_.ratio * one_minus_theta * (pw * s);  // (λ2/λ1)(1−θ)⌈e⌋^α

@@ -24,8 +24,8 @@ def _sample(field: str, line_no: int) -> float:
     text = field.strip()
     if text == "":
         return math.nan  # an empty field is a non-finite sample (spec §7)
-    if "_" in text or not text.isascii():
-        # float() also reads "1_0" as 10 and non-ASCII digits: not CSV numbers
+    if "_" in text or not text.isascii() or "\x00" in text:
+        # float() also reads "1_0" as 10 and non-ASCII digits: not CSV numbers (docs/spec.md, input grammar)
         raise InputError(f"input line {line_no}: not a number: {text!r}")
     try:
         return float(text)
@@ -61,6 +61,7 @@ def read_samples(path: Union[str, Path]) -> npt.NDArray[np.float64]:
         raise InputError(f"cannot read input {path}: {exc.strerror}") from None
     except ValueError as exc:
         raise InputError(f"cannot read input {path}: {exc}") from None
+    text = text.replace("\r\n", "\n").replace("\r", "\n")        # CRLF and CR-only line ends, as text mode reads
     if text == "":
         raise InputError(f"input {path}: empty, expected a header 'y' or 't,y'")
     lines = text.split("\n")

@@ -258,6 +258,40 @@ def design_highpass(order: int, cutoff_hz: float, h: float) -> npt.NDArray[np.fl
     return sos
 
 
+def unit_steady_state(sos: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The state of the sections after a unit constant input forever (§5), in closed form.
+
+    What ``scipy.signal.sosfilt_zi(sos)`` computes by a linear solve, section
+    by section from the DC gain g = Σb / Σa of each: with x the section's
+    constant input and y = g x its output, s1 = b2 x − a2 y and
+    s0 = b1 x − a1 y + s1. A section with Σb = 0 (every high-pass section:
+    b ∝ [1, −2, 1] sums to 0 exactly) has g = 0 however small Σa is, so a
+    constant input gives hp = 0 exactly, at any offset and any f_c·h (the
+    linear solve leaves a residue that grows with the offset, and fails when
+    f_c·h is so small that Σa rounds to 0). The C++ filter
+    (``SosFilter``, butterworth.hpp) uses the same formula.
+
+    Parameters
+    ----------
+    sos : ndarray, shape (n, 6)
+        The sections, SciPy's layout.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        The state for a unit input (multiply by the constant).
+    """
+    zi = np.zeros((sos.shape[0], 2), dtype=np.float64)
+    x = 1.0
+    for i, (b0, b1, b2, a0, a1, a2) in enumerate(sos):
+        total_b = b0 + b1 + b2
+        y = 0.0 if total_b == 0.0 else x * total_b / (a0 + a1 + a2)
+        s1 = b2 * x - a2 * y
+        zi[i] = (b1 * x - a1 * y + s1, s1)
+        x = y
+    return zi
+
+
 # ---------------------------------------------------------------------------
 # The cascade (Sec. III.C, Fig. 2 and Fig. 3)
 # ---------------------------------------------------------------------------
@@ -357,7 +391,7 @@ class ReferenceCascade(StepLoop):
             ad = rt.adaptation
             if ad is not None:
                 rt.sos = design_highpass(ad.hp_order, ad.hp_cutoff_hz, h)
-                rt.zi_unit = scipy.signal.sosfilt_zi(rt.sos)   # steady state for a unit constant input
+                rt.zi_unit = unit_steady_state(rt.sos)   # steady state for a unit constant input (§5)
             self._stages[name] = rt
         self._steps = 0
         self._seeded = False

@@ -90,6 +90,22 @@ int main(void) {
   CHECK(e.valid && e.z1_a == whole[0].z1_a);
   sidiff_cascade_destroy(h);
 
+  /* NULL cascade (a failed create leaves it NULL): not-valid estimates, nothing else happens. */
+  sidiff_cascade* none = NULL;
+  CHECK(sidiff_cascade_create(&bad, &none) == SIDIFF_INVALID_ALPHA && none == NULL);
+  e = sidiff_cascade_step(none, y[0]);
+  CHECK(!e.valid && isnan(e.z1_a) && isnan(e.z2_a) && isnan(e.z2_b) && isnan(e.theta_a) && isnan(e.hp_b));
+  static sidiff_estimate out3[3];
+  out3[1].valid = 1;
+  sidiff_cascade_process(none, y, 3, out3);
+  CHECK(!out3[0].valid && !out3[1].valid && !out3[2].valid && isnan(out3[2].z2_b));
+  out3[1].valid = 1;
+  sidiff_cascade_process(c, NULL, 3, out3); /* no samples: not valid either */
+  CHECK(!out3[1].valid && isnan(out3[1].z1_a));
+  sidiff_cascade_process(c, y, 3, NULL); /* nowhere to write: nothing */
+  sidiff_cascade_reset(none);
+  sidiff_cascade_destroy(none);
+
   printf("C API: %d failure(s)\n", failures);
   return failures == 0 ? 0 : 1;
 }

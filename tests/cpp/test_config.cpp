@@ -155,6 +155,46 @@ TEST_CASE("float cascades reject values that vanish in float", "[config]") {
   CHECK(f.configure(c).status == Status::invalid_h);
 }
 
+TEST_CASE("float cascades reject values float cannot hold as a normal number", "[config]") {
+  // Converting a double outside float's range is undefined behaviour, so the check is explicit
+  // (an optimiser may drop a plain double -> float -> double round trip).
+  struct Case {
+    double StageConfig::*member;  // nullptr: the adaptation member below
+    double AdaptationConfig::*adaptation;
+    double value;
+    Status status;
+  };
+  const Case cases[] = {
+      {nullptr, &AdaptationConfig::gain, 1e39, Status::invalid_gain},        // inf in float
+      {nullptr, &AdaptationConfig::epsilon, 1e-46, Status::invalid_epsilon},  // 0 in float
+      {nullptr, &AdaptationConfig::epsilon, 1e-40, Status::invalid_epsilon},  // subnormal in float
+      {nullptr, &AdaptationConfig::tau_s, 1e39, Status::invalid_tau},
+      {&StageConfig::lambda1, nullptr, 1e39, Status::invalid_lambda1},
+      {&StageConfig::lambda2, nullptr, 1e-40, Status::invalid_lambda2},
+  };
+  for (const Case& k : cases) {
+    Config c = presets::paper_adaptive();
+    if (k.member) c.b.*k.member = k.value;
+    else c.b.adaptation.*k.adaptation = k.value;
+    CHECK(validate(c).ok());  // fine in double
+    CHECK(validate_for<double>(c).ok());
+    CHECK(validate_for<float>(c).status == k.status);
+    CHECK(validate_for<float>(c).where == Where::stage_b);
+    Cascade<float> f;
+    CHECK(f.configure(c).status == k.status);
+  }
+  // The smallest normal float and the largest float are fine; below the smallest normal a value is
+  // the 0 float holds, which α and θ may be.
+  Config c = presets::paper_adaptive();
+  c.b.adaptation.epsilon = static_cast<double>(std::numeric_limits<float>::min());
+  c.b.adaptation.gain = static_cast<double>(std::numeric_limits<float>::max());
+  c.b.alpha = 1e-308;
+  c.a.theta = 1e-40;
+  CHECK(validate_for<float>(c).ok());
+  CHECK(rounded_to<float>(1e-308) == 0.0);
+  CHECK(std::isnan(rounded_to<float>(-1e39)));
+}
+
 TEST_CASE("status strings", "[config]") {
   CHECK(std::string(to_string(Status::ok)) == "ok");
   CHECK(std::string(to_string(Status::invalid_hp_cutoff)) == "invalid_hp_cutoff");

@@ -116,3 +116,14 @@ def test_missing_stages_is_named():
     with pytest.raises(ConfigError) as e:
         c.validate()
     assert e.value.field == "stages"
+
+
+@pytest.mark.parametrize("key, value", [("gain", 1e39), ("epsilon", 1e-46), ("epsilon", 1e-40), ("tau", 1e39)])
+def test_a_float32_object_refuses_what_float_cannot_hold(key, value):
+    from sidiff import Cascade
+    c = preset("paper-adaptive")
+    setattr(c.stages.a.adaptation, key, value)
+    Cascade(c)                                            # fine in double
+    with pytest.raises(ConfigError) as e:
+        Cascade(c, dtype=np.float32)
+    assert e.value.field == f"stages.a.adaptation.{key}"

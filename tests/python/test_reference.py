@@ -28,6 +28,7 @@ from sidiff.reference import (
     stage_predict,
     stage_update,
     theta_law,
+    unit_steady_state,
 )
 from sidiff.trace import COLUMNS, Trace
 
@@ -525,7 +526,8 @@ def test_state_hp_layout():
     c = ReferenceCascade(cfg)
     c.step(2.0)
     sos = design_highpass(4, 1.0, cfg.h)
-    zi = scipy.signal.sosfilt_zi(sos) * 2.0
+    zi = unit_steady_state(sos) * 2.0       # spec §5 in closed form: later sections start at exactly 0
+    assert (zi[1:] == 0.0).all()
     _, zf = scipy.signal.sosfilt(sos, [2.0], zi=zi)
     assert c.get_state()["a"]["hp"] == [zf[0, 0], zf[0, 1], zf[1, 0], zf[1, 1]]
 

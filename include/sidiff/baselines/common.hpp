@@ -133,9 +133,9 @@ constexpr std::size_t param_count() noexcept {
 /// valid in double but not in float, as `sidiff::rounded_to` does).
 template <class Scalar, class Config>
 Config rounded_to(Config c) noexcept {
-  c.h_s = static_cast<double>(static_cast<Scalar>(c.h_s));
+  c.h_s = sidiff::rounded_to<Scalar>(c.h_s);
   for (const Param<Config>& p : ParamTable<Config>::params)
-    if (!p.integer) p.set(c, static_cast<double>(static_cast<Scalar>(p.get(c))));
+    if (!p.integer) p.set(c, sidiff::rounded_to<Scalar>(p.get(c)));
   return c;
 }
 
