@@ -83,18 +83,7 @@ class Bank:
         return new
 
     def __deepcopy__(self, memo: Optional[Dict[int, Any]] = None) -> "Bank":
-        """As :meth:`__copy__`.
-
-        Parameters
-        ----------
-        memo : dict, optional
-            :func:`copy.deepcopy`'s memo.
-
-        Returns
-        -------
-        Bank
-            The copy.
-        """
+        """As :meth:`__copy__` (the copy shares nothing either way)."""
         return self.__copy__()
 
     @_locked

@@ -26,8 +26,6 @@ __all__ = [
     "Stages",
     "Config",
     "ConfigError",
-    "parse_json",
-    "read_json_file",
     "PROJECTORS",
     "INITS",
     "LOW_PASS_MODES",
@@ -45,30 +43,14 @@ MAX_HP_ORDER = 8
 _FIELD_PATHS: Dict[type, Tuple[str, ...]] = {}
 
 
-def parse_json(text: str) -> Any:
-    """JSON text as Python values, with the errors a configuration reader needs.
+def _parse_json(text: str) -> Any:
+    """JSON text as Python values, stricter than :func:`json.loads` where a configuration must be.
 
-    Stricter than :func:`json.loads` where a configuration must be: a key
-    repeated in one object is refused (the last one would silently win);
-    nesting deeper than Python's recursion limit is a clear error; an
+    A key repeated in one object is refused (the last one would silently
+    win); nesting deeper than Python's recursion limit is a clear error; an
     integer literal of more than 20 digits is read as the float it is (so
     that it reaches the field's range check instead of Python's limit on
-    integer digits).
-
-    Parameters
-    ----------
-    text : str
-        The JSON text.
-
-    Returns
-    -------
-    object
-        The parsed value.
-
-    Raises
-    ------
-    ConfigError
-        ``config``, with the reason in one line.
+    integer digits). Every error is ``ConfigError("config", ...)`` in one line.
     """
     def unique(pairs: List[Tuple[str, Any]]) -> Dict[str, Any]:
         out: Dict[str, Any] = {}
@@ -89,24 +71,8 @@ def parse_json(text: str) -> Any:
         raise ConfigError("config", "not a configuration: JSON nested too deeply") from None
 
 
-def read_json_file(path: Union[str, Path]) -> Any:
-    """The JSON value of a UTF-8 file (:func:`parse_json`).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-
-    Returns
-    -------
-    object
-        The parsed value.
-
-    Raises
-    ------
-    ConfigError
-        ``config``: the file cannot be read, is not UTF-8 text or not JSON.
-    """
+def _read_json_file(path: Union[str, Path]) -> Any:
+    """:func:`_parse_json` of a UTF-8 file; ``ConfigError("config", ...)`` if it cannot be read or decoded."""
     from .csvio import decode_utf8
     try:
         text = decode_utf8(Path(path).read_bytes())
@@ -114,7 +80,7 @@ def read_json_file(path: Union[str, Path]) -> Any:
         raise ConfigError("config", f"cannot read {path}: {exc.strerror}") from None
     except ValueError as exc:
         raise ConfigError("config", f"{path}: {exc}") from None
-    return parse_json(text)
+    return _parse_json(text)
 
 
 class ConfigError(ValueError):
@@ -209,7 +175,7 @@ class JsonConfig:
         ConfigError
             ``config`` for text that is not JSON, else naming the field.
         """
-        return cls.from_dict(parse_json(text))
+        return cls.from_dict(_parse_json(text))
 
     def save(self, path: Union[str, Path]) -> None:
         """Write the configuration as JSON.
@@ -241,7 +207,7 @@ class JsonConfig:
             ``config`` when the file cannot be read or is not JSON, else
             naming the field.
         """
-        data = read_json_file(path)
+        data = _read_json_file(path)
         if not isinstance(data, Mapping):
             raise ConfigError("config", f"must be a JSON object, got {type(data).__name__}")
         return cls.from_dict(data)

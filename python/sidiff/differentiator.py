@@ -126,18 +126,7 @@ class CppDifferentiator(Generic[Tr, Rw]):
         return new
 
     def __deepcopy__(self: D, memo: Optional[Dict[int, Any]] = None) -> D:
-        """As :meth:`__copy__` (the configuration is copied either way).
-
-        Parameters
-        ----------
-        memo : dict, optional
-            :func:`copy.deepcopy`'s memo.
-
-        Returns
-        -------
-        the same class
-            The copy.
-        """
+        """As :meth:`__copy__` (the copy shares nothing either way)."""
         return self.__copy__()
 
     def step(self, y: float) -> Rw:
