@@ -41,14 +41,19 @@ namespace {
   std::exit(2);
 }
 
-// A number as Python's float() reads it, without strtod's extensions (hexadecimal, NaN payloads).
-double parse_number(const std::string& text, const std::string& what) {
-  const bool plain = text.find_first_of(std::string("xX(_\0", 5)) == std::string::npos;
+// A number as Python's float() reads it (docs/spec.md §9): strtod without its extensions, which would
+// also read hexadecimal (0x10) and NaN payloads (nan(123)) and stop at a NUL byte. False if `text` is not one.
+bool read_number(const std::string& text, double& v) {
+  if (text.find_first_of(std::string("xX(_\0", 5)) != std::string::npos) return false;
   const char* s = text.c_str();
   char* end = nullptr;
-  errno = 0;
-  const double v = plain ? std::strtod(s, &end) : 0.0;
-  if (!plain || end == s || end != s + text.size()) fail(what + ": not a number: '" + text + "'");
+  v = std::strtod(s, &end);
+  return end != s && end == s + text.size();
+}
+
+double parse_number(const std::string& text, const std::string& what) {
+  double v = 0.0;
+  if (!read_number(text, v)) fail(what + ": not a number: '" + text + "'");
   return v;
 }
 
@@ -103,18 +108,12 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b);
 }
 
-// A sample field: empty, nan, inf, -inf are non-finite samples (spec §9). The grammar is Python's
-// float() without its extensions (docs/spec.md §9): strtod would also read hexadecimal (0x10),
-// NaN payloads (nan(123)) and stop at a NUL byte, which are refused here.
+// A sample field: empty, nan, inf, -inf are non-finite samples (spec §9); else `read_number`'s grammar.
 double parse_sample(const std::string& field, std::size_t line) {
   const std::string f = trim(field);
   if (f.empty()) return std::nan("");
-  const bool plain = f.find_first_of(std::string("xX(_\0", 5)) == std::string::npos;
-  const char* s = f.c_str();
-  char* end = nullptr;
-  const double v = plain ? std::strtod(s, &end) : 0.0;
-  if (!plain || end == s || end != s + f.size())
-    fail("input line " + std::to_string(line) + ": not a number: '" + f + "'");
+  double v = 0.0;
+  if (!read_number(f, v)) fail("input line " + std::to_string(line) + ": not a number: '" + f + "'");
   return v;
 }
 
@@ -289,17 +288,20 @@ int main(int argc, char** argv) {
   // byte-order mark before the header is not data; spaces in the header are ignored ("t, y").
   std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
   if (std::cin.bad()) fail(std::string("reading the input: ") + std::strerror(errno));
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
-  std::vector<std::string> lines;
-  for (std::size_t i = 0; i < text.size();) {
-    const std::size_t e = text.find_first_of("\r\n", i);
-    lines.push_back(text.substr(i, e == std::string::npos ? std::string::npos : e - i));
-    if (e == std::string::npos) break;
-    i = e + ((text[e] == '\r' && e + 1 < text.size() && text[e + 1] == '\n') ? 2 : 1);
-  }
-  if (lines.empty()) fail("input: empty, expected a header 'y' or 't,y'");
+  std::size_t pos = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  // The next line into `line` (false after the last); the file's final line end adds no line.
+  auto next_line = [&text, &pos](std::string& line) {
+    if (pos >= text.size()) return false;
+    const std::size_t e = text.find_first_of("\r\n", pos);
+    line.assign(text, pos, e == std::string::npos ? std::string::npos : e - pos);
+    pos = e == std::string::npos ? text.size()
+                                 : e + ((text[e] == '\r' && e + 1 < text.size() && text[e + 1] == '\n') ? 2 : 1);
+    return true;
+  };
+  std::string line;
+  if (!next_line(line)) fail("input: empty, expected a header 'y' or 't,y'");
   std::string header;
-  for (char ch : lines[0])
+  for (char ch : line)
     if (ch != ' ') header += ch;
   header = trim(header);
   bool two_columns;
@@ -311,8 +313,7 @@ int main(int argc, char** argv) {
     fail("input: header must be 'y' or 't,y', got '" + header + "'");
   std::vector<double> y;
   std::size_t number = 1;
-  for (std::size_t li = 1; li < lines.size(); ++li) {
-    const std::string& line = lines[li];
+  while (next_line(line)) {
     ++number;
     if (two_columns) {
       const std::size_t comma = line.find(',');

@@ -33,13 +33,13 @@ namespace sidiff {
 /// Precomputed parameters of one stage, in the cascade's scalar.
 template <class Scalar>
 struct StageParams {
-  Scalar h{};              ///< sampling period [s]
-  Scalar lambda1{};        ///< λ1
+  Scalar h{};                ///< sampling period [s]
+  Scalar lambda1{};          ///< λ1
   Scalar one_minus_alpha{};  ///< 1 − α, the exponent of the zone test
-  Scalar h_lambda1{};      ///< λ1 h, the zone threshold
-  Scalar h_lambda2{};      ///< λ2 h
-  Scalar ratio{};          ///< λ2 / λ1
-  bool continuous = true;  ///< Projector::continuous
+  Scalar h_lambda1{};        ///< λ1 h, the zone threshold
+  Scalar h_lambda2{};        ///< λ2 h
+  Scalar ratio{};            ///< λ2 / λ1
+  bool continuous = true;    ///< Projector::continuous
 
   static StageParams from(const StageConfig& c, double h_s, Projector projector) noexcept {
     StageParams p;

@@ -3,9 +3,8 @@ robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp)."""
 
 from __future__ import annotations
 
-import functools
 import threading
-from typing import Any, Callable, Dict, List, Optional, Type, TypeVar, Union, cast
+from typing import Any, Dict, List, Optional, Type, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -13,20 +12,9 @@ import numpy.typing as npt
 from . import _core
 from .cascade import to_core_config
 from .config import Config
+from .differentiator import locked
 
 __all__ = ["Bank", "BANK_COLUMNS"]
-
-_F = TypeVar("_F", bound=Callable[..., Any])
-
-
-def _locked(method: _F) -> _F:
-    """The method under the bank's lock: one call at a time per bank (see :class:`Bank`)."""
-    @functools.wraps(method)
-    def call(self: "Bank", *args: Any, **kwargs: Any) -> Any:
-        with self._lock:
-            return method(self, *args, **kwargs)
-    return cast(_F, call)
-
 
 BANK_COLUMNS = ("z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b", "r_a", "r_b", "hp_a", "hp_b", "valid")
 
@@ -86,7 +74,7 @@ class Bank:
         """As :meth:`__copy__` (the copy shares nothing either way)."""
         return self.__copy__()
 
-    @_locked
+    @locked
     def process(self, y: npt.ArrayLike) -> Dict[str, npt.NDArray[Any]]:
         """Run over an ``(n, channels)`` array; returns the §9 columns (without
         ``t`` and ``y``) as ``(n, channels)`` arrays, continuing from the
@@ -120,13 +108,13 @@ class Bank:
             parts.append([c[:, :width] for c in bank.process(block)])
         return {name: np.concatenate([p[j] for p in parts], axis=1) for j, name in enumerate(BANK_COLUMNS)}
 
-    @_locked
+    @locked
     def reset(self) -> None:
         """Every channel back to the initial state (spec §5)."""
         for b in self._banks:
             b.reset()
 
-    @_locked
+    @locked
     def reset_to(self, y0: npt.ArrayLike) -> None:
         """Reset, then seed each channel from its ``y0`` as its first finite sample would.
 
@@ -150,11 +138,12 @@ class Bank:
             bank.reset_to(block)
 
     @property
+    @locked
     def steps(self) -> int:
         """Samples consumed per channel since construction or reset."""
         return int(self._banks[0].steps)
 
-    @_locked
+    @locked
     def get_state(self) -> List[Dict[str, Any]]:
         """The state of every channel, in the layout of :meth:`sidiff.Cascade.get_state`.
 
@@ -169,7 +158,7 @@ class Bank:
             states += bank.get_state()
         return states[:self.channels]
 
-    @_locked
+    @locked
     def set_state(self, state: List[Dict[str, Any]]) -> None:
         """Restore the states from :meth:`get_state`; ``ValueError`` naming the part and no change if invalid.
 

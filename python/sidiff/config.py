@@ -207,10 +207,7 @@ class JsonConfig:
             ``config`` when the file cannot be read or is not JSON, else
             naming the field.
         """
-        data = _read_json_file(path)
-        if not isinstance(data, Mapping):
-            raise ConfigError("config", f"must be a JSON object, got {type(data).__name__}")
-        return cls.from_dict(data)
+        return cls.from_dict(_read_json_file(path))
 
 
 
@@ -712,12 +709,8 @@ def _string(path: str, value: Any) -> str:
     return value
 
 
-def _integer(path: str, value: Any, parsing: bool = False) -> Any:
-    """hp_order: a real number of integral value in {1, ..., MAX_HP_ORDER}, as an int (4, 4.0, Fraction(4)).
-
-    ``parsing`` (from JSON): only the type and integrality are checked, and a value out of the range is
-    passed on unchanged, so that ``validate()`` reports the fields in the schema's order.
-    """
+def _integer(path: str, value: Any) -> int:
+    """hp_order: a real number of integral value in {1, ..., MAX_HP_ORDER}, as an int (4, 4.0, Fraction(4))."""
     allowed = f"an integer in {{1, ..., {MAX_HP_ORDER}}}"
     if not _is_real(value):
         raise ConfigError(path, f"must be {allowed}, got {value!r}")
@@ -728,8 +721,6 @@ def _integer(path: str, value: Any, parsing: bool = False) -> Any:
     if not integral:
         raise ConfigError(path, f"must be {allowed}, got {_quoted(value)}")
     if not 1 <= value <= MAX_HP_ORDER:
-        if parsing:
-            return value
         raise ConfigError(path, f"{_quoted(value)} is out of range: must be {allowed}")
     return int(value)
 
@@ -748,7 +739,7 @@ def _stage_from_dict(path: str, data: Any) -> Stage:
             epsilon=_number(f"{p}.epsilon", ad["epsilon"]),
             tau=_number(f"{p}.tau", ad["tau"]),
             lp=_string(f"{p}.lp", ad["lp"]),
-            hp_order=_integer(f"{p}.hp_order", ad.get("hp_order", 4), parsing=True),
+            hp_order=ad.get("hp_order", 4),           # checked (and made an int) by validate(), in schema order
             hp_cutoff_hz=_number(f"{p}.hp_cutoff_hz", ad.get("hp_cutoff_hz", 1.0)),
             theta_max=_number(f"{p}.theta_max", ad.get("theta_max", 1.0)),
         )

@@ -21,19 +21,41 @@ has no lock: it is for one thread at a time.
 
 from __future__ import annotations
 
+import functools
 import threading
-from typing import Any, ClassVar, Dict, Generic, Iterable, Optional, Tuple, Type, TypeVar
+from typing import Any, Callable, ClassVar, Dict, Generic, Iterable, Optional, Tuple, Type, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
 
 from .trace import Columns
 
-__all__ = ["CppDifferentiator", "StepLoop", "core_class", "samples"]
+__all__ = ["CppDifferentiator", "StepLoop", "core_class", "locked", "samples"]
 
 Tr = TypeVar("Tr", bound=Columns)
 Rw = TypeVar("Rw")
 D = TypeVar("D", bound="CppDifferentiator[Any, Any]")
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def locked(method: _F) -> _F:
+    """``method`` run under its object's ``_lock``: one call at a time per object (thread safety above).
+
+    Parameters
+    ----------
+    method : callable
+        A method of a class whose objects have a ``_lock``.
+
+    Returns
+    -------
+    callable
+        The method, serialised.
+    """
+    @functools.wraps(method)
+    def call(self: Any, *args: Any, **kwargs: Any) -> Any:
+        with self._lock:
+            return method(self, *args, **kwargs)
+    return cast(_F, call)
 
 
 def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -129,6 +151,7 @@ class CppDifferentiator(Generic[Tr, Rw]):
         """As :meth:`__copy__` (the copy shares nothing either way)."""
         return self.__copy__()
 
+    @locked
     def step(self, y: float) -> Rw:
         """Consume one sample ``y_k``; return the row of step k (``t = (k+1)·h``).
 
@@ -142,12 +165,11 @@ class CppDifferentiator(Generic[Tr, Rw]):
         the method's row (:class:`sidiff.Estimate`, :class:`sidiff.baselines.BaselineEstimate`)
             The row of step k.
         """
-        with self._lock:
-            k = self._impl.steps
-            out = self._impl.step(float(y))
-        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, float(y), *out)
+        k = self._impl.steps
+        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, float(y), *self._impl.step(float(y)))
         return row
 
+    @locked
     def process(self, y: npt.ArrayLike) -> Tr:
         """Run over a 1-D array in C++ (GIL released), continuing from the current state.
 
@@ -167,16 +189,16 @@ class CppDifferentiator(Generic[Tr, Rw]):
             If ``y`` is not 1-D.
         """
         arr = samples(y)
-        with self._lock:
-            cols = self._impl.process(arr)
+        cols = self._impl.process(arr)
         trace: Tr = self.TRACE(cols[0], arr.copy(), *cols[1:])
         return trace
 
+    @locked
     def reset(self) -> None:
         """Back to the initial state (spec §5): not seeded, step counter 0."""
-        with self._lock:
-            self._impl.reset()
+        self._impl.reset()
 
+    @locked
     def reset_to(self, y0: float) -> None:
         """Reset and seed from ``y0`` as the first finite sample would (no start-up transient).
 
@@ -185,20 +207,19 @@ class CppDifferentiator(Generic[Tr, Rw]):
         y0 : float
             The position to start from.
         """
-        with self._lock:
-            self._impl.reset_to(float(y0))
+        self._impl.reset_to(float(y0))
 
     @property
+    @locked
     def steps(self) -> int:
         """Samples consumed since construction or reset."""
-        with self._lock:
-            return int(self._impl.steps)
+        return int(self._impl.steps)
 
     @property
+    @locked
     def seeded(self) -> bool:
         """Whether the state was seeded from a first finite sample (or ``reset_to``)."""
-        with self._lock:
-            return bool(self._impl.seeded)
+        return bool(self._impl.seeded)
 
     @property
     def core(self) -> Any:
@@ -209,6 +230,7 @@ class CppDifferentiator(Generic[Tr, Rw]):
         """
         return self._impl
 
+    @locked
     def get_state(self) -> Dict[str, Any]:
         """The whole internal state as a dict (layout shared with the reference).
 
@@ -217,10 +239,10 @@ class CppDifferentiator(Generic[Tr, Rw]):
         dict
             ``steps``, ``seeded`` and the method's state keys.
         """
-        with self._lock:
-            state: Dict[str, Any] = self._impl.get_state()
+        state: Dict[str, Any] = self._impl.get_state()
         return state
 
+    @locked
     def set_state(self, state: Dict[str, Any]) -> None:
         """Restore a state from :meth:`get_state`; ``ValueError`` naming the key and no change if invalid.
 
@@ -229,8 +251,7 @@ class CppDifferentiator(Generic[Tr, Rw]):
         state : dict
             A state of the same configuration, from either backend.
         """
-        with self._lock:
-            self._impl.set_state(state)
+        self._impl.set_state(state)
 
 
 class StepLoop:

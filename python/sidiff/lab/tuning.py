@@ -499,12 +499,7 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         assert points is not None
         planned = len(points)            # the whole finite space is the plan
     t_wall = time.perf_counter()
-    spent = [0.0]                    # CPU seconds of every evaluation so far (the probes included)
-
-    def measured(p: Dict[str, float], limit_s: float = math.inf) -> Tuple[float, float, bool]:
-        out = _measured(method, runs, p, limit_s)
-        spent[0] += out[1]
-        return out
+    spent = [0.0]                    # CPU seconds of every evaluation so far (the default's probes included)
 
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
@@ -539,7 +534,9 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
                           f"{type(exc).__name__}: {_one_line(exc)}", planned=planned)
     if space and budget.max_seconds < probe * planned < 3.0 * budget.max_seconds:
         # The first call may carry one-time costs (imports, caches): time a second one.
-        probe = min(probe, measured(default)[1])
+        again = _measured(method, runs, default)[1]
+        spent[0] += again
+        probe = min(probe, again)
     if not space:
         j = j0 if math.isfinite(j0) else math.nan
         return TuneResult(default, j, 1, time.perf_counter() - t_wall, probe, notes=["not tuned"], planned=0,
