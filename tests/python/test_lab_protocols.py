@@ -362,13 +362,15 @@ def test_the_time_limit_counts_cpu_time_not_waiting():
     train = [generate(spec, 0)]
 
     def waits(y, p):
-        _time.sleep(0.01)              # a busy machine: wall time passes, this process's CPU time does not
+        _time.sleep(0.05)              # a busy machine: wall time passes, this process's CPU time does not
         return np.zeros(y.shape), np.zeros(y.shape)
 
     m = _toy("waits", (Param("x", 0.0, 1.0),), waits, {"x": 0.5})
-    res = tune(m, train, Budget(per_dim=10, min_evaluations=24, extend=1.0, max_seconds=0.2))
-    # 24 evaluations wait ≥ 0.24 s of wall time, more than the 0.2 s limit, but use far less CPU time.
-    assert res.status == "ok" and res.evaluations >= 24 and res.seconds > 0.2
-    assert res.cpu_seconds < 0.2
+    res = tune(m, train, Budget(per_dim=10, min_evaluations=24, extend=1.0, max_seconds=1.0))
+    # 24 evaluations wait ≥ 1.2 s of wall time, more than the 1 s limit, but use far less CPU time: about
+    # 0.5 ms each on an idle machine, and the limit leaves 40 ms each (the first one, with its one-off
+    # costs, is the probe the plan is projected from), so a loaded machine does not make it skip.
+    assert res.status == "ok" and res.evaluations >= 24 and res.seconds > 1.0
+    assert res.cpu_seconds < 1.0
 
 
