@@ -10,6 +10,7 @@
 
 #include "sidiff/cascade.hpp"
 #include "sidiff/config.hpp"
+#include "sidiff/schema.hpp"
 
 using Real = sidiff_real;
 using CascadeT = sidiff::Cascade<Real>;
@@ -31,43 +32,29 @@ struct SavedState {
 };
 constexpr std::uint32_t kMagic = 0x53494446u;  // "SIDF"
 
-sidiff::Config to_cpp(const sidiff_config& c) {
-  sidiff::Config out;
-  out.h_s = c.h_s;
-  out.projector = static_cast<sidiff::Projector>(c.projector);
-  out.init = static_cast<sidiff::Init>(c.init);
-  const sidiff_stage_config* in[2] = {&c.a, &c.b};
-  sidiff::StageConfig* st[2] = {&out.a, &out.b};
-  for (int i = 0; i < 2; ++i) {
-    st[i]->lambda1 = in[i]->lambda1;
-    st[i]->lambda2 = in[i]->lambda2;
-    st[i]->alpha = in[i]->alpha;
-    st[i]->theta = in[i]->theta;
-    st[i]->adaptive = in[i]->adaptive != 0;
-    const sidiff_adaptation_config& a = in[i]->adaptation;
-    st[i]->adaptation = sidiff::AdaptationConfig{
-        a.gain, a.epsilon, a.tau_s, a.hp_order, a.hp_cutoff_hz, static_cast<sidiff::LowPass>(a.lp), a.theta_max};
-  }
+// The struct mapping, derived from the schema (schema.hpp, SIDIFF_CONFIG_SCHEMA):
+// sidiff_config's members carry Config's names, so one expansion copies every
+// field of the schema in either direction (enums and flags through their int).
+template <class To, class From>
+void copy_field(To& to, const From& from) {
+  to = static_cast<To>(from);
+}
+#define SIDIFF_C_TOP(path, T, member, kind, status, choices) copy_field(out.member, in.member);
+#define SIDIFF_C_STAGE(s, name, T, member, kind, status, choices) copy_field(out.s.member, in.s.member);
+#define SIDIFF_C_ADAPT(s, name, T, member, kind, status, choices) \
+  copy_field(out.s.adaptation.member, in.s.adaptation.member);
+template <class Out, class In>
+Out convert(const In& in) {
+  Out out{};
+  SIDIFF_CONFIG_SCHEMA(SIDIFF_C_TOP, SIDIFF_C_STAGE, SIDIFF_C_ADAPT)
   return out;
 }
+#undef SIDIFF_C_ADAPT
+#undef SIDIFF_C_STAGE
+#undef SIDIFF_C_TOP
 
-void from_cpp(const sidiff::Config& c, sidiff_config* out) {
-  out->h_s = c.h_s;
-  out->projector = static_cast<int>(c.projector);
-  out->init = static_cast<int>(c.init);
-  const sidiff::StageConfig* st[2] = {&c.a, &c.b};
-  sidiff_stage_config* o[2] = {&out->a, &out->b};
-  for (int i = 0; i < 2; ++i) {
-    o[i]->lambda1 = st[i]->lambda1;
-    o[i]->lambda2 = st[i]->lambda2;
-    o[i]->alpha = st[i]->alpha;
-    o[i]->theta = st[i]->theta;
-    o[i]->adaptive = st[i]->adaptive ? 1 : 0;
-    const sidiff::AdaptationConfig& a = st[i]->adaptation;
-    o[i]->adaptation = sidiff_adaptation_config{
-        a.gain, a.epsilon, a.tau_s, a.hp_order, a.hp_cutoff_hz, static_cast<int>(a.lp), a.theta_max};
-  }
-}
+sidiff::Config to_cpp(const sidiff_config& c) { return convert<sidiff::Config>(c); }
+void from_cpp(const sidiff::Config& c, sidiff_config* out) { *out = convert<sidiff_config>(c); }
 
 sidiff_status to_c(sidiff::Status s) { return static_cast<sidiff_status>(static_cast<int>(s)); }
 

@@ -4,8 +4,9 @@
 // kind, the status of the rule that checks it and the member it reads and
 // writes. What maps a configuration by name is derived from it:
 // `sidiff_stream --set`, the Python `Config`'s fields (a test proves the two
-// lists equal) and its conversion to the C++ aggregate. The C API's struct
-// has its own layout; tests/c/test_c_schema.cpp walks the table through it.
+// lists equal), its conversion to the C++ aggregate and the C API's mapping
+// of its struct (the same X-macro, SIDIFF_CONFIG_SCHEMA, expanded there;
+// tests/c/test_c_schema.cpp walks the table through the struct).
 // `Validation::field()` names the same paths (tests/cpp/test_config.cpp
 // checks every entry).
 //
@@ -88,51 +89,65 @@ void set_adapt(Config& c, double v) noexcept {
 
 }  // namespace schema_detail
 
-#define SIDIFF_TOP(path, T, member, kind, status, choices)                                               \
-  ConfigField {                                                                                         \
-    path, kind, status, Where::config, choices, &schema_detail::get_top<T, &Config::member>,           \
-        &schema_detail::set_top<T, &Config::member>                                                     \
-  }
-#define SIDIFF_STAGE(s, name, T, member, kind, status, choices)                                          \
-  ConfigField {                                                                                         \
-    "stages." #s "." name, kind, status, Where::stage_##s, choices,                                      \
-        &schema_detail::get_stage<&Config::s, T, &StageConfig::member>,                                 \
-        &schema_detail::set_stage<&Config::s, T, &StageConfig::member>                                  \
-  }
-#define SIDIFF_ADAPT(s, name, T, member, kind, status, choices)                                          \
-  ConfigField {                                                                                         \
-    "stages." #s ".adaptation." name, kind, status, Where::stage_##s, choices,                           \
-        &schema_detail::get_adapt<&Config::s, T, &AdaptationConfig::member>,                            \
-        &schema_detail::set_adapt<&Config::s, T, &AdaptationConfig::member>                             \
-  }
-#define SIDIFF_STAGE_FIELDS(s)                                                                           \
-  SIDIFF_STAGE(s, "lambda1", double, lambda1, FieldKind::real, Status::invalid_lambda1, ""),            \
-      SIDIFF_STAGE(s, "lambda2", double, lambda2, FieldKind::real, Status::invalid_lambda2, ""),        \
-      SIDIFF_STAGE(s, "alpha", double, alpha, FieldKind::real, Status::invalid_alpha, ""),              \
-      SIDIFF_STAGE(s, "theta", double, theta, FieldKind::real, Status::invalid_theta, ""),              \
-      SIDIFF_STAGE(s, "adaptation", bool, adaptive, FieldKind::flag, Status::ok, ""),                   \
-      SIDIFF_ADAPT(s, "gain", double, gain, FieldKind::real, Status::invalid_gain, ""),                 \
-      SIDIFF_ADAPT(s, "epsilon", double, epsilon, FieldKind::real, Status::invalid_epsilon, ""),        \
-      SIDIFF_ADAPT(s, "tau", double, tau_s, FieldKind::real, Status::invalid_tau, ""),                  \
-      SIDIFF_ADAPT(s, "hp_order", int, hp_order, FieldKind::integer, Status::invalid_hp_order, ""),     \
-      SIDIFF_ADAPT(s, "hp_cutoff_hz", double, hp_cutoff_hz, FieldKind::real, Status::invalid_hp_cutoff, \
-                   ""),                                                                                 \
-      SIDIFF_ADAPT(s, "lp", LowPass, lp, FieldKind::choice, Status::invalid_lp, "euler,exact"),         \
-      SIDIFF_ADAPT(s, "theta_max", double, theta_max, FieldKind::real, Status::invalid_theta_max, "")
+/// The schema, written once: every field of `Config` in the order of the JSON
+/// schema (spec §8), as an X-macro. `TOP(path, T, member, kind, status, choices)`
+/// is a field of `Config`, `STAGE(s, name, T, member, ...)` one of stage `s`
+/// (`a` or `b`) and `ADAPT(s, name, T, member, ...)` one of its adaptation.
+/// `kConfigFields` below expands it into the field table; the C API
+/// (src/sidiff_c.cpp) expands it into its struct mapping, whose members carry
+/// the same names as `Config`'s.
+#define SIDIFF_CONFIG_SCHEMA_STAGE(s, STAGE, ADAPT)                                                           \
+  STAGE(s, "lambda1", double, lambda1, FieldKind::real, Status::invalid_lambda1, "")                          \
+  STAGE(s, "lambda2", double, lambda2, FieldKind::real, Status::invalid_lambda2, "")                          \
+  STAGE(s, "alpha", double, alpha, FieldKind::real, Status::invalid_alpha, "")                                \
+  STAGE(s, "theta", double, theta, FieldKind::real, Status::invalid_theta, "")                                \
+  STAGE(s, "adaptation", bool, adaptive, FieldKind::flag, Status::ok, "")                                     \
+  ADAPT(s, "gain", double, gain, FieldKind::real, Status::invalid_gain, "")                                   \
+  ADAPT(s, "epsilon", double, epsilon, FieldKind::real, Status::invalid_epsilon, "")                          \
+  ADAPT(s, "tau", double, tau_s, FieldKind::real, Status::invalid_tau, "")                                    \
+  ADAPT(s, "hp_order", int, hp_order, FieldKind::integer, Status::invalid_hp_order, "")                       \
+  ADAPT(s, "hp_cutoff_hz", double, hp_cutoff_hz, FieldKind::real, Status::invalid_hp_cutoff, "")              \
+  ADAPT(s, "lp", LowPass, lp, FieldKind::choice, Status::invalid_lp, "euler,exact")                           \
+  ADAPT(s, "theta_max", double, theta_max, FieldKind::real, Status::invalid_theta_max, "")
+#define SIDIFF_CONFIG_SCHEMA(TOP, STAGE, ADAPT)                                                               \
+  TOP("h", double, h_s, FieldKind::real, Status::invalid_h, "")                                               \
+  TOP("projector", Projector, projector, FieldKind::choice, Status::invalid_projector, "continuous,printed")  \
+  TOP("init", Init, init, FieldKind::choice, Status::invalid_init, "first_sample,zero")                       \
+  SIDIFF_CONFIG_SCHEMA_STAGE(a, STAGE, ADAPT)                                                                 \
+  SIDIFF_CONFIG_SCHEMA_STAGE(b, STAGE, ADAPT)
+
+#define SIDIFF_FIELD_TOP(path, T, member, kind, status, choices)                                        \
+  ConfigField{path,                                                                                     \
+              kind,                                                                                     \
+              status,                                                                                   \
+              Where::config,                                                                            \
+              choices,                                                                                  \
+              &schema_detail::get_top<T, &Config::member>,                                              \
+              &schema_detail::set_top<T, &Config::member>},
+#define SIDIFF_FIELD_STAGE(s, name, T, member, kind, status, choices)                                   \
+  ConfigField{"stages." #s "." name,                                                                    \
+              kind,                                                                                     \
+              status,                                                                                   \
+              Where::stage_##s,                                                                         \
+              choices,                                                                                  \
+              &schema_detail::get_stage<&Config::s, T, &StageConfig::member>,                           \
+              &schema_detail::set_stage<&Config::s, T, &StageConfig::member>},
+#define SIDIFF_FIELD_ADAPT(s, name, T, member, kind, status, choices)                                   \
+  ConfigField{"stages." #s ".adaptation." name,                                                         \
+              kind,                                                                                     \
+              status,                                                                                   \
+              Where::stage_##s,                                                                         \
+              choices,                                                                                  \
+              &schema_detail::get_adapt<&Config::s, T, &AdaptationConfig::member>,                      \
+              &schema_detail::set_adapt<&Config::s, T, &AdaptationConfig::member>},
 
 /// Every field of `Config`, in the order of the JSON schema (spec §8).
 inline constexpr ConfigField kConfigFields[] = {
-    SIDIFF_TOP("h", double, h_s, FieldKind::real, Status::invalid_h, ""),
-    SIDIFF_TOP("projector", Projector, projector, FieldKind::choice, Status::invalid_projector, "continuous,printed"),
-    SIDIFF_TOP("init", Init, init, FieldKind::choice, Status::invalid_init, "first_sample,zero"),
-    SIDIFF_STAGE_FIELDS(a),
-    SIDIFF_STAGE_FIELDS(b),
-};
+    SIDIFF_CONFIG_SCHEMA(SIDIFF_FIELD_TOP, SIDIFF_FIELD_STAGE, SIDIFF_FIELD_ADAPT)};
 
-#undef SIDIFF_STAGE_FIELDS
-#undef SIDIFF_ADAPT
-#undef SIDIFF_STAGE
-#undef SIDIFF_TOP
+#undef SIDIFF_FIELD_ADAPT
+#undef SIDIFF_FIELD_STAGE
+#undef SIDIFF_FIELD_TOP
 
 /// The field at `path`, or nullptr.
 inline const ConfigField* find_field(const char* path) noexcept {
