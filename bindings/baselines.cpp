@@ -1,7 +1,7 @@
 // Bindings of the baseline differentiators (include/sidiff/baselines/), in the
 // submodule sidiff._core.baselines: the shared front-end template
-// (differentiator.hpp) for every method of SIDIFF_BASELINES and each scalar
-// (ExplicitEulerD / ExplicitEulerF, ...), constructed from (h, params dict) as
+// (differentiator.hpp) for every method of SIDIFF_BASELINES, one class each
+// (ExplicitEuler, Levant2, ...), constructed from (h, params dict, dtype) as
 // the JSON form names them; the state in the dict layout of the Python
 // reference (python/sidiff/baselines/reference.py).
 #include <pybind11/numpy.h>
@@ -96,35 +96,39 @@ std::vector<StateField<Impl>> fields(const Impl&, const bl::FoawState<Scalar>*) 
 template <class Cls>
 void extras(Cls&) {}
 
-template <class Scalar>
-void extras(py::class_<bl::Kalman<Scalar>>& cls) {
-  using K = bl::Kalman<Scalar>;
+void extras(py::class_<Dual<bl::Kalman<double>, bl::Kalman<float>>>& cls) {
+  using Self = Dual<bl::Kalman<double>, bl::Kalman<float>>;
   cls.def_property_readonly(
          "gain",
-         [](const K& k) {
-           const auto& g = k.core().design().K;
-           return py::make_tuple(g(0), g(1), g(2));
+         [](const Self& s) {
+           return s.visit([](const auto& k) {
+             const auto& g = k.core().design().K;
+             return py::make_tuple(g(0), g(1), g(2));
+           });
          },
          "Steady-state gain K = P H^T/(H P H^T + r), double precision.")
       .def_property_readonly(
           "covariance",
-          [](const K& k) {
-            py::array_t<double> out({3, 3});
-            auto w = out.mutable_unchecked<2>();
-            for (py::ssize_t i = 0; i < 3; ++i)
-              for (py::ssize_t j = 0; j < 3; ++j) w(i, j) = k.core().design().P(i, j);
-            return out;
+          [](const Self& s) {
+            return s.visit([](const auto& k) {
+              py::array_t<double> out({3, 3});
+              auto w = out.mutable_unchecked<2>();
+              for (py::ssize_t i = 0; i < 3; ++i)
+                for (py::ssize_t j = 0; j < 3; ++j) w(i, j) = k.core().design().P(i, j);
+              return out;
+            });
           },
           "Steady-state prediction covariance P.")
       .def_property_readonly(
-          "iterations", [](const K& k) { return k.core().design().iterations; },
+          "iterations",
+          [](const Self& s) { return s.visit([](const auto& k) { return k.core().design().iterations; }); },
           "Doubling iterations of the Riccati solution.");
 }
 
-template <class Scalar>
-void extras(py::class_<bl::LowpassDiff<Scalar>>& cls) {
-  using L = bl::LowpassDiff<Scalar>;
-  cls.def_property_readonly("sections", [](const L& l) { return l.core().sections(); });
+void extras(py::class_<Dual<bl::LowpassDiff<double>, bl::LowpassDiff<float>>>& cls) {
+  using Self = Dual<bl::LowpassDiff<double>, bl::LowpassDiff<float>>;
+  cls.def_property_readonly("sections",
+                            [](const Self& s) { return s.visit([](const auto& l) { return l.core().sections(); }); });
 }
 
 }  // namespace
@@ -143,19 +147,22 @@ struct Binding<Differentiator<Scalar, Core>> {
     return fields(impl, static_cast<const typename Impl::state_type*>(nullptr));
   }
 
-  static void construct(py::class_<Impl>& cls) {
-    cls.def(py::init([](double h, const py::dict& params) {
-              auto impl = std::make_unique<Impl>();
-              const Validation v = impl->configure(config_from<Config>(h, params));
-              if (!v.ok()) raise_config_error(v);
-              return impl;
+  template <class Cls>
+  static void construct(Cls& cls) {
+    using Self = typename Cls::type;
+    cls.def(py::init([](double h, const py::dict& params, const py::object& dtype) {
+              const Config c = config_from<Config>(h, params);
+              return make_dual<Self>(dtype, [&c](auto& impl) {
+                const Validation v = impl.configure(c);
+                if (!v.ok()) raise_config_error(v);
+              });
             }),
-            py::arg("h"), py::arg("params"),
-            "Validate and load (h, params); missing parameters take the method's defaults at h. "
-            "Raises ConfigError naming the field.")
-        .def_property_readonly("h", [](const Impl& b) { return b.config().h_s; })
+            py::arg("h"), py::arg("params"), dtype_arg(),
+            "Validate for the scalar of dtype and load (h, params); missing parameters take the method's "
+            "defaults at h. Raises ConfigError naming the field.")
+        .def_property_readonly("h", [](const Self& s) { return s.visit([](const auto& b) { return b.config().h_s; }); })
         .def_property_readonly(
-            "params", [](const Impl& b) { return params_dict(b.config()); },
+            "params", [](const Self& s) { return s.visit([](const auto& b) { return params_dict(b.config()); }); },
             "The parameters as loaded (name -> value).");
   }
 };
@@ -187,8 +194,8 @@ bl::Method method_of(const std::string& name) {
   return m;
 }
 
-/// The class name of a method's front end: "levant2" -> "Levant2D" / "Levant2F".
-std::string class_name(const char* id, const char* suffix) {
+/// The class name of a method's front end: "levant2" -> "Levant2", "lowpass_diff" -> "LowpassDiff".
+std::string class_name(const char* id) {
   std::string out;
   bool upper = true;
   for (const char* c = id; *c; ++c) {
@@ -199,7 +206,7 @@ std::string class_name(const char* id, const char* suffix) {
     out += upper ? static_cast<char>(std::toupper(static_cast<unsigned char>(*c))) : *c;
     upper = false;
   }
-  return out + suffix;
+  return out;
 }
 
 }  // namespace
@@ -210,11 +217,9 @@ void bind_baselines(py::module_& m) {
     using Tag = decltype(tag);
     const char* id = bl::to_string(Tag::method);
     const std::string doc = std::string(id) + ": " + bl::summary(Tag::method);
-    auto d = bind_differentiator<typename Tag::template type<double>>(b, class_name(id, "D").c_str(), doc.c_str());
-    extras(d);
-    auto f = bind_differentiator<typename Tag::template type<float>>(b, class_name(id, "F").c_str(),
-                                                                        (doc + " (float)").c_str());
-    extras(f);
+    auto cls = bind_differentiator<typename Tag::template type<double>, typename Tag::template type<float>>(
+        b, class_name(id).c_str(), doc.c_str());
+    extras(cls);
   });
 
   b.def(

@@ -1,6 +1,6 @@
-// Bindings of Cascade<double> and Cascade<float>: the shared front-end
-// template (differentiator.hpp) with the cascade's columns, state layout and
-// construction from a Config.
+// Bindings of Cascade<double> and Cascade<float> as one class, Cascade(config,
+// dtype): the shared front-end template (differentiator.hpp) with the
+// cascade's columns, state layout and construction from a Config.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -28,24 +28,29 @@ struct Binding<Cascade<Scalar>> {
     return cascade_state_fields<Scalar>(c.hp_sections_a(), c.hp_sections_b());
   }
 
-  static void construct(py::class_<C>& cls) {
-    cls.def(py::init([](const Config& config) {
-              auto c = std::make_unique<C>();
-              const Validation v = c->configure(config);
-              if (!v.ok()) raise_config_error(v);
-              return c;
+  template <class Cls>
+  static void construct(Cls& cls) {
+    using Self = typename Cls::type;
+    cls.def(py::init([](const Config& config, const py::object& dtype) {
+              return make_dual<Self>(dtype, [&config](auto& c) {
+                const Validation v = c.configure(config);
+                if (!v.ok()) raise_config_error(v);
+              });
             }),
-            py::arg("config"), "Validate (ConfigError naming the field) and load the configuration.")
-        .def_property_readonly("config", [](const C& c) { return c.config(); })
-        .def_property_readonly("hp_sections_a", &C::hp_sections_a)
-        .def_property_readonly("hp_sections_b", &C::hp_sections_b);
+            py::arg("config"), dtype_arg(),
+            "Validate for the scalar of dtype (ConfigError naming the field) and load the configuration.")
+        .def_property_readonly("config",
+                               [](const Self& s) { return s.visit([](const auto& c) { return c.config(); }); })
+        .def_property_readonly(
+            "hp_sections_a", [](const Self& s) { return s.visit([](const auto& c) { return c.hp_sections_a(); }); })
+        .def_property_readonly(
+            "hp_sections_b", [](const Self& s) { return s.visit([](const auto& c) { return c.hp_sections_b(); }); });
   }
 };
 
 void bind_cascade(py::module_& m) {
-  bind_differentiator<Cascade<double>>(m, "CascadeD",
-                                       "The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), double.");
-  bind_differentiator<Cascade<float>>(m, "CascadeF", "The θ-projector cascade, float.");
+  bind_differentiator<Cascade<double>, Cascade<float>>(
+      m, "Cascade", "The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), float64 or float32.");
 }
 
 }  // namespace sidiff::python

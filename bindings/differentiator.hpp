@@ -1,17 +1,21 @@
 // Bindings of the shared front end (include/sidiff/differentiator.hpp): one
-// template binds every method, the cascade and the baselines alike. What
+// template binds every method, the cascade and the baselines alike, as one
+// Python class per method whose scalar is a constructor argument (`dtype`,
+// float64 or float32): the class holds a `Dual<D, F>`, the method's double
+// and float front ends in a variant, and every call dispatches on it. What
 // differs per method is its `Binding<Impl>` specialisation (cascade.cpp,
-// baselines.cpp):
+// baselines.cpp), for the double front end:
 //
 //   static constexpr Column<estimate_type> columns[]     the estimate's columns, in order
 //   static std::vector<StateField<Impl>> state(const Impl&)   the state dict's values
-//   static void construct(py::class_<Impl>&)              py::init and configuration properties
+//   template <class Cls> static void construct(Cls&)      py::init (with make_dual) and configuration properties
 //
-// Every class gets `step` (a tuple: the columns, then valid), `process`
-// (t, the columns, valid as arrays, the loop in C++ with the GIL released),
-// `reset`, `reset_to`, `steps`, `seeded`, `get_state` / `set_state` (one
-// strict parser: a missing or unknown key, a bool for a number, a wrong
-// length are named), `columns` and `sizeof`.
+// (`columns` and `state` exist for the float front end too.) Every class gets
+// `step` (a tuple: the columns, then valid), `process` (t, the columns, valid
+// as arrays, the loop in C++ with the GIL released), `reset`, `reset_to`,
+// `steps`, `seeded`, `get_state` / `set_state` (one strict parser: a missing
+// or unknown key, a bool for a number, a wrong length are named), `dtype`,
+// `columns` and `sizeof`.
 #pragma once
 
 #include <pybind11/numpy.h>
@@ -21,8 +25,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <type_traits>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include <sidiff/status.hpp>
@@ -77,6 +84,50 @@ using StateField = Field<typename Impl::state_type, typename Impl::scalar_type>;
 
 template <class Impl>
 struct Binding;
+
+/// The double (`D`) and float (`F`) front ends of one method, one of them live.
+template <class D, class F>
+struct Dual {
+  std::variant<D, F> impl;
+  /// Index 0 holds `D`, 1 holds `F` (`scalar_index`).
+  explicit Dual(int index) {
+    if (index == 1) impl.template emplace<1>();
+  }
+  template <class Fn>
+  decltype(auto) visit(Fn&& fn) {
+    return std::visit(std::forward<Fn>(fn), impl);
+  }
+  template <class Fn>
+  decltype(auto) visit(Fn&& fn) const {
+    return std::visit(std::forward<Fn>(fn), impl);
+  }
+};
+
+/// 0 for a float64 `dtype`, 1 for float32 (anything numpy.dtype() reads); a
+/// ValueError naming `dtype` for any other.
+inline int scalar_index(const py::object& dtype) {
+  py::dtype dt;
+  try {
+    dt = py::dtype::from_args(dtype);
+  } catch (const py::error_already_set&) {
+    throw py::value_error("dtype: must be float64 or float32, got " + std::string(py::repr(dtype)));
+  }
+  if (dt.kind() == 'f' && dt.itemsize() == 8) return 0;
+  if (dt.kind() == 'f' && dt.itemsize() == 4) return 1;
+  throw py::value_error("dtype: must be float64 or float32, got " + std::string(py::str(dt)));
+}
+
+/// A new `DualT` of `dtype`'s scalar, `configure(front_end)` called on it (it
+/// raises, e.g. `raise_config_error`, to refuse the configuration).
+template <class DualT, class Configure>
+std::unique_ptr<DualT> make_dual(const py::object& dtype, Configure&& configure) {
+  auto p = std::make_unique<DualT>(scalar_index(dtype));
+  p->visit(configure);
+  return p;
+}
+
+/// The `dtype` argument of every constructor (default float64).
+inline py::arg_v dtype_arg() { return py::arg("dtype") = py::str("float64"); }
 
 /// Set the Python error to the package's `ConfigError` (sidiff.config), with
 /// `.field` the JSON path and the message of C++'s `ConfigError`.
@@ -231,78 +282,104 @@ void set_state(Impl& impl, const py::dict& d) {
 
 }  // namespace detail
 
-/// Bind the front end `Impl` (a `Differentiator<Scalar, Core>`) as `name`.
-template <class Impl>
-py::class_<Impl> bind_differentiator(py::module_& m, const char* name, const char* doc) {
-  using Scalar = typename Impl::scalar_type;
-  using Estimate = typename Impl::estimate_type;
-  using B = Binding<Impl>;
-  constexpr std::size_t kColumns = std::extent<decltype(B::columns)>::value;
-  py::class_<Impl> cls(m, name, doc);
-  B::construct(cls);
+/// Bind the front ends `D` (double) and `F` (float) of one method as the class `name`.
+template <class D, class F>
+py::class_<Dual<D, F>> bind_differentiator(py::module_& m, const char* name, const char* doc) {
+  using Self = Dual<D, F>;
+  constexpr std::size_t kColumns = std::extent<decltype(Binding<D>::columns)>::value;
+  static_assert(kColumns == std::extent<decltype(Binding<F>::columns)>::value, "one column list per method");
+  py::class_<Self> cls(m, name, doc);
+  Binding<D>::construct(cls);
   cls.def(
          "step",
-         [](Impl& d, double y) {
-           const Estimate e = d.step(static_cast<Scalar>(y));
-           py::tuple out(kColumns + 1);
-           for (std::size_t j = 0; j < kColumns; ++j) out[j] = B::columns[j].get(e);
-           out[kColumns] = e.valid;
-           return out;
+         [](Self& self, double y) {
+           return self.visit([y](auto& d) {
+             using Impl = std::decay_t<decltype(d)>;
+             const auto e = d.step(static_cast<typename Impl::scalar_type>(y));
+             py::tuple out(kColumns + 1);
+             for (std::size_t j = 0; j < kColumns; ++j) out[j] = Binding<Impl>::columns[j].get(e);
+             out[kColumns] = e.valid;
+             return out;
+           });
          },
          py::arg("y"), "Consume one sample; returns the columns (see `columns`), then valid.")
       .def(
           "process",
-          [](Impl& d, py::array_t<double, py::array::c_style | py::array::forcecast> y) {
-            const auto in = y.template unchecked<1>();
-            const py::ssize_t n = in.shape(0);
-            const double h = d.config().h_s;
-            const std::uint64_t k0 = d.steps();
-            py::array_t<double> t(n);
-            std::vector<py::array_t<double>> cols;
-            std::vector<double*> p;
-            for (std::size_t j = 0; j < kColumns; ++j) {
-              cols.emplace_back(n);
-              p.push_back(cols.back().mutable_data());
-            }
-            py::array_t<bool> valid(n);
-            double* pt = t.mutable_data();
-            bool* pv = valid.mutable_data();
-            const double* py_in = in.data(0);
-            {
-              py::gil_scoped_release release;
-              for (py::ssize_t i = 0; i < n; ++i) {
-                const Estimate e = d.step(static_cast<Scalar>(py_in[i]));
-                pt[i] = static_cast<double>(k0 + static_cast<std::uint64_t>(i) + 1u) * h;
-                for (std::size_t j = 0; j < kColumns; ++j) p[j][i] = B::columns[j].get(e);
-                pv[i] = e.valid;
+          [](Self& self, py::array_t<double, py::array::c_style | py::array::forcecast> y) {
+            return self.visit([&y](auto& d) {
+              using Impl = std::decay_t<decltype(d)>;
+              using Scalar = typename Impl::scalar_type;
+              const auto in = y.template unchecked<1>();
+              const py::ssize_t n = in.shape(0);
+              const double h = d.config().h_s;
+              const std::uint64_t k0 = d.steps();
+              py::array_t<double> t(n);
+              std::vector<py::array_t<double>> cols;
+              std::vector<double*> p;
+              for (std::size_t j = 0; j < kColumns; ++j) {
+                cols.emplace_back(n);
+                p.push_back(cols.back().mutable_data());
               }
-            }
-            py::tuple out(kColumns + 2);
-            out[0] = t;
-            for (std::size_t j = 0; j < kColumns; ++j) out[j + 1] = cols[j];
-            out[kColumns + 1] = valid;
-            return out;
+              py::array_t<bool> valid(n);
+              double* pt = t.mutable_data();
+              bool* pv = valid.mutable_data();
+              const double* py_in = in.data(0);
+              {
+                py::gil_scoped_release release;
+                for (py::ssize_t i = 0; i < n; ++i) {
+                  const auto e = d.step(static_cast<Scalar>(py_in[i]));
+                  pt[i] = static_cast<double>(k0 + static_cast<std::uint64_t>(i) + 1u) * h;
+                  for (std::size_t j = 0; j < kColumns; ++j) p[j][i] = Binding<Impl>::columns[j].get(e);
+                  pv[i] = e.valid;
+                }
+              }
+              py::tuple out(kColumns + 2);
+              out[0] = t;
+              for (std::size_t j = 0; j < kColumns; ++j) out[j + 1] = cols[j];
+              out[kColumns + 1] = valid;
+              return out;
+            });
           },
           py::arg("y"),
           "Run the loop over a 1-D float64 array in C++ (GIL released); returns the arrays "
           "(t, the columns, valid).")
       .def(
-          "reset", [](Impl& d) { d.reset(); }, "Back to the initial state (not seeded, step 0).")
+          "reset", [](Self& self) { self.visit([](auto& d) { d.reset(); }); },
+          "Back to the initial state (not seeded, step 0).")
       .def(
-          "reset_to", [](Impl& d, double y0) { d.reset(static_cast<Scalar>(y0)); }, py::arg("y0"),
-          "Reset and seed from y0 as the first finite sample would (no start-up transient).")
-      .def_property_readonly("steps", [](const Impl& d) { return d.steps(); })
-      .def_property_readonly("seeded", [](const Impl& d) { return d.seeded(); })
-      .def("get_state", &detail::get_state<Impl>, "The whole internal state as a dict (the reference's layout).")
-      .def("set_state", &detail::set_state<Impl>, py::arg("state"),
-           "Restore a state from get_state(); raises ValueError naming the key and changes nothing when invalid.")
-      .def_property_readonly_static("columns",
-                                    [](const py::object&) {
-                                      py::tuple names(kColumns);
-                                      for (std::size_t j = 0; j < kColumns; ++j) names[j] = B::columns[j].name;
-                                      return names;
-                                    })
-      .def_property_readonly_static("sizeof", [](const py::object&) { return sizeof(Impl); });
+          "reset_to",
+          [](Self& self, double y0) {
+            self.visit([y0](auto& d) { d.reset(static_cast<typename std::decay_t<decltype(d)>::scalar_type>(y0)); });
+          },
+          py::arg("y0"), "Reset and seed from y0 as the first finite sample would (no start-up transient).")
+      .def_property_readonly("steps",
+                             [](const Self& self) { return self.visit([](const auto& d) { return d.steps(); }); })
+      .def_property_readonly("seeded",
+                             [](const Self& self) { return self.visit([](const auto& d) { return d.seeded(); }); })
+      .def_property_readonly(
+          "dtype",
+          [](const Self& self) {
+            return self.visit(
+                [](const auto& d) { return py::dtype::of<typename std::decay_t<decltype(d)>::scalar_type>(); });
+          },
+          "The scalar of the C++ object: float64 or float32.")
+      .def_property_readonly(
+          "sizeof", [](const Self& self) { return self.visit([](const auto& d) { return sizeof(d); }); },
+          "Bytes of the C++ object (of its scalar).")
+      .def(
+          "get_state",
+          [](const Self& self) { return self.visit([](const auto& d) { return detail::get_state(d); }); },
+          "The whole internal state as a dict (the reference's layout).")
+      .def(
+          "set_state",
+          [](Self& self, const py::dict& state) { self.visit([&state](auto& d) { detail::set_state(d, state); }); },
+          py::arg("state"),
+          "Restore a state from get_state(); raises ValueError naming the key and changes nothing when invalid.")
+      .def_property_readonly_static("columns", [](const py::object&) {
+        py::tuple names(kColumns);
+        for (std::size_t j = 0; j < kColumns; ++j) names[j] = Binding<D>::columns[j].name;
+        return names;
+      });
   return cls;
 }
 

@@ -4,7 +4,7 @@ robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp)."""
 from __future__ import annotations
 
 import threading
-from typing import Any, Dict, List, Optional, Type, Union
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -42,20 +42,13 @@ class Bank:
     def __init__(self, config: Config, channels: int, dtype: npt.DTypeLike = np.float64) -> None:
         if not isinstance(channels, (int, np.integer)) or channels < 1:
             raise ValueError(f"channels: must be a positive integer, got {channels!r}")
-        dt = np.dtype(dtype)
-        cls: Union[Type[_core.BankD8], Type[_core.BankF16]]
-        if dt == np.float64:
-            cls = _core.BankD8
-        elif dt == np.float32:
-            cls = _core.BankF16
-        else:
-            raise ValueError(f"dtype: must be float64 or float32, got {dt}")
         self.config = config.copy()
         self.channels = int(channels)
-        self.dtype = dt
-        self.width = cls.channels
         core = to_core_config(self.config)
-        self._banks = [cls(core) for _ in range((self.channels + self.width - 1) // self.width)]
+        first = _core.Bank(core, dtype)
+        self.dtype = first.dtype
+        self.width = first.channels
+        self._banks = [first] + [_core.Bank(core, dtype) for _ in range(1, (self.channels + self.width - 1) // self.width)]
         self._lock = threading.Lock()
 
     def __copy__(self) -> "Bank":

@@ -7,14 +7,14 @@ in C++ with the GIL released.
 
 from __future__ import annotations
 
-from typing import List, Union
+from typing import List
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _core
 from .config import Config, ConfigError
-from .differentiator import CppDifferentiator, core_class
+from .differentiator import CppDifferentiator
 from .trace import Estimate, Trace
 
 __all__ = ["Cascade", "to_core_config"]
@@ -94,8 +94,8 @@ class Cascade(CppDifferentiator[Trace, Estimate]):
 
     def __init__(self, config: Config, dtype: npt.DTypeLike = np.float64) -> None:
         self.config = config.copy()
-        cls, self.dtype = core_class(_core, "Cascade", dtype)
-        self._impl: Union[_core.CascadeD, _core.CascadeF] = cls(to_core_config(self.config))
+        self._impl = _core.Cascade(to_core_config(self.config), dtype)
+        self.dtype = self._impl.dtype
         self._h = float(self.config.h)
 
     def __repr__(self) -> str:

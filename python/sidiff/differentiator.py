@@ -30,7 +30,7 @@ import numpy.typing as npt
 
 from .trace import Columns
 
-__all__ = ["CppDifferentiator", "StepLoop", "core_class", "locked", "samples"]
+__all__ = ["CppDifferentiator", "StepLoop", "locked", "samples"]
 
 Tr = TypeVar("Tr", bound=Columns)
 Rw = TypeVar("Rw")
@@ -80,36 +80,6 @@ def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
     if arr.ndim != 1:       # checked before ascontiguousarray, which makes a scalar 1-D
         raise ValueError(f"y: must be a 1-D array, got shape {arr.shape}")
     return np.ascontiguousarray(arr)
-
-
-def core_class(module: Any, stem: str, dtype: npt.DTypeLike) -> Tuple[Any, np.dtype[Any]]:
-    """The C++ class ``<stem>D`` (float64) or ``<stem>F`` (float32) of ``module``.
-
-    Parameters
-    ----------
-    module : module
-        ``sidiff._core`` or ``sidiff._core.baselines``.
-    stem : str
-        The class name without its scalar suffix (``Cascade``, ``Kalman``).
-    dtype : numpy dtype
-        ``np.float64`` or ``np.float32``.
-
-    Returns
-    -------
-    tuple
-        The class and the dtype.
-
-    Raises
-    ------
-    ValueError
-        For any other dtype.
-    """
-    dt = np.dtype(dtype)
-    if dt == np.float64:
-        return getattr(module, stem + "D"), dt
-    if dt == np.float32:
-        return getattr(module, stem + "F"), dt
-    raise ValueError(f"dtype: must be float64 or float32, got {dt}")
 
 
 class CppDifferentiator(Generic[Tr, Rw]):
@@ -225,8 +195,8 @@ class CppDifferentiator(Generic[Tr, Rw]):
     def core(self) -> Any:
         """The underlying ``sidiff._core`` object (e.g. ``core.gain`` for kalman).
 
-        Typed ``Any``: its class (``CascadeD``, ``KalmanD``, ``FoawF``, ...)
-        depends on the method and dtype, and some have extra properties.
+        Typed ``Any``: its class (``_core.Cascade``, ``_core.baselines.Kalman``,
+        ...) depends on the method, and some have extra properties.
         """
         return self._impl
 

@@ -152,7 +152,7 @@ def test_each_rule_names_its_field_in_python_and_cpp(method, h, over, field, sta
 
 def _core_ctor(method):
     from sidiff.baselines.cpp import CORE_CLASSES
-    return getattr(_core.baselines, CORE_CLASSES[method] + "D")
+    return getattr(_core.baselines, CORE_CLASSES[method])
 
 
 def test_rule_table_covers_every_status_of_the_baselines():
@@ -204,7 +204,10 @@ def test_unknown_and_missing_params():
     with pytest.raises(ConfigError, match=r"^method: unknown value 'levant'; allowed: 'explicit_euler'"):
         BaselineConfig("levant", 0.2, {}).validate()
     with pytest.raises(ValueError, match="params.zz: unknown parameter"):
-        _core.baselines.KalmanD(0.2, {"zz": 1.0})
+        _core.baselines.Kalman(0.2, {"zz": 1.0})
+    with pytest.raises(ValueError, match=r"^dtype: must be float64 or float32, got int64"):
+        _core.baselines.Kalman(0.2, {"q": 1.0, "r": 1.0}, "int64")
+    assert _core.baselines.Kalman(0.2, {"q": 1.0, "r": 1.0}, np.float32).dtype == np.float32
 
 
 @pytest.mark.parametrize("value", ["1", None, True, [1.0], {"a": 1}])
@@ -227,7 +230,7 @@ def test_integer_parameters():
     cfg = BaselineConfig("lowpass_diff", 0.2, {"order": 3.0, "cutoff_hz": 0.5}).validate()
     assert make(cfg).core.sections == 2
     with pytest.raises(ValueError, match="params.order: must be an integer"):
-        _core.baselines.LowpassDiffD(0.2, {"order": 2.5})
+        _core.baselines.LowpassDiff(0.2, {"order": 2.5})
 
 
 def test_json_round_trip_and_missing_params_take_the_defaults(tmp_path):

@@ -6,6 +6,7 @@ import pytest
 import sidiff
 from sidiff import Cascade, ReferenceCascade, preset
 from sidiff.signals import paper_signal
+from sidiff.config import ConfigError
 from sidiff.trace import COLUMNS
 
 
@@ -152,5 +153,21 @@ def test_sine_in_cosine_out():
     assert np.max(np.abs(tr.acceleration + np.sin(te))[late]) < 0.1
 
 
-def test_sizeof_reported():
-    assert sidiff._core.CascadeD.sizeof > sidiff._core.CascadeF.sizeof > 0
+def test_one_core_class_takes_the_scalar_as_dtype():
+    core = sidiff.cascade.to_core_config(sidiff.preset("paper-adaptive"))
+    d, f = sidiff._core.Cascade(core), sidiff._core.Cascade(core, "float32")
+    assert d.dtype == np.float64 and f.dtype == np.float32
+    assert d.sizeof > f.sizeof > 0          # the float object holds float state and coefficients
+    assert sidiff._core.Cascade(core, np.dtype(np.float64)).dtype == np.float64
+    # The float scalar changes the numbers: the two objects are not the same cascade twice.
+    y = np.sin(np.arange(200) * 0.2) + 1e-3
+    assert not np.array_equal(d.process(y)[2], f.process(y)[2])
+    for bad in ("int32", np.complex128, "no such type"):
+        with pytest.raises(ValueError, match=r"^dtype: must be float64 or float32, got "):
+            sidiff._core.Cascade(core, bad)
+    # The scalar's own validation: h = 1e-50 is a positive double but 0 in float.
+    core.h_s = 1e-50
+    sidiff._core.Cascade(core)
+    with pytest.raises(ConfigError) as exc:
+        sidiff._core.Cascade(core, "float32")
+    assert exc.value.field == "h"

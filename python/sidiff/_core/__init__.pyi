@@ -196,8 +196,13 @@ _CascadeColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F
 class _Differentiator(Generic[_Row, _Cols]):
     """What every bound front end has (bindings/differentiator.hpp); not a runtime class."""
 
-    sizeof: ClassVar[int]
     columns: ClassVar[tuple[str, ...]]
+    @property
+    def sizeof(self) -> int:
+        """Bytes of the C++ object (of its scalar)."""
+    @property
+    def dtype(self) -> np.dtype[Any]:
+        """The scalar of the C++ object: float64 or float32."""
     def step(self, y: float) -> _Row:
         """Consume one sample; returns the columns (see `columns`), then valid."""
     def process(self, y: npt.ArrayLike) -> _Cols:
@@ -216,9 +221,11 @@ class _Differentiator(Generic[_Row, _Cols]):
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state from get_state(); raises ValueError naming the key and changes nothing when invalid."""
 
-class _Cascade(_Differentiator[_CascadeRow, _CascadeColumns]):
-    def __init__(self, config: Config) -> None:
-        """Validate (ConfigError naming the field) and load the configuration."""
+class Cascade(_Differentiator[_CascadeRow, _CascadeColumns]):
+    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), float64 or float32."""
+
+    def __init__(self, config: Config, dtype: npt.DTypeLike = "float64") -> None:
+        """Validate for the scalar of dtype (ConfigError naming the field) and load the configuration."""
     @property
     def config(self) -> Config: ...
     @property
@@ -226,18 +233,22 @@ class _Cascade(_Differentiator[_CascadeRow, _CascadeColumns]):
     @property
     def hp_sections_b(self) -> int: ...
 
-class CascadeD(_Cascade):
-    """The θ-projector cascade (Section III.C, Fig. 2; eq. (7), (9), (10)), double."""
-
-class CascadeF(_Cascade):
-    """The θ-projector cascade, float."""
-
 _BankColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _Bool]
 
-class _Bank:
-    channels: ClassVar[int]
-    sizeof: ClassVar[int]
-    def __init__(self, config: Config) -> None: ...
+class Bank:
+    """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp): Bank<double, 8> (dtype float64) or Bank<float, 16> (float32)."""
+
+    def __init__(self, config: Config, dtype: npt.DTypeLike = "float64") -> None:
+        """Load the configuration (validated for the scalar of dtype)."""
+    @property
+    def channels(self) -> int:
+        """Lanes of the bank: 8 (float64) or 16 (float32)."""
+    @property
+    def dtype(self) -> np.dtype[Any]:
+        """The scalar of the C++ object: float64 or float32."""
+    @property
+    def sizeof(self) -> int:
+        """Bytes of the C++ object."""
     @property
     def steps(self) -> int: ...
     def reset(self) -> None:
@@ -251,11 +262,5 @@ class _Bank:
     def process(self, y: npt.ArrayLike) -> _BankColumns:
         """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
         (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
-
-class BankF16(_Bank):
-    """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp), ``Bank<float, 16>``."""
-
-class BankD8(_Bank):
-    """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp), ``Bank<double, 8>``."""
 
 from . import baselines as baselines

@@ -10,13 +10,13 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _core
-from ..differentiator import CppDifferentiator, core_class
+from ..differentiator import CppDifferentiator
 from ..trace import BaselineEstimate, BaselineTrace
 from .config import INTEGER_PARAMS, METHODS, BaselineConfig
 
 __all__ = ["CppBaseline", "CORE_CLASSES"]
 
-#: method -> the name stem of its C++ classes (``<stem>D`` double, ``<stem>F`` float): the
+#: method -> the name of its C++ class (one for both scalars, chosen by ``dtype``): the
 #: identifier in CamelCase, as the bindings name them (``lowpass_diff`` -> ``LowpassDiff``).
 CORE_CLASSES = {m: "".join(part.capitalize() for part in m.split("_")) for m in METHODS}
 
@@ -45,8 +45,9 @@ class CppBaseline(CppDifferentiator[BaselineTrace, BaselineEstimate]):
     def __init__(self, config: BaselineConfig, dtype: npt.DTypeLike = np.float64) -> None:
         config.validate()
         self.config = config.copy()
-        cls, self.dtype = core_class(_core.baselines, CORE_CLASSES[config.method], dtype)
-        self._impl = cls(float(config.h), _core_params(config))
+        cls = getattr(_core.baselines, CORE_CLASSES[config.method])
+        self._impl = cls(float(config.h), _core_params(config), dtype)
+        self.dtype = self._impl.dtype
         self._h = float(config.h)
         self.method = config.method
 
