@@ -24,8 +24,14 @@ sidiff_catch_tests(sidiff_tests "cpp."
   cpp/test_cascade.cpp
   cpp/test_baselines.cpp)
 
-# Zero heap allocations in 10^5 steps (global operator new counted).
+# Zero heap allocations in 10^5 steps: every operator new form replaced, the
+# malloc family wrapped by the linker, Eigen's run-time check on
+# (tests/cpp/counting_new.hpp).
+function(sidiff_count_allocations target)
+  target_link_options(${target} PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
+endfunction()
 sidiff_program(test_no_alloc cpp/test_no_alloc.cpp)
+sidiff_count_allocations(test_no_alloc)
 add_test(NAME realtime.no_alloc COMMAND test_no_alloc)
 
 # The headers in a firmware-like translation unit.
@@ -69,6 +75,7 @@ endif()
 # The multi-channel bank: its own Catch2 executable and no-allocation check.
 sidiff_catch_tests(bank_tests "bank." cpp/main.cpp cpp/test_bank.cpp)
 sidiff_program(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
+sidiff_count_allocations(test_bank_no_alloc)
 add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)
 
 # Consumers: the installed package (find_package), add_subdirectory, FetchContent.

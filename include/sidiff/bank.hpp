@@ -105,7 +105,7 @@ struct BankStage {
         take = static_cast<Scalar>(1.0 - e);
       }
       const SosFilter<Scalar> f(butterworth_highpass(a.hp_order, a.hp_cutoff_hz, h_s));
-      sections = f.sections();
+      sections = f.sections() < kSections ? f.sections() : kSections;  // validation keeps it ≤ kSections
       for (int s = 0; s < sections; ++s) {
         b0[s] = f.coefficients()(s, 0);
         b1[s] = f.coefficients()(s, 1);

@@ -116,13 +116,21 @@ struct StageUnit {
     adaptation.reset();
   }
 
+  /// The high-pass sections, bounded by the state's capacity for the compiler
+  /// (validation keeps the order ≤ kMaxHpOrder, so the bound never binds).
+  int hp_sections() const noexcept {
+    constexpr int kCapacity = static_cast<int>(std::tuple_size<decltype(StageState<Scalar>::hp)>::value) / 2;
+    const int n = adaptation.highpass().sections();
+    return n < kCapacity ? n : kCapacity;
+  }
+
   StageState<Scalar> save() const noexcept {
     StageState<Scalar> s;
     s.z1 = stage.z1();
     s.z2 = stage.z2();
     s.r = adaptation.r();
     const auto& st = adaptation.highpass().state();
-    for (int i = 0; i < adaptation.highpass().sections(); ++i) {
+    for (int i = 0; i < hp_sections(); ++i) {
       s.hp[static_cast<std::size_t>(2 * i)] = st(i, 0);
       s.hp[static_cast<std::size_t>(2 * i + 1)] = st(i, 1);
     }
@@ -139,7 +147,7 @@ struct StageUnit {
     stage.set(s.z1, s.z2);
     adaptation.set_r(adaptive ? s.r : Scalar(0));
     auto& st = adaptation.highpass().state();
-    for (int i = 0; i < adaptation.highpass().sections(); ++i) {
+    for (int i = 0; i < hp_sections(); ++i) {
       st(i, 0) = s.hp[static_cast<std::size_t>(2 * i)];
       st(i, 1) = s.hp[static_cast<std::size_t>(2 * i + 1)];
     }

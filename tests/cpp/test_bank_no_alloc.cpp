@@ -1,6 +1,8 @@
 // Real-time rule for the bank: after construction, step(), process(), state(),
-// set_state(), reset() and reset(y0) allocate nothing (global allocation
-// functions counted around 10^5 steps).
+// set_state(), reset() and reset(y0) allocate nothing (every allocation route
+// counted around 10^5 steps, counting_new.hpp).
+#include "counting_new.hpp"  // first: it configures Eigen's allocation check
+
 #include <sidiff/bank.hpp>
 
 #include <cmath>
@@ -8,14 +10,13 @@
 #include <limits>
 #include <vector>
 
-#include "counting_new.hpp"
-
 template <class S, int C>
 long count(const sidiff::Config& cfg) {
   sidiff::Bank<S, C> bank(cfg);
   typename sidiff::Bank<S, C>::Array y;
   double acc = 0;
   const long before = g_allocations;
+  forbid_eigen_malloc();
   for (int k = 0; k < 100000; ++k) {
     for (int c = 0; c < C; ++c) y(c) = static_cast<S>(0.04 * std::sin(0.15 * k * cfg.h_s + c));
     if (k % 1000 > 995) y(1) = std::numeric_limits<S>::quiet_NaN();
@@ -29,6 +30,7 @@ long count(const sidiff::Config& cfg) {
   bank.process(rows, 4, out);
   bank.reset(y);
   bank.reset();
+  allow_eigen_malloc();
   const long after = g_allocations;
   if (!std::isfinite(acc)) std::printf("non-finite output\n");
   return after - before;
@@ -40,5 +42,6 @@ int main() {
                      count<double, 8>(sidiff::presets::paper_adaptive()) +
                      count<double, 3>(sidiff::presets::paper_constant());
   std::printf("bank allocations in 3 x 10^5 steps: %ld\n", total);
-  return total == 0 ? 0 : 1;
+  std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
+  return total == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

@@ -1,17 +1,17 @@
-// Real-time rule: after construction, step() allocates nothing. The global
-// allocation functions are replaced by counting ones; the test first checks
-// that the counter sees an allocation, then runs 10^5 steps per cascade type
+// Real-time rule: after construction, step() allocates nothing. Every
+// allocation route is counted (counting_new.hpp); the test first checks that
+// the counter sees one allocation by each route, then runs 10^5 steps per cascade type
 // (adaptive and constant, double and float, NaN bursts included) and per
 // baseline differentiator (the seven methods, double and float, at h = 0.2 s
 // and h = 1 ms, FOAW with its longest windows), and requires a count of zero.
+#include "counting_new.hpp"  // first: it configures Eigen's allocation check
+
 #include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
-
-#include "counting_new.hpp"
 
 namespace {
 
@@ -34,6 +34,7 @@ long allocations_in_steps(const typename D::config_type& config, int n) {
   D d(config);  // construction may allocate (it does not, but it is allowed to)
   double acc = 0.0;
   const long before = g_allocations;
+  forbid_eigen_malloc();
   for (int k = 0; k < n; ++k) {
     const double t = k * config.h_s;
     Scalar y = static_cast<Scalar>(0.04 * std::sin(0.15 * t) + 1e-4 * std::sin(97.0 * t));
@@ -45,6 +46,7 @@ long allocations_in_steps(const typename D::config_type& config, int n) {
   (void)d.set_state(s);
   d.reset();
   d.reset(Scalar(0.5));
+  allow_eigen_malloc();
   const long after = g_allocations;
   if (!std::isfinite(acc)) std::printf("non-finite output\n");
   return after - before;
@@ -91,5 +93,6 @@ int main() {
   long baseline_total = 0;
   for (long c : baseline_counts) baseline_total += c;
   std::printf("allocations in %d steps x 30 baseline differentiators: %ld\n", n, baseline_total);
-  return total == 0 && baseline_total == 0 ? 0 : 1;
+  std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
+  return total == 0 && baseline_total == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

@@ -1,11 +1,69 @@
 // The headers compile and run in a firmware-like translation unit built with
-// -fno-exceptions -fno-rtti: validation by status, no throwing constructor.
+// -fno-exceptions -fno-rtti: validation by status, no throwing constructor;
+// the cascade, the bank and every baseline. And the real-time entry points
+// of every method are noexcept: checked at compile time for the front end
+// (step, process, reset, reset(y0), state, set_state, configure) and for the
+// core behind it (advance, seed, zero, save, restore, restorable), so a
+// `noexcept` removed anywhere on the step path fails the build.
+#include <sidiff/bank.hpp>
+#include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 static_assert(SIDIFF_HAS_EXCEPTIONS == 0, "this translation unit must be built with -fno-exceptions");
+
+namespace {
+
+/// The real-time surface of the front end `D` and of its core.
+template <class D>
+constexpr bool realtime_noexcept() {
+  using S = typename D::scalar_type;
+  using Core = std::decay_t<decltype(std::declval<D&>().core())>;
+  static_assert(noexcept(std::declval<D&>().step(S{})), "step() must be noexcept");
+  static_assert(noexcept(std::declval<D&>().process(static_cast<const S*>(nullptr), 0, nullptr)), "process() must be noexcept");
+  static_assert(noexcept(std::declval<D&>().reset()), "reset() must be noexcept");
+  static_assert(noexcept(std::declval<D&>().reset(S{})), "reset(y0) must be noexcept");
+  static_assert(noexcept(std::declval<const D&>().state()), "state() must be noexcept");
+  static_assert(noexcept(std::declval<D&>().set_state(std::declval<const typename D::state_type&>())), "set_state() must be noexcept");
+  static_assert(noexcept(std::declval<D&>().configure(std::declval<const typename D::config_type&>())), "configure() must be noexcept");
+  static_assert(noexcept(std::declval<Core&>().advance(S{}, true)), "the core's advance() must be noexcept");
+  static_assert(noexcept(std::declval<Core&>().seed(S{})), "the core's seed() must be noexcept");
+  static_assert(noexcept(std::declval<Core&>().zero()), "the core's zero() must be noexcept");
+  static_assert(noexcept(std::declval<const Core&>().save()), "the core's save() must be noexcept");
+  static_assert(noexcept(std::declval<Core&>().restore(std::declval<const typename D::state_type&>())), "restore() must be noexcept");
+  static_assert(noexcept(std::declval<const Core&>().restorable(std::declval<const typename D::state_type&>())),
+                "restorable() must be noexcept");
+  return true;
+}
+
+/// The bank's real-time surface.
+template <class B>
+constexpr bool bank_noexcept() {
+  using A = typename B::Array;
+  static_assert(noexcept(std::declval<B&>().step(std::declval<const A&>())), "Bank::step() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().process(nullptr, 0, nullptr)), "Bank::process() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().reset()), "Bank::reset() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().reset(std::declval<const A&>())), "Bank::reset(y0) must be noexcept");
+  static_assert(noexcept(std::declval<const B&>().state()), "Bank::state() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().set_state(std::declval<const decltype(std::declval<const B&>().state())&>())),
+                "Bank::set_state() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().configure(std::declval<const sidiff::Config&>())), "Bank::configure() must be noexcept");
+  return true;
+}
+
+static_assert(realtime_noexcept<sidiff::Cascade<double>>() && realtime_noexcept<sidiff::Cascade<float>>());
+static_assert(bank_noexcept<sidiff::Bank<float, 16>>() && bank_noexcept<sidiff::Bank<double, 8>>() &&
+              bank_noexcept<sidiff::Bank<double, 3>>());
+#define SIDIFF_CHECK_BASELINE(id, Front, Cfg, summary)                                           \
+  static_assert(realtime_noexcept<sidiff::baselines::Front<double>>() &&                         \
+                realtime_noexcept<sidiff::baselines::Front<float>>());
+SIDIFF_BASELINES(SIDIFF_CHECK_BASELINE)
+#undef SIDIFF_CHECK_BASELINE
+
+}  // namespace
 
 int main() {
   int failures = 0;
@@ -25,6 +83,22 @@ int main() {
   }
   // Velocity of 0.04 sin(0.15 t) is at most 0.006 m/s.
   if (!(std::fabs(z2) < 0.01f)) ++failures;
-  std::printf("no-exceptions build: %d failure(s)\n", failures);
+  // The bank and every baseline run here too (configure by status, then steps).
+  sidiff::Bank<float, 16> bank;
+  if (!bank.configure(sidiff::presets::paper_adaptive()).ok()) ++failures;
+  sidiff::Bank<float, 16>::Array y = sidiff::Bank<float, 16>::Array::Constant(0.1f);
+  for (int k = 0; k < 200; ++k)
+    if (!bank.step(y).z2_b.isFinite().all()) ++failures;
+  int methods = 0;
+  sidiff::baselines::for_each_method([&](auto tag) {
+    using Tag = decltype(tag);
+    typename Tag::template type<float> d;
+    if (!d.configure(Tag::config_type::defaults(0.01)).ok()) ++failures;
+    for (int k = 0; k < 200; ++k)
+      if (!std::isfinite(d.step(0.5f * std::sin(0.01f * static_cast<float>(k))).velocity)) ++failures;
+    ++methods;
+  });
+  if (methods != sidiff::baselines::kMethodCount) ++failures;
+  std::printf("no-exceptions build: %d failure(s), %d baseline(s)\n", failures, methods);
   return failures == 0 ? 0 : 1;
 }
