@@ -267,7 +267,8 @@ State from_dict(const py::handle& obj, const std::vector<Field<State, Scalar>>& 
 /// A `set_state` verdict as a ValueError naming the part.
 inline void check_restored(const Validation& v) {
   if (!v.ok())
-    throw py::value_error(std::string(v.field()) + ": must hold finite values (" + to_string(v.status) + ")");
+    throw py::value_error(std::string(v.field()) + ": must hold finite values within the state's range, |v| <= max/4 (" +
+                          to_string(v.status) + ")");
 }
 
 template <class Impl>

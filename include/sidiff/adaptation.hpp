@@ -14,6 +14,7 @@
 
 #include "sidiff/butterworth.hpp"
 #include "sidiff/config.hpp"
+#include "sidiff/detail/math.hpp"
 
 namespace sidiff {
 
@@ -72,6 +73,31 @@ class NoiseAdaptation {
   void reset() noexcept {
     hp_.reset();
     r_ = Scalar(0);
+  }
+
+  /// The filters' state (HP sections and r), to take a step back (spec §7).
+  struct Snapshot {
+    typename SosFilter<Scalar>::State hp;
+    Scalar r;
+  };
+  Snapshot snapshot() const noexcept { return {hp_.state(), r_}; }
+  void restore(const Snapshot& s) noexcept {
+    hp_.state() = s.hp;
+    r_ = s.r;
+  }
+  /// The high-pass restarted in the steady state of `u` (zero where that
+  /// leaves the state's range), r held: after a sample whose high-pass update
+  /// would leave the range (spec §7 and docs/spec.md: a held high-pass state
+  /// that overflows once would overflow on every later sample).
+  void restart(Scalar u) noexcept {
+    hp_.set_steady_state(u);
+    if (!(hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all()) hp_.reset();
+  }
+
+  /// Whether every filter state lies in the state's range (detail::in_state_range, spec §7).
+  bool in_range() const noexcept {
+    return sidiff::detail::in_state_range(r_) &&
+           (hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all();
   }
 
   Scalar r() const noexcept { return r_; }

@@ -143,8 +143,8 @@ struct BankStage {
   }
 
   static bool restorable(const StageState<Scalar>& st) noexcept {
-    bool ok = std::isfinite(st.z1) && std::isfinite(st.z2) && std::isfinite(st.r) && st.r >= Scalar(0);
-    for (Scalar v : st.hp) ok = ok && std::isfinite(v);
+    bool ok = in_state_range(st.z1) && in_state_range(st.z2) && in_state_range(st.r) && st.r >= Scalar(0);
+    for (Scalar v : st.hp) ok = ok && in_state_range(v);
     return ok;
   }
 
@@ -168,10 +168,12 @@ struct BankStage {
     }
   }
 
-  /// One step on input u (non-finite lanes predict and hold, spec §7).
+  /// One step on input u (non-finite lanes predict and hold, spec §7; so do
+  /// lanes whose update would leave the state's range, |v| ≤ max/4). `used` is 1 in the
+  /// lanes whose sample was used, 0 in the others.
   /// Written with Eigen's packet primitives (pexp, plog, pcmp_*, pselect) so
   /// that compares and selects vectorise too; P lanes at a time.
-  void step(const Array& u, Array& theta_out, Array& hp_out, Array& r_out) noexcept {
+  void step(const Array& u, Array& theta_out, Array& hp_out, Array& r_out, Array& used) noexcept {
     using namespace Eigen::internal;
     const Packet zero = pset1<Packet>(Scalar(0)), one = pset1<Packet>(Scalar(1));
     const Packet tiny = pset1<Packet>(std::numeric_limits<Scalar>::min());
@@ -179,33 +181,34 @@ struct BankStage {
     const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio), p_oma = pset1<Packet>(one_minus_alpha);
     const Packet p_gain = pset1<Packet>(gain), p_eps = pset1<Packet>(epsilon), p_tmax = pset1<Packet>(theta_max);
     const Packet p_keep = pset1<Packet>(keep), p_take = pset1<Packet>(take), p_theta = pset1<Packet>(theta_const);
+    const auto finite = [zero](const Packet& v) { return pcmp_eq(psub(v, v), zero); };  // x − x = 0 (NaN otherwise)
+    const Packet p_limit = pset1<Packet>(state_limit<Scalar>());
+    const auto in_range = [p_limit](const Packet& v) { return pcmp_le(pabs(v), p_limit); };  // spec §7; NaN: false
     for (int i = 0; i < Channels; i += P) {
       const Packet ui = ploadu<Packet>(u.data() + i);
-      const Packet ok = pcmp_eq(psub(ui, ui), zero);  // finite: x − x = 0 (NaN otherwise)
-      const Packet uu = pselect(ok, ui, zero);
-      Packet r_i = ploadu<Packet>(r.data() + i);
-      Packet theta, hp = zero;
+      Packet good = finite(ui);  // lanes whose sample is used (narrowed below)
+      const Packet uu = pselect(good, ui, zero);
+      const Packet r_i = ploadu<Packet>(r.data() + i);
+      Packet theta, x = zero, r_new = r_i;
+      Packet n0[kSections], n1[kSections];  // the high-pass state after this sample
+      Packet filters_in_range = ptrue(zero);
       if (adaptive) {
         theta = pmin(pdiv(pmul(p_gain, r_i), padd(r_i, p_eps)), p_tmax);
-        Packet x = uu;
+        x = uu;
         for (int s = 0; s < sections; ++s) {
           const Packet s0i = ploadu<Packet>(s0[s].data() + i), s1i = ploadu<Packet>(s1[s].data() + i);
           const Packet y = padd(pmul(pset1<Packet>(b0[s]), x), s0i);
-          const Packet n0 = padd(psub(pmul(pset1<Packet>(b1[s]), x), pmul(pset1<Packet>(a1[s]), y)), s1i);
-          const Packet n1 = psub(pmul(pset1<Packet>(b2[s]), x), pmul(pset1<Packet>(a2[s]), y));
-          pstoreu(s0[s].data() + i, pselect(ok, n0, s0i));
-          pstoreu(s1[s].data() + i, pselect(ok, n1, s1i));
+          n0[s] = padd(psub(pmul(pset1<Packet>(b1[s]), x), pmul(pset1<Packet>(a1[s]), y)), s1i);
+          n1[s] = psub(pmul(pset1<Packet>(b2[s]), x), pmul(pset1<Packet>(a2[s]), y));
+          filters_in_range = pand(filters_in_range, pand(in_range(n0[s]), in_range(n1[s])));
           x = y;
         }
-        hp = pselect(ok, x, zero);
-        r_i = pselect(ok, padd(pmul(p_keep, r_i), pmul(p_take, pabs(x))), r_i);
-        pstoreu(r.data() + i, r_i);
+        r_new = padd(pmul(p_keep, r_i), pmul(p_take, pabs(x)));
+        filters_in_range = pand(filters_in_range, in_range(r_new));
+        good = pand(good, filters_in_range);
       } else {
         theta = p_theta;
       }
-      pstoreu(theta_out.data() + i, theta);
-      pstoreu(hp_out.data() + i, hp);
-      pstoreu(r_out.data() + i, r_i);
 
       // Stage update, eq. (7)/(9) with the exact linear-zone forms (spec §2).
       const Packet z1i = ploadu<Packet>(z1.data() + i), z2i = ploadu<Packet>(z2.data() + i);
@@ -225,9 +228,35 @@ struct BankStage {
       const Packet z1_sat = padd(z1i, pmul(p_h, padd(z2_sat, pmul(pmul(p_l1, pw), sg))));
       const Packet z2_lin = padd(z2i, pmul(pmul(p_ratio, omt), pmul(pw, sg)));
       const Packet z1_lin = padd(padd(z1i, pmul(p_h, z2_lin)), pmul(omt, e));
+      const Packet z1_new = pselect(sat, z1_sat, z1_lin), z2_new = pselect(sat, z2_sat, z2_lin);
+      good = pand(good, pand(in_range(z1_new), in_range(z2_new)));
+      // A lane not used predicts (holding z1 where the prediction would overflow) and holds its filters.
       const Packet z1_pred = padd(z1i, pmul(p_h, z2i));
-      pstoreu(z1.data() + i, pselect(ok, pselect(sat, z1_sat, z1_lin), z1_pred));
-      pstoreu(z2.data() + i, pselect(ok, pselect(sat, z2_sat, z2_lin), z2i));
+      pstoreu(z1.data() + i, pselect(good, z1_new, pselect(in_range(z1_pred), z1_pred, z1i)));
+      pstoreu(z2.data() + i, pselect(good, z2_new, z2i));
+      if (adaptive) {
+        // Lanes with a finite sample whose high-pass update left the range restart the high-pass in
+        // the steady state of the sample (zero where that leaves the range), as the scalar stage does.
+        const Packet restart = pandnot(finite(ui), filters_in_range);
+        Packet seeded_in_range = ptrue(zero);
+        for (int s = 0; s < sections; ++s)
+          seeded_in_range = pand(seeded_in_range, pand(in_range(pmul(pset1<Packet>(zi0[s]), uu)),
+                                                       in_range(pmul(pset1<Packet>(zi1[s]), uu))));
+        for (int s = 0; s < sections; ++s) {
+          const Packet r0 = pselect(seeded_in_range, pmul(pset1<Packet>(zi0[s]), uu), zero);
+          const Packet r1 = pselect(seeded_in_range, pmul(pset1<Packet>(zi1[s]), uu), zero);
+          const Packet held0 = pselect(restart, r0, ploadu<Packet>(s0[s].data() + i));
+          const Packet held1 = pselect(restart, r1, ploadu<Packet>(s1[s].data() + i));
+          pstoreu(s0[s].data() + i, pselect(good, n0[s], held0));
+          pstoreu(s1[s].data() + i, pselect(good, n1[s], held1));
+        }
+      }
+      const Packet r_next = pselect(good, r_new, r_i);
+      pstoreu(r.data() + i, r_next);
+      pstoreu(theta_out.data() + i, theta);
+      pstoreu(hp_out.data() + i, pselect(good, x, zero));
+      pstoreu(r_out.data() + i, r_next);
+      pstoreu(used.data() + i, pselect(good, one, zero));
     }
   }
 };
@@ -281,13 +310,14 @@ class Bank {
       all_seeded_ = seeded_.all();
     }
     const Array u_b = a_.z2;  // stage b's input: z2^a before this step's update
-    a_.step(y, out.theta_a, out.hp_a, out.r_a);
-    b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
+    Array used_a, used_b;
+    a_.step(y, out.theta_a, out.hp_a, out.r_a, used_a);
+    b_.step(u_b, out.theta_b, out.hp_b, out.r_b, used_b);
     out.z1_a = a_.z1;
     out.z2_a = a_.z2;
     out.z1_b = b_.z1;
     out.z2_b = b_.z2;
-    out.valid = fin && u_b.isFinite();
+    out.valid = used_a > Scalar(0) && used_b > Scalar(0);  // used_a is 0 where y is not finite
     ++steps_;
     return out;
   }

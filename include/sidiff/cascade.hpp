@@ -91,24 +91,41 @@ struct StageUnit {
         theta(static_cast<Scalar>(c.theta)),
         adaptive(c.adaptive) {}
 
-  /// One step on input u; writes θ_k, hp_k and r_{k+1}.
-  void step(Scalar u, Scalar& theta_k, Scalar& hp_k, Scalar& r_next) noexcept {
+  /// One step on input u; writes θ_k, hp_k and r_{k+1}. Returns whether u was
+  /// used: false for a non-finite u and for a finite one whose update would
+  /// leave a state outside the state's range, |v| ≤ max/4 (an input near
+  /// overflow); then the stage only predicts and holds its filters, as spec
+  /// §7 says for both, except a high-pass whose own update left the range:
+  /// it restarts in the steady state of u (docs/spec.md §7).
+  bool step(Scalar u, Scalar& theta_k, Scalar& hp_k, Scalar& r_next) noexcept {
+    bool used = false;
     if (finite(u)) {
+      const Scalar z1 = stage.z1(), z2 = stage.z2();
       if (adaptive) {
+        const typename NoiseAdaptation<Scalar>::Snapshot filters = adaptation.snapshot();
         const AdaptationStep<Scalar> a = adaptation.update(u);
+        const bool filters_in_range = adaptation.in_range();
         theta_k = a.theta;
         hp_k = a.hp;
+        stage.update(u, theta_k);
+        used = filters_in_range && in_state_range(stage.z1()) && in_state_range(stage.z2());
+        if (!used) adaptation.restore(filters);
+        if (!filters_in_range) adaptation.restart(u);  // r held; the HP from the steady state of u
       } else {
         theta_k = theta;
         hp_k = Scalar(0);
+        stage.update(u, theta_k);
+        used = in_state_range(stage.z1()) && in_state_range(stage.z2());
       }
-      stage.update(u, theta_k);
-    } else {
+      if (!used) stage.set(z1, z2);
+    }
+    if (!used) {
       theta_k = adaptive ? adaptation.theta() : theta;
       hp_k = Scalar(0);
       stage.predict();
     }
     r_next = adaptive ? adaptation.r() : Scalar(0);
+    return used;
   }
 
   void reset() noexcept {
@@ -138,8 +155,8 @@ struct StageUnit {
   }
 
   bool restorable(const StageState<Scalar>& s) const noexcept {
-    bool ok = finite(s.z1) && finite(s.z2) && finite(s.r) && s.r >= Scalar(0);
-    for (Scalar v : s.hp) ok = ok && finite(v);
+    bool ok = in_state_range(s.z1) && in_state_range(s.z2) && in_state_range(s.r) && s.r >= Scalar(0);
+    for (Scalar v : s.hp) ok = ok && in_state_range(v);
     return ok;
   }
 
@@ -183,16 +200,16 @@ class CascadeCore {
   }
 
   /// One step of spec §3 (stage b's input is z2^a before this step's update), §7.
-  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+  Estimate<Scalar> advance(Scalar y, bool /*finite_y: stage a's step knows it*/) noexcept {
     Estimate<Scalar> out;
     const Scalar u_b = a_.stage.z2();
-    a_.step(y, out.theta_a, out.hp_a, out.r_a);
-    b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
+    const bool used_a = a_.step(y, out.theta_a, out.hp_a, out.r_a);
+    const bool used_b = b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
     out.z1_a = a_.stage.z1();
     out.z2_a = a_.stage.z2();
     out.z1_b = b_.stage.z1();
     out.z2_b = b_.stage.z2();
-    out.valid = finite_y && finite(u_b);
+    out.valid = used_a && used_b;  // used_a is false for a non-finite y
     return out;
   }
 

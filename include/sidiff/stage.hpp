@@ -19,7 +19,8 @@
 // |e|^α = |e|/q and |e|^(2α−1) = (|e|/q)/q (e ≠ 0; q ≥ |e| for |e| < 1, so
 // neither overflows for a subnormal |e|). At e = 0 the stage is in the linear
 // zone and nothing changes, for every α (no 0^negative).
-// A non-finite input only predicts: z1⁺ = z1 + h z2, z2⁺ = z2 (spec §7).
+// A non-finite input only predicts: z1⁺ = z1 + h z2, z2⁺ = z2 (spec §7); a
+// prediction that would leave the state's range (|z| ≤ max/4) holds z1.
 #pragma once
 
 #include <Eigen/Core>
@@ -87,8 +88,12 @@ class Stage {
     z_(1) = z2n;
   }
 
-  /// Prediction only, for a non-finite input (spec §7).
-  void predict() noexcept { z_(0) = z_(0) + p_.h * z_(1); }
+  /// Prediction only, for a non-finite input (spec §7); z1 is held where
+  /// z1 + h z2 would leave the state's range (detail::in_state_range).
+  void predict() noexcept {
+    const Scalar z1n = z_(0) + p_.h * z_(1);
+    if (detail::in_state_range(z1n)) z_(0) = z1n;
+  }
 
   /// Set the state (z1, z2).
   void set(Scalar z1, Scalar z2) noexcept {

@@ -15,6 +15,7 @@ with :mod:`math`; only the Butterworth high-pass uses SciPy
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
@@ -26,6 +27,8 @@ from .differentiator import StepLoop
 from .trace import Estimate, Trace
 
 __all__ = [
+    "STATE_LIMIT",
+    "in_state_range",
     "signed_power",
     "stage_update",
     "stage_predict",
@@ -39,6 +42,30 @@ __all__ = [
 # ---------------------------------------------------------------------------
 # Scalar building blocks
 # ---------------------------------------------------------------------------
+
+#: The state's range (§7): every state value v satisfies |v| ≤ STATE_LIMIT, a
+#: quarter of the largest double. An update that would leave a value outside
+#: it is not used (the stage predicts and holds its filters); from inside, the
+#: next step's arithmetic cannot overflow. The C++ library uses a quarter of
+#: its scalar's largest value.
+STATE_LIMIT = sys.float_info.max / 4.0
+
+
+def in_state_range(v: float) -> bool:
+    """Whether ``|v| ≤`` :data:`STATE_LIMIT` (False for NaN and ±inf).
+
+    Parameters
+    ----------
+    v : float
+        A state value.
+
+    Returns
+    -------
+    bool
+        Whether it lies in the state's range.
+    """
+    return abs(v) <= STATE_LIMIT
+
 
 def signed_power(x: float, p: float) -> float:
     """``⌈x⌋^p = |x|^p · sgn(x)`` with ``sgn(0) = 0`` (§1).
@@ -150,7 +177,8 @@ def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
 
 
 def stage_predict(z1: float, z2: float, h: float) -> Tuple[float, float]:
-    """Prediction only, for a non-finite input (§7): ``z1⁺ = z1 + h·z2``, ``z2⁺ = z2``.
+    """Prediction only, for a non-finite input (§7): ``z1⁺ = z1 + h·z2``, ``z2⁺ = z2``;
+    ``z1`` is held where ``z1 + h·z2`` would leave the state's range (:data:`STATE_LIMIT`).
 
     Parameters
     ----------
@@ -166,7 +194,8 @@ def stage_predict(z1: float, z2: float, h: float) -> Tuple[float, float]:
     """
     z1 = float(z1)
     z2 = float(z2)
-    return z1 + float(h) * z2, z2
+    z1_next = z1 + float(h) * z2
+    return (z1_next if in_state_range(z1_next) else z1), z2
 
 
 def theta_law(r: float, gain: float, epsilon: float, theta_max: float) -> float:
@@ -327,29 +356,40 @@ class _StageRuntime:
             return float(self.params.theta)
         return theta_law(self.r, ad.gain, ad.epsilon, ad.theta_max)
 
-    def step(self, u: float, h: float, projector: str) -> Tuple[float, float, float]:
-        """Advance by one step on input ``u``; returns ``(θ_k, r_{k+1}, hp_k)``
-        as reported in the §9 row (``r`` and ``hp`` are 0 without adaptation)."""
+    def step(self, u: float, h: float, projector: str) -> Tuple[float, float, float, bool]:
+        """Advance by one step on input ``u``; returns ``(θ_k, r_{k+1}, hp_k, used)``
+        as reported in the §9 row (``r`` and ``hp`` are 0 without adaptation); ``used``
+        is False when ``u`` was not used (§7: not finite, or its update would leave a
+        state value outside the state's range, :data:`STATE_LIMIT`)."""
         p = self.params
         ad = self.adaptation
-        if not math.isfinite(u):
-            # §7: prediction only; HP, LP and θ states held; hp reported as 0.
-            theta = self.theta()
-            self.z1, self.z2 = stage_predict(self.z1, self.z2, h)
-            return theta, self.r, 0.0
-        if ad is None:
-            theta = float(p.theta)                      # Case 1, constant θ
-            self.z1, self.z2 = stage_update(self.z1, self.z2, u, theta, h,
-                                            p.lambda1, p.lambda2, p.alpha, projector)
-            return theta, 0.0, 0.0
-        # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); θ_k from r_k; r_{k+1} = LP(r_k, |hp_k|).
-        out, self.zi = scipy.signal.sosfilt(self.sos, [u], zi=self.zi)
-        hp = float(out[0])
-        theta = theta_law(self.r, ad.gain, ad.epsilon, ad.theta_max)   # uses r_k, before the update
-        self.z1, self.z2 = stage_update(self.z1, self.z2, u, theta, h,
-                                        p.lambda1, p.lambda2, p.alpha, projector)
-        self.r = low_pass(self.r, abs(hp), h, ad.tau, ad.lp)
-        return theta, self.r, hp
+        theta = self.theta()                            # θ_k from r_k, before any update
+        if math.isfinite(u):
+            hp, r, zi = 0.0, self.r, self.zi
+            with np.errstate(over="ignore", invalid="ignore"):
+                if ad is not None:
+                    # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); r_{k+1} = LP(r_k, |hp_k|).
+                    out, zi = scipy.signal.sosfilt(self.sos, [u], zi=self.zi)
+                    hp = float(out[0])
+                    r = low_pass(self.r, abs(hp), h, ad.tau, ad.lp)
+                try:
+                    z1, z2 = stage_update(self.z1, self.z2, u, theta, h,
+                                          p.lambda1, p.lambda2, p.alpha, projector)
+                except OverflowError:                   # math.pow near overflow: not finite either
+                    z1 = z2 = math.inf
+            filters_in_range = in_state_range(r) and (zi is None or bool(np.all(np.abs(zi) <= STATE_LIMIT)))
+            if filters_in_range and in_state_range(z1) and in_state_range(z2):
+                self.z1, self.z2, self.r, self.zi = z1, z2, r, zi
+                return theta, (0.0 if ad is None else self.r), hp, True
+            if not filters_in_range and self.zi_unit is not None:
+                # docs/spec.md §7: a high-pass whose update left the range restarts in the steady
+                # state of u (zero where that leaves the range); r is held.
+                seeded = self.zi_unit * u
+                self.zi = seeded if bool(np.all(np.abs(seeded) <= STATE_LIMIT)) else np.zeros_like(seeded)
+        # §7: prediction only; HP, LP and θ states held; hp reported as 0. The same
+        # for a finite u whose update would leave the state's range (an input near overflow).
+        self.z1, self.z2 = stage_predict(self.z1, self.z2, h)
+        return theta, (0.0 if ad is None else self.r), 0.0, False
 
     def get_state(self) -> Dict[str, Any]:
         hp: List[float] = [] if self.zi is None else [float(v) for v in self.zi.reshape(-1)]
@@ -520,8 +560,8 @@ class ReferenceCascade(StepLoop):
         u_a = y            # §3: u^a_k = y_k
         u_b = sa.z2        # §3: u^b_k = z2^a_k, before this step's update
 
-        theta_a, r_a, hp_a = sa.step(u_a, h, projector)
-        theta_b, r_b, hp_b = sb.step(u_b, h, projector)
+        theta_a, r_a, hp_a, used_a = sa.step(u_a, h, projector)
+        theta_b, r_b, hp_b, used_b = sb.step(u_b, h, projector)
 
         self._steps = k + 1
         return Estimate(
@@ -531,7 +571,7 @@ class ReferenceCascade(StepLoop):
             theta_a=theta_a, theta_b=theta_b,
             r_a=r_a, r_b=r_b,
             hp_a=hp_a, hp_b=hp_b,
-            valid=bool(math.isfinite(u_a) and math.isfinite(u_b)),
+            valid=used_a and used_b,      # §7: used_a is False for a non-finite y
         )
 
 
@@ -555,6 +595,6 @@ def _finite_float(path: str, value: Any) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{path}: must be a number, got {value!r}")
     v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{path}: must be finite, got {v!r}")
+    if not in_state_range(v):
+        raise ValueError(f"{path}: must be finite, |v| <= {STATE_LIMIT:.6g} (the state's range), got {v!r}")
     return v

@@ -210,6 +210,59 @@ TEST_CASE("random finite input never gives a non-finite state", "[cascade]") {
   }
 }
 
+// Spec §7 near overflow: ±0.9·max samples (any finite value, drawn at random)
+// interleaved with normal ones; every state value stays in the state's range
+// |v| <= max/4, some steps are not valid (the guard acts), and after the
+// burst every step is valid again (the high-pass restarts, docs/spec.md §7).
+template <class Scalar>
+void near_overflow_stays_in_range() {
+  Config cfg = presets::paper_adaptive();
+  cfg.a.adaptation.theta_max = cfg.b.adaptation.theta_max = 0.9;
+  Cascade<Scalar> c(cfg);
+  const Scalar big = Scalar(0.9) * std::numeric_limits<Scalar>::max();
+  const Scalar limit = std::numeric_limits<Scalar>::max() / Scalar(4);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int not_valid = 0;
+  for (int k = 0; k < 600; ++k) {
+    const bool burst = k >= 5 && k < 105;
+    const Scalar y = burst ? static_cast<Scalar>(u(rng)) * big : static_cast<Scalar>(0.01 * k);
+    const Estimate<Scalar> e = c.step(y);
+    not_valid += burst && !e.valid;
+    if (k >= 205) REQUIRE(e.valid);  // 20 s after the burst
+    const CascadeState<Scalar> s = c.state();
+    for (const StageState<Scalar>* st : {&s.a, &s.b}) {
+      REQUIRE(std::fabs(st->z1) <= limit);
+      REQUIRE(std::fabs(st->z2) <= limit);
+      REQUIRE(std::fabs(st->r) <= limit);
+      for (Scalar v : st->hp) REQUIRE(std::fabs(v) <= limit);
+    }
+  }
+  CHECK(not_valid > 0);
+  // (The velocity itself may stay far off for long: a used sample of 1e308 moves z2 by
+  // h·λ2·|e|^(2α−1) ~ 1e153, and the stage corrects that at its own finite-time pace;
+  // tests/python/test_overflow.py checks the recovery on a burst that cancels out.)
+}
+
+TEST_CASE("samples near overflow keep the state in range, then normal samples are used", "[cascade]") {
+  near_overflow_stays_in_range<double>();
+  near_overflow_stays_in_range<float>();
+}
+
+TEST_CASE("set_state refuses a finite value outside the state's range", "[cascade]") {
+  Cascade<float> c(presets::paper_constant());
+  const CascadeState<float> good = c.state();
+  CascadeState<float> bad = good;
+  bad.a.z2 = 0.3f * std::numeric_limits<float>::max();
+  const Validation v = c.set_state(bad);
+  CHECK(v.status == Status::invalid_state);
+  CHECK(v.where == Where::stage_a);
+  CHECK(c.state() == good);
+  bad.a.z2 = 0.2f * std::numeric_limits<float>::max();  // inside |v| <= max/4
+  CHECK(c.set_state(bad).ok());
+  for (int k = 0; k < 50; ++k) REQUIRE(std::isfinite(c.step(0.0f).z1_a));
+}
+
 TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
   // Paper signal, adaptive preset, 1000 steps (200 s). Bound: float rounds
   // each input and parameter to 2^-24 relative; the cascade is stable, so the

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 namespace sidiff::detail {
 
@@ -14,6 +15,19 @@ constexpr Scalar sgn(Scalar x) noexcept {
 template <class Scalar>
 inline bool finite(Scalar x) noexcept {
   return std::isfinite(x);
+}
+
+/// The state's range (spec §7): |v| ≤ max/4 of the scalar. An update that
+/// would leave a state value outside it is not used (the stage predicts),
+/// and a restored state must lie inside it; from inside, the next step's
+/// arithmetic cannot overflow for an input inside it. NaN is outside.
+template <class Scalar>
+constexpr Scalar state_limit() noexcept {
+  return std::numeric_limits<Scalar>::max() / Scalar(4);
+}
+template <class Scalar>
+inline bool in_state_range(Scalar x) noexcept {
+  return std::fabs(x) <= state_limit<Scalar>();
 }
 
 }  // namespace sidiff::detail
