@@ -180,7 +180,9 @@ def build_parser() -> argparse.ArgumentParser:
     src = d.add_mutually_exclusive_group(required=True)
     src.add_argument("--config", metavar="CFG.json",
                      help="configuration file (spec §9; a baseline's when it has a top-level \"method\")")
-    src.add_argument("--preset", choices=sorted(PRESETS), help="named preset")
+    src.add_argument("--preset", choices=sorted(PRESETS),
+                     help="named preset (the paper's, as printed: paper-adaptive has theta_max 1, which can stop "
+                          "a stage from correcting; for use, a configuration with theta_max 0.9)")
     src.add_argument("--method", choices=_BASELINES,
                      help="a baseline differentiator with its default parameters (sidiff.baselines)")
     d.add_argument("--h", type=float, default=None, metavar="H",

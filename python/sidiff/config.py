@@ -565,6 +565,13 @@ def paper_adaptive() -> Config:
     Config
         :func:`paper_constant` with the adaptation of Section V.A
         (g^a = 2.44, g^b = 2.6, ε = 1e-3, τ = 0.2 s, 4th-order 1 Hz high-pass).
+
+    Notes
+    -----
+    θ_max = 1, as the paper prints it: where the noise drives g·r/(r+ε) to 1,
+    θ = 1 switches the stage's correction off and it can lose track for good
+    (a step of 1e6 with 1e-3 noise: position error −1,284 after 180 s). Set
+    ``theta_max = 0.9`` on both stages for use (then 1e-4): docs/parameters.md.
     """
     config = paper_constant()
     config.stages.a.adaptation = Adaptation(gain=2.44, epsilon=1e-3, tau=0.2, lp="euler",
@@ -582,6 +589,10 @@ PRESETS: Dict[str, Callable[[], Config]] = {
 
 def preset(name: str) -> Config:
     """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``).
+
+    Both are the paper's, as printed; ``paper-adaptive`` keeps θ_max = 1,
+    which can stop a stage from correcting (see :func:`paper_adaptive`): for
+    use, set ``theta_max = 0.9`` on both stages.
 
     Parameters
     ----------

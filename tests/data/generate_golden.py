@@ -32,8 +32,8 @@ def _fmt(v: float) -> str:
     return "%.17g" % v
 
 
-def main() -> int:
-    out = HERE / "golden"
+def main(out: Path = HERE / "golden", quiet: bool = False) -> int:
+    """Write every golden file into ``out`` (the committed folder by default)."""
     out.mkdir(exist_ok=True)
     for old in out.glob("*.csv"):
         old.unlink()
@@ -48,7 +48,8 @@ def main() -> int:
                 fh.write(("" if v != v else _fmt(v)) + "\n")  # NaN as an empty field
         ReferenceCascade(sc.config()).process(y).to_csv(out / f"{sc.name}.out.csv")
         manifest.append(f"{sc.name} " + " ".join(sc.stream_args()))
-        print(f"wrote {sc.name}: {len(y)} rows")
+        if not quiet:
+            print(f"wrote {sc.name}: {len(y)} rows")
     for sc in BASELINE_SCENARIOS:
         if not sc.golden:
             continue
@@ -60,7 +61,8 @@ def main() -> int:
                 fh.write(("" if v != v else _fmt(v)) + "\n")  # NaN as an empty field
         make(sc.config(), backend="reference").process(y).to_csv(out / f"{name}.out.csv")
         manifest.append(f"{name} " + " ".join(sc.stream_args()))
-        print(f"wrote {name}: {len(y)} rows")
+        if not quiet:
+            print(f"wrote {name}: {len(y)} rows")
     (out / "manifest.txt").write_text("\n".join(manifest) + "\n", encoding="ascii")
     return 0
 

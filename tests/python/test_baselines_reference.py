@@ -8,8 +8,8 @@ the CSV, and the GIL released by process.
 from __future__ import annotations
 
 import math
+import sys
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -314,41 +314,41 @@ def test_trace_csv(tmp_path):
                 assert float(r[j]) == v
 
 
-def test_process_releases_the_gil():
-    """While the C++ loop runs, another Python thread keeps running: with the
-    GIL held it could not advance at all during the call (the loop makes no
-    Python calls), so a counter that moves proves the release."""
-    cfg = BaselineConfig("foaw", 0.001, {"d": 1e-12, "n_max": 64, "d_v": 1e-12, "n_max_v": 64})
-    b = make(cfg)
-    y = np.sin(np.arange(300000) * 1e-3) + np.random.default_rng(0).normal(0, 1e-3, 300000)
-    t0 = time.perf_counter()
-    b.process(y[:20000])
-    per_sample = (time.perf_counter() - t0) / 20000
-    n = int(min(len(y), max(20000, 0.3 / per_sample)))   # a call of about 0.3 s
-    count = [0]
-    running = threading.Event()
-    stop = threading.Event()
+@pytest.mark.parametrize("method", ["foaw", "cascade"])
+def test_process_releases_the_gil(method):
+    """While the C++ loop runs, another Python thread runs. With the switch
+    interval raised far above the call's length, the interpreter never takes
+    the GIL from a thread: the main thread, woken by `started`, can only run
+    once the worker gives the GIL up, and it finds the call still in progress
+    only if `process` released it (held, it would run only after `done`).
+    Independent of the machine's load, as long as the main thread is
+    scheduled within the call (about a second of C++ work)."""
+    import sidiff
+    if method == "foaw":
+        cfg = BaselineConfig("foaw", 0.001, {"d": 1e-12, "n_max": 64, "d_v": 1e-12, "n_max_v": 64})
+        core = make(cfg).core
+        n = 3_000_000
+    else:
+        core = sidiff.Cascade(sidiff.preset("paper-adaptive")).core
+        n = 4_000_000
+    y = np.sin(np.arange(n) * 1e-3)
+    started, done = threading.Event(), threading.Event()
+    seen_during = []
 
-    def spin():
-        running.set()
-        while not stop.is_set():
-            count[0] += 1
+    def work():
+        started.set()
+        core.process(y)
+        done.set()
 
-    th = threading.Thread(target=spin)
-    th.start()
-    running.wait()
-    # the spinner's rate while the main thread sleeps (sleep releases the GIL)
-    c0 = count[0]
-    time.sleep(0.1)
-    rate = (count[0] - c0) / 0.1
-    before = count[0]
-    t0 = time.perf_counter()
-    b.process(y[:n])
-    elapsed = time.perf_counter() - t0
-    during = count[0] - before
-    stop.set()
-    th.join()
-    # GIL held: the spinner gets at most the switch interval (5 ms) of the
-    # ~0.3 s call, under 5 % of its rate; released: it runs alongside (on a
-    # loaded 2-core machine still well above 20 %).
-    assert during > 0.2 * rate * elapsed, (during, rate, elapsed)
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(30.0)
+    try:
+        th = threading.Thread(target=work)
+        th.start()
+        started.wait()
+        seen_during.append(not done.is_set())
+        th.join()
+    finally:
+        sys.setswitchinterval(old)
+    assert done.is_set()
+    assert seen_during == [True]

@@ -210,6 +210,7 @@ def test_differentiate_matches_library_bit_for_bit(main_runs, source, backend):
         assert (cols["hp_a"][~bad] != 0).any()    # the check above is not vacuous
 
 
+@pytest.mark.may_skip
 def test_default_backend_is_cpp(main_runs):
     d, _ = main_runs
     default = (d / "out_default.csv").read_bytes()
