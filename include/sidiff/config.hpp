@@ -166,11 +166,29 @@ Config rounded_to(Config c) noexcept {
   return c;
 }
 
-/// `validate(c)`, then the same rules on `c` rounded to `Scalar`.
+/// The smallest f_c·h at which a float high-pass of `order` is sound
+/// (docs/parameters.md): 0 for one first-order section; second-order sections
+/// in float lose their poles' accuracy as the poles near z = 1 (relative error
+/// of hp against double, measured on a slow sine plus white noise: ~8 % at
+/// f_c·h = 1e-4 for order 4, > 100 % at 3e-5, unstable at 1e-5).
+constexpr double float_hp_min_cutoff_h(int order) noexcept { return order <= 1 ? 0.0 : order <= 4 ? 1e-4 : 3e-4; }
+
+/// `validate(c)`, then the same rules on `c` rounded to `Scalar`; in float,
+/// also the high-pass's domain (`float_hp_min_cutoff_h`).
 template <class Scalar>
 Validation validate_for(const Config& c) noexcept {
   if (const Validation v = validate(c); !v.ok()) return v;
-  return validate(rounded_to<Scalar>(c));
+  if (const Validation v = validate(rounded_to<Scalar>(c)); !v.ok()) return v;
+  if (sizeof(Scalar) < sizeof(double)) {
+    const StageConfig* stages[2] = {&c.a, &c.b};
+    const Where where[2] = {Where::stage_a, Where::stage_b};
+    for (int i = 0; i < 2; ++i) {
+      const AdaptationConfig& ad = stages[i]->adaptation;
+      if (stages[i]->adaptive && ad.hp_cutoff_hz * c.h_s < float_hp_min_cutoff_h(ad.hp_order))
+        return {Status::float_hp_cutoff, where[i]};
+    }
+  }
+  return {};
 }
 
 #if SIDIFF_HAS_EXCEPTIONS

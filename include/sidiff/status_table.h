@@ -27,7 +27,7 @@
   X(invalid_lp, INVALID_LP, 13, "stages.b.adaptation.lp", "stages.a.adaptation.lp", "stages.b.adaptation.lp", "one of \"euler\", \"exact\"") /* LP mode must be euler or exact */ \
   X(invalid_theta_max, INVALID_THETA_MAX, 14, "stages.b.adaptation.theta_max", "stages.a.adaptation.theta_max", "stages.b.adaptation.theta_max", "(0, 1]") /* θ_max must be in (0, 1] */ \
   X(euler_needs_h_le_tau, EULER_NEEDS_H_LE_TAU, 15, "stages.b.adaptation.tau", "stages.a.adaptation.tau", "stages.b.adaptation.tau", ">= h (the \"euler\" low-pass needs h <= tau)") /* the "euler" low-pass needs h ≤ τ */ \
-  X(invalid_state, INVALID_STATE, 16, "state", "state.a", "state.b", "finite values, r >= 0") /* a state to restore holds a non-finite or negative value */ \
+  X(invalid_state, INVALID_STATE, 16, "state", "state.a", "state.b", "finite values within |v| <= max/4 (the state range), r >= 0") /* a state to restore holds a non-finite or negative value */ \
   X(invalid_method, INVALID_METHOD, 17, "method", "method", "method", "one of \"explicit_euler\", \"implicit_euler\", \"levant2\", \"hgo\", \"kalman\", \"lowpass_diff\", \"foaw\"") /* method must be one of the seven baseline identifiers */ \
   X(invalid_param_lambda1, INVALID_PARAM_LAMBDA1, 18, "params.lambda1_b", "params.lambda1_a", "params.lambda1_b", "finite, > 0") /* params.lambda1_a / _b must be finite and > 0 */ \
   X(invalid_param_lambda2, INVALID_PARAM_LAMBDA2, 19, "params.lambda2_b", "params.lambda2_a", "params.lambda2_b", "finite, > 0") /* params.lambda2_a / _b must be finite and > 0 */ \
@@ -45,6 +45,7 @@
   X(invalid_lp_order, INVALID_LP_ORDER, 31, "params.order", "params.order", "params.order", "{1, ..., 8}") /* lowpass_diff: order must be in {1, ..., 8} */ \
   X(invalid_lp_cutoff, INVALID_LP_CUTOFF, 32, "params.cutoff_hz", "params.cutoff_hz", "params.cutoff_hz", "(0, 1/(2h)) Hz") /* lowpass_diff: cutoff_hz must be in (0, 1/(2h)) */ \
   X(invalid_foaw_d, INVALID_FOAW_D, 33, "params.d", "params.d", "params.d_v", "finite, > 0 (noise bound, unit of the window's signal)") /* foaw: d / d_v must be finite and > 0 */ \
-  X(invalid_foaw_n_max, INVALID_FOAW_N_MAX, 34, "params.n_max", "params.n_max", "params.n_max_v", "{1, ..., 64}") /* foaw: n_max / n_max_v must be in {1, ..., 64} */
+  X(invalid_foaw_n_max, INVALID_FOAW_N_MAX, 34, "params.n_max", "params.n_max", "params.n_max_v", "{1, ..., 64}") /* foaw: n_max / n_max_v must be in {1, ..., 64} */ \
+  X(float_hp_cutoff, FLOAT_HP_CUTOFF, 35, "stages.b.adaptation.hp_cutoff_hz", "stages.a.adaptation.hp_cutoff_hz", "stages.b.adaptation.hp_cutoff_hz", "in float, f_c*h >= 1e-4 for hp_order 2-4 and >= 3e-4 for 5-8 (below, float sections lose their accuracy: use double)") /* float: the high-pass's f_c·h below the float domain (docs/parameters.md) */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <set>
+#include <sidiff/bank.hpp>
 #include <sidiff/schema.hpp>
 #include <sidiff/sidiff.h>
 #include <sidiff/sidiff.hpp>
@@ -247,7 +248,27 @@ TEST_CASE("the status table: values 0 … N-1 in order, every code named, the C 
     CHECK(names.insert(to_string(kStatuses[i])).second);
     CHECK(std::string(to_string(kStatuses[i])) != "unknown");
   }
-  CHECK(kStatusCount == 35);
+  CHECK(kStatusCount == 36);
   CHECK(static_cast<int>(SIDIFF_INVALID_FOAW_N_MAX) == static_cast<int>(Status::invalid_foaw_n_max));
   CHECK(static_cast<int>(SIDIFF_KALMAN_NOT_CONVERGED) == static_cast<int>(Status::kalman_not_converged));
+}
+
+TEST_CASE("float refuses a high-pass below its domain, naming the cut-off; double accepts it", "[config][float]") {
+  Config c = presets::paper_adaptive();
+  c.h_s = 1e-5;  // 100 kHz with the 1 Hz, order-4 default: f_c·h = 1e-5 < 1e-4
+  c.a.adaptation.tau_s = c.b.adaptation.tau_s = 0.2;
+  CHECK(validate_for<double>(c).ok());
+  const Validation v = validate_for<float>(c);
+  CHECK(v.status == Status::float_hp_cutoff);
+  CHECK(std::string(v.field()) == "stages.a.adaptation.hp_cutoff_hz");
+  c.a.adaptation.hp_order = 1;  // one first-order section: sound at any f_c·h; stage b still order 4
+  CHECK(std::string(validate_for<float>(c).field()) == "stages.b.adaptation.hp_cutoff_hz");
+  c.b.adaptation.hp_cutoff_hz = 10.0;  // f_c·h = 1e-4: at the limit for order 4
+  CHECK(validate_for<float>(c).ok());
+  c.b.adaptation.hp_order = 5;  // order 5–8 need 3e-4
+  CHECK(validate_for<float>(c).status == Status::float_hp_cutoff);
+  Cascade<float> f;
+  CHECK(f.configure(c).status == Status::float_hp_cutoff);
+  Bank<float, 16> bank;
+  CHECK(bank.configure(c).status == Status::float_hp_cutoff);
 }

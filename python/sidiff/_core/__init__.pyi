@@ -75,6 +75,7 @@ class Status(_Enum):
     invalid_lp_cutoff: ClassVar[Status]
     invalid_foaw_d: ClassVar[Status]
     invalid_foaw_n_max: ClassVar[Status]
+    float_hp_cutoff: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):
