@@ -141,7 +141,7 @@ void bind_bank(py::module_& m) {
               BankState<ScalarOf<B>, W> st;
               for (int c = 0; c < W; ++c)
                 st.channel[static_cast<std::size_t>(c)] = detail::from_dict(states[static_cast<std::size_t>(c)], fields);
-              detail::check_restored(bank.set_state(st));
+              detail::check_restored(bank.set_state(st), bank.fingerprint());
             });
           },
           py::arg("state"), "Restore the states from get_state(); ValueError naming the part and no change when invalid.")

@@ -206,12 +206,36 @@ inline void check_keys(const py::dict& d, const std::vector<std::string>& allowe
     if (!has_path(d, a)) throw py::value_error("state." + a + ": missing");
 }
 
-/// `s` as a dict: steps, seeded, then the fields.
+/// A fingerprint as the state dicts write it: 16 lowercase hex digits.
+inline std::string fingerprint_text(std::uint64_t v) {
+  static const char digits[] = "0123456789abcdef";
+  std::string out(16, '0');
+  for (int i = 15; i >= 0; --i, v >>= 4) out[static_cast<std::size_t>(i)] = digits[v & 0xfu];
+  return out;
+}
+
+/// The fingerprint in `h` (16 hex digits), or a ValueError naming state.config.
+inline std::uint64_t parse_fingerprint(const py::handle& h) {
+  const char* what = "state.config: must be the 16 hex digits of a fingerprint (get_state() writes it)";
+  if (!py::isinstance<py::str>(h)) throw py::value_error(what);
+  const std::string t = py::str(h);
+  if (t.size() != 16) throw py::value_error(what);
+  std::uint64_t v = 0;
+  for (char c : t) {
+    const int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+    if (d < 0) throw py::value_error(what);
+    v = (v << 4) | static_cast<std::uint64_t>(d);
+  }
+  return v;
+}
+
+/// `s` as a dict: steps, seeded, config (the fingerprint), then the fields.
 template <class State, class Scalar>
 py::dict to_dict(State s, const std::vector<Field<State, Scalar>>& fields) {
   py::dict d;
   d["steps"] = s.steps;
   d["seeded"] = s.seeded;
+  d["config"] = fingerprint_text(s.config);
   for (const Field<State, Scalar>& f : fields) {
     std::string key;
     py::dict p = parent(d, f.path, key, true);
@@ -232,17 +256,24 @@ template <class State, class Scalar>
 State from_dict(const py::handle& obj, const std::vector<Field<State, Scalar>>& fields) {
   if (!py::isinstance<py::dict>(obj)) throw py::value_error("state: must be a dict");
   const py::dict d = py::reinterpret_borrow<py::dict>(obj);
-  std::vector<std::string> allowed{"steps", "seeded"};
+  std::vector<std::string> allowed{"steps", "seeded", "config"};
   for (const Field<State, Scalar>& f : fields) allowed.push_back(f.path);
   check_keys(d, allowed, "");
   State s{};
   const py::object steps = d["steps"];
-  if (is_bool(steps) || !PyIndex_Check(steps.ptr())) throw py::value_error("state.steps: must be an integer >= 0");
-  const long long n = steps.cast<long long>();
-  if (n < 0) throw py::value_error("state.steps: must be an integer >= 0");
+  const char* steps_range = "state.steps: must be an integer in [0, 2**64)";
+  if (is_bool(steps) || !PyIndex_Check(steps.ptr())) throw py::value_error(steps_range);
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(steps.ptr()));
+  if (!index) throw py::error_already_set();
+  const unsigned long long n = PyLong_AsUnsignedLongLong(index.ptr());  // negative or >= 2**64: an error
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    throw py::value_error(steps_range);
+  }
   s.steps = static_cast<std::uint64_t>(n);
   if (!is_bool(d["seeded"])) throw py::value_error("state.seeded: must be a bool");
   s.seeded = d["seeded"].cast<bool>();
+  s.config = parse_fingerprint(d["config"]);
   for (const Field<State, Scalar>& f : fields) {
     std::string key;
     const py::dict p = parent(d, f.path, key, false);
@@ -264,11 +295,14 @@ State from_dict(const py::handle& obj, const std::vector<Field<State, Scalar>>& 
   return s;
 }
 
-/// A `set_state` verdict as a ValueError naming the part.
-inline void check_restored(const Validation& v) {
+/// A `set_state` verdict as a ValueError naming the part (`fingerprint`: the object's).
+inline void check_restored(const Validation& v, std::uint64_t fingerprint) {
+  if (v.status == Status::config_mismatch)
+    throw py::value_error("state.config: saved by an object of another configuration or scalar type (this object's "
+                          "fingerprint is " + fingerprint_text(fingerprint) + ")");
   if (!v.ok())
-    throw py::value_error(std::string(v.field()) + ": must hold finite values within the state's range, |v| <= max/4 (" +
-                          to_string(v.status) + ")");
+    throw py::value_error(std::string(v.field()) + ": must hold finite values within the state range |v| <= max/4, "
+                          "with r >= 0 (" + to_string(v.status) + ")");
 }
 
 template <class Impl>
@@ -278,7 +312,7 @@ py::dict get_state(const Impl& impl) {
 
 template <class Impl>
 void set_state(Impl& impl, const py::dict& d) {
-  check_restored(impl.set_state(from_dict(d, Binding<Impl>::state(impl))));
+  check_restored(impl.set_state(from_dict(d, Binding<Impl>::state(impl))), impl.fingerprint());
 }
 
 }  // namespace detail

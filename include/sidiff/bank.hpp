@@ -357,14 +357,19 @@ class Bank {
       cs.b = b_.save(c);
       cs.steps = steps_;
       cs.seeded = seeded_(c);
+      cs.config = fingerprint_;  // the scalar cascade's of the same configuration and scalar
     }
     return s;
   }
 
-  /// Restore a state saved from a bank with the same configuration. Every
-  /// channel must hold the same `steps`; a non-finite value or a negative r
-  /// gives `Status::invalid_state` naming the stage, and nothing changes.
+  /// Restore a state saved from a bank (or scalar cascades) with the same
+  /// configuration and scalar. Every channel must hold the same `steps`; a
+  /// channel of another configuration gives `Status::config_mismatch`, a
+  /// non-finite value, one outside the state range or a negative r
+  /// `Status::invalid_state` naming the stage; either changes nothing.
   Validation set_state(const BankState<Scalar, Channels>& s) noexcept {
+    for (const CascadeState<Scalar>& cs : s.channel)
+      if (cs.config != fingerprint_) return {Status::config_mismatch, Where::config};
     for (const CascadeState<Scalar>& cs : s.channel) {
       if (!detail::BankStage<Scalar, Channels>::restorable(cs.a)) return {Status::invalid_state, Where::stage_a};
       if (!detail::BankStage<Scalar, Channels>::restorable(cs.b)) return {Status::invalid_state, Where::stage_b};
@@ -383,12 +388,15 @@ class Bank {
 
   const Config& config() const noexcept { return config_; }
   std::uint64_t steps() const noexcept { return steps_; }
+  /// The fingerprint that tags the channels' saved states (docs/api.md).
+  std::uint64_t fingerprint() const noexcept { return fingerprint_; }
   /// Whether channel `c` has been seeded (spec §5).
   bool seeded(int c) const noexcept { return seeded_(c); }
 
  private:
   void load(const Config& c) noexcept {
     config_ = c;
+    fingerprint_ = config_fingerprint(c, static_cast<int>(sizeof(Scalar)));
     a_.load(c.a, c.h_s, c.projector);
     b_.load(c.b, c.h_s, c.projector);
     seed_on_first_ = c.init == Init::first_sample;
@@ -401,6 +409,7 @@ class Bank {
   Mask seeded_ = Mask::Constant(false);
   bool all_seeded_ = false;  // skips the seeding selects once every lane is seeded
   bool seed_on_first_ = true;
+  std::uint64_t fingerprint_ = 0;
   std::uint64_t steps_ = 0;
 };
 

@@ -19,10 +19,13 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "sidiff/adaptation.hpp"
 #include "sidiff/config.hpp"
+#include "sidiff/detail/fingerprint.hpp"
 #include "sidiff/differentiator.hpp"
+#include "sidiff/schema.hpp"
 #include "sidiff/stage.hpp"
 #include "sidiff/status.hpp"
 
@@ -68,9 +71,10 @@ struct CascadeState {
   StageState<Scalar> b{};
   std::uint64_t steps = 0;  ///< samples consumed since construction / reset
   bool seeded = false;      ///< stage a seeded from the first finite sample (spec §5)
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const CascadeState& o) const noexcept {
-    return a == o.a && b == o.b && steps == o.steps && seeded == o.seeded;
+    return a == o.a && b == o.b && steps == o.steps && seeded == o.seeded && config == o.config;
   }
 };
 
@@ -172,6 +176,27 @@ struct StageUnit {
 };
 
 }  // namespace detail
+
+namespace detail {
+
+}  // namespace detail
+
+/// The fingerprint of a saved cascade state (detail/fingerprint.hpp): "cascade",
+/// the scalar's size, then every field of the schema (schema.hpp) in its order,
+/// a stage's adaptation fields only when it is adaptive (its `adaptation` flag
+/// is hashed either way).
+inline std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexcept {
+  sidiff::detail::Fingerprint f;
+  f.text("cascade");
+  f.byte(static_cast<std::uint8_t>(scalar_bytes));
+  for (const ConfigField& field : kConfigFields) {
+    const bool adaptation_value = std::strstr(field.path, ".adaptation.") != nullptr;
+    const StageConfig& stage = field.where == Where::stage_a ? c.a : c.b;
+    if (adaptation_value && !stage.adaptive) continue;
+    f.real(field.get(c));
+  }
+  return f.value();
+}
 
 namespace detail {
 

@@ -133,12 +133,16 @@ class Differentiator {
     state_type s = core_.save();
     s.steps = steps_;
     s.seeded = seeded_;
+    s.config = fingerprint_;
     return s;
   }
 
-  /// Restore a state saved from a differentiator with the same configuration.
-  /// A non-finite value gives `Status::invalid_state` and changes nothing.
+  /// Restore a state saved from a differentiator with the same configuration
+  /// and scalar. A state of another one (its `config` fingerprint differs)
+  /// gives `Status::config_mismatch`, a value that is not finite or outside
+  /// the state range `Status::invalid_state`; either changes nothing.
   Validation set_state(const state_type& s) noexcept {
+    if (s.config != fingerprint_) return {Status::config_mismatch, Where::config};
     const Validation v = detail::state_verdict(core_.restorable(s));
     if (!v.ok()) return v;
     core_.restore(s);
@@ -151,12 +155,17 @@ class Differentiator {
   const Core& core() const noexcept { return core_; }
   std::uint64_t steps() const noexcept { return steps_; }
   bool seeded() const noexcept { return seeded_; }
+  /// The fingerprint that tags this object's saved states (docs/api.md).
+  std::uint64_t fingerprint() const noexcept { return fingerprint_; }
 
  private:
   struct Validated {};  // the tag of the constructor that loads without checking: the defaults or a checked config
 
   Differentiator(const config_type& c, Validated) noexcept
-      : config_(c), core_(c), seed_on_first_(detail::seeds_on_first(core_, 0)) {
+      : config_(c),
+        core_(c),
+        fingerprint_(config_fingerprint(c, static_cast<int>(sizeof(Scalar)))),
+        seed_on_first_(detail::seeds_on_first(core_, 0)) {
     reset();
   }
 
@@ -164,6 +173,7 @@ class Differentiator {
 
   config_type config_{};
   Core core_;
+  std::uint64_t fingerprint_ = 0;
   std::uint64_t steps_ = 0;
   bool seed_on_first_ = true;
   bool seeded_ = false;

@@ -46,6 +46,7 @@
   X(invalid_lp_cutoff, INVALID_LP_CUTOFF, 32, "params.cutoff_hz", "params.cutoff_hz", "params.cutoff_hz", "(0, 1/(2h)) Hz") /* lowpass_diff: cutoff_hz must be in (0, 1/(2h)) */ \
   X(invalid_foaw_d, INVALID_FOAW_D, 33, "params.d", "params.d", "params.d_v", "finite, > 0 (noise bound, unit of the window's signal)") /* foaw: d / d_v must be finite and > 0 */ \
   X(invalid_foaw_n_max, INVALID_FOAW_N_MAX, 34, "params.n_max", "params.n_max", "params.n_max_v", "{1, ..., 64}") /* foaw: n_max / n_max_v must be in {1, ..., 64} */ \
-  X(float_hp_cutoff, FLOAT_HP_CUTOFF, 35, "stages.b.adaptation.hp_cutoff_hz", "stages.a.adaptation.hp_cutoff_hz", "stages.b.adaptation.hp_cutoff_hz", "in float, f_c*h >= 1e-4 for hp_order 2-4 and >= 3e-4 for 5-8 (below, float sections lose their accuracy: use double)") /* float: the high-pass's f_c·h below the float domain (docs/parameters.md) */
+  X(float_hp_cutoff, FLOAT_HP_CUTOFF, 35, "stages.b.adaptation.hp_cutoff_hz", "stages.a.adaptation.hp_cutoff_hz", "stages.b.adaptation.hp_cutoff_hz", "in float, f_c*h >= 1e-4 for hp_order 2-4 and >= 3e-4 for 5-8 (below, float sections lose their accuracy: use double)") /* float: the high-pass's f_c·h below the float domain (docs/parameters.md) */ \
+  X(config_mismatch, CONFIG_MISMATCH, 36, "state.config", "state.config", "state.config", "a state saved by an object of this configuration and scalar type (its fingerprint)") /* a state to restore comes from another configuration or scalar type */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

@@ -15,6 +15,7 @@ with :mod:`math`; only the Butterworth high-pass uses SciPy
 from __future__ import annotations
 
 import math
+import struct
 import sys
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
@@ -22,12 +23,14 @@ import numpy as np
 import numpy.typing as npt
 import scipy.signal
 
-from .config import PROJECTORS, Adaptation, Config, Stage
+from .config import INITS, LOW_PASS_MODES, PROJECTORS, Adaptation, Config, Stage
 from .differentiator import StepLoop
 from .trace import Estimate, Trace
 
 __all__ = [
     "STATE_LIMIT",
+    "config_fingerprint",
+    "fingerprint",
     "in_state_range",
     "signed_power",
     "stage_update",
@@ -65,6 +68,63 @@ def in_state_range(v: float) -> bool:
         Whether it lies in the state's range.
     """
     return abs(v) <= STATE_LIMIT
+
+
+def fingerprint(tag: str, values: List[float], scalar_bytes: int = 8) -> str:
+    """The fingerprint that tags a saved state (docs/api.md, "Saved states"), as 16 hex digits.
+
+    FNV-1a, 64 bits, over ``tag`` and a 0 byte, one byte ``scalar_bytes``, then
+    each value's eight little-endian IEEE-754 double bytes: the same bytes as
+    the C++ library's ``config_fingerprint``, computed independently.
+
+    Parameters
+    ----------
+    tag : str
+        ``"cascade"`` or the baseline's method.
+    values : list of float
+        The configuration's values, in its table's order.
+    scalar_bytes : int
+        8 for double (the references), 4 for float.
+
+    Returns
+    -------
+    str
+        16 lowercase hex digits.
+    """
+    h = 0xCBF29CE484222325
+    data = tag.encode("utf-8") + b"\0" + bytes([scalar_bytes]) + struct.pack(f"<{len(values)}d", *values)
+    for b in data:
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
+
+
+def config_fingerprint(config: Config) -> str:
+    """The fingerprint of a cascade configuration (:func:`fingerprint` of ``"cascade"``).
+
+    The values in the order of the JSON schema (spec §9): ``h``, the indices of
+    ``projector`` and ``init``, then per stage λ1, λ2, α, θ, 1 or 0 for an
+    adaptation, and the adaptation's ``gain``, ``epsilon``, ``tau``,
+    ``hp_order``, ``hp_cutoff_hz``, the index of ``lp`` and ``theta_max`` when
+    there is one.
+
+    Parameters
+    ----------
+    config : Config
+        A validated configuration.
+
+    Returns
+    -------
+    str
+        16 lowercase hex digits.
+    """
+    values = [float(config.h), float(PROJECTORS.index(config.projector)), float(INITS.index(config.init))]
+    for st in (config.stages.a, config.stages.b):
+        ad = st.adaptation
+        values += [float(st.lambda1), float(st.lambda2), float(st.alpha), float(st.theta), 0.0 if ad is None else 1.0]
+        if ad is not None:
+            values += [float(ad.gain), float(ad.epsilon), float(ad.tau), float(ad.hp_order), float(ad.hp_cutoff_hz),
+                       float(LOW_PASS_MODES.index(ad.lp)), float(ad.theta_max)]
+    return fingerprint("cascade", values)
 
 
 def signed_power(x: float, p: float) -> float:
@@ -425,6 +485,7 @@ class ReferenceCascade(StepLoop):
         self.config: Config = config.copy()
         h = float(self.config.h)
         self._h = h
+        self._fingerprint = config_fingerprint(self.config)
         self._stages: Dict[str, _StageRuntime] = {}
         for name in ("a", "b"):
             rt = _StageRuntime(getattr(self.config.stages, name))
@@ -450,7 +511,7 @@ class ReferenceCascade(StepLoop):
     def get_state(self) -> Dict[str, Any]:
         """The state as a plain dict (format shared with the C++ backend)::
 
-            {"steps": int, "seeded": bool,
+            {"steps": int, "seeded": bool, "config": str (the fingerprint),
              "a": {"z1": float, "z2": float, "r": float, "hp": [floats]},
              "b": {...}}
 
@@ -465,6 +526,7 @@ class ReferenceCascade(StepLoop):
         return {
             "steps": int(self._steps),
             "seeded": bool(self._seeded),
+            "config": self._fingerprint,
             "a": self._stages["a"].get_state(),
             "b": self._stages["b"].get_state(),
         }
@@ -485,12 +547,13 @@ class ReferenceCascade(StepLoop):
         """
         if not isinstance(state, Mapping):
             raise ValueError(f"state: must be a dict, got {type(state).__name__}")
-        _check_state_keys("", state, ("steps", "seeded", "a", "b"))
+        _check_state_keys("", state, ("steps", "seeded", "config", "a", "b"))
+        _check_fingerprint(state["config"], self._fingerprint)
         steps = state["steps"]
         if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)):
             raise ValueError(f"steps: must be an integer, got {steps!r}")
-        if steps < 0:
-            raise ValueError(f"steps: must be >= 0, got {steps!r}")
+        if not 0 <= steps < 2 ** 64:
+            raise ValueError(f"steps: must be in [0, 2**64), got {steps!r}")
         seeded = state["seeded"]
         if not isinstance(seeded, (bool, np.bool_)):
             raise ValueError(f"seeded: must be a bool, got {seeded!r}")
@@ -505,6 +568,8 @@ class ReferenceCascade(StepLoop):
             z1 = _finite_float(f"{name}.z1", sub["z1"])
             z2 = _finite_float(f"{name}.z2", sub["z2"])
             r = _finite_float(f"{name}.r", sub["r"])
+            if r < 0.0:
+                raise ValueError(f"{name}.r: must be >= 0 (a low-passed |hp|), got {r!r}")
             hp_list = sub["hp"]
             if isinstance(hp_list, (str, bytes)) or not hasattr(hp_list, "__len__"):
                 raise ValueError(f"{name}.hp: must be a list of floats, got {hp_list!r}")
@@ -589,6 +654,15 @@ def _check_state_keys(prefix: str, data: Mapping[str, Any], keys: Tuple[str, ...
     for key in data:
         if key not in keys:
             raise ValueError(f"{prefix}{key}: unknown key; allowed keys: {', '.join(keys)}")
+
+
+def _check_fingerprint(value: Any, own: str) -> None:
+    """A state's ``config`` against this object's fingerprint (``ValueError`` naming state.config)."""
+    if not isinstance(value, str) or len(value) != 16 or any(c not in "0123456789abcdef" for c in value):
+        raise ValueError("state.config: must be the 16 hex digits of a fingerprint (get_state() writes it)")
+    if value != own:
+        raise ValueError("state.config: saved by an object of another configuration or scalar type "
+                         f"(this object's fingerprint is {own})")
 
 
 def _finite_float(path: str, value: Any) -> float:

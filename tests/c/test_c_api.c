@@ -42,7 +42,7 @@ int main(void) {
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_ALPHA), "invalid_alpha") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_BUFFER_TOO_SMALL), "buffer_too_small") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_FOAW_N_MAX), "invalid_foaw_n_max") == 0); /* every code of status_table.h */
-  CHECK(strcmp(sidiff_status_string((sidiff_status)36), "unknown") == 0);
+  CHECK(strcmp(sidiff_status_string((sidiff_status)37), "unknown") == 0);
 
   sidiff_cascade* c = NULL;
   CHECK(sidiff_cascade_size() <= sizeof storage.bytes);
@@ -80,6 +80,18 @@ int main(void) {
     same = same && e.z2_b == whole[k].z2_b && e.z1_a == whole[k].z1_a;
   }
   CHECK(same);
+  /* A state of another configuration is refused by its fingerprint, and changes nothing. */
+  sidiff_config other = cfg;
+  other.a.lambda1 = 2.0;
+  sidiff_cascade* o = NULL;
+  static union {
+    unsigned char bytes[SIDIFF_CASCADE_MAX_SIZE];
+    long double align_ld;
+  } storage3;
+  CHECK(sidiff_cascade_init(storage3.bytes, sizeof storage3.bytes, &other, &o) == SIDIFF_OK);
+  CHECK(sidiff_cascade_restore(o, buffer, sizeof buffer) == SIDIFF_CONFIG_MISMATCH);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_CONFIG_MISMATCH), "config_mismatch") == 0);
+  CHECK(sidiff_cascade_step(o, 0.0).z1_a == 0.0); /* still at its initial state: seeded from 0 */
   buffer[0] ^= 0xFF; /* a corrupted header is refused */
   CHECK(sidiff_cascade_restore(d, buffer, sizeof buffer) == SIDIFF_STATE_MISMATCH);
 

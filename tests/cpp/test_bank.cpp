@@ -204,3 +204,27 @@ TEST_CASE("bank state, reset(y0) and process: the surface of the scalar cascade"
     }
   }
 }
+
+TEST_CASE("bank states carry the scalar cascade's fingerprint", "[bank]") {
+  const Config cfg = presets::paper_adaptive();
+  Bank<float, 16> bank(cfg);
+  Cascade<float> scalar(cfg);
+  for (int k = 0; k < 30; ++k) {
+    bank.step(Bank<float, 16>::Array::Constant(0.01f * static_cast<float>(k)));
+    scalar.step(0.01f * static_cast<float>(k));
+  }
+  BankState<float, 16> s = bank.state();
+  CHECK(s.channel[3].config == scalar.fingerprint());
+  CHECK(bank.fingerprint() == scalar.fingerprint());
+  // A channel from the scalar cascade of the same configuration is accepted.
+  s.channel[5] = scalar.state();
+  CHECK(bank.set_state(s).ok());
+  // One channel from another configuration: refused, nothing changes.
+  Config other = cfg;
+  other.a.lambda2 = 0.7;
+  s.channel[2] = Cascade<float>(other).state();
+  s.channel[2].steps = s.channel[0].steps;
+  const BankState<float, 16> before = bank.state();
+  CHECK(bank.set_state(s).status == Status::config_mismatch);
+  CHECK(bank.state() == before);
+}

@@ -476,7 +476,7 @@ TEMPLATE_TEST_CASE("explicit_euler: one step is eq. (5) with sgn, explicit, stag
   using S = TestType;
   ExplicitEulerConfig c;  // h = 0.2, λ = (1.5, 0.625), α = (0.75, 0.7)
   ExplicitEuler<S> b(c);
-  REQUIRE(b.set_state({S(0.1), S(0.02), S(0.03), S(-0.01), 7, true}).ok());
+  REQUIRE(b.set_state({S(0.1), S(0.02), S(0.03), S(-0.01), 7, true, b.fingerprint()}).ok());
   const double y = 0.2;
   // stage a: e = 0.1; stage b: input 0.02, e = −0.01 (long double evaluation)
   auto stage = [](long double z1, long double z2, long double u, long double l1, long double l2, long double a) {
@@ -501,7 +501,7 @@ TEMPLATE_TEST_CASE("explicit_euler: e = 0 gives no correction, for alpha = 1/2 t
   ExplicitEulerConfig c;
   c.alpha_a = c.alpha_b = 0.5;
   ExplicitEuler<S> b(c);
-  REQUIRE(b.set_state({S(1), S(0.5), S(0.5), S(0.25), 0, true}).ok());
+  REQUIRE(b.set_state({S(1), S(0.5), S(0.5), S(0.25), 0, true, b.fingerprint()}).ok());
   const BaselineEstimate<S> e = b.step(S(1));  // e^a = 0, e^b = 0.5 − 0.5 = 0
   CHECK(e.position == S(1) + S(0.2) * S(0.5));
   CHECK(e.velocity == S(0.5));
@@ -515,8 +515,9 @@ TEMPLATE_TEST_CASE("cascaded baselines: a non-finite sample predicts stage a, st
   ExplicitEuler<S> ee;
   ImplicitEuler<S> ie;
   Hgo<S> hg;
-  const TwoStageState<S> s0{S(0.1), S(0.02), S(0.03), S(-0.01), 9, true};
+  TwoStageState<S> s0{S(0.1), S(0.02), S(0.03), S(-0.01), 9, true};
   auto check = [&](auto& b) {
+    s0.config = b.fingerprint();  // each method's own
     REQUIRE(b.set_state(s0).ok());
     auto twin = b;  // the same object fed the finite value 0 through stage b only: compare stage b
     const BaselineEstimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());
@@ -541,7 +542,7 @@ TEMPLATE_TEST_CASE("cascaded baselines: a ramp is an exact fixed point",
   using S = TestType;
   const double h = 0.03125, s = 0.75;
   auto run = [&](auto b) {
-    REQUIRE(b.set_state({S(3), S(s), S(s), S(0), 0, true}).ok());
+    REQUIRE(b.set_state({S(3), S(s), S(s), S(0), 0, true, b.fingerprint()}).ok());
     for (int k = 0; k < 2000; ++k) {
       const BaselineEstimate<S> e = b.step(static_cast<S>(3.0 + k * h * s));
       REQUIRE(e.position == static_cast<S>(3.0 + (k + 1) * h * s));
@@ -662,7 +663,7 @@ TEMPLATE_TEST_CASE("levant2: one step, the non-finite rule and the exact ramp", 
   Levant2Config c;
   c.L = 0.5;
   Levant2<S> b(c);
-  REQUIRE(b.set_state({S(0.1), S(0.02), S(-0.03), 3, true}).ok());
+  REQUIRE(b.set_state({S(0.1), S(0.02), S(-0.03), 3, true, b.fingerprint()}).ok());
   {
     const long double h = 0.2L, L = 0.5L, e = 0.2L - 0.1L;
     const long double p1 = std::cbrt(e);
@@ -688,7 +689,7 @@ TEMPLATE_TEST_CASE("levant2: one step, the non-finite rule and the exact ramp", 
     Levant2Config cr;
     cr.h_s = 0.0625;
     Levant2<S> r(cr);
-    REQUIRE(r.set_state({S(-2), S(1.5), S(0), 0, true}).ok());
+    REQUIRE(r.set_state({S(-2), S(1.5), S(0), 0, true, r.fingerprint()}).ok());
     for (int k = 0; k < 2000; ++k) {
       const BaselineEstimate<S> e = r.step(static_cast<S>(-2.0 + k * 0.0625 * 1.5));
       REQUIRE(e.position == static_cast<S>(-2.0 + (k + 1) * 0.0625 * 1.5));
@@ -780,7 +781,7 @@ TEMPLATE_TEST_CASE("kalman: exact on quadratics, the non-finite rule, sine in co
     c.h_s = 0.0625;
     Kalman<S> b(c);
     const double p0 = 1, v0 = 0.5, a0 = 0.25, h = 0.0625;
-    REQUIRE(b.set_state({{S(p0), S(v0), S(a0)}, 0, true}).ok());
+    REQUIRE(b.set_state({{S(p0), S(v0), S(a0)}, 0, true, b.fingerprint()}).ok());
     for (int k = 0; k < 60; ++k) {
       const double t = k * h, t1 = t + h;
       const BaselineEstimate<S> e = b.step(static_cast<S>(p0 + v0 * t + 0.5 * a0 * t * t));

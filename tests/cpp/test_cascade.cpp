@@ -249,6 +249,35 @@ TEST_CASE("samples near overflow keep the state in range, then normal samples ar
   near_overflow_stays_in_range<float>();
 }
 
+TEST_CASE("a saved state carries its configuration's fingerprint; another configuration refuses it", "[cascade]") {
+  Cascade<double> c(presets::paper_adaptive());
+  for (int k = 0; k < 20; ++k) c.step(0.01 * k);
+  const CascadeState<double> saved = c.state();
+  CHECK(saved.config == c.fingerprint());
+  CHECK(saved.config == config_fingerprint(presets::paper_adaptive(), 8));
+  Config changed = presets::paper_adaptive();
+  changed.b.adaptation.epsilon = 2e-3;
+  Cascade<double> other(changed);
+  CHECK(other.fingerprint() != c.fingerprint());
+  const CascadeState<double> before = other.state();
+  const Validation v = other.set_state(saved);
+  CHECK(v.status == Status::config_mismatch);
+  CHECK(std::string(v.field()) == "state.config");
+  CHECK(other.state() == before);
+  // The same configuration in float has another fingerprint (the C API and the dicts carry it).
+  CHECK(Cascade<float>(presets::paper_adaptive()).fingerprint() != c.fingerprint());
+  // A non-adaptive stage's adaptation values are not part of it: they are unused.
+  Config a = presets::paper_constant(), b = presets::paper_constant();
+  b.b.adaptation.gain = 7.0;
+  CHECK(config_fingerprint(a, 8) == config_fingerprint(b, 8));
+  b.b.adaptive = true;
+  CHECK(config_fingerprint(a, 8) != config_fingerprint(b, 8));
+  // Restored into the same configuration, it continues bit for bit.
+  Cascade<double> same(presets::paper_adaptive());
+  REQUIRE(same.set_state(saved).ok());
+  CHECK(same.step(0.2).z2_a == c.step(0.2).z2_a);
+}
+
 TEST_CASE("set_state refuses a finite value outside the state's range", "[cascade]") {
   Cascade<float> c(presets::paper_constant());
   const CascadeState<float> good = c.state();

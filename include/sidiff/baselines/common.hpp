@@ -32,6 +32,7 @@
 #include <type_traits>
 
 #include "sidiff/config.hpp"
+#include "sidiff/detail/fingerprint.hpp"
 #include "sidiff/detail/math.hpp"
 #include "sidiff/differentiator.hpp"
 #include "sidiff/status.hpp"
@@ -126,6 +127,18 @@ bool get_param(const Config& c, const char* name, double& value) noexcept {
 template <class Config>
 constexpr std::size_t param_count() noexcept {
   return std::extent<decltype(ParamTable<Config>::params)>::value;
+}
+
+/// The fingerprint of a saved state (detail/fingerprint.hpp): the method's
+/// name, the scalar's size, h, then every parameter in its table's order.
+template <class Config>
+std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexcept {
+  sidiff::detail::Fingerprint f;
+  f.text(ParamTable<Config>::method);
+  f.byte(static_cast<std::uint8_t>(scalar_bytes));
+  f.real(c.h_s);
+  for (const Param<Config>& p : ParamTable<Config>::params) f.real(p.get(c));
+  return f.value();
 }
 
 /// `c` as a differentiator of scalar `Scalar` sees it: h and every real

@@ -38,6 +38,7 @@ struct ExplicitEulerConfig {
 template <>
 struct ParamTable<ExplicitEulerConfig> {
   using C = ExplicitEulerConfig;
+  static constexpr const char* method = "explicit_euler";
   static constexpr Param<C> params[] = {
       real_param<C, &C::lambda1_a>("lambda1_a"), real_param<C, &C::lambda2_a>("lambda2_a"),
       real_param<C, &C::alpha_a>("alpha_a"),     real_param<C, &C::lambda1_b>("lambda1_b"),

@@ -57,6 +57,7 @@ struct FoawConfig {
 template <>
 struct ParamTable<FoawConfig> {
   using C = FoawConfig;
+  static constexpr const char* method = "foaw";
   static constexpr Param<C> params[] = {real_param<C, &C::d>("d"), int_param<C, &C::n_max>("n_max"),
                                         real_param<C, &C::d_v>("d_v"), int_param<C, &C::n_max_v>("n_max_v")};
 };
@@ -78,9 +79,10 @@ struct FoawState {
   std::array<Scalar, kFoawCapacity> v{};  ///< v_k, v_{k−1}, …
   std::uint64_t steps = 0;
   bool seeded = false;
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const FoawState& o) const noexcept {
-    return y == o.y && v == o.v && steps == o.steps && seeded == o.seeded;
+    return y == o.y && v == o.v && steps == o.steps && seeded == o.seeded && config == o.config;
   }
 };
 

@@ -44,7 +44,9 @@ struct HgoConfig {
 };
 
 template <>
-struct ParamTable<HgoConfig> : detail::StageGainParams<HgoConfig> {};
+struct ParamTable<HgoConfig> : detail::StageGainParams<HgoConfig> {
+  static constexpr const char* method = "hgo";
+};
 
 /// h, then per stage: λ1, λ2 finite > 0, λ1 h < 2, λ2 h² < 4 − 2 λ1 h.
 inline Validation validate(const HgoConfig& c) noexcept {

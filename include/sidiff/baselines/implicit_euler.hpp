@@ -31,7 +31,9 @@ struct ImplicitEulerConfig {
 };
 
 template <>
-struct ParamTable<ImplicitEulerConfig> : detail::StageGainParams<ImplicitEulerConfig> {};
+struct ParamTable<ImplicitEulerConfig> : detail::StageGainParams<ImplicitEulerConfig> {
+  static constexpr const char* method = "implicit_euler";
+};
 
 /// h, then per stage λ1, λ2 finite > 0.
 inline Validation validate(const ImplicitEulerConfig& c) noexcept {

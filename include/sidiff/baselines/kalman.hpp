@@ -53,6 +53,7 @@ struct KalmanConfig {
 template <>
 struct ParamTable<KalmanConfig> {
   using C = KalmanConfig;
+  static constexpr const char* method = "kalman";
   static constexpr Param<C> params[] = {real_param<C, &C::q>("q"), real_param<C, &C::r>("r")};
 };
 
@@ -120,8 +121,9 @@ struct KalmanState {
   std::array<Scalar, 3> x{};
   std::uint64_t steps = 0;
   bool seeded = false;
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
-  bool operator==(const KalmanState& o) const noexcept { return x == o.x && steps == o.steps && seeded == o.seeded; }
+  bool operator==(const KalmanState& o) const noexcept { return x == o.x && steps == o.steps && seeded == o.seeded && config == o.config; }
 };
 
 namespace detail {

@@ -42,6 +42,7 @@ struct Levant2Config {
 template <>
 struct ParamTable<Levant2Config> {
   using C = Levant2Config;
+  static constexpr const char* method = "levant2";
   static constexpr Param<C> params[] = {real_param<C, &C::L>("L"), real_param<C, &C::k1>("k1"),
                                         real_param<C, &C::k2>("k2"), real_param<C, &C::k3>("k3")};
 };
@@ -64,9 +65,10 @@ struct Levant2State {
   Scalar z2{};
   std::uint64_t steps = 0;
   bool seeded = false;
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const Levant2State& o) const noexcept {
-    return z0 == o.z0 && z1 == o.z1 && z2 == o.z2 && steps == o.steps && seeded == o.seeded;
+    return z0 == o.z0 && z1 == o.z1 && z2 == o.z2 && steps == o.steps && seeded == o.seeded && config == o.config;
   }
 };
 

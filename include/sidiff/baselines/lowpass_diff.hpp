@@ -38,6 +38,7 @@ struct LowpassDiffConfig {
 template <>
 struct ParamTable<LowpassDiffConfig> {
   using C = LowpassDiffConfig;
+  static constexpr const char* method = "lowpass_diff";
   static constexpr Param<C> params[] = {int_param<C, &C::order>("order"), real_param<C, &C::cutoff_hz>("cutoff_hz")};
 };
 
@@ -58,10 +59,11 @@ struct LowpassDiffState {
   Scalar v_prev{};                                       ///< v_{k−1}
   std::uint64_t steps = 0;
   bool seeded = false;
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const LowpassDiffState& o) const noexcept {
     return lp == o.lp && u_prev == o.u_prev && f_prev == o.f_prev && v_prev == o.v_prev && steps == o.steps &&
-           seeded == o.seeded;
+           seeded == o.seeded && config == o.config;
   }
 };
 

@@ -27,10 +27,11 @@ struct TwoStageState {
   Scalar z2_b{};
   std::uint64_t steps = 0;  ///< samples consumed since construction / reset
   bool seeded = false;      ///< seeded from the first finite sample
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const TwoStageState& o) const noexcept {
     return z1_a == o.z1_a && z2_a == o.z2_a && z1_b == o.z1_b && z2_b == o.z2_b && steps == o.steps &&
-           seeded == o.seeded;
+           seeded == o.seeded && config == o.config;
   }
 };
 

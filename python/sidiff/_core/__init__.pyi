@@ -76,6 +76,7 @@ class Status(_Enum):
     invalid_foaw_d: ClassVar[Status]
     invalid_foaw_n_max: ClassVar[Status]
     float_hp_cutoff: ClassVar[Status]
+    config_mismatch: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):

@@ -107,9 +107,9 @@ import numpy as np
 import numpy.typing as npt
 import scipy.signal
 
-from .config import FOAW_MAX_WINDOW, BaselineConfig
+from .config import FOAW_MAX_WINDOW, PARAMS, BaselineConfig
 from ..differentiator import StepLoop
-from ..reference import _check_state_keys, _finite_float, _sgn
+from ..reference import _check_fingerprint, _check_state_keys, _finite_float, _sgn, fingerprint
 from ..trace import BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -155,6 +155,8 @@ class _Reference(StepLoop):
             raise ValueError(f"method: this reference implements {self.method!r}, got {config.method!r}")
         self.config = config.copy()
         self._h = float(config.h)
+        # The saved state's tag: the method, h, then the parameters in the C++ table's order (docs/api.md).
+        self._fingerprint = fingerprint(self.method, [self._h] + [float(self.config.params[k]) for k in PARAMS[self.method]])
         self._setup({k: v for k, v in self.config.params.items()})
         self.reset()
 
@@ -220,9 +222,9 @@ class _Reference(StepLoop):
         Returns
         -------
         dict
-            ``steps``, ``seeded`` and the method's state keys (module docstring).
+            ``steps``, ``seeded``, ``config`` (the fingerprint) and the method's state keys (module docstring).
         """
-        d: Dict[str, Any] = {"steps": int(self._steps), "seeded": bool(self._seeded)}
+        d: Dict[str, Any] = {"steps": int(self._steps), "seeded": bool(self._seeded), "config": self._fingerprint}
         d.update(self._values())
         return d
 
@@ -239,10 +241,11 @@ class _Reference(StepLoop):
         """
         if not isinstance(state, Mapping):
             raise ValueError(f"state: must be a dict, got {type(state).__name__}")
-        _check_state_keys("state.", state, ("steps", "seeded") + tuple(self._layout), missing="missing")
+        _check_state_keys("state.", state, ("steps", "seeded", "config") + tuple(self._layout), missing="missing")
+        _check_fingerprint(state["config"], self._fingerprint)
         steps = state["steps"]
-        if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)) or steps < 0:
-            raise ValueError(f"state.steps: must be an integer >= 0, got {steps!r}")
+        if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)) or not 0 <= steps < 2 ** 64:
+            raise ValueError(f"state.steps: must be an integer in [0, 2**64), got {steps!r}")
         seeded = state["seeded"]
         if not isinstance(seeded, (bool, np.bool_)):
             raise ValueError(f"state.seeded: must be a bool, got {seeded!r}")
