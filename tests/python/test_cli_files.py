@@ -157,3 +157,22 @@ def test_a_read_only_install_without_a_writable_home_runs(tmp_path):
             for d in dirnames:
                 os.chmod(os.path.join(dirpath, d), 0o755)
         shutil.rmtree(root)
+
+
+def test_differentiate_does_not_import_the_bench_simulation(tmp_path):
+    # The parser lists the bench's choices (sidiff.plant.params); the simulation and numba load only
+    # for the commands that simulate (sidiff.plant's lazy names).
+    (tmp_path / "in.csv").write_text(INPUT, encoding="ascii")
+    code = ("import sys, sidiff.cli as c; "
+            f"s = c.main(['differentiate', '--preset', 'paper-adaptive', '--input', '{tmp_path}/in.csv', "
+            f"'--output', '{tmp_path}/out.csv']); "
+            "assert s == 0, s; "
+            "print(sorted(m for m in sys.modules if m == 'numba' or m.startswith('sidiff.plant.')))")
+    p = subprocess.run([PYTHON, "-c", code], env=dict(os.environ, PYTHONPATH=PYTHONPATH), capture_output=True,
+                       text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "['sidiff.plant.params']"
+    # and the lazy names still give the functions, not the submodules
+    import sidiff.plant as plant
+    from sidiff.plant import sample_run, simulate
+    assert callable(simulate) and callable(sample_run) and plant.simulate is simulate

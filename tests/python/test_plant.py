@@ -9,7 +9,7 @@ import pytest
 
 from sidiff.plant import BenchParams, ControllerParams, Scenario, SensorParams, simulate
 from sidiff.plant import model
-from sidiff.plant.simulate import parameter_vector
+from sidiff.plant.simulation import parameter_vector
 
 B = BenchParams()
 

@@ -19,7 +19,7 @@ from sidiff.lab.scenarios import (BENCH_H_S, FAMILIES, NOISE_KINDS, SWITCH_HIGH_
                                   SYNTHETIC_NOISE_M, ScenarioSpec, bench_change_s, generate, grid, nominal)
 from sidiff.plant import BenchParams, ControllerParams, Scenario, SensorParams, simulate
 from sidiff.plant import model
-from sidiff.plant.simulate import parameter_vector
+from sidiff.plant.simulation import parameter_vector
 
 P_TAIL = 1e-6   # per tail, for the chi-square bands
 

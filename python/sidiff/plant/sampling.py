@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .simulate import BenchRun
+from .simulation import BenchRun
 
 __all__ = ["SampledRun", "sample_run"]
 
