@@ -12,13 +12,16 @@ import argparse
 import signal
 import sys
 import threading
+import time
 from pathlib import Path
-from typing import TYPE_CHECKING, List, NoReturn, Optional, Union
+from typing import TYPE_CHECKING, List, NoReturn, Optional, TextIO, Union
 
 import numpy as np
 
 from .config import Config, ConfigError, PRESETS, preset
-from .csvio import InputError, check_distinct, read_samples
+from . import csvio
+from .csvio import InputError, atomic_output, check_distinct, iter_samples
+from .trace import write_rows
 
 if TYPE_CHECKING:
     from .baselines import BaselineConfig
@@ -61,13 +64,47 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
     else:
         source = preset(args.preset)
     check_distinct(args.input, args.output)
-    y = read_samples(args.input)
-    trace = make(source, backend=args.backend).process(y)
+    diff = make(source, backend=args.backend)
+    progress = _Progress(sys.stderr) if sys.stderr.isatty() else None
+    # Block by block (csvio.BLOCK samples): memory stays bounded for any input, and the object carries
+    # its state from one block to the next, so the file is the same, byte for byte, as one whole run.
     try:
-        trace.to_csv(args.output)
+        with atomic_output(args.output) as fh:
+            fh.write(",".join(diff.TRACE.COLUMNS) + "\n")
+            for y in iter_samples(args.input, block=csvio.BLOCK, progress=None if progress is None else progress.update):
+                write_rows(fh, diff.process(y))
     except OSError as exc:
         raise InputError(f"cannot write output {args.output}: {exc.strerror}") from None
+    finally:
+        if progress is not None:
+            progress.close()
     return 0
+
+
+class _Progress:
+    """A one-line progress report on a terminal: the share of the input read, at most twice a second,
+    and only once a run has taken a second (short runs print nothing)."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self.start = time.monotonic()
+        self.last = 0.0
+        self.shown = False
+
+    def update(self, done: int, size: int) -> None:
+        now = time.monotonic()
+        if now - self.start < 1.0 or now - self.last < 0.5:
+            return
+        self.last = now
+        self.shown = True
+        share = 100.0 * done / size if size else 100.0
+        self.stream.write(f"\rdifferentiate: {done / 2**20:.1f} of {size / 2**20:.1f} MiB read ({share:.0f} %)")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:

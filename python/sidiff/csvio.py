@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Iterator, Union
+from typing import IO, Callable, Iterator, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["InputError", "atomic_output", "check_distinct", "decode_utf8", "read_samples"]
+__all__ = ["BLOCK", "InputError", "atomic_output", "check_distinct", "decode_utf8", "iter_samples", "read_samples"]
 
 
 class InputError(ValueError):
@@ -33,12 +34,135 @@ def _sample(field: str, line_no: int) -> float:
         raise InputError(f"input line {line_no}: not a number: {text!r}") from None
 
 
+#: Samples per block of :func:`iter_samples` (the CLI's memory is a few blocks, whatever the file's size).
+BLOCK = 65536
+
+_LINE_END = re.compile(rb"\r\n|\r|\n")
+
+
+def _not_utf8(path: Union[str, Path], buf: bytes, pos: int, offset: int, newlines: int) -> InputError:
+    """The error of a byte that is not UTF-8 at ``buf[pos]`` (``buf`` starts at file ``offset``, after
+    ``newlines`` line feeds), worded as :func:`decode_utf8` words it."""
+    line = newlines + buf.count(b"\n", 0, pos) + 1
+    return InputError(f"cannot read input {path}: not UTF-8 text: byte 0x{buf[pos]:02x} on line {line} "
+                      f"(offset {offset + pos}); save it as UTF-8")
+
+
+def _lines(fh: IO[bytes], path: Union[str, Path]) -> Iterator[str]:
+    """The lines of a UTF-8 file read in chunks: LF, CR LF and CR end a line, the final
+    line end adds no line, a leading byte-order mark is not data (errors as :func:`decode_utf8`)."""
+    offset = 0            # file offset of buf[0]
+    newlines = 0          # b"\n" bytes before buf[0] (the line of a decoding error, as decode_utf8 counts)
+    buf = b""
+    first = True
+    while True:
+        chunk = fh.read(1 << 20)
+        if first:
+            first = False
+            for bom, name in _BOMS:
+                if chunk.startswith(bom):
+                    raise InputError(f"cannot read input {path}: the file is {name} text; save it as UTF-8")
+            if chunk.startswith(b"\xef\xbb\xbf"):
+                chunk, offset = chunk[3:], 3
+        at_end = not chunk
+        buf += chunk
+        start = 0
+        for m in _LINE_END.finditer(buf):
+            if m.group() == b"\r" and m.end() == len(buf) and not at_end:
+                break                           # may be the first half of a \r\n split between chunks
+            line = buf[start:m.start()]
+            try:
+                yield line.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise _not_utf8(path, buf, start + exc.start, offset, newlines) from None
+            start = m.end()
+        newlines += buf.count(b"\n", 0, start)
+        offset += start
+        buf = buf[start:]
+        if at_end:
+            if buf:                              # a last line without a line end
+                try:
+                    yield buf.decode("utf-8")
+                except UnicodeDecodeError as exc:
+                    raise _not_utf8(path, buf, exc.start, offset, newlines) from None
+            return
+
+
+def iter_samples(path: Union[str, Path], block: int = BLOCK,
+                 progress: Optional[Callable[[int, int], None]] = None) -> Iterator[npt.NDArray[np.float64]]:
+    """The samples of a CSV (as :func:`read_samples` reads them), in blocks of ``block``, reading the file
+    in chunks: memory stays bounded whatever its size.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+    block : int
+        Samples per block (the last one may be shorter; no block for a file with a header only).
+    progress : callable, optional
+        Called with (bytes read, file size) after each block.
+
+    Yields
+    ------
+    ndarray of float64
+        The next samples of the ``y`` column.
+
+    Raises
+    ------
+    InputError
+        Naming the line when the file cannot be read or is malformed (raised when the reading gets there).
+    """
+    try:
+        fh = open(path, "rb")
+        size = os.fstat(fh.fileno()).st_size
+    except OSError as exc:
+        raise InputError(f"cannot read input {path}: {exc.strerror}") from None
+    with fh:
+        try:
+            lines = _lines(fh, path)
+            header_line = next(lines, None)
+            if header_line is None:
+                raise InputError(f"input {path}: empty, expected a header 'y' or 't,y'")
+            header = header_line.strip().replace(" ", "")
+            if header == "y":
+                two = False
+            elif header == "t,y":
+                two = True
+            else:
+                raise InputError(f"input {path}: header must be 'y' or 't,y', got {header_line!r}")
+            out = np.empty(block, dtype=np.float64)
+            n = 0
+            for no, line in enumerate(lines, start=2):
+                fields = line.split(",")
+                if two:
+                    if len(fields) != 2:
+                        raise InputError(f"input line {no}: expected two fields 't,y', got {line!r}")
+                    out[n] = _sample(fields[1], no)
+                else:
+                    if len(fields) != 1:
+                        raise InputError(f"input line {no}: expected one field 'y', got {line!r}")
+                    out[n] = _sample(fields[0], no)
+                n += 1
+                if n == block:
+                    yield out
+                    if progress is not None:
+                        progress(fh.tell(), size)
+                    out = np.empty(block, dtype=np.float64)
+                    n = 0
+            if n:
+                yield out[:n]
+            if progress is not None:
+                progress(size, size)
+        except OSError as exc:
+            raise InputError(f"cannot read input {path}: {exc.strerror}") from None
+
+
 def read_samples(path: Union[str, Path]) -> npt.NDArray[np.float64]:
     """Samples of a CSV with a header and a column ``y`` or columns ``t,y``.
 
     Empty fields, ``nan``, ``inf`` and ``-inf`` give non-finite samples; in the
     one-column form an empty line is an empty field; the final newline ends
-    the last line and adds no sample.
+    the last line and adds no sample. LF, CR LF and CR end lines.
 
     Parameters
     ----------
@@ -55,39 +179,8 @@ def read_samples(path: Union[str, Path]) -> npt.NDArray[np.float64]:
     InputError
         Naming the line when the file cannot be read or is malformed.
     """
-    try:
-        text = decode_utf8(Path(path).read_bytes())
-    except OSError as exc:
-        raise InputError(f"cannot read input {path}: {exc.strerror}") from None
-    except ValueError as exc:
-        raise InputError(f"cannot read input {path}: {exc}") from None
-    text = text.replace("\r\n", "\n").replace("\r", "\n")        # CRLF and CR-only line ends, as text mode reads
-    if text == "":
-        raise InputError(f"input {path}: empty, expected a header 'y' or 't,y'")
-    lines = text.split("\n")
-    if text.endswith("\n"):
-        lines.pop()
-    lines = [ln[:-1] if ln.endswith("\r") else ln for ln in lines]
-    header = lines[0].strip().replace(" ", "")
-    if header == "y":
-        two = False
-    elif header == "t,y":
-        two = True
-    else:
-        raise InputError(f"input {path}: header must be 'y' or 't,y', got {lines[0]!r}")
-    out = np.empty(len(lines) - 1, dtype=np.float64)
-    for i, line in enumerate(lines[1:]):
-        no = i + 2
-        fields = line.split(",")
-        if two:
-            if len(fields) != 2:
-                raise InputError(f"input line {no}: expected two fields 't,y', got {line!r}")
-            out[i] = _sample(fields[1], no)
-        else:
-            if len(fields) != 1:
-                raise InputError(f"input line {no}: expected one field 'y', got {line!r}")
-            out[i] = _sample(fields[0], no)
-    return out
+    blocks = list(iter_samples(path))
+    return np.concatenate(blocks) if blocks else np.empty(0, dtype=np.float64)
 
 
 _BOMS = ((b"\x00\x00\xfe\xff", "UTF-32"), (b"\xff\xfe\x00\x00", "UTF-32"),

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, ClassVar, Dict, Iterable, Tuple, Type, TypeVar, Union
+from typing import IO, Any, ClassVar, Dict, Iterable, Tuple, Type, TypeVar, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +20,7 @@ import numpy.typing as npt
 from .csvio import atomic_output
 
 __all__ = ["BASELINE_COLUMNS", "COLUMNS", "BaselineEstimate", "BaselineTrace", "Columns", "Estimate", "Trace",
-           "write_csv"]
+           "write_csv", "write_rows"]
 
 #: Column order of the output CSV (spec §9).
 COLUMNS = ("t", "y", "z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b",
@@ -265,13 +265,27 @@ def write_csv(path: Union[str, Path], trace: Columns) -> None:
     trace : Trace or BaselineTrace
         The run to write; ``valid`` is written as 1/0.
     """
+    with atomic_output(path) as fh:
+        fh.write(",".join(trace.COLUMNS) + "\n")
+        write_rows(fh, trace)
+
+
+def write_rows(fh: IO[str], trace: Columns) -> None:
+    """Append ``trace``'s rows (no header) to an open CSV, formatted as :func:`write_csv` writes them:
+    the CLI writes a long run block by block with it, the same bytes as one whole write.
+
+    Parameters
+    ----------
+    fh : text file
+        Open for writing.
+    trace : Trace or BaselineTrace
+        The rows to write.
+    """
     columns = trace.COLUMNS
     n = len(trace)
+    if not n:
+        return
     table = np.empty((n, len(columns)), dtype=np.float64)
     for j, name in enumerate(columns):
         table[:, j] = getattr(trace, name)
-    fmt = ["%.17g"] * (len(columns) - 1) + ["%d"]
-    with atomic_output(path) as fh:
-        fh.write(",".join(columns) + "\n")
-        if n:
-            np.savetxt(fh, table, fmt=fmt, delimiter=",")
+    np.savetxt(fh, table, fmt=["%.17g"] * (len(columns) - 1) + ["%d"], delimiter=",")

@@ -1,0 +1,91 @@
+"""The CLI streams: it reads, runs and writes block by block (csvio.BLOCK
+samples), so its memory does not grow with the input, the output is the
+same, byte for byte, as one whole run, and a long run shows its progress
+when stderr is a terminal (and prints nothing when it is not)."""
+
+import os
+import pty
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import sidiff.csvio as csvio
+from sidiff import ReferenceCascade, preset
+from sidiff.cli import main
+from sidiff.baselines import default_config, make
+
+PYTHON = "/usr/bin/python3"
+PYTHONPATH = os.path.join(os.path.dirname(__file__), "..", "..", "python")
+
+
+def _write_input(path, n, seed=0):
+    rng = np.random.default_rng(seed)
+    y = 0.04 * np.sin(0.03 * np.arange(n)) + 1e-4 * rng.normal(size=n)
+    y[n // 3: n // 3 + 5] = np.nan                         # bad samples across the blocks too
+    with open(path, "w") as fh:
+        fh.write("y\n")
+        fh.write("".join("\n" if v != v else f"{v!r}\n" for v in y))
+    return y
+
+
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+@pytest.mark.parametrize("what", ["cascade", "kalman"])
+def test_the_output_of_many_blocks_is_the_output_of_one_whole_run(tmp_path, monkeypatch, backend, what):
+    y = _write_input(tmp_path / "in.csv", 100)
+    monkeypatch.setattr(csvio, "BLOCK", 7)                    # 15 blocks, the last one short
+    args = ["differentiate", "--input", str(tmp_path / "in.csv"), "--output", str(tmp_path / "out.csv"),
+            "--backend", backend]
+    args += ["--preset", "paper-adaptive"] if what == "cascade" else ["--method", "kalman", "--h", "0.2"]
+    assert main(args) == 0
+    whole = (ReferenceCascade(preset("paper-adaptive")) if what == "cascade"
+             else make(default_config("kalman", 0.2), backend="reference")).process(y)
+    if backend == "cpp":
+        from sidiff.factory import make as make_any
+        whole = make_any(preset("paper-adaptive") if what == "cascade" else default_config("kalman", 0.2)).process(y)
+    whole.to_csv(tmp_path / "whole.csv")
+    assert (tmp_path / "out.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
+
+
+def _run_measured(inp, stderr=None):
+    # The child reports its own peak resident memory after the run: VmHWM (KiB) of its address space,
+    # which exec starts afresh (ru_maxrss would count the parent's pages at fork time too).
+    code = ("import re, sys; from sidiff.cli import main; "
+            f"s = main(['differentiate', '--preset', 'paper-adaptive', '--input', {str(inp)!r}, "
+            "'--output', '/dev/null']); "
+            "print(s, re.search(r'VmHWM:\\s*(\\d+)', open('/proc/self/status').read()).group(1))")
+    p = subprocess.run([PYTHON, "-c", code], env=dict(os.environ, PYTHONPATH=PYTHONPATH), stdout=subprocess.PIPE,
+                       stderr=stderr if stderr is not None else subprocess.PIPE, text=True, timeout=300)
+    status, kib = p.stdout.split()
+    return int(status), int(kib), p
+
+
+def test_memory_does_not_grow_with_the_input_and_progress_shows_on_a_terminal(tmp_path):
+    small, big = tmp_path / "small.csv", tmp_path / "big.csv"
+    _write_input(small, 200_000)                         # both many blocks: the block's memory is in both
+    _write_input(big, 800_000)                           # 16 MB in
+    status, kib_small, p_small = _run_measured(small)
+    assert status == 0 and p_small.stderr == ""          # not a terminal: no progress
+    master, slave = pty.openpty()
+    try:
+        status, kib_big, _ = _run_measured(big, stderr=slave)
+        os.close(slave)
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen += chunk
+    finally:
+        os.close(master)
+    assert status == 0
+    # 4× the samples, no more memory: measured +0.9 MB (VmHWM). Reading the whole input, running it and
+    # writing it, as the CLI did, holds the 13 columns of every sample: +125 MB from 200,000 to 800,000
+    # samples (measured 246 MB in all at 800,000, against 96 MB streamed).
+    assert kib_big - kib_small < 10 * 1024, (kib_small, kib_big)
+    text = seen.decode()
+    assert "differentiate: " in text and "MiB read" in text and text.endswith("\n"), text[-200:]
