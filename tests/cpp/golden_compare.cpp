@@ -1,8 +1,10 @@
 // golden_compare ACTUAL.csv GOLDEN.csv: compare two spec §9 CSV files.
-// Every column must agree within 1e-9 · max(1, max |golden column|): the C++
-// code and the NumPy reference differ only by rounding (a few ulp per step,
-// e.g. |e|^(1−α) computed as |e|/|e|^α), far below that bound; non-finite
-// values must match exactly (nan with nan, inf with inf), `valid` exactly.
+// Every column must agree within 1e-9 of its own scale, max |golden column|
+// (a column of zeros exactly): the C++ code and the NumPy reference differ
+// only by rounding (a few ulp per step, e.g. |e|^(1−α) computed as |e|/|e|^α;
+// measured worst 4.1e-12 of the column's scale over every scenario), a
+// formula or ordering error shows at 1e-3 or more; non-finite values must
+// match exactly (nan with nan, inf with inf), `valid` exactly.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,7 +53,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::size_t cols = g[0].size();
-  std::vector<double> scale(cols, 1.0);
+  std::vector<double> scale(cols, 0.0);
   for (const auto& r : g)
     for (std::size_t j = 0; j < cols && j < r.size(); ++j)
       if (std::isfinite(r[j])) scale[j] = std::fmax(scale[j], std::fabs(r[j]));
@@ -71,7 +73,8 @@ int main(int argc, char** argv) {
         }
         continue;
       }
-      const double err = std::fabs(x - y) / scale[j];
+      const double d = std::fabs(x - y);
+      const double err = scale[j] > 0.0 ? d / scale[j] : (d == 0.0 ? 0.0 : INFINITY);  // zeros: exactly
       worst = std::fmax(worst, err);
       const double tol = (j + 1 == cols) ? 0.0 : 1e-9;
       if (err > tol) {

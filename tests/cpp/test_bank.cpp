@@ -67,17 +67,19 @@ void compare(const Config& cfg, double tol_pos, double tol_vel, double tol_acc, 
 
 }  // namespace
 
-// Tolerances, relative to each lane's column scale. The bank computes |e|^α
-// as exp(α·log|e|) with Eigen's vectorised exp/log, which differ from libm's
-// pow by a few ulp. In double that is ~1e-15 relative per step and the
-// cascade contracts: we require 1e-9 (the golden tolerance; measured 1e-13).
-// In float a few ulp is ~3e-7 relative, and ⌈e⌋^α amplifies a perturbation δ
-// near e = 0 to ~(λ2/λ1)·δ^α, as for float against double
-// (tests/python/test_cascade.py): measured 4e-7 (position), 4e-4 (velocity,
-// z1_b), 3e-4 (acceleration), 2e-5 (θ); we require 1e-5, 5e-3, 5e-3, 1e-3.
+// Tolerances, relative to each lane's column scale, about 5× (float) and 20×
+// (double) the errors measured on these lanes. The bank computes |e|^α as
+// exp(α·log|e|) with Eigen's vectorised exp/log, which differ from libm's pow
+// by a few ulp. In double that is ~1e-15 relative per step and the cascade
+// contracts: measured 3.7e-16 (position), 5.4e-14 (velocity), 4.7e-14
+// (acceleration), 3.0e-14 (θ); we require 1e-12. In float a few ulp is ~3e-7
+// relative, and ⌈e⌋^α amplifies a perturbation δ near e = 0 to ~(λ2/λ1)·δ^α,
+// as for float against double (tests/python/test_cascade.py): measured
+// 3.8e-7 (position), 2.0e-4 (velocity, z1_b), 1.5e-4 (acceleration),
+// 2.7e-5 (θ); we require 2e-6, 1e-3, 1e-3, 1.5e-4.
 TEST_CASE("Bank<double, 8> matches the scalar cascade channel by channel", "[bank]") {
-  compare<double, 8>(presets::paper_adaptive(), 1e-9, 1e-9, 1e-9, 1e-9);
-  compare<double, 8>(presets::paper_constant(), 1e-9, 1e-9, 1e-9, 1e-9);
+  compare<double, 8>(presets::paper_adaptive(), 1e-12, 1e-12, 1e-12, 1e-12);
+  compare<double, 8>(presets::paper_constant(), 1e-12, 1e-12, 1e-12, 1e-12);
   Config c = presets::paper_adaptive();
   c.h_s = 0.01;
   c.a.alpha = 0.0;  // α = 0: |e|^0 = 1 without exp/log
@@ -85,17 +87,17 @@ TEST_CASE("Bank<double, 8> matches the scalar cascade channel by channel", "[ban
   c.a.adaptation.tau_s = c.b.adaptation.tau_s = 0.05;
   c.a.adaptation.lp = LowPass::exact;
   c.init = Init::zero;
-  compare<double, 8>(c, 1e-9, 1e-9, 1e-9, 1e-9);
+  compare<double, 8>(c, 1e-12, 1e-12, 1e-12, 1e-12);
 }
 
 TEST_CASE("Bank<double, 4> and Bank<double, 3> (scalar lanes) match too", "[bank]") {
-  compare<double, 4>(presets::paper_adaptive(), 1e-9, 1e-9, 1e-9, 1e-9);
-  compare<double, 3>(presets::paper_adaptive(), 1e-9, 1e-9, 1e-9, 1e-9);
+  compare<double, 4>(presets::paper_adaptive(), 1e-12, 1e-12, 1e-12, 1e-12);
+  compare<double, 3>(presets::paper_adaptive(), 1e-12, 1e-12, 1e-12, 1e-12);
 }
 
 TEST_CASE("Bank<float, 16> matches the scalar float cascade within the stated bound", "[bank]") {
-  compare<float, 16>(presets::paper_adaptive(), 1e-5, 5e-3, 5e-3, 1e-3);
-  compare<float, 16>(presets::paper_constant(), 1e-5, 5e-3, 5e-3, 1e-3);
+  compare<float, 16>(presets::paper_adaptive(), 2e-6, 1e-3, 1e-3, 1.5e-4);
+  compare<float, 16>(presets::paper_constant(), 2e-6, 1e-3, 1e-3, 1.5e-4);
 }
 
 TEST_CASE("lanes are independent: bad samples in one lane change no other lane", "[bank]") {

@@ -295,10 +295,9 @@ TEST_CASE("set_state refuses a finite value outside the state's range", "[cascad
 TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
   // Paper signal, adaptive preset, 1000 steps (200 s). Bound: float rounds
   // each input and parameter to 2^-24 relative; the cascade is stable, so the
-  // difference stays a modest multiple of eps_f times the signal scale. Over
-  // the run we observed |Δz2^a| ~ 1e-7 m/s (signal 6e-3 m/s); we require
-  // 1e-5 absolute, i.e. < 0.2 % of the velocity amplitude and ~1e-3 of the
-  // acceleration amplitude bound below.
+  // difference stays a modest multiple of eps_f times the signal scale.
+  // Measured: |Δz2^a| 2.7e-8 m/s (signal 6e-3 m/s), |Δz2^b| 7.8e-7 m/s²;
+  // we require about 5× that: 1.5e-7 and 4e-6.
   Cascade<double> d(presets::paper_adaptive());
   Cascade<float> f(presets::paper_adaptive());
   const auto yd = noisy_sine<double>(1000, 0.2, 2e-6, 6);
@@ -309,6 +308,6 @@ TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
     worst_v = std::fmax(worst_v, std::fabs(ed.z2_a - static_cast<double>(ef.z2_a)));
     worst_a = std::fmax(worst_a, std::fabs(ed.z2_b - static_cast<double>(ef.z2_b)));
   }
-  CHECK(worst_v < 1e-5);
-  CHECK(worst_a < 1e-5);
+  CHECK(worst_v < 1.5e-7);
+  CHECK(worst_a < 4e-6);
 }

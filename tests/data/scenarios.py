@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import KW_ONLY, dataclass, field
 from typing import List, Tuple
 
+import math
+
 import numpy as np
 
 from sidiff.signals import synthetic_samples
@@ -128,8 +130,9 @@ SCENARIOS: List[Scenario] = [
 
 def compare_traces(a, b, tol: float = 1e-9) -> float:
     """Worst relative error between two traces of the same method over their
-    float columns (relative to max(1, max |b|) per column; NaN, ±inf and
-    ``valid`` must agree exactly); asserts it is at most ``tol``."""
+    float columns (relative to each column's own scale, max |b|; a column of
+    zeros must agree exactly; NaN, ±inf and ``valid`` exactly); asserts it is
+    at most ``tol``."""
     worst = 0.0
     for name in type(b).COLUMNS:
         x, z = getattr(a, name), getattr(b, name)
@@ -141,8 +144,9 @@ def compare_traces(a, b, tol: float = 1e-9) -> float:
         finite = np.isfinite(z)
         other = ~finite & ~np.isnan(z)
         assert np.array_equal(x[other], z[other]), name
-        scale = max(1.0, float(np.max(np.abs(z[finite]), initial=0.0)))
-        err = float(np.max(np.abs(x[finite] - z[finite]), initial=0.0)) / scale
+        scale = float(np.max(np.abs(z[finite]), initial=0.0))
+        diff = float(np.max(np.abs(x[finite] - z[finite]), initial=0.0))
+        err = diff / scale if scale > 0.0 else (0.0 if diff == 0.0 else math.inf)
         assert err <= tol, f"{name}: relative error {err:.3g}"
         worst = max(worst, err)
     return worst

@@ -20,8 +20,9 @@ def _signals(n, channels, seed=0):
 @pytest.mark.parametrize("channels", [1, 5, 8, 11, 20])
 @pytest.mark.parametrize("name", ["paper-constant", "paper-adaptive"])
 def test_double_bank_matches_cascade_per_channel(name, channels):
-    # Tolerance 1e-9 · max(1, max|column|), the golden tolerance: the bank's
-    # exp(α log|e|) differs from pow by a few ulp per step (measured ~1e-13).
+    # Tolerance 2e-12 of each column's own scale (max|column|; zeros exactly), 10× the worst
+    # measured here (2.2e-13, adaptive, 20 channels): the bank's exp(α log|e|) differs from pow by
+    # a few ulp per step, and the cascade contracts.
     cfg = preset(name)
     y = _signals(1500, channels)
     out = Bank(cfg, channels).process(y)
@@ -29,20 +30,20 @@ def test_double_bank_matches_cascade_per_channel(name, channels):
         ref = Cascade(cfg).process(y[:, c])
         for col in ("z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b", "r_a", "r_b", "hp_a", "hp_b"):
             want = getattr(ref, col)
-            assert np.max(np.abs(out[col][:, c] - want)) <= 1e-9 * max(1.0, np.max(np.abs(want))), (c, col)
+            assert np.max(np.abs(out[col][:, c] - want)) <= 2e-12 * np.max(np.abs(want)), (c, col)
         np.testing.assert_array_equal(out["valid"][:, c], ref.valid)
 
 
 def test_float_bank_matches_float_cascade():
-    # Same bound and reason as tests/cpp/test_bank.cpp (float: ⌈e⌋^α
-    # amplifies few-ulp differences near e = 0): relative to the column
-    # scale, 1e-5 position, 5e-3 velocity and acceleration.
+    # The reason of tests/cpp/test_bank.cpp (float: ⌈e⌋^α amplifies few-ulp differences near
+    # e = 0), relative to the column scale; measured on these lanes 2.6e-7 (position), 5.9e-6
+    # (velocity), 8.9e-6 (z1_b), 7.2e-5 (acceleration): we require about 6× that.
     cfg = preset("paper-adaptive")
     y = _signals(1500, 16)
     out = Bank(cfg, 16, dtype=np.float32).process(y)
     for c in range(16):
         ref = Cascade(cfg, dtype=np.float32).process(y[:, c])
-        for col, tol in (("z1_a", 1e-5), ("z2_a", 5e-3), ("z1_b", 5e-3), ("z2_b", 5e-3)):
+        for col, tol in (("z1_a", 1.5e-6), ("z2_a", 4e-5), ("z1_b", 5e-5), ("z2_b", 4e-4)):
             want = getattr(ref, col)
             assert np.max(np.abs(out[col][:, c] - want)) <= tol * max(1e-3, np.max(np.abs(want))), (c, col)
 

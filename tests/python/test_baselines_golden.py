@@ -5,7 +5,7 @@ quantisation; h from 0.001 to 0.2; NaN/Inf bursts, leading NaNs; at least
 one run of 10^4 steps per method), and the committed golden files
 (golden/baseline_*.csv) against a fresh reference run.
 
-Tolerance: every column within 1e-9 · max(1, max|column|), as for the
+Tolerance: every column within 1e-9 of its own scale, max|column|, as for the
 cascade (tests/python/test_golden_live.py). Both backends run the same
 float64 operations in the same order, with the same libm ``pow`` (Python's
 math.pow is the C library's), so explicit_euler, implicit_euler, levant2,
@@ -15,8 +15,8 @@ is a discrete decision). kalman and lowpass_diff differ by the rounding of
 their designs only (SciPy's Butterworth and NumPy's 3×3 algebra against the
 C++ ones, ~1e-16 relative in the coefficients), propagated by stable linear
 filters and by the differences /h and /h² of lowpass_diff: observed worst
-2.4e-11 of the column scale at h = 1 ms, so 1e-9 leaves a margin of 40 while
-a formula or ordering error shows at 1e-3 or more.
+1.9e-12 of the column's own scale (acceleration, h = 1 ms), so 1e-9 leaves a
+margin of 500 while a formula or ordering error shows at 1e-3 or more.
 """
 
 from __future__ import annotations

@@ -4,10 +4,10 @@ The design replicates scipy.signal.butter step by step (same formulas,
 same section pairing and order), so coefficients agree to a few ulp (NumPy's
 SIMD complex products round differently from plain C, so not always to the
 last bit). Filtering must then agree within 1e-12 relative to max|output|,
-or, for the ill-conditioned filters (poles within 1e-3 of z = 1, order ≥ 7),
-within ten times what a one-ulp change of the gain does to SciPy's own
-output: that is the float64 noise floor of the filter itself, whatever the
-implementation.
+the README's claim, for every case, the ill-conditioned ones included
+(poles within 1e-3 of z = 1, order ≥ 7, where a one-ulp change of the gain
+alone moves SciPy's own output by up to 1.2e-12): measured worst 5.8e-13
+(low-pass, order 8, fs 1 kHz, fc 1 Hz).
 """
 
 import numpy as np
@@ -33,18 +33,7 @@ def test_design_and_filtering_match_scipy(order, fs, fc, btype):
     y_ref = ss.sosfilt(sos_ref, x)
     y = _core.sosfilt(order, fc, fs, btype, x)
     scale = np.max(np.abs(y_ref))
-    assert np.max(np.abs(y - y_ref)) <= _tolerance(sos_ref, x) * scale
-
-
-def _tolerance(sos, x, zi=None):
-    """max(1e-12, 10 × SciPy's own relative change for a one-ulp gain change)."""
-    bumped = sos.copy()
-    bumped[0, :3] *= 1.0 + 2.0 ** -52
-    if zi is None:
-        a, b = ss.sosfilt(sos, x), ss.sosfilt(bumped, x)
-    else:
-        a, b = ss.sosfilt(sos, x, zi=zi)[0], ss.sosfilt(bumped, x, zi=zi)[0]
-    return max(1e-12, 10.0 * np.max(np.abs(a - b)) / np.max(np.abs(a)))
+    assert np.max(np.abs(y - y_ref)) <= 1e-12 * scale
 
 
 @pytest.mark.parametrize("order,fs,fc", CASES)

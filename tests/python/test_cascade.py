@@ -121,17 +121,18 @@ def test_float_follows_double_on_the_paper_scenario(name):
     (λ2/λ1)·δ^α (not ∝ δ): for stage a (λ2/λ1)·δa^0.75 = 1.4e-7 m/s. Stage b's
     input is z2^a, perturbed by that much: (λ2/λ1)·(1.4e-7)^0.7 = 6.6e-6 m/s²
     per step. The stages contract, so a bounded number (< 10) of such
-    perturbations add up: we require |Δz1a| ≤ 1e-7 m, |Δz2a| ≤ 1.4e-6 m/s,
-    |Δz1b| ≤ 1.4e-6 m/s (z1b tracks z2a), |Δz2b| ≤ 6.6e-5 m/s² (7 % of the
-    9e-4 m/s² acceleration amplitude), and θ within 1e-3 (θ is a smooth
-    function of r). Without noise e stays near 0, where ⌈e⌋^α amplifies
+    perturbations add up: worst cases |Δz1a| ≤ 1e-7 m, |Δz2a| ≤ 1.4e-6 m/s,
+    |Δz1b| ≤ 1.4e-6 m/s (z1b tracks z2a), |Δz2b| ≤ 6.6e-5 m/s². Measured
+    (worst of both presets): 9.1e-9, 2.6e-8, 2.9e-7, 1.5e-6, and θ 5.6e-5; the
+    test requires about 5× the measured, inside those worst cases: 5e-8,
+    1.5e-7, 1.5e-6, 8e-6, θ 3e-4. Without noise e stays near 0, where ⌈e⌋^α amplifies
     rounding the most; there float's acceleration differs by up to ~3e-4 m/s²
     (docs: prefer double for noise-free signals).
     """
     s = paper_signal(duration_s=200.0, noise_std_m=2e-6, seed=0)
     d = Cascade(preset(name)).process(s.y)
     f = Cascade(preset(name), dtype=np.float32).process(s.y)
-    bounds = {"z1_a": 1e-7, "z2_a": 1.4e-6, "z1_b": 1.4e-6, "z2_b": 6.6e-5, "theta_a": 1e-3, "theta_b": 1e-3}
+    bounds = {"z1_a": 5e-8, "z2_a": 1.5e-7, "z1_b": 1.5e-6, "z2_b": 8e-6, "theta_a": 3e-4, "theta_b": 3e-4}
     for col, bound in bounds.items():
         diff = float(np.max(np.abs(getattr(d, col) - getattr(f, col))))
         assert diff <= bound, f"{col}: {diff:.3g} > {bound:.3g}"

@@ -3,7 +3,8 @@ scenario of tests/data/scenarios.py (projectors, LP modes, inits, constant
 and adaptive θ, α from 0 to 0.95, h from 0.001 to 0.2, NaN/Inf bursts, runs
 of 10^4 and 2·10^4 steps).
 
-Tolerance: every column within 1e-9 · max(1, max|column|). Both backends run
+Tolerance: every column within 1e-9 of its own scale, max|column| (a column
+of zeros exactly; measured worst 4.1e-12, theta_b of zero_init_adaptive). Both backends run
 the same float64 formulas; they differ by rounding only (the C++ stage
 computes |e|^(1−α) as |e|/|e|^α and |e|^(2α−1) as |e|^α·|e|^(α−1), one pow
 instead of three), i.e. ~1e-16 relative per step, and the cascade is a
