@@ -28,8 +28,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <unistd.h>
 #include <iostream>
-#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -139,22 +139,99 @@ void write_number(std::string& out, double v) {
   out += buf;
 }
 
+// The input, line by line, read from stdin in chunks (memory bounded by one chunk and one line,
+// whatever the input's length). Line ends \n, \r\n or \r alone; the final line end adds no line.
+class LineReader {
+ public:
+  bool next(std::string& line) {
+    line.clear();
+    for (;;) {
+      if (pos_ == len_ && !fill()) {  // end of input: a last line without a line end, or none
+        const bool last = pending_;
+        pending_ = false;
+        return last;
+      }
+      pending_ = true;
+      const char* begin = buf_ + pos_;
+      const char* end = buf_ + len_;
+      const char* stop = begin;
+      while (stop < end && *stop != '\n' && *stop != '\r') ++stop;
+      line.append(begin, stop);
+      pos_ = static_cast<std::size_t>(stop - buf_);
+      if (stop == end) continue;  // the line goes on in the next chunk
+      ++pos_;
+      if (*stop == '\r') {  // \r\n is one line end, also when \n starts the next chunk
+        if (pos_ == len_) fill();
+        if (pos_ < len_ && buf_[pos_] == '\n') ++pos_;
+      }
+      pending_ = false;
+      return true;
+    }
+  }
+
+ private:
+  // What stdin has now (read(2), not fread: a pipe's rows are used as they arrive).
+  bool fill() {
+    pos_ = 0;
+    for (;;) {
+      const ssize_t n = ::read(STDIN_FILENO, buf_, sizeof buf_);
+      if (n >= 0) {
+        len_ = static_cast<std::size_t>(n);
+        return len_ > 0;
+      }
+      if (errno != EINTR) fail(std::string("reading the input: ") + std::strerror(errno));
+    }
+  }
+
+  char buf_[1 << 16];
+  std::size_t pos_ = 0, len_ = 0;
+  bool pending_ = false;  // `line` holds characters of a line not yet ended
+};
+
+// The samples of the input after its header (spec §9), one at a time.
+class Samples {
+ public:
+  Samples(LineReader& lines, bool two_columns) : lines_(lines), two_(two_columns) {}
+  bool next(double& y) {
+    if (!lines_.next(line_)) return false;
+    ++number_;
+    if (two_) {
+      const std::size_t comma = line_.find(',');
+      if (comma == std::string::npos || line_.find(',', comma + 1) != std::string::npos)
+        fail("input line " + std::to_string(number_) + ": expected two fields 't,y'");
+      y = parse_sample(line_.substr(comma + 1), number_);
+    } else {
+      if (line_.find(',') != std::string::npos) fail("input line " + std::to_string(number_) + ": expected one field 'y'");
+      y = parse_sample(line_, number_);
+    }
+    return true;
+  }
+
+ private:
+  LineReader& lines_;
+  bool two_;
+  std::string line_;
+  std::size_t number_ = 1;  // the header is line 1
+};
+
 // Configure the front end `Impl` (the cascade or a baseline) with `config`, step it
-// through `y` and write the CSV: `header`, then per step t = (k+1) h, y_k, the
-// estimate's `columns(e)` and valid (1 or 0).
+// through the samples as they are read and write the CSV as it goes (in blocks of
+// 64 KiB): `header`, then per step t = (k+1) h, y_k, the estimate's `columns(e)`
+// and valid (1 or 0). An input error ends the run with status 2; rows already
+// written stay (none for an input of under about 300 rows).
 template <class Impl, class Columns>
-void stream(const typename Impl::config_type& config, const std::vector<double>& y, const char* header,
-            Columns columns) {
+void stream(const typename Impl::config_type& config, Samples& y, const char* header, Columns columns) {
   using Scalar = typename Impl::scalar_type;
   Impl diff;
   const sidiff::Validation v = diff.configure(config);
   if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
   std::string out = header;
-  for (std::size_t k = 0; k < y.size(); ++k) {
-    const typename Impl::estimate_type e = diff.step(static_cast<Scalar>(y[k]));
+  double yk = 0.0;
+  for (std::size_t k = 0; y.next(yk); ++k) {
+    const typename Impl::estimate_type e = diff.step(static_cast<Scalar>(yk));
     write_number(out, static_cast<double>(k + 1) * config.h_s);
     out += ',';
-    write_number(out, y[k]);
+    write_number(out, yk);
     out += ',';
     for (Scalar c : columns(e)) {
       write_number(out, static_cast<double>(c));
@@ -171,7 +248,7 @@ void stream(const typename Impl::config_type& config, const std::vector<double>&
 }
 
 template <class Scalar>
-void run(const sidiff::Config& config, const std::vector<double>& y) {
+void run(const sidiff::Config& config, Samples& y) {
   stream<sidiff::Cascade<Scalar>>(config, y, "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n",
                                   [](const sidiff::Estimate<Scalar>& e) {
                                     return std::array<Scalar, 10>{e.z1_a,    e.z2_a, e.z1_b, e.z2_b, e.theta_a,
@@ -184,7 +261,7 @@ void run(const sidiff::Config& config, const std::vector<double>& y) {
 using Sets = std::vector<std::pair<std::string, std::string>>;
 
 template <class Impl>
-void run_baseline_impl(const typename Impl::config_type& config, const std::vector<double>& y) {
+void run_baseline_impl(const typename Impl::config_type& config, Samples& y) {
   using Scalar = typename Impl::scalar_type;
   stream<Impl>(config, y, "t,y,position,velocity,acceleration,valid\n",
                [](const sidiff::baselines::BaselineEstimate<Scalar>& e) {
@@ -194,7 +271,7 @@ void run_baseline_impl(const typename Impl::config_type& config, const std::vect
 
 // Defaults of the method at h, the params overrides, then run in double or float.
 template <class Tag>
-void run_baseline(const char* name, const Sets& sets, bool use_float, const std::vector<double>& y) {
+void run_baseline(const char* name, const Sets& sets, bool use_float, Samples& y) {
   using Config = typename Tag::config_type;
   double h = 0.2;
   for (const auto& kv : sets)
@@ -225,7 +302,7 @@ void run_baseline(const char* name, const Sets& sets, bool use_float, const std:
     run_baseline_impl<typename Tag::template type<double>>(config, y);
 }
 
-void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_float, const std::vector<double>& y) {
+void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_float, Samples& y) {
   namespace bl = sidiff::baselines;
   bl::visit(m, [&](auto tag) { run_baseline<decltype(tag)>(bl::to_string(m), sets, use_float, y); });
 }
@@ -284,22 +361,12 @@ int main(int argc, char** argv) {
   }
   if (!have_preset && !have_method) fail("--preset or --method is required");
 
-  // Read the whole input: header, then one sample per line. Line ends \n, \r\n or \r alone; a UTF-8
-  // byte-order mark before the header is not data; spaces in the header are ignored ("t, y").
-  std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-  if (std::cin.bad()) fail(std::string("reading the input: ") + std::strerror(errno));
-  std::size_t pos = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  // The next line into `line` (false after the last); the file's final line end adds no line.
-  auto next_line = [&text, &pos](std::string& line) {
-    if (pos >= text.size()) return false;
-    const std::size_t e = text.find_first_of("\r\n", pos);
-    line.assign(text, pos, e == std::string::npos ? std::string::npos : e - pos);
-    pos = e == std::string::npos ? text.size()
-                                 : e + ((text[e] == '\r' && e + 1 < text.size() && text[e + 1] == '\n') ? 2 : 1);
-    return true;
-  };
+  // The input, read as it comes: header, then one sample per line. A UTF-8 byte-order mark before
+  // the header is not data; spaces in the header are ignored ("t, y").
+  LineReader lines;
   std::string line;
-  if (!next_line(line)) fail("input: empty, expected a header 'y' or 't,y'");
+  if (!lines.next(line)) fail("input: empty, expected a header 'y' or 't,y'");
+  if (line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);
   std::string header;
   for (char ch : line)
     if (ch != ' ') header += ch;
@@ -311,21 +378,7 @@ int main(int argc, char** argv) {
     two_columns = true;
   else
     fail("input: header must be 'y' or 't,y', got '" + header + "'");
-  std::vector<double> y;
-  std::size_t number = 1;
-  while (next_line(line)) {
-    ++number;
-    if (two_columns) {
-      const std::size_t comma = line.find(',');
-      if (comma == std::string::npos || line.find(',', comma + 1) != std::string::npos)
-        fail("input line " + std::to_string(number) + ": expected two fields 't,y'");
-      y.push_back(parse_sample(line.substr(comma + 1), number));
-    } else {
-      if (line.find(',') != std::string::npos)
-        fail("input line " + std::to_string(number) + ": expected one field 'y'");
-      y.push_back(parse_sample(line, number));
-    }
-  }
+  Samples y(lines, two_columns);
   if (have_method)
     dispatch_baseline(method, baseline_sets, use_float, y);
   else if (use_float)

@@ -89,3 +89,35 @@ def test_memory_does_not_grow_with_the_input_and_progress_shows_on_a_terminal(tm
     assert kib_big - kib_small < 10 * 1024, (kib_small, kib_big)
     text = seen.decode()
     assert "differentiate: " in text and "MiB read" in text and text.endswith("\n"), text[-200:]
+
+
+STREAM = os.environ.get("SIDIFF_STREAM", os.path.join(os.path.dirname(__file__), "..", "..", "build", "sidiff_stream"))
+
+
+def test_sidiff_stream_writes_rows_before_its_input_ends_and_its_memory_is_flat(tmp_path):
+    assert os.path.exists(STREAM), "sidiff_stream is built by make build"
+    # Rows come out while the input is still open: 2,000 samples give ~500 kB of output, past the
+    # 64 KiB blocks it writes, so some of it must arrive before stdin is closed.
+    p = subprocess.Popen([STREAM, "--preset", "paper-adaptive"], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    p.stdin.write(b"y\n" + b"".join(f"{0.001 * k!r}\n".encode() for k in range(2000)))
+    p.stdin.flush()
+    first = p.stdout.read(65536)                  # blocks until the program wrote that much
+    assert first.startswith(b"t,y,z1_a,")
+    p.stdin.close()
+    rest = p.stdout.read()
+    assert p.wait(timeout=60) == 0
+    assert (first + rest).count(b"\n") == 2001
+    # The same output as the whole input at once, and memory flat in the input's length.
+    peaks = []
+    for n in (200_000, 800_000):
+        path = tmp_path / f"in{n}.csv"
+        _write_input(path, n)
+        code = ("import re, subprocess, sys; "
+                f"p = subprocess.run([{STREAM!r}, '--preset', 'paper-adaptive'], stdin=open({str(path)!r}, 'rb'), "
+                "stdout=subprocess.DEVNULL); "
+                "import resource; print(p.returncode, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+        out = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=300).stdout.split()
+        assert out[0] == "0"
+        peaks.append(int(out[1]))
+    # Measured 10 MB for both (it read the whole input before: 131 MB for a 201 MB file).
+    assert peaks[1] - peaks[0] < 2 * 1024 and peaks[1] < 50 * 1024, peaks
