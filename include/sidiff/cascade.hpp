@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <tuple>
 
 #include "sidiff/adaptation.hpp"
 #include "sidiff/config.hpp"
@@ -73,9 +74,9 @@ struct CascadeState {
   bool seeded = false;      ///< stage a seeded from the first finite sample (spec §5)
   std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
-  bool operator==(const CascadeState& o) const noexcept {
-    return a == o.a && b == o.b && steps == o.steps && seeded == o.seeded && config == o.config;
-  }
+  /// Every member, for the comparison (a member added here must be added to it).
+  auto tie() const noexcept { return std::tie(a, b, steps, seeded, config); }
+  bool operator==(const CascadeState& o) const noexcept { return tie() == o.tie(); }
 };
 
 namespace detail {

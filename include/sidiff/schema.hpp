@@ -116,30 +116,18 @@ void set_adapt(Config& c, double v) noexcept {
   SIDIFF_CONFIG_SCHEMA_STAGE(a, STAGE, ADAPT)                                                                 \
   SIDIFF_CONFIG_SCHEMA_STAGE(b, STAGE, ADAPT)
 
+#define SIDIFF_FIELD(path, kind, status, where, choices, get, set) ConfigField{path, kind, status, where, choices, get, set},
 #define SIDIFF_FIELD_TOP(path, T, member, kind, status, choices)                                        \
-  ConfigField{path,                                                                                     \
-              kind,                                                                                     \
-              status,                                                                                   \
-              Where::config,                                                                            \
-              choices,                                                                                  \
-              &schema_detail::get_top<T, &Config::member>,                                              \
-              &schema_detail::set_top<T, &Config::member>},
-#define SIDIFF_FIELD_STAGE(s, name, T, member, kind, status, choices)                                   \
-  ConfigField{"stages." #s "." name,                                                                    \
-              kind,                                                                                     \
-              status,                                                                                   \
-              Where::stage_##s,                                                                         \
-              choices,                                                                                  \
-              &schema_detail::get_stage<&Config::s, T, &StageConfig::member>,                           \
-              &schema_detail::set_stage<&Config::s, T, &StageConfig::member>},
-#define SIDIFF_FIELD_ADAPT(s, name, T, member, kind, status, choices)                                   \
-  ConfigField{"stages." #s ".adaptation." name,                                                         \
-              kind,                                                                                     \
-              status,                                                                                   \
-              Where::stage_##s,                                                                         \
-              choices,                                                                                  \
-              &schema_detail::get_adapt<&Config::s, T, &AdaptationConfig::member>,                      \
-              &schema_detail::set_adapt<&Config::s, T, &AdaptationConfig::member>},
+  SIDIFF_FIELD(path, kind, status, Where::config, choices, (&schema_detail::get_top<T, &Config::member>), \
+               (&schema_detail::set_top<T, &Config::member>))
+#define SIDIFF_FIELD_STAGE(s, name, T, member, kind, status, choices)                                  \
+  SIDIFF_FIELD("stages." #s "." name, kind, status, Where::stage_##s, choices,                           \
+               (&schema_detail::get_stage<&Config::s, T, &StageConfig::member>),                         \
+               (&schema_detail::set_stage<&Config::s, T, &StageConfig::member>))
+#define SIDIFF_FIELD_ADAPT(s, name, T, member, kind, status, choices)                                  \
+  SIDIFF_FIELD("stages." #s ".adaptation." name, kind, status, Where::stage_##s, choices,                \
+               (&schema_detail::get_adapt<&Config::s, T, &AdaptationConfig::member>),                    \
+               (&schema_detail::set_adapt<&Config::s, T, &AdaptationConfig::member>))
 
 /// Every field of `Config`, in the order of the JSON schema (spec §8).
 inline constexpr ConfigField kConfigFields[] = {
@@ -148,6 +136,7 @@ inline constexpr ConfigField kConfigFields[] = {
 #undef SIDIFF_FIELD_ADAPT
 #undef SIDIFF_FIELD_STAGE
 #undef SIDIFF_FIELD_TOP
+#undef SIDIFF_FIELD
 
 /// The field at `path`, or nullptr.
 inline const ConfigField* find_field(const char* path) noexcept {

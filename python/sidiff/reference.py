@@ -31,7 +31,6 @@ __all__ = [
     "STATE_LIMIT",
     "config_fingerprint",
     "fingerprint",
-    "in_state_range",
     "signed_power",
     "stage_update",
     "stage_predict",
@@ -54,19 +53,8 @@ __all__ = [
 STATE_LIMIT = sys.float_info.max / 4.0
 
 
-def in_state_range(v: float) -> bool:
-    """Whether ``|v| ≤`` :data:`STATE_LIMIT` (False for NaN and ±inf).
-
-    Parameters
-    ----------
-    v : float
-        A state value.
-
-    Returns
-    -------
-    bool
-        Whether it lies in the state's range.
-    """
+def _in_state_range(v: float) -> bool:
+    """Whether ``|v| ≤`` :data:`STATE_LIMIT` (False for NaN and ±inf)."""
     return abs(v) <= STATE_LIMIT
 
 
@@ -255,7 +243,7 @@ def stage_predict(z1: float, z2: float, h: float) -> Tuple[float, float]:
     z1 = float(z1)
     z2 = float(z2)
     z1_next = z1 + float(h) * z2
-    return (z1_next if in_state_range(z1_next) else z1), z2
+    return (z1_next if _in_state_range(z1_next) else z1), z2
 
 
 def theta_law(r: float, gain: float, epsilon: float, theta_max: float) -> float:
@@ -437,8 +425,8 @@ class _StageRuntime:
                                           p.lambda1, p.lambda2, p.alpha, projector)
                 except OverflowError:                   # math.pow near overflow: not finite either
                     z1 = z2 = math.inf
-            filters_in_range = in_state_range(r) and (zi is None or bool(np.all(np.abs(zi) <= STATE_LIMIT)))
-            if filters_in_range and in_state_range(z1) and in_state_range(z2):
+            filters_in_range = _in_state_range(r) and (zi is None or bool(np.all(np.abs(zi) <= STATE_LIMIT)))
+            if filters_in_range and _in_state_range(z1) and _in_state_range(z2):
                 self.z1, self.z2, self.r, self.zi = z1, z2, r, zi
                 return theta, (0.0 if ad is None else self.r), hp, True
             if not filters_in_range and self.zi_unit is not None:
@@ -669,6 +657,6 @@ def _finite_float(path: str, value: Any) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{path}: must be a number, got {value!r}")
     v = float(value)
-    if not in_state_range(v):
+    if not _in_state_range(v):
         raise ValueError(f"{path}: must be finite, |v| <= {STATE_LIMIT:.6g} (the state's range), got {v!r}")
     return v
