@@ -234,10 +234,15 @@ struct BankStage {
       const Packet z1_pred = padd(z1i, pmul(p_h, z2i));
       pstoreu(z1.data() + i, pselect(good, z1_new, pselect(in_range(z1_pred), z1_pred, z1i)));
       pstoreu(z2.data() + i, pselect(good, z2_new, z2i));
-      if (adaptive) {
+      const Packet restart = adaptive ? pandnot(finite(ui), filters_in_range) : zero;
+      if (adaptive && !predux_any(restart)) {  // the common case: no lane restarts its high-pass
+        for (int s = 0; s < sections; ++s) {
+          pstoreu(s0[s].data() + i, pselect(good, n0[s], ploadu<Packet>(s0[s].data() + i)));
+          pstoreu(s1[s].data() + i, pselect(good, n1[s], ploadu<Packet>(s1[s].data() + i)));
+        }
+      } else if (adaptive) {
         // Lanes with a finite sample whose high-pass update left the range restart the high-pass in
         // the steady state of the sample (zero where that leaves the range), as the scalar stage does.
-        const Packet restart = pandnot(finite(ui), filters_in_range);
         Packet seeded_in_range = ptrue(zero);
         for (int s = 0; s < sections; ++s)
           seeded_in_range = pand(seeded_in_range, pand(in_range(pmul(pset1<Packet>(zi0[s]), uu)),
