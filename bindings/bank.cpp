@@ -24,18 +24,10 @@ using BankD8 = Bank<double, 8>;
 using BankF16 = Bank<float, 16>;
 using Self = Dual<BankD8, BankF16>;
 
-/// The scalar and the width of a bank type.
 template <class B>
-struct Lanes;
-template <class S, int W>
-struct Lanes<Bank<S, W>> {
-  using Scalar = S;
-  static constexpr int width = W;
-};
+using ScalarOf = typename std::decay_t<B>::scalar_type;
 template <class B>
-using ScalarOf = typename Lanes<std::decay_t<B>>::Scalar;
-template <class B>
-constexpr int width_of = Lanes<std::decay_t<B>>::width;
+constexpr int width_of = std::decay_t<B>::channels;
 
 template <class B>
 auto state_fields(const B& bank) {

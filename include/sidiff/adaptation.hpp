@@ -91,14 +91,11 @@ class NoiseAdaptation {
   /// that overflows once would overflow on every later sample).
   void restart(Scalar u) noexcept {
     hp_.set_steady_state(u);
-    if (!(hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all()) hp_.reset();
+    if (!hp_in_range()) hp_.reset();
   }
 
   /// Whether every filter state lies in the state's range (detail::in_state_range, spec §7).
-  bool in_range() const noexcept {
-    return sidiff::detail::in_state_range(r_) &&
-           (hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all();
-  }
+  bool in_range() const noexcept { return sidiff::detail::in_state_range(r_) && hp_in_range(); }
 
   Scalar r() const noexcept { return r_; }
   void set_r(Scalar r) noexcept { r_ = r; }
@@ -106,6 +103,10 @@ class NoiseAdaptation {
   const SosFilter<Scalar>& highpass() const noexcept { return hp_; }
 
  private:
+  bool hp_in_range() const noexcept {
+    return (hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all();
+  }
+
   SosFilter<Scalar> hp_{};
   Scalar gain_{};
   Scalar epsilon_{1};

@@ -234,26 +234,31 @@ struct BankStage {
       const Packet z1_pred = padd(z1i, pmul(p_h, z2i));
       pstoreu(z1.data() + i, pselect(good, z1_new, pselect(in_range(z1_pred), z1_pred, z1i)));
       pstoreu(z2.data() + i, pselect(good, z2_new, z2i));
-      const Packet restart = adaptive ? pandnot(finite(ui), filters_in_range) : zero;
-      if (adaptive && !predux_any(restart)) {  // the common case: no lane restarts its high-pass
-        for (int s = 0; s < sections; ++s) {
-          pstoreu(s0[s].data() + i, pselect(good, n0[s], ploadu<Packet>(s0[s].data() + i)));
-          pstoreu(s1[s].data() + i, pselect(good, n1[s], ploadu<Packet>(s1[s].data() + i)));
-        }
-      } else if (adaptive) {
+      if (adaptive) {
         // Lanes with a finite sample whose high-pass update left the range restart the high-pass in
-        // the steady state of the sample (zero where that leaves the range), as the scalar stage does.
-        Packet seeded_in_range = ptrue(zero);
-        for (int s = 0; s < sections; ++s)
-          seeded_in_range = pand(seeded_in_range, pand(in_range(pmul(pset1<Packet>(zi0[s]), uu)),
-                                                       in_range(pmul(pset1<Packet>(zi1[s]), uu))));
+        // the steady state of the sample (zero where that leaves the range), as the scalar stage does;
+        // the common step has none and keeps or holds the sections only.
+        const Packet restart = pandnot(finite(ui), filters_in_range);
+        Packet held0[kSections], held1[kSections];
         for (int s = 0; s < sections; ++s) {
-          const Packet r0 = pselect(seeded_in_range, pmul(pset1<Packet>(zi0[s]), uu), zero);
-          const Packet r1 = pselect(seeded_in_range, pmul(pset1<Packet>(zi1[s]), uu), zero);
-          const Packet held0 = pselect(restart, r0, ploadu<Packet>(s0[s].data() + i));
-          const Packet held1 = pselect(restart, r1, ploadu<Packet>(s1[s].data() + i));
-          pstoreu(s0[s].data() + i, pselect(good, n0[s], held0));
-          pstoreu(s1[s].data() + i, pselect(good, n1[s], held1));
+          held0[s] = ploadu<Packet>(s0[s].data() + i);
+          held1[s] = ploadu<Packet>(s1[s].data() + i);
+        }
+        if (predux_any(restart)) {
+          Packet seeded_in_range = ptrue(zero), r0[kSections], r1[kSections];
+          for (int s = 0; s < sections; ++s) {
+            r0[s] = pmul(pset1<Packet>(zi0[s]), uu);
+            r1[s] = pmul(pset1<Packet>(zi1[s]), uu);
+            seeded_in_range = pand(seeded_in_range, pand(in_range(r0[s]), in_range(r1[s])));
+          }
+          for (int s = 0; s < sections; ++s) {
+            held0[s] = pselect(restart, pselect(seeded_in_range, r0[s], zero), held0[s]);
+            held1[s] = pselect(restart, pselect(seeded_in_range, r1[s], zero), held1[s]);
+          }
+        }
+        for (int s = 0; s < sections; ++s) {
+          pstoreu(s0[s].data() + i, pselect(good, n0[s], held0[s]));
+          pstoreu(s1[s].data() + i, pselect(good, n1[s], held1[s]));
         }
       }
       const Packet r_next = pselect(good, r_new, r_i);
@@ -284,6 +289,7 @@ struct BankState {
 template <class Scalar, int Channels>
 class Bank {
  public:
+  using scalar_type = Scalar;
   using Array = Eigen::Array<Scalar, Channels, 1>;
   using Mask = Eigen::Array<bool, Channels, 1>;
   using Estimate = BankEstimate<Scalar, Channels>;

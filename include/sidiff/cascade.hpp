@@ -19,7 +19,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <tuple>
 
 #include "sidiff/adaptation.hpp"
@@ -178,24 +177,22 @@ struct StageUnit {
 
 }  // namespace detail
 
-namespace detail {
-
-}  // namespace detail
-
 /// The fingerprint of a saved cascade state (detail/fingerprint.hpp): "cascade",
-/// the scalar's size, then every field of the schema (schema.hpp) in its order,
-/// a stage's adaptation fields only when it is adaptive (its `adaptation` flag
-/// is hashed either way).
+/// the scalar's size, then every field of the schema (schema.hpp,
+/// SIDIFF_CONFIG_SCHEMA) in its order, a stage's adaptation fields only when it
+/// is adaptive (its `adaptation` flag is hashed either way).
 inline std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexcept {
   sidiff::detail::Fingerprint f;
   f.text("cascade");
   f.byte(static_cast<std::uint8_t>(scalar_bytes));
-  for (const ConfigField& field : kConfigFields) {
-    const bool adaptation_value = std::strstr(field.path, ".adaptation.") != nullptr;
-    const StageConfig& stage = field.where == Where::stage_a ? c.a : c.b;
-    if (adaptation_value && !stage.adaptive) continue;
-    f.real(field.get(c));
-  }
+#define SIDIFF_FP_TOP(path, T, member, kind, status, choices) f.real(schema_detail::as_double(c.member));
+#define SIDIFF_FP_STAGE(s, name, T, member, kind, status, choices) f.real(schema_detail::as_double(c.s.member));
+#define SIDIFF_FP_ADAPT(s, name, T, member, kind, status, choices) \
+  if (c.s.adaptive) f.real(schema_detail::as_double(c.s.adaptation.member));
+  SIDIFF_CONFIG_SCHEMA(SIDIFF_FP_TOP, SIDIFF_FP_STAGE, SIDIFF_FP_ADAPT)
+#undef SIDIFF_FP_ADAPT
+#undef SIDIFF_FP_STAGE
+#undef SIDIFF_FP_TOP
   return f.value();
 }
 

@@ -179,7 +179,7 @@ template <class Scalar>
 Validation validate_for(const Config& c) noexcept {
   if (const Validation v = validate(c); !v.ok()) return v;
   if (const Validation v = validate(rounded_to<Scalar>(c)); !v.ok()) return v;
-  if (sizeof(Scalar) < sizeof(double)) {
+  if constexpr (sizeof(Scalar) < sizeof(double)) {
     const StageConfig* stages[2] = {&c.a, &c.b};
     const Where where[2] = {Where::stage_a, Where::stage_b};
     for (int i = 0; i < 2; ++i) {

@@ -6,15 +6,15 @@ when stderr is a terminal (and prints nothing when it is not)."""
 import os
 import pty
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 import sidiff.csvio as csvio
-from sidiff import ReferenceCascade, preset
+from sidiff import preset
+from sidiff.baselines import default_config
 from sidiff.cli import main
-from sidiff.baselines import default_config, make
+from sidiff.factory import make
 
 PYTHON = "/usr/bin/python3"
 PYTHONPATH = os.path.join(os.path.dirname(__file__), "..", "..", "python")
@@ -39,12 +39,8 @@ def test_the_output_of_many_blocks_is_the_output_of_one_whole_run(tmp_path, monk
             "--backend", backend]
     args += ["--preset", "paper-adaptive"] if what == "cascade" else ["--method", "kalman", "--h", "0.2"]
     assert main(args) == 0
-    whole = (ReferenceCascade(preset("paper-adaptive")) if what == "cascade"
-             else make(default_config("kalman", 0.2), backend="reference")).process(y)
-    if backend == "cpp":
-        from sidiff.factory import make as make_any
-        whole = make_any(preset("paper-adaptive") if what == "cascade" else default_config("kalman", 0.2)).process(y)
-    whole.to_csv(tmp_path / "whole.csv")
+    source = preset("paper-adaptive") if what == "cascade" else default_config("kalman", 0.2)
+    make(source, backend=backend).process(y).to_csv(tmp_path / "whole.csv")     # the same backend, whole
     assert (tmp_path / "out.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
 
 

@@ -3,7 +3,8 @@ fast sample rates). From 1 kHz to 1 MHz, for hp_order 1, 2, 4 and 8: a float
 object either refuses the configuration, naming `hp_cutoff_hz`, exactly
 where the stated rule says (f_c·h below 1e-4 for order 2–4, 3e-4 for 5–8),
 or its high-pass agrees with double's within 10 % (the bound the rule is
-drawn at: measured 0.1–8 % at the accepted points). Double accepts all and
+drawn at; measured at the 19 accepted points of this test: 1.7e-6 to 9.7 %,
+the worst hp_order 4 at f_c·h = 3e-4, h = 1e-4). Double accepts all and
 stays finite."""
 
 import numpy as np
