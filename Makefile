@@ -9,7 +9,7 @@ APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build test sanitize demo tune bench compare golden memcheck fuzz soak lint clean
+.PHONY: all deps configure build test sanitize demo tune bench compare truth-free golden memcheck fuzz soak lint clean
 
 all: build
 
@@ -110,6 +110,10 @@ compare: build
 	  else echo "sidiff: pip could not install pynumdiff and derivative into $(PEER_VENV): comparing without them" >&2; fi; \
 	fi
 	PYTHONPATH=python $(PYTHON) -m sidiff compare --out results/compare --peer-python $(PEER_VENV)/bin/python
+
+# The lab's check of `tune --data`: truth-free against truth-tuned J on the synthetic scenarios.
+truth-free: build
+	PYTHONPATH=python $(PYTHON) -m sidiff truth-free --out results/truth_free
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

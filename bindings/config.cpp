@@ -1,11 +1,11 @@
 // Bindings of the configuration aggregate, the presets and validation.
 #include <pybind11/pybind11.h>
-
 #include <pybind11/stl.h>
 
 #include <sidiff/config.hpp>
 #include <sidiff/schema.hpp>
 #include <sstream>
+#include <vector>
 
 #include "bindings.hpp"
 #include "differentiator.hpp"
@@ -25,6 +25,9 @@ void bind_config(py::module_& m) {
   py::enum_<Projector>(m, "Projector").value("continuous", Projector::continuous).value("printed", Projector::printed);
   py::enum_<Init>(m, "Init").value("first_sample", Init::first_sample).value("zero", Init::zero);
   py::enum_<LowPass>(m, "LowPass").value("euler", LowPass::euler).value("exact", LowPass::exact);
+  py::enum_<AdaptationLaw>(m, "AdaptationLaw")
+      .value("paper", AdaptationLaw::paper)
+      .value("scaled", AdaptationLaw::scaled);
 
   py::class_<Validation>(m, "Validation", "Outcome of a validation: a status code and the field it concerns.")
       .def_readonly("status", &Validation::status)
@@ -47,7 +50,11 @@ void bind_config(py::module_& m) {
       .def_readwrite("hp_order", &AdaptationConfig::hp_order)
       .def_readwrite("hp_cutoff_hz", &AdaptationConfig::hp_cutoff_hz)
       .def_readwrite("lp", &AdaptationConfig::lp)
-      .def_readwrite("theta_max", &AdaptationConfig::theta_max);
+      .def_readwrite("theta_max", &AdaptationConfig::theta_max)
+      .def_readwrite("law", &AdaptationConfig::law)
+      .def_readwrite("noise_ref", &AdaptationConfig::noise_ref)
+      .def_readwrite("exponent", &AdaptationConfig::exponent)
+      .def_readwrite("clip", &AdaptationConfig::clip);
 
   py::class_<StageConfig>(m, "StageConfig", "One semi-implicit stage (eq. (7), (9)).")
       .def(py::init<>())
@@ -124,6 +131,18 @@ void bind_config(py::module_& m) {
 
   m.def("paper_constant", &presets::paper_constant, "Preset of the paper's Case 1 (constant θ).");
   m.def("paper_adaptive", &presets::paper_adaptive, "Preset of the paper's Case 2 (adaptive θ).");
+  m.def("robust_config", &presets::robust, py::arg("h"),
+        "The robust preset for sampling period h (the scaled law, docs/spec.md §8).");
+  m.def(
+      "robust_table",
+      [] {
+        std::vector<std::vector<double>> rows;
+        for (const presets::RobustRow& r : presets::kRobustTable)
+          rows.push_back({r.log10_h, r.log10_lambda1[0], r.log10_lambda1[1], r.log10_lambda2[0], r.log10_lambda2[1],
+                          r.alpha[0], r.alpha[1], r.log10_noise_ref[0], r.log10_noise_ref[1]});
+        return rows;
+      },
+      "The robust preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b).");
   m.def("validate", &validate, py::arg("config"), "Check the rules of spec §6; returns a Validation.");
 }
 

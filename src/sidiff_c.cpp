@@ -75,6 +75,10 @@ void sidiff_config_paper_adaptive(sidiff_config* cfg) {
   if (cfg) from_cpp(sidiff::presets::paper_adaptive(), cfg);
 }
 
+void sidiff_config_robust(sidiff_config* cfg, double h_s) {
+  if (cfg) from_cpp(sidiff::presets::robust(h_s), cfg);
+}
+
 sidiff_status sidiff_validate(const sidiff_config* cfg, const char** field, const char** range) {
   if (!cfg) return SIDIFF_NULL_ARGUMENT;
   const sidiff::Validation v = sidiff::validate_for<Real>(to_cpp(*cfg));

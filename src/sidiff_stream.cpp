@@ -312,6 +312,7 @@ void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_f
 int main(int argc, char** argv) {
   sidiff::Config config;
   bool have_preset = false, use_float = false;
+  bool robust = false, robust_h = false, other_sets = false;  // --preset robust: made for the h of its first --set
   bool have_method = false;
   sidiff::baselines::Method method = sidiff::baselines::Method::explicit_euler;
   Sets baseline_sets;
@@ -333,24 +334,35 @@ int main(int argc, char** argv) {
         config = sidiff::presets::paper_constant();
       else if (name == "paper-adaptive")
         config = sidiff::presets::paper_adaptive();
+      else if (name == "robust")
+        robust = true;
       else
-        fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive");
+        fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, robust");
       have_preset = true;
     } else if (arg == "--set" && i + 1 < argc) {
       if (!have_preset && !have_method) fail("--set must come after --preset or --method");
       const std::string kv = argv[++i];
       const std::size_t eq = kv.find('=');
       if (eq == std::string::npos) fail("--set: expected FIELD=VALUE, got '" + kv + "'");
-      if (have_method)
+      if (have_method) {
         baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-      else
+      } else if (robust && kv.substr(0, eq) == "h") {
+        // The robust preset is made for its h (docs/spec.md §8): built here, before any other --set.
+        if (other_sets || robust_h) fail("--set h: with --preset robust, h must be the first --set (given once)");
+        config = sidiff::presets::robust(parse_number(kv.substr(eq + 1), "h"));
+        robust_h = true;
+      } else {
+        if (robust && !robust_h) fail("--preset robust: its first --set must be h=VALUE (the sampling period)");
+        other_sets = true;
         set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
+      }
     } else if (arg == "--float") {
       use_float = true;
     } else if (arg == "--help" || arg == "-h") {
       std::puts(
           "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
           "out.csv");
+      std::puts("       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
       std::puts(
           "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
           "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
@@ -360,6 +372,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!have_preset && !have_method) fail("--preset or --method is required");
+  if (robust && !robust_h) fail("--preset robust: needs --set h=VALUE (the sampling period)");
 
   // The input, read as it comes: header, then one sample per line. A UTF-8 byte-order mark before
   // the header is not data; spaces in the header are ignored ("t, y").

@@ -8,9 +8,22 @@
 // with (c, d) = (1 − h/τ, h/τ) for LowPass::euler (eq. (10) with its sign typo
 // corrected; needs h ≤ τ) and (exp(−h/τ), 1 − exp(−h/τ)) for LowPass::exact.
 // A non-finite input holds the HP and r states (spec §7).
+//
+// The scaled law (AdaptationLaw::scaled, docs/spec.md §4.1) runs on the same
+// pipeline with other pieces:
+//   hp_k    = Δ³u_k = u_k − 3u_{k−1} + 3u_{k−2} − u_{k−3}   as two FIR sections
+//   σ̂_k    = √(π/40) r_k                  mean |Δ³| of white noise of σ is √(40/π) σ
+//   θ_k     = min(θ_max, 1 − min(1, (σ₀/σ̂_k)^p)),  θ_k = 0 while r_k = 0
+//   r_{k+1} = c r_k + d min(|hp_k|, κ r_k)  (r_{k+1} = |hp_k| while r_k = 0)
+// and the stage's λ2 is multiplied by μ_k = 1 − θ_k (`AdaptationStep::scale`),
+// so that both linear-zone gains follow the bandwidth (docs/theory.md). The
+// stage's innovation e = u − z1 is clipped to ±κ ē_k (`AdaptationStep::e_limit`),
+// ē a robust level of |e| run like r:
+//   ē_{k+1} = c ē_k + d min(|e_k|, κ ē_k)   (ē_{k+1} = |e_k| while ē_k = 0).
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "sidiff/butterworth.hpp"
 #include "sidiff/config.hpp"
@@ -23,7 +36,23 @@ template <class Scalar>
 struct AdaptationStep {
   Scalar theta;  ///< θ_k used in this step
   Scalar hp;     ///< hp_k (0 for a held step)
+  Scalar scale;    ///< μ_k, the factor of the stage's λ2: 1 for the paper's law, 1 − θ_k for the scaled one
+  Scalar e_limit;  ///< the bound of the stage's |e|: +∞ for the paper's law (no clip), κ ē_k for the scaled one
 };
+
+/// The scaled law's noise detector, Δ³u = (1 − z⁻¹)²(1 − z⁻¹)u, as two FIR sections
+/// (a1 = a2 = 0) in the layout of `butterworth()`: its steady state for a constant
+/// input is computed as for the high-pass (output 0).
+inline SosDesign third_difference() noexcept {
+  SosDesign d;
+  d.sections = 2;
+  d.sos[0] = {1.0, -2.0, 1.0, 1.0, 0.0, 0.0};
+  d.sos[1] = {1.0, -1.0, 0.0, 1.0, 0.0, 0.0};
+  return d;
+}
+
+/// √(40/π): mean |Δ³w| / σ for white Gaussian w of standard deviation σ (Var Δ³w = 20σ²).
+inline constexpr double kThirdDifferenceMeanAbs = 3.5682482323055424;
 
 /// HP → |·| → LP → θ law, for one stage.
 template <class Scalar>
@@ -33,10 +62,15 @@ class NoiseAdaptation {
 
   /// Design the high-pass and precompute the low-pass (not real-time).
   NoiseAdaptation(const AdaptationConfig& c, double h_s) noexcept
-      : hp_(butterworth_highpass(c.hp_order, c.hp_cutoff_hz, h_s)),
+      : hp_(c.law == AdaptationLaw::scaled ? third_difference()
+                                           : butterworth_highpass(c.hp_order, c.hp_cutoff_hz, h_s)),
         gain_(static_cast<Scalar>(c.gain)),
         epsilon_(static_cast<Scalar>(c.epsilon)),
-        theta_max_(static_cast<Scalar>(c.theta_max)) {
+        theta_max_(static_cast<Scalar>(c.theta_max)),
+        scaled_(c.law == AdaptationLaw::scaled),
+        rho0_(static_cast<Scalar>(c.noise_ref * kThirdDifferenceMeanAbs)),
+        exponent_(static_cast<Scalar>(c.exponent)),
+        clip_(static_cast<Scalar>(c.clip)) {
     if (c.lp == LowPass::euler) {
       const double d = h_s / c.tau_s;
       keep_ = static_cast<Scalar>(1.0 - d);
@@ -50,40 +84,70 @@ class NoiseAdaptation {
 
   /// θ from the current low-pass state r.
   Scalar theta() const noexcept {
+    if (scaled_) {
+      // 1 − θ = min(1, (σ₀/σ̂)^p) = min(1, (ρ₀/r)^p), ρ₀ = σ₀ √(40/π); r = 0: θ = 0.
+      if (!(r_ > Scalar(0))) return Scalar(0);
+      const Scalar x = std::pow(rho0_ / r_, exponent_);
+      const Scalar t = Scalar(1) - (x < Scalar(1) ? x : Scalar(1));
+      return t < theta_max_ ? t : theta_max_;
+    }
     const Scalar t = gain_ * r_ / (r_ + epsilon_);
     return t < theta_max_ ? t : theta_max_;
   }
 
-  /// One step on a finite input: θ_k from r_k, then the filters advance.
-  AdaptationStep<Scalar> update(Scalar u) noexcept {
+  /// μ for a θ of this law: the factor of the stage's λ2.
+  Scalar scale(Scalar theta_k) const noexcept { return scaled_ ? Scalar(1) - theta_k : Scalar(1); }
+
+  /// The bound of the stage's |e| this step: κ ē (scaled law, once ē > 0), else +∞.
+  Scalar e_limit() const noexcept {
+    return scaled_ && ebar_ > Scalar(0) ? clip_ * ebar_ : std::numeric_limits<Scalar>::infinity();
+  }
+
+  /// One step on a finite input `u` whose innovation is `abs_e` = |u − z1|:
+  /// θ_k from r_k (and the bound from ē_k), then the filters advance.
+  AdaptationStep<Scalar> update(Scalar u, Scalar abs_e) noexcept {
     const Scalar theta_k = theta();
+    const Scalar limit = e_limit();
     const Scalar hp = hp_.step(u);
-    r_ = keep_ * r_ + take_ * std::fabs(hp);
-    return {theta_k, hp};
+    const Scalar a = std::fabs(hp);
+    if (!scaled_) {
+      r_ = keep_ * r_ + take_ * a;
+    } else {
+      r_ = clipped_mean(r_, a);
+      ebar_ = clipped_mean(ebar_, abs_e);
+    }
+    return {theta_k, hp, scale(theta_k), limit};
   }
 
   /// A held step (non-finite input): θ from the held r, hp reported as 0.
-  AdaptationStep<Scalar> hold() const noexcept { return {theta(), Scalar(0)}; }
+  AdaptationStep<Scalar> hold() const noexcept {
+    const Scalar t = theta();
+    return {t, Scalar(0), scale(t), e_limit()};
+  }
 
   /// HP in the steady state of the constant input `u` (spec §5), r = 0.
   void seed(Scalar u) noexcept {
     hp_.set_steady_state(u);
     r_ = Scalar(0);
+    ebar_ = Scalar(0);
   }
   void reset() noexcept {
     hp_.reset();
     r_ = Scalar(0);
+    ebar_ = Scalar(0);
   }
 
   /// The filters' state (HP sections and r), to take a step back (spec §7).
   struct Snapshot {
     typename SosFilter<Scalar>::State hp;
     Scalar r;
+    Scalar ebar;
   };
-  Snapshot snapshot() const noexcept { return {hp_.state(), r_}; }
+  Snapshot snapshot() const noexcept { return {hp_.state(), r_, ebar_}; }
   void restore(const Snapshot& s) noexcept {
     hp_.state() = s.hp;
     r_ = s.r;
+    ebar_ = s.ebar;
   }
   /// The high-pass restarted in the steady state of `u` (zero where that
   /// leaves the state's range), r held: after a sample whose high-pass update
@@ -95,14 +159,26 @@ class NoiseAdaptation {
   }
 
   /// Whether every filter state lies in the state's range (detail::in_state_range, spec §7).
-  bool in_range() const noexcept { return sidiff::detail::in_state_range(r_) && hp_in_range(); }
+  bool in_range() const noexcept {
+    return sidiff::detail::in_state_range(r_) && sidiff::detail::in_state_range(ebar_) && hp_in_range();
+  }
 
   Scalar r() const noexcept { return r_; }
   void set_r(Scalar r) noexcept { r_ = r; }
+  /// ē, the scaled law's level of the stage's |e| (0 for the paper's law).
+  Scalar ebar() const noexcept { return ebar_; }
+  void set_ebar(Scalar e) noexcept { ebar_ = e; }
   SosFilter<Scalar>& highpass() noexcept { return hp_; }
   const SosFilter<Scalar>& highpass() const noexcept { return hp_; }
 
  private:
+  /// The scaled law's estimator step: c m + d min(x, κ m), or x while m = 0.
+  Scalar clipped_mean(Scalar m, Scalar x) const noexcept {
+    if (!(m > Scalar(0))) return x;
+    const Scalar bound = clip_ * m;
+    return keep_ * m + take_ * (x < bound ? x : bound);
+  }
+
   bool hp_in_range() const noexcept {
     return (hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all();
   }
@@ -114,6 +190,11 @@ class NoiseAdaptation {
   Scalar keep_{};
   Scalar take_{};
   Scalar r_{};
+  Scalar ebar_{};
+  bool scaled_ = false;
+  Scalar rho0_{1};
+  Scalar exponent_{1};
+  Scalar clip_{1};
 };
 
 }  // namespace sidiff

@@ -73,11 +73,13 @@ struct BankStage {
   Scalar h{}, lambda1{}, h_lambda1{}, h_lambda2{}, ratio{}, one_minus_alpha{}, theta_const{};
   bool continuous = true, adaptive = false;
   Scalar gain{}, epsilon{1}, theta_max{1}, keep{}, take{};
+  bool scaled = false;                   // AdaptationLaw::scaled (docs/spec.md §4.1)
+  Scalar rho0{1}, exponent{1}, clip{1};  // its σ₀ √(40/π), p, κ
   int sections = 0;
   Scalar b0[kSections]{}, b1[kSections]{}, b2[kSections]{}, a1[kSections]{}, a2[kSections]{};
   Scalar zi0[kSections]{}, zi1[kSections]{};  // unit steady state
   // State.
-  Array z1 = Array::Zero(), z2 = Array::Zero(), r = Array::Zero();
+  Array z1 = Array::Zero(), z2 = Array::Zero(), r = Array::Zero(), ebar = Array::Zero();
   Array s0[kSections], s1[kSections];
 
   void load(const StageConfig& c, double h_s, Projector p) noexcept {
@@ -91,8 +93,13 @@ struct BankStage {
     continuous = p == Projector::continuous;
     adaptive = c.adaptive;
     sections = 0;
+    scaled = false;
     if (adaptive) {
       const AdaptationConfig& a = c.adaptation;
+      scaled = a.law == AdaptationLaw::scaled;
+      rho0 = static_cast<Scalar>(a.noise_ref * kThirdDifferenceMeanAbs);
+      exponent = static_cast<Scalar>(a.exponent);
+      clip = static_cast<Scalar>(a.clip);
       gain = static_cast<Scalar>(a.gain);
       epsilon = static_cast<Scalar>(a.epsilon);
       theta_max = static_cast<Scalar>(a.theta_max);
@@ -104,7 +111,7 @@ struct BankStage {
         keep = static_cast<Scalar>(e);
         take = static_cast<Scalar>(1.0 - e);
       }
-      const SosFilter<Scalar> f(butterworth_highpass(a.hp_order, a.hp_cutoff_hz, h_s));
+      const SosFilter<Scalar> f(scaled ? third_difference() : butterworth_highpass(a.hp_order, a.hp_cutoff_hz, h_s));
       sections = f.sections() < kSections ? f.sections() : kSections;  // validation keeps it ≤ kSections
       for (int s = 0; s < sections; ++s) {
         b0[s] = f.coefficients()(s, 0);
@@ -123,6 +130,7 @@ struct BankStage {
     z1.setZero();
     z2.setZero();
     r.setZero();
+    ebar.setZero();
     for (int s = 0; s < kSections; ++s) {
       s0[s].setZero();
       s1[s].setZero();
@@ -135,6 +143,7 @@ struct BankStage {
     st.z1 = z1(c);
     st.z2 = z2(c);
     st.r = r(c);
+    st.ebar = ebar(c);
     for (int s = 0; s < sections; ++s) {
       st.hp[static_cast<std::size_t>(2 * s)] = s0[s](c);
       st.hp[static_cast<std::size_t>(2 * s + 1)] = s1[s](c);
@@ -143,7 +152,8 @@ struct BankStage {
   }
 
   static bool restorable(const StageState<Scalar>& st) noexcept {
-    bool ok = in_state_range(st.z1) && in_state_range(st.z2) && in_state_range(st.r) && st.r >= Scalar(0);
+    bool ok = in_state_range(st.z1) && in_state_range(st.z2) && in_state_range(st.r) && st.r >= Scalar(0) &&
+              in_state_range(st.ebar) && st.ebar >= Scalar(0);
     for (Scalar v : st.hp) ok = ok && in_state_range(v);
     return ok;
   }
@@ -152,6 +162,7 @@ struct BankStage {
     z1(c) = st.z1;
     z2(c) = st.z2;
     r(c) = adaptive ? st.r : Scalar(0);
+    ebar(c) = adaptive ? st.ebar : Scalar(0);
     for (int s = 0; s < sections; ++s) {
       s0[s](c) = st.hp[static_cast<std::size_t>(2 * s)];
       s1[s](c) = st.hp[static_cast<std::size_t>(2 * s + 1)];
@@ -162,6 +173,7 @@ struct BankStage {
   void seed(const Mask& m, const Array& y) noexcept {
     z1 = m.select(y, z1);
     z2 = m.select(Array::Zero(), z2);
+    ebar = m.select(Array::Zero(), ebar);
     for (int s = 0; s < sections; ++s) {
       s0[s] = m.select(zi0[s] * y, s0[s]);
       s1[s] = m.select(zi1[s] * y, s1[s]);
@@ -181,6 +193,7 @@ struct BankStage {
     const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio), p_oma = pset1<Packet>(one_minus_alpha);
     const Packet p_gain = pset1<Packet>(gain), p_eps = pset1<Packet>(epsilon), p_tmax = pset1<Packet>(theta_max);
     const Packet p_keep = pset1<Packet>(keep), p_take = pset1<Packet>(take), p_theta = pset1<Packet>(theta_const);
+    const Packet p_rho0 = pset1<Packet>(rho0), p_exp = pset1<Packet>(exponent), p_clip = pset1<Packet>(clip);
     const auto finite = [zero](const Packet& v) { return pcmp_eq(psub(v, v), zero); };  // x − x = 0 (NaN otherwise)
     const Packet p_limit = pset1<Packet>(state_limit<Scalar>());
     const auto in_range = [p_limit](const Packet& v) { return pcmp_le(pabs(v), p_limit); };  // spec §7; NaN: false
@@ -189,11 +202,23 @@ struct BankStage {
       Packet good = finite(ui);  // lanes whose sample is used (narrowed below)
       const Packet uu = pselect(good, ui, zero);
       const Packet r_i = ploadu<Packet>(r.data() + i);
-      Packet theta, x = zero, r_new = r_i;
+      const Packet eb_i = ploadu<Packet>(ebar.data() + i);
+      const Packet z1i = ploadu<Packet>(z1.data() + i), z2i = ploadu<Packet>(z2.data() + i);
+      const Packet e_raw = psub(uu, z1i);
+      Packet theta, x = zero, r_new = r_i, eb_new = eb_i, e = e_raw;
       Packet n0[kSections], n1[kSections];  // the high-pass state after this sample
       Packet filters_in_range = ptrue(zero);
+      Packet scale = one;  // μ, the factor of λ2 (the scaled law's 1 − θ)
       if (adaptive) {
-        theta = pmin(pdiv(pmul(p_gain, r_i), padd(r_i, p_eps)), p_tmax);
+        if (scaled) {
+          // θ = min(θ_max, 1 − min(1, (ρ₀/r)^p)), 0 where r = 0 (adaptation.hpp).
+          const Packet pos = pcmp_lt(zero, r_i);
+          const Packet xr = pexp(pmul(p_exp, plog(pdiv(p_rho0, pmax(r_i, tiny)))));
+          theta = pselect(pos, pmin(psub(one, pmin(xr, one)), p_tmax), zero);
+          scale = psub(one, theta);
+        } else {
+          theta = pmin(pdiv(pmul(p_gain, r_i), padd(r_i, p_eps)), p_tmax);
+        }
         x = uu;
         for (int s = 0; s < sections; ++s) {
           const Packet s0i = ploadu<Packet>(s0[s].data() + i), s1i = ploadu<Packet>(s1[s].data() + i);
@@ -203,7 +228,20 @@ struct BankStage {
           filters_in_range = pand(filters_in_range, pand(in_range(n0[s]), in_range(n1[s])));
           x = y;
         }
-        r_new = padd(pmul(p_keep, r_i), pmul(p_take, pabs(x)));
+        if (scaled) {
+          // The estimators c m + d min(x, κ m) (x while m = 0) of r and ē; e clipped to ±κ ē (adaptation.hpp).
+          const auto clipped_mean = [&](const Packet& m, const Packet& v) {
+            return pselect(pcmp_lt(zero, m), padd(pmul(p_keep, m), pmul(p_take, pmin(v, pmul(p_clip, m)))), v);
+          };
+          r_new = clipped_mean(r_i, pabs(x));
+          const Packet ae_raw = pabs(e_raw);
+          eb_new = clipped_mean(eb_i, ae_raw);
+          const Packet limit = pselect(pcmp_lt(zero, eb_i), pmul(p_clip, eb_i), pset1<Packet>(std::numeric_limits<Scalar>::infinity()));
+          e = pselect(pcmp_lt(limit, e_raw), limit, pselect(pcmp_lt(e_raw, pnegate(limit)), pnegate(limit), e_raw));
+          filters_in_range = pand(filters_in_range, in_range(eb_new));
+        } else {
+          r_new = padd(pmul(p_keep, r_i), pmul(p_take, pabs(x)));
+        }
         filters_in_range = pand(filters_in_range, in_range(r_new));
         good = pand(good, filters_in_range);
       } else {
@@ -211,8 +249,6 @@ struct BankStage {
       }
 
       // Stage update, eq. (7)/(9) with the exact linear-zone forms (spec §2).
-      const Packet z1i = ploadu<Packet>(z1.data() + i), z2i = ploadu<Packet>(z2.data() + i);
-      const Packet e = psub(uu, z1i);
       const Packet ae = pabs(e);
       const Packet sg = pselect(pcmp_lt(zero, e), one, pselect(pcmp_lt(e, zero), pnegate(one), zero));
       const Packet omt = psub(one, theta);
@@ -224,9 +260,9 @@ struct BankStage {
       const Packet pw = pselect(nz, pdiv(ae, q), zero);
       const Packet weight = continuous ? omt : one;
       const Packet sat = pand(nz, pcmp_le(p_hl1, pmul(weight, q)));
-      const Packet z2_sat = padd(z2i, pmul(pmul(p_hl2, pdiv(pw, q)), sg));
+      const Packet z2_sat = padd(z2i, pmul(pmul(pmul(p_hl2, scale), pdiv(pw, q)), sg));
       const Packet z1_sat = padd(z1i, pmul(p_h, padd(z2_sat, pmul(pmul(p_l1, pw), sg))));
-      const Packet z2_lin = padd(z2i, pmul(pmul(p_ratio, omt), pmul(pw, sg)));
+      const Packet z2_lin = padd(z2i, pmul(pmul(pmul(p_ratio, scale), omt), pmul(pw, sg)));
       const Packet z1_lin = padd(padd(z1i, pmul(p_h, z2_lin)), pmul(omt, e));
       const Packet z1_new = pselect(sat, z1_sat, z1_lin), z2_new = pselect(sat, z2_sat, z2_lin);
       good = pand(good, pand(in_range(z1_new), in_range(z2_new)));
@@ -263,6 +299,7 @@ struct BankStage {
       }
       const Packet r_next = pselect(good, r_new, r_i);
       pstoreu(r.data() + i, r_next);
+      if (scaled) pstoreu(ebar.data() + i, pselect(good, eb_new, eb_i));
       pstoreu(theta_out.data() + i, theta);
       pstoreu(hp_out.data() + i, pselect(good, x, zero));
       pstoreu(r_out.data() + i, r_next);

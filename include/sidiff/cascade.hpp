@@ -59,8 +59,11 @@ struct StageState {
   Scalar z2{};
   Scalar r{};
   std::array<Scalar, 2 * ((kMaxHpOrder + 1) / 2)> hp{};  ///< s0, s1 of section 0, then section 1, …
+  Scalar ebar{};  ///< the scaled law's level of |e| (docs/spec.md §4.1); 0 otherwise
 
-  bool operator==(const StageState& o) const noexcept { return z1 == o.z1 && z2 == o.z2 && r == o.r && hp == o.hp; }
+  bool operator==(const StageState& o) const noexcept {
+    return z1 == o.z1 && z2 == o.z2 && r == o.r && hp == o.hp && ebar == o.ebar;
+  }
 };
 
 /// The whole internal state of a cascade: restoring it into a cascade built
@@ -107,11 +110,11 @@ struct StageUnit {
       const Scalar z1 = stage.z1(), z2 = stage.z2();
       if (adaptive) {
         const typename NoiseAdaptation<Scalar>::Snapshot filters = adaptation.snapshot();
-        const AdaptationStep<Scalar> a = adaptation.update(u);
+        const AdaptationStep<Scalar> a = adaptation.update(u, std::fabs(u - z1));
         const bool filters_in_range = adaptation.in_range();
         theta_k = a.theta;
         hp_k = a.hp;
-        stage.update(u, theta_k);
+        stage.update(u, theta_k, a.scale, a.e_limit);
         used = filters_in_range && in_state_range(stage.z1()) && in_state_range(stage.z2());
         if (!used) adaptation.restore(filters);
         if (!filters_in_range) adaptation.restart(u);  // r held; the HP from the steady state of u
@@ -150,6 +153,7 @@ struct StageUnit {
     s.z1 = stage.z1();
     s.z2 = stage.z2();
     s.r = adaptation.r();
+    s.ebar = adaptation.ebar();
     const auto& st = adaptation.highpass().state();
     for (int i = 0; i < hp_sections(); ++i) {
       s.hp[static_cast<std::size_t>(2 * i)] = st(i, 0);
@@ -159,7 +163,8 @@ struct StageUnit {
   }
 
   bool restorable(const StageState<Scalar>& s) const noexcept {
-    bool ok = in_state_range(s.z1) && in_state_range(s.z2) && in_state_range(s.r) && s.r >= Scalar(0);
+    bool ok = in_state_range(s.z1) && in_state_range(s.z2) && in_state_range(s.r) && s.r >= Scalar(0) &&
+              in_state_range(s.ebar) && s.ebar >= Scalar(0);
     for (Scalar v : s.hp) ok = ok && in_state_range(v);
     return ok;
   }
@@ -167,6 +172,7 @@ struct StageUnit {
   void restore(const StageState<Scalar>& s) noexcept {
     stage.set(s.z1, s.z2);
     adaptation.set_r(adaptive ? s.r : Scalar(0));
+    adaptation.set_ebar(adaptive ? s.ebar : Scalar(0));
     auto& st = adaptation.highpass().state();
     for (int i = 0; i < hp_sections(); ++i) {
       st(i, 0) = s.hp[static_cast<std::size_t>(2 * i)];
@@ -180,15 +186,17 @@ struct StageUnit {
 /// The fingerprint of a saved cascade state (detail/fingerprint.hpp): "cascade",
 /// the scalar's size, then every field of the schema (schema.hpp,
 /// SIDIFF_CONFIG_SCHEMA) in its order, a stage's adaptation fields only when it
-/// is adaptive (its `adaptation` flag is hashed either way).
+/// is adaptive (its `adaptation` flag is hashed either way), and those of the
+/// other laws (`is_law_field`) only when its law is not the paper's.
 inline std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexcept {
   sidiff::detail::Fingerprint f;
   f.text("cascade");
   f.byte(static_cast<std::uint8_t>(scalar_bytes));
 #define SIDIFF_FP_TOP(path, T, member, kind, status, choices) f.real(schema_detail::as_double(c.member));
 #define SIDIFF_FP_STAGE(s, name, T, member, kind, status, choices) f.real(schema_detail::as_double(c.s.member));
-#define SIDIFF_FP_ADAPT(s, name, T, member, kind, status, choices) \
-  if (c.s.adaptive) f.real(schema_detail::as_double(c.s.adaptation.member));
+#define SIDIFF_FP_ADAPT(s, name, T, member, kind, status, choices)                                   \
+  if (c.s.adaptive && (c.s.adaptation.law != AdaptationLaw::paper || !is_law_field(name))) \
+    f.real(schema_detail::as_double(c.s.adaptation.member));
   SIDIFF_CONFIG_SCHEMA(SIDIFF_FP_TOP, SIDIFF_FP_STAGE, SIDIFF_FP_ADAPT)
 #undef SIDIFF_FP_ADAPT
 #undef SIDIFF_FP_STAGE

@@ -43,6 +43,12 @@ enum class LowPass : std::int32_t {
   exact = 1,  ///< r⁺ = a r + (1 − a)|hp|, a = exp(−h/τ)
 };
 
+/// The adaptation law of a stage (spec §4 and docs/spec.md §4.1).
+enum class AdaptationLaw : std::int32_t {
+  paper = 0,   ///< eq. (10): θ = min(θ_max, g r/(r + ε)), r the low-passed |high-pass|
+  scaled = 1,  ///< docs/spec.md §4.1: θ and λ2 from the noise level of a third difference
+};
+
 /// Highest Butterworth order the library designs (4 second-order sections).
 inline constexpr int kMaxHpOrder = 8;
 
@@ -55,6 +61,10 @@ struct AdaptationConfig {
   double hp_cutoff_hz = 1.0;    ///< high-pass cut-off [Hz], 0 < f_c < 1/(2h)
   LowPass lp = LowPass::euler;  ///< low-pass discretisation
   double theta_max = 1.0;       ///< upper bound of θ, in (0, 1]
+  AdaptationLaw law = AdaptationLaw::paper;  ///< which law (paper: the fields above; scaled: below, with τ, lp, θ_max)
+  double noise_ref = 1e-4;      ///< scaled: σ₀ > 0, the noise level (unit of the input) below which θ = 0
+  double exponent = 2.0 / 7.0;  ///< scaled: p ∈ (0, 2], 1 − θ = (σ₀/σ̂)^p
+  double clip = 4.0;            ///< scaled: κ ≥ 1, the noise estimator's outlier clip
 };
 
 /// One semi-implicit stage (eq. (7) with the projector (9)).
@@ -94,6 +104,69 @@ inline Config paper_adaptive() noexcept {
   return c;
 }
 
+/// One row of the `robust` preset's table: a stage's tuned values at one h.
+struct RobustRow {
+  double log10_h;
+  double log10_lambda1[2], log10_lambda2[2], alpha[2], log10_noise_ref[2];  ///< stage a, b
+};
+
+/// The `robust` preset's table (docs/tuning.md): the scaled law tuned once per
+/// h at h = 0.002, 0.02 and 0.2 s (`python3 -m sidiff robust-tune`, python/sidiff/lab/robust.py).
+inline constexpr RobustRow kRobustTable[3] = {
+    {-2.6989700043360187,
+     {0.5747677318304276, 0.8456336593468435},
+     {1.9583481625147963, -0.5238116360204477},
+     {0.9499545019642559, 0.3438456721577711},
+     {-4.929487424140071, -5.844154233180648}},
+    {-1.6989700043360187,
+     {0.6507499957223171, 1.7104429462817703},
+     {2.607499205557676, 2.1718249179767066},
+     {0.9499337733511029, 0.7773510322030011},
+     {-7.475934988660811, -4.717790966581584}},
+    {-0.6989700043360187,
+     {0.4368599573811365, 1.7622110865894696},
+     {1.1767101244484568, -3.616208858686124},
+     {0.937382675590523, 0.2904237459370188},
+     {-3.8681854633262116, -13.863547226977682}},
+};
+
+/// The `robust` preset for sampling period `h_s`: the scaled law
+/// (docs/spec.md §4.1) on both stages, p = 2/7, κ = 4, τ = 20 h ("exact"
+/// low-pass), θ_max = 1. λ1, λ2, σ₀ (in log10) and α are interpolated linearly
+/// in log10 h between the rows of `kRobustTable`, and extended beyond its ends
+/// along its end segments; α is kept in [0, 0.95]. A non-finite or
+/// non-positive `h_s` is returned as is, so that validation names `h`.
+inline Config robust(double h_s) noexcept {
+  Config c{};
+  c.h_s = h_s;
+  const double x = h_s > 0.0 && std::isfinite(h_s) ? std::log10(h_s) : kRobustTable[1].log10_h;
+  const int i = x < kRobustTable[1].log10_h ? 0 : 1;  // the segment: [0, 1] below the middle row, [1, 2] above
+  const RobustRow& lo = kRobustTable[i];
+  const RobustRow& hi = kRobustTable[i + 1];
+  const double w = (x - lo.log10_h) / (hi.log10_h - lo.log10_h);
+  const auto mix = [w](double a, double b) { return a + w * (b - a); };
+  StageConfig* stages[2] = {&c.a, &c.b};
+  for (int s = 0; s < 2; ++s) {
+    StageConfig& st = *stages[s];
+    st.lambda1 = std::pow(10.0, mix(lo.log10_lambda1[s], hi.log10_lambda1[s]));
+    st.lambda2 = std::pow(10.0, mix(lo.log10_lambda2[s], hi.log10_lambda2[s]));
+    const double alpha = mix(lo.alpha[s], hi.alpha[s]);
+    st.alpha = alpha < 0.0 ? 0.0 : alpha > 0.95 ? 0.95 : alpha;
+    st.theta = 0.0;
+    st.adaptive = true;
+    AdaptationConfig& ad = st.adaptation;
+    ad = AdaptationConfig{};
+    ad.law = AdaptationLaw::scaled;
+    ad.noise_ref = std::pow(10.0, mix(lo.log10_noise_ref[s], hi.log10_noise_ref[s]));
+    ad.exponent = 2.0 / 7.0;
+    ad.clip = 4.0;
+    ad.tau_s = 20.0 * h_s;
+    ad.lp = LowPass::exact;
+    ad.theta_max = 1.0;
+  }
+  return c;
+}
+
 }  // namespace presets
 
 namespace detail {
@@ -106,15 +179,22 @@ inline Validation validate_stage(const StageConfig& s, double h, Where w) noexce
   if (!(s.alpha >= 0.0 && s.alpha < 1.0)) return {Status::invalid_alpha, w};
   if (!(s.theta >= 0.0 && s.theta <= 1.0)) return {Status::invalid_theta, w};
   if (!s.adaptive) return {};
+  // The law first: it decides which fields are used and checked (docs/spec.md §4.1); then the
+  // fields in schema order, each law's own only for that law.
   const AdaptationConfig& ad = s.adaptation;
-  if (!positive_finite(ad.gain)) return {Status::invalid_gain, w};
-  if (!positive_finite(ad.epsilon)) return {Status::invalid_epsilon, w};
+  if (ad.law != AdaptationLaw::paper && ad.law != AdaptationLaw::scaled) return {Status::invalid_law, w};
+  const bool paper = ad.law == AdaptationLaw::paper;
+  if (paper && !positive_finite(ad.gain)) return {Status::invalid_gain, w};
+  if (paper && !positive_finite(ad.epsilon)) return {Status::invalid_epsilon, w};
   if (!positive_finite(ad.tau_s)) return {Status::invalid_tau, w};
-  if (ad.hp_order < 1 || ad.hp_order > kMaxHpOrder) return {Status::invalid_hp_order, w};
-  if (!(ad.hp_cutoff_hz > 0.0 && ad.hp_cutoff_hz < 1.0 / (2.0 * h))) return {Status::invalid_hp_cutoff, w};
+  if (paper && (ad.hp_order < 1 || ad.hp_order > kMaxHpOrder)) return {Status::invalid_hp_order, w};
+  if (paper && !(ad.hp_cutoff_hz > 0.0 && ad.hp_cutoff_hz < 1.0 / (2.0 * h))) return {Status::invalid_hp_cutoff, w};
   if (ad.lp != LowPass::euler && ad.lp != LowPass::exact) return {Status::invalid_lp, w};
   if (!(ad.theta_max > 0.0 && ad.theta_max <= 1.0)) return {Status::invalid_theta_max, w};
   if (ad.lp == LowPass::euler && !(h <= ad.tau_s)) return {Status::euler_needs_h_le_tau, w};
+  if (!paper && !positive_finite(ad.noise_ref)) return {Status::invalid_noise_ref, w};
+  if (!paper && !(ad.exponent > 0.0 && ad.exponent <= 2.0)) return {Status::invalid_exponent, w};
+  if (!paper && !(std::isfinite(ad.clip) && ad.clip >= 1.0)) return {Status::invalid_clip, w};
   return {};
 }
 
@@ -162,6 +242,9 @@ Config rounded_to(Config c) noexcept {
     r(s->adaptation.epsilon);
     r(s->adaptation.tau_s);
     r(s->adaptation.theta_max);
+    r(s->adaptation.noise_ref);
+    r(s->adaptation.exponent);
+    r(s->adaptation.clip);
   }
   return c;
 }
@@ -184,7 +267,7 @@ Validation validate_for(const Config& c) noexcept {
     const Where where[2] = {Where::stage_a, Where::stage_b};
     for (int i = 0; i < 2; ++i) {
       const AdaptationConfig& ad = stages[i]->adaptation;
-      if (stages[i]->adaptive && ad.hp_cutoff_hz * c.h_s < float_hp_min_cutoff_h(ad.hp_order))
+      if (stages[i]->adaptive && ad.law == AdaptationLaw::paper && ad.hp_cutoff_hz * c.h_s < float_hp_min_cutoff_h(ad.hp_order))
         return {Status::float_hp_cutoff, where[i]};
     }
   }

@@ -108,7 +108,11 @@ void set_adapt(Config& c, double v) noexcept {
   ADAPT(s, "hp_order", int, hp_order, FieldKind::integer, Status::invalid_hp_order, "")                       \
   ADAPT(s, "hp_cutoff_hz", double, hp_cutoff_hz, FieldKind::real, Status::invalid_hp_cutoff, "")              \
   ADAPT(s, "lp", LowPass, lp, FieldKind::choice, Status::invalid_lp, "euler,exact")                           \
-  ADAPT(s, "theta_max", double, theta_max, FieldKind::real, Status::invalid_theta_max, "")
+  ADAPT(s, "theta_max", double, theta_max, FieldKind::real, Status::invalid_theta_max, "")                    \
+  ADAPT(s, "law", AdaptationLaw, law, FieldKind::choice, Status::invalid_law, "paper,scaled")                \
+  ADAPT(s, "noise_ref", double, noise_ref, FieldKind::real, Status::invalid_noise_ref, "")                    \
+  ADAPT(s, "exponent", double, exponent, FieldKind::real, Status::invalid_exponent, "")                       \
+  ADAPT(s, "clip", double, clip, FieldKind::real, Status::invalid_clip, "")
 #define SIDIFF_CONFIG_SCHEMA(TOP, STAGE, ADAPT)                                                               \
   TOP("h", double, h_s, FieldKind::real, Status::invalid_h, "")                                               \
   TOP("projector", Projector, projector, FieldKind::choice, Status::invalid_projector, "continuous,printed")  \
@@ -137,6 +141,14 @@ inline constexpr ConfigField kConfigFields[] = {
 #undef SIDIFF_FIELD_STAGE
 #undef SIDIFF_FIELD_TOP
 #undef SIDIFF_FIELD
+
+/// Whether an adaptation field (its last path component) belongs to the laws
+/// other than the paper's (docs/spec.md §4.1): a paper-law configuration leaves
+/// them out of its JSON and of its state fingerprint, which stay as they were.
+inline bool is_law_field(const char* name) noexcept {
+  return std::strcmp(name, "law") == 0 || std::strcmp(name, "noise_ref") == 0 || std::strcmp(name, "exponent") == 0 ||
+         std::strcmp(name, "clip") == 0;
+}
 
 /// The field at `path`, or nullptr.
 inline const ConfigField* find_field(const char* path) noexcept {

@@ -46,6 +46,7 @@ typedef enum sidiff_status {
 enum { SIDIFF_PROJECTOR_CONTINUOUS = 0, SIDIFF_PROJECTOR_PRINTED = 1 };
 enum { SIDIFF_INIT_FIRST_SAMPLE = 0, SIDIFF_INIT_ZERO = 1 };
 enum { SIDIFF_LP_EULER = 0, SIDIFF_LP_EXACT = 1 };
+enum { SIDIFF_LAW_PAPER = 0, SIDIFF_LAW_SCALED = 1 };
 
 /** θ adaptation of one stage (eq. (10)); units as in the C++ AdaptationConfig. */
 typedef struct sidiff_adaptation_config {
@@ -56,6 +57,10 @@ typedef struct sidiff_adaptation_config {
   double hp_cutoff_hz; /**< (0, 1/(2h)) [Hz] */
   int lp;              /**< SIDIFF_LP_EULER or SIDIFF_LP_EXACT */
   double theta_max;    /**< (0, 1] */
+  int law;             /**< SIDIFF_LAW_PAPER (eq. (10)) or SIDIFF_LAW_SCALED (docs/spec.md §4.1) */
+  double noise_ref;    /**< scaled law: σ₀ > 0 */
+  double exponent;     /**< scaled law: p in (0, 2] */
+  double clip;         /**< scaled law: κ >= 1 */
 } sidiff_adaptation_config;
 
 /** One stage (eq. (7), (9)). */
@@ -90,6 +95,10 @@ typedef struct sidiff_cascade sidiff_cascade; /**< opaque */
 
 void sidiff_config_paper_constant(sidiff_config* cfg);
 void sidiff_config_paper_adaptive(sidiff_config* cfg);
+/** The `robust` preset for sampling period h_s (docs/tuning.md): the scaled
+ *  law on both stages. A non-finite or non-positive h_s is written as is, so
+ *  that sidiff_validate names "h". */
+void sidiff_config_robust(sidiff_config* cfg, double h_s);
 
 /** Validate (spec §6). On failure, *field (if not NULL) names the field, e.g.
  *  "stages.b.adaptation.tau", and *range (if not NULL) its allowed range. */

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 
 #include "sidiff/config.hpp"
 #include "sidiff/detail/math.hpp"
@@ -64,10 +65,15 @@ class Stage {
   Stage() noexcept = default;
   explicit Stage(const StageParams<Scalar>& p) noexcept : p_(p) {}
 
-  /// One step of (7)/(9) for a finite input `u` with projector parameter `theta`.
-  void update(Scalar u, Scalar theta) noexcept {
+  /// One step of (7)/(9) for a finite input `u` with projector parameter `theta`;
+  /// `scale` multiplies λ2 in both zones (the scaled law, docs/spec.md §4.1; 1 otherwise,
+  /// which leaves every product exactly as without it).
+  /// `e_limit` bounds |e| (the scaled law's clip; +∞: none, e unchanged).
+  void update(Scalar u, Scalar theta, Scalar scale = Scalar(1),
+              Scalar e_limit = std::numeric_limits<Scalar>::infinity()) noexcept {
     const Scalar z1 = z_(0), z2 = z_(1);
-    const Scalar e = u - z1;
+    const Scalar e_raw = u - z1;
+    const Scalar e = e_raw > e_limit ? e_limit : e_raw < -e_limit ? -e_limit : e_raw;
     const Scalar abs_e = std::fabs(e);
     const Scalar s = detail::sgn(e);
     const Scalar one_minus_theta = Scalar(1) - theta;
@@ -78,10 +84,10 @@ class Stage {
     Scalar z2n, z1n;
     if (saturated) {
       // |e|^(2α−1) = |e|^α / |e|^(1−α), with q ≥ λ1 h > 0 here.
-      z2n = z2 + p_.h_lambda2 * (pw / q) * s;
+      z2n = z2 + (p_.h_lambda2 * scale) * (pw / q) * s;
       z1n = z1 + p_.h * (z2n + p_.lambda1 * pw * s);
     } else {
-      z2n = z2 + p_.ratio * one_minus_theta * (pw * s);  // (λ2/λ1)(1−θ)⌈e⌋^α
+      z2n = z2 + (p_.ratio * scale) * one_minus_theta * (pw * s);  // (μλ2/λ1)(1−θ)⌈e⌋^α
       z1n = z1 + p_.h * z2n + one_minus_theta * e;
     }
     z_(0) = z1n;

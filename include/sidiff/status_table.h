@@ -47,6 +47,10 @@
   X(invalid_foaw_d, INVALID_FOAW_D, 33, "params.d", "params.d", "params.d_v", "finite, > 0 (noise bound, unit of the window's signal)") /* foaw: d / d_v must be finite and > 0 */ \
   X(invalid_foaw_n_max, INVALID_FOAW_N_MAX, 34, "params.n_max", "params.n_max", "params.n_max_v", "{1, ..., 64}") /* foaw: n_max / n_max_v must be in {1, ..., 64} */ \
   X(float_hp_cutoff, FLOAT_HP_CUTOFF, 35, "stages.b.adaptation.hp_cutoff_hz", "stages.a.adaptation.hp_cutoff_hz", "stages.b.adaptation.hp_cutoff_hz", "in float, f_c*h >= 1e-4 for hp_order 2-4 and >= 3e-4 for 5-8 (below, float sections lose their accuracy: use double)") /* float: the high-pass's f_c·h below the float domain (docs/parameters.md) */ \
-  X(config_mismatch, CONFIG_MISMATCH, 36, "state.config", "state.config", "state.config", "a state saved by an object of this configuration and scalar type (its fingerprint)") /* a state to restore comes from another configuration or scalar type */
+  X(config_mismatch, CONFIG_MISMATCH, 36, "state.config", "state.config", "state.config", "a state saved by an object of this configuration and scalar type (its fingerprint)") /* a state to restore comes from another configuration or scalar type */ \
+  X(invalid_law, INVALID_LAW, 37, "stages.b.adaptation.law", "stages.a.adaptation.law", "stages.b.adaptation.law", "one of \"paper\", \"scaled\"") /* the adaptation law must be paper or scaled */ \
+  X(invalid_noise_ref, INVALID_NOISE_REF, 38, "stages.b.adaptation.noise_ref", "stages.a.adaptation.noise_ref", "stages.b.adaptation.noise_ref", "finite, > 0 (unit of the stage's input)") /* scaled law: noise_ref must be finite and > 0 */ \
+  X(invalid_exponent, INVALID_EXPONENT, 39, "stages.b.adaptation.exponent", "stages.a.adaptation.exponent", "stages.b.adaptation.exponent", "(0, 2]") /* scaled law: exponent must be in (0, 2] */ \
+  X(invalid_clip, INVALID_CLIP, 40, "stages.b.adaptation.clip", "stages.a.adaptation.clip", "stages.b.adaptation.clip", "finite, >= 1") /* scaled law: clip must be finite and >= 1 */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

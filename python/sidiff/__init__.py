@@ -8,7 +8,7 @@ Ghanes, Plestan, Aoustin and Barbot, with a C++ core and a NumPy reference.
 (1000,)
 """
 
-from .config import (Adaptation, Config, ConfigError, PRESETS, Stage, Stages,
+from .config import (Adaptation, Config, ConfigError, PRESETS, Stage, Stages, robust,
                      paper_adaptive, paper_constant, preset)
 from .trace import COLUMNS, Estimate, Trace
 from .reference import ReferenceCascade
@@ -50,5 +50,5 @@ except ImportError:  # an installed wheel: its metadata (pyproject.toml reads th
 __all__ = [
     "Adaptation", "Bank", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate",
     "PRESETS", "ReferenceCascade", "Stage", "Stages", "Trace",
-    "paper_adaptive", "paper_constant", "preset",
+    "paper_adaptive", "paper_constant", "preset", "robust",
 ]

@@ -20,7 +20,7 @@ import numpy as np
 
 from .config import Config, ConfigError, PRESETS, preset
 from . import csvio
-from .csvio import InputError, atomic_output, check_distinct, iter_samples
+from .csvio import InputError, atomic_output, check_distinct, decode_utf8, iter_samples, read_samples
 from .trace import write_rows
 
 if TYPE_CHECKING:
@@ -57,12 +57,14 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
 
     if args.method is not None:
         source: Union[Config, BaselineConfig] = default_config(args.method, 0.2 if args.h is None else args.h)
-    elif args.h is not None:
-        raise UsageError("argument --h: only with --method (a configuration file has its own h)")
     elif args.config is not None:
+        if args.h is not None:
+            raise UsageError("argument --h: only with --method or --preset (a configuration file has its own h)")
         source = load_config(args.config)
+    elif args.preset == "robust" and args.h is None:
+        raise UsageError("argument --h: required with --preset robust (it is made for the sampling period)")
     else:
-        source = preset(args.preset)
+        source = preset(args.preset, h=args.h)
     check_distinct(args.input, args.output)
     diff = make(source, backend=args.backend)
     progress = _Progress(sys.stderr) if sys.stderr.isatty() else None
@@ -107,6 +109,36 @@ class _Progress:
             self.stream.flush()
 
 
+def _cmd_robust_tune(args: argparse.Namespace) -> int:
+    from .lab import robust
+    if not Path(args.oracle).exists():
+        raise InputError(f"{args.oracle}: no such file (run make compare first, or give --oracle)")
+    try:
+        hs = tuple(float(v) for v in args.h.split(","))
+    except ValueError:
+        raise UsageError(f"argument --h: not a list of numbers: {args.h!r}") from None
+    rows, reports = robust.tune_table(robust.oracle_best(Path(args.oracle)), hs)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    import json as _json
+    out.write_text(_json.dumps({"rows": rows, "reports": reports, "oracle": args.oracle}, indent=2) + "\n",
+                   encoding="utf-8")
+    print(robust.format_table(rows, reports))
+    return 0
+
+
+def _cmd_truth_free(args: argparse.Namespace) -> int:
+    from .lab.truthfree import run, summary
+    if args.per_dim < 1 or args.jobs < 1:
+        raise UsageError("--per-dim and --jobs: must be >= 1")
+    from .lab.truthfree import example_figure
+    rows = run(Path(args.out), tuple(m for m in args.methods.split(",") if m), args.per_dim, args.jobs, args.quick)
+    print(summary(rows, args.per_dim))
+    scores = example_figure(Path(args.out) / "tune_from_recording.png", args.per_dim)
+    print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
     print(run_demo(duration_s=args.duration, seed=args.seed))
@@ -138,9 +170,89 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0 if summary else 1
 
 
+def _h_from_t(path: str) -> float:
+    """The sampling period of a recording with a ``t`` column: the median step of t."""
+    import numpy as np
+    text = decode_utf8(Path(path).read_bytes()) if Path(path).exists() else ""
+    lines = [ln for ln in text.replace("\r\n", "\n").replace("\r", "\n").split("\n") if ln.strip()]
+    if not lines or lines[0].replace(" ", "") != "t,y":
+        raise UsageError("argument --h: required (the recording has no t column to read it from)")
+    try:
+        t = np.array([float(ln.split(",")[0]) for ln in lines[1:]])
+    except ValueError:
+        raise InputError(f"{path}: a t value is not a number; give --h") from None
+    steps = np.diff(t)
+    if t.size < 2 or not np.all(np.isfinite(steps)) or not np.median(steps) > 0:
+        raise InputError(f"{path}: t must increase; give --h")
+    return float(f"{float(np.median(steps)):.12g}")   # the logged period, without the rounding of t
+
+
+def _cmd_tune_data(args: argparse.Namespace) -> int:
+    """``tune --data``: tune a method from a recording alone (sidiff.lab.recording)."""
+    import json as _json
+    from .emit import emit
+    from .lab.methods import get_method, sidiff_config, _sidiff_base
+    from .lab.recording import tune_recording
+    from .lab.tuning import Budget
+    if args.emit is not None and not args.method.startswith("sidiff-"):
+        raise UsageError("argument --emit: only for the cascade's methods (sidiff-*)")
+    if args.per_dim is not None and args.per_dim < 1:
+        raise UsageError("argument --per-dim: must be >= 1")
+    h = args.h if args.h is not None else _h_from_t(args.data)
+    if not (h > 0 and h < float("inf")):
+        raise ConfigError("h", f"must be finite and > 0, got {h!r}")
+    y = read_samples(args.data)
+    if y.shape[0] < 400:
+        raise InputError(f"{args.data}: {y.shape[0]} samples; tuning needs at least 400")
+    try:
+        method = get_method(args.method, peers=False)
+    except KeyError as exc:
+        raise UsageError(f"argument --method: {exc.args[0]}") from None
+    budget = Budget() if args.per_dim is None else Budget(per_dim=args.per_dim, min_evaluations=4 * args.per_dim)
+    rec = tune_recording(method, y, h, budget, segments=args.pieces)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if args.method.startswith("sidiff-"):
+        adaptive: object = {"sidiff-case1": False, "sidiff-case2": True}.get(args.method, "scaled")
+        if args.method in ("sidiff-paper-case1", "sidiff-paper-case2"):
+            adaptive = args.method.endswith("case2")
+        cfg = sidiff_config(_sidiff_base(h, adaptive), rec.result.params)
+        cfg.save(out)
+        if args.emit is not None:
+            code = out.with_suffix({"c": ".h", "cpp": ".hpp", "stream": ".args"}[args.emit])
+            code.write_text(emit(cfg, args.emit), encoding="utf-8")
+    else:
+        from .baselines import BaselineConfig
+        name = args.method.split("-", 1)[1]
+        ints = {p.name for p in method.params_space(h) if p.integer}
+        params = {k: (int(round(v)) if k in ints else float(v))
+                  for k, v in dict(method.defaults(h), **rec.result.params).items()}
+        BaselineConfig(name, h, params).save(out)
+    r = rec.result
+    print(f"{args.method} tuned from {args.data}: {y.shape[0]} samples at h = {h:g} s, noise level "
+          f"{rec.noise:.3g} (third differences), future fit of {rec.window} samples, {rec.pieces} pieces")
+    print(f"  truth-free J: tuned {r.score_train:.4g}, defaults {rec.score_default:.4g}")
+    print(f"  best J after 25/50/100 % of {r.evaluations} evaluations: {r.j25:.4g} / {r.j50:.4g} / {r.j100:.4g} "
+          f"({'converged' if r.converged else 'NOT converged'})")
+    for key, value in sorted(r.params.items()):
+        print(f"  {key} = {value:.6g}")
+    print(f"configuration written to {out}" + ("" if args.emit is None else f", code to {code}"))
+    report = {"command": "python3 -m sidiff " + " ".join(args.argv), "method": args.method, "h": h,
+              "samples": int(y.shape[0]), "noise": rec.noise, "window": rec.window, "pieces": rec.pieces,
+              "score": r.score_train, "score_default": rec.score_default, "evaluations": r.evaluations,
+              "j25": r.j25, "j50": r.j50, "j100": r.j100, "converged": r.converged, "params": r.params}
+    out.with_name(out.stem + "_report.json").write_text(_json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    return 0
+
+
 def _cmd_tune(args: argparse.Namespace) -> int:
     import json as _json
     from .experiments.tune import Space, dask_executor, tune
+    if args.data is not None:
+        return _cmd_tune_data(args)
+    for flag in ("h", "emit", "per_dim"):
+        if getattr(args, flag) is not None:
+            raise UsageError(f"argument --{flag.replace('_', '-')}: only with --data")
     if args.train_seeds < 1 or args.heldout_seeds < 1:
         raise UsageError("--train-seeds and --heldout-seeds: must be >= 1")
     if (args.maxiter is None) != (args.popsize is None):
@@ -218,12 +330,13 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--config", metavar="CFG.json",
                      help="configuration file (spec §9; a baseline's when it has a top-level \"method\")")
     src.add_argument("--preset", choices=sorted(PRESETS),
-                     help="named preset (the paper's, as printed: paper-adaptive has theta_max 1, which can stop "
-                          "a stage from correcting; for use, a configuration with theta_max 0.9)")
+                     help="named preset: robust (the scaled law, for any h; needs --h), or the paper's, as "
+                          "printed (h 0.2 unless --h; paper-adaptive has theta_max 1, which can stop a stage "
+                          "from correcting; for use, a configuration with theta_max 0.9)")
     src.add_argument("--method", choices=_BASELINES,
                      help="a baseline differentiator with its default parameters (sidiff.baselines)")
     d.add_argument("--h", type=float, default=None, metavar="H",
-                   help="sampling period [s] of --method, default 0.2")
+                   help="sampling period [s] of --method (default 0.2) or --preset (required by robust)")
     d.add_argument("--input", required=True, metavar="IN.csv", help="header 'y' or 't,y'")
     d.add_argument("--output", required=True, metavar="OUT.csv",
                    help="spec §9 columns; for a baseline t,y,position,velocity,acceleration,valid")
@@ -237,7 +350,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bench_options(r)
     r.set_defaults(func=_cmd_reproduce)
 
-    tu = sub.add_parser("tune", help="tune the adaptation by minimising the SSE on the simulated bench")
+    tu = sub.add_parser("tune", help="tune from a recording (--data), or the adaptation on the simulated bench")
+    tu.add_argument("--data", metavar="REC.csv", default=None,
+                    help="tune from this recording of positions alone (header y or t,y), by the truth-free "
+                         "criterion of sidiff.lab.recording; the options below up to --pieces apply to it")
+    tu.add_argument("--h", type=float, default=None, metavar="H",
+                    help="with --data: sampling period [s] (default: the median step of the t column)")
+    tu.add_argument("--method", default="sidiff-scaled",
+                    help="with --data: the lab method to tune (default sidiff-scaled, the scaled law from the "
+                         "robust preset; also sidiff-case1, sidiff-case2, baseline-<name>)")
+    tu.add_argument("--emit", choices=("c", "cpp", "stream"), default=None,
+                    help="with --data: also write the configuration as a C initialiser (.h), a C++ function "
+                         "(.hpp) or sidiff_stream arguments (.args) beside --out")
+    tu.add_argument("--per-dim", type=int, default=None,
+                    help="with --data: evaluations per tuned parameter (default: the lab's budget rule)")
+    tu.add_argument("--pieces", type=int, default=4,
+                    help="with --data: the recording is cut into this many runs (default 4)")
     tu.add_argument("--out", default="results/tune/best.json", help="best configuration (JSON for --config)")
     tu.add_argument("--train-seeds", type=int, default=3, help="training noise seeds, default 3")
     tu.add_argument("--heldout-seeds", type=int, default=3, help="held-out noise seeds, default 3")
@@ -261,6 +389,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .lab import cli as lab_cli  # the comparison lab registers `compare`
     lab_cli.add_parser(sub)
+
+    rb = sub.add_parser("robust-tune", help="tune the robust preset's table (docs/tuning.md; needs a lab run)")
+    rb.add_argument("--oracle", default="results/compare/results.csv",
+                    help="results.csv of a make compare run (the best J per scenario), default "
+                         "results/compare/results.csv")
+    rb.add_argument("--out", default="results/robust/table.json", help="output, default results/robust/table.json")
+    rb.add_argument("--h", default="0.002,0.02,0.2", help="the rows' sampling periods, comma-separated")
+    rb.set_defaults(func=_cmd_robust_tune)
+
+    tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
+    tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")
+    tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
+    tf.add_argument("--per-dim", type=int, default=100, help="evaluations per tuned parameter, default 100")
+    tf.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
+    tf.add_argument("--quick", action="store_true", help="only the white-noise scenarios at h = 0.02 s")
+    tf.set_defaults(func=_cmd_truth_free)
 
     m = sub.add_parser("demo", help="both presets on a generated noisy paper signal")
     m.add_argument("--duration", type=float, default=200.0, help="seconds of signal (default 200)")

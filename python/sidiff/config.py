@@ -29,15 +29,25 @@ __all__ = [
     "PROJECTORS",
     "INITS",
     "LOW_PASS_MODES",
+    "LAWS",
     "PRESETS",
     "preset",
     "paper_constant",
     "paper_adaptive",
+    "robust",
+    "ROBUST_TABLE",
 ]
 
 PROJECTORS = ("continuous", "printed")
 INITS = ("first_sample", "zero")
 LOW_PASS_MODES = ("euler", "exact")
+#: Adaptation laws: the paper's eq. (10) and the scaled law (docs/spec.md §4.1).
+LAWS = ("paper", "scaled")
+#: The keys of an adaptation object per law (JSON, docs/spec.md §9): (required, optional).
+LAW_KEYS: Dict[str, Tuple[Tuple[str, ...], Tuple[str, ...]]] = {
+    "paper": (("gain", "epsilon", "tau", "lp"), ("law", "hp_order", "hp_cutoff_hz", "theta_max")),
+    "scaled": (("law", "noise_ref", "tau", "lp"), ("exponent", "clip", "theta_max")),
+}
 MAX_HP_ORDER = 8
 
 _FIELD_PATHS: Dict[type, Tuple[str, ...]] = {}
@@ -232,6 +242,15 @@ class Adaptation:
         Cut-off of the high-pass, Hz, in ``(0, 1/(2h))``.
     theta_max : float
         Upper bound of θ, in ``(0, 1]``.
+    law : str
+        ``"paper"`` (eq. (10), the fields above) or ``"scaled"`` (docs/spec.md
+        §4.1: the fields below, with ``tau``, ``lp`` and ``theta_max``).
+    noise_ref : float
+        Scaled law: σ₀ > 0, the noise level (input's unit) below which θ = 0.
+    exponent : float
+        Scaled law: p in ``(0, 2]``, ``1 − θ = (σ₀/σ̂)^p``.
+    clip : float
+        Scaled law: κ ≥ 1, the noise estimator's outlier clip.
     """
 
     gain: float
@@ -241,6 +260,10 @@ class Adaptation:
     hp_order: int = 4
     hp_cutoff_hz: float = 1.0
     theta_max: float = 1.0
+    law: str = "paper"
+    noise_ref: float = 1e-4
+    exponent: float = 2.0 / 7.0
+    clip: float = 4.0
 
 
 @dataclass
@@ -474,7 +497,7 @@ class Config(JsonConfig):
         """A validated copy with ``PATH=VALUE`` overrides, in ``sidiff_stream --set`` syntax.
 
         Numbers for the real fields, integers for ``hp_order``, names for
-        ``projector``, ``init`` and ``lp``, and ``null`` / ``on`` for a stage's
+        ``projector``, ``init``, ``lp`` and ``law``, and ``null`` / ``on`` for a stage's
         ``adaptation`` (``on``: the paper's adaptation of that stage).
 
         Parameters
@@ -503,7 +526,7 @@ class Config(JsonConfig):
                 if text not in ("null", "on"):
                     raise ConfigError(path, f"allowed values: null, on; got {text!r}")
                 value = None if text == "null" else (old or _paper_adaptation(path.split(".")[1]))
-            elif path in ("projector", "init") or path.endswith(".lp"):
+            elif path in ("projector", "init") or path.endswith(".lp") or path.endswith(".law"):
                 value = text
             else:
                 try:
@@ -581,23 +604,93 @@ def paper_adaptive() -> Config:
     return config
 
 
-PRESETS: Dict[str, Callable[[], Config]] = {
+#: The ``robust`` preset's table (docs/spec.md §8, docs/tuning.md): per row log10 h, then for stages
+#: (a, b) log10 λ1, log10 λ2, α and log10 σ₀ of the scaled law, tuned once per h. The C++ library holds
+#: the same numbers (``presets::kRobustTable`` in include/sidiff/config.hpp; a test compares the two).
+ROBUST_TABLE: Tuple[Tuple[float, Tuple[float, float], Tuple[float, float], Tuple[float, float],
+                          Tuple[float, float]], ...] = (
+    (-2.6989700043360187, (0.5747677318304276, 0.8456336593468435), (1.9583481625147963, -0.5238116360204477),
+     (0.9499545019642559, 0.3438456721577711), (-4.929487424140071, -5.844154233180648)),
+    (-1.6989700043360187, (0.6507499957223171, 1.7104429462817703), (2.607499205557676, 2.1718249179767066),
+     (0.9499337733511029, 0.7773510322030011), (-7.475934988660811, -4.717790966581584)),
+    (-0.6989700043360187, (0.4368599573811365, 1.7622110865894696), (1.1767101244484568, -3.616208858686124),
+     (0.937382675590523, 0.2904237459370188), (-3.8681854633262116, -13.863547226977682)),
+)
+#: The scaled law's constants in the ``robust`` preset: p, κ, τ / h.
+ROBUST_EXPONENT = 2.0 / 7.0
+ROBUST_CLIP = 4.0
+ROBUST_TAU_PER_H = 20.0
+
+
+def robust(h: float) -> Config:
+    """The ``robust`` preset for sampling period ``h``: the scaled law on both stages.
+
+    The scaled law (docs/spec.md §4.1) with p = 2/7, κ = 4, τ = 20 h
+    (``"exact"`` low-pass), θ_max = 1; λ1, λ2, α and σ₀ of each stage from
+    :data:`ROBUST_TABLE`, linear in log10 h between its rows (h = 0.002, 0.02,
+    0.2 s) and along its end segments beyond them (α kept in [0, 0.95]), as
+    ``sidiff::presets::robust`` computes them. docs/tuning.md says what it was
+    tuned on and how it scores.
+
+    Parameters
+    ----------
+    h : float
+        Sampling period [s], finite and > 0.
+
+    Returns
+    -------
+    Config
+        A new, validated configuration.
+
+    Raises
+    ------
+    ConfigError
+        ``h`` when it is not a finite number > 0.
+    """
+    h = _check_real("h", h, math.inf, lower_open=True)
+    x = math.log10(h)
+    i = 0 if x < ROBUST_TABLE[1][0] else 1
+    lo, hi = ROBUST_TABLE[i], ROBUST_TABLE[i + 1]
+    w = (x - lo[0]) / (hi[0] - lo[0])
+
+    def mix(col: int, st: int) -> float:
+        a, b = lo[col][st], hi[col][st]  # type: ignore[index]
+        return float(a + w * (b - a))
+
+    stages = []
+    for st in range(2):
+        alpha = min(max(mix(3, st), 0.0), 0.95)
+        ad = Adaptation(gain=2.44, epsilon=1e-3, tau=ROBUST_TAU_PER_H * h, lp="exact",
+                        theta_max=1.0, law="scaled", noise_ref=10.0 ** mix(4, st), exponent=ROBUST_EXPONENT,
+                        clip=ROBUST_CLIP)
+        stages.append(Stage(lambda1=10.0 ** mix(1, st), lambda2=10.0 ** mix(2, st), alpha=alpha, theta=0.0,
+                            adaptation=ad))
+    return Config(h=h, stages=Stages(a=stages[0], b=stages[1])).validate()
+
+
+#: The named presets; ``robust`` takes the sampling period (``preset("robust", h=0.001)``).
+PRESETS: Dict[str, Callable[..., Config]] = {
     "paper-constant": paper_constant,
     "paper-adaptive": paper_adaptive,
+    "robust": robust,
 }
 
 
-def preset(name: str) -> Config:
-    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``).
+def preset(name: str, h: Optional[float] = None) -> Config:
+    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``, ``robust``).
 
-    Both are the paper's, as printed; ``paper-adaptive`` keeps θ_max = 1,
-    which can stop a stage from correcting (see :func:`paper_adaptive`): for
-    use, set ``theta_max = 0.9`` on both stages.
+    The paper's two are as printed (made for h = 0.2 s); ``paper-adaptive``
+    keeps θ_max = 1, which can stop a stage from correcting (see
+    :func:`paper_adaptive`): for use, set ``theta_max = 0.9`` on both stages.
+    ``robust`` (:func:`robust`) is made for any h and needs it.
 
     Parameters
     ----------
     name : str
         A key of :data:`PRESETS`.
+    h : float, optional
+        Sampling period [s]: required by ``robust``; for the paper's presets
+        it replaces their h (0.2 s) and nothing else.
 
     Returns
     -------
@@ -607,12 +700,19 @@ def preset(name: str) -> Config:
     Raises
     ------
     ConfigError
-        ``preset`` for an unknown name.
+        ``preset`` for an unknown name, ``h`` for ``robust`` without a valid h.
     """
-    try:
-        return PRESETS[name]()
-    except KeyError:
-        raise ConfigError("preset", f"unknown preset {name!r}; allowed: {', '.join(PRESETS)}") from None
+    if name not in PRESETS:
+        raise ConfigError("preset", f"unknown preset {name!r}; allowed: {', '.join(PRESETS)}")
+    if name == "robust":
+        if h is None:
+            raise ConfigError("h", "the robust preset needs the sampling period: preset(\"robust\", h=...)")
+        return robust(h)
+    config = PRESETS[name]()
+    if h is not None:
+        config.h = _check_real("h", h, math.inf, lower_open=True)
+        config.validate()
+    return config
 
 
 # ---------------------------------------------------------------------------
@@ -632,17 +732,26 @@ def _validate_stage(path: str, stage: Stage, h: float) -> None:
     if not isinstance(ad, Adaptation):
         raise ConfigError(f"{path}.adaptation", "must be null or an adaptation object")
     p = f"{path}.adaptation"
-    ad.gain = _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
-    ad.epsilon = _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
+    # The law first: it decides which fields are used and checked (docs/spec.md §4.1), as in C++.
+    _check_choice(f"{p}.law", ad.law, LAWS)
+    paper = ad.law == "paper"
+    if paper:
+        ad.gain = _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
+        ad.epsilon = _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
     ad.tau = _check_real(f"{p}.tau", ad.tau, math.inf, lower_open=True)
-    ad.hp_order = _integer(f"{p}.hp_order", ad.hp_order)
-    nyquist = 1.0 / (2.0 * h)
-    ad.hp_cutoff_hz = _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True, upper_open=True,
-                                  range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
+    if paper:
+        ad.hp_order = _integer(f"{p}.hp_order", ad.hp_order)
+        nyquist = 1.0 / (2.0 * h)
+        ad.hp_cutoff_hz = _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True,
+                                      upper_open=True, range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
     _check_choice(f"{p}.lp", ad.lp, LOW_PASS_MODES)
     ad.theta_max = _check_real(f"{p}.theta_max", ad.theta_max, 1.0, lower_open=True, upper_open=False)
     if ad.lp == "euler" and not h <= ad.tau:
         raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
+    if not paper:
+        ad.noise_ref = _check_real(f"{p}.noise_ref", ad.noise_ref, math.inf, lower_open=True)
+        ad.exponent = _check_real(f"{p}.exponent", ad.exponent, 2.0, lower_open=True, upper_open=False)
+        ad.clip = _check_real(f"{p}.clip", ad.clip, math.inf, lower_open=False, lower=1.0)
 
 
 def _fmt_range(lower: float, upper: float, lower_open: bool, upper_open: bool) -> str:
@@ -743,16 +852,23 @@ def _stage_from_dict(path: str, data: Any) -> Stage:
     if d["adaptation"] is not None:
         p = f"{path}.adaptation"
         ad = _as_mapping(p, d["adaptation"])
-        _check_keys(f"{p}.", ad, required=("gain", "epsilon", "tau", "lp"),
-                    optional=("hp_order", "hp_cutoff_hz", "theta_max"))
+        law = _string(f"{p}.law", ad.get("law", "paper"))
+        _check_choice(f"{p}.law", law, LAWS)
+        required, optional = LAW_KEYS[law]
+        _check_keys(f"{p}.", ad, required=required, optional=optional)
+        default = Adaptation(gain=2.44, epsilon=1e-3, tau=1.0)  # the fields a law does not use: C++'s defaults
         adaptation = Adaptation(
-            gain=_number(f"{p}.gain", ad["gain"]),
-            epsilon=_number(f"{p}.epsilon", ad["epsilon"]),
+            gain=_number(f"{p}.gain", ad.get("gain", default.gain)),
+            epsilon=_number(f"{p}.epsilon", ad.get("epsilon", default.epsilon)),
             tau=_number(f"{p}.tau", ad["tau"]),
             lp=_string(f"{p}.lp", ad["lp"]),
             hp_order=ad.get("hp_order", 4),           # checked (and made an int) by validate(), in schema order
             hp_cutoff_hz=_number(f"{p}.hp_cutoff_hz", ad.get("hp_cutoff_hz", 1.0)),
             theta_max=_number(f"{p}.theta_max", ad.get("theta_max", 1.0)),
+            law=law,
+            noise_ref=_number(f"{p}.noise_ref", ad.get("noise_ref", default.noise_ref)),
+            exponent=_number(f"{p}.exponent", ad.get("exponent", default.exponent)),
+            clip=_number(f"{p}.clip", ad.get("clip", default.clip)),
         )
     return Stage(
         lambda1=_number(f"{path}.lambda1", d["lambda1"]),
@@ -770,16 +886,17 @@ def _stage_to_dict(stage: Stage) -> Dict[str, Any]:
         "lambda2": stage.lambda2,
         "alpha": stage.alpha,
         "theta": stage.theta,
-        "adaptation": None if ad is None else {
-            "gain": ad.gain,
-            "epsilon": ad.epsilon,
-            "tau": ad.tau,
-            "hp_order": ad.hp_order,
-            "hp_cutoff_hz": ad.hp_cutoff_hz,
-            "lp": ad.lp,
-            "theta_max": ad.theta_max,
-        },
+        "adaptation": None if ad is None else _adaptation_to_dict(ad),
     }
+
+
+def _adaptation_to_dict(ad: Adaptation) -> Dict[str, Any]:
+    """The keys of the adaptation's law (:data:`LAW_KEYS`); the paper's exactly as spec §9 shows them."""
+    if ad.law == "scaled":
+        return {"law": ad.law, "noise_ref": ad.noise_ref, "exponent": ad.exponent, "clip": ad.clip,
+                "tau": ad.tau, "lp": ad.lp, "theta_max": ad.theta_max}
+    return {"gain": ad.gain, "epsilon": ad.epsilon, "tau": ad.tau, "hp_order": ad.hp_order,
+            "hp_cutoff_hz": ad.hp_cutoff_hz, "lp": ad.lp, "theta_max": ad.theta_max}
 
 
 def _copy_stage(stage: Stage) -> Stage:

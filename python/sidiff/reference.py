@@ -23,7 +23,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.signal
 
-from .config import INITS, LOW_PASS_MODES, PROJECTORS, Adaptation, Config, Stage
+from .config import INITS, LAWS, LOW_PASS_MODES, PROJECTORS, Adaptation, Config, Stage
 from .differentiator import StepLoop
 from .trace import Estimate, Trace
 
@@ -35,6 +35,9 @@ __all__ = [
     "stage_update",
     "stage_predict",
     "theta_law",
+    "theta_scaled",
+    "noise_scale_update",
+    "THIRD_DIFFERENCE_SOS",
     "low_pass",
     "design_highpass",
     "ReferenceCascade",
@@ -112,6 +115,8 @@ def config_fingerprint(config: Config) -> str:
         if ad is not None:
             values += [float(ad.gain), float(ad.epsilon), float(ad.tau), float(ad.hp_order), float(ad.hp_cutoff_hz),
                        float(LOW_PASS_MODES.index(ad.lp)), float(ad.theta_max)]
+            if ad.law != "paper":           # the other laws' fields (docs/spec.md §4.1): paper states unchanged
+                values += [float(LAWS.index(ad.law)), float(ad.noise_ref), float(ad.exponent), float(ad.clip)]
     return fingerprint("cascade", values)
 
 
@@ -154,7 +159,7 @@ def _sgn(x: float) -> float:
 
 def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
                  lambda1: float, lambda2: float, alpha: float,
-                 projector: str) -> Tuple[float, float]:
+                 projector: str, scale: float = 1.0, e_limit: float = math.inf) -> Tuple[float, float]:
     """One step of one stage: eq. (7) with the θ-projector (9), §2.
 
     ``u`` must be finite (a non-finite input is handled by
@@ -181,6 +186,12 @@ def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
         Exponent ``α`` in ``[0, 1)``.
     projector : str
         ``"continuous"`` or ``"printed"`` (:data:`sidiff.config.PROJECTORS`).
+    scale : float, optional
+        μ, the factor of λ2 in both zones: 1 (eq. (7)), or ``1 − θ`` for the
+        scaled law (docs/spec.md §4.1).
+    e_limit : float, optional
+        Bound of ``|e|``: ``e`` is clipped to ``±e_limit`` (the scaled law's
+        ``κ ē``; ``inf``, the default: no clip).
 
     Returns
     -------
@@ -200,10 +211,11 @@ def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
     theta = float(theta)
     h = float(h)
     lambda1 = float(lambda1)
-    lambda2 = float(lambda2)
+    lambda2 = float(lambda2) * float(scale)           # μ λ2 (docs/spec.md §4.1); μ = 1: λ2 itself
     alpha = float(alpha)
 
     e = float(u) - z1                              # e_1^i = y^i − z_1^i (Sec. III.C)
+    e = min(max(e, -float(e_limit)), float(e_limit))  # the scaled law's clip (docs/spec.md §4.1); none at inf
     abs_e_pow = math.pow(abs(e), 1.0 - alpha)      # |e|^(1−α), the argument of (9)
 
     if projector == "continuous":
@@ -267,6 +279,73 @@ def theta_law(r: float, gain: float, epsilon: float, theta_max: float) -> float:
     """
     r = float(r)
     return min(float(theta_max), float(gain) * r / (r + float(epsilon)))
+
+
+#: The scaled law's noise detector (docs/spec.md §4.1): Δ³u = (1 − z⁻¹)²·(1 − z⁻¹)·u as two FIR
+#: sections in SciPy's layout (run by ``scipy.signal.sosfilt`` like the high-pass).
+THIRD_DIFFERENCE_SOS = np.array([[1.0, -2.0, 1.0, 1.0, 0.0, 0.0], [1.0, -1.0, 0.0, 1.0, 0.0, 0.0]])
+#: Mean |Δ³w| / σ for white Gaussian noise w of standard deviation σ: √(20·2/π) (Var Δ³w = 20σ²).
+THIRD_DIFFERENCE_MEAN_ABS = math.sqrt(40.0 / math.pi)
+
+
+def theta_scaled(r: float, noise_ref: float, exponent: float, theta_max: float) -> float:
+    """θ of the scaled law (docs/spec.md §4.1): ``min(θ_max, 1 − min(1, (σ₀/σ̂)^p))``.
+
+    ``σ̂ = r / √(40/π)`` is the noise level that a mean ``|Δ³u|`` of ``r``
+    means for white noise; θ = 0 while ``r = 0`` (no noise seen yet).
+
+    Parameters
+    ----------
+    r : float
+        Estimator state ``r_k`` (>= 0), the clipped mean of ``|Δ³u|``.
+    noise_ref : float
+        σ₀ > 0, the noise level below which θ = 0.
+    exponent : float
+        p in (0, 2].
+    theta_max : float
+        Upper bound of θ, in ``(0, 1]``.
+
+    Returns
+    -------
+    float
+        ``θ_k``.
+    """
+    r = float(r)
+    if not r > 0.0:
+        return 0.0
+    x = math.pow(float(noise_ref) * THIRD_DIFFERENCE_MEAN_ABS / r, float(exponent))
+    return min(float(theta_max), 1.0 - min(1.0, x))
+
+
+def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip: float) -> float:
+    """One step of the scaled law's noise estimator (docs/spec.md §4.1).
+
+    The low-pass of :func:`low_pass` on ``min(x, κ·r)`` (an outlier moves it by
+    at most κ times its level); while ``r = 0`` the first difference seen sets it:
+    ``r_{k+1} = x``.
+
+    Parameters
+    ----------
+    r : float
+        State ``r_k``.
+    x : float
+        Input ``|Δ³u_k|``.
+    h, tau : float
+        Sampling period and time constant, seconds.
+    mode : str
+        ``"euler"`` or ``"exact"``.
+    clip : float
+        κ >= 1.
+
+    Returns
+    -------
+    float
+        ``r_{k+1}``.
+    """
+    r = float(r)
+    if not r > 0.0:
+        return float(x)
+    return low_pass(r, min(float(x), float(clip) * r), h, tau, mode)
 
 
 def low_pass(r: float, x: float, h: float, tau: float, mode: str) -> float:
@@ -385,6 +464,7 @@ class _StageRuntime:
         self.z1 = 0.0
         self.z2 = 0.0
         self.r = 0.0
+        self.ebar = 0.0          # the scaled law's level of |e| (docs/spec.md §4.1); 0 otherwise
         self.zi: Optional[npt.NDArray[np.float64]] = None
 
     def n_hp(self) -> int:
@@ -395,6 +475,7 @@ class _StageRuntime:
         self.z1 = 0.0
         self.z2 = 0.0
         self.r = 0.0
+        self.ebar = 0.0
         self.zi = None if self.sos is None else np.zeros((self.sos.shape[0], 2), dtype=np.float64)
 
     def theta(self) -> float:
@@ -402,6 +483,8 @@ class _StageRuntime:
         ad = self.adaptation
         if ad is None:
             return float(self.params.theta)
+        if ad.law == "scaled":
+            return theta_scaled(self.r, ad.noise_ref, ad.exponent, ad.theta_max)
         return theta_law(self.r, ad.gain, ad.epsilon, ad.theta_max)
 
     def step(self, u: float, h: float, projector: str) -> Tuple[float, float, float, bool]:
@@ -413,21 +496,32 @@ class _StageRuntime:
         ad = self.adaptation
         theta = self.theta()                            # θ_k from r_k, before any update
         if math.isfinite(u):
-            hp, r, zi = 0.0, self.r, self.zi
+            hp, r, zi, ebar = 0.0, self.r, self.zi, self.ebar
+            e_limit = math.inf
             with np.errstate(over="ignore", invalid="ignore"):
                 if ad is not None:
                     # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); r_{k+1} = LP(r_k, |hp_k|).
+                    # The scaled law (docs/spec.md §4.1): hp_k = Δ³u_k, r clipped, λ2 times 1 − θ_k.
                     out, zi = scipy.signal.sosfilt(self.sos, [u], zi=self.zi)
                     hp = float(out[0])
-                    r = low_pass(self.r, abs(hp), h, ad.tau, ad.lp)
+                    if ad.law == "scaled":
+                        r = noise_scale_update(self.r, abs(hp), h, ad.tau, ad.lp, ad.clip)
+                        # The innovation clip: |e| ≤ κ ē_k (none while ē = 0); ē runs as r does, on |u − z1|.
+                        if self.ebar > 0.0:
+                            e_limit = ad.clip * self.ebar
+                        ebar = noise_scale_update(self.ebar, abs(float(u) - self.z1), h, ad.tau, ad.lp, ad.clip)
+                    else:
+                        r = low_pass(self.r, abs(hp), h, ad.tau, ad.lp)
+                scale = 1.0 - theta if ad is not None and ad.law == "scaled" else 1.0
                 try:
                     z1, z2 = stage_update(self.z1, self.z2, u, theta, h,
-                                          p.lambda1, p.lambda2, p.alpha, projector)
+                                          p.lambda1, p.lambda2, p.alpha, projector, scale, e_limit)
                 except OverflowError:                   # math.pow near overflow: not finite either
                     z1 = z2 = math.inf
-            filters_in_range = _in_state_range(r) and (zi is None or bool(np.all(np.abs(zi) <= STATE_LIMIT)))
+            filters_in_range = (_in_state_range(r) and _in_state_range(ebar)
+                                and (zi is None or bool(np.all(np.abs(zi) <= STATE_LIMIT))))
             if filters_in_range and _in_state_range(z1) and _in_state_range(z2):
-                self.z1, self.z2, self.r, self.zi = z1, z2, r, zi
+                self.z1, self.z2, self.r, self.zi, self.ebar = z1, z2, r, zi, ebar
                 return theta, (0.0 if ad is None else self.r), hp, True
             if not filters_in_range and self.zi_unit is not None:
                 # docs/spec.md §7: a high-pass whose update left the range restarts in the steady
@@ -441,7 +535,7 @@ class _StageRuntime:
 
     def get_state(self) -> Dict[str, Any]:
         hp: List[float] = [] if self.zi is None else [float(v) for v in self.zi.reshape(-1)]
-        return {"z1": float(self.z1), "z2": float(self.z2), "r": float(self.r), "hp": hp}
+        return {"z1": float(self.z1), "z2": float(self.z2), "r": float(self.r), "hp": hp, "ebar": float(self.ebar)}
 
 
 class ReferenceCascade(StepLoop):
@@ -479,7 +573,8 @@ class ReferenceCascade(StepLoop):
             rt = _StageRuntime(getattr(self.config.stages, name))
             ad = rt.adaptation
             if ad is not None:
-                rt.sos = design_highpass(ad.hp_order, ad.hp_cutoff_hz, h)
+                rt.sos = (THIRD_DIFFERENCE_SOS.copy() if ad.law == "scaled"
+                          else design_highpass(ad.hp_order, ad.hp_cutoff_hz, h))
                 rt.zi_unit = unit_steady_state(rt.sos)   # steady state for a unit constant input (§5)
             self._stages[name] = rt
         self._steps = 0
@@ -500,7 +595,7 @@ class ReferenceCascade(StepLoop):
         """The state as a plain dict (format shared with the C++ backend)::
 
             {"steps": int, "seeded": bool, "config": str (the fingerprint),
-             "a": {"z1": float, "z2": float, "r": float, "hp": [floats]},
+             "a": {"z1": float, "z2": float, "r": float, "hp": [floats], "ebar": float},
              "b": {...}}
 
         ``hp`` is the SOS state flattened section by section
@@ -552,12 +647,15 @@ class ReferenceCascade(StepLoop):
             sub = state[name]
             if not isinstance(sub, Mapping):
                 raise ValueError(f"{name}: must be a dict, got {type(sub).__name__}")
-            _check_state_keys(f"{name}.", sub, ("z1", "z2", "r", "hp"))
+            _check_state_keys(f"{name}.", sub, ("z1", "z2", "r", "hp", "ebar"))
             z1 = _finite_float(f"{name}.z1", sub["z1"])
             z2 = _finite_float(f"{name}.z2", sub["z2"])
             r = _finite_float(f"{name}.r", sub["r"])
             if r < 0.0:
                 raise ValueError(f"{name}.r: must be >= 0 (a low-passed |hp|), got {r!r}")
+            ebar = _finite_float(f"{name}.ebar", sub["ebar"])
+            if ebar < 0.0:
+                raise ValueError(f"{name}.ebar: must be >= 0 (a mean |e|), got {ebar!r}")
             hp_list = sub["hp"]
             if isinstance(hp_list, (str, bytes)) or not hasattr(hp_list, "__len__"):
                 raise ValueError(f"{name}.hp: must be a list of floats, got {hp_list!r}")
@@ -568,15 +666,17 @@ class ReferenceCascade(StepLoop):
             if rt.sos is None:
                 if r != 0.0:
                     raise ValueError(f"{name}.r: must be 0.0 for a stage without adaptation, got {r!r}")
+                if ebar != 0.0:
+                    raise ValueError(f"{name}.ebar: must be 0.0 for a stage without adaptation, got {ebar!r}")
                 zi = None
             else:
                 zi = np.array(hp_vals, dtype=np.float64).reshape(rt.sos.shape[0], 2)
-            parsed[name] = (z1, z2, r, zi)
+            parsed[name] = (z1, z2, r, zi, ebar)
 
         # Everything checked: commit.
-        for name, (z1, z2, r, zi) in parsed.items():
+        for name, (z1, z2, r, zi, ebar) in parsed.items():
             rt = self._stages[name]
-            rt.z1, rt.z2, rt.r, rt.zi = z1, z2, r, zi
+            rt.z1, rt.z2, rt.r, rt.zi, rt.ebar = z1, z2, r, zi, ebar
         self._steps = int(steps)
         self._seeded = bool(seeded)
 

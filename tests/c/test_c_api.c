@@ -42,7 +42,7 @@ int main(void) {
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_ALPHA), "invalid_alpha") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_BUFFER_TOO_SMALL), "buffer_too_small") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_FOAW_N_MAX), "invalid_foaw_n_max") == 0); /* every code of status_table.h */
-  CHECK(strcmp(sidiff_status_string((sidiff_status)37), "unknown") == 0);
+  CHECK(strcmp(sidiff_status_string((sidiff_status)41), "unknown") == 0);
 
   sidiff_cascade* c = NULL;
   CHECK(sidiff_cascade_size() <= sizeof storage.bytes);

@@ -38,6 +38,10 @@ CMember member(sidiff_config& c, const std::string& path) {
   if (rest == "adaptation.hp_cutoff_hz") return {&a.hp_cutoff_hz, nullptr};
   if (rest == "adaptation.lp") return {nullptr, &a.lp};
   if (rest == "adaptation.theta_max") return {&a.theta_max, nullptr};
+  if (rest == "adaptation.law") return {nullptr, &a.law};
+  if (rest == "adaptation.noise_ref") return {&a.noise_ref, nullptr};
+  if (rest == "adaptation.exponent") return {&a.exponent, nullptr};
+  if (rest == "adaptation.clip") return {&a.clip, nullptr};
   return {};
 }
 
@@ -47,7 +51,12 @@ int main() {
   int failures = 0, checked = 0;
   for (const sidiff::ConfigField& f : sidiff::kConfigFields) {
     sidiff_config c;
-    sidiff_config_paper_adaptive(&c);
+    // A field of the scaled law is checked under that law (docs/spec.md §4.1), the others under the paper's.
+    const char* last = std::strrchr(f.path, '.');
+    if (last && sidiff::is_law_field(last + 1) && std::strcmp(last + 1, "law") != 0)
+      sidiff_config_robust(&c, 0.01);
+    else
+      sidiff_config_paper_adaptive(&c);
     const CMember m = member(c, f.path);
     const bool real = f.kind == sidiff::FieldKind::real;
     if ((real && !m.real) || (!real && !m.integer)) {
@@ -70,5 +79,5 @@ int main() {
     }
   }
   std::printf("C API schema: %d fields checked, %d failure(s)\n", checked, failures);
-  return failures == 0 && checked == 25 ? 0 : 1;
+  return failures == 0 && checked == 33 ? 0 : 1;
 }

@@ -230,3 +230,20 @@ TEST_CASE("bank states carry the scalar cascade's fingerprint", "[bank]") {
   CHECK(bank.set_state(s).status == Status::config_mismatch);
   CHECK(bank.state() == before);
 }
+
+// The scaled law (docs/spec.md §4.1) in the bank: θ and the bound of |e| through
+// exp/log instead of pow, the clipped estimators as selects. Same bounds as the
+// paper's law (measured on these lanes, double: 2.2e-16 position, 2.5e-14 velocity,
+// 2.0e-14 acceleration, 1.1e-14 θ).
+TEST_CASE("Bank matches the scalar cascade with the scaled law", "[bank]") {
+  Config c = presets::robust(0.01);
+  c.a.adaptation.noise_ref = 1e-5;  // θ moves on these lanes (noise 1e-4)
+  c.b.adaptation.noise_ref = 1e-4;
+  compare<double, 8>(c, 1e-12, 1e-12, 1e-12, 1e-12);
+  compare<double, 3>(c, 1e-12, 1e-12, 1e-12, 1e-12);
+  c.a.adaptation.lp = c.b.adaptation.lp = LowPass::euler;
+  c.b.adaptation.clip = 1.5;
+  c.a.adaptation.theta_max = 0.8;
+  compare<double, 8>(c, 1e-12, 1e-12, 1e-12, 1e-12);
+  compare<float, 16>(c, 2e-6, 1e-3, 1e-3, 1.5e-4);
+}

@@ -40,8 +40,9 @@ int main() {
   if (!counter_counts()) return 1;
   const long total = count<float, 16>(sidiff::presets::paper_adaptive()) +
                      count<double, 8>(sidiff::presets::paper_adaptive()) +
-                     count<double, 3>(sidiff::presets::paper_constant());
-  std::printf("bank allocations in 3 x 10^5 steps: %ld\n", total);
+                     count<double, 3>(sidiff::presets::paper_constant()) +
+                     count<float, 16>(sidiff::presets::robust(0.001)) + count<double, 8>(sidiff::presets::robust(0.02));
+  std::printf("bank allocations in 5 x 10^5 steps: %ld\n", total);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
   return total == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

@@ -311,3 +311,76 @@ TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
   CHECK(worst_v < 1.5e-7);
   CHECK(worst_a < 4e-6);
 }
+
+// The scaled law (docs/spec.md §4.1) on white noise around a constant: the
+// estimator's σ̂ = r/√(40/π) is the noise level, and 1 − θ scales as σ^(−p).
+// Statistics of 8000 samples after a 2000-sample start, 20 samples per τ: the
+// mean of r over 8000 steps has a relative spread of ~0.75/√8000·√40 ≈ 5e-2/√20
+// ≈ 1 %; the clip at 4 × the mean |Δ³| cuts 0.14 % of the samples (|z| > 3.2)
+// and biases σ̂ low by less than 0.1 %. Bounds: 3 % on σ̂ and on the ratio.
+TEST_CASE("the scaled law: sigma-hat is the noise level and 1 - theta scales as sigma^-p", "[cascade][scaled]") {
+  Config cfg = presets::robust(0.01);
+  cfg.a.adaptation.noise_ref = 1e-7;  // θ in (0, 1) for σ = 1e-4 and 1e-3
+  const auto run = [&](double sigma, double& sigma_hat, double& one_minus_theta) {
+    Cascade<double> c(cfg);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> w(0.0, sigma);
+    sigma_hat = one_minus_theta = 0.0;
+    for (int k = 0; k < 10000; ++k) {
+      const Estimate<double> e = c.step(0.3 + w(rng));
+      if (k >= 2000) {
+        sigma_hat += e.r_a / 3.5682482323055424 / 8000.0;
+        one_minus_theta += (1.0 - e.theta_a) / 8000.0;
+      }
+    }
+  };
+  double s1 = 0, s2 = 0, m1 = 0, m2 = 0;
+  run(1e-4, s1, m1);
+  run(1e-3, s2, m2);
+  CHECK(s1 == Approx(1e-4).epsilon(0.03));
+  CHECK(s2 == Approx(1e-3).epsilon(0.03));
+  CHECK(m2 / m1 == Approx(std::pow(10.0, -2.0 / 7.0)).epsilon(0.03));
+}
+
+TEST_CASE("the scaled law: an outlier moves r by at most a factor 1 + d(kappa - 1), the stage by kappa e-bar",
+          "[cascade][scaled]") {
+  Config cfg = presets::robust(0.01);
+  Cascade<double> c(cfg), clean(cfg);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> w(0.0, 1e-4);
+  Estimate<double> e{}, f{};
+  for (int k = 0; k < 3000; ++k) {
+    const double y = 0.01 * std::sin(0.5 * k * cfg.h_s) + w(rng);
+    e = c.step(y);
+    f = clean.step(y);
+  }
+  const CascadeState<double> before = c.state();
+  const double d = 1.0 - std::exp(-1.0 / 20.0);  // τ = 20 h, "exact"
+  e = c.step(f.z1_a + 1.0);                       // an outlier of 10^4 σ
+  CHECK(e.r_a <= before.a.r * (1.0 + d * (cfg.a.adaptation.clip - 1.0)) * (1.0 + 1e-12));
+  // z1 moves by at most (1 − θ) κ ē + h z2 in the linear zone (|e| clipped to κ ē).
+  CHECK(std::fabs(e.z1_a - before.a.z1) <=
+        cfg.a.adaptation.clip * before.a.ebar + cfg.h_s * std::fabs(e.z2_a) + 1e-12);
+}
+
+TEST_CASE("the scaled law: a saved state continues bit for bit, through NaN bursts", "[cascade][scaled]") {
+  Config cfg = presets::robust(0.02);
+  Cascade<double> a(cfg), b(cfg);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> w(0.0, 1e-4);
+  std::vector<double> y(4000);
+  for (std::size_t k = 0; k < y.size(); ++k) y[k] = 0.04 * std::sin(0.2 * static_cast<double>(k) * 0.02) + w(rng);
+  for (std::size_t k = 1500; k < 1510; ++k) y[k] = std::nan("");
+  for (std::size_t k = 0; k < 2000; ++k) a.step(y[k]);
+  REQUIRE(b.set_state(a.state()).ok());
+  for (std::size_t k = 2000; k < y.size(); ++k) {
+    const Estimate<double> ea = a.step(y[k]), eb = b.step(y[k]);
+    REQUIRE(ea.z2_b == eb.z2_b);
+    REQUIRE(ea.theta_a == eb.theta_a);
+  }
+  CHECK(a.state() == b.state());
+  CHECK(a.state().a.ebar > 0.0);
+  CascadeState<double> bad = a.state();
+  bad.b.ebar = -1.0;
+  CHECK(b.set_state(bad).status == Status::invalid_state);
+}

@@ -93,10 +93,24 @@ TEST_CASE("every rule of spec §6 gives its own status naming the field", "[conf
        "stages.b.adaptation.theta_max"},
       {"euler h > tau", [](Config& c) { c.b.adaptation.tau_s = 0.1; }, Status::euler_needs_h_le_tau,
        "stages.b.adaptation.tau"},
+      {"law", [](Config& c) { c.a.adaptation.law = static_cast<AdaptationLaw>(2); }, Status::invalid_law,
+       "stages.a.adaptation.law"},
+      {"noise_ref 0", [](Config& c) { c.b.adaptation.noise_ref = 0.0; }, Status::invalid_noise_ref,
+       "stages.b.adaptation.noise_ref"},
+      {"noise_ref inf", [](Config& c) { c.a.adaptation.noise_ref = inf; }, Status::invalid_noise_ref,
+       "stages.a.adaptation.noise_ref"},
+      {"exponent 0", [](Config& c) { c.a.adaptation.exponent = 0.0; }, Status::invalid_exponent,
+       "stages.a.adaptation.exponent"},
+      {"exponent > 2", [](Config& c) { c.b.adaptation.exponent = 2.5; }, Status::invalid_exponent,
+       "stages.b.adaptation.exponent"},
+      {"clip < 1", [](Config& c) { c.b.adaptation.clip = 0.99; }, Status::invalid_clip, "stages.b.adaptation.clip"},
+      {"clip nan", [](Config& c) { c.a.adaptation.clip = qnan; }, Status::invalid_clip, "stages.a.adaptation.clip"},
   };
   for (const Rule& r : rules) {
     INFO(r.name);
-    Config c = presets::paper_adaptive();
+    const char* last = std::strrchr(r.field, '.');
+    const bool scaled_field = last && is_law_field(last + 1) && std::strcmp(last + 1, "law") != 0;
+    Config c = scaled_field ? presets::robust(0.2) : presets::paper_adaptive();  // checked under its law
     r.breaks(c);
     const Validation v = validate(c);
     CHECK(v.status == r.status);
@@ -122,6 +136,15 @@ TEST_CASE("rules that only apply with adaptation", "[config]") {
   CHECK(validate(e).status == Status::euler_needs_h_le_tau);
   e.a.adaptation.tau_s = e.h_s;  // h = tau is allowed (the paper's case)
   CHECK(validate(e).ok());
+  // Each law checks its own fields only (docs/spec.md §4.1).
+  Config s = presets::robust(2.0);  // the paper's 1 Hz cut-off would be above Nyquist here
+  s.a.adaptation.gain = -1.0;
+  s.b.adaptation.hp_order = 99;
+  CHECK(validate(s).ok());
+  Config q = presets::paper_adaptive();
+  q.a.adaptation.noise_ref = -1.0;
+  q.b.adaptation.clip = 0.0;
+  CHECK(validate(q).ok());
 }
 
 TEST_CASE("boundaries of the ranges", "[config]") {
@@ -214,7 +237,7 @@ TEST_CASE("the schema table: every field once, named as validation names it, set
       CHECK(std::string(range_text(f.status)).size() > 0);
     }
   }
-  CHECK(paths.size() == 27);  // h, projector, init, and 12 per stage
+  CHECK(paths.size() == 35);  // h, projector, init, and 16 per stage
   CHECK(find_field("stages.c.alpha") == nullptr);
 
   Config c = presets::paper_constant();
@@ -248,7 +271,7 @@ TEST_CASE("the status table: values 0 … N-1 in order, every code named, the C 
     CHECK(names.insert(to_string(kStatuses[i])).second);
     CHECK(std::string(to_string(kStatuses[i])) != "unknown");
   }
-  CHECK(kStatusCount == 37);
+  CHECK(kStatusCount == 41);
   CHECK(static_cast<int>(SIDIFF_INVALID_FOAW_N_MAX) == static_cast<int>(Status::invalid_foaw_n_max));
   CHECK(static_cast<int>(SIDIFF_KALMAN_NOT_CONVERGED) == static_cast<int>(Status::kalman_not_converged));
 }
@@ -271,4 +294,48 @@ TEST_CASE("float refuses a high-pass below its domain, naming the cut-off; doubl
   CHECK(f.configure(c).status == Status::float_hp_cutoff);
   Bank<float, 16> bank;
   CHECK(bank.configure(c).status == Status::float_hp_cutoff);
+}
+
+TEST_CASE("the robust preset: the table's rows at their h, log-linear between, valid for every h", "[config][robust]") {
+  for (const presets::RobustRow& row : presets::kRobustTable) {
+    const Config c = presets::robust(std::pow(10.0, row.log10_h));
+    CHECK(validate(c).ok());
+    CHECK(c.a.adaptation.law == AdaptationLaw::scaled);
+    CHECK(c.b.adaptive);
+    CHECK(std::log10(c.a.lambda1) == Approx(row.log10_lambda1[0]).margin(1e-12));
+    CHECK(std::log10(c.b.lambda2) == Approx(row.log10_lambda2[1]).margin(1e-12));
+    CHECK(std::log10(c.b.adaptation.noise_ref) == Approx(row.log10_noise_ref[1]).margin(1e-12));
+    CHECK(c.a.adaptation.tau_s == Approx(20.0 * c.h_s));
+  }
+  // Halfway (in log h) between two rows: the mean of their logs.
+  const presets::RobustRow& lo = presets::kRobustTable[0];
+  const presets::RobustRow& hi = presets::kRobustTable[1];
+  const Config mid = presets::robust(std::pow(10.0, 0.5 * (lo.log10_h + hi.log10_h)));
+  CHECK(std::log10(mid.a.lambda1) == Approx(0.5 * (lo.log10_lambda1[0] + hi.log10_lambda1[0])).margin(1e-12));
+  for (double e = -6.0; e <= 1.0; e += 0.25) {  // 1 µs to 10 s
+    INFO("h = 1e" << e);
+    const Config c = presets::robust(std::pow(10.0, e));
+    CHECK(validate(c).ok());
+    CHECK(validate_for<float>(c).ok());
+    CHECK(c.a.alpha >= 0.0);
+    CHECK(c.b.alpha <= 0.95);
+  }
+  CHECK(validate(presets::robust(0.0)).status == Status::invalid_h);
+  CHECK(validate(presets::robust(std::nan(""))).status == Status::invalid_h);
+}
+
+TEST_CASE("a paper-law stage ignores the scaled law's fields in its fingerprint, a scaled one hashes them",
+          "[config][fingerprint]") {
+  Config p = presets::paper_adaptive();
+  const std::uint64_t f0 = config_fingerprint(p, 8);
+  p.a.adaptation.noise_ref = 0.5;  // unused by the paper's law
+  p.b.adaptation.clip = 9.0;
+  CHECK(config_fingerprint(p, 8) == f0);
+  Config s = presets::robust(0.01);
+  const std::uint64_t g0 = config_fingerprint(s, 8);
+  s.a.adaptation.noise_ref *= 2.0;
+  CHECK(config_fingerprint(s, 8) != g0);
+  s = presets::robust(0.01);
+  s.b.adaptation.exponent = 0.5;
+  CHECK(config_fingerprint(s, 8) != g0);
 }

@@ -1,7 +1,8 @@
 // Real-time rule: after construction, step() allocates nothing. Every
 // allocation route is counted (counting_new.hpp); the test first checks that
 // the counter sees one allocation by each route, then runs 10^5 steps per cascade type
-// (adaptive and constant, double and float, NaN bursts included) and per
+// (adaptive and constant, the paper's law and the scaled one of the robust preset, double and float,
+// NaN bursts included) and per
 // baseline differentiator (the seven methods, double and float, at h = 0.2 s
 // and h = 1 ms, FOAW with its longest windows), and requires a count of zero.
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
@@ -72,10 +73,12 @@ int main() {
       allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::paper_constant(), n),
       allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::paper_adaptive(), n),
       allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::paper_constant(), n),
+      allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::robust(0.001), n),  // the scaled law
+      allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::robust(0.001), n),
   };
   long total = 0;
   for (long c : counts) total += c;
-  std::printf("allocations in %d steps x 4 cascades: %ld\n", n, total);
+  std::printf("allocations in %d steps x 6 cascades: %ld\n", n, total);
   namespace bl = sidiff::baselines;
   bl::FoawConfig longest = bl::FoawConfig::defaults(0.001);  // n_max = n_max_v = 64: the longest band tests
   longest.d = longest.d_v = 1e-12;

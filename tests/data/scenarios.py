@@ -57,6 +57,10 @@ class Scenario(SignalScenario):
     sets: Tuple[str, ...] = ()
 
     def config(self) -> Config:
+        if self.preset == "robust":    # made for its h: the first override, as sidiff_stream wants it
+            head, _, value = self.sets[0].partition("=")
+            assert head == "h", "a robust scenario's first override is h=VALUE"
+            return apply_sets(preset("robust", h=float(value)), self.sets[1:])
         return apply_sets(preset(self.preset), self.sets)
 
     def stream_args(self) -> List[str]:
@@ -67,6 +71,13 @@ def apply_sets(config: Config, sets) -> Config:
     """Apply ``FIELD=VALUE`` overrides (sidiff_stream's --set syntax): Config.apply_sets."""
     return config.apply_sets(sets)
 
+
+
+#: The scaled law (docs/spec.md §4.1) on both stages, from the paper's Case 2 (independent of the
+#: robust preset's table, so that a retuning of the preset changes no golden file).
+SCALED = ("stages.a.adaptation.law=scaled", "stages.b.adaptation.law=scaled",
+          "stages.a.adaptation.noise_ref=1e-5", "stages.b.adaptation.noise_ref=3e-4",
+          "stages.a.adaptation.lp=exact", "stages.b.adaptation.lp=exact")
 
 SCENARIOS: List[Scenario] = [
     Scenario("paper_constant", "paper-constant", golden=True),
@@ -125,6 +136,21 @@ SCENARIOS: List[Scenario] = [
               "stages.a.adaptation.lp=exact", "stages.b.adaptation.lp=exact",
               "stages.a.adaptation.theta_max=0.9", "stages.b.adaptation.theta_max=0.9"),
              n=20000, signal="multisine", noise=1e-3, bad=((5000, 50, "mix"),)),
+    Scenario("scaled_multisine", "paper-adaptive",
+             ("h=0.01", *SCALED, "stages.a.adaptation.tau=0.2", "stages.b.adaptation.tau=0.2",
+              "stages.a.lambda1=20", "stages.a.lambda2=100", "stages.b.lambda1=20", "stages.b.lambda2=100"),
+             n=4000, signal="multisine", noise=1e-4, golden=True),
+    Scenario("scaled_bursts_euler", "paper-adaptive",
+             ("h=0.01", *SCALED, "stages.a.adaptation.lp=euler", "stages.b.adaptation.lp=euler",
+              "stages.a.adaptation.tau=0.05", "stages.b.adaptation.tau=0.1",
+              "stages.a.adaptation.exponent=0.5", "stages.b.adaptation.clip=2.5", "stages.b.adaptation.noise_ref=1e-6",
+              "stages.a.adaptation.theta_max=0.9", "stages.a.alpha=0.9", "projector=printed"),
+             signal="multisine", noise=1e-3, bad=((100, 5, "nan"), (400, 3, "mix"), (1500, 1, "inf")), golden=True),
+    Scenario("scaled_a_constant_b_zero_init", "paper-adaptive",
+             ("h=0.02", "stages.a.adaptation.law=scaled", "stages.a.adaptation.noise_ref=1e-5",
+              "stages.b.adaptation=null", "init=zero"), signal="accel_steps", noise=1e-5, offset=0.3),
+    Scenario("robust_h1ms", "robust", ("h=0.001",), n=10000, signal="multisine", noise=1e-5),
+    Scenario("robust_h0p2_quantised", "robust", ("h=0.2",), quantisation=1e-5, noise=0.0),
 ]
 
 

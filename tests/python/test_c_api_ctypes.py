@@ -18,7 +18,8 @@ LIB = BUILD / "libsidiff_c.so"
 class Adaptation(ctypes.Structure):
     _fields_ = [("gain", ctypes.c_double), ("epsilon", ctypes.c_double), ("tau_s", ctypes.c_double),
                 ("hp_order", ctypes.c_int), ("hp_cutoff_hz", ctypes.c_double), ("lp", ctypes.c_int),
-                ("theta_max", ctypes.c_double)]
+                ("theta_max", ctypes.c_double), ("law", ctypes.c_int), ("noise_ref", ctypes.c_double),
+                ("exponent", ctypes.c_double), ("clip", ctypes.c_double)]
 
 
 class StageCfg(ctypes.Structure):

@@ -571,7 +571,7 @@ def test_the_python_field_list_is_the_cpp_schema():
     from sidiff import _core
     cpp = [f["path"] for f in _core.config_fields()]
     assert sorted(cpp) == sorted(Config.field_paths())
-    assert len(cpp) == len(set(cpp)) == 27
+    assert len(cpp) == len(set(cpp)) == 35
     cfg = preset("paper-adaptive")
     cfg.stages.b.adaptation.tau = 0.7
     cfg.projector = "printed"
@@ -615,6 +615,6 @@ def test_every_status_code_is_exposed_to_python():
     from sidiff import _core
     table = (Path(__file__).resolve().parents[2] / "include" / "sidiff" / "status_table.h").read_text()
     names = re.findall(r"^\s+X\((\w+), ", table, re.M)
-    assert len(names) == 37
+    assert len(names) == 41
     assert list(_core.Status.__members__) == names
-    assert [int(v) for v in _core.Status.__members__.values()] == list(range(37))
+    assert [int(v) for v in _core.Status.__members__.values()] == list(range(41))

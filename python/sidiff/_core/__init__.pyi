@@ -77,6 +77,10 @@ class Status(_Enum):
     invalid_foaw_n_max: ClassVar[Status]
     float_hp_cutoff: ClassVar[Status]
     config_mismatch: ClassVar[Status]
+    invalid_law: ClassVar[Status]
+    invalid_noise_ref: ClassVar[Status]
+    invalid_exponent: ClassVar[Status]
+    invalid_clip: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):
@@ -107,6 +111,13 @@ class LowPass(_Enum):
     euler: ClassVar[LowPass]
     exact: ClassVar[LowPass]
     __members__: ClassVar[dict[str, LowPass]]
+
+class AdaptationLaw(_Enum):
+    """The adaptation law of a stage: eq. (10) or the scaled law (docs/spec.md §4.1)."""
+
+    paper: ClassVar[AdaptationLaw]
+    scaled: ClassVar[AdaptationLaw]
+    __members__: ClassVar[dict[str, AdaptationLaw]]
 
 
 # -- configuration (bindings/config.cpp; include/sidiff/config.hpp) ----------
@@ -142,6 +153,10 @@ class AdaptationConfig:
     hp_cutoff_hz: float
     lp: LowPass
     theta_max: float
+    law: AdaptationLaw
+    noise_ref: float
+    exponent: float
+    clip: float
     def __init__(self) -> None: ...
 
 class StageConfig:
@@ -184,6 +199,12 @@ def paper_constant() -> Config:
 
 def paper_adaptive() -> Config:
     """Preset of the paper's Case 2 (adaptive θ)."""
+
+def robust_config(h: float) -> Config:
+    """The robust preset for sampling period h (the scaled law, docs/spec.md §8)."""
+
+def robust_table() -> list[list[float]]:
+    """The robust preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b)."""
 
 def validate(config: Config) -> Validation:
     """Check the rules of spec §6; returns a Validation."""

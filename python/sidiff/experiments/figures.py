@@ -110,8 +110,11 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     keys = ["velocity_z2a", "velocity_z1b", "acceleration"]
     for ax, against in zip(axes, ("reference", "truth")):
         x = np.arange(3)
-        ax.bar(x - 0.18, [1.0, 1.0, 1.0], 0.36, label="Case 1: θ constant")
-        ax.bar(x + 0.18, [ns[against][k] for k in keys], 0.36, label="Case 2: θ adaptive")
+        ax.bar(x - 0.26, [1.0, 1.0, 1.0], 0.26, label="Case 1: θ constant")
+        ax.bar(x, [ns[against][k] for k in keys], 0.26, label="Case 2: θ adaptive")
+        if "normalised_sse_robust" in summary:      # the project's scaled law (not the paper's)
+            ax.bar(x + 0.26, [summary["normalised_sse_robust"][against][k] for k in keys], 0.26,
+                   label="robust preset (scaled law)")
         ax.set_xticks(x)
         ax.set_xticklabels(labels, fontsize=8)
         ax.set_title(f"against the {against}" if against == "truth" else "against the reference derivatives",

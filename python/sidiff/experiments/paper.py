@@ -2,7 +2,9 @@
 
 The bench tracks y_ref = 0.04 sin(0.15 t) m under a disturbance force; the
 measured position, sampled at h = 0.2 s, goes through the cascade in Case 1
-(``paper-constant``) and Case 2 (``paper-adaptive``). The paper's index is
+(``paper-constant``) and Case 2 (``paper-adaptive``), and beside them with the
+project's scaled law (the ``robust`` preset at the run's h, docs/spec.md
+§4.1), which is not the paper's. The paper's index is
 SSE = (1/n) Σ e² over the steady-state window (default t ≥ 20 s), for the
 velocity (z2^a and z1^b) and the acceleration (z2^b), against the reference
 derivatives (as the paper does, assuming perfect tracking) and against the
@@ -32,7 +34,9 @@ from ..trace import Trace
 
 __all__ = ["CaseResult", "Experiment", "SampledRun", "sample_run", "sse_table", "run_cases", "reproduce"]
 
-CASES = {"constant": "paper-constant", "adaptive": "paper-adaptive"}
+CASES = {"constant": "paper-constant", "adaptive": "paper-adaptive", "robust": "robust"}
+#: The sensor whose noise changes mid-run: σ from ... to ... m at the middle of the SSE window.
+SWITCH_NOISE_M = (1e-5, 1e-3)
 #: Noise levels of the sweep (σ of the sensor noise, m); quantisation stays at its default.
 SWEEP_NOISE_M = (2e-6, 2e-5, 1e-4)
 
@@ -110,7 +114,7 @@ def run_cases(s: SampledRun, steady_from_s: float, configs: Optional[Dict[str, C
     ValueError
         If a configuration's ``h`` differs from the run's.
     """
-    configs = configs or {name: preset(p) for name, p in CASES.items()}
+    configs = configs or {name: preset(p, h=s.h) if p == "robust" else preset(p) for name, p in CASES.items()}
     out = {}
     for name, cfg in configs.items():
         if abs(cfg.h - s.h) > 1e-12:
@@ -223,13 +227,24 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
                     "theta_b_mean": float(np.mean(c.trace.theta_b[s.t >= exp.steady_from_s]))}
              for name, c in cases.items()}
     sweep = []
+    window = s.t >= exp.steady_from_s
+
+    def theta_mean(rows: List[Dict[str, CaseResult]], case: str, col: str) -> float:
+        return float(np.mean([np.mean(getattr(r[case].trace, col)[window]) for r in rows]))
     for sigma in exp.sweep_noise_m:
         sensor = replace(exp.sensor, noise_std_m=sigma)
         rows = [_noise_run(exp, sensor, seed)[2] for seed in exp.seeds]
         agg = _aggregate([{n: c.sse for n, c in r.items()} for r in rows])
         sweep.append({"noise_std_m": sigma, "quantisation_m": sensor.quantisation_m, "sse": agg,
-                      "theta_a_mean": float(np.mean([np.mean(r["adaptive"].trace.theta_a[s.t >= exp.steady_from_s]) for r in rows])),
-                      "theta_b_mean": float(np.mean([np.mean(r["adaptive"].trace.theta_b[s.t >= exp.steady_from_s]) for r in rows]))})
+                      "theta_a_mean": theta_mean(rows, "adaptive", "theta_a"),
+                      "theta_b_mean": theta_mean(rows, "adaptive", "theta_b"),
+                      "robust_theta_a_mean": theta_mean(rows, "robust", "theta_a"),
+                      "robust_theta_b_mean": theta_mean(rows, "robust", "theta_b")})
+    # The sensor whose noise level changes in the middle of the SSE window (docs/lab.md's bench "switching").
+    change_s = 0.5 * (exp.steady_from_s + exp.scenario.duration_s)
+    switching = replace(exp.sensor, noise_std_m=SWITCH_NOISE_M[0], noise_std_after_m=SWITCH_NOISE_M[1],
+                        noise_change_s=change_s)
+    switch_rows = [_noise_run(exp, switching, seed)[2] for seed in exp.seeds]
     summary = {
         "command": command,
         "seeds": list(exp.seeds),
@@ -242,6 +257,9 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
         "sse_per_seed": per_seed,
         "sse_stats": _aggregate(per_seed),
         "normalised_sse": _normalised(per_seed),
+        "normalised_sse_robust": _normalised(per_seed, "robust"),
+        "switching_sensor": {"noise_std_m": list(SWITCH_NOISE_M), "change_s": change_s,
+                             "sse": _aggregate([{n: c.sse for n, c in r.items()} for r in switch_rows])},
         "theta": theta,
         "tracking_rms_m": run.tracking_rms(5.0),
         "noise_sweep": sweep,
@@ -263,11 +281,12 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
     return summary
 
 
-def _normalised(per_seed: List[Dict[str, Dict[str, Dict[str, float]]]]) -> Dict[str, Dict[str, float]]:
-    """Fig. 5: Case 2's SSE over Case 1's (Case 1 = 1), mean over seeds."""
+def _normalised(per_seed: List[Dict[str, Dict[str, Dict[str, float]]]],
+                case: str = "adaptive") -> Dict[str, Dict[str, float]]:
+    """Fig. 5: a case's SSE over Case 1's (Case 1 = 1), mean over seeds (Case 2 by default)."""
     out = {}
     for against in ("reference", "truth"):
-        out[against] = {m: float(np.mean([r["adaptive"][against][m] / r["constant"][against][m] for r in per_seed]))
+        out[against] = {m: float(np.mean([r[case][against][m] / r["constant"][against][m] for r in per_seed]))
                         for m in ("velocity_z2a", "velocity_z1b", "acceleration")}
     return out
 
@@ -321,32 +340,46 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
         "| case | against | SSE velocity z2_a | SSE velocity z1_b | SSE acceleration z2_b |",
         "|---|---|---|---|---|",
     ]
-    for case in ("constant", "adaptive"):
+    for case in ("constant", "adaptive", "robust"):
         for against in ("reference", "truth"):
             d = st[case][against]
 
             def cell(m: str) -> str:
                 return f"{d[m]['mean']:.3e}" + (f" ± {d[m]['std']:.1e}" if len(seeds) > 1 else "")
             lines.append(f"| {case} | {against} | {cell('velocity_z2a')} | {cell('velocity_z1b')} | {cell('acceleration')} |")
-    ns = summary["normalised_sse"]
-    lines += ["", "Normalised SSE (Fig. 5; Case 1 = 1; below 1 means the adaptive θ is better):", "",
-              "| against | velocity z2_a | velocity z1_b | acceleration |", "|---|---|---|---|"]
-    for against in ("reference", "truth"):
-        d = ns[against]
-        lines.append(f"| {against} | {d['velocity_z2a']:.3f} | {d['velocity_z1b']:.3f} | {d['acceleration']:.3f} |")
+    lines += ["", "`robust` is not the paper's: the project's scaled law (docs/spec.md §4.1) from the robust preset "
+              "at this h (docs/tuning.md), untuned for this bench.", ""]
+    lines += ["Normalised SSE (Fig. 5; Case 1 = 1; below 1 means better than the constant θ):", "",
+              "| case | against | velocity z2_a | velocity z1_b | acceleration |", "|---|---|---|---|---|"]
+    for case, key in (("adaptive", "normalised_sse"), ("robust", "normalised_sse_robust")):
+        for against in ("reference", "truth"):
+            d = summary[key][against]
+            lines.append(f"| {case} | {against} | {d['velocity_z2a']:.3f} | {d['velocity_z1b']:.3f} | "
+                         f"{d['acceleration']:.3f} |")
     for against in ("reference", "truth"):
         lines += ["", f"Noise sweep, SSE against the {against if against == 'truth' else 'reference derivatives'} "
                   "(same seeds; ratio = adaptive / constant, below 1: adaptive better):", "",
-                  "| σ [m] | q [m] | mean θa | mean θb | SSE vel z2_a const | adapt | ratio "
-                  "| SSE acc const | adapt | ratio |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+                  "| σ [m] | q [m] | mean θa | mean θb | SSE vel z2_a const | adapt | ratio | robust | ratio "
+                  "| SSE acc const | adapt | ratio | robust | ratio |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for row in summary["noise_sweep"]:
-            c, a = row["sse"]["constant"][against], row["sse"]["adaptive"][against]
-            vc, va = c["velocity_z2a"]["mean"], a["velocity_z2a"]["mean"]
-            ac, aa = c["acceleration"]["mean"], a["acceleration"]["mean"]
+            c, a, r = (row["sse"][k][against] for k in ("constant", "adaptive", "robust"))
+            vc, va, vr = (x["velocity_z2a"]["mean"] for x in (c, a, r))
+            ac, aa, ar = (x["acceleration"]["mean"] for x in (c, a, r))
             lines.append(f"| {row['noise_std_m']:g} | {row['quantisation_m']:g} | {row['theta_a_mean']:.3f} | "
-                         f"{row['theta_b_mean']:.3f} | {vc:.3e} | {va:.3e} | {va / vc:.3f} | {ac:.3e} | {aa:.3e} "
-                         f"| {aa / ac:.3f} |")
+                         f"{row['theta_b_mean']:.3f} | {vc:.3e} | {va:.3e} | {va / vc:.3f} | {vr:.3e} | {vr / vc:.3f} "
+                         f"| {ac:.3e} | {aa:.3e} | {aa / ac:.3f} | {ar:.3e} | {ar / ac:.3f} |")
+    sw = summary["switching_sensor"]
+    lines += ["", f"Sensor noise σ = {sw['noise_std_m'][0]:g} m, then {sw['noise_std_m'][1]:g} m from "
+              f"t = {sw['change_s']:g} s (the middle of the SSE window), same seeds; SSE against the truth:", "",
+              "| case | SSE velocity z2_a | ratio to constant | SSE acceleration z2_b | ratio to constant |",
+              "|---|---|---|---|---|"]
+    base = sw["sse"]["constant"]["truth"]
+    for case in ("constant", "adaptive", "robust"):
+        d = sw["sse"][case]["truth"]
+        v, acc = d["velocity_z2a"]["mean"], d["acceleration"]["mean"]
+        lines.append(f"| {case} | {v:.3e} | {v / base['velocity_z2a']['mean']:.3f} | {acc:.3e} | "
+                     f"{acc / base['acceleration']['mean']:.3f} |")
     t = summary["timing_s"]
     lines += ["", f"Run time per seed (bench simulation and both cascades): "
               f"{', '.join(f'{x:.2f}' for x in t['simulation_per_seed'])} s; experiment total {t['total']:.1f} s.", ""]

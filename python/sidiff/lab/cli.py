@@ -55,6 +55,9 @@ def add_parser(sub: "argparse._SubParsersAction[_P]") -> None:
     p.add_argument("--no-peers", action="store_true", help="leave out the peer packages even if installed")
     p.add_argument("--max-samples", type=int, default=2000,
                    help="longest synthetic run in samples (duration min(200 s, N h)), default 2000")
+    p.add_argument("--merge", metavar="DIR", default=None,
+                   help="add the rows of DIR/results.json (an earlier run of the same grid) for the methods this "
+                        "run leaves out, and report on all of them: new methods beside a full run")
     p.add_argument("--report-only", action="store_true",
                    help="write report.md, figures and CSV again from DIR/results.json (no run)")
     p.set_defaults(func=run)
@@ -105,8 +108,38 @@ def run(args: argparse.Namespace) -> int:
     command = "python3 -m sidiff " + " ".join(getattr(args, "argv", sys.argv[1:]))
     out = Path(args.out)
     result = compare(out, settings, command=command, progress=True)
+    if args.merge is not None:
+        merge(out, Path(args.merge))
     text = (out / "report.md").read_text(encoding="utf-8")
     head = text.split("## Methods", 1)[0]
     print(head.rstrip())
     print(f"\nreport: {out / 'report.md'}; results: {out / 'results.csv'} ({len(result['rows'])} rows)")
     return 0
+
+
+def merge(out: Path, earlier: Path) -> None:
+    """Add to ``out/results.json`` the rows of ``earlier/results.json`` whose method ``out`` did not run
+    (same scenarios and protocols), record where they came from, and write the report again.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        This run's folder.
+    earlier : pathlib.Path
+        The earlier run's folder.
+    """
+    import json
+    from .report import rewrite
+    data = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    try:
+        other = json.loads((earlier / "results.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"--merge: cannot read {earlier / 'results.json'}: {exc}") from None
+    mine = {r["method"] for r in data["rows"]}
+    scenarios = {r["scenario"] for r in data["rows"]}
+    added = [r for r in other["rows"] if r["method"] not in mine and r["scenario"] in scenarios]
+    data["rows"] = added + data["rows"]
+    data["meta"]["merged_from"] = {"folder": str(earlier), "rows": len(added),
+                                   "command": other.get("meta", {}).get("command", "")}
+    (out / "results.json").write_text(json.dumps(data, indent=1, default=str) + "\n", encoding="utf-8")
+    rewrite(out)

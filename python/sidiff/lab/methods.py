@@ -265,7 +265,7 @@ class Registry:
 
 #: Every setting of a stage that the lab tunes (spec §9 names); see :func:`sidiff_space`.
 SIDIFF_STAGE_KEYS = ("lambda1", "lambda2", "alpha", "theta")
-SIDIFF_ADAPTATION_KEYS = ("gain", "epsilon", "tau", "theta_max", "hp_cutoff_hz")
+SIDIFF_ADAPTATION_KEYS = ("gain", "epsilon", "tau", "theta_max", "hp_cutoff_hz", "noise_ref")
 
 
 def sidiff_space(h: float, adaptive: bool) -> Tuple[Param, ...]:
@@ -318,12 +318,42 @@ def sidiff_space(h: float, adaptive: bool) -> Tuple[Param, ...]:
     return out
 
 
+def scaled_space(h: float) -> Tuple[Param, ...]:
+    """The tuned parameters of the cascade with the scaled law (docs/spec.md §4.1) at sampling period ``h``.
+
+    λ1, λ2 and α of each stage with the bounds of :func:`sidiff_space`, and the
+    law's σ₀ (``noise_ref``) ∈ [1e-16, 1] in the unit of the stage's input, log.
+    The law's constants keep the ``robust`` preset's values (p = 2/7, κ = 4,
+    τ = 20 h, θ_max = 1): a tuning on one noise level (the tune-once protocol's
+    nominal scenario) cannot tell p, κ or τ apart, since they only act when the
+    noise level changes.
+
+    Parameters
+    ----------
+    h : float
+        Sampling period [s].
+
+    Returns
+    -------
+    tuple of Param
+        The parameter space, names ``<key>_<stage>``.
+    """
+    out: Tuple[Param, ...] = ()
+    base = {p.name: p for p in sidiff_space(h, False)}
+    for st in ("a", "b"):
+        out += (base[f"lambda1_{st}"], base[f"lambda2_{st}"], base[f"alpha_{st}"],
+                Param(f"noise_ref_{st}", 1e-16, 1.0, log=True))
+    return out
+
+
 def _no_space(h: float) -> Tuple[Param, ...]:
     return ()
 
 
-def _sidiff_base(h: float, adaptive: bool) -> Config:
+def _sidiff_base(h: float, adaptive: object) -> Config:
     from ..config import preset
+    if adaptive == "scaled":
+        return preset("robust", h=float(h))
     cfg = preset("paper-adaptive" if adaptive else "paper-constant")
     cfg.h = float(h)
     return cfg
@@ -354,7 +384,8 @@ def sidiff_params(cfg: Config, h: Optional[float] = None) -> Dict[str, float]:
         if ad is not None:
             out.update({f"gain_{st}": ad.gain, f"epsilon_{st}": ad.epsilon, f"tau_{st}": max(ad.tau, h),
                         f"theta_max_{st}": ad.theta_max,
-                        f"hp_cutoff_hz_{st}": min(ad.hp_cutoff_hz, 0.9 / (2.0 * h))})
+                        f"hp_cutoff_hz_{st}": min(ad.hp_cutoff_hz, 0.9 / (2.0 * h)),
+                        f"noise_ref_{st}": ad.noise_ref})
     return out
 
 
@@ -395,7 +426,7 @@ def sidiff_config(base: Config, params: Mapping[str, float], h: Optional[float] 
     return cfg.validate()
 
 
-def _sidiff_config(h: float, params: Mapping[str, float], adaptive: bool) -> Config:
+def _sidiff_config(h: float, params: Mapping[str, float], adaptive: object) -> Config:
     return sidiff_config(_sidiff_base(h, adaptive), params)
 
 
@@ -430,17 +461,17 @@ class CascadeRunner:
         return tr.velocity, tr.acceleration
 
 
-def _sidiff_default(h: float, adaptive: bool) -> Dict[str, float]:
+def _sidiff_default(h: float, adaptive: object) -> Dict[str, float]:
     p = sidiff_params(_sidiff_base(h, adaptive), h)
-    keys = {q.name for q in sidiff_space(h, adaptive)}
+    keys = {q.name for q in (scaled_space(h) if adaptive == "scaled" else sidiff_space(h, bool(adaptive)))}
     return {k: v for k, v in p.items() if k in keys}
 
 
 #: The last runner built: a tuning scores one parameter set on several runs in a row.
-_LAST_RUNNER: Dict[Tuple[float, bool, Tuple[Tuple[str, float], ...]], Runner] = {}
+_LAST_RUNNER: Dict[Tuple[float, object, Tuple[Tuple[str, float], ...]], Runner] = {}
 
 
-def _sidiff_factory(h: float, params: Dict[str, float], adaptive: bool) -> Runner:
+def _sidiff_factory(h: float, params: Dict[str, float], adaptive: object) -> Runner:
     key = (float(h), adaptive, tuple(sorted(params.items())))
     if key not in _LAST_RUNNER:
         _LAST_RUNNER.clear()
@@ -468,6 +499,15 @@ def _sidiff_methods() -> List[Method]:
                           partial(_sidiff_default, adaptive=adaptive), partial(_sidiff_factory, adaptive=adaptive),
                           f"not tuned: the paper's Case {case[-1]} (preset {name}, made for h = 0.2 s)",
                           "C++ process()"))
+    out.append(Method("sidiff-scaled", "sidiff", True, lib, scaled_space,
+                      partial(_sidiff_default, adaptive="scaled"), partial(_sidiff_factory, adaptive="scaled"),
+                      "the scaled law (docs/spec.md §4.1): λ1, λ2, α and σ₀ of both stages tuned "
+                      "(sidiff.lab.methods.scaled_space), p, κ, τ as in the robust preset, which is the first "
+                      "member of the initial population", "C++ process()"))
+    out.append(Method("sidiff-robust", "sidiff", True, lib, _no_space,
+                      partial(_sidiff_default, adaptive="scaled"), partial(_sidiff_factory, adaptive="scaled"),
+                      "not tuned: the robust preset at the scenario's h (tuned once per h on four signal "
+                      "families at three noise levels, docs/tuning.md)", "C++ process()"))
     return out
 
 

@@ -245,6 +245,10 @@ class Signal:
     norm_velocity, norm_acceleration : float, optional
         What J divides SSE_v and SSE_a by; NaN (default): the variance of the
         truth over the metrics window (see :meth:`norms`).
+    truth : bool, optional
+        False for a recording, whose velocity and acceleration are unknown
+        (NaN): the tuner then scores it by the truth-free criterion of
+        :mod:`sidiff.lab.recording`.
     """
 
     spec: ScenarioSpec
@@ -256,6 +260,7 @@ class Signal:
     start: int                # first index of the metrics window
     norm_velocity: float = math.nan
     norm_acceleration: float = math.nan
+    truth: bool = True
 
     @property
     def h(self) -> float:

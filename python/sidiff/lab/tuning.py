@@ -377,9 +377,13 @@ def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
     -------
     float
         J = SSE_v/n_v + SSE_a/n_a over the metrics window (:meth:`Signal.norms`: by default the
-        variances of the true derivatives).
+        variances of the true derivatives); for a recording (``sig.truth`` False) its truth-free
+        counterpart, :func:`sidiff.lab.recording.prediction_score`.
     """
     v, a = method.run(sig.y, sig.h, params)
+    if not sig.truth:                     # a recording: the truth-free criterion (sidiff.lab.recording)
+        from .recording import prediction_score
+        return prediction_score(sig, v, a)
     return error_score(sig, v - sig.velocity, a - sig.acceleration)
 
 

@@ -1,0 +1,342 @@
+"""Tuning from a recording alone: a truth-free criterion for causal differentiators.
+
+A user has the sensor's log y_k = x(t_k) + n_k, not the true derivatives. A
+causal estimator's velocity v̂_k and acceleration â_k (both at t_{k+1}, from
+y_0 … y_k) are compared with what the *future* samples say about the same
+instant: the least-squares cubic through y_{k+1}, …, y_{k+W},
+
+    y_{k+1+j} ≈ p + v (j h) + a (j h)²/2 + c (j h)³/6,   j = 0 … W−1,
+
+gives v_f,k and a_f,k at t_{k+1}, linear in those samples (fixed weights,
+one correlation per run). Their noise comes from samples the causal
+estimates never saw, so it is independent of them:
+
+    E (v̂ − v_f)² = E (v̂ − v)² + E (v_f − v)² − 2 E (v̂ − v)(b_v)
+
+where the second term, the future fit's error, does not depend on the
+estimator's parameters, and b_v, the fit's bias (∝ (W h)³ x⁗ for the
+velocity, ∝ (W h)² x⁗ for the acceleration), is small when the window is
+short against the signal. The criterion is the lab's J with the future fit in place of the
+truth, normalised the same way (by the variances of v_f and a_f over the
+window, constants of the recording):
+
+    J_tf = mean (v̂ − v_f)² / var v_f + mean (â − a_f)² / var a_f.
+
+The window W is chosen per recording by Lepski's rule (:func:`window`):
+the longest of 8, 16, 32, … samples whose a_f agrees with that of every
+shorter window within their noise (its exact variance for the noise level
+σ̂ of the recording, from the third differences' median absolute
+deviation). A shorter window drowns the criterion in the fit's noise (the
+argmin then follows the noise of the cross terms), a longer one biases it.
+
+:func:`recording_runs` cuts a recording into pieces; :func:`tune_recording`
+tunes a lab method on them with the lab's tuner
+(:func:`sidiff.lab.tuning.tune`), the pieces scored by J_tf.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import List, Optional, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .methods import Method
+from .scenarios import ScenarioSpec, Signal
+from .tuning import Budget, TuneResult, score, tune
+
+__all__ = ["RecordingTune", "fit_weights", "noise_level", "prediction_score", "recording", "recording_runs", "targets",
+           "tune_recording", "window"]
+
+#: The windows tried, in samples (8 · 2^j), and the share of the fit's noise in var a_f they must reach.
+WINDOWS: Tuple[int, ...] = (8, 16, 32, 64, 128, 256, 512, 1024)
+#: Lepski's rule: two fits agree when their mean squared difference is at most this times the sum of their
+#: noise variances.
+LEPSKI = 2.0
+#: Degree of the future fit: a cubic, so that its bias starts at x⁗ (measured: on the lab's sines at
+#: h = 0.2 s a quadratic fit's bias made the truth-free tuning 1.56 × worse than the truth-tuned one,
+#: the cubic's 1.03).
+DEGREE = 3
+
+
+@lru_cache(maxsize=16)
+def fit_weights(w: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The weights of the least-squares polynomial (degree :data:`DEGREE`) through ``w`` samples, at its first.
+
+    Parameters
+    ----------
+    w : int
+        Window length (> DEGREE + 1 samples), spacing 1.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (c_v, c_a): v_f = Σ c_v[j] y_j / h and a_f = Σ c_a[j] y_j / h² for samples y_0 … y_{w−1}.
+    """
+    j = np.arange(w, dtype=np.float64)
+    x = np.stack([j ** d / math.factorial(d) for d in range(DEGREE + 1)], axis=1)
+    pinv = np.linalg.pinv(x)                      # (DEGREE + 1, w): coefficients p, v, a, …
+    return pinv[1].copy(), pinv[2].copy()
+
+
+def noise_level(y: NDArray[np.float64]) -> float:
+    """A robust estimate of the white noise's standard deviation σ in ``y``.
+
+    The third differences y_{k+3} − 3y_{k+2} + 3y_{k+1} − y_k have variance
+    20 σ² on white noise and are O(h³ x‴) on a smooth signal; their median
+    absolute deviation (× 1.4826 for a Gaussian) over √20 is σ̂, unmoved by a
+    few outliers.
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The samples (non-finite ones are left out).
+
+    Returns
+    -------
+    float
+        σ̂ (0 for a recording with no finite third difference).
+    """
+    d3 = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    d3 = d3[np.isfinite(d3)]
+    if d3.size == 0:
+        return 0.0
+    mad = float(np.median(np.abs(d3 - np.median(d3))))
+    return 1.4826 * mad / math.sqrt(20.0)
+
+
+def _future_fit(y: NDArray[np.float64], h: float, w: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """v_f and a_f at t_{k+1} from y_{k+1} … y_{k+w} (NaN where a sample is missing or the window runs out)."""
+    n = y.shape[0]
+    cv, ca = fit_weights(w)
+    vf = np.full(n, np.nan)
+    af = np.full(n, np.nan)
+    m = n - w                                      # k = 0 … m−1 have their w future samples
+    if m > 0:
+        ok = np.isfinite(y)
+        y0 = np.where(ok, y, 0.0)
+        win = np.lib.stride_tricks.sliding_window_view(y0[1:], w)[:m]
+        good = np.lib.stride_tricks.sliding_window_view(ok[1:], w)[:m].all(axis=1)
+        vf[:m] = np.where(good, win @ cv / h, np.nan)
+        af[:m] = np.where(good, win @ ca / (h * h), np.nan)
+    return vf, af
+
+
+def window(y: NDArray[np.float64], h: float, start: int = 0) -> int:
+    """The future fit's window for a recording, by Lepski's rule (module docstring).
+
+    The windows of :data:`WINDOWS` are tried in increasing length (up to a
+    tenth of the scored samples); a window is accepted while its a_f agrees
+    with the a_f of every shorter accepted window within their noise: the mean
+    squared difference at most :data:`LEPSKI` times the sum of the two fits'
+    noise variances (exact for the recording's σ̂, :func:`noise_level`). Past
+    the first disagreement the bias of the longer fit exceeds its noise.
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The samples.
+    h : float
+        Sampling period [s].
+    start : int, optional
+        First sample of the scored window.
+
+    Returns
+    -------
+    int
+        Window length in samples.
+    """
+    sigma2 = noise_level(y) ** 2
+    n = y.shape[0] - start
+    accepted: List[Tuple[int, NDArray[np.float64], float]] = []
+    for w in WINDOWS:
+        if w <= DEGREE + 1 or (accepted and w > n // 10):
+            continue
+        _, ca = fit_weights(w)
+        noise = sigma2 * float(ca @ ca) / h ** 4
+        af = _future_fit(y, h, w)[1][start:]
+        ok = all(float(np.nanmean((af - prev) ** 2)) <= LEPSKI * (noise + prev_noise)
+                 for _, prev, prev_noise in accepted)
+        if not ok:
+            break
+        accepted.append((w, af, noise))
+    return int(accepted[-1][0]) if accepted else WINDOWS[-1]
+
+
+def targets(sig: Signal) -> Tuple[NDArray[np.float64], NDArray[np.float64], float, float, int]:
+    """v_f, a_f, their variances over the scored window and the window length, for a recording (cached).
+
+    Parameters
+    ----------
+    sig : Signal
+        The recording.
+
+    Returns
+    -------
+    tuple
+        (v_f, a_f, var v_f, var a_f, W).
+    """
+    cached = sig.__dict__.get("_targets")
+    if cached is None:
+        w = window(sig.y, sig.h, sig.start)
+        vf, af = _future_fit(sig.y, sig.h, w)
+        s = slice(sig.start, None)
+        cached = sig.__dict__["_targets"] = (vf, af, float(np.nanvar(vf[s])), float(np.nanvar(af[s])), w)
+    return cached
+
+
+def prediction_score(sig: Signal, v: NDArray[np.float64], a: NDArray[np.float64]) -> float:
+    """The truth-free criterion J_tf of the estimates v, a on a recording (module docstring).
+
+    Parameters
+    ----------
+    sig : Signal
+        The recording (its ``y``, ``h`` and scored window from ``start``).
+    v, a : numpy.ndarray of float64
+        The method's velocity and acceleration, one per sample (at t_{k+1}).
+
+    Returns
+    -------
+    float
+        J_tf over the window (samples without a future fit left out); infinite when an
+        estimate is not finite where a fit is.
+    """
+    vf, af, nv, na, _ = targets(sig)
+    s = slice(sig.start, None)
+    ok = np.isfinite(vf[s])
+    ev, ea = (v[s] - vf[s])[ok], (a[s] - af[s])[ok]
+    if ev.size == 0 or not (nv > 0 and na > 0):
+        return math.inf
+    if not (np.all(np.isfinite(ev)) and np.all(np.isfinite(ea))):
+        return math.inf
+    return float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na)
+
+
+def recording_runs(y: NDArray[np.float64], h: float, segments: int = 4,
+                   warmup_s: Optional[float] = None) -> List[Signal]:
+    """The recording cut into ``segments`` pieces, each a run of its own for the tuner.
+
+    Each piece starts the method afresh (as a differentiator started
+    mid-recording would) and is scored after a warm-up; its future fit is
+    computed within the piece. Every piece is tuned on: a split into tuning
+    and held-out pieces would tune on parts of the recording that need not
+    resemble the rest (a chirp's slow first halves; measured on the lab's
+    chirp, h = 0.02 s, σ = 0.1 mm: ratio to the truth-tuned J 1.73 with
+    alternate pieces, 1.02 with all of them).
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The position samples (non-finite ones are bad samples, spec §7).
+    h : float
+        Sampling period [s].
+    segments : int
+        Number of pieces, at least 1.
+    warmup_s : float, optional
+        Time left out of the criterion at the start of each piece; default a
+        fifth of the piece.
+
+    Returns
+    -------
+    list of Signal
+        The pieces.
+
+    Raises
+    ------
+    ValueError
+        If the recording is too short for ``segments`` pieces of 200 samples.
+    """
+    y = np.asarray(y, dtype=np.float64)
+    if segments < 1:
+        raise ValueError(f"segments: must be >= 1, got {segments}")
+    n = y.shape[0] // segments
+    if n < 200:
+        raise ValueError(f"the recording has {y.shape[0]} samples: at least {200 * segments} are needed "
+                         f"({segments} pieces of 200)")
+    return [recording(y[i * n:(i + 1) * n], h, warmup_s, seed=i) for i in range(segments)]
+
+
+def recording(y: NDArray[np.float64], h: float, warmup_s: Optional[float] = None, seed: int = 0) -> Signal:
+    """One recorded run as the tuner's :class:`Signal`: samples without truth, scored after a warm-up.
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The position samples.
+    h : float
+        Sampling period [s].
+    warmup_s : float, optional
+        Time left out of the criterion at the start; default a fifth of the run.
+    seed : int, optional
+        A label (the Signal's ``seed``).
+
+    Returns
+    -------
+    Signal
+        The run, ``truth`` False.
+    """
+    y = np.array(y, dtype=np.float64)
+    n = y.shape[0]
+    warm = int(round((0.2 * n * h if warmup_s is None else warmup_s) / h))
+    warm = min(max(warm, 0), n // 2)
+    nan = np.full(n, np.nan)
+    spec = ScenarioSpec("recording", math.nan, h, n * h, warm * h)
+    return Signal(spec, seed, (np.arange(n) + 1) * h, y, nan, nan, warm, truth=False)
+
+
+@dataclass
+class RecordingTune:
+    """What :func:`tune_recording` found.
+
+    Attributes
+    ----------
+    result : TuneResult
+        The tuner's result (its J is the truth-free J_tf on the pieces).
+    score_default : float
+        J_tf of the method's defaults on the same pieces.
+    noise : float
+        σ̂ of the recording (:func:`noise_level`).
+    window : int
+        The future fit's window on the first piece, in samples.
+    pieces : int
+        Pieces the recording was cut into.
+    """
+
+    result: TuneResult
+    score_default: float
+    noise: float
+    window: int
+    pieces: int
+
+
+def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Optional[Budget] = None,
+                   segments: int = 4) -> RecordingTune:
+    """Tune ``method`` on a recording by the truth-free criterion, with the lab's tuner.
+
+    Parameters
+    ----------
+    method : Method
+        A lab method (:func:`sidiff.lab.methods.get_method`).
+    y : numpy.ndarray of float64
+        The position samples.
+    h : float
+        Sampling period [s].
+    budget : Budget, optional
+        The tuner's budget (default: the lab's).
+    segments : int
+        Pieces of the recording (:func:`recording_runs`); fewer where the recording is short.
+
+    Returns
+    -------
+    RecordingTune
+        The result and J_tf of the defaults on the same pieces.
+    """
+    y = np.asarray(y, dtype=np.float64)
+    segments = max(1, min(segments, y.shape[0] // 200))
+    runs = recording_runs(y, h, segments)
+    res = tune(method, runs, budget or Budget())
+    default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
+    return RecordingTune(res, default, noise_level(y), targets(runs[0])[4], segments)
