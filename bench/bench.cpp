@@ -162,6 +162,8 @@ int main(int argc, char** argv) {
   const double af = cascade_ns<float>(adaptive_1k, yf, reps);
   const double cd = cascade_ns<double>(constant_1k, yd, reps);
   const double cf = cascade_ns<float>(constant_1k, yf, reps);
+  const double rd = cascade_ns<double>(sidiff::presets::robust(h), yd, reps);  // the scaled law
+  const double rf = cascade_ns<float>(sidiff::presets::robust(h), yf, reps);
   const double fd = floor_ns<double>(adaptive_1k, yd, reps, true);
   const double ff = floor_ns<float>(adaptive_1k, yf, reps, true);
   const double fcd = floor_ns<double>(constant_1k, yd, reps, false);
@@ -181,6 +183,7 @@ int main(int argc, char** argv) {
                 "  \"samples\": %zu,\n  \"repetitions\": %d,\n  \"h_s\": %g,\n"
                 "  \"cascade_adaptive_double_ns\": %.3f,\n  \"cascade_adaptive_float_ns\": %.3f,\n"
                 "  \"cascade_constant_double_ns\": %.3f,\n  \"cascade_constant_float_ns\": %.3f,\n"
+                "  \"cascade_robust_double_ns\": %.3f,\n  \"cascade_robust_float_ns\": %.3f,\n"
                 "  \"floor_double_ns\": %.3f,\n  \"floor_float_ns\": %.3f,\n"
                 "  \"floor_constant_double_ns\": %.3f,\n  \"floor_constant_float_ns\": %.3f,\n"
                 "  \"floor_ratio_adaptive_double\": %.3f,\n  \"floor_ratio_adaptive_float\": %.3f,\n"
@@ -194,7 +197,7 @@ int main(int argc, char** argv) {
                 "  \"floor_bound_ratio\": %.3f,\n"
                 "  \"sizeof_bank_float16\": %zu,\n  \"sizeof_bank_double8\": %zu,\n"
                 "  \"simd\": \"%s\"\n}\n",
-                n, reps, h, ad, af, cd, cf, fd, ff, fcd, fcf, ad / fd, af / ff, cd / fcd, cf / fcf, loop, n_cols,
+                n, reps, h, ad, af, cd, cf, rd, rf, fd, ff, fcd, fcf, ad / fd, af / ff, cd / fcd, cf / fcf, loop, n_cols,
                 sizeof(sidiff::Cascade<double>), sizeof(sidiff::Cascade<float>), sizeof(sidiff::SosFilter<double>),
                 sizeof(sidiff::Config), sizeof(sidiff::CascadeState<double>), bf16, bd8, af / bf16, ad / bd8, ad / fd,
                 sizeof(sidiff::Bank<float, 16>), sizeof(sidiff::Bank<double, 8>), Eigen::SimdInstructionSetsInUse());

@@ -18,12 +18,11 @@ std::vector<Field<CascadeState<Scalar>, Scalar>> cascade_state_fields(int sectio
   const auto n_a = static_cast<std::size_t>(2 * sections_a);
   const auto n_b = static_cast<std::size_t>(2 * sections_b);
   return {
-      {"a.z1", false, 1, [](S& s) { return &s.a.z1; }}, {"a.z2", false, 1, [](S& s) { return &s.a.z2; }},
-      {"a.r", false, 1, [](S& s) { return &s.a.r; }},   {"a.hp", true, n_a, [](S& s) { return s.a.hp.data(); }},
-      {"a.ebar", false, 1, [](S& s) { return &s.a.ebar; }},
-      {"b.z1", false, 1, [](S& s) { return &s.b.z1; }}, {"b.z2", false, 1, [](S& s) { return &s.b.z2; }},
-      {"b.r", false, 1, [](S& s) { return &s.b.r; }},   {"b.hp", true, n_b, [](S& s) { return s.b.hp.data(); }},
-      {"b.ebar", false, 1, [](S& s) { return &s.b.ebar; }},
+      {"a.z1", false, 1, [](S& s) { return &s.a.z1; }},        {"a.z2", false, 1, [](S& s) { return &s.a.z2; }},
+      {"a.r", false, 1, [](S& s) { return &s.a.r; }},          {"a.hp", true, n_a, [](S& s) { return s.a.hp.data(); }},
+      {"a.ebar", false, 1, [](S& s) { return &s.a.ebar; }},    {"b.z1", false, 1, [](S& s) { return &s.b.z1; }},
+      {"b.z2", false, 1, [](S& s) { return &s.b.z2; }},        {"b.r", false, 1, [](S& s) { return &s.b.r; }},
+      {"b.hp", true, n_b, [](S& s) { return s.b.hp.data(); }}, {"b.ebar", false, 1, [](S& s) { return &s.b.ebar; }},
   };
 }
 

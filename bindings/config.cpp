@@ -75,8 +75,7 @@ void bind_config(py::module_& m) {
       .def("__repr__",
            [](const Config& c) {
              std::ostringstream os;
-             os << "Config(h_s=" << c.h_s << ", a.adaptive=" << c.a.adaptive << ", b.adaptive=" << c.b.adaptive
-                << ")";
+             os << "Config(h_s=" << c.h_s << ", a.adaptive=" << c.a.adaptive << ", b.adaptive=" << c.b.adaptive << ")";
              return os.str();
            })
       .def(

@@ -71,8 +71,7 @@ void set_field(sidiff::Config& c, const std::string& key, const std::string& val
   if (!f) fail(key + ": unknown field");
   if (f->kind != FieldKind::flag && key.find(".adaptation.") != std::string::npos) {
     const bool adaptive = key.compare(0, 9, "stages.a.") == 0 ? c.a.adaptive : c.b.adaptive;
-    if (!adaptive)
-      fail(key + ": this stage has no adaptation; set " + key.substr(0, 19) + "=on before its fields");
+    if (!adaptive) fail(key + ": this stage has no adaptation; set " + key.substr(0, 19) + "=on before its fields");
   }
   double v = 0.0;
   switch (f->kind) {
@@ -201,7 +200,8 @@ class Samples {
         fail("input line " + std::to_string(number_) + ": expected two fields 't,y'");
       y = parse_sample(line_.substr(comma + 1), number_);
     } else {
-      if (line_.find(',') != std::string::npos) fail("input line " + std::to_string(number_) + ": expected one field 'y'");
+      if (line_.find(',') != std::string::npos)
+        fail("input line " + std::to_string(number_) + ": expected one field 'y'");
       y = parse_sample(line_, number_);
     }
     return true;
@@ -362,7 +362,8 @@ int main(int argc, char** argv) {
       std::puts(
           "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
           "out.csv");
-      std::puts("       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
+      std::puts(
+          "       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
       std::puts(
           "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
           "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");

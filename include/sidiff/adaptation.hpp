@@ -34,8 +34,8 @@ namespace sidiff {
 /// What one adaptation step produced.
 template <class Scalar>
 struct AdaptationStep {
-  Scalar theta;  ///< θ_k used in this step
-  Scalar hp;     ///< hp_k (0 for a held step)
+  Scalar theta;    ///< θ_k used in this step
+  Scalar hp;       ///< hp_k (0 for a held step)
   Scalar scale;    ///< μ_k, the factor of the stage's λ2: 1 for the paper's law, 1 − θ_k for the scaled one
   Scalar e_limit;  ///< the bound of the stage's |e|: +∞ for the paper's law (no clip), κ ē_k for the scaled one
 };

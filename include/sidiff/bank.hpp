@@ -190,7 +190,8 @@ struct BankStage {
     const Packet zero = pset1<Packet>(Scalar(0)), one = pset1<Packet>(Scalar(1));
     const Packet tiny = pset1<Packet>(std::numeric_limits<Scalar>::min());
     const Packet p_h = pset1<Packet>(h), p_l1 = pset1<Packet>(lambda1), p_hl1 = pset1<Packet>(h_lambda1);
-    const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio), p_oma = pset1<Packet>(one_minus_alpha);
+    const Packet p_hl2 = pset1<Packet>(h_lambda2), p_ratio = pset1<Packet>(ratio),
+                 p_oma = pset1<Packet>(one_minus_alpha);
     const Packet p_gain = pset1<Packet>(gain), p_eps = pset1<Packet>(epsilon), p_tmax = pset1<Packet>(theta_max);
     const Packet p_keep = pset1<Packet>(keep), p_take = pset1<Packet>(take), p_theta = pset1<Packet>(theta_const);
     const Packet p_rho0 = pset1<Packet>(rho0), p_exp = pset1<Packet>(exponent), p_clip = pset1<Packet>(clip);
@@ -236,7 +237,8 @@ struct BankStage {
           r_new = clipped_mean(r_i, pabs(x));
           const Packet ae_raw = pabs(e_raw);
           eb_new = clipped_mean(eb_i, ae_raw);
-          const Packet limit = pselect(pcmp_lt(zero, eb_i), pmul(p_clip, eb_i), pset1<Packet>(std::numeric_limits<Scalar>::infinity()));
+          const Packet limit =
+              pselect(pcmp_lt(zero, eb_i), pmul(p_clip, eb_i), pset1<Packet>(std::numeric_limits<Scalar>::infinity()));
           e = pselect(pcmp_lt(limit, e_raw), limit, pselect(pcmp_lt(e_raw, pnegate(limit)), pnegate(limit), e_raw));
           filters_in_range = pand(filters_in_range, in_range(eb_new));
         } else {

@@ -10,7 +10,7 @@
 //
 // Real-time contract: the constructor / `configure()` validate the
 // configuration and design the filters; `step()` is noexcept, allocates
-// nothing, does no I/O and runs in bounded time (two `pow`, at most eight
+// nothing, does no I/O and runs in bounded time (two `pow`, four with the scaled law, at most eight
 // biquads, no loop that depends on the data). The object holds everything in
 // fixed-size members; `sizeof(Cascade<double>)` is its whole footprint.
 #pragma once
@@ -72,8 +72,8 @@ template <class Scalar>
 struct CascadeState {
   StageState<Scalar> a{};
   StageState<Scalar> b{};
-  std::uint64_t steps = 0;  ///< samples consumed since construction / reset
-  bool seeded = false;      ///< stage a seeded from the first finite sample (spec §5)
+  std::uint64_t steps = 0;   ///< samples consumed since construction / reset
+  bool seeded = false;       ///< stage a seeded from the first finite sample (spec §5)
   std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   /// Every member, for the comparison (a member added here must be added to it).
@@ -194,7 +194,7 @@ inline std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexc
   f.byte(static_cast<std::uint8_t>(scalar_bytes));
 #define SIDIFF_FP_TOP(path, T, member, kind, status, choices) f.real(schema_detail::as_double(c.member));
 #define SIDIFF_FP_STAGE(s, name, T, member, kind, status, choices) f.real(schema_detail::as_double(c.s.member));
-#define SIDIFF_FP_ADAPT(s, name, T, member, kind, status, choices)                                   \
+#define SIDIFF_FP_ADAPT(s, name, T, member, kind, status, choices)                         \
   if (c.s.adaptive && (c.s.adaptation.law != AdaptationLaw::paper || !is_law_field(name))) \
     f.real(schema_detail::as_double(c.s.adaptation.member));
   SIDIFF_CONFIG_SCHEMA(SIDIFF_FP_TOP, SIDIFF_FP_STAGE, SIDIFF_FP_ADAPT)

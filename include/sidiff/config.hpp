@@ -54,13 +54,13 @@ inline constexpr int kMaxHpOrder = 8;
 
 /// θ adaptation of one stage (eq. (10), Fig. 3).
 struct AdaptationConfig {
-  double gain = 2.44;           ///< g > 0 of θ = min(θ_max, g r/(r + ε))
-  double epsilon = 1e-3;        ///< ε > 0, in the unit of the stage's input
-  double tau_s = 0.2;           ///< τ > 0, time constant of the low-pass [s]
-  int hp_order = 4;             ///< Butterworth high-pass order, 1 … 8
-  double hp_cutoff_hz = 1.0;    ///< high-pass cut-off [Hz], 0 < f_c < 1/(2h)
-  LowPass lp = LowPass::euler;  ///< low-pass discretisation
-  double theta_max = 1.0;       ///< upper bound of θ, in (0, 1]
+  double gain = 2.44;                        ///< g > 0 of θ = min(θ_max, g r/(r + ε))
+  double epsilon = 1e-3;                     ///< ε > 0, in the unit of the stage's input
+  double tau_s = 0.2;                        ///< τ > 0, time constant of the low-pass [s]
+  int hp_order = 4;                          ///< Butterworth high-pass order, 1 … 8
+  double hp_cutoff_hz = 1.0;                 ///< high-pass cut-off [Hz], 0 < f_c < 1/(2h)
+  LowPass lp = LowPass::euler;               ///< low-pass discretisation
+  double theta_max = 1.0;                    ///< upper bound of θ, in (0, 1]
   AdaptationLaw law = AdaptationLaw::paper;  ///< which law (paper: the fields above; scaled: below, with τ, lp, θ_max)
   double noise_ref = 1e-4;      ///< scaled: σ₀ > 0, the noise level (unit of the input) below which θ = 0
   double exponent = 2.0 / 7.0;  ///< scaled: p ∈ (0, 2], 1 − θ = (σ₀/σ̂)^p
@@ -267,7 +267,8 @@ Validation validate_for(const Config& c) noexcept {
     const Where where[2] = {Where::stage_a, Where::stage_b};
     for (int i = 0; i < 2; ++i) {
       const AdaptationConfig& ad = stages[i]->adaptation;
-      if (stages[i]->adaptive && ad.law == AdaptationLaw::paper && ad.hp_cutoff_hz * c.h_s < float_hp_min_cutoff_h(ad.hp_order))
+      if (stages[i]->adaptive && ad.law == AdaptationLaw::paper &&
+          ad.hp_cutoff_hz * c.h_s < float_hp_min_cutoff_h(ad.hp_order))
         return {Status::float_hp_cutoff, where[i]};
     }
   }

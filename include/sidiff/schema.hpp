@@ -96,41 +96,42 @@ void set_adapt(Config& c, double v) noexcept {
 /// `kConfigFields` below expands it into the field table; the C API
 /// (src/sidiff_c.cpp) expands it into its struct mapping, whose members carry
 /// the same names as `Config`'s.
-#define SIDIFF_CONFIG_SCHEMA_STAGE(s, STAGE, ADAPT)                                                           \
-  STAGE(s, "lambda1", double, lambda1, FieldKind::real, Status::invalid_lambda1, "")                          \
-  STAGE(s, "lambda2", double, lambda2, FieldKind::real, Status::invalid_lambda2, "")                          \
-  STAGE(s, "alpha", double, alpha, FieldKind::real, Status::invalid_alpha, "")                                \
-  STAGE(s, "theta", double, theta, FieldKind::real, Status::invalid_theta, "")                                \
-  STAGE(s, "adaptation", bool, adaptive, FieldKind::flag, Status::ok, "")                                     \
-  ADAPT(s, "gain", double, gain, FieldKind::real, Status::invalid_gain, "")                                   \
-  ADAPT(s, "epsilon", double, epsilon, FieldKind::real, Status::invalid_epsilon, "")                          \
-  ADAPT(s, "tau", double, tau_s, FieldKind::real, Status::invalid_tau, "")                                    \
-  ADAPT(s, "hp_order", int, hp_order, FieldKind::integer, Status::invalid_hp_order, "")                       \
-  ADAPT(s, "hp_cutoff_hz", double, hp_cutoff_hz, FieldKind::real, Status::invalid_hp_cutoff, "")              \
-  ADAPT(s, "lp", LowPass, lp, FieldKind::choice, Status::invalid_lp, "euler,exact")                           \
-  ADAPT(s, "theta_max", double, theta_max, FieldKind::real, Status::invalid_theta_max, "")                    \
-  ADAPT(s, "law", AdaptationLaw, law, FieldKind::choice, Status::invalid_law, "paper,scaled")                \
-  ADAPT(s, "noise_ref", double, noise_ref, FieldKind::real, Status::invalid_noise_ref, "")                    \
-  ADAPT(s, "exponent", double, exponent, FieldKind::real, Status::invalid_exponent, "")                       \
+#define SIDIFF_CONFIG_SCHEMA_STAGE(s, STAGE, ADAPT)                                              \
+  STAGE(s, "lambda1", double, lambda1, FieldKind::real, Status::invalid_lambda1, "")             \
+  STAGE(s, "lambda2", double, lambda2, FieldKind::real, Status::invalid_lambda2, "")             \
+  STAGE(s, "alpha", double, alpha, FieldKind::real, Status::invalid_alpha, "")                   \
+  STAGE(s, "theta", double, theta, FieldKind::real, Status::invalid_theta, "")                   \
+  STAGE(s, "adaptation", bool, adaptive, FieldKind::flag, Status::ok, "")                        \
+  ADAPT(s, "gain", double, gain, FieldKind::real, Status::invalid_gain, "")                      \
+  ADAPT(s, "epsilon", double, epsilon, FieldKind::real, Status::invalid_epsilon, "")             \
+  ADAPT(s, "tau", double, tau_s, FieldKind::real, Status::invalid_tau, "")                       \
+  ADAPT(s, "hp_order", int, hp_order, FieldKind::integer, Status::invalid_hp_order, "")          \
+  ADAPT(s, "hp_cutoff_hz", double, hp_cutoff_hz, FieldKind::real, Status::invalid_hp_cutoff, "") \
+  ADAPT(s, "lp", LowPass, lp, FieldKind::choice, Status::invalid_lp, "euler,exact")              \
+  ADAPT(s, "theta_max", double, theta_max, FieldKind::real, Status::invalid_theta_max, "")       \
+  ADAPT(s, "law", AdaptationLaw, law, FieldKind::choice, Status::invalid_law, "paper,scaled")    \
+  ADAPT(s, "noise_ref", double, noise_ref, FieldKind::real, Status::invalid_noise_ref, "")       \
+  ADAPT(s, "exponent", double, exponent, FieldKind::real, Status::invalid_exponent, "")          \
   ADAPT(s, "clip", double, clip, FieldKind::real, Status::invalid_clip, "")
-#define SIDIFF_CONFIG_SCHEMA(TOP, STAGE, ADAPT)                                                               \
-  TOP("h", double, h_s, FieldKind::real, Status::invalid_h, "")                                               \
-  TOP("projector", Projector, projector, FieldKind::choice, Status::invalid_projector, "continuous,printed")  \
-  TOP("init", Init, init, FieldKind::choice, Status::invalid_init, "first_sample,zero")                       \
-  SIDIFF_CONFIG_SCHEMA_STAGE(a, STAGE, ADAPT)                                                                 \
+#define SIDIFF_CONFIG_SCHEMA(TOP, STAGE, ADAPT)                                                              \
+  TOP("h", double, h_s, FieldKind::real, Status::invalid_h, "")                                              \
+  TOP("projector", Projector, projector, FieldKind::choice, Status::invalid_projector, "continuous,printed") \
+  TOP("init", Init, init, FieldKind::choice, Status::invalid_init, "first_sample,zero")                      \
+  SIDIFF_CONFIG_SCHEMA_STAGE(a, STAGE, ADAPT)                                                                \
   SIDIFF_CONFIG_SCHEMA_STAGE(b, STAGE, ADAPT)
 
-#define SIDIFF_FIELD(path, kind, status, where, choices, get, set) ConfigField{path, kind, status, where, choices, get, set},
-#define SIDIFF_FIELD_TOP(path, T, member, kind, status, choices)                                        \
+#define SIDIFF_FIELD(path, kind, status, where, choices, get, set) \
+  ConfigField{path, kind, status, where, choices, get, set},
+#define SIDIFF_FIELD_TOP(path, T, member, kind, status, choices)                                          \
   SIDIFF_FIELD(path, kind, status, Where::config, choices, (&schema_detail::get_top<T, &Config::member>), \
                (&schema_detail::set_top<T, &Config::member>))
-#define SIDIFF_FIELD_STAGE(s, name, T, member, kind, status, choices)                                  \
-  SIDIFF_FIELD("stages." #s "." name, kind, status, Where::stage_##s, choices,                           \
-               (&schema_detail::get_stage<&Config::s, T, &StageConfig::member>),                         \
+#define SIDIFF_FIELD_STAGE(s, name, T, member, kind, status, choices)            \
+  SIDIFF_FIELD("stages." #s "." name, kind, status, Where::stage_##s, choices,   \
+               (&schema_detail::get_stage<&Config::s, T, &StageConfig::member>), \
                (&schema_detail::set_stage<&Config::s, T, &StageConfig::member>))
-#define SIDIFF_FIELD_ADAPT(s, name, T, member, kind, status, choices)                                  \
-  SIDIFF_FIELD("stages." #s ".adaptation." name, kind, status, Where::stage_##s, choices,                \
-               (&schema_detail::get_adapt<&Config::s, T, &AdaptationConfig::member>),                    \
+#define SIDIFF_FIELD_ADAPT(s, name, T, member, kind, status, choices)                     \
+  SIDIFF_FIELD("stages." #s ".adaptation." name, kind, status, Where::stage_##s, choices, \
+               (&schema_detail::get_adapt<&Config::s, T, &AdaptationConfig::member>),     \
                (&schema_detail::set_adapt<&Config::s, T, &AdaptationConfig::member>))
 
 /// Every field of `Config`, in the order of the JSON schema (spec §8).

@@ -37,7 +37,7 @@ typedef enum sidiff_status {
 #define SIDIFF_C_STATUS(name, NAME, value, field, field_a, field_b, range) SIDIFF_##NAME = value,
   SIDIFF_STATUS_TABLE(SIDIFF_C_STATUS)
 #undef SIDIFF_C_STATUS
-  SIDIFF_NULL_ARGUMENT = 100,     /**< a required pointer is NULL */
+      SIDIFF_NULL_ARGUMENT = 100, /**< a required pointer is NULL */
   SIDIFF_BUFFER_TOO_SMALL = 101,  /**< caller memory smaller than required */
   SIDIFF_BUFFER_MISALIGNED = 102, /**< caller memory not aligned to sidiff_cascade_align() */
   SIDIFF_STATE_MISMATCH = 103     /**< a saved state from another build or scalar type */

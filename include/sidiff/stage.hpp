@@ -77,7 +77,7 @@ class Stage {
     const Scalar abs_e = std::fabs(e);
     const Scalar s = detail::sgn(e);
     const Scalar one_minus_theta = Scalar(1) - theta;
-    const Scalar q = std::pow(abs_e, p_.one_minus_alpha);  // |e|^(1−α)
+    const Scalar q = std::pow(abs_e, p_.one_minus_alpha);         // |e|^(1−α)
     const Scalar pw = abs_e > Scalar(0) ? abs_e / q : Scalar(0);  // |e|^α
     // Zone test of (9), spec §2: (1−θ)|e|^(1−α) ≥ λ1 h (continuous), |e|^(1−α) ≥ λ1 h (printed).
     const bool saturated = (p_.continuous ? one_minus_theta * q : q) >= p_.h_lambda1 && abs_e > Scalar(0);

@@ -356,11 +356,10 @@ TEST_CASE("the scaled law: an outlier moves r by at most a factor 1 + d(kappa - 
   }
   const CascadeState<double> before = c.state();
   const double d = 1.0 - std::exp(-1.0 / 20.0);  // τ = 20 h, "exact"
-  e = c.step(f.z1_a + 1.0);                       // an outlier of 10^4 σ
+  e = c.step(f.z1_a + 1.0);                      // an outlier of 10^4 σ
   CHECK(e.r_a <= before.a.r * (1.0 + d * (cfg.a.adaptation.clip - 1.0)) * (1.0 + 1e-12));
   // z1 moves by at most (1 − θ) κ ē + h z2 in the linear zone (|e| clipped to κ ē).
-  CHECK(std::fabs(e.z1_a - before.a.z1) <=
-        cfg.a.adaptation.clip * before.a.ebar + cfg.h_s * std::fabs(e.z2_a) + 1e-12);
+  CHECK(std::fabs(e.z1_a - before.a.z1) <= cfg.a.adaptation.clip * before.a.ebar + cfg.h_s * std::fabs(e.z2_a) + 1e-12);
 }
 
 TEST_CASE("the scaled law: a saved state continues bit for bit, through NaN bursts", "[cascade][scaled]") {

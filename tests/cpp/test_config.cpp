@@ -189,7 +189,7 @@ TEST_CASE("float cascades reject values float cannot hold as a normal number", "
     Status status;
   };
   const Case cases[] = {
-      {nullptr, &AdaptationConfig::gain, 1e39, Status::invalid_gain},        // inf in float
+      {nullptr, &AdaptationConfig::gain, 1e39, Status::invalid_gain},         // inf in float
       {nullptr, &AdaptationConfig::epsilon, 1e-46, Status::invalid_epsilon},  // 0 in float
       {nullptr, &AdaptationConfig::epsilon, 1e-40, Status::invalid_epsilon},  // subnormal in float
       {nullptr, &AdaptationConfig::tau_s, 1e39, Status::invalid_tau},
@@ -198,8 +198,10 @@ TEST_CASE("float cascades reject values float cannot hold as a normal number", "
   };
   for (const Case& k : cases) {
     Config c = presets::paper_adaptive();
-    if (k.member) c.b.*k.member = k.value;
-    else c.b.adaptation.*k.adaptation = k.value;
+    if (k.member)
+      c.b.*k.member = k.value;
+    else
+      c.b.adaptation.*k.adaptation = k.value;
     CHECK(validate(c).ok());  // fine in double
     CHECK(validate_for<double>(c).ok());
     CHECK(validate_for<float>(c).status == k.status);

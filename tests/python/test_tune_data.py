@@ -83,6 +83,20 @@ def test_truth_free_tuning_lands_near_truth_tuning():
     assert ratio <= 1.25
 
 
+def test_outliers_leave_the_fits_and_a_change_of_noise_level_does_not():
+    rng = np.random.default_rng(5)
+    t = np.arange(4000) * 0.01
+    sigma = np.where(t < 20, 1e-5, 1e-3)                 # the level jumps by 100 halfway
+    y = 0.05 * np.sin(0.5 * t) + sigma * rng.standard_normal(t.size)
+    y[[500, 1700, 3100]] += 50 * sigma[[500, 1700, 3100]]
+    c = R.clean(y)
+    gone = np.flatnonzero(np.isnan(c))
+    assert {500, 1700, 3100} <= set(gone)                # each outlier and its difference's neighbours
+    # An outlier is in four differences, each dropping its four samples: 7 samples; beyond those, at most
+    # the few samples where the level jumps (measured: 4 at the jump, none elsewhere: 8σ is a 1e-15 event).
+    assert gone.size <= 3 * 7 + 8
+
+
 def test_a_short_recording_is_refused():
     with pytest.raises(ValueError, match="at least"):
         R.recording_runs(np.zeros(500), 0.01, segments=4)
@@ -200,3 +214,20 @@ def test_emit_writes_every_field_exactly():
     with pytest.raises(ValueError):
         emit(cfg, "rust")
     assert math.isfinite(cfg.h)
+
+
+# -- the prior-art peer of the lab (sidiff.lab.adaptive_window) ---------------------
+
+def test_the_adaptive_window_is_exact_without_noise_and_widens_with_noise():
+    from sidiff.lab.adaptive_window import adaptive_window_derivative
+    h = 0.01
+    t = np.arange(400) * h
+    v = adaptive_window_derivative(0.3 + 0.2 * t, h, lip=1.0, lmax=32)
+    assert np.allclose(v[1:], 0.2, rtol=0, atol=1e-12)       # a line: no noise seen, window 1, exact
+    rng = np.random.default_rng(2)
+    y = 0.5 * np.sin(t) + 1e-3 * rng.standard_normal(t.size)
+    slow = adaptive_window_derivative(y, h, lip=0.5, lmax=64)
+    err = slow[100:] - 0.5 * np.cos(t[100:])
+    # The worst-case bound for |x''| ≤ 0.5 and |noise| ≤ 4σ: 2·√(2 N L) ≈ 0.056 m/s; a plain difference errs
+    # by up to 2N/h = 0.8 m/s.
+    assert np.max(np.abs(err)) < 0.06

@@ -381,6 +381,6 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
         lines.append(f"| {case} | {v:.3e} | {v / base['velocity_z2a']['mean']:.3f} | {acc:.3e} | "
                      f"{acc / base['acceleration']['mean']:.3f} |")
     t = summary["timing_s"]
-    lines += ["", f"Run time per seed (bench simulation and both cascades): "
+    lines += ["", f"Run time per seed (bench simulation and the three cascades): "
               f"{', '.join(f'{x:.2f}' for x in t['simulation_per_seed'])} s; experiment total {t['total']:.1f} s.", ""]
     return "\n".join(lines)

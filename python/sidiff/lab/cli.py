@@ -139,7 +139,7 @@ def merge(out: Path, earlier: Path) -> None:
     scenarios = {r["scenario"] for r in data["rows"]}
     added = [r for r in other["rows"] if r["method"] not in mine and r["scenario"] in scenarios]
     data["rows"] = added + data["rows"]
-    data["meta"]["merged_from"] = {"folder": str(earlier), "rows": len(added),
-                                   "command": other.get("meta", {}).get("command", "")}
+    data["meta"].setdefault("merged_from", []).append({"folder": str(earlier), "rows": len(added),
+                                                       "command": other.get("meta", {}).get("command", "")})
     (out / "results.json").write_text(json.dumps(data, indent=1, default=str) + "\n", encoding="utf-8")
     rewrite(out)

@@ -548,6 +548,29 @@ def _naive_method() -> Method:
 
 
 # ---------------------------------------------------------------------------
+# Prior art for the scaled law: Seeber and Haimovich's linear adaptive differentiator (numba)
+# ---------------------------------------------------------------------------
+
+def _adaptive_window_space(h: float) -> Tuple[Param, ...]:
+    return (Param("L", 1e-7, 10.0, log=True), Param("lmax", 1, 64, integer=True),
+            Param("L_a", 1e-6, 1e3, log=True), Param("lmax_a", 1, 64, integer=True))
+
+
+def _adaptive_window_factory(h: float, params: Dict[str, float]) -> Runner:
+    from .adaptive_window import run
+    return partial(run, h=h, params=dict(params))  # type: ignore[call-arg]
+
+
+def _adaptive_window_method() -> Method:
+    return Method("seeber-haimovich", "reference", True, "in-tree (numba), after Seeber & Haimovich 2023",
+                  _adaptive_window_space, lambda h: {"L": 0.01, "lmax": 32, "L_a": 0.1, "lmax_a": 32},
+                  _adaptive_window_factory,
+                  "the linear adaptive differentiator of Seeber & Haimovich (Automatica 148, 2023): a backward "
+                  "difference whose window follows an on-line noise-bound estimate (sidiff.lab.adaptive_window), "
+                  "applied twice; L, L_a and the memories (≤ 64 samples) tuned", "numba call")
+
+
+# ---------------------------------------------------------------------------
 # sidiff.baselines: seven causal baselines (written in parallel; optional)
 # ---------------------------------------------------------------------------
 
@@ -633,7 +656,7 @@ def registry(peers: bool = True, baselines: bool = True, peer_python: Optional[s
     """
     notes: List[str] = []
     versions: Dict[str, str] = {}
-    methods = _sidiff_methods() + [_naive_method()]
+    methods = _sidiff_methods() + [_naive_method(), _adaptive_window_method()]
     if baselines:
         methods += _baseline_methods(notes, versions)
     if peers:

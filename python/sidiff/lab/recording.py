@@ -28,6 +28,12 @@ shorter window within their noise (its exact variance for the noise level
 σ̂ of the recording, from the third differences' median absolute
 deviation). A shorter window drowns the criterion in the fit's noise (the
 argmin then follows the noise of the cross terms), a longer one biases it.
+Outliers are left out of the fits (:func:`clean`): the samples of a third
+difference beyond 8 of its local standard deviations, and every fit whose
+window holds one (measured on the lab's sines with 1 % outliers at h = 0.02 s: the
+truth-free tuning 18 × worse than the truth-tuned one without it, 1.4 ×
+with it; the switching and ramp noise went from 8–4e5 × to 1.0–1.7 × with
+it and the mean noise variance in Lepski's rule).
 
 :func:`recording_runs` cuts a recording into pieces; :func:`tune_recording`
 tunes a lab method on them with the lab's tuner
@@ -125,15 +131,66 @@ def _future_fit(y: NDArray[np.float64], h: float, w: int) -> Tuple[NDArray[np.fl
     return vf, af
 
 
+def _noise_variance(y: NDArray[np.float64]) -> float:
+    """The mean noise variance the future fits see: mean of the squared third differences / 20.
+
+    Lepski's rule compares mean squared differences of fits, so it needs the mean variance (a noise
+    level that changes during the recording counts as it averages), not the median's robust level.
+    """
+    d3 = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    d3 = d3[np.isfinite(d3)]
+    return float(np.mean(d3 * d3)) / 20.0 if d3.size else 0.0
+
+
+def clean(y: NDArray[np.float64], span: int = 101) -> NDArray[np.float64]:
+    """The samples with outliers set to NaN, for the future fits only (the method sees every sample).
+
+    A sample is an outlier where a third difference that contains it exceeds 8 times the local
+    standard deviation of the third differences (their running median absolute value over ``span``
+    samples, / 0.6745): local, so that a noise level that changes during the recording is not taken
+    for outliers. The four samples of each such difference are dropped (7 per isolated outlier), and
+    the fits whose window holds one are left out of J_tf.
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The samples.
+    span : int, optional
+        Length of the running median, in samples (odd).
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        A copy, outliers NaN.
+    """
+    from scipy.ndimage import median_filter
+    y = np.array(y, dtype=np.float64)
+    if y.shape[0] < 4:
+        return y
+    d3 = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    a = np.abs(np.where(np.isfinite(d3), d3, 0.0))
+    local = median_filter(a, size=min(span, a.shape[0]), mode="nearest") / 0.6745
+    bad = np.isfinite(d3) & (a > 8.0 * local) & (local > 0)
+    drop = np.zeros(y.shape[0], dtype=bool)
+    for shift in range(4):
+        drop[shift:shift + bad.shape[0]] |= bad
+    y[drop] = np.nan
+    return y
+
+
 def window(y: NDArray[np.float64], h: float, start: int = 0) -> int:
     """The future fit's window for a recording, by Lepski's rule (module docstring).
 
     The windows of :data:`WINDOWS` are tried in increasing length (up to a
-    tenth of the scored samples); a window is accepted while its a_f agrees
+    quarter of the scored samples); a window is accepted while its a_f agrees
     with the a_f of every shorter accepted window within their noise: the mean
     squared difference at most :data:`LEPSKI` times the sum of the two fits'
-    noise variances (exact for the recording's σ̂, :func:`noise_level`). Past
-    the first disagreement the bias of the longer fit exceeds its noise.
+    noise variances (exact for the recording's mean noise variance, from its
+    third differences). Past the first disagreement the bias of the longer fit
+    exceeds its noise. (Measured on the lab's runs of 2,000 samples at
+    h = 0.002 s: with windows up to a tenth of the run, 128 samples, the
+    truth-free tuning of sidiff-scaled at σ = 1 mm was 1.7–10.7 × worse than
+    the truth-tuned one; up to a quarter, 256 samples, 0.87–1.21 ×.)
 
     Parameters
     ----------
@@ -149,11 +206,11 @@ def window(y: NDArray[np.float64], h: float, start: int = 0) -> int:
     int
         Window length in samples.
     """
-    sigma2 = noise_level(y) ** 2
+    sigma2 = _noise_variance(y)
     n = y.shape[0] - start
     accepted: List[Tuple[int, NDArray[np.float64], float]] = []
     for w in WINDOWS:
-        if w <= DEGREE + 1 or (accepted and w > n // 10):
+        if w <= DEGREE + 1 or (accepted and w > n // 4):
             continue
         _, ca = fit_weights(w)
         noise = sigma2 * float(ca @ ca) / h ** 4
@@ -181,8 +238,9 @@ def targets(sig: Signal) -> Tuple[NDArray[np.float64], NDArray[np.float64], floa
     """
     cached = sig.__dict__.get("_targets")
     if cached is None:
-        w = window(sig.y, sig.h, sig.start)
-        vf, af = _future_fit(sig.y, sig.h, w)
+        y = clean(sig.y)
+        w = window(y, sig.h, sig.start)
+        vf, af = _future_fit(y, sig.h, w)
         s = slice(sig.start, None)
         cached = sig.__dict__["_targets"] = (vf, af, float(np.nanvar(vf[s])), float(np.nanvar(af[s])), w)
     return cached
