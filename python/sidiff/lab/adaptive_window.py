@@ -42,7 +42,7 @@ def _kernel() -> Callable[..., Any]:
     if "k" not in _KERNEL:
         from numba import njit
 
-        @njit(cache=True)
+        @njit(cache=True)  # type: ignore[misc]  # numba is untyped
         def derivative(y: NDArray[np.float64], h: float, lip: float, lmax: int) -> NDArray[np.float64]:
             n = y.shape[0]
             out = np.zeros(n)

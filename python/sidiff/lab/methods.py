@@ -558,7 +558,7 @@ def _adaptive_window_space(h: float) -> Tuple[Param, ...]:
 
 def _adaptive_window_factory(h: float, params: Dict[str, float]) -> Runner:
     from .adaptive_window import run
-    return partial(run, h=h, params=dict(params))  # type: ignore[call-arg]
+    return partial(run, h=h, params=dict(params))
 
 
 def _adaptive_window_method() -> Method:
