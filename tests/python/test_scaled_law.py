@@ -225,3 +225,21 @@ def test_robust_through_the_c_api():
     assert cfg.h_s == 0.001 and cfg.a.adaptation.law == 1 and cfg.b.adaptive == 1
     assert cfg.a.lambda1 == pytest.approx(ours.stages.a.lambda1, rel=1e-14)
     assert cfg.b.adaptation.noise_ref == pytest.approx(ours.stages.b.adaptation.noise_ref, rel=1e-14)
+
+
+def test_inputs_near_overflow_follow_spec_7_with_the_scaled_law():
+    # docs/spec.md §7: a burst of samples up to 0.9·max is not used where an update would leave the state
+    # range; C++, the reference and the bank mark the same steps and recover to the same estimates.
+    import sys
+    cfg = preset("robust", h=0.01)
+    rng = np.random.default_rng(0)
+    y = 0.04 * np.sin(np.arange(3000) * 0.01) + 1e-4 * rng.standard_normal(3000)
+    y[1000:1100] = rng.uniform(-0.9, 0.9, 100) * sys.float_info.max
+    y[2000], y[2001] = 9e307, -9e307
+    a, b = Cascade(cfg).process(y), ReferenceCascade(cfg).process(y)
+    assert np.array_equal(a.valid, b.valid) and 0 < (~a.valid).sum() < 200
+    assert np.isfinite(a.acceleration).all() and np.isfinite(b.acceleration).all()
+    # After the bursts the two agree to rounding (measured 7e-18 m on z1_a); 1e-12 m leaves room.
+    assert np.max(np.abs(a.z1_a[2100:] - b.z1_a[2100:])) < 1e-12
+    bank = sidiff.Bank(cfg, channels=4).process(np.stack([y] * 4, axis=1))
+    assert np.array_equal(bank["valid"][:, 0], a.valid)
