@@ -103,9 +103,9 @@ class NoiseAdaptation {
     return scaled_ && ebar_ > Scalar(0) ? clip_ * ebar_ : std::numeric_limits<Scalar>::infinity();
   }
 
-  /// One step on a finite input `u` whose innovation is `abs_e` = |u − z1|:
-  /// θ_k from r_k (and the bound from ē_k), then the filters advance.
-  AdaptationStep<Scalar> update(Scalar u, Scalar abs_e) noexcept {
+  /// One step on a finite input `u` to a stage at position `z1` (the scaled law's
+  /// ē follows |u − z1|): θ_k from r_k (and the bound from ē_k), then the filters advance.
+  AdaptationStep<Scalar> update(Scalar u, Scalar z1) noexcept {
     const Scalar theta_k = theta();
     const Scalar limit = e_limit();
     const Scalar hp = hp_.step(u);
@@ -114,7 +114,7 @@ class NoiseAdaptation {
       r_ = keep_ * r_ + take_ * a;
     } else {
       r_ = clipped_mean(r_, a);
-      ebar_ = clipped_mean(ebar_, abs_e);
+      ebar_ = clipped_mean(ebar_, std::fabs(u - z1));
     }
     return {theta_k, hp, scale(theta_k), limit};
   }

@@ -110,7 +110,7 @@ struct StageUnit {
       const Scalar z1 = stage.z1(), z2 = stage.z2();
       if (adaptive) {
         const typename NoiseAdaptation<Scalar>::Snapshot filters = adaptation.snapshot();
-        const AdaptationStep<Scalar> a = adaptation.update(u, std::fabs(u - z1));
+        const AdaptationStep<Scalar> a = adaptation.update(u, z1);
         const bool filters_in_range = adaptation.in_range();
         theta_k = a.theta;
         hp_k = a.hp;

@@ -20,7 +20,7 @@ import numpy as np
 
 from .config import Config, ConfigError, PRESETS, preset
 from . import csvio
-from .csvio import InputError, atomic_output, check_distinct, decode_utf8, iter_samples, read_samples
+from .csvio import InputError, atomic_output, check_distinct, iter_samples, read_samples
 from .trace import write_rows
 
 if TYPE_CHECKING:
@@ -172,15 +172,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _h_from_t(path: str) -> float:
     """The sampling period of a recording with a ``t`` column: the median step of t."""
-    import numpy as np
-    text = decode_utf8(Path(path).read_bytes()) if Path(path).exists() else ""
-    lines = [ln for ln in text.replace("\r\n", "\n").replace("\r", "\n").split("\n") if ln.strip()]
-    if not lines or lines[0].replace(" ", "") != "t,y":
-        raise UsageError("argument --h: required (the recording has no t column to read it from)")
-    try:
-        t = np.array([float(ln.split(",")[0]) for ln in lines[1:]])
-    except ValueError:
-        raise InputError(f"{path}: a t value is not a number; give --h") from None
+    blocks = list(iter_samples(path, column="t"))
+    t = np.concatenate(blocks) if blocks else np.empty(0)
     steps = np.diff(t)
     if t.size < 2 or not np.all(np.isfinite(steps)) or not np.median(steps) > 0:
         raise InputError(f"{path}: t must increase; give --h")
@@ -191,7 +184,7 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     """``tune --data``: tune a method from a recording alone (sidiff.lab.recording)."""
     import json as _json
     from .emit import emit
-    from .lab.methods import get_method, sidiff_config, _sidiff_base
+    from .lab.methods import get_method
     from .lab.recording import tune_recording
     from .lab.tuning import Budget
     if args.emit is not None and not args.method.startswith("sidiff-"):
@@ -212,11 +205,8 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     rec = tune_recording(method, y, h, budget, segments=args.pieces)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    if args.method.startswith("sidiff-"):
-        adaptive: object = {"sidiff-case1": False, "sidiff-case2": True}.get(args.method, "scaled")
-        if args.method in ("sidiff-paper-case1", "sidiff-paper-case2"):
-            adaptive = args.method.endswith("case2")
-        cfg = sidiff_config(_sidiff_base(h, adaptive), rec.result.params)
+    cfg = getattr(method.make(h, rec.result.params), "config", None)   # a cascade's runner holds its Config
+    if cfg is not None:
         cfg.save(out)
         if args.emit is not None:
             code = out.with_suffix({"c": ".h", "cpp": ".hpp", "stream": ".args"}[args.emit])

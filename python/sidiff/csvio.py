@@ -89,7 +89,8 @@ def _lines(fh: IO[bytes], path: Union[str, Path]) -> Iterator[str]:
 
 
 def iter_samples(path: Union[str, Path], block: int = BLOCK,
-                 progress: Optional[Callable[[int, int], None]] = None) -> Iterator[npt.NDArray[np.float64]]:
+                 progress: Optional[Callable[[int, int], None]] = None,
+                 column: str = "y") -> Iterator[npt.NDArray[np.float64]]:
     """The samples of a CSV (as :func:`read_samples` reads them), in blocks of ``block``, reading the file
     in chunks: memory stays bounded whatever its size.
 
@@ -101,11 +102,13 @@ def iter_samples(path: Union[str, Path], block: int = BLOCK,
         Samples per block (the last one may be shorter; no block for a file with a header only).
     progress : callable, optional
         Called with (bytes read, file size) after each block.
+    column : str, optional
+        ``"y"`` (default), or ``"t"``: the times of a two-column file, by the same grammar.
 
     Yields
     ------
     ndarray of float64
-        The next samples of the ``y`` column.
+        The next values of the column.
 
     Raises
     ------
@@ -130,6 +133,9 @@ def iter_samples(path: Union[str, Path], block: int = BLOCK,
                 two = True
             else:
                 raise InputError(f"input {path}: header must be 'y' or 't,y', got {header_line!r}")
+            if column == "t" and not two:
+                raise InputError(f"input {path}: header 'y' has no t column; give the sampling period with --h")
+            pick = 0 if column == "t" else 1
             out = np.empty(block, dtype=np.float64)
             n = 0
             for no, line in enumerate(lines, start=2):
@@ -137,7 +143,7 @@ def iter_samples(path: Union[str, Path], block: int = BLOCK,
                 if two:
                     if len(fields) != 2:
                         raise InputError(f"input line {no}: expected two fields 't,y', got {line!r}")
-                    out[n] = _sample(fields[1], no)
+                    out[n] = _sample(fields[pick], no)
                 else:
                     if len(fields) != 1:
                         raise InputError(f"input line {no}: expected one field 'y', got {line!r}")

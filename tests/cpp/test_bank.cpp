@@ -233,8 +233,9 @@ TEST_CASE("bank states carry the scalar cascade's fingerprint", "[bank]") {
 
 // The scaled law (docs/spec.md §4.1) in the bank: θ and the bound of |e| through
 // exp/log instead of pow, the clipped estimators as selects. Same bounds as the
-// paper's law (measured on these lanes, double: 2.2e-16 position, 2.5e-14 velocity,
-// 2.0e-14 acceleration, 1.1e-14 θ).
+// paper's law. Measured on these lanes, worst of the four calls: double 6.0e-16
+// (position), 2.5e-14 (velocity), 1.6e-13 (acceleration), 2.6e-14 (θ); float
+// 2.9e-7, 1.4e-5, 8.6e-5, 1.2e-5.
 TEST_CASE("Bank matches the scalar cascade with the scaled law", "[bank]") {
   Config c = presets::robust(0.01);
   c.a.adaptation.noise_ref = 1e-5;  // θ moves on these lanes (noise 1e-4)

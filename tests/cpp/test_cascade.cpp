@@ -314,10 +314,14 @@ TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
 
 // The scaled law (docs/spec.md §4.1) on white noise around a constant: the
 // estimator's σ̂ = r/√(40/π) is the noise level, and 1 − θ scales as σ^(−p).
-// Statistics of 8000 samples after a 2000-sample start, 20 samples per τ: the
-// mean of r over 8000 steps has a relative spread of ~0.75/√8000·√40 ≈ 5e-2/√20
-// ≈ 1 %; the clip at 4 × the mean |Δ³| cuts 0.14 % of the samples (|z| > 3.2)
-// and biases σ̂ low by less than 0.1 %. Bounds: 3 % on σ̂ and on the ratio.
+// Means over 8000 steps after a 2000-step start, τ = 20 h: |Δ³| has a
+// coefficient of variation of 0.76 per sample and neighbours correlated over
+// three samples, so the mean has a relative spread of about 0.76·√(3/8000) ≈ 1.5 %;
+// the clip at 4 × the mean |Δ³| cuts 0.14 % of the samples (|z| > 3.2).
+// Measured on this seed: σ̂/σ = 1.018 at both levels. The two runs use the same
+// seed, so their noise differs by its scale alone and the ratio of 1 − θ is
+// 10^(−2/7) to rounding (measured 1.0000): the power law is what it checks.
+// Bounds: 3 % on σ̂ (twice the spread) and on the ratio.
 TEST_CASE("the scaled law: sigma-hat is the noise level and 1 - theta scales as sigma^-p", "[cascade][scaled]") {
   Config cfg = presets::robust(0.01);
   cfg.a.adaptation.noise_ref = 1e-7;  // θ in (0, 1) for σ = 1e-4 and 1e-3

@@ -17,7 +17,7 @@ import pytest
 
 import sidiff
 from sidiff import Cascade, ConfigError, ReferenceCascade, preset
-from sidiff.config import ROBUST_TABLE, Adaptation, Config
+from sidiff.config import ROBUST_TABLE, Config
 from sidiff.reference import THIRD_DIFFERENCE_MEAN_ABS, noise_scale_update, theta_scaled
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -145,8 +145,9 @@ def test_theta_moves_and_the_state_round_trips_between_backends():
 
 def test_float_follows_double():
     # Float against double on the same samples: the relative error of each column against its scale.
-    # Measured: 2e-6 (position), 4e-4 (velocity), 3e-3 (acceleration); bounds 10x, as for the paper's
-    # law (test_cascade.py: ⌈e⌋^α amplifies a float rounding δ near e = 0 to ~δ^α).
+    # Measured: 3.0e-7 (position), 5.2e-6 (velocity), 1.5e-5 (acceleration). The bounds leave room
+    # for other compilers' float libm: ⌈e⌋^α amplifies a float rounding δ near e = 0 to ~δ^α
+    # (test_cascade.py), so the error depends on where e passes near 0.
     y = _samples(h=0.01, sigma=1e-4)
     cfg = _scaled()
     d, f = Cascade(cfg).process(y), Cascade(cfg, dtype="float32").process(y)
@@ -156,7 +157,8 @@ def test_float_follows_double():
 
 
 def test_the_bank_runs_the_scaled_law_like_the_cascade():
-    # Eigen's vectorised exp/log against libm's pow: a few ulp per step (tests/cpp/test_bank.cpp).
+    # Eigen's vectorised exp/log against libm's pow: a few ulp per step (tests/cpp/test_bank.cpp);
+    # measured 5.7e-14 relative, bound 1e-12 as in the C++ test.
     y = np.stack([_samples(seed=s) for s in range(8)], axis=1)
     cfg = _scaled()
     out = sidiff.Bank(cfg, channels=8).process(y)

@@ -436,11 +436,12 @@ class CascadeRunner:
     Parameters
     ----------
     cfg : Config
-        The configuration (validated).
+        The configuration (validated); kept as ``config``.
     """
 
     def __init__(self, cfg: Config) -> None:
         from ..cascade import Cascade
+        self.config = cfg
         self.cascade = Cascade(cfg)
 
     def __call__(self, y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -88,6 +88,12 @@ def fit_weights(w: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
     return pinv[1].copy(), pinv[2].copy()
 
 
+def _third_differences(y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """y_{k+3} − 3y_{k+2} + 3y_{k+1} − y_k: 20 σ² on white noise, O(h³ x‴) on a smooth signal."""
+    d3: NDArray[np.float64] = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    return d3
+
+
 def noise_level(y: NDArray[np.float64]) -> float:
     """A robust estimate of the white noise's standard deviation σ in ``y``.
 
@@ -106,7 +112,7 @@ def noise_level(y: NDArray[np.float64]) -> float:
     float
         σ̂ (0 for a recording with no finite third difference).
     """
-    d3 = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    d3 = _third_differences(y)
     d3 = d3[np.isfinite(d3)]
     if d3.size == 0:
         return 0.0
@@ -137,7 +143,7 @@ def _noise_variance(y: NDArray[np.float64]) -> float:
     Lepski's rule compares mean squared differences of fits, so it needs the mean variance (a noise
     level that changes during the recording counts as it averages), not the median's robust level.
     """
-    d3 = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    d3 = _third_differences(y)
     d3 = d3[np.isfinite(d3)]
     return float(np.mean(d3 * d3)) / 20.0 if d3.size else 0.0
 
@@ -167,7 +173,7 @@ def clean(y: NDArray[np.float64], span: int = 101) -> NDArray[np.float64]:
     y = np.array(y, dtype=np.float64)
     if y.shape[0] < 4:
         return y
-    d3 = y[3:] - 3.0 * y[2:-1] + 3.0 * y[1:-2] - y[:-3]
+    d3 = _third_differences(y)
     a = np.abs(np.where(np.isfinite(d3), d3, 0.0))
     local = median_filter(a, size=min(span, a.shape[0]), mode="nearest") / 0.6745
     bad = np.isfinite(d3) & (a > 8.0 * local) & (local > 0)

@@ -20,7 +20,6 @@ prints the rows of ``presets::kRobustTable`` (include/sidiff/config.hpp) and
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import replace
 from pathlib import Path
