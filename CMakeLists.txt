@@ -17,6 +17,9 @@ option(SIDIFF_BUILD_BENCH "Build the benchmark programs (make bench)" ${SIDIFF_B
 option(SIDIFF_INSTALL "Generate the install rules and the package configuration" ON)
 option(SIDIFF_BUILD_C "Build the C API (static library sidiff::c)" ON)
 option(SIDIFF_C_FLOAT "C API scalar: float instead of double" OFF)
+set(SIDIFF_C_MAX_HP_ORDER 8 CACHE STRING "C API: the largest high-pass order the cascade object holds (1 ... 8; docs/firmware.md)")
+option(SIDIFF_C_FAST_POWF "C API in float: powers through detail::fast_powf instead of powf (docs/firmware.md)" OFF)
+option(SIDIFF_BUILD_MCU "Cross-built Cortex-M4F test programs (tests/mcu; with cmake/toolchains/arm-none-eabi-cortex-m4f.cmake)" OFF)
 
 if(SIDIFF_TOP_LEVEL)
   # Explicit -std=c++17 on every command line (GCC 12 would default to
@@ -49,7 +52,12 @@ target_link_libraries(sidiff INTERFACE Eigen3::Eigen)
 # The C API: a static library (sidiff::c) for firmware and C callers, built
 # without exceptions or RTTI, and a shared variant for foreign-function use.
 if(SIDIFF_BUILD_C)
-  foreach(kind STATIC SHARED)
+  get_property(SIDIFF_SHARED_OK GLOBAL PROPERTY TARGET_SUPPORTS_SHARED_LIBS)
+  set(SIDIFF_C_KINDS STATIC)
+  if(SIDIFF_SHARED_OK)  # not on a bare-metal target
+    list(APPEND SIDIFF_C_KINDS SHARED)
+  endif()
+  foreach(kind IN LISTS SIDIFF_C_KINDS)
     if(kind STREQUAL "STATIC")
       set(lib sidiff_c)
     else()
@@ -59,13 +67,23 @@ if(SIDIFF_BUILD_C)
     target_link_libraries(${lib} PRIVATE sidiff)
     target_include_directories(${lib} PUBLIC
       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-    target_compile_options(${lib} PRIVATE -fno-exceptions -fno-rtti)
+    # -ffp-contract=off as SIDIFF_FP_FLAGS below: on a target with a fused
+    # multiply-add (aarch64, for one) GCC fuses by default, and the C API then
+    # differed from the C++ programs and from x86-64 in the last bits (aarch64:
+    # every row of the golden inputs, up to 1.6e-13 of a column's scale).
+    target_compile_options(${lib} PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)
     if(SIDIFF_C_FLOAT)
       target_compile_definitions(${lib} PUBLIC SIDIFF_C_FLOAT)
     endif()
+    target_compile_definitions(${lib} PRIVATE SIDIFF_C_MAX_HP_ORDER=${SIDIFF_C_MAX_HP_ORDER})
+    if(SIDIFF_C_FAST_POWF)
+      target_compile_definitions(${lib} PRIVATE SIDIFF_C_FAST_POWF=1)
+    endif()
     set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON OUTPUT_NAME ${lib})
   endforeach()
-  set_target_properties(sidiff_c_shared PROPERTIES OUTPUT_NAME sidiff_c)
+  if(TARGET sidiff_c_shared)
+    set_target_properties(sidiff_c_shared PROPERTIES OUTPUT_NAME sidiff_c)
+  endif()
   add_library(sidiff::c ALIAS sidiff_c)
 endif()
 
@@ -75,8 +93,10 @@ if(SIDIFF_INSTALL)
   include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   set(SIDIFF_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/sidiff)
+  # simd.hpp declares the entry points of sidiff::simd, a static library of
+  # the build (the bindings, the tools), not installed: left out.
   install(DIRECTORY include/sidiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-          FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "simd.hpp" EXCLUDE)
   install(FILES ${PROJECT_BINARY_DIR}/generated/sidiff/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sidiff)
   install(TARGETS sidiff EXPORT sidiffTargets)
   install(EXPORT sidiffTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_CMAKE_DIR})
@@ -102,14 +122,24 @@ function(sidiff_program name)
   target_compile_options(${name} PRIVATE ${SIDIFF_WARNINGS} ${SIDIFF_FP_FLAGS})
 endfunction()
 
+# The run-time dispatch between instruction-set variants of the bank kernels
+# and of the cascade's processing over an array (sidiff::simd, cmake/simd.cmake).
+if(SIDIFF_BUILD_PYTHON OR SIDIFF_BUILD_TOOLS OR SIDIFF_BUILD_BENCH OR SIDIFF_BUILD_TESTS)
+  include(cmake/simd.cmake)
+endif()
+
 if(SIDIFF_BUILD_TOOLS)
   sidiff_program(sidiff_stream src/sidiff_stream.cpp)
+  sidiff_program(sidiff_image src/sidiff_image.cpp)  # cascade images for firmware (docs/firmware.md)
+  target_link_libraries(sidiff_stream PRIVATE sidiff::simd)
   if(SIDIFF_BUILD_TESTS)
-    # The same program without optimisation: the determinism test compares
-    # its output with the optimised one byte for byte.
+    # The same program without optimisation, on the headers' inline cascade
+    # (not the dispatched kernels): the determinism test compares its output
+    # with the optimised, dispatched one byte for byte.
     add_executable(sidiff_stream_O0 src/sidiff_stream.cpp)
     target_link_libraries(sidiff_stream_O0 PRIVATE sidiff::sidiff)
     target_compile_options(sidiff_stream_O0 PRIVATE ${SIDIFF_FP_FLAGS} -O0)
+    target_compile_definitions(sidiff_stream_O0 PRIVATE SIDIFF_STREAM_INLINE=1)
   endif()
 
 endif()
@@ -117,16 +147,19 @@ endif()
 if(SIDIFF_BUILD_BENCH)
   sidiff_program(sidiff_bench bench/bench.cpp)
   target_compile_options(sidiff_bench PRIVATE -O2)
+  target_link_libraries(sidiff_bench PRIVATE sidiff::simd)
   sidiff_program(sidiff_soak bench/soak.cpp)
   target_compile_options(sidiff_soak PRIVATE -O2)
-  # The same benchmark for this machine's instruction set (AVX, AVX-512, ...):
-  # what firmware compiled for its CPU gets; the SIMD bank depends on it.
+  # The same benchmark for this machine's instruction set (AVX, AVX-512, ...),
+  # on the headers' inline code: what firmware compiled for its CPU gets, the
+  # figures the dispatched kernels of the default build are compared with.
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native SIDIFF_HAS_MARCH_NATIVE)
   if(SIDIFF_HAS_MARCH_NATIVE)
     add_executable(sidiff_bench_native bench/bench.cpp)
     target_link_libraries(sidiff_bench_native PRIVATE sidiff::sidiff)
     target_compile_options(sidiff_bench_native PRIVATE ${SIDIFF_FP_FLAGS} -O2 -march=native)
+    target_compile_definitions(sidiff_bench_native PRIVATE SIDIFF_BENCH_INLINE=1)
   endif()
 endif()
 
@@ -138,16 +171,23 @@ if(SIDIFF_BUILD_PYTHON)
     bindings/config.cpp
     bindings/cascade.cpp
     bindings/baselines.cpp
-    bindings/bank.cpp)
-  target_link_libraries(_core PRIVATE sidiff::sidiff)
+    bindings/bank.cpp
+    bindings/simd.cpp)
+  target_link_libraries(_core PRIVATE sidiff::sidiff sidiff::simd)
   target_compile_options(_core PRIVATE ${SIDIFF_FP_FLAGS})
   if(SKBUILD)
     # Wheel build (pyproject.toml, scikit-build-core): into the package.
     install(TARGETS _core LIBRARY DESTINATION sidiff)
   else()
-    # Put the module in the package, where PYTHONPATH=python finds it.
-    set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python/sidiff)
+    # Put the module in the package, where PYTHONPATH=python finds it (or elsewhere, for a second build tree).
+    set(SIDIFF_PYTHON_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/python/sidiff CACHE PATH "Where sidiff._core is built")
+    set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SIDIFF_PYTHON_MODULE_DIR})
   endif()
+endif()
+
+if(SIDIFF_BUILD_MCU)
+  enable_testing()
+  add_subdirectory(tests/mcu)
 endif()
 
 if(SIDIFF_BUILD_TESTS)

@@ -9,7 +9,7 @@ APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build test sanitize demo tune bench compare truth-free golden memcheck fuzz soak lint clean
+.PHONY: all deps configure build test sanitize mcu cross-aarch64 demo tune bench compare truth-free golden memcheck fuzz soak lint clean
 
 all: build
 
@@ -36,7 +36,7 @@ build: configure
 
 # C++ tests, golden files and pytest, all through ctest; then the C++ tests
 # again in a separate tree built with AddressSanitizer and UBSan.
-test: build sanitize
+test: build sanitize mcu cross-aarch64
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j$(JOBS)
@@ -46,6 +46,37 @@ SAN_BUILD ?= $(BUILD)/asan-ubsan
 sanitize: deps
 	@test -f $(SAN_BUILD)/CMakeCache.txt || cmake -S . -B $(SAN_BUILD) --preset asan-ubsan > /dev/null
 	cmake --build $(SAN_BUILD) -j$(JOBS)
+
+# The Cortex-M4F target (tests/mcu): the `firmware` C API and test programs
+# cross-built with arm-none-eabi-gcc and newlib-nano (CMake preset
+# firmware-cortex-m4f), run under QEMU's mps2-an386 board: the golden files
+# against the double reference, then the cost figures (build/mcu/mcu.json).
+MCU_BUILD ?= $(BUILD)/mcu
+MCU_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+mcu: build
+	$(call need,$(MCU_PACKAGES))
+	@test -f $(MCU_BUILD)/CMakeCache.txt || cmake -S . -B $(MCU_BUILD) --preset firmware-cortex-m4f \
+	  -DSIDIFF_HOST_STREAM=$(abspath $(BUILD))/sidiff_stream -DSIDIFF_HOST_IMAGE=$(abspath $(BUILD))/sidiff_image \
+	  -DSIDIFF_PYTHON=$(PYTHON) > /dev/null
+	cmake --build $(MCU_BUILD) -j$(JOBS)
+	cd $(MCU_BUILD) && ctest --output-on-failure
+
+# A second architecture: the C++ tests, sidiff_stream and the golden files
+# cross-built for 64-bit Arm Linux (Debian's g++-aarch64-linux-gnu, -O2) and
+# run by ctest under QEMU user mode; with them the cross.identical tests,
+# the aarch64 sidiff_stream against this machine's on every golden input.
+CROSS_BUILD ?= $(BUILD)/aarch64
+CROSS_PACKAGES := g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
+CROSS_HOST_STREAM ?= $(abspath $(BUILD))/sidiff_stream
+cross-aarch64: build
+	$(call need,$(CROSS_PACKAGES))
+	@test -f $(CROSS_BUILD)/CMakeCache.txt || cmake -S . -B $(CROSS_BUILD) \
+	  --toolchain cmake/toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release \
+	  "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELEASE=-O2 -DNDEBUG" \
+	  -DSIDIFF_BUILD_PYTHON=OFF -DSIDIFF_BUILD_BENCH=OFF \
+	  -DSIDIFF_HOST_STREAM=$(CROSS_HOST_STREAM) > /dev/null
+	cmake --build $(CROSS_BUILD) -j$(JOBS)
+	cd $(CROSS_BUILD) && ctest --output-on-failure -j$(JOBS)
 
 # Install the Debian tools an optional target needs.
 define need
@@ -90,7 +121,7 @@ tune: build
 	PYTHONPATH=python $(PYTHON) -m sidiff tune --out results/tune/best.json
 
 # Benchmarks (not tests): figures printed and written to build/bench.json.
-bench: build
+bench: build mcu
 	PYTHONPATH=python $(PYTHON) bench/bench.py --build $(BUILD)
 
 # The comparison lab: sidiff, the baselines and the peer libraries pynumdiff

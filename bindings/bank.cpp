@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 
 #include <sidiff/bank.hpp>
+#include <sidiff/simd.hpp>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -37,7 +38,6 @@ auto state_fields(const B& bank) {
 
 template <class B>
 py::tuple run(B& bank, py::array_t<double, py::array::c_style | py::array::forcecast>& y) {
-  using Scalar = ScalarOf<B>;
   constexpr int W = width_of<B>;
   if (y.ndim() != 2 || y.shape(1) != W) throw py::value_error("y: must have shape (n, " + std::to_string(W) + ")");
   const py::ssize_t n = y.shape(0);
@@ -50,16 +50,10 @@ py::tuple run(B& bank, py::array_t<double, py::array::c_style | py::array::force
   const double* in = y.data();
   {
     py::gil_scoped_release release;
-    typename B::Array a;
-    for (py::ssize_t k = 0; k < n; ++k) {
-      for (int c = 0; c < W; ++c) a(c) = static_cast<Scalar>(in[k * W + c]);
-      const auto e = bank.step(a);
-      const typename B::Array* src[10] = {&e.z1_a, &e.z2_a, &e.z1_b, &e.z2_b, &e.theta_a,
-                                          &e.theta_b, &e.r_a, &e.r_b, &e.hp_a, &e.hp_b};
-      for (int j = 0; j < 10; ++j)
-        for (int c = 0; c < W; ++c) p[j][k * W + c] = static_cast<double>((*src[j])(c));
-      for (int c = 0; c < W; ++c) pv[k * W + c] = e.valid(c);
-    }
+    simd::Columns columns;  // the dispatched kernel (include/sidiff/simd.hpp): bank.step on each row
+    for (std::size_t j = 0; j < columns.values.size(); ++j) columns.values[j] = p[j];
+    columns.valid = pv;
+    simd::process_columns(bank, in, static_cast<std::size_t>(n), columns);
   }
   py::tuple out(11);
   for (int j = 0; j < 10; ++j) out[static_cast<std::size_t>(j)] = cols[static_cast<std::size_t>(j)];

@@ -10,5 +10,6 @@ void bind_cascade(pybind11::module_& m);
 void bind_filters(pybind11::module_& m);  // test-only module sidiff_testing
 void bind_baselines(pybind11::module_& m);
 void bind_bank(pybind11::module_& m);
+void bind_simd(pybind11::module_& m);  // run-time instruction-set dispatch (include/sidiff/simd.hpp)
 
 }  // namespace sidiff::python

@@ -1,11 +1,15 @@
 // Bindings of Cascade<double> and Cascade<float> as one class, Cascade(config,
 // dtype): the shared front-end template (differentiator.hpp) with the
-// cascade's columns, state layout and construction from a Config.
+// cascade's columns, state layout and construction from a Config; its
+// `process` runs the kernel of the CPU's instruction set (include/sidiff/simd.hpp).
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
+#include <cstddef>
 #include <memory>
 #include <sidiff/cascade.hpp>
+#include <sidiff/simd.hpp>
 
 #include "bindings.hpp"
 #include "cascade_state.hpp"
@@ -23,6 +27,16 @@ struct Binding<Cascade<Scalar>> {
       column<E, &E::r_a>("r_a"),         column<E, &E::r_b>("r_b"),         column<E, &E::hp_a>("hp_a"),
       column<E, &E::hp_b>("hp_b"),
   };
+
+  /// `process`'s loop: the dispatched kernel (include/sidiff/simd.hpp), the columns in the order above.
+  static void process_columns(C& c, const double* y, std::size_t n, double* t, double* const* cols,
+                              bool* valid) noexcept {
+    simd::Columns out;
+    out.t = t;
+    for (std::size_t j = 0; j < out.values.size(); ++j) out.values[j] = cols[j];
+    out.valid = valid;
+    simd::process_columns(c, y, n, out);
+  }
 
   static std::vector<StateField<C>> state(const C& c) {
     return cascade_state_fields<Scalar>(c.hp_sections_a(), c.hp_sections_b());

@@ -9,6 +9,7 @@
 //   static constexpr Column<estimate_type> columns[]     the estimate's columns, in order
 //   static std::vector<StateField<Impl>> state(const Impl&)   the state dict's values
 //   template <class Cls> static void construct(Cls&)      py::init (with make_dual) and configuration properties
+//   static void process_columns(Impl&, y, n, t, cols, valid)   optional: `process`'s loop (has_process_columns)
 //
 // (`columns` and `state` exist for the float front end too.) Every class gets
 // `step` (a tuple: the columns, then valid), `process` (t, the columns, valid
@@ -84,6 +85,17 @@ using StateField = Field<typename Impl::state_type, typename Impl::scalar_type>;
 
 template <class Impl>
 struct Binding;
+
+/// Whether `Binding<Impl>` runs `process` itself: a static
+/// `process_columns(impl, y, n, t, columns, valid)` (noexcept, GIL released),
+/// as the cascade's does through the dispatched kernels (include/sidiff/simd.hpp).
+template <class Impl, class = void>
+struct has_process_columns : std::false_type {};
+template <class Impl>
+struct has_process_columns<
+    Impl, std::void_t<decltype(Binding<Impl>::process_columns(
+              std::declval<Impl&>(), static_cast<const double*>(nullptr), std::size_t{}, static_cast<double*>(nullptr),
+              static_cast<double* const*>(nullptr), static_cast<bool*>(nullptr)))>> : std::true_type {};
 
 /// The double (`D`) and float (`F`) front ends of one method, one of them live.
 template <class D, class F>
@@ -361,11 +373,15 @@ py::class_<Dual<D, F>> bind_differentiator(py::module_& m, const char* name, con
               const double* py_in = in.data(0);
               {
                 py::gil_scoped_release release;
-                for (py::ssize_t i = 0; i < n; ++i) {
-                  const auto e = d.step(static_cast<Scalar>(py_in[i]));
-                  pt[i] = static_cast<double>(k0 + static_cast<std::uint64_t>(i) + 1u) * h;
-                  for (std::size_t j = 0; j < kColumns; ++j) p[j][i] = Binding<Impl>::columns[j].get(e);
-                  pv[i] = e.valid;
+                if constexpr (has_process_columns<Impl>::value) {
+                  Binding<Impl>::process_columns(d, py_in, static_cast<std::size_t>(n), pt, p.data(), pv);
+                } else {
+                  for (py::ssize_t i = 0; i < n; ++i) {
+                    const auto e = d.step(static_cast<Scalar>(py_in[i]));
+                    pt[i] = static_cast<double>(k0 + static_cast<std::uint64_t>(i) + 1u) * h;
+                    for (std::size_t j = 0; j < kColumns; ++j) p[j][i] = Binding<Impl>::columns[j].get(e);
+                    pv[i] = e.valid;
+                  }
                 }
               }
               py::tuple out(kColumns + 2);

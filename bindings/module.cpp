@@ -20,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
   sidiff::python::bind_cascade(m);
   sidiff::python::bind_baselines(m);
   sidiff::python::bind_bank(m);
+  sidiff::python::bind_simd(m);
 }

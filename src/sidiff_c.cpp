@@ -12,8 +12,18 @@
 #include "sidiff/config.hpp"
 #include "sidiff/schema.hpp"
 
+// Build options (CMake: SIDIFF_C_MAX_HP_ORDER, SIDIFF_C_FAST_POWF; docs/firmware.md):
+// the largest high-pass order the object holds (8 unless set) and the float power.
+// The object never keeps its configuration (the API does not read it back).
+#ifndef SIDIFF_C_MAX_HP_ORDER
+#define SIDIFF_C_MAX_HP_ORDER 8
+#endif
+#ifndef SIDIFF_C_FAST_POWF
+#define SIDIFF_C_FAST_POWF 0
+#endif
+
 using Real = sidiff_real;
-using CascadeT = sidiff::Cascade<Real>;
+using CascadeT = sidiff::Cascade<Real, sidiff::CascadeOptions<SIDIFF_C_MAX_HP_ORDER, false, SIDIFF_C_FAST_POWF != 0>>;
 
 struct sidiff_cascade {
   CascadeT impl;
@@ -56,11 +66,59 @@ Out convert(const In& in) {
 sidiff::Config to_cpp(const sidiff_config& c) { return convert<sidiff::Config>(c); }
 void from_cpp(const sidiff::Config& c, sidiff_config* out) { *out = convert<sidiff_config>(c); }
 
+// The rules of spec §6 in Real, then what this build's object holds (SIDIFF_C_MAX_HP_ORDER).
+sidiff::Validation check(const sidiff::Config& c) {
+  sidiff::Validation v = sidiff::validate_for<Real>(c);
+  if (v.ok()) v = CascadeT::core_type::fits(c);
+  return v;
+}
+
 sidiff_status to_c(sidiff::Status s) { return static_cast<sidiff_status>(static_cast<int>(s)); }
 
 sidiff_estimate to_c(const sidiff::Estimate<Real>& e) {
   return sidiff_estimate{e.z1_a, e.z2_a, e.z1_b, e.z2_b, e.theta_a,      e.theta_b,
                          e.r_a,  e.r_b,  e.hp_a, e.hp_b, e.valid ? 1 : 0};
+}
+
+}  // namespace
+
+namespace {
+
+// Cascade images (sidiff_image): the C struct and the C++ one.
+using Image = sidiff::CascadeImage<Real>;
+
+// C++ image <-> C image, member by member (the names agree).
+template <class To, class From>
+void copy_stage_image(To& to, const From& from) {
+  to.sections = from.sections;
+  for (int i = 0; i < 4; ++i) {
+    const auto r = static_cast<std::size_t>(i);
+    for (int j = 0; j < 5; ++j) to.sos[r][static_cast<std::size_t>(j)] = from.sos[r][static_cast<std::size_t>(j)];
+    for (int j = 0; j < 2; ++j)
+      to.zi_unit[r][static_cast<std::size_t>(j)] = from.zi_unit[r][static_cast<std::size_t>(j)];
+  }
+}
+sidiff_stage_image to_c(const sidiff::StageImage<Real>& s) {
+  sidiff_stage_image o{};
+#define SIDIFF_C_REAL(name, member) o.name = s.member;
+#define SIDIFF_C_FLAG(name, member) o.name = s.member ? 1 : 0;
+  SIDIFF_STAGE_IMAGE_REALS(SIDIFF_C_REAL)
+  SIDIFF_STAGE_IMAGE_FLAGS(SIDIFF_C_FLAG)
+#undef SIDIFF_C_FLAG
+#undef SIDIFF_C_REAL
+  copy_stage_image(o, s);
+  return o;
+}
+sidiff::StageImage<Real> to_cpp(const sidiff_stage_image& s) {
+  sidiff::StageImage<Real> o;
+#define SIDIFF_CPP_REAL(name, member) o.member = s.name;
+#define SIDIFF_CPP_FLAG(name, member) o.member = s.name != 0;
+  SIDIFF_STAGE_IMAGE_REALS(SIDIFF_CPP_REAL)
+  SIDIFF_STAGE_IMAGE_FLAGS(SIDIFF_CPP_FLAG)
+#undef SIDIFF_CPP_FLAG
+#undef SIDIFF_CPP_REAL
+  copy_stage_image(o, s);
+  return o;
 }
 
 }  // namespace
@@ -81,7 +139,7 @@ void sidiff_config_robust(sidiff_config* cfg, double h_s) {
 
 sidiff_status sidiff_validate(const sidiff_config* cfg, const char** field, const char** range) {
   if (!cfg) return SIDIFF_NULL_ARGUMENT;
-  const sidiff::Validation v = sidiff::validate_for<Real>(to_cpp(*cfg));
+  const sidiff::Validation v = check(to_cpp(*cfg));
   if (field) *field = v.field();
   if (range) *range = v.range();
   return to_c(v.status);
@@ -95,7 +153,7 @@ sidiff_status sidiff_cascade_init(void* memory, size_t size, const sidiff_config
   if (size < sizeof(sidiff_cascade)) return SIDIFF_BUFFER_TOO_SMALL;
   if (reinterpret_cast<std::uintptr_t>(memory) % alignof(sidiff_cascade) != 0) return SIDIFF_BUFFER_MISALIGNED;
   const sidiff::Config c = to_cpp(*cfg);
-  const sidiff::Validation v = sidiff::validate_for<Real>(c);
+  const sidiff::Validation v = check(c);
   if (!v.ok()) return to_c(v.status);
   sidiff_cascade* p = new (memory) sidiff_cascade{CascadeT{}, false};
   (void)p->impl.configure(c);
@@ -106,7 +164,7 @@ sidiff_status sidiff_cascade_init(void* memory, size_t size, const sidiff_config
 sidiff_status sidiff_cascade_create(const sidiff_config* cfg, sidiff_cascade** out) {
   if (!cfg || !out) return SIDIFF_NULL_ARGUMENT;
   const sidiff::Config c = to_cpp(*cfg);
-  const sidiff::Validation v = sidiff::validate_for<Real>(c);
+  const sidiff::Validation v = check(c);
   if (!v.ok()) return to_c(v.status);
   void* mem = ::operator new(sizeof(sidiff_cascade), std::align_val_t(alignof(sidiff_cascade)), std::nothrow);
   if (!mem) return SIDIFF_BUFFER_TOO_SMALL;
@@ -145,6 +203,40 @@ void sidiff_cascade_process(sidiff_cascade* c, const sidiff_real* y, size_t n, s
 
 void sidiff_cascade_reset(sidiff_cascade* c) {
   if (c) c->impl.reset();
+}
+
+sidiff_status sidiff_image_from_config(const sidiff_config* cfg, sidiff_image* out) {
+  if (!cfg || !out) return SIDIFF_NULL_ARGUMENT;
+  const sidiff::Config c = to_cpp(*cfg);
+  const sidiff::Validation v = check(c);
+  if (!v.ok()) return to_c(v.status);
+  sidiff::Cascade<Real> full;  // every order: the target's build checks its own capacity
+  (void)full.configure(c);
+  const Image im = full.image();
+  *out = sidiff_image{};
+  out->magic = SIDIFF_IMAGE_MAGIC;
+  out->scalar_size = sizeof(Real);
+  out->fingerprint = im.fingerprint;
+  out->seed_on_first = im.seed_on_first ? 1 : 0;
+  out->a = to_c(im.a);
+  out->b = to_c(im.b);
+  return SIDIFF_OK;
+}
+
+sidiff_status sidiff_cascade_init_image(void* memory, size_t size, const sidiff_image* in, sidiff_cascade** out) {
+  if (!memory || !in || !out) return SIDIFF_NULL_ARGUMENT;
+  if (size < sizeof(sidiff_cascade)) return SIDIFF_BUFFER_TOO_SMALL;
+  if (reinterpret_cast<std::uintptr_t>(memory) % alignof(sidiff_cascade) != 0) return SIDIFF_BUFFER_MISALIGNED;
+  if (in->magic != SIDIFF_IMAGE_MAGIC || in->scalar_size != sizeof(Real)) return SIDIFF_STATE_MISMATCH;
+  Image im;
+  im.fingerprint = in->fingerprint;
+  im.seed_on_first = in->seed_on_first != 0;
+  im.a = to_cpp(in->a);
+  im.b = to_cpp(in->b);
+  const sidiff::Validation v = CascadeT::image_fits(im);
+  if (!v.ok()) return to_c(v.status);
+  *out = new (memory) sidiff_cascade{CascadeT(sidiff::from_image, im), false};
+  return SIDIFF_OK;
 }
 
 size_t sidiff_state_size(void) { return sizeof(SavedState); }

@@ -18,9 +18,17 @@
 // with its defaults at h (XConfig::defaults(h), h = 0.2 unless `--set h=...`),
 // then the `--set params.NAME=VALUE` overrides, and writes the columns
 // t,y,position,velocity,acceleration,valid (t = (k+1) h).
+//
+// The cascade runs the kernel of the CPU's instruction set (include/sidiff/simd.hpp;
+// SIDIFF_SIMD=sse2|avx2|avx512 forces one) over the samples already read, in blocks;
+// built with SIDIFF_STREAM_INLINE (sidiff_stream_O0) it steps the headers' inline
+// cascade instead. Both print the same bytes (tests: determinism, test_simd.py).
 #include <sidiff/baselines.hpp>
 #include <sidiff/schema.hpp>
 #include <sidiff/sidiff.hpp>
+#ifndef SIDIFF_STREAM_INLINE
+#include <sidiff/simd.hpp>
+#endif
 
 #include <array>
 #include <cerrno>
@@ -30,6 +38,7 @@
 #include <cstring>
 #include <unistd.h>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +48,18 @@ namespace {
 [[noreturn]] void fail(const std::string& msg) {
   std::fprintf(stderr, "sidiff_stream: error: %s\n", msg.c_str());
   std::exit(2);
+}
+
+// What to do before an input error ends the run (set by the block-wise cascade: write the rows of
+// the samples read before the bad one, as a sample-by-sample run would have), run once.
+void (*g_before_input_error)(void*) = nullptr;
+void* g_before_input_error_arg = nullptr;
+
+[[noreturn]] void input_error(const std::string& msg) {
+  void (*before)(void*) = g_before_input_error;
+  g_before_input_error = nullptr;
+  if (before) before(g_before_input_error_arg);
+  fail(msg);
 }
 
 // A number as Python's float() reads it (docs/spec.md §9): strtod without its extensions, which would
@@ -112,7 +133,7 @@ double parse_sample(const std::string& field, std::size_t line) {
   const std::string f = trim(field);
   if (f.empty()) return std::nan("");
   double v = 0.0;
-  if (!read_number(f, v)) fail("input line " + std::to_string(line) + ": not a number: '" + f + "'");
+  if (!read_number(f, v)) input_error("input line " + std::to_string(line) + ": not a number: '" + f + "'");
   return v;
 }
 
@@ -168,6 +189,14 @@ class LineReader {
     }
   }
 
+  /// Whether the next line is already in the buffer, whole: next() returns it without reading
+  /// (a \r at the buffer's end is not enough, a \n may follow in the next chunk).
+  bool line_ready() const {
+    for (std::size_t i = pos_; i < len_; ++i)
+      if (buf_[i] == '\n' || (buf_[i] == '\r' && i + 1 < len_)) return true;
+    return false;
+  }
+
  private:
   // What stdin has now (read(2), not fread: a pipe's rows are used as they arrive).
   bool fill() {
@@ -178,7 +207,7 @@ class LineReader {
         len_ = static_cast<std::size_t>(n);
         return len_ > 0;
       }
-      if (errno != EINTR) fail(std::string("reading the input: ") + std::strerror(errno));
+      if (errno != EINTR) input_error(std::string("reading the input: ") + std::strerror(errno));
     }
   }
 
@@ -197,15 +226,18 @@ class Samples {
     if (two_) {
       const std::size_t comma = line_.find(',');
       if (comma == std::string::npos || line_.find(',', comma + 1) != std::string::npos)
-        fail("input line " + std::to_string(number_) + ": expected two fields 't,y'");
+        input_error("input line " + std::to_string(number_) + ": expected two fields 't,y'");
       y = parse_sample(line_.substr(comma + 1), number_);
     } else {
       if (line_.find(',') != std::string::npos)
-        fail("input line " + std::to_string(number_) + ": expected one field 'y'");
+        input_error("input line " + std::to_string(number_) + ": expected one field 'y'");
       y = parse_sample(line_, number_);
     }
     return true;
   }
+
+  /// Whether the next sample's line has been read already (next() will not wait for input).
+  bool ready() const { return lines_.line_ready(); }
 
  private:
   LineReader& lines_;
@@ -247,14 +279,83 @@ void stream(const typename Impl::config_type& config, Samples& y, const char* he
   finish_output();
 }
 
+constexpr const char* kCascadeHeader = "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n";
+
+#ifdef SIDIFF_STREAM_INLINE
 template <class Scalar>
 void run(const sidiff::Config& config, Samples& y) {
-  stream<sidiff::Cascade<Scalar>>(config, y, "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n",
-                                  [](const sidiff::Estimate<Scalar>& e) {
-                                    return std::array<Scalar, 10>{e.z1_a,    e.z2_a, e.z1_b, e.z2_b, e.theta_a,
-                                                                  e.theta_b, e.r_a,  e.r_b,  e.hp_a, e.hp_b};
-                                  });
+  stream<sidiff::Cascade<Scalar>>(config, y, kCascadeHeader, [](const sidiff::Estimate<Scalar>& e) {
+    return std::array<Scalar, 10>{e.z1_a, e.z2_a, e.z1_b, e.z2_b, e.theta_a, e.theta_b, e.r_a, e.r_b, e.hp_a, e.hp_b};
+  });
 }
+#else
+// The cascade through the dispatched kernel, `stream`'s rows: the samples read are processed in
+// blocks of up to kBlock, a block ending when the next line is not in the input buffer yet (a
+// pipe's rows are not held back waiting for more), then printed and written as `stream` does.
+template <class Scalar>
+class CascadeBlocks {
+ public:
+  static constexpr std::size_t kBlock = 1024;
+
+  explicit CascadeBlocks(const sidiff::Config& config) {
+    const sidiff::Validation v = diff_.configure(config);
+    if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
+    cols_.t = t_.data();
+    for (std::size_t j = 0; j < cols_.values.size(); ++j) cols_.values[j] = v_[j].data();
+    cols_.valid = valid_.data();
+  }
+
+  void run(Samples& y) {
+    g_before_input_error = [](void* self) { static_cast<CascadeBlocks*>(self)->flush(); };
+    g_before_input_error_arg = this;
+    double yk = 0.0;
+    while (y.next(yk)) {
+      y_[m_++] = yk;
+      if (m_ == kBlock || !y.ready()) flush();
+    }
+    flush();
+    g_before_input_error = nullptr;
+    write_all(out_);
+    finish_output();
+  }
+
+ private:
+  void flush() {
+    if (m_ == 0) return;
+    sidiff::simd::process_columns(diff_, y_.data(), m_, cols_);
+    for (std::size_t i = 0; i < m_; ++i) {
+      write_number(out_, t_[i]);
+      out_ += ',';
+      write_number(out_, y_[i]);
+      out_ += ',';
+      for (const auto& col : v_) {
+        write_number(out_, col[i]);
+        out_ += ',';
+      }
+      out_ += valid_[i] ? "1\n" : "0\n";
+      if (out_.size() > (1u << 16)) {
+        write_all(out_);
+        out_.clear();
+      }
+    }
+    m_ = 0;
+  }
+
+  sidiff::Cascade<Scalar> diff_;
+  sidiff::simd::Columns cols_;
+  std::array<double, kBlock> y_{}, t_{};
+  std::array<std::array<double, kBlock>, 10> v_{};
+  std::array<bool, kBlock> valid_{};
+  std::size_t m_ = 0;
+  std::string out_ = kCascadeHeader;
+};
+
+template <class Scalar>
+void run(const sidiff::Config& config, Samples& y) {
+  auto blocks = std::make_unique<CascadeBlocks<Scalar>>(config);  // 100 KB of blocks: on the heap
+  blocks->run(y);
+}
+#endif
 
 // -- baselines (--method) -----------------------------------------------------
 
@@ -367,6 +468,11 @@ int main(int argc, char** argv) {
       std::puts(
           "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
           "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
+#ifndef SIDIFF_STREAM_INLINE
+      std::printf(
+          "the cascade runs the %s kernels (by default the widest the CPU supports; SIDIFF_SIMD=sse2|avx2|avx512)\n",
+          sidiff::simd::name(sidiff::simd::active()));
+#endif
       return 0;
     } else {
       fail("unknown or incomplete argument '" + arg + "'");

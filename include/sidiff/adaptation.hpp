@@ -28,6 +28,7 @@
 #include "sidiff/butterworth.hpp"
 #include "sidiff/config.hpp"
 #include "sidiff/detail/math.hpp"
+#include "sidiff/detail/power.hpp"
 
 namespace sidiff {
 
@@ -54,10 +55,16 @@ inline SosDesign third_difference() noexcept {
 /// √(40/π): mean |Δ³w| / σ for white Gaussian w of standard deviation σ (Var Δ³w = 20σ²).
 inline constexpr double kThirdDifferenceMeanAbs = 3.5682482323055424;
 
-/// HP → |·| → LP → θ law, for one stage.
-template <class Scalar>
+/// HP → |·| → LP → θ law, for one stage. `MaxSections` bounds the high-pass
+/// (order ≤ 2·MaxSections; the scaled law's Δ³ takes two sections); `FastPow`
+/// selects the float power of detail/fast_pow.hpp for the scaled law's θ.
+template <class Scalar, int MaxSections = 4, bool FastPow = false>
 class NoiseAdaptation {
+  static_assert(MaxSections >= 2, "the scaled law's third difference takes two sections");
+
  public:
+  using Filter = SosFilter<Scalar, MaxSections>;
+
   NoiseAdaptation() noexcept = default;
 
   /// Design the high-pass and precompute the low-pass (not real-time).
@@ -82,12 +89,33 @@ class NoiseAdaptation {
     }
   }
 
+  /// The precomputed scalars of the law (a cascade image, cascade.hpp).
+  struct Params {
+    Scalar gain, epsilon, theta_max, keep, take, rho0, exponent, clip;
+    bool scaled;
+  };
+  Params params() const noexcept {
+    return {gain_, epsilon_, theta_max_, keep_, take_, rho0_, exponent_, clip_, scaled_};
+  }
+  /// Load precomputed parameters and filter (no design: firmware that designs on the host).
+  NoiseAdaptation(const Params& p, const Filter& hp) noexcept
+      : hp_(hp),
+        gain_(p.gain),
+        epsilon_(p.epsilon),
+        theta_max_(p.theta_max),
+        keep_(p.keep),
+        take_(p.take),
+        scaled_(p.scaled),
+        rho0_(p.rho0),
+        exponent_(p.exponent),
+        clip_(p.clip) {}
+
   /// θ from the current low-pass state r.
   Scalar theta() const noexcept {
     if (scaled_) {
       // 1 − θ = min(1, (σ₀/σ̂)^p) = min(1, (ρ₀/r)^p), ρ₀ = σ₀ √(40/π); r = 0: θ = 0.
       if (!(r_ > Scalar(0))) return Scalar(0);
-      const Scalar x = std::pow(rho0_ / r_, exponent_);
+      const Scalar x = detail::power<FastPow>(rho0_ / r_, exponent_);
       const Scalar t = Scalar(1) - (x < Scalar(1) ? x : Scalar(1));
       return t < theta_max_ ? t : theta_max_;
     }
@@ -139,7 +167,7 @@ class NoiseAdaptation {
 
   /// The filters' state (HP sections and r), to take a step back (spec §7).
   struct Snapshot {
-    typename SosFilter<Scalar>::State hp;
+    typename Filter::State hp;
     Scalar r;
     Scalar ebar;
   };
@@ -168,8 +196,8 @@ class NoiseAdaptation {
   /// ē, the scaled law's level of the stage's |e| (0 for the paper's law).
   Scalar ebar() const noexcept { return ebar_; }
   void set_ebar(Scalar e) noexcept { ebar_ = e; }
-  SosFilter<Scalar>& highpass() noexcept { return hp_; }
-  const SosFilter<Scalar>& highpass() const noexcept { return hp_; }
+  Filter& highpass() noexcept { return hp_; }
+  const Filter& highpass() const noexcept { return hp_; }
 
  private:
   /// The scaled law's estimator step: c m + d min(x, κ m), or x while m = 0.
@@ -182,8 +210,7 @@ class NoiseAdaptation {
   bool hp_in_range() const noexcept {
     return (hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all();
   }
-
-  SosFilter<Scalar> hp_{};
+  Filter hp_{};
   Scalar gain_{};
   Scalar epsilon_{1};
   Scalar theta_max_{1};

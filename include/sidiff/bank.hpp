@@ -339,7 +339,11 @@ class Bank {
 
 #if SIDIFF_HAS_EXCEPTIONS
   /// Validate and load; throws ConfigError when invalid.
-  explicit Bank(const Config& config) { load(detail::validated<Scalar>(config)); }
+  explicit Bank(const Config& config) {
+    const Validation v = validate_for<Scalar>(config);
+    if (!v.ok()) throw ConfigError(v);
+    load(config);
+  }
 #endif
 
   /// Validate and, when valid, load and reset. Never throws; not real-time.

@@ -53,7 +53,9 @@ inline Cx cdiv(Cx a, Cx b) noexcept {
   const double scl = 1.0 / (b.im + b.re * rat);
   return {(a.re * rat + a.im) * scl, (a.im * rat - a.re) * scl};
 }
-inline double cabs(Cx a) noexcept { return std::hypot(a.re, a.im); }
+// |a| for the design's poles and zeros, all of modulus O(1) (no overflow to guard
+// against as std::hypot does; sqrt alone keeps firmware from linking hypot).
+inline double cabs(Cx a) noexcept { return std::sqrt(a.re * a.re + a.im * a.im); }
 inline bool creal(Cx a) noexcept { return a.im == 0.0; }
 
 }  // namespace detail
@@ -101,7 +103,8 @@ inline SosDesign butterworth(int order, double cutoff_hz, double fs_hz, FilterTy
     for (int i = 0; i < n; ++i) z[static_cast<std::size_t>(nz++)] = 1.0;
   } else {
     for (int i = 0; i < n; ++i) p[static_cast<std::size_t>(i)] = cmul(Cx{warped, 0.0}, p[static_cast<std::size_t>(i)]);
-    k = std::pow(warped, static_cast<double>(n));
+    k = 1.0;  // warped^n by products (n ≤ 8): no libm pow in the firmware's design code
+    for (int i = 0; i < n; ++i) k *= warped;
     Cx prod_p = csub(fs2, p[0]);
     for (int i = 1; i < n; ++i) prod_p = cmul(prod_p, csub(fs2, p[static_cast<std::size_t>(i)]));
     k = k * cdiv(Cx{1.0, 0.0}, prod_p).re;
@@ -272,12 +275,29 @@ class SosFilter {
     }
   }
 
+  /// Load precomputed sections (a cascade image, cascade.hpp): `sections` rows of
+  /// b0 b1 b2 a1 a2 and of the unit steady state, as `coefficients()` and
+  /// `unit_steady_state()` give them. No arithmetic: firmware that designs on the host.
+  template <class Rows5, class Rows2>
+  SosFilter(int sections, const Rows5& coefficients, const Rows2& unit_steady_state) noexcept : SosFilter() {
+    sections_ = sections < 0 ? 0 : (sections < MaxSections ? sections : MaxSections);
+    for (int s = 0; s < sections_; ++s) {
+      const auto i = static_cast<std::size_t>(s);
+      for (int j = 0; j < 5; ++j) coeffs_(s, j) = coefficients[i][static_cast<std::size_t>(j)];
+      for (int j = 0; j < 2; ++j) zi_unit_(s, j) = unit_steady_state[i][static_cast<std::size_t>(j)];
+    }
+  }
+
   /// One sample through every section (spec §4). Real-time.
   Scalar step(Scalar x) noexcept {
-    for (int s = 0; s < sections_; ++s) {
-      const Scalar y = coeffs_(s, 0) * x + state_(s, 0);
-      state_(s, 0) = coeffs_(s, 1) * x - coeffs_(s, 3) * y + state_(s, 1);
-      state_(s, 1) = coeffs_(s, 2) * x - coeffs_(s, 4) * y;
+    // Row-major storage read through pointers: the same operations as
+    // coeffs_(s, j), without relying on the optimiser (-Os) to inline Eigen's accessors.
+    const Scalar* c = coeffs_.data();
+    Scalar* z = state_.data();
+    for (int s = 0; s < sections_; ++s, c += 5, z += 2) {
+      const Scalar y = c[0] * x + z[0];
+      z[0] = c[1] * x - c[3] * y + z[1];
+      z[1] = c[2] * x - c[4] * y;
       x = y;
     }
     return x;

@@ -31,6 +31,30 @@
 
 namespace sidiff {
 
+/// Compile-time options of a `Cascade` (docs/firmware.md). The defaults are
+/// the full object; firmware can right-size it:
+///   MaxHpOrder   the largest high-pass order it holds (1 … 8; the storage of
+///                ⌈MaxHpOrder/2⌉ sections, at least the two of the scaled law's
+///                Δ³); a larger `hp_order` is refused (`Status::hp_order_capacity`);
+///   KeepConfig   false drops the copy of the configuration (`config()`), which
+///                `step()` does not need;
+///   FastPow      the float cascade computes its powers with detail::fast_powf
+///                (detail/fast_pow.hpp: relative error ≤ 3e-7 + 1.5e-7·|a log2 x|)
+///                instead of std::pow; no effect in double.
+template <int MaxHpOrder = kMaxHpOrder, bool KeepConfig = true, bool FastPow = false>
+struct CascadeOptions {
+  static_assert(MaxHpOrder >= 1 && MaxHpOrder <= kMaxHpOrder, "MaxHpOrder must be in 1 ... 8");
+  static constexpr int max_hp_order = MaxHpOrder;
+  static constexpr int max_sections = (MaxHpOrder + 1) / 2 < 2 ? 2 : (MaxHpOrder + 1) / 2;
+  static constexpr bool keep_config = KeepConfig;
+  static constexpr bool fast_pow = FastPow;
+};
+
+/// A cascade for microcontrollers: high-pass up to order 4 (the paper's), no
+/// configuration copy; `FastPow` as in CascadeOptions.
+template <bool FastPow = false>
+using FirmwareOptions = CascadeOptions<4, false, FastPow>;
+
 /// What one step produced: the row of spec §9 without `t` and `y`.
 template <class Scalar>
 struct Estimate {
@@ -81,22 +105,101 @@ struct CascadeState {
   bool operator==(const CascadeState& o) const noexcept { return tie() == o.tie(); }
 };
 
+/// A cascade image: what a cascade precomputes from its configuration (the
+/// stage parameters, the high-pass design, the law's constants), in its
+/// scalar. Taken from a configured cascade with `Cascade::image()`, loaded
+/// with `Cascade::load()`: firmware that designs on the host links none of
+/// the design, validation or double arithmetic (docs/firmware.md; the C API's
+/// `sidiff_image`).
+template <class Scalar>
+struct StageImage {
+  StageParams<Scalar> stage{};
+  Scalar theta{};  ///< constant θ (not adaptive)
+  bool adaptive = false;
+  typename NoiseAdaptation<Scalar>::Params law{};
+  int sections = 0;                                ///< high-pass sections (0 … 4)
+  std::array<std::array<Scalar, 5>, 4> sos{};      ///< b0 b1 b2 a1 a2 per section
+  std::array<std::array<Scalar, 2>, 4> zi_unit{};  ///< steady state of a unit constant input
+};
+/// The scalar and flag members of a StageImage, once: X(name, member) with the
+/// C struct's member name (sidiff_stage_image, sidiff.h) and the C++ one. The C
+/// API's conversions and sidiff_image's emitter expand it.
+#define SIDIFF_STAGE_IMAGE_REALS(X)         \
+  X(h, stage.h)                             \
+  X(lambda1, stage.lambda1)                 \
+  X(one_minus_alpha, stage.one_minus_alpha) \
+  X(h_lambda1, stage.h_lambda1)             \
+  X(h_lambda2, stage.h_lambda2)             \
+  X(ratio, stage.ratio)                     \
+  X(theta, theta)                           \
+  X(gain, law.gain)                         \
+  X(epsilon, law.epsilon)                   \
+  X(theta_max, law.theta_max)               \
+  X(keep, law.keep)                         \
+  X(take, law.take)                         \
+  X(rho0, law.rho0)                         \
+  X(exponent, law.exponent)                 \
+  X(clip, law.clip)
+#define SIDIFF_STAGE_IMAGE_FLAGS(X) X(continuous, stage.continuous) X(adaptive, adaptive) X(scaled, law.scaled)
+
+/// The tag of the image constructor (`Cascade(from_image, im)`).
+struct from_image_t {
+  explicit from_image_t() = default;
+};
+inline constexpr from_image_t from_image{};
+
+template <class Scalar>
+struct CascadeImage {
+  std::uint64_t fingerprint = 0;  ///< the configuration's (config_fingerprint): saved states carry it
+  bool seed_on_first = true;      ///< init = first_sample
+  StageImage<Scalar> a{}, b{};
+};
+
 namespace detail {
 
 /// A stage with its θ source (constant or adaptive).
-template <class Scalar>
+template <class Scalar, class Options = CascadeOptions<>>
 struct StageUnit {
-  Stage<Scalar> stage{};
-  NoiseAdaptation<Scalar> adaptation{};
+  using Adaptation = NoiseAdaptation<Scalar, Options::max_sections, Options::fast_pow>;
+  Stage<Scalar, Options::fast_pow> stage{};
+  Adaptation adaptation{};
   Scalar theta{};  ///< constant θ when not adaptive
   bool adaptive = false;
 
   StageUnit() noexcept = default;
   StageUnit(const StageConfig& c, double h_s, Projector projector) noexcept
       : stage(StageParams<Scalar>::from(c, h_s, projector)),
-        adaptation(c.adaptive ? NoiseAdaptation<Scalar>(c.adaptation, h_s) : NoiseAdaptation<Scalar>()),
+        adaptation(c.adaptive ? Adaptation(c.adaptation, h_s) : Adaptation()),
         theta(static_cast<Scalar>(c.theta)),
         adaptive(c.adaptive) {}
+  explicit StageUnit(const StageImage<Scalar>& im) noexcept
+      : stage(im.stage),
+        adaptation(im.adaptive ? Adaptation(typename Adaptation::Params{im.law.gain, im.law.epsilon, im.law.theta_max,
+                                                                        im.law.keep, im.law.take, im.law.rho0,
+                                                                        im.law.exponent, im.law.clip, im.law.scaled},
+                                            typename Adaptation::Filter(im.sections, im.sos, im.zi_unit))
+                               : Adaptation()),
+        theta(im.theta),
+        adaptive(im.adaptive) {}
+
+  StageImage<Scalar> image() const noexcept {
+    StageImage<Scalar> im;
+    im.stage = stage.params();
+    im.theta = theta;
+    im.adaptive = adaptive;
+    if (adaptive) {
+      const auto p = adaptation.params();
+      im.law = {p.gain, p.epsilon, p.theta_max, p.keep, p.take, p.rho0, p.exponent, p.clip, p.scaled};
+      const auto& f = adaptation.highpass();
+      im.sections = f.sections();
+      for (int s = 0; s < im.sections; ++s)
+        for (int j = 0; j < 5; ++j) {
+          im.sos[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] = f.coefficients()(s, j);
+          if (j < 2) im.zi_unit[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)] = f.unit_steady_state()(s, j);
+        }
+    }
+    return im;
+  }
 
   /// One step on input u; writes θ_k, hp_k and r_{k+1}. Returns whether u was
   /// used: false for a non-finite u and for a finite one whose update would
@@ -109,7 +212,7 @@ struct StageUnit {
     if (finite(u)) {
       const Scalar z1 = stage.z1(), z2 = stage.z2();
       if (adaptive) {
-        const typename NoiseAdaptation<Scalar>::Snapshot filters = adaptation.snapshot();
+        const auto filters = adaptation.snapshot();
         const AdaptationStep<Scalar> a = adaptation.update(u, z1);
         const bool filters_in_range = adaptation.in_range();
         theta_k = a.theta;
@@ -207,15 +310,63 @@ inline std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexc
 namespace detail {
 
 /// The cascade as a core of the shared front end (differentiator.hpp).
-template <class Scalar>
+template <class Scalar, class Options = CascadeOptions<>>
 class CascadeCore {
  public:
   using config_type = Config;
   using state_type = CascadeState<Scalar>;
   using estimate_type = Estimate<Scalar>;
+  static constexpr bool keeps_config = Options::keep_config;
+
+  /// A paper-law high-pass beyond the object's capacity (Options::max_hp_order).
+  static Validation fits(const Config& c) noexcept {
+    const auto over = [](const StageConfig& s) {
+      return s.adaptive && s.adaptation.law == AdaptationLaw::paper && s.adaptation.hp_order > Options::max_hp_order;
+    };
+    if (over(c.a)) return {Status::hp_order_capacity, Where::stage_a};
+    if (over(c.b)) return {Status::hp_order_capacity, Where::stage_b};
+    return {};
+  }
 
   explicit CascadeCore(const Config& c) noexcept
       : a_(c.a, c.h_s, c.projector), b_(c.b, c.h_s, c.projector), seed_on_first_(c.init == Init::first_sample) {}
+  /// From an image that `image_fits` accepted (no design, no double arithmetic).
+  explicit CascadeCore(const CascadeImage<Scalar>& im) noexcept
+      : a_(im.a), b_(im.b), seed_on_first_(im.seed_on_first) {}
+
+  CascadeImage<Scalar> image(std::uint64_t fingerprint) const noexcept {
+    CascadeImage<Scalar> im;
+    im.fingerprint = fingerprint;
+    im.seed_on_first = seed_on_first_;
+    im.a = a_.image();
+    im.b = b_.image();
+    return im;
+  }
+
+  /// Whether an image can be loaded: finite numbers, a stage's sections within
+  /// this object's capacity (and the scaled law's two), 0 ≤ c, d ≤ 1 for the low-pass.
+  static Validation image_fits(const CascadeImage<Scalar>& im) noexcept {
+    const auto ok = [](const StageImage<Scalar>& s) {
+      const StageParams<Scalar>& p = s.stage;
+      bool good = detail::finite(p.h) && p.h > Scalar(0) && detail::finite(p.lambda1) &&
+                  detail::finite(p.one_minus_alpha) && detail::finite(p.h_lambda1) && detail::finite(p.h_lambda2) &&
+                  detail::finite(p.ratio) && detail::finite(s.theta);
+      if (!s.adaptive) return good;
+      const auto& l = s.law;
+      good = good && detail::finite(l.gain) && detail::finite(l.epsilon) && detail::finite(l.theta_max) &&
+             l.keep >= Scalar(0) && l.keep <= Scalar(1) && l.take >= Scalar(0) && l.take <= Scalar(1) &&
+             detail::finite(l.rho0) && detail::finite(l.exponent) && detail::finite(l.clip) && s.sections >= 1 &&
+             s.sections <= Options::max_sections && (!l.scaled || s.sections == 2);
+      for (int i = 0; i < s.sections && good; ++i)
+        for (int j = 0; j < 5; ++j)
+          good = good && detail::finite(s.sos[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]) &&
+                 (j >= 2 || detail::finite(s.zi_unit[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]));
+      return good;
+    };
+    if (!ok(im.a)) return {Status::invalid_state, Where::stage_a};
+    if (!ok(im.b)) return {Status::invalid_state, Where::stage_b};
+    return {};
+  }
 
   bool seeds_on_first() const noexcept { return seed_on_first_; }
 
@@ -268,8 +419,8 @@ class CascadeCore {
   int hp_sections_b() const noexcept { return b_.adaptive ? b_.adaptation.highpass().sections() : 0; }
 
  private:
-  StageUnit<Scalar> a_{};
-  StageUnit<Scalar> b_{};
+  StageUnit<Scalar, Options> a_{};
+  StageUnit<Scalar, Options> b_{};
   bool seed_on_first_ = true;
 };
 
@@ -279,10 +430,37 @@ class CascadeCore {
 /// (construction and `configure()` validate, `step`, `process`, `reset`,
 /// `reset(y0)`, `state` / `set_state`). `Scalar` is `float` or `double`;
 /// `Cascade{}` is the paper's Case 1 (`presets::paper_constant()`).
-template <class Scalar>
-class Cascade : public Differentiator<Scalar, detail::CascadeCore<Scalar>> {
+/// `Options` (CascadeOptions) right-sizes the object for firmware.
+template <class Scalar, class Options = CascadeOptions<>>
+class Cascade : public Differentiator<Scalar, detail::CascadeCore<Scalar, Options>> {
+  using Base = Differentiator<Scalar, detail::CascadeCore<Scalar, Options>>;
+  using Core = detail::CascadeCore<Scalar, Options>;
+
  public:
-  using Differentiator<Scalar, detail::CascadeCore<Scalar>>::Differentiator;
+  using Base::Base;
+
+  /// Everything this object precomputed from its configuration (a host step:
+  /// its output is loaded into firmware with `load`). Not real-time.
+  CascadeImage<Scalar> image() const noexcept { return this->core().image(this->fingerprint()); }
+
+  /// Whether `im` can be loaded into this object: finite numbers, low-pass
+  /// constants in [0, 1], no more high-pass sections than it holds; else
+  /// `Status::invalid_state` naming the stage.
+  static Validation image_fits(const CascadeImage<Scalar>& im) noexcept { return Core::image_fits(im); }
+
+  /// From an image taken from a cascade of the same scalar, which
+  /// `image_fits` accepts (the precondition; `load` checks it): no design, no
+  /// validation, no double arithmetic (docs/firmware.md). Only for objects
+  /// that drop their configuration (`CascadeOptions` KeepConfig false).
+  Cascade(from_image_t, const CascadeImage<Scalar>& im) noexcept : Base(Core(im), im.fingerprint) {}
+
+  /// Load an image (as `configure()`, the state reset): refused as
+  /// `image_fits` says, and then nothing changes.
+  Validation load(const CascadeImage<Scalar>& im) noexcept {
+    const Validation v = image_fits(im);
+    if (v.ok()) *this = Cascade(from_image, im);
+    return v;
+  }
 
   /// High-pass section count of stage a / b (0 without adaptation).
   int hp_sections_a() const noexcept { return this->core().hp_sections_a(); }

@@ -14,6 +14,10 @@
 //   restorable(const state_type&) const             bool, or a Validation naming the part
 //   void restore(const state_type&)
 //   bool seeds_on_first() const                     optional; true when absent
+//   static Validation fits(const config_type&)      optional: what the core's fixed-size members can hold
+//   static constexpr bool keeps_config              optional (true when absent): false drops the object's
+//                                                   copy of its configuration (`config()`), which step()
+//                                                   does not need (firmware, CascadeOptions)
 //
 // and `validate_for<Scalar>(const config_type&)` found by argument-dependent
 // lookup (the rules, then the same rules on the configuration rounded to
@@ -28,6 +32,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "sidiff/config.hpp"
 #include "sidiff/detail/math.hpp"
@@ -47,6 +52,40 @@ bool seeds_on_first(const Core&, long) noexcept {
   return true;
 }
 
+// The core's own limit on a valid configuration (its fixed capacity); none when it has no `fits`.
+template <class Core, class Config>
+auto core_fits(const Config& c, int) noexcept -> decltype(Core::fits(c)) {
+  return Core::fits(c);
+}
+template <class Core, class Config>
+Validation core_fits(const Config&, long) noexcept {
+  return {};
+}
+
+// Whether the object keeps a copy of its configuration: Core::keeps_config, true when absent.
+template <class Core>
+constexpr auto keeps_config(int) noexcept -> decltype(bool{Core::keeps_config}) {
+  return Core::keeps_config;
+}
+template <class Core>
+constexpr bool keeps_config(long) noexcept {
+  return true;
+}
+
+// The configuration copy, or nothing (an empty base takes no space).
+template <class Config, bool Keep>
+struct ConfigSlot {
+  ConfigSlot() noexcept = default;
+  explicit ConfigSlot(const Config& c) noexcept : config_(c) {}
+  const Config& get() const noexcept { return config_; }
+  Config config_{};
+};
+template <class Config>
+struct ConfigSlot<Config, false> {
+  ConfigSlot() noexcept = default;
+  explicit ConfigSlot(const Config&) noexcept {}
+};
+
 // A core's verdict on a state to restore, as a Validation.
 inline Validation state_verdict(bool ok) noexcept {
   return ok ? Validation{} : Validation{Status::invalid_state, Where::config};
@@ -56,9 +95,10 @@ inline Validation state_verdict(Validation v) noexcept { return v; }
 #if SIDIFF_HAS_EXCEPTIONS
 /// `config` when `validate_for<Scalar>(config)` passes; throws `ConfigError`
 /// otherwise (what the throwing constructors load).
-template <class Scalar, class Config>
+template <class Scalar, class Core, class Config>
 const Config& validated(const Config& config) {
-  const Validation v = validate_for<Scalar>(config);
+  Validation v = validate_for<Scalar>(config);
+  if (v.ok()) v = core_fits<Core>(config, 0);
   if (!v.ok()) throw ConfigError(v);
   return config;
 }
@@ -68,7 +108,9 @@ const Config& validated(const Config& config) {
 
 /// The shared front end; `Scalar` is `float` or `double`.
 template <class Scalar, class Core>
-class Differentiator {
+class Differentiator : private detail::ConfigSlot<typename Core::config_type, detail::keeps_config<Core>(0)> {
+  using Slot = detail::ConfigSlot<typename Core::config_type, detail::keeps_config<Core>(0)>;
+
  public:
   using scalar_type = Scalar;
   using core_type = Core;
@@ -81,13 +123,15 @@ class Differentiator {
 
 #if SIDIFF_HAS_EXCEPTIONS
   /// Validate and load `config`; throws `ConfigError` when it is invalid.
-  explicit Differentiator(const config_type& config) : Differentiator(detail::validated<Scalar>(config), Validated{}) {}
+  explicit Differentiator(const config_type& config)
+      : Differentiator(detail::validated<Scalar, Core>(config), Validated{}) {}
 #endif
 
   /// Validate `config` and, when valid, load it and reset the state. On an
   /// invalid configuration nothing changes. Never throws; not real-time.
   Validation configure(const config_type& config) noexcept {
-    const Validation v = validate_for<Scalar>(config);
+    Validation v = validate_for<Scalar>(config);
+    if (v.ok()) v = detail::core_fits<Core>(config, 0);
     if (v.ok()) load(config);
     return v;
   }
@@ -151,18 +195,33 @@ class Differentiator {
     return {};
   }
 
-  const config_type& config() const noexcept { return config_; }
+  /// The configuration loaded (not in an object whose core drops it: `keeps_config`).
+  template <bool Keep = detail::keeps_config<Core>(0), typename std::enable_if<Keep, int>::type = 0>
+  const config_type& config() const noexcept {
+    return Slot::get();
+  }
   const Core& core() const noexcept { return core_; }
   std::uint64_t steps() const noexcept { return steps_; }
   bool seeded() const noexcept { return seeded_; }
   /// The fingerprint that tags this object's saved states (docs/api.md).
   std::uint64_t fingerprint() const noexcept { return fingerprint_; }
 
+ protected:
+  /// A front end over a core built from precomputed parameters (a cascade
+  /// image, Cascade's image constructor), tagging its states with `fingerprint`;
+  /// no configuration is touched. Only for cores that drop the copy
+  /// (`keeps_config` false), which would not describe the object.
+  Differentiator(const Core& core, std::uint64_t fingerprint) noexcept
+      : Slot(), core_(core), fingerprint_(fingerprint), seed_on_first_(detail::seeds_on_first(core_, 0)) {
+    static_assert(!detail::keeps_config<Core>(0), "a front end that keeps config() must be built from one");
+    reset();
+  }
+
  private:
   struct Validated {};  // the tag of the constructor that loads without checking: the defaults or a checked config
 
   Differentiator(const config_type& c, Validated) noexcept
-      : config_(c),
+      : Slot(c),
         core_(c),
         fingerprint_(config_fingerprint(c, static_cast<int>(sizeof(Scalar)))),
         seed_on_first_(detail::seeds_on_first(core_, 0)) {
@@ -171,7 +230,6 @@ class Differentiator {
 
   void load(const config_type& c) noexcept { *this = Differentiator(c, Validated{}); }
 
-  config_type config_{};
   Core core_;
   std::uint64_t fingerprint_ = 0;
   std::uint64_t steps_ = 0;

@@ -20,6 +20,7 @@
 #include "sidiff/status_table.h"
 
 #include <stddef.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -124,6 +125,41 @@ sidiff_estimate sidiff_cascade_step(sidiff_cascade* c, sidiff_real y);
 void sidiff_cascade_process(sidiff_cascade* c, const sidiff_real* y, size_t n, sidiff_estimate* out);
 /** Back to the initial state (spec §5); nothing with c NULL. */
 void sidiff_cascade_reset(sidiff_cascade* c);
+
+/** A cascade image: every number a cascade precomputes from its
+ *  configuration (stage parameters, the high-pass design, the law's
+ *  constants) in sidiff_real. Made on the host with sidiff_image_from_config
+ *  (or `sidiff_stream ... --emit-image NAME`, which prints one as a C
+ *  initialiser) and loaded in firmware with sidiff_cascade_init_image, which
+ *  links none of the design, validation or double arithmetic
+ *  (docs/firmware.md). Member names as in the C++ CascadeImage. */
+typedef struct sidiff_stage_image {
+  sidiff_real h, lambda1, one_minus_alpha, h_lambda1, h_lambda2, ratio;
+  int continuous; /**< projector continuous (1) or printed (0) */
+  sidiff_real theta;
+  int adaptive;
+  int scaled; /**< SIDIFF_LAW_SCALED */
+  sidiff_real gain, epsilon, theta_max, keep, take, rho0, exponent, clip;
+  int sections;              /**< high-pass sections, 0 ... 4 */
+  sidiff_real sos[4][5];     /**< b0 b1 b2 a1 a2 per section */
+  sidiff_real zi_unit[4][2]; /**< steady state of a unit constant input */
+} sidiff_stage_image;
+
+#define SIDIFF_IMAGE_MAGIC 0x53494449u /* "SIDI" */
+typedef struct sidiff_image {
+  uint32_t magic;       /**< SIDIFF_IMAGE_MAGIC */
+  uint32_t scalar_size; /**< sizeof(sidiff_real) of the build that made it */
+  uint64_t fingerprint; /**< the configuration's: states saved either way restore into the other */
+  int seed_on_first;    /**< init = first_sample */
+  sidiff_stage_image a, b;
+} sidiff_image;
+
+/** Validate cfg (as sidiff_validate) and write its image. */
+sidiff_status sidiff_image_from_config(const sidiff_config* cfg, sidiff_image* out);
+/** Construct in caller memory from an image: SIDIFF_STATE_MISMATCH for an image of
+ *  another scalar (or not an image), SIDIFF_INVALID_STATE for a non-finite number, a
+ *  low-pass constant outside [0, 1] or more high-pass sections than this build holds. */
+sidiff_status sidiff_cascade_init_image(void* memory, size_t size, const sidiff_image* im, sidiff_cascade** out);
 
 /** Bytes of a saved state. */
 size_t sidiff_state_size(void);

@@ -29,6 +29,7 @@
 
 #include "sidiff/config.hpp"
 #include "sidiff/detail/math.hpp"
+#include "sidiff/detail/power.hpp"
 
 namespace sidiff {
 
@@ -56,8 +57,9 @@ struct StageParams {
   }
 };
 
-/// One semi-implicit stage; its state is z = (z1, z2).
-template <class Scalar>
+/// One semi-implicit stage; its state is z = (z1, z2). `FastPow` computes
+/// |e|^(1−α) with detail/fast_pow.hpp in float (CascadeOptions::fast_pow).
+template <class Scalar, bool FastPow = false>
 class Stage {
  public:
   using Vector = Eigen::Matrix<Scalar, 2, 1>;
@@ -77,8 +79,8 @@ class Stage {
     const Scalar abs_e = std::fabs(e);
     const Scalar s = detail::sgn(e);
     const Scalar one_minus_theta = Scalar(1) - theta;
-    const Scalar q = std::pow(abs_e, p_.one_minus_alpha);         // |e|^(1−α)
-    const Scalar pw = abs_e > Scalar(0) ? abs_e / q : Scalar(0);  // |e|^α
+    const Scalar q = detail::power<FastPow>(abs_e, p_.one_minus_alpha);  // |e|^(1−α)
+    const Scalar pw = abs_e > Scalar(0) ? abs_e / q : Scalar(0);         // |e|^α
     // Zone test of (9), spec §2: (1−θ)|e|^(1−α) ≥ λ1 h (continuous), |e|^(1−α) ≥ λ1 h (printed).
     const bool saturated = (p_.continuous ? one_minus_theta * q : q) >= p_.h_lambda1 && abs_e > Scalar(0);
     Scalar z2n, z1n;
@@ -109,6 +111,8 @@ class Stage {
 
   Scalar z1() const noexcept { return z_(0); }
   Scalar z2() const noexcept { return z_(1); }
+  /// The precomputed parameters (a cascade image, cascade.hpp).
+  const StageParams<Scalar>& params() const noexcept { return p_; }
 
  private:
   StageParams<Scalar> p_{};

@@ -51,6 +51,7 @@
   X(invalid_law, INVALID_LAW, 37, "stages.b.adaptation.law", "stages.a.adaptation.law", "stages.b.adaptation.law", "one of \"paper\", \"scaled\"") /* the adaptation law must be paper or scaled */ \
   X(invalid_noise_ref, INVALID_NOISE_REF, 38, "stages.b.adaptation.noise_ref", "stages.a.adaptation.noise_ref", "stages.b.adaptation.noise_ref", "finite, > 0 (unit of the stage's input)") /* scaled law: noise_ref must be finite and > 0 */ \
   X(invalid_exponent, INVALID_EXPONENT, 39, "stages.b.adaptation.exponent", "stages.a.adaptation.exponent", "stages.b.adaptation.exponent", "(0, 2]") /* scaled law: exponent must be in (0, 2] */ \
-  X(invalid_clip, INVALID_CLIP, 40, "stages.b.adaptation.clip", "stages.a.adaptation.clip", "stages.b.adaptation.clip", "finite, >= 1") /* scaled law: clip must be finite and >= 1 */
+  X(invalid_clip, INVALID_CLIP, 40, "stages.b.adaptation.clip", "stages.a.adaptation.clip", "stages.b.adaptation.clip", "finite, >= 1") /* scaled law: clip must be finite and >= 1 */ \
+  X(hp_order_capacity, HP_ORDER_CAPACITY, 41, "stages.b.adaptation.hp_order", "stages.a.adaptation.hp_order", "stages.b.adaptation.hp_order", "{1, ..., the object's compile-time maximum (CascadeOptions max_hp_order; SIDIFF_C_MAX_HP_ORDER in the C API)}") /* the high-pass order exceeds what an object built with a smaller maximum holds */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

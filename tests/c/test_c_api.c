@@ -41,8 +41,10 @@ int main(void) {
   CHECK(strcmp(field, "stages.a.alpha") == 0 && strcmp(range, "[0, 1)") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_ALPHA), "invalid_alpha") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_BUFFER_TOO_SMALL), "buffer_too_small") == 0);
-  CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_FOAW_N_MAX), "invalid_foaw_n_max") == 0); /* every code of status_table.h */
-  CHECK(strcmp(sidiff_status_string((sidiff_status)41), "unknown") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_FOAW_N_MAX), "invalid_foaw_n_max") ==
+        0); /* every code of status_table.h */
+  CHECK(strcmp(sidiff_status_string(SIDIFF_HP_ORDER_CAPACITY), "hp_order_capacity") == 0);
+  CHECK(strcmp(sidiff_status_string((sidiff_status)42), "unknown") == 0);
 
   sidiff_cascade* c = NULL;
   CHECK(sidiff_cascade_size() <= sizeof storage.bytes);
@@ -92,8 +94,40 @@ int main(void) {
   CHECK(sidiff_cascade_restore(o, buffer, sizeof buffer) == SIDIFF_CONFIG_MISMATCH);
   CHECK(strcmp(sidiff_status_string(SIDIFF_CONFIG_MISMATCH), "config_mismatch") == 0);
   CHECK(sidiff_cascade_step(o, 0.0).z1_a == 0.0); /* still at its initial state: seeded from 0 */
-  buffer[0] ^= 0xFF; /* a corrupted header is refused */
+  buffer[0] ^= 0xFF;                              /* a corrupted header is refused */
   CHECK(sidiff_cascade_restore(d, buffer, sizeof buffer) == SIDIFF_STATE_MISMATCH);
+
+  /* A cascade image (designed here, loaded as firmware would): the same run bit for bit,
+   * its states restore into the configured cascade; images of another scalar, with a
+   * non-finite number or (in a build holding order 4) an order-8 design are refused. */
+  static sidiff_image img;
+  CHECK(sidiff_image_from_config(&bad, &img) == SIDIFF_INVALID_ALPHA);
+  CHECK(sidiff_image_from_config(&cfg, &img) == SIDIFF_OK);
+  CHECK(img.magic == SIDIFF_IMAGE_MAGIC && img.scalar_size == sizeof(sidiff_real) && img.a.adaptive == 1);
+  sidiff_cascade* from_image = NULL;
+  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &img, &from_image) == SIDIFF_OK);
+  int image_same = 1;
+  for (int k = 0; k < N; ++k) {
+    const sidiff_estimate a = sidiff_cascade_step(from_image, y[k]);
+    image_same =
+        image_same && a.valid == whole[k].valid && memcmp(&a.z1_a, &whole[k].z1_a, 10 * sizeof(sidiff_real)) == 0;
+  }
+  CHECK(image_same);
+  static unsigned char image_state[4096];
+  CHECK(sidiff_state_size() <= sizeof image_state);
+  CHECK(sidiff_cascade_save(from_image, image_state, sizeof image_state) == SIDIFF_OK);
+  CHECK(sidiff_cascade_restore(c, image_state, sizeof image_state) == SIDIFF_OK);
+  sidiff_image wrong = img;
+  wrong.scalar_size = 2;
+  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_STATE_MISMATCH);
+  wrong = img;
+  wrong.b.sos[0][0] = (sidiff_real)INFINITY;
+  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_INVALID_STATE);
+  wrong = img;
+  wrong.a.sections = 5;
+  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_INVALID_STATE);
+  CHECK(sidiff_cascade_init_image(storage2.bytes, 8, &img, &from_image) == SIDIFF_BUFFER_TOO_SMALL);
+  CHECK(sidiff_cascade_init_image(NULL, 0, &img, &from_image) == SIDIFF_NULL_ARGUMENT);
 
   /* Heap variant. */
   sidiff_cascade* h = NULL;

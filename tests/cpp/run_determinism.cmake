@@ -1,14 +1,15 @@
 # Determinism: the same input gives byte-identical output across two runs of
 # the optimised program and between -O0 and -O2 builds (-ffp-contract=off).
+# EMULATOR: the command the programs run under in a cross tree (empty natively).
 foreach(args_name IN ITEMS constant adaptive)
   if(args_name STREQUAL "constant")
     set(args --preset paper-constant --set projector=printed)
   else()
     set(args --preset paper-adaptive --set stages.b.adaptation.lp=exact)
   endif()
-  execute_process(COMMAND ${STREAM} ${args} INPUT_FILE ${INPUT} OUTPUT_VARIABLE out_a RESULT_VARIABLE rc1)
-  execute_process(COMMAND ${STREAM} ${args} INPUT_FILE ${INPUT} OUTPUT_VARIABLE out_b RESULT_VARIABLE rc2)
-  execute_process(COMMAND ${STREAM_O0} ${args} INPUT_FILE ${INPUT} OUTPUT_VARIABLE out_c RESULT_VARIABLE rc3)
+  execute_process(COMMAND ${EMULATOR} ${STREAM} ${args} INPUT_FILE ${INPUT} OUTPUT_VARIABLE out_a RESULT_VARIABLE rc1)
+  execute_process(COMMAND ${EMULATOR} ${STREAM} ${args} INPUT_FILE ${INPUT} OUTPUT_VARIABLE out_b RESULT_VARIABLE rc2)
+  execute_process(COMMAND ${EMULATOR} ${STREAM_O0} ${args} INPUT_FILE ${INPUT} OUTPUT_VARIABLE out_c RESULT_VARIABLE rc3)
   if(NOT rc1 EQUAL 0 OR NOT rc2 EQUAL 0 OR NOT rc3 EQUAL 0)
     message(FATAL_ERROR "sidiff_stream failed")
   endif()

@@ -6,6 +6,7 @@
 #include <random>
 #include <sidiff/bank.hpp>
 #include <sidiff/cascade.hpp>
+#include <sidiff/simd.hpp>
 #include <vector>
 
 using namespace sidiff;
@@ -247,4 +248,41 @@ TEST_CASE("Bank matches the scalar cascade with the scaled law", "[bank]") {
   c.a.adaptation.theta_max = 0.8;
   compare<double, 8>(c, 1e-12, 1e-12, 1e-12, 1e-12);
   compare<float, 16>(c, 2e-6, 1e-3, 1e-3, 1.5e-4);
+}
+
+// The dispatched kernels of the baseline variant (include/sidiff/simd.hpp, built for the same
+// instructions as this translation unit) are the inline bank's code: the same bits, step by step
+// (the other variants against this one: tests/cpp/test_simd.cpp).
+template <class S, int C>
+void same_as_sse2_kernels(const Config& cfg) {
+  const simd::Variant before = simd::active();
+  REQUIRE(simd::select(simd::Variant::sse2));
+  const auto y = lanes<S>(C, 1500, cfg.h_s);
+  std::vector<S> flat;
+  for (int k = 0; k < 1500; ++k)
+    for (int c = 0; c < C; ++c) flat.push_back(y[static_cast<std::size_t>(c)][static_cast<std::size_t>(k)]);
+  Bank<S, C> inline_bank(cfg), dispatched(cfg);
+  std::vector<typename Bank<S, C>::Estimate> want(1500), got(1500);
+  inline_bank.process(flat.data(), 1500, want.data());
+  simd::process(dispatched, flat.data(), 1500, got.data());
+  simd::select(before);
+  int differ = 0;
+  for (std::size_t k = 0; k < 1500; ++k)
+    differ += (want[k].z1_a == got[k].z1_a).all() && (want[k].z2_a == got[k].z2_a).all() &&
+                      (want[k].z1_b == got[k].z1_b).all() && (want[k].z2_b == got[k].z2_b).all() &&
+                      (want[k].theta_a == got[k].theta_a).all() && (want[k].theta_b == got[k].theta_b).all() &&
+                      (want[k].r_a == got[k].r_a).all() && (want[k].r_b == got[k].r_b).all() &&
+                      (want[k].valid == got[k].valid).all()
+                  ? 0
+                  : 1;
+  CHECK(differ == 0);
+  CHECK(inline_bank.state() == dispatched.state());
+}
+
+TEST_CASE("the sse2 kernels of the dispatch are the inline bank, bit for bit", "[bank]") {
+  same_as_sse2_kernels<double, 8>(presets::paper_adaptive());
+  same_as_sse2_kernels<float, 16>(presets::paper_adaptive());
+  Config c = presets::robust(0.01);
+  c.a.adaptation.noise_ref = 1e-5;
+  same_as_sse2_kernels<float, 16>(c);
 }

@@ -1,13 +1,17 @@
 // Real-time rule for the bank: after construction, step(), process(), state(),
 // set_state(), reset() and reset(y0) allocate nothing (every allocation route
-// counted around 10^5 steps, counting_new.hpp).
+// counted around 10^5 steps, counting_new.hpp); nor do the dispatched kernels
+// (include/sidiff/simd.hpp: step, process, process_columns) of every variant
+// the CPU supports.
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
 
 #include <sidiff/bank.hpp>
+#include <sidiff/simd.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <vector>
 
 template <class S, int C>
@@ -36,6 +40,49 @@ long count(const sidiff::Config& cfg) {
   return after - before;
 }
 
+// The dispatched bank kernels of every supported variant: 2·10^4 steps through step(),
+// 2·10^4 rows through process() and through process_columns().
+template <class S, int C>
+long count_dispatched(const sidiff::Config& cfg) {
+  namespace sv = sidiff::simd;
+  using B = sidiff::Bank<S, C>;
+  constexpr std::size_t n = 20000;
+  std::vector<S> rows(n * C);
+  std::vector<double> rows_d(n * C);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int c = 0; c < C; ++c) {
+      double v = 0.04 * std::sin(0.15 * static_cast<double>(k) * cfg.h_s + c);
+      if (k % 1000 > 995 && c == 1) v = std::numeric_limits<double>::quiet_NaN();
+      rows_d[k * C + static_cast<std::size_t>(c)] = v;
+      rows[k * C + static_cast<std::size_t>(c)] = static_cast<S>(v);
+    }
+  std::vector<typename B::Estimate> out(n);
+  std::vector<std::vector<double>> cols(10, std::vector<double>(n * C));
+  std::unique_ptr<bool[]> valid(new bool[n * C]);
+  sv::Columns cl;
+  for (std::size_t j = 0; j < 10; ++j) cl.values[j] = cols[j].data();
+  cl.valid = valid.get();
+  const sv::Variant before_variant = sv::active();
+  long total = 0;
+  double acc = 0;
+  for (int i = 0; i < sv::kVariants; ++i) {
+    if (!sv::select(static_cast<sv::Variant>(i))) continue;
+    B bank(cfg);
+    const long before = g_allocations;
+    forbid_eigen_malloc();
+    for (std::size_t k = 0; k < n; ++k)
+      acc += static_cast<double>(sv::step(bank, Eigen::Map<const typename B::Array>(&rows[k * C])).z2_b.sum());
+    sv::process(bank, rows.data(), n, out.data());
+    sv::process_columns(bank, rows_d.data(), n, cl);
+    allow_eigen_malloc();
+    total += g_allocations - before;
+    acc += static_cast<double>(out[n - 1].z2_b.sum()) + cols[3][n * C - 1];
+  }
+  sv::select(before_variant);
+  if (!std::isfinite(acc)) std::printf("non-finite output\n");
+  return total;
+}
+
 int main() {
   if (!counter_counts()) return 1;
   const long total = count<float, 16>(sidiff::presets::paper_adaptive()) +
@@ -43,6 +90,11 @@ int main() {
                      count<double, 3>(sidiff::presets::paper_constant()) +
                      count<float, 16>(sidiff::presets::robust(0.001)) + count<double, 8>(sidiff::presets::robust(0.02));
   std::printf("bank allocations in 5 x 10^5 steps: %ld\n", total);
+  const long dispatched = count_dispatched<float, 16>(sidiff::presets::paper_adaptive()) +
+                          count_dispatched<double, 8>(sidiff::presets::paper_adaptive()) +
+                          count_dispatched<float, 16>(sidiff::presets::robust(0.001));
+  std::printf("allocations in the dispatched bank kernels (3 banks x 6 x 10^4 steps per supported variant): %ld\n",
+              dispatched);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
-  return total == 0 && g_eigen_violations == 0 ? 0 : 1;
+  return total == 0 && dispatched == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

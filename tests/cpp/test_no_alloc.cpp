@@ -4,15 +4,20 @@
 // (adaptive and constant, the paper's law and the scaled one of the robust preset, double and float,
 // NaN bursts included) and per
 // baseline differentiator (the seven methods, double and float, at h = 0.2 s
-// and h = 1 ms, FOAW with its longest windows), and requires a count of zero.
+// and h = 1 ms, FOAW with its longest windows), then the dispatched kernels
+// (include/sidiff/simd.hpp: process and process_columns, every variant the CPU
+// supports), and requires a count of zero.
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
 
 #include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
+#include <sidiff/simd.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <vector>
 
 namespace {
 
@@ -53,6 +58,46 @@ long allocations_in_steps(const typename D::config_type& config, int n) {
   return after - before;
 }
 
+// Allocations in the dispatched kernels (include/sidiff/simd.hpp) of every variant this CPU
+// supports: process and process_columns over n samples each, bursts of bad samples included.
+template <class S>
+long dispatched_allocations(const sidiff::Config& config, int n) {
+  namespace sv = sidiff::simd;
+  const sv::Variant before_variant = sv::active();
+  const std::size_t m = static_cast<std::size_t>(n);
+  std::vector<S> y(m);
+  std::vector<double> yd(m), t(m);
+  std::vector<std::vector<double>> cols(10, std::vector<double>(m));
+  std::unique_ptr<bool[]> valid(new bool[m]);
+  std::vector<sidiff::Estimate<S>> out(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double tk = static_cast<double>(k) * config.h_s;
+    yd[k] = 0.04 * std::sin(0.15 * tk) + 1e-4 * std::sin(97.0 * tk);
+    if (k % 1000 >= 990) yd[k] = std::numeric_limits<double>::quiet_NaN();
+    y[k] = static_cast<S>(yd[k]);
+  }
+  sv::Columns c;
+  c.t = t.data();
+  for (std::size_t j = 0; j < 10; ++j) c.values[j] = cols[j].data();
+  c.valid = valid.get();
+  long total = 0;
+  double acc = 0.0;
+  for (int i = 0; i < sv::kVariants; ++i) {
+    if (!sv::select(static_cast<sv::Variant>(i))) continue;
+    sidiff::Cascade<S> d(config);
+    const long before = g_allocations;
+    forbid_eigen_malloc();
+    sv::process(d, y.data(), m, out.data());
+    sv::process_columns(d, yd.data(), m, c);
+    allow_eigen_malloc();
+    total += g_allocations - before;
+    acc += static_cast<double>(out[m - 1].z2_b) + cols[3][m - 1];
+  }
+  sv::select(before_variant);
+  if (!std::isfinite(acc)) std::printf("non-finite output\n");
+  return total;
+}
+
 template <template <class> class Method>
 long baseline_allocations(int n) {
   using Config = typename Method<double>::config_type;
@@ -67,7 +112,11 @@ long baseline_allocations(int n) {
 
 int main() {
   if (!counter_counts()) return 1;
+#if SIDIFF_TEST_EMULATED
+  constexpr int n = 20000;  // under qemu (tests/CMakeLists.txt): the same bursts, fewer of them
+#else
   constexpr int n = 100000;
+#endif
   const long counts[] = {
       allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::paper_adaptive(), n),
       allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::paper_constant(), n),
@@ -75,10 +124,22 @@ int main() {
       allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::paper_constant(), n),
       allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::robust(0.001), n),  // the scaled law
       allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::robust(0.001), n),
+      // The firmware object (docs/firmware.md) with the fast power.
+      allocations_in_steps<sidiff::Cascade<float, sidiff::FirmwareOptions<true>>>(sidiff::presets::paper_adaptive(), n),
+      allocations_in_steps<sidiff::Cascade<float, sidiff::FirmwareOptions<true>>>(sidiff::presets::robust(0.001), n),
   };
   long total = 0;
   for (long c : counts) total += c;
-  std::printf("allocations in %d steps x 6 cascades: %ld\n", n, total);
+  std::printf("allocations in %d steps x 8 cascades: %ld\n", n, total);
+  const long dispatched = dispatched_allocations<double>(sidiff::presets::paper_adaptive(), n) +
+                          dispatched_allocations<float>(sidiff::presets::paper_adaptive(), n) +
+                          dispatched_allocations<double>(sidiff::presets::robust(0.001), n) +
+                          dispatched_allocations<float>(sidiff::presets::paper_constant(), n);
+  std::printf(
+      "allocations in the dispatched kernels (4 cascades x 2 x %d steps per supported variant: sse2%s%s): %ld\n", n,
+      sidiff::simd::supported(sidiff::simd::Variant::avx2) ? ", avx2" : "",
+      sidiff::simd::supported(sidiff::simd::Variant::avx512) ? ", avx512" : "", dispatched);
+  total += dispatched;
   namespace bl = sidiff::baselines;
   bl::FoawConfig longest = bl::FoawConfig::defaults(0.001);  // n_max = n_max_v = 64: the longest band tests
   longest.d = longest.d_v = 1e-12;

@@ -16,8 +16,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "cmake", "include", "bindings", "python")
-CORE_TESTS = ("test_cascade.py", "test_golden_live.py", "test_config.py", "test_bank.py", "test_reference.py")
+SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "cmake", "include", "bindings", "src", "python")
+CORE_TESTS = ("test_cascade.py", "test_golden_live.py", "test_config.py", "test_bank.py", "test_reference.py",
+              "test_simd.py")
 
 
 def _copy_sources(dst: Path) -> None:
@@ -52,6 +53,10 @@ def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
     where = subprocess.run([str(py), "-c", "import sidiff, sidiff._core as c; print(sidiff.__file__); print(c.__file__)"],
                            capture_output=True, text=True, env=env, cwd=tmp_path, check=True).stdout.split()
     assert all(str(env_dir) in w for w in where), where  # the installed package, not the source tree
+    # The wheel dispatches at run time like the default build: the widest variant the CPU has.
+    simd = subprocess.run([str(py), "-c", "import sidiff; print(sidiff.simd_variant(), *sidiff.simd_variants())"],
+                          capture_output=True, text=True, env=env, cwd=tmp_path, check=True).stdout.split()
+    assert simd[0] == simd[-1] and simd[1] == "sse2", simd
     tests = [str(ROOT / "tests" / "python" / t) for t in CORE_TESTS]
     run = subprocess.run([str(py), "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests], capture_output=True,
                          text=True, env=env, cwd=tmp_path)

@@ -81,6 +81,7 @@ class Status(_Enum):
     invalid_noise_ref: ClassVar[Status]
     invalid_exponent: ClassVar[Status]
     invalid_clip: ClassVar[Status]
+    hp_order_capacity: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):
@@ -285,5 +286,15 @@ class Bank:
     def process(self, y: npt.ArrayLike) -> _BankColumns:
         """Run the bank over an (n, channels) array in C++ (GIL released); returns the columns
         (z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b, valid), each (n, channels)."""
+
+# -- run-time instruction-set dispatch (bindings/simd.cpp; include/sidiff/simd.hpp)
+def simd_variant() -> str:
+    """The instruction-set variant of the kernels `Cascade.process` and `Bank.process` run: sse2, avx2 or avx512 (the widest the CPU supports unless SIDIFF_SIMD or set_simd_variant chose another)."""
+def simd_variants() -> tuple[str, ...]:
+    """The variants this CPU and this build support, narrowest first (set_simd_variant accepts them)."""
+def set_simd_variant(name: str) -> str:
+    """Use the variant `name` (or 'auto': the widest supported) from now on, for every object; returns it. ValueError for an unknown name or a variant this CPU lacks (nothing changes)."""
+def _bench_loop(config: Config, y: npt.ArrayLike, columns: bool) -> float:
+    """Benchmark only (bench/bench.py): ns/sample of the C++ loop over y on the thread's CPU clock."""
 
 from . import baselines as baselines

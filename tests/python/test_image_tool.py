@@ -1,0 +1,108 @@
+"""Cascade images for firmware (docs/firmware.md): ``sidiff_image`` writes a
+C initialiser of ``sidiff_image``; compiled here against the static C
+library, loaded with ``sidiff_cascade_init_image``, it runs bit for bit as
+the cascade configured from the same arguments (and as the Python Cascade),
+for the paper preset, the robust preset and settings through ``--set``.
+A float image refuses to compile against the double C API, and bad
+arguments exit with status 2 and one line."""
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sidiff import Cascade, preset
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = Path(os.environ.get("SIDIFF_BUILD_DIR", ROOT / "build"))
+TOOL = BUILD / "sidiff_image"
+
+MAIN = r"""
+#include "image.h"
+#include <stdio.h>
+#include <string.h>
+static union { unsigned char bytes[SIDIFF_CASCADE_MAX_SIZE]; _Alignas(16) unsigned char a[16]; } mem;
+int main(void) {
+  sidiff_cascade* c = 0;
+  if (sidiff_cascade_init_image(mem.bytes, sizeof mem.bytes, &g_image, &c) != SIDIFF_OK) return 3;
+  double y;
+  while (scanf("%lf", &y) == 1) {
+    const sidiff_estimate e = sidiff_cascade_step(c, y);
+    printf("%a %a %a %a %d\n", e.z1_a, e.z2_a, e.z2_b, e.theta_b, e.valid);
+  }
+  return 0;
+}
+"""
+
+
+def _samples(h: float, n: int = 1500) -> np.ndarray:
+    t = np.arange(n) * h
+    y = 0.04 * np.sin(0.15 * t) + 0.01 * np.sin(3.0 * t) + 1e-4 * np.random.default_rng(3).normal(size=n)
+    y[500:505] = np.nan
+    return y
+
+
+CASES = [
+    (["--preset", "paper-adaptive"], preset("paper-adaptive")),
+    (["--preset", "robust", "--set", "h=0.001"], preset("robust", h=0.001)),
+    (["--preset", "paper-adaptive", "--set", "projector=printed", "--set", "init=zero",
+      "--set", "stages.b.adaptation.hp_order=8"], None),
+]
+
+
+@pytest.mark.parametrize("args,cfg", CASES, ids=["paper-adaptive", "robust", "printed-order8"])
+def test_an_image_compiled_into_a_c_program_runs_as_the_configured_cascade(args, cfg, tmp_path):
+    cc = shutil.which("gcc") or shutil.which("cc")
+    lib = BUILD / "libsidiff_c.a"
+    assert cc and lib.exists() and TOOL.exists(), "gcc, the static C library and sidiff_image are built with the tests"
+    (tmp_path / "image.h").write_text(subprocess.run([str(TOOL), "--name", "g_image", *args], check=True,
+                                                     capture_output=True, text=True).stdout)
+    (tmp_path / "main.c").write_text(MAIN)
+    exe = tmp_path / "main"
+    subprocess.run([cc, "-std=c11", "-Wall", "-Werror", "-I", str(tmp_path), "-I", str(ROOT / "include"),
+                    str(tmp_path / "main.c"), str(lib), "-lstdc++", "-lm", "-o", str(exe)], check=True)
+    if cfg is None:  # the settings through --set: the same configuration in Python
+        cfg = preset("paper-adaptive")
+        cfg.projector, cfg.init = "printed", "zero"
+        cfg.stages.b.adaptation.hp_order = 8
+    y = _samples(cfg.h)
+    out = subprocess.run([str(exe)], input="\n".join("nan" if v != v else repr(float(v)) for v in y),
+                         capture_output=True, text=True, check=True).stdout.split("\n")
+    got = np.array([[float.fromhex(f) for f in ln.split()[:4]] for ln in out if ln])
+    want = Cascade(cfg).process(y)
+    ref = np.stack([want.position, want.velocity, want.acceleration, want.theta_b], axis=1)
+    # Bit for bit: the image holds the numbers the configured C++ cascade computes, in double.
+    assert got.shape == ref.shape
+    assert np.array_equal(np.isnan(got), np.isnan(ref))
+    assert np.array_equal(got[~np.isnan(ref)], ref[~np.isnan(ref)])
+
+
+def test_a_float_image_does_not_compile_against_the_double_c_api(tmp_path):
+    cc = shutil.which("gcc") or shutil.which("cc")
+    (tmp_path / "image.h").write_text(subprocess.run([str(TOOL), "--float", "--name", "g_image", "--preset",
+                                                      "paper-adaptive"], check=True, capture_output=True,
+                                                     text=True).stdout)
+    (tmp_path / "main.c").write_text(MAIN)
+    r = subprocess.run([cc, "-std=c11", "-c", "-I", str(tmp_path), "-I", str(ROOT / "include"),
+                        str(tmp_path / "main.c"), "-o", str(tmp_path / "main.o")], capture_output=True, text=True)
+    assert r.returncode != 0 and "built with SIDIFF_C_FLOAT" in r.stderr
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--preset", "robust"], "--preset robust: needs --set h=VALUE"),
+    (["--preset", "robust", "--set", "stages.a.alpha=0.5"], "the first --set must be h=VALUE"),
+    (["--set", "stages.a.alpha=1.5"], "stages.a.alpha: must be [0, 1) (invalid_alpha)"),
+    (["--set", "stages.a.lambda9=1"], "stages.a.lambda9: unknown field"),
+    (["--set", "projector=round"], "projector: one of continuous,printed, got 'round'"),
+    (["--name", "9x"], "--name: a C identifier"),
+    (["--preset", "paper-adaptive", "--preset", "robust"], "--preset: given twice"),
+    (["--bogus"], "unknown argument '--bogus'"),
+])
+def test_bad_arguments_exit_2_with_one_line(args, message):
+    r = subprocess.run([str(TOOL), *args], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stdout == ""
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sidiff_image: ") and message in lines[0]
