@@ -97,6 +97,12 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
     set_tests_properties(pytest.${f} PROPERTIES
       ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_BINARY_DIR}/python_testing;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1")
   endforeach()
+  # The longest entries first (ctest -j starts the costliest ones first; a fresh
+  # tree has no timing history): the wheel test builds the module again in a
+  # virtual environment (90 s), the typing checks run mypy (25 s). Started last,
+  # the wheel test alone took the last 90 s of the run on one core.
+  set_tests_properties(pytest.test_wheel.py PROPERTIES COST 1000)
+  set_tests_properties(pytest.test_typing.py PROPERTIES COST 500)
 endif()
 
 # The multi-channel bank: its own Catch2 executable and no-allocation check;
@@ -107,6 +113,7 @@ sidiff_program(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
 target_link_libraries(test_bank_no_alloc PRIVATE sidiff::simd)
 sidiff_count_allocations(test_bank_no_alloc)
 add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)
+set_tests_properties(realtime.bank_no_alloc PROPERTIES COST 300)  # 20 s (every variant's kernels): early
 
 # The dispatch on a CPU that lacks the wide variants (as SIDIFF_SIMD_LIMIT makes it look):
 # select() refuses them and SIDIFF_SIMD=avx512 falls back to sse2 with one line on stderr;
@@ -147,6 +154,7 @@ if(NOT CMAKE_CROSSCOMPILING)
               -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   endforeach()
+  set_tests_properties(package.consumer_fetchcontent PROPERTIES COST 300)  # 10-20 s: early, as the wheel test
 endif()
 
 # The C API from a C program.
