@@ -55,6 +55,14 @@ inline SosDesign third_difference() noexcept {
 /// √(40/π): mean |Δ³w| / σ for white Gaussian w of standard deviation σ (Var Δ³w = 20σ²).
 inline constexpr double kThirdDifferenceMeanAbs = 3.5682482323055424;
 
+/// The precomputed scalars of one stage's law, whatever the high-pass capacity
+/// (a cascade image, cascade.hpp).
+template <class Scalar>
+struct AdaptationParams {
+  Scalar gain, epsilon, theta_max, keep, take, rho0, exponent, clip;
+  bool scaled;
+};
+
 /// HP → |·| → LP → θ law, for one stage. `MaxSections` bounds the high-pass
 /// (order ≤ 2·MaxSections; the scaled law's Δ³ takes two sections); `FastPow`
 /// selects the float power of detail/fast_pow.hpp for the scaled law's θ.
@@ -89,11 +97,7 @@ class NoiseAdaptation {
     }
   }
 
-  /// The precomputed scalars of the law (a cascade image, cascade.hpp).
-  struct Params {
-    Scalar gain, epsilon, theta_max, keep, take, rho0, exponent, clip;
-    bool scaled;
-  };
+  using Params = AdaptationParams<Scalar>;
   Params params() const noexcept {
     return {gain_, epsilon_, theta_max_, keep_, take_, rho0_, exponent_, clip_, scaled_};
   }

@@ -116,7 +116,7 @@ struct StageImage {
   StageParams<Scalar> stage{};
   Scalar theta{};  ///< constant θ (not adaptive)
   bool adaptive = false;
-  typename NoiseAdaptation<Scalar>::Params law{};
+  AdaptationParams<Scalar> law{};
   int sections = 0;                                ///< high-pass sections (0 … 4)
   std::array<std::array<Scalar, 5>, 4> sos{};      ///< b0 b1 b2 a1 a2 per section
   std::array<std::array<Scalar, 2>, 4> zi_unit{};  ///< steady state of a unit constant input
@@ -174,10 +174,7 @@ struct StageUnit {
         adaptive(c.adaptive) {}
   explicit StageUnit(const StageImage<Scalar>& im) noexcept
       : stage(im.stage),
-        adaptation(im.adaptive ? Adaptation(typename Adaptation::Params{im.law.gain, im.law.epsilon, im.law.theta_max,
-                                                                        im.law.keep, im.law.take, im.law.rho0,
-                                                                        im.law.exponent, im.law.clip, im.law.scaled},
-                                            typename Adaptation::Filter(im.sections, im.sos, im.zi_unit))
+        adaptation(im.adaptive ? Adaptation(im.law, typename Adaptation::Filter(im.sections, im.sos, im.zi_unit))
                                : Adaptation()),
         theta(im.theta),
         adaptive(im.adaptive) {}
@@ -188,8 +185,7 @@ struct StageUnit {
     im.theta = theta;
     im.adaptive = adaptive;
     if (adaptive) {
-      const auto p = adaptation.params();
-      im.law = {p.gain, p.epsilon, p.theta_max, p.keep, p.take, p.rho0, p.exponent, p.clip, p.scaled};
+      im.law = adaptation.params();
       const auto& f = adaptation.highpass();
       im.sections = f.sections();
       for (int s = 0; s < im.sections; ++s)

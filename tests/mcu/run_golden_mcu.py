@@ -70,10 +70,11 @@ def job_lines(args: list[str]) -> list[str]:
     return lines
 
 
-def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
-    text = path.read_text().splitlines()
-    header = text[0].split(",")
-    rows = [[float(f) if f else float("nan") for f in ln.split(",")] for ln in text[1:]]
+def parse_csv(text: str) -> tuple[list[str], np.ndarray]:
+    """A spec §9 CSV (an empty field is NaN): its header and its values."""
+    lines = text.splitlines()
+    header = lines[0].split(",")
+    rows = [[float(f) if f else float("nan") for f in ln.split(",")] for ln in lines[1:]]
     return header, np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
 
 
@@ -102,9 +103,8 @@ def errors_of(out: np.ndarray, ref: np.ndarray) -> tuple[dict, list[str]]:
 
 
 def read_stream(text: str) -> np.ndarray:
-    lines = text.splitlines()
-    cols = lines[0].split(",")
-    v = np.array([[float(f) if f else float("nan") for f in ln.split(",")] for ln in lines[1:]])
+    """sidiff_stream's output: the runner's columns, in float."""
+    cols, v = parse_csv(text)
     return v[:, [cols.index(c) for c in COLUMNS]].astype(np.float32)
 
 
@@ -133,7 +133,7 @@ def main() -> int:
         work = args.work / name
         work.mkdir(parents=True, exist_ok=True)
         (work / "job.txt").write_text("\n".join(job_lines(sargs)) + "\n")
-        _, inp = read_csv(args.golden / f"{name}.in.csv")
+        _, inp = parse_csv((args.golden / f"{name}.in.csv").read_text())
         inp[:, 0].astype("<f4").tofile(work / "in.bin")
         (work / "out.bin").unlink(missing_ok=True)
         run = subprocess.run([args.qemu, "-M", "mps2-an386", "-display", "none", "-serial", "null", "-monitor",
@@ -153,7 +153,7 @@ def main() -> int:
             errors.append(f"{name}: the runner failed ({run.returncode}): {run.stdout.strip()} {run.stderr.strip()}")
             continue
         out = np.fromfile(work / "out.bin", dtype="<f4").reshape(-1, len(COLUMNS))
-        header, ref = read_csv(args.golden / f"{name}.out.csv")
+        header, ref = parse_csv((args.golden / f"{name}.out.csv").read_text())
         if out.shape[0] != ref.shape[0]:
             errors.append(f"{name}: {out.shape[0]} rows, the reference has {ref.shape[0]}")
             continue
