@@ -9,7 +9,7 @@ APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build test sanitize mcu cross-aarch64 demo tune bench compare truth-free golden memcheck fuzz soak lint clean
+.PHONY: all deps configure build test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden memcheck fuzz soak lint clean
 
 all: build
 
@@ -145,6 +145,10 @@ compare: build
 # The lab's check of `tune --data`: truth-free against truth-tuned J on the synthetic scenarios.
 truth-free: build
 	PYTHONPATH=python $(PYTHON) -m sidiff truth-free --out results/truth_free
+
+# The robust preset on signals and sampling periods it was not tuned on, against oracle-tuned references.
+generalise: build
+	PYTHONPATH=python $(PYTHON) -m sidiff generalise --out results/generalise
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

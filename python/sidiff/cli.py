@@ -127,6 +127,15 @@ def _cmd_robust_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_generalise(args: argparse.Namespace) -> int:
+    from .lab.generalise import run
+    if args.per_dim < 1 or args.jobs < 1:
+        raise UsageError("--per-dim and --jobs: must be >= 1")
+    run(Path(args.out), args.per_dim, args.jobs, args.quick)
+    print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
+    return 0
+
+
 def _cmd_truth_free(args: argparse.Namespace) -> int:
     from .lab.truthfree import run, summary
     if args.per_dim < 1 or args.jobs < 1:
@@ -387,6 +396,15 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--out", default="results/robust/table.json", help="output, default results/robust/table.json")
     rb.add_argument("--h", default="0.002,0.02,0.2", help="the rows' sampling periods, comma-separated")
     rb.set_defaults(func=_cmd_robust_tune)
+
+    ge = sub.add_parser("generalise", help="the robust preset on signals and h it was not tuned on, against "
+                                           "oracle-tuned references")
+    ge.add_argument("--out", default="results/generalise", help="output folder, default results/generalise")
+    ge.add_argument("--per-dim", type=int, default=100,
+                    help="evaluations per tuned parameter of the references, default 100")
+    ge.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
+    ge.add_argument("--quick", action="store_true", help="one scenario (a smoke run)")
+    ge.set_defaults(func=_cmd_generalise)
 
     tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
     tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")

@@ -171,6 +171,33 @@ def test_the_bank_runs_the_scaled_law_like_the_cascade():
 
 # -- the robust preset ------------------------------------------------------------
 
+@pytest.mark.parametrize("backend", [Cascade, ReferenceCascade])
+def test_the_law_holds_the_constant_theta_cascade(backend):
+    """With σ₀ far below the noise, θ_max = θ, λ2 / (1 − θ) and no clip, the scaled law is Case 1.
+
+    Then θ_k = min(θ_max, 1 − (σ₀/σ̂)^p) = θ once r > 0 (from the third sample; θ = 0 before, spec §4.1)
+    and μ λ2 = (1 − θ) λ2 / (1 − θ) = Case 1's λ2 in both zones: the two cascades differ only by their
+    first steps, whose effect the error dynamics forget (measured: exactly 0 from step ~400 in double).
+    The lab's tuned space keeps θ_max = 1 (README: tuning it too was measured and not kept)."""
+    h, theta = 0.02, 0.6
+    c1 = preset("paper-constant", h=h)
+    d = preset("robust", h=h).to_dict()
+    for st in "ab":
+        s1 = getattr(c1.stages, st)
+        s1.theta = theta
+        d["stages"][st].update(lambda1=s1.lambda1, lambda2=s1.lambda2 / (1.0 - theta), alpha=s1.alpha)
+        d["stages"][st]["adaptation"].update(noise_ref=1e-300, theta_max=theta, clip=1e300)
+    t = np.arange(3000) * h
+    y = 0.04 * np.sin(0.3 * t) + 1e-4 * np.random.default_rng(1).standard_normal(3000)
+    a, b = backend(c1).process(y), backend(Config.from_dict(d)).process(y)
+    assert np.all(b.theta_a[2:] == theta) and np.all(b.theta_b[3:] == theta)
+    assert np.max(np.abs(a.velocity[:10] - b.velocity[:10])) > 1e-5          # the start-up differs ...
+    # ... and is forgotten: the last 1000 steps agree to the rounding of one step (1e-15 of the scale)
+    for col in ("velocity", "acceleration"):
+        x, z = getattr(a, col), getattr(b, col)
+        assert np.max(np.abs(x[2000:] - z[2000:])) <= 1e-12 * np.max(np.abs(x[2000:]))
+
+
 def test_the_python_table_is_the_cpp_table_and_the_presets_agree():
     from sidiff import _core
     cpp = _core.robust_table()

@@ -3,14 +3,18 @@ workers, one BLAS thread each) or a dask.distributed local cluster."""
 
 from __future__ import annotations
 
+import csv
 import multiprocessing as mp
 from concurrent.futures import Executor, ProcessPoolExecutor
-from typing import TYPE_CHECKING, Tuple
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Sequence, Tuple, TypeVar
 
 if TYPE_CHECKING:
     from distributed import Client  # Any here: distributed has no type information
 
-__all__ = ["process_executor", "dask_executor"]
+__all__ = ["process_executor", "dask_executor", "map_rows"]
+
+_J = TypeVar("_J")
 
 
 def process_executor(workers: int) -> ProcessPoolExecutor:
@@ -48,3 +52,36 @@ def dask_executor(n_workers: int = 2) -> Tuple[Client, Executor]:
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None)
     client = Client(cluster)
     return client, client.get_executor()
+
+
+def map_rows(fn: Callable[[_J], Dict[str, Any]], work: Sequence[_J], jobs: int, csv_path: Path) -> List[Dict[str, Any]]:
+    """Run ``fn`` on every job, in a pool of ``jobs`` spawned processes when there are several, and write
+    the rows (one dict per job, in the jobs' order) to ``csv_path``.
+
+    Parameters
+    ----------
+    fn : callable
+        A picklable function of one job returning one row.
+    work : sequence
+        The jobs (at least one).
+    jobs : int
+        Worker processes (1: in this process).
+    csv_path : Path
+        The CSV written (its folder is made), columns those of the first row.
+
+    Returns
+    -------
+    list of dict
+        The rows.
+    """
+    if jobs > 1 and len(work) > 1:
+        with mp.get_context("spawn").Pool(jobs) as pool:
+            rows = pool.map(fn, work, chunksize=1)
+    else:
+        rows = [fn(w) for w in work]
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(csv_path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return rows

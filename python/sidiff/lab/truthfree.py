@@ -16,14 +16,13 @@ writes ``truth_free.csv`` (one row per scenario and method) and
 
 from __future__ import annotations
 
-import csv
-import multiprocessing as mp
 import time
 from pathlib import Path
 from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from .executors import map_rows
 from .methods import get_method
 from .recording import recording, targets
 from .scenarios import ScenarioSpec, generate, grid
@@ -92,16 +91,7 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
     if quick:
         specs = [s for s in specs if s.h_s == 0.02 and s.noise == "white"]
     work = [(s, m, per_dim) for s in specs for m in methods]
-    out.mkdir(parents=True, exist_ok=True)
-    if jobs > 1:
-        with mp.get_context("spawn").Pool(jobs) as pool:
-            rows = pool.map(_one, work, chunksize=1)
-    else:
-        rows = [_one(w) for w in work]
-    with open(out / "truth_free.csv", "w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    rows = map_rows(_one, work, jobs, out / "truth_free.csv")
     (out / "truth_free.md").write_text(summary(rows, per_dim), encoding="utf-8")
     return rows
 
