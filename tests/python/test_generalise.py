@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 
 from sidiff.lab import generalise
+from sidiff.lab.methods import get_method
+from sidiff.lab.tuning import score
 from sidiff.lab.tuning import Budget
 
 
@@ -54,10 +56,19 @@ def test_generalise_quick_report(tmp_path):
     assert set(refs) == set(generalise.REFERENCES)
     assert r["j_best"] == min(refs.values()) and r["best"] == min(refs, key=refs.get)
     assert r["ratio"] == pytest.approx(r["j_robust"] / r["j_best"], rel=1e-12)
+    # the tune-once columns: each reference tuned on the lab's nominal scenario at this h, re-scored here
+    # independently (same tuner seed and budget: the same parameters, so the same J to rounding)
+    once = generalise.once_params([0.005], 8, 1)
+    for name in generalise.REFERENCES:
+        method = get_method(name, peers=False)
+        held = [generalise.signal("sine", 0.005, 1e-4, s) for s in generalise.HELDOUT_SEEDS]
+        j = float(np.mean([score(method, s, once[(name, 0.005)]) for s in held]))
+        assert r[f"once_{name}"] == pytest.approx(j / r["j_best"], rel=1e-9)
     with open(tmp_path / "generalise.csv", newline="") as fh:
         assert len(list(csv.DictReader(fh))) == 1
     text = (tmp_path / "generalise.md").read_text()
     assert f"| sine | 0.005 | 0.0001 | {r['ratio']:.3g} |" in text
+    assert f"| baseline-kalman, tuned once | {r['once_baseline-kalman']:.3g} |" in text
 
 
 def test_oracle_best_is_the_best_reference():

@@ -17,7 +17,11 @@ other seeds):
   move carrying a vibration), random phases.
 
 The ratio is the held-out J of the preset over the best held-out J of the
-references on that scenario (the lab's ratio, with fewer references).
+references on that scenario (the lab's ratio, with fewer references). For a
+fair comparison of fixed configurations the references are also tuned
+*once* per h, on the lab's nominal scenario at that h (sines, σ = 0.1 mm:
+the lab's tune-once protocol, :func:`sidiff.lab.scenarios.nominal`), and
+scored unchanged on every held-out scenario (columns ``once_<method>``).
 
     python3 -m sidiff generalise --out results/generalise [--quick]
 
@@ -27,6 +31,7 @@ writes ``generalise.csv`` (one row per scenario) and ``generalise.md``.
 from __future__ import annotations
 
 import math
+import multiprocessing as mp
 import time
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence, Tuple
@@ -36,10 +41,10 @@ from numpy.typing import NDArray
 
 from .executors import map_rows
 from .methods import get_method
-from .scenarios import ScenarioSpec, Signal
+from .scenarios import ScenarioSpec, Signal, generate, nominal
 from .tuning import Budget, score, tune
 
-__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "oracle_best_j", "run", "signal", "summary"]
+__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "once_params", "oracle_best_j", "run", "signal", "summary"]
 
 FAMILIES = ("sine", "multisine", "fast")
 H_S = (0.001, 0.005, 0.05)
@@ -135,8 +140,42 @@ def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget
     return train_best, min(per.values()), per
 
 
-def _one(job: Tuple[str, float, float, int]) -> Dict[str, Any]:
-    family, h, sigma, per_dim = job
+def _tune_once(job: Tuple[str, float, int]) -> Dict[str, Any]:
+    name, h, per_dim = job
+    method = get_method(name, peers=False)
+    runs = [generate(nominal(h), seed) for seed in TRAIN_SEEDS]
+    res = tune(method, runs, Budget(per_dim=per_dim, min_evaluations=4 * per_dim))
+    return {"method": name, "h_s": h, "params": res.params}
+
+
+def once_params(h_values: Sequence[float], per_dim: int, jobs: int) -> Dict[Tuple[str, float], Dict[str, float]]:
+    """Every reference tuned once per h on the lab's nominal scenario at that h (the tune-once protocol).
+
+    Parameters
+    ----------
+    h_values : sequence of float
+        Sampling periods [s].
+    per_dim : int
+        Evaluations per tuned parameter.
+    jobs : int
+        Worker processes.
+
+    Returns
+    -------
+    dict
+        (method, h) → its parameters.
+    """
+    work = [(m, h, per_dim) for m in REFERENCES for h in h_values]
+    if jobs > 1:
+        with mp.get_context("spawn").Pool(jobs) as pool:
+            got = pool.map(_tune_once, work, chunksize=1)
+    else:
+        got = [_tune_once(w) for w in work]
+    return {(g["method"], g["h_s"]): g["params"] for g in got}
+
+
+def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dict[str, Any]:
+    family, h, sigma, per_dim, once = job
     t0 = time.process_time()
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
     held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
@@ -146,6 +185,9 @@ def _one(job: Tuple[str, float, float, int]) -> Dict[str, Any]:
     row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_robust": j_robust, "j_best": best,
                            "best": min(per, key=lambda k: per[k]), "ratio": j_robust / best}
     row.update({f"j_{k}": v for k, v in per.items()})
+    for name, params in once.items():
+        method = get_method(name, peers=False)
+        row[f"once_{name}"] = float(np.mean([score(method, s, params) for s in held])) / best
     row["cpu_s"] = time.process_time() - t0
     return row
 
@@ -169,9 +211,11 @@ def run(out: Path, per_dim: int = 100, jobs: int = 2, quick: bool = False) -> Li
     list of dict
         The rows.
     """
-    work = [(f, h, s, per_dim) for f in FAMILIES for h in H_S for s in NOISE_M]
+    cells = [(f, h, s) for f in FAMILIES for h in H_S for s in NOISE_M]
     if quick:
-        work = [("sine", 0.005, 1e-4, per_dim)]
+        cells = [("sine", 0.005, 1e-4)]
+    once = once_params(sorted({h for _, h, _ in cells}), per_dim, jobs)
+    work = [(f, h, s, per_dim, {m: p for (m, hh), p in once.items() if hh == h}) for f, h, s in cells]
     rows = map_rows(_one, work, jobs, out / "generalise.csv")
     (out / "generalise.md").write_text(summary(rows, per_dim), encoding="utf-8")
     return rows
@@ -204,6 +248,16 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
              "| family | h [s] | σ [m] | ratio | best reference |", "|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['family']} | {r['h_s']:g} | {r['noise_std_m']:g} | {float(r['ratio']):.3g} | {r['best']} |")
+    lines += ["", "Fixed configurations: the preset, and each reference tuned once per h on the lab's nominal "
+              "scenario at that h (sines, σ = 0.1 mm), all scored unchanged on these scenarios; ratio to the "
+              "same best oracle-tuned reference.", "",
+              "| configuration | median | worst | ≤ 2 |", "|---|---|---|---|",
+              f"| robust preset | {np.median(q):.3g} | {q.max():.3g} | {np.mean(q <= 2.0):.0%} |"]
+    for name in REFERENCES:
+        key = f"once_{name}"
+        if key in rows[0]:
+            qo = np.array([float(r[key]) for r in rows])
+            lines.append(f"| {name}, tuned once | {np.median(qo):.3g} | {qo.max():.3g} | {np.mean(qo <= 2.0):.0%} |")
     lines += ["", "| h [s] | median | worst |", "|---|---|---|"]
     for h in sorted({float(r["h_s"]) for r in rows}):
         qh = [float(r["ratio"]) for r in rows if float(r["h_s"]) == h]
