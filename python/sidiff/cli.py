@@ -194,7 +194,7 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     import json as _json
     from .emit import emit
     from .lab.methods import get_method
-    from .lab.recording import tune_recording
+    from .lab.recording import PER_DIM, tune_recording
     from .lab.tuning import Budget
     if args.emit is not None and not args.method.startswith("sidiff-"):
         raise UsageError("argument --emit: only for the cascade's methods (sidiff-*)")
@@ -210,7 +210,8 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
         method = get_method(args.method, peers=False)
     except KeyError as exc:
         raise UsageError(f"argument --method: {exc.args[0]}") from None
-    budget = Budget() if args.per_dim is None else Budget(per_dim=args.per_dim, min_evaluations=4 * args.per_dim)
+    per_dim = PER_DIM if args.per_dim is None else args.per_dim
+    budget = Budget(per_dim=per_dim, min_evaluations=4 * per_dim)
     rec = tune_recording(method, y, h, budget, segments=args.pieces)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -362,7 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --data: also write the configuration as a C initialiser (.h), a C++ function "
                          "(.hpp) or sidiff_stream arguments (.args) beside --out")
     tu.add_argument("--per-dim", type=int, default=None,
-                    help="with --data: evaluations per tuned parameter (default: the lab's budget rule)")
+                    help="with --data: evaluations per tuned parameter, run on to convergence (default 100: a "
+                         "longer search fits the criterion's noise, docs/tuning.md)")
     tu.add_argument("--pieces", type=int, default=4,
                     help="with --data: the recording is cut into this many runs (default 4)")
     tu.add_argument("--out", default="results/tune/best.json", help="best configuration (JSON for --config)")

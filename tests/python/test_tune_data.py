@@ -102,6 +102,19 @@ def test_a_short_recording_is_refused():
         R.recording_runs(np.zeros(500), 0.01, segments=4)
 
 
+def test_the_check_measures_the_budget_that_tune_data_uses(monkeypatch):
+    """`make truth-free` validates `tune --data`: both plan PER_DIM evaluations per parameter by default."""
+    import inspect
+    from sidiff.lab import truthfree
+    assert inspect.signature(truthfree.run).parameters["per_dim"].default == R.PER_DIM
+    seen = []
+    monkeypatch.setattr(R, "tune", lambda method, runs, budget: seen.append(budget) or tune(
+        method, runs, Budget(population=5, generations=1)))
+    sig = generate(ScenarioSpec("sines", 1e-4, 0.02, 16.0, 1.6), 0)
+    R.tune_recording(get_method("baseline-kalman", peers=False), sig.y, 0.02, segments=2)
+    assert seen[0].per_dim == R.PER_DIM and seen[0].min_evaluations == 4 * R.PER_DIM and not seen[0].fixed
+
+
 # -- the command --------------------------------------------------------------------
 
 @pytest.fixture(scope="module")

@@ -62,6 +62,12 @@ WINDOWS: Tuple[int, ...] = (8, 16, 32, 64, 128, 256, 512, 1024)
 #: Lepski's rule: two fits agree when their mean squared difference is at most this times the sum of their
 #: noise variances.
 LEPSKI = 2.0
+#: Planned evaluations per tuned parameter of a tuning from a recording (run on to convergence as the lab's).
+#: Fewer than the lab's 250: the criterion has noise of its own, and a longer search fits it a little
+#: (measured by ``python3 -m sidiff truth-free`` on its 48 scenarios: sidiff-scaled's truth-free J 7 % higher
+#: in geometric mean at 250 than at 100; within 1.25 of the truth-tuned J at 250 in 69 % of the scenarios
+#: at 100, 65 % at 250).
+PER_DIM = 100
 #: Degree of the future fit: a cubic, so that its bias starts at x⁗ (measured: on the lab's sines at
 #: h = 0.2 s a quadratic fit's bias made the truth-free tuning 1.56 × worse than the truth-tuned one,
 #: the cubic's 1.03).
@@ -389,7 +395,7 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
     h : float
         Sampling period [s].
     budget : Budget, optional
-        The tuner's budget (default: the lab's).
+        The tuner's budget (default: the lab's rule with :data:`PER_DIM` evaluations per parameter).
     segments : int
         Pieces of the recording (:func:`recording_runs`); fewer where the recording is short.
 
@@ -401,6 +407,6 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
     y = np.asarray(y, dtype=np.float64)
     segments = max(1, min(segments, y.shape[0] // 200))
     runs = recording_runs(y, h, segments)
-    res = tune(method, runs, budget or Budget())
+    res = tune(method, runs, budget or Budget(per_dim=PER_DIM, min_evaluations=4 * PER_DIM))
     default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
     return RecordingTune(res, default, noise_level(y), targets(runs[0])[4], segments)

@@ -24,7 +24,7 @@ import numpy as np
 
 from .executors import map_rows
 from .methods import get_method
-from .recording import recording, targets
+from .recording import PER_DIM, recording, targets
 from .scenarios import ScenarioSpec, generate, grid
 from .tuning import Budget, score, tune
 
@@ -65,7 +65,7 @@ def _one(job: Tuple[ScenarioSpec, str, int]) -> Dict[str, Any]:
             "converged_free": free.converged, "cpu_s": time.process_time() - t0}
 
 
-def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = 100,
+def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = PER_DIM,
         jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
     """Run the check and write ``truth_free.csv`` and ``truth_free.md`` into ``out``.
 
@@ -129,7 +129,7 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def example_figure(path: Path, per_dim: int = 100) -> Dict[str, float]:
+def example_figure(path: Path, per_dim: int = PER_DIM) -> Dict[str, float]:
     """docs/tuning.md's figure: a 1 kHz log of the lab's stick-slip signal (σ = 20 µm), the robust
     preset, the scaled law tuned from the log alone and tuned against the truth, on held-out seconds.
 
