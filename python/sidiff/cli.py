@@ -138,12 +138,13 @@ def _cmd_generalise(args: argparse.Namespace) -> int:
 
 def _cmd_truth_free(args: argparse.Namespace) -> int:
     from .lab.truthfree import run, summary
-    if args.per_dim < 1 or args.jobs < 1:
-        raise UsageError("--per-dim and --jobs: must be >= 1")
+    if args.per_dim < 1 or args.jobs < 1 or args.truth_per_dim < 1:
+        raise UsageError("--per-dim, --truth-per-dim and --jobs: must be >= 1")
     from .lab.truthfree import example_figure
-    rows = run(Path(args.out), tuple(m for m in args.methods.split(",") if m), args.per_dim, args.jobs, args.quick)
-    print(summary(rows, args.per_dim))
-    scores = example_figure(Path(args.out) / "tune_from_recording.png", args.per_dim)
+    rows = run(Path(args.out), tuple(m for m in args.methods.split(",") if m), args.per_dim, args.jobs, args.quick,
+               args.truth_per_dim)
+    print(summary(rows, args.per_dim, args.truth_per_dim))
+    scores = example_figure(Path(args.out) / "tune_from_recording.png", args.per_dim, args.truth_per_dim)
     print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
     return 0
 
@@ -411,7 +412,10 @@ def build_parser() -> argparse.ArgumentParser:
     tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
     tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")
     tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
-    tf.add_argument("--per-dim", type=int, default=100, help="evaluations per tuned parameter, default 100")
+    tf.add_argument("--per-dim", type=int, default=100,
+                    help="evaluations per tuned parameter of the truth-free tuning (tune --data's), default 100")
+    tf.add_argument("--truth-per-dim", type=int, default=250,
+                    help="evaluations per tuned parameter of the truth-tuned reference (the lab's), default 250")
     tf.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
     tf.add_argument("--quick", action="store_true", help="only the white-noise scenarios at h = 0.02 s")
     tf.set_defaults(func=_cmd_truth_free)

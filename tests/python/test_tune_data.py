@@ -107,6 +107,7 @@ def test_the_check_measures_the_budget_that_tune_data_uses(monkeypatch):
     import inspect
     from sidiff.lab import truthfree
     assert inspect.signature(truthfree.run).parameters["per_dim"].default == R.PER_DIM
+    assert truthfree.TRUTH_PER_DIM == Budget().per_dim      # the reference gets the lab's budget
     seen = []
     monkeypatch.setattr(R, "tune", lambda method, runs, budget: seen.append(budget) or tune(
         method, runs, Budget(population=5, generations=1)))

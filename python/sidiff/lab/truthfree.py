@@ -3,8 +3,10 @@
 For every synthetic scenario of the lab's grid with noise (σ > 0, white or
 not) and each method asked for, the method is tuned twice on the same
 training runs (seeds 0, 1, 2): once against the truth (the lab's J, as the
-oracle protocol does) and once by the truth-free criterion of
-:mod:`sidiff.lab.recording`, each run a recording of its own. Both tunings
+oracle protocol does, with the lab's budget of 250 evaluations per
+parameter) and once by the truth-free criterion of
+:mod:`sidiff.lab.recording`, each run a recording of its own, with the
+budget ``tune --data`` plans (:data:`sidiff.lab.recording.PER_DIM`). Both tunings
 are scored against the truth on the held-out seeds (1001, 1002); the ratio
 truth-free J / truth-tuned J says what tuning without truth costs. The
 target is a ratio of at most 1.25 in at least 90 % of the scenarios.
@@ -34,6 +36,9 @@ TARGET_RATIO = 1.25
 TARGET_SHARE = 0.9
 TRAIN_SEEDS = (0, 1, 2)
 HELDOUT_SEEDS = (1001, 1002)
+#: Evaluations per parameter of the truth-tuned reference: the lab's (a reference as good as the lab gets it,
+#: not one as weak as the tuning it judges).
+TRUTH_PER_DIM = 250
 
 
 def scenarios() -> List[ScenarioSpec]:
@@ -47,16 +52,19 @@ def scenarios() -> List[ScenarioSpec]:
     return [s for s in grid() if s.family != "bench" and s.noise_std_m > 0]
 
 
-def _one(job: Tuple[ScenarioSpec, str, int]) -> Dict[str, Any]:
-    spec, name, per_dim = job
+def _budget(per_dim: int) -> Budget:
+    return Budget(per_dim=per_dim, min_evaluations=4 * per_dim)
+
+
+def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
+    spec, name, per_dim, truth_per_dim = job
     method = get_method(name, peers=False)
-    budget = Budget(per_dim=per_dim, min_evaluations=4 * per_dim)
     train = [generate(spec, s) for s in TRAIN_SEEDS]
     held = [generate(spec, s) for s in HELDOUT_SEEDS]
     t0 = time.process_time()
-    truth = tune(method, train, budget)
+    truth = tune(method, train, _budget(truth_per_dim))
     recs = [recording(t.y, t.h, warmup_s=t.start * t.h, seed=t.seed) for t in train]
-    free = tune(method, recs, budget)
+    free = tune(method, recs, _budget(per_dim))
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
     return {"scenario": spec.name, "family": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
@@ -66,7 +74,7 @@ def _one(job: Tuple[ScenarioSpec, str, int]) -> Dict[str, Any]:
 
 
 def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = PER_DIM,
-        jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
+        jobs: int = 2, quick: bool = False, truth_per_dim: int = TRUTH_PER_DIM) -> List[Dict[str, Any]]:
     """Run the check and write ``truth_free.csv`` and ``truth_free.md`` into ``out``.
 
     Parameters
@@ -76,11 +84,13 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
     methods : sequence of str
         Lab methods to check.
     per_dim : int
-        Evaluations per tuned parameter, for both tunings.
+        Evaluations per tuned parameter of the truth-free tuning (``tune --data``'s default).
     jobs : int
         Worker processes.
     quick : bool
         Only the scenarios at h = 0.02 s with white noise (a smoke run).
+    truth_per_dim : int
+        Evaluations per tuned parameter of the truth-tuned reference.
 
     Returns
     -------
@@ -90,21 +100,21 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
     specs = scenarios()
     if quick:
         specs = [s for s in specs if s.h_s == 0.02 and s.noise == "white"]
-    work = [(s, m, per_dim) for s in specs for m in methods]
+    work = [(s, m, per_dim, truth_per_dim) for s in specs for m in methods]
     rows = map_rows(_one, work, jobs, out / "truth_free.csv")
-    (out / "truth_free.md").write_text(summary(rows, per_dim), encoding="utf-8")
+    (out / "truth_free.md").write_text(summary(rows, per_dim, truth_per_dim), encoding="utf-8")
     return rows
 
 
-def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
+def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM) -> str:
     """The distribution of the ratios per method, as Markdown.
 
     Parameters
     ----------
     rows : sequence of dict
         Rows of :func:`run`.
-    per_dim : int
-        The budget used (for the text).
+    per_dim, truth_per_dim : int
+        The budgets used (for the text).
 
     Returns
     -------
@@ -115,7 +125,8 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the parameters tuned on the same "
              f"training runs (seeds {', '.join(map(str, TRAIN_SEEDS))}) by the truth-free criterion "
              "(sidiff.lab.recording) and against the truth; "
-             f"{per_dim} evaluations per parameter for both. Target: ratio ≤ {TARGET_RATIO} in at least "
+             f"{per_dim} evaluations per parameter for the truth-free tuning, {truth_per_dim} for the truth-tuned "
+             f"reference (both run on to convergence). Target: ratio ≤ {TARGET_RATIO} in at least "
              f"{TARGET_SHARE:.0%} of the scenarios.", "",
              "| method | scenarios | ratio ≤ 1.25 | median | 90th percentile | worst (scenario) |", "|---|---|---|---|---|---|"]
     for name in dict.fromkeys(r["method"] for r in rows):
@@ -129,7 +140,7 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def example_figure(path: Path, per_dim: int = PER_DIM) -> Dict[str, float]:
+def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUTH_PER_DIM) -> Dict[str, float]:
     """docs/tuning.md's figure: a 1 kHz log of the lab's stick-slip signal (σ = 20 µm), the robust
     preset, the scaled law tuned from the log alone and tuned against the truth, on held-out seconds.
 
@@ -138,7 +149,9 @@ def example_figure(path: Path, per_dim: int = PER_DIM) -> Dict[str, float]:
     path : Path
         The PNG to write.
     per_dim : int
-        Evaluations per tuned parameter.
+        Evaluations per tuned parameter of the tuning from the log.
+    truth_per_dim : int
+        Evaluations per tuned parameter of the tuning against the truth.
 
     Returns
     -------
@@ -152,9 +165,8 @@ def example_figure(path: Path, per_dim: int = PER_DIM) -> Dict[str, float]:
     spec = ScenarioSpec("stickslip", 2e-5, 0.001, 8.0, 0.8)
     log, later = generate(spec, 0), generate(spec, 1001)
     method = get_method("sidiff-scaled", peers=False)
-    budget = Budget(per_dim=per_dim, min_evaluations=4 * per_dim)
-    free = tune_recording(method, log.y, spec.h_s, budget).result.params
-    truth = tune(method, [log], budget).params
+    free = tune_recording(method, log.y, spec.h_s, _budget(per_dim)).result.params
+    truth = tune(method, [log], _budget(truth_per_dim)).params
     runs = {"robust preset (h only)": method.defaults(spec.h_s), "tuned from the log alone": free,
             "tuned against the truth": truth}
     scores = {k: score(method, later, p) for k, p in runs.items()}
