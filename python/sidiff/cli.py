@@ -403,8 +403,8 @@ def build_parser() -> argparse.ArgumentParser:
     ge = sub.add_parser("generalise", help="the robust preset on signals and h it was not tuned on, against "
                                            "oracle-tuned references")
     ge.add_argument("--out", default="results/generalise", help="output folder, default results/generalise")
-    ge.add_argument("--per-dim", type=int, default=100,
-                    help="evaluations per tuned parameter of the references, default 100")
+    ge.add_argument("--per-dim", type=int, default=250,
+                    help="evaluations per tuned parameter of the references, default 250 (the lab's)")
     ge.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
     ge.add_argument("--quick", action="store_true", help="one scenario (a smoke run)")
     ge.set_defaults(func=_cmd_generalise)

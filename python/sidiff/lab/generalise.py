@@ -192,7 +192,7 @@ def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dic
     return row
 
 
-def run(out: Path, per_dim: int = 100, jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
+def run(out: Path, per_dim: int = 250, jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
     """Run the check and write ``generalise.csv`` and ``generalise.md`` into ``out``.
 
     Parameters
