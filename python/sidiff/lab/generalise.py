@@ -106,7 +106,7 @@ def signal(family: str, h: float, sigma: float, seed: int) -> Signal:
     x, _, _ = shape(tk)
     _, v, a = shape(tk + h)
     y = x + sigma * np.random.default_rng([seed, 8]).standard_normal(n)
-    spec = ScenarioSpec("sines", sigma, h, duration, 0.1 * duration)    # the lab's record; the family is ours
+    spec = ScenarioSpec(family, sigma, h, duration, 0.1 * duration)   # a record only: generate() does not know it
     start = int(np.searchsorted(tk + h, 0.1 * duration - 1e-9 * h))
     return Signal(spec, seed, tk + h, y, v, a, start)
 
