@@ -14,6 +14,8 @@
 #include <sidiff/cascade.hpp>
 #include <sidiff/schema.hpp>
 
+#include "tool_set.hpp"
+
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
@@ -27,32 +29,19 @@ namespace {
   std::exit(2);
 }
 
-double number(const char* text, const std::string& what) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0') fail(what + ": not a number: '" + text + "'");
+double number(const std::string& text, const std::string& what) {
+  double v = 0.0;
+  const std::string err = sidiff_tools::number(text, what, v);
+  if (!err.empty()) fail(err);
   return v;
 }
 
-// FIELD=VALUE through the schema: numbers, integers, choice names, adaptation=null / on.
+// FIELD=VALUE through the schema, as sidiff_stream reads it (src/tool_set.hpp).
 void set(sidiff::Config& c, const std::string& item) {
   const auto eq = item.find('=');
   if (eq == std::string::npos) fail("--set " + item + ": expected FIELD=VALUE");
-  const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-  const sidiff::ConfigField* f = sidiff::find_field(key.c_str());
-  if (!f) fail(key + ": unknown field");
-  double v = 0.0;
-  if (f->kind == sidiff::FieldKind::choice) {
-    const int i = sidiff::choice_index(*f, value.c_str());
-    if (i < 0) fail(key + ": one of " + f->choices + ", got '" + value + "'");
-    v = i;
-  } else if (f->kind == sidiff::FieldKind::flag) {
-    if (value != "null" && value != "on") fail(key + ": null or on, got '" + value + "'");
-    v = value == "on" ? 1.0 : 0.0;
-  } else {
-    v = number(value.c_str(), key);
-  }
-  if (sidiff::set_field(c, key.c_str(), v) != sidiff::SetResult::ok) fail(key + ": not an integer: '" + value + "'");
+  const std::string err = sidiff_tools::set_field(c, item.substr(0, eq), item.substr(eq + 1));
+  if (!err.empty()) fail(err);
 }
 
 template <class S>
@@ -140,7 +129,7 @@ int main(int argc, char** argv) {
       const std::string item = value();
       if (robust) {  // the robust preset is made for its h: the first --set
         if (item.compare(0, 2, "h=") != 0) fail("--preset robust: the first --set must be h=VALUE");
-        config = sidiff::presets::robust(number(item.c_str() + 2, "h"));
+        config = sidiff::presets::robust(number(item.substr(2), "h"));
         robust = false;
         continue;
       }

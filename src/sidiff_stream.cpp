@@ -43,6 +43,8 @@
 #include <utility>
 #include <vector>
 
+#include "tool_set.hpp"
+
 namespace {
 
 [[noreturn]] void fail(const std::string& msg) {
@@ -62,63 +64,19 @@ void* g_before_input_error_arg = nullptr;
   fail(msg);
 }
 
-// A number as Python's float() reads it (docs/spec.md §9): strtod without its extensions, which would
-// also read hexadecimal (0x10) and NaN payloads (nan(123)) and stop at a NUL byte. False if `text` is not one.
-bool read_number(const std::string& text, double& v) {
-  if (text.find_first_of(std::string("xX(_\0", 5)) != std::string::npos) return false;
-  const char* s = text.c_str();
-  char* end = nullptr;
-  v = std::strtod(s, &end);
-  return end != s && end == s + text.size();
-}
+using sidiff_tools::read_number;
 
 double parse_number(const std::string& text, const std::string& what) {
   double v = 0.0;
-  if (!read_number(text, v)) fail(what + ": not a number: '" + text + "'");
+  const std::string err = sidiff_tools::number(text, what, v);
+  if (!err.empty()) fail(err);
   return v;
 }
 
-int parse_int(const std::string& text, const std::string& what) {
-  const double v = parse_number(text, what);
-  if (!(v == std::floor(v)) || std::fabs(v) > 1e9) fail(what + ": not an integer: '" + text + "'");
-  return static_cast<int>(v);
-}
-
-// --set PATH=VALUE through the schema (schema.hpp): numbers, integers, choice names, and
-// "null" / "on" for a stage's adaptation.
+// --set PATH=VALUE through the schema (src/tool_set.hpp).
 void set_field(sidiff::Config& c, const std::string& key, const std::string& value) {
-  using namespace sidiff;
-  const ConfigField* f = find_field(key.c_str());
-  if (!f) fail(key + ": unknown field");
-  if (f->kind != FieldKind::flag && key.find(".adaptation.") != std::string::npos) {
-    const bool adaptive = key.compare(0, 9, "stages.a.") == 0 ? c.a.adaptive : c.b.adaptive;
-    if (!adaptive) fail(key + ": this stage has no adaptation; set " + key.substr(0, 19) + "=on before its fields");
-  }
-  double v = 0.0;
-  switch (f->kind) {
-    case FieldKind::real:
-      v = parse_number(value, key);
-      break;
-    case FieldKind::integer:
-      v = parse_int(value, key);
-      break;
-    case FieldKind::choice: {
-      const int i = choice_index(*f, value.c_str());
-      if (i < 0) {
-        std::string allowed = f->choices;
-        for (std::size_t p = allowed.find(','); p != std::string::npos; p = allowed.find(',', p + 2))
-          allowed.replace(p, 1, ", ");
-        fail(key + ": unknown value '" + value + "'; allowed: " + allowed);
-      }
-      v = i;
-      break;
-    }
-    case FieldKind::flag:
-      if (value != "null" && value != "on") fail(key + ": allowed values: null, on");
-      v = value == "on" ? 1.0 : 0.0;
-      break;
-  }
-  sidiff::set_field(c, key.c_str(), v);
+  const std::string err = sidiff_tools::set_field(c, key, value);
+  if (!err.empty()) fail(err);
 }
 
 std::string trim(const std::string& s) {

@@ -96,7 +96,12 @@ def test_a_float_image_does_not_compile_against_the_double_c_api(tmp_path):
     (["--preset", "robust", "--set", "stages.a.alpha=0.5"], "the first --set must be h=VALUE"),
     (["--set", "stages.a.alpha=1.5"], "stages.a.alpha: must be [0, 1) (invalid_alpha)"),
     (["--set", "stages.a.lambda9=1"], "stages.a.lambda9: unknown field"),
-    (["--set", "projector=round"], "projector: one of continuous,printed, got 'round'"),
+    (["--set", "projector=round"], "projector: unknown value 'round'; allowed: continuous, printed"),
+    # the same grammar as sidiff_stream's (src/tool_set.hpp): no hexadecimal, integers where the schema has them,
+    # and no adaptation field on a stage without adaptation
+    (["--set", "stages.a.lambda1=0x10"], "stages.a.lambda1: not a number: '0x10'"),
+    (["--set", "stages.a.adaptation.hp_order=2.5"], "stages.a.adaptation.hp_order: not an integer: '2.5'"),
+    (["--preset", "paper-constant", "--set", "stages.a.adaptation.gain=2"], "this stage has no adaptation"),
     (["--name", "9x"], "--name: a C identifier"),
     (["--preset", "paper-adaptive", "--preset", "robust"], "--preset: given twice"),
     (["--bogus"], "unknown argument '--bogus'"),
