@@ -128,23 +128,26 @@ def _cmd_robust_tune(args: argparse.Namespace) -> int:
 
 
 def _cmd_generalise(args: argparse.Namespace) -> int:
-    from .lab.generalise import run
-    if args.per_dim < 1 or args.jobs < 1:
+    from .lab.generalise import REFERENCE_PER_DIM, run
+    per_dim = REFERENCE_PER_DIM if args.per_dim is None else args.per_dim
+    if per_dim < 1 or args.jobs < 1:
         raise UsageError("--per-dim and --jobs: must be >= 1")
-    run(Path(args.out), args.per_dim, args.jobs, args.quick)
+    run(Path(args.out), per_dim, args.jobs, args.quick)
     print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
     return 0
 
 
 def _cmd_truth_free(args: argparse.Namespace) -> int:
-    from .lab.truthfree import run, summary
-    if args.per_dim < 1 or args.jobs < 1 or args.truth_per_dim < 1:
+    from .lab.recording import PER_DIM
+    from .lab.truthfree import TRUTH_PER_DIM, example_figure, run, summary
+    per_dim = PER_DIM if args.per_dim is None else args.per_dim
+    truth_per_dim = TRUTH_PER_DIM if args.truth_per_dim is None else args.truth_per_dim
+    if per_dim < 1 or args.jobs < 1 or truth_per_dim < 1:
         raise UsageError("--per-dim, --truth-per-dim and --jobs: must be >= 1")
-    from .lab.truthfree import example_figure
-    rows = run(Path(args.out), tuple(m for m in args.methods.split(",") if m), args.per_dim, args.jobs, args.quick,
-               args.truth_per_dim)
-    print(summary(rows, args.per_dim, args.truth_per_dim))
-    scores = example_figure(Path(args.out) / "tune_from_recording.png", args.per_dim, args.truth_per_dim)
+    rows = run(Path(args.out), tuple(m for m in args.methods.split(",") if m), per_dim, args.jobs, args.quick,
+               truth_per_dim)
+    print(summary(rows, per_dim, truth_per_dim))
+    scores = example_figure(Path(args.out) / "tune_from_recording.png", per_dim, truth_per_dim)
     print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
     return 0
 
@@ -212,7 +215,7 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     except KeyError as exc:
         raise UsageError(f"argument --method: {exc.args[0]}") from None
     per_dim = PER_DIM if args.per_dim is None else args.per_dim
-    budget = Budget(per_dim=per_dim, min_evaluations=4 * per_dim)
+    budget = Budget.with_plan(per_dim)
     rec = tune_recording(method, y, h, budget, segments=args.pieces)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -403,8 +406,8 @@ def build_parser() -> argparse.ArgumentParser:
     ge = sub.add_parser("generalise", help="the robust preset on signals and h it was not tuned on, against "
                                            "oracle-tuned references")
     ge.add_argument("--out", default="results/generalise", help="output folder, default results/generalise")
-    ge.add_argument("--per-dim", type=int, default=250,
-                    help="evaluations per tuned parameter of the references, default 250 (the lab's)")
+    ge.add_argument("--per-dim", type=int, default=None,
+                    help="evaluations per tuned parameter of the references (default: the lab's, 250)")
     ge.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
     ge.add_argument("--quick", action="store_true", help="one scenario (a smoke run)")
     ge.set_defaults(func=_cmd_generalise)
@@ -412,10 +415,10 @@ def build_parser() -> argparse.ArgumentParser:
     tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
     tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")
     tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
-    tf.add_argument("--per-dim", type=int, default=100,
-                    help="evaluations per tuned parameter of the truth-free tuning (tune --data's), default 100")
-    tf.add_argument("--truth-per-dim", type=int, default=250,
-                    help="evaluations per tuned parameter of the truth-tuned reference (the lab's), default 250")
+    tf.add_argument("--per-dim", type=int, default=None,
+                    help="evaluations per tuned parameter of the truth-free tuning (default: tune --data's, 100)")
+    tf.add_argument("--truth-per-dim", type=int, default=None,
+                    help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
     tf.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
     tf.add_argument("--quick", action="store_true", help="only the white-noise scenarios at h = 0.02 s")
     tf.set_defaults(func=_cmd_truth_free)

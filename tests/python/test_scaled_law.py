@@ -192,7 +192,8 @@ def test_the_law_holds_the_constant_theta_cascade(backend):
     a, b = backend(c1).process(y), backend(Config.from_dict(d)).process(y)
     assert np.all(b.theta_a[2:] == theta) and np.all(b.theta_b[3:] == theta)
     assert np.max(np.abs(a.velocity[:10] - b.velocity[:10])) > 1e-5          # the start-up differs ...
-    # ... and is forgotten: the last 1000 steps agree to the rounding of one step (1e-15 of the scale)
+    # ... and is forgotten: over the last 1000 steps the two agree (measured: exactly, from step ~400); 1e-12 of
+    # the scale leaves room for a last-bit difference and is 1e7 below the start-up's 1e-5
     for col in ("velocity", "acceleration"):
         x, z = getattr(a, col), getattr(b, col)
         assert np.max(np.abs(x[2000:] - z[2000:])) <= 1e-12 * np.max(np.abs(x[2000:]))

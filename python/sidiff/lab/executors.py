@@ -12,7 +12,9 @@ from typing import TYPE_CHECKING, Any, Callable, Dict, List, Sequence, Tuple, Ty
 if TYPE_CHECKING:
     from distributed import Client  # Any here: distributed has no type information
 
-__all__ = ["process_executor", "dask_executor", "map_rows"]
+__all__ = ["process_executor", "dask_executor", "map_rows", "pool_map"]
+
+_R = TypeVar("_R")
 
 _J = TypeVar("_J")
 
@@ -54,6 +56,29 @@ def dask_executor(n_workers: int = 2) -> Tuple[Client, Executor]:
     return client, client.get_executor()
 
 
+def pool_map(fn: Callable[[_J], _R], work: Sequence[_J], jobs: int) -> List[_R]:
+    """``fn`` of every job, in the jobs' order: in a pool of ``jobs`` spawned processes when there are several.
+
+    Parameters
+    ----------
+    fn : callable
+        A picklable function of one job.
+    work : sequence
+        The jobs.
+    jobs : int
+        Worker processes (1: in this process).
+
+    Returns
+    -------
+    list
+        The results.
+    """
+    if jobs > 1 and len(work) > 1:
+        with mp.get_context("spawn").Pool(jobs) as pool:
+            return pool.map(fn, work, chunksize=1)
+    return [fn(w) for w in work]
+
+
 def map_rows(fn: Callable[[_J], Dict[str, Any]], work: Sequence[_J], jobs: int, csv_path: Path) -> List[Dict[str, Any]]:
     """Run ``fn`` on every job, in a pool of ``jobs`` spawned processes when there are several, and write
     the rows (one dict per job, in the jobs' order) to ``csv_path``.
@@ -74,11 +99,7 @@ def map_rows(fn: Callable[[_J], Dict[str, Any]], work: Sequence[_J], jobs: int, 
     list of dict
         The rows.
     """
-    if jobs > 1 and len(work) > 1:
-        with mp.get_context("spawn").Pool(jobs) as pool:
-            rows = pool.map(fn, work, chunksize=1)
-    else:
-        rows = [fn(w) for w in work]
+    rows = pool_map(fn, work, jobs)
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     with open(csv_path, "w", newline="", encoding="utf-8") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))

@@ -31,7 +31,6 @@ writes ``generalise.csv`` (one row per scenario) and ``generalise.md``.
 from __future__ import annotations
 
 import math
-import multiprocessing as mp
 import time
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence, Tuple
@@ -39,7 +38,7 @@ from typing import Any, Callable, Dict, List, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .executors import map_rows
+from .executors import map_rows, pool_map
 from .methods import get_method
 from .scenarios import ScenarioSpec, Signal, generate, nominal
 from .tuning import Budget, score, tune
@@ -53,6 +52,8 @@ NOISE_M = (1e-5, 1e-4, 1e-3)
 REFERENCES = ("baseline-kalman", "baseline-lowpass_diff", "sidiff-case1", "sidiff-scaled")
 TRAIN_SEEDS = (0, 1)
 HELDOUT_SEEDS = (1001, 1002)
+#: Evaluations per tuned parameter of the references' tunings: the lab's.
+REFERENCE_PER_DIM = Budget().per_dim
 #: Longest run, in samples (as the lab's synthetic runs: min(200 s, 2000 h)).
 MAX_SAMPLES = 2000
 
@@ -144,7 +145,7 @@ def _tune_once(job: Tuple[str, float, int]) -> Dict[str, Any]:
     name, h, per_dim = job
     method = get_method(name, peers=False)
     runs = [generate(nominal(h), seed) for seed in TRAIN_SEEDS]
-    res = tune(method, runs, Budget(per_dim=per_dim, min_evaluations=4 * per_dim))
+    res = tune(method, runs, Budget.with_plan(per_dim))
     return {"method": name, "h_s": h, "params": res.params}
 
 
@@ -166,11 +167,7 @@ def once_params(h_values: Sequence[float], per_dim: int, jobs: int) -> Dict[Tupl
         (method, h) → its parameters.
     """
     work = [(m, h, per_dim) for m in REFERENCES for h in h_values]
-    if jobs > 1:
-        with mp.get_context("spawn").Pool(jobs) as pool:
-            got = pool.map(_tune_once, work, chunksize=1)
-    else:
-        got = [_tune_once(w) for w in work]
+    got = pool_map(_tune_once, work, jobs)
     return {(g["method"], g["h_s"]): g["params"] for g in got}
 
 
@@ -179,7 +176,7 @@ def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dic
     t0 = time.process_time()
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
     held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
-    _, best, per = oracle_best_j(train, held, Budget(per_dim=per_dim, min_evaluations=4 * per_dim))
+    _, best, per = oracle_best_j(train, held, Budget.with_plan(per_dim))
     robust = get_method("sidiff-robust", peers=False)
     j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
     row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_robust": j_robust, "j_best": best,
@@ -192,7 +189,7 @@ def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dic
     return row
 
 
-def run(out: Path, per_dim: int = 250, jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
+def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
     """Run the check and write ``generalise.csv`` and ``generalise.md`` into ``out``.
 
     Parameters

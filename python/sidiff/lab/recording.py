@@ -407,6 +407,6 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
     y = np.asarray(y, dtype=np.float64)
     segments = max(1, min(segments, y.shape[0] // 200))
     runs = recording_runs(y, h, segments)
-    res = tune(method, runs, budget or Budget(per_dim=PER_DIM, min_evaluations=4 * PER_DIM))
+    res = tune(method, runs, budget or Budget.with_plan(PER_DIM))
     default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
     return RecordingTune(res, default, noise_level(y), targets(runs[0])[4], segments)

@@ -38,7 +38,7 @@ TRAIN_SEEDS = (0, 1, 2)
 HELDOUT_SEEDS = (1001, 1002)
 #: Evaluations per parameter of the truth-tuned reference: the lab's (a reference as good as the lab gets it,
 #: not one as weak as the tuning it judges).
-TRUTH_PER_DIM = 250
+TRUTH_PER_DIM = 250                     # = Budget().per_dim (tests/python/test_tune_data.py keeps them equal)
 
 
 def scenarios() -> List[ScenarioSpec]:
@@ -52,19 +52,15 @@ def scenarios() -> List[ScenarioSpec]:
     return [s for s in grid() if s.family != "bench" and s.noise_std_m > 0]
 
 
-def _budget(per_dim: int) -> Budget:
-    return Budget(per_dim=per_dim, min_evaluations=4 * per_dim)
-
-
 def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
     spec, name, per_dim, truth_per_dim = job
     method = get_method(name, peers=False)
     train = [generate(spec, s) for s in TRAIN_SEEDS]
     held = [generate(spec, s) for s in HELDOUT_SEEDS]
     t0 = time.process_time()
-    truth = tune(method, train, _budget(truth_per_dim))
+    truth = tune(method, train, Budget.with_plan(truth_per_dim))
     recs = [recording(t.y, t.h, warmup_s=t.start * t.h, seed=t.seed) for t in train]
-    free = tune(method, recs, _budget(per_dim))
+    free = tune(method, recs, Budget.with_plan(per_dim))
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
     return {"scenario": spec.name, "family": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
@@ -165,8 +161,8 @@ def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUT
     spec = ScenarioSpec("stickslip", 2e-5, 0.001, 8.0, 0.8)
     log, later = generate(spec, 0), generate(spec, 1001)
     method = get_method("sidiff-scaled", peers=False)
-    free = tune_recording(method, log.y, spec.h_s, _budget(per_dim)).result.params
-    truth = tune(method, [log], _budget(truth_per_dim)).params
+    free = tune_recording(method, log.y, spec.h_s, Budget.with_plan(per_dim)).result.params
+    truth = tune(method, [log], Budget.with_plan(truth_per_dim)).params
     runs = {"robust preset (h only)": method.defaults(spec.h_s), "tuned from the log alone": free,
             "tuned against the truth": truth}
     scores = {k: score(method, later, p) for k, p in runs.items()}

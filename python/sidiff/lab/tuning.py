@@ -123,6 +123,22 @@ class Budget:
     max_seconds: float = 30.0
     extend_time: float = 6.0
 
+    @classmethod
+    def with_plan(cls, per_dim: int) -> "Budget":
+        """The lab's rule with ``per_dim`` planned evaluations per parameter and at least 4 × that in all.
+
+        Parameters
+        ----------
+        per_dim : int
+            Planned evaluations per tuned parameter.
+
+        Returns
+        -------
+        Budget
+            The budget (run on to convergence as every scaled budget).
+        """
+        return cls(per_dim=per_dim, min_evaluations=4 * per_dim)
+
     @property
     def fixed(self) -> bool:
         """Whether the budget is a fixed population × generations."""
