@@ -175,6 +175,11 @@ if(SIDIFF_BUILD_PYTHON)
     bindings/simd.cpp)
   target_link_libraries(_core PRIVATE sidiff::sidiff sidiff::simd)
   target_compile_options(_core PRIVATE ${SIDIFF_FP_FLAGS})
+  # The NumPy the module is built with: pybind11 reads NumPy's C API at run time, and under another
+  # major version its dtype checks fail in confusing ways, so sidiff/__init__.py compares the two.
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy; print(numpy.__version__)"
+                  OUTPUT_VARIABLE SIDIFF_NUMPY_BUILT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  target_compile_definitions(_core PRIVATE "SIDIFF_NUMPY_BUILT=\"${SIDIFF_NUMPY_BUILT}\"")
   if(SKBUILD)
     # Wheel build (pyproject.toml, scikit-build-core): into the package.
     install(TARGETS _core LIBRARY DESTINATION sidiff)

@@ -9,7 +9,7 @@ APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden memcheck fuzz soak lint clean
+.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden memcheck fuzz soak lint clean
 
 all: build
 
@@ -33,6 +33,13 @@ configure: deps $(BUILD)/CMakeCache.txt
 # Builds the library's tools, tests and the sidiff._core module (into python/sidiff).
 build: configure
 	cmake --build $(BUILD) -j$(JOBS)
+
+# The fast subset a developer runs between edits (under 2 minutes on 2 cores): the C++ unit and
+# real-time tests, the golden files through sidiff_stream and the C API, and the Python tests of
+# the library's core (reference, bindings, configuration, state, inputs); `make test` runs everything.
+CHECK_TESTS := ^(cpp|bank|realtime|golden|c_api)\.|^pytest\.test_(reference|cascade|config|scaled_law|standstill_and_bursts|defects_inputs|state_fingerprints|bank|golden_regenerate)\.py$$
+check: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -R '$(CHECK_TESTS)'
 
 # C++ tests, golden files and pytest, all through ctest; then the C++ tests
 # again in a separate tree built with AddressSanitizer and UBSan.

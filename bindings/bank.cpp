@@ -7,6 +7,7 @@
 
 #include <sidiff/bank.hpp>
 #include <sidiff/simd.hpp>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -61,19 +62,52 @@ py::tuple run(B& bank, py::array_t<double, py::array::c_style | py::array::force
   return out;
 }
 
+// ValueError when `channels` (a Python int) is outside [1, kMaxChannels] for banks of B
+// (channels_error's message; an int beyond long long is shown as Python prints it).
+template <class B>
+void check_channels(const py::object& channels) {
+  if (!py::isinstance<py::int_>(channels) || py::isinstance<py::bool_>(channels))
+    throw py::value_error("channels: must be an integer, got " + std::string(py::repr(channels)));
+  int overflow = 0;
+  long long n = PyLong_AsLongLongAndOverflow(channels.ptr(), &overflow);
+  if (overflow != 0) n = overflow > 0 ? std::numeric_limits<long long>::max() : std::numeric_limits<long long>::min();
+  std::string err = channels_error<ScalarOf<B>, width_of<B>>(n);
+  if (err.empty()) return;
+  if (overflow != 0) {  // the number as given, not the clamped one
+    const std::string got = "got " + std::to_string(n);
+    err.replace(err.find(got), got.size(), "got " + std::string(py::str(channels)));
+  }
+  throw py::value_error(err);
+}
+
+// set_state's errors; channels of different step counts say which (state.steps).
+template <class B, class State>
+void check_bank_restored(const Validation& v, const State& st, std::uint64_t fingerprint) {
+  if (v.status == Status::steps_mismatch)
+    for (const auto& cs : st.channel)
+      if (cs.steps != st.channel[0].steps)
+        throw py::value_error("state.steps: channels' step counts differ (" + std::to_string(st.channel[0].steps) +
+                              " and " + std::to_string(cs.steps) + ")");
+  detail::check_restored(v, fingerprint);
+}
+
 }  // namespace
 
 void bind_bank(py::module_& m) {
   py::class_<Self>(m, "Bank",
                    "Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp): Bank<double, 8> "
                    "(dtype float64) or Bank<float, 16> (float32).")
-      .def(py::init([](const Config& config, const py::object& dtype) {
-             return make_dual<Self>(dtype, [&config](auto& bank) {
+      .def(py::init([](const Config& config, const py::object& dtype, const py::object& channels) {
+             return make_dual<Self>(dtype, [&config, &channels](auto& bank) {
+               if (!channels.is_none()) check_channels<std::decay_t<decltype(bank)>>(channels);
                const Validation v = bank.configure(config);
                if (!v.ok()) raise_config_error(v);
              });
            }),
-           py::arg("config"), dtype_arg(), "Load the configuration (validated for the scalar of dtype).")
+           py::arg("config"), dtype_arg(), py::arg("channels") = py::none(),
+           "Load the configuration (validated for the scalar of dtype). `channels`, when given, is the "
+           "channel count this bank is the first of (sidiff.Bank): ValueError saying the bound and the "
+           "memory the request would take when it is outside [1, kMaxChannels] (include/sidiff/bank.hpp).")
       .def_property_readonly(
           "channels", [](const Self& s) { return s.visit([](const auto& b) { return width_of<decltype(b)>; }); },
           "Lanes of the bank: 8 (float64) or 16 (float32).")
@@ -126,8 +160,9 @@ void bind_bank(py::module_& m) {
               const auto fields = state_fields(bank);
               BankState<ScalarOf<B>, W> st;
               for (int c = 0; c < W; ++c)
-                st.channel[static_cast<std::size_t>(c)] = detail::from_dict(states[static_cast<std::size_t>(c)], fields);
-              detail::check_restored(bank.set_state(st), bank.fingerprint());
+                st.channel[static_cast<std::size_t>(c)] =
+                    detail::from_dict(states[static_cast<std::size_t>(c)], fields, bank.fingerprint());
+              check_bank_restored<B>(bank.set_state(st), st, bank.fingerprint());
             });
           },
           py::arg("state"), "Restore the states from get_state(); ValueError naming the part and no change when invalid.")

@@ -1,6 +1,7 @@
 // The cascade's state dict, shared by Cascade and Bank (one dict per channel):
 // {"steps", "seeded", "a": {"z1", "z2", "r", "hp": [2 × sections], "ebar"}, "b": {...}},
-// the layout of the NumPy reference.
+// the layout of the NumPy reference. "ebar" came with the scaled law: a state saved before it
+// (a paper stage's, whose fingerprint did not change) may lack it, and reads as ē = 0.
 #pragma once
 
 #include <cstddef>
@@ -20,9 +21,9 @@ std::vector<Field<CascadeState<Scalar>, Scalar>> cascade_state_fields(int sectio
   return {
       {"a.z1", false, 1, [](S& s) { return &s.a.z1; }},        {"a.z2", false, 1, [](S& s) { return &s.a.z2; }},
       {"a.r", false, 1, [](S& s) { return &s.a.r; }},          {"a.hp", true, n_a, [](S& s) { return s.a.hp.data(); }},
-      {"a.ebar", false, 1, [](S& s) { return &s.a.ebar; }},    {"b.z1", false, 1, [](S& s) { return &s.b.z1; }},
+      {"a.ebar", false, 1, [](S& s) { return &s.a.ebar; }, true},  {"b.z1", false, 1, [](S& s) { return &s.b.z1; }},
       {"b.z2", false, 1, [](S& s) { return &s.b.z2; }},        {"b.r", false, 1, [](S& s) { return &s.b.r; }},
-      {"b.hp", true, n_b, [](S& s) { return s.b.hp.data(); }}, {"b.ebar", false, 1, [](S& s) { return &s.b.ebar; }},
+      {"b.hp", true, n_b, [](S& s) { return s.b.hp.data(); }}, {"b.ebar", false, 1, [](S& s) { return &s.b.ebar; }, true},
   };
 }
 

@@ -142,6 +142,7 @@ void bind_config(py::module_& m) {
         return rows;
       },
       "The robust preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b).");
+  m.attr("robust_h_range") = py::make_tuple(presets::kRobustHMin, presets::kRobustHMax);
   m.def("validate", &validate, py::arg("config"), "Check the rules of spec §6; returns a Validation.");
 }
 

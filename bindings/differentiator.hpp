@@ -23,6 +23,7 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -64,6 +65,7 @@ struct Field {
   bool list;
   std::size_t count;
   std::function<Scalar*(State&)> at;
+  bool optional = false;  ///< may be absent (then 0): a key added after states were first saved
 };
 
 /// The field of the number member `m` of the state, at key `path`.
@@ -199,7 +201,8 @@ inline bool has_path(py::dict d, const std::string& path) {
 
 /// Every key of `d` (recursively, as dotted paths) must be one of `allowed`,
 /// every one of `allowed` must be there.
-inline void check_keys(const py::dict& d, const std::vector<std::string>& allowed, const std::string& prefix) {
+inline void check_keys(const py::dict& d, const std::vector<std::string>& allowed, const std::string& prefix,
+                       const std::vector<std::string>& optional = {}) {
   for (const auto& item : d) {
     const std::string key = prefix + std::string(py::str(item.first));
     bool leaf = false, branch = false;
@@ -215,7 +218,8 @@ inline void check_keys(const py::dict& d, const std::vector<std::string>& allowe
   }
   if (!prefix.empty()) return;
   for (const std::string& a : allowed)
-    if (!has_path(d, a)) throw py::value_error("state." + a + ": missing");
+    if (!has_path(d, a) && std::find(optional.begin(), optional.end(), a) == optional.end())
+      throw py::value_error("state." + a + ": missing");
 }
 
 /// A fingerprint as the state dicts write it: 16 lowercase hex digits.
@@ -264,13 +268,19 @@ py::dict to_dict(State s, const std::vector<Field<State, Scalar>>& fields) {
 }
 
 /// The state a dict describes, every key, type and length checked (not yet its finiteness).
+/// `expected_config` (when not 0): the object's fingerprint, checked before the fields, so that a state of
+/// another configuration is named as such rather than by the first field whose layout differs.
 template <class State, class Scalar>
-State from_dict(const py::handle& obj, const std::vector<Field<State, Scalar>>& fields) {
+State from_dict(const py::handle& obj, const std::vector<Field<State, Scalar>>& fields,
+                std::uint64_t expected_config = 0) {
   if (!py::isinstance<py::dict>(obj)) throw py::value_error("state: must be a dict");
   const py::dict d = py::reinterpret_borrow<py::dict>(obj);
-  std::vector<std::string> allowed{"steps", "seeded", "config"};
-  for (const Field<State, Scalar>& f : fields) allowed.push_back(f.path);
-  check_keys(d, allowed, "");
+  std::vector<std::string> allowed{"steps", "seeded", "config"}, optional;
+  for (const Field<State, Scalar>& f : fields) {
+    allowed.push_back(f.path);
+    if (f.optional) optional.push_back(f.path);
+  }
+  check_keys(d, allowed, "", optional);
   State s{};
   const py::object steps = d["steps"];
   const char* steps_range = "state.steps: must be an integer in [0, 2**64)";
@@ -286,7 +296,14 @@ State from_dict(const py::handle& obj, const std::vector<Field<State, Scalar>>& 
   if (!is_bool(d["seeded"])) throw py::value_error("state.seeded: must be a bool");
   s.seeded = d["seeded"].cast<bool>();
   s.config = parse_fingerprint(d["config"]);
+  if (expected_config != 0 && s.config != expected_config)  // another configuration's state: say so first
+    throw py::value_error("state.config: saved by an object of another configuration or scalar type (this "
+                          "object's fingerprint is " + fingerprint_text(expected_config) + ")");
   for (const Field<State, Scalar>& f : fields) {
+    if (f.optional && !has_path(d, f.path)) {
+      *f.at(s) = Scalar(0);
+      continue;
+    }
     std::string key;
     const py::dict p = parent(d, f.path, key, false);
     const py::object value = p[key.c_str()];
@@ -324,7 +341,7 @@ py::dict get_state(const Impl& impl) {
 
 template <class Impl>
 void set_state(Impl& impl, const py::dict& d) {
-  check_restored(impl.set_state(from_dict(d, Binding<Impl>::state(impl))), impl.fingerprint());
+  check_restored(impl.set_state(from_dict(d, Binding<Impl>::state(impl), impl.fingerprint())), impl.fingerprint());
 }
 
 }  // namespace detail

@@ -9,6 +9,11 @@
 PYBIND11_MODULE(_core, m) {
   m.doc() = "C++ core of sidiff: the θ-projector cascade of Michel et al. (eq. (7), (9), (10)).";
   m.attr("version") = pybind11::str(SIDIFF_VERSION_STRING);  // generated from project(VERSION)
+#ifdef SIDIFF_NUMPY_BUILT
+  m.attr("numpy_built") = pybind11::str(SIDIFF_NUMPY_BUILT);  // the NumPy of the build (CMakeLists.txt)
+#else
+  m.attr("numpy_built") = pybind11::str("");
+#endif
   pybind11::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -115,13 +115,13 @@ void bind_simd(py::module_& m) {
           std::string have;
           for (py::handle h : supported_variants()) have += (have.empty() ? "" : ", ") + std::string(py::str(h));
           throw py::value_error("simd variant: '" + name + "' is not supported here (" +
-                                (simd::built(v) ? "this CPU lacks it" : "not built") + "); supported: " + have);
+                                simd::why_unsupported(v) + "); supported: " + have);
         }
         return std::string(simd::name(simd::active()));
       },
       py::arg("name"),
       "Use the variant `name` (or 'auto': the widest supported) from now on, for every object; returns it. "
-      "ValueError for an unknown name or a variant this CPU lacks (nothing changes).");
+      "ValueError for an unknown name or a variant not supported here (not built, excluded by SIDIFF_SIMD_LIMIT or lacking in the CPU; nothing changes).");
   m.def("_bench_loop", &bench_loop, py::arg("config"), py::arg("y"), py::arg("columns"),
         "Benchmark only (bench/bench.py): ns/sample of the C++ loop over y on the thread's CPU clock.");
 }

@@ -2,6 +2,7 @@
 // Built without exceptions or RTTI; nothing here allocates after creation.
 #include "sidiff/sidiff.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -133,8 +134,10 @@ void sidiff_config_paper_adaptive(sidiff_config* cfg) {
   if (cfg) from_cpp(sidiff::presets::paper_adaptive(), cfg);
 }
 
-void sidiff_config_robust(sidiff_config* cfg, double h_s) {
-  if (cfg) from_cpp(sidiff::presets::robust(h_s), cfg);
+sidiff_status sidiff_config_robust(sidiff_config* cfg, double h_s) {
+  if (!cfg) return SIDIFF_NULL_ARGUMENT;
+  from_cpp(sidiff::presets::robust(h_s), cfg);
+  return std::isnan(cfg->h_s) ? SIDIFF_INVALID_H : SIDIFF_OK;  // h outside the preset's range: written as NaN
 }
 
 sidiff_status sidiff_validate(const sidiff_config* cfg, const char** field, const char** range) {
@@ -217,6 +220,7 @@ sidiff_status sidiff_image_from_config(const sidiff_config* cfg, sidiff_image* o
   out->magic = SIDIFF_IMAGE_MAGIC;
   out->scalar_size = sizeof(Real);
   out->fingerprint = im.fingerprint;
+  out->checksum = im.checksum;
   out->seed_on_first = im.seed_on_first ? 1 : 0;
   out->a = to_c(im.a);
   out->b = to_c(im.b);
@@ -228,8 +232,17 @@ sidiff_status sidiff_cascade_init_image(void* memory, size_t size, const sidiff_
   if (size < sizeof(sidiff_cascade)) return SIDIFF_BUFFER_TOO_SMALL;
   if (reinterpret_cast<std::uintptr_t>(memory) % alignof(sidiff_cascade) != 0) return SIDIFF_BUFFER_MISALIGNED;
   if (in->magic != SIDIFF_IMAGE_MAGIC || in->scalar_size != sizeof(Real)) return SIDIFF_STATE_MISMATCH;
+  // The C struct's int flags: 0 or 1 (the C++ image holds bools), then the C++ image's validation.
+  const auto flag = [](int v) { return v == 0 || v == 1; };
+  if (!flag(in->seed_on_first)) return SIDIFF_INVALID_INIT;
+  for (const sidiff_stage_image* s : {&in->a, &in->b}) {
+    if (!flag(s->continuous)) return SIDIFF_INVALID_PROJECTOR;
+    if (!flag(s->adaptive)) return SIDIFF_INVALID_IMAGE;
+    if (!flag(s->scaled)) return SIDIFF_INVALID_LAW;
+  }
   Image im;
   im.fingerprint = in->fingerprint;
+  im.checksum = in->checksum;
   im.seed_on_first = in->seed_on_first != 0;
   im.a = to_cpp(in->a);
   im.b = to_cpp(in->b);

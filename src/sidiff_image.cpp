@@ -6,11 +6,12 @@
 //
 //   sidiff_image [--float] [--name NAME] --preset paper-adaptive [--set FIELD=VALUE ...] > image.h
 //
-// --preset and --set as sidiff_stream takes them (the robust preset is made
-// for the h of its first --set, which must be h=VALUE); --float for a C API
-// built with SIDIFF_C_FLOAT. Numbers are written as C99 hexadecimal floating
-// constants: exact. A bad argument or configuration: exit status 2 and one
-// line on stderr.
+// --preset (required) and --set as sidiff_stream takes them, read by the same
+// parser (src/tool_set.hpp: the robust preset is made for the h of its first
+// --set, which must be h=VALUE); --float for a C API built with
+// SIDIFF_C_FLOAT. Numbers are written as C99 hexadecimal floating constants:
+// exact; the image's checksum (sidiff::image_checksum) is over those numbers.
+// A bad argument or configuration: exit status 2 and one line on stderr.
 #include <sidiff/cascade.hpp>
 #include <sidiff/schema.hpp>
 
@@ -29,18 +30,7 @@ namespace {
   std::exit(2);
 }
 
-double number(const std::string& text, const std::string& what) {
-  double v = 0.0;
-  const std::string err = sidiff_tools::number(text, what, v);
-  if (!err.empty()) fail(err);
-  return v;
-}
-
-// FIELD=VALUE through the schema, as sidiff_stream reads it (src/tool_set.hpp).
-void set(sidiff::Config& c, const std::string& item) {
-  const auto eq = item.find('=');
-  if (eq == std::string::npos) fail("--set " + item + ": expected FIELD=VALUE");
-  const std::string err = sidiff_tools::set_field(c, item.substr(0, eq), item.substr(eq + 1));
+void check(const std::string& err) {
   if (!err.empty()) fail(err);
 }
 
@@ -75,7 +65,7 @@ template <class S>
 void emit(const sidiff::Config& config, const std::string& name, const std::string& args) {
   sidiff::Cascade<S> c;
   const sidiff::Validation v = c.configure(config);
-  if (!v.ok()) fail(std::string(v.field()) + ": must be " + v.range() + " (" + sidiff::to_string(v.status) + ")");
+  if (!v.ok()) fail(sidiff_tools::config_error(v));
   const sidiff::CascadeImage<S> im = c.image();
   std::printf("/* A sidiff cascade image (include/sidiff/sidiff.h), made by sidiff_image%s. */\n", args.c_str());
   std::printf("#include <sidiff/sidiff.h>\n\n");
@@ -84,6 +74,7 @@ void emit(const sidiff::Config& config, const std::string& name, const std::stri
   std::printf("static const sidiff_image %s = {\n", name.c_str());
   std::printf("  .magic = SIDIFF_IMAGE_MAGIC,\n  .scalar_size = %u,\n  .fingerprint = UINT64_C(0x%016" PRIx64 "),\n",
               static_cast<unsigned>(sizeof(S)), im.fingerprint);
+  std::printf("  .checksum = UINT64_C(0x%016" PRIx64 "),\n", im.checksum);
   std::printf("  .seed_on_first = %d,\n", im.seed_on_first ? 1 : 0);
   stage("a", im.a);
   std::printf(",\n");
@@ -94,8 +85,8 @@ void emit(const sidiff::Config& config, const std::string& name, const std::stri
 }  // namespace
 
 int main(int argc, char** argv) {
-  sidiff::Config config = sidiff::presets::paper_adaptive();
-  bool use_float = false, have_preset = false, robust = false;
+  sidiff_tools::ConfigArgs config_args("--preset");
+  bool use_float = false;
   std::string name = "sidiff_image_config", args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -114,31 +105,15 @@ int main(int argc, char** argv) {
           (name[0] >= '0' && name[0] <= '9'))
         fail("--name: a C identifier, got '" + name + "'");
     } else if (a == "--preset") {
-      const std::string p = value();
-      if (have_preset) fail("--preset: given twice");
-      have_preset = true;
-      if (p == "paper-adaptive")
-        config = sidiff::presets::paper_adaptive();
-      else if (p == "paper-constant")
-        config = sidiff::presets::paper_constant();
-      else if (p == "robust")
-        robust = true;
-      else
-        fail("--preset: one of paper-adaptive, paper-constant, robust, got '" + p + "'");
+      check(config_args.preset(value()));
     } else if (a == "--set") {
-      const std::string item = value();
-      if (robust) {  // the robust preset is made for its h: the first --set
-        if (item.compare(0, 2, "h=") != 0) fail("--preset robust: the first --set must be h=VALUE");
-        config = sidiff::presets::robust(number(item.substr(2), "h"));
-        robust = false;
-        continue;
-      }
-      set(config, item);
+      check(config_args.set(value()));
     } else {
       fail("unknown argument '" + a + "' (sidiff_image [--float] [--name NAME] --preset P [--set FIELD=VALUE ...])");
     }
   }
-  if (robust) fail("--preset robust: needs --set h=VALUE");
+  sidiff::Config config;
+  check(config_args.finish(config));
   if (use_float)
     emit<float>(config, name, args);
   else

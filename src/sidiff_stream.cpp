@@ -73,9 +73,7 @@ double parse_number(const std::string& text, const std::string& what) {
   return v;
 }
 
-// --set PATH=VALUE through the schema (src/tool_set.hpp).
-void set_field(sidiff::Config& c, const std::string& key, const std::string& value) {
-  const std::string err = sidiff_tools::set_field(c, key, value);
+void check(const std::string& err) {
   if (!err.empty()) fail(err);
 }
 
@@ -214,7 +212,7 @@ void stream(const typename Impl::config_type& config, Samples& y, const char* he
   using Scalar = typename Impl::scalar_type;
   Impl diff;
   const sidiff::Validation v = diff.configure(config);
-  if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
+  if (!v.ok()) fail(sidiff_tools::config_error(v));
   std::string out = header;
   double yk = 0.0;
   for (std::size_t k = 0; y.next(yk); ++k) {
@@ -257,7 +255,7 @@ class CascadeBlocks {
 
   explicit CascadeBlocks(const sidiff::Config& config) {
     const sidiff::Validation v = diff_.configure(config);
-    if (!v.ok()) fail(std::string(v.field()) + ": out of range, allowed " + v.range());
+    if (!v.ok()) fail(sidiff_tools::config_error(v));
     cols_.t = t_.data();
     for (std::size_t j = 0; j < cols_.values.size(); ++j) cols_.values[j] = v_[j].data();
     cols_.valid = valid_.data();
@@ -369,60 +367,48 @@ void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_f
 }  // namespace
 
 int main(int argc, char** argv) {
-  sidiff::Config config;
-  bool have_preset = false, use_float = false;
-  bool robust = false, robust_h = false, other_sets = false;  // --preset robust: made for the h of its first --set
+  // --preset and --set of the cascade: the parser sidiff_image uses too (src/tool_set.hpp).
+  sidiff_tools::ConfigArgs config_args("--preset or --method");
+  bool use_float = false;
   bool have_method = false;
   sidiff::baselines::Method method = sidiff::baselines::Method::explicit_euler;
   Sets baseline_sets;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--method" && i + 1 < argc) {
-      if (have_preset || have_method) fail("--method: only one of --preset, --method");
-      const std::string name = argv[++i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail(arg + ": expected a value");
+      return argv[++i];
+    };
+    if (arg == "--method") {
+      if (config_args.have_preset() || have_method) fail("--method: only one of --preset, --method");
+      const std::string name = value();
       if (!sidiff::baselines::parse_method(name.c_str(), method))
         fail("--method: unknown method '" + name +
              "'; allowed: explicit_euler, implicit_euler, levant2, hgo, kalman, "
              "lowpass_diff, foaw");
       have_method = true;
-    } else if (arg == "--preset" && i + 1 < argc) {
+    } else if (arg == "--preset") {
       if (have_method) fail("--preset: only one of --preset, --method");
-      if (have_preset) fail("--preset: given twice (a later one would drop the --set before it)");
-      const std::string name = argv[++i];
-      if (name == "paper-constant")
-        config = sidiff::presets::paper_constant();
-      else if (name == "paper-adaptive")
-        config = sidiff::presets::paper_adaptive();
-      else if (name == "robust")
-        robust = true;
-      else
-        fail("--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, robust");
-      have_preset = true;
-    } else if (arg == "--set" && i + 1 < argc) {
-      if (!have_preset && !have_method) fail("--set must come after --preset or --method");
-      const std::string kv = argv[++i];
+      check(config_args.preset(value()));
+    } else if (arg == "--set") {
+      const std::string kv = value();
+      if (!have_method) {
+        check(config_args.set(kv));
+        continue;
+      }
       const std::size_t eq = kv.find('=');
       if (eq == std::string::npos) fail("--set: expected FIELD=VALUE, got '" + kv + "'");
-      if (have_method) {
-        baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-      } else if (robust && kv.substr(0, eq) == "h") {
-        // The robust preset is made for its h (docs/spec.md §8): built here, before any other --set.
-        if (other_sets || robust_h) fail("--set h: with --preset robust, h must be the first --set (given once)");
-        config = sidiff::presets::robust(parse_number(kv.substr(eq + 1), "h"));
-        robust_h = true;
-      } else {
-        if (robust && !robust_h) fail("--preset robust: its first --set must be h=VALUE (the sampling period)");
-        other_sets = true;
-        set_field(config, kv.substr(0, eq), kv.substr(eq + 1));
-      }
+      baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     } else if (arg == "--float") {
       use_float = true;
     } else if (arg == "--help" || arg == "-h") {
       std::puts(
           "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
           "out.csv");
-      std::puts(
-          "       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv");
+      std::printf(
+          "       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv"
+          " (h in [%g, %g] s)\n",
+          sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax);
       std::puts(
           "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
           "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
@@ -433,11 +419,11 @@ int main(int argc, char** argv) {
 #endif
       return 0;
     } else {
-      fail("unknown or incomplete argument '" + arg + "'");
+      fail("unknown argument '" + arg + "' (see --help)");
     }
   }
-  if (!have_preset && !have_method) fail("--preset or --method is required");
-  if (robust && !robust_h) fail("--preset robust: needs --set h=VALUE (the sampling period)");
+  sidiff::Config config;
+  if (!have_method) check(config_args.finish(config));
 
   // The input, read as it comes: header, then one sample per line. A UTF-8 byte-order mark before
   // the header is not data; spaces in the header are ignored ("t, y").

@@ -1,14 +1,17 @@
-// The command-line tools' --set PATH=VALUE and number grammar (sidiff_stream, sidiff_image): one
-// reading of a value through the schema (include/sidiff/schema.hpp), so that both tools take and
-// refuse the same arguments with the same one-line messages.
+// The command-line tools' --preset / --set arguments and number grammar (sidiff_stream,
+// sidiff_image): one reading of the cascade's configuration through the schema
+// (include/sidiff/schema.hpp), so that both tools take and refuse the same arguments with the
+// same one-line messages.
 #pragma once
 
 #include <sidiff/config.hpp>
 #include <sidiff/schema.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 namespace sidiff_tools {
 
@@ -66,5 +69,75 @@ inline std::string set_field(sidiff::Config& c, const std::string& key, const st
   sidiff::set_field(c, key.c_str(), v);
   return std::string();
 }
+
+// The message of a configuration the cascade refuses (`v` not ok), the same in both tools.
+inline std::string config_error(const sidiff::Validation& v) {
+  return std::string(v.field()) + ": out of range, allowed " + v.range() + " (" + sidiff::to_string(v.status) + ")";
+}
+
+// The cascade's configuration from --preset NAME and --set FIELD=VALUE, read in their order: the
+// preset once, then each --set onto it; the robust preset is made for its h, which must be its first
+// --set (docs/spec.md §8), given once and within the preset's range (presets::kRobustHMin ...
+// kRobustHMax). `required` names what must come first ("--preset", or "--preset or --method").
+class ConfigArgs {
+ public:
+  explicit ConfigArgs(std::string required) : required_(std::move(required)) {}
+
+  // --preset NAME: "" once read, else the one-line message.
+  std::string preset(const std::string& name) {
+    if (have_preset_) return "--preset: given twice (a later one would drop the --set before it)";
+    if (name == "paper-constant")
+      config_ = sidiff::presets::paper_constant();
+    else if (name == "paper-adaptive")
+      config_ = sidiff::presets::paper_adaptive();
+    else if (name == "robust")
+      robust_ = true;
+    else
+      return "--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, robust";
+    have_preset_ = true;
+    return std::string();
+  }
+
+  // --set FIELD=VALUE: "" once set, else the one-line message (and nothing changes).
+  std::string set(const std::string& item) {
+    if (!have_preset_) return "--set must come after " + required_;
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) return "--set: expected FIELD=VALUE, got '" + item + "'";
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (robust_ && key == "h") {
+      if (other_sets_ || robust_h_) return "--set h: with --preset robust, h must be the first --set (given once)";
+      double h = 0.0;
+      const std::string err = number(value, "h", h);
+      if (!err.empty()) return err;
+      if (!(h >= sidiff::presets::kRobustHMin && h <= sidiff::presets::kRobustHMax)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "h: out of range for --preset robust, allowed [%g, %g] (seconds), got %g (invalid_h)",
+                      sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax, h);
+        return text;
+      }
+      config_ = sidiff::presets::robust(h);
+      robust_h_ = true;
+      return std::string();
+    }
+    if (robust_ && !robust_h_) return "--preset robust: its first --set must be h=VALUE (the sampling period)";
+    other_sets_ = true;
+    return set_field(config_, key, value);
+  }
+
+  // After the last argument: "" with `out` the configuration, else the one-line message.
+  std::string finish(sidiff::Config& out) const {
+    if (!have_preset_) return required_ + " is required";
+    if (robust_ && !robust_h_) return "--preset robust: needs --set h=VALUE (the sampling period)";
+    out = config_;
+    return std::string();
+  }
+
+  bool have_preset() const { return have_preset_; }
+
+ private:
+  std::string required_;
+  sidiff::Config config_{};
+  bool have_preset_ = false, robust_ = false, robust_h_ = false, other_sets_ = false;
+};
 
 }  // namespace sidiff_tools

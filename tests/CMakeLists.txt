@@ -84,6 +84,21 @@ foreach(line IN LISTS SIDIFF_GOLDEN)
       -DNAME=${name}
       "-DARGS=${args}"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/run_golden.cmake)
+  # Again with sidiff's wide vector paths disabled (SIDIFF_SIMD_LIMIT=sse2), as a CPU without them
+  # runs it (natively: a cross tree's target has one variant).
+  if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME narrow.golden.${name}
+    COMMAND ${CMAKE_COMMAND}
+      "-DEMULATOR=${SIDIFF_EMULATOR}"
+      -DSTREAM=$<TARGET_FILE:sidiff_stream>
+      -DCOMPARE=$<TARGET_FILE:golden_compare>
+      -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/golden
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/golden_narrow
+      -DNAME=${name}
+      "-DARGS=${args}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/run_golden.cmake)
+  set_tests_properties(narrow.golden.${name} PROPERTIES ENVIRONMENT "SIDIFF_SIMD_LIMIT=sse2")
+  endif()
 endforeach()
 
 # Python tests, one ctest entry per file so that ctest -j runs them in parallel.
@@ -103,6 +118,25 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
   # the wheel test alone took the last 90 s of the run on one core.
   set_tests_properties(pytest.test_wheel.py PROPERTIES COST 1000)
   set_tests_properties(pytest.test_typing.py PROPERTIES COST 500)
+
+  # The golden and SIMD tests a second time with the wide vector paths disabled: NumPy's
+  # (NPY_DISABLE_CPU_FEATURES: every AVX and FMA feature this machine has beyond NumPy's
+  # baseline, so that its ufuncs run the code a CPU without them runs) and sidiff's
+  # (SIDIFF_SIMD_LIMIT=sse2). A machine with AVX-512 then checks what one without it sees:
+  # the golden inputs and outputs must come out byte for byte the same.
+  execute_process(
+    COMMAND ${SIDIFF_PYTHON} -c "import numpy.core._multiarray_umath as m; print(' '.join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__ and (f.startswith('AVX') or f in ('FMA3', 'FMA4', 'F16C', 'XOP'))))"
+    OUTPUT_VARIABLE SIDIFF_NPY_WIDE OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _npy_rc)
+  if(NOT _npy_rc EQUAL 0)
+    set(SIDIFF_NPY_WIDE "")
+  endif()
+  foreach(f test_golden_regenerate.py test_baselines_golden.py test_golden_live.py test_simd.py)
+    add_test(NAME narrow.pytest.${f}
+      COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${f}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(narrow.pytest.${f} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_BINARY_DIR}/python_testing;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1;SIDIFF_SIMD_LIMIT=sse2;NPY_DISABLE_CPU_FEATURES=${SIDIFF_NPY_WIDE}")
+  endforeach()
 endif()
 
 # The multi-channel bank: its own Catch2 executable and no-allocation check;

@@ -20,9 +20,19 @@
 // stage's innovation e = u − z1 is clipped to ±κ ē_k (`AdaptationStep::e_limit`),
 // ē a robust level of |e| run like r:
 //   ē_{k+1} = c ē_k + d min(|e_k|, κ ē_k)   (ē_{k+1} = |e_k| while ē_k = 0).
+// Both estimators are floored at ρ₀ = σ₀ √(40/π), so that a standstill of any
+// length leaves them where a short one does (below ρ₀, θ = 0 anyway). A sample
+// is *rough* when its |Δ³u| exceeds κ r_k (r's clip acts): then ē holds, so that
+// an outlier cannot raise its own clip. Rough beyond κ² r_k with |e| beyond κ² ē_k,
+// it is an *outlier* (`AdaptationStep::outlier`; stage a only, from step k with
+// k ≥ 5/d, about 5 τ, when the estimators have left their start): the stage does not use it (it
+// predicts, valid = 0), ē holds, r takes its clipped step (so that a lasting
+// roughness ends the refusal) and the Δ³ sections advance, so that the three
+// samples after a burst see it and no later one does (docs/spec.md §4.1).
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "sidiff/butterworth.hpp"
@@ -39,6 +49,7 @@ struct AdaptationStep {
   Scalar hp;       ///< hp_k (0 for a held step)
   Scalar scale;    ///< μ_k, the factor of the stage's λ2: 1 for the paper's law, 1 − θ_k for the scaled one
   Scalar e_limit;  ///< the bound of the stage's |e|: +∞ for the paper's law (no clip), κ ē_k for the scaled one
+  bool outlier;    ///< the scaled law's outlier (r and ē held, the stage only predicts); false for the paper's law
 };
 
 /// The scaled law's noise detector, Δ³u = (1 − z⁻¹)²(1 − z⁻¹)u, as two FIR sections
@@ -127,6 +138,16 @@ class NoiseAdaptation {
     return t < theta_max_ ? t : theta_max_;
   }
 
+  /// Whether the outlier rule acts at step `steps` (k since construction or reset): the
+  /// scaled law, once k ≥ 5/d (about 5 τ: the estimators have left their start).
+  bool gates_outliers(std::uint64_t steps) const noexcept { return scaled_ && warmed_up(steps, take_); }
+
+  /// k ≥ 5/d, in 32-bit arithmetic (a 64-bit conversion is a library call on a 32-bit MCU);
+  /// from k = 2^32 − 1 on, always.
+  static bool warmed_up(std::uint64_t steps, Scalar take) noexcept {
+    return steps >= 0xFFFFFFFFu || static_cast<Scalar>(static_cast<std::uint32_t>(steps)) >= Scalar(5) / take;
+  }
+
   /// μ for a θ of this law: the factor of the stage's λ2.
   Scalar scale(Scalar theta_k) const noexcept { return scaled_ ? Scalar(1) - theta_k : Scalar(1); }
 
@@ -137,24 +158,30 @@ class NoiseAdaptation {
 
   /// One step on a finite input `u` to a stage at position `z1` (the scaled law's
   /// ē follows |u − z1|): θ_k from r_k (and the bound from ē_k), then the filters advance.
-  AdaptationStep<Scalar> update(Scalar u, Scalar z1) noexcept {
+  /// `gate` enables the outlier rule (the measurement's stage once warmed up, `gates_outliers`).
+  AdaptationStep<Scalar> update(Scalar u, Scalar z1, bool gate = false) noexcept {
     const Scalar theta_k = theta();
     const Scalar limit = e_limit();
     const Scalar hp = hp_.step(u);
     const Scalar a = std::fabs(hp);
     if (!scaled_) {
       r_ = keep_ * r_ + take_ * a;
-    } else {
-      r_ = clipped_mean(r_, a);
-      ebar_ = clipped_mean(ebar_, std::fabs(u - z1));
+      return {theta_k, hp, scale(theta_k), limit, false};
     }
-    return {theta_k, hp, scale(theta_k), limit};
+    const Scalar ae = std::fabs(u - z1);
+    const bool rough = r_ > Scalar(0) && a > clip_ * r_;
+    const Scalar clip2 = clip_ * clip_;
+    const bool outlier = gate && rough && a > clip2 * r_ && ebar_ > Scalar(0) && ae > clip2 * ebar_;
+    r_ = floored(clipped_mean(r_, a));
+    if (outlier) return {theta_k, hp, scale(theta_k), limit, true};  // ē holds; r and Δ³ advanced
+    if (!rough) ebar_ = floored(clipped_mean(ebar_, ae));
+    return {theta_k, hp, scale(theta_k), limit, false};
   }
 
   /// A held step (non-finite input): θ from the held r, hp reported as 0.
   AdaptationStep<Scalar> hold() const noexcept {
     const Scalar t = theta();
-    return {t, Scalar(0), scale(t), e_limit()};
+    return {t, Scalar(0), scale(t), e_limit(), false};
   }
 
   /// HP in the steady state of the constant input `u` (spec §5), r = 0.
@@ -210,6 +237,9 @@ class NoiseAdaptation {
     const Scalar bound = clip_ * m;
     return keep_ * m + take_ * (x < bound ? x : bound);
   }
+
+  /// The estimators' floor ρ₀ (scaled law).
+  Scalar floored(Scalar m) const noexcept { return m > rho0_ ? m : rho0_; }
 
   bool hp_in_range() const noexcept {
     return (hp_.state().array().abs() <= sidiff::detail::state_limit<Scalar>()).all();

@@ -23,7 +23,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <string>
 #include <type_traits>
 
 #include "sidiff/butterworth.hpp"
@@ -185,7 +187,8 @@ struct BankStage {
   /// lanes whose sample was used, 0 in the others.
   /// Written with Eigen's packet primitives (pexp, plog, pcmp_*, pselect) so
   /// that compares and selects vectorise too; P lanes at a time.
-  void step(const Array& u, Array& theta_out, Array& hp_out, Array& r_out, Array& used) noexcept {
+  /// `gate`: the scaled law's outlier rule acts (stage a once warmed up, adaptation.hpp).
+  void step(const Array& u, Array& theta_out, Array& hp_out, Array& r_out, Array& used, bool gate = false) noexcept {
     using namespace Eigen::internal;
     const Packet zero = pset1<Packet>(Scalar(0)), one = pset1<Packet>(Scalar(1));
     const Packet tiny = pset1<Packet>(std::numeric_limits<Scalar>::min());
@@ -210,6 +213,8 @@ struct BankStage {
       Packet n0[kSections], n1[kSections];  // the high-pass state after this sample
       Packet filters_in_range = ptrue(zero);
       Packet scale = one;  // μ, the factor of λ2 (the scaled law's 1 − θ)
+      Packet outlier = pcmp_lt(one, zero);  // the scaled law's outliers (none: all false)
+      const Packet gated = gate ? ptrue(zero) : outlier;
       if (adaptive) {
         if (scaled) {
           // θ = min(θ_max, 1 − min(1, (ρ₀/r)^p)), 0 where r = 0 (adaptation.hpp).
@@ -234,9 +239,14 @@ struct BankStage {
           const auto clipped_mean = [&](const Packet& m, const Packet& v) {
             return pselect(pcmp_lt(zero, m), padd(pmul(p_keep, m), pmul(p_take, pmin(v, pmul(p_clip, m)))), v);
           };
-          r_new = clipped_mean(r_i, pabs(x));
-          const Packet ae_raw = pabs(e_raw);
-          eb_new = clipped_mean(eb_i, ae_raw);
+          // Floored at ρ₀; ē holds on a rough sample (|Δ³u| > κ r); an outlier (rough beyond κ² r with
+          // |e| beyond κ² ē) is not used, its r and Δ³ sections advance (adaptation.hpp).
+          const Packet ax = pabs(x), ae_raw = pabs(e_raw), p_clip2 = pmul(p_clip, p_clip);
+          const Packet rough = pand(pcmp_lt(zero, r_i), pcmp_lt(pmul(p_clip, r_i), ax));
+          outlier = pand(pand(pand(gated, good), pand(rough, pcmp_lt(pmul(p_clip2, r_i), ax))),
+                         pand(pcmp_lt(zero, eb_i), pcmp_lt(pmul(p_clip2, eb_i), ae_raw)));
+          r_new = pmax(clipped_mean(r_i, ax), p_rho0);
+          eb_new = pselect(rough, eb_i, pmax(clipped_mean(eb_i, ae_raw), p_rho0));
           const Packet limit =
               pselect(pcmp_lt(zero, eb_i), pmul(p_clip, eb_i), pset1<Packet>(std::numeric_limits<Scalar>::infinity()));
           e = pselect(pcmp_lt(limit, e_raw), limit, pselect(pcmp_lt(e_raw, pnegate(limit)), pnegate(limit), e_raw));
@@ -245,7 +255,7 @@ struct BankStage {
           r_new = padd(pmul(p_keep, r_i), pmul(p_take, pabs(x)));
         }
         filters_in_range = pand(filters_in_range, in_range(r_new));
-        good = pand(good, filters_in_range);
+        good = pandnot(pand(good, filters_in_range), outlier);
       } else {
         theta = p_theta;
       }
@@ -294,12 +304,13 @@ struct BankStage {
             held1[s] = pselect(restart, pselect(seeded_in_range, r1[s], zero), held1[s]);
           }
         }
+        const Packet advance = por(good, pand(outlier, filters_in_range));  // an outlier's Δ³ advances
         for (int s = 0; s < sections; ++s) {
-          pstoreu(s0[s].data() + i, pselect(good, n0[s], held0[s]));
-          pstoreu(s1[s].data() + i, pselect(good, n1[s], held1[s]));
+          pstoreu(s0[s].data() + i, pselect(advance, n0[s], held0[s]));
+          pstoreu(s1[s].data() + i, pselect(advance, n1[s], held1[s]));
         }
       }
-      const Packet r_next = pselect(good, r_new, r_i);
+      const Packet r_next = pselect(por(good, pand(outlier, filters_in_range)), r_new, r_i);
       pstoreu(r.data() + i, r_next);
       if (scaled) pstoreu(ebar.data() + i, pselect(good, eb_new, eb_i));
       pstoreu(theta_out.data() + i, theta);
@@ -322,11 +333,42 @@ struct BankState {
   bool operator==(const BankState& o) const noexcept { return channel == o.channel; }
 };
 
+/// The most channels a bank serves: 2^20 (a million joints). A bank of more
+/// channels than one `Bank<Scalar, Channels>` holds is a row of them (the
+/// Python sidiff.Bank: ⌈n / Channels⌉ of 8 double or 16 float lanes); a request
+/// beyond this bound is refused before anything is allocated, with the memory
+/// it would take (`channels_error`; docs/parameters.md).
+inline constexpr long long kMaxChannels = 1LL << 20;
+
+template <class Scalar, int Channels>
+class Bank;
+
+/// "" when 1 ≤ `channels` ≤ kMaxChannels; else the one-line message
+/// "channels: must be in [1, 1048576], got N" and, for N > 0, the memory the
+/// ⌈N / Channels⌉ objects `Bank<Scalar, Channels>` would take ("(would take
+/// 1.2 TB)", decimal units). Not real-time (a host's check before allocating).
+template <class Scalar, int Channels>
+std::string channels_error(long long channels) {
+  if (channels >= 1 && channels <= kMaxChannels) return std::string();
+  char text[160];
+  int n = std::snprintf(text, sizeof text, "channels: must be in [1, %lld], got %lld", kMaxChannels, channels);
+  if (channels > 0) {
+    double bytes = (static_cast<double>(channels) / Channels) * static_cast<double>(sizeof(Bank<Scalar, Channels>));
+    const char* units[] = {"B", "kB", "MB", "GB", "TB", "PB", "EB", "ZB", "YB"};
+    int u = 0;
+    for (; bytes >= 999.95 && u < 8; ++u) bytes /= 1000.0;
+    n += std::snprintf(text + n, sizeof text - static_cast<std::size_t>(n), " (would take %.1f %s)", bytes, units[u]);
+  }
+  return text;
+}
+
 /// `Channels` independent cascades sharing one configuration, with the
 /// surface of the scalar cascade (differentiator.hpp) lane-wise: `step`,
 /// `process`, `reset`, `reset(y0)`, `state` / `set_state`.
 template <class Scalar, int Channels>
 class Bank {
+  static_assert(Channels >= 1 && Channels <= kMaxChannels, "a bank holds 1 ... kMaxChannels channels");
+
  public:
   using scalar_type = Scalar;
   using Array = Eigen::Array<Scalar, Channels, 1>;
@@ -358,14 +400,16 @@ class Bank {
     Estimate out;
     const Mask fin = y.isFinite();
     if (seed_on_first_ && !all_seeded_) {
-      const Mask first = fin && !seeded_;
+      const Mask first = fin && (y.abs() <= detail::state_limit<Scalar>()) && !seeded_;  // in the state's range
       a_.seed(first, y);
       seeded_ = seeded_ || first;
       all_seeded_ = seeded_.all();
     }
     const Array u_b = a_.z2;  // stage b's input: z2^a before this step's update
     Array used_a, used_b;
-    a_.step(y, out.theta_a, out.hp_a, out.r_a, used_a);
+    // The scaled law's outlier rule: stage a once k ≥ 5/d (adaptation.hpp, docs/spec.md §4.1).
+    a_.step(y, out.theta_a, out.hp_a, out.r_a, used_a,
+            a_.adaptive && a_.scaled && NoiseAdaptation<Scalar>::warmed_up(steps_, a_.take));
     b_.step(u_b, out.theta_b, out.hp_b, out.r_b, used_b);
     out.z1_a = a_.z1;
     out.z2_a = a_.z2;
@@ -396,7 +440,7 @@ class Bank {
   /// sample would (the others stay unseeded).
   void reset(const Array& y0) noexcept {
     reset();
-    const Mask fin = y0.isFinite();
+    const Mask fin = y0.abs() <= detail::state_limit<Scalar>();  // finite and in the state's range (NaN: false)
     a_.seed(fin, fin.select(y0, Array::Zero()));
     seeded_ = fin;
     all_seeded_ = seeded_.all();
@@ -417,17 +461,18 @@ class Bank {
   }
 
   /// Restore a state saved from a bank (or scalar cascades) with the same
-  /// configuration and scalar. Every channel must hold the same `steps`; a
-  /// channel of another configuration gives `Status::config_mismatch`, a
-  /// non-finite value, one outside the state range or a negative r
-  /// `Status::invalid_state` naming the stage; either changes nothing.
+  /// configuration and scalar. A channel of another configuration gives
+  /// `Status::config_mismatch`, a non-finite value, one outside the state range
+  /// or a negative r `Status::invalid_state` naming the stage, channels of
+  /// different `steps` (the bank's channels step together)
+  /// `Status::steps_mismatch` ("state.steps"); any of them changes nothing.
   Validation set_state(const BankState<Scalar, Channels>& s) noexcept {
     for (const CascadeState<Scalar>& cs : s.channel)
       if (cs.config != fingerprint_) return {Status::config_mismatch, Where::config};
     for (const CascadeState<Scalar>& cs : s.channel) {
       if (!detail::BankStage<Scalar, Channels>::restorable(cs.a)) return {Status::invalid_state, Where::stage_a};
       if (!detail::BankStage<Scalar, Channels>::restorable(cs.b)) return {Status::invalid_state, Where::stage_b};
-      if (cs.steps != s.channel[0].steps) return {Status::invalid_state, Where::config};
+      if (cs.steps != s.channel[0].steps) return {Status::steps_mismatch, Where::config};
     }
     for (int c = 0; c < Channels; ++c) {
       const CascadeState<Scalar>& cs = s.channel[static_cast<std::size_t>(c)];

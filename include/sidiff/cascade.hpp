@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <tuple>
 
 #include "sidiff/adaptation.hpp"
@@ -151,9 +152,42 @@ inline constexpr from_image_t from_image{};
 template <class Scalar>
 struct CascadeImage {
   std::uint64_t fingerprint = 0;  ///< the configuration's (config_fingerprint): saved states carry it
+  std::uint64_t checksum = 0;     ///< `image_checksum` of the rest, stored by `Cascade::image()`
   bool seed_on_first = true;      ///< init = first_sample
   StageImage<Scalar> a{}, b{};
 };
+
+/// The checksum of an image (detail/fingerprint.hpp's FNV-1a): "image", the
+/// scalar's size, the fingerprint's eight little-endian bytes, seed_on_first,
+/// then per stage every member of SIDIFF_STAGE_IMAGE_REALS (the scalar's own
+/// little-endian bytes) and _FLAGS in their order, `sections` and every row of
+/// `sos` and `zi_unit`. The fingerprint cannot
+/// be recomputed from an image (its numbers are the configuration's rounded to
+/// the scalar, τ only through the low-pass constants): the checksum ties it to
+/// them, so that `image_fits` refuses an image changed after it was made.
+template <class Scalar>
+std::uint64_t image_checksum(const CascadeImage<Scalar>& im) noexcept {
+  detail::Fingerprint f;
+  f.text("image");
+  f.byte(static_cast<std::uint8_t>(sizeof(Scalar)));
+  for (int i = 0; i < 8; ++i) f.byte(static_cast<std::uint8_t>(im.fingerprint >> (8 * i)));
+  f.byte(im.seed_on_first ? 1 : 0);
+  for (const StageImage<Scalar>* s : {&im.a, &im.b}) {
+#define SIDIFF_SUM_REAL(name, member) s->member,
+#define SIDIFF_SUM_FLAG(name, member) f.byte(s->member ? 1 : 0);
+    const Scalar reals[] = {SIDIFF_STAGE_IMAGE_REALS(SIDIFF_SUM_REAL)};  // in a loop: little code for firmware
+    for (Scalar v : reals) f.scalar(v);
+    SIDIFF_STAGE_IMAGE_FLAGS(SIDIFF_SUM_FLAG)
+#undef SIDIFF_SUM_FLAG
+#undef SIDIFF_SUM_REAL
+    f.byte(static_cast<std::uint8_t>(s->sections));
+    for (const auto& row : s->sos)
+      for (Scalar v : row) f.scalar(v);
+    for (const auto& row : s->zi_unit)
+      for (Scalar v : row) f.scalar(v);
+  }
+  return f.value();
+}
 
 namespace detail {
 
@@ -186,6 +220,17 @@ struct StageUnit {
     im.adaptive = adaptive;
     if (adaptive) {
       im.law = adaptation.params();
+      // The constants the stage's law does not use as `canonical()` has them (the defaults): two
+      // configurations with the same JSON give the same image (docs/parameters.md).
+      const AdaptationConfig d{};
+      if (im.law.scaled) {
+        im.law.gain = static_cast<Scalar>(d.gain);
+        im.law.epsilon = static_cast<Scalar>(d.epsilon);
+      } else {
+        im.law.rho0 = static_cast<Scalar>(d.noise_ref * kThirdDifferenceMeanAbs);
+        im.law.exponent = static_cast<Scalar>(d.exponent);
+        im.law.clip = static_cast<Scalar>(d.clip);
+      }
       const auto& f = adaptation.highpass();
       im.sections = f.sections();
       for (int s = 0; s < im.sections; ++s)
@@ -203,19 +248,20 @@ struct StageUnit {
   /// overflow); then the stage only predicts and holds its filters, as spec
   /// §7 says for both, except a high-pass whose own update left the range:
   /// it restarts in the steady state of u (docs/spec.md §7).
-  bool step(Scalar u, Scalar& theta_k, Scalar& hp_k, Scalar& r_next) noexcept {
-    bool used = false;
+  bool step(Scalar u, Scalar& theta_k, Scalar& hp_k, Scalar& r_next, bool gate = false) noexcept {
+    bool used = false, outlier = false;
     if (finite(u)) {
       const Scalar z1 = stage.z1(), z2 = stage.z2();
       if (adaptive) {
         const auto filters = adaptation.snapshot();
-        const AdaptationStep<Scalar> a = adaptation.update(u, z1);
+        const AdaptationStep<Scalar> a = adaptation.update(u, z1, gate);
         const bool filters_in_range = adaptation.in_range();
         theta_k = a.theta;
         hp_k = a.hp;
-        stage.update(u, theta_k, a.scale, a.e_limit);
-        used = filters_in_range && in_state_range(stage.z1()) && in_state_range(stage.z2());
-        if (!used) adaptation.restore(filters);
+        outlier = a.outlier && filters_in_range;  // θ_k stays the step's: r has taken its step
+        if (!a.outlier) stage.update(u, theta_k, a.scale, a.e_limit);
+        used = !a.outlier && filters_in_range && in_state_range(stage.z1()) && in_state_range(stage.z2());
+        if (!used && !(a.outlier && filters_in_range)) adaptation.restore(filters);  // an outlier keeps its Δ³
         if (!filters_in_range) adaptation.restart(u);  // r held; the HP from the steady state of u
       } else {
         theta_k = theta;
@@ -226,7 +272,7 @@ struct StageUnit {
       if (!used) stage.set(z1, z2);
     }
     if (!used) {
-      theta_k = adaptive ? adaptation.theta() : theta;
+      if (!outlier) theta_k = adaptive ? adaptation.theta() : theta;
       hp_k = Scalar(0);
       stage.predict();
     }
@@ -286,8 +332,13 @@ struct StageUnit {
 /// the scalar's size, then every field of the schema (schema.hpp,
 /// SIDIFF_CONFIG_SCHEMA) in its order, a stage's adaptation fields only when it
 /// is adaptive (its `adaptation` flag is hashed either way), and those of the
-/// other laws (`is_law_field`) only when its law is not the paper's.
-inline std::uint64_t config_fingerprint(const Config& c, int scalar_bytes) noexcept {
+/// other laws (`is_law_field`) only when its law is not the paper's. A
+/// configuration's identity is what its JSON says: the fields are those of
+/// `canonical(config)`, so a scaled stage's gain, epsilon, hp_order and
+/// hp_cutoff_hz, which its JSON drops, are hashed as their defaults (a
+/// paper-law state's fingerprint is unchanged by this).
+inline std::uint64_t config_fingerprint(const Config& config, int scalar_bytes) noexcept {
+  const Config c = canonical(config);
   sidiff::detail::Fingerprint f;
   f.text("cascade");
   f.byte(static_cast<std::uint8_t>(scalar_bytes));
@@ -336,31 +387,76 @@ class CascadeCore {
     im.seed_on_first = seed_on_first_;
     im.a = a_.image();
     im.b = b_.image();
+    im.checksum = image_checksum(im);
     return im;
   }
 
-  /// Whether an image can be loaded: finite numbers, a stage's sections within
-  /// this object's capacity (and the scaled law's two), 0 ≤ c, d ≤ 1 for the low-pass.
+  /// Whether an image can be loaded, validated as a configuration is (docs/parameters.md, "Cascade
+  /// images"): every number in the range of the field it comes from (h, λ1 > 0, 0 < 1 − α ≤ 1,
+  /// θ ∈ [0, 1], θ_max ∈ (0, 1], keep, take ∈ [0, 1] with keep + take = 1, the law's constants),
+  /// the products consistent with their factors (h λ1, h λ2 = (λ2/λ1) h λ1, to a few roundings of
+  /// the scalar), both stages of one h and one projector, a high-pass of 1 … 4 finite, stable
+  /// sections within this object's capacity (the scaled law's: exactly its third difference),
+  /// and the checksum over all of it (`image_checksum`: the fingerprint as it was made). The
+  /// first violation names its field: that field's status, or `Status::invalid_image`.
   static Validation image_fits(const CascadeImage<Scalar>& im) noexcept {
-    const auto ok = [](const StageImage<Scalar>& s) {
-      const StageParams<Scalar>& p = s.stage;
-      bool good = detail::finite(p.h) && p.h > Scalar(0) && detail::finite(p.lambda1) &&
-                  detail::finite(p.one_minus_alpha) && detail::finite(p.h_lambda1) && detail::finite(p.h_lambda2) &&
-                  detail::finite(p.ratio) && detail::finite(s.theta);
-      if (!s.adaptive) return good;
-      const auto& l = s.law;
-      good = good && detail::finite(l.gain) && detail::finite(l.epsilon) && detail::finite(l.theta_max) &&
-             l.keep >= Scalar(0) && l.keep <= Scalar(1) && l.take >= Scalar(0) && l.take <= Scalar(1) &&
-             detail::finite(l.rho0) && detail::finite(l.exponent) && detail::finite(l.clip) && s.sections >= 1 &&
-             s.sections <= Options::max_sections && (!l.scaled || s.sections == 2);
-      for (int i = 0; i < s.sections && good; ++i)
-        for (int j = 0; j < 5; ++j)
-          good = good && detail::finite(s.sos[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]) &&
-                 (j >= 2 || detail::finite(s.zi_unit[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]));
-      return good;
+    using detail::finite;
+    constexpr Scalar kEps = std::numeric_limits<Scalar>::epsilon();
+    // x and y equal to 16 ulp (a product of rounded factors against the rounded product), or both
+    // below the smallest normal number (where the factors' rounding may leave no digits).
+    const auto close = [kEps](Scalar x, Scalar y) {
+      const Scalar ax = std::fabs(x), ay = std::fabs(y);
+      return finite(x) && finite(y) &&
+             std::fabs(x - y) <= Scalar(16) * kEps * (ax > ay ? ax : ay) + std::numeric_limits<Scalar>::min();
     };
-    if (!ok(im.a)) return {Status::invalid_state, Where::stage_a};
-    if (!ok(im.b)) return {Status::invalid_state, Where::stage_b};
+    const auto stage = [&close, kEps](const StageImage<Scalar>& s, Where w) -> Validation {
+      const StageParams<Scalar>& p = s.stage;
+      if (!(finite(p.h) && p.h > Scalar(0))) return {Status::invalid_h, Where::config};
+      if (!(finite(p.lambda1) && p.lambda1 > Scalar(0))) return {Status::invalid_lambda1, w};
+      if (!(p.one_minus_alpha > Scalar(0) && p.one_minus_alpha <= Scalar(1))) return {Status::invalid_alpha, w};
+      if (!(p.h_lambda1 >= Scalar(0) && close(p.h_lambda1, p.h * p.lambda1))) return {Status::invalid_lambda1, w};
+      if (!(finite(p.ratio) && p.ratio > Scalar(0) && p.h_lambda2 >= Scalar(0) &&
+            close(p.h_lambda2, p.ratio * (p.h * p.lambda1))))
+        return {Status::invalid_lambda2, w};
+      if (!(s.theta >= Scalar(0) && s.theta <= Scalar(1))) return {Status::invalid_theta, w};
+      if (!s.adaptive) return {};
+      const AdaptationParams<Scalar>& l = s.law;
+      if (!(l.theta_max > Scalar(0) && l.theta_max <= Scalar(1))) return {Status::invalid_theta_max, w};
+      if (!(l.keep >= Scalar(0) && l.keep <= Scalar(1) && l.take >= Scalar(0) && l.take <= Scalar(1) &&
+            std::fabs(l.keep + l.take - Scalar(1)) <= Scalar(4) * kEps))
+        return {Status::invalid_tau, w};  // (keep, take) = (1 − h/τ, h/τ) or (e^(−h/τ), 1 − e^(−h/τ))
+      if (!l.scaled) {
+        if (!(finite(l.gain) && l.gain > Scalar(0))) return {Status::invalid_gain, w};
+        if (!(finite(l.epsilon) && l.epsilon > Scalar(0))) return {Status::invalid_epsilon, w};
+        if (!(s.sections >= 1 && s.sections <= (kMaxHpOrder + 1) / 2)) return {Status::invalid_hp_order, w};
+        if (s.sections > Options::max_sections) return {Status::hp_order_capacity, w};
+      } else {
+        // third_difference() as the image's rows hold it (b0 b1 b2 a1 a2).
+        static constexpr Scalar kDelta3[2][5] = {{1, -2, 1, 0, 0}, {1, -1, 0, 0, 0}};
+        bool exact = s.sections == 2;
+        for (int i = 0; i < 10 && exact; ++i)
+          exact = s.sos[static_cast<std::size_t>(i / 5)][static_cast<std::size_t>(i % 5)] == kDelta3[i / 5][i % 5];
+        if (!exact) return {Status::invalid_law, w};
+        if (!(finite(l.rho0) && l.rho0 > Scalar(0))) return {Status::invalid_noise_ref, w};
+        if (!(l.exponent > Scalar(0) && l.exponent <= Scalar(2))) return {Status::invalid_exponent, w};
+        if (!(finite(l.clip) && l.clip >= Scalar(1))) return {Status::invalid_clip, w};
+      }
+      for (int i = 0; i < s.sections; ++i) {
+        const auto& c = s.sos[static_cast<std::size_t>(i)];
+        const auto& z = s.zi_unit[static_cast<std::size_t>(i)];
+        bool good = finite(z[0]) && finite(z[1]);
+        for (Scalar v : c) good = good && finite(v);
+        // Poles inside the unit circle (the stability triangle of z² + a1 z + a2).
+        good = good && std::fabs(c[4]) < Scalar(1) && std::fabs(c[3]) < Scalar(1) + c[4];
+        if (!good) return {Status::invalid_image, w};
+      }
+      return {};
+    };
+    if (const Validation v = stage(im.a, Where::stage_a); !v.ok()) return v;
+    if (const Validation v = stage(im.b, Where::stage_b); !v.ok()) return v;
+    if (!(im.a.stage.h == im.b.stage.h)) return {Status::invalid_h, Where::config};
+    if (im.a.stage.continuous != im.b.stage.continuous) return {Status::invalid_projector, Where::config};
+    if (image_checksum(im) != im.checksum) return {Status::invalid_image, Where::config};
     return {};
   }
 
@@ -369,6 +465,7 @@ class CascadeCore {
   void zero() noexcept {
     a_.reset();
     b_.reset();
+    steps_ = 0;
   }
 
   /// Spec §5: z^a = (y, 0), stage a's high-pass in the steady state of the constant y.
@@ -381,7 +478,9 @@ class CascadeCore {
   Estimate<Scalar> advance(Scalar y, bool /*finite_y: stage a's step knows it*/) noexcept {
     Estimate<Scalar> out;
     const Scalar u_b = a_.stage.z2();
-    const bool used_a = a_.step(y, out.theta_a, out.hp_a, out.r_a);
+    // The scaled law's outlier rule acts on the measurement's stage only (docs/spec.md §4.1).
+    const bool used_a = a_.step(y, out.theta_a, out.hp_a, out.r_a, a_.adaptive && a_.adaptation.gates_outliers(steps_));
+    ++steps_;
     const bool used_b = b_.step(u_b, out.theta_b, out.hp_b, out.r_b);
     out.z1_a = a_.stage.z1();
     out.z2_a = a_.stage.z2();
@@ -408,6 +507,7 @@ class CascadeCore {
   void restore(const state_type& s) noexcept {
     a_.restore(s.a);
     b_.restore(s.b);
+    steps_ = s.steps;
   }
 
   /// High-pass section count of stage a / b (0 without adaptation).
@@ -418,6 +518,7 @@ class CascadeCore {
   StageUnit<Scalar, Options> a_{};
   StageUnit<Scalar, Options> b_{};
   bool seed_on_first_ = true;
+  std::uint64_t steps_ = 0;  ///< the front end's step count k (the outlier rule's warm-up)
 };
 
 }  // namespace detail
@@ -439,9 +540,11 @@ class Cascade : public Differentiator<Scalar, detail::CascadeCore<Scalar, Option
   /// its output is loaded into firmware with `load`). Not real-time.
   CascadeImage<Scalar> image() const noexcept { return this->core().image(this->fingerprint()); }
 
-  /// Whether `im` can be loaded into this object: finite numbers, low-pass
-  /// constants in [0, 1], no more high-pass sections than it holds; else
-  /// `Status::invalid_state` naming the stage.
+  /// Whether `im` can be loaded into this object: validated as a configuration
+  /// (every number in its field's range, consistent products, one h), a sound
+  /// high-pass of no more sections than it holds, its checksum; else the status
+  /// of the first bad field (`Status::invalid_image` for the checksum, a flag or
+  /// the high-pass design), as CascadeCore::image_fits says.
   static Validation image_fits(const CascadeImage<Scalar>& im) noexcept { return Core::image_fits(im); }
 
   /// From an image taken from a cascade of the same scalar, which

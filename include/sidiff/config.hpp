@@ -130,16 +130,29 @@ inline constexpr RobustRow kRobustTable[3] = {
      {-3.8681854633262116, -13.863547226977682}},
 };
 
+/// The sampling periods the `robust` preset supports, in seconds (docs/parameters.md):
+/// its table extended along its end segments gives, for every h in
+/// [kRobustHMin, kRobustHMax], parameters that are finite and valid in double and
+/// in float (the extremes, λ2^b ≈ 4e-14 and σ₀^b ≈ 4e-30 at 10 s, σ₀^a ≈ 3e3 at
+/// 1 µs, are still 8 decades inside float's range); beyond, the extrapolation
+/// leaves it (h = 1e300: λ2^b underflows to 0; 1e-127: σ₀^a overflows). The
+/// range text of `Status::invalid_h` (status_table.h) states the same numbers.
+inline constexpr double kRobustHMin = 1e-6;
+inline constexpr double kRobustHMax = 10.0;
+
 /// The `robust` preset for sampling period `h_s`: the scaled law
 /// (docs/spec.md §4.1) on both stages, p = 2/7, κ = 4, τ = 20 h ("exact"
 /// low-pass), θ_max = 1. λ1, λ2, σ₀ (in log10) and α are interpolated linearly
 /// in log10 h between the rows of `kRobustTable`, and extended beyond its ends
-/// along its end segments; α is kept in [0, 0.95]. A non-finite or
-/// non-positive `h_s` is returned as is, so that validation names `h`.
+/// along its end segments; α is kept in [0, 0.95]. An `h_s` outside
+/// [kRobustHMin, kRobustHMax] (a non-finite or non-positive one included) is
+/// returned as NaN, so that validation refuses it naming `h` (`Status::invalid_h`,
+/// whose range states the preset's), not a stage field the caller never set.
 inline Config robust(double h_s) noexcept {
   Config c{};
-  c.h_s = h_s;
-  const double x = h_s > 0.0 && std::isfinite(h_s) ? std::log10(h_s) : kRobustTable[1].log10_h;
+  const bool supported = h_s >= kRobustHMin && h_s <= kRobustHMax;  // false for NaN
+  c.h_s = supported ? h_s : std::numeric_limits<double>::quiet_NaN();
+  const double x = supported ? std::log10(h_s) : kRobustTable[1].log10_h;
   const int i = x < kRobustTable[1].log10_h ? 0 : 1;  // the segment: [0, 1] below the middle row, [1, 2] above
   const RobustRow& lo = kRobustTable[i];
   const RobustRow& hi = kRobustTable[i + 1];
@@ -160,7 +173,7 @@ inline Config robust(double h_s) noexcept {
     ad.noise_ref = std::pow(10.0, mix(lo.log10_noise_ref[s], hi.log10_noise_ref[s]));
     ad.exponent = 2.0 / 7.0;
     ad.clip = 4.0;
-    ad.tau_s = 20.0 * h_s;
+    ad.tau_s = 20.0 * c.h_s;
     ad.lp = LowPass::exact;
     ad.theta_max = 1.0;
   }
@@ -209,6 +222,33 @@ inline Validation validate(const Config& c) noexcept {
   if (c.init != Init::first_sample && c.init != Init::zero) return {Status::invalid_init, Where::config};
   if (const Validation v = detail::validate_stage(c.a, c.h_s, Where::stage_a); !v.ok()) return v;
   return detail::validate_stage(c.b, c.h_s, Where::stage_b);
+}
+
+/// The configuration as its JSON says it (docs/parameters.md, "A configuration's
+/// identity"): the fields a stage's JSON does not carry, which its law does not
+/// use, at `AdaptationConfig`'s defaults (the values a configuration read from
+/// that JSON holds): a scaled stage's gain, epsilon, hp_order and hp_cutoff_hz,
+/// a paper-law stage's noise_ref, exponent and clip, the whole adaptation of a
+/// stage without one. Two configurations with the same JSON are equal after it;
+/// what a cascade computes does not change.
+inline Config canonical(Config c) noexcept {
+  const AdaptationConfig d{};
+  for (StageConfig* s : {&c.a, &c.b}) {
+    AdaptationConfig& ad = s->adaptation;
+    if (!s->adaptive) {
+      ad = d;
+    } else if (ad.law == AdaptationLaw::scaled) {
+      ad.gain = d.gain;
+      ad.epsilon = d.epsilon;
+      ad.hp_order = d.hp_order;
+      ad.hp_cutoff_hz = d.hp_cutoff_hz;
+    } else if (ad.law == AdaptationLaw::paper) {
+      ad.noise_ref = d.noise_ref;
+      ad.exponent = d.exponent;
+      ad.clip = d.clip;
+    }
+  }
+  return c;
 }
 
 /// The configuration as a cascade of scalar `Scalar` will see it: every real

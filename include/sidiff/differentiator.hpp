@@ -140,7 +140,9 @@ class Differentiator : private detail::ConfigSlot<typename Core::config_type, de
   /// (spec §7). Real-time: noexcept, no allocation, bounded time.
   estimate_type step(Scalar y) noexcept {
     const bool ok = detail::finite(y);
-    if (ok && !seeded_ && seed_on_first_) {  // spec §5: seeded just before the step that consumes y_f
+    // Spec §5: seeded just before the step that consumes y_f, the first finite sample inside the
+    // state's range (docs/spec.md §5: one beyond it would seed a state that refuses every later sample).
+    if (ok && !seeded_ && seed_on_first_ && detail::in_state_range(y)) {
       core_.seed(y);
       seeded_ = true;
     }
@@ -165,7 +167,7 @@ class Differentiator : private detail::ConfigSlot<typename Core::config_type, de
   /// transient); a non-finite `y0` leaves the plain reset.
   void reset(Scalar y0) noexcept {
     reset();
-    if (detail::finite(y0)) {
+    if (detail::in_state_range(y0)) {
       core_.seed(y0);
       seeded_ = true;
     }

@@ -97,9 +97,11 @@ typedef struct sidiff_cascade sidiff_cascade; /**< opaque */
 void sidiff_config_paper_constant(sidiff_config* cfg);
 void sidiff_config_paper_adaptive(sidiff_config* cfg);
 /** The `robust` preset for sampling period h_s (docs/tuning.md): the scaled
- *  law on both stages. A non-finite or non-positive h_s is written as is, so
- *  that sidiff_validate names "h". */
-void sidiff_config_robust(sidiff_config* cfg, double h_s);
+ *  law on both stages. It supports h_s in [1e-6, 10] s (C++
+ *  sidiff::presets::kRobustHMin, kRobustHMax): outside (a non-finite or
+ *  non-positive h_s included) it returns SIDIFF_INVALID_H and writes h_s as
+ *  NaN, so that sidiff_validate names "h" and that range. */
+sidiff_status sidiff_config_robust(sidiff_config* cfg, double h_s);
 
 /** Validate (spec §6). On failure, *field (if not NULL) names the field, e.g.
  *  "stages.b.adaptation.tau", and *range (if not NULL) its allowed range. */
@@ -129,9 +131,9 @@ void sidiff_cascade_reset(sidiff_cascade* c);
 /** A cascade image: every number a cascade precomputes from its
  *  configuration (stage parameters, the high-pass design, the law's
  *  constants) in sidiff_real. Made on the host with sidiff_image_from_config
- *  (or `sidiff_stream ... --emit-image NAME`, which prints one as a C
+ *  (or the tool `sidiff_image --preset NAME ...`, which prints one as a C
  *  initialiser) and loaded in firmware with sidiff_cascade_init_image, which
- *  links none of the design, validation or double arithmetic
+ *  links none of the design, the configuration's validation or double arithmetic
  *  (docs/firmware.md). Member names as in the C++ CascadeImage. */
 typedef struct sidiff_stage_image {
   sidiff_real h, lambda1, one_minus_alpha, h_lambda1, h_lambda2, ratio;
@@ -150,6 +152,7 @@ typedef struct sidiff_image {
   uint32_t magic;       /**< SIDIFF_IMAGE_MAGIC */
   uint32_t scalar_size; /**< sizeof(sidiff_real) of the build that made it */
   uint64_t fingerprint; /**< the configuration's: states saved either way restore into the other */
+  uint64_t checksum;    /**< over every other member (C++ sidiff::image_checksum): a changed image is refused */
   int seed_on_first;    /**< init = first_sample */
   sidiff_stage_image a, b;
 } sidiff_image;
@@ -157,8 +160,13 @@ typedef struct sidiff_image {
 /** Validate cfg (as sidiff_validate) and write its image. */
 sidiff_status sidiff_image_from_config(const sidiff_config* cfg, sidiff_image* out);
 /** Construct in caller memory from an image: SIDIFF_STATE_MISMATCH for an image of
- *  another scalar (or not an image), SIDIFF_INVALID_STATE for a non-finite number, a
- *  low-pass constant outside [0, 1] or more high-pass sections than this build holds. */
+ *  another scalar (or not an image); an image is validated as a configuration is, the
+ *  first bad field's status returned: a number outside its field's range or
+ *  inconsistent with the others (SIDIFF_INVALID_THETA for theta = 2, SIDIFF_INVALID_LAMBDA2
+ *  for an h_lambda2 that is not h * ratio * lambda1, SIDIFF_INVALID_H for stages of two h,
+ *  ...), SIDIFF_HP_ORDER_CAPACITY for more high-pass sections than this build holds,
+ *  SIDIFF_INVALID_IMAGE for a flag other than 0 / 1, an unsound high-pass design or a
+ *  checksum that does not match (a changed fingerprint or number). */
 sidiff_status sidiff_cascade_init_image(void* memory, size_t size, const sidiff_image* im, sidiff_cascade** out);
 
 /** Bytes of a saved state. */

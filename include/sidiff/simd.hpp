@@ -71,6 +71,11 @@ bool built(Variant v) noexcept;
 /// Built, and the CPU and the OS support its instructions (and
 /// SIDIFF_SIMD_LIMIT does not exclude it).
 bool supported(Variant v) noexcept;
+/// Why `v` is not supported, in the order the reasons are checked, so that the
+/// answer depends on the CPU only where nothing else excludes it: "not built into
+/// this library", "excluded by SIDIFF_SIMD_LIMIT", "not supported by this CPU";
+/// nullptr when it is supported.
+const char* why_unsupported(Variant v) noexcept;
 /// The widest supported variant.
 Variant best() noexcept;
 /// The variant the entry points use now.

@@ -12,7 +12,7 @@
 
 #define SIDIFF_STATUS_TABLE(X) \
   X(ok, OK, 0, "", "", "", "") /* success */ \
-  X(invalid_h, INVALID_H, 1, "h", "h", "h", "finite, > 0 (seconds)") /* h must be finite and > 0 */ \
+  X(invalid_h, INVALID_H, 1, "h", "h", "h", "finite, > 0 (seconds); the robust preset: [1e-06, 10]") /* h must be finite and > 0 */ \
   X(invalid_projector, INVALID_PROJECTOR, 2, "projector", "projector", "projector", "one of \"continuous\", \"printed\"") /* projector must be continuous or printed */ \
   X(invalid_init, INVALID_INIT, 3, "init", "init", "init", "one of \"first_sample\", \"zero\"") /* init must be first_sample or zero */ \
   X(invalid_lambda1, INVALID_LAMBDA1, 4, "stages.b.lambda1", "stages.a.lambda1", "stages.b.lambda1", "finite, > 0") /* λ1 must be finite and > 0 */ \
@@ -52,6 +52,8 @@
   X(invalid_noise_ref, INVALID_NOISE_REF, 38, "stages.b.adaptation.noise_ref", "stages.a.adaptation.noise_ref", "stages.b.adaptation.noise_ref", "finite, > 0 (unit of the stage's input)") /* scaled law: noise_ref must be finite and > 0 */ \
   X(invalid_exponent, INVALID_EXPONENT, 39, "stages.b.adaptation.exponent", "stages.a.adaptation.exponent", "stages.b.adaptation.exponent", "(0, 2]") /* scaled law: exponent must be in (0, 2] */ \
   X(invalid_clip, INVALID_CLIP, 40, "stages.b.adaptation.clip", "stages.a.adaptation.clip", "stages.b.adaptation.clip", "finite, >= 1") /* scaled law: clip must be finite and >= 1 */ \
-  X(hp_order_capacity, HP_ORDER_CAPACITY, 41, "stages.b.adaptation.hp_order", "stages.a.adaptation.hp_order", "stages.b.adaptation.hp_order", "{1, ..., the object's compile-time maximum (CascadeOptions max_hp_order; SIDIFF_C_MAX_HP_ORDER in the C API)}") /* the high-pass order exceeds what an object built with a smaller maximum holds */
+  X(hp_order_capacity, HP_ORDER_CAPACITY, 41, "stages.b.adaptation.hp_order", "stages.a.adaptation.hp_order", "stages.b.adaptation.hp_order", "{1, ..., the object's compile-time maximum (CascadeOptions max_hp_order; SIDIFF_C_MAX_HP_ORDER in the C API)}") /* the high-pass order exceeds what an object built with a smaller maximum holds */ \
+  X(invalid_image, INVALID_IMAGE, 42, "image", "image.a", "image.b", "an image as a cascade makes it (Cascade::image, sidiff_image_from_config): flags 0 or 1, finite stable high-pass sections (the scaled law: the two of its third difference), its checksum over its fields") /* a cascade image to load is not one a cascade made (checksum, flags, high-pass design) */ \
+  X(steps_mismatch, STEPS_MISMATCH, 43, "state.steps", "state.steps", "state.steps", "the same step count in every channel (a bank's channels step together)") /* a bank's state to restore holds channels of different step counts */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

@@ -15,8 +15,17 @@ from .config import (Adaptation, Config, ConfigError, PRESETS, Stage, Stages, ro
 from .trace import COLUMNS, Estimate, Trace
 from .reference import ReferenceCascade
 
+def _check_numpy(built: str) -> None:
+    """ImportError when the module was built for another major version of NumPy than this one."""
+    import numpy
+    if built and built.split(".")[0] != numpy.__version__.split(".")[0]:
+        raise ImportError(f"sidiff._core was built for NumPy {built}, this interpreter has NumPy "
+                          f"{numpy.__version__}: rebuild it for this interpreter (make build PYTHON=...)")
+
+
 try:
     from . import _core
+    _check_numpy(getattr(_core, "numpy_built", ""))
     from .cascade import Cascade
     from .bank import Bank
 except ImportError as exc:  # the extension is built by `make build`

@@ -45,7 +45,7 @@ class Bank:
         self.config = config.copy()
         self.channels = int(channels)
         core = to_core_config(self.config)
-        first = _core.Bank(core, dtype)
+        first = _core.Bank(core, dtype, channels=self.channels)   # refuses a count beyond kMaxChannels
         self.dtype = first.dtype
         self.width = first.channels
         self._banks = [first] + [_core.Bank(core, dtype) for _ in range(1, (self.channels + self.width - 1) // self.width)]

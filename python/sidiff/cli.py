@@ -14,7 +14,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, List, NoReturn, Optional, TextIO, Union
+from typing import TYPE_CHECKING, List, NoReturn, Optional, Sequence, TextIO, Union
 
 import numpy as np
 
@@ -117,14 +117,23 @@ def _cmd_robust_tune(args: argparse.Namespace) -> int:
         hs = tuple(float(v) for v in args.h.split(","))
     except ValueError:
         raise UsageError(f"argument --h: not a list of numbers: {args.h!r}") from None
-    rows, reports = robust.tune_table(robust.oracle_best(Path(args.oracle)), hs)
+    if not all(0 < h < float("inf") for h in hs):
+        raise UsageError(f"argument --h: every h must be finite and > 0, got {args.h!r}")
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    import json as _json
-    out.write_text(_json.dumps({"rows": rows, "reports": reports, "oracle": args.oracle}, indent=2) + "\n",
-                   encoding="utf-8")
+    csvio.check_files({"--oracle": args.oracle}, {"--out": out})
+    csvio.check_writable(out, "--out")
+    best = robust.oracle_best(Path(args.oracle))          # OracleError (a ValueError): one line, status 2
+    robust.check_oracle(best, Path(args.oracle), hs)
+    rows, reports = robust.tune_table(best, hs)
+    csvio.write_atomic(out, csvio.json_text({"rows": rows, "reports": reports, "oracle": args.oracle}), "--out")
     print(robust.format_table(rows, reports))
     return 0
+
+
+def _check_out_folder(out: Path, files: Sequence[str]) -> None:
+    """Refuse, before any work, an output folder whose files cannot be written (csvio.check_writable)."""
+    for name in files:
+        csvio.check_writable(out / name, "--out")
 
 
 def _cmd_generalise(args: argparse.Namespace) -> int:
@@ -132,9 +141,16 @@ def _cmd_generalise(args: argparse.Namespace) -> int:
     per_dim = REFERENCE_PER_DIM if args.per_dim is None else args.per_dim
     if per_dim < 1 or args.jobs < 1:
         raise UsageError("--per-dim and --jobs: must be >= 1")
+    _check_out_folder(Path(args.out), ("generalise.csv", "generalise.md"))
     run(Path(args.out), per_dim, args.jobs, args.quick)
     print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
     return 0
+
+
+def _truth_free_methods() -> List[str]:
+    """The methods ``truth-free`` can check: the lab's (without the peer packages) that have parameters to tune."""
+    from .lab.methods import registry
+    return [m.name for m in registry(peers=False).methods if m.params_space(0.02)]
 
 
 def _cmd_truth_free(args: argparse.Namespace) -> int:
@@ -144,8 +160,14 @@ def _cmd_truth_free(args: argparse.Namespace) -> int:
     truth_per_dim = TRUTH_PER_DIM if args.truth_per_dim is None else args.truth_per_dim
     if per_dim < 1 or args.jobs < 1 or truth_per_dim < 1:
         raise UsageError("--per-dim, --truth-per-dim and --jobs: must be >= 1")
-    rows = run(Path(args.out), tuple(m for m in args.methods.split(",") if m), per_dim, args.jobs, args.quick,
-               truth_per_dim)
+    methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+    allowed = _truth_free_methods()
+    unknown = [m for m in methods if m not in allowed]
+    if not methods or unknown:
+        what = "no method given" if not methods else ", ".join(unknown) + ": not a lab method with parameters to tune"
+        raise UsageError(f"argument --methods: {what}; choose from {', '.join(allowed)}")
+    _check_out_folder(Path(args.out), ("truth_free.csv", "truth_free.md", "tune_from_recording.png"))
+    rows = run(Path(args.out), methods, per_dim, args.jobs, args.quick, truth_per_dim)
     print(summary(rows, per_dim, truth_per_dim))
     scores = example_figure(Path(args.out) / "tune_from_recording.png", per_dim, truth_per_dim)
     print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
@@ -183,78 +205,157 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0 if summary else 1
 
 
+#: How far a step of the t column may be from the mean period, as a share of it (plus the float resolution
+#: of t), for tune --data to take h from t: beyond it the samples are not evenly spaced (jitter, a gap).
+H_JITTER = 0.1
+
+
 def _h_from_t(path: str) -> float:
-    """The sampling period of a recording with a ``t`` column: the median step of t."""
+    """The sampling period of a recording with a ``t`` column: (t_last − t_first) / (n − 1).
+
+    The mean period, exact to the rounding of t divided by n − 1 (the median of float64 steps of epoch
+    timestamps erred by 1e-3), given as the shortest decimal number within that uncertainty (the
+    logged period: 1e-4, not 9.9999999997e-05). Refused (InputError, "give --h") when t is not finite,
+    does not increase, or has a step more than :data:`H_JITTER` from the mean period (jitter or a gap).
+    """
     blocks = list(iter_samples(path, column="t"))
     t = np.concatenate(blocks) if blocks else np.empty(0)
+    n = t.size
+    if n < 2:
+        raise InputError(f"{path}: t needs at least two samples to give the sampling period; give --h")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise InputError(f"{path}: t is not finite on line {bad[0] + 2}; give --h")
     steps = np.diff(t)
-    if t.size < 2 or not np.all(np.isfinite(steps)) or not np.median(steps) > 0:
-        raise InputError(f"{path}: t must increase; give --h")
-    return float(f"{float(np.median(steps)):.12g}")   # the logged period, without the rounding of t
+    back = np.flatnonzero(~(steps > 0))
+    if back.size:
+        raise InputError(f"{path}: t must increase, it does not on line {back[0] + 3}; give --h")
+    h = float((t[-1] - t[0]) / (n - 1))
+    if not (h > 0 and h < float("inf")):
+        raise InputError(f"{path}: t gives no usable sampling period; give --h")
+    resolution = 2.0 * float(np.spacing(max(abs(t[0]), abs(t[-1]))))    # of a step between two values of t
+    dev = np.abs(steps - h)
+    k = int(np.argmax(dev))
+    if dev[k] > H_JITTER * h + resolution:
+        where = f"between lines {k + 2} and {k + 3}"
+        if steps[k] > 1.5 * h:
+            raise InputError(f"{path}: t has a gap of {steps[k]:.6g} s {where} ({steps[k] / h:.3g} × the mean "
+                             f"period {h:.6g} s): the samples are not evenly spaced; give --h")
+        raise InputError(f"{path}: t is not evenly spaced: the step {where} is {steps[k]:.6g} s, "
+                         f"{100 * dev[k] / h:.3g} % off the mean period {h:.6g} s (at most {100 * H_JITTER:g} %); "
+                         "give --h")
+    # The mean period is uncertain by the end points' deviations from a straight line over n − 1 steps.
+    resid = float(np.max(np.abs((t - t[0]) - np.arange(n) * h)))
+    u = 2.0 * (resid + resolution) / (n - 1)
+    for digits in range(1, 18):
+        short = float(f"{h:.{digits}g}")
+        if abs(short - h) <= u:
+            return short
+    return h
+
+
+def _tune_data_methods() -> List[str]:
+    """The methods ``tune --data`` offers: those whose configuration ``differentiate --config`` runs (the
+    cascade's, with parameters to tune, and the library's baselines); the lab's other methods do not."""
+    from .baselines import METHODS as _BASELINES
+    return ["sidiff-scaled", "sidiff-case1", "sidiff-case2"] + [f"baseline-{m}" for m in _BASELINES]
 
 
 def _cmd_tune_data(args: argparse.Namespace) -> int:
     """``tune --data``: tune a method from a recording alone (sidiff.lab.recording)."""
-    import json as _json
+    import math
+    from dataclasses import replace
     from .emit import emit
     from .lab.methods import get_method
-    from .lab.recording import PER_DIM, tune_recording
+    from .lab.recording import MAX_SAMPLES, MIN_SAMPLES, PER_DIM, RecordingError, tune_recording
     from .lab.tuning import Budget
+    if args.method not in _tune_data_methods():        # argparse's choices check a given --method already
+        raise UsageError(f"argument --method: {args.method!r} is not tuned from data; choose from "
+                         f"{', '.join(_tune_data_methods())}")
     if args.emit is not None and not args.method.startswith("sidiff-"):
         raise UsageError("argument --emit: only for the cascade's methods (sidiff-*)")
     if args.per_dim is not None and args.per_dim < 1:
         raise UsageError("argument --per-dim: must be >= 1")
-    h = args.h if args.h is not None else _h_from_t(args.data)
-    if not (h > 0 and h < float("inf")):
-        raise ConfigError("h", f"must be finite and > 0, got {h!r}")
-    y = read_samples(args.data)
-    if y.shape[0] < 400:
-        raise InputError(f"{args.data}: {y.shape[0]} samples; tuning needs at least 400")
+    if args.pieces < 1:
+        raise UsageError("argument --pieces: must be >= 1")
+    budget = Budget.with_plan(PER_DIM if args.per_dim is None else args.per_dim)
+    max_seconds = budget.max_seconds if args.max_seconds is None else args.max_seconds
+    if not max_seconds > 0:
+        raise UsageError(f"argument --max-seconds: must be > 0 (inf: no limit), got {max_seconds!r}")
+    max_samples = MAX_SAMPLES if args.max_samples is None else args.max_samples
+    if max_samples < MIN_SAMPLES:
+        raise UsageError(f"argument --max-samples: must be >= {MIN_SAMPLES}")
+    budget = replace(budget, max_seconds=max_seconds)
+    # Every file written, checked against the input and each other, and for writing, before any work.
+    out = Path(args.out)
+    code = None if args.emit is None else out.with_suffix({"c": ".h", "cpp": ".hpp", "stream": ".args"}[args.emit])
+    report_path = out.with_name(out.stem + "_report.json")
+    outputs = {"--out": out, "the code file (--emit)": code, "the report": report_path}
+    csvio.check_files({"--data": args.data}, outputs)
+    for name, path in outputs.items():
+        if path is not None:
+            csvio.check_writable(path, name)
     try:
         method = get_method(args.method, peers=False)
     except KeyError as exc:
         raise UsageError(f"argument --method: {exc.args[0]}") from None
-    per_dim = PER_DIM if args.per_dim is None else args.per_dim
-    budget = Budget.with_plan(per_dim)
-    rec = tune_recording(method, y, h, budget, segments=args.pieces)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    cfg = getattr(method.make(h, rec.result.params), "config", None)   # a cascade's runner holds its Config
+    h = args.h if args.h is not None else _h_from_t(args.data)
+    if not (h > 0 and h < float("inf")):
+        raise ConfigError("h", f"must be finite and > 0, got {h!r}")
+    y = read_samples(args.data)
+    try:
+        rec = tune_recording(method, y, h, budget, segments=args.pieces, max_samples=max_samples)
+    except RecordingError as exc:
+        raise InputError(f"{args.data}: {exc}") from None
+    r = rec.result
+    if r.status == "skipped":
+        raise InputError(f"{args.method} was not tuned: {r.reason} (--max-seconds S raises the limit, inf lifts it; "
+                         "--max-samples or --per-dim lower the cost)")
+    if r.status != "ok" or not math.isfinite(r.score_train):
+        raise InputError(f"{args.method} was not tuned from {args.data}: {r.reason or 'no finite truth-free J'}")
+    cfg = getattr(method.make(h, r.params), "config", None)   # a cascade's runner holds its Config
     if cfg is not None:
-        cfg.save(out)
-        if args.emit is not None:
-            code = out.with_suffix({"c": ".h", "cpp": ".hpp", "stream": ".args"}[args.emit])
-            code.write_text(emit(cfg, args.emit), encoding="utf-8")
+        text = cfg.to_json() + "\n"
     else:
         from .baselines import BaselineConfig
         name = args.method.split("-", 1)[1]
         ints = {p.name for p in method.params_space(h) if p.integer}
         params = {k: (int(round(v)) if k in ints else float(v))
-                  for k, v in dict(method.defaults(h), **rec.result.params).items()}
-        BaselineConfig(name, h, params).save(out)
-    r = rec.result
-    print(f"{args.method} tuned from {args.data}: {y.shape[0]} samples at h = {h:g} s, noise level "
-          f"{rec.noise:.3g} (third differences), future fit of {rec.window} samples, {rec.pieces} pieces")
-    print(f"  truth-free J: tuned {r.score_train:.4g}, defaults {rec.score_default:.4g}")
-    print(f"  best J after 25/50/100 % of {r.evaluations} evaluations: {r.j25:.4g} / {r.j50:.4g} / {r.j100:.4g} "
-          f"({'converged' if r.converged else 'NOT converged'})")
-    for key, value in sorted(r.params.items()):
-        print(f"  {key} = {value:.6g}")
-    print(f"configuration written to {out}" + ("" if args.emit is None else f", code to {code}"))
+                  for k, v in dict(method.defaults(h), **r.params).items()}
+        text = BaselineConfig(name, h, params).to_json() + "\n"
     report = {"command": "python3 -m sidiff " + " ".join(args.argv), "method": args.method, "h": h,
               "samples": int(y.shape[0]), "noise": rec.noise, "window": rec.window, "pieces": rec.pieces,
-              "score": r.score_train, "score_default": rec.score_default, "evaluations": r.evaluations,
-              "j25": r.j25, "j50": r.j50, "j100": r.j100, "converged": r.converged, "params": r.params}
-    out.with_name(out.stem + "_report.json").write_text(_json.dumps(report, indent=2) + "\n", encoding="utf-8")
+              "piece_samples": rec.piece_samples, "score": r.score_train, "score_default": rec.score_default,
+              "evaluations": r.evaluations, "planned": r.planned, "j25": r.j25, "j50": r.j50, "j100": r.j100,
+              "converged": r.converged, "cpu_seconds": r.cpu_seconds, "notes": r.notes, "params": r.params}
+    csvio.write_atomic(out, text, "--out")
+    if code is not None:
+        assert cfg is not None
+        csvio.write_atomic(code, emit(cfg, args.emit), "the code file (--emit)")
+    csvio.write_atomic(report_path, csvio.json_text(report), "the report")
+    spread = rec.piece_samples * rec.cut < y.shape[0]
+    print(f"{args.method} tuned from {args.data}: {y.shape[0]} samples at h = {h:g} s, noise level "
+          f"{rec.noise:.3g} (third differences), future fit of {rec.window} samples, {rec.pieces} pieces of "
+          f"{rec.piece_samples} samples" + (f", one from the middle of each of {rec.cut} equal parts (--max-samples "
+                                            f"{max_samples})" if spread else "")
+          + (f", {rec.cut - rec.pieces} left out (no future fits)" if rec.cut > rec.pieces else ""))
+    print(f"  truth-free J: tuned {r.score_train:.4g}, defaults {rec.score_default:.4g}")
+    print(f"  best J after 25/50/100 % of {r.evaluations} evaluations: {r.j25:.4g} / {r.j50:.4g} / {r.j100:.4g} "
+          f"({'converged' if r.converged else 'NOT converged'}; {r.cpu_seconds:.1f} CPU s)")
+    for note in r.notes:
+        print(f"  note: {note}")
+    for key, value in sorted(r.params.items()):
+        print(f"  {key} = {value:.6g}")
+    print(f"configuration written to {out}" + ("" if code is None else f", code to {code}")
+          + f", report to {report_path}")
     return 0
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
-    import json as _json
     from .experiments.tune import Space, dask_executor, tune
     if args.data is not None:
         return _cmd_tune_data(args)
-    for flag in ("h", "emit", "per_dim"):
+    for flag in ("h", "emit", "per_dim", "max_seconds", "max_samples"):
         if getattr(args, flag) is not None:
             raise UsageError(f"argument --{flag.replace('_', '-')}: only with --data")
     if args.train_seeds < 1 or args.heldout_seeds < 1:
@@ -265,6 +366,11 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         raise UsageError("--maxiter: must be >= 0; --popsize: must be >= 1")
     args.seeds, args.first_seed = 1, 0
     exp = _experiment_from_args(args)
+    out = Path(args.out)
+    report_path = out.with_name(out.stem + "_report.json")
+    csvio.check_files({}, {"--out": out, "the report": report_path})
+    csvio.check_writable(out, "--out")
+    csvio.check_writable(report_path, "the report")
     train = tuple(range(args.train_seeds))
     held = tuple(range(1000, 1000 + args.heldout_seeds))
     client = executor = None
@@ -279,14 +385,11 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
             client.cluster.close()
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    res.config.save(out)
     report = res.to_dict()
     report.update({"command": "python3 -m sidiff " + " ".join(args.argv), "train_seeds": list(train),
                    "heldout_seeds": list(held), "against": args.against})
-    report_path = out.with_name(out.stem + "_report.json")
-    report_path.write_text(_json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    csvio.write_atomic(out, res.config.to_json() + "\n", "--out")
+    csvio.write_atomic(report_path, csvio.json_text(report), "the report")
     print(f"score J (2 = as good as paper-constant; lower is better), against the {args.against}:")
     print(f"  tuned:          train {res.train_score:.4f}   held-out {res.heldout_score:.4f}")
     print(f"  paper-adaptive: train {res.paper_adaptive_train:.4f}   held-out {res.paper_adaptive_heldout:.4f}")
@@ -359,10 +462,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="tune from this recording of positions alone (header y or t,y), by the truth-free "
                          "criterion of sidiff.lab.recording; the options below up to --pieces apply to it")
     tu.add_argument("--h", type=float, default=None, metavar="H",
-                    help="with --data: sampling period [s] (default: the median step of the t column)")
-    tu.add_argument("--method", default="sidiff-scaled",
-                    help="with --data: the lab method to tune (default sidiff-scaled, the scaled law from the "
-                         "robust preset; also sidiff-case1, sidiff-case2, baseline-<name>)")
+                    help="with --data: sampling period [s] (default: (t_last - t_first)/(n - 1) from the t column, "
+                         "refused when t is not evenly spaced within 10 %% or has a gap)")
+    tu.add_argument("--method", default="sidiff-scaled", choices=_tune_data_methods(), metavar="METHOD",
+                    help="with --data: the method to tune, one whose configuration differentiate --config runs: "
+                         "sidiff-scaled (default: the scaled law from the robust preset), sidiff-case1, "
+                         "sidiff-case2, baseline-<name> (" + ", ".join(_BASELINES) + ")")
     tu.add_argument("--emit", choices=("c", "cpp", "stream"), default=None,
                     help="with --data: also write the configuration as a C initialiser (.h), a C++ function "
                          "(.hpp) or sidiff_stream arguments (.args) beside --out")
@@ -370,7 +475,15 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --data: evaluations per tuned parameter, run on to convergence (default 100: a "
                          "longer search fits the criterion's noise, docs/tuning.md)")
     tu.add_argument("--pieces", type=int, default=4,
-                    help="with --data: the recording is cut into this many runs (default 4)")
+                    help="with --data: the recording is cut into this many runs (default 4; >= 1)")
+    tu.add_argument("--max-samples", type=int, default=None,
+                    help="with --data: tune on at most this many samples (default 20000): a longer recording is "
+                         "tuned on --pieces pieces of max-samples/pieces samples, one from the middle of each of "
+                         "as many equal parts of it (docs/tuning.md)")
+    tu.add_argument("--max-seconds", type=float, default=None,
+                    help="with --data: CPU seconds the planned search may take (default 30; the run to "
+                         "convergence may take 6 times that in all); a tuning that would take longer stops with "
+                         "status 2, not with an untuned result; inf: no limit")
     tu.add_argument("--out", default="results/tune/best.json", help="best configuration (JSON for --config)")
     tu.add_argument("--train-seeds", type=int, default=3, help="training noise seeds, default 3")
     tu.add_argument("--heldout-seeds", type=int, default=3, help="held-out noise seeds, default 3")

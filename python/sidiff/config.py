@@ -35,6 +35,7 @@ __all__ = [
     "paper_constant",
     "paper_adaptive",
     "robust",
+    "ROBUST_H_RANGE",
     "ROBUST_TABLE",
 ]
 
@@ -620,6 +621,9 @@ ROBUST_TABLE: Tuple[Tuple[float, Tuple[float, float], Tuple[float, float], Tuple
 ROBUST_EXPONENT = 2.0 / 7.0
 ROBUST_CLIP = 4.0
 ROBUST_TAU_PER_H = 20.0
+#: The sampling periods the ``robust`` preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``):
+#: there its table, extended along its end segments, gives finite parameters valid in double and float.
+ROBUST_H_RANGE = (1e-6, 10.0)
 
 
 def robust(h: float) -> Config:
@@ -645,9 +649,12 @@ def robust(h: float) -> Config:
     Raises
     ------
     ConfigError
-        ``h`` when it is not a finite number > 0.
+        ``h`` when it is not a finite number > 0, or outside :data:`ROBUST_H_RANGE`.
     """
     h = _check_real("h", h, math.inf, lower_open=True)
+    lo_h, hi_h = ROBUST_H_RANGE
+    if not lo_h <= h <= hi_h:
+        raise ConfigError("h", f"out of range for the robust preset, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
     x = math.log10(h)
     i = 0 if x < ROBUST_TABLE[1][0] else 1
     lo, hi = ROBUST_TABLE[i], ROBUST_TABLE[i + 1]

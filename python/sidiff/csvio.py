@@ -9,12 +9,13 @@ import stat
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Callable, Iterator, Optional, Union
+from typing import IO, Any, Callable, Iterator, Mapping, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["BLOCK", "InputError", "atomic_output", "check_distinct", "decode_utf8", "iter_samples", "read_samples"]
+__all__ = ["BLOCK", "InputError", "atomic_output", "check_distinct", "check_files", "check_writable", "decode_utf8",
+           "iter_samples", "json_text", "read_samples", "same_file", "write_atomic"]
 
 
 class InputError(ValueError):
@@ -248,8 +249,167 @@ def check_distinct(input_path: Union[str, Path], output_path: Union[str, Path]) 
                          "the input")
 
 
+def same_file(a: Union[str, Path], b: Union[str, Path]) -> bool:
+    """Whether two paths name the same file, as :func:`check_distinct` decides it.
+
+    Both exist: the same device and inode (symbolic and hard links too).
+    Otherwise: the same path once symbolic links are resolved (two outputs
+    not written yet, a dangling link and its target).
+
+    Parameters
+    ----------
+    a, b : str or Path
+        The paths.
+
+    Returns
+    -------
+    bool
+        Whether writing one would write the other.
+    """
+    try:
+        return os.path.samefile(a, b)
+    except OSError:          # one of them does not exist
+        pass
+    return os.path.normcase(os.path.realpath(a)) == os.path.normcase(os.path.realpath(b))
+
+
+def check_files(inputs: Mapping[str, Union[str, Path, None]], outputs: Mapping[str, Union[str, Path, None]]) -> None:
+    """Refuse a command's outputs that are one of its inputs or each other (:func:`same_file`).
+
+    Parameters
+    ----------
+    inputs, outputs : mapping of str to path or None
+        What the command reads and writes, by the name the message gives
+        them (an option, ``"the report"``); ``None`` entries are left out.
+
+    Raises
+    ------
+    InputError
+        Naming the two, before anything is written.
+    """
+    outs = [(k, v) for k, v in outputs.items() if v is not None]
+    for i, (name, path) in enumerate(outs):
+        for iname, ipath in inputs.items():
+            if ipath is not None and same_file(ipath, path):
+                raise InputError(f"{name} {path} is the input file {iname} {ipath}: writing it would destroy "
+                                 "the input")
+        for other, opath in outs[:i]:
+            if same_file(opath, path):
+                raise InputError(f"{name} {path} is the same file as {other} {opath}: one would overwrite "
+                                 "the other")
+
+
+def check_writable(path: Union[str, Path], name: str = "output") -> None:
+    """Refuse, before any work, an output that cannot be written where :func:`write_atomic` writes it.
+
+    Creates the output's folder; refuses a target that exists and is not a
+    regular file (a folder, a device such as ``/dev/full``, a FIFO); then
+    writes, flushes, syncs and removes a temporary file in the target's
+    folder, so that a folder without write permission, read-only or full
+    is found now.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    name : str, optional
+        What it is, for the message (an option such as ``--out``).
+
+    Raises
+    ------
+    InputError
+        One line naming the output and the reason.
+    """
+    target = os.path.realpath(path)
+    folder = os.path.dirname(target)
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except FileExistsError:
+        raise InputError(f"cannot write {name} {path}: {os.path.dirname(os.fspath(path)) or '.'} is not a "
+                         "folder") from None
+    except OSError as exc:
+        raise InputError(f"cannot write {name} {path}: {exc.strerror} ({exc.filename})") from None
+    try:
+        mode: Optional[int] = os.stat(target).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise InputError(f"cannot write {name} {path}: {exc.strerror}") from None
+    if mode is not None and stat.S_ISDIR(mode):
+        raise InputError(f"cannot write {name} {path}: it is a folder")
+    if mode is not None and not stat.S_ISREG(mode):
+        raise InputError(f"cannot write {name} {path}: not a regular file")
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(target)}.", suffix=".tmp")
+        try:
+            os.write(fd, b"\n")
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        raise InputError(f"cannot write {name} {path}: {exc.strerror}") from None
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _finite(obj: Any) -> Any:
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, Mapping):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def json_text(obj: Any) -> str:
+    """Valid JSON of ``obj`` (indented by 2, a final newline): NaN and infinities become ``null``.
+
+    Parameters
+    ----------
+    obj : object
+        Dicts, lists, numbers, strings, booleans, None.
+
+    Returns
+    -------
+    str
+        The text (``json.dumps`` with ``allow_nan=False``, ASCII).
+    """
+    import json
+    return json.dumps(_finite(obj), indent=2, allow_nan=False) + "\n"
+
+
+def write_atomic(path: Union[str, Path], text: str, name: str = "output") -> None:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all (:func:`atomic_output`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    text : str
+        Its content.
+    name : str, optional
+        What it is, for the message.
+
+    Raises
+    ------
+    InputError
+        One line when it cannot be written (the target left as it was).
+    """
+    try:
+        with atomic_output(path, encoding="utf-8") as fh:
+            fh.write(text)
+    except OSError as exc:
+        raise InputError(f"cannot write {name} {path}: {exc.strerror}") from None
+
+
 @contextmanager
-def atomic_output(path: Union[str, Path]) -> Iterator[IO[str]]:
+def atomic_output(path: Union[str, Path], encoding: str = "ascii") -> Iterator[IO[str]]:
     """A text file that replaces ``path`` only once it is completely written.
 
     The data go to a temporary file in the target's folder (the folder of
@@ -264,11 +424,13 @@ def atomic_output(path: Union[str, Path]) -> Iterator[IO[str]]:
     ----------
     path : str or Path
         The output file.
+    encoding : str, optional
+        The text's encoding (default ASCII, the CSV outputs').
 
     Yields
     ------
     file object
-        Open for writing, ASCII, ``\\n`` line ends.
+        Open for writing, ``encoding``, ``\\n`` line ends.
     """
     target = os.path.realpath(path)
     try:
@@ -276,12 +438,12 @@ def atomic_output(path: Union[str, Path]) -> Iterator[IO[str]]:
     except FileNotFoundError:
         mode = None
     if mode is not None and not stat.S_ISREG(mode):
-        with open(target, "w", encoding="ascii", newline="\n") as fh:
+        with open(target, "w", encoding=encoding, newline="\n") as fh:
             yield fh
         return
     fd, tmp = tempfile.mkstemp(dir=os.path.dirname(target), prefix=f".{os.path.basename(target)}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="ascii", newline="\n") as fh:
+        with os.fdopen(fd, "w", encoding=encoding, newline="\n") as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())

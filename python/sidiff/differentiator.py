@@ -21,7 +21,9 @@ has no lock: it is for one thread at a time.
 
 from __future__ import annotations
 
+import decimal
 import functools
+import numbers
 import threading
 from typing import Any, Callable, ClassVar, Dict, Generic, Iterable, Optional, Tuple, Type, TypeVar, cast
 
@@ -56,6 +58,20 @@ def locked(method: _F) -> _F:
         with self._lock:
             return method(self, *args, **kwargs)
     return cast(_F, call)
+
+
+def sample(y: Any) -> float:
+    """One sample ``y`` as a float: any real number (int, float, NumPy scalars, ``Fraction``,
+    ``Decimal``), not a bool or a string.
+
+    Raises
+    ------
+    TypeError
+        For a bool, a string or any other non-number (``float()`` would read ``"1"`` and ``True``).
+    """
+    if isinstance(y, (bool, np.bool_)) or not isinstance(y, (numbers.Real, decimal.Decimal)):
+        raise TypeError(f"y: must be a real number, got {type(y).__name__} {y!r}")
+    return float(y)
 
 
 def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -136,7 +152,8 @@ class CppDifferentiator(Generic[Tr, Rw]):
             The row of step k.
         """
         k = self._impl.steps
-        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, float(y), *self._impl.step(float(y)))
+        v = sample(y)
+        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, v, *self._impl.step(v))
         return row
 
     @locked

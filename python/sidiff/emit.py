@@ -33,16 +33,24 @@ def _num(v: float) -> str:
 
 def _values(config: Config) -> Dict[str, object]:
     """Every field by JSON path (:meth:`Config.field_paths`): a stage's ``adaptation`` as a flag, the
-    fields below an absent adaptation with the paper's defaults (unused, but a C struct holds them)."""
-    from .config import Adaptation
+    fields below an absent adaptation, and those of an adaptation its law's JSON does not carry
+    (:data:`~sidiff.config.LAW_KEYS`: a scaled stage's ``gain``, ``epsilon``, ``hp_order``,
+    ``hp_cutoff_hz``, a paper one's ``noise_ref``, ``exponent``, ``clip``), with the library's defaults
+    (unused, but a C struct holds them): configurations of the same JSON give the same code."""
+    from .config import LAW_KEYS, Adaptation
     unused = Adaptation(gain=2.44, epsilon=1e-3, tau=0.2)
     out: Dict[str, object] = {}
     for path in Config.field_paths():
         value = config.get(path)
+        key = path.rsplit(".", 1)[-1]
         if path.endswith(".adaptation"):
             value = value is not None
         elif value is None:
-            value = getattr(unused, path.rsplit(".", 1)[-1])
+            value = getattr(unused, key)
+        elif ".adaptation." in path:
+            law = config.get(path.rsplit(".", 1)[0] + ".law")
+            if key not in LAW_KEYS[law][0] + LAW_KEYS[law][1] + ("law",):
+                value = getattr(unused, key)
         out[path] = value
     return out
 

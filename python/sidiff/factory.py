@@ -60,7 +60,11 @@ def load_config(source: Union[Mapping[str, Any], str, Path]) -> AnyConfig:
         data = source
     if not isinstance(data, Mapping):
         raise ConfigError("config", f"must be a JSON object, got {type(data).__name__}")
-    if data.get("method", "cascade") == "cascade":
+    method = data.get("method", "cascade")
+    if not isinstance(method, str):     # null, a number: name the key rather than the first cascade field
+        raise ConfigError("method", f"must be a string, got {method!r}; allowed: 'cascade', "
+                          + ", ".join(repr(m) for m in BASELINE_METHODS) + " (or no \"method\" key: the cascade)")
+    if method == "cascade":
         return Config.from_dict({k: v for k, v in data.items() if k != "method"})
     return BaselineConfig.from_dict(data)
 

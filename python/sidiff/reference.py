@@ -24,7 +24,7 @@ import numpy.typing as npt
 import scipy.signal
 
 from .config import INITS, LAWS, LOW_PASS_MODES, PROJECTORS, Adaptation, Config, Stage
-from .differentiator import StepLoop
+from .differentiator import StepLoop, sample
 from .trace import Estimate, Trace
 
 __all__ = [
@@ -96,7 +96,11 @@ def config_fingerprint(config: Config) -> str:
     ``projector`` and ``init``, then per stage λ1, λ2, α, θ, 1 or 0 for an
     adaptation, and the adaptation's ``gain``, ``epsilon``, ``tau``,
     ``hp_order``, ``hp_cutoff_hz``, the index of ``lp`` and ``theta_max`` when
-    there is one.
+    there is one (a law other than the paper's: its own fields after them).
+    A configuration's identity is what its JSON says: a scaled stage's JSON
+    carries no ``gain``, ``epsilon``, ``hp_order``, ``hp_cutoff_hz``, so their
+    places hold the fixed values 2.44, 1e-3, 4, 1.0 (the defaults, as the C++
+    ``config_fingerprint`` hashes them) whatever the object holds.
 
     Parameters
     ----------
@@ -113,7 +117,9 @@ def config_fingerprint(config: Config) -> str:
         ad = st.adaptation
         values += [float(st.lambda1), float(st.lambda2), float(st.alpha), float(st.theta), 0.0 if ad is None else 1.0]
         if ad is not None:
-            values += [float(ad.gain), float(ad.epsilon), float(ad.tau), float(ad.hp_order), float(ad.hp_cutoff_hz),
+            paper = ad.law == "paper"        # the paper's fields of a scaled stage: fixed values (not in its JSON)
+            values += [float(ad.gain) if paper else 2.44, float(ad.epsilon) if paper else 1e-3, float(ad.tau),
+                       float(ad.hp_order) if paper else 4.0, float(ad.hp_cutoff_hz) if paper else 1.0,
                        float(LOW_PASS_MODES.index(ad.lp)), float(ad.theta_max)]
             if ad.law != "paper":           # the other laws' fields (docs/spec.md §4.1): paper states unchanged
                 values += [float(LAWS.index(ad.law)), float(ad.noise_ref), float(ad.exponent), float(ad.clip)]
@@ -317,12 +323,14 @@ def theta_scaled(r: float, noise_ref: float, exponent: float, theta_max: float) 
     return min(float(theta_max), 1.0 - min(1.0, x))
 
 
-def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip: float) -> float:
-    """One step of the scaled law's noise estimator (docs/spec.md §4.1).
+def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip: float,
+                       floor: float = 0.0) -> float:
+    """One step of the scaled law's estimators r and ē (docs/spec.md §4.1).
 
     The low-pass of :func:`low_pass` on ``min(x, κ·r)`` (an outlier moves it by
-    at most κ times its level); while ``r = 0`` the first difference seen sets it:
-    ``r_{k+1} = x``.
+    at most κ times its level); while ``r = 0`` the first value seen sets it:
+    ``r_{k+1} = x``. The result is at least ``floor`` (ρ₀ = σ₀ √(40/π) for both), so that
+    a standstill of any length leaves the estimator where a short one does.
 
     Parameters
     ----------
@@ -336,6 +344,8 @@ def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip
         ``"euler"`` or ``"exact"``.
     clip : float
         κ >= 1.
+    floor : float, optional
+        The least value of the result (default 0: none).
 
     Returns
     -------
@@ -344,8 +354,13 @@ def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip
     """
     r = float(r)
     if not r > 0.0:
-        return float(x)
-    return low_pass(r, min(float(x), float(clip) * r), h, tau, mode)
+        return max(float(x), float(floor))
+    return max(low_pass(r, min(float(x), float(clip) * r), h, tau, mode), float(floor))
+
+
+def _lp_take(h: float, tau: float, mode: str) -> float:
+    """The low-pass's input weight d: h/τ (``"euler"``) or 1 − exp(−h/τ) (``"exact"``), as the C++ computes it."""
+    return h / tau if mode == "euler" else 1.0 - math.exp(-h / tau)
 
 
 def low_pass(r: float, x: float, h: float, tau: float, mode: str) -> float:
@@ -455,8 +470,10 @@ def unit_steady_state(sos: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 class _StageRuntime:
     """Parameters and state of one stage ``a`` or ``b``."""
 
-    def __init__(self, stage: Stage) -> None:
+    def __init__(self, stage: Stage, gates_outliers: bool = False) -> None:
         self.params: Stage = stage
+        # The scaled law's outlier rule (docs/spec.md §4.1) acts on the measurement's stage only.
+        self.gates_outliers = gates_outliers
         self.adaptation: Optional[Adaptation] = stage.adaptation
         # HP design (set by the cascade, which knows h); None without adaptation.
         self.sos: Optional[npt.NDArray[np.float64]] = None
@@ -487,11 +504,12 @@ class _StageRuntime:
             return theta_scaled(self.r, ad.noise_ref, ad.exponent, ad.theta_max)
         return theta_law(self.r, ad.gain, ad.epsilon, ad.theta_max)
 
-    def step(self, u: float, h: float, projector: str) -> Tuple[float, float, float, bool]:
+    def step(self, u: float, h: float, projector: str, steps: int = 0) -> Tuple[float, float, float, bool]:
         """Advance by one step on input ``u``; returns ``(θ_k, r_{k+1}, hp_k, used)``
         as reported in the §9 row (``r`` and ``hp`` are 0 without adaptation); ``used``
         is False when ``u`` was not used (§7: not finite, or its update would leave a
-        state value outside the state's range, :data:`STATE_LIMIT`)."""
+        state value outside the state's range, :data:`STATE_LIMIT`; docs/spec.md §4.1: an
+        outlier). ``steps`` is the cascade's step count k (the outlier rule's warm-up)."""
         p = self.params
         ad = self.adaptation
         theta = self.theta()                            # θ_k from r_k, before any update
@@ -505,11 +523,28 @@ class _StageRuntime:
                     out, zi = scipy.signal.sosfilt(self.sos, [u], zi=self.zi)
                     hp = float(out[0])
                     if ad.law == "scaled":
-                        r = noise_scale_update(self.r, abs(hp), h, ad.tau, ad.lp, ad.clip)
-                        # The innovation clip: |e| ≤ κ ē_k (none while ē = 0); ē runs as r does, on |u − z1|.
+                        rho0 = ad.noise_ref * THIRD_DIFFERENCE_MEAN_ABS
+                        r = noise_scale_update(self.r, abs(hp), h, ad.tau, ad.lp, ad.clip, rho0)
+                        # The innovation clip: |e| ≤ κ ē_k (none while ē = 0); ē runs as r does, on |u − z1|,
+                        # floored at ρ₀ as r is, and holds on a rough sample (|Δ³u| > κ r_k: an outlier's signature),
+                        # so that a burst cannot raise its own clip (docs/spec.md §4.1).
                         if self.ebar > 0.0:
                             e_limit = ad.clip * self.ebar
-                        ebar = noise_scale_update(self.ebar, abs(float(u) - self.z1), h, ad.tau, ad.lp, ad.clip)
+                        rough = self.r > 0.0 and abs(hp) > ad.clip * self.r
+                        if not rough:
+                            ebar = noise_scale_update(self.ebar, abs(float(u) - self.z1), h, ad.tau, ad.lp, ad.clip,
+                                                      rho0)
+                        elif (self.gates_outliers and (steps >= 0xFFFFFFFF or steps >= 5.0 / _lp_take(h, ad.tau, ad.lp))
+                              and abs(hp) > ad.clip * ad.clip * self.r and self.ebar > 0.0
+                              and abs(float(u) - self.z1) > ad.clip * ad.clip * self.ebar
+                              and zi is not None and bool(np.all(np.abs(zi) <= STATE_LIMIT))):
+                            # An outlier (docs/spec.md §4.1): rough beyond κ² r_k with an innovation beyond
+                            # κ² ē_k. Not used: the stage predicts, ē holds, r takes its clipped step (a
+                            # lasting roughness ends the refusal), the Δ³ sections advance (the 3 samples
+                            # after a burst see it, no later one does).
+                            self.zi, self.r = zi, r
+                            self.z1, self.z2 = stage_predict(self.z1, self.z2, h)
+                            return theta, self.r, 0.0, False
                     else:
                         r = low_pass(self.r, abs(hp), h, ad.tau, ad.lp)
                 scale = 1.0 - theta if ad is not None and ad.law == "scaled" else 1.0
@@ -570,7 +605,7 @@ class ReferenceCascade(StepLoop):
         self._fingerprint = config_fingerprint(self.config)
         self._stages: Dict[str, _StageRuntime] = {}
         for name in ("a", "b"):
-            rt = _StageRuntime(getattr(self.config.stages, name))
+            rt = _StageRuntime(getattr(self.config.stages, name), gates_outliers=name == "a")
             ad = rt.adaptation
             if ad is not None:
                 rt.sos = (THIRD_DIFFERENCE_SOS.copy() if ad.law == "scaled"
@@ -647,6 +682,8 @@ class ReferenceCascade(StepLoop):
             sub = state[name]
             if not isinstance(sub, Mapping):
                 raise ValueError(f"{name}: must be a dict, got {type(sub).__name__}")
+            if "ebar" not in sub:   # a state saved before the scaled law (paper fingerprints are unchanged): ē = 0
+                sub = {**sub, "ebar": 0.0}
             _check_state_keys(f"{name}.", sub, ("z1", "z2", "r", "hp", "ebar"))
             z1 = _finite_float(f"{name}.z1", sub["z1"])
             z2 = _finite_float(f"{name}.z2", sub["z2"])
@@ -694,7 +731,7 @@ class ReferenceCascade(StepLoop):
         Estimate
             The row of step ``k``, ``t = (k+1)·h``.
         """
-        y = float(y)
+        y = sample(y)
         h = self._h
         projector = self.config.projector
         sa = self._stages["a"]
@@ -703,7 +740,7 @@ class ReferenceCascade(StepLoop):
 
         # §5 "first_sample": seed stage a just before the step that consumes
         # the first finite sample (z^a = (y_f, 0), HP in the steady state of y_f).
-        if self.config.init == "first_sample" and not self._seeded and math.isfinite(y):
+        if self.config.init == "first_sample" and not self._seeded and abs(y) <= STATE_LIMIT:
             sa.z1 = y
             sa.z2 = 0.0
             if sa.zi_unit is not None:
@@ -713,7 +750,7 @@ class ReferenceCascade(StepLoop):
         u_a = y            # §3: u^a_k = y_k
         u_b = sa.z2        # §3: u^b_k = z2^a_k, before this step's update
 
-        theta_a, r_a, hp_a, used_a = sa.step(u_a, h, projector)
+        theta_a, r_a, hp_a, used_a = sa.step(u_a, h, projector, self._steps)
         theta_b, r_b, hp_b, used_b = sb.step(u_b, h, projector)
 
         self._steps = k + 1

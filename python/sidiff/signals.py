@@ -3,6 +3,14 @@
 - :func:`paper_signal`: the paper's reference trajectory (Section V.A), with exact derivatives;
 - :func:`exact_signal`: the comparison lab's synthetic families, with exact derivatives;
 - :func:`synthetic_samples`: the inputs of the golden and property tests (``tests/data``).
+
+Every signal is computed with :func:`portable_sin`, :func:`portable_cos` and
+:func:`portable_exp` rather than NumPy's ``sin``/``cos``/``exp``: NumPy
+dispatches those to kernels of the CPU's vector unit (AVX-512 where the CPU
+has it, the C library elsewhere), whose results differ in the last bit, so
+that a golden input or a lab scenario would depend on the machine. The
+portable functions use only additions, multiplications and rounding, which
+IEEE 754 rounds the same way on every CPU and in every vector width.
 """
 
 from __future__ import annotations
@@ -16,7 +24,75 @@ import numpy.typing as npt
 from numpy.typing import NDArray
 
 __all__ = ["EXACT_FAMILIES", "PaperSignal", "SYNTHETIC_SIGNALS", "exact_signal", "paper_signal",
-           "synthetic_samples"]
+           "portable_cos", "portable_exp", "portable_sin", "synthetic_samples"]
+
+# π/2 in three parts of 33 significant bits each (Cody & Waite's range reduction, with the
+# constants of fdlibm's e_rem_pio2.c): k·P1 and k·P2 are exact for |k| < 2^20, so that
+# x − k·π/2 keeps about 100 bits of π/2 for |x| up to about 1.6e6.
+_PIO2_1 = 1.57079632673412561417e+00
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_3 = 2.02226624879595063154e-21
+_TWO_OVER_PI = 0.63661977236758138243
+# Taylor coefficients, 1/n! with alternating signs: on |r| ≤ π/4 the first term left out
+# (r^19/19!, r^20/20!) is below 1e-19, a thousandth of the last bit of the result.
+_SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(1, 9))   # r³ … r¹⁷
+_COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(1, 10))      # r² … r¹⁸
+_LN2_HI = 6.93147180369123816490e-01   # ln 2 in two parts (fdlibm's e_exp.c): k·hi exact
+_LN2_LO = 1.90821492927058770002e-10
+_EXP = tuple(1.0 / math.factorial(j) for j in range(2, 16))                   # r² … r¹⁵ on |r| ≤ ln2/2
+
+
+def _horner(x: NDArray[np.float64], coefficients: Tuple[float, ...]) -> NDArray[np.float64]:
+    """c0 + x (c1 + x (c2 + …)): additions and multiplications only (no fused multiply-add)."""
+    acc = np.full_like(x, coefficients[-1])
+    for c in reversed(coefficients[:-1]):
+        acc = acc * x + c
+    return acc
+
+
+def _reduce(x: npt.ArrayLike) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+    """x = k·π/2 + r with |r| ≤ π/4 (to rounding): the sine and cosine of r, and k mod 4."""
+    x = np.asarray(x, dtype=np.float64)
+    if not np.all(np.abs(x[np.isfinite(x)]) < 1.6e6):
+        raise ValueError("portable_sin/cos: |x| must be below 1.6e6 (the range reduction's exact range)")
+    with np.errstate(invalid="ignore"):     # ±inf: NaN, as the callers want
+        k = np.round(x * _TWO_OVER_PI)
+        r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+    r2 = r * r
+    sin_r = r + (r * r2) * _horner(r2, _SIN)
+    cos_r = 1.0 + r2 * _horner(r2, _COS)
+    quadrant = np.where(np.isfinite(k), k, 0.0).astype(np.int64) % 4
+    return sin_r, cos_r, r, quadrant
+
+
+def portable_sin(x: npt.ArrayLike) -> NDArray[np.float64]:
+    """sin x, within about 1 ulp of the exact value and bit-identical on every CPU (see the module docstring).
+
+    Valid for |x| < 1.6e6 (ValueError beyond); NaN and ±inf give NaN.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    sin_r, cos_r, _, q = _reduce(x)
+    out = np.select([q == 0, q == 1, q == 2], [sin_r, cos_r, -sin_r], -cos_r)
+    return np.where(np.isfinite(x), out, np.nan)
+
+
+def portable_cos(x: npt.ArrayLike) -> NDArray[np.float64]:
+    """cos x, within about 1 ulp and bit-identical on every CPU (see :func:`portable_sin`)."""
+    x = np.asarray(x, dtype=np.float64)
+    sin_r, cos_r, _, q = _reduce(x)
+    out = np.select([q == 0, q == 1, q == 2], [cos_r, -sin_r, -cos_r], sin_r)
+    return np.where(np.isfinite(x), out, np.nan)
+
+
+def portable_exp(x: npt.ArrayLike) -> NDArray[np.float64]:
+    """exp x, within about 1 ulp and bit-identical on every CPU, for |x| ≤ 700 (ValueError beyond)."""
+    x = np.asarray(x, dtype=np.float64)
+    if not np.all(np.abs(x) <= 700.0):
+        raise ValueError("portable_exp: |x| must be at most 700")
+    k = np.round(x / math.log(2.0))
+    r = (x - k * _LN2_HI) - k * _LN2_LO
+    e = 1.0 + (r + (r * r) * _horner(r, _EXP))
+    return np.asarray(np.ldexp(e, k.astype(np.int64)), dtype=np.float64)
 
 
 @dataclass
@@ -74,17 +150,17 @@ def paper_signal(duration_s: float = 200.0, h: float = 0.2, noise_std_m: float =
     n = int(round(duration_s / h))
     t = np.arange(n) * h
     rng = np.random.default_rng(seed)
-    y = amplitude_m * np.sin(omega * t) + rng.normal(0.0, noise_std_m, n) if noise_std_m > 0 \
-        else amplitude_m * np.sin(omega * t)
+    y = amplitude_m * portable_sin(omega * t) + rng.normal(0.0, noise_std_m, n) if noise_std_m > 0 \
+        else amplitude_m * portable_sin(omega * t)
     if quantisation_m > 0:
         y = quantisation_m * np.round(y / quantisation_m)
     te = t + h
     return PaperSignal(
         t=t,
         y=y,
-        position=amplitude_m * np.sin(omega * te),
-        velocity=amplitude_m * omega * np.cos(omega * te),
-        acceleration=-amplitude_m * omega ** 2 * np.sin(omega * te),
+        position=amplitude_m * portable_sin(omega * te),
+        velocity=amplitude_m * omega * portable_cos(omega * te),
+        acceleration=-amplitude_m * omega ** 2 * portable_sin(omega * te),
     )
 
 
@@ -133,9 +209,9 @@ def synthetic_samples(signal: str, n: int, h: float, noise: float = 0.0, quantis
     t = np.arange(n) * h
     rng = np.random.default_rng(seed)
     if signal == "paper":
-        x = 0.04 * np.sin(0.15 * t)
+        x = 0.04 * portable_sin(0.15 * t)
     elif signal == "multisine":
-        x = 0.02 * np.sin(2.0 * t) + 0.005 * np.sin(11.0 * t + 0.3) + 0.001 * np.sin(40.0 * t)
+        x = 0.02 * portable_sin(2.0 * t) + 0.005 * portable_sin(11.0 * t + 0.3) + 0.001 * portable_sin(40.0 * t)
     elif signal == "accel_steps":
         acc = np.where((t // 2.0) % 2 == 0, 0.5, -0.5)
         v = np.cumsum(acc) * h
@@ -215,9 +291,9 @@ def exact_signal(family: str, t: NDArray[np.float64], duration: float,
         for amp, f in _SINES:
             w = 2.0 * math.pi * f
             ph = w * t + rng.uniform(0.0, 2.0 * math.pi)
-            x += amp * np.sin(ph)
-            v += amp * w * np.cos(ph)
-            a -= amp * w * w * np.sin(ph)
+            x += amp * portable_sin(ph)
+            v += amp * w * portable_cos(ph)
+            a -= amp * w * w * portable_sin(ph)
         return x, v, a
     if family == "chirp":
         amp, f0, f1 = _CHIRP
@@ -226,7 +302,7 @@ def exact_signal(family: str, t: NDArray[np.float64], duration: float,
         ph = 2.0 * math.pi * (f0 * t + 0.5 * rate * t * t) + phi0
         d1 = 2.0 * math.pi * (f0 + rate * t)
         d2 = 2.0 * math.pi * rate
-        return amp * np.sin(ph), amp * np.cos(ph) * d1, amp * (np.cos(ph) * d2 - np.sin(ph) * d1 * d1)
+        return amp * portable_sin(ph), amp * portable_cos(ph) * d1, amp * (portable_cos(ph) * d2 - portable_sin(ph) * d1 * d1)
     if family == "stickslip":
         return _stickslip(t, duration, rng)
     return _moves(t, duration, rng)

@@ -118,10 +118,7 @@ struct Choose {
       } else if (!parse(want, v)) {
         warn("SIDIFF_SIMD", want, "unknown variant (auto, sse2, avx2, avx512)");
       } else if (!supported(v)) {
-        warn("SIDIFF_SIMD", want,
-             !built(v)    ? "not built into this library"
-             : cpu_has(v) ? "excluded by SIDIFF_SIMD_LIMIT"
-                          : "not supported by this CPU");
+        warn("SIDIFF_SIMD", want, why_unsupported(v));
       } else {
         chosen = v;
       }
@@ -159,6 +156,13 @@ bool built(Variant v) noexcept { return table(v) != nullptr; }
 
 bool supported(Variant v) noexcept {
   return built(v) && static_cast<int>(v) <= g_limit.load(std::memory_order_relaxed) && cpu_has(v);
+}
+
+const char* why_unsupported(Variant v) noexcept {
+  if (!built(v)) return "not built into this library";
+  if (static_cast<int>(v) > g_limit.load(std::memory_order_relaxed)) return "excluded by SIDIFF_SIMD_LIMIT";
+  if (!cpu_has(v)) return "not supported by this CPU";
+  return nullptr;
 }
 
 Variant best() noexcept {

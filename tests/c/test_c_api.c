@@ -44,7 +44,23 @@ int main(void) {
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_FOAW_N_MAX), "invalid_foaw_n_max") ==
         0); /* every code of status_table.h */
   CHECK(strcmp(sidiff_status_string(SIDIFF_HP_ORDER_CAPACITY), "hp_order_capacity") == 0);
-  CHECK(strcmp(sidiff_status_string((sidiff_status)42), "unknown") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_IMAGE), "invalid_image") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_STEPS_MISMATCH), "steps_mismatch") == 0);
+  CHECK(strcmp(sidiff_status_string((sidiff_status)44), "unknown") == 0);
+
+  /* The robust preset outside its supported h (issue 21, 11): SIDIFF_INVALID_H, and validation names
+   * h and the preset's range, not a stage field the caller never set. */
+  sidiff_config rob;
+  CHECK(sidiff_config_robust(&rob, 0.001) == SIDIFF_OK);
+  CHECK(sidiff_validate(&rob, &field, &range) == SIDIFF_OK);
+  CHECK(sidiff_config_robust(&rob, 1e-6) == SIDIFF_OK && sidiff_config_robust(&rob, 10.0) == SIDIFF_OK);
+  const double outside[] = {1e-300, 1e300, 1e-127, 11.0, 0.0, -1.0};
+  for (int i = 0; i < 6; ++i) {
+    CHECK(sidiff_config_robust(&rob, outside[i]) == SIDIFF_INVALID_H);
+    CHECK(sidiff_validate(&rob, &field, &range) == SIDIFF_INVALID_H);
+    CHECK(strcmp(field, "h") == 0 && strstr(range, "the robust preset: [1e-06, 10]") != NULL);
+  }
+  CHECK(sidiff_config_robust(NULL, 0.001) == SIDIFF_NULL_ARGUMENT);
 
   sidiff_cascade* c = NULL;
   CHECK(sidiff_cascade_size() <= sizeof storage.bytes);
@@ -122,10 +138,62 @@ int main(void) {
   CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_STATE_MISMATCH);
   wrong = img;
   wrong.b.sos[0][0] = (sidiff_real)INFINITY;
-  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_INVALID_STATE);
+  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_INVALID_IMAGE);
   wrong = img;
   wrong.a.sections = 5;
-  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) == SIDIFF_INVALID_STATE);
+  CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image) ==
+        SIDIFF_INVALID_HP_ORDER);
+
+  /* An image is validated as a configuration (issue 21, 8): each of these loaded with SIDIFF_OK. */
+  {
+    static sidiff_image rimg;
+    sidiff_config rcfg;
+    sidiff_config_robust(&rcfg, 0.01);
+    CHECK(sidiff_image_from_config(&rcfg, &rimg) == SIDIFF_OK);
+    CHECK(rimg.b.scaled == 1 && rimg.checksum != 0);
+    CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &rimg, &from_image) == SIDIFF_OK);
+    struct {
+      const sidiff_image* from;
+      int field; /* which corruption */
+      sidiff_status want;
+    } cases[] = {
+        {&img, 0, SIDIFF_INVALID_THETA},      {&img, 1, SIDIFF_INVALID_LAMBDA1},  {&img, 2, SIDIFF_INVALID_ALPHA},
+        {&img, 3, SIDIFF_INVALID_LAMBDA2},    {&img, 4, SIDIFF_INVALID_LAW},      {&rimg, 5, SIDIFF_INVALID_IMAGE},
+        {&img, 6, SIDIFF_INVALID_IMAGE},      {&img, 7, SIDIFF_INVALID_H},        {&img, 8, SIDIFF_INVALID_IMAGE},
+        {&img, 9, SIDIFF_INVALID_PROJECTOR},  {&img, 10, SIDIFF_INVALID_LAW},     {&img, 11, SIDIFF_INVALID_INIT},
+        {&img, 12, SIDIFF_INVALID_TAU},       {&img, 13, SIDIFF_INVALID_THETA_MAX}, {&rimg, 14, SIDIFF_INVALID_EXPONENT},
+        {&img, 15, SIDIFF_INVALID_IMAGE},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+      wrong = *cases[i].from;
+      switch (cases[i].field) {
+        case 0: wrong.a.theta = 2; break;                        /* θ = 2 */
+        case 1: wrong.b.lambda1 = -1; break;                     /* λ1 = −1 */
+        case 2: wrong.a.one_minus_alpha = 5; break;              /* 1 − α = 5 */
+        case 3: wrong.b.h_lambda2 = (sidiff_real)1e30; break;    /* h·λ2 = 1e30 (1e300 in double) */
+        case 4: wrong.b.scaled = 1; break;                       /* a paper stage flagged scaled */
+        case 5: wrong.a.scaled = 0; break;                       /* a scaled stage flagged paper: the checksum */
+        case 6: wrong.fingerprint ^= 1u; break;                  /* a changed fingerprint: the checksum */
+        case 7:                                                  /* a.h != b.h, each stage consistent */
+          wrong.b.h *= 2;
+          wrong.b.h_lambda1 *= 2;
+          wrong.b.h_lambda2 *= 2;
+          break;
+        case 8: wrong.a.adaptive = 2; break;                     /* flags are 0 or 1 */
+        case 9: wrong.b.continuous = 7; break;
+        case 10: wrong.a.scaled = -1; break;
+        case 11: wrong.seed_on_first = 3; break;
+        case 12: wrong.a.take = (sidiff_real)0.5; break;         /* keep + take != 1 */
+        case 13: wrong.b.theta_max = (sidiff_real)1.5; break;
+        case 14: wrong.b.exponent = 0; break;
+        case 15: wrong.checksum = 0; break;                      /* an image of an older header: no checksum */
+      }
+      if (cases[i].field == 3 && sizeof(sidiff_real) == 8) wrong.b.h_lambda2 = (sidiff_real)1e300;
+      const sidiff_status st = sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &wrong, &from_image);
+      if (st != cases[i].want) printf("image case %d: %s\n", cases[i].field, sidiff_status_string(st));
+      CHECK(st == cases[i].want);
+    }
+  }
   CHECK(sidiff_cascade_init_image(storage2.bytes, 8, &img, &from_image) == SIDIFF_BUFFER_TOO_SMALL);
   CHECK(sidiff_cascade_init_image(NULL, 0, &img, &from_image) == SIDIFF_NULL_ARGUMENT);
 

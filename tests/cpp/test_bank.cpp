@@ -2,11 +2,13 @@
 // channel, and its lane independence.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <sidiff/bank.hpp>
 #include <sidiff/cascade.hpp>
 #include <sidiff/simd.hpp>
+#include <string>
 #include <vector>
 
 using namespace sidiff;
@@ -175,7 +177,11 @@ TEST_CASE("bank state, reset(y0) and process: the surface of the scalar cascade"
     CHECK(bank.set_state(bad).where == Where::stage_b);
     auto skew = before;
     skew.channel[3].steps += 1;
-    CHECK(bank.set_state(skew).status == Status::invalid_state);
+    // issue 21 (16): what is wrong, not "state range": the step counts (state.steps)
+    const Validation v = bank.set_state(skew);
+    CHECK(v.status == Status::steps_mismatch);
+    CHECK(std::string(v.field()) == "state.steps");
+    CHECK(std::string(v.range()).find("the same step count in every channel") != std::string::npos);
     CHECK(bank.state() == before);
   }
   SECTION("reset(y0) seeds the finite channels as the scalar cascade's reset(y0), the others stay unseeded") {
@@ -206,6 +212,27 @@ TEST_CASE("bank state, reset(y0) and process: the surface of the scalar cascade"
       REQUIRE((e.valid == out[static_cast<std::size_t>(k)].valid).all());
     }
   }
+}
+
+// issue 21 (14): a channel count is bounded (a row of 10^9 / 8 banks allocated until the machine
+// killed it); the message says the bound and the memory the request would take.
+TEST_CASE("a channel count beyond kMaxChannels is refused with the bound and the memory it would take", "[bank]") {
+  CHECK(kMaxChannels == 1048576);
+  CHECK(channels_error<double, 8>(1).empty());
+  CHECK(channels_error<double, 8>(kMaxChannels).empty());
+  CHECK(channels_error<float, 16>(12).empty());
+  const std::string big = channels_error<double, 8>(1000000000);
+  INFO(big);
+  CHECK(big.rfind("channels: must be in [1, 1048576], got 1000000000 (would take ", 0) == 0);
+  // ⌈10^9 / 8⌉ objects of sizeof(Bank<double, 8>) bytes, in decimal units with one decimal
+  const double bytes = 1e9 / 8 * static_cast<double>(sizeof(Bank<double, 8>));
+  char want[32];
+  std::snprintf(want, sizeof want, "%.1f %s)", bytes >= 999.95e9 ? bytes / 1e12 : bytes / 1e9,
+                bytes >= 999.95e9 ? "TB" : "GB");
+  CHECK(big.find(want) != std::string::npos);
+  CHECK(channels_error<double, 8>(kMaxChannels + 1).find("got 1048577 (would take ") != std::string::npos);
+  CHECK(channels_error<double, 8>(0) == "channels: must be in [1, 1048576], got 0");
+  CHECK(channels_error<double, 8>(-3) == "channels: must be in [1, 1048576], got -3");
 }
 
 TEST_CASE("bank states carry the scalar cascade's fingerprint", "[bank]") {

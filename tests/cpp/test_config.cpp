@@ -1,6 +1,7 @@
 // Validation (spec §6): every rule has its own status and names its field.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -273,7 +274,7 @@ TEST_CASE("the status table: values 0 … N-1 in order, every code named, the C 
     CHECK(names.insert(to_string(kStatuses[i])).second);
     CHECK(std::string(to_string(kStatuses[i])) != "unknown");
   }
-  CHECK(kStatusCount == 42);
+  CHECK(kStatusCount == 44);
   CHECK(static_cast<int>(SIDIFF_INVALID_FOAW_N_MAX) == static_cast<int>(Status::invalid_foaw_n_max));
   CHECK(static_cast<int>(SIDIFF_KALMAN_NOT_CONVERGED) == static_cast<int>(Status::kalman_not_converged));
 }
@@ -324,6 +325,70 @@ TEST_CASE("the robust preset: the table's rows at their h, log-linear between, v
   }
   CHECK(validate(presets::robust(0.0)).status == Status::invalid_h);
   CHECK(validate(presets::robust(std::nan(""))).status == Status::invalid_h);
+}
+
+// issue 21 (11): robust(1e300) named stages.b.lambda2, robust(1e-127) stages.a.adaptation.noise_ref,
+// fields the caller never set. Outside its supported h the preset is refused naming h and the range.
+TEST_CASE("the robust preset outside its supported h is refused naming h and the range", "[config][robust]") {
+  CHECK(validate_for<float>(presets::robust(presets::kRobustHMin)).ok());
+  CHECK(validate_for<float>(presets::robust(presets::kRobustHMax)).ok());
+  char lo[32], hi[32];
+  std::snprintf(lo, sizeof lo, "%g", presets::kRobustHMin);
+  std::snprintf(hi, sizeof hi, "%g", presets::kRobustHMax);
+  const std::string range = std::string("the robust preset: [") + lo + ", " + hi + "]";
+  for (double h : {1e300, 1e-127, 1e-300, presets::kRobustHMax * 1.01, presets::kRobustHMin / 1.01, 0.0, -1.0,
+                   std::numeric_limits<double>::infinity()}) {
+    INFO("h = " << h);
+    const Validation v = validate(presets::robust(h));
+    CHECK(v.status == Status::invalid_h);
+    CHECK(std::string(v.field()) == "h");
+    CHECK(std::string(v.range()).find(range) != std::string::npos);  // the numbers of config.hpp
+  }
+#if SIDIFF_HAS_EXCEPTIONS
+  try {
+    Cascade<double> c(presets::robust(1e300));
+    FAIL("accepted");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).rfind("h: out of range, allowed", 0) == 0);
+    CHECK(std::string(e.what()).find(range) != std::string::npos);
+  }
+#endif
+}
+
+// issue 21 (6): from paper-adaptive, stage b switched to the scaled law keeps gain 2.6 in the object;
+// its JSON drops it, and read back the stage holds 2.44: the same JSON, so the same fingerprint, and a
+// state saved by one restores into the other. Paper states keep their fingerprints (the values the
+// NumPy reference computes, python/sidiff/reference.py).
+TEST_CASE("a configuration's fingerprint is what its JSON says: a scaled stage's paper fields are not hashed",
+          "[config][fingerprint]") {
+  CHECK(config_fingerprint(presets::paper_adaptive(), 8) == 0x9b19805af0b44588u);
+  CHECK(config_fingerprint(presets::paper_constant(), 8) == 0x1e7725abc471c4c6u);
+  CHECK(config_fingerprint(presets::robust(0.01), 8) == 0x386140184f1306f5u);
+  Config edited = presets::paper_adaptive();
+  edited.b.adaptation.law = AdaptationLaw::scaled;
+  Config reloaded = edited;
+  reloaded.b.adaptation.gain = AdaptationConfig{}.gain;
+  REQUIRE(edited.b.adaptation.gain == 2.6);
+  CHECK(config_fingerprint(edited, 8) == config_fingerprint(reloaded, 8));
+  CHECK(config_fingerprint(edited, 8) == 0xa8db8d2bb046a15cu);  // the NumPy reference's of the reloaded JSON
+  Config odd = edited;  // the other paper fields a scaled stage's JSON drops
+  odd.b.adaptation.epsilon = 0.5;
+  odd.b.adaptation.hp_order = 2;
+  odd.b.adaptation.hp_cutoff_hz = 0.1;
+  CHECK(config_fingerprint(odd, 4) == config_fingerprint(reloaded, 4));
+  Cascade<double> a(edited), b(reloaded);
+  a.step(0.1);
+  a.step(0.2);
+  CHECK(b.set_state(a.state()).ok());
+  // A scaled stage's own fields, and the paper fields of a paper-law stage, still count.
+  Config other = reloaded;
+  other.b.adaptation.noise_ref *= 2.0;
+  CHECK(config_fingerprint(other, 8) != config_fingerprint(reloaded, 8));
+  other = reloaded;
+  other.a.adaptation.gain = 2.6;
+  CHECK(config_fingerprint(other, 8) != config_fingerprint(reloaded, 8));
+  CHECK(canonical(edited).b.adaptation.gain == AdaptationConfig{}.gain);
+  CHECK(canonical(edited).a.adaptation.gain == 2.44);
 }
 
 TEST_CASE("a paper-law stage ignores the scaled law's fields in its fingerprint, a scaled one hashes them",

@@ -190,15 +190,159 @@ TEST_CASE("a bad cascade image is refused, naming the stage, and changes nothing
   auto im = Cascade<float>(presets::paper_adaptive()).image();
   im.b.sos[1][3] = std::numeric_limits<float>::infinity();
   Validation v = dst.load(im);
-  CHECK(v.status == Status::invalid_state);
+  CHECK(v.status == Status::invalid_image);  // the high-pass design
   CHECK(v.where == Where::stage_b);
   im = Cascade<float>(presets::paper_adaptive()).image();
   im.a.law.keep = 1.5f;  // not a low-pass
+  CHECK(dst.load(im).status == Status::invalid_tau);
   CHECK(dst.load(im).where == Where::stage_a);
   Config hp8 = presets::paper_adaptive();
   hp8.a.adaptation.hp_order = 8;  // four sections: more than the firmware object holds
   v = dst.load(Cascade<float>(hp8).image());
-  CHECK(v.status == Status::invalid_state);
+  CHECK(v.status == Status::hp_order_capacity);
   CHECK(v.where == Where::stage_a);
   CHECK(dst.fingerprint() == before);
+}
+
+// issue 21 (8): an image is validated as a configuration is. Each corruption below loaded with
+// ok before (θ = 2 then gave 18,968 invalid steps of 20,000); now refused with the status of the
+// field it corrupts, or invalid_image for what only the checksum can tell (the fingerprint, a
+// scaled stage flagged paper), and the object is left as it was.
+TEMPLATE_TEST_CASE("a corrupted cascade image is refused naming the field", "[firmware][image]", double, float) {
+  using S = TestType;
+  using Loaded = Cascade<S, CascadeOptions<kMaxHpOrder, false, false>>;
+  const CascadeImage<S> paper = Cascade<S>(presets::paper_adaptive()).image();
+  const CascadeImage<S> scaled = Cascade<S>(presets::robust(0.01)).image();
+  Loaded dst;
+  REQUIRE(dst.load(paper).ok());
+  REQUIRE(dst.load(scaled).ok());
+  const std::uint64_t before = dst.fingerprint();
+  const auto reseal = [](CascadeImage<S> im) {  // the checksum made anew: the ranges still refuse it
+    im.checksum = image_checksum(im);
+    return im;
+  };
+  struct Case {
+    const char* what;
+    CascadeImage<S> im;
+    Status status;
+    Where where;
+  };
+  std::vector<Case> cases;
+  const auto add = [&](const char* what, const CascadeImage<S>& from, auto change, Status st, Where w) {
+    CascadeImage<S> im = from;
+    change(im);
+    cases.push_back({what, im, st, w});
+    cases.push_back({what, reseal(im), st, w});
+  };
+  add("theta = 2", paper, [](auto& im) { im.a.theta = S(2); }, Status::invalid_theta, Where::stage_a);
+  add("lambda1 = -1", paper, [](auto& im) { im.b.stage.lambda1 = S(-1); }, Status::invalid_lambda1, Where::stage_b);
+  add("1 - alpha = 5", paper, [](auto& im) { im.a.stage.one_minus_alpha = S(5); }, Status::invalid_alpha,
+      Where::stage_a);
+  add("1 - alpha = 0", paper, [](auto& im) { im.b.stage.one_minus_alpha = S(0); }, Status::invalid_alpha,
+      Where::stage_b);
+  add("h lambda2 = 1e30", paper, [](auto& im) { im.b.stage.h_lambda2 = S(1e30); }, Status::invalid_lambda2,
+      Where::stage_b);
+  add("h lambda1 not h * lambda1", paper, [](auto& im) { im.a.stage.h_lambda1 *= S(1.001); },
+      Status::invalid_lambda1, Where::stage_a);
+  add("ratio not lambda2 / lambda1", scaled, [](auto& im) { im.a.stage.ratio *= S(2); }, Status::invalid_lambda2,
+      Where::stage_a);
+  add("h = 0", paper, [](auto& im) { im.a.stage.h = S(0); }, Status::invalid_h, Where::config);
+  add("theta_max = 0", paper, [](auto& im) { im.b.law.theta_max = S(0); }, Status::invalid_theta_max,
+      Where::stage_b);
+  add("keep + take = 0.9", paper, [](auto& im) { im.a.law.take -= S(0.1); }, Status::invalid_tau, Where::stage_a);
+  add("gain = 0", paper, [](auto& im) { im.a.law.gain = S(0); }, Status::invalid_gain, Where::stage_a);
+  add("epsilon = -1", paper, [](auto& im) { im.b.law.epsilon = S(-1); }, Status::invalid_epsilon, Where::stage_b);
+  add("no sections", paper, [](auto& im) { im.a.sections = 0; }, Status::invalid_hp_order, Where::stage_a);
+  add("an unstable section", paper, [](auto& im) { im.b.sos[0][4] = S(1.5); }, Status::invalid_image,
+      Where::stage_b);
+  add("rho0 = 0", scaled, [](auto& im) { im.b.law.rho0 = S(0); }, Status::invalid_noise_ref, Where::stage_b);
+  add("exponent = 3", scaled, [](auto& im) { im.a.law.exponent = S(3); }, Status::invalid_exponent,
+      Where::stage_a);
+  add("clip = 0.5", scaled, [](auto& im) { im.b.law.clip = S(0.5); }, Status::invalid_clip, Where::stage_b);
+  add("paper flagged scaled", paper, [](auto& im) { im.b.law.scaled = true; }, Status::invalid_law,
+      Where::stage_b);
+  add("scaled Δ³ changed", scaled, [](auto& im) { im.a.sos[1][1] = S(-2); }, Status::invalid_law, Where::stage_a);
+  add("stages of two projectors", paper, [](auto& im) { im.b.stage.continuous = false; },
+      Status::invalid_projector, Where::config);
+  // Two h, each stage consistent in itself (h λ1, h λ2 of its own h).
+  add("a.h != b.h", paper,
+      [](auto& im) {
+        im.b.stage.h *= S(2);
+        im.b.stage.h_lambda1 *= S(2);
+        im.b.stage.h_lambda2 *= S(2);
+      },
+      Status::invalid_h, Where::config);
+  // What the ranges cannot tell: only the checksum (not resealed).
+  const auto checksum_only = [&](const char* what, const CascadeImage<S>& from, auto change) {
+    CascadeImage<S> im = from;
+    change(im);
+    cases.push_back({what, im, Status::invalid_image, Where::config});
+    CHECK(dst.load(reseal(im)).ok());  // a valid image in itself
+    REQUIRE(dst.load(scaled).ok());
+  };
+  checksum_only("a changed fingerprint", paper, [](auto& im) { im.fingerprint ^= 1u; });
+  checksum_only("scaled flagged paper", scaled, [](auto& im) { im.a.law.scaled = false; });
+  checksum_only("a changed gain", paper, [](auto& im) { im.a.law.gain *= S(2); });
+  checksum_only("init changed", paper, [](auto& im) { im.seed_on_first = !im.seed_on_first; });
+  for (const Case& c : cases) {
+    INFO(c.what);
+    const Validation v = dst.load(c.im);
+    CHECK(to_string(v.status) == std::string(to_string(c.status)));
+    CHECK(static_cast<int>(v.where) == static_cast<int>(c.where));
+    CHECK(dst.fingerprint() == before);  // nothing changed
+  }
+}
+
+// The validation refuses no image a cascade makes: every preset at h over decades, every high-pass
+// order, both projectors and low-passes, in double and float (the consistency checks' tolerance).
+TEMPLATE_TEST_CASE("every image of a valid configuration loads", "[firmware][image]", double, float) {
+  using S = TestType;
+  using Loaded = Cascade<S, CascadeOptions<kMaxHpOrder, false, false>>;
+  std::vector<Config> configs;
+  for (double e = -6.0; e <= 1.0; e += 0.25) configs.push_back(presets::robust(std::pow(10.0, e)));
+  for (int order = 1; order <= kMaxHpOrder; ++order)
+    for (double h : {1e-4, 1e-3, 0.2}) {
+      Config c = presets::paper_adaptive();
+      c.h_s = h;
+      c.a.adaptation.hp_order = c.b.adaptation.hp_order = order;
+      c.a.adaptation.tau_s = c.b.adaptation.tau_s = 1.0;
+      c.b.adaptation.lp = LowPass::exact;
+      c.projector = order % 2 ? Projector::printed : Projector::continuous;
+      c.b.lambda1 = 1e-3 * order;
+      c.b.lambda2 = 1e5 / order;
+      c.a.alpha = 0.0;
+      c.b.alpha = 0.999;
+      configs.push_back(c);
+    }
+  configs.push_back(presets::paper_constant());
+  for (const Config& c : configs) {
+    INFO("h = " << c.h_s << ", order " << c.a.adaptation.hp_order);
+    Cascade<S> src;
+    if (!src.configure(c).ok()) continue;  // not valid in this scalar (float's high-pass domain)
+    Loaded dst;
+    const Validation v = dst.load(src.image());
+    CHECK(to_string(v.status) == std::string("ok"));
+  }
+}
+
+// issue 21 (6): two configurations with the same JSON give the same image (and fingerprint): a scaled
+// stage's paper fields, which its JSON drops, are the defaults in the image whatever the object held.
+TEST_CASE("the image of a scaled stage does not carry the paper fields its JSON drops", "[firmware][image]") {
+  Config edited = presets::paper_adaptive();  // stage b switched to the scaled law: gain 2.6 stays in the object
+  edited.b.adaptation.law = AdaptationLaw::scaled;
+  Config reloaded = edited;  // as read back from its JSON: the defaults
+  reloaded.b.adaptation.gain = AdaptationConfig{}.gain;
+  REQUIRE(edited.b.adaptation.gain != reloaded.b.adaptation.gain);
+  Config odd = edited;  // any other unused field, of either law
+  odd.b.adaptation.epsilon = 0.5;
+  odd.b.adaptation.hp_order = 7;
+  odd.a.adaptation.clip = 9.0;
+  for (const Config* c : {&edited, &odd}) {
+    const CascadeImage<double> x = Cascade<double>(*c).image(), y = Cascade<double>(reloaded).image();
+    CHECK(x.fingerprint == y.fingerprint);
+    CHECK(x.checksum == y.checksum);  // over every number of the image
+    CHECK(x.b.law.gain == y.b.law.gain);
+    CHECK(x.b.law.epsilon == y.b.law.epsilon);
+    CHECK(x.a.law.clip == y.a.law.clip);
+  }
 }

@@ -307,10 +307,17 @@ TEST_CASE("the load-time choice follows SIDIFF_SIMD and SIDIFF_SIMD_LIMIT", "[si
     for (int i = static_cast<int>(l) + 1; i < sv::kVariants; ++i) {
       const sv::Variant v = static_cast<sv::Variant>(i);
       CHECK_FALSE(sv::supported(v));
+      // The limit is named whatever the CPU has (the message must not depend on the machine).
+      CHECK(std::string(sv::why_unsupported(v) ? sv::why_unsupported(v) : "supported") ==
+            (sv::built(v) ? "excluded by SIDIFF_SIMD_LIMIT" : "not built into this library"));
       const sv::Variant before = sv::active();
       CHECK_FALSE(sv::select(v));  // refused, nothing changes
       CHECK(sv::active() == before);
     }
+  for (int i = 0; i < sv::kVariants; ++i) {
+    const sv::Variant v = static_cast<sv::Variant>(i);
+    CHECK((sv::why_unsupported(v) == nullptr) == sv::supported(v));
+  }
   if (want && sv::parse(want, w) && sv::supported(w))
     CHECK(sv::active() == w);
   else

@@ -615,6 +615,6 @@ def test_every_status_code_is_exposed_to_python():
     from sidiff import _core
     table = (Path(__file__).resolve().parents[2] / "include" / "sidiff" / "status_table.h").read_text()
     names = re.findall(r"^\s+X\((\w+), ", table, re.M)
-    assert len(names) == 42
+    assert len(names) == 44
     assert list(_core.Status.__members__) == names
-    assert [int(v) for v in _core.Status.__members__.values()] == list(range(42))
+    assert [int(v) for v in _core.Status.__members__.values()] == list(range(44))

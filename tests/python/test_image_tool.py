@@ -91,19 +91,37 @@ def test_a_float_image_does_not_compile_against_the_double_c_api(tmp_path):
     assert r.returncode != 0 and "built with SIDIFF_C_FLOAT" in r.stderr
 
 
-@pytest.mark.parametrize("args,message", [
+PA = ["--preset", "paper-adaptive"]
+BAD_ARGUMENTS = [
     (["--preset", "robust"], "--preset robust: needs --set h=VALUE"),
-    (["--preset", "robust", "--set", "stages.a.alpha=0.5"], "the first --set must be h=VALUE"),
-    (["--set", "stages.a.alpha=1.5"], "stages.a.alpha: must be [0, 1) (invalid_alpha)"),
-    (["--set", "stages.a.lambda9=1"], "stages.a.lambda9: unknown field"),
-    (["--set", "projector=round"], "projector: unknown value 'round'; allowed: continuous, printed"),
+    (["--preset", "robust", "--set", "stages.a.alpha=0.5"], "its first --set must be h=VALUE"),
+    ([*PA, "--set", "stages.a.alpha=1.5"], "stages.a.alpha: out of range, allowed [0, 1) (invalid_alpha)"),
+    ([*PA, "--set", "stages.a.lambda9=1"], "stages.a.lambda9: unknown field"),
+    ([*PA, "--set", "projector=round"], "projector: unknown value 'round'; allowed: continuous, printed"),
     # the same grammar as sidiff_stream's (src/tool_set.hpp): no hexadecimal, integers where the schema has them,
     # and no adaptation field on a stage without adaptation
-    (["--set", "stages.a.lambda1=0x10"], "stages.a.lambda1: not a number: '0x10'"),
-    (["--set", "stages.a.adaptation.hp_order=2.5"], "stages.a.adaptation.hp_order: not an integer: '2.5'"),
+    ([*PA, "--set", "stages.a.lambda1=0x10"], "stages.a.lambda1: not a number: '0x10'"),
+    ([*PA, "--set", "stages.a.adaptation.hp_order=2.5"], "stages.a.adaptation.hp_order: not an integer: '2.5'"),
     (["--preset", "paper-constant", "--set", "stages.a.adaptation.gain=2"], "this stage has no adaptation"),
-    (["--name", "9x"], "--name: a C identifier"),
     (["--preset", "paper-adaptive", "--preset", "robust"], "--preset: given twice"),
+    (["--preset", "fast"], "--preset: unknown preset 'fast'; allowed: paper-constant, paper-adaptive, robust"),
+    ([*PA, "--set", "h"], "--set: expected FIELD=VALUE, got 'h'"),
+    ([*PA, "--set"], "--set: expected a value"),
+    # issue 21 (7): a --set before the preset is refused, not dropped by it (it gave an h = 0.2 image)
+    (["--set", "h=0.01", "--preset", "paper-constant"], "--set must come after --preset"),
+    # ... and the robust preset's h is given once (--set h twice gave h = 0.002 with the gains made for 1 ms)
+    (["--preset", "robust", "--set", "h=0.001", "--set", "h=0.002"], "h must be the first --set (given once)"),
+    # (11) the robust preset outside its supported h names h and the range
+    (["--preset", "robust", "--set", "h=1e300"], "h: out of range for --preset robust, allowed [1e-06, 10] (seconds)"),
+    (["--preset", "robust", "--set", "h=1e-127"], "allowed [1e-06, 10] (seconds), got 1e-127 (invalid_h)"),
+    # (16) no preset: refused, not paper-adaptive
+    ([], "--preset is required"),
+    (["--float"], "--preset is required"),
+]
+
+
+@pytest.mark.parametrize("args,message", BAD_ARGUMENTS + [
+    (["--name", "9x"], "--name: a C identifier"),
     (["--bogus"], "unknown argument '--bogus'"),
 ])
 def test_bad_arguments_exit_2_with_one_line(args, message):
@@ -111,3 +129,22 @@ def test_bad_arguments_exit_2_with_one_line(args, message):
     assert r.returncode == 2 and r.stdout == ""
     lines = r.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("sidiff_image: ") and message in lines[0]
+
+
+@pytest.mark.parametrize("args", [a for a, _ in BAD_ARGUMENTS] + [
+    ["--preset", "robust", "--set", "h=0.001"],
+    ["--preset", "paper-constant", "--set", "h=0.01", "--set", "h=0.02"],
+    ["--preset", "paper-adaptive", "--set", "stages.b.adaptation=null", "--set", "stages.b.adaptation=on"],
+    ["--preset", "robust", "--set", "h=10", "--set", "stages.a.alpha=0.5"],
+])
+def test_sidiff_stream_and_sidiff_image_read_presets_and_sets_alike(args):
+    # One parser (src/tool_set.hpp): the same argument lists accepted, the same refused with the
+    # same message (sidiff_stream also takes --method: its messages say "--preset or --method").
+    stream = BUILD / "sidiff_stream"
+    s = subprocess.run([str(stream), *args], input="y\n1\n", capture_output=True, text=True)
+    i = subprocess.run([str(TOOL), *args], capture_output=True, text=True)
+    assert (s.returncode, i.returncode) in ((0, 0), (2, 2)), (s.stderr, i.stderr)
+    if s.returncode == 2:
+        assert s.stderr.startswith("sidiff_stream: error: ") and i.stderr.startswith("sidiff_image: ")
+        s_msg = s.stderr[len("sidiff_stream: error: "):].replace(" or --method", "")
+        assert s_msg == i.stderr[len("sidiff_image: "):]

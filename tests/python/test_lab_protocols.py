@@ -7,6 +7,11 @@
   and at least 1 for every other causal one.
 - A deliberately under-budgeted tuning is flagged not converged; one with
   the lab's budget on a two-parameter method is flagged converged.
+
+No test here depends on the machine's speed or load: the tunings run without
+a time limit (``max_seconds=math.inf``: driven by evaluation counts alone),
+and those of the time limits run on a manual clock (sidiff.lab.clock) that
+each evaluation moves by what it "costs".
 """
 
 import math
@@ -15,6 +20,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from sidiff.lab import clock
 from sidiff.lab.compare import Settings, compare
 from sidiff.lab.methods import registry, sidiff_space
 from sidiff.lab.report import add_ratios, nominal_against_constant_theta, ranking, target_table
@@ -36,7 +42,7 @@ def _specs():
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     nom, other, switching = _specs()
-    settings = Settings(budget=Budget(per_dim=20, min_evaluations=40, extend=2.0, max_seconds=60.0),
+    settings = Settings(budget=Budget(per_dim=20, min_evaluations=40, extend=2.0, max_seconds=math.inf),
                         train_seeds=(0,), heldout_seeds=(1001,), jobs=1, peers=False, methods=METHODS,
                         max_samples=N, timing_repeats=3, scenario_list=(nom, other, switching))
     out = tmp_path_factory.mktemp("protocols")
@@ -200,14 +206,14 @@ def test_an_under_budgeted_tuning_is_flagged_not_converged_and_a_full_one_conver
     train = [generate(spec, 0)]
     reg = registry(peers=False)
     # sidiff with every parameter free (16 of them) and 2 generations of 5: far from converged.
-    starved = tune(reg.get("sidiff-case2"), train, Budget(population=5, generations=2, max_seconds=60.0))
+    starved = tune(reg.get("sidiff-case2"), train, Budget(population=5, generations=2, max_seconds=math.inf))
     assert starved.status == "ok" and starved.evaluations == 10
     assert starved.converged is False            # two generations: never called converged
     # Ten generations of a 5-member population on 16 parameters: still improving by more than 2 %.
-    short = tune(reg.get("sidiff-case2"), train, Budget(population=5, generations=10, max_seconds=60.0))
+    short = tune(reg.get("sidiff-case2"), train, Budget(population=5, generations=10, max_seconds=math.inf))
     assert short.evaluations == 50 and short.j50 > 1.02 * short.j100 and short.converged is False
     # The Kalman filter has two parameters: the lab's default rule converges on it.
-    full = tune(reg.get("baseline-kalman"), train, Budget(max_seconds=60.0))
+    full = tune(reg.get("baseline-kalman"), train, Budget(max_seconds=math.inf))
     assert full.converged is True and full.evaluations >= full.planned
     assert full.j25 >= full.j50 >= full.j100 == full.score_train
 
@@ -305,11 +311,17 @@ def test_a_small_finite_space_is_searched_exhaustively_and_finds_the_optimum():
     # velocity off by (k − 7): J is smallest at k = 7 and nowhere else.
     m = _toy("offset", space, lambda y, p: (np.full(y.shape, p["k"] - 7.0), np.zeros(y.shape)), {"k": 1.0})
     assert len(finite_points(space)) == 20
-    res = tune(m, train, Budget(max_seconds=60.0))
+    res = tune(m, train, Budget(max_seconds=math.inf))
     assert res.params == {"k": 7.0} and res.converged is True
     assert res.evaluations == res.planned == 20 and "exhaustive" in res.notes[0]
     # A real parameter makes the space infinite: no exhaustive search.
     assert finite_points(space + (Param("x", 0.0, 1.0),)) is None
+
+
+def _revisits(res):
+    """Evaluations that revisited a scored point, from the tuner's note (0 without one)."""
+    note = next((n for n in res.notes if "revisited a scored point" in n), "0 of")
+    return int(note.split(" of ")[0])
 
 
 def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again():
@@ -322,13 +334,24 @@ def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again(
         calls[0] += 1
         return np.zeros(y.shape), np.zeros(y.shape)
 
-    # J is the same everywhere: the first population collapses at once (all J equal); the search restarts
-    # until the planned budget is spent and then stops, converged (no improvement in the last half).
+    # J is the same everywhere, bit for bit (the same zeros scored against the same run): the first population
+    # collapses at once (all J equal) on every CPU, whatever the rounding of the mean of equal numbers (the cause
+    # of the old failure: with AVX2 NumPy's standard deviation of 12 equal J is 4e-16, not 0, and a zero
+    # tolerance never saw the collapse). The search restarts until the planned budget is spent and then stops,
+    # converged (no improvement in the last half). No time limit: the run is driven by its counts alone.
     m = _toy("flat", (Param("x", 0.0, 1.0),), flat, {"x": 0.5})
-    res = tune(m, train, Budget(max_seconds=60.0))
+    res = tune(m, train, Budget(max_seconds=math.inf))
     assert res.status == "ok" and res.converged is True
-    assert res.planned <= res.evaluations < res.planned + 2 * Budget().plan(1)[0]
-    assert any("restart" in n for n in res.notes)
+    pop = Budget().plan(1)[0]
+    assert res.planned <= res.evaluations < res.planned + 2 * pop
+    restarts = next(n for n in res.notes if "restart" in n)
+    # Each run of differential evolution is its initial population and one generation (then collapsed): the
+    # planned 504 evaluations are 21 such runs, 20 of them restarts.
+    assert restarts.startswith(f"{res.planned // (2 * pop) - 1} restart(s)")
+    # Each restart's first member is the best point so far, already scored: a revisit, not a call. Every call
+    # but the default's probe is a point scored for the first time.
+    assert _revisits(res) >= 20
+    assert calls[0] == 1 + res.evaluations - _revisits(res)
     # An integer space too large for an exhaustive search (100,000 points > the most evaluations): DE
     # converges on k = 7000 and revisits points there, which are scored once.
     calls[0] = 0
@@ -338,18 +361,22 @@ def test_a_collapsed_population_restarts_and_revisited_points_are_not_run_again(
         return np.full(y.shape, (p["k"] - 7000.0) * 1e-3), np.zeros(y.shape)
 
     big = _toy("offset-int", (Param("k", 1, 100000, integer=True),), offset, {"k": 1.0})
-    res = tune(big, train, Budget(max_seconds=60.0))
+    res = tune(big, train, Budget(max_seconds=math.inf))
     assert Budget().most(1) < 100000
-    assert calls[0] < res.evaluations            # without the cache every evaluation would be a call
-    assert any("revisited a scored point" in n for n in res.notes)
+    assert _revisits(res) > 0 and calls[0] == 1 + res.evaluations - _revisits(res)
 
 
-def _spin(seconds):
-    """Busy for ``seconds`` of this process's CPU time (the tuner's clock counts CPU, not sleep)."""
-    import time as _time
-    c0 = _time.process_time()
-    while _time.process_time() - c0 < seconds:
-        pass
+def test_a_population_collapses_when_its_j_agree_to_rounding():
+    """Equal J up to a few ulps (what sums of equal numbers give on some CPUs) is a collapse on every CPU."""
+    from sidiff.lab.methods import Param
+    spec = nominal(H, N)
+    train = [generate(spec, 0)]
+    # The velocity error is 1 + 1e-15 x: J differs between members by ~1e-15 relative, below COLLAPSED_RTOL
+    # (1e-12), and never equals bit for bit (a zero tolerance would never call it collapsed).
+    m = _toy("nearly-flat", (Param("x", 0.0, 1.0),), lambda y, p: (np.full(y.shape, 1.0 + 1e-15 * p["x"]),
+                                                                    np.zeros(y.shape)), {"x": 0.5})
+    res = tune(m, train, Budget(max_seconds=math.inf))
+    assert any("restart" in n for n in res.notes) and res.converged is True
 
 
 def test_a_tuning_that_runs_out_of_time_before_its_plan_is_skipped_not_ranked():
@@ -357,46 +384,60 @@ def test_a_tuning_that_runs_out_of_time_before_its_plan_is_skipped_not_ranked():
     spec = nominal(H, N)
     train = [generate(spec, 0)]
     cost = {"x": 0.0}
+    fake = clock.ManualClock()
 
     def slow_off_default(y, p):
-        # The default is fast, so the first probe does not predict the cost; the others get slower and
-        # slower, so the projection from the first tenth does not predict it either.
+        # The default is free, so the first probe does not predict the cost; the others get slower and
+        # slower (2, 4, 6, ... ms on the manual clock), so the projection from the first tenth does not
+        # predict it either.
         if p["x"] != 0.5:
             cost["x"] += 0.002
-            _spin(cost["x"])
+            fake.advance(cost["x"])
         return np.zeros(y.shape), np.zeros(y.shape)
 
     m = _toy("slow", (Param("x", 0.0, 1.0),), slow_off_default, {"x": 0.5})
-    res = tune(m, train, Budget(max_seconds=0.3))
-    # 0.3 CPU s: the growing cost passes it after ~17 of the 504 planned evaluations.
+    with clock.use(fake):
+        res = tune(m, train, Budget(max_seconds=0.3))
+    # 0.3 s: 0.002 k (k + 1) / 2 passes it at the 17th costly evaluation (0.306 s); the 18th is not run.
     assert res.status == "skipped" and res.converged is False and res.evaluations < res.planned
     assert "limit per tuning was spent" in res.reason
-    assert 0.3 <= res.cpu_seconds < 0.3 + 0.1     # stopped at the first evaluation past the limit (≤ 0.07 s each)
+    assert res.cpu_seconds == pytest.approx(0.002 * 17 * 18 / 2, rel=1e-9)     # sums of exact steps: rounding only
+    assert res.evaluations == 18           # the default (scored again as the first member) and 17 costly ones
 
 
 def test_a_tuning_whose_first_tenth_projects_past_the_limit_stops_there():
     from sidiff.lab.methods import Param
     spec = nominal(H, N)
     train = [generate(spec, 0)]
+    fake = clock.ManualClock()
 
     def slow_off_default(y, p):
         if p["x"] != 0.5:
-            _spin(0.01)
+            fake.advance(0.01)
         return np.zeros(y.shape), np.zeros(y.shape)
 
     m = _toy("steady", (Param("x", 0.0, 1.0),), slow_off_default, {"x": 0.5})
     budget = Budget(max_seconds=2.0)
-    res = tune(m, train, budget)
-    # 504 planned at 0.01 CPU s is ~5 s > 2 s: known after a tenth of the plan (50 points, 0.5 s), not after 2 s.
+    with clock.use(fake):
+        res = tune(m, train, budget)
+    # 504 planned at 0.01 s is ~5 s > 2 s: known after a tenth of the plan (50 points, 0.49 s), not after 2 s.
     assert res.status == "skipped" and res.converged is False
     assert "the plan would take" in res.reason
-    assert res.planned // 10 <= res.evaluations < res.planned // 10 + 15     # + the rest of that generation
-    assert res.cpu_seconds < budget.max_seconds / 2
+    # 50 points scored (the default, free, and 49 at 0.01 s), then the projection refuses the next one; the
+    # evaluations also count the revisits of the restarts (the flat J collapses the population).
+    assert res.cpu_seconds == pytest.approx(0.49, rel=1e-9)     # sums of exact steps: rounding only
+    assert res.planned // 10 <= res.evaluations == res.planned // 10 + _revisits(res)
 
 
 def test_the_time_limit_counts_cpu_time_not_waiting():
     import time as _time
     from sidiff.lab.methods import Param
+    # The clock: sleeping costs the process no CPU time (on any machine, loaded or not: waiting is not running).
+    c0 = clock.cpu_seconds()
+    _time.sleep(0.2)
+    assert clock.cpu_seconds() - c0 < 0.1
+    # The tuner reads no other clock: on a manual clock that never moves, evaluations that wait 50 ms each
+    # (1.2 s of wall time in all, more than the 1 s limit) are all run.
     spec = nominal(H, N)
     train = [generate(spec, 0)]
 
@@ -405,11 +446,7 @@ def test_the_time_limit_counts_cpu_time_not_waiting():
         return np.zeros(y.shape), np.zeros(y.shape)
 
     m = _toy("waits", (Param("x", 0.0, 1.0),), waits, {"x": 0.5})
-    res = tune(m, train, Budget(per_dim=10, min_evaluations=24, extend=1.0, max_seconds=1.0))
-    # 24 evaluations wait ≥ 1.2 s of wall time, more than the 1 s limit, but use far less CPU time: about
-    # 0.5 ms each on an idle machine, and the limit leaves 40 ms each (the first one, with its one-off
-    # costs, is the probe the plan is projected from), so a loaded machine does not make it skip.
+    with clock.use(clock.ManualClock()):
+        res = tune(m, train, Budget(per_dim=10, min_evaluations=24, extend=1.0, max_seconds=1.0))
     assert res.status == "ok" and res.evaluations >= 24 and res.seconds > 1.0
-    assert res.cpu_seconds < 1.0
-
-
+    assert res.cpu_seconds == 0.0

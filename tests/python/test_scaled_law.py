@@ -203,12 +203,29 @@ def test_the_python_table_is_the_cpp_table_and_the_presets_agree():
     from sidiff import _core
     cpp = _core.robust_table()
     assert [tuple(r) for r in cpp] == [(r[0], *r[1], *r[2], *r[3], *r[4]) for r in ROBUST_TABLE]
+    from sidiff.config import ROBUST_H_RANGE
+    assert tuple(_core.robust_h_range) == ROBUST_H_RANGE
     from sidiff.cascade import to_core_config
     for h in (1e-4, 0.001, 0.002, 0.005, 0.02, 0.07, 0.2, 1.0):
         ours, theirs = to_core_config(preset("robust", h=h)), _core.robust_config(h)
         for f in _core.config_fields():
             assert ours.get_field(f["path"]) == pytest.approx(theirs.get_field(f["path"]), rel=1e-14, abs=0), \
                 (h, f["path"])
+
+
+@pytest.mark.parametrize("h", [1e-127, 1e-300, 9.9e-7, 10.01, 1e300])
+def test_robust_outside_its_h_range_names_h_and_the_range_in_every_front_end(h, tmp_path):
+    # Before: an OverflowError traceback (Python) and errors naming stages.a.adaptation.noise_ref or
+    # stages.b.lambda2, fields the user never set (C, C++, sidiff_stream).
+    with pytest.raises(ConfigError) as e:
+        preset("robust", h=h)
+    assert e.value.field == "h" and "allowed [1e-06, 10]" in str(e.value)
+    inp = tmp_path / "in.csv"
+    inp.write_text("y\n0\n", encoding="ascii")
+    p = subprocess.run([sys.executable, "-m", "sidiff", "differentiate", "--preset", "robust", "--h", repr(h),
+                        "--input", str(inp), "--output", str(tmp_path / "out.csv")], capture_output=True, text=True,
+                       env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert p.returncode == 2 and len(p.stderr.splitlines()) == 1 and "h: out of range for the robust preset" in p.stderr
 
 
 def test_robust_needs_h_and_is_valid_over_decades():

@@ -104,7 +104,7 @@ def test_a_variant_the_cpu_lacks_is_refused_and_sidiff_simd_falls_back():
     assert p.returncode == 0, p.stderr
     out = p.stdout.splitlines()
     assert out[0] == "sse2 sse2"
-    assert out[1] == "refused: simd variant: 'avx512' is not supported here (this CPU lacks it); supported: sse2"
+    assert out[1] == "refused: simd variant: 'avx512' is not supported here (excluded by SIDIFF_SIMD_LIMIT); supported: sse2"
     assert out[2] == "sse2"
     assert p.stderr.splitlines() == ["sidiff: SIDIFF_SIMD=avx512: excluded by SIDIFF_SIMD_LIMIT; using sse2"]
 

@@ -56,7 +56,9 @@ def test_cli_tune_writes_a_configuration_for_differentiate(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "held-out" in p.stdout
     cfg = Config.load(best)
-    report = json.loads((tmp_path / "best_report.json").read_text())
+    def strict(name):                  # the report is JSON: no NaN or Infinity (json.dumps' allow_nan)
+        raise ValueError(f"not JSON: {name}")
+    report = json.loads((tmp_path / "best_report.json").read_text(), parse_constant=strict)
     assert report["config"] == cfg.to_dict()
     (tmp_path / "in.csv").write_text("y\n" + "\n".join(str(0.001 * k) for k in range(50)) + "\n")
     d = subprocess.run([sys.executable, "-m", "sidiff", "differentiate", "--config", str(best), "--input",

@@ -4,6 +4,7 @@ round trip through the CLI, sidiff_stream, the C API and C++ (the emitted
 code is compiled here), and its errors."""
 
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -76,7 +77,7 @@ def test_truth_free_tuning_lands_near_truth_tuning():
     train = [generate(spec, s) for s in (0, 1, 2)]
     held = [generate(spec, s) for s in (1001, 1002)]
     m = get_method("baseline-kalman", peers=False)
-    b = Budget(per_dim=60, min_evaluations=240)
+    b = Budget(per_dim=60, min_evaluations=240, max_seconds=math.inf)     # count-driven: not the machine's speed
     truth = tune(m, train, b)
     free = tune(m, [R.recording(t.y, t.h, warmup_s=4.0, seed=t.seed) for t in train], b)
     ratio = np.mean([score(m, s, free.params) for s in held]) / np.mean([score(m, s, truth.params) for s in held])
@@ -110,7 +111,7 @@ def test_the_check_measures_the_budget_that_tune_data_uses(monkeypatch):
     assert truthfree.TRUTH_PER_DIM == Budget().per_dim      # the reference gets the lab's budget
     seen = []
     monkeypatch.setattr(R, "tune", lambda method, runs, budget: seen.append(budget) or tune(
-        method, runs, Budget(population=5, generations=1)))
+        method, runs, Budget(population=5, generations=1, max_seconds=math.inf)))
     sig = generate(ScenarioSpec("sines", 1e-4, 0.02, 16.0, 1.6), 0)
     R.tune_recording(get_method("baseline-kalman", peers=False), sig.y, 0.02, segments=2)
     assert seen[0].per_dim == R.PER_DIM and seen[0].min_evaluations == 4 * R.PER_DIM and not seen[0].fixed
@@ -124,7 +125,8 @@ def tuned(tmp_path_factory):
     y = _recording(d / "rec.csv")
     for lang in ("c", "cpp", "stream"):
         subprocess.run([PY, "-m", "sidiff", "tune", "--data", str(d / "rec.csv"), "--out", str(d / f"cfg_{lang}.json"),
-                        "--emit", lang, "--per-dim", "20"], check=True, env=ENV, capture_output=True)
+                        "--emit", lang, "--per-dim", "20", "--max-seconds", "inf"], check=True, env=ENV,
+                       capture_output=True)
     return d, y
 
 
@@ -197,7 +199,8 @@ def test_the_emitted_cpp_compiles_to_the_same_configuration(tuned, tmp_path):
 def test_tune_data_tunes_a_baseline_too(tmp_path):
     _recording(tmp_path / "rec.csv", t_column=False)
     subprocess.run([PY, "-m", "sidiff", "tune", "--data", str(tmp_path / "rec.csv"), "--h", "0.01", "--method",
-                    "baseline-kalman", "--out", str(tmp_path / "kf.json"), "--per-dim", "20"], check=True, env=ENV,
+                    "baseline-kalman", "--out", str(tmp_path / "kf.json"), "--per-dim", "20", "--max-seconds", "inf"],
+                   check=True, env=ENV,
                    capture_output=True)
     from sidiff.factory import load_config
     cfg = load_config(tmp_path / "kf.json")

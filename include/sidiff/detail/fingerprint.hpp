@@ -8,6 +8,7 @@
 // Not real-time: computed once, when a configuration is loaded.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -27,6 +28,20 @@ class Fingerprint {
     std::uint64_t bits;
     std::memcpy(&bits, &v, sizeof bits);
     for (int i = 0; i < 8; ++i) byte(static_cast<std::uint8_t>(bits >> (8 * i)));
+  }
+  /// A float's or double's IEEE-754 bytes in its own width, little-endian (a cascade image's checksum).
+  template <class T>
+  void scalar(T v) noexcept {
+    static_assert(sizeof(T) == 4 || sizeof(T) == 8, "float or double");
+    std::uint64_t bits = 0;
+    if constexpr (sizeof(T) == 4) {
+      std::uint32_t b;
+      std::memcpy(&b, &v, sizeof b);
+      bits = b;
+    } else {
+      std::memcpy(&bits, &v, sizeof bits);
+    }
+    for (std::size_t i = 0; i < sizeof(T); ++i) byte(static_cast<std::uint8_t>(bits >> (8 * i)));
   }
   std::uint64_t value() const noexcept { return h_; }
 

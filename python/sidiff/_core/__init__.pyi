@@ -82,6 +82,8 @@ class Status(_Enum):
     invalid_exponent: ClassVar[Status]
     invalid_clip: ClassVar[Status]
     hp_order_capacity: ClassVar[Status]
+    invalid_image: ClassVar[Status]
+    steps_mismatch: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):
@@ -204,6 +206,9 @@ def paper_adaptive() -> Config:
 def robust_config(h: float) -> Config:
     """The robust preset for sampling period h (the scaled law, docs/spec.md §8)."""
 
+robust_h_range: tuple[float, float]
+numpy_built: str
+
 def robust_table() -> list[list[float]]:
     """The robust preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b)."""
 
@@ -262,8 +267,8 @@ _BankColumns = tuple[_F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64, _F64,
 class Bank:
     """Bank of identical cascades over SIMD lanes (include/sidiff/bank.hpp): Bank<double, 8> (dtype float64) or Bank<float, 16> (float32)."""
 
-    def __init__(self, config: Config, dtype: npt.DTypeLike = "float64") -> None:
-        """Load the configuration (validated for the scalar of dtype)."""
+    def __init__(self, config: Config, dtype: npt.DTypeLike = "float64", channels: int | None = None) -> None:
+        """Load the configuration (validated for the scalar of dtype). `channels`, when given, is the channel count this bank is the first of (sidiff.Bank): ValueError saying the bound and the memory the request would take when it is outside [1, kMaxChannels] (include/sidiff/bank.hpp)."""
     @property
     def channels(self) -> int:
         """Lanes of the bank: 8 (float64) or 16 (float32)."""

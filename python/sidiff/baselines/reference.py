@@ -108,8 +108,8 @@ import numpy.typing as npt
 import scipy.signal
 
 from .config import FOAW_MAX_WINDOW, PARAMS, BaselineConfig
-from ..differentiator import StepLoop
-from ..reference import _check_fingerprint, _check_state_keys, _finite_float, _sgn, fingerprint
+from ..differentiator import StepLoop, sample
+from ..reference import STATE_LIMIT, _check_fingerprint, _check_state_keys, _finite_float, _sgn, fingerprint
 from ..trace import BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -205,10 +205,10 @@ class _Reference(StepLoop):
         BaselineEstimate
             The row of step k, ``t = (k+1)·h``.
         """
-        y = float(y)
+        y = sample(y)
         finite = math.isfinite(y)
-        if finite and not self._seeded:
-            self._seed(y)          # first_sample: just before the step that consumes y_f
+        if finite and not self._seeded and abs(y) <= STATE_LIMIT:
+            self._seed(y)          # first_sample: just before the step that consumes y_f (in the state's range)
             self._seeded = True
         k = self._steps
         p, v, a = self._advance(y, finite)

@@ -37,12 +37,20 @@ it and the mean noise variance in Lepski's rule).
 
 :func:`recording_runs` cuts a recording into pieces; :func:`tune_recording`
 tunes a lab method on them with the lab's tuner
-(:func:`sidiff.lab.tuning.tune`), the pieces scored by J_tf.
+(:func:`sidiff.lab.tuning.tune`), the pieces scored by J_tf. A long
+recording is tuned on representative pieces (``max_samples``, ``tune
+--data``'s :data:`MAX_SAMPLES`): one from the middle of each equal part of
+it, so that the cost of a tuning does not grow with the log's length.
+:func:`check_samples` and the pieces' own check refuse, with a
+:class:`RecordingError` that says why, a recording the criterion cannot
+score (too few finite samples, no variation, values out of range, no
+stretch of finite samples long enough for a future fit).
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import List, Optional, Tuple
@@ -54,8 +62,8 @@ from .methods import Method
 from .scenarios import ScenarioSpec, Signal
 from .tuning import Budget, TuneResult, score, tune
 
-__all__ = ["RecordingTune", "fit_weights", "noise_level", "prediction_score", "recording", "recording_runs", "targets",
-           "tune_recording", "window"]
+__all__ = ["MAX_SAMPLES", "MIN_SAMPLES", "RecordingError", "RecordingTune", "check_samples", "fit_weights",
+           "noise_level", "prediction_score", "recording", "recording_runs", "targets", "tune_recording", "window"]
 
 #: The windows tried, in samples (8 · 2^j), and the share of the fit's noise in var a_f they must reach.
 WINDOWS: Tuple[int, ...] = (8, 16, 32, 64, 128, 256, 512, 1024)
@@ -68,6 +76,19 @@ LEPSKI = 2.0
 #: in geometric mean at 250 than at 100; within 1.25 of the truth-tuned J at 250 in 69 % of the scenarios
 #: at 100, 65 % at 250).
 PER_DIM = 100
+#: Samples ``tune --data`` tunes on at most: a longer recording is tuned on pieces of this many in all, one
+#: from the middle of each of ``--pieces`` equal parts of it. 20,000 samples keep the tuning of every method
+#: within the tuner's 30 CPU s for the planned budget (measured at the default plan: at most 4 ms per
+#: evaluation of 20,000 samples, 1,600 planned evaluations for the cascade's 16 parameters, sidiff-case2).
+MAX_SAMPLES = 20000
+#: Finite samples a recording needs at least (two pieces of 200).
+MIN_SAMPLES = 400
+#: Largest and smallest magnitude of the samples: J squares accelerations ~ y / h² (h down to 1e-9 s), so
+#: that beyond 1e±100 its sums overflow or underflow float64 (1e±300 gave NaN J and overflow warnings).
+MAX_MAGNITUDE = 1e100
+MIN_MAGNITUDE = 1e-100
+#: Future fits a piece needs at least in its scored window to count.
+MIN_FITS = 100
 #: Degree of the future fit: a cubic, so that its bias starts at x⁗ (measured: on the lab's sines at
 #: h = 0.2 s a quadratic fit's bias made the truth-free tuning 1.56 × worse than the truth-tuned one,
 #: the cubic's 1.03).
@@ -250,11 +271,13 @@ def targets(sig: Signal) -> Tuple[NDArray[np.float64], NDArray[np.float64], floa
     """
     cached = sig.__dict__.get("_targets")
     if cached is None:
-        y = clean(sig.y)
-        w = window(y, sig.h, sig.start)
-        vf, af = _future_fit(y, sig.h, w)
-        s = slice(sig.start, None)
-        cached = sig.__dict__["_targets"] = (vf, af, float(np.nanvar(vf[s])), float(np.nanvar(af[s])), w)
+        with warnings.catch_warnings():          # a piece without a finite fit: NaN variances, said by the caller
+            warnings.simplefilter("ignore", RuntimeWarning)
+            y = clean(sig.y)
+            w = window(y, sig.h, sig.start)
+            vf, af = _future_fit(y, sig.h, w)
+            s = slice(sig.start, None)
+            cached = sig.__dict__["_targets"] = (vf, af, float(np.nanvar(vf[s])), float(np.nanvar(af[s])), w)
     return cached
 
 
@@ -285,8 +308,62 @@ def prediction_score(sig: Signal, v: NDArray[np.float64], a: NDArray[np.float64]
     return float(np.mean(ev * ev) / nv + np.mean(ea * ea) / na)
 
 
+class RecordingError(ValueError):
+    """A recording the truth-free criterion cannot score (the message says why, in one line)."""
+
+
+def check_samples(y: NDArray[np.float64]) -> None:
+    """Refuse a recording that cannot be tuned on, before any work.
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The position samples (non-finite ones are bad samples).
+
+    Raises
+    ------
+    RecordingError
+        Too few finite samples (:data:`MIN_SAMPLES`), no variation (every
+        finite sample the same), values too large or too small for J in
+        float64 (beyond :data:`MAX_MAGNITUDE`, :data:`MIN_MAGNITUDE`), or no
+        usable noise level (third differences of float rounding only: a
+        noise-free line or parabola).
+    """
+    y = np.asarray(y, dtype=np.float64)
+    good = y[np.isfinite(y)]
+    if good.size < MIN_SAMPLES:
+        raise RecordingError(f"too few finite samples: {good.size} of {y.shape[0]} (tuning needs at least "
+                             f"{MIN_SAMPLES})")
+    lo, hi = float(good.min()), float(good.max())
+    if lo == hi:
+        raise RecordingError(f"no variation: every finite sample is {lo!r}")
+    top = max(abs(lo), abs(hi))
+    if top > MAX_MAGNITUDE:
+        raise RecordingError(f"values too large to tune: |y| up to {top:.3g} (at most {MAX_MAGNITUDE:g}; "
+                             "record in other units)")
+    if top < MIN_MAGNITUDE:
+        raise RecordingError(f"values too small to tune: |y| at most {top:.3g} (at least {MIN_MAGNITUDE:g} "
+                             "needed; record in other units)")
+    d3 = _third_differences(y)
+    d3 = d3[np.isfinite(d3)]
+    resolution = float(np.spacing(top))
+    if d3.size and math.sqrt(float(np.mean(d3 * d3)) / 20.0) <= resolution:
+        # Rounding errors of ±resolution/2 in the samples give third differences of r.m.s. ≈ 0.3 resolution ·
+        # √20: at most one resolution of noise is float rounding, not a noise or a motion the fits can see.
+        raise RecordingError(f"no usable noise level: the third differences are float rounding only (noise "
+                             f"{math.sqrt(float(np.mean(d3 * d3)) / 20.0):.3g} at a resolution of {resolution:.3g} "
+                             "of the values): a noise-free straight line or parabola has nothing to tune against")
+
+
+def _usable(sig: Signal) -> bool:
+    """Whether the criterion can score a piece: enough future fits, and fits that vary."""
+    vf, _, nv, na, _ = targets(sig)
+    fits = int(np.count_nonzero(np.isfinite(vf[sig.start:])))
+    return fits >= MIN_FITS and all(math.isfinite(v) and v > 0 for v in (nv, na))
+
+
 def recording_runs(y: NDArray[np.float64], h: float, segments: int = 4,
-                   warmup_s: Optional[float] = None) -> List[Signal]:
+                   warmup_s: Optional[float] = None, max_samples: Optional[int] = None) -> List[Signal]:
     """The recording cut into ``segments`` pieces, each a run of its own for the tuner.
 
     Each piece starts the method afresh (as a differentiator started
@@ -308,6 +385,10 @@ def recording_runs(y: NDArray[np.float64], h: float, segments: int = 4,
     warmup_s : float, optional
         Time left out of the criterion at the start of each piece; default a
         fifth of the piece.
+    max_samples : int, optional
+        At most this many samples in all (default: no limit): when the
+        recording is longer, each piece is cut from the middle of its equal
+        part of the recording, max_samples // segments samples long.
 
     Returns
     -------
@@ -322,11 +403,13 @@ def recording_runs(y: NDArray[np.float64], h: float, segments: int = 4,
     y = np.asarray(y, dtype=np.float64)
     if segments < 1:
         raise ValueError(f"segments: must be >= 1, got {segments}")
-    n = y.shape[0] // segments
+    part = y.shape[0] // segments
+    n = part if max_samples is None else min(part, max_samples // segments)
     if n < 200:
         raise ValueError(f"the recording has {y.shape[0]} samples: at least {200 * segments} are needed "
                          f"({segments} pieces of 200)")
-    return [recording(y[i * n:(i + 1) * n], h, warmup_s, seed=i) for i in range(segments)]
+    starts = [i * part + (part - n) // 2 for i in range(segments)]    # i * n when the pieces fill the log
+    return [recording(y[a:a + n], h, warmup_s, seed=i) for i, a in enumerate(starts)]
 
 
 def recording(y: NDArray[np.float64], h: float, warmup_s: Optional[float] = None, seed: int = 0) -> Signal:
@@ -372,7 +455,11 @@ class RecordingTune:
     window : int
         The future fit's window on the first piece, in samples.
     pieces : int
-        Pieces the recording was cut into.
+        Pieces tuned on (those the criterion can score).
+    piece_samples : int, optional
+        Samples per piece.
+    cut : int, optional
+        Pieces the recording was cut into (``pieces`` plus those left out).
     """
 
     result: TuneResult
@@ -380,10 +467,12 @@ class RecordingTune:
     noise: float
     window: int
     pieces: int
+    piece_samples: int = 0
+    cut: int = 0
 
 
 def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Optional[Budget] = None,
-                   segments: int = 4) -> RecordingTune:
+                   segments: int = 4, max_samples: Optional[int] = None) -> RecordingTune:
     """Tune ``method`` on a recording by the truth-free criterion, with the lab's tuner.
 
     Parameters
@@ -398,15 +487,36 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
         The tuner's budget (default: the lab's rule with :data:`PER_DIM` evaluations per parameter).
     segments : int
         Pieces of the recording (:func:`recording_runs`); fewer where the recording is short.
+    max_samples : int, optional
+        Tune on at most this many samples (:func:`recording_runs`; default all of them).
 
     Returns
     -------
     RecordingTune
         The result and J_tf of the defaults on the same pieces.
+
+    Raises
+    ------
+    RecordingError
+        When :func:`check_samples` refuses the recording, or no piece has
+        :data:`MIN_FITS` future fits whose velocity and acceleration vary
+        (a piece the criterion cannot score is left out).
     """
     y = np.asarray(y, dtype=np.float64)
-    segments = max(1, min(segments, y.shape[0] // 200))
-    runs = recording_runs(y, h, segments)
+    check_samples(y)
+    length = y.shape[0] if max_samples is None else min(y.shape[0], max_samples)
+    segments = max(1, min(segments, length // 200))
+    cut = recording_runs(y, h, segments, max_samples=max_samples)
+    # The future fits are computed here, once per piece, not in the tuner's first (timed) evaluation: their
+    # cost is not the method's (on 60,000 samples it made the probe predict 5 min and skip the tuning).
+    runs = [r for r in cut if _usable(r)]
+    if not runs:
+        w = targets(cut[0])[4]
+        if all(np.count_nonzero(np.isfinite(targets(r)[0][r.start:])) < MIN_FITS for r in cut):
+            raise RecordingError(f"too few finite samples in a row: the truth-free criterion fits {w} consecutive "
+                                 f"finite samples and no piece has {MIN_FITS} such fits (bad samples too often)")
+        raise RecordingError("no usable variation: the future fits' velocity or acceleration is constant in every "
+                             "piece (a noise-free line or parabola?), nothing to tune against")
     res = tune(method, runs, budget or Budget.with_plan(PER_DIM))
     default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
-    return RecordingTune(res, default, noise_level(y), targets(runs[0])[4], segments)
+    return RecordingTune(res, default, noise_level(y), targets(runs[0])[4], len(runs), len(runs[0].y), len(cut))

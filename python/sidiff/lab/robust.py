@@ -29,7 +29,8 @@ from .methods import get_method
 from .scenarios import Signal, _synthetic, generate
 from .tuning import Budget, tune
 
-__all__ = ["FAMILIES", "H_S", "NOISE_M", "SEEDS", "format_table", "oracle_best", "training_runs", "tune_table"]
+__all__ = ["FAMILIES", "H_S", "NOISE_M", "SEEDS", "OracleError", "check_oracle", "format_table", "oracle_best",
+           "scenario_names", "training_runs", "tune_table"]
 
 H_S = (0.002, 0.02, 0.2)
 FAMILIES = ("sines", "chirp", "accel_steps", "stickslip")
@@ -38,6 +39,14 @@ SEEDS = (0, 1)
 #: The tuning's first candidate: the paper's gains and α (Section V.A), σ₀ of 10 µm and 0.1 mm/s.
 START = {"lambda1_a": 1.5, "lambda2_a": 0.625, "alpha_a": 0.75, "noise_ref_a": 1e-5,
          "lambda1_b": 1.5, "lambda2_b": 0.625, "alpha_b": 0.7, "noise_ref_b": 1e-4}
+
+
+#: The columns of a lab results.csv that :func:`oracle_best` reads.
+COLUMNS = ("protocol", "causal", "scenario", "score_heldout")
+
+
+class OracleError(ValueError):
+    """A results.csv that is not a lab run's, or lacks a scenario the table is tuned on (one line)."""
 
 
 def oracle_best(results_csv: Path) -> Dict[str, float]:
@@ -52,16 +61,76 @@ def oracle_best(results_csv: Path) -> Dict[str, float]:
     -------
     dict of str to float
         Scenario name → best J.
+
+    Raises
+    ------
+    OracleError
+        When the file cannot be read or is not a lab results CSV (a column of :data:`COLUMNS` missing,
+        a J that is not a number).
     """
     best: Dict[str, float] = {}
-    with open(results_csv, newline="", encoding="utf-8") as fh:
-        for r in csv.DictReader(fh):
-            if r["protocol"] != "oracle" or r["causal"] != "yes" or r["score_heldout"] in ("", "nan"):
-                continue
-            j = float(r["score_heldout"])
-            if math.isfinite(j) and (r["scenario"] not in best or j < best[r["scenario"]]):
-                best[r["scenario"]] = j
+    try:
+        with open(results_csv, newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            missing = [c for c in COLUMNS if c not in (reader.fieldnames or ())]
+            if missing:
+                raise OracleError(f"{results_csv}: not a lab results CSV (python3 -m sidiff compare): no column "
+                                  f"{', '.join(missing)}; it needs {', '.join(COLUMNS)}")
+            for line, r in enumerate(reader, start=2):
+                if r["protocol"] != "oracle" or r["causal"] != "yes" or r["score_heldout"] in ("", "nan"):
+                    continue
+                try:
+                    j = float(r["score_heldout"])
+                except (TypeError, ValueError):
+                    raise OracleError(f"{results_csv} line {line}: score_heldout is not a number: "
+                                      f"{r['score_heldout']!r}") from None
+                if math.isfinite(j) and (r["scenario"] not in best or j < best[r["scenario"]]):
+                    best[r["scenario"]] = j
+    except OSError as exc:
+        raise OracleError(f"cannot read {results_csv}: {exc.strerror}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise OracleError(f"{results_csv}: not a lab results CSV: {' '.join(str(exc).split())}") from None
     return best
+
+
+def scenario_names(h: float) -> List[str]:
+    """The scenarios whose oracle J the table's row at ``h`` is normalised by.
+
+    Parameters
+    ----------
+    h : float
+        Sampling period [s].
+
+    Returns
+    -------
+    list of str
+        Scenario names of the lab's grid (:func:`training_runs`' order).
+    """
+    return [_synthetic(fam, sigma, h, 2000).name for fam in FAMILIES for sigma in NOISE_M]
+
+
+def check_oracle(best: Dict[str, float], results_csv: Path, h_values: Sequence[float]) -> None:
+    """Refuse, before any tuning, oracle J that lack a scenario the rows at ``h_values`` need.
+
+    Parameters
+    ----------
+    best : dict of str to float
+        :func:`oracle_best`.
+    results_csv : Path
+        Where they came from (for the message).
+    h_values : sequence of float
+        The rows' h.
+
+    Raises
+    ------
+    OracleError
+        Naming the first missing scenario and how many are missing.
+    """
+    missing = [name for h in h_values for name in scenario_names(h) if name not in best]
+    if missing:
+        raise OracleError(f"{results_csv}: no oracle J of a causal method for {len(missing)} scenario(s) the table "
+                          f"is tuned on, e.g. {missing[0]} (the lab's grid at h = "
+                          f"{', '.join(f'{h:g}' for h in h_values)} s: run make compare first)")
 
 
 def training_runs(h: float, best: Dict[str, float]) -> List[Signal]:
@@ -84,7 +153,7 @@ def training_runs(h: float, best: Dict[str, float]) -> List[Signal]:
         for sigma in NOISE_M:
             spec = _synthetic(fam, sigma, h, 2000)
             if spec.name not in best:
-                raise KeyError(f"{spec.name}: no oracle J in the lab's results; run make compare first")
+                raise OracleError(f"{spec.name}: no oracle J in the lab's results; run make compare first")
             for seed in SEEDS:
                 sig = generate(spec, seed)
                 nv, na = sig.norms()

@@ -34,9 +34,10 @@ only, with no more points than the most evaluations allowed, is searched
 exhaustively, in a seeded random order (converged by construction). Elsewhere a point the search has
 already scored is not run again (integer coordinates make differential
 evolution revisit points), and when the whole population has the same J
-(differential evolution's own stopping rule, with zero tolerance) the
-search restarts from a fresh Latin hypercube seeded with the best point,
-within the same budget.
+(differential evolution's own stopping rule: the spread of the
+population's J at most :data:`COLLAPSED_RTOL` of its mean, which equal J
+meet on every CPU) the search restarts from a fresh Latin hypercube
+seeded with the best point, within the same budget.
 
 Time, in CPU seconds (:mod:`.clock`: this process and the peer workers it
 waits on, so that the machine's load does not decide which methods are
@@ -45,6 +46,9 @@ that its planned budget would take more than ``max_seconds``, when, once a
 tenth of the plan is scored, the points left at the mean cost so far would
 take it past that limit, or when it spends the limit before the plan ends;
 the extension past the plan may run to ``extend_time`` × ``max_seconds``.
+With ``max_seconds`` infinite there is no time limit: the tuning is then
+driven by its evaluation counts alone (what the tests use, so that they do
+not depend on the machine's speed; :mod:`.clock` also has a manual clock).
 
 A failed or non-finite evaluation scores :data:`PENALTY`.
 """
@@ -70,7 +74,7 @@ from . import clock
 from .methods import Method, Param
 from .scenarios import Signal
 
-__all__ = ["PENALTY", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "EvaluationTimeout", "TuneResult", "best_at", "converged", "finite_points",
+__all__ = ["PENALTY", "COLLAPSED_RTOL", "CONVERGED_IMPROVEMENT", "MIN_GENERATIONS", "Budget", "EvaluationTimeout", "TuneResult", "best_at", "converged", "finite_points",
            "error_score", "score", "tune", "encode", "decode"]
 
 #: Score of a failed evaluation: above any finite J (noise amplification makes J of 1e9 and more real).
@@ -81,6 +85,11 @@ PREFIX = 256
 EVALUATION_FLOOR_S = 0.5
 #: Fewest scored points before the cost of the plan is projected from their mean (and at least a tenth of it).
 PROJECT_AFTER = 5
+#: A population has collapsed when the standard deviation of its J is at most this times their mean (DE's
+#: ``tol``). Not 0: the standard deviation of equal numbers is not always 0 (NumPy's mean of 12 equal J is
+#: off by an ulp with AVX2 summation, exact with AVX-512), and J that agree to 12 digits are equal for a
+#: search.
+COLLAPSED_RTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -461,6 +470,8 @@ def _measured(method: Method, runs: Sequence[Signal], params: Dict[str, float],
     hung call; the budget itself counts CPU time, :mod:`.clock`).
     """
     c0, t0 = clock.cpu_seconds(), time.perf_counter()
+    if not clock.real():
+        limit_s = math.inf               # a manual clock (tests): no interruption on wall time either
     interrupted = False
     try:
         with warnings.catch_warnings():
@@ -521,6 +532,8 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     t_wall = time.perf_counter()
     spent = [0.0]                    # CPU seconds of every evaluation so far (the default's probes included)
 
+    for s in runs:
+        _prepare(s)
     n = sum(len(s) for s in runs)
     if space and n > 2 * PREFIX:
         # A first look on two short prefixes: if the extrapolation of their times blows the limit, skip
@@ -529,9 +542,9 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         # 1: linear, 2–3: dense solvers), so it neither multiplies a fixed cost by the length nor
         # misses a superlinear growth.
         at_least = math.inf
+        prefixes = {m: [_prepare(_prefix(s, m)) for s in runs] for m in (PREFIX // 2, PREFIX)}
         for _ in range(2):           # the first calls may carry one-time costs (imports): keep the faster
-            t_half, t_full = (_measured(method, [_prefix(s, m) for s in runs], default)[1]
-                              for m in (PREFIX // 2, PREFIX))
+            t_half, t_full = (_measured(method, prefixes[m], default)[1] for m in (PREFIX // 2, PREFIX))
             power = min(max(math.log2(t_full / t_half), 0.0), 3.0) if t_half > 0 and t_full > 0 else 1.0
             at_least = min(at_least, t_full * (n / (PREFIX * len(runs))) ** power)
             if at_least * planned <= budget.max_seconds:
@@ -673,11 +686,11 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
                         break
                     if executor is None:
                         r = differential_evolution(objective, lo_hi, maxiter=left - 1, init=init, seed=seed,
-                                                   tol=0.0, atol=0.0, polish=False, updating="immediate",
+                                                   tol=COLLAPSED_RTOL, atol=0.0, polish=False, updating="immediate",
                                                    callback=done)
                     else:
                         r = differential_evolution(generation, lo_hi, maxiter=left - 1, init=init, seed=seed,
-                                                   tol=0.0, atol=0.0, polish=False, updating="deferred",
+                                                   tol=COLLAPSED_RTOL, atol=0.0, polish=False, updating="deferred",
                                                    vectorized=True, callback=done)
                     # r.success: stopped by its own rule, the population's J all equal (collapsed), not by
                     # the callback (converged past the plan) nor by the generation limit.
@@ -755,6 +768,16 @@ def _evaluate_many(method: Method, runs: Sequence[Signal], params: Sequence[Dict
                    limit_s: float) -> List[Tuple[float, float, bool]]:
     """:func:`_measured` of each parameter set: one executor task."""
     return [_measured(method, runs, p, limit_s) for p in params]
+
+
+def _prepare(sig: Signal) -> Signal:
+    """``sig`` with the truth-free criterion's targets of a recording computed (cached on it), so that the
+    evaluations timed do not include their one-off cost (on 60,000 samples it was 0.4 s, 20 times an
+    evaluation of the method, and the tuning was skipped)."""
+    if not sig.truth:
+        from .recording import targets
+        targets(sig)
+    return sig
 
 
 def _prefix(sig: Signal, m: int) -> Signal:

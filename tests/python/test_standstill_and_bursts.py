@@ -1,0 +1,153 @@
+"""The scaled law after a standstill and under bursts of outliers (docs/spec.md §4.1, §5),
+in both backends: the NumPy reference and the C++ library (double and float, the scalar
+cascade and the bank).
+
+- A standstill of any length leaves the robust preset following the next motion as after
+  a short one (the estimators' floor ρ₀): a 10 µm encoder at h = 1 ms moves, rests 1 s,
+  30 s or 1 h, then moves at 0.1 m/s.
+- A burst of outliers moves the estimate by a bounded amount, whatever the outliers' size,
+  and the stage reports the samples it refuses in ``valid``.
+- A first sample beyond the state's range seeds nothing (§5), so the samples after it are
+  used.
+"""
+
+import numpy as np
+import pytest
+
+import sidiff
+from sidiff.reference import ReferenceCascade
+
+H = 1e-3
+Q = 1e-5           # the encoder's resolution, m
+V = 0.1            # the speed after the rest, m/s
+
+
+def encoder(rest_s: float, after_s: float = 4.0):
+    """A 2 cm move in 1 s, a rest of ``rest_s``, then a ramp at V; quantised to Q.
+    Returns the exact position and the samples, and the index of the restart."""
+    t1 = np.arange(int(round(1.0 / H))) * H
+    x1 = 0.02 * (1.0 - np.cos(np.pi * t1)) / 2.0
+    rest = np.full(int(round(rest_s / H)), x1[-1])
+    x2 = x1[-1] + V * np.arange(1, int(round(after_s / H)) + 1) * H
+    x = np.concatenate([x1, rest, x2])
+    return x, Q * np.round(x / Q), x1.size + rest.size
+
+
+def errors_after_restart(trace, x, k0):
+    """Position error (estimate after step k is for t_{k+1}) and velocity at 0.05, 0.5, 1 and 3.9 s."""
+    ks = [k0 + int(round(d / H)) for d in (0.05, 0.5, 1.0, 3.9)]
+    return np.array([trace.z1_a[k] - x[k + 1] for k in ks]), np.array([trace.z2_a[k] for k in ks])
+
+
+def run(backend, y, dtype=np.float64):
+    cfg = sidiff.preset("robust", h=H)
+    if backend == "reference":
+        return ReferenceCascade(cfg).process(y)
+    return sidiff.Cascade(cfg, dtype=dtype).process(y)
+
+
+@pytest.mark.parametrize("backend,dtype", [("reference", np.float64), ("cpp", np.float64), ("cpp", np.float32)])
+def test_motion_after_a_rest_of_any_length_is_followed_as_after_a_short_one(backend, dtype):
+    x, y, k0 = encoder(1.0)
+    short_pos, short_vel = errors_after_restart(run(backend, y, dtype), x, k0)
+    # The preset's own lag (docs/tuning.md), after a short rest: the velocity reaches the ramp's
+    # within 3 % by 0.5 s and 0.1 % by 3.9 s.
+    assert abs(short_vel[1] - V) < 0.03 * V and abs(short_vel[3] - V) < 1e-3 * V
+    # Before the floor, a 30 s rest left the velocity at 0.0000 and the position 0.05 / 0.1 / 0.4 m behind.
+    rests = (30.0, 3600.0) if backend == "cpp" else (30.0,)    # the reference runs 28k samples/s: 1 h is C++'s
+    for rest in rests:
+        x, y, k0 = encoder(rest)
+        pos, vel = errors_after_restart(run(backend, y, dtype), x, k0)
+        # The same response to 2 % of the short rest's error plus the encoder's resolution (position),
+        # 1 % of V (velocity): a 1 s rest leaves the state a little short of the standstill's fixed point
+        # (measured after 30 s: 3e-5 m in 4.4e-3 at 0.05 s, 0.7 %; 1 h is the same as 30 s).
+        assert np.all(np.abs(pos - short_pos) <= 0.02 * np.abs(short_pos) + Q), (rest, pos, short_pos)
+        assert np.all(np.abs(vel - short_vel) <= 1e-2 * V), (rest, vel, short_vel)
+
+
+def test_the_estimators_stay_at_their_floor_through_a_standstill_in_both_backends():
+    cfg = sidiff.preset("robust", h=H)
+    rho0 = {s: getattr(cfg.stages, s).adaptation.noise_ref * np.sqrt(40.0 / np.pi) for s in "ab"}
+    x, y, k0 = encoder(30.0, after_s=0.01)
+    ref = ReferenceCascade(cfg)
+    ref.process(y[:k0])
+    cpp = sidiff.Cascade(cfg)
+    cpp.process(y[:k0])
+    for state in (ref.get_state(), cpp.get_state()):
+        for s in "ab":
+            # At rest Δ³ = 0 and e → 0: without the floor both decayed to the smallest subnormal.
+            assert state[s]["r"] == pytest.approx(rho0[s], rel=1e-12)
+            assert state[s]["ebar"] == pytest.approx(rho0[s], rel=1e-12)
+
+
+def burst_signal(kind: str, length: int, size: float, seed: int = 0):
+    n = int(round(6.0 / H))
+    t = np.arange(n) * H
+    w = 2 * np.pi * 0.5
+    x, v = 0.01 * np.sin(w * t), 0.01 * w * np.cos(w * t)
+    rng = np.random.default_rng(seed)
+    y = x + rng.normal(0.0, 1e-5, n)
+    k0 = 1000
+    signs = np.where(np.arange(length) % 2 == 0, 1.0, -1.0) if kind == "alternating" else rng.choice([-1.0, 1.0], length)
+    y[k0:k0 + length] = size * signs
+    return x, v, y, k0
+
+
+@pytest.mark.parametrize("backend", ["reference", "cpp", "cpp-float", "bank"])
+@pytest.mark.parametrize("kind", ["alternating", "random"])
+def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_their_size(backend, kind):
+    cfg = sidiff.preset("robust", h=H)
+    results = {}
+    for size in (1e10, 1e300 if backend != "cpp-float" else 1e37):
+        x, v, y, k0 = burst_signal(kind, 200, size)
+        if backend == "reference":
+            tr = ReferenceCascade(cfg).process(y)
+            z1, z2, valid = tr.z1_a, tr.z2_a, tr.valid
+        elif backend == "bank":
+            b = sidiff.Bank(cfg, 3)
+            out = b.process(np.column_stack([y, y, y]))
+            z1, z2, valid = out["z1_a"][:, 1], out["z2_a"][:, 1], out["valid"][:, 1]
+        else:
+            tr = sidiff.Cascade(cfg, dtype=np.float32 if backend == "cpp-float" else np.float64).process(y)
+            z1, z2, valid = tr.z1_a, tr.z2_a, tr.valid
+        verr = np.abs(z2[:-1] - v[1:])
+        perr = np.abs(z1[:-1] - x[1:])
+        base = np.max(verr[500:k0])                 # the preset's own error on this sine, before the burst
+        results[size] = (np.max(verr[k0:]), np.max(perr[k0:]), np.max(verr[k0 + 1200:]), base, valid[k0:k0 + 200])
+    for size, (vmax, pmax, late, base, valid) in results.items():
+        # Before the outlier rule, 200 samples of ±1e10 drove |v| to 4.3e6 m/s (3.2e6 one second later).
+        # Now: a velocity error at most 0.5 m/s and a position error at most 5 cm (measured: alternating
+        # 0.008 m/s and 0.3 mm, random 0.46 m/s and 3.3 cm), back within 3x the preset's own error
+        # 1 s after the burst (measured: 1.1x alternating, 3.4x at 1 s then 1.0x random; checked at 1 s).
+        assert vmax < 0.5 and pmax < 0.05, (size, vmax, pmax)
+        assert late < 3.0 * base, (size, late, base)
+        # The refused samples are reported: an alternating burst entirely, a random one mostly.
+        assert np.sum(~valid.astype(bool)) >= (200 if kind == "alternating" else 120), np.sum(~valid.astype(bool))
+    if kind == "alternating":
+        # Refused sample by sample: the outcome does not depend on the outliers' size at all.
+        (a, *_), (b, *_) = results.values()
+        assert a == b
+
+
+def test_a_first_sample_beyond_the_state_range_seeds_nothing_and_later_samples_are_used():
+    n = 40_000
+    y = 0.01 * np.sin(0.1 * np.arange(n))
+    y[:20] = np.where(np.arange(20) % 2 == 0, -9e307, 9e307)    # beyond the state range, M/4 = 4.49e307
+    limit = np.finfo(np.float64).max / 4
+    for preset in ("paper-constant", "paper-adaptive"):
+        cfg = sidiff.preset(preset)
+        for tr in (ReferenceCascade(cfg).process(y[:2000]), sidiff.Cascade(cfg).process(y)):
+            # Before: seeded at −9e307, every later step was refused (valid = 0 and z2 = 0 for 40,000
+            # samples). Now nothing is seeded from it and every sample after the burst is used. (The
+            # paper's laws follow every in-range sample in proportion, shared contract §7, so their
+            # state carries the burst; docs/spec.md §5.)
+            valid = tr.valid.astype(bool)
+            assert valid[20:].all(), preset
+            assert np.all(np.abs(tr.z1_a) <= limit) and np.all(np.abs(tr.z2_a) <= limit)
+    cfg = sidiff.preset("robust", h=0.2)
+    for tr in (ReferenceCascade(cfg).process(y[:4000]), sidiff.Cascade(cfg).process(y)):
+        # The scaled law refuses the burst as outliers (after its first sample, which sets r and ē)
+        # and follows the sine once it ends: within 2 mm of the samples 4,000 steps on.
+        valid = tr.valid.astype(bool)
+        assert valid[40:].all() and not valid[2:20].any()
+        assert abs(tr.z1_a[3999] - y[3999]) < 2e-3
