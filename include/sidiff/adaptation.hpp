@@ -23,8 +23,9 @@
 // Both estimators are floored at ρ₀ = σ₀ √(40/π), so that a standstill of any
 // length leaves them where a short one does (below ρ₀, θ = 0 anyway). A sample
 // is *rough* when its |Δ³u| exceeds κ r_k (r's clip acts): then ē holds, so that
-// an outlier cannot raise its own clip. Rough beyond κ² r_k with |e| beyond κ² ē_k,
-// it is an *outlier* (`AdaptationStep::outlier`; stage a only, from step k with
+// an outlier cannot raise its own clip. Rough beyond κ² r_k with |e| beyond κ² ē_k
+// and a jump from the previous sample beyond |e|/2 (an abrupt departure: a motion
+// that the stage lags behind drifts away instead), it is an *outlier* (`AdaptationStep::outlier`; stage a only, from step k with
 // k ≥ 5/d, about 5 τ, when the estimators have left their start): the stage does not use it (it
 // predicts, valid = 0), ē holds, r takes its clipped step (so that a lasting
 // roughness ends the refusal) and the Δ³ sections advance, so that the three
@@ -162,6 +163,7 @@ class NoiseAdaptation {
   AdaptationStep<Scalar> update(Scalar u, Scalar z1, bool gate = false) noexcept {
     const Scalar theta_k = theta();
     const Scalar limit = e_limit();
+    const Scalar u_prev = hp_.state()(0, 1);  // Δ³'s first section (b2 = 1, a2 = 0) holds u_{k−1}
     const Scalar hp = hp_.step(u);
     const Scalar a = std::fabs(hp);
     if (!scaled_) {
@@ -171,7 +173,8 @@ class NoiseAdaptation {
     const Scalar ae = std::fabs(u - z1);
     const bool rough = r_ > Scalar(0) && a > clip_ * r_;
     const Scalar clip2 = clip_ * clip_;
-    const bool outlier = gate && rough && a > clip2 * r_ && ebar_ > Scalar(0) && ae > clip2 * ebar_;
+    const bool outlier = gate && rough && a > clip2 * r_ && ebar_ > Scalar(0) && ae > clip2 * ebar_ &&
+                         std::fabs(u - u_prev) > Scalar(0.5) * ae;  // an abrupt departure, not a drift
     r_ = floored(clipped_mean(r_, a));
     if (outlier) return {theta_k, hp, scale(theta_k), limit, true};  // ē holds; r and Δ³ advanced
     if (!rough) ebar_ = floored(clipped_mean(ebar_, ae));

@@ -243,8 +243,11 @@ struct BankStage {
           // |e| beyond κ² ē) is not used, its r and Δ³ sections advance (adaptation.hpp).
           const Packet ax = pabs(x), ae_raw = pabs(e_raw), p_clip2 = pmul(p_clip, p_clip);
           const Packet rough = pand(pcmp_lt(zero, r_i), pcmp_lt(pmul(p_clip, r_i), ax));
+          // u_{k−1} is the second state of Δ³'s first section (b2 = 1, a2 = 0), before this sample.
+          const Packet jump = pabs(psub(uu, ploadu<Packet>(s1[0].data() + i)));
           outlier = pand(pand(pand(gated, good), pand(rough, pcmp_lt(pmul(p_clip2, r_i), ax))),
-                         pand(pcmp_lt(zero, eb_i), pcmp_lt(pmul(p_clip2, eb_i), ae_raw)));
+                         pand(pand(pcmp_lt(zero, eb_i), pcmp_lt(pmul(p_clip2, eb_i), ae_raw)),
+                              pcmp_lt(pmul(pset1<Packet>(Scalar(0.5)), ae_raw), jump)));
           r_new = pmax(clipped_mean(r_i, ax), p_rho0);
           eb_new = pselect(rough, eb_i, pmax(clipped_mean(eb_i, ae_raw), p_rho0));
           const Packet limit =

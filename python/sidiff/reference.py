@@ -537,6 +537,8 @@ class _StageRuntime:
                         elif (self.gates_outliers and (steps >= 0xFFFFFFFF or steps >= 5.0 / _lp_take(h, ad.tau, ad.lp))
                               and abs(hp) > ad.clip * ad.clip * self.r and self.ebar > 0.0
                               and abs(float(u) - self.z1) > ad.clip * ad.clip * self.ebar
+                              and self.zi is not None   # Δ³'s first section holds u_{k−1} in its second state:
+                              and abs(float(u) - float(self.zi[0, 1])) > 0.5 * abs(float(u) - self.z1)  # abrupt
                               and zi is not None and bool(np.all(np.abs(zi) <= STATE_LIMIT))):
                             # An outlier (docs/spec.md §4.1): rough beyond κ² r_k with an innovation beyond
                             # κ² ē_k. Not used: the stage predicts, ē holds, r takes its clipped step (a

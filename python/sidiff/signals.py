@@ -230,7 +230,7 @@ def synthetic_samples(signal: str, n: int, h: float, noise: float = 0.0, quantis
 
 
 #: The families of :func:`exact_signal`.
-EXACT_FAMILIES = ("sines", "chirp", "accel_steps", "stickslip")
+EXACT_FAMILIES = ("sines", "chirp", "accel_steps", "stickslip", "encoder")
 
 _SINES = ((0.04, 0.024), (0.01, 0.1), (0.002, 0.4))   # (amplitude m, frequency Hz)
 _CHIRP = (0.01, 0.02, 0.5)                              # amplitude m, f0 Hz, f1 Hz
@@ -244,6 +244,14 @@ class _MovesSettings(TypedDict):
 
 
 _MOVES: _MovesSettings = {"accel_m_s2": 5e-3, "vmax_m_s": 1e-2, "distance_m": (0.01, 0.05), "dwell_s": (0.5, 3.0)}
+
+
+def _encoder_settings(duration: float) -> _MovesSettings:
+    """The ``encoder`` family: moves of 5-20 mm at up to min(0.1, 0.2/T) m/s, reached in 2 % of the
+    run's length T, between standstills of 15-35 % of T (a few moves in any run)."""
+    vmax = min(0.1, 0.2 / duration)
+    return {"accel_m_s2": vmax / (0.02 * duration), "vmax_m_s": vmax, "distance_m": (0.005, 0.02),
+            "dwell_s": (0.15 * duration, 0.35 * duration)}
 
 
 class _StickSlipSettings(TypedDict):
@@ -265,13 +273,14 @@ def exact_signal(family: str, t: NDArray[np.float64], duration: float,
     The families of the comparison lab (``sidiff.lab.scenarios``): ``sines``
     (three sines, random phases), ``chirp`` (0.02 → 0.5 Hz over the run),
     ``accel_steps`` (trapezoidal point-to-point moves: piecewise-constant
-    acceleration) and ``stickslip`` (stick and slip phases: jumps of
-    acceleration). Called twice with equal generators it draws the same shape.
+    acceleration), ``stickslip`` (stick and slip phases: jumps of
+    acceleration) and ``encoder`` (moves between standstills of 15-35 % of
+    the run: the lab quantises it as an encoder reads it). Called twice with equal generators it draws the same shape.
 
     Parameters
     ----------
     family : str
-        ``sines``, ``chirp``, ``accel_steps`` or ``stickslip``.
+        ``sines``, ``chirp``, ``accel_steps``, ``stickslip`` or ``encoder``.
     t : numpy.ndarray of float64
         The times, s.
     duration : float
@@ -305,21 +314,23 @@ def exact_signal(family: str, t: NDArray[np.float64], duration: float,
         return amp * portable_sin(ph), amp * portable_cos(ph) * d1, amp * (portable_cos(ph) * d2 - portable_sin(ph) * d1 * d1)
     if family == "stickslip":
         return _stickslip(t, duration, rng)
+    if family == "encoder":
+        return _moves(t, duration, rng, _encoder_settings(duration))
     return _moves(t, duration, rng)
 
 
-def _moves(t: NDArray[np.float64], duration: float,
-           rng: np.random.Generator) -> Tuple[NDArray[np.float64], ...]:
+def _moves(t: NDArray[np.float64], duration: float, rng: np.random.Generator,
+           settings: _MovesSettings = _MOVES) -> Tuple[NDArray[np.float64], ...]:
     """Trapezoidal point-to-point moves: segments of constant acceleration."""
-    A, vmax = _MOVES["accel_m_s2"], _MOVES["vmax_m_s"]
+    A, vmax = settings["accel_m_s2"], settings["vmax_m_s"]
     starts, accels = [0.0], [0.0]
-    tc, pos = rng.uniform(*_MOVES["dwell_s"]), 0.0
+    tc, pos = rng.uniform(*settings["dwell_s"]), 0.0
     while tc < duration + 10.0:
-        dist = rng.uniform(*_MOVES["distance_m"])
+        dist = rng.uniform(*settings["distance_m"])
         sign = -1.0 if pos > 0.02 else (1.0 if pos < -0.02 else rng.choice((-1.0, 1.0)))
         ta = min(vmax / A, math.sqrt(dist / A))          # time to top speed (or triangle)
         tcoast = max(0.0, dist / (A * ta) - ta)
-        for dt_seg, acc in ((ta, sign * A), (tcoast, 0.0), (ta, -sign * A), (rng.uniform(*_MOVES["dwell_s"]), 0.0)):
+        for dt_seg, acc in ((ta, sign * A), (tcoast, 0.0), (ta, -sign * A), (rng.uniform(*settings["dwell_s"]), 0.0)):
             starts.append(tc)
             accels.append(acc)
             tc += dt_seg

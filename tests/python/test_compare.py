@@ -147,7 +147,8 @@ def test_tuning_spends_the_budget_and_never_ends_worse_than_the_default():
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("compare")
-    env = {"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin"}
+    # The lab's clock frozen (SIDIFF_LAB_CLOCK=counts): no time limit acts, whatever the machine's speed.
+    env = {"PYTHONPATH": str(ROOT / "python"), "PATH": "/usr/bin:/bin", "SIDIFF_LAB_CLOCK": "counts"}
     # Without the peers (their bridge has its own tests, test_peers.py): the same run on every machine.
     p = subprocess.run([sys.executable, "-m", "sidiff", "compare", "--out", str(out), "--quick", "--no-peers"],
                        capture_output=True, text=True, env=env)

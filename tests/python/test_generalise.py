@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from sidiff.lab import generalise
+from sidiff.lab import clock, generalise
 from sidiff.lab.methods import get_method
 from sidiff.lab.tuning import score
 from sidiff.lab.tuning import Budget
@@ -49,7 +49,8 @@ def test_held_out_noise_and_seeds():
 
 
 def test_generalise_quick_report(tmp_path):
-    rows = generalise.run(tmp_path, per_dim=8, jobs=1, quick=True)
+    with clock.use(clock.ManualClock()):      # no time limit acts, whatever the machine's speed
+        rows = generalise.run(tmp_path, per_dim=8, jobs=1, quick=True)
     assert len(rows) == 1
     r = rows[0]
     refs = {k[2:]: r[k] for k in r if k.startswith("j_") and k not in ("j_robust", "j_best")}

@@ -241,7 +241,7 @@ def test_quantisation_noise_is_an_encoder_on_the_exact_position():
         assert np.max(np.abs(m - np.round(m))) < 1e-9
         assert np.max(np.abs(y - x)) <= q / 2 * (1 + 1e-9)        # nearest level (rounding of x/q)
         assert np.unique(np.round(m)).size > 100                  # the signal spans many levels
-        if sp.h_s >= 0.02:
+        if sp.h_s >= 0.02 and sp.family == "sines":      # (the encoder family stands still most of the time)
             # The position crosses several levels between samples, so the error is near uniform on ±q/2
             # (std q/√12); 20 % allows for the slow stretches at the turning points.
             assert np.std(y - x) == pytest.approx(q / math.sqrt(12), rel=0.2)
@@ -367,6 +367,7 @@ def test_the_grid_keeps_the_old_scenarios_first_and_adds_the_new_ones():
                    f"sines_h{h:g}_quant1e-05", f"sines_h{h:g}_dropouts0.0001"}
         expect |= {f"stickslip_h{h:g}_noise{n:g}" for n in SYNTHETIC_NOISE_M}
     expect |= {f"bench_h{h:g}_switching" for h in BENCH_H_S}
+    expect |= {f"encoder_h{h:g}_quant1e-05" for h in SYNTHETIC_H_S}     # moves between standstills, quantised
     assert new == expect and len(names) == len(OLD_FULL) + len(expect)
     by_name = {sp.name: sp for sp in specs}
     assert by_name["sines_h0.02_outliers0.0001"].noise == "outliers"

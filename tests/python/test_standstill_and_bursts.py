@@ -116,13 +116,15 @@ def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_the
         results[size] = (np.max(verr[k0:]), np.max(perr[k0:]), np.max(verr[k0 + 1200:]), base, valid[k0:k0 + 200])
     for size, (vmax, pmax, late, base, valid) in results.items():
         # Before the outlier rule, 200 samples of ±1e10 drove |v| to 4.3e6 m/s (3.2e6 one second later).
-        # Now: a velocity error at most 0.5 m/s and a position error at most 5 cm (measured: alternating
-        # 0.008 m/s and 0.3 mm, random 0.46 m/s and 3.3 cm), back within 3x the preset's own error
-        # 1 s after the burst (measured: 1.1x alternating, 3.4x at 1 s then 1.0x random; checked at 1 s).
-        assert vmax < 0.5 and pmax < 0.05, (size, vmax, pmax)
-        assert late < 3.0 * base, (size, late, base)
-        # The refused samples are reported: an alternating burst entirely, a random one mostly.
-        assert np.sum(~valid.astype(bool)) >= (200 if kind == "alternating" else 120), np.sum(~valid.astype(bool))
+        # Now a velocity error of at most 0.1 m/s and a position error of at most 0.1 m on this 1 cm sine
+        # (measured, double: alternating 0.026 m/s and 0.3 mm, random 0.043 m/s and 4.5 cm: the samples of a
+        # random burst that repeat their predecessor are used, clipped), back within 4x the preset's own
+        # error 1 s after the burst ends (measured 2.6x alternating, 2.8x random: r rose during the burst,
+        # and θ with it, for τ).
+        assert vmax < 0.1 and pmax < 0.1, (size, vmax, pmax)
+        assert late < 4.0 * base, (size, late, base)
+        # The refused samples are reported: an alternating burst entirely, a random one in part (measured 77).
+        assert np.sum(~valid.astype(bool)) >= (200 if kind == "alternating" else 50), np.sum(~valid.astype(bool))
     if kind == "alternating":
         # Refused sample by sample: the outcome does not depend on the outliers' size at all.
         (a, *_), (b, *_) = results.values()
@@ -151,3 +153,25 @@ def test_a_first_sample_beyond_the_state_range_seeds_nothing_and_later_samples_a
         valid = tr.valid.astype(bool)
         assert valid[40:].all() and not valid[2:20].any()
         assert abs(tr.z1_a[3999] - y[3999]) < 2e-3
+
+
+def test_the_lab_has_an_encoder_family_with_standstills_and_the_preset_follows_its_moves():
+    from sidiff.lab.scenarios import generate, grid
+    specs = [s for s in grid() if s.family == "encoder"]
+    assert sorted(s.h_s for s in specs) == [0.002, 0.02, 0.2]
+    for spec in specs:
+        sig = generate(spec, 0)
+        q = spec.quantisation_m
+        assert q == 1e-5 and np.allclose(sig.y / q, np.round(sig.y / q), rtol=0, atol=1e-6)   # counts of 10 µm
+        still = sig.velocity == 0.0
+        assert 0.5 < still.mean() < 0.95                    # standstills of 15-35 % of the run each
+        tr = sidiff.Cascade(sidiff.preset("robust", h=spec.h_s)).process(sig.y)
+        moving = ~still
+        # The preset's own lag is large on quantised moves (docs/tuning.md); what is asserted here is that
+        # no standstill stops it: the velocity estimate rises during every move, and at most a few samples
+        # at a move's start are refused as outliers (measured: 0 at h = 0.2 and 0.002 s, 3-6 at 0.02 s).
+        d = np.diff(np.concatenate([[0], moving.astype(int), [0]]))
+        for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+            peak = np.max(np.abs(sig.velocity[a:b]))
+            assert np.max(np.abs(tr.z2_a[a:b])) > 0.5 * peak, (spec.name, a)
+        assert np.sum(~tr.valid.astype(bool)) <= 10, spec.name

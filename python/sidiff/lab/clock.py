@@ -11,11 +11,15 @@ Tests must not depend on the machine's speed: they either give the tuner
 no time limit (``Budget(max_seconds=math.inf)``: it is then driven by its
 evaluation counts alone) or install a :class:`ManualClock` with
 :func:`use`, whose time moves only when the test says so (the tuner then
-also stops interrupting evaluations on wall time, :func:`real`).
+also stops interrupting evaluations on wall time, :func:`real`). A whole
+process (a command a test runs) gets the same with ``SIDIFF_LAB_CLOCK=counts``
+in its environment: a clock that never moves, so that no time limit acts
+and every row depends on evaluation counts, seeds and the inputs alone.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from contextlib import contextmanager
 from typing import Callable, Iterator, List
@@ -24,6 +28,8 @@ __all__ = ["ManualClock", "add_child", "cpu_seconds", "real", "use"]
 
 _CHILD = [0.0]
 _SOURCE: List[Callable[[], float]] = [time.process_time]
+if os.environ.get("SIDIFF_LAB_CLOCK") == "counts":     # see the module docstring
+    _SOURCE[0] = lambda: 0.0
 
 
 def add_child(seconds: float) -> None:

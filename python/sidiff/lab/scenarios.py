@@ -97,7 +97,7 @@ from ..signals import exact_signal
 __all__ = ["FAMILIES", "NOISE_KINDS", "SWITCH_HIGH_M", "SWITCH_LOW_M", "ScenarioSpec", "Signal", "bench_change_s",
            "generate", "grid", "nominal"]
 
-FAMILIES = ("bench", "sines", "chirp", "accel_steps", "stickslip")
+FAMILIES = ("bench", "sines", "chirp", "accel_steps", "stickslip", "encoder")
 NOISE_KINDS = ("white", "switching", "ramp", "outliers", "quantisation", "dropouts")
 SYNTHETIC_NOISE_M = (0.0, 1e-5, 1e-4, 1e-3)
 BENCH_NOISE_M = (2e-6, 1e-5, 1e-4, 1e-3)      # 2e-6: the paper's setting (SensorParams default)
@@ -303,7 +303,8 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
     scenarios: at each synthetic h, sines with ``switching``, ``ramp``,
     ``outliers`` (σ = 1e-4 m), ``quantisation`` (q = 1e-5 m) and
     ``dropouts`` (σ = 1e-4 m); stickslip (white) at each h and σ; the bench
-    with ``switching`` at each bench h. The quick grid: the bench at σ = 2e-6
+    with ``switching`` at each bench h; last, the quantised ``encoder`` (moves between
+    standstills, q = 1e-5 m) at each synthetic h. The quick grid: the bench at σ = 2e-6
     and 1e-4 m, sines at σ = 1e-5 and 1e-4 m, sines with ``switching``, all
     at h = 0.2 s.
 
@@ -334,6 +335,8 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
                   _synthetic("sines", 1e-4, h, max_samples, noise="dropouts")]
     specs += [_synthetic("stickslip", n, h, max_samples) for h in SYNTHETIC_H_S for n in SYNTHETIC_NOISE_M]
     specs += [_bench(SWITCH_HIGH_M, h, noise_kind="switching") for h in BENCH_H_S]
+    specs += [_synthetic("encoder", 0.0, h, max_samples, quantisation=QUANTISATION_M, noise="quantisation")
+              for h in SYNTHETIC_H_S]
     return specs
 
 
