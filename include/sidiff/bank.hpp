@@ -198,12 +198,13 @@ struct BankStage {
     const Packet p_gain = pset1<Packet>(gain), p_eps = pset1<Packet>(epsilon), p_tmax = pset1<Packet>(theta_max);
     const Packet p_keep = pset1<Packet>(keep), p_take = pset1<Packet>(take), p_theta = pset1<Packet>(theta_const);
     const Packet p_rho0 = pset1<Packet>(rho0), p_exp = pset1<Packet>(exponent), p_clip = pset1<Packet>(clip);
-    const auto finite = [zero](const Packet& v) { return pcmp_eq(psub(v, v), zero); };  // x − x = 0 (NaN otherwise)
     const Packet p_limit = pset1<Packet>(state_limit<Scalar>());
     const auto in_range = [p_limit](const Packet& v) { return pcmp_le(pabs(v), p_limit); };  // spec §7; NaN: false
     for (int i = 0; i < Channels; i += P) {
       const Packet ui = ploadu<Packet>(u.data() + i);
-      Packet good = finite(ui);  // lanes whose sample is used (narrowed below)
+      // Lanes whose sample is used (narrowed below): finite and in the state's range (docs/spec.md §7).
+      const Packet usable = in_range(ui);
+      Packet good = usable;
       const Packet uu = pselect(good, ui, zero);
       const Packet r_i = ploadu<Packet>(r.data() + i);
       const Packet eb_i = ploadu<Packet>(ebar.data() + i);
@@ -289,7 +290,7 @@ struct BankStage {
         // Lanes with a finite sample whose high-pass update left the range restart the high-pass in
         // the steady state of the sample (zero where that leaves the range), as the scalar stage does;
         // the common step has none and keeps or holds the sections only.
-        const Packet restart = pandnot(finite(ui), filters_in_range);
+        const Packet restart = pandnot(usable, filters_in_range);
         Packet held0[kSections], held1[kSections];
         for (int s = 0; s < sections; ++s) {
           held0[s] = ploadu<Packet>(s0[s].data() + i);

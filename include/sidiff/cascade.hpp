@@ -250,7 +250,7 @@ struct StageUnit {
   /// it restarts in the steady state of u (docs/spec.md §7).
   bool step(Scalar u, Scalar& theta_k, Scalar& hp_k, Scalar& r_next, bool gate = false) noexcept {
     bool used = false, outlier = false;
-    if (finite(u)) {
+    if (in_state_range(u)) {  // finite, and |u| ≤ max/4: a sample beyond the state's range is not used (§7)
       const Scalar z1 = stage.z1(), z2 = stage.z2();
       if (adaptive) {
         const auto filters = adaptation.snapshot();

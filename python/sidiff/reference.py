@@ -513,7 +513,7 @@ class _StageRuntime:
         p = self.params
         ad = self.adaptation
         theta = self.theta()                            # θ_k from r_k, before any update
-        if math.isfinite(u):
+        if abs(u) <= STATE_LIMIT:                       # finite and in the state's range (docs/spec.md §7)
             hp, r, zi, ebar = 0.0, self.r, self.zi, self.ebar
             e_limit = math.inf
             with np.errstate(over="ignore", invalid="ignore"):

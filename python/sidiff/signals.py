@@ -68,7 +68,20 @@ def _reduce(x: npt.ArrayLike) -> Tuple[NDArray[np.float64], NDArray[np.float64],
 def portable_sin(x: npt.ArrayLike) -> NDArray[np.float64]:
     """sin x, within about 1 ulp of the exact value and bit-identical on every CPU (see the module docstring).
 
-    Valid for |x| < 1.6e6 (ValueError beyond); NaN and ±inf give NaN.
+    Parameters
+    ----------
+    x : array_like
+        Radians, |x| < 1.6e6 (the range reduction's exact range); NaN and ±inf give NaN.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        sin x.
+
+    Raises
+    ------
+    ValueError
+        For a finite |x| ≥ 1.6e6.
     """
     x = np.asarray(x, dtype=np.float64)
     sin_r, cos_r, _, q = _reduce(x)
@@ -77,7 +90,23 @@ def portable_sin(x: npt.ArrayLike) -> NDArray[np.float64]:
 
 
 def portable_cos(x: npt.ArrayLike) -> NDArray[np.float64]:
-    """cos x, within about 1 ulp and bit-identical on every CPU (see :func:`portable_sin`)."""
+    """cos x, within about 1 ulp and bit-identical on every CPU (see :func:`portable_sin`).
+
+    Parameters
+    ----------
+    x : array_like
+        Radians, |x| < 1.6e6; NaN and ±inf give NaN.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        cos x.
+
+    Raises
+    ------
+    ValueError
+        For a finite |x| ≥ 1.6e6.
+    """
     x = np.asarray(x, dtype=np.float64)
     sin_r, cos_r, _, q = _reduce(x)
     out = np.select([q == 0, q == 1, q == 2], [cos_r, -sin_r, -cos_r], sin_r)
@@ -85,7 +114,23 @@ def portable_cos(x: npt.ArrayLike) -> NDArray[np.float64]:
 
 
 def portable_exp(x: npt.ArrayLike) -> NDArray[np.float64]:
-    """exp x, within about 1 ulp and bit-identical on every CPU, for |x| ≤ 700 (ValueError beyond)."""
+    """exp x, within about 1 ulp and bit-identical on every CPU.
+
+    Parameters
+    ----------
+    x : array_like
+        |x| ≤ 700.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        exp x.
+
+    Raises
+    ------
+    ValueError
+        For |x| > 700 (or NaN).
+    """
     x = np.asarray(x, dtype=np.float64)
     if not np.all(np.abs(x) <= 700.0):
         raise ValueError("portable_exp: |x| must be at most 700")

@@ -1,9 +1,9 @@
 """Spec §7: finite input never yields a non-finite state.
 
-Samples near overflow (±0.9 of the scalar's largest value, alternating) make
-some updates leave the state's range (|v| <= max/4); those steps only
-predict, hold the filters and are marked not valid, and the next normal
-samples are used again. Checked for the C++ cascade (double, float), the
+Samples near overflow (±0.9 of the scalar's largest value, alternating) lie
+beyond the state's range (|v| <= max/4): they are not used (docs/spec.md §7),
+those steps only predict, hold the filters and are marked not valid, and the
+next normal samples are used again. Checked for the C++ cascade (double, float), the
 NumPy reference and the bank, and for restored states near overflow.
 """
 
@@ -34,9 +34,9 @@ def _check(rows, guarded, n_burst=40, ramp=RAMP):
         assert np.all(np.isfinite(rows[k])), k
     valid = np.asarray(rows["valid"], dtype=bool)
     assert valid[:5].all()
-    # With adaptation the high-pass passes the burst at full scale, so some updates would leave the
-    # range: the guard acts. The constant-θ stages move by h·λ1·|e|^α and stay inside by themselves.
-    assert valid[5:5 + n_burst].all() != guarded
+    # Every sample of the burst lies beyond the state's range: none is used, with or without adaptation
+    # (before, the constant-θ stages used them, moving by h·λ1·|e|^α, and carried the burst on).
+    assert not valid[5:5 + n_burst].any()
     after = 5 + n_burst + 100                      # 20 s after the burst
     assert valid[after:].all()                     # normal samples are used again
     # Tracking is back: the ramp's velocity to 1e-3 m/s (the cascade's error on a ramp is far smaller).

@@ -136,16 +136,21 @@ def test_a_first_sample_beyond_the_state_range_seeds_nothing_and_later_samples_a
     y = 0.01 * np.sin(0.1 * np.arange(n))
     y[:20] = np.where(np.arange(20) % 2 == 0, -9e307, 9e307)    # beyond the state range, M/4 = 4.49e307
     limit = np.finfo(np.float64).max / 4
+    as_nan = y.copy()
+    as_nan[:20] = np.nan
     for preset in ("paper-constant", "paper-adaptive"):
         cfg = sidiff.preset(preset)
-        for tr in (ReferenceCascade(cfg).process(y[:2000]), sidiff.Cascade(cfg).process(y)):
+        for run in (lambda v: ReferenceCascade(cfg).process(v[:2000]), lambda v: sidiff.Cascade(cfg).process(v)):
+            tr = run(y)
             # Before: seeded at −9e307, every later step was refused (valid = 0 and z2 = 0 for 40,000
-            # samples). Now nothing is seeded from it and every sample after the burst is used. (The
-            # paper's laws follow every in-range sample in proportion, shared contract §7, so their
-            # state carries the burst; docs/spec.md §5.)
+            # samples); from the zero state, paper-constant used the burst and its z1_b carried 4e107.
+            # Now a sample beyond the state's range is not used and seeds nothing: exactly a NaN's rule.
             valid = tr.valid.astype(bool)
-            assert valid[20:].all(), preset
+            assert not valid[:20].any() and valid[20:].all(), preset
             assert np.all(np.abs(tr.z1_a) <= limit) and np.all(np.abs(tr.z2_a) <= limit)
+            same = run(as_nan)
+            for col in ("z1_a", "z2_a", "z1_b", "z2_b"):
+                assert np.array_equal(getattr(tr, col), getattr(same, col)), (preset, col)
     cfg = sidiff.preset("robust", h=0.2)
     for tr in (ReferenceCascade(cfg).process(y[:4000]), sidiff.Cascade(cfg).process(y)):
         # The scaled law refuses the burst as outliers (after its first sample, which sets r and ē)
