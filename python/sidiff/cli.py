@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, List, NoReturn, Optional, Sequence, TextIO, Un
 
 import numpy as np
 
-from .config import Config, ConfigError, PRESETS, preset
+from .config import ROBUST_H_RANGE, Config, ConfigError, PRESETS, preset
 from . import csvio
 from .csvio import InputError, atomic_output, check_distinct, iter_samples, read_samples
 from .trace import write_rows
@@ -300,8 +300,9 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     except KeyError as exc:
         raise UsageError(f"argument --method: {exc.args[0]}") from None
     h = args.h if args.h is not None else _h_from_t(args.data)
-    if not (h > 0 and h < float("inf")):
-        raise ConfigError("h", f"must be finite and > 0, got {h!r}")
+    lo_h, hi_h = ROBUST_H_RANGE     # the robust preset's: every method's defaults and the criterion are made for it
+    if not lo_h <= h <= hi_h:
+        raise ConfigError("h", f"out of range for tune --data, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
     y = read_samples(args.data)
     try:
         rec = tune_recording(method, y, h, budget, segments=args.pieces, max_samples=max_samples)

@@ -226,6 +226,15 @@ def test_robust_outside_its_h_range_names_h_and_the_range_in_every_front_end(h, 
                         "--input", str(inp), "--output", str(tmp_path / "out.csv")], capture_output=True, text=True,
                        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
     assert p.returncode == 2 and len(p.stderr.splitlines()) == 1 and "h: out of range for the robust preset" in p.stderr
+    # tune --data at such an h: before, a ZeroDivisionError or OverflowError traceback after reading the log.
+    rec = tmp_path / "rec.csv"
+    rec.write_text("y\n" + "".join(f"{0.01 * math.sin(0.01 * k)!r}\n" for k in range(500)), encoding="ascii")
+    p = subprocess.run([sys.executable, "-m", "sidiff", "tune", "--data", str(rec), "--h", repr(h),
+                        "--out", str(tmp_path / "cfg.json")], capture_output=True, text=True,
+                       env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert p.returncode == 2 and p.stderr.splitlines() == [
+        f"sidiff: error: h: out of range for tune --data, allowed [1e-06, 10] (seconds), got {h!r}"]
+    assert not (tmp_path / "cfg.json").exists()
 
 
 def test_robust_needs_h_and_is_valid_over_decades():
