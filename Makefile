@@ -9,7 +9,7 @@ APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden memcheck fuzz soak lint clean
+.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden schema memcheck fuzz soak lint clean
 
 all: build
 
@@ -160,6 +160,11 @@ generalise: build
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps
 	PYTHONPATH=python $(PYTHON) tests/data/generate_golden.py
+
+# Regenerate python/sidiff/_schema.py (the Python configuration's fields, defaults and presets) from
+# the C++ tables, through the built module (tests/python/test_schema_file.py checks it).
+schema: build
+	PYTHONPATH=python $(PYTHON) tests/data/generate_schema.py
 
 clean:
 	rm -rf $(BUILD) python/sidiff/_core*.so

@@ -13,12 +13,13 @@ import decimal
 import json
 import math
 import numbers
-from dataclasses import dataclass, field, fields, is_dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import (Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union, get_args,
-                    get_type_hints)
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union
 
 import numpy as np
+
+from . import _schema
 
 __all__ = [
     "Adaptation",
@@ -39,19 +40,19 @@ __all__ = [
     "ROBUST_TABLE",
 ]
 
-PROJECTORS = ("continuous", "printed")
-INITS = ("first_sample", "zero")
-LOW_PASS_MODES = ("euler", "exact")
+# The schema is written once, in the C++ headers: _schema.py is generated from them (make schema).
+PROJECTORS: Tuple[str, ...] = _schema.CHOICES["projector"]
+INITS: Tuple[str, ...] = _schema.CHOICES["init"]
+LOW_PASS_MODES: Tuple[str, ...] = _schema.CHOICES["lp"]
 #: Adaptation laws: the paper's eq. (10) and the scaled law (docs/spec.md §4.1).
-LAWS = ("paper", "scaled")
+LAWS: Tuple[str, ...] = _schema.CHOICES["law"]
 #: The keys of an adaptation object per law (JSON, docs/spec.md §9): (required, optional).
 LAW_KEYS: Dict[str, Tuple[Tuple[str, ...], Tuple[str, ...]]] = {
     "paper": (("gain", "epsilon", "tau", "lp"), ("law", "hp_order", "hp_cutoff_hz", "theta_max")),
     "scaled": (("law", "noise_ref", "tau", "lp"), ("exponent", "clip", "theta_max")),
 }
-MAX_HP_ORDER = 8
-
-_FIELD_PATHS: Dict[type, Tuple[str, ...]] = {}
+MAX_HP_ORDER: int = _schema.MAX_HP_ORDER
+_DEFAULT = _schema.DEFAULT_ADAPTATION
 
 
 def _parse_json(text: str) -> Any:
@@ -257,14 +258,14 @@ class Adaptation:
     gain: float
     epsilon: float
     tau: float
-    lp: str = "euler"
-    hp_order: int = 4
-    hp_cutoff_hz: float = 1.0
-    theta_max: float = 1.0
-    law: str = "paper"
-    noise_ref: float = 1e-4
-    exponent: float = 2.0 / 7.0
-    clip: float = 4.0
+    lp: str = _DEFAULT["lp"]
+    hp_order: int = _DEFAULT["hp_order"]
+    hp_cutoff_hz: float = _DEFAULT["hp_cutoff_hz"]
+    theta_max: float = _DEFAULT["theta_max"]
+    law: str = _DEFAULT["law"]
+    noise_ref: float = _DEFAULT["noise_ref"]
+    exponent: float = _DEFAULT["exponent"]
+    clip: float = _DEFAULT["clip"]
 
 
 @dataclass
@@ -410,34 +411,15 @@ class Config(JsonConfig):
     # -- fields by JSON path (the C++ schema's paths, include/sidiff/schema.hpp) ---
     @classmethod
     def field_paths(cls) -> Tuple[str, ...]:
-        """Every field's JSON path, from the dataclasses (``stages.a.adaptation`` is the
-        stage's adaptation itself, ``None`` or an :class:`Adaptation`).
+        """Every field's JSON path, in the order of the C++ schema (include/sidiff/schema.hpp;
+        ``stages.a.adaptation`` is the stage's adaptation itself, ``None`` or an :class:`Adaptation`).
 
         Returns
         -------
         tuple of str
-            ``h``, ``stages.a.lambda1``, …, ``stages.b.adaptation.theta_max``, ``projector``, ``init``.
+            ``h``, ``projector``, ``init``, ``stages.a.lambda1``, …, ``stages.b.adaptation.clip``.
         """
-        if cls in _FIELD_PATHS:
-            return _FIELD_PATHS[cls]
-        out: List[str] = []
-
-        def walk(prefix: str, klass: Any) -> None:
-            hints = get_type_hints(klass)
-            for f in fields(klass):
-                path = prefix + f.name
-                inner = [a for a in get_args(hints[f.name]) if a is not type(None)] or [hints[f.name]]
-                sub = inner[0]
-                if is_dataclass(sub):
-                    if type(None) in get_args(hints[f.name]):
-                        out.append(path)            # an optional part: present or null
-                    walk(path + ".", sub)
-                else:
-                    out.append(path)
-
-        walk("", cls)
-        _FIELD_PATHS[cls] = tuple(out)
-        return _FIELD_PATHS[cls]
+        return _schema.FIELD_PATHS
 
     def _field_parts(self, path: str) -> List[str]:
         """The parts of a field's JSON path; :class:`ConfigError` when ``path`` names no field."""
@@ -564,25 +546,31 @@ def _paper_adaptation(stage: str) -> Adaptation:
     return replace(ad)
 
 
+def _from_paths(values: Mapping[str, Any]) -> Config:
+    """A configuration from every field by its JSON path (a C++ preset, :data:`sidiff._schema.PRESETS`)."""
+    def stage(name: str) -> Stage:
+        p = f"stages.{name}."
+        ad = Adaptation(**{k: values[p + "adaptation." + k] for k in _DEFAULT}) if values[p + "adaptation"] else None
+        return Stage(lambda1=values[p + "lambda1"], lambda2=values[p + "lambda2"], alpha=values[p + "alpha"],
+                     theta=values[p + "theta"], adaptation=ad)
+
+    return Config(h=values["h"], stages=Stages(a=stage("a"), b=stage("b")), projector=values["projector"],
+                  init=values["init"])
+
+
 def paper_constant() -> Config:
-    """Case 1 of the paper: θ^a = θ^b = 0.5, no adaptation.
+    """Case 1 of the paper: θ^a = θ^b = 0.5, no adaptation (``sidiff::presets::paper_constant``).
 
     Returns
     -------
     Config
         h = 0.2 s; λ1 = 1.5, λ2 = 0.625 on both stages, α^a = 0.75, α^b = 0.7.
     """
-    return Config(
-        h=0.2,
-        stages=Stages(
-            a=Stage(lambda1=1.5, lambda2=0.625, alpha=0.75, theta=0.5, adaptation=None),
-            b=Stage(lambda1=1.5, lambda2=0.625, alpha=0.7, theta=0.5, adaptation=None),
-        ),
-    )
+    return _from_paths(_schema.PRESETS["paper-constant"])
 
 
 def paper_adaptive() -> Config:
-    """Case 2 of the paper: θ adapted on both stages (eq. (10)).
+    """Case 2 of the paper: θ adapted on both stages (eq. (10); ``sidiff::presets::paper_adaptive``).
 
     Returns
     -------
@@ -597,33 +585,22 @@ def paper_adaptive() -> Config:
     (a step of 1e6 with 1e-3 noise: position error −1,284 after 180 s). Set
     ``theta_max = 0.9`` on both stages for use (then 1e-4): docs/parameters.md.
     """
-    config = paper_constant()
-    config.stages.a.adaptation = Adaptation(gain=2.44, epsilon=1e-3, tau=0.2, lp="euler",
-                                            hp_order=4, hp_cutoff_hz=1.0, theta_max=1.0)
-    config.stages.b.adaptation = Adaptation(gain=2.6, epsilon=1e-3, tau=0.2, lp="euler",
-                                            hp_order=4, hp_cutoff_hz=1.0, theta_max=1.0)
-    return config
+    return _from_paths(_schema.PRESETS["paper-adaptive"])
 
 
 #: The ``robust`` preset's table (docs/spec.md §8, docs/tuning.md): per row log10 h, then for stages
-#: (a, b) log10 λ1, log10 λ2, α and log10 σ₀ of the scaled law, tuned once per h. The C++ library holds
-#: the same numbers (``presets::kRobustTable`` in include/sidiff/config.hpp; a test compares the two).
+#: (a, b) log10 λ1, log10 λ2, α and log10 σ₀ of the scaled law, tuned once per h: the C++ library's
+#: ``presets::kRobustTable`` (include/sidiff/config.hpp), through the generated _schema.py.
 ROBUST_TABLE: Tuple[Tuple[float, Tuple[float, float], Tuple[float, float], Tuple[float, float],
-                          Tuple[float, float]], ...] = (
-    (-2.6989700043360187, (0.5747677318304276, 0.8456336593468435), (1.9583481625147963, -0.5238116360204477),
-     (0.9499545019642559, 0.3438456721577711), (-4.929487424140071, -5.844154233180648)),
-    (-1.6989700043360187, (0.6507499957223171, 1.7104429462817703), (2.607499205557676, 2.1718249179767066),
-     (0.9499337733511029, 0.7773510322030011), (-7.475934988660811, -4.717790966581584)),
-    (-0.6989700043360187, (0.4368599573811365, 1.7622110865894696), (1.1767101244484568, -3.616208858686124),
-     (0.937382675590523, 0.2904237459370188), (-3.8681854633262116, -13.863547226977682)),
-)
+                          Tuple[float, float]], ...] = tuple(
+    (r[0], (r[1], r[2]), (r[3], r[4]), (r[5], r[6]), (r[7], r[8])) for r in _schema.ROBUST_TABLE)
 #: The scaled law's constants in the ``robust`` preset: p, κ, τ / h.
-ROBUST_EXPONENT = 2.0 / 7.0
-ROBUST_CLIP = 4.0
-ROBUST_TAU_PER_H = 20.0
+ROBUST_EXPONENT: float = _schema.ROBUST_CONSTANTS["exponent"]
+ROBUST_CLIP: float = _schema.ROBUST_CONSTANTS["clip"]
+ROBUST_TAU_PER_H: float = _schema.ROBUST_CONSTANTS["tau_per_h"]
 #: The sampling periods the ``robust`` preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``):
 #: there its table, extended along its end segments, gives finite parameters valid in double and float.
-ROBUST_H_RANGE = (1e-6, 10.0)
+ROBUST_H_RANGE: Tuple[float, float] = _schema.ROBUST_H_RANGE
 
 
 def robust(h: float) -> Config:
@@ -667,8 +644,9 @@ def robust(h: float) -> Config:
     stages = []
     for st in range(2):
         alpha = min(max(mix(3, st), 0.0), 0.95)
-        ad = Adaptation(gain=2.44, epsilon=1e-3, tau=ROBUST_TAU_PER_H * h, lp="exact",
-                        theta_max=1.0, law="scaled", noise_ref=10.0 ** mix(4, st), exponent=ROBUST_EXPONENT,
+        ad = Adaptation(gain=_DEFAULT["gain"], epsilon=_DEFAULT["epsilon"], tau=ROBUST_TAU_PER_H * h,
+                        lp=_schema.ROBUST_CONSTANTS["lp"], theta_max=_schema.ROBUST_CONSTANTS["theta_max"],
+                        law="scaled", noise_ref=10.0 ** mix(4, st), exponent=ROBUST_EXPONENT,
                         clip=ROBUST_CLIP)
         stages.append(Stage(lambda1=10.0 ** mix(1, st), lambda2=10.0 ** mix(2, st), alpha=alpha, theta=0.0,
                             adaptation=ad))
@@ -863,7 +841,7 @@ def _stage_from_dict(path: str, data: Any) -> Stage:
         _check_choice(f"{p}.law", law, LAWS)
         required, optional = LAW_KEYS[law]
         _check_keys(f"{p}.", ad, required=required, optional=optional)
-        default = Adaptation(gain=2.44, epsilon=1e-3, tau=1.0)  # the fields a law does not use: C++'s defaults
+        default = Adaptation(**_DEFAULT)  # the fields a law does not use: C++'s defaults
         adaptation = Adaptation(
             gain=_number(f"{p}.gain", ad.get("gain", default.gain)),
             epsilon=_number(f"{p}.epsilon", ad.get("epsilon", default.epsilon)),

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 from typing import Dict, List
 
-from .config import Config
+from .config import LAW_KEYS, Adaptation, Config
+from ._schema import DEFAULT_ADAPTATION
 
 __all__ = ["EMITTERS", "emit"]
 
@@ -37,8 +38,7 @@ def _values(config: Config) -> Dict[str, object]:
     (:data:`~sidiff.config.LAW_KEYS`: a scaled stage's ``gain``, ``epsilon``, ``hp_order``,
     ``hp_cutoff_hz``, a paper one's ``noise_ref``, ``exponent``, ``clip``), with the library's defaults
     (unused, but a C struct holds them): configurations of the same JSON give the same code."""
-    from .config import LAW_KEYS, Adaptation
-    unused = Adaptation(gain=2.44, epsilon=1e-3, tau=0.2)
+    unused = Adaptation(**DEFAULT_ADAPTATION)
     out: Dict[str, object] = {}
     for path in Config.field_paths():
         value = config.get(path)
