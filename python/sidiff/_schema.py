@@ -76,7 +76,7 @@ FIELD_KINDS: Dict[str, str] = {'h': 'real',
  'stages.b.adaptation.noise_ref': 'real',
  'stages.b.adaptation.exponent': 'real',
  'stages.b.adaptation.clip': 'real'}
-#: Each field's allowed range as the C++ library states it (``sidiff::field_range``).
+#: Each field's allowed range as the C++ library states it (``sidiff::range_text`` of its status, status_table.h).
 FIELD_RANGES: Dict[str, str] = {'h': 'finite, > 0 (seconds); the robust preset: [1e-06, 10]',
  'projector': 'one of "continuous", "printed"',
  'init': 'one of "first_sample", "zero"',

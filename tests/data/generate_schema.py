@@ -84,7 +84,7 @@ def schema_text() -> str:
         f"FIELD_PATHS: Tuple[str, ...] = {_fmt(tuple(paths))}",
         "#: Each field's kind: real, integer, choice or flag (a stage's adaptation: null or an object).",
         f"FIELD_KINDS: Dict[str, str] = {_fmt(dict((f['path'], f['kind']) for f in fields))}",
-        "#: Each field's allowed range as the C++ library states it (``sidiff::field_range``).",
+        "#: Each field's allowed range as the C++ library states it (``sidiff::range_text`` of its status, status_table.h).",
         f"FIELD_RANGES: Dict[str, str] = {_fmt(dict((f['path'], f['range']) for f in fields))}",
         "#: The names of each choice field (by its last path component), in enum order.",
         f"CHOICES: Dict[str, Tuple[str, ...]] = {_fmt(choices)}",
