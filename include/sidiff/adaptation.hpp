@@ -27,9 +27,10 @@
 // and a jump from the previous sample beyond |e|/2 (an abrupt departure: a motion
 // that the stage lags behind drifts away instead), it is an *outlier* (`AdaptationStep::outlier`; stage a only, from step k with
 // k ≥ 5/d, about 5 τ, when the estimators have left their start): the stage does not use it (it
-// predicts, valid = 0), ē holds, r takes its clipped step (so that a lasting
-// roughness ends the refusal) and the Δ³ sections advance, so that the three
-// samples after a burst see it and no later one does (docs/spec.md §4.1).
+// predicts, valid = 0), r and ē hold (a burst moves neither, so that it is forgotten
+// as soon as it ends; a lasting roughness still raises r through its samples that
+// are not outliers, which ends the refusal) and the Δ³ sections advance, so that
+// the three samples after a burst see it and no later one does (docs/spec.md §4.1).
 #pragma once
 
 #include <cmath>
@@ -175,8 +176,8 @@ class NoiseAdaptation {
     const Scalar clip2 = clip_ * clip_;
     const bool outlier = gate && rough && a > clip2 * r_ && ebar_ > Scalar(0) && ae > clip2 * ebar_ &&
                          std::fabs(u - u_prev) > Scalar(0.5) * ae;  // an abrupt departure, not a drift
+    if (outlier) return {theta_k, hp, scale(theta_k), limit, true};  // r and ē hold; Δ³ advanced
     r_ = floored(clipped_mean(r_, a));
-    if (outlier) return {theta_k, hp, scale(theta_k), limit, true};  // ē holds; r and Δ³ advanced
     if (!rough) ebar_ = floored(clipped_mean(ebar_, ae));
     return {theta_k, hp, scale(theta_k), limit, false};
   }

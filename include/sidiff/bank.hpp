@@ -241,7 +241,7 @@ struct BankStage {
             return pselect(pcmp_lt(zero, m), padd(pmul(p_keep, m), pmul(p_take, pmin(v, pmul(p_clip, m)))), v);
           };
           // Floored at ρ₀; ē holds on a rough sample (|Δ³u| > κ r); an outlier (rough beyond κ² r with
-          // |e| beyond κ² ē) is not used, its r and Δ³ sections advance (adaptation.hpp).
+          // |e| beyond κ² ē) is not used: r and ē hold, its Δ³ sections advance (adaptation.hpp).
           const Packet ax = pabs(x), ae_raw = pabs(e_raw), p_clip2 = pmul(p_clip, p_clip);
           const Packet rough = pand(pcmp_lt(zero, r_i), pcmp_lt(pmul(p_clip, r_i), ax));
           // u_{k−1} is the second state of Δ³'s first section (b2 = 1, a2 = 0), before this sample.
@@ -314,7 +314,7 @@ struct BankStage {
           pstoreu(s1[s].data() + i, pselect(advance, n1[s], held1[s]));
         }
       }
-      const Packet r_next = pselect(por(good, pand(outlier, filters_in_range)), r_new, r_i);
+      const Packet r_next = pselect(good, r_new, r_i);  // an outlier's r holds
       pstoreu(r.data() + i, r_next);
       if (scaled) pstoreu(ebar.data() + i, pselect(good, eb_new, eb_i));
       pstoreu(theta_out.data() + i, theta);

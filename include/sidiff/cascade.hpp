@@ -258,7 +258,7 @@ struct StageUnit {
         const bool filters_in_range = adaptation.in_range();
         theta_k = a.theta;
         hp_k = a.hp;
-        outlier = a.outlier && filters_in_range;  // θ_k stays the step's: r has taken its step
+        outlier = a.outlier && filters_in_range;  // θ_k stays the step's (r held)
         if (!a.outlier) stage.update(u, theta_k, a.scale, a.e_limit);
         used = !a.outlier && filters_in_range && in_state_range(stage.z1()) && in_state_range(stage.z2());
         if (!used && !(a.outlier && filters_in_range)) adaptation.restore(filters);  // an outlier keeps its Δ³

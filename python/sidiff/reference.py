@@ -541,10 +541,10 @@ class _StageRuntime:
                               and abs(float(u) - float(self.zi[0, 1])) > 0.5 * abs(float(u) - self.z1)  # abrupt
                               and zi is not None and bool(np.all(np.abs(zi) <= STATE_LIMIT))):
                             # An outlier (docs/spec.md §4.1): rough beyond κ² r_k with an innovation beyond
-                            # κ² ē_k. Not used: the stage predicts, ē holds, r takes its clipped step (a
-                            # lasting roughness ends the refusal), the Δ³ sections advance (the 3 samples
-                            # after a burst see it, no later one does).
-                            self.zi, self.r = zi, r
+                            # κ² ē_k. Not used: the stage predicts, r and ē hold (a lasting roughness raises
+                            # r through its samples that are not outliers), the Δ³ sections advance (the 3
+                            # samples after a burst see it, no later one does).
+                            self.zi = zi
                             self.z1, self.z2 = stage_predict(self.z1, self.z2, h)
                             return theta, self.r, 0.0, False
                     else:

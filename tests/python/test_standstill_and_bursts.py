@@ -93,6 +93,39 @@ def burst_signal(kind: str, length: int, size: float, seed: int = 0):
     return x, v, y, k0
 
 
+@pytest.mark.parametrize("backend", ["reference", "cpp", "bank"])
+def test_more_noise_for_good_ends_the_outlier_refusal_within_a_few_tau(backend):
+    # The outliers hold r, so a lasting change of regime must raise it through its other samples: the
+    # noise of a 1 cm sine goes from 10 µm to 1 cm (x1000) at 3 s. Measured (double): 27 samples refused,
+    # the last 46 samples after the change (2.3 τ); the velocity RMSE from 5 to 8 s 0.0201 m/s against
+    # 0.0208 for the same noise from the start. Bounds: 5 τ (100 samples), and 10 % of the RMSE.
+    cfg = sidiff.preset("robust", h=H)
+    n = 8000
+    t = np.arange(n) * H
+    w = 2 * np.pi * 0.5
+    x, v = 0.01 * np.sin(w * t), 0.01 * w * np.cos(w * t)
+    rng = np.random.default_rng(1)
+    runs = []
+    for sigma in (np.where(t < 3.0, 1e-5, 1e-2), np.full(n, 1e-2)):
+        y = x + rng.normal(0.0, 1.0, n) * sigma
+        if backend == "reference":
+            tr = ReferenceCascade(cfg).process(y)
+            z2, valid = tr.z2_a, tr.valid
+        elif backend == "bank":
+            out = sidiff.Bank(cfg, 2).process(np.column_stack([y, y]))
+            z2, valid = out["z2_a"][:, 0], out["valid"][:, 0]
+        else:
+            tr = sidiff.Cascade(cfg).process(y)
+            z2, valid = tr.z2_a, tr.valid
+        runs.append((z2, valid))
+    (z2, valid), (z2_ref, _) = runs
+    refused = np.nonzero(~valid[3000:].astype(bool))[0]
+    assert refused.size == 0 or refused[-1] < 100, refused
+    rmse = np.sqrt(np.mean((z2[5000:-1] - v[5001:]) ** 2))
+    rmse_ref = np.sqrt(np.mean((z2_ref[5000:-1] - v[5001:]) ** 2))
+    assert rmse < 1.1 * rmse_ref, (rmse, rmse_ref)
+
+
 @pytest.mark.parametrize("backend", ["reference", "cpp", "cpp-float", "bank"])
 @pytest.mark.parametrize("kind", ["alternating", "random"])
 def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_their_size(backend, kind):
@@ -113,8 +146,10 @@ def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_the
         verr = np.abs(z2[:-1] - v[1:])
         perr = np.abs(z1[:-1] - x[1:])
         base = np.max(verr[500:k0])                 # the preset's own error on this sine, before the burst
-        results[size] = (np.max(verr[k0:]), np.max(perr[k0:]), np.max(verr[k0 + 1200:]), base, valid[k0:k0 + 200])
-    for size, (vmax, pmax, late, base, valid) in results.items():
+        soon = np.max(verr[k0 + 200 + int(round(3 * cfg.stages.a.adaptation.tau / H)):])
+        results[size] = (np.max(verr[k0:]), np.max(perr[k0:]), np.max(verr[k0 + 1200:]), base, valid[k0:k0 + 200],
+                         soon)
+    for size, (vmax, pmax, late, base, valid, soon) in results.items():
         # Before the outlier rule, 200 samples of ±1e10 drove |v| to 4.3e6 m/s (3.2e6 one second later).
         # Now a velocity error of at most 0.1 m/s and a position error of at most 0.1 m on this 1 cm sine
         # (measured, double: alternating 0.026 m/s and 0.3 mm, random 0.043 m/s and 4.5 cm: the samples of a
@@ -123,6 +158,10 @@ def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_the
         # and θ with it, for τ).
         assert vmax < 0.1 and pmax < 0.1, (size, vmax, pmax)
         assert late < 4.0 * base, (size, late, base)
+        # Forgotten within a few τ: an outlier moves neither r nor ē, so θ after the burst is θ before it.
+        # Before that rule (r took its clipped step on each outlier) the velocity error stayed above twice
+        # the preset's own for 71 τ (alternating) and 31 τ (random); measured now: 0 τ, so 3 τ is a margin.
+        assert soon < 2.0 * base, (size, soon, base)
         # The refused samples are reported: an alternating burst entirely, a random one in part (measured 77).
         assert np.sum(~valid.astype(bool)) >= (200 if kind == "alternating" else 50), np.sum(~valid.astype(bool))
     if kind == "alternating":
