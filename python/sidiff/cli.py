@@ -1,4 +1,9 @@
-"""Command line: ``python3 -m sidiff differentiate|demo`` (spec §9).
+"""Command line: ``python3 -m sidiff differentiate|tune --data|emit|demo`` (spec §9).
+
+The comparison lab's commands (compare, truth-free, generalise, robust-tune,
+reproduce, the bench's tune) are in the sidiff-lab package:
+``python3 -m sidiff_lab <command>``; asked here, they are refused in one line
+that says so.
 
 Bad configuration, unreadable input or bad arguments: exit status 2 and a
 single line on stderr, no traceback. An output file is replaced only once
@@ -14,7 +19,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, List, NoReturn, Optional, Sequence, TextIO, Union
+from typing import TYPE_CHECKING, Callable, List, NoReturn, Optional, Sequence, TextIO, Union
 
 import numpy as np
 
@@ -25,9 +30,12 @@ from .trace import write_rows
 
 if TYPE_CHECKING:
     from .baselines import BaselineConfig
-    from .experiments.paper import Experiment
 
-__all__ = ["main"]
+__all__ = ["LAB_COMMANDS", "Parser", "Terminated", "UsageError", "build_parser", "main", "run_cli"]
+
+#: The commands of the comparison lab, the sidiff-lab package (``python3 -m sidiff_lab <command>``); ``tune``
+#: without ``--data`` (the bench's tuning) is one of its commands too.
+LAB_COMMANDS = ("compare", "truth-free", "generalise", "robust-tune", "reproduce")
 
 
 class UsageError(Exception):
@@ -42,8 +50,14 @@ def _on_sigterm(signum: int, frame: object) -> None:
     raise Terminated()
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse that reports errors as one line (no usage block)."""
+class Parser(argparse.ArgumentParser):
+    """argparse that reports errors as one line (no usage block): it raises :class:`UsageError`.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        As for ``argparse.ArgumentParser``.
+    """
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(message)
@@ -109,100 +123,10 @@ class _Progress:
             self.stream.flush()
 
 
-def _cmd_robust_tune(args: argparse.Namespace) -> int:
-    from .lab import robust
-    if not Path(args.oracle).exists():
-        raise InputError(f"{args.oracle}: no such file (run make compare first, or give --oracle)")
-    try:
-        hs = tuple(float(v) for v in args.h.split(","))
-    except ValueError:
-        raise UsageError(f"argument --h: not a list of numbers: {args.h!r}") from None
-    if not all(0 < h < float("inf") for h in hs):
-        raise UsageError(f"argument --h: every h must be finite and > 0, got {args.h!r}")
-    out = Path(args.out)
-    csvio.check_files({"--oracle": args.oracle}, {"--out": out})
-    csvio.check_writable(out, "--out")
-    best = robust.oracle_best(Path(args.oracle))          # OracleError (a ValueError): one line, status 2
-    robust.check_oracle(best, Path(args.oracle), hs)
-    rows, reports = robust.tune_table(best, hs)
-    csvio.write_atomic(out, csvio.json_text({"rows": rows, "reports": reports, "oracle": args.oracle}), "--out")
-    print(robust.format_table(rows, reports))
-    return 0
-
-
-def _check_out_folder(out: Path, files: Sequence[str]) -> None:
-    """Refuse, before any work, an output folder whose files cannot be written (csvio.check_writable)."""
-    for name in files:
-        csvio.check_writable(out / name, "--out")
-
-
-def _cmd_generalise(args: argparse.Namespace) -> int:
-    from .lab.generalise import REFERENCE_PER_DIM, run
-    per_dim = REFERENCE_PER_DIM if args.per_dim is None else args.per_dim
-    if per_dim < 1 or args.jobs < 1:
-        raise UsageError("--per-dim and --jobs: must be >= 1")
-    _check_out_folder(Path(args.out), ("generalise.csv", "generalise.md"))
-    run(Path(args.out), per_dim, args.jobs, args.quick)
-    print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
-    return 0
-
-
-def _truth_free_methods() -> List[str]:
-    """The methods ``truth-free`` can check: the lab's (without the peer packages) that have parameters to tune."""
-    from .lab.methods import registry
-    return [m.name for m in registry(peers=False).methods if m.params_space(0.02)]
-
-
-def _cmd_truth_free(args: argparse.Namespace) -> int:
-    from .lab.recording import PER_DIM
-    from .lab.truthfree import TRUTH_PER_DIM, example_figure, run, summary
-    per_dim = PER_DIM if args.per_dim is None else args.per_dim
-    truth_per_dim = TRUTH_PER_DIM if args.truth_per_dim is None else args.truth_per_dim
-    if per_dim < 1 or args.jobs < 1 or truth_per_dim < 1:
-        raise UsageError("--per-dim, --truth-per-dim and --jobs: must be >= 1")
-    methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
-    allowed = _truth_free_methods()
-    unknown = [m for m in methods if m not in allowed]
-    if not methods or unknown:
-        what = "no method given" if not methods else ", ".join(unknown) + ": not a lab method with parameters to tune"
-        raise UsageError(f"argument --methods: {what}; choose from {', '.join(allowed)}")
-    _check_out_folder(Path(args.out), ("truth_free.csv", "truth_free.md", "tune_from_recording.png"))
-    rows = run(Path(args.out), methods, per_dim, args.jobs, args.quick, truth_per_dim)
-    print(summary(rows, per_dim, truth_per_dim))
-    scores = example_figure(Path(args.out) / "tune_from_recording.png", per_dim, truth_per_dim)
-    print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
-    return 0
-
-
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
     print(run_demo(duration_s=args.duration, seed=args.seed))
     return 0
-
-
-def _experiment_from_args(args: argparse.Namespace) -> Experiment:
-    from .experiments.paper import Experiment
-    from .plant import Scenario, SensorParams
-
-    if args.seeds < 1:
-        raise UsageError("--seeds: must be >= 1")
-    if not args.duration > args.steady_from:
-        raise UsageError("--duration: must exceed --steady-from")
-    sensor = SensorParams(noise_std_m=args.noise, quantisation_m=args.quantisation)
-    scenario = Scenario(duration_s=args.duration, disturbance=args.disturbance, friction=args.friction,
-                        perturbation_cylinder=args.perturbation_cylinder,
-                        temperature_drift_K=args.temperature_drift)
-    return Experiment(sensor=sensor, scenario=scenario, steady_from_s=args.steady_from,
-                      seeds=tuple(range(args.first_seed, args.first_seed + args.seeds)))
-
-
-def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .experiments.paper import reproduce
-    exp = _experiment_from_args(args)
-    command = "python3 -m sidiff " + " ".join(args.argv)
-    summary = reproduce(exp, args.out, command=command, figures=not args.no_figures)
-    print((Path(args.out) / "summary.md").read_text(encoding="utf-8"))
-    return 0 if summary else 1
 
 
 #: How far a step of the t column may be from the mean period, as a share of it (plus the float resolution
@@ -255,20 +179,19 @@ def _h_from_t(path: str) -> float:
 
 
 def _tune_data_methods() -> List[str]:
-    """The methods ``tune --data`` offers: those whose configuration ``differentiate --config`` runs (the
-    cascade's, with parameters to tune, and the library's baselines); the lab's other methods do not."""
-    from .baselines import METHODS as _BASELINES
-    return ["sidiff-scaled", "sidiff-case1", "sidiff-case2"] + [f"baseline-{m}" for m in _BASELINES]
+    """The methods ``tune --data`` offers (:data:`sidiff.tuning.spaces.TUNE_DATA_METHODS`)."""
+    from .tuning.spaces import TUNE_DATA_METHODS
+    return list(TUNE_DATA_METHODS)
 
 
 def _cmd_tune_data(args: argparse.Namespace) -> int:
-    """``tune --data``: tune a method from a recording alone (sidiff.lab.recording)."""
+    """``tune --data``: tune a method from a recording alone (sidiff.tuning.recording)."""
     import math
     from dataclasses import replace
     from .emit import emit
-    from .lab.methods import get_method
-    from .lab.recording import MAX_SAMPLES, MIN_SAMPLES, PER_DIM, RecordingError, tune_recording
-    from .lab.tuning import Budget
+    from .tuning.recording import MAX_SAMPLES, MIN_SAMPLES, PER_DIM, RecordingError, tune_recording
+    from .tuning.spaces import get_method
+    from .tuning.tuner import Budget
     if args.method not in _tune_data_methods():        # argparse's choices check a given --method already
         raise UsageError(f"argument --method: {args.method!r} is not tuned from data; choose from "
                          f"{', '.join(_tune_data_methods())}")
@@ -296,7 +219,7 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
         if path is not None:
             csvio.check_writable(path, name)
     try:
-        method = get_method(args.method, peers=False)
+        method = get_method(args.method)
     except KeyError as exc:
         raise UsageError(f"argument --method: {exc.args[0]}") from None
     h = args.h if args.h is not None else _h_from_t(args.data)
@@ -352,72 +275,6 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_tune(args: argparse.Namespace) -> int:
-    from .experiments.tune import Space, dask_executor, tune
-    if args.data is not None:
-        return _cmd_tune_data(args)
-    for flag in ("h", "emit", "per_dim", "max_seconds", "max_samples"):
-        if getattr(args, flag) is not None:
-            raise UsageError(f"argument --{flag.replace('_', '-')}: only with --data")
-    if args.train_seeds < 1 or args.heldout_seeds < 1:
-        raise UsageError("--train-seeds and --heldout-seeds: must be >= 1")
-    if (args.maxiter is None) != (args.popsize is None):
-        raise UsageError("--maxiter and --popsize: give both (a fixed budget) or neither (the lab's rule)")
-    if args.maxiter is not None and (args.maxiter < 0 or args.popsize < 1):
-        raise UsageError("--maxiter: must be >= 0; --popsize: must be >= 1")
-    args.seeds, args.first_seed = 1, 0
-    exp = _experiment_from_args(args)
-    out = Path(args.out)
-    report_path = out.with_name(out.stem + "_report.json")
-    csvio.check_files({}, {"--out": out, "the report": report_path})
-    csvio.check_writable(out, "--out")
-    csvio.check_writable(report_path, "the report")
-    train = tuple(range(args.train_seeds))
-    held = tuple(range(1000, 1000 + args.heldout_seeds))
-    client = executor = None
-    if args.executor == "dask":
-        client, executor = dask_executor(args.workers)
-    try:
-        adaptive = args.base == "paper-adaptive"
-        space = Space(adaptation=adaptive, gains=args.tune_gains, alpha=args.tune_alpha, theta=not adaptive)
-        res = tune(exp, train, held, space, against=args.against, maxiter=args.maxiter, popsize=args.popsize,
-                   seed=args.seed, executor=executor, progress=True, base=preset(args.base))
-    finally:
-        if client is not None:
-            client.close()
-            client.cluster.close()
-    report = res.to_dict()
-    report.update({"command": "python3 -m sidiff " + " ".join(args.argv), "train_seeds": list(train),
-                   "heldout_seeds": list(held), "against": args.against})
-    csvio.write_atomic(out, res.config.to_json() + "\n", "--out")
-    csvio.write_atomic(report_path, csvio.json_text(report), "the report")
-    print(f"score J (2 = as good as paper-constant; lower is better), against the {args.against}:")
-    print(f"  tuned:          train {res.train_score:.4f}   held-out {res.heldout_score:.4f}")
-    print(f"  paper-adaptive: train {res.paper_adaptive_train:.4f}   held-out {res.paper_adaptive_heldout:.4f}")
-    for name, value in zip(res.names, res.values):
-        print(f"  {name} = {value:.6g}")
-    print(f"best training J after 25/50/100 % of the evaluations: {res.j25:.4f} / {res.j50:.4f} / {res.j100:.4f} "
-          f"({'converged' if res.converged else 'NOT converged: less than 2 % improvement was not reached'})")
-    print(f"{res.evaluations} evaluations in {res.seconds:.1f} s; configuration written to {out}, report to {report_path}")
-    return 0
-
-
-def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
-    from .plant.params import DISTURBANCES, FRICTION_MODELS
-    if seeds:
-        p.add_argument("--seeds", type=int, default=1, help="number of noise seeds (Monte-Carlo), default 1")
-        p.add_argument("--first-seed", type=int, default=0, help="first seed, default 0")
-    p.add_argument("--noise", type=float, default=2e-6, help="sensor noise std [m], default 2e-6")
-    p.add_argument("--quantisation", type=float, default=1e-5, help="sensor quantisation [m], default 1e-5")
-    p.add_argument("--duration", type=float, default=200.0, help="run length [s], default 200")
-    p.add_argument("--steady-from", type=float, default=20.0, help="start of the SSE window [s], default 20")
-    p.add_argument("--disturbance", choices=DISTURBANCES, default="sine", help="perturbation force, default sine")
-    p.add_argument("--friction", choices=FRICTION_MODELS, default="karnopp", help="friction model, default karnopp")
-    p.add_argument("--perturbation-cylinder", action="store_true",
-                   help="simulate the perturbation actuator as a second cylinder")
-    p.add_argument("--temperature-drift", type=float, default=0.0, help="slow temperature drift [K], default 0")
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python3 -m sidiff`` and its subcommands.
 
@@ -427,9 +284,9 @@ def build_parser() -> argparse.ArgumentParser:
         Each subcommand sets ``func``, the function that runs it; errors
         raise :class:`UsageError` instead of exiting.
     """
-    parser = _Parser(prog="python3 -m sidiff",
+    parser = Parser(prog="python3 -m sidiff",
                      description="θ-adaptive semi-implicit homogeneous differentiator (Michel et al.).")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", parser_class=Parser)
     sub.required = True
 
     from .baselines import METHODS as _BASELINES
@@ -452,16 +309,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="C++ core (default) or the NumPy reference")
     d.set_defaults(func=_cmd_differentiate)
 
-    r = sub.add_parser("reproduce", help="the paper's experiment on the simulated bench (Figs. 4-12, SSE)")
-    r.add_argument("--out", default="results/paper", help="output folder, default results/paper")
-    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    _add_bench_options(r)
-    r.set_defaults(func=_cmd_reproduce)
-
-    tu = sub.add_parser("tune", help="tune from a recording (--data), or the adaptation on the simulated bench")
-    tu.add_argument("--data", metavar="REC.csv", default=None,
+    tu = sub.add_parser("tune", help="tune a method from a recording (--data); the bench's tuning is the "
+                                     "sidiff-lab package's (python3 -m sidiff_lab tune)")
+    tu.add_argument("--data", metavar="REC.csv", required=True,
                     help="tune from this recording of positions alone (header y or t,y), by the truth-free "
-                         "criterion of sidiff.lab.recording; the options below up to --pieces apply to it")
+                         "criterion of sidiff.tuning.recording")
     tu.add_argument("--h", type=float, default=None, metavar="H",
                     help="with --data: sampling period [s] (default: (t_last - t_first)/(n - 1) from the t column, "
                          "refused when t is not evenly spaced within 10 %% or has a gap)")
@@ -486,62 +338,77 @@ def build_parser() -> argparse.ArgumentParser:
                          "convergence may take 6 times that in all); a tuning that would take longer stops with "
                          "status 2, not with an untuned result; inf: no limit")
     tu.add_argument("--out", default="results/tune/best.json", help="best configuration (JSON for --config)")
-    tu.add_argument("--train-seeds", type=int, default=3, help="training noise seeds, default 3")
-    tu.add_argument("--heldout-seeds", type=int, default=3, help="held-out noise seeds, default 3")
-    tu.add_argument("--maxiter", type=int, default=None,
-                    help="with --popsize: a fixed budget of this many generations after the first (default: the "
-                         "comparison lab's budget rule, run on to convergence)")
-    tu.add_argument("--popsize", type=int, default=None,
-                    help="with --maxiter: population = POPSIZE x the number of tuned parameters")
-    tu.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
-    tu.add_argument("--against", choices=("reference", "truth"), default="reference",
-                    help="SSE against the reference derivatives (the paper's way) or the true states")
-    tu.add_argument("--base", choices=("paper-adaptive", "paper-constant"), default="paper-adaptive",
-                    help="start from Case 2 and tune g, ε, τ (default), or from Case 1 and tune the constant θ")
-    tu.add_argument("--tune-gains", action="store_true", help="also tune λ1, λ2 of both stages")
-    tu.add_argument("--tune-alpha", action="store_true", help="also tune α of both stages")
-    tu.add_argument("--executor", choices=("process", "dask"), default="process",
-                    help="local process pool (default) or a dask.distributed local cluster")
-    tu.add_argument("--workers", type=int, default=2, help="dask workers, default 2")
-    _add_bench_options(tu, seeds=False)
-    tu.set_defaults(func=_cmd_tune)
-
-    from .lab import cli as lab_cli  # the comparison lab registers `compare`
-    lab_cli.add_parser(sub)
-
-    rb = sub.add_parser("robust-tune", help="tune the robust preset's table (docs/tuning.md; needs a lab run)")
-    rb.add_argument("--oracle", default="results/compare/results.csv",
-                    help="results.csv of a make compare run (the best J per scenario), default "
-                         "results/compare/results.csv")
-    rb.add_argument("--out", default="results/robust/table.json", help="output, default results/robust/table.json")
-    rb.add_argument("--h", default="0.002,0.02,0.2", help="the rows' sampling periods, comma-separated")
-    rb.set_defaults(func=_cmd_robust_tune)
-
-    ge = sub.add_parser("generalise", help="the robust preset on signals and h it was not tuned on, against "
-                                           "oracle-tuned references")
-    ge.add_argument("--out", default="results/generalise", help="output folder, default results/generalise")
-    ge.add_argument("--per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the references (default: the lab's, 250)")
-    ge.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
-    ge.add_argument("--quick", action="store_true", help="one scenario (a smoke run)")
-    ge.set_defaults(func=_cmd_generalise)
-
-    tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
-    tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")
-    tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
-    tf.add_argument("--per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the truth-free tuning (default: tune --data's, 100)")
-    tf.add_argument("--truth-per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
-    tf.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
-    tf.add_argument("--quick", action="store_true", help="only the white-noise scenarios at h = 0.02 s")
-    tf.set_defaults(func=_cmd_truth_free)
+    tu.set_defaults(func=_cmd_tune_data)
 
     m = sub.add_parser("demo", help="both presets on a generated noisy paper signal")
     m.add_argument("--duration", type=float, default=200.0, help="seconds of signal (default 200)")
     m.add_argument("--seed", type=int, default=0, help="noise seed")
     m.set_defaults(func=_cmd_demo)
     return parser
+
+
+def _lab_command(argv: Sequence[str]) -> None:
+    """Refuse, in one line saying where it is, a command of the sidiff-lab package (:data:`LAB_COMMANDS`)."""
+    if not argv:
+        return
+    if argv[0] in LAB_COMMANDS:
+        raise UsageError(f"{argv[0]} is a command of the comparison lab, the sidiff-lab package: "
+                         f"python3 -m sidiff_lab {argv[0]} (PYTHONPATH=python:lab in the repository)")
+    if argv[0] == "tune" and not any(a == "--data" or a.startswith("--data=") or a in ("-h", "--help")
+                                     for a in argv[1:]):
+        raise UsageError("tune without --data (the tuning on the simulated bench) is a command of the comparison "
+                         "lab, the sidiff-lab package: python3 -m sidiff_lab tune (PYTHONPATH=python:lab in the "
+                         "repository); python3 -m sidiff tune --data REC.csv tunes from a recording")
+
+
+def run_cli(parser: argparse.ArgumentParser, argv: Optional[Sequence[str]] = None, prog: str = "sidiff",
+            check: Optional[Callable[[Sequence[str]], None]] = None) -> int:
+    """Parse ``argv`` and run the chosen subcommand's ``func``, with this command line's error handling.
+
+    A :class:`UsageError`, ``ConfigError``, ``InputError`` or other ``ValueError`` is one line on
+    stderr, ``<prog>: error: <message>``, and status 2; Ctrl-C is status 130 and SIGTERM (raised
+    as :class:`Terminated` where the command is, so that its files are cleaned up) 143, each with one
+    line. The sidiff-lab package's command line runs through it too.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser (a :class:`Parser`); each subcommand sets ``func``, which gets the parsed
+        arguments, with ``argv`` the arguments as given, and returns the status.
+    argv : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``).
+    prog : str, optional
+        The name the messages begin with.
+    check : callable, optional
+        Called with the arguments before they are parsed; may raise :class:`UsageError`.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    args_given = list(sys.argv[1:] if argv is None else argv)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
+    try:
+        if check is not None:
+            check(args_given)
+        args = parser.parse_args(args_given)
+        args.argv = args_given
+        return int(args.func(args))
+    except (UsageError, ConfigError, InputError, ValueError) as exc:
+        msg = " ".join(str(exc).split())  # one line
+        print(f"{prog}: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted (SIGINT); an output file not yet complete was not written", file=sys.stderr)
+        return 130
+    except Terminated:
+        print(f"{prog}: terminated (SIGTERM); an output file not yet complete was not written", file=sys.stderr)
+        return 143
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -555,30 +422,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     Returns
     -------
     int
-        The exit status: 0 on success, 1 when ``reproduce`` wrote no
-        summary, 2 on an error (one line on stderr), 130 on Ctrl-C and 143
-        on SIGTERM (one line on stderr, no partial output file).
+        The exit status: 0 on success, 2 on an error (one line on stderr; also for a command of the
+        sidiff-lab package, :data:`LAB_COMMANDS`, saying how to run it), 130 on Ctrl-C and 143 on
+        SIGTERM (one line on stderr, no partial output file).
     """
-    parser = build_parser()
-    main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
-    try:
-        args = parser.parse_args(argv)
-        args.argv = list(sys.argv[1:] if argv is None else argv)
-        return int(args.func(args))
-    except (UsageError, ConfigError, InputError, ValueError) as exc:
-        msg = " ".join(str(exc).split())  # one line
-        print(f"sidiff: error: {msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("sidiff: interrupted (SIGINT); an output file not yet complete was not written", file=sys.stderr)
-        return 130
-    except Terminated:
-        print("sidiff: terminated (SIGTERM); an output file not yet complete was not written", file=sys.stderr)
-        return 143
-    finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, previous)
+    return run_cli(build_parser(), argv, check=_lab_command)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,8 +1,9 @@
 """Typed Python: ``mypy --strict`` passes on the package (with the stubs of the
-C++ module, ``python/sidiff/_core/__init__.pyi`` and ``baselines.pyi``), the
+C++ module, ``python/sidiff/_core/__init__.pyi`` and ``baselines.pyi``) and on
+the comparison lab's (``lab/sidiff_lab``: pyproject.toml's ``files``), the
 stubs match the compiled module (``mypy.stubtest``, baselines included), and
-every public name has a numpydoc docstring (the comparison lab,
-``python/sidiff/lab/``, included).
+every public name has a numpydoc docstring (:func:`docstring_problems`, which
+the lab's tests run on its own modules).
 """
 
 import dataclasses
@@ -13,7 +14,7 @@ import re
 import subprocess
 from pathlib import Path
 from types import ModuleType
-from typing import Any, Iterator, List, Set, Tuple
+from typing import Any, Iterator, List, Sequence, Set, Tuple
 
 import pytest
 
@@ -25,10 +26,10 @@ PYTHON = "/usr/bin/python3"  # Debian's interpreter, which has Debian's mypy
 
 #: Modules whose public names must have numpydoc docstrings (with their submodules).
 PUBLIC_MODULES = ("sidiff.config", "sidiff.trace", "sidiff.cascade", "sidiff.bank", "sidiff.reference",
-                  "sidiff.plant", "sidiff.experiments", "sidiff.baselines",
-                  "sidiff.cli", "sidiff.csvio", "sidiff.demo", "sidiff.signals", "sidiff.lab")
+                  "sidiff.baselines", "sidiff.tuning",
+                  "sidiff.cli", "sidiff.csvio", "sidiff.demo", "sidiff.signals")
 #: Not checked: running on import (``__main__``).
-SKIP_MODULES = ("sidiff.__main__",)
+SKIP_MODULES = ("sidiff.__main__", "sidiff_lab.__main__")
 
 
 def _has_mypy() -> bool:
@@ -49,13 +50,13 @@ def test_stub_files_are_in_the_package():
 
 @pytest.fixture(scope="module")
 def mypy_run(tmp_path_factory: pytest.TempPathFactory) -> "subprocess.CompletedProcess[str]":
-    """One ``mypy --strict python/sidiff`` run, shared by the tests below."""
+    """One ``mypy --strict`` run on pyproject.toml's ``files`` (python/sidiff, lab/sidiff_lab), shared below."""
     if not _has_mypy():
         pytest.skip("mypy is not installed for /usr/bin/python3 (apt-get install python3-mypy, or `make deps`)")
     # The settings are in pyproject.toml ([tool.mypy] strict, files, overrides);
     # the cache goes to a temporary directory so the test leaves nothing in the tree.
     cache = tmp_path_factory.mktemp("mypy_cache")
-    return subprocess.run([PYTHON, "-m", "mypy", "--strict", "--cache-dir", str(cache), "python/sidiff"],
+    return subprocess.run([PYTHON, "-m", "mypy", "--strict", "--cache-dir", str(cache)],
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
 
 
@@ -86,11 +87,11 @@ def test_mypy_strict_passes(mypy_run):
     assert "Success" in mypy_run.stdout, out[-6000:]
 
 
-def test_mypy_strict_has_no_error_outside_the_lab(mypy_run):
-    # The lab (python/sidiff/lab/) is typed by whoever writes it; every other
-    # module must stay clean whatever the state of the lab.
+def test_mypy_strict_has_no_error_in_the_library(mypy_run):
+    # The lab (lab/sidiff_lab/, the sidiff-lab package) is typed by whoever writes it; the library
+    # must stay clean whatever the state of the lab.
     errors = [line for line in mypy_run.stdout.splitlines() if ": error:" in line]
-    outside = [line for line in errors if not line.replace("\\", "/").startswith("python/sidiff/lab/")]
+    outside = [line for line in errors if not line.replace("\\", "/").startswith("lab/sidiff_lab/")]
     assert not outside, "\n".join(outside)
     assert mypy_run.returncode in (0, 1), mypy_run.stdout[-3000:] + mypy_run.stderr[-3000:]  # 2: crash or bad usage
 
@@ -99,9 +100,9 @@ def test_mypy_strict_has_no_error_outside_the_lab(mypy_run):
 # Docstrings
 # ---------------------------------------------------------------------------
 
-def _modules() -> List[ModuleType]:
+def _modules(names: Sequence[str]) -> List[ModuleType]:
     out: List[ModuleType] = []
-    for name in PUBLIC_MODULES:
+    for name in names:
         mod = importlib.import_module(name)
         out.append(mod)
         if hasattr(mod, "__path__"):
@@ -127,12 +128,13 @@ def _public_names(mod: ModuleType) -> Set[str]:
     return names
 
 
-def _objects() -> Iterator[Tuple[str, Any]]:
-    """(qualified name, object) of every module, public name and public method."""
+def _objects(names: Sequence[str], package: ModuleType) -> Iterator[Tuple[str, Any]]:
+    """(qualified name, object) of ``package``, its public names, every module of ``names`` (with its
+    submodules), its public names and public methods."""
     seen: Set[int] = set()
-    roots: List[Tuple[str, Any]] = [("sidiff", sidiff)]
-    roots += [(f"sidiff.{n}", getattr(sidiff, n)) for n in sidiff.__all__]
-    for mod in _modules():
+    roots: List[Tuple[str, Any]] = [(package.__name__, package)]
+    roots += [(f"{package.__name__}.{n}", getattr(package, n)) for n in getattr(package, "__all__", ())]
+    for mod in _modules(names):
         roots.append((mod.__name__, mod))
         roots += [(f"{mod.__name__}.{n}", _unwrap(getattr(mod, n))) for n in sorted(_public_names(mod))]
     for qual, obj in roots:
@@ -146,7 +148,7 @@ def _objects() -> Iterator[Tuple[str, Any]]:
             # its own public methods and those inherited from the package's
             # (private) base classes
             for base in inspect.getmro(obj):
-                if not base.__module__.startswith("sidiff."):
+                if not base.__module__.startswith(("sidiff.", "sidiff_lab.")):
                     continue
                 for name, member in vars(base).items():
                     if name.startswith("_") and name != "__call__":
@@ -195,10 +197,11 @@ def _returns_value(obj: Any) -> bool:
     return ann not in (inspect.Signature.empty, None, "None") and obj.__name__ != "__init__"
 
 
-def test_every_public_name_has_a_numpydoc_docstring():
+def docstring_problems(names: Sequence[str], package: ModuleType) -> Tuple[int, List[str]]:
+    """(names checked, problems) of the numpydoc check of ``package`` and the modules ``names``."""
     problems: List[str] = []
     checked = 0
-    for qual, obj in _objects():
+    for qual, obj in _objects(names, package):
         checked += 1
         target = obj.fget if isinstance(obj, property) else obj
         doc = inspect.getdoc(target) or ""
@@ -221,6 +224,11 @@ def test_every_public_name_has_a_numpydoc_docstring():
                     problems.append(f"{qual}: Parameters section does not document {', '.join(missing)}")
         if _returns_value(obj) and not (_section(doc, "Returns") or _section(doc, "Yields")):
             problems.append(f"{qual}: returns a value but has no Returns section")
+    return checked, problems
+
+
+def test_every_public_name_has_a_numpydoc_docstring():
+    checked, problems = docstring_problems(PUBLIC_MODULES, sidiff)
     assert checked > 100, checked
     assert not problems, "\n".join(problems)
 

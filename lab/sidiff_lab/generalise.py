@@ -1,0 +1,265 @@
+"""Does the robust preset hold away from the lab? Signals and sampling periods it was never tuned on.
+
+The ``robust`` preset is tuned on the lab's four signal families at the
+table's h (docs/tuning.md). This check scores it, untuned, on three signal
+families the lab does not have, at sampling periods between and below the
+table's rows (h = 0.001, 0.005, 0.05 s), at σ = 10 µm, 0.1 mm and 1 mm,
+against the oracle-tuned references of :data:`REFERENCES` (a Kalman filter, a
+low-pass with differences, the constant-θ cascade and the scaled law, each
+tuned on two seeds of that very scenario with the lab's tuner, scored on two
+other seeds):
+
+- ``sine``: one sine of 5 mm at 0.5 Hz, random phase;
+- ``multisine``: eight sines at log-uniform random frequencies in
+  [0.05, 2] Hz with amplitudes 0.2 mm · (f / 1 Hz)^−1.5 (a smooth random
+  motion with a falling spectrum), random phases;
+- ``fast``: 20 mm at 0.2 Hz with 1 mm at 3 Hz and 0.1 mm at 7 Hz (a slow
+  move carrying a vibration), random phases.
+
+The ratio is the held-out J of the preset over the best held-out J of the
+references on that scenario (the lab's ratio, with fewer references). For a
+fair comparison of fixed configurations the references are also tuned
+*once* per h, on the lab's nominal scenario at that h (sines, σ = 0.1 mm:
+the lab's tune-once protocol, :func:`sidiff.lab.scenarios.nominal`), and
+scored unchanged on every held-out scenario (columns ``once_<method>``).
+
+    python3 -m sidiff generalise --out results/generalise [--quick]
+
+writes ``generalise.csv`` (one row per scenario) and ``generalise.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sidiff.tuning.runs import Signal
+from sidiff.tuning.tuner import Budget, score, tune
+
+from .executors import map_rows, pool_map
+from .methods import get_method
+from .scenarios import ScenarioSpec, generate, nominal
+
+__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "once_params", "oracle_best_j", "run", "signal", "summary"]
+
+FAMILIES = ("sine", "multisine", "fast")
+H_S = (0.001, 0.005, 0.05)
+NOISE_M = (1e-5, 1e-4, 1e-3)
+#: The oracle-tuned references (causal): the best of them on a scenario is its J_best.
+REFERENCES = ("baseline-kalman", "baseline-lowpass_diff", "sidiff-case1", "sidiff-scaled")
+TRAIN_SEEDS = (0, 1)
+HELDOUT_SEEDS = (1001, 1002)
+#: Evaluations per tuned parameter of the references' tunings: the lab's.
+REFERENCE_PER_DIM = Budget().per_dim
+#: Longest run, in samples (as the lab's synthetic runs: min(200 s, 2000 h)).
+MAX_SAMPLES = 2000
+
+_Shape = Callable[[NDArray[np.float64]], Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]]
+
+
+def _sum_of_sines(amp: NDArray[np.float64], freq: NDArray[np.float64], phase: NDArray[np.float64]) -> _Shape:
+    w = 2.0 * math.pi * freq
+
+    def shape(t: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        arg = w * t[:, None] + phase
+        return ((amp * np.sin(arg)).sum(1), (amp * w * np.cos(arg)).sum(1), (-amp * w * w * np.sin(arg)).sum(1))
+    return shape
+
+
+def _shape(family: str, rng: np.random.Generator) -> _Shape:
+    if family == "sine":
+        return _sum_of_sines(np.array([5e-3]), np.array([0.5]), rng.uniform(0.0, 2.0 * math.pi, 1))
+    if family == "multisine":
+        f = np.exp(rng.uniform(math.log(0.05), math.log(2.0), 8))
+        return _sum_of_sines(2e-4 * f ** -1.5, f, rng.uniform(0.0, 2.0 * math.pi, 8))
+    if family == "fast":
+        return _sum_of_sines(np.array([2e-2, 1e-3, 1e-4]), np.array([0.2, 3.0, 7.0]),
+                             rng.uniform(0.0, 2.0 * math.pi, 3))
+    raise ValueError(f"family: unknown {family!r}; allowed: {', '.join(FAMILIES)}")
+
+
+def signal(family: str, h: float, sigma: float, seed: int) -> Signal:
+    """One run of a held-out family: samples at t_k = k h with white noise σ, truth at t_{k+1} (as the lab's).
+
+    Parameters
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    h : float
+        Sampling period [s].
+    sigma : float
+        Standard deviation of the position noise [m].
+    seed : int
+        Draws the phases (and frequencies) and the noise.
+
+    Returns
+    -------
+    Signal
+        The run; its metrics window starts after the first 10 %.
+    """
+    duration = min(200.0, MAX_SAMPLES * h)
+    n = int(round(duration / h))
+    tk = np.arange(n) * h
+    shape = _shape(family, np.random.default_rng([seed, 7]))
+    x, _, _ = shape(tk)
+    _, v, a = shape(tk + h)
+    y = x + sigma * np.random.default_rng([seed, 8]).standard_normal(n)
+    spec = ScenarioSpec(family, sigma, h, duration, 0.1 * duration)   # a record only: generate() does not know it
+    start = int(np.searchsorted(tk + h, 0.1 * duration - 1e-9 * h))
+    return Signal(spec, seed, tk + h, y, v, a, start)
+
+
+def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget,
+                  references: Sequence[str] = REFERENCES) -> Tuple[float, float, Dict[str, float]]:
+    """Tune every reference on ``runs`` and score it on ``held``.
+
+    Parameters
+    ----------
+    runs : sequence of Signal
+        The training runs.
+    held : sequence of Signal
+        The runs scored (may be ``runs`` themselves).
+    budget : Budget
+        The tuner's budget.
+    references : sequence of str
+        Lab methods.
+
+    Returns
+    -------
+    tuple
+        (best training J, best held-out J, held-out J per reference).
+    """
+    train_best, per = math.inf, {}
+    for name in references:
+        method = get_method(name, peers=False)
+        res = tune(method, runs, budget)
+        train_best = min(train_best, res.score_train)
+        per[name] = float(np.mean([score(method, s, res.params) for s in held]))
+    return train_best, min(per.values()), per
+
+
+def _tune_once(job: Tuple[str, float, int]) -> Dict[str, Any]:
+    name, h, per_dim = job
+    method = get_method(name, peers=False)
+    runs = [generate(nominal(h), seed) for seed in TRAIN_SEEDS]
+    res = tune(method, runs, Budget.with_plan(per_dim))
+    return {"method": name, "h_s": h, "params": res.params}
+
+
+def once_params(h_values: Sequence[float], per_dim: int, jobs: int) -> Dict[Tuple[str, float], Dict[str, float]]:
+    """Every reference tuned once per h on the lab's nominal scenario at that h (the tune-once protocol).
+
+    Parameters
+    ----------
+    h_values : sequence of float
+        Sampling periods [s].
+    per_dim : int
+        Evaluations per tuned parameter.
+    jobs : int
+        Worker processes.
+
+    Returns
+    -------
+    dict
+        (method, h) → its parameters.
+    """
+    work = [(m, h, per_dim) for m in REFERENCES for h in h_values]
+    got = pool_map(_tune_once, work, jobs)
+    return {(g["method"], g["h_s"]): g["params"] for g in got}
+
+
+def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dict[str, Any]:
+    family, h, sigma, per_dim, once = job
+    t0 = time.process_time()
+    train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
+    held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
+    _, best, per = oracle_best_j(train, held, Budget.with_plan(per_dim))
+    robust = get_method("sidiff-robust", peers=False)
+    j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
+    row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_robust": j_robust, "j_best": best,
+                           "best": min(per, key=lambda k: per[k]), "ratio": j_robust / best}
+    row.update({f"j_{k}": v for k, v in per.items()})
+    for name, params in once.items():
+        method = get_method(name, peers=False)
+        row[f"once_{name}"] = float(np.mean([score(method, s, params) for s in held])) / best
+    row["cpu_s"] = time.process_time() - t0
+    return row
+
+
+def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
+    """Run the check and write ``generalise.csv`` and ``generalise.md`` into ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Output folder.
+    per_dim : int
+        Evaluations per tuned parameter of the references' tunings.
+    jobs : int
+        Worker processes.
+    quick : bool
+        One family at h = 0.005 s and σ = 0.1 mm (a smoke run).
+
+    Returns
+    -------
+    list of dict
+        The rows.
+    """
+    cells = [(f, h, s) for f in FAMILIES for h in H_S for s in NOISE_M]
+    if quick:
+        cells = [("sine", 0.005, 1e-4)]
+    once = once_params(sorted({h for _, h, _ in cells}), per_dim, jobs)
+    work = [(f, h, s, per_dim, {m: p for (m, hh), p in once.items() if hh == h}) for f, h, s in cells]
+    rows = map_rows(_one, work, jobs, out / "generalise.csv")
+    (out / "generalise.md").write_text(summary(rows, per_dim), encoding="utf-8")
+    return rows
+
+
+def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
+    """The report: the preset's ratio to the best oracle-tuned reference, per scenario and in all.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Rows of :func:`run`.
+    per_dim : int
+        The references' budget (for the text).
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    q = np.array([float(r["ratio"]) for r in rows])
+    worst = max(rows, key=lambda r: float(r["ratio"]))
+    lines = ["# The robust preset away from the lab: signals and h it was not tuned on", "",
+             f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the untuned `robust` preset over the "
+             f"best held-out J of the references {', '.join(REFERENCES)}, each tuned on seeds "
+             f"{', '.join(map(str, TRAIN_SEEDS))} of the same scenario ({per_dim} evaluations per parameter).", "",
+             f"Over {len(rows)} scenarios: median ratio {np.median(q):.3g}, worst {worst['ratio']:.3g} "
+             f"({worst['family']}, h = {worst['h_s']:g} s, σ = {worst['noise_std_m']:g} m); "
+             f"ratio ≤ 1.5 in {np.mean(q <= 1.5):.0%}, ≤ 2 in {np.mean(q <= 2.0):.0%}.", "",
+             "| family | h [s] | σ [m] | ratio | best reference |", "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['family']} | {r['h_s']:g} | {r['noise_std_m']:g} | {float(r['ratio']):.3g} | {r['best']} |")
+    lines += ["", "Fixed configurations: the preset, and each reference tuned once per h on the lab's nominal "
+              "scenario at that h (sines, σ = 0.1 mm), all scored unchanged on these scenarios; ratio to the "
+              "same best oracle-tuned reference.", "",
+              "| configuration | median | worst | ≤ 2 |", "|---|---|---|---|",
+              f"| robust preset | {np.median(q):.3g} | {q.max():.3g} | {np.mean(q <= 2.0):.0%} |"]
+    for name in REFERENCES:
+        key = f"once_{name}"
+        if key in rows[0]:
+            qo = np.array([float(r[key]) for r in rows])
+            lines.append(f"| {name}, tuned once | {np.median(qo):.3g} | {qo.max():.3g} | {np.mean(qo <= 2.0):.0%} |")
+    lines += ["", "| h [s] | median | worst |", "|---|---|---|"]
+    for h in sorted({float(r["h_s"]) for r in rows}):
+        qh = [float(r["ratio"]) for r in rows if float(r["h_s"]) == h]
+        lines.append(f"| {h:g} | {np.median(qh):.3g} | {max(qh):.3g} |")
+    lines += ["", "Every row: `generalise.csv`."]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,89 @@
+"""The robust preset's check away from the lab (``sidiff.lab.generalise``): the held-out
+families' exact derivatives, the oracle reference, the report and the command's errors.
+"""
+
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sidiff.tuning import clock
+from sidiff_lab import generalise
+from sidiff_lab.methods import get_method
+from sidiff.tuning.tuner import score
+from sidiff.tuning.tuner import Budget
+
+
+def _central(y, h):
+    """(y[k+2] − y[k]) / 2h: the velocity at t_{k+1}, the instant of truth[k], with error h² x‴ / 6."""
+    return (y[2:] - y[:-2]) / (2.0 * h)
+
+
+@pytest.mark.parametrize("family", generalise.FAMILIES)
+def test_held_out_families_have_exact_derivatives(family):
+    h = 0.001
+    s = generalise.signal(family, h, 0.0, 3)
+    v = _central(s.y, h)
+    a = (s.y[2:] - 2.0 * s.y[1:-1] + s.y[:-2]) / (h * h)
+    # Central differences of the exact samples: errors h² x‴/6 and h² x⁗/12 (h = 1 ms). The largest
+    # x‴ and x⁗ are the fast family's, Σ A ω³ = 0.04 + 6.7 + 8.5 = 15.2 m/s³ and Σ A ω⁴ ≈ 500 m/s⁴
+    # (1 mm at 3 Hz, 0.1 mm at 7 Hz): 2.5e-6 m/s and 4.2e-5 m/s², below the bounds; the rounding of
+    # y/h² (y ≤ 0.03 m: 3e-18 m / 1e-6 s²) adds 1e-11. A wrong factor of ω would be off by 30 % of v.
+    assert np.max(np.abs(v - s.velocity[:len(v)])) < 3e-6
+    assert np.max(np.abs(a - s.acceleration[:len(a)])) < 5e-5
+    # the metrics window starts at the first truth instant t_{k+1} ≥ 10 % of the run, as the lab's
+    assert s.t[s.start] >= 0.1 * s.spec.duration_s - 1e-12 > s.t[s.start - 1]
+
+
+def test_held_out_noise_and_seeds():
+    a = generalise.signal("multisine", 0.005, 1e-4, 1)
+    b = generalise.signal("multisine", 0.005, 0.0, 1)
+    c = generalise.signal("multisine", 0.005, 0.0, 2)
+    n = a.y - b.y
+    # 2000 Gaussian draws: the sample std is within 5 % of σ with overwhelming probability (±3.5 std errors)
+    assert abs(np.std(n) / 1e-4 - 1.0) < 0.05
+    assert np.max(np.abs(b.y - c.y)) > 1e-5          # another seed, another motion
+    with pytest.raises(ValueError, match="family"):
+        generalise.signal("square", 0.005, 0.0, 1)
+
+
+def test_generalise_quick_report(tmp_path):
+    with clock.use(clock.ManualClock()):      # no time limit acts, whatever the machine's speed
+        rows = generalise.run(tmp_path, per_dim=8, jobs=1, quick=True)
+    assert len(rows) == 1
+    r = rows[0]
+    refs = {k[2:]: r[k] for k in r if k.startswith("j_") and k not in ("j_robust", "j_best")}
+    assert set(refs) == set(generalise.REFERENCES)
+    assert r["j_best"] == min(refs.values()) and r["best"] == min(refs, key=refs.get)
+    assert r["ratio"] == pytest.approx(r["j_robust"] / r["j_best"], rel=1e-12)
+    # the tune-once columns: each reference tuned on the lab's nominal scenario at this h, re-scored here
+    # independently (same tuner seed and budget: the same parameters, so the same J to rounding)
+    once = generalise.once_params([0.005], 8, 1)
+    for name in generalise.REFERENCES:
+        method = get_method(name, peers=False)
+        held = [generalise.signal("sine", 0.005, 1e-4, s) for s in generalise.HELDOUT_SEEDS]
+        j = float(np.mean([score(method, s, once[(name, 0.005)]) for s in held]))
+        assert r[f"once_{name}"] == pytest.approx(j / r["j_best"], rel=1e-9)
+    with open(tmp_path / "generalise.csv", newline="") as fh:
+        assert len(list(csv.DictReader(fh))) == 1
+    text = (tmp_path / "generalise.md").read_text()
+    assert f"| sine | 0.005 | 0.0001 | {r['ratio']:.3g} |" in text
+    assert f"| baseline-kalman, tuned once | {r['once_baseline-kalman']:.3g} |" in text
+
+
+def test_oracle_best_is_the_best_reference():
+    runs = [generalise.signal("sine", 0.05, 1e-4, s) for s in (0,)]
+    train, held, per = generalise.oracle_best_j(runs, runs, Budget(per_dim=6, min_evaluations=12),
+                                               ("baseline-kalman", "baseline-lowpass_diff"))
+    assert held == min(per.values())
+    assert train <= held * (1 + 1e-12)    # scored on the runs it was tuned on: the tuner's best is that J
+
+
+@pytest.mark.parametrize("argv,msg", [(["generalise", "--per-dim", "0"], "--per-dim"),
+                                      (["generalise", "--jobs", "0"], "--jobs")])
+def test_commands_refuse_bad_arguments(argv, msg):
+    p = subprocess.run([sys.executable, "-m", "sidiff_lab", *argv], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1 and msg in p.stderr
