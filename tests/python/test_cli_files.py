@@ -123,56 +123,15 @@ def test_a_utf8_byte_order_mark_is_not_data(folder):
     assert (folder / "bom.out.csv").read_bytes() == ref and (folder / "bom2.out.csv").read_bytes() == ref
 
 
-def test_a_read_only_install_without_a_writable_home_runs(tmp_path):
-    # numba caches compiled kernels beside their file or in the user's cache; with neither writable
-    # it refused to compile at import (the CLI imports the bench's parameters for every command).
-    import shutil
-    import tempfile
-    root = Path(tempfile.mkdtemp(prefix="sidiff-ro-", dir="/tmp"))
-    try:
-        shutil.copytree(Path(PYTHONPATH) / "sidiff", root / "sidiff",
-                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
-        (root / "in.csv").write_text(INPUT, encoding="ascii")
-        os.chmod(root, 0o755)
-        for dirpath, dirnames, filenames in os.walk(root):
-            for d in dirnames:
-                os.chmod(os.path.join(dirpath, d), 0o555)
-            for f in filenames:
-                os.chmod(os.path.join(dirpath, f), 0o444)
-        env = dict(os.environ, PYTHONPATH=str(root), HOME="/nonexistent")
-        env.pop("NUMBA_CACHE_DIR", None)
-        # root writes anywhere: run as the unprivileged user 65534 to make the copy read-only for real
-        prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if os.geteuid() == 0 else []
-        code = ("import sys, sidiff.cli as c; "
-                f"s = c.main(['differentiate', '--preset', 'paper-adaptive', '--input', '{root}/in.csv', "
-                "'--output', '/dev/null']); "
-                "assert s == 0, s; "
-                "import sidiff.plant.model as m; print(m.iso6358(6e5, 1e5, 1e-8, 0.3, 1.185, 293.15, 293.15))")
-        p = subprocess.run([*prefix, PYTHON, "-c", code], env=env, capture_output=True, text=True, timeout=300,
-                           cwd="/")
-        assert p.returncode == 0, p.stderr
-        assert float(p.stdout) > 0.0          # the kernel runs (compiled without the cache)
-    finally:
-        for dirpath, dirnames, _ in os.walk(root):
-            for d in dirnames:
-                os.chmod(os.path.join(dirpath, d), 0o755)
-        shutil.rmtree(root)
-
-
-def test_differentiate_does_not_import_the_bench_simulation(tmp_path):
-    # The parser lists the bench's choices (sidiff.plant.params); the simulation and numba load only
-    # for the commands that simulate (sidiff.plant's lazy names).
+def test_differentiate_imports_nothing_of_the_lab(tmp_path):
+    # The library's command line runs without the sidiff-lab package: differentiate loads neither it nor numba.
     (tmp_path / "in.csv").write_text(INPUT, encoding="ascii")
     code = ("import sys, sidiff.cli as c; "
             f"s = c.main(['differentiate', '--preset', 'paper-adaptive', '--input', '{tmp_path}/in.csv', "
             f"'--output', '{tmp_path}/out.csv']); "
             "assert s == 0, s; "
-            "print(sorted(m for m in sys.modules if m == 'numba' or m.startswith('sidiff.plant.')))")
+            "print(sorted(m for m in sys.modules if m == 'numba' or m.startswith('sidiff_lab')))")
     p = subprocess.run([PYTHON, "-c", code], env=dict(os.environ, PYTHONPATH=PYTHONPATH), capture_output=True,
                        text=True, timeout=120)
     assert p.returncode == 0, p.stderr
-    assert p.stdout.strip() == "['sidiff.plant.params']"
-    # and the lazy names still give the functions, not the submodules
-    import sidiff.plant as plant
-    from sidiff.plant import sample_run, simulate
-    assert callable(simulate) and callable(sample_run) and plant.simulate is simulate
+    assert p.stdout.strip() == "[]"

@@ -158,25 +158,3 @@ def test_a_first_sample_beyond_the_state_range_seeds_nothing_and_later_samples_a
         valid = tr.valid.astype(bool)
         assert valid[40:].all() and not valid[2:20].any()
         assert abs(tr.z1_a[3999] - y[3999]) < 2e-3
-
-
-def test_the_lab_has_an_encoder_family_with_standstills_and_the_preset_follows_its_moves():
-    from sidiff.lab.scenarios import generate, grid
-    specs = [s for s in grid() if s.family == "encoder"]
-    assert sorted(s.h_s for s in specs) == [0.002, 0.02, 0.2]
-    for spec in specs:
-        sig = generate(spec, 0)
-        q = spec.quantisation_m
-        assert q == 1e-5 and np.allclose(sig.y / q, np.round(sig.y / q), rtol=0, atol=1e-6)   # counts of 10 µm
-        still = sig.velocity == 0.0
-        assert 0.5 < still.mean() < 0.95                    # standstills of 15-35 % of the run each
-        tr = sidiff.Cascade(sidiff.preset("robust", h=spec.h_s)).process(sig.y)
-        moving = ~still
-        # The preset's own lag is large on quantised moves (docs/tuning.md); what is asserted here is that
-        # no standstill stops it: the velocity estimate rises during every move, and at most a few samples
-        # at a move's start are refused as outliers (measured: 0 at h = 0.2 and 0.002 s, 3-6 at 0.02 s).
-        d = np.diff(np.concatenate([[0], moving.astype(int), [0]]))
-        for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
-            peak = np.max(np.abs(sig.velocity[a:b]))
-            assert np.max(np.abs(tr.z2_a[a:b])) > 0.5 * peak, (spec.name, a)
-        assert np.sum(~tr.valid.astype(bool)) <= 10, spec.name

@@ -1,4 +1,4 @@
-"""Tuning from a recording alone (``tune --data``, sidiff.lab.recording) and the
+"""Tuning from a recording alone (``tune --data``, sidiff.tuning.recording) and the
 emitted firmware code (sidiff.emit): the criterion's pieces, the command's
 round trip through the CLI, sidiff_stream, the C API and C++ (the emitted
 code is compiled here), and its errors."""
@@ -16,10 +16,7 @@ import pytest
 from sidiff import Cascade, preset
 from sidiff.config import Config
 from sidiff.emit import emit
-from sidiff.lab import recording as R
-from sidiff.lab.methods import get_method
-from sidiff.lab.scenarios import ScenarioSpec, generate
-from sidiff.lab.tuning import Budget, score, tune
+from sidiff.tuning import recording as R
 
 ROOT = Path(__file__).resolve().parents[2]
 BUILD = Path(os.environ.get("SIDIFF_BUILD_DIR", ROOT / "build"))
@@ -58,32 +55,6 @@ def test_the_noise_level_is_read_from_third_differences():
     assert R.noise_level(y) == pytest.approx(3e-4, rel=0.04)
 
 
-def test_the_criterion_needs_no_truth_and_ranks_like_the_truth():
-    spec = ScenarioSpec("sines", 1e-4, 0.02, 40.0, 4.0)
-    sig = generate(spec, 3)
-    rec = R.recording(sig.y, sig.h, warmup_s=4.0)
-    assert np.all(np.isnan(rec.velocity)) and not rec.truth
-    m = get_method("baseline-kalman", peers=False)
-    good = {"q": 1e-10, "r": 1e-8}
-    bad = {"q": 1e-14, "r": 1e-8}                       # far too slow
-    assert score(m, rec, good) < score(m, rec, bad)
-    assert score(m, sig, good) < score(m, sig, bad)
-
-
-def test_truth_free_tuning_lands_near_truth_tuning():
-    # The lab's check on one scenario (make truth-free runs all of them): measured ratio 1.02 for the
-    # Kalman filter on these runs; 1.25 is the lab's target.
-    spec = ScenarioSpec("chirp", 1e-4, 0.02, 40.0, 4.0)
-    train = [generate(spec, s) for s in (0, 1, 2)]
-    held = [generate(spec, s) for s in (1001, 1002)]
-    m = get_method("baseline-kalman", peers=False)
-    b = Budget(per_dim=60, min_evaluations=240, max_seconds=math.inf)     # count-driven: not the machine's speed
-    truth = tune(m, train, b)
-    free = tune(m, [R.recording(t.y, t.h, warmup_s=4.0, seed=t.seed) for t in train], b)
-    ratio = np.mean([score(m, s, free.params) for s in held]) / np.mean([score(m, s, truth.params) for s in held])
-    assert ratio <= 1.25
-
-
 def test_outliers_leave_the_fits_and_a_change_of_noise_level_does_not():
     rng = np.random.default_rng(5)
     t = np.arange(4000) * 0.01
@@ -101,20 +72,6 @@ def test_outliers_leave_the_fits_and_a_change_of_noise_level_does_not():
 def test_a_short_recording_is_refused():
     with pytest.raises(ValueError, match="at least"):
         R.recording_runs(np.zeros(500), 0.01, segments=4)
-
-
-def test_the_check_measures_the_budget_that_tune_data_uses(monkeypatch):
-    """`make truth-free` validates `tune --data`: both plan PER_DIM evaluations per parameter by default."""
-    import inspect
-    from sidiff.lab import truthfree
-    assert inspect.signature(truthfree.run).parameters["per_dim"].default == R.PER_DIM
-    assert truthfree.TRUTH_PER_DIM == Budget().per_dim      # the reference gets the lab's budget
-    seen = []
-    monkeypatch.setattr(R, "tune", lambda method, runs, budget: seen.append(budget) or tune(
-        method, runs, Budget(population=5, generations=1, max_seconds=math.inf)))
-    sig = generate(ScenarioSpec("sines", 1e-4, 0.02, 16.0, 1.6), 0)
-    R.tune_recording(get_method("baseline-kalman", peers=False), sig.y, 0.02, segments=2)
-    assert seen[0].per_dim == R.PER_DIM and seen[0].min_evaluations == 4 * R.PER_DIM and not seen[0].fixed
 
 
 # -- the command --------------------------------------------------------------------
@@ -230,21 +187,3 @@ def test_emit_writes_every_field_exactly():
     assert "--set stages.b.adaptation=null" in emit(cfg, "stream")
     with pytest.raises(ValueError):
         emit(cfg, "rust")
-
-
-# -- the prior-art peer of the lab (sidiff.lab.adaptive_window) ---------------------
-
-def test_the_adaptive_window_is_exact_without_noise_and_widens_with_noise():
-    from sidiff.lab.adaptive_window import adaptive_window_derivative
-    h = 0.01
-    t = np.arange(400) * h
-    v = adaptive_window_derivative(0.3 + 0.2 * t, h, lip=1.0, lmax=32)
-    assert np.allclose(v[1:], 0.2, rtol=0, atol=1e-12)       # a line: no noise seen, window 1, exact
-    rng = np.random.default_rng(2)
-    y = 0.5 * np.sin(t) + 1e-3 * rng.standard_normal(t.size)
-    slow = adaptive_window_derivative(y, h, lip=0.5, lmax=64)
-    err = slow[100:] - 0.5 * np.cos(t[100:])
-    # Measured 0.0575 m/s on this seed. The worst case for |x''| ≤ 0.5 and noise up to N = 3.1e-3 (the
-    # largest of these draws) is 2·√(N L) ≈ 0.079 m/s with the ideal window; a plain difference errs by up
-    # to 2N/h ≈ 0.6 m/s. The bound (deterministic seed) sits 4 % above the measured error.
-    assert np.max(np.abs(err)) < 0.06

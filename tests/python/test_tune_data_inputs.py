@@ -1,11 +1,12 @@
-"""What ``tune --data`` (and the other tuning commands) do with awkward inputs and outputs (issue 21):
+"""What ``tune --data`` does with awkward inputs and outputs (issue 21):
 long logs, h from epoch timestamps, methods the library cannot run, outputs that are inputs or each
 other, degenerate recordings, unwritable outputs, bad option values. Every refusal is status 2, one
 line on stderr, no traceback, no warning, and nothing written.
 
 The commands run in this process (``sidiff.cli.main``: a traceback would fail the test, warnings are
 recorded); no test depends on the machine's speed: the tunings are small and run without a time limit
-(--max-seconds inf: count-driven), and the limit itself is exercised on a manual clock (sidiff.lab.clock)."""
+(--max-seconds inf: count-driven), and the limit itself is exercised on a manual clock (sidiff.tuning.clock).
+The lab's tuning commands (robust-tune, truth-free, the bench's tune) have theirs in lab/tests/test_lab_cli.py."""
 
 import json
 import math
@@ -19,8 +20,8 @@ import pytest
 from sidiff import cli
 from sidiff.config import Config
 from sidiff.factory import load_config
-from sidiff.lab import clock
-from sidiff.lab import recording as R
+from sidiff.tuning import clock
+from sidiff.tuning import recording as R
 
 
 def _write(path: Path, y, t=None) -> None:
@@ -98,8 +99,8 @@ def test_the_criterions_one_off_cost_is_not_counted_as_the_methods(monkeypatch):
     # The cause of the skipped minute-long log: the future fits of each piece (and of the tuner's short
     # prefixes) were computed inside the first timed evaluations. Here they "cost" 100 s each on a manual
     # clock and the method nothing: the tuning must run (before: skipped, "would take ... > the 30 s limit").
-    from sidiff.lab.methods import get_method
-    from sidiff.lab.tuning import Budget
+    from sidiff.tuning.spaces import get_method
+    from sidiff.tuning.tuner import Budget
     fake = clock.ManualClock()
     window = R.window
 
@@ -109,7 +110,7 @@ def test_the_criterions_one_off_cost_is_not_counted_as_the_methods(monkeypatch):
 
     monkeypatch.setattr(R, "window", costly_window)
     with clock.use(fake):
-        rec = R.tune_recording(get_method("baseline-kalman", peers=False), _signal(2400, 0.01), 0.01,
+        rec = R.tune_recording(get_method("baseline-kalman"), _signal(2400, 0.01), 0.01,
                                Budget.with_plan(1))
     assert rec.result.status == "ok" and rec.result.evaluations > 1, rec.result.reason
     assert rec.result.cpu_seconds == 0.0 and fake.now >= 4 * 100.0      # the fits were computed, not timed
@@ -252,13 +253,6 @@ def test_an_output_that_is_an_input_or_another_output_is_refused(rec, tmp_path, 
     assert rec.read_bytes() == before and data.read_bytes() == before and _files(tmp_path) == listing
 
 
-def test_robust_tune_refuses_to_write_its_oracle(tmp_path, capsys):
-    res = tmp_path / "results.csv"
-    res.write_text("protocol,causal,scenario,score_heldout\n")
-    _refused(capsys, "is the input file", "robust-tune", "--oracle", res, "--out", res)
-    assert res.read_text() == "protocol,causal,scenario,score_heldout\n"
-
-
 # -- 12: degenerate recordings -------------------------------------------------------------------------------
 
 def _degenerate(kind):
@@ -325,13 +319,6 @@ def test_an_unwritable_output_is_refused_before_tuning(rec, tmp_path, capsys, mo
     assert _files(tmp_path) == listing
 
 
-def test_the_bench_tune_checks_its_outputs_before_running(tmp_path, capsys, monkeypatch):
-    import sidiff.experiments.tune as bench
-    monkeypatch.setattr(bench, "tune", lambda *a, **k: (_ for _ in ()).throw(AssertionError("ran")))
-    (tmp_path / "best_report.json").mkdir()
-    _refused(capsys, "the report", "tune", "--out", tmp_path / "best.json")
-
-
 # -- 16: bad option values ------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("pieces", ["0", "-3"])
@@ -346,22 +333,3 @@ def test_pieces_below_one_are_refused(rec, tmp_path, capsys, pieces):
                                           (["--max-samples", "399"], "--max-samples: must be >= 400")])
 def test_limits_must_be_usable(rec, tmp_path, capsys, argv, needle):
     _refused(capsys, needle, "tune", "--data", rec, "--h", "0.01", "--out", tmp_path / "c.json", *argv)
-
-
-def test_robust_tune_refuses_a_file_that_is_not_a_lab_results_csv(rec, tmp_path, capsys):
-    err = _refused(capsys, "not a lab results CSV", "robust-tune", "--oracle", rec, "--out", tmp_path / "t.json")
-    assert "protocol" in err and "score_heldout" in err
-    part = tmp_path / "results.csv"
-    part.write_text("protocol,causal,scenario,score_heldout\noracle,yes,sines_h0.02_noise0.001,0.5\n")
-    _refused(capsys, "no oracle J", "robust-tune", "--oracle", part, "--out", tmp_path / "t.json")
-    assert not (tmp_path / "t.json").exists()
-
-
-@pytest.mark.parametrize("methods, needle", [("bogus", "bogus: not a lab method"),
-                                             ("sidiff-scaled,nope", "nope: not a lab method"),
-                                             (",", "no method given")])
-def test_truth_free_refuses_unknown_methods_naming_the_allowed_ones(tmp_path, capsys, monkeypatch, methods, needle):
-    from sidiff.lab import truthfree
-    monkeypatch.setattr(truthfree, "run", lambda *a, **k: (_ for _ in ()).throw(AssertionError("ran")))
-    err = _refused(capsys, needle, "truth-free", "--methods", methods, "--out", tmp_path / "tf")
-    assert "choose from" in err and "sidiff-scaled" in err and "baseline-kalman" in err
