@@ -119,23 +119,23 @@ lint: build
 	@echo "lint: clean"
 
 # The main job: the paper's experiment on the simulated bench (figures,
-# SSE tables and CSV in results/paper, summary printed).
+# SSE tables and CSV in results/paper, summary printed), by the sidiff-lab package.
 demo: build
-	PYTHONPATH=python $(PYTHON) -m sidiff reproduce --out results/paper
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab reproduce --out results/paper
 
 # SSE-based tuning of the adaptation (best configuration in results/tune).
 tune: build
-	PYTHONPATH=python $(PYTHON) -m sidiff tune --out results/tune/best.json
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab tune --out results/tune/best.json
 
 # Benchmarks (not tests): figures printed and written to build/bench.json.
 bench: build mcu
 	PYTHONPATH=python $(PYTHON) bench/bench.py --build $(BUILD)
 
-# The comparison lab: sidiff, the baselines and the peer libraries pynumdiff
+# The comparison lab (the sidiff-lab package, lab/): sidiff, the baselines and the peer libraries pynumdiff
 # and derivative on the same data (report, CSV and figures in results/compare).
 # The peers get their own virtual environment, .venv-peers, without Debian's
 # packages (pynumdiff 0.3 needs NumPy 2 and SciPy >= 1.15), and run in their
-# own process (python/sidiff/lab/peer_worker.py) that the lab, on Debian's
+# own process (lab/sidiff_lab/peer_worker.py) that the lab, on Debian's
 # Python, talks to through a pipe. A failed pip install only leaves the peers
 # out of the comparison.
 PEER_VENV ?= .venv-peers
@@ -147,15 +147,15 @@ compare: build
 	    echo "sidiff: peer packages in $(PEER_VENV): $$($(PEER_VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative', 'numpy', 'scipy')))")"; \
 	  else echo "sidiff: pip could not install pynumdiff and derivative into $(PEER_VENV): comparing without them" >&2; fi; \
 	fi
-	PYTHONPATH=python $(PYTHON) -m sidiff compare --out results/compare --peer-python $(PEER_VENV)/bin/python
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab compare --out results/compare --peer-python $(PEER_VENV)/bin/python
 
 # The lab's check of `tune --data`: truth-free against truth-tuned J on the synthetic scenarios.
 truth-free: build
-	PYTHONPATH=python $(PYTHON) -m sidiff truth-free --out results/truth_free
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab truth-free --out results/truth_free
 
 # The robust preset on signals and sampling periods it was not tuned on, against oracle-tuned references.
 generalise: build
-	PYTHONPATH=python $(PYTHON) -m sidiff generalise --out results/generalise
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab generalise --out results/generalise
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

@@ -119,6 +119,17 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(pytest.test_wheel.py PROPERTIES COST 1000)
   set_tests_properties(pytest.test_typing.py PROPERTIES COST 500)
 
+  # The tests of the comparison lab (the sidiff-lab package, lab/), one entry per file as well: the lab on
+  # the path beside the library, which it imports as any user would.
+  file(GLOB SIDIFF_LAB_PYTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/lab/tests ${PROJECT_SOURCE_DIR}/lab/tests/test_*.py)
+  foreach(f IN LISTS SIDIFF_LAB_PYTESTS)
+    add_test(NAME lab.pytest.${f}
+      COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/lab/tests/${f}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(lab.pytest.${f} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_SOURCE_DIR}/lab:${PROJECT_BINARY_DIR}/python_testing;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1")
+  endforeach()
+
   # The golden and SIMD tests a second time with the wide vector paths disabled: NumPy's
   # (NPY_DISABLE_CPU_FEATURES: every AVX and FMA feature this machine has beyond NumPy's
   # baseline, so that its ufuncs run the code a CPU without them runs) and sidiff's

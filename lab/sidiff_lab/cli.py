@@ -380,19 +380,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """Run the command line.
+    """``python3 -m sidiff_lab``: :func:`build_parser`'s command run by :func:`sidiff.cli.run_cli`.
 
     Parameters
     ----------
     argv : list of str, optional
-        The arguments (default ``sys.argv[1:]``).
+        The arguments (``sys.argv[1:]`` when not given).
 
     Returns
     -------
     int
-        The exit status: 0 on success, 1 when ``reproduce`` wrote no
-        summary, 2 on an error (one line on stderr), 130 on Ctrl-C and 143
-        on SIGTERM (one line on stderr, no partial output file).
+        0, or 1 when ``reproduce`` wrote no summary; 2, 130 and 143 as for
+        ``python3 -m sidiff`` (an error, Ctrl-C, SIGTERM: one line on stderr,
+        ``sidiff-lab: ...``, and no partial output file).
     """
     return run_cli(build_parser(), argv, prog="sidiff-lab")
 

@@ -1,13 +1,13 @@
 """The comparison: every method on every scenario, tuned the same way,
 scored on held-out seeds, timed, under two protocols; results and report
-written by :mod:`sidiff.lab.report`.
+written by :mod:`sidiff_lab.report`.
 
 Protocols (:data:`PROTOCOLS`):
 
 - ``oracle``: each method is tuned on the training seeds of the very
   scenario it is scored on (the best it can do there);
 - ``once``: each method is tuned once per sampling period h on the nominal
-  scenario (:func:`sidiff.lab.scenarios.nominal`: sines, white noise
+  scenario (:func:`sidiff_lab.scenarios.nominal`: sines, white noise
   σ = 1e-4 m) and scored, with those parameters unchanged, on every
   scenario at that h: what a user who tunes once and then meets other
   noise gets. Its tuning is the oracle tuning of the nominal scenario.
@@ -90,7 +90,7 @@ class Settings:
     executor : str
         ``process`` (a local process pool) or ``dask`` (a dask.distributed local cluster).
     peer_python : str or None
-        Interpreter of the peers' virtual environment (``None``: found as :mod:`sidiff.lab.peers` says).
+        Interpreter of the peers' virtual environment (``None``: found as :mod:`sidiff_lab.peers` says).
     scenario_list : tuple of ScenarioSpec or None
         Run these scenarios instead of the grid (tests, special studies).
     nominal_time_factor : float
@@ -156,7 +156,7 @@ class Settings:
         Returns
         -------
         list of ScenarioSpec
-            The grid (:func:`sidiff.lab.scenarios.grid`).
+            The grid (:func:`sidiff_lab.scenarios.grid`).
         """
         if self.scenario_list is not None:
             return list(self.scenario_list)
@@ -185,7 +185,7 @@ class Settings:
         Returns
         -------
         ScenarioSpec
-            :func:`sidiff.lab.scenarios.nominal` at h for this run's ``max_samples``.
+            :func:`sidiff_lab.scenarios.nominal` at h for this run's ``max_samples``.
         """
         return nominal(h, self.max_samples)
 

@@ -20,10 +20,10 @@ The ratio is the held-out J of the preset over the best held-out J of the
 references on that scenario (the lab's ratio, with fewer references). For a
 fair comparison of fixed configurations the references are also tuned
 *once* per h, on the lab's nominal scenario at that h (sines, σ = 0.1 mm:
-the lab's tune-once protocol, :func:`sidiff.lab.scenarios.nominal`), and
+the lab's tune-once protocol, :func:`sidiff_lab.scenarios.nominal`), and
 scored unchanged on every held-out scenario (columns ``once_<method>``).
 
-    python3 -m sidiff generalise --out results/generalise [--quick]
+    python3 -m sidiff_lab generalise --out results/generalise [--quick]
 
 writes ``generalise.csv`` (one row per scenario) and ``generalise.md``.
 """

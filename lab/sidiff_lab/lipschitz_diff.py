@@ -6,7 +6,7 @@ Control, 2025, doi:10.1109/TAC.2025.3555481, arXiv:2404.05863), in its
 sample-based form (implicit discretisation).
 
 The differentiator is the linear adaptive differentiator of Seeber and
-Haimovich (Automatica 148, 2023; :mod:`sidiff.lab.adaptive_window`) followed
+Haimovich (Automatica 148, 2023; :mod:`sidiff_lab.adaptive_window`) followed
 by a first-order sliding-mode filter whose gain γ is the Lipschitz constant
 of the output. For a signal with |x''| ≤ L sampled every Δ with noise
 bounded by an unknown N:
@@ -54,7 +54,7 @@ the output is a rate limiter that lags. The memory l_max (≤ 64 here) bounds
 the cost (l_max²/2 operations a sample); with it the bound above needs
 N ≤ L ((l_max − 1) Δ)² / 2, beyond which the window saturates at l_max and
 the raw error is at most 2 N / (l_max Δ) + L l_max Δ / 2. Steps 1–3 are
-:func:`sidiff.lab.adaptive_window.adaptive_window_derivative`; step 4 is a
+:func:`sidiff_lab.adaptive_window.adaptive_window_derivative`; step 4 is a
 numba loop.
 
 The acceleration is the same differentiator applied to its own velocity

@@ -41,7 +41,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from sidiff.tuning.method import Method, Param, Runner
+from sidiff.tuning.method import Method, Param, Runner, find_method
 from sidiff.tuning.spaces import baseline_methods, sidiff_methods
 
 __all__ = ["Registry", "registry", "get_method", "PEER_PACKAGES"]
@@ -91,10 +91,7 @@ class Registry:
         Method
             The method.
         """
-        for m in self.methods:
-            if m.name == name:
-                return m
-        raise KeyError(f"method {name!r} is not available; available: {', '.join(self.names())}")
+        return find_method(self.methods, name)
 
 
 # ---------------------------------------------------------------------------

@@ -2,7 +2,7 @@
 
 A standalone script: it imports the standard library, NumPy and the peer
 packages (and SciPy, which they need), never ``sidiff``. The comparison lab
-(:mod:`sidiff.lab.peers`) runs it with the interpreter of the peers' virtual
+(:mod:`sidiff_lab.peers`) runs it with the interpreter of the peers' virtual
 environment (``.venv-peers``, made by ``make compare``)::
 
     .venv-peers/bin/python -I peer_worker.py
@@ -46,7 +46,7 @@ Any exception inside a request gives ``{"ok": false, "error": {"type",
 ``quit``, at the end of its input (the lab closed the pipe or died), or on a
 malformed message (exit status 2).
 
-Conventions (those of :mod:`sidiff.lab.methods`)
+Conventions (those of :mod:`sidiff_lab.methods`)
 ------------------------------------------------
 - Offline methods estimate at the sample times t_k; :func:`to_next` hands on
   the value at t_{k+1} (index k+1) and extrapolates the last one linearly.
@@ -254,7 +254,7 @@ def _pass(params: Dict[str, float], key: str, which: int) -> float:
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One tuned parameter, as :class:`sidiff.lab.methods.Param` has it.
+    """One tuned parameter, as :class:`sidiff.tuning.method.Param` has it.
 
     Attributes
     ----------

@@ -1,6 +1,6 @@
 """The peer libraries (pynumdiff, derivative) in their own interpreter: the lab's side.
 
-The peers run in :mod:`sidiff.lab.peer_worker`, a standalone script started
+The peers run in :mod:`sidiff_lab.peer_worker`, a standalone script started
 with the interpreter of their own virtual environment (``.venv-peers``, made
 by ``make compare`` without Debian's packages), so that they get the NumPy
 and SciPy they ask for while the lab keeps Debian's. The protocol is in the
@@ -22,7 +22,7 @@ the next call). An exception inside a peer method is raised here as
 :class:`PeerError` and the worker keeps serving. At exit (``atexit``) every
 worker is asked to quit, then killed if it does not, and reaped.
 
-:func:`peer_methods` builds the :class:`sidiff.lab.methods.Method` objects.
+:func:`peer_methods` builds the :class:`sidiff.tuning.method.Method` objects.
 Their runner (:class:`PeerRunner`) sends ``run`` requests and keeps the
 worker-side seconds of its last call in ``last_seconds`` (the peer's own
 call, without the IPC); what ``ns/sample`` measures is the runner's call,
@@ -283,7 +283,7 @@ class PeerClient:
         Returns
         -------
         dict of str to object
-            See :mod:`sidiff.lab.peer_worker` (protocol, versions, failed, notes, methods).
+            See :mod:`sidiff_lab.peer_worker` (protocol, versions, failed, notes, methods).
         """
         with self._lock:
             if self._hello is None:

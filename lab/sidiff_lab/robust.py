@@ -1,7 +1,7 @@
 """How the ``robust`` preset's table was made (docs/tuning.md, docs/spec.md §8).
 
 For each h of the table (0.002, 0.02, 0.2 s), ``sidiff-scaled`` (the scaled
-law, :func:`sidiff.lab.methods.scaled_space`: λ1, λ2, α and σ₀ of both
+law, :func:`sidiff.tuning.spaces.scaled_space`: λ1, λ2, α and σ₀ of both
 stages) is tuned once, with the lab's tuner and budget rule, on a broad
 training set: the four synthetic families (sines, chirp, accel_steps,
 stickslip) at σ = 1e-5, 1e-4 and 1e-3 m, two seeds each (0 and 1; the lab
@@ -10,7 +10,7 @@ J / J_best, J_best the best held-out J of any causal method tuned for that
 scenario in a ``make compare`` run (its ``results.csv``): a run where every
 method is good weighs as much as one where every method struggles.
 
-    python3 -m sidiff robust-tune --oracle results/compare/results.csv
+    python3 -m sidiff_lab robust-tune --oracle results/compare/results.csv
 
 prints the rows of ``presets::kRobustTable`` (include/sidiff/config.hpp) and
 ``sidiff.config.ROBUST_TABLE``, and writes them with the tunings' reports to
@@ -57,7 +57,7 @@ def oracle_best(results_csv: Path) -> Dict[str, float]:
     Parameters
     ----------
     results_csv : Path
-        ``results.csv`` of ``python3 -m sidiff compare``.
+        ``results.csv`` of ``python3 -m sidiff_lab compare``.
 
     Returns
     -------
@@ -76,7 +76,7 @@ def oracle_best(results_csv: Path) -> Dict[str, float]:
             reader = csv.DictReader(fh)
             missing = [c for c in COLUMNS if c not in (reader.fieldnames or ())]
             if missing:
-                raise OracleError(f"{results_csv}: not a lab results CSV (python3 -m sidiff compare): no column "
+                raise OracleError(f"{results_csv}: not a lab results CSV (python3 -m sidiff_lab compare): no column "
                                   f"{', '.join(missing)}; it needs {', '.join(COLUMNS)}")
             for line, r in enumerate(reader, start=2):
                 if r["protocol"] != "oracle" or r["causal"] != "yes" or r["score_heldout"] in ("", "nan"):

@@ -6,7 +6,7 @@ truth ``velocity[k]``, ``acceleration[k]`` at t_{k+1}, where the estimates
 after sample k refer (spec §3). A seed draws everything random in a run: the
 sensor noise and, for the synthetic signals, the phases and the moves.
 
-- ``bench``: the electropneumatic bench of :mod:`sidiff.plant` with the
+- ``bench``: the electropneumatic bench of :mod:`sidiff_lab.plant` with the
   paper's settings (defaults of every parameter, y_ref = 0.04 sin(0.15 t) m,
   sine disturbance, Karnopp friction, quantisation 10 µm), sampled every h
   (a multiple of the 1 ms control period); the truth is the plant's state.
@@ -92,8 +92,9 @@ from typing import List, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-from sidiff.signals import exact_signal
 from sidiff.tuning.runs import RunSpec, Signal
+
+from .signals import exact_signal
 
 __all__ = ["FAMILIES", "NOISE_KINDS", "SWITCH_HIGH_M", "SWITCH_LOW_M", "ScenarioSpec", "Signal", "bench_change_s",
            "generate", "grid", "nominal"]

@@ -5,13 +5,13 @@ not) and each method asked for, the method is tuned twice on the same
 training runs (seeds 0, 1, 2): once against the truth (the lab's J, as the
 oracle protocol does, with the lab's budget of 250 evaluations per
 parameter) and once by the truth-free criterion of
-:mod:`sidiff.lab.recording`, each run a recording of its own, with the
-budget ``tune --data`` plans (:data:`sidiff.lab.recording.PER_DIM`). Both tunings
+:mod:`sidiff.tuning.recording`, each run a recording of its own, with the
+budget ``tune --data`` plans (:data:`sidiff.tuning.recording.PER_DIM`). Both tunings
 are scored against the truth on the held-out seeds (1001, 1002); the ratio
 truth-free J / truth-tuned J says what tuning without truth costs. The
 target is a ratio of at most 1.25 in at least 90 % of the scenarios.
 
-``python3 -m sidiff truth-free --out results/truth_free`` (``make truth-free``)
+``python3 -m sidiff_lab truth-free --out results/truth_free`` (``make truth-free``)
 writes ``truth_free.csv`` (one row per scenario and method) and
 ``truth_free.md`` (the distribution per method).
 """
@@ -121,7 +121,7 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = T
     lines = ["# Tuning from a recording alone: truth-free J / truth-tuned J", "",
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the parameters tuned on the same "
              f"training runs (seeds {', '.join(map(str, TRAIN_SEEDS))}) by the truth-free criterion "
-             "(sidiff.lab.recording) and against the truth; "
+             "(sidiff.tuning.recording) and against the truth; "
              f"{per_dim} evaluations per parameter for the truth-free tuning, {truth_per_dim} for the truth-tuned "
              f"reference (both run on to convergence). Target: ratio ≤ {TARGET_RATIO} in at least "
              f"{TARGET_SHARE:.0%} of the scenarios.", "",

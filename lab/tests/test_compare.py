@@ -1,4 +1,4 @@
-"""The comparison lab (`python3 -m sidiff compare`): the metric helpers do
+"""The comparison lab (`python3 -m sidiff_lab compare`): the metric helpers do
 what their definitions say, the adapters keep the time convention, a method
 that fails is reported and not dropped, and the --quick run writes every
 output with one row per method and scenario. None of this needs the peer
@@ -221,7 +221,7 @@ def test_report_names_absent_peer_packages(quick):
     assert "| causal |" in report and "offline" in report
     assert not any(r["family"] in ("pynumdiff", "derivative") for r in rows)
     assert "peer packages (pynumdiff, derivative): left out (--no-peers)" in report
-    assert "python3 -m sidiff compare" in report and "held-out (1001,)" in report
+    assert "python3 -m sidiff_lab compare" in report and "held-out (1001,)" in report
 
 
 def test_report_only_writes_the_report_again_from_results_json(quick):

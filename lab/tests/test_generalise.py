@@ -1,4 +1,4 @@
-"""The robust preset's check away from the lab (``sidiff.lab.generalise``): the held-out
+"""The robust preset's check away from the lab (``sidiff_lab.generalise``): the held-out
 families' exact derivatives, the oracle reference, the report and the command's errors.
 """
 

@@ -10,7 +10,7 @@
 
 No test here depends on the machine's speed or load: the tunings run without
 a time limit (``max_seconds=math.inf``: driven by evaluation counts alone),
-and those of the time limits run on a manual clock (sidiff.lab.clock) that
+and those of the time limits run on a manual clock (sidiff.tuning.clock) that
 each evaluation moves by what it "costs".
 """
 

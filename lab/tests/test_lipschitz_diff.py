@@ -1,4 +1,4 @@
-"""The prior-art peer sidiff.lab.lipschitz_diff: the sample-based optimal robust exact
+"""The prior-art peer sidiff_lab.lipschitz_diff: the sample-based optimal robust exact
 differentiator with Lipschitz-continuous output of Aldana-López, Seeber, Haimovich and
 Gómez-Gutiérrez (IEEE TAC 2025, arXiv:2404.05863): quasi-exactness, the worst-case error
 bound 2√(2NL) + LΔ/2, the increment bound |z_k − z_{k−1}| ≤ γΔ, causality, bad samples.

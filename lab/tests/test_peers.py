@@ -1,4 +1,4 @@
-"""The bridge to the peer libraries (sidiff.lab.peers, sidiff.lab.peer_worker).
+"""The bridge to the peer libraries (sidiff_lab.peers, sidiff_lab.peer_worker).
 
 The worker runs here with Debian's /usr/bin/python3, which has NumPy but not
 the peer packages: the worker's own ``selftest-central`` method is always
@@ -142,7 +142,7 @@ def test_run_equals_a_direct_numpy_computation(client):
 
 
 def test_a_run_puts_the_workers_cpu_time_on_the_tuners_clock(client, monkeypatch):
-    # The tuner's time limits count CPU seconds (sidiff.lab.clock); a peer run is spent in the worker,
+    # The tuner's time limits count CPU seconds (sidiff.tuning.clock); a peer run is spent in the worker,
     # which reports its own CPU time: that is what the client adds, once per run.
     from sidiff.tuning import clock
     got = []

@@ -1,22 +1,28 @@
-"""The Python wheel: `pip install .` (pyproject.toml, scikit-build-core,
-pybind11) in a fresh virtual environment builds the extension, and the core
-test files pass against the installed package, not the source tree.
+"""The Python wheels: `pip wheel .` (pyproject.toml, scikit-build-core,
+pybind11) in a fresh virtual environment builds the extension into the
+library's wheel, which holds the library alone (no module of the comparison
+lab, the experiments or the bench simulation: those are the sidiff-lab
+package, lab/pyproject.toml); installed, the core test files pass against
+it, not the source tree, and the lab's wheel runs on it.
 
 Needs the build tools from PyPI (scikit-build-core, pybind11); when they
 cannot be had (no network, no venv) the test is skipped and says why.
 """
 
 import os
+import re
 import shutil
 import subprocess
 import sys
+import tomllib
 import venv
+import zipfile
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "cmake", "include", "bindings", "src", "python")
+SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "cmake", "include", "bindings", "src", "python", "lab")
 CORE_TESTS = ("test_cascade.py", "test_golden_live.py", "test_config.py", "test_bank.py", "test_reference.py",
               "test_simd.py")
 
@@ -25,9 +31,45 @@ def _copy_sources(dst: Path) -> None:
     for name in SOURCES:
         src = ROOT / name
         if src.is_dir():
-            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__", "*.so", ".pytest_cache"))
+            shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__", "*.so", ".pytest_cache", "build",
+                                                                           "*.egg-info"))
         else:
             shutil.copy2(src, dst / name)
+
+
+#: The library's wheel holds at most this share of the repository's Python package code (the .py and .pyi
+#: files of python/sidiff and lab/sidiff_lab): measured 52 % (8,201 of 15,889 lines) when the lab moved out.
+LIBRARY_SHARE = 0.55
+#: Modules of the lab's package that the library's wheel must not ship.
+LAB_MODULES = ("sidiff/lab/", "sidiff/experiments/", "sidiff/plant/", "sidiff_lab/")
+
+
+def _lines(text: str) -> int:
+    return text.count("\n") + (0 if text.endswith("\n") or not text else 1)
+
+
+def _repository_python_lines() -> int:
+    files = [p for d in ("python/sidiff", "lab/sidiff_lab") for p in (ROOT / d).rglob("*.py*")
+             if p.suffix in (".py", ".pyi") and "__pycache__" not in p.parts and p.name != "_version.py"]
+    return sum(_lines(p.read_text(encoding="utf-8")) for p in files)
+
+
+def _wheel_python(wheel: Path) -> dict:
+    with zipfile.ZipFile(wheel) as z:
+        return {n: _lines(z.read(n).decode("utf-8")) for n in z.namelist() if n.endswith((".py", ".pyi"))}
+
+
+def test_the_lab_is_a_package_of_its_own_that_depends_on_sidiff():
+    t = tomllib.loads((ROOT / "lab" / "pyproject.toml").read_text(encoding="utf-8"))
+    names = [re.split(r"[ <>=!~;\[]", d, maxsplit=1)[0] for d in t["project"]["dependencies"]]
+    assert t["project"]["name"] == "sidiff-lab" and "sidiff" in names, names
+    assert "version" in t["project"]["dynamic"]
+    # It imports beside the library (PYTHONPATH=python:lab), with its command line; the library has none of it.
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(ROOT / d) for d in ("python", "lab")))
+    p = subprocess.run([sys.executable, "-c", "import sidiff_lab, sidiff_lab.cli, sidiff.cli; "
+                        "print(sidiff_lab.cli.build_parser().prog)"], capture_output=True, text=True, env=env, cwd=ROOT)
+    assert p.returncode == 0 and p.stdout.strip() == "python3 -m sidiff_lab", p.stderr
+    assert not [p for p in (ROOT / "python" / "sidiff").iterdir() if p.name in ("lab", "experiments", "plant")]
 
 
 def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
@@ -41,15 +83,25 @@ def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
         pytest.skip(f"cannot create a virtual environment here ({exc}); install python3-venv")
     py = env_dir / "bin" / "python"
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    build = subprocess.run([str(py), "-m", "pip", "install", "--quiet", str(src)], capture_output=True, text=True,
-                           env=env, cwd=tmp_path)
+    wheels = tmp_path / "wheels"
+    build = subprocess.run([str(py), "-m", "pip", "wheel", "--quiet", "--no-deps", "-w", str(wheels), str(src)],
+                           capture_output=True, text=True, env=env, cwd=tmp_path)
     if build.returncode != 0:
         text = build.stderr + build.stdout
         if any(s in text for s in ("Could not find a version", "No matching distribution", "Network is unreachable",
                                    "Temporary failure in name resolution", "ConnectionError", "Max retries")):
             pytest.skip("the build tools (scikit-build-core, pybind11) cannot be had from PyPI here: "
                         + text.strip().splitlines()[-1])
-        pytest.fail("pip install . failed:\n" + text[-4000:])
+        pytest.fail("pip wheel . failed:\n" + text[-4000:])
+    (wheel,) = wheels.glob("sidiff-*.whl")
+    # The library alone: no module of the lab, and a stated share of the repository's Python.
+    shipped = _wheel_python(wheel)
+    assert not [n for n in shipped if n.startswith(LAB_MODULES)], sorted(shipped)
+    assert "sidiff/tuning/recording.py" in shipped and "sidiff/_core/__init__.pyi" in shipped
+    share = sum(shipped.values()) / _repository_python_lines()
+    assert share <= LIBRARY_SHARE, f"the wheel holds {share:.1%} of the repository's Python lines"
+    subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--no-deps", str(wheel)], env=env, cwd=tmp_path,
+                   check=True)
     where = subprocess.run([str(py), "-c", "import sidiff, sidiff._core as c; print(sidiff.__file__); print(c.__file__)"],
                            capture_output=True, text=True, env=env, cwd=tmp_path, check=True).stdout.split()
     assert all(str(env_dir) in w for w in where), where  # the installed package, not the source tree
@@ -62,3 +114,21 @@ def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
                          text=True, env=env, cwd=tmp_path)
     assert run.returncode == 0, run.stdout[-4000:]
     assert " passed" in run.stdout.strip().splitlines()[-1]
+    # The lab's wheel (setuptools, pure Python: built without the network) on the installed library.
+    lab = subprocess.run([str(py), "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation", "-w",
+                          str(wheels), str(src / "lab")], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert lab.returncode == 0, lab.stderr[-4000:]
+    (lab_wheel,) = wheels.glob("sidiff_lab-*.whl")
+    assert all(n.startswith(("sidiff_lab/", "sidiff_lab-")) for n in zipfile.ZipFile(lab_wheel).namelist())
+    subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--no-deps", str(lab_wheel)], env=env, cwd=tmp_path,
+                   check=True)
+    versions = subprocess.run([str(py), "-c", "import importlib.metadata as m; print(m.version('sidiff'), "
+                               "m.version('sidiff-lab'))"], capture_output=True, text=True, env=env, cwd=tmp_path,
+                              check=True).stdout.split()
+    assert versions[0] == versions[1], versions
+    pointer = subprocess.run([str(py), "-m", "sidiff", "compare", "--quick"], capture_output=True, text=True, env=env,
+                             cwd=tmp_path)
+    assert pointer.returncode == 2 and "python3 -m sidiff_lab compare" in pointer.stderr, pointer.stderr
+    ran = subprocess.run([str(py), "-m", "sidiff_lab", "robust-tune", "--oracle", "absent.csv"], capture_output=True,
+                         text=True, env=env, cwd=tmp_path)
+    assert ran.returncode == 2 and ran.stderr.startswith("sidiff-lab: error: absent.csv: no such file"), ran.stderr

@@ -81,7 +81,7 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     cases : dict of str to CaseResult
         ``"constant"`` (Case 1) and ``"adaptive"`` (Case 2).
     summary : dict
-        The summary of :func:`sidiff.experiments.paper.reproduce`
+        The summary of :func:`sidiff_lab.experiments.paper.reproduce`
         (``normalised_sse`` is drawn as Fig. 5).
 
     Returns

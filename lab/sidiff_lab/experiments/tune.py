@@ -1,9 +1,9 @@
 """SSE-based tuning of the cascade on the simulated bench (Section IV.B: "an
 optimization procedure can also be used to adjust these parameters").
 
-The tuner is the comparison lab's (:func:`sidiff.lab.tuning.tune`: the same
+The tuner is the comparison lab's (:func:`sidiff.tuning.tuner.tune`: the same
 differential evolution, budget rule, convergence report and parameter
-bounds, :func:`sidiff.lab.methods.sidiff_space`); what is particular here is
+bounds, :func:`sidiff.tuning.spaces.sidiff_space`); what is particular here is
 the data and the score. The runs are the bench of an :class:`Experiment`
 sampled at its h, on training seeds; the result is scored on held-out
 seeds. The score of a configuration is
@@ -15,7 +15,7 @@ reference derivatives (the paper's) or the true states, so J = 2 means "as
 good as the constant-θ preset" and lower is better. Each generation's
 members are scored through a ``concurrent.futures.Executor``: a local
 process pool by default, or a dask.distributed cluster's
-(:func:`sidiff.lab.executors.dask_executor`); the result does not depend on
+(:func:`sidiff_lab.executors.dask_executor`); the result does not depend on
 which.
 """
 
@@ -52,7 +52,7 @@ _GROUPS = {"adaptation": ("gain", "epsilon", "tau"), "gains": ("lambda1", "lambd
 
 @dataclass(frozen=True)
 class Space:
-    """Which parameters are tuned; their bounds are the lab's (:func:`sidiff.lab.methods.sidiff_space`).
+    """Which parameters are tuned; their bounds are the lab's (:func:`sidiff.tuning.spaces.sidiff_space`).
 
     Attributes
     ----------
@@ -207,7 +207,7 @@ class TuneResult:
     j25, j50, j100 : float
         Best training J after 25 %, 50 % and 100 % of the evaluations.
     converged : bool
-        The lab's convergence rule (:func:`sidiff.lab.tuning.converged`).
+        The lab's convergence rule (:func:`sidiff.tuning.tuner.converged`).
     """
 
     config: Config

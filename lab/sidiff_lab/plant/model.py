@@ -239,7 +239,7 @@ def run_kernel(par: npt.NDArray[np.float64], noise: npt.NDArray[np.float64], n_c
     Parameters
     ----------
     par : ndarray
-        The parameter vector (:data:`P_NAMES`, :func:`sidiff.plant.simulation.parameter_vector`).
+        The parameter vector (:data:`P_NAMES`, :func:`sidiff_lab.plant.simulation.parameter_vector`).
     noise : ndarray, shape (n_ctrl,)
         Sensor noise samples, m.
     n_ctrl : int

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Callable, Dict, Mapping, Tuple
+from typing import Callable, Dict, Mapping, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Method", "Param", "Runner"]
+__all__ = ["Method", "Param", "Runner", "find_method"]
 
 #: A built method: the samples to (velocity, acceleration), one of each per sample.
 Runner = Callable[[NDArray[np.float64]], Tuple[NDArray[np.float64], NDArray[np.float64]]]
@@ -184,3 +184,29 @@ class Method:
             warnings.simplefilter("ignore")
             v, a = self.make(h, params)(np.ascontiguousarray(y, dtype=np.float64))
         return np.asarray(v, dtype=np.float64), np.asarray(a, dtype=np.float64)
+
+
+def find_method(methods: Sequence[Method], name: str) -> Method:
+    """The method called ``name`` among ``methods``.
+
+    Parameters
+    ----------
+    methods : sequence of Method
+        Where to look.
+    name : str
+        Name of the method.
+
+    Returns
+    -------
+    Method
+        The first of that name.
+
+    Raises
+    ------
+    KeyError
+        If there is none; the message lists the names there are.
+    """
+    for m in methods:
+        if m.name == name:
+            return m
+    raise KeyError(f"method {name!r} is not available; available: {', '.join(m.name for m in methods)}")

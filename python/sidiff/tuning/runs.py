@@ -20,20 +20,16 @@ __all__ = ["RunSpec", "Signal"]
 
 @dataclass(frozen=True)
 class RunSpec:
-    """What a run is: its family, noise level, sampling period, length and metrics window.
+    """What a run is (the comparison lab's scenarios add their noise kind and quantisation).
 
     Attributes
     ----------
     family : str
-        Signal family (``"recording"`` for a recording).
+        What signal it is: ``"recording"`` for a recording.
     noise_std_m : float
-        Standard deviation of the position noise [m] (NaN: unknown).
-    h_s : float
-        Sampling period [s].
-    duration_s : float
-        Length of the run [s].
-    steady_from_s : float
-        Start of the metrics window [s].
+        The position noise's standard deviation, m (NaN when not known, as for a recording).
+    h_s, duration_s, steady_from_s : float
+        The sampling period, the run's length and the time J starts at, s.
     """
 
     family: str

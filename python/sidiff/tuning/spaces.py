@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from .. import baselines as bl
 from ..config import Config, preset
-from .method import Method, Param, Runner
+from .method import Method, Param, Runner, find_method
 
 __all__ = ["CascadeRunner", "SIDIFF_ADAPTATION_KEYS", "SIDIFF_STAGE_KEYS", "TUNE_DATA_METHODS", "baseline_methods",
            "get_method", "scaled_space", "sidiff_config", "sidiff_methods", "sidiff_params",
@@ -328,24 +328,21 @@ def _library_methods() -> Tuple[Method, ...]:
 
 
 def get_method(name: str) -> Method:
-    """The library's method called ``name`` (:func:`sidiff_methods`, :func:`baseline_methods`; built once).
+    """One of the library's methods (:func:`sidiff_methods`, :func:`baseline_methods`), by name; built once.
 
     Parameters
     ----------
     name : str
-        Name of the method.
+        ``sidiff-scaled``, ``baseline-kalman``, ...
 
     Returns
     -------
     Method
-        The method.
+        That method, the same object at every call.
 
     Raises
     ------
     KeyError
         If the library has no such method (the message lists those it has).
     """
-    for m in _library_methods():
-        if m.name == name:
-            return m
-    raise KeyError(f"method {name!r} is not available; available: {', '.join(m.name for m in _library_methods())}")
+    return find_method(_library_methods(), name)
