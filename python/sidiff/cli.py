@@ -285,7 +285,9 @@ def build_parser() -> argparse.ArgumentParser:
         raise :class:`UsageError` instead of exiting.
     """
     parser = Parser(prog="python3 -m sidiff",
-                     description="θ-adaptive semi-implicit homogeneous differentiator (Michel et al.).")
+                    description="θ-adaptive semi-implicit homogeneous differentiator (Michel et al.).",
+                    epilog="The comparison lab's commands (" + ", ".join(LAB_COMMANDS) + ", the bench's tune) are "
+                           "in the sidiff-lab package: python3 -m sidiff_lab <command>.")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
     sub.required = True
 

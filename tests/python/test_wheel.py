@@ -38,7 +38,7 @@ def _copy_sources(dst: Path) -> None:
 
 
 #: The library's wheel holds at most this share of the repository's Python package code (the .py and .pyi
-#: files of python/sidiff and lab/sidiff_lab): measured 52 % (8,201 of 15,889 lines) when the lab moved out.
+#: files of python/sidiff and lab/sidiff_lab): measured 51 % (8,068 of 15,926 lines) when the lab moved out.
 LIBRARY_SHARE = 0.55
 #: Modules of the lab's package that the library's wheel must not ship.
 LAB_MODULES = ("sidiff/lab/", "sidiff/experiments/", "sidiff/plant/", "sidiff_lab/")
