@@ -1,4 +1,4 @@
-"""Command line: ``python3 -m sidiff differentiate|tune --data|emit|demo`` (spec §9).
+"""Command line: ``python3 -m sidiff differentiate|tune --data|demo`` (spec §9).
 
 The comparison lab's commands (compare, truth-free, generalise, robust-tune,
 reproduce, the bench's tune) are in the sidiff-lab package:
@@ -55,11 +55,25 @@ class Parser(argparse.ArgumentParser):
 
     Parameters
     ----------
-    *args, **kwargs
+    prog, usage, description, epilog, parents, formatter_class, prefix_chars : object
+        As for ``argparse.ArgumentParser``.
+    fromfile_prefix_chars, argument_default, conflict_handler, add_help, allow_abbrev, exit_on_error : object
         As for ``argparse.ArgumentParser``.
     """
 
     def error(self, message: str) -> NoReturn:
+        """Raise :class:`UsageError` with argparse's message, instead of printing the usage and exiting.
+
+        Parameters
+        ----------
+        message : str
+            What argparse found wrong.
+
+        Returns
+        -------
+        NoReturn
+            It always raises.
+        """
         raise UsageError(message)
 
 
