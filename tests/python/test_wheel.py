@@ -69,7 +69,8 @@ def test_the_lab_is_a_package_of_its_own_that_depends_on_sidiff():
     p = subprocess.run([sys.executable, "-c", "import sidiff_lab, sidiff_lab.cli, sidiff.cli; "
                         "print(sidiff_lab.cli.build_parser().prog)"], capture_output=True, text=True, env=env, cwd=ROOT)
     assert p.returncode == 0 and p.stdout.strip() == "python3 -m sidiff_lab", p.stderr
-    assert not [p for p in (ROOT / "python" / "sidiff").iterdir() if p.name in ("lab", "experiments", "plant")]
+    # No source of them in the library's tree (a checkout's stale __pycache__ folders aside).
+    assert not [p for d in ("lab", "experiments", "plant") for p in (ROOT / "python" / "sidiff" / d).glob("**/*.py")]
 
 
 def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
