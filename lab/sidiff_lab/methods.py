@@ -44,10 +44,9 @@ from numpy.typing import NDArray
 from sidiff.tuning.method import Method, Param, Runner, find_method
 from sidiff.tuning.spaces import baseline_methods, sidiff_methods
 
-__all__ = ["Registry", "registry", "get_method", "PEER_PACKAGES"]
+from .peers import PEER_PACKAGES, peer_methods
 
-#: Peer packages, installed by ``make compare`` into .venv-peers and run in their own process.
-PEER_PACKAGES = ("pynumdiff", "derivative")
+__all__ = ["Registry", "registry", "get_method", "PEER_PACKAGES"]
 
 
 @dataclass
@@ -181,9 +180,7 @@ def _window_ls_method() -> Method:
 # ---------------------------------------------------------------------------
 # Their adapters live in peer_worker.py, a standalone script run by the
 # interpreter of .venv-peers; sidiff_lab.peers talks to it and builds the
-# Method objects. The worker's to_next is the alignment every offline peer uses.
-
-from .peer_worker import to_next as _to_next  # noqa: E402  (re-exported for the tests)
+# Method objects (:func:`sidiff_lab.peers.peer_methods`).
 
 
 # ---------------------------------------------------------------------------
@@ -217,7 +214,6 @@ def registry(peers: bool = True, baselines: bool = True, peer_python: Optional[s
         methods += baseline_methods()
         versions["sidiff.baselines"] = "in-tree"
     if peers:
-        from .peers import peer_methods
         found, peer_notes, peer_versions = peer_methods(peer_python)
         methods += found
         notes += peer_notes

@@ -47,11 +47,13 @@ from numpy.typing import NDArray
 from sidiff.tuning import clock
 from sidiff.tuning.method import Method, Param
 
-from .methods import PEER_PACKAGES
 from .peer_worker import PROTOCOL, ProtocolError, read_message, write_message
 
-__all__ = ["ENV_VAR", "DEFAULT_VENV", "WORKER", "TIMED", "PeerError", "PeerCrashed", "PeerClient", "PeerRunner",
+__all__ = ["PEER_PACKAGES", "ENV_VAR", "DEFAULT_VENV", "WORKER", "TIMED", "PeerError", "PeerCrashed", "PeerClient", "PeerRunner",
            "find_peer_python", "client", "shutdown", "peer_methods"]
+
+#: Peer packages, installed by ``make compare`` into .venv-peers and run in their own process.
+PEER_PACKAGES = ("pynumdiff", "derivative")
 
 FloatArray = NDArray[np.float64]
 

@@ -24,7 +24,8 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
-from sidiff.tuning.recording import PER_DIM, recording, targets
+from sidiff.tuning.criterion import targets
+from sidiff.tuning.recording import PER_DIM, recording
 from sidiff.tuning.tuner import Budget, score, tune
 
 from .executors import map_rows

@@ -18,7 +18,8 @@ import pytest
 from sidiff import Cascade, preset
 from sidiff_lab import metrics
 from sidiff.tuning.method import Method, Param
-from sidiff_lab.methods import _to_next, registry
+from sidiff_lab.methods import registry
+from sidiff_lab.peer_worker import to_next
 from sidiff_lab.report import RESULT_COLUMNS
 from sidiff_lab.scenarios import ScenarioSpec, generate, grid
 from sidiff.tuning.tuner import PENALTY, Budget, decode, encode, tune
@@ -99,7 +100,7 @@ def test_the_sidiff_adapter_is_the_cascade_itself():
 
 def test_an_offline_estimate_at_the_sample_times_is_moved_to_the_next_sample():
     d = np.arange(6, dtype=float) ** 2
-    np.testing.assert_array_equal(_to_next(d), [1, 4, 9, 16, 25, 25 + 9])
+    np.testing.assert_array_equal(to_next(d), [1, 4, 9, 16, 25, 25 + 9])
 
 
 def test_parameters_round_trip_through_the_log_space():

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 TARGET = ROOT / "python" / "sidiff" / "_schema.py"
 
 #: The robust preset's constants are read from its configuration at this h (any h of its range gives the
-#: same exponent, clip, τ/h and low-pass: a test checks three).
+#: same exponent, clip, τ/h and low-pass: test_schema_file.py compares the robust preset with C++ at five h).
 _ROBUST_PROBE_H = 0.02
 
 

@@ -16,6 +16,7 @@ import pytest
 from sidiff import Cascade, preset
 from sidiff.config import Config
 from sidiff.emit import emit
+from sidiff.tuning import criterion as C
 from sidiff.tuning import recording as R
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,7 +40,7 @@ def _recording(path: Path, n: int = 2400, h: float = 0.01, sigma: float = 1e-4, 
 
 @pytest.mark.parametrize("w", [8, 16, 64])
 def test_the_future_fit_is_exact_on_a_cubic(w):
-    cv, ca = R.fit_weights(w)
+    cv, ca = C.fit_weights(w)
     j = np.arange(w, dtype=float)
     y = 0.3 - 2.0 * j + 0.7 * j ** 2 / 2 + 0.05 * j ** 3 / 6
     assert cv @ y == pytest.approx(-2.0, rel=1e-9) and ca @ y == pytest.approx(0.7, rel=1e-9)
@@ -52,7 +53,7 @@ def test_the_noise_level_is_read_from_third_differences():
     t = np.arange(20000) * 0.01
     y = 0.05 * np.sin(0.7 * t) + 3e-4 * rng.standard_normal(t.size)
     y[::499] += 0.05                  # 0.2 % outliers (0.8 % of the differences) move the median by ~1 %
-    assert R.noise_level(y) == pytest.approx(3e-4, rel=0.04)
+    assert C.noise_level(y) == pytest.approx(3e-4, rel=0.04)
 
 
 def test_outliers_leave_the_fits_and_a_change_of_noise_level_does_not():
@@ -61,7 +62,7 @@ def test_outliers_leave_the_fits_and_a_change_of_noise_level_does_not():
     sigma = np.where(t < 20, 1e-5, 1e-3)                 # the level jumps by 100 halfway
     y = 0.05 * np.sin(0.5 * t) + sigma * rng.standard_normal(t.size)
     y[[500, 1700, 3100]] += 50 * sigma[[500, 1700, 3100]]
-    c = R.clean(y)
+    c = C.clean(y)
     gone = np.flatnonzero(np.isnan(c))
     assert {500, 1700, 3100} <= set(gone)                # each outlier and its difference's neighbours
     # An outlier is in four differences, each dropping its four samples: 7 samples; beyond those, at most

@@ -21,6 +21,7 @@ from sidiff import cli
 from sidiff.config import Config
 from sidiff.factory import load_config
 from sidiff.tuning import clock
+from sidiff.tuning import criterion as C
 from sidiff.tuning import recording as R
 
 
@@ -102,13 +103,13 @@ def test_the_criterions_one_off_cost_is_not_counted_as_the_methods(monkeypatch):
     from sidiff.tuning.spaces import get_method
     from sidiff.tuning.tuner import Budget
     fake = clock.ManualClock()
-    window = R.window
+    window = C.window
 
     def costly_window(*a, **k):
         fake.advance(100.0)
         return window(*a, **k)
 
-    monkeypatch.setattr(R, "window", costly_window)
+    monkeypatch.setattr(C, "window", costly_window)
     with clock.use(fake):
         rec = R.tune_recording(get_method("baseline-kalman"), _signal(2400, 0.01), 0.01,
                                Budget.with_plan(1))

@@ -63,7 +63,7 @@ import time
 import warnings
 from concurrent.futures import Executor
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import FrameType
 from typing import Any, Callable, Dict, Iterator, List, NoReturn, Optional, Sequence, Tuple, Union
 
@@ -71,6 +71,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import clock
+from .criterion import prediction_score, targets
 from .method import Method, Param
 from .runs import Signal
 
@@ -403,11 +404,10 @@ def score(method: Method, sig: Signal, params: Dict[str, float]) -> float:
     float
         J = SSE_v/n_v + SSE_a/n_a over the metrics window (:meth:`Signal.norms`: by default the
         variances of the true derivatives); for a recording (``sig.truth`` False) its truth-free
-        counterpart, :func:`sidiff.tuning.recording.prediction_score`.
+        counterpart, :func:`sidiff.tuning.criterion.prediction_score`.
     """
     v, a = method.run(sig.y, sig.h, params)
-    if not sig.truth:                     # a recording: the truth-free criterion (sidiff.tuning.recording)
-        from .recording import prediction_score
+    if not sig.truth:                     # a recording: the truth-free criterion (sidiff.tuning.criterion)
         return prediction_score(sig, v, a)
     return error_score(sig, v - sig.velocity, a - sig.acceleration)
 
@@ -775,14 +775,12 @@ def _prepare(sig: Signal) -> Signal:
     evaluations timed do not include their one-off cost (on 60,000 samples it was 0.4 s, 20 times an
     evaluation of the method, and the tuning was skipped)."""
     if not sig.truth:
-        from .recording import targets
         targets(sig)
     return sig
 
 
 def _prefix(sig: Signal, m: int) -> Signal:
     """The first m samples of a run, its window starting at the same fraction."""
-    from dataclasses import replace
     start = min(sig.start, m // 2)
     return replace(sig, t=sig.t[:m], y=sig.y[:m], velocity=sig.velocity[:m], acceleration=sig.acceleration[:m],
                    start=start)
