@@ -516,9 +516,6 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     TuneResult
         The best parameters, how the tuning went and whether it converged.
     """
-    from scipy.optimize import differential_evolution
-    from scipy.stats import qmc
-
     h = runs[0].h
     space = method.params_space(h)
     default = method.defaults(h)
@@ -530,7 +527,7 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         assert points is not None
         planned = len(points)            # the whole finite space is the plan
     t_wall = time.perf_counter()
-    spent = [0.0]                    # CPU seconds of every evaluation so far (the default's probes included)
+    spent = 0.0                      # CPU seconds of every evaluation so far (the default's probes included)
 
     for s in runs:
         _prepare(s)
@@ -561,14 +558,14 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
             c0 = clock.cpu_seconds()
             j0 = float(np.mean([score(method, s, default) for s in runs]))
             probe = clock.cpu_seconds() - c0
-            spent[0] += probe
+            spent += probe
     except Exception as exc:
         return TuneResult(default, math.nan, 1, time.perf_counter() - t_wall, math.nan, "failed",
                           f"{type(exc).__name__}: {_one_line(exc)}", planned=planned)
     if space and budget.max_seconds < probe * planned < 3.0 * budget.max_seconds:
         # The first call may carry one-time costs (imports, caches): time a second one.
         again = _measured(method, runs, default)[1]
-        spent[0] += again
+        spent += again
         probe = min(probe, again)
     if not space:
         j = j0 if math.isfinite(j0) else math.nan
@@ -579,133 +576,17 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         return TuneResult(default, math.nan, 1, time.perf_counter() - t_wall, probe, "skipped",
                           f"one evaluation takes {probe:.2f} CPU s: {planned} would take ~{estimate:.0f} s "
                           f"> the {budget.max_seconds:g} s limit per tuning", planned=planned, cpu_seconds=probe)
-    history: List[float] = []        # best J so far, after each evaluation
-    timeouts = [0]
-    succeeded = [0]
-    best_score = [math.inf]
-    best_params: List[Optional[Dict[str, float]]] = [None]
-    seen: Dict[Tuple[float, ...], float] = {}     # J of every point scored so far (decoded parameters)
     # An evaluation may take 10 times the default's, at least 3 × its share of the time and at least
     # EVALUATION_FLOOR_S (so that a busy machine does not interrupt a fast method's evaluations).
     limit_s = max(10.0 * probe, 3.0 * budget.max_seconds / planned, EVALUATION_FLOOR_S)
-
-    def key(p: Dict[str, float]) -> Tuple[float, ...]:
-        return tuple(p[q.name] for q in space)
-
-    def record(p: Dict[str, float], j: float, seconds: float, interrupted: bool) -> None:
-        seen[key(p)] = j
-        spent[0] += seconds
-        if j < PENALTY:
-            succeeded[0] += 1
-        elif interrupted:
-            timeouts[0] += 1
-        if j < best_score[0]:
-            best_score[0], best_params[0] = j, dict(p)
-        history.append(best_score[0])
-
-    projected = [math.nan]           # the projected CPU time of the plan, when it stopped the tuning
-
-    def out_of_time() -> bool:
-        if len(history) >= planned:
-            return spent[0] > budget.max_seconds * budget.extend_time
-        if spent[0] > budget.max_seconds:
-            return True
-        # Within the plan, once a tenth of it is scored: stop if the points left, at the mean cost so far,
-        # would take the plan past its limit (rather than spend the whole limit and be skipped anyway).
-        if len(seen) >= max(PROJECT_AFTER, planned // 10):
-            total = spent[0] + (planned - len(history)) * spent[0] / len(seen)
-            if total > budget.max_seconds:
-                projected[0] = total
-                return True
-        return False
-
-    def objective(x: NDArray[np.float64]) -> float:
-        p = decode(space, x)
-        if key(p) in seen:               # a point already scored: same J, no run
-            j = seen[key(p)]
-            history.append(best_score[0])
-            return j
-        if out_of_time():
-            raise _OutOfTime()
-        j, seconds, interrupted = _measured(method, runs, p, limit_s)
-        record(p, j, seconds, interrupted)
-        return j
-
-    def generation(xs: NDArray[np.float64]) -> NDArray[np.float64]:
-        # vectorized: xs is (d, S), one column per member; chunks of new points go to the executor.
-        if out_of_time():
-            raise _OutOfTime()
-        assert executor is not None
-        ps = [decode(space, xs[:, i]) for i in range(xs.shape[1])]
-        keys = [key(p) for p in ps]
-        fresh = list({k: p for k, p in zip(keys, ps) if k not in seen}.values())   # new points, once each
-        chunks = [fresh[i:i + CHUNK] for i in range(0, len(fresh), CHUNK)]
-        futures = [executor.submit(_evaluate_many, method, runs, c, limit_s) for c in chunks]
-        scored: Dict[Tuple[float, ...], Tuple[float, float, bool]] = {}
-        for chunk, fut in zip(chunks, futures):
-            for p, js in zip(chunk, fut.result()):
-                scored[key(p)] = js
-        out: List[float] = []
-        for k, p in zip(keys, ps):       # record in member order: the same history for every executor
-            if k in scored and k not in seen:
-                record(p, *scored[k])
-            else:
-                history.append(best_score[0])
-            out.append(seen[k])
-        return np.array(out)
-
-    def done(xk: Any = None, convergence: Any = None) -> bool:
-        # After each generation: stop past the planned budget once converged (the scaled budget only).
-        if progress is not None:
-            progress(len(history), most, best_score[0])
-        if budget.fixed or len(history) < planned:
-            return False
-        return converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)
-
-    lo_hi = bounds(space)
-    stopped = False
-    restarts = 0
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        try:
-            if exhaustive:
-                assert points is not None
-                # In a seeded random order, so that the mean cost of the first tenth projects the whole
-                # plan's (a method's cost often grows with its integer parameter: window lengths).
-                for i in np.random.default_rng(budget.seed).permutation(len(points)):
-                    objective(encode(space, points[i]))
-            else:
-                start = encode(space, default)
-                while True:
-                    seed = budget.seed + restarts
-                    init = qmc.LatinHypercube(d=len(space), seed=seed).random(pop)
-                    init = qmc.scale(init, [b[0] for b in lo_hi], [b[1] for b in lo_hi])
-                    init[0] = start
-                    left = most_gens - len(history) // pop
-                    if left < 2:
-                        break
-                    if executor is None:
-                        r = differential_evolution(objective, lo_hi, maxiter=left - 1, init=init, seed=seed,
-                                                   tol=COLLAPSED_RTOL, atol=0.0, polish=False, updating="immediate",
-                                                   callback=done)
-                    else:
-                        r = differential_evolution(generation, lo_hi, maxiter=left - 1, init=init, seed=seed,
-                                                   tol=COLLAPSED_RTOL, atol=0.0, polish=False, updating="deferred",
-                                                   vectorized=True, callback=done)
-                    # r.success: stopped by its own rule, the population's J all equal (collapsed), not by
-                    # the callback (converged past the plan) nor by the generation limit.
-                    if not r.success or budget.fixed or not succeeded[0] or (
-                            len(history) >= planned
-                            and converged(best_at(history, 0.5), best_at(history, 1.0), len(history) / pop)):
-                        break
-                    restarts += 1
-                    start = encode(space, best_params[0]) if best_params[0] is not None else start
-        except _OutOfTime:
-            stopped = True
+    search = _Search(method, runs, space, budget, pop, planned, most, limit_s, executor, progress, spent)
+    stopped, restarts = search.run(points if exhaustive else None, default, most_gens)
+    history, seen, spent = search.history, search.seen, search.spent
     j25, j50, j100 = (best_at(history, f) for f in (0.25, 0.5, 1.0))
-    res = TuneResult(best_params[0] if best_params[0] is not None else default, best_score[0], len(history),
-                     time.perf_counter() - t_wall, probe, planned=planned, j25=j25, j50=j50, j100=j100,
-                     converged=converged(j50, j100, len(history) / pop), cpu_seconds=spent[0])
+    best = search.best_params if search.best_params is not None else default
+    res = TuneResult(best, search.best_score, len(history), time.perf_counter() - t_wall, probe, planned=planned,
+                     j25=j25, j50=j50, j100=j100,
+                     converged=converged(j50, j100, len(history) / pop), cpu_seconds=spent)
     if exhaustive:
         assert points is not None
         res.converged = not stopped and math.isfinite(j100)
@@ -714,28 +595,170 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
         res.notes.append(f"{restarts} restart(s) after the population collapsed")
     if len(seen) < len(history):
         res.notes.append(f"{len(history) - len(seen)} of {len(history)} evaluations revisited a scored point")
-    if timeouts[0]:
-        res.notes.append(f"{timeouts[0]} evaluation(s) interrupted after {limit_s:.2g} s (wall)")
-    if not succeeded[0]:
+    if search.timeouts:
+        res.notes.append(f"{search.timeouts} evaluation(s) interrupted after {limit_s:.2g} s (wall)")
+    if not search.succeeded:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
         res.score_train = math.nan
         res.converged = False
     elif stopped and len(history) < res.planned:
         res.status = "skipped"
-        mean = spent[0] / max(len(seen), 1)
-        if math.isfinite(projected[0]):
+        mean = spent / max(len(seen), 1)
+        if math.isfinite(search.projected):
             res.reason = (f"after {len(history)} of {res.planned} planned evaluations ({mean:.2g} CPU s each on "
-                          f"average) the plan would take ~{projected[0]:.0f} s > the {budget.max_seconds:g} s "
+                          f"average) the plan would take ~{search.projected:.0f} s > the {budget.max_seconds:g} s "
                           f"limit per tuning")
         else:
             res.reason = (f"the {budget.max_seconds:g} s limit per tuning was spent after {len(history)} of "
                           f"{res.planned} planned evaluations ({mean:.2g} CPU s each on average"
-                          + (f"; {timeouts[0]} interrupted after {limit_s:.2g} s)" if timeouts[0] else ")"))
+                          + (f"; {search.timeouts} interrupted after {limit_s:.2g} s)" if search.timeouts else ")"))
         res.converged = False
     elif stopped:
         res.notes.append(f"tuning stopped at {len(history)} evaluations (planned {res.planned}): "
                          f"the {budget.extend_time * budget.max_seconds:g} s limit was spent")
     return res
+
+
+class _Search:
+    """One tuning's search, after the checks of :func:`tune`: differential evolution (or every point of a
+    finite space) over the encoded parameters, with the state it keeps between evaluations — the J of
+    every point scored, the best J after each evaluation, the CPU time spent — and the rules that stop it
+    (the time limit, the projection of the plan's cost, convergence past the plan)."""
+
+    def __init__(self, method: Method, runs: Sequence[Signal], space: Sequence[Param], budget: Budget, pop: int,
+                 planned: int, most: int, limit_s: float, executor: Optional[Executor],
+                 progress: Optional[Callable[[int, int, float], None]], spent: float) -> None:
+        self.method, self.runs, self.space, self.budget = method, runs, space, budget
+        self.pop, self.planned, self.most, self.limit_s = pop, planned, most, limit_s
+        self.executor, self.progress = executor, progress
+        self.spent = spent                                  # CPU seconds of every evaluation so far
+        self.history: List[float] = []                      # best J so far, after each evaluation
+        self.seen: Dict[Tuple[float, ...], float] = {}      # J of every point scored so far (decoded parameters)
+        self.timeouts = 0
+        self.succeeded = 0
+        self.best_score = math.inf
+        self.best_params: Optional[Dict[str, float]] = None
+        self.projected = math.nan                           # the plan's projected CPU s, when it stopped it
+
+    def key(self, p: Dict[str, float]) -> Tuple[float, ...]:
+        return tuple(p[q.name] for q in self.space)
+
+    def record(self, p: Dict[str, float], j: float, seconds: float, interrupted: bool) -> None:
+        self.seen[self.key(p)] = j
+        self.spent += seconds
+        if j < PENALTY:
+            self.succeeded += 1
+        elif interrupted:
+            self.timeouts += 1
+        if j < self.best_score:
+            self.best_score, self.best_params = j, dict(p)
+        self.history.append(self.best_score)
+
+    def out_of_time(self) -> bool:
+        budget = self.budget
+        if len(self.history) >= self.planned:
+            return self.spent > budget.max_seconds * budget.extend_time
+        if self.spent > budget.max_seconds:
+            return True
+        # Within the plan, once a tenth of it is scored: stop if the points left, at the mean cost so far,
+        # would take the plan past its limit (rather than spend the whole limit and be skipped anyway).
+        if len(self.seen) >= max(PROJECT_AFTER, self.planned // 10):
+            total = self.spent + (self.planned - len(self.history)) * self.spent / len(self.seen)
+            if total > budget.max_seconds:
+                self.projected = total
+                return True
+        return False
+
+    def objective(self, x: NDArray[np.float64]) -> float:
+        p = decode(self.space, x)
+        if self.key(p) in self.seen:          # a point already scored: same J, no run
+            j = self.seen[self.key(p)]
+            self.history.append(self.best_score)
+            return j
+        if self.out_of_time():
+            raise _OutOfTime()
+        j, seconds, interrupted = _measured(self.method, self.runs, p, self.limit_s)
+        self.record(p, j, seconds, interrupted)
+        return j
+
+    def generation(self, xs: NDArray[np.float64]) -> NDArray[np.float64]:
+        # vectorized: xs is (d, S), one column per member; chunks of new points go to the executor.
+        if self.out_of_time():
+            raise _OutOfTime()
+        assert self.executor is not None
+        ps = [decode(self.space, xs[:, i]) for i in range(xs.shape[1])]
+        keys = [self.key(p) for p in ps]
+        fresh = list({k: p for k, p in zip(keys, ps) if k not in self.seen}.values())   # new points, once each
+        chunks = [fresh[i:i + CHUNK] for i in range(0, len(fresh), CHUNK)]
+        futures = [self.executor.submit(_evaluate_many, self.method, self.runs, c, self.limit_s) for c in chunks]
+        scored: Dict[Tuple[float, ...], Tuple[float, float, bool]] = {}
+        for chunk, fut in zip(chunks, futures):
+            for p, js in zip(chunk, fut.result()):
+                scored[self.key(p)] = js
+        out: List[float] = []
+        for k, p in zip(keys, ps):            # record in member order: the same history for every executor
+            if k in scored and k not in self.seen:
+                self.record(p, *scored[k])
+            else:
+                self.history.append(self.best_score)
+            out.append(self.seen[k])
+        return np.array(out)
+
+    def converged_past_plan(self) -> bool:
+        return len(self.history) >= self.planned and converged(
+            best_at(self.history, 0.5), best_at(self.history, 1.0), len(self.history) / self.pop)
+
+    def done(self, xk: Any = None, convergence: Any = None) -> bool:
+        # After each generation: stop past the planned budget once converged (the scaled budget only).
+        if self.progress is not None:
+            self.progress(len(self.history), self.most, self.best_score)
+        return not self.budget.fixed and self.converged_past_plan()
+
+    def run(self, points: Optional[List[Dict[str, float]]], default: Dict[str, float],
+            most_gens: int) -> Tuple[bool, int]:
+        """Search: every one of ``points`` (a finite space), or differential evolution from ``default``,
+        restarted where its population collapsed. Returns (stopped by the time limit, restarts)."""
+        from scipy.optimize import differential_evolution
+        from scipy.stats import qmc
+
+        space, budget, pop = self.space, self.budget, self.pop
+        lo_hi = bounds(space)
+        restarts = 0
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                if points is not None:
+                    # In a seeded random order, so that the mean cost of the first tenth projects the whole
+                    # plan's (a method's cost often grows with its integer parameter: window lengths).
+                    for i in np.random.default_rng(budget.seed).permutation(len(points)):
+                        self.objective(encode(space, points[i]))
+                    return False, 0
+                start = encode(space, default)
+                while True:
+                    seed = budget.seed + restarts
+                    init = qmc.LatinHypercube(d=len(space), seed=seed).random(pop)
+                    init = qmc.scale(init, [b[0] for b in lo_hi], [b[1] for b in lo_hi])
+                    init[0] = start
+                    left = most_gens - len(self.history) // pop
+                    if left < 2:
+                        break
+                    if self.executor is None:
+                        r = differential_evolution(self.objective, lo_hi, maxiter=left - 1, init=init, seed=seed,
+                                                   tol=COLLAPSED_RTOL, atol=0.0, polish=False, updating="immediate",
+                                                   callback=self.done)
+                    else:
+                        r = differential_evolution(self.generation, lo_hi, maxiter=left - 1, init=init, seed=seed,
+                                                   tol=COLLAPSED_RTOL, atol=0.0, polish=False, updating="deferred",
+                                                   vectorized=True, callback=self.done)
+                    # r.success: stopped by its own rule, the population's J all equal (collapsed), not by
+                    # the callback (converged past the plan) nor by the generation limit.
+                    if not r.success or budget.fixed or not self.succeeded or self.converged_past_plan():
+                        break
+                    restarts += 1
+                    start = encode(space, self.best_params) if self.best_params is not None else start
+            except _OutOfTime:
+                return True, restarts
+        return False, restarts
 
 
 def finite_points(space: Sequence[Param]) -> Optional[List[Dict[str, float]]]:
