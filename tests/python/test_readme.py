@@ -1,6 +1,9 @@
-"""The README's quick starts run as written."""
+"""The README's quick starts run as written; the README stays a front door
+(at most 250 lines, Install early) and every relative link of it and of
+docs/*.md reaches a file (and a heading, for a link with an anchor)."""
 
 import json
+import math
 import os
 import re
 import shutil
@@ -14,6 +17,7 @@ import sidiff
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
+BUILD = Path(os.environ.get("SIDIFF_BUILD_DIR", ROOT / "build"))
 
 
 def _blocks(lang):
@@ -23,6 +27,51 @@ def _blocks(lang):
 def test_readme_opens_with_the_two_commands():
     head = "\n".join(README.splitlines()[:40])
     assert "make demo" in head and "make test" in head
+
+
+def test_readme_is_a_front_door():
+    lines = README.splitlines()
+    assert len(lines) <= 250, f"README.md has {len(lines)} lines; results and details belong in docs/"
+    install = [i + 1 for i, line in enumerate(lines) if line.strip() == "## Install"]
+    assert install and install[0] < 80, install
+
+
+def _slug(heading):
+    """GitHub's anchor of a heading: lower case, no punctuation but '-' and '_', spaces to '-'."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def _anchors(text):
+    seen, out = {}, set()
+    for h in re.findall(r"^#{1,6} (.+?)#*$", re.sub(r"^```.*?^```", "", text, flags=re.S | re.M), flags=re.M):
+        s = _slug(h)
+        out.add(s if s not in seen else f"{s}-{seen[s]}")
+        seen[s] = seen.get(s, 0) + 1
+    return out
+
+
+def _links(text):
+    """The targets of the Markdown links and images, outside code blocks and code spans."""
+    text = re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
+    text = re.sub(r"`[^`\n]*`", "", text)
+    return re.findall(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)", text)
+
+
+def test_every_relative_link_resolves():
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    broken, checked = [], 0
+    for page in pages:
+        for target in _links(page.read_text(encoding="utf-8")):
+            if re.match(r"[a-z][a-z0-9+.-]*:", target):     # http:, https:, mailto:
+                continue
+            path, _, anchor = target.partition("#")
+            dest = (page.parent / path).resolve() if path else page
+            checked += 1
+            if not dest.exists():
+                broken.append(f"{page.relative_to(ROOT)}: {target} (no such file)")
+            elif anchor and dest.suffix == ".md" and anchor not in _anchors(dest.read_text(encoding="utf-8")):
+                broken.append(f"{page.relative_to(ROOT)}: {target} (no such heading)")
+    assert checked > 20 and not broken, broken
 
 
 def _compile_and_run(block, tmp_path, name):
@@ -47,6 +96,22 @@ def test_cpp_quick_start_compiles_and_runs(tmp_path):
     # amplitude 0.04·0.15 = 0.006 and acceleration amplitude 9e-4.
     v, a = map(float, _compile_and_run(bank, tmp_path, "bank").split())
     assert abs(v) < 0.0065 and abs(a) < 2e-3
+
+
+def test_c_quick_start_compiles_and_runs(tmp_path):
+    lib = BUILD / "libsidiff_c.a"
+    if not lib.exists() or shutil.which("gcc") is None:
+        pytest.skip("C library or gcc not available")
+    (block,) = _blocks("c")
+    src = tmp_path / "quick.c"
+    src.write_text(block)
+    subprocess.run(["gcc", "-std=c11", "-Wall", "-Wextra", "-Werror", "-I", str(ROOT / "include"), str(src),
+                    str(lib), "-lstdc++", "-lm", "-o", str(tmp_path / "quick")], check=True)
+    v, a = map(float, subprocess.run([str(tmp_path / "quick")], check=True, capture_output=True,
+                                     text=True).stdout.split())
+    # 0.01 sin(t) at t = 5 s: velocity 0.01 cos(5) = 0.00284 (the preset lags on a noise-free sine:
+    # 0.00248 measured), acceleration -0.01 sin(5) = 0.00959.
+    assert abs(v - 0.01 * math.cos(5.0)) < 6e-4 and abs(a + 0.01 * math.sin(5.0)) < 1e-3
 
 
 def test_python_quick_start_runs():
