@@ -583,8 +583,8 @@ def _ranking_section(rows: Sequence[Dict[str, Any]]) -> List[str]:
 
 
 def _summary_section(rows: Sequence[Dict[str, Any]], signal: str = "sines") -> List[str]:
-    """The README's two tables: the causal methods' ranking, and tune-once on one signal across its noise
-    (at h = 0.02 s, else the longest h run)."""
+    """The two tables of docs/results.md ("The comparison lab"): the causal methods' ranking, and tune-once
+    on one signal across its noise (at h = 0.02 s, else the longest h run)."""
     rk = [d for d in ranking(rows) if d["causal"]]
     hs = {r["h_s"] for r in rows if r.get("protocol") == "once" and r["signal"] == signal}
     if not rk or not hs:

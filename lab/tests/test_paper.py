@@ -36,7 +36,7 @@ def test_theta_stays_near_zero_without_noise():
     assert ta.mean() < 0.005 and tb.mean() < 0.005
     # With stick-slip the piston's own motion has high-frequency content at
     # every reversal, which the high-pass cannot tell from noise: θ spikes
-    # there (a finding, see the README) but stays small most of the time.
+    # there (a finding, see docs/results.md) but stays small most of the time.
     ta, tb = _theta(SensorParams(0.0, 0.0), friction="karnopp")
     assert np.median(ta) < 0.05 and np.median(tb) < 0.1
 

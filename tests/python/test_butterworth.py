@@ -4,7 +4,7 @@ The design replicates scipy.signal.butter step by step (same formulas,
 same section pairing and order), so coefficients agree to a few ulp (NumPy's
 SIMD complex products round differently from plain C, so not always to the
 last bit). Filtering must then agree within 1e-12 relative to max|output|,
-the README's claim, for every case, the ill-conditioned ones included
+the claim of docs/results.md ("Numerical accuracy"), for every case, the ill-conditioned ones included
 (poles within 1e-3 of z = 1, order ≥ 7, where a one-ulp change of the gain
 alone moves SciPy's own output by up to 1.2e-12): measured worst 5.8e-13
 (low-pass, order 8, fs 1 kHz, fc 1 Hz).

@@ -178,7 +178,7 @@ def test_the_law_holds_the_constant_theta_cascade(backend):
     Then θ_k = min(θ_max, 1 − (σ₀/σ̂)^p) = θ once r > 0 (from the third sample; θ = 0 before, spec §4.1)
     and μ λ2 = (1 − θ) λ2 / (1 − θ) = Case 1's λ2 in both zones: the two cascades differ only by their
     first steps, whose effect the error dynamics forget (measured: exactly 0 from step ~400 in double).
-    The lab's tuned space keeps θ_max = 1 (README: tuning it too was measured and not kept)."""
+    The lab's tuned space keeps θ_max = 1 (docs/results.md: tuning it too was measured and not kept)."""
     h, theta = 0.02, 0.6
     c1 = preset("paper-constant", h=h)
     d = preset("robust", h=h).to_dict()

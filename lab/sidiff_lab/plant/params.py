@@ -62,7 +62,7 @@ class BenchParams:
     mass_kg: float = 5.0                  # both pistons, rods and the coupling
     viscous_N_s_per_m: float = 150.0      # b_v
     coulomb_N: float = 80.0               # seals: about 3 % of the maximum force
-    static_N: float = 80.0                # breakaway force; = Coulomb: Karnopp without a Stribeck drop (see README)
+    static_N: float = 80.0                # breakaway force; = Coulomb: Karnopp without a Stribeck drop (docs/results.md)
     stribeck_velocity_m_s: float = 2e-3   # decay of stiction towards Coulomb
     stick_velocity_m_s: float = 1e-4      # Karnopp's zero-velocity band
     tanh_velocity_m_s: float = 1e-3       # width of the tanh smoothing (friction model "tanh")
