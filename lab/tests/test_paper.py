@@ -3,6 +3,7 @@ whatever the comparison of Case 1 and Case 2 turns out to be, and the
 consistency of the produced figures, tables and CSV."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -60,9 +61,12 @@ def reproduced(tmp_path_factory):
 
 def test_reproduce_writes_every_figure_and_table(reproduced):
     out, summary = reproduced
+    md = (out / "summary.md").read_text(encoding="utf-8")
     for name in FIGURE_FILES:
         assert (out / name).stat().st_size > 5000, name
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        # summary.md gives every figure a caption line naming its file.
+        assert re.search(rf"^- `{re.escape(name)}`: Fig\. \d+: .+", md, flags=re.M), name
     on_disk = json.loads((out / "summary.json").read_text())
     for case in ("constant", "adaptive"):
         for against in ("reference", "truth"):

@@ -18,23 +18,44 @@ if TYPE_CHECKING:
     from ..plant import BenchRun
     from .paper import CaseResult, SampledRun
 
-__all__ = ["FIGURE_FILES", "paper_figures"]
+__all__ = ["FIGURES", "FIGURE_FILES", "captions", "paper_figures"]
 
-FIGURE_FILES = (
-    "fig04_position.png",
-    "fig05_normalised_sse.png",
-    "fig06_velocity_constant.png",
-    "fig07_acceleration_constant.png",
-    "fig08_velocity_adaptive.png",
-    "fig09_acceleration_adaptive.png",
-    "fig10_highpass.png",
-    "fig11_lowpass.png",
-    "fig12_theta.png",
+#: Each figure's file and its caption (summary.md lists them).
+FIGURES: Tuple[Tuple[str, str], ...] = (
+    ("fig04_position.png", "Fig. 4: the reference position y_ref, the measured position (1 kHz) and its samples at "
+                           "h, in m, against time in s."),
+    ("fig05_normalised_sse.png", "Fig. 5: the SSE of Case 2 (θ adaptive) and of the robust preset over Case 1's "
+                                 "(θ constant, = 1), on a log scale, for the velocity z2_a and z1_b and the "
+                                 "acceleration z2_b, against the reference derivatives (left) and the true "
+                                 "states (right); each bar carries its value."),
+    ("fig06_velocity_constant.png", "Fig. 6: the velocity estimates z2_a and z1_b of Case 1, in m/s, with the "
+                                    "reference derivative and the true velocity (1 s average)."),
+    ("fig07_acceleration_constant.png", "Fig. 7: the acceleration estimate z2_b of Case 1, in m/s², with the "
+                                        "reference derivative and the true acceleration (1 s average)."),
+    ("fig08_velocity_adaptive.png", "Fig. 8: as Fig. 6, for Case 2 (θ adaptive)."),
+    ("fig09_acceleration_adaptive.png", "Fig. 9: as Fig. 7, for Case 2 (θ adaptive)."),
+    ("fig10_highpass.png", "Fig. 10: the high-pass outputs of Case 2, hp^a (of the position, m) and hp^b (of the "
+                           "velocity, m/s)."),
+    ("fig11_lowpass.png", "Fig. 11: the low-pass outputs r of Case 2, r^a (m) and r^b (m/s): the noise levels "
+                          "that drive θ."),
+    ("fig12_theta.png", "Fig. 12: θ^a and θ^b of Case 2 (dimensionless, in [0, θ_max])."),
 )
+FIGURE_FILES = tuple(name for name, _ in FIGURES)
 
 
-def _save(fig: Figure, path: Path) -> None:
-    fig.tight_layout()
+def captions() -> str:
+    """The figures' section of summary.md: one line per file, its caption.
+
+    Returns
+    -------
+    str
+        Markdown, ending with a newline.
+    """
+    return "\n".join(["## Figures", ""] + [f"- `{name}`: {text}" for name, text in FIGURES]) + "\n"
+
+
+def _save(fig: Figure, path: Path, rect: Tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)) -> None:
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -108,23 +129,31 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.6), sharey=True)
     labels = ["velocity $z_2^a$", "velocity $z_1^b$", "acceleration $z_2^b$"]
     keys = ["velocity_z2a", "velocity_z1b", "acceleration"]
+    heights: List[float] = []
     for ax, against in zip(axes, ("reference", "truth")):
         x = np.arange(3)
-        ax.bar(x - 0.26, [1.0, 1.0, 1.0], 0.26, label="Case 1: θ constant")
-        ax.bar(x, [ns[against][k] for k in keys], 0.26, label="Case 2: θ adaptive")
+        bars = [ax.bar(x - 0.26, [1.0, 1.0, 1.0], 0.26, label="Case 1: θ constant"),
+                ax.bar(x, [ns[against][k] for k in keys], 0.26, label="Case 2: θ adaptive")]
         if "normalised_sse_robust" in summary:      # the project's scaled law (not the paper's)
-            ax.bar(x + 0.26, [summary["normalised_sse_robust"][against][k] for k in keys], 0.26,
-                   label="robust preset (scaled law)")
+            bars.append(ax.bar(x + 0.26, [summary["normalised_sse_robust"][against][k] for k in keys], 0.26,
+                               label="robust preset (scaled law)"))
+        # A log scale: the ratios span decades (the robust preset's reached 710), and every bar stays visible.
+        ax.set_yscale("log")
+        for b in bars:
+            ax.bar_label(b, fmt="%.3g", fontsize=6)
+        heights += [r.get_height() for b in bars for r in b]
         ax.set_xticks(x)
         ax.set_xticklabels(labels, fontsize=8)
         ax.set_title(f"against the {against}" if against == "truth" else "against the reference derivatives",
                      fontsize=9)
         ax.axhline(1.0, color="k", lw=0.6)
         ax.grid(alpha=0.3, axis="y")
-    axes[0].set_ylabel("normalised SSE")
-    axes[0].legend(fontsize=8)
+    axes[0].set_ylim(min(heights) / 2.0, max(heights) * 3.0)   # shared: room for the labels above the tallest bar
+    axes[0].set_ylabel("SSE / SSE of Case 1 (log scale)")
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, fontsize=8, loc="lower center", ncol=len(names))   # below the bars, not over them
     fig.suptitle("Fig. 5: normalised SSE (Case 1 = 1)")
-    _save(fig, paths[1])
+    _save(fig, paths[1], rect=(0.0, 0.07, 1.0, 1.0))
 
     for path, tr, case in ((paths[2], c, "constant"), (paths[4], a, "variable")):
         _estimate_plot(path, s.t, [("$z_2^a$", tr.z2_a), ("$z_1^b$", tr.z1_b)], s.v_ref, _smoothed(run, run.v, s.t),
@@ -134,9 +163,9 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
                        f"Fig. {7 if case == 'constant' else 9}: estimated acceleration, θ {case}")
 
     for path, cols, ylabel, title in (
-        (paths[6], ("hp_a", "hp_b"), "high-pass output", "Fig. 10: HP filter outputs, θ adaptive"),
-        (paths[7], ("r_a", "r_b"), "low-pass output r", "Fig. 11: LP filter outputs, θ adaptive"),
-        (paths[8], ("theta_a", "theta_b"), "θ", "Fig. 12: θ variations, θ adaptive"),
+        (paths[6], ("hp_a", "hp_b"), "high-pass output (a: m, b: m/s)", "Fig. 10: HP filter outputs, θ adaptive"),
+        (paths[7], ("r_a", "r_b"), "low-pass output r (a: m, b: m/s)", "Fig. 11: LP filter outputs, θ adaptive"),
+        (paths[8], ("theta_a", "theta_b"), "θ (dimensionless)", "Fig. 12: θ variations, θ adaptive"),
     ):
         fig, ax = plt.subplots(figsize=(8, 3.6))
         for col in cols:

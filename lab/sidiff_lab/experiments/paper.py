@@ -275,10 +275,12 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
     _write_csv(out_dir / "signals.csv", s, cases)
     _write_bench_csv(out_dir / "bench.csv", run)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    (out_dir / "summary.md").write_text(summary_markdown(summary), encoding="utf-8")
+    text = summary_markdown(summary)
     if figures:
-        from .figures import paper_figures
+        from .figures import captions, paper_figures
         paper_figures(out_dir, run, s, cases, summary)
+        text += "\n" + captions()
+    (out_dir / "summary.md").write_text(text, encoding="utf-8")
     return summary
 
 
