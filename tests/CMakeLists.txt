@@ -284,3 +284,6 @@ if(CMAKE_CROSSCOMPILING AND TARGET sidiff_stream)
     message(STATUS "sidiff: SIDIFF_HOST_STREAM not set, the cross.identical tests are left out")
   endif()
 endif()
+
+# The examples (examples/), built and run as tests.
+add_subdirectory(${PROJECT_SOURCE_DIR}/examples ${PROJECT_BINARY_DIR}/examples)

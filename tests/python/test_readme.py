@@ -128,3 +128,14 @@ def test_readme_json_is_a_valid_configuration():
     (block,) = _blocks("json")
     cfg = sidiff.Config.from_dict(json.loads(block))
     assert cfg.stages.b.adaptation is None and cfg.stages.a.adaptation.gain == 2.44
+
+
+def test_every_example_is_small_run_by_ctest_and_named_in_the_readme():
+    examples = sorted(p for p in (ROOT / "examples").iterdir() if p.suffix in (".cpp", ".c", ".py"))
+    assert len(examples) >= 5
+    cmake = (ROOT / "examples" / "CMakeLists.txt").read_text(encoding="utf-8")
+    for p in examples:
+        assert len(p.read_text(encoding="utf-8").splitlines()) < 80, p.name
+        assert f"examples/{p.name}" in README, p.name
+        assert p.stem in cmake, p.name                      # a ctest entry example.<stem> builds or runs it
+    assert "add_subdirectory(${PROJECT_SOURCE_DIR}/examples" in (ROOT / "tests" / "CMakeLists.txt").read_text()
