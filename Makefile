@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # sidiff: the two commands (`make demo`, `make test`) and the rest.
 # Everything is built with Debian's packages and Debian's /usr/bin/python3.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff_bench: ns/sample of the cascades against the floor (the arithmetic no
 // implementation can avoid), of the banks against the scalar cascade, and of
 // the loop `Cascade.process` runs in the bindings; written as JSON to the path

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """make bench: C++ figures from sidiff_bench (and sidiff_bench_native), plus the
 Python ``process`` against the C++ loop and the NumPy reference against the C++
 cascade; printed and written to BUILD/bench.json.

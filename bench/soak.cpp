@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff_soak: long run of the adaptive cascade (make soak; not part of CI).
 //
 //   sidiff_soak [STEPS=1e9] [BLOCKS=10]

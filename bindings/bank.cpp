@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of the multi-channel bank (include/sidiff/bank.hpp): one class,
 // Bank(config, dtype), holding Bank<double, 8> or Bank<float, 16> (the widths
 // of the performance targets); the Python wrapper splits and pads any channel

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of the baseline differentiators (include/sidiff/baselines/), in the
 // submodule sidiff._core.baselines: the shared front-end template
 // (differentiator.hpp) for every method of SIDIFF_BASELINES, one class each

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff._core: one binding function per exposed concept.
 #pragma once
 

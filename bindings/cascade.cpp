@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of Cascade<double> and Cascade<float> as one class, Cascade(config,
 // dtype): the shared front-end template (differentiator.hpp) with the
 // cascade's columns, state layout and construction from a Config; its

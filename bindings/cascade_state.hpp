@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The cascade's state dict, shared by Cascade and Bank (one dict per channel):
 // {"steps", "seeded", "a": {"z1", "z2", "r", "hp": [2 × sections], "ebar"}, "b": {...}},
 // the layout of the NumPy reference. "ebar" came with the scaled law: a state saved before it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of the configuration aggregate, the presets and validation.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of the shared front end (include/sidiff/differentiator.hpp): one
 // template binds every method, the cascade and the baselines alike, as one
 // Python class per method whose scalar is a constructor argument (`dtype`,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of the Butterworth design and SOS filtering, for tests against SciPy.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff._core: the C++ library bound with pybind11. The Python package
 // (python/sidiff) wraps it; use `sidiff.Cascade` rather than this module.
 #include "bindings.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Bindings of the run-time instruction-set dispatch (include/sidiff/simd.hpp):
 // which variant of the kernels `Cascade.process` and `Bank.process` run, and
 // the benchmark's C++ loops (bench/bench.py times them beside `process`, in

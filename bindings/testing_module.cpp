@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff_testing: bindings that only the test suite uses (the Butterworth
 // design and SOS filtering, compared with SciPy by
 // tests/python/test_butterworth.py). Built with the tests, never shipped:

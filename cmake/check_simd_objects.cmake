@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The one-definition proof of sidiff::simd (cmake/simd.cmake, src/simd/kernels.inc),
 # run on the variants' object files after every build of the library and by
 # ctest (simd.objects_export_only_their_table):

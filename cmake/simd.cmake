@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # sidiff::simd: the bank kernels and the cascade's processing over an array,
 # compiled for three instruction sets and chosen at run time from CPUID
 # (include/sidiff/simd.hpp, src/simd/). Used by the Python module, sidiff_stream,

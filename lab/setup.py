@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The version of sidiff-lab is sidiff's, read from project(VERSION) in the repository's CMakeLists.txt
 (the one place it is written; the top-level pyproject.toml reads the same line)."""
 

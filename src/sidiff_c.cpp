@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: the C API (include/sidiff/sidiff.h) over sidiff::Cascade<sidiff_real>.
 // Built without exceptions or RTTI; nothing here allocates after creation.
 #include "sidiff/sidiff.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff_image: a cascade image as a C initialiser, for firmware that designs
 // on the host (docs/firmware.md): the numbers a cascade precomputes from its
 // configuration, in the firmware's scalar, loaded there with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff_stream: stream samples from stdin through the cascade, write the
 // spec §9 CSV on stdout. No Python needed; firmware-like use of the library.
 //

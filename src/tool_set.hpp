@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The command-line tools' --preset / --set arguments and number grammar (sidiff_stream,
 // sidiff_image): one reading of the cascade's configuration through the schema
 // (include/sidiff/schema.hpp), so that both tools take and refuse the same arguments with the

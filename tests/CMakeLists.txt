@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # C++ tests (Catch2), the real-time checks, the golden files through
 # sidiff_stream, and the Python tests (pytest), all under one ctest.
 find_package(Catch2 REQUIRED)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cross-compilation to 64-bit Arm Linux with Debian's cross toolchain
 # (g++-aarch64-linux-gnu), the programs run by ctest under QEMU user mode
 # (qemu-user): `make cross-aarch64`, or

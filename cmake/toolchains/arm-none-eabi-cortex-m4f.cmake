@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cross toolchain: ARM Cortex-M4F (FPv4-SP, hard float), Debian's gcc-arm-none-eabi
 # with newlib-nano. Used by tests/mcu (make mcu, run by make test).
 set(CMAKE_SYSTEM_NAME Generic)

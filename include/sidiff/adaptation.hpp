@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: on-line adaptation of θ from the high-frequency noise level
 // (Case 2, eq. (10), Fig. 3, spec §4).
 //

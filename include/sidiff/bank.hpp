@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: a bank of identical cascades for independent channels (a robot's
 // joints), in structure-of-arrays form so that the per-step arithmetic,
 // transcendental functions included, runs in SIMD lanes.

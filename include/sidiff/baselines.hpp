@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: the differentiators the paper's cascade is compared with,
 // one header each, all with the cascade's real-time contract (common.hpp):
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: Butterworth design (bilinear transform with pre-warping) and
 // filtering as second-order sections in transposed direct form II (spec §4).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: the cascade of two semi-implicit stages (Section III.C, Fig. 2, spec §3).
 //
 //   stage a: input u^a_k = y_k             → z1^a (position), z2^a (velocity)

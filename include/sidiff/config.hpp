@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: configuration of the cascade (spec §6, §8, §9) and its validation.
 //
 // The configuration is a plain aggregate in double precision whatever the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: the front end every differentiator shares, the cascade and the
 // baselines alike: validation in both modes, the first-sample seeding
 // (spec §5), the step counter, process / reset / reset(y0) / state.

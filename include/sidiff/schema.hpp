@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: the configuration schema of the cascade, written once (spec §6, §8).
 //
 // `kConfigFields` lists every field of `Config` under its JSON path, with its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* sidiff: C API of the θ-projector cascade (Michel et al.), for firmware and
  * for any language with a C foreign-function interface.
  *

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: the θ-adaptive semi-implicit homogeneous differentiator of Michel,
 // Ghanes, Plestan, Aoustin and Barbot, as a header-only C++17 library.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: run-time dispatch between instruction-set variants of the bank
 // kernels and of the cascade's processing over an array (the static library
 // target `sidiff::simd`, src/simd/; not part of the header-only library).

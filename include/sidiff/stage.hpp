@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: one semi-implicit homogeneous stage, eq. (7) with the θ-projector (9).
 //
 // State (z1, z2); parameters λ1, λ2 > 0, α ∈ [0, 1), sampling period h; at each

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff: status codes of configuration and state validation.
 //
 // The codes, their fields and ranges are the rows of status_table.h (shared

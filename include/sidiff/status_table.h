@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* sidiff: the status codes, written once. Plain C preprocessor, so that the
  * C++ headers (status.hpp: the enum, field names, ranges, names) and the C API
  * (sidiff.h: the SIDIFF_* codes) are generated from the same rows.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """sidiff-lab: the comparison lab of sidiff, the paper's experiments and the bench simulation.
 
 ``python3 -m sidiff_lab compare --out DIR [--quick]`` (``make compare`` for

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """``python3 -m sidiff_lab``: see :mod:`sidiff_lab.cli`."""
 
 import sys

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A prior-art peer for the scaled law: the linear adaptive differentiator of
 Seeber and Haimovich ("Optimal robust exact differentiation via linear
 adaptive techniques", Automatica 148, 2023), in its sample-based form.

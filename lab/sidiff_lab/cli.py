@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Command line of the comparison lab: ``python3 -m sidiff_lab <command>``.
 
     python3 -m sidiff_lab compare --out DIR [--quick] [--jobs N] [--executor process|dask] [--budget P G]

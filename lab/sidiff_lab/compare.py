@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The comparison: every method on every scenario, tuned the same way,
 scored on held-out seeds, timed, under two protocols; results and report
 written by :mod:`sidiff_lab.report`.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Executors for the lab's jobs and tunings: a local process pool (spawned
 workers, one BLAS thread each) or a dask.distributed local cluster."""
 

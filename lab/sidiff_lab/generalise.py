@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Does the robust preset hold away from the lab? Signals and sampling periods it was never tuned on.
 
 The ``robust`` preset is tuned on the lab's four signal families at the

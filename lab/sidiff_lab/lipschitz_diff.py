@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A prior-art peer for the scaled law: the optimal robust exact first-order
 differentiator with Lipschitz-continuous output of Aldana-López, Seeber,
 Haimovich and Gómez-Gutiérrez ("Optimal robust exact first-order

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The methods compared by the lab: the library's and the lab's own, one adapter each.
 
 The adapters are :class:`sidiff.tuning.Method` objects (a parameter space, defaults,

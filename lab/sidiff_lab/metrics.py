@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Error metrics of the comparison lab.
 
 Every metric is taken over the steady-state window ``k >= start`` of a run

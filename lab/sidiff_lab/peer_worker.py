@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The peer libraries (pynumdiff, derivative) behind a pipe, in their own interpreter.
 
 A standalone script: it imports the standard library, NumPy and the peer

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The peer libraries (pynumdiff, derivative) in their own interpreter: the lab's side.
 
 The peers run in :mod:`sidiff_lab.peer_worker`, a standalone script started

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Outputs of ``compare``: results.csv, results.json, report.md, the figures
 (PNG) and one CSV per figure."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """How the ``robust`` preset's table was made (docs/tuning.md, docs/spec.md §8).
 
 For each h of the table (0.002, 0.02, 0.2 s), ``sidiff-scaled`` (the scaled

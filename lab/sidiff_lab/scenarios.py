@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scenarios of the comparison lab: the simulated bench and synthetic signals
 with exact derivatives.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The comparison lab's synthetic signal families, with exact derivatives (:func:`exact_signal`).
 
 They are computed with the library's portable sin and cos (:func:`sidiff.signals.portable_sin`,

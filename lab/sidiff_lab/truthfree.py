@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Does tuning from a recording alone work? The lab's check of ``tune --data``.
 
 For every synthetic scenario of the lab's grid with noise (σ > 0, white or

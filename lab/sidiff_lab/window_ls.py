@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A prior-art peer: the causal adaptive differentiating filter of Pavlov and
 Ruderman ("Adaptive differentiating filter: case study of PID feedback
 control", arXiv:2603.27615, 2026; IFAC authors' manuscript, 2025), "based on

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The lab's tests share the library tests' set-up (tests/python/conftest.py: tests/data and the
 test-only bindings on the path, a skip failing under make test); it is loaded from there by path."""
 

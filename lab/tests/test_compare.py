@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The comparison lab (`python3 -m sidiff_lab compare`): the metric helpers do
 what their definitions say, the adapters keep the time convention, a method
 that fails is reported and not dropped, and the --quick run writes every

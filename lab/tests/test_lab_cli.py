@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The lab's command line (``python3 -m sidiff_lab``): its refusals are status 2 and one line on stderr, with
 nothing written, as the library's; the library's command line points to it for a lab command; the lab's
 parser and a read-only install do not need the bench simulation compiled."""

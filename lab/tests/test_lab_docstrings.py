@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Every public name of the sidiff-lab package has a numpydoc docstring: the library's check
 (tests/python/test_typing.py, docstring_problems) on the lab's modules."""
 

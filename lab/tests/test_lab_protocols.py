@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The lab's two protocols and its convergence bookkeeping, on a tiny grid.
 
 - ``oracle`` tunes a method on each scenario; ``once`` tunes it on the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The prior-art peer sidiff_lab.lipschitz_diff: the sample-based optimal robust exact
 differentiator with Lipschitz-continuous output of Aldana-López, Seeber, Haimovich and
 Gómez-Gutiérrez (IEEE TAC 2025, arXiv:2404.05863): quasi-exactness, the worst-case error

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The paper's experiment on the simulated bench: properties that must hold
 whatever the comparison of Case 1 and Case 2 turns out to be, and the
 consistency of the produced figures, tables and CSV."""

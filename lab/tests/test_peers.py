@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The bridge to the peer libraries (sidiff_lab.peers, sidiff_lab.peer_worker).
 
 The worker runs here with Debian's /usr/bin/python3, which has NumPy but not

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The simulated electropneumatic bench: orifice law, geometry, force
 balance, sensor, and the position controller's tracking under parameter
 variations (short runs)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scenarios of the comparison lab beyond stationary white noise: the
 stick-slip family with exact truth, the non-stationary and non-Gaussian
 noise kinds, the bench whose sensor noise rises mid-run, and the grid.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The truth-free criterion of ``tune --data`` (sidiff.tuning.recording) against the truth on the lab's
 scenarios, the lab's check of it (``make truth-free``, sidiff_lab.truthfree), and the lab's prior-art
 peer sidiff_lab.adaptive_window."""

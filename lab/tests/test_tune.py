@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """SSE-based tuning: a tiny sweep through the default process pool and
 through a dask.distributed local cluster gives the same result, and the
 best configuration works with `differentiate --config`."""

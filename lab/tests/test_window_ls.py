@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The prior-art peer sidiff_lab.window_ls: the adaptive differentiating filter of
 Pavlov & Ruderman (arXiv:2603.27615), a least-squares line constrained to a noise
 band over the widest window where such a line exists.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """``python3 -m sidiff``: see :mod:`sidiff.cli`."""
 
 import sys

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The multi-channel bank: identical cascades for independent channels (a
 robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp)."""
 

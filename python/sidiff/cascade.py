@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The C++-backed cascade: a thin wrapper over ``sidiff._core``.
 
 ``Cascade(config)`` has the same interface as

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Command line: ``python3 -m sidiff differentiate|tune --data|demo`` (spec §9).
 
 The comparison lab's commands (compare, truth-free, generalise, robust-tune,

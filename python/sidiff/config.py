@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Configuration of the cascade: dataclasses mirroring the JSON schema (spec §9).
 
 Every field is named after its JSON key, so an error message can name the

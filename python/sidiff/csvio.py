@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The CLI's files (spec §9): reading the input CSV, writing an output whole or not at all."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The demo job: both presets on a generated noisy paper signal, RMS errors
 of velocity and acceleration against the analytic derivatives."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """What every differentiator of the package shares, in either backend.
 
 - :class:`CppDifferentiator`: the wrapper of one C++ front end

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A cascade configuration as code for firmware: a C initialiser, a C++ function, or sidiff_stream's arguments.
 
 Every field of the configuration (spec §9, docs/spec.md §4.1) is written,

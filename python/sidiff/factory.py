@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """One factory and one loader for every method: the cascade and the baselines.
 
 - :func:`load_config`: a JSON object (or file) to a configuration,

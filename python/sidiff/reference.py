@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """NumPy/SciPy reference of the θ-adaptive semi-implicit cascade.
 
 A plain, per-step float64 transcription of the numerical contract

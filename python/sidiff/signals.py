@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The signals of the package, one generator each, used by the demo and the tests (the comparison lab's
 synthetic families, with the same portable functions, are the sidiff-lab package's ``sidiff_lab.signals``):
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The per-step output of a differentiator as NumPy arrays, and its CSV.
 
 One implementation for every method: :class:`Columns` holds what the traces

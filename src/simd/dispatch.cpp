@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff::simd: the choice of the variant (once, at load time) and the entry
 // points of include/sidiff/simd.hpp, which call the chosen variant's kernels
 // through one table pointer. Built for the baseline; the variants' code is in

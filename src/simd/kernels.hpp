@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff::simd internals: the table of one variant's kernels (kernels.inc)
 // and the variants' tables, for the dispatcher (dispatch.cpp).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff::simd: the kernels of one instruction-set variant. Included by
 // kernels_sse2.cpp, kernels_avx2.cpp and kernels_avx512.cpp, each compiled
 // with its variant's -m flags (cmake/simd.cmake) and SIDIFF_SIMD_VARIANT set

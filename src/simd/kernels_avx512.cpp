@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff::simd: the avx512 variant of the kernels (kernels.inc; flags in cmake/simd.cmake).
 // GCC 12's AVX-512 intrinsics initialise their "undefined" vectors from
 // themselves (avx512fintrin.h, `__m512 __Y = __Y;`), which -W(maybe-)uninitialized

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* c_api_stream constant|adaptive < in.csv > out.csv: the paper's preset
  * through the C API, sample by sample, written as `sidiff_stream --preset
  * paper-constant|paper-adaptive` writes it (header, t = (k+1) h, y, the

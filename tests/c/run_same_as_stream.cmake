@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The C API (c_api_stream PRESET) and sidiff_stream --preset paper-PRESET
 # (--float with a float C API) on INPUT: the same bytes. EMULATOR: the command
 # both run under in a cross tree (empty natively).

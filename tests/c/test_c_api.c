@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* The C API from C: validation, step, process, reset, save/restore into a
  * caller buffer, caller-provided memory, status strings. */
 #include <math.h>

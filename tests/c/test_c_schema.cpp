@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The C API's configuration struct against the schema (schema.hpp): every
 // field of kConfigFields has a member of sidiff_config, and an out-of-range
 // value written there is reported by sidiff_validate with that field's

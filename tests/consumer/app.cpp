@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A downstream program: uses sidiff as an installed package or a subproject.
 #include <sidiff/sidiff.hpp>
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # ctest driver for the consumer projects.
 #   MODE=installed:    install the build tree into a temporary prefix, then
 #                      configure, build and run the consumer against it.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # ctest driver: configure and build the `firmware` preset in a temporary tree.
 file(REMOVE_RECURSE ${WORK})
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} --preset firmware -B ${WORK} RESULT_VARIABLE rc OUTPUT_QUIET)

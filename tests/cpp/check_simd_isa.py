@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The linked side of the one-definition proof of sidiff::simd (src/simd/kernels.inc).
 
     check_simd_isa.py --objdump OBJDUMP PROGRAM...

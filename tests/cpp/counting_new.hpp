@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Every heap allocation route counted, for the real-time tests
 // (test_no_alloc.cpp, test_bank_no_alloc.cpp): include it first, in exactly
 // one translation unit of a test program linked with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // golden_compare ACTUAL.csv GOLDEN.csv: compare two spec §9 CSV files.
 // Every column must agree within 1e-9 of its own scale, max |golden column|
 // (a column of zeros exactly): the C++ code and the NumPy reference differ

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cross tree: run the cross-built sidiff_stream (STREAM, under EMULATOR) and
 # the host's (HOST_STREAM) on the golden input NAME with its ARGS, in double
 # and with --float, and require the two outputs to be the same byte for byte.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Determinism: the same input gives byte-identical output across two runs of
 # the optimised program and between -O0 and -O2 builds (-ffp-contract=off).
 # EMULATOR: the command the programs run under in a cross tree (empty natively).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Run sidiff_stream on a committed golden input and compare with the committed
 # output of the NumPy reference (tolerance in golden_compare.cpp). EMULATOR:
 # the command both programs run under in a cross tree (empty natively).

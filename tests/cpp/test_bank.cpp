@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The multi-channel bank (bank.hpp) against the scalar cascade, channel by
 // channel, and its lane independence.
 #include <catch2/catch.hpp>

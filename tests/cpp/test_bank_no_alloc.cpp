@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Real-time rule for the bank: after construction, step(), process(), state(),
 // set_state(), reset() and reset(y0) allocate nothing (every allocation route
 // counted around 10^5 steps, counting_new.hpp); nor do the dispatched kernels

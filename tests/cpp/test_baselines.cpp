@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The baseline differentiators (include/sidiff/baselines/), double and float:
 // validation (each rule its own status and field), first-sample seeding,
 // the non-finite rule of each method, state save/restore, exactness on the

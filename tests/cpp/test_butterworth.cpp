@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Butterworth design (spec §4): properties every correct design has. The
 // coefficient-level comparison with SciPy is in tests/python/test_butterworth.py.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The cascade (spec §3, §5, §7): step order, initialisation, bad samples,
 // state save/restore, and accuracy on signals with known derivatives.
 #include <catch2/catch.hpp>

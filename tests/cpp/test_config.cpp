@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Validation (spec §6): every rule has its own status and names its field.
 #include <catch2/catch.hpp>
 #include <cmath>

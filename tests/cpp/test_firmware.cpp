@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The firmware options of the cascade (CascadeOptions, cascade.hpp): the
 // libm-free float power and its error bound (detail/fast_pow.hpp), the
 // right-sized object (high-pass capacity, no configuration copy) and what it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Real-time rule: after construction, step() allocates nothing. Every
 // allocation route is counted (counting_new.hpp); the test first checks that
 // the counter sees one allocation by each route, then runs 10^5 steps per cascade type

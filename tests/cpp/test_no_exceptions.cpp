@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The headers compile and run in a firmware-like translation unit built with
 // -fno-exceptions -fno-rtti: validation by status, no throwing constructor;
 // the cascade, the bank and every baseline. And the real-time entry points

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The run-time dispatch (include/sidiff/simd.hpp): every variant this CPU
 // supports against the baseline (sse2) variant and the headers' inline code,
 // the layouts the variants see, the refusal of a variant the CPU lacks.

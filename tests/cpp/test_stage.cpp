@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // One stage, eq. (7) with the θ-projector (9), spec §2; double and float.
 #include <catch2/catch.hpp>
 #include <cmath>

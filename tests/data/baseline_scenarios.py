@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scenarios of the baseline differentiators, shared by the live comparison
 of the C++ backend with the Python reference
 (tests/python/test_baselines_golden.py) and the committed golden files

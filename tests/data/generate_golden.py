@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Regenerate the committed golden files with the NumPy reference.
 
     make golden        # or: PYTHONPATH=python /usr/bin/python3 tests/data/generate_golden.py

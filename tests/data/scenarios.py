@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scenarios shared by the golden tests: the live comparison of the C++
 backend with the NumPy reference (tests/python/test_golden_live.py) and the
 committed golden files (generate_golden.py, checked by ctest through

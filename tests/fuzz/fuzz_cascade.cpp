@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Seeded random fuzzing of the configuration validation and of step():
 // random configurations near the validity boundaries, random samples (huge,
 // tiny, subnormal, NaN, Inf). Asserts: no crash (and, in the sanitizer build,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Cortex-M4F test programs (SIDIFF_BUILD_MCU, cross-built with
 # cmake/toolchains/arm-none-eabi-cortex-m4f.cmake; `make mcu`, run by
 # `make test`), run under QEMU's mps2-an386 board with semihosting:

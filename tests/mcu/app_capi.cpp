@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A minimal application on the C API in float: the paper's adaptive
 // cascade in static memory, stepped on a sample the compiler cannot
 // predict. Its flash, less app_empty's, is what the cascade adds (run_mcu.py).

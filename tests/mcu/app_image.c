@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* A minimal application on a cascade image: the paper's adaptive cascade
  * designed on the host (sidiff_image --float, image.h generated at build
  * time) and loaded with sidiff_cascade_init_image. Its flash, less

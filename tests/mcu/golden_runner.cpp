@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The golden-vector runner of the Cortex-M4F target: the C API in float (as
 // the `firmware` CMake preset builds it) on the committed golden inputs.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* On the target: the cascade loaded from the host's image (x86-64 design,
  * glibc) against the one configured here (newlib's double libm), the same
  * configuration, on 5000 samples of a noisy two-sine signal with bursts of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The Cortex-M4F test programs' view of the machine (QEMU mps2-an386):
 // semihosting exit, the SysTick counter read around blocks of steps, and the
 // stack high-water mark left by the paint of startup.cpp.

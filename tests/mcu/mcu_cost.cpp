@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The cost of a step on the Cortex-M4F (QEMU mps2-an386, -icount shift=0):
 // instructions per step of Cascade<float> (constant, adaptive, robust) and of
 // every baseline in float, the object's bytes and the stack a step uses.

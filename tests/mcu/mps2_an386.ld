@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Memory of QEMU's mps2-an386 (Cortex-M4F): code in SSRAM1 at 0 (the "flash"
  * of this board: read-only here by convention), data in SSRAM2/3. The stack
  * is the top 16 KiB of RAM; startup.cpp paints it to measure its high-water

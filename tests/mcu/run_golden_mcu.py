@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Cortex-M4F golden check: golden_runner.elf (the float C API built for
 the Cortex-M4F) on every cascade golden input of tests/data/golden, under
 QEMU's mps2-an386 board, against the double NumPy reference's output.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Cortex-M4F cost figures: mcu_cost.elf under QEMU (instructions per
 step, object bytes, stack), and the flash of the minimal applications
 (arm-none-eabi-size), written to build/mcu/mcu.json (keys mcu_*; `make bench`

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Start-up of the Cortex-M4F test programs on QEMU's mps2-an386: the vector
 // table, the reset handler (FPU on, .data copied, .bss zeroed, static
 // constructors, main, exit through semihosting), and the stack paint that

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Shared test set-up: make tests/data importable (scenarios.py), and the
 test-only bindings of the build tree (sidiff_testing, built with the tests)."""
 

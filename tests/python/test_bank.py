@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Python Bank (C++ Bank<double, 8> / Bank<float, 16>) against the scalar
 Cascade, channel by channel; splitting and padding of any channel count."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The baselines on the command line: ``python3 -m sidiff differentiate
 --method NAME [--h H]`` or ``--config`` with a baseline JSON (top-level
 "method"), and ``sidiff_stream --method NAME [--set ...]``; run as

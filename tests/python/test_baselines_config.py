@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """BaselineConfig (python/sidiff/baselines/config.py): validation (every rule
 names its field and range), the JSON form, defaults and tuning bounds, and
 their agreement with the C++ library (include/sidiff/baselines/*.hpp through

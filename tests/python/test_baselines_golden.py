@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Golden, live: the C++ baselines (sidiff._core.baselines) against the
 per-step Python reference (sidiff.baselines.reference) on every scenario of
 tests/data/baseline_scenarios.py (seven methods; noise from 0 to 1e-3;

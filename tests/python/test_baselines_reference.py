@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Python reference of the baselines (sidiff.baselines.reference) against
 independent formulations (SciPy's DARE solver and sosfilt, a brute-force
 FOAW, the equations written out in NumPy), and the interface shared with the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The C++ Butterworth design and SOS filtering against SciPy (spec §4).
 
 The design replicates scipy.signal.butter step by step (same formulas,

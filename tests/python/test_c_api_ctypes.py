@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The C API (include/sidiff/sidiff.h) through ctypes: the shared build of
 the C library gives the same numbers as the Python Cascade (both run
 Cascade<double>, so bit for bit)."""

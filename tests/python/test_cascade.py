@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Python Cascade (C++-backed): interface, state, float vs double."""
 
 import numpy as np

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Tests of the command line ``python3 -m sidiff`` (python/sidiff/cli.py,
 csvio.py) against docs/spec.md §9, run as subprocesses exactly as external
 tools run it.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The CLI's files: the input is never the output, an output is written whole
 or not at all (also when interrupted), and the input may carry a UTF-8
 byte-order mark."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The CLI streams: it reads, runs and writes block by block (csvio.BLOCK
 samples), so its memory does not grow with the input, the output is the
 same, byte for byte, as one whole run, and a long run shows its progress

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Tests of the Python configuration (python/sidiff/config.py) against
 docs/spec.md §6 (validation), §8 (presets) and §9 (JSON schema), and of its
 agreement with the C++ validator (include/sidiff/config.hpp via sidiff._core).

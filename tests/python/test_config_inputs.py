@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Configuration input at its edges: every bad input is a ConfigError naming
 what is wrong in one line, and every real number type is read by the same
 rules from Python and from JSON."""

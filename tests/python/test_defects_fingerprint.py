@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Issue 21 (6): a configuration's identity is what its JSON says.
 
 From ``paper-adaptive``, stage b switched to ``law = "scaled"`` keeps its

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Bad input from Python gets a clear error and loses nothing: saved states of older releases
 and of other configurations, the ``method`` key, samples that are not numbers, a bank too large
 to allocate, the module under another NumPy (issue: adversarial use of the Python API)."""

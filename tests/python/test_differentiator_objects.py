@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Python objects around the C++ differentiators: copies are independent,
 one object shared between threads gives whole calls, and ``process`` takes
 1-D input only — the same in every backend."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The examples of docs/api.md compile and run and print what they say."""
 
 import os

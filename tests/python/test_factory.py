@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """One loader and one factory for every method (sidiff.factory): the JSON
 dispatches on "method" (none or "cascade": the spec's schema), and make()
 returns the C++ or reference object of that method."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The float high-pass's domain (docs/parameters.md, issue: float cascades at
 fast sample rates). From 1 kHz to 1 MHz, for hp_order 1, 2, 4 and 8: a float
 object either refuses the configuration, naming `hp_cutoff_hz`, exactly

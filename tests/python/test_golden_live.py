@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Golden, live: the C++ backend against the NumPy reference on every
 scenario of tests/data/scenarios.py (projectors, LP modes, inits, constant
 and adaptive θ, α from 0 to 0.95, h from 0.001 to 0.2, NaN/Inf bursts, runs

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The committed golden files are what the documented command writes:
 `make golden` (tests/data/generate_golden.py, the NumPy reference) run into
 a fresh folder reproduces every committed file, the cascade's and the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """What the headers pull in: the umbrella header gives the cascade without the
 baselines (firmware pays only for what it uses); the baselines have their own."""
 

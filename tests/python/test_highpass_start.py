@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The high-pass starts in the exact steady state of the first sample (spec §5)
 in both backends: a constant input gives hp = 0 exactly at any offset, and a
 cut-off so low that Σa of a section rounds to 0 still gives finite numbers."""

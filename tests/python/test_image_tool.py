@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Cascade images for firmware (docs/firmware.md): ``sidiff_image`` writes a
 C initialiser of ``sidiff_image``; compiled here against the static C
 library, loaded with ``sidiff_cascade_init_image``, it runs bit for bit as

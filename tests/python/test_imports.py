@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The import graph of the two Python packages (sidiff, sidiff_lab): no circles among the imports
 a module runs when it is loaded, no import inside a function that would close one, and the
 library imports nothing of the lab."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """One input grammar (docs/spec.md §9) for the two front ends that read a CSV:
 ``python3 -m sidiff differentiate`` and ``sidiff_stream``, on the same cases;
 and ``sidiff_stream``'s arguments and output errors."""

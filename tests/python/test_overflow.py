@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Spec §7: finite input never yields a non-finite state.
 
 Samples near overflow (±0.9 of the scalar's largest value, alternating) lie

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The signals' portable sin, cos and exp (sidiff.signals): accurate to the last bits against the C
 library, with additions, multiplications and rounding only, so that every CPU computes the same
 bits (the golden inputs and the lab's signals depend on it; `make test` runs the golden tests again

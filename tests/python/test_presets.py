@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """What the docs say about the presets' θ_max (docs/parameters.md, README):
 the paper's preset, θ_max = 1 as printed, loses track after a large step
 with noise; θ_max = 0.9 on both stages keeps it."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Property tests (hypothesis, derandomised so that CI is reproducible): random finite inputs and valid configurations
 never produce a non-finite state (spec §7), θ stays in [0, θ_max], and the
 C++ validator accepts what the Python one accepts.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The README's quick starts run as written; the README stays a front door
 (at most 250 lines, Install early) and every relative link of it and of
 docs/*.md reaches a file (and a heading, for a link with an anchor)."""

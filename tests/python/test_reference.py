@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Unit tests of the NumPy/SciPy reference (python/sidiff/reference.py).
 
 Run from the repository root: PYTHONPATH=python /usr/bin/python3 -m pytest -q tests/python/test_reference.py

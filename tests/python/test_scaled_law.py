@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The scaled adaptation law (docs/spec.md §4.1) and the ``robust`` preset:
 configuration rules in Python, C++ and C, the reference against C++ in double
 and float, and the preset's interfaces (Python, CLI, sidiff_stream, C API).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The schema written once: the Python configuration's field list, choices, defaults and presets
 come from the C++ headers through the generated sidiff/_schema.py (make schema), and
 docs/parameters.md's tables are checked against the headers."""

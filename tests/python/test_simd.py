@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The run-time instruction-set dispatch from Python and from sidiff_stream
 (include/sidiff/simd.hpp, bindings/simd.cpp): every variant this CPU supports
 gives the baseline's results (the cascade bit for bit; the bank within the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Under `make test` a skip is a failure (tests/python/conftest.py): a missing
 install or an unbuilt target cannot pass silently. Checked on a throw-away
 test file run with and without SIDIFF_REQUIRE_ALL."""

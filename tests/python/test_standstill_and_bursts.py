@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The scaled law after a standstill and under bursts of outliers (docs/spec.md §4.1, §5),
 in both backends: the NumPy reference and the C++ library (double and float, the scalar
 cascade and the bank).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Saved states carry a fingerprint of the configuration and the scalar type
 (docs/api.md, "Saved states"): one state schema, checked the same way by the
 C++ objects (through the bindings), the bank and the NumPy references.

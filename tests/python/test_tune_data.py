@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Tuning from a recording alone (``tune --data``, sidiff.tuning.recording) and the
 emitted firmware code (sidiff.emit): the criterion's pieces, the command's
 round trip through the CLI, sidiff_stream, the C API and C++ (the emitted

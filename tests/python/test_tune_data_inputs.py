@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """What ``tune --data`` does with awkward inputs and outputs (issue 21):
 long logs, h from epoch timestamps, methods the library cannot run, outputs that are inputs or each
 other, degenerate recordings, unwritable outputs, bad option values. Every refusal is status 2, one

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Typed Python: ``mypy --strict`` passes on the package (with the stubs of the
 C++ module, ``python/sidiff/_core/__init__.pyi`` and ``baselines.pyi``) and on
 the comparison lab's (``lab/sidiff_lab``: pyproject.toml's ``files``), the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The version is written once, in CMakeLists.txt's project(VERSION): the C++
 header, the Python package, the compiled module and the wheel's metadata
 all take it from there."""

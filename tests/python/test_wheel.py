@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The Python wheels: `pip wheel .` (pyproject.toml, scikit-build-core,
 pybind11) in a fresh virtual environment builds the extension into the
 library's wheel, which holds the library alone (no module of the comparison

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The zone test of (9) is computed as spec §2 writes it, (1−θ)|e|^(1−α) ≥ λ1 h
 (continuous) and |e|^(1−α) ≥ λ1 h (printed), in both backends: every e falls in
 the same zone in C++ and in the reference, to the last bit. With the printed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: what the baseline differentiators share.
 //
 // Every method is a core behind the front end of differentiator.hpp, with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `explicit_euler`, the homogeneous differentiator (5)
 // discretised by explicit Euler with sgn(e) in place of the projector (6),
 // cascaded as the paper's Fig. 2 (two_stage.hpp). Per stage, e = u − z1:

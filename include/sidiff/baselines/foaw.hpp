@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `foaw`, first-order adaptive windowing, end-fit variant
 // (F. Janabi-Sharifi, V. Hayward, C.-S. J. Chen, "Discrete-time adaptive
 // windowing for velocity estimation", IEEE Trans. Control Systems Technology

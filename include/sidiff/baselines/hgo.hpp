@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `hgo`, the linear second-order high-gain observer, the
 // α → 1 limit of the stage (7) (|e|^α → |e|, |e|^(2α−1) → |e|), with the same
 // semi-implicit (symplectic Euler) order as (7): z1⁺ uses z2⁺. Per stage,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `implicit_euler`, the implicit differentiator (3) with
 // the projector (4) of Acary and Brogliato, read with the absolute value (4)
 // lacks as printed, cascaded as the paper's Fig. 2 (two_stage.hpp). Per

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `kalman`, the steady-state Kalman filter of a
 // constant-acceleration model. State x = (p, v, a); ṗ = v, v̇ = a, ȧ = w with
 // w white jerk of spectral density q [m²/s⁵]; measurement y = p + n,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `levant2`, Levant's second-order robust exact
 // differentiator (A. Levant, "Higher-order sliding modes, differentiation and
 // output-feedback control", Int. J. Control 76(9–10), 2003), one stage giving

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: `lowpass_diff`, the firmware classic: a Butterworth
 // low-pass (butterworth.hpp, FilterType::lowpass, second-order sections in
 // transposed direct form II, as scipy.signal.sosfilt) followed by backward

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff baselines: the cascade of two second-order stages shared by
 // explicit_euler, implicit_euler and hgo (Section III.C, Fig. 2, spec §3).
 //

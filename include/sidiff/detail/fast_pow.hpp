@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff internals: x^a in float without libm, for microcontrollers whose
 // powf dominates a step (docs/firmware.md). An option of the cascade
 // (CascadeOptions::fast_pow, cascade.hpp); std::pow stays the default.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff internals: the fingerprint that tags a saved state with the
 // configuration and scalar type it came from (docs/api.md, "Saved states").
 //

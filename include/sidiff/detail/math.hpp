@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff internals: small scalar helpers shared by the stages.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // sidiff internals: the power x^a of a step, std::pow or (float, by option)
 // the libm-free detail::fast_powf (fast_pow.hpp, its error bound there).
 #pragma once

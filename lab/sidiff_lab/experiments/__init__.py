@@ -1,1 +1,2 @@
+# SPDX-License-Identifier: MIT
 """Experiments on the simulated bench: the paper's experiment and tuning."""

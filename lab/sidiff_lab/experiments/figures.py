@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Figures 4–12 of the paper, redrawn from the simulated bench (PNG)."""
 
 from __future__ import annotations

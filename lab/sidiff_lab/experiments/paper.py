@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The paper's experiment (Section V) on the simulated bench.
 
 The bench tracks y_ref = 0.04 sin(0.15 t) m under a disturbance force; the

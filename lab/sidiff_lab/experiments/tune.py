@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """SSE-based tuning of the cascade on the simulated bench (Section IV.B: "an
 optimization procedure can also be used to adjust these parameters").
 

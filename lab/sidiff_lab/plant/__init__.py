@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Simulation of the electropneumatic bench of Section II: a position-controlled
 pneumatic actuator, a perturbation actuator pushing a disturbance force,
 position as the only measurement.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The bench's equations and their fixed-step integration.
 
 State: position y, velocity v, absolute chamber pressures p_P, p_N (and, with

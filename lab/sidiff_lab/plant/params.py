@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Parameters of the simulated electropneumatic bench (Section II of the paper).
 
 Every value has its unit in the field name or comment and, for each, its

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A bench run seen at a differentiator's sampling period."""
 
 from __future__ import annotations

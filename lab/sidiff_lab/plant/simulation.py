@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Running the simulated bench: parameters in, 1 kHz log out."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Type stubs of ``sidiff._core``, the C++ library bound with pybind11
 (``bindings/*.cpp``).
 

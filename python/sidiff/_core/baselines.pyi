@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Type stubs of ``sidiff._core.baselines`` (bindings/baselines.cpp): Baseline differentiators (include/sidiff/baselines/)."""
 
 from typing import Any, TypedDict

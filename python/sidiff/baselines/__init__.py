@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Baseline differentiators, to compare with the paper's cascade on the same data.
 
 Seven methods (identifiers of :data:`METHODS`), each in C++

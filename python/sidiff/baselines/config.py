@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Configuration of the baseline differentiators: :class:`BaselineConfig`,
 the parameter tables, :func:`default_config` and :func:`param_space`.
 

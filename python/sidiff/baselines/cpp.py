@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The C++-backed baselines: a thin wrapper over ``sidiff._core.baselines``,
 with the interface of the Python reference (:mod:`sidiff.baselines.reference`);
 ``process`` runs the whole loop in C++ with the GIL released."""

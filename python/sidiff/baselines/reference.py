@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Per-step Python reference of the baseline differentiators.
 
 Plain float64 Python, one sample per :meth:`step`, written to be read beside

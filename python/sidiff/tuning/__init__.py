@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Tuning a method's parameters: what ``python3 -m sidiff tune --data`` runs.
 
 - :mod:`.method`: a tunable method (:class:`Param`, :class:`Method`);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The tuner's cost clock: CPU seconds, not wall time.
 
 A tuning's time limit (:class:`~sidiff.tuning.tuner.Budget`) decides whether a

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The truth-free criterion J_tf of a causal differentiator on a recording.
 
 A user has the sensor's log y_k = x(t_k) + n_k, not the true derivatives. A

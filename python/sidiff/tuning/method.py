@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """A tunable method: an adapter with a parameter space, defaults and a runner.
 
 An adapter (:class:`Method`) has a name, a family (``sidiff``, ``baseline``,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Tuning from a recording alone: the recording cut into pieces and tuned by the truth-free
 criterion J_tf of :mod:`sidiff.tuning.criterion` (there: what it compares and why).
 

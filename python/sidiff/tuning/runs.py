@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The runs a tuning scores: samples, the truth when it is known, and the window J is computed over.
 
 Time convention (spec §3): ``y[k]`` is measured at t_k = k h and the truth

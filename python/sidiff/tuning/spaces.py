@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The parameter spaces of the library's methods, and the methods themselves (:class:`~sidiff.tuning.method.Method`).
 
 The cascade (:func:`sidiff_space` for Case 1 and Case 2, :func:`scaled_space`

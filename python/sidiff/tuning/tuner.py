@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Fair tuning: every method gets the same optimiser and a budget that
 grows with its number of parameters, and every tuning reports whether it
 converged.

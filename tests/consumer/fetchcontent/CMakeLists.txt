@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Consumer that brings sidiff in with FetchContent (here from a local source
 # directory; a GIT_REPOSITORY/URL works the same way).
 cmake_minimum_required(VERSION 3.18)

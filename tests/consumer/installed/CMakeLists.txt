@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Consumer of an installed sidiff: find_package(sidiff CONFIG REQUIRED).
 cmake_minimum_required(VERSION 3.18)
 project(sidiff_consumer_installed LANGUAGES CXX)

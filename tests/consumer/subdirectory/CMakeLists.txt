@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Consumer that adds sidiff's source tree with add_subdirectory (FetchContent
 # works the same way): sidiff's tests and bindings stay off (not top level).
 cmake_minimum_required(VERSION 3.18)
