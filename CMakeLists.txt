@@ -99,6 +99,7 @@ if(SIDIFF_INSTALL)
   install(DIRECTORY include/sidiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "simd.hpp" EXCLUDE)
   install(FILES ${PROJECT_BINARY_DIR}/generated/sidiff/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sidiff)
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/licenses/sidiff)  # share/licenses/sidiff/LICENSE
   install(TARGETS sidiff EXPORT sidiffTargets)
   install(EXPORT sidiffTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_CMAKE_DIR})
   configure_package_config_file(cmake/sidiffConfig.cmake.in ${PROJECT_BINARY_DIR}/sidiffConfig.cmake

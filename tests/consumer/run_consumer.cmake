@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 # ctest driver for the consumer projects.
-#   MODE=installed:    install the build tree into a temporary prefix, then
-#                      configure, build and run the consumer against it.
+#   MODE=installed:    install the build tree into a temporary prefix (with the
+#                      licence), then configure, build and run the consumer
+#                      against it (which checks sidiff_LICENSE).
 #   MODE=subdirectory: configure, build and run the add_subdirectory consumer.
 #   MODE=fetchcontent: the same with FetchContent.
 file(REMOVE_RECURSE ${WORK})
@@ -14,6 +15,13 @@ if(MODE STREQUAL "installed")
   endif()
   if(NOT EXISTS ${WORK}/prefix/share/cmake/sidiff/sidiffConfig.cmake)
     message(FATAL_ERROR "no arch-independent package config in share/cmake/sidiff")
+  endif()
+  if(NOT EXISTS ${WORK}/prefix/share/licenses/sidiff/LICENSE)
+    message(FATAL_ERROR "no licence in share/licenses/sidiff")
+  endif()
+  file(READ ${WORK}/prefix/share/licenses/sidiff/LICENSE licence)
+  if(NOT licence MATCHES "^MIT License\n")
+    message(FATAL_ERROR "share/licenses/sidiff/LICENSE is not the MIT licence")
   endif()
   # Relocatable: move the prefix before using it.
   file(RENAME ${WORK}/prefix ${WORK}/moved-prefix)
