@@ -23,7 +23,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "cmake", "include", "bindings", "src", "python", "lab")
+SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "LICENSE", "cmake", "include", "bindings", "src",
+           "python", "lab")
 CORE_TESTS = ("test_cascade.py", "test_golden_live.py", "test_config.py", "test_bank.py", "test_reference.py",
               "test_simd.py")
 
@@ -58,6 +59,13 @@ def _repository_python_lines() -> int:
 def _wheel_python(wheel: Path) -> dict:
     with zipfile.ZipFile(wheel) as z:
         return {n: _lines(z.read(n).decode("utf-8")) for n in z.namelist() if n.endswith((".py", ".pyi"))}
+
+
+def _wheel_metadata(wheel: Path) -> list:
+    with zipfile.ZipFile(wheel) as z:
+        (name,) = [n for n in z.namelist() if n.endswith(".dist-info/METADATA")]
+        text = z.read(name).decode("utf-8")
+    return text.split("\n\n", 1)[0].splitlines()  # the headers, not the README after them
 
 
 def test_the_lab_is_a_package_of_its_own_that_depends_on_sidiff():
@@ -96,6 +104,10 @@ def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
                         + text.strip().splitlines()[-1])
         pytest.fail("pip wheel . failed:\n" + text[-4000:])
     (wheel,) = wheels.glob("sidiff-*.whl")
+    # The licence in the metadata: MIT (pyproject.toml's license and classifier).
+    meta = _wheel_metadata(wheel)
+    assert "License: MIT" in meta or "License-Expression: MIT" in meta, meta
+    assert "Classifier: License :: OSI Approved :: MIT License" in meta, meta
     # The library alone: no module of the lab, and a stated share of the repository's Python.
     shipped = _wheel_python(wheel)
     assert not [n for n in shipped if n.startswith(LAB_MODULES)], sorted(shipped)
