@@ -4,6 +4,7 @@
 //
 //   sidiff_stream --preset paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv
 //   sidiff_stream --method NAME [--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv
+//   sidiff_stream --version   (prints `sidiff_stream X.Y.Z`, the project's version)
 //
 // FIELD is a JSON path of spec §9 (h, projector, init, stages.a.alpha,
 // stages.b.adaptation.tau, ...); `stages.X.adaptation=null` switches the
@@ -27,6 +28,7 @@
 #include <sidiff/baselines.hpp>
 #include <sidiff/schema.hpp>
 #include <sidiff/sidiff.hpp>
+#include <sidiff/version.hpp>
 #ifndef SIDIFF_STREAM_INLINE
 #include <sidiff/simd.hpp>
 #endif
@@ -402,6 +404,9 @@ int main(int argc, char** argv) {
       baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     } else if (arg == "--float") {
       use_float = true;
+    } else if (arg == "--version") {
+      std::puts("sidiff_stream " SIDIFF_VERSION_STRING);
+      return 0;
     } else if (arg == "--help" || arg == "-h") {
       std::puts(
           "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
@@ -413,6 +418,7 @@ int main(int argc, char** argv) {
       std::puts(
           "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
           "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
+      std::puts("       sidiff_stream --version");
 #ifndef SIDIFF_STREAM_INLINE
       std::printf(
           "the cascade runs the %s kernels (by default the widest the CPU supports; SIDIFF_SIMD=sse2|avx2|avx512)\n",
