@@ -96,18 +96,34 @@ if(SIDIFF_INSTALL)
   set(SIDIFF_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/sidiff)
   # simd.hpp declares the entry points of sidiff::simd, a static library of
   # the build (the bindings, the tools), not installed: left out.
-  install(DIRECTORY include/sidiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  # Components (the Debian packages of `make package`, below): dev (headers, package configs, the C
+  # library, the licence) and tools (sidiff_stream, sidiff_image).
+  install(DIRECTORY include/sidiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "simd.hpp" EXCLUDE)
-  install(FILES ${PROJECT_BINARY_DIR}/generated/sidiff/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sidiff)
-  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/licenses/sidiff)  # share/licenses/sidiff/LICENSE
-  install(TARGETS sidiff EXPORT sidiffTargets)
-  install(EXPORT sidiffTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_CMAKE_DIR})
+  install(FILES ${PROJECT_BINARY_DIR}/generated/sidiff/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sidiff
+          COMPONENT dev)
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/licenses/sidiff COMPONENT dev)  # share/licenses/sidiff
+  install(TARGETS sidiff EXPORT sidiffTargets COMPONENT dev)
+  install(EXPORT sidiffTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_CMAKE_DIR} COMPONENT dev)
   configure_package_config_file(cmake/sidiffConfig.cmake.in ${PROJECT_BINARY_DIR}/sidiffConfig.cmake
     INSTALL_DESTINATION ${SIDIFF_CMAKE_DIR})
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/sidiffConfigVersion.cmake
     COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
   install(FILES ${PROJECT_BINARY_DIR}/sidiffConfig.cmake ${PROJECT_BINARY_DIR}/sidiffConfigVersion.cmake
-    DESTINATION ${SIDIFF_CMAKE_DIR})
+    DESTINATION ${SIDIFF_CMAKE_DIR} COMPONENT dev)
+  if(TARGET sidiff_c)
+    # The C library (static) is built for one architecture: its package config, sidiff_c, lives in the
+    # library folder (lib/<multiarch>/cmake/sidiff_c), apart from the arch-independent one of the headers.
+    set(SIDIFF_C_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sidiff_c)
+    set_target_properties(sidiff_c PROPERTIES EXPORT_NAME c)  # sidiff::c, as in the build tree
+    install(TARGETS sidiff_c EXPORT sidiffCTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+    install(EXPORT sidiffCTargets NAMESPACE sidiff:: DESTINATION ${SIDIFF_C_CMAKE_DIR} COMPONENT dev)
+    configure_package_config_file(cmake/sidiff_cConfig.cmake.in ${PROJECT_BINARY_DIR}/sidiff_cConfig.cmake
+      INSTALL_DESTINATION ${SIDIFF_C_CMAKE_DIR})
+    write_basic_package_version_file(${PROJECT_BINARY_DIR}/sidiff_cConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+    install(FILES ${PROJECT_BINARY_DIR}/sidiff_cConfig.cmake ${PROJECT_BINARY_DIR}/sidiff_cConfigVersion.cmake
+      DESTINATION ${SIDIFF_C_CMAKE_DIR} COMPONENT dev)
+  endif()
 endif()
 
 # Warnings for the project's own targets (not forced on users of the library).
@@ -134,6 +150,9 @@ if(SIDIFF_BUILD_TOOLS)
   sidiff_program(sidiff_stream src/sidiff_stream.cpp)
   sidiff_program(sidiff_image src/sidiff_image.cpp)  # cascade images for firmware (docs/firmware.md)
   target_link_libraries(sidiff_stream PRIVATE sidiff::simd)
+  if(SIDIFF_INSTALL)
+    install(TARGETS sidiff_stream sidiff_image RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
+  endif()
   if(SIDIFF_BUILD_TESTS)
     # The same program without optimisation, on the headers' inline cascade
     # (not the dispatched kernels): the determinism test compares its output
@@ -208,4 +227,30 @@ if(SIDIFF_BUILD_TESTS)
     set_target_properties(sidiff_testing PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python_testing)
   endif()
   add_subdirectory(tests)
+endif()
+
+# `make package`: Debian packages made by CPack (cpack -G DEB in the build tree): libsidiff-dev (the
+# headers, the CMake package configs, the C library, the licence; Depends on libeigen3-dev) and
+# sidiff-tools (sidiff_stream, sidiff_image; Depends from dpkg-shlibdeps). tests/consumer/run_deb.cmake
+# unpacks them and builds a consumer against them.
+if(SIDIFF_INSTALL AND SIDIFF_TOP_LEVEL AND NOT CMAKE_CROSSCOMPILING)
+  set(CPACK_GENERATOR DEB)
+  set(CPACK_PACKAGE_NAME sidiff)
+  set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+  set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "real-time differentiator: velocity and acceleration from a noisy position")
+  set(CPACK_PACKAGE_CONTACT "the sidiff authors <sidiff@users.noreply.github.com>")
+  set(CPACK_RESOURCE_FILE_LICENSE ${CMAKE_CURRENT_SOURCE_DIR}/LICENSE)
+  set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+  set(CPACK_DEB_COMPONENT_INSTALL ON)
+  set(CPACK_COMPONENTS_ALL dev tools)
+  set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+  set(CPACK_DEBIAN_PACKAGE_SECTION libdevel)
+  set(CPACK_DEBIAN_DEV_PACKAGE_NAME libsidiff-dev)
+  set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev (>= 3.3)")
+  set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME sidiff-tools)
+  set(CPACK_DEBIAN_TOOLS_PACKAGE_SECTION science)
+  set(CPACK_DEBIAN_TOOLS_PACKAGE_SHLIBDEPS ON)
+  set(CPACK_COMPONENT_DEV_DESCRIPTION "sidiff: the C++17 header-only library (Eigen), its C API as a static library, CMake package configs")
+  set(CPACK_COMPONENT_TOOLS_DESCRIPTION "sidiff: sidiff_stream (CSV in, estimates out) and sidiff_image (cascade images for firmware)")
+  include(CPack)
 endif()

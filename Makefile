@@ -10,7 +10,7 @@ APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden schema memcheck fuzz soak lint clean
+.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden schema package memcheck fuzz soak lint clean
 
 all: build
 
@@ -166,6 +166,15 @@ golden: deps
 # the C++ tables, through the built module (tests/python/test_schema_file.py checks it).
 schema: build
 	PYTHONPATH=python $(PYTHON) tests/data/generate_schema.py
+
+# Debian packages by CPack, into $(BUILD): libsidiff-dev (headers, CMake package configs, the C
+# library; Depends on libeigen3-dev) and sidiff-tools (sidiff_stream, sidiff_image). make test checks
+# them (ctest package.deb: unpacked, a consumer built against them). lintian, where it is installed,
+# prints its findings on them.
+package: build
+	cd $(BUILD) && cpack -G DEB
+	@if command -v lintian > /dev/null; then lintian $(BUILD)/*.deb || echo "sidiff: lintian findings above"; \
+	else echo "sidiff: lintian is not installed: the packages were not linted"; fi
 
 clean:
 	rm -rf $(BUILD) python/sidiff/_core*.so

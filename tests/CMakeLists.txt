@@ -201,6 +201,18 @@ if(NOT CMAKE_CROSSCOMPILING)
               -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   endforeach()
   set_tests_properties(package.consumer_fetchcontent PROPERTIES COST 300)  # 10-20 s: early, as the wheel test
+  # The Debian packages (make package): CPack, dpkg-deb, the consumer against the unpacked root. Not in
+  # a sanitizer tree: its C library needs the sanitizer runtime that a consumer does not link.
+  if(SIDIFF_INSTALL AND SIDIFF_TOP_LEVEL AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+    find_program(SIDIFF_DPKG_DEB dpkg-deb)
+    if(SIDIFF_DPKG_DEB)
+      add_test(NAME package.deb
+        COMMAND ${CMAKE_COMMAND} -DCPACK=${CMAKE_CPACK_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/deb
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_deb.cmake)
+      set_tests_properties(package.deb PROPERTIES COST 300)
+    endif()
+  endif()
 endif()
 
 # The C API from a C program.
