@@ -161,8 +161,12 @@ def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_the
         # Forgotten within a few τ: an outlier moves neither r nor ē, so θ after the burst is θ before it.
         # Before that rule (r took its clipped step on each outlier) the velocity error stayed above twice
         # the preset's own for 71 τ (alternating) and 31 τ (random); measured now in double: 0 τ, so 3 τ
-        # is a margin. In float a random burst's used samples (those repeating their predecessor) raise r
-        # further (1.3 against 0.35): 3.25x the preset's error from 3 τ on, back within 2x after 15 τ.
+        # is a margin. A random burst's samples that repeat their predecessor are used (a repeated value may
+        # be a real step), clipped, and raise r. Double also uses the samples whose Δ³ cancels exactly
+        # (signs −,+,+,−: Δ³ = 0, not rough), which lower r again; in float the first section's state
+        # −2u_{k−1} + u_{k−2} = −3e10 is not representable (24-bit significand), Δ³ comes out 2048, and
+        # those samples are refused, as outliers should be. So float's r peaks higher (1.23 against
+        # 0.33): 3.25x the preset's error from 3 τ on, back within 2x after 15 τ (measured).
         assert soon < (4.0 if backend == "cpp-float" and kind == "random" else 2.0) * base, (size, soon, base)
         # The refused samples are reported: an alternating burst entirely, a random one in part (measured 77).
         assert np.sum(~valid.astype(bool)) >= (200 if kind == "alternating" else 50), np.sum(~valid.astype(bool))
