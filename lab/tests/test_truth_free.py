@@ -46,7 +46,7 @@ def test_the_check_measures_the_budget_that_tune_data_uses(monkeypatch):
     assert inspect.signature(truthfree.run).parameters["per_dim"].default == R.PER_DIM
     assert truthfree.TRUTH_PER_DIM == Budget().per_dim      # the reference gets the lab's budget
     seen = []
-    monkeypatch.setattr(R, "tune", lambda method, runs, budget: seen.append(budget) or tune(
+    monkeypatch.setattr(R, "tune", lambda method, runs, budget, **kw: seen.append(budget) or tune(
         method, runs, Budget(population=5, generations=1, max_seconds=math.inf)))
     sig = generate(ScenarioSpec("sines", 1e-4, 0.02, 16.0, 1.6), 0)
     R.tune_recording(get_method("baseline-kalman", peers=False), sig.y, 0.02, segments=2)

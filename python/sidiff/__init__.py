@@ -114,9 +114,18 @@ except ImportError:  # an installed wheel: its metadata (pyproject.toml reads th
     except Exception:  # neither configured (no `make build`) nor installed
         __version__ = "0+unknown"
 
+def __getattr__(name: str) -> _Any:
+    """``sidiff.tune`` (sidiff.tuning.data.tune_data), loaded on first use: the tuner needs SciPy, which
+    ``import sidiff`` does not."""
+    if name == "tune":
+        from .tuning.data import tune_data
+        return tune_data
+    raise AttributeError(f"module 'sidiff' has no attribute {name!r}")
+
+
 __all__ = [
     "Adaptation", "Bank", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate",
     "PRESETS", "ReferenceCascade", "Stage", "Stages", "Trace",
     "paper_adaptive", "paper_constant", "preset", "robust",
-    "set_simd_variant", "simd_variant", "simd_variants",
+    "set_simd_variant", "simd_variant", "simd_variants", "tune",
 ]

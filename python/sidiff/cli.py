@@ -113,23 +113,38 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
 
 
 class _Progress:
-    """A one-line progress report on a terminal: the share of the input read, at most twice a second,
-    and only once a run has taken a second (short runs print nothing)."""
+    """A one-line progress report on a terminal, at most twice a second and only once a run has taken a
+    second (short runs print nothing): the share of the input read (``update``), or the evaluations of a
+    tuning done of planned, the best criterion so far and the time left (``tuning``)."""
 
-    def __init__(self, stream: TextIO) -> None:
-        self.stream = stream
-        self.start = time.monotonic()
+    def __init__(self, stream: TextIO, command: str = "differentiate",
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.stream, self.command, self.clock = stream, command, clock
+        self.start = clock()
         self.last = 0.0
         self.shown = False
 
-    def update(self, done: int, size: int) -> None:
-        now = time.monotonic()
+    def _due(self) -> bool:
+        now = self.clock()
         if now - self.start < 1.0 or now - self.last < 0.5:
-            return
+            return False
         self.last = now
         self.shown = True
+        return True
+
+    def update(self, done: int, size: int) -> None:
+        if not self._due():
+            return
         share = 100.0 * done / size if size else 100.0
-        self.stream.write(f"\rdifferentiate: {done / 2**20:.1f} of {size / 2**20:.1f} MiB read ({share:.0f} %)")
+        self.stream.write(f"\r{self.command}: {done / 2**20:.1f} of {size / 2**20:.1f} MiB read ({share:.0f} %)")
+        self.stream.flush()
+
+    def tuning(self, done: int, planned: int, best: float) -> None:
+        if not self._due() or done <= 0:
+            return
+        left = (self.clock() - self.start) / done * max(planned - done, 0)
+        self.stream.write(f"\r{self.command}: {done} of {planned} evaluations, best J {best:.4g}, "
+                          f"about {left:.0f} s left   ")
         self.stream.flush()
 
     def close(self) -> None:
@@ -204,8 +219,8 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     import math
     from dataclasses import replace
     from .emit import emit
-    from .tuning.recording import MAX_SAMPLES, MIN_SAMPLES, PER_DIM, RecordingError, tune_recording
-    from .tuning.spaces import get_method
+    from .tuning.recording import MAX_SAMPLES, MIN_SAMPLES, PER_DIM, RecordingError
+    from .tuning.data import tune_data
     from .tuning.tuner import Budget
     if args.method not in _tune_data_methods():        # argparse's choices check a given --method already
         raise UsageError(f"argument --method: {args.method!r} is not tuned from data; choose from "
@@ -233,56 +248,43 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
     for name, path in outputs.items():
         if path is not None:
             csvio.check_writable(path, name)
-    try:
-        method = get_method(args.method)
-    except KeyError as exc:
-        raise UsageError(f"argument --method: {exc.args[0]}") from None
     h = args.h if args.h is not None else _h_from_t(args.data)
     lo_h, hi_h = ROBUST_H_RANGE     # the robust preset's: every method's defaults and the criterion are made for it
     if not lo_h <= h <= hi_h:
         raise ConfigError("h", f"out of range for tune --data, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
     y = read_samples(args.data)
+    progress = _Progress(sys.stderr, "tune") if sys.stderr.isatty() else None
     try:
-        rec = tune_recording(method, y, h, budget, segments=args.pieces, max_samples=max_samples)
+        found = tune_data(y, h, args.method, budget, pieces=args.pieces, max_samples=max_samples,
+                          progress=None if progress is None else progress.tuning)
     except RecordingError as exc:
         raise InputError(f"{args.data}: {exc}") from None
-    r = rec.result
-    if r.status == "skipped":
-        raise InputError(f"{args.method} was not tuned: {r.reason} (--max-seconds S raises the limit, inf lifts it; "
-                         "--max-samples or --per-dim lower the cost)")
-    if r.status != "ok" or not math.isfinite(r.score_train):
-        raise InputError(f"{args.method} was not tuned from {args.data}: {r.reason or 'no finite truth-free J'}")
-    cfg = getattr(method.make(h, r.params), "config", None)   # a cascade's runner holds its Config
-    if cfg is not None:
-        text = cfg.to_json() + "\n"
-    else:
-        from .baselines import BaselineConfig
-        name = args.method.split("-", 1)[1]
-        ints = {p.name for p in method.params_space(h) if p.integer}
-        params = {k: (int(round(v)) if k in ints else float(v))
-                  for k, v in dict(method.defaults(h), **r.params).items()}
-        text = BaselineConfig(name, h, params).to_json() + "\n"
-    report = {"command": "python3 -m sidiff " + " ".join(args.argv), "method": args.method, "h": h,
-              "samples": int(y.shape[0]), "noise": rec.noise, "window": rec.window, "pieces": rec.pieces,
-              "piece_samples": rec.piece_samples, "score": r.score_train, "score_default": rec.score_default,
-              "evaluations": r.evaluations, "planned": r.planned, "j25": r.j25, "j50": r.j50, "j100": r.j100,
-              "converged": r.converged, "cpu_seconds": r.cpu_seconds, "notes": r.notes, "params": r.params}
-    csvio.write_atomic(out, text, "--out")
+    finally:
+        if progress is not None:
+            progress.close()
+    rec, r = found.recording, found.recording.result
+    report = dict(found.report(), command="python3 -m sidiff " + " ".join(args.argv))
+    csvio.write_atomic(out, found.text, "--out")
     if code is not None:
-        assert cfg is not None
-        csvio.write_atomic(code, emit(cfg, args.emit), "the code file (--emit)")
+        assert isinstance(found.config, Config)
+        csvio.write_atomic(code, emit(found.config, args.emit), "the code file (--emit)")
     csvio.write_atomic(report_path, csvio.json_text(report), "the report")
     spread = rec.piece_samples * rec.cut < y.shape[0]
-    print(f"{args.method} tuned from {args.data}: {y.shape[0]} samples at h = {h:g} s, noise level "
-          f"{rec.noise:.3g} (third differences), future fit of {rec.window} samples, {rec.pieces} pieces of "
+    m = rec.model
+    print(f"{args.method} tuned from {args.data}: {y.shape[0]} samples at h = {h:g} s, {rec.pieces} pieces of "
           f"{rec.piece_samples} samples" + (f", one from the middle of each of {rec.cut} equal parts (--max-samples "
                                             f"{max_samples})" if spread else "")
-          + (f", {rec.cut - rec.pieces} left out (no future fits)" if rec.cut > rec.pieces else ""))
+          + (f", {rec.cut - rec.pieces} left out (no targets)" if rec.cut > rec.pieces else ""))
+    print(f"  model: order {m.order} Kalman model fitted by its innovation likelihood, noise {m.noise_std:.3g}, "
+          f"innovations {m.innovation_std:.3g}, largest autocorrelation {m.whiteness.max_autocorrelation:.3f} "
+          f"over {m.whiteness.lags} lags")
     print(f"  truth-free J: tuned {r.score_train:.4g}, defaults {rec.score_default:.4g}")
     print(f"  best J after 25/50/100 % of {r.evaluations} evaluations: {r.j25:.4g} / {r.j50:.4g} / {r.j100:.4g} "
           f"({'converged' if r.converged else 'NOT converged'}; {r.cpu_seconds:.1f} CPU s)")
     for note in r.notes:
         print(f"  note: {note}")
+    for warning in found.warnings:
+        print(f"  warning: {warning}")
     for key, value in sorted(r.params.items()):
         print(f"  {key} = {value:.6g}")
     print(f"configuration written to {out}" + ("" if code is None else f", code to {code}")

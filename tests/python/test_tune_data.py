@@ -39,14 +39,6 @@ def _recording(path: Path, n: int = 2400, h: float = 0.01, sigma: float = 1e-4, 
 
 # -- the criterion -----------------------------------------------------------------
 
-@pytest.mark.parametrize("w", [8, 16, 64])
-def test_the_future_fit_is_exact_on_a_cubic(w):
-    cv, ca = C.fit_weights(w)
-    j = np.arange(w, dtype=float)
-    y = 0.3 - 2.0 * j + 0.7 * j ** 2 / 2 + 0.05 * j ** 3 / 6
-    assert cv @ y == pytest.approx(-2.0, rel=1e-9) and ca @ y == pytest.approx(0.7, rel=1e-9)
-
-
 def test_the_noise_level_is_read_from_third_differences():
     # MAD of 20,000 Gaussian third differences: a relative spread of about 1.1/√20000 ≈ 0.8 % (more with
     # neighbours correlated); measured 1.2 % high with the outliers below; 4 % bound.
@@ -96,6 +88,9 @@ def test_tune_data_writes_a_configuration_that_the_cli_loads(tuned):
     report = json.loads((d / "cfg_c_report.json").read_text())
     # The defaults are the first candidate: the tuned J is at most theirs (to rounding of the mean).
     assert report["score"] <= report["score_default"] * (1 + 1e-12) and report["method"] == "sidiff-scaled"
+    # The recording's model (sidiff.tuning.likelihood) and its check: white noise on a smooth signal.
+    assert report["model"]["order"] in (3, 4) and report["model"]["max_autocorrelation"] < 0.2
+    assert report["model"]["noise_std"] == pytest.approx(1e-4, rel=0.1) and report["warnings"] == []
     (d / "in.csv").write_text("y\n" + "".join(f"{v!r}\n" for v in y[:300]))
     subprocess.run([PY, "-m", "sidiff", "differentiate", "--config", str(d / "cfg_c.json"), "--input",
                     str(d / "in.csv"), "--output", str(d / "out.csv")], check=True, env=ENV)

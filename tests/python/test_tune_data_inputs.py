@@ -98,24 +98,25 @@ def test_the_pieces_of_a_long_log_are_spread_over_it():
 
 
 def test_the_criterions_one_off_cost_is_not_counted_as_the_methods(monkeypatch):
-    # The cause of the skipped minute-long log: the future fits of each piece (and of the tuner's short
-    # prefixes) were computed inside the first timed evaluations. Here they "cost" 100 s each on a manual
+    # The cause of the skipped minute-long log: the criterion's targets (then future fits of each piece)
+    # were computed inside the first timed evaluations. Here the model's fit "costs" 100 s on a manual
     # clock and the method nothing: the tuning must run (before: skipped, "would take ... > the 30 s limit").
+    from sidiff.tuning import likelihood
     from sidiff.tuning.spaces import get_method
     from sidiff.tuning.tuner import Budget
     fake = clock.ManualClock()
-    window = C.window
+    fit = likelihood.fit
 
-    def costly_window(*a, **k):
+    def costly_fit(*a, **k):
         fake.advance(100.0)
-        return window(*a, **k)
+        return fit(*a, **k)
 
-    monkeypatch.setattr(C, "window", costly_window)
+    monkeypatch.setattr(likelihood, "fit", costly_fit)
     with clock.use(fake):
         rec = R.tune_recording(get_method("baseline-kalman"), _signal(2400, 0.01), 0.01,
                                Budget.with_plan(1))
     assert rec.result.status == "ok" and rec.result.evaluations > 1, rec.result.reason
-    assert rec.result.cpu_seconds == 0.0 and fake.now >= 4 * 100.0      # the fits were computed, not timed
+    assert rec.result.cpu_seconds == 0.0 and fake.now >= 100.0      # the model was fitted, not timed
 
 
 def test_a_tuning_over_the_time_limit_is_refused_not_written(rec, tmp_path, capsys):

@@ -3,86 +3,56 @@
 
 A user has the sensor's log y_k = x(t_k) + n_k, not the true derivatives. A
 causal estimator's velocity v̂_k and acceleration â_k (both at t_{k+1}, from
-y_0 … y_k) are compared with what the *future* samples say about the same
-instant: the least-squares cubic through y_{k+1}, …, y_{k+W},
+y_0 … y_k) are compared with what a model of the recording says about the
+same instant: the smoother of a Kalman model fitted to the recording by the
+likelihood of its innovations (:mod:`.likelihood`), which uses every
+sample, past and future. For an estimator linear in the data and a model
+that holds, the smoother's error v_s − v is orthogonal to the estimator's:
 
-    y_{k+1+j} ≈ p + v (j h) + a (j h)²/2 + c (j h)³/6,   j = 0 … W−1,
+    E (v̂ − v_s)² = E (v̂ − v)² − E (v_s − v)²,
 
-gives v_f,k and a_f,k at t_{k+1}, linear in those samples (fixed weights,
-one correlation per run). Their noise comes from samples the causal
-estimates never saw, so it is independent of them:
+so the criterion is the lab's J less a constant, and its argmin is the
+truth-tuned one; where the model does not hold the difference is the
+smoother's error, which :func:`.likelihood.whiteness` of the innovations
+tells of. The criterion is the lab's J with the smoother in place of the
+truth, normalised the same way (by the variances of v_s and a_s over the
+scored window, constants of the recording):
 
-    E (v̂ − v_f)² = E (v̂ − v)² + E (v_f − v)² − 2 E (v̂ − v)(b_v)
+    J_tf = mean (v̂ − v_s)² / var v_s + mean (â − a_s)² / var a_s.
 
-where the second term, the future fit's error, does not depend on the
-estimator's parameters, and b_v, the fit's bias (∝ (W h)³ x⁗ for the
-velocity, ∝ (W h)² x⁗ for the acceleration), is small when the window is
-short against the signal. The criterion is the lab's J with the future fit in place of the
-truth, normalised the same way (by the variances of v_f and a_f over the
-window, constants of the recording):
+(An earlier criterion compared with least-squares cubics through the
+future samples only, their window chosen by Lepski's rule; measured on the
+lab's truth-free check it left the cascade 1.1–3.4 × the truth-tuned J
+where the smoother leaves it within 1.01, its fit's noise and bias being
+the larger errors.)
 
-    J_tf = mean (v̂ − v_f)² / var v_f + mean (â − a_f)² / var a_f.
+Outliers are left out of the model and the targets (:func:`clean`): the
+samples of a third difference beyond 8 of its local standard deviations
+(measured on the lab's sines with 1 % outliers at h = 0.02 s: the
+truth-free tuning 18 × worse than the truth-tuned one without it).
 
-The window W is chosen per recording by Lepski's rule (:func:`window`):
-the longest of 8, 16, 32, … samples whose a_f agrees with that of every
-shorter window within their noise (its exact variance for the noise level
-σ̂ of the recording, from the third differences' median absolute
-deviation). A shorter window drowns the criterion in the fit's noise (the
-argmin then follows the noise of the cross terms), a longer one biases it.
-Outliers are left out of the fits (:func:`clean`): the samples of a third
-difference beyond 8 of its local standard deviations, and every fit whose
-window holds one (measured on the lab's sines with 1 % outliers at h = 0.02 s: the
-truth-free tuning 18 × worse than the truth-tuned one without it, 1.4 ×
-with it; the switching and ramp noise went from 8–4e5 × to 1.0–1.7 × with
-it and the mean noise variance in Lepski's rule).
-
-:func:`prediction_score` is J_tf; :func:`targets` the future fits it compares with (cached on the
-recording), which the tuner computes once before it times evaluations.
+:func:`prediction_score` is J_tf; :func:`targets` the smoother's estimates it compares with (cached on
+the recording), which the tuner computes once before it times evaluations.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-from functools import lru_cache
-from typing import List, Tuple
+from typing import Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from . import likelihood
+from .likelihood import ModelFit
 from .runs import Signal
 
-__all__ = ["clean", "fit_weights", "noise_level", "prediction_score", "targets", "third_differences", "window"]
+__all__ = ["Targets", "attach", "clean", "model_targets", "noise_level", "prediction_score", "targets",
+           "third_differences"]
 
-#: The windows tried, in samples (8 · 2^j), and the share of the fit's noise in var a_f they must reach.
-WINDOWS: Tuple[int, ...] = (8, 16, 32, 64, 128, 256, 512, 1024)
-#: Lepski's rule: two fits agree when their mean squared difference is at most this times the sum of their
-#: noise variances.
-LEPSKI = 2.0
-#: Degree of the future fit: a cubic, so that its bias starts at x⁗ (measured: on the lab's sines at
-#: h = 0.2 s a quadratic fit's bias made the truth-free tuning 1.56 × worse than the truth-tuned one,
-#: the cubic's 1.03).
-DEGREE = 3
-
-
-@lru_cache(maxsize=16)
-def fit_weights(w: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The weights of the least-squares polynomial (degree :data:`DEGREE`) through ``w`` samples, at its first.
-
-    Parameters
-    ----------
-    w : int
-        Window length (> DEGREE + 1 samples), spacing 1.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        (c_v, c_a): v_f = Σ c_v[j] y_j / h and a_f = Σ c_a[j] y_j / h² for samples y_0 … y_{w−1}.
-    """
-    j = np.arange(w, dtype=np.float64)
-    x = np.stack([j ** d / math.factorial(d) for d in range(DEGREE + 1)], axis=1)
-    pinv = np.linalg.pinv(x)                      # (DEGREE + 1, w): coefficients p, v, a, …
-    return pinv[1].copy(), pinv[2].copy()
+#: (v_s, a_s, var v_s, var a_s, the model): what J_tf compares with, on one run.
+Targets = Tuple[NDArray[np.float64], NDArray[np.float64], float, float, ModelFit]
 
 
 def third_differences(y: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -129,34 +99,6 @@ def noise_level(y: NDArray[np.float64]) -> float:
     return 1.4826 * mad / math.sqrt(20.0)
 
 
-def _future_fit(y: NDArray[np.float64], h: float, w: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """v_f and a_f at t_{k+1} from y_{k+1} … y_{k+w} (NaN where a sample is missing or the window runs out)."""
-    n = y.shape[0]
-    cv, ca = fit_weights(w)
-    vf = np.full(n, np.nan)
-    af = np.full(n, np.nan)
-    m = n - w                                      # k = 0 … m−1 have their w future samples
-    if m > 0:
-        ok = np.isfinite(y)
-        y0 = np.where(ok, y, 0.0)
-        win = np.lib.stride_tricks.sliding_window_view(y0[1:], w)[:m]
-        good = np.lib.stride_tricks.sliding_window_view(ok[1:], w)[:m].all(axis=1)
-        vf[:m] = np.where(good, win @ cv / h, np.nan)
-        af[:m] = np.where(good, win @ ca / (h * h), np.nan)
-    return vf, af
-
-
-def _noise_variance(y: NDArray[np.float64]) -> float:
-    """The mean noise variance the future fits see: mean of the squared third differences / 20.
-
-    Lepski's rule compares mean squared differences of fits, so it needs the mean variance (a noise
-    level that changes during the recording counts as it averages), not the median's robust level.
-    """
-    d3 = third_differences(y)
-    d3 = d3[np.isfinite(d3)]
-    return float(np.mean(d3 * d3)) / 20.0 if d3.size else 0.0
-
-
 def clean(y: NDArray[np.float64], span: int = 101) -> NDArray[np.float64]:
     """The samples with outliers set to NaN, for the future fits only (the method sees every sample).
 
@@ -193,74 +135,74 @@ def clean(y: NDArray[np.float64], span: int = 101) -> NDArray[np.float64]:
     return y
 
 
-def window(y: NDArray[np.float64], h: float, start: int = 0) -> int:
-    """The future fit's window for a recording, by Lepski's rule (module docstring).
-
-    The windows of :data:`WINDOWS` are tried in increasing length (up to a
-    quarter of the scored samples); a window is accepted while its a_f agrees
-    with the a_f of every shorter accepted window within their noise: the mean
-    squared difference at most :data:`LEPSKI` times the sum of the two fits'
-    noise variances (exact for the recording's mean noise variance, from its
-    third differences). Past the first disagreement the bias of the longer fit
-    exceeds its noise. (Measured on the lab's runs of 2,000 samples at
-    h = 0.002 s: with windows up to a tenth of the run, 128 samples, the
-    truth-free tuning of sidiff-scaled at σ = 1 mm was 1.7–10.7 × worse than
-    the truth-tuned one; up to a quarter, 256 samples, 0.87–1.21 ×.)
+def model_targets(y: NDArray[np.float64], h: float, start: int = 0) -> Tuple[NDArray[np.float64],
+                                                                          NDArray[np.float64], ModelFit]:
+    """The smoother's velocity and acceleration at t_{k+1} for every sample k, and the fitted model.
 
     Parameters
     ----------
     y : numpy.ndarray of float64
-        The samples.
+        The samples (outliers are left out: :func:`clean`).
     h : float
         Sampling period [s].
     start : int, optional
-        First sample of the scored window.
-
-    Returns
-    -------
-    int
-        Window length in samples.
-    """
-    sigma2 = _noise_variance(y)
-    n = y.shape[0] - start
-    accepted: List[Tuple[int, NDArray[np.float64], float]] = []
-    for w in WINDOWS:
-        if w <= DEGREE + 1 or (accepted and w > n // 4):
-            continue
-        _, ca = fit_weights(w)
-        noise = sigma2 * float(ca @ ca) / h ** 4
-        af = _future_fit(y, h, w)[1][start:]
-        ok = all(float(np.nanmean((af - prev) ** 2)) <= LEPSKI * (noise + prev_noise)
-                 for _, prev, prev_noise in accepted)
-        if not ok:
-            break
-        accepted.append((w, af, noise))
-    return int(accepted[-1][0]) if accepted else WINDOWS[-1]
-
-
-def targets(sig: Signal) -> Tuple[NDArray[np.float64], NDArray[np.float64], float, float, int]:
-    """v_f, a_f, their variances over the scored window and the window length, for a recording (cached).
-
-    Parameters
-    ----------
-    sig : Signal
-        The recording.
+        Samples the model's likelihood leaves out at the start.
 
     Returns
     -------
     tuple
-        (v_f, a_f, var v_f, var a_f, W).
+        (v_s, a_s, model): NaN where sample k or k + 1 is missing or an outlier, and at the last sample
+        (a target between two samples the method has both seen, not one it only predicted).
+    """
+    c = clean(y)
+    model = likelihood.fit(c, start)
+    vs, as_ = likelihood.smooth(c, model, h)
+    v = np.full(c.shape[0], np.nan)
+    a = np.full(c.shape[0], np.nan)
+    pair = np.isfinite(c[:-1]) & np.isfinite(c[1:])
+    v[:-1] = np.where(pair, vs[1:], np.nan)         # the estimates after sample k are for t_{k+1}
+    a[:-1] = np.where(pair, as_[1:], np.nan)
+    return v, a, model
+
+
+def attach(sig: Signal, v: NDArray[np.float64], a: NDArray[np.float64], model: ModelFit) -> None:
+    """Give the run ``sig`` targets computed elsewhere (a piece of a recording, from the whole of it).
+
+    Parameters
+    ----------
+    sig : Signal
+        The run.
+    v, a : numpy.ndarray of float64
+        The smoother's velocity and acceleration for its samples (at t_{k+1}).
+    model : ModelFit
+        The model they come from.
+    """
+    s = slice(sig.start, None)
+    with warnings.catch_warnings():          # a piece without a finite target: NaN variances, said by the caller
+        warnings.simplefilter("ignore", RuntimeWarning)
+        sig.__dict__["_targets"] = (v, a, float(np.nanvar(v[s])), float(np.nanvar(a[s])), model)
+
+
+def targets(sig: Signal) -> Targets:
+    """v_s, a_s, their variances over the scored window and the model, for a recording (cached).
+
+    Parameters
+    ----------
+    sig : Signal
+        The recording (its model is fitted to it unless :func:`attach` gave it targets).
+
+    Returns
+    -------
+    tuple
+        (v_s, a_s, var v_s, var a_s, model).
     """
     cached = sig.__dict__.get("_targets")
     if cached is None:
-        with warnings.catch_warnings():          # a piece without a finite fit: NaN variances, said by the caller
-            warnings.simplefilter("ignore", RuntimeWarning)
-            y = clean(sig.y)
-            w = window(y, sig.h, sig.start)
-            vf, af = _future_fit(y, sig.h, w)
-            s = slice(sig.start, None)
-            cached = sig.__dict__["_targets"] = (vf, af, float(np.nanvar(vf[s])), float(np.nanvar(af[s])), w)
-    return cached
+        v, a, model = model_targets(sig.y, sig.h, sig.start)
+        attach(sig, v, a, model)
+        cached = sig.__dict__["_targets"]
+    result: Targets = cached
+    return result
 
 
 def prediction_score(sig: Signal, v: NDArray[np.float64], a: NDArray[np.float64]) -> float:
@@ -276,8 +218,8 @@ def prediction_score(sig: Signal, v: NDArray[np.float64], a: NDArray[np.float64]
     Returns
     -------
     float
-        J_tf over the window (samples without a future fit left out); infinite when an
-        estimate is not finite where a fit is.
+        J_tf over the window (samples without a target left out); infinite when an
+        estimate is not finite where a target is.
     """
     vf, af, nv, na, _ = targets(sig)
     s = slice(sig.start, None)

@@ -11,19 +11,25 @@ it, so that the cost of a tuning does not grow with the log's length.
 :func:`check_samples` and the pieces' own check refuse, with a
 :class:`RecordingError` that says why, a recording the criterion cannot
 score (too few finite samples, no variation, values out of range, no
-stretch of finite samples long enough for a future fit).
+piece with enough targets).
+
+The criterion's targets come from one model of the whole recording
+(:func:`sidiff.tuning.criterion.model_targets`), fitted once before the
+tuning, its smoother cut into the pieces' windows: the pieces then share
+one noise level and one bandwidth, and no piece's end lacks its future.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import List, Optional, Tuple
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .criterion import noise_level, targets, third_differences
+from .criterion import attach, model_targets, noise_level, targets, third_differences
+from .likelihood import ModelFit
 from .method import Method
 from .runs import RunSpec, Signal
 from .tuner import Budget, TuneResult, score, tune
@@ -48,8 +54,10 @@ MIN_SAMPLES = 400
 #: that beyond 1e±100 its sums overflow or underflow float64 (1e±300 gave NaN J and overflow warnings).
 MAX_MAGNITUDE = 1e100
 MIN_MAGNITUDE = 1e-100
-#: Future fits a piece needs at least in its scored window to count.
+#: Targets a piece needs at least in its scored window to count.
 MIN_FITS = 100
+
+
 class RecordingError(ValueError):
     """A recording the truth-free criterion cannot score (the message says why, in one line)."""
 
@@ -98,7 +106,7 @@ def check_samples(y: NDArray[np.float64]) -> None:
 
 
 def _usable(sig: Signal) -> bool:
-    """Whether the criterion can score a piece: enough future fits, and fits that vary."""
+    """Whether the criterion can score a piece: enough targets, and targets that vary."""
     vf, _, nv, na, _ = targets(sig)
     fits = int(np.count_nonzero(np.isfinite(vf[sig.start:])))
     return fits >= MIN_FITS and all(math.isfinite(v) and v > 0 for v in (nv, na))
@@ -109,8 +117,8 @@ def recording_runs(y: NDArray[np.float64], h: float, segments: int = 4,
     """The recording cut into ``segments`` pieces, each a run of its own for the tuner.
 
     Each piece starts the method afresh (as a differentiator started
-    mid-recording would) and is scored after a warm-up; its future fit is
-    computed within the piece. Every piece is tuned on: a split into tuning
+    mid-recording would) and is scored after a warm-up; its targets are
+    attached by :func:`tune_recording`. Every piece is tuned on: a split into tuning
     and held-out pieces would tune on parts of the recording that need not
     resemble the rest (a chirp's slow first halves; measured on the lab's
     chirp, h = 0.02 s, σ = 0.1 mm: ratio to the truth-tuned J 1.73 with
@@ -143,15 +151,20 @@ def recording_runs(y: NDArray[np.float64], h: float, segments: int = 4,
         If the recording is too short for ``segments`` pieces of 200 samples.
     """
     y = np.asarray(y, dtype=np.float64)
+    starts, n = _pieces(y.shape[0], segments, max_samples)
+    return [recording(y[a:a + n], h, warmup_s, seed=i) for i, a in enumerate(starts)]
+
+
+def _pieces(total: int, segments: int, max_samples: Optional[int]) -> Tuple[List[int], int]:
+    """The first sample of each piece and the pieces' length (:func:`recording_runs`)."""
     if segments < 1:
         raise ValueError(f"segments: must be >= 1, got {segments}")
-    part = y.shape[0] // segments
+    part = total // segments
     n = part if max_samples is None else min(part, max_samples // segments)
     if n < 200:
-        raise ValueError(f"the recording has {y.shape[0]} samples: at least {200 * segments} are needed "
+        raise ValueError(f"the recording has {total} samples: at least {200 * segments} are needed "
                          f"({segments} pieces of 200)")
-    starts = [i * part + (part - n) // 2 for i in range(segments)]    # i * n when the pieces fill the log
-    return [recording(y[a:a + n], h, warmup_s, seed=i) for i, a in enumerate(starts)]
+    return [i * part + (part - n) // 2 for i in range(segments)], n    # i * n when the pieces fill the log
 
 
 def recording(y: NDArray[np.float64], h: float, warmup_s: Optional[float] = None, seed: int = 0) -> Signal:
@@ -194,8 +207,9 @@ class RecordingTune:
         J_tf of the method's defaults on the same pieces.
     noise : float
         σ̂ of the recording (:func:`noise_level`).
-    window : int
-        The future fit's window on the first piece, in samples.
+    model : ModelFit
+        The recording's model (:mod:`sidiff.tuning.likelihood`): its order, bandwidth, noise level
+        and the whiteness of its innovations.
     pieces : int
         Pieces tuned on (those the criterion can score).
     piece_samples : int, optional
@@ -207,14 +221,15 @@ class RecordingTune:
     result: TuneResult
     score_default: float
     noise: float
-    window: int
+    model: ModelFit
     pieces: int
     piece_samples: int = 0
     cut: int = 0
 
 
 def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Optional[Budget] = None,
-                   segments: int = 4, max_samples: Optional[int] = None) -> RecordingTune:
+                   segments: int = 4, max_samples: Optional[int] = None,
+                   progress: Optional[Callable[[int, int, float], None]] = None) -> RecordingTune:
     """Tune ``method`` on a recording by the truth-free criterion, with :func:`~sidiff.tuning.tuner.tune`.
 
     Parameters
@@ -231,6 +246,9 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
         Pieces of the recording (:func:`recording_runs`); fewer where the recording is short.
     max_samples : int, optional
         Tune on at most this many samples (:func:`recording_runs`; default all of them).
+    progress : callable, optional
+        ``progress(done, planned, best)`` after each generation of the search
+        (:func:`~sidiff.tuning.tuner.tune`).
 
     Returns
     -------
@@ -241,7 +259,7 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
     ------
     RecordingError
         When :func:`check_samples` refuses the recording, or no piece has
-        :data:`MIN_FITS` future fits whose velocity and acceleration vary
+        :data:`MIN_FITS` targets whose velocity and acceleration vary
         (a piece the criterion cannot score is left out).
     """
     y = np.asarray(y, dtype=np.float64)
@@ -249,16 +267,22 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
     length = y.shape[0] if max_samples is None else min(y.shape[0], max_samples)
     segments = max(1, min(segments, length // 200))
     cut = recording_runs(y, h, segments, max_samples=max_samples)
-    # The future fits are computed here, once per piece, not in the tuner's first (timed) evaluation: their
-    # cost is not the method's (on 60,000 samples it made the probe predict 5 min and skip the tuning).
+    starts, n = _pieces(y.shape[0], segments, max_samples)
+    # The model and its smoother, once for the whole recording, before the tuner's first (timed) evaluation:
+    # their cost is not the method's.
+    try:
+        v, a, model = model_targets(y, h, start=cut[0].start)
+    except ValueError as exc:                   # too few finite samples left once the outliers are out
+        raise RecordingError(f"no model of the recording: {exc}") from None
+    for piece, first in zip(cut, starts):
+        attach(piece, v[first:first + n], a[first:first + n], model)
     runs = [r for r in cut if _usable(r)]
     if not runs:
-        w = targets(cut[0])[4]
         if all(np.count_nonzero(np.isfinite(targets(r)[0][r.start:])) < MIN_FITS for r in cut):
-            raise RecordingError(f"too few finite samples in a row: the truth-free criterion fits {w} consecutive "
-                                 f"finite samples and no piece has {MIN_FITS} such fits (bad samples too often)")
-        raise RecordingError("no usable variation: the future fits' velocity or acceleration is constant in every "
+            raise RecordingError(f"too few finite samples in a row: no piece has {MIN_FITS} finite samples that "
+                                 "follow a finite one to score (bad samples too often)")
+        raise RecordingError("no usable variation: the model's velocity or acceleration is constant in every "
                              "piece (a noise-free line or parabola?), nothing to tune against")
-    res = tune(method, runs, budget or Budget.with_plan(PER_DIM))
+    res = tune(method, runs, budget or Budget.with_plan(PER_DIM), progress=progress)
     default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
-    return RecordingTune(res, default, noise_level(y), targets(runs[0])[4], len(runs), len(runs[0].y), len(cut))
+    return RecordingTune(res, default, noise_level(y), model, len(runs), len(runs[0].y), len(cut))
