@@ -123,3 +123,28 @@ def test_the_progress_line_counts_evaluations_and_the_time_left():
     assert out.getvalue().count("\r") == 1
     p.close()
     assert out.getvalue().endswith("\n")
+
+
+def test_the_pieces_of_a_recording_share_its_model_and_its_normalisation():
+    # A quiet piece (here the tail of a decaying oscillation) normalised by its own small variances weighed
+    # as much as the motion and rewarded smoothing it away (criterion.attach: J 42 × the truth-tuned one).
+    from sidiff.tuning.criterion import targets
+    from sidiff.tuning.recording import tune_recording
+    from sidiff.tuning.spaces import get_method
+    from sidiff.tuning.tuner import Budget
+    h = 0.01
+    t = np.arange(4000) * h
+    y = 0.01 * np.exp(-t / 8.0) * np.sin(2 * np.pi * 0.5 * t) + 1e-5 * np.random.default_rng(2).standard_normal(t.size)
+    rec = tune_recording(get_method("baseline-kalman"), y, h, Budget.with_plan(1), segments=4)
+    got = {(targets(r)[2], targets(r)[3], id(targets(r)[4])) for r in _pieces_of(rec)}
+    assert len(got) == 1                              # one pair of variances, one model object
+    (nv, na, _), = got
+    first = targets(_pieces_of(rec)[0])[0]
+    last = targets(_pieces_of(rec)[-1])[0]
+    s = slice(_pieces_of(rec)[0].start, None)
+    # The tail's own variance is e^(−2·30/8) ≈ 5e-4 of the first piece's: far below the shared one.
+    assert np.nanvar(last[s]) < 0.01 * nv < np.nanvar(first[s])
+
+
+def _pieces_of(rec):
+    return rec.runs

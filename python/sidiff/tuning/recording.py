@@ -22,7 +22,8 @@ one noise level and one bandwidth, and no piece's end lacks its future.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Tuple
 
 import numpy as np
@@ -216,6 +217,8 @@ class RecordingTune:
         Samples per piece.
     cut : int, optional
         Pieces the recording was cut into (``pieces`` plus those left out).
+    runs : list of Signal, optional
+        The pieces tuned on, with their targets (:func:`sidiff.tuning.criterion.targets`).
     """
 
     result: TuneResult
@@ -225,6 +228,7 @@ class RecordingTune:
     pieces: int
     piece_samples: int = 0
     cut: int = 0
+    runs: List[Signal] = field(default_factory=list)
 
 
 def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Optional[Budget] = None,
@@ -274,8 +278,12 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
         v, a, model = model_targets(y, h, start=cut[0].start)
     except ValueError as exc:                   # too few finite samples left once the outliers are out
         raise RecordingError(f"no model of the recording: {exc}") from None
+    with warnings.catch_warnings():          # no finite target at all: NaN variances, refused below
+        warnings.simplefilter("ignore", RuntimeWarning)
+        whole = slice(cut[0].start, None)
+        variances = (float(np.nanvar(v[whole])), float(np.nanvar(a[whole])))
     for piece, first in zip(cut, starts):
-        attach(piece, v[first:first + n], a[first:first + n], model)
+        attach(piece, v[first:first + n], a[first:first + n], model, variances)
     runs = [r for r in cut if _usable(r)]
     if not runs:
         if all(np.count_nonzero(np.isfinite(targets(r)[0][r.start:])) < MIN_FITS for r in cut):
@@ -285,4 +293,4 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
                              "piece (a noise-free line or parabola?), nothing to tune against")
     res = tune(method, runs, budget or Budget.with_plan(PER_DIM), progress=progress)
     default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
-    return RecordingTune(res, default, noise_level(y), model, len(runs), len(runs[0].y), len(cut))
+    return RecordingTune(res, default, noise_level(y), model, len(runs), len(runs[0].y), len(cut), runs)
