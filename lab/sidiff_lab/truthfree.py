@@ -26,7 +26,7 @@ from typing import Any, Dict, List, Sequence, Tuple
 import numpy as np
 
 from sidiff.tuning.criterion import targets
-from sidiff.tuning.recording import PER_DIM, recording
+from sidiff.tuning.recording import PER_DIM, SEARCHES, best_of, recording
 from sidiff.tuning.tuner import Budget, score, tune
 
 from .executors import map_rows
@@ -61,14 +61,17 @@ def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
     train = [generate(spec, s) for s in TRAIN_SEEDS]
     held = [generate(spec, s) for s in HELDOUT_SEEDS]
     t0 = time.process_time()
-    truth = tune(method, train, Budget.with_plan(truth_per_dim))
+    # Both as tune --data searches: the best of SEARCHES seeds (one search stops on a plateau now and then).
+    truth = best_of(method, train, Budget.with_plan(truth_per_dim), SEARCHES)
     recs = [recording(t.y, t.h, warmup_s=t.start * t.h, seed=t.seed) for t in train]
-    free = tune(method, recs, Budget.with_plan(per_dim))
+    free = best_of(method, recs, Budget.with_plan(per_dim), SEARCHES)
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
+    model = targets(recs[0])[4]
     return {"scenario": spec.name, "family": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
             "h_s": spec.h_s, "method": name, "j_truth_tuned": j_truth, "j_truth_free": j_free,
-            "ratio": j_free / j_truth, "window": targets(recs[0])[4], "converged_truth": truth.converged,
+            "ratio": j_free / j_truth, "model_order": model.order,
+            "innovation_autocorrelation": model.whiteness.max_autocorrelation, "converged_truth": truth.converged,
             "converged_free": free.converged, "cpu_s": time.process_time() - t0}
 
 

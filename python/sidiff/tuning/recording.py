@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, List, Optional, Tuple
 
 import numpy as np
@@ -35,8 +35,8 @@ from .method import Method
 from .runs import RunSpec, Signal
 from .tuner import Budget, TuneResult, score, tune
 
-__all__ = ["MAX_SAMPLES", "MIN_SAMPLES", "RecordingError", "RecordingTune", "check_samples", "recording",
-           "recording_runs", "tune_recording"]
+__all__ = ["MAX_SAMPLES", "MIN_SAMPLES", "RecordingError", "RecordingTune", "SEARCHES", "best_of", "check_samples",
+           "recording", "recording_runs", "tune_recording"]
 
 #: Planned evaluations per tuned parameter of a tuning from a recording (run on to convergence as the lab's).
 #: Fewer than the lab's 250: the criterion has noise of its own, and a longer search fits it a little
@@ -55,8 +55,56 @@ MIN_SAMPLES = 400
 #: that beyond 1e±100 its sums overflow or underflow float64 (1e±300 gave NaN J and overflow warnings).
 MAX_MAGNITUDE = 1e100
 MIN_MAGNITUDE = 1e-100
+#: Independent searches of a tuning from a recording (seeds ``budget.seed`` + 0, 1, 2), the best kept: one
+#: search of differential evolution over the cascade's 8 parameters stops, now and then, on a plateau
+#: (measured on the lab's sines at h = 0.02 s, σ = 10 µm: seed 0 stopped at J_tf 0.082, the defaults'
+#: 0.087, seeds 1–3 reached 0.045–0.053, the truth-tuned parameters score 0.039).
+SEARCHES = 3
 #: Targets a piece needs at least in its scored window to count.
 MIN_FITS = 100
+
+
+def best_of(method: Method, runs: List[Signal], budget: Budget, searches: int = SEARCHES,
+            progress: Optional[Callable[[int, int, float], None]] = None) -> TuneResult:
+    """The best of ``searches`` tunings (seeds ``budget.seed`` + 0, 1, …) by their training J.
+
+    Parameters
+    ----------
+    method : Method
+        The method.
+    runs : list of Signal
+        The runs scored.
+    budget : Budget
+        Each search's budget (its time limits apply to each search).
+    searches : int
+        How many searches.
+    progress : callable, optional
+        ``progress(done, planned, best)``, counted over all the searches.
+
+    Returns
+    -------
+    TuneResult
+        The best search's result; ``evaluations`` and ``cpu_seconds`` count every search, and a note
+        says how many ran. A search that was skipped or failed ends the tuning with its result.
+    """
+    best: Optional[TuneResult] = None
+    done = 0
+    evaluations, cpu = 0, 0.0
+    for i in range(max(searches, 1)):
+        def counted(n: int, planned: int, j: float, base: int = done) -> None:
+            if progress is not None:
+                progress(base + n, base + planned * (searches - i), j if best is None else min(j, best.score_train))
+        res = tune(method, runs, replace(budget, seed=budget.seed + i), progress=counted)
+        if res.status != "ok":
+            return res
+        evaluations, cpu, done = evaluations + res.evaluations, cpu + res.cpu_seconds, done + res.evaluations
+        if best is None or res.score_train < best.score_train:
+            best = res
+    assert best is not None
+    best.evaluations, best.cpu_seconds = evaluations, cpu
+    if searches > 1:
+        best.notes.append(f"best of {searches} searches (seeds {budget.seed}–{budget.seed + searches - 1})")
+    return best
 
 
 class RecordingError(ValueError):
@@ -291,6 +339,6 @@ def tune_recording(method: Method, y: NDArray[np.float64], h: float, budget: Opt
                                  "follow a finite one to score (bad samples too often)")
         raise RecordingError("no usable variation: the model's velocity or acceleration is constant in every "
                              "piece (a noise-free line or parabola?), nothing to tune against")
-    res = tune(method, runs, budget or Budget.with_plan(PER_DIM), progress=progress)
+    res = best_of(method, runs, budget or Budget.with_plan(PER_DIM), SEARCHES, progress)
     default = float(np.mean([score(method, s, method.defaults(h)) for s in runs]))
     return RecordingTune(res, default, noise_level(y), model, len(runs), len(runs[0].y), len(cut), runs)
