@@ -64,7 +64,7 @@ if(SIDIFF_BUILD_C)
     else()
       set(lib sidiff_c_shared)
     endif()
-    add_library(${lib} ${kind} src/sidiff_c.cpp)
+    add_library(${lib} ${kind} src/sidiff_c.cpp src/sidiff_methods.cpp)
     target_link_libraries(${lib} PRIVATE sidiff)
     target_include_directories(${lib} PUBLIC
       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -139,10 +139,9 @@ template <class Scalar, class Core>
 struct Binding<Differentiator<Scalar, Core>> {
   using Impl = Differentiator<Scalar, Core>;
   using Config = typename Impl::config_type;
-  using E = bl::BaselineEstimate<Scalar>;
-  static constexpr Column<E> columns[] = {column<E, &E::position>("position"),
-                                          column<E, &E::velocity>("velocity"),
-                                          column<E, &E::acceleration>("acceleration")};
+  using E = Estimate<Scalar>;  // the members Estimate::motion sets
+  static constexpr Column<E> columns[] = {column<E, &E::z1_a>("position"), column<E, &E::z2_a>("velocity"),
+                                          column<E, &E::z2_b>("acceleration")};
 
   static std::vector<StateField<Impl>> state(const Impl& impl) {
     return fields(impl, static_cast<const typename Impl::state_type*>(nullptr));
@@ -188,11 +187,31 @@ py::dict validation_of(double h, const py::dict& params, bool as_float) {
   return d;
 }
 
-bl::Method method_of(const std::string& name) {
-  bl::Method m{};
-  if (!bl::parse_method(name.c_str(), m))
-    throw py::value_error("method: unknown value '" + name + "'; allowed: " + range_text(Status::invalid_method));
-  return m;
+/// The identifiers of the methods configured by (h, params), in the registry's order.
+py::list param_methods() {
+  py::list l;
+  bl::for_each_method([&](auto tag) { l.append(to_string(decltype(tag)::method)); });
+  return l;
+}
+
+/// `f(tag)` for the method of (h, params) named `name`; ValueError for any other name.
+template <class F>
+py::dict with_param_method(const std::string& name, F&& f) {
+  Method m{};
+  const bool known = parse_method(name.c_str(), m);
+  py::dict out;
+  bool done = false;
+  if (known)
+    visit(m, [&](auto tag) {
+      if constexpr (decltype(tag)::by_params) {
+        out = f(tag);
+        done = true;
+      }
+    });
+  if (!done)
+    throw py::value_error("method: unknown value '" + name + "'; allowed: " +
+                          py::str(", ").attr("join")(param_methods()).cast<std::string>());
+  return out;
 }
 
 /// The class name of a method's front end: "levant2" -> "Levant2", "lowpass_diff" -> "LowpassDiff".
@@ -223,28 +242,18 @@ void bind_baselines(py::module_& m) {
     extras(cls);
   });
 
-  b.def(
-      "methods",
-      []() {
-        py::list l;
-        for (int i = 0; i < bl::kMethodCount; ++i) l.append(bl::to_string(static_cast<bl::Method>(i)));
-        return l;
-      },
-      "The method identifiers in the order of sidiff::baselines::Method.");
+  b.def("methods", &param_methods, "The identifiers of the methods of (h, params), in the registry's order.");
   b.def(
       "defaults",
       [](const std::string& method, double h) -> py::dict {
-        return bl::visit(method_of(method), [&](auto tag) {
-          return defaults_of<typename decltype(tag)::config_type>(h);
-        });
+        return with_param_method(method, [&](auto tag) { return defaults_of<typename decltype(tag)::config_type>(h); });
       },
       py::arg("method"), py::arg("h"), "The C++ defaults of a method at h (XConfig::defaults(h)).");
   b.def(
       "validate",
       [](const std::string& method, double h, const py::dict& params, bool as_float) -> py::dict {
-        return bl::visit(method_of(method), [&](auto tag) {
-          return validation_of<typename decltype(tag)::config_type>(h, params, as_float);
-        });
+        return with_param_method(
+            method, [&](auto tag) { return validation_of<typename decltype(tag)::config_type>(h, params, as_float); });
       },
       py::arg("method"), py::arg("h"), py::arg("params"), py::arg("as_float") = false,
       "The C++ validation of (h, params over the defaults): dict ok, status, code, field, range.");

@@ -283,6 +283,8 @@ const char* sidiff_status_string(sidiff_status s) {
       return "buffer_misaligned";
     case SIDIFF_STATE_MISMATCH:
       return "state_mismatch";
+    case SIDIFF_UNKNOWN_FIELD:
+      return "unknown_field";
     default:
       break;
   }

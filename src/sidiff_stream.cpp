@@ -15,17 +15,17 @@
 // Bad arguments or input, or an output that cannot be written: exit status 2
 // and one line on stderr.
 //
-// --method NAME runs a baseline differentiator instead (include/sidiff/baselines/:
-// explicit_euler, implicit_euler, levant2, hgo, kalman, lowpass_diff, foaw)
-// with its defaults at h (XConfig::defaults(h), h = 0.2 unless `--set h=...`),
-// then the `--set params.NAME=VALUE` overrides, and writes the columns
-// t,y,position,velocity,acceleration,valid (t = (k+1) h).
+// --method NAME runs any method of the registry (include/sidiff/methods.hpp) with its
+// defaults at h (XConfig::defaults(h), h = 0.2 unless `--set h=...`), then the
+// `--set params.NAME=VALUE` overrides (the cascade: `--set FIELD=VALUE` as above), and
+// writes the columns t,y,position,velocity,acceleration,valid (t = (k+1) h; the
+// cascade: its stages' columns). Every method takes the same run (`Run`).
 //
 // The cascade runs the kernel of the CPU's instruction set (include/sidiff/simd.hpp;
 // SIDIFF_SIMD=sse2|avx2|avx512 forces one) over the samples already read, in blocks;
 // built with SIDIFF_STREAM_INLINE (sidiff_stream_O0) it steps the headers' inline
 // cascade instead. Both print the same bytes (tests: determinism, test_simd.py).
-#include <sidiff/baselines.hpp>
+#include <sidiff/methods.hpp>
 #include <sidiff/schema.hpp>
 #include <sidiff/sidiff.hpp>
 #include <sidiff/version.hpp>
@@ -43,6 +43,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -205,67 +206,54 @@ class Samples {
   std::size_t number_ = 1;  // the header is line 1
 };
 
-// Configure the front end `Impl` (the cascade or a baseline) with `config`, step it
-// through the samples as they are read and write the CSV as it goes (in blocks of
-// 64 KiB): `header`, then per step t = (k+1) h, y_k, the estimate's `columns(e)`
-// and valid (1 or 0). An input error ends the run with status 2; rows already
-// written stay (none for an input of under about 300 rows).
-template <class Impl, class Columns>
-void stream(const typename Impl::config_type& config, Samples& y, const char* header, Columns columns) {
-  using Scalar = typename Impl::scalar_type;
-  Impl diff;
-  const sidiff::Validation v = diff.configure(config);
-  if (!v.ok()) fail(sidiff_tools::config_error(v));
-  std::string out = header;
-  double yk = 0.0;
-  for (std::size_t k = 0; y.next(yk); ++k) {
-    const typename Impl::estimate_type e = diff.step(static_cast<Scalar>(yk));
-    write_number(out, static_cast<double>(k + 1) * config.h_s);
-    out += ',';
-    write_number(out, yk);
-    out += ',';
-    for (Scalar c : columns(e)) {
-      write_number(out, static_cast<double>(c));
-      out += ',';
-    }
-    out += e.valid ? "1\n" : "0\n";
-    if (out.size() > (1u << 16)) {
-      write_all(out);
-      out.clear();
-    }
-  }
-  write_all(out);
-  finish_output();
-}
+using Sets = std::vector<std::pair<std::string, std::string>>;
 
-constexpr const char* kCascadeHeader = "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid\n";
+// The columns a method prints between y and valid: the cascade its stages' row (spec §9), every
+// other method position, velocity, acceleration (the members Estimate::motion sets).
+template <class Scalar>
+using Member = Scalar sidiff::Estimate<Scalar>::*;
+template <class Scalar>
+struct Column {
+  const char* name;
+  Member<Scalar> member;
+};
+template <class Scalar>
+using E = sidiff::Estimate<Scalar>;
+template <class Scalar>
+const Column<Scalar> kStageColumns[] = {{"z1_a", &E<Scalar>::z1_a},       {"z2_a", &E<Scalar>::z2_a},
+                                        {"z1_b", &E<Scalar>::z1_b},       {"z2_b", &E<Scalar>::z2_b},
+                                        {"theta_a", &E<Scalar>::theta_a}, {"theta_b", &E<Scalar>::theta_b},
+                                        {"r_a", &E<Scalar>::r_a},         {"r_b", &E<Scalar>::r_b},
+                                        {"hp_a", &E<Scalar>::hp_a},       {"hp_b", &E<Scalar>::hp_b}};
+template <class Scalar>
+const Column<Scalar> kMotionColumns[] = {
+    {"position", &E<Scalar>::z1_a}, {"velocity", &E<Scalar>::z2_a}, {"acceleration", &E<Scalar>::z2_b}};
 
-#ifdef SIDIFF_STREAM_INLINE
-template <class Scalar>
-void run(const sidiff::Config& config, Samples& y) {
-  stream<sidiff::Cascade<Scalar>>(config, y, kCascadeHeader, [](const sidiff::Estimate<Scalar>& e) {
-    return std::array<Scalar, 10>{e.z1_a, e.z2_a, e.z1_b, e.z2_b, e.theta_a, e.theta_b, e.r_a, e.r_b, e.hp_a, e.hp_b};
-  });
-}
-#else
-// The cascade through the dispatched kernel, `stream`'s rows: the samples read are processed in
-// blocks of up to kBlock, a block ending when the next line is not in the input buffer yet (a
-// pipe's rows are not held back waiting for more), then printed and written as `stream` does.
-template <class Scalar>
-class CascadeBlocks {
+// The one run of every method: configure the front end `Impl` with `config`, step it through the
+// samples as they are read, in blocks of up to kBlock (a block ending when the next line is not in
+// the input buffer yet: a pipe's rows are not held back waiting for more), and write the CSV as it
+// goes (in pieces of 64 KiB): the header t,y, the method's columns, valid; then per step
+// t = (k+1) h, y_k, the columns and valid (1 or 0). An input error writes the rows of the samples
+// read before the bad one, then ends the run with status 2. The cascade's blocks run the kernel of
+// the CPU's instruction set (include/sidiff/simd.hpp) unless built with SIDIFF_STREAM_INLINE.
+template <class Impl>
+class Run {
  public:
+  using Scalar = typename Impl::scalar_type;
   static constexpr std::size_t kBlock = 1024;
+  static constexpr bool kStages = std::is_same<typename Impl::config_type, sidiff::Config>::value;
+  static constexpr std::size_t kColumns = kStages ? 10 : 3;
 
-  explicit CascadeBlocks(const sidiff::Config& config) {
+  explicit Run(const typename Impl::config_type& config) : h_(config.h_s) {
     const sidiff::Validation v = diff_.configure(config);
     if (!v.ok()) fail(sidiff_tools::config_error(v));
-    cols_.t = t_.data();
-    for (std::size_t j = 0; j < cols_.values.size(); ++j) cols_.values[j] = v_[j].data();
-    cols_.valid = valid_.data();
+    out_ = "t,y,";
+    for (const Column<Scalar>& c : columns()) out_ += std::string(c.name) + ",";
+    out_ += "valid\n";
   }
 
   void run(Samples& y) {
-    g_before_input_error = [](void* self) { static_cast<CascadeBlocks*>(self)->flush(); };
+    g_before_input_error = [](void* self) { static_cast<Run*>(self)->flush(); };
     g_before_input_error_arg = this;
     double yk = 0.0;
     while (y.next(yk)) {
@@ -279,9 +267,35 @@ class CascadeBlocks {
   }
 
  private:
+  static const Column<Scalar> (&columns())[kColumns] {
+    if constexpr (kStages)
+      return kStageColumns<Scalar>;
+    else
+      return kMotionColumns<Scalar>;
+  }
+
+  void process_block() {
+#ifndef SIDIFF_STREAM_INLINE
+    if constexpr (kStages) {
+      sidiff::simd::Columns cols;
+      cols.t = t_.data();
+      for (std::size_t j = 0; j < kColumns; ++j) cols.values[j] = v_[j].data();
+      cols.valid = valid_.data();
+      sidiff::simd::process_columns(diff_, y_.data(), m_, cols);
+      return;
+    }
+#endif
+    for (std::size_t i = 0; i < m_; ++i) {
+      const sidiff::Estimate<Scalar> e = diff_.step(static_cast<Scalar>(y_[i]));
+      t_[i] = static_cast<double>(diff_.steps()) * h_;  // (k + 1) h
+      for (std::size_t j = 0; j < kColumns; ++j) v_[j][i] = static_cast<double>(e.*columns()[j].member);
+      valid_[i] = e.valid;
+    }
+  }
+
   void flush() {
     if (m_ == 0) return;
-    sidiff::simd::process_columns(diff_, y_.data(), m_, cols_);
+    process_block();
     for (std::size_t i = 0; i < m_; ++i) {
       write_number(out_, t_[i]);
       out_ += ',';
@@ -300,71 +314,73 @@ class CascadeBlocks {
     m_ = 0;
   }
 
-  sidiff::Cascade<Scalar> diff_;
-  sidiff::simd::Columns cols_;
+  Impl diff_;
+  double h_;
   std::array<double, kBlock> y_{}, t_{};
-  std::array<std::array<double, kBlock>, 10> v_{};
+  std::array<std::array<double, kBlock>, kColumns> v_{};
   std::array<bool, kBlock> valid_{};
   std::size_t m_ = 0;
-  std::string out_ = kCascadeHeader;
+  std::string out_;
 };
 
-template <class Scalar>
-void run(const sidiff::Config& config, Samples& y) {
-  auto blocks = std::make_unique<CascadeBlocks<Scalar>>(config);  // 100 KB of blocks: on the heap
-  blocks->run(y);
-}
-#endif
-
-// -- baselines (--method) -----------------------------------------------------
-
-using Sets = std::vector<std::pair<std::string, std::string>>;
-
-template <class Impl>
-void run_baseline_impl(const typename Impl::config_type& config, Samples& y) {
-  using Scalar = typename Impl::scalar_type;
-  stream<Impl>(config, y, "t,y,position,velocity,acceleration,valid\n",
-               [](const sidiff::baselines::BaselineEstimate<Scalar>& e) {
-                 return std::array<Scalar, 3>{e.position, e.velocity, e.acceleration};
-               });
-}
-
-// Defaults of the method at h, the params overrides, then run in double or float.
+// A method's configuration from the command line: the cascade's from --preset / --set through the
+// schema (the parser sidiff_image uses too, src/tool_set.hpp); a method of (h, params) from its
+// defaults at h (h = 0.2 unless --set h=...), then the --set params.NAME=VALUE overrides.
 template <class Tag>
-void run_baseline(const char* name, const Sets& sets, bool use_float, Samples& y) {
+typename Tag::config_type method_config(const sidiff_tools::ConfigArgs& args, const Sets& sets) {
   using Config = typename Tag::config_type;
-  double h = 0.2;
-  for (const auto& kv : sets)
-    if (kv.first == "h") h = parse_number(kv.second, "h");
-  Config config = Config::defaults(h);
-  for (const auto& kv : sets) {
-    if (kv.first == "h") continue;
-    const std::string prefix = "params.";
-    if (kv.first.compare(0, prefix.size(), prefix) != 0)
-      fail(kv.first + ": unknown field (baselines take h and params.NAME)");
-    const std::string param = kv.first.substr(prefix.size());
-    switch (sidiff::baselines::set_param(config, param.c_str(), parse_number(kv.second, kv.first))) {
-      case sidiff::baselines::ParamResult::ok:
-        break;
-      case sidiff::baselines::ParamResult::not_integer:
-        fail(kv.first + ": not an integer: '" + kv.second + "'");
-      case sidiff::baselines::ParamResult::unknown: {
-        std::string allowed;
-        for (const auto& p : sidiff::baselines::ParamTable<Config>::params)
-          allowed += (allowed.empty() ? "" : ", ") + std::string(p.name);
-        fail(kv.first + ": unknown parameter of method '" + name + "'; allowed: " + allowed);
+  if constexpr (!Tag::by_params) {
+    (void)sets;
+    Config config;
+    check(args.finish(config));
+    return config;
+  } else {
+    (void)args;
+    double h = 0.2;
+    for (const auto& kv : sets)
+      if (kv.first == "h") h = parse_number(kv.second, "h");
+    Config config = Config::defaults(h);
+    for (const auto& kv : sets) {
+      if (kv.first == "h") continue;
+      const std::string prefix = "params.";
+      if (kv.first.compare(0, prefix.size(), prefix) != 0)
+        fail(kv.first + ": unknown field (baselines take h and params.NAME)");
+      const std::string param = kv.first.substr(prefix.size());
+      switch (sidiff::baselines::set_param(config, param.c_str(), parse_number(kv.second, kv.first))) {
+        case sidiff::baselines::ParamResult::ok:
+          break;
+        case sidiff::baselines::ParamResult::not_integer:
+          fail(kv.first + ": not an integer: '" + kv.second + "'");
+        case sidiff::baselines::ParamResult::unknown: {
+          std::string allowed;
+          for (const auto& p : sidiff::baselines::ParamTable<Config>::params)
+            allowed += (allowed.empty() ? "" : ", ") + std::string(p.name);
+          fail(kv.first + ": unknown parameter of method '" + sidiff::to_string(Tag::method) + "'; allowed: " + allowed);
+        }
       }
     }
+    return config;
   }
-  if (use_float)
-    run_baseline_impl<typename Tag::template type<float>>(config, y);
-  else
-    run_baseline_impl<typename Tag::template type<double>>(config, y);
 }
 
-void dispatch_baseline(sidiff::baselines::Method m, const Sets& sets, bool use_float, Samples& y) {
-  namespace bl = sidiff::baselines;
-  bl::visit(m, [&](auto tag) { run_baseline<decltype(tag)>(bl::to_string(m), sets, use_float, y); });
+// The method's configuration, then its run in double or float (`Run` is 100 KB: on the heap).
+void dispatch(sidiff::Method m, const sidiff_tools::ConfigArgs& args, const Sets& sets, bool use_float, Samples& y) {
+  sidiff::visit(m, [&](auto tag) {
+    using Tag = decltype(tag);
+    const typename Tag::config_type config = method_config<Tag>(args, sets);
+    if (use_float)
+      std::make_unique<Run<typename Tag::template type<float>>>(config)->run(y);
+    else
+      std::make_unique<Run<typename Tag::template type<double>>>(config)->run(y);
+  });
+}
+
+// The identifiers of the registry, "a, b, ..." or "a|b|...".
+std::string method_names(const char* sep) {
+  std::string out;
+  for (int i = 0; i < sidiff::kMethodCount; ++i)
+    out += std::string(i ? sep : "") + sidiff::to_string(static_cast<sidiff::Method>(i));
+  return out;
 }
 
 }  // namespace
@@ -374,7 +390,7 @@ int main(int argc, char** argv) {
   sidiff_tools::ConfigArgs config_args("--preset or --method");
   bool use_float = false;
   bool have_method = false;
-  sidiff::baselines::Method method = sidiff::baselines::Method::explicit_euler;
+  sidiff::Method method = sidiff::Method::cascade;
   Sets baseline_sets;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -385,17 +401,16 @@ int main(int argc, char** argv) {
     if (arg == "--method") {
       if (config_args.have_preset() || have_method) fail("--method: only one of --preset, --method");
       const std::string name = value();
-      if (!sidiff::baselines::parse_method(name.c_str(), method))
-        fail("--method: unknown method '" + name +
-             "'; allowed: explicit_euler, implicit_euler, levant2, hgo, kalman, "
-             "lowpass_diff, foaw");
+      if (!sidiff::parse_method(name.c_str(), method))
+        fail("--method: unknown method '" + name + "'; allowed: " + method_names(", "));
+      if (method == sidiff::Method::cascade) check(config_args.preset("paper-constant"));  // Config::defaults
       have_method = true;
     } else if (arg == "--preset") {
       if (have_method) fail("--preset: only one of --preset, --method");
       check(config_args.preset(value()));
     } else if (arg == "--set") {
       const std::string kv = value();
-      if (!have_method) {
+      if (!have_method || method == sidiff::Method::cascade) {
         check(config_args.set(kv));
         continue;
       }
@@ -415,9 +430,10 @@ int main(int argc, char** argv) {
           "       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv"
           " (h in [%g, %g] s)\n",
           sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax);
-      std::puts(
-          "       sidiff_stream --method explicit_euler|implicit_euler|levant2|hgo|kalman|lowpass_diff|foaw "
-          "[--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv");
+      std::printf(
+          "       sidiff_stream --method %s [--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv"
+          " (cascade: --set FIELD=VALUE of the schema)\n",
+          method_names("|").c_str());
       std::puts("       sidiff_stream --version");
 #ifndef SIDIFF_STREAM_INLINE
       std::printf(
@@ -429,8 +445,10 @@ int main(int argc, char** argv) {
       fail("unknown argument '" + arg + "' (see --help)");
     }
   }
-  sidiff::Config config;
-  if (!have_method) check(config_args.finish(config));
+  if (!have_method) {
+    sidiff::Config preset;  // --preset or --method is required: said before the input is read
+    check(config_args.finish(preset));
+  }
 
   // The input, read as it comes: header, then one sample per line. A UTF-8 byte-order mark before
   // the header is not data; spaces in the header are ignored ("t, y").
@@ -450,11 +468,6 @@ int main(int argc, char** argv) {
   else
     fail("input: header must be 'y' or 't,y', got '" + header + "'");
   Samples y(lines, two_columns);
-  if (have_method)
-    dispatch_baseline(method, baseline_sets, use_float, y);
-  else if (use_float)
-    run<float>(config, y);
-  else
-    run<double>(config, y);
+  dispatch(method, config_args, baseline_sets, use_float, y);
   return 0;
 }

@@ -44,6 +44,7 @@ sidiff_catch_tests(sidiff_tests "cpp."
   cpp/test_butterworth.cpp
   cpp/test_cascade.cpp
   cpp/test_baselines.cpp
+  cpp/test_methods.cpp
   cpp/test_firmware.cpp)
 
 # Zero heap allocations in 10^5 steps: every operator new form replaced, the
@@ -222,6 +223,32 @@ if(SIDIFF_BUILD_C)
   set_target_properties(test_c_api PROPERTIES LINKER_LANGUAGE CXX)
   target_compile_options(test_c_api PRIVATE -Wall -Wextra -Wpedantic -Werror -std=c11)
   add_test(NAME c_api.test COMMAND test_c_api)
+  add_executable(test_c_methods c/test_c_methods.c)
+  target_link_libraries(test_c_methods PRIVATE sidiff::c m)
+  set_target_properties(test_c_methods PROPERTIES LINKER_LANGUAGE CXX)
+  target_compile_options(test_c_methods PRIVATE -Wall -Wextra -Wpedantic -Werror -std=c11)
+  add_test(NAME c_api.methods COMMAND test_c_methods)
+  # A toy method from a test-only header (toy/toy_method.hpp), force-included into the C API and
+  # sidiff_stream: with its header and its registry line only, both offer and run it.
+  set(SIDIFF_TOY -include ${CMAKE_CURRENT_SOURCE_DIR}/toy/toy_method.hpp)
+  add_library(sidiff_c_toy STATIC ${PROJECT_SOURCE_DIR}/src/sidiff_c.cpp ${PROJECT_SOURCE_DIR}/src/sidiff_methods.cpp)
+  target_link_libraries(sidiff_c_toy PRIVATE sidiff::sidiff)
+  target_include_directories(sidiff_c_toy PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_compile_options(sidiff_c_toy PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off -O1 ${SIDIFF_TOY})
+  add_executable(test_c_methods_toy c/test_c_methods.c)
+  target_link_libraries(test_c_methods_toy PRIVATE sidiff_c_toy m)
+  set_target_properties(test_c_methods_toy PROPERTIES LINKER_LANGUAGE CXX)
+  target_compile_options(test_c_methods_toy PRIVATE -Wall -Wextra -Wpedantic -Werror -std=c11)
+  target_compile_definitions(test_c_methods_toy PRIVATE SIDIFF_TOY_METHOD=1)
+  add_test(NAME toy.c_api COMMAND test_c_methods_toy)
+  if(TARGET sidiff_stream)
+    add_executable(sidiff_stream_toy ${PROJECT_SOURCE_DIR}/src/sidiff_stream.cpp)
+    target_link_libraries(sidiff_stream_toy PRIVATE sidiff::sidiff)
+    target_compile_options(sidiff_stream_toy PRIVATE ${SIDIFF_FP_FLAGS} -O1 ${SIDIFF_TOY})
+    target_compile_definitions(sidiff_stream_toy PRIVATE SIDIFF_STREAM_INLINE=1)
+    add_test(NAME toy.stream COMMAND ${CMAKE_COMMAND} -DSTREAM=$<TARGET_FILE:sidiff_stream_toy>
+                                     -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/toy/run_toy_stream.cmake)
+  endif()
   add_executable(test_c_schema c/test_c_schema.cpp)
   target_link_libraries(test_c_schema PRIVATE sidiff::c sidiff::sidiff)
   target_compile_options(test_c_schema PRIVATE -Wall -Wextra -Wpedantic -Werror)

@@ -57,26 +57,6 @@ struct CascadeOptions {
 template <bool FastPow = false>
 using FirmwareOptions = CascadeOptions<4, false, FastPow>;
 
-/// What one step produced: the row of spec §9 without `t` and `y`.
-template <class Scalar>
-struct Estimate {
-  Scalar z1_a{};       ///< position estimate
-  Scalar z2_a{};       ///< velocity estimate
-  Scalar z1_b{};       ///< smoothed velocity estimate
-  Scalar z2_b{};       ///< acceleration estimate
-  Scalar theta_a{};    ///< θ^a_k used in the step
-  Scalar theta_b{};    ///< θ^b_k used in the step
-  Scalar r_a{};        ///< r^a_{k+1} (0 without adaptation)
-  Scalar r_b{};        ///< r^b_{k+1}
-  Scalar hp_a{};       ///< hp^a_k (0 without adaptation or for a held step)
-  Scalar hp_b{};       ///< hp^b_k
-  bool valid = false;  ///< false when an input was not finite (spec §7)
-
-  Scalar position() const noexcept { return z1_a; }
-  Scalar velocity() const noexcept { return z2_a; }
-  Scalar acceleration() const noexcept { return z2_b; }
-};
-
 /// Internal state of one stage: (z1, z2), the low-pass state r and the
 /// high-pass section states (s0, s1) per section, flattened.
 template <class Scalar>

@@ -87,6 +87,14 @@ struct Config {
   StageConfig b{1.5,   0.625,
                 0.70,  0.5,
                 false, AdaptationConfig{2.6, 1e-3, 0.2, 4, 1.0, LowPass::euler, 1.0}};  ///< velocity → acceleration
+
+  /// The defaults at the sampling period `h_s`, as every method's configuration has them
+  /// (include/sidiff/methods.hpp): Case 1 with that h.
+  static Config defaults(double h_s) noexcept {
+    Config c;
+    c.h_s = h_s;
+    return c;
+  }
 };
 
 namespace presets {

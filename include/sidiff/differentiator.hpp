@@ -41,6 +41,40 @@
 
 namespace sidiff {
 
+/// What one step of any method produced: the row of spec §9 without `t` and
+/// `y`. Every method sets position, velocity, acceleration and `valid`
+/// (`motion()`); the cascade's other members are its stages' (Fig. 2), and a
+/// method without such a quantity leaves it 0. Which time the estimates refer
+/// to is stated per method.
+template <class Scalar>
+struct Estimate {
+  Scalar z1_a{};       ///< position estimate
+  Scalar z2_a{};       ///< velocity estimate
+  Scalar z1_b{};       ///< smoothed velocity estimate
+  Scalar z2_b{};       ///< acceleration estimate
+  Scalar theta_a{};    ///< θ^a_k used in the step
+  Scalar theta_b{};    ///< θ^b_k used in the step
+  Scalar r_a{};        ///< r^a_{k+1} (0 without adaptation)
+  Scalar r_b{};        ///< r^b_{k+1}
+  Scalar hp_a{};       ///< hp^a_k (0 without adaptation or for a held step)
+  Scalar hp_b{};       ///< hp^b_k
+  bool valid = false;  ///< false when an input was not finite (spec §7)
+
+  Scalar position() const noexcept { return z1_a; }
+  Scalar velocity() const noexcept { return z2_a; }
+  Scalar acceleration() const noexcept { return z2_b; }
+
+  /// The estimate of a method that has position, velocity and acceleration only.
+  static Estimate motion(Scalar position, Scalar velocity, Scalar acceleration, bool valid) noexcept {
+    Estimate e;
+    e.z1_a = position;
+    e.z2_a = velocity;
+    e.z2_b = acceleration;
+    e.valid = valid;
+    return e;
+  }
+};
+
 namespace detail {
 
 // Whether the core seeds from the first finite sample (the cascade's `init`); true when it does not say.

@@ -42,7 +42,8 @@ typedef enum sidiff_status {
       SIDIFF_NULL_ARGUMENT = 100, /**< a required pointer is NULL */
   SIDIFF_BUFFER_TOO_SMALL = 101,  /**< caller memory smaller than required */
   SIDIFF_BUFFER_MISALIGNED = 102, /**< caller memory not aligned to sidiff_cascade_align() */
-  SIDIFF_STATE_MISMATCH = 103     /**< a saved state from another build or scalar type */
+  SIDIFF_STATE_MISMATCH = 103,    /**< a saved state from another build or scalar type */
+  SIDIFF_UNKNOWN_FIELD = 104      /**< sidiff_differentiator_set: no such field of the method */
 } sidiff_status;
 
 enum { SIDIFF_PROJECTOR_CONTINUOUS = 0, SIDIFF_PROJECTOR_PRINTED = 1 };
@@ -177,6 +178,28 @@ sidiff_status sidiff_cascade_save(const sidiff_cascade* c, void* buffer, size_t 
 /** Restore a state saved by sidiff_cascade_save from a cascade with the same
  *  configuration; on error nothing changes. */
 sidiff_status sidiff_cascade_restore(sidiff_cascade* c, const void* buffer, size_t size);
+
+/** The methods of the registry (C++ include/sidiff/methods.hpp): their number,
+ *  and the identifier of method i in the registry's order ("explicit_euler",
+ *  ..., "foaw", "cascade"); NULL when i is out of range. */
+int sidiff_method_count(void);
+const char* sidiff_method_name(int i);
+
+/** Any method of the registry, by its identifier, in sidiff_real (opaque). */
+typedef struct sidiff_differentiator sidiff_differentiator;
+/** Create the method `name` at its defaults for h_s (C++ XConfig::defaults(h_s); the
+ *  cascade: Case 1) with one heap allocation; free with sidiff_differentiator_destroy.
+ *  SIDIFF_INVALID_METHOD for an unknown name, the method's status for an invalid h_s. */
+sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_differentiator** out);
+/** Set one field and reconfigure (the state is reset): "h" or "params.NAME" (a baseline), a
+ *  JSON path of the schema (the cascade; a choice by its index). SIDIFF_UNKNOWN_FIELD for a
+ *  field the method does not have, the status of the rule a value breaks (nothing changes then). */
+sidiff_status sidiff_differentiator_set(sidiff_differentiator* d, const char* field, double value);
+/** Consume one sample: position z1_a, velocity z2_a, acceleration z2_b, valid (the
+ *  cascade: every member). With d NULL: NaNs, valid = 0. */
+sidiff_estimate sidiff_differentiator_step(sidiff_differentiator* d, sidiff_real y);
+/** Free a differentiator from sidiff_differentiator_create (NULL is allowed). */
+void sidiff_differentiator_destroy(sidiff_differentiator* d);
 
 /** Name of a status ("invalid_alpha"). */
 const char* sidiff_status_string(sidiff_status s);

@@ -54,13 +54,13 @@ std::vector<S> noisy_sine(int n, double h, double noise, unsigned seed) {
 }
 
 template <class S>
-bool same(const BaselineEstimate<S>& a, const BaselineEstimate<S>& b) {
-  return a.position == b.position && a.velocity == b.velocity && a.acceleration == b.acceleration && a.valid == b.valid;
+bool same(const Estimate<S>& a, const Estimate<S>& b) {
+  return a.position() == b.position() && a.velocity() == b.velocity() && a.acceleration() == b.acceleration() && a.valid == b.valid;
 }
 
 template <class S>
-bool all_finite(const BaselineEstimate<S>& e) {
-  return std::isfinite(e.position) && std::isfinite(e.velocity) && std::isfinite(e.acceleration);
+bool all_finite(const Estimate<S>& e) {
+  return std::isfinite(e.position()) && std::isfinite(e.velocity()) && std::isfinite(e.acceleration());
 }
 
 // Number of Scalars at the start of each state struct (before `steps`).
@@ -127,11 +127,11 @@ SineErrors sine_errors(B& b, double h, int n, int last, double shift_p, double s
   SineErrors err;
   for (int k = 0; k < n; ++k) {
     const double t = k * h;
-    const BaselineEstimate<S> e = b.step(static_cast<S>(std::sin(t)));
+    const Estimate<S> e = b.step(static_cast<S>(std::sin(t)));
     if (k < n - last) continue;
-    err.p = std::fmax(err.p, std::fabs(static_cast<double>(e.position) - std::sin(t + shift_p)));
-    err.v = std::fmax(err.v, std::fabs(static_cast<double>(e.velocity) - std::cos(t + shift_v)));
-    err.a = std::fmax(err.a, std::fabs(static_cast<double>(e.acceleration) + std::sin(t + shift_a)));
+    err.p = std::fmax(err.p, std::fabs(static_cast<double>(e.position()) - std::sin(t + shift_p)));
+    err.v = std::fmax(err.v, std::fabs(static_cast<double>(e.velocity()) - std::cos(t + shift_v)));
+    err.a = std::fmax(err.a, std::fabs(static_cast<double>(e.acceleration()) + std::sin(t + shift_a)));
   }
   return err;
 }
@@ -151,11 +151,11 @@ TEMPLATE_TEST_CASE(
   B b;  // the defaults at h = 0.2 s
   for (S bad :
        {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(), -std::numeric_limits<S>::infinity()}) {
-    const BaselineEstimate<S> e = b.step(bad);
+    const Estimate<S> e = b.step(bad);
     CHECK_FALSE(e.valid);
-    CHECK(e.position == S(0));
-    CHECK(e.velocity == S(0));
-    CHECK(e.acceleration == S(0));
+    CHECK(e.position() == S(0));
+    CHECK(e.velocity() == S(0));
+    CHECK(e.acceleration() == S(0));
   }
   CHECK_FALSE(b.seeded());
   // A constant 3.5 from the steady state: every method reproduces it exactly
@@ -167,11 +167,11 @@ TEMPLATE_TEST_CASE(
   const double tp = is_lowpass<B>() ? 32 * eps * 3.5 : 0.0;
   const double tv = 2 * tp / 0.2, ta = 2 * tv / 0.2;
   for (int k = 0; k < 200; ++k) {
-    const BaselineEstimate<S> e = b.step(S(3.5));
+    const Estimate<S> e = b.step(S(3.5));
     CHECK(e.valid);
-    CHECK(std::fabs(static_cast<double>(e.position) - 3.5) <= tp);
-    CHECK(std::fabs(static_cast<double>(e.velocity)) <= tv);
-    CHECK(std::fabs(static_cast<double>(e.acceleration)) <= ta);
+    CHECK(std::fabs(static_cast<double>(e.position()) - 3.5) <= tp);
+    CHECK(std::fabs(static_cast<double>(e.velocity())) <= tv);
+    CHECK(std::fabs(static_cast<double>(e.acceleration())) <= ta);
   }
   CHECK(b.seeded());
   CHECK(b.steps() == 203u);
@@ -189,12 +189,12 @@ TEMPLATE_TEST_CASE(
   for (int k = 0; k < 30; ++k) {
     const S bad = k % 3 == 0 ? std::numeric_limits<S>::quiet_NaN()
                              : (k % 3 == 1 ? std::numeric_limits<S>::infinity() : -std::numeric_limits<S>::infinity());
-    const BaselineEstimate<S> e = b.step(bad);
+    const Estimate<S> e = b.step(bad);
     CHECK_FALSE(e.valid);
     CHECK(all_finite(e));
   }
   for (int k = 200; k < 400; ++k) {
-    const BaselineEstimate<S> e = b.step(y[static_cast<std::size_t>(k)]);
+    const Estimate<S> e = b.step(y[static_cast<std::size_t>(k)]);
     CHECK(e.valid);
     CHECK(all_finite(e));
   }
@@ -206,7 +206,7 @@ TEMPLATE_TEST_CASE("baselines: state save/restore continues bit for bit", "[base
   auto y = noisy_sine<S>(1500, 0.2, 1e-4, 3);
   for (int k = 500; k < 520; ++k) y[static_cast<std::size_t>(k)] = std::numeric_limits<S>::quiet_NaN();
   B whole;
-  std::vector<BaselineEstimate<S>> ref(y.size());
+  std::vector<Estimate<S>> ref(y.size());
   whole.process(y.data(), y.size(), ref.data());
   for (std::size_t k : {std::size_t(0), std::size_t(1), std::size_t(510), std::size_t(1234)}) {
     B first;
@@ -246,7 +246,7 @@ TEMPLATE_TEST_CASE("baselines: reset and reset(y0)", "[baselines]", SIDIFF_ALL_B
   using S = typename B::scalar_type;
   B b;
   const auto y = noisy_sine<S>(300, 0.2, 1e-3, 4);
-  std::vector<BaselineEstimate<S>> first(y.size()), again(y.size());
+  std::vector<Estimate<S>> first(y.size()), again(y.size());
   b.process(y.data(), y.size(), first.data());
   b.reset();
   CHECK(b.steps() == 0u);
@@ -268,7 +268,7 @@ TEMPLATE_TEST_CASE("baselines: random finite input never gives a non-finite stat
     B b;
     REQUIRE(b.configure(B::config_type::defaults(h)).ok());
     for (int k = 0; k < 3000; ++k) {
-      const BaselineEstimate<S> e = b.step(static_cast<S>(u(rng) * (k % 7 == 0 ? 1.0 : 1e-3)));
+      const Estimate<S> e = b.step(static_cast<S>(u(rng) * (k % 7 == 0 ? 1.0 : 1e-3)));
       REQUIRE(all_finite(e));
     }
   }
@@ -293,7 +293,7 @@ TEMPLATE_TEST_CASE("baselines: defaults are valid at every h and equal config_ty
 }
 
 TEST_CASE("baselines: method names and parameters by name", "[baselines]") {
-  for (int i = 0; i < kMethodCount; ++i) {
+  for (int i = 0; i < sidiff::kMethodCount; ++i) {
     Method m = Method::foaw;
     REQUIRE(parse_method(to_string(static_cast<Method>(i)), m));
     CHECK(static_cast<int>(m) == i);
@@ -383,10 +383,10 @@ TEMPLATE_TEST_CASE("hgo: every point of the validated region is stable", "[basel
       c.lambda2_a = c.lambda2_b = f2 * (4.0 - 2.0 * c.lambda1_a * c.h_s) / (c.h_s * c.h_s);
       Hgo<S> b(c);
       b.reset(S(0));
-      BaselineEstimate<S> e;
+      Estimate<S> e;
       for (int k = 0; k < 10000; ++k) e = b.step(S(1));
       INFO(f1 << " " << f2);
-      CHECK(std::fabs(static_cast<double>(e.position) - 1.0) < 1e-3);
+      CHECK(std::fabs(static_cast<double>(e.position()) - 1.0) < 1e-3);
     }
   }
 }
@@ -487,13 +487,13 @@ TEMPLATE_TEST_CASE("explicit_euler: one step is eq. (5) with sgn, explicit, stag
   };
   const auto a = stage(0.1L, 0.02L, y, 1.5L, 0.625L, static_cast<long double>(static_cast<S>(0.75)));
   const auto bb = stage(0.03L, -0.01L, 0.02L, 1.5L, 0.625L, static_cast<long double>(static_cast<S>(0.7)));
-  const BaselineEstimate<S> e = b.step(static_cast<S>(y));
+  const Estimate<S> e = b.step(static_cast<S>(y));
   // a few roundings per step: 1e-14 (double), 2e-6 (float, 24 bits) relative
   const double tol = is_float<S>() ? 2e-6 : 1e-14;
-  CHECK(std::fabs(static_cast<double>(e.position) - static_cast<double>(a.first)) < tol);
-  CHECK(std::fabs(static_cast<double>(e.velocity) - static_cast<double>(a.second)) < tol);
+  CHECK(std::fabs(static_cast<double>(e.position()) - static_cast<double>(a.first)) < tol);
+  CHECK(std::fabs(static_cast<double>(e.velocity()) - static_cast<double>(a.second)) < tol);
   CHECK(std::fabs(static_cast<double>(b.state().z1_b) - static_cast<double>(bb.first)) < tol);
-  CHECK(std::fabs(static_cast<double>(e.acceleration) - static_cast<double>(bb.second)) < tol);
+  CHECK(std::fabs(static_cast<double>(e.acceleration()) - static_cast<double>(bb.second)) < tol);
 }
 
 TEMPLATE_TEST_CASE("explicit_euler: e = 0 gives no correction, for alpha = 1/2 too (no 0^negative)",
@@ -503,11 +503,11 @@ TEMPLATE_TEST_CASE("explicit_euler: e = 0 gives no correction, for alpha = 1/2 t
   c.alpha_a = c.alpha_b = 0.5;
   ExplicitEuler<S> b(c);
   REQUIRE(b.set_state({S(1), S(0.5), S(0.5), S(0.25), 0, true, b.fingerprint()}).ok());
-  const BaselineEstimate<S> e = b.step(S(1));  // e^a = 0, e^b = 0.5 − 0.5 = 0
-  CHECK(e.position == S(1) + S(0.2) * S(0.5));
-  CHECK(e.velocity == S(0.5));
+  const Estimate<S> e = b.step(S(1));  // e^a = 0, e^b = 0.5 − 0.5 = 0
+  CHECK(e.position() == S(1) + S(0.2) * S(0.5));
+  CHECK(e.velocity() == S(0.5));
   CHECK(b.state().z1_b == S(0.5) + S(0.2) * S(0.25));
-  CHECK(e.acceleration == S(0.25));
+  CHECK(e.acceleration() == S(0.25));
 }
 
 TEMPLATE_TEST_CASE("cascaded baselines: a non-finite sample predicts stage a, stage b proceeds",
@@ -521,14 +521,14 @@ TEMPLATE_TEST_CASE("cascaded baselines: a non-finite sample predicts stage a, st
     s0.config = b.fingerprint();  // each method's own
     REQUIRE(b.set_state(s0).ok());
     auto twin = b;  // the same object fed the finite value 0 through stage b only: compare stage b
-    const BaselineEstimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());
+    const Estimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());
     CHECK_FALSE(e.valid);
-    CHECK(e.position == s0.z1_a + S(0.2) * s0.z2_a);  // prediction z1 + h z2
-    CHECK(e.velocity == s0.z2_a);                     // z2 held
+    CHECK(e.position() == s0.z1_a + S(0.2) * s0.z2_a);  // prediction z1 + h z2
+    CHECK(e.velocity() == s0.z2_a);                     // z2 held
     // stage b: the same update as with a finite sample
-    const BaselineEstimate<S> f = twin.step(S(0.5));
+    const Estimate<S> f = twin.step(S(0.5));
     CHECK(b.state().z1_b == twin.state().z1_b);
-    CHECK(e.acceleration == f.acceleration);
+    CHECK(e.acceleration() == f.acceleration());
   };
   check(ee);
   check(ie);
@@ -545,10 +545,10 @@ TEMPLATE_TEST_CASE("cascaded baselines: a ramp is an exact fixed point",
   auto run = [&](auto b) {
     REQUIRE(b.set_state({S(3), S(s), S(s), S(0), 0, true, b.fingerprint()}).ok());
     for (int k = 0; k < 2000; ++k) {
-      const BaselineEstimate<S> e = b.step(static_cast<S>(3.0 + k * h * s));
-      REQUIRE(e.position == static_cast<S>(3.0 + (k + 1) * h * s));
-      REQUIRE(e.velocity == S(s));
-      REQUIRE(e.acceleration == S(0));
+      const Estimate<S> e = b.step(static_cast<S>(3.0 + k * h * s));
+      REQUIRE(e.position() == static_cast<S>(3.0 + (k + 1) * h * s));
+      REQUIRE(e.velocity() == S(s));
+      REQUIRE(e.acceleration() == S(0));
     }
   };
   ExplicitEulerConfig ce;
@@ -581,10 +581,10 @@ TEMPLATE_TEST_CASE("implicit_euler and hgo converge to a ramp from the first-sam
   ch.lambda1_a = ch.lambda1_b = 10;
   ch.lambda2_a = ch.lambda2_b = 50;
   auto run = [&](auto b) {
-    BaselineEstimate<S> e;
+    Estimate<S> e;
     for (int k = 0; k < 2000; ++k) e = b.step(static_cast<S>(0.3 + 0.02 * k * 0.01));
-    CHECK(std::fabs(static_cast<double>(e.velocity) - 0.02) < (is_float<S>() ? 2e-5 : 1e-9));
-    CHECK(std::fabs(static_cast<double>(e.acceleration)) < (is_float<S>() ? 2e-3 : 1e-8));
+    CHECK(std::fabs(static_cast<double>(e.velocity()) - 0.02) < (is_float<S>() ? 2e-5 : 1e-9));
+    CHECK(std::fabs(static_cast<double>(e.acceleration())) < (is_float<S>() ? 2e-3 : 1e-8));
   };
   run(ImplicitEuler<S>(ci));
   run(Hgo<S>(ch));
@@ -671,19 +671,19 @@ TEMPLATE_TEST_CASE("levant2: one step, the non-finite rule and the exact ramp", 
     const long double z0 = 0.1L + h * (0.02L + 3.0L * std::cbrt(L) * p1 * p1);
     const long double z1 = 0.02L + h * (-0.03L + 1.5L * std::sqrt(3.0L) * std::pow(L, 2.0L / 3.0L) * p1);
     const long double z2 = -0.03L + h * 1.1L * L;
-    const BaselineEstimate<S> r = b.step(S(0.2));
+    const Estimate<S> r = b.step(S(0.2));
     const double tol = is_float<S>() ? 2e-6 : 1e-14;  // a few roundings
-    CHECK(std::fabs(static_cast<double>(r.position) - static_cast<double>(z0)) < tol);
-    CHECK(std::fabs(static_cast<double>(r.velocity) - static_cast<double>(z1)) < tol);
-    CHECK(std::fabs(static_cast<double>(r.acceleration) - static_cast<double>(z2)) < tol);
+    CHECK(std::fabs(static_cast<double>(r.position()) - static_cast<double>(z0)) < tol);
+    CHECK(std::fabs(static_cast<double>(r.velocity()) - static_cast<double>(z1)) < tol);
+    CHECK(std::fabs(static_cast<double>(r.acceleration()) - static_cast<double>(z2)) < tol);
   }
   {
     const Levant2State<S> s0 = b.state();
-    const BaselineEstimate<S> r = b.step(std::numeric_limits<S>::infinity());  // e := 0
+    const Estimate<S> r = b.step(std::numeric_limits<S>::infinity());  // e := 0
     CHECK_FALSE(r.valid);
-    CHECK(r.position == s0.z0 + S(0.2) * s0.z1);
-    CHECK(r.velocity == s0.z1 + S(0.2) * s0.z2);
-    CHECK(r.acceleration == s0.z2);
+    CHECK(r.position() == s0.z0 + S(0.2) * s0.z1);
+    CHECK(r.velocity() == s0.z1 + S(0.2) * s0.z2);
+    CHECK(r.acceleration() == s0.z2);
   }
   {
     // dyadic ramp from the fixed point (z0 = y, z1 = slope, z2 = 0): exact for ever
@@ -692,10 +692,10 @@ TEMPLATE_TEST_CASE("levant2: one step, the non-finite rule and the exact ramp", 
     Levant2<S> r(cr);
     REQUIRE(r.set_state({S(-2), S(1.5), S(0), 0, true, r.fingerprint()}).ok());
     for (int k = 0; k < 2000; ++k) {
-      const BaselineEstimate<S> e = r.step(static_cast<S>(-2.0 + k * 0.0625 * 1.5));
-      REQUIRE(e.position == static_cast<S>(-2.0 + (k + 1) * 0.0625 * 1.5));
-      REQUIRE(e.velocity == S(1.5));
-      REQUIRE(e.acceleration == S(0));
+      const Estimate<S> e = r.step(static_cast<S>(-2.0 + k * 0.0625 * 1.5));
+      REQUIRE(e.position() == static_cast<S>(-2.0 + (k + 1) * 0.0625 * 1.5));
+      REQUIRE(e.velocity() == S(1.5));
+      REQUIRE(e.acceleration() == S(0));
     }
   }
 }
@@ -716,9 +716,9 @@ TEST_CASE("levant2: homogeneous in (y, L): scaling both by c scales every estima
   for (int k = 0; k < 3000; ++k) {
     const double y = std::sin(0.01 * k) + 0.3 * std::sin(0.037 * k);
     const auto ea = da.step(y), eb = db.step(cfac * y);
-    worst = std::fmax(worst, std::fabs(eb.position - cfac * ea.position) / cfac);
-    worst = std::fmax(worst, std::fabs(eb.velocity - cfac * ea.velocity) / cfac);
-    worst = std::fmax(worst, std::fabs(eb.acceleration - cfac * ea.acceleration) / cfac);
+    worst = std::fmax(worst, std::fabs(eb.position() - cfac * ea.position()) / cfac);
+    worst = std::fmax(worst, std::fabs(eb.velocity() - cfac * ea.velocity()) / cfac);
+    worst = std::fmax(worst, std::fabs(eb.acceleration() - cfac * ea.acceleration()) / cfac);
   }
   CHECK(worst < 1e-9);
 }
@@ -785,17 +785,17 @@ TEMPLATE_TEST_CASE("kalman: exact on quadratics, the non-finite rule, sine in co
     REQUIRE(b.set_state({{S(p0), S(v0), S(a0)}, 0, true, b.fingerprint()}).ok());
     for (int k = 0; k < 60; ++k) {
       const double t = k * h, t1 = t + h;
-      const BaselineEstimate<S> e = b.step(static_cast<S>(p0 + v0 * t + 0.5 * a0 * t * t));
-      REQUIRE(e.position == static_cast<S>(p0 + v0 * t1 + 0.5 * a0 * t1 * t1));
-      REQUIRE(e.velocity == static_cast<S>(v0 + a0 * t1));
-      REQUIRE(e.acceleration == S(a0));
+      const Estimate<S> e = b.step(static_cast<S>(p0 + v0 * t + 0.5 * a0 * t * t));
+      REQUIRE(e.position() == static_cast<S>(p0 + v0 * t1 + 0.5 * a0 * t1 * t1));
+      REQUIRE(e.velocity() == static_cast<S>(v0 + a0 * t1));
+      REQUIRE(e.acceleration() == S(a0));
     }
     const KalmanState<S> s0 = b.state();
-    const BaselineEstimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());  // time update only
+    const Estimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());  // time update only
     CHECK_FALSE(e.valid);
-    CHECK(e.position == s0.x[0] + S(h) * s0.x[1] + S(0.5 * h * h) * s0.x[2]);
-    CHECK(e.velocity == s0.x[1] + S(h) * s0.x[2]);
-    CHECK(e.acceleration == s0.x[2]);
+    CHECK(e.position() == s0.x[0] + S(h) * s0.x[1] + S(0.5 * h * h) * s0.x[2]);
+    CHECK(e.velocity() == s0.x[1] + S(h) * s0.x[2]);
+    CHECK(e.acceleration() == s0.x[2]);
   }
   {
     // From the first-sample seed the error decays with the closed-loop poles
@@ -807,7 +807,7 @@ TEMPLATE_TEST_CASE("kalman: exact on quadratics, the non-finite rule, sine in co
     c.q = 1e-4;
     c.r = 1e-12;
     Kalman<S> b(c);
-    BaselineEstimate<S> e;
+    Estimate<S> e;
     const int n = 1000;
     for (int k = 0; k < n; ++k) {
       const double t = k * 0.01;
@@ -815,8 +815,8 @@ TEMPLATE_TEST_CASE("kalman: exact on quadratics, the non-finite rule, sine in co
     }
     const double t1 = n * 0.01;
     const bool f = is_float<S>();
-    CHECK(std::fabs(static_cast<double>(e.velocity) - (0.5 + 0.5 * t1)) < (f ? 1e-3 : 1e-9));
-    CHECK(std::fabs(static_cast<double>(e.acceleration) - 0.5) < (f ? 5e-2 : 1e-8));
+    CHECK(std::fabs(static_cast<double>(e.velocity()) - (0.5 + 0.5 * t1)) < (f ? 1e-3 : 1e-9));
+    CHECK(std::fabs(static_cast<double>(e.acceleration()) - 0.5) < (f ? 5e-2 : 1e-8));
   }
   {
     // y = sin t, h = 0.01, q/r = 1e10 (bandwidth 46 rad/s): the model's
@@ -851,22 +851,22 @@ TEMPLATE_TEST_CASE("lowpass_diff: the filter then backward differences, and the 
   f.set_steady_state(y[0]);
   S f_prev = y[0], v_prev = S(0);
   for (std::size_t k = 0; k < y.size(); ++k) {
-    const BaselineEstimate<S> e = b.step(y[k]);
+    const Estimate<S> e = b.step(y[k]);
     const S fk = f.step(y[k]);
     const S vk = (fk - f_prev) / S(0.01);
-    REQUIRE(e.position == fk);
-    REQUIRE(e.velocity == vk);
-    REQUIRE(e.acceleration == (vk - v_prev) / S(0.01));
+    REQUIRE(e.position() == fk);
+    REQUIRE(e.velocity() == vk);
+    REQUIRE(e.acceleration() == (vk - v_prev) / S(0.01));
     f_prev = fk;
     v_prev = vk;
   }
   // a bad sample is replaced by u_{k−1} + h v_{k−1}
   const LowpassDiffState<S> s0 = b.state();
-  const BaselineEstimate<S> e = b.step(-std::numeric_limits<S>::infinity());
+  const Estimate<S> e = b.step(-std::numeric_limits<S>::infinity());
   const S u = s0.u_prev + S(0.01) * s0.v_prev;
   const S fk = f.step(u);
   CHECK_FALSE(e.valid);
-  CHECK(e.position == fk);
+  CHECK(e.position() == fk);
   CHECK(b.state().u_prev == u);
 }
 
@@ -885,22 +885,22 @@ TEMPLATE_TEST_CASE("lowpass_diff: exact slope of a ramp, exact acceleration of a
     // double: rounding of the filter state (values ~ 1) divided by h: 1e-11;
     // float: 6e-8 / h = 6e-6 per difference, 5e-4 / 1e-1 bounds.
     LowpassDiff<S> b(c);
-    BaselineEstimate<S> e;
+    Estimate<S> e;
     for (int k = 0; k < 2000; ++k) e = b.step(static_cast<S>(0.1 + 0.05 * k * 0.01));
-    CHECK(std::fabs(static_cast<double>(e.velocity) - 0.05) < (f ? 5e-4 : 1e-11));
-    CHECK(std::fabs(static_cast<double>(e.acceleration)) < (f ? 0.1 : 1e-8));
+    CHECK(std::fabs(static_cast<double>(e.velocity()) - 0.05) < (f ? 5e-4 : 1e-11));
+    CHECK(std::fabs(static_cast<double>(e.acceleration())) < (f ? 0.1 : 1e-8));
   }
   {
     // A quadratic (acceleration 0.4): the filter's output is the quadratic
     // delayed plus a constant, so its second difference is exactly 0.4 after
     // settling; same rounding bounds (float: values up to 8, 5e-7/h²).
     LowpassDiff<S> b(c);
-    BaselineEstimate<S> e;
+    Estimate<S> e;
     for (int k = 0; k < 2000; ++k) {
       const double t = k * 0.01;
       e = b.step(static_cast<S>(0.2 * t * t));
     }
-    CHECK(std::fabs(static_cast<double>(e.acceleration) - 0.4) < (f ? 0.5 : 1e-7));
+    CHECK(std::fabs(static_cast<double>(e.acceleration()) - 0.4) < (f ? 0.5 : 1e-7));
   }
   {
     // y = sin t: position sin(t − τ), velocity cos(t − τ − h/2), acceleration
@@ -933,13 +933,13 @@ TEMPLATE_TEST_CASE("foaw: the longest window that fits the band", "[baselines][f
   Foaw<S> b(c);
   // history (oldest → newest): 0 0 0 0 0 0 0 0 0 | 1 2 3 4 — seeded with 0.
   b.reset(S(0));
-  BaselineEstimate<S> e;
+  Estimate<S> e;
   for (int k = 1; k <= 4; ++k) e = b.step(S(k));
   // Windows ending at 4: n = 8 … 5 reach into the flat part; their slopes
   // 0.5 … 0.8 put the line 0.5 … 0.2 above the sample 3 at i = 1: no fit.
   // n = 4 ends at 0 on the ramp's line: every intermediate sample on it: fits.
-  CHECK(e.velocity == S(1));
-  CHECK(e.position == S(4));
+  CHECK(e.velocity() == S(1));
+  CHECK(e.position() == S(4));
   // An outlier inside the band limit keeps the long window; outside breaks it.
   FoawConfig c2 = c;
   c2.n_max = 4;
@@ -947,16 +947,16 @@ TEMPLATE_TEST_CASE("foaw: the longest window that fits the band", "[baselines][f
   b2.reset(S(0));
   const S ys[] = {S(0), S(0.05), S(0), S(0)};  // the 0.05 fits a flat line within d = 0.1
   for (S v : ys) e = b2.step(v);
-  CHECK(e.velocity == S(0));
+  CHECK(e.velocity() == S(0));
   Foaw<S> b3(c2);
   b3.reset(S(0));
   const S zs[] = {S(0), S(0.5), S(0), S(0)};  // 0.5 does not: windows 4 and 3 fail, n = 2 fits (0 0 0)
   for (S v : zs) e = b3.step(v);
-  CHECK(e.velocity == S(0));
+  CHECK(e.velocity() == S(0));
   // newest 0.15 (history 0.15 0 0 0.5 0 …): n = 4, slope 0.0375, misses the
   // sample 0 at i = 1 by 0.1125 > d; n = 3 ends at 0.5 (slope −0.117, misses
   // by 0.27); n = 2, slope 0.075, misses by 0.075 ≤ d: fits.
-  CHECK(b3.step(S(0.15)).velocity == S(0.15) / S(2));
+  CHECK(b3.step(S(0.15)).velocity() == S(0.15) / S(2));
 }
 
 TEMPLATE_TEST_CASE(
@@ -973,12 +973,12 @@ TEMPLATE_TEST_CASE(
     c.d_v = 1e-6;
     c.n_max_v = 7;
     Foaw<S> b(c);
-    BaselineEstimate<S> e;
+    Estimate<S> e;
     for (int k = 0; k < 100; ++k) {
       e = b.step(static_cast<S>(1.0 + 0.75 * k * 0.0625));
       if (k > 10 + 7) {
-        REQUIRE(e.velocity == S(0.75));
-        REQUIRE(e.acceleration == S(0));
+        REQUIRE(e.velocity() == S(0.75));
+        REQUIRE(e.acceleration() == S(0));
       }
     }
   }
@@ -991,17 +991,17 @@ TEMPLATE_TEST_CASE(
     const auto y = noisy_sine<S>(100, 0.1, 1e-3, 9);
     S prev = y[0], vprev = S(0);
     for (S v : y) {
-      const BaselineEstimate<S> e = b.step(v);
+      const Estimate<S> e = b.step(v);
       const S vel = (v - prev) / S(0.1);
-      REQUIRE(e.velocity == vel);
-      REQUIRE(e.acceleration == (vel - vprev) / S(0.1));
+      REQUIRE(e.velocity() == vel);
+      REQUIRE(e.acceleration() == (vel - vprev) / S(0.1));
       prev = v;
       vprev = vel;
     }
     const FoawState<S> s0 = b.state();
-    const BaselineEstimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());
+    const Estimate<S> e = b.step(std::numeric_limits<S>::quiet_NaN());
     CHECK_FALSE(e.valid);
-    CHECK(e.position == s0.y[0] + S(0.1) * s0.v[0]);  // u_{k−1} + h v_{k−1}
+    CHECK(e.position() == s0.y[0] + S(0.1) * s0.v[0]);  // u_{k−1} + h v_{k−1}
     CHECK(b.state().y[1] == s0.y[0]);
   }
 }

@@ -20,19 +20,6 @@
 #include <memory>
 #include <vector>
 
-namespace {
-
-template <class S>
-double acceleration_of(const sidiff::Estimate<S>& e) {
-  return static_cast<double>(e.z2_b);
-}
-template <class S>
-double acceleration_of(const sidiff::baselines::BaselineEstimate<S>& e) {
-  return static_cast<double>(e.acceleration);
-}
-
-}  // namespace
-
 // Allocations in n steps of the front end `D` (the cascade or a baseline) built from `config`,
 // with bursts of bad samples, then state / set_state / reset / reset(y0).
 template <class D>
@@ -47,7 +34,7 @@ long allocations_in_steps(const typename D::config_type& config, int n) {
     Scalar y = static_cast<Scalar>(0.04 * std::sin(0.15 * t) + 1e-4 * std::sin(97.0 * t));
     if (k % 1000 >= 990) y = std::numeric_limits<Scalar>::quiet_NaN();  // bursts of bad samples
     if (k % 5000 == 17) y = std::numeric_limits<Scalar>::infinity();
-    acc += acceleration_of(d.step(y));
+    acc += static_cast<double>(d.step(y).acceleration());  // one estimate type for every method
   }
   auto s = d.state();
   (void)d.set_state(s);

@@ -58,11 +58,10 @@ constexpr bool bank_noexcept() {
 static_assert(realtime_noexcept<sidiff::Cascade<double>>() && realtime_noexcept<sidiff::Cascade<float>>());
 static_assert(bank_noexcept<sidiff::Bank<float, 16>>() && bank_noexcept<sidiff::Bank<double, 8>>() &&
               bank_noexcept<sidiff::Bank<double, 3>>());
-#define SIDIFF_CHECK_BASELINE(id, Front, Cfg, summary)                                           \
-  static_assert(realtime_noexcept<sidiff::baselines::Front<double>>() &&                         \
-                realtime_noexcept<sidiff::baselines::Front<float>>());
-SIDIFF_BASELINES(SIDIFF_CHECK_BASELINE)
-#undef SIDIFF_CHECK_BASELINE
+#define SIDIFF_CHECK_METHOD(id, Front, Cfg, summary) \
+  static_assert(realtime_noexcept<sidiff::Front<double>>() && realtime_noexcept<sidiff::Front<float>>());
+SIDIFF_METHODS(SIDIFF_CHECK_METHOD)  // every method of the registry
+#undef SIDIFF_CHECK_METHOD
 
 }  // namespace
 
@@ -96,7 +95,7 @@ int main() {
     typename Tag::template type<float> d;
     if (!d.configure(Tag::config_type::defaults(0.01)).ok()) ++failures;
     for (int k = 0; k < 200; ++k)
-      if (!std::isfinite(d.step(0.5f * std::sin(0.01f * static_cast<float>(k))).velocity)) ++failures;
+      if (!std::isfinite(d.step(0.5f * std::sin(0.01f * static_cast<float>(k))).velocity())) ++failures;
     ++methods;
   });
   if (methods != sidiff::baselines::kMethodCount) ++failures;

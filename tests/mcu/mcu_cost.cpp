@@ -101,12 +101,8 @@ __attribute__((noinline)) void measure(const char* name, D& d, Out out, std::uin
 }
 
 template <class Scalar>
-float cascade_out(const sidiff::Estimate<Scalar>& e) {
-  return e.z2_b;
-}
-template <class Scalar>
-float baseline_out(const sidiff::baselines::BaselineEstimate<Scalar>& e) {
-  return e.acceleration;
+float acceleration_out(const sidiff::Estimate<Scalar>& e) {
+  return e.acceleration();  // every method's estimate (differentiator.hpp)
 }
 
 // The C API as the `firmware` preset builds it (-Os, float, high-pass up to order 4).
@@ -122,7 +118,7 @@ void cascade(const char* name, const sidiff::Config& cfg, std::uint32_t floor) {
   static C c;  // static: measured objects are not on the stack
   if (!c.configure(cfg).ok()) mcu::exit(2);
   c.reset();
-  measure(name, c, cascade_out<float>, floor);
+  measure(name, c, acceleration_out<float>, floor);
 }
 
 }  // namespace
@@ -163,7 +159,7 @@ int main() {
     static B b;
     if (!b.configure(Tag::config_type::defaults(0.2)).ok()) mcu::exit(2);
     b.reset();
-    measure(sidiff::baselines::to_string(Tag::method), b, baseline_out<float>, floor);
+    measure(sidiff::baselines::to_string(Tag::method), b, acceleration_out<float>, floor);
   });
   return 0;
 }

@@ -40,15 +40,6 @@
 
 namespace sidiff::baselines {
 
-/// What one step produced. Which time the estimates refer to is stated per method.
-template <class Scalar>
-struct BaselineEstimate {
-  Scalar position{};
-  Scalar velocity{};
-  Scalar acceleration{};
-  bool valid = false;  ///< false when the sample was not finite
-};
-
 /// One named parameter of a configuration: a real (double) or an integer
 /// (int) member, read and written through small generated functions.
 template <class Config>
@@ -181,18 +172,18 @@ constexpr Config with_h(Config c, double h_s) noexcept {
   return c;
 }
 
-/// The member types of a baseline core: its configuration, its state, a `BaselineEstimate`.
+/// The member types of a baseline core: its configuration, its state, the shared `Estimate`.
 template <class Config, class State, class Scalar>
 struct BaselineTypes {
   using config_type = Config;
   using state_type = State;
-  using estimate_type = BaselineEstimate<Scalar>;
+  using estimate_type = Estimate<Scalar>;
 };
 
 /// A baseline is a core behind the shared front end (differentiator.hpp):
 /// validation, the first-sample seeding, the step counter, process / reset /
-/// state. Its `advance(y, finite)` returns a `BaselineEstimate` with `valid`
-/// = finite.
+/// state. Its `advance(y, finite)` returns an `Estimate` (`Estimate::motion`)
+/// with `valid` = finite.
 template <class Scalar, class Core>
 using Baseline = Differentiator<Scalar, Core>;
 

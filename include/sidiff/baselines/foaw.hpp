@@ -159,13 +159,13 @@ class FoawCore : public BaselineTypes<FoawConfig, FoawState<Scalar>, Scalar> {
     wv_.fill(Scalar(0));
   }
 
-  BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u = finite_y ? y : wy_.at(0) + h_ * wv_.at(0);  // prediction of a bad sample
     wy_.push(u);
     const Scalar v = wy_.slope(n_, d_, ih_);
     wv_.push(v);
     const Scalar a = wv_.slope(n_v_, d_v_, ih_);
-    return {u, v, a, finite_y};
+    return Estimate<Scalar>::motion(u, v, a, finite_y);
   }
 
   FoawState<Scalar> save() const noexcept {

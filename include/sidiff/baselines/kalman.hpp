@@ -141,7 +141,7 @@ class KalmanCore : public BaselineTypes<KalmanConfig, KalmanState<Scalar>, Scala
   void zero() noexcept { x_ = {Scalar(0), Scalar(0), Scalar(0)}; }
   void seed(Scalar y) noexcept { x_ = {y, Scalar(0), Scalar(0)}; }
 
-  BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     Scalar x0 = x_[0], x1 = x_[1], x2 = x_[2];
     if (finite_y) {
       const Scalar e = y - x0;  // innovation y_k − H x_{k|k−1}
@@ -151,7 +151,7 @@ class KalmanCore : public BaselineTypes<KalmanConfig, KalmanState<Scalar>, Scala
     }
     // x_{k+1|k} = F x_{k|k} (for a non-finite sample, F x_{k|k−1})
     x_ = {x0 + h_ * x1 + hh2_ * x2, x1 + h_ * x2, x2};
-    return {x_[0], x_[1], x_[2], finite_y};
+    return Estimate<Scalar>::motion(x_[0], x_[1], x_[2], finite_y);
   }
 
   KalmanState<Scalar> save() const noexcept { return {x_}; }

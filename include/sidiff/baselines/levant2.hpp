@@ -92,7 +92,7 @@ class Levant2Core : public BaselineTypes<Levant2Config, Levant2State<Scalar>, Sc
     z2_ = Scalar(0);
   }
 
-  BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar z0 = z0_, z1 = z1_, z2 = z2_;
     if (finite_y) {
       const Scalar e = y - z0;
@@ -106,7 +106,7 @@ class Levant2Core : public BaselineTypes<Levant2Config, Levant2State<Scalar>, Sc
       z0_ = z0 + h_ * z1;
       z1_ = z1 + h_ * z2;
     }
-    return {z0_, z1_, z2_, finite_y};
+    return Estimate<Scalar>::motion(z0_, z1_, z2_, finite_y);
   }
 
   Levant2State<Scalar> save() const noexcept { return {z0_, z1_, z2_}; }

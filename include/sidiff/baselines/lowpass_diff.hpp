@@ -87,7 +87,7 @@ class LowpassDiffCore : public BaselineTypes<LowpassDiffConfig, LowpassDiffState
     v_prev_ = Scalar(0);
   }
 
-  BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u = finite_y ? y : u_prev_ + h_ * v_prev_;  // prediction of a bad sample
     const Scalar f = lp_.step(u);                            // f_k = LP(u_k)
     const Scalar v = (f - f_prev_) / h_;                     // v_k = (f_k − f_{k−1})/h
@@ -95,7 +95,7 @@ class LowpassDiffCore : public BaselineTypes<LowpassDiffConfig, LowpassDiffState
     u_prev_ = u;
     f_prev_ = f;
     v_prev_ = v;
-    return {f, v, a, finite_y};
+    return Estimate<Scalar>::motion(f, v, a, finite_y);
   }
 
   LowpassDiffState<Scalar> save() const noexcept {

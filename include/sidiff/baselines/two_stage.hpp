@@ -52,7 +52,7 @@ class TwoStageCore : public BaselineTypes<Config, TwoStageState<Scalar>, Scalar>
     z2a_ = Scalar(0);
   }
 
-  BaselineEstimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u_b = z2a_;  // stage b's input: z2^a before this step's update
     if (finite_y) {
       a_.update(z1a_, z2a_, y);
@@ -60,7 +60,9 @@ class TwoStageCore : public BaselineTypes<Config, TwoStageState<Scalar>, Scalar>
       z1a_ = z1a_ + h_ * z2a_;  // prediction only
     }
     b_.update(z1b_, z2b_, u_b);
-    return {z1a_, z2a_, z2b_, finite_y};
+    Estimate<Scalar> e = Estimate<Scalar>::motion(z1a_, z2a_, z2b_, finite_y);
+    e.z1_b = z1b_;  // stage b's smoothed velocity, as in the cascade (Fig. 2)
+    return e;
   }
 
   TwoStageState<Scalar> save() const noexcept { return {z1a_, z2a_, z1b_, z2b_}; }
