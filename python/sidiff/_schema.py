@@ -236,3 +236,17 @@ ROBUST_TABLE: Tuple[Tuple[float, ...], ...] = ((-2.6989700043360187,
 ROBUST_CONSTANTS: Dict[str, Any] = {'exponent': 0.2857142857142857, 'clip': 4.0, 'tau_per_h': 20.0, 'lp': 'exact', 'theta_max': 1.0}
 #: The sampling periods the robust preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``).
 ROBUST_H_RANGE: Tuple[float, float] = (1e-06, 10.0)
+#: The methods configured by (h, params), in the order of the registry (include/sidiff/methods.hpp).
+BASELINE_METHODS: Tuple[str, ...] = ('explicit_euler', 'implicit_euler', 'levant2', 'hgo', 'kalman', 'lowpass_diff', 'foaw')
+#: Their parameter names, in the order of each C++ table (``ParamTable``): the validation order.
+BASELINE_PARAMS: Dict[str, Tuple[str, ...]] = {'explicit_euler': ('lambda1_a', 'lambda2_a', 'alpha_a', 'lambda1_b', 'lambda2_b', 'alpha_b'),
+ 'implicit_euler': ('lambda1_a', 'lambda2_a', 'lambda1_b', 'lambda2_b'),
+ 'levant2': ('L', 'k1', 'k2', 'k3'),
+ 'hgo': ('lambda1_a', 'lambda2_a', 'lambda1_b', 'lambda2_b'),
+ 'kalman': ('q', 'r'),
+ 'lowpass_diff': ('order', 'cutoff_hz'),
+ 'foaw': ('d', 'n_max', 'd_v', 'n_max_v')}
+#: The parameters that take integer values (int members of the C++ configurations).
+INTEGER_PARAMS: Tuple[str, ...] = ('n_max', 'n_max_v', 'order')
+#: Compile-time capacity of the FOAW windows (``sidiff::baselines::kFoawMaxWindow``).
+FOAW_MAX_WINDOW = 64

@@ -3,9 +3,9 @@
 
     make schema        # or: PYTHONPATH=python /usr/bin/python3 tests/data/generate_schema.py
 
-The Python configuration (sidiff.config) takes its field list, choices,
-defaults, the paper's presets and the robust preset's table and constants
-from that file, so that they are written once, in the C++ headers
+The Python configurations (sidiff.config, sidiff.baselines.config) take their
+field lists, choices, defaults, the paper's presets, the robust preset's table
+and constants, the baselines' identifiers and parameter names from that file, so that they are written once, in the C++ headers
 (include/sidiff/schema.hpp, config.hpp, status_table.h), and the NumPy
 reference still runs where the compiled module is not built. The values are
 read from the built module ``sidiff._core``; tests/python/test_schema_file.py
@@ -73,6 +73,11 @@ def schema_text() -> str:
         "theta_max": robust.get_field(ra + "theta_max"),
     }
     table: List[List[float]] = [list(map(float, row)) for row in _core.robust_table()]
+    baselines = _core.baselines
+    methods = tuple(baselines.methods())
+    defaults = {m: baselines.defaults(m, 0.2) for m in methods}
+    params = {m: tuple(d) for m, d in defaults.items()}
+    integer = tuple(sorted({k for d in defaults.values() for k, v in d.items() if isinstance(v, int)}))
 
     lines = [
         "# SPDX-License-Identifier: MIT",
@@ -103,6 +108,14 @@ def schema_text() -> str:
         f"ROBUST_CONSTANTS: Dict[str, Any] = {_fmt(robust_constants)}",
         "#: The sampling periods the robust preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``).",
         f"ROBUST_H_RANGE: Tuple[float, float] = {_fmt(tuple(map(float, _core.robust_h_range)))}",
+        "#: The methods configured by (h, params), in the order of the registry (include/sidiff/methods.hpp).",
+        f"BASELINE_METHODS: Tuple[str, ...] = {_fmt(methods)}",
+        "#: Their parameter names, in the order of each C++ table (``ParamTable``): the validation order.",
+        f"BASELINE_PARAMS: Dict[str, Tuple[str, ...]] = {_fmt(params)}",
+        "#: The parameters that take integer values (int members of the C++ configurations).",
+        f"INTEGER_PARAMS: Tuple[str, ...] = {_fmt(integer)}",
+        "#: Compile-time capacity of the FOAW windows (``sidiff::baselines::kFoawMaxWindow``).",
+        f"FOAW_MAX_WINDOW = {int(baselines.FOAW_MAX_WINDOW)}",
         "",
     ]
     return "\n".join(lines)

@@ -39,6 +39,8 @@ import numbers
 from dataclasses import dataclass, field
 from typing import Any, Dict, Mapping, Tuple
 
+from .._schema import BASELINE_METHODS, BASELINE_PARAMS, FOAW_MAX_WINDOW
+from .._schema import INTEGER_PARAMS as _INTEGER_PARAMS
 from ..config import ConfigError, JsonConfig, _check_real
 
 __all__ = [
@@ -52,26 +54,11 @@ __all__ = [
     "param_space",
 ]
 
-#: The method identifiers, in the order of the C++ ``sidiff::baselines::Method``.
-METHODS: Tuple[str, ...] = ("explicit_euler", "implicit_euler", "levant2", "hgo",
-                            "kalman", "lowpass_diff", "foaw")
-
-#: Parameter names per method, in validation order (the C++ tables' order).
-PARAMS: Dict[str, Tuple[str, ...]] = {
-    "explicit_euler": ("lambda1_a", "lambda2_a", "alpha_a", "lambda1_b", "lambda2_b", "alpha_b"),
-    "implicit_euler": ("lambda1_a", "lambda2_a", "lambda1_b", "lambda2_b"),
-    "levant2": ("L", "k1", "k2", "k3"),
-    "hgo": ("lambda1_a", "lambda2_a", "lambda1_b", "lambda2_b"),
-    "kalman": ("q", "r"),
-    "lowpass_diff": ("order", "cutoff_hz"),
-    "foaw": ("d", "n_max", "d_v", "n_max_v"),
-}
-
-#: Parameters that take integer values (the others are real).
-INTEGER_PARAMS = frozenset({"order", "n_max", "n_max_v"})
-
-#: Compile-time capacity of the FOAW windows (``sidiff::baselines::kFoawMaxWindow``).
-FOAW_MAX_WINDOW = 64
+#: The method identifiers, their parameter names (in validation order), the integer ones and the FOAW
+#: windows' capacity: the C++ registry's and tables' (generated ``sidiff._schema``).
+METHODS: Tuple[str, ...] = BASELINE_METHODS
+PARAMS: Dict[str, Tuple[str, ...]] = BASELINE_PARAMS
+INTEGER_PARAMS = frozenset(_INTEGER_PARAMS)
 
 #: Allowed range of the Kalman filter's dimensionless bandwidth (q/r)^(1/6)·h.
 KALMAN_BANDWIDTH_RANGE = (1e-9, 1e9)
