@@ -66,6 +66,8 @@ def add_compare(sub: "argparse._SubParsersAction[_P]") -> None:
                    help="skip a method whose estimated tuning time exceeds this (default 30, --quick 5)")
     p.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
     p.add_argument("--methods", default=None, help="comma-separated method names (default: all available)")
+    p.add_argument("--scenarios", default=None,
+                   help="comma-separated scenario names of the grid (default: all of it)")
     p.add_argument("--no-peers", action="store_true", help="leave out the peer packages even if installed")
     p.add_argument("--max-samples", type=int, default=2000,
                    help="longest synthetic run in samples (duration min(200 s, N h)), default 2000")
@@ -119,6 +121,13 @@ def run_compare(args: argparse.Namespace) -> int:
     settings = replace(base, budget=budget, jobs=args.jobs, peers=not args.no_peers, methods=methods,
                        max_samples=args.max_samples, protocols=protocols, executor=args.executor,
                        peer_python=args.peer_python)
+    if args.scenarios:
+        wanted = [x.strip() for x in args.scenarios.split(",") if x.strip()]
+        specs = {s.name: s for s in settings.scenarios()}
+        unknown = [x for x in wanted if x not in specs]
+        if unknown:
+            raise ValueError(f"--scenarios: not in the grid: {', '.join(unknown)}; the grid: {', '.join(specs)}")
+        settings = replace(settings, scenario_list=tuple(specs[x] for x in wanted))
     command = "python3 -m sidiff_lab " + " ".join(getattr(args, "argv", sys.argv[1:]))
     out = Path(args.out)
     result = compare(out, settings, command=command, progress=True)

@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 import multiprocessing as mp
 import os
-import platform
 import time
 import warnings
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
@@ -43,6 +42,7 @@ from numpy.typing import NDArray
 from sidiff.tuning.method import Method
 from sidiff.tuning.tuner import Budget, error_score, tune
 
+from .machine import machine
 from .metrics import MAX_LAG, errors
 from .methods import Registry, get_method, registry
 from .scenarios import ScenarioSpec, generate, grid, nominal
@@ -621,8 +621,7 @@ def compare(out_dir: Path, settings: Settings, command: str = "", progress: Opti
         "absent": reg.notes,
         "versions": reg.versions,
         "seconds": {"tuning_and_scoring": t_tune, "timing": t_total - t_tune, "total": t_total},
-        "machine": {"python": platform.python_version(), "platform": platform.platform(),
-                    "cpus": os.cpu_count(), "numpy": np.__version__},
+        "machine": machine(),
         "max_lag": MAX_LAG,
     }
     write_all(out_dir, rows, meta)

@@ -12,6 +12,8 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 
 import numpy as np
 
+from .machine import provenance
+
 __all__ = ["RESULT_COLUMNS", "FIGURES", "NOT_CONVERGED", "write_all", "rewrite", "read_results", "add_ratios",
            "ranking", "on_target_grid", "target_table", "nominal_against_constant_theta", "TARGET_FAMILIES",
            "TARGET_WHITE_M", "TARGET_NOISES"]
@@ -480,12 +482,11 @@ def report_markdown(rows: Sequence[Dict[str, Any]], meta: Dict[str, Any], figure
     protocols = list(dict.fromkeys(r.get("protocol", "oracle") for r in rows))
     rule = bud.get("rule") or (f"fixed: population {bud.get('population')} × {bud.get('generations')} generations")
     L: List[str] = ["# Comparison lab: sidiff against baselines and peer libraries", ""]
-    L += [f"Command: `{meta['command']}`", "",
-          f"Mode: {'quick (reduced grid)' if st['quick'] else 'full'}; {len(meta['scenarios'])} scenarios, "
-          f"{len(meta['methods'])} methods, protocols {', '.join(protocols)}, {len(rows)} rows. Run time "
-          f"{sec['total']:.1f} s (tuning and scoring {sec['tuning_and_scoring']:.1f} s on {st['jobs']} worker(s), "
-          f"executor {st.get('executor', 'process')}, timing {sec['timing']:.1f} s alone) on "
-          f"{meta['machine']['cpus']} CPUs, Python {meta['machine']['python']}, NumPy {meta['machine']['numpy']}.", "",
+    L += provenance(meta["command"], sec["total"], meta["machine"],
+                    f"tuning and scoring {sec['tuning_and_scoring']:.1f} s on {st['jobs']} worker(s), executor "
+                    f"{st.get('executor', 'process')}, timing {sec['timing']:.1f} s alone")
+    L += [f"Mode: {'quick (reduced grid)' if st['quick'] else 'full'}; {len(meta['scenarios'])} scenarios, "
+          f"{len(meta['methods'])} methods, protocols {', '.join(protocols)}, {len(rows)} rows.", "",
           f"Seeds: training {st['train_seeds']}, held-out {st['heldout_seeds']}. Optimiser: scipy "
           f"differential_evolution, seed {bud['seed']}, the same for every method; budget {rule}. Search in "
           f"log10 where marked (log10(1 − x) for θ-like parameters), initial population a seeded Latin "
@@ -989,6 +990,10 @@ def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
                 if "the plan would take" in key_reason:
                     reason = (f"after a tenth of the plan, {span} CPU s per evaluation on average: the "
                               f"{rs[0].get('budget')} planned would exceed the time limit per tuning")
+                elif "hard limit ran out" in key_reason:
+                    reason = "past the plan, the hard time limit ran out before the tuning converged"
+                elif "interrupted" in key_reason:
+                    reason = "an evaluation was interrupted on wall time (a hard stop)"
                 elif "was spent" in key_reason:
                     reason = (f"the time limit per tuning was spent before the {rs[0].get('budget')} planned "
                               f"evaluations ({span} CPU s each on average)")
@@ -1010,23 +1015,17 @@ def _failures(rows: Sequence[Dict[str, Any]]) -> List[str]:
                   "(of the tuning process and of the peer worker it waits on), so that the machine's load does "
                   "not decide it (\"about\": extrapolated from the times on the first 128 and 256 samples, "
                   "before any full evaluation); `--max-tune-seconds S` raises the limit, at the per-evaluation "
-                  "times above.", ""]
+                  "times above. A time limit only ever stops a tuning (and the row says so): the rows of the "
+                  "tunings it did not stop depend on evaluation counts, seeds and the inputs alone.", ""]
     cut = [r for r in rows if r["status"] == "ok" and r.get("tuned") and r.get("evaluations", 0) < r.get("budget", 0)]
     if cut:
-        L += ["Tunings that used fewer evaluations than the budget (the time limit was spent, or differential "
-              "evolution converged: the whole population scored the same), and interrupted evaluations:", "",
+        L += ["Tunings that used fewer evaluations than the budget (differential evolution converged: the whole "
+              "population scored the same):", "",
               "| method | scenarios | evaluations used (min–max of the budget) |", "|---|---|---|"]
         for name in _methods_in_order(cut):
             rs = [r for r in cut if r["method"] == name]
             ev = [r["evaluations"] for r in rs]
             L.append(f"| {name} | {len(rs)} | {min(ev)}–{max(ev)} of {rs[0]['budget']} |")
-        L.append("")
-    slow = [r for r in rows if "interrupted" in (r.get("notes") or "")]
-    if slow:
-        L.append("Evaluations interrupted for running over their limit (10 × the default's time, at least 3 × "
-                 "their share of the time limit) and scored as failed: "
-                 + ", ".join(f"{m} ({sum(1 for r in slow if r['method'] == m)} scenarios)"
-                             for m in _methods_in_order(slow)) + ".")
         L.append("")
     return L
 

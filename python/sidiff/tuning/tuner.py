@@ -45,8 +45,14 @@ waits on, so that the machine's load does not decide which methods are
 tuned): a tuning is reported ``skipped`` when its first evaluations predict
 that its planned budget would take more than ``max_seconds``, when, once a
 tenth of the plan is scored, the points left at the mean cost so far would
-take it past that limit, or when it spends the limit before the plan ends;
-the extension past the plan may run to ``extend_time`` × ``max_seconds``.
+take it past that limit, or when it spends the limit before the plan ends.
+The extension past the plan is a matter of evaluation counts (up to
+``extend`` × the plan, until converged); ``extend_time`` × ``max_seconds``
+is only a hard stop past it, and an evaluation interrupted on wall time
+(a guard against a hung call) another: either reports the tuning
+``skipped``, with the reason. So a time limit may stop a method, and says
+so, but never changes the result of a tuning it did not stop: that
+depends on the evaluation counts, the seed and the inputs alone.
 With ``max_seconds`` infinite there is no time limit: the tuning is then
 driven by its evaluation counts alone (what the tests use, so that they do
 not depend on the machine's speed; :mod:`.clock` also has a manual clock).
@@ -117,9 +123,9 @@ class Budget:
         time exceeds it is skipped, and so is one that spends it before its
         planned budget.
     extend_time : float
-        Past the planned budget the extension may run until ``extend_time`` ×
-        ``max_seconds`` in all (a method fast enough for its plan is given the
-        time to converge; a slow one is skipped as early as before).
+        Hard stop past the planned budget: a tuning still extending after
+        ``extend_time`` × ``max_seconds`` in all is stopped and reported
+        skipped (the extension itself is counted in evaluations, ``extend``).
     """
 
     per_dim: int = 250
@@ -563,8 +569,8 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     except Exception as exc:
         return TuneResult(default, math.nan, 1, time.perf_counter() - t_wall, math.nan, "failed",
                           f"{type(exc).__name__}: {_one_line(exc)}", planned=planned)
-    if space and budget.max_seconds < probe * planned < 3.0 * budget.max_seconds:
-        # The first call may carry one-time costs (imports, caches): time a second one.
+    if space and budget.max_seconds < probe * planned:
+        # The first call may carry one-time costs (imports, caches, compilation): time a second one.
         again = _measured(method, runs, default)[1]
         spent += again
         probe = min(probe, again)
@@ -597,8 +603,12 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
     if len(seen) < len(history):
         res.notes.append(f"{len(history) - len(seen)} of {len(history)} evaluations revisited a scored point")
     if search.timeouts:
-        res.notes.append(f"{search.timeouts} evaluation(s) interrupted after {limit_s:.2g} s (wall)")
-    if not search.succeeded:
+        # A hard stop: the evaluation interrupted on wall time ends the tuning, whose result would
+        # otherwise depend on the machine's speed.
+        res.status, res.converged = "skipped", False
+        res.reason = (f"an evaluation was interrupted after {limit_s:.2g} s (wall), {len(history)} of "
+                      f"{res.planned} planned evaluations in")
+    elif not search.succeeded:
         res.status, res.reason = "failed", "every evaluation failed or was not finite on the training run"
         res.score_train = math.nan
         res.converged = False
@@ -611,12 +621,13 @@ def tune(method: Method, runs: Sequence[Signal], budget: Budget, executor: Optio
                           f"limit per tuning")
         else:
             res.reason = (f"the {budget.max_seconds:g} s limit per tuning was spent after {len(history)} of "
-                          f"{res.planned} planned evaluations ({mean:.2g} CPU s each on average"
-                          + (f"; {search.timeouts} interrupted after {limit_s:.2g} s)" if search.timeouts else ")"))
+                          f"{res.planned} planned evaluations ({mean:.2g} CPU s each on average)")
         res.converged = False
     elif stopped:
-        res.notes.append(f"tuning stopped at {len(history)} evaluations (planned {res.planned}): "
-                         f"the {budget.extend_time * budget.max_seconds:g} s limit was spent")
+        # Past the plan the extension is counted in evaluations; its time limit is a hard stop.
+        res.status, res.converged = "skipped", False
+        res.reason = (f"past the plan, the {budget.extend_time * budget.max_seconds:g} s hard limit ran out at "
+                      f"{len(history)} evaluations (planned {res.planned}), before the tuning converged")
     return res
 
 
@@ -654,6 +665,8 @@ class _Search:
         if j < self.best_score:
             self.best_score, self.best_params = j, dict(p)
         self.history.append(self.best_score)
+        if interrupted:
+            raise _OutOfTime()               # a hard stop (see :func:`tune`)
 
     def out_of_time(self) -> bool:
         budget = self.budget

@@ -1,0 +1,85 @@
+# SPDX-License-Identifier: MIT
+"""Results that reproduce: a row of ``compare`` depends on evaluation counts, seeds and the inputs'
+bits alone. A time limit may stop a method (its row then says so, status ``skipped``), never change
+the row of a method it did not stop; nor may NumPy's wide vector paths change any row.
+
+The run is ``compare --quick`` at its smallest (one scenario, 200 samples, no peers), which still
+tunes every method of the lab: once with its time limit halved, and once with it doubled and NumPy's
+wide vector paths (AVX, AVX2, AVX-512, FMA) disabled. The rows of every method that neither limit
+stopped must agree to the last digit written, the timing columns aside."""
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sidiff_lab.compare import Settings
+
+ROOT = Path(__file__).resolve().parents[2]
+#: What differs from run to run by its nature: the times, and nothing else.
+TIMING_COLUMNS = ("ns_per_sample", "tune_seconds", "tune_cpu_seconds")
+
+
+def _wide():
+    """Every AVX and FMA feature this machine has beyond NumPy's baseline (as tests/CMakeLists.txt's
+    narrow tests): disabled, NumPy's ufuncs run the code a CPU without them runs."""
+    import numpy.core._multiarray_umath as m
+    return " ".join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__
+                    and (f.startswith("AVX") or f in ("FMA3", "FMA4", "F16C", "XOP")))
+
+
+QUICK_LIMIT_S = Settings.quick_mode().budget.max_seconds      # compare --quick's --max-tune-seconds
+
+
+def _run(out, limit, **env):
+    base = {"PYTHONPATH": f"{ROOT / 'python'}:{ROOT / 'lab'}", "PATH": "/usr/bin:/bin"}
+    cmd = [sys.executable, "-m", "sidiff_lab", "compare", "--quick", "--no-peers", "--max-samples", "200",
+           "--scenarios", "sines_h0.2_noise0.0001", "--max-tune-seconds", repr(limit), "--out", str(out)]
+    p = subprocess.run(cmd, capture_output=True, text=True, env={**base, **env})
+    assert p.returncode == 0, p.stderr
+    with open(out / "results.csv", newline="") as fh:
+        rows = {(r["protocol"], r["method"]): r for r in csv.DictReader(fh)}
+    return rows, (out / "report.md").read_text(encoding="utf-8")
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("reproducible")
+    return {"halved": _run(tmp / "halved", QUICK_LIMIT_S / 2),
+            "doubled, narrow": _run(tmp / "narrow", QUICK_LIMIT_S * 2, NPY_DISABLE_CPU_FEATURES=_wide())}
+
+
+def test_every_method_has_the_same_rows_unless_a_time_limit_stopped_it(runs):
+    (a, _), (b, _) = runs.values()
+    assert a.keys() == b.keys()
+    assert {m for _, m in a} >= {"sidiff-case1", "sidiff-scaled", "seeber-haimovich", "aldana-lopez", "window-ls",
+                                 "baseline-kalman", "naive-difference"}
+    stopped = {k for rows in (a, b) for k, r in rows.items() if r["status"] != "ok"}
+    for rows in (a, b):
+        # A stopped row says why: a time limit.
+        assert all(rows[k]["status"] == "skipped" and "limit" in rows[k]["reason"]
+                   for k in stopped if rows[k]["status"] != "ok")
+    # The ratio is a row's J over the best of all: a method stopped in one run may change it; when none
+    # stopped it must agree too.
+    skip = TIMING_COLUMNS + (("ratio_to_best_oracle",) if stopped else ())
+    compared = a.keys() - stopped
+    for k in compared:
+        differ = [(c, a[k][c], b[k][c]) for c in a[k] if c not in skip and a[k][c] != b[k][c]]
+        assert differ == [], (k, differ)
+    # The cascade tunes in milliseconds here, three orders of magnitude within the smallest limit: it is
+    # compared in both protocols, its tuning included.
+    assert {("oracle", "sidiff-case1"), ("once", "sidiff-case1"), ("oracle", "sidiff-scaled")} <= compared
+    assert int(a[("oracle", "sidiff-scaled")]["evaluations"]) > 1
+
+
+def test_the_report_names_its_command_machine_and_run_time(runs):
+    for label, (_, report) in runs.items():
+        head = report.split("## ", 1)[0]
+        lines = {line.split(":", 1)[0]: line for line in head.splitlines() if ":" in line}
+        assert lines["Command"].startswith("Command: `python3 -m sidiff_lab compare --quick"), label
+        machine = lines["Machine"]
+        assert f"{os.cpu_count()} cores" in machine and "unknown" not in machine, label
+        assert lines["Run time"].startswith("Run time: ") and " s (" in lines["Run time"], label
