@@ -34,7 +34,11 @@ from typing import Any, Callable, Dict, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["adaptive_window_derivative", "run"]
+from sidiff.tuning.method import Param
+
+from .twice import Twice
+
+__all__ = ["DEFAULT", "SPACE", "adaptive_window_derivative", "run"]
 
 _KERNEL: Dict[str, Callable[..., Any]] = {}
 
@@ -92,26 +96,14 @@ def adaptive_window_derivative(y: NDArray[np.float64], h: float, lip: float, lma
     return out
 
 
-def run(y: NDArray[np.float64], h: float, params: Dict[str, float]) -> Tuple[NDArray[np.float64],
-                                                                           NDArray[np.float64]]:
-    """Velocity and acceleration (the method applied twice), bad samples held.
+#: Velocity and acceleration (``run(y, h, params)``): the derivative applied twice, bad samples held; ``L``,
+#: ``lmax`` for the velocity pass, ``L_a``, ``lmax_a`` for the acceleration pass.
+run = Twice(adaptive_window_derivative, ("L", "lmax"), ("L_a", "lmax_a"))
 
-    Parameters
-    ----------
-    y : numpy.ndarray of float64
-        Position samples.
-    h : float
-        Sampling period [s].
-    params : dict of str to float
-        ``L``, ``lmax``, ``L_a``, ``lmax_a``.
 
-    Returns
-    -------
-    tuple of numpy.ndarray
-        Velocity and acceleration.
-    """
-    from .methods import _hold_last
-    y = _hold_last(np.asarray(y, dtype=np.float64))
-    v = adaptive_window_derivative(y, h, params["L"], int(round(params["lmax"])))
-    a = adaptive_window_derivative(v, h, params["L_a"], int(round(params["lmax_a"])))
-    return v, a
+#: The tuning box (the same for every h): L of the velocity pass [m/s²], L_a of the acceleration pass [m/s³],
+#: and the memories (≤ 64 samples).
+SPACE = (Param("L", 1e-7, 10.0, log=True), Param("lmax", 1, 64, integer=True),
+         Param("L_a", 1e-6, 1e3, log=True), Param("lmax_a", 1, 64, integer=True))
+#: The default point inside :data:`SPACE`.
+DEFAULT: Dict[str, float] = {"L": 0.01, "lmax": 32, "L_a": 0.1, "lmax_a": 32}

@@ -67,17 +67,17 @@ truth at t_{k+1}, like every causal method of the lab.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, Dict, Tuple
+from typing import Any, Callable, Dict, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from sidiff.tuning.method import Param
+
 from .adaptive_window import adaptive_window_derivative
+from .twice import Twice
 
-if TYPE_CHECKING:
-    from sidiff.tuning.method import Param
-
-__all__ = ["LMAX", "lipschitz_derivative", "lipschitz_derivative_raw", "run", "space", "default"]
+__all__ = ["DEFAULT", "LMAX", "SPACE", "lipschitz_derivative", "lipschitz_derivative_raw", "run"]
 
 #: Largest memory, in samples (the cost grows as its square).
 LMAX = 64
@@ -156,16 +156,8 @@ def lipschitz_derivative_raw(y: NDArray[np.float64], h: float, lip: float, gamma
 
     Parameters
     ----------
-    y : numpy.ndarray of float64
-        Finite samples.
-    h : float
-        Sampling period Δ [s].
-    lip : float
-        L > 0, the bound of |y''|.
-    gamma : float
-        γ > 0, the Lipschitz constant of the output.
-    lmax : int
-        Memory, in samples (1 ≤ lmax ≤ :data:`LMAX`).
+    y, h, lip, gamma, lmax : numpy.ndarray of float64, float, float, float, int
+        As :func:`lipschitz_derivative`.
 
     Returns
     -------
@@ -180,67 +172,17 @@ def lipschitz_derivative_raw(y: NDArray[np.float64], h: float, lip: float, gamma
     return _both(y, h, lip, gamma, lmax)
 
 
-def run(y: NDArray[np.float64], h: float, params: Dict[str, float]) -> Tuple[NDArray[np.float64],
-                                                                           NDArray[np.float64]]:
-    """Velocity and acceleration (the method applied twice), bad samples held.
-
-    Parameters
-    ----------
-    y : numpy.ndarray of float64
-        Position samples.
-    h : float
-        Sampling period [s].
-    params : dict of str to float
-        ``L``, ``gamma``, ``lmax`` (velocity pass), ``L_a``, ``gamma_a``,
-        ``lmax_a`` (acceleration pass).
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        Velocity and acceleration.
-    """
-    from .methods import _hold_last
-    y = _hold_last(np.asarray(y, dtype=np.float64))
-    v = lipschitz_derivative(y, h, params["L"], params["gamma"], int(round(params["lmax"])))
-    a = lipschitz_derivative(v, h, params["L_a"], params["gamma_a"], int(round(params["lmax_a"])))
-    return v, a
+#: Velocity and acceleration (``run(y, h, params)``): the derivative applied twice, bad samples held;
+#: ``L``, ``gamma``, ``lmax`` for the velocity pass, ``L_a``, ``gamma_a``, ``lmax_a`` for the acceleration pass.
+run = Twice(lipschitz_derivative, ("L", "gamma", "lmax"), ("L_a", "gamma_a", "lmax_a"))
 
 
-def space(h: float) -> Tuple[Param, ...]:
-    """The tuning box (the same for every h).
-
-    L and γ bound accelerations [m/s²], L_a and γ_a jerks [m/s³]: from
-    millimetre signals with slow content (1e-7) to metre signals at the
-    fastest sampling (10 and 100, 1e3 and 1e4). γ ≥ L is not imposed.
-
-    Parameters
-    ----------
-    h : float
-        Sampling period [s] (unused: the box covers h from 0.002 to 0.2 s).
-
-    Returns
-    -------
-    tuple of Param
-        ``L``, ``gamma``, ``lmax``, ``L_a``, ``gamma_a``, ``lmax_a``.
-    """
-    from sidiff.tuning.method import Param
-    return (Param("L", 1e-7, 10.0, log=True), Param("gamma", 1e-6, 1e2, log=True),
-            Param("lmax", 1, LMAX, integer=True),
-            Param("L_a", 1e-6, 1e3, log=True), Param("gamma_a", 1e-5, 1e4, log=True),
-            Param("lmax_a", 1, LMAX, integer=True))
-
-
-def default(h: float) -> Dict[str, float]:
-    """The default point: L and L_a of the Seeber–Haimovich peer, γ = 5 L.
-
-    Parameters
-    ----------
-    h : float
-        Sampling period [s] (unused).
-
-    Returns
-    -------
-    dict of str to float
-        A point inside :func:`space`.
-    """
-    return {"L": 0.01, "gamma": 0.05, "lmax": 32, "L_a": 0.1, "gamma_a": 0.5, "lmax_a": 32}
+#: The tuning box (the same for every h). L and γ bound accelerations [m/s²], L_a and γ_a jerks [m/s³]:
+#: from millimetre signals with slow content (1e-7) to metre signals at the fastest sampling (10 and 100,
+#: 1e3 and 1e4). γ ≥ L is not imposed.
+SPACE = (Param("L", 1e-7, 10.0, log=True), Param("gamma", 1e-6, 1e2, log=True),
+         Param("lmax", 1, LMAX, integer=True),
+         Param("L_a", 1e-6, 1e3, log=True), Param("gamma_a", 1e-5, 1e4, log=True),
+         Param("lmax_a", 1, LMAX, integer=True))
+#: The default point: L and L_a of the Seeber–Haimovich peer, γ = 5 L.
+DEFAULT: Dict[str, float] = {"L": 0.01, "gamma": 0.05, "lmax": 32, "L_a": 0.1, "gamma_a": 0.5, "lmax_a": 32}

@@ -34,10 +34,10 @@ the interpreter of their own virtual environment (:mod:`sidiff_lab.peers`,
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
-from typing import Dict, List, Optional, Tuple
+from types import ModuleType
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,7 +45,9 @@ from numpy.typing import NDArray
 from sidiff.tuning.method import Method, Param, Runner, find_method
 from sidiff.tuning.spaces import baseline_methods, sidiff_methods
 
+from . import adaptive_window, lipschitz_diff, window_ls
 from .peers import PEER_PACKAGES, peer_methods
+from .twice import hold_last
 
 __all__ = ["Registry", "registry", "get_method", "PEER_PACKAGES"]
 
@@ -98,19 +100,9 @@ class Registry:
 # The floor: plain backward differences (always available)
 # ---------------------------------------------------------------------------
 
-def _hold_last(y: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Each non-finite sample replaced by the last finite one before it (0 before the first): causal."""
-    ok = np.isfinite(y)
-    if ok.all():
-        return y
-    idx = np.where(ok, np.arange(y.shape[0]), -1)
-    np.maximum.accumulate(idx, out=idx)
-    return np.where(idx >= 0, y[np.maximum(idx, 0)], 0.0)
-
-
 def _naive_factory(h: float, params: Dict[str, float]) -> Runner:
     def run(y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-        y = _hold_last(y)
+        y = hold_last(y)
         v = np.empty_like(y)
         v[0] = 0.0
         v[1:] = np.diff(y) / h
@@ -134,46 +126,46 @@ def _naive_method() -> Method:
 # Prior art for the scaled law: Seeber and Haimovich's linear adaptive differentiator (numba)
 # ---------------------------------------------------------------------------
 
-def _adaptive_window_space(h: float) -> Tuple[Param, ...]:
-    return (Param("L", 1e-7, 10.0, log=True), Param("lmax", 1, 64, integer=True),
-            Param("L_a", 1e-6, 1e3, log=True), Param("lmax_a", 1, 64, integer=True))
-
-
-def _in_tree_factory(module: str, h: float, params: Dict[str, float]) -> Runner:
-    """The runner of an in-tree numba method: ``sidiff_lab.<module>.run`` at ``h`` with ``params``."""
-    run = importlib.import_module(f"{__package__}.{module}").run
+def _in_tree_factory(run: Callable[..., Tuple[NDArray[np.float64], NDArray[np.float64]]], h: float,
+                     params: Dict[str, float]) -> Runner:
+    """The runner of an in-tree numba method: its module's ``run`` at ``h`` with ``params``."""
     return partial(run, h=h, params=dict(params))
 
 
-def _adaptive_window_method() -> Method:
-    return Method("seeber-haimovich", "reference", True, "in-tree (numba), after Seeber & Haimovich 2023",
-                  _adaptive_window_space, lambda h: {"L": 0.01, "lmax": 32, "L_a": 0.1, "lmax_a": 32},
-                  partial(_in_tree_factory, "adaptive_window"),
-                  "the linear adaptive differentiator of Seeber & Haimovich (Automatica 148, 2023): a backward "
-                  "difference whose window follows an on-line noise-bound estimate (sidiff_lab.adaptive_window), "
-                  "applied twice; L, L_a and the memories (≤ 64 samples) tuned", "numba call")
+def _fixed_space(space: Tuple[Param, ...], h: float) -> Tuple[Param, ...]:
+    return space
 
 
-def _lipschitz_method() -> Method:
-    from . import lipschitz_diff as ld
-    return Method("aldana-lopez", "reference", True, "in-tree (numba), after Aldana-López et al. 2025",
-                  ld.space, ld.default, partial(_in_tree_factory, "lipschitz_diff"),
-                  "the optimal robust exact differentiator with Lipschitz-continuous output of Aldana-López, "
-                  "Seeber, Haimovich & Gómez-Gutiérrez (IEEE TAC 2025): the adaptive window of seeber-haimovich "
-                  "followed by an implicitly discretised sliding-mode filter of gain γ "
-                  "(sidiff_lab.lipschitz_diff), applied twice; L, γ and the memories (≤ 64 samples) tuned",
-                  "numba call")
+def _fixed_default(default: Dict[str, float], h: float) -> Dict[str, float]:
+    return dict(default)
 
 
-def _window_ls_method() -> Method:
-    from . import window_ls as wl
-    return Method("window-ls", "reference", True, "in-tree (numba), after the abstract of Pavlov & Ruderman 2026",
-                  wl.space, wl.default, partial(_in_tree_factory, "window_ls"),
-                  "a least-squares line held inside a noise band ±δ over the widest window of past samples the "
-                  "band admits (sidiff_lab.window_ls), applied twice: our reading of the constrained least squares "
-                  "with window adaptation of Pavlov & Ruderman (arXiv 2603.27615), whose method section we could "
-                  "not consult, so not necessarily the authors' algorithm; δ, δ_a and the caps (≤ 64) tuned",
-                  "numba call")
+def _in_tree(name: str, after: str, module: ModuleType, note: str) -> Method:
+    """An in-tree method from its module's ``run`` and its box: ``SPACE`` and ``DEFAULT`` (the same at every
+    h), else ``space(h)`` and ``default(h)``."""
+    space = partial(_fixed_space, module.SPACE) if hasattr(module, "SPACE") else module.space
+    default = partial(_fixed_default, module.DEFAULT) if hasattr(module, "DEFAULT") else module.default
+    return Method(name, "reference", True, f"in-tree (numba), after {after}", space, default,
+                  partial(_in_tree_factory, module.run), note, "numba call")
+
+
+def _in_tree_methods() -> List[Method]:
+    return [
+        _in_tree("seeber-haimovich", "Seeber & Haimovich 2023", adaptive_window,
+                 "the linear adaptive differentiator of Seeber & Haimovich (Automatica 148, 2023): a backward "
+                 "difference whose window follows an on-line noise-bound estimate (sidiff_lab.adaptive_window), "
+                 "applied twice; L, L_a and the memories (≤ 64 samples) tuned"),
+        _in_tree("aldana-lopez", "Aldana-López et al. 2025", lipschitz_diff,
+                 "the optimal robust exact differentiator with Lipschitz-continuous output of Aldana-López, "
+                 "Seeber, Haimovich & Gómez-Gutiérrez (IEEE TAC 2025): the adaptive window of seeber-haimovich "
+                 "followed by an implicitly discretised sliding-mode filter of gain γ "
+                 "(sidiff_lab.lipschitz_diff), applied twice; L, γ and the memories (≤ 64 samples) tuned"),
+        _in_tree("window-ls", "the abstract of Pavlov & Ruderman 2026", window_ls,
+                 "a least-squares line held inside a noise band ±δ over the widest window of past samples the "
+                 "band admits (sidiff_lab.window_ls), applied twice: our reading of the constrained least squares "
+                 "with window adaptation of Pavlov & Ruderman (arXiv 2603.27615), whose method section we could "
+                 "not consult, so not necessarily the authors' algorithm; δ, δ_a and the caps (≤ 64) tuned"),
+    ]
 
 
 # ---------------------------------------------------------------------------
@@ -209,8 +201,7 @@ def registry(peers: bool = True, baselines: bool = True, peer_python: Optional[s
     """
     notes: List[str] = []
     versions: Dict[str, str] = {}
-    methods = sidiff_methods() + [_naive_method(), _adaptive_window_method(), _lipschitz_method(),
-                                   _window_ls_method()]
+    methods = sidiff_methods() + [_naive_method()] + _in_tree_methods()
     if baselines:
         methods += baseline_methods()
         versions["sidiff.baselines"] = "in-tree"

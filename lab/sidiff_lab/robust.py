@@ -40,8 +40,11 @@ FAMILIES = ("sines", "chirp", "accel_steps", "stickslip")
 NOISE_M = (1e-5, 1e-4, 1e-3)
 SEEDS = (0, 1)
 #: The tuning's first candidate: the paper's gains and α (Section V.A), σ₀ of 10 µm and 0.1 mm/s.
-START = {"lambda1_a": 1.5, "lambda2_a": 0.625, "alpha_a": 0.75, "noise_ref_a": 1e-5,
-         "lambda1_b": 1.5, "lambda2_b": 0.625, "alpha_b": 0.7, "noise_ref_b": 1e-4}
+START = {"stages.a.lambda1": 1.5, "stages.a.lambda2": 0.625, "stages.a.alpha": 0.75,
+         "stages.a.adaptation.noise_ref": 1e-5, "stages.b.lambda1": 1.5, "stages.b.lambda2": 0.625,
+         "stages.b.alpha": 0.7, "stages.b.adaptation.noise_ref": 1e-4}
+#: The settings of a row of the robust table after its log10 h, each for stages a and b (log10: ``True``).
+_ROW = (("lambda1", True), ("lambda2", True), ("alpha", False), ("adaptation.noise_ref", True))
 
 
 #: The columns of a lab results.csv that :func:`oracle_best` reads.
@@ -190,9 +193,8 @@ def tune_table(best: Dict[str, float], h_values: Sequence[float] = H_S,
     for h in h_values:
         res = tune(method, training_runs(h, best), budget)
         p = res.params
-        rows.append((math.log10(h), math.log10(p["lambda1_a"]), math.log10(p["lambda1_b"]),
-                     math.log10(p["lambda2_a"]), math.log10(p["lambda2_b"]), p["alpha_a"], p["alpha_b"],
-                     math.log10(p["noise_ref_a"]), math.log10(p["noise_ref_b"])))
+        rows.append((math.log10(h),) + tuple(math.log10(p[f"stages.{st}.{key}"]) if log else p[f"stages.{st}.{key}"]
+                                              for key, log in _ROW for st in ("a", "b")))
         reports.append({"h": h, "mean_ratio_train": res.score_train, "evaluations": res.evaluations,
                         "j25": res.j25, "j50": res.j50, "j100": res.j100, "converged": res.converged,
                         "params": p})

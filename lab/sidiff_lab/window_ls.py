@@ -71,13 +71,14 @@ causal method of the lab; the output at k = 0 is 0.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Callable, Dict, Tuple
+from typing import Any, Callable, Dict, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-if TYPE_CHECKING:  # imported when called: methods.py may import this module
-    from sidiff.tuning.method import Param
+from sidiff.tuning.method import Param
+
+from .twice import Twice
 
 __all__ = ["window_ls_filter", "window_ls_derivative", "run", "space", "default"]
 
@@ -266,14 +267,8 @@ def window_ls_derivative(y: NDArray[np.float64], h: float, delta: float, nmax: i
 
     Parameters
     ----------
-    y : numpy.ndarray of float64
-        Finite samples.
-    h : float
-        Sampling period [s].
-    delta : float
-        δ > 0, the half-width of the noise band, in the units of ``y``.
-    nmax : int
-        Largest window, in sample intervals (≥ 1).
+    y, h, delta, nmax : numpy.ndarray of float64, float, float, int
+        As :func:`window_ls_filter`.
 
     Returns
     -------
@@ -283,29 +278,9 @@ def window_ls_derivative(y: NDArray[np.float64], h: float, delta: float, nmax: i
     return window_ls_filter(y, h, delta, nmax)[0]
 
 
-def run(y: NDArray[np.float64], h: float, params: Dict[str, float]) -> Tuple[NDArray[np.float64],
-                                                                           NDArray[np.float64]]:
-    """Velocity and acceleration (the filter applied twice), bad samples held.
-
-    Parameters
-    ----------
-    y : numpy.ndarray of float64
-        Position samples.
-    h : float
-        Sampling period [s].
-    params : dict of str to float
-        ``delta`` [m], ``nmax``, ``delta_a`` [m/s], ``nmax_a``.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        Velocity and acceleration.
-    """
-    from .methods import _hold_last
-    y = _hold_last(np.asarray(y, dtype=np.float64))
-    v = window_ls_derivative(y, h, params["delta"], int(round(params["nmax"])))
-    a = window_ls_derivative(v, h, params["delta_a"], int(round(params["nmax_a"])))
-    return v, a
+#: Velocity and acceleration (``run(y, h, params)``): the filter applied twice, bad samples held; ``delta``
+#: [m], ``nmax`` for the velocity pass, ``delta_a`` [m/s], ``nmax_a`` for the acceleration pass.
+run = Twice(window_ls_derivative, ("delta", "nmax"), ("delta_a", "nmax_a"))
 
 
 def space(h: float) -> Tuple[Param, ...]:
@@ -321,13 +296,13 @@ def space(h: float) -> Tuple[Param, ...]:
     Parameters
     ----------
     h : float
-        Sampling period [s].
+        Sampling period [s], which the bounds of ``delta_a`` follow.
 
     Returns
     -------
     tuple of Param
+        ``delta``, ``nmax``, ``delta_a``, ``nmax_a``.
     """
-    from sidiff.tuning.method import Param
     return (Param("delta", 1e-7, 0.3, log=True), Param("nmax", 1, 64, integer=True),
             Param("delta_a", 1e-10 / h, 1.0 / h, log=True), Param("nmax_a", 1, 64, integer=True))
 
@@ -341,11 +316,12 @@ def default(h: float) -> Dict[str, float]:
     Parameters
     ----------
     h : float
-        Sampling period [s].
+        Sampling period [s], which ``delta_a`` follows.
 
     Returns
     -------
     dict of str to float
+        The point.
     """
     delta = 1e-3
     return {"delta": delta, "nmax": 32, "delta_a": 0.1 * delta / h, "nmax_a": 32}

@@ -233,18 +233,21 @@ def test_the_scaled_budget_grows_with_the_dimension_and_extends_to_convergence()
 
 def test_theta_is_searched_in_log_one_minus_theta():
     space = sidiff_space(0.002, adaptive=False)
-    theta = next(p for p in space if p.name == "theta_a")
+    theta = next(p for p in space if p.name == "stages.a.theta")
     assert theta.log1m and theta.high == 0.9999
-    x = encode((theta,), {"theta_a": 0.999})
+    x = encode((theta,), {"stages.a.theta": 0.999})
     assert x[0] == pytest.approx(-3.0)
-    assert decode((theta,), x)["theta_a"] == pytest.approx(0.999)
+    assert decode((theta,), x)["stages.a.theta"] == pytest.approx(0.999)
     # Every parameter the user can set on a stage is in the space (Case 2).
     names = {p.name for p in sidiff_space(0.02, adaptive=True)}
     for st in "ab":
-        assert {f"{k}_{st}" for k in ("lambda1", "lambda2", "alpha", "gain", "epsilon", "tau", "theta_max",
-                                      "hp_cutoff_hz")} <= names
+        assert {f"stages.{st}.{k}" for k in ("lambda1", "lambda2", "alpha")} | {
+            f"stages.{st}.adaptation.{k}" for k in ("gain", "epsilon", "tau", "theta_max", "hp_cutoff_hz")} <= names
+    # ... each named by its configuration field's JSON path.
+    from sidiff.config import Config
+    assert names <= set(Config.field_paths())
     # λ bounds follow h: finer sampling reaches larger gains.
-    l1 = {h: next(p for p in sidiff_space(h, False) if p.name == "lambda1_a").high for h in (0.2, 0.002)}
+    l1 = {h: next(p for p in sidiff_space(h, False) if p.name == "stages.a.lambda1").high for h in (0.2, 0.002)}
     assert l1[0.002] == 100 * l1[0.2]
 
 
@@ -274,7 +277,7 @@ def test_a_dask_cluster_gives_the_same_rows_as_the_serial_run(run, tmp_path):
 
 
 def test_the_naive_floor_holds_the_last_good_sample_over_dropouts():
-    from sidiff_lab.methods import _hold_last
+    from sidiff_lab.twice import hold_last as _hold_last
     y = np.array([np.nan, 1.0, np.nan, np.inf, 3.0, -np.inf])
     np.testing.assert_array_equal(_hold_last(y), [0.0, 1.0, 1.0, 1.0, 3.0, 3.0])
     v, a = registry(peers=False).get("naive-difference").run(y, 0.5, {})

@@ -141,7 +141,7 @@ def test_causal_future_samples_do_not_change_past_outputs():
     t = np.arange(800) * H
     rng = np.random.default_rng(3)
     y = 0.2 * np.sin(2 * t) + 1e-3 * rng.standard_normal(t.size)
-    params = ld.default(H)
+    params = ld.DEFAULT
     v, a = ld.run(y, H, params)
     for k0 in (1, 100, 500):
         y2 = y.copy()
@@ -163,7 +163,7 @@ def test_run_holds_bad_samples_and_returns_finite_outputs():
     held[[50, 51, 52]] = bad[49]
     held[300] = bad[299]
     held[400] = bad[399]
-    params = ld.default(H)
+    params = ld.DEFAULT
     v, a = ld.run(bad, H, params)
     assert v.shape == a.shape == y.shape
     assert np.all(np.isfinite(v)) and np.all(np.isfinite(a))
@@ -173,8 +173,8 @@ def test_run_holds_bad_samples_and_returns_finite_outputs():
 
 def test_the_space_holds_the_default_and_bad_parameters_raise():
     for h in (0.002, 0.01, 0.2):
-        box = {p.name: p for p in ld.space(h)}
-        point = ld.default(h)
+        box = {p.name: p for p in ld.SPACE}
+        point = ld.DEFAULT
         assert set(box) == set(point) == {"L", "gamma", "lmax", "L_a", "gamma_a", "lmax_a"}
         for name, value in point.items():
             assert box[name].low <= value <= box[name].high

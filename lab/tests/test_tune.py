@@ -84,4 +84,4 @@ def test_the_bench_tuner_uses_the_labs_bounds(pooled):
     for p in Space().params(0.2, adaptive=True):
         assert p == lab[p.name]
     assert {p.name for p in Space(adaptation=False, gains=True, alpha=True).params(0.2, True)} == \
-        {f"{k}_{s}" for k in ("lambda1", "lambda2", "alpha") for s in "ab"}
+        {f"stages.{s}.{k}" for k in ("lambda1", "lambda2", "alpha") for s in "ab"}

@@ -73,7 +73,8 @@ class Space:
     theta: bool = False
 
     def params(self, h: float, adaptive: bool) -> Tuple[Param, ...]:
-        """The tuned parameters, in the lab's names (``gain_a``, ``lambda1_b`` …) and bounds.
+        """The tuned parameters, named by their configuration fields' JSON paths
+        (``stages.a.adaptation.gain``, ``stages.b.lambda1`` …), with the lab's bounds.
 
         Parameters
         ----------
@@ -95,26 +96,7 @@ class Space:
         keys = {k for group, on in asdict(self).items() if on for k in _GROUPS[group]}
         if not keys:
             raise ValueError("nothing to tune: enable adaptation, gains, alpha or theta")
-        return tuple(p for p in sidiff_space(h, adaptive) if p.name.rsplit("_", 1)[0] in keys)
-
-
-def json_path(name: str) -> str:
-    """The JSON path of a lab parameter name: ``gain_a`` → ``stages.a.adaptation.gain``.
-
-    Parameters
-    ----------
-    name : str
-        ``<key>_<stage>``.
-
-    Returns
-    -------
-    str
-        The configuration field's JSON path (spec §9).
-    """
-    key, st = name.rsplit("_", 1)
-    if key in ("lambda1", "lambda2", "alpha", "theta"):
-        return f"stages.{st}.{key}"
-    return f"stages.{st}.adaptation.{key}"
+        return tuple(p for p in sidiff_space(h, adaptive) if p.name.rsplit(".", 1)[1] in keys)
 
 
 def _space(h: float, params: Tuple[Param, ...]) -> Tuple[Param, ...]:
@@ -323,6 +305,6 @@ def tune(exp: Experiment, train_seeds: Sequence[int], heldout_seeds: Sequence[in
     return TuneResult(config=best, train_score=res.score_train, heldout_score=_mean_score(method, held, res.params),
                       paper_adaptive_train=_mean_score(paper, train, {}),
                       paper_adaptive_heldout=_mean_score(paper, held, {}),
-                      evaluations=res.evaluations, names=tuple(json_path(p.name) for p in params),
+                      evaluations=res.evaluations, names=tuple(p.name for p in params),
                       values=tuple(float(res.params[p.name]) for p in params), seconds=time.perf_counter() - t0,
                       j25=res.j25, j50=res.j50, j100=res.j100, converged=bool(res.converged))

@@ -26,9 +26,16 @@ __all__ = ["CascadeRunner", "SIDIFF_ADAPTATION_KEYS", "SIDIFF_STAGE_KEYS", "TUNE
            "sidiff_space"]
 
 
-#: Every setting of a stage that is tuned (spec §9 names); see :func:`sidiff_space`.
+#: Every setting of a stage that is tuned (spec §9 names); see :func:`sidiff_space`. A tuning parameter of
+#: the cascade is named by its configuration field's JSON path (:meth:`sidiff.config.Config.field_paths`):
+#: ``stages.<s>.<key>`` and ``stages.<s>.adaptation.<key>``.
 SIDIFF_STAGE_KEYS = ("lambda1", "lambda2", "alpha", "theta")
 SIDIFF_ADAPTATION_KEYS = ("gain", "epsilon", "tau", "theta_max", "hp_cutoff_hz", "noise_ref")
+
+
+def _path(st: str, key: str) -> str:
+    """The JSON path of a stage's tuned setting ``key`` (of the stage, or of its adaptation)."""
+    return f"stages.{st}.{key}" if key in SIDIFF_STAGE_KEYS else f"stages.{st}.adaptation.{key}"
 
 
 def sidiff_space(h: float, adaptive: bool) -> Tuple[Param, ...]:
@@ -62,22 +69,22 @@ def sidiff_space(h: float, adaptive: bool) -> Tuple[Param, ...]:
     Returns
     -------
     tuple of Param
-        The parameter space, names ``<key>_<stage>``.
+        The parameter space, named by the fields' JSON paths (``stages.a.lambda1``).
     """
     s = 0.2 / h
     nyq = 1.0 / (2.0 * h)
     out: Tuple[Param, ...] = ()
     for st in ("a", "b"):
-        out += (Param(f"lambda1_{st}", 1e-3, 100.0 * max(s, 1.0), log=True),
-                Param(f"lambda2_{st}", 1e-5 * min(1.0 / s, 1.0), 1e3 * max(s, 1.0), log=True),
-                Param(f"alpha_{st}", 0.0, 0.95))
+        out += (Param(_path(st, "lambda1"), 1e-3, 100.0 * max(s, 1.0), log=True),
+                Param(_path(st, "lambda2"), 1e-5 * min(1.0 / s, 1.0), 1e3 * max(s, 1.0), log=True),
+                Param(_path(st, "alpha"), 0.0, 0.95))
         if adaptive:
-            out += (Param(f"gain_{st}", 0.05, 20.0, log=True), Param(f"epsilon_{st}", 1e-9, 1e-1, log=True),
-                    Param(f"tau_{st}", h, max(20.0, 100.0 * h), log=True),
-                    Param(f"theta_max_{st}", 0.01, 0.9999, log1m=True),
-                    Param(f"hp_cutoff_hz_{st}", min(0.01, 0.05 * nyq), 0.9 * nyq, log=True))
+            out += (Param(_path(st, "gain"), 0.05, 20.0, log=True), Param(_path(st, "epsilon"), 1e-9, 1e-1, log=True),
+                    Param(_path(st, "tau"), h, max(20.0, 100.0 * h), log=True),
+                    Param(_path(st, "theta_max"), 0.01, 0.9999, log1m=True),
+                    Param(_path(st, "hp_cutoff_hz"), min(0.01, 0.05 * nyq), 0.9 * nyq, log=True))
         else:
-            out += (Param(f"theta_{st}", 0.0, 0.9999, log1m=True),)
+            out += (Param(_path(st, "theta"), 0.0, 0.9999, log1m=True),)
     return out
 
 
@@ -99,13 +106,13 @@ def scaled_space(h: float) -> Tuple[Param, ...]:
     Returns
     -------
     tuple of Param
-        The parameter space, names ``<key>_<stage>``.
+        The parameter space, named by the fields' JSON paths (``stages.a.adaptation.noise_ref``).
     """
     out: Tuple[Param, ...] = ()
     base = {p.name: p for p in sidiff_space(h, False)}
     for st in ("a", "b"):
-        out += (base[f"lambda1_{st}"], base[f"lambda2_{st}"], base[f"alpha_{st}"],
-                Param(f"noise_ref_{st}", 1e-16, 1.0, log=True))
+        out += tuple(base[_path(st, key)] for key in ("lambda1", "lambda2", "alpha")) + (
+            Param(_path(st, "noise_ref"), 1e-16, 1.0, log=True),)
     return out
 
 
@@ -122,7 +129,7 @@ def _sidiff_base(h: float, adaptive: object) -> Config:
 
 
 def sidiff_params(cfg: Config, h: Optional[float] = None) -> Dict[str, float]:
-    """The tunable settings of a configuration as tuning parameters (``<key>_<stage>``).
+    """The tunable settings of a configuration as tuning parameters (by JSON path).
 
     Parameters
     ----------
@@ -139,15 +146,11 @@ def sidiff_params(cfg: Config, h: Optional[float] = None) -> Dict[str, float]:
     h = cfg.h if h is None else h
     out: Dict[str, float] = {}
     for st in ("a", "b"):
-        stage = getattr(cfg.stages, st)
-        for key in SIDIFF_STAGE_KEYS:
-            out[f"{key}_{st}"] = float(getattr(stage, key))
-        ad = stage.adaptation
-        if ad is not None:
-            out.update({f"gain_{st}": ad.gain, f"epsilon_{st}": ad.epsilon, f"tau_{st}": max(ad.tau, h),
-                        f"theta_max_{st}": ad.theta_max,
-                        f"hp_cutoff_hz_{st}": min(ad.hp_cutoff_hz, 0.9 / (2.0 * h)),
-                        f"noise_ref_{st}": ad.noise_ref})
+        keys = SIDIFF_STAGE_KEYS + (SIDIFF_ADAPTATION_KEYS if cfg.get(f"stages.{st}.adaptation") else ())
+        out.update({_path(st, key): float(cfg.get(_path(st, key))) for key in keys})
+        if _path(st, "tau") in out:
+            out[_path(st, "tau")] = max(out[_path(st, "tau")], h)
+            out[_path(st, "hp_cutoff_hz")] = min(out[_path(st, "hp_cutoff_hz")], 0.9 / (2.0 * h))
     return out
 
 
@@ -159,7 +162,7 @@ def sidiff_config(base: Config, params: Mapping[str, float], h: Optional[float] 
     base : Config
         The configuration to start from (not changed).
     params : mapping of str to float
-        ``<key>_<stage>`` values; absent keys keep the base's value.
+        Values by JSON path (:func:`sidiff_params`); absent paths keep the base's value.
     h : float, optional
         Sampling period (default: the base's).
 
@@ -177,14 +180,10 @@ def sidiff_config(base: Config, params: Mapping[str, float], h: Optional[float] 
     if h is not None:
         cfg.h = float(h)
     for st in ("a", "b"):
-        stage = getattr(cfg.stages, st)
-        for key in SIDIFF_STAGE_KEYS:
-            if f"{key}_{st}" in params:
-                setattr(stage, key, float(params[f"{key}_{st}"]))
-        if stage.adaptation is not None:
-            for key in SIDIFF_ADAPTATION_KEYS:
-                if f"{key}_{st}" in params:
-                    setattr(stage.adaptation, key, float(params[f"{key}_{st}"]))
+        keys = SIDIFF_STAGE_KEYS + (SIDIFF_ADAPTATION_KEYS if cfg.get(f"stages.{st}.adaptation") else ())
+        for path in (_path(st, key) for key in keys):
+            if path in params:
+                cfg.set(path, float(params[path]))
     return cfg.validate()
 
 
