@@ -77,10 +77,8 @@ def adaptive_window_derivative(y: NDArray[np.float64], h: float, lip: float, lma
 
     Parameters
     ----------
-    y : numpy.ndarray of float64
-        Finite samples.
-    h : float
-        Sampling period [s].
+    y, h : numpy.ndarray of float64, float
+        Finite samples, and their sampling period [s].
     lip : float
         L > 0, the bound of |y''|.
     lmax : int

@@ -314,6 +314,17 @@ def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
     p.add_argument("--temperature-drift", type=float, default=0.0, help="slow temperature drift [K], default 0")
 
 
+def _add_study(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str, tuned: str,
+               quick: str) -> argparse.ArgumentParser:
+    """A study's subcommand with the options every study has: --out, --per-dim, --jobs, --quick."""
+    p: argparse.ArgumentParser = sub.add_parser(name, help=about)
+    p.add_argument("--out", default=out, help=f"output folder, default {out}")
+    p.add_argument("--per-dim", type=int, default=None, help=f"evaluations per tuned parameter of {tuned}")
+    p.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
+    p.add_argument("--quick", action="store_true", help=quick)
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python3 -m sidiff_lab`` and its subcommands.
 
@@ -338,24 +349,17 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--h", default="0.002,0.02,0.2", help="the rows' sampling periods, comma-separated")
     rb.set_defaults(func=_cmd_robust_tune)
 
-    ge = sub.add_parser("generalise", help="the robust preset on signals and h it was not tuned on, against "
-                                           "oracle-tuned references")
-    ge.add_argument("--out", default="results/generalise", help="output folder, default results/generalise")
-    ge.add_argument("--per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the references (default: the lab's, 250)")
-    ge.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
-    ge.add_argument("--quick", action="store_true", help="one scenario (a smoke run)")
+    ge = _add_study(sub, "generalise", "the robust preset on signals and h it was not tuned on, against "
+                                      "oracle-tuned references", "results/generalise",
+                    "the references (default: the lab's, 250)", "one scenario (a smoke run)")
     ge.set_defaults(func=_cmd_generalise)
 
-    tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
-    tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")
+    tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",
+                    "results/truth_free", "the truth-free tuning (default: tune --data's, 100)",
+                    "only the white-noise scenarios at h = 0.02 s")
     tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
-    tf.add_argument("--per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the truth-free tuning (default: tune --data's, 100)")
     tf.add_argument("--truth-per-dim", type=int, default=None,
                     help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
-    tf.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
-    tf.add_argument("--quick", action="store_true", help="only the white-noise scenarios at h = 0.02 s")
     tf.set_defaults(func=_cmd_truth_free)
 
     r = sub.add_parser("reproduce", help="the paper's experiment on the simulated bench (Figs. 4-12, SSE)")

@@ -42,9 +42,12 @@ from numpy.typing import NDArray
 from sidiff.tuning.method import Method
 from sidiff.tuning.tuner import Budget, error_score, tune
 
+from .executors import dask_executor
 from .machine import machine
 from .metrics import MAX_LAG, errors
 from .methods import Registry, get_method, registry
+from .report import write_all
+from .rows import ResultRow
 from .scenarios import ScenarioSpec, generate, grid, nominal
 
 __all__ = ["PROTOCOLS", "EXECUTORS", "Settings", "run_job", "score_job", "time_method", "compare"]
@@ -199,7 +202,7 @@ def _method(name: str, settings: Settings) -> Method:
     return get_method(name, peers=settings.peers, baselines=settings.baselines, peer_python=settings.peer_python)
 
 
-def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]:
+def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> ResultRow:
     """``oracle``: tune ``name`` on ``spec``'s training seeds, score it on the held-out seeds: one results row.
 
     Parameters
@@ -213,8 +216,8 @@ def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]
 
     Returns
     -------
-    dict of str to object
-        The results row (column name to value), ``protocol`` = ``oracle``.
+    ResultRow
+        The results row, ``protocol`` = ``oracle``.
     """
     method = _method(name, settings)
     row = _row_head(spec, method, settings, "oracle", spec.name)
@@ -222,21 +225,21 @@ def run_job(spec: ScenarioSpec, name: str, settings: Settings) -> Dict[str, Any]
     try:
         train = [generate(spec, s) for s in settings.train_seeds]
     except Exception as exc:
-        row.update({"status": "failed", "reason": f"scenario not generated: {type(exc).__name__}: {exc}",
-                    "notes": "", "params": {}, "evaluations": 0, "job_seconds": time.perf_counter() - t0})
+        row.status, row.reason = "failed", f"scenario not generated: {type(exc).__name__}: {exc}"
+        row.notes, row.evaluations, row.job_seconds = "", 0, time.perf_counter() - t0
         return row
     budget = settings.budget
     if "once" in settings.protocols and spec == settings.nominal(spec.h_s):
         budget = replace(budget, max_seconds=budget.max_seconds * settings.nominal_time_factor)
     res = tune(method, train, budget)
-    row.update({"status": res.status, "reason": res.reason, "notes": "; ".join(res.notes),
-                "params": res.params, "score_train": res.score_train, "evaluations": res.evaluations,
-                "planned_evaluations": res.planned, "j25": res.j25, "j50": res.j50, "j100": res.j100,
-                "converged": res.converged, "tune_seconds": res.seconds, "tune_cpu_seconds": res.cpu_seconds,
-                "probe_seconds": res.probe_seconds})
+    row.status, row.reason, row.notes = res.status, res.reason, "; ".join(res.notes)
+    row.params, row.score_train, row.evaluations, row.planned_evaluations = (res.params, res.score_train,
+                                                                             res.evaluations, res.planned)
+    row.j25, row.j50, row.j100, row.converged = res.j25, res.j50, res.j100, res.converged
+    row.tune_seconds, row.tune_cpu_seconds, row.probe_seconds = res.seconds, res.cpu_seconds, res.probe_seconds
     if res.status == "ok":
         row.update(_heldout(method, spec, res.params, settings))
-    row["job_seconds"] = time.perf_counter() - t0
+    row.job_seconds = time.perf_counter() - t0
     return row
 
 
@@ -245,7 +248,7 @@ _TUNING_COLUMNS = ("params", "score_train", "evaluations", "planned_evaluations"
                    "tune_seconds", "tune_cpu_seconds", "probe_seconds", "notes")
 
 
-def score_job(spec: ScenarioSpec, name: str, tuned: Dict[str, Any], settings: Settings) -> Dict[str, Any]:
+def score_job(spec: ScenarioSpec, name: str, tuned: ResultRow, settings: Settings) -> ResultRow:
     """``once``: score the parameters of the nominal tuning row ``tuned``, unchanged, on ``spec``'s held-out seeds.
 
     Parameters
@@ -254,38 +257,37 @@ def score_job(spec: ScenarioSpec, name: str, tuned: Dict[str, Any], settings: Se
         The scenario scored (of the same h as the tuning).
     name : str
         Name of the method.
-    tuned : dict of str to object
+    tuned : ResultRow
         The ``oracle`` row of the method on the nominal scenario at this h.
     settings : Settings
         Seeds and registry options.
 
     Returns
     -------
-    dict of str to object
+    ResultRow
         The results row, ``protocol`` = ``once``, ``tuned_on`` = the nominal scenario.
     """
     method = _method(name, settings)
-    row = _row_head(spec, method, settings, "once", tuned["scenario"])
+    row = _row_head(spec, method, settings, "once", tuned.scenario)
     t0 = time.perf_counter()
-    row.update({k: tuned[k] for k in _TUNING_COLUMNS if k in tuned})
-    if tuned["status"] != "ok":
-        row.update({"status": tuned["status"], "reason": f"tuning on {tuned['scenario']}: {tuned.get('reason', '')}"})
+    row.update({k: getattr(tuned, k) for k in _TUNING_COLUMNS})
+    if tuned.status != "ok":
+        row.update({"status": tuned.status, "reason": f"tuning on {tuned.scenario}: {tuned.reason}"})
     else:
         row.update({"status": "ok", "reason": ""})
-        row.update(_heldout(method, spec, tuned["params"], settings))
-    row["job_seconds"] = time.perf_counter() - t0
+        row.update(_heldout(method, spec, tuned.params, settings))
+    row.job_seconds = time.perf_counter() - t0
     return row
 
 
-def _row_head(spec: ScenarioSpec, method: Method, settings: Settings, protocol: str, tuned_on: str) -> Dict[str, Any]:
+def _row_head(spec: ScenarioSpec, method: Method, settings: Settings, protocol: str, tuned_on: str) -> ResultRow:
     n = int(round(spec.duration_s / spec.h_s))
-    return {"protocol": protocol, "tuned_on": tuned_on,
-            "method": method.name, "family": method.family, "causal": method.causal, "library": method.library,
-            "scenario": spec.name, "signal": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
-            "quantisation_m": spec.quantisation_m, "h_s": spec.h_s, "duration_s": spec.duration_s,
-            "window_from_s": spec.steady_from_s, "n_samples": n,
-            "budget": settings.budget.planned(len(method.params_space(spec.h_s))),
-            "tuned": method.tunable, "timed": method.timed}
+    return ResultRow(protocol=protocol, tuned_on=tuned_on, method=method.name, family=method.family,
+                     causal=method.causal, library=method.library, scenario=spec.name, signal=spec.family,
+                     noise=spec.noise, noise_std_m=spec.noise_std_m, quantisation_m=spec.quantisation_m,
+                     h_s=spec.h_s, duration_s=spec.duration_s, window_from_s=spec.steady_from_s, n_samples=n,
+                     budget=settings.budget.planned(len(method.params_space(spec.h_s))), tuned=method.tunable,
+                     timed=method.timed)
 
 
 def _heldout(method: Method, spec: ScenarioSpec, params: Dict[str, float], settings: Settings) -> Dict[str, Any]:
@@ -478,7 +480,6 @@ def _executor(settings: Settings, workers: int) -> Iterator[Optional[Executor]]:
     if settings.executor not in EXECUTORS:
         raise ValueError(f"--executor: unknown {settings.executor!r}; allowed: {', '.join(EXECUTORS)}")
     if settings.executor == "dask":
-        from .executors import dask_executor
         client, ex = dask_executor(workers)
         try:
             yield ex
@@ -492,7 +493,7 @@ def _executor(settings: Settings, workers: int) -> Iterator[Optional[Executor]]:
             yield pool
 
 
-def _run_all(settings: Settings, reg: Registry, pool: Optional[Executor], bar: "_Progress") -> List[Dict[str, Any]]:
+def _run_all(settings: Settings, reg: Registry, pool: Optional[Executor], bar: "_Progress") -> List[ResultRow]:
     """Oracle jobs, and the once-scoring of each nominal tuning as soon as it is done."""
     jobs = _jobs(settings, reg)
     specs = _specs(settings)
@@ -500,26 +501,26 @@ def _run_all(settings: Settings, reg: Registry, pool: Optional[Executor], bar: "
     once = "once" in settings.protocols
     noms = {settings.nominal(s.h_s): s.h_s for s in specs} if once else {}
     bar.start(len(jobs) + (len(grid_specs) * len(_names(settings, reg)) if once else 0))
-    rows: List[Dict[str, Any]] = []
+    rows: List[ResultRow] = []
 
-    def followers(row: Dict[str, Any]) -> List[Tuple[ScenarioSpec, str, Dict[str, Any]]]:
+    def followers(row: ResultRow) -> List[Tuple[ScenarioSpec, str, ResultRow]]:
         """The once-scoring jobs of a finished oracle row (none unless it is a nominal tuning)."""
-        spec = next((s for s in specs if s.name == row["scenario"]), None)
+        spec = next((s for s in specs if s.name == row.scenario), None)
         if spec is None or spec not in noms:
             return []
-        return [(s, row["method"], row) for s in grid_specs if s.h_s == noms[spec]]
+        return [(s, row.method, row) for s in grid_specs if s.h_s == noms[spec]]
 
-    def finish(row: Dict[str, Any]) -> List[Tuple[ScenarioSpec, str, Dict[str, Any]]]:
+    def finish(row: ResultRow) -> List[Tuple[ScenarioSpec, str, ResultRow]]:
         rows.append(row)
         bar.update()
-        return followers(row) if row["protocol"] == "oracle" else []
+        return followers(row) if row.protocol == "oracle" else []
 
     if pool is None:
         for spec, name in jobs:
             for s2, n2, tuned in finish(run_job(spec, name, settings)):
                 finish(_once_or_copy(s2, n2, tuned, settings))
         return rows
-    pending: Set["Future[Dict[str, Any]]"] = {pool.submit(run_job, spec, name, settings) for spec, name in jobs}
+    pending: Set["Future[ResultRow]"] = {pool.submit(run_job, spec, name, settings) for spec, name in jobs}
     while pending:
         done, pending = wait(pending, return_when=FIRST_COMPLETED)
         for fut in done:
@@ -528,12 +529,10 @@ def _run_all(settings: Settings, reg: Registry, pool: Optional[Executor], bar: "
     return rows
 
 
-def _once_or_copy(spec: ScenarioSpec, name: str, tuned: Dict[str, Any], settings: Settings) -> Dict[str, Any]:
+def _once_or_copy(spec: ScenarioSpec, name: str, tuned: ResultRow, settings: Settings) -> ResultRow:
     """The once row of ``spec``: a copy of the nominal oracle row on the nominal scenario itself, else a score job."""
-    if spec.name == tuned["scenario"]:
-        row = dict(tuned)
-        row["protocol"] = "once"
-        return row
+    if spec.name == tuned.scenario:
+        return replace(tuned, protocol="once")
     return score_job(spec, name, tuned, settings)
 
 
@@ -554,9 +553,9 @@ def compare(out_dir: Path, settings: Settings, command: str = "", progress: Opti
     Returns
     -------
     dict of str to object
-        ``rows`` (the results rows) and ``meta`` (settings, methods, versions, times).
+        ``rows`` (the results rows, :class:`~sidiff_lab.rows.ResultRow`) and ``meta`` (settings, methods,
+        versions, times).
     """
-    from .report import write_all
     bad = [p for p in settings.protocols if p not in PROTOCOLS]
     if bad or not settings.protocols:
         raise ValueError(f"--protocols: unknown {', '.join(bad) or '(none)'}; allowed: {', '.join(PROTOCOLS)}")
@@ -575,27 +574,27 @@ def compare(out_dir: Path, settings: Settings, command: str = "", progress: Opti
             rows = _run_all(settings, reg, pool, bar)
         # A nominal scenario outside the grid was tuned for the once protocol only: keep its tuning out of
         # the oracle tables (its once rows carry the tuning's columns).
-        rows = [r for r in rows if r["scenario"] in grid_names and (r["protocol"] in settings.protocols)]
+        rows = [r for r in rows if r.scenario in grid_names and (r.protocol in settings.protocols)]
         t_tune = time.perf_counter() - t0
         # Timing: one worker alone, so that nothing else runs on the other core meanwhile (oracle rows).
-        timed = [r for r in rows if r["status"] == "ok" and r["protocol"] == "oracle"]
+        timed = [r for r in rows if r.status == "ok" and r.protocol == "oracle"]
         for r in rows:
-            r["ns_per_sample"] = math.nan
+            r.ns_per_sample = math.nan
         with _executor(settings, 1) as tpool:
             if tpool is None:
-                results = [_time_job(specs[r["scenario"]], r["method"], r["params"], settings) for r in timed]
+                results = [_time_job(specs[r.scenario], r.method, r.params, settings) for r in timed]
             else:
-                results = list(tpool.map(_time_job, [specs[r["scenario"]] for r in timed],
-                                         [r["method"] for r in timed], [r["params"] for r in timed],
+                results = list(tpool.map(_time_job, [specs[r.scenario] for r in timed],
+                                         [r.method for r in timed], [r.params for r in timed],
                                          [settings] * len(timed)))
         for r, (ns, err) in zip(timed, results):
-            r["ns_per_sample"] = ns
+            r.ns_per_sample = ns
             if err:
-                r["notes"] = (r["notes"] + "; " if r["notes"] else "") + f"timing failed: {err}"
-        ns_of = {(r["scenario"], r["method"]): r["ns_per_sample"] for r in timed}
+                r.notes = (r.notes + "; " if r.notes else "") + f"timing failed: {err}"
+        ns_of = {(r.scenario, r.method): r.ns_per_sample for r in timed}
         for r in rows:
-            if r["protocol"] == "once":
-                r["ns_per_sample"] = ns_of.get((r["scenario"], r["method"]), math.nan)
+            if r.protocol == "once":
+                r.ns_per_sample = ns_of.get((r.scenario, r.method), math.nan)
     finally:
         bar.close()
         for k, v in saved.items():
@@ -607,7 +606,7 @@ def compare(out_dir: Path, settings: Settings, command: str = "", progress: Opti
     order = {n: i for i, n in enumerate(reg.names())}
     spec_order = {s: i for i, s in enumerate(specs)}
     proto_order = {p: i for i, p in enumerate(PROTOCOLS)}
-    rows.sort(key=lambda r: (proto_order[r["protocol"]], spec_order[r["scenario"]], order[r["method"]]))
+    rows.sort(key=lambda r: (proto_order[r.protocol], spec_order[r.scenario], order[r.method]))
     meta = {
         "command": command,
         "settings": settings.to_dict(),

@@ -21,7 +21,8 @@ _J = TypeVar("_J")
 
 
 def process_executor(workers: int) -> ProcessPoolExecutor:
-    """A pool of ``workers`` spawned processes (fresh interpreters: no state inherited by fork).
+    """A pool of ``workers`` spawned processes: fresh interpreters, which inherit no state by fork (no
+    thread pool of the parent, no half-initialised module).
 
     Parameters
     ----------

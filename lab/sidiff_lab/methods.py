@@ -81,7 +81,8 @@ class Registry:
         return [m.name for m in self.methods]
 
     def get(self, name: str) -> Method:
-        """The method called ``name`` (``KeyError`` if absent).
+        """The method called ``name``, one of :meth:`names` (``KeyError`` if absent: the message lists
+        those there are).
 
         Parameters
         ----------

@@ -221,7 +221,7 @@ def fill_nan(y: FloatArray) -> FloatArray:
     Parameters
     ----------
     y : numpy.ndarray of float64
-        The samples.
+        The samples, NaN where one is missing.
 
     Returns
     -------
@@ -301,16 +301,12 @@ class Adapter:
 
     Attributes
     ----------
-    name : str
-        Name of the method in the lab's tables.
-    family : str
-        ``pynumdiff``, ``derivative`` or ``selftest``.
+    name, family : str
+        Name of the method in the lab's tables; ``pynumdiff``, ``derivative`` or ``selftest``.
     causal : bool
         The estimate after sample k uses samples 0 … k only.
-    library : str
-        The implementing library and its version.
-    note : str
-        One line for the report.
+    library, note : str
+        The implementing library and its version; one line for the report.
     space : callable
         ``space(h)``: the tuned parameters for sampling period h.
     default : callable
@@ -436,18 +432,37 @@ def _selftest() -> Adapter:
                    _fixed(ParamSpec("k", 1, 8, integer=True)), _const(k=1.0), estimate)
 
 
-def _pynumdiff(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
+def _import_pynumdiff() -> Any:
+    import pynumdiff
+    return pynumdiff
+
+
+def _import_derivative() -> Any:
+    import derivative
+    return derivative
+
+
+def _package(name: str, load: Callable[[], Any], versions: Dict[str, str],
+             failed: Dict[str, str]) -> Optional[Tuple[Any, str]]:
+    """(the package ``load`` imports, "name version"), its version recorded; ``None``, the reason recorded,
+    when it does not import (its warnings silenced: pynumdiff's "install CVXPY", for methods not used here)."""
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")      # "install CVXPY" for the methods not used here
-            import pynumdiff
+            warnings.simplefilter("ignore")
+            module = load()
     except Exception as exc:
-        failed["pynumdiff"] = f"{type(exc).__name__}: {_line(exc)}"
+        failed[name] = f"{type(exc).__name__}: {_line(exc)}"
+        return None
+    version = str(getattr(module, "__version__", "?"))
+    versions[name] = version
+    return module, f"{name} {version}"
+
+
+def _pynumdiff(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
+    got = _package("pynumdiff", _import_pynumdiff, versions, failed)
+    if got is None:
         return []
-    version = str(getattr(pynumdiff, "__version__", "?"))
-    versions["pynumdiff"] = version
-    lib = f"pynumdiff {version}"
-    pnd: Any = pynumdiff
+    pnd, lib = got
     if not hasattr(pnd, "tvrdiff"):
         notes.append("pynumdiff: tvrdiff, smooth_acceleration, robustdiff and lineardiff need CVXPY, which is not "
                      "installed in the peer environment: not compared")
@@ -456,7 +471,7 @@ def _pynumdiff(versions: Dict[str, str], failed: Dict[str, str], notes: List[str
     def have(*names: str) -> bool:
         missing = [n for n in names if not hasattr(pnd, n)]
         if missing:
-            notes.append(f"pynumdiff {version}: no {', '.join(missing)} (API changed?): its method was not run")
+            notes.append(f"{lib}: no {', '.join(missing)} (API changed?): its method was not run")
         return not missing
 
     if have("finitediff"):
@@ -566,21 +581,14 @@ def _pynumdiff_kalman(pnd: Any, lib: str) -> List[Adapter]:
 
 
 def _derivative(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            import derivative
-    except Exception as exc:
-        failed["derivative"] = f"{type(exc).__name__}: {_line(exc)}"
+    got = _package("derivative", _import_derivative, versions, failed)
+    if got is None:
         return []
-    version = str(getattr(derivative, "__version__", "?"))
-    versions["derivative"] = version
-    lib = f"derivative {version}"
-    dv: Any = derivative
+    dv, lib = got
     missing = [n for n in ("FiniteDifference", "SavitzkyGolay", "Spline", "Kalman", "TrendFiltered")
                if not hasattr(dv, n)]
     if missing:
-        notes.append(f"derivative {version}: no {', '.join(missing)} (API changed?): those methods were not run")
+        notes.append(f"{lib}: no {', '.join(missing)} (API changed?): those methods were not run")
 
     def bind(make: Callable[[Dict[str, float], int], Any]) -> Estimate:
         def estimate(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
@@ -592,38 +600,35 @@ def _derivative(versions: Dict[str, str], failed: Dict[str, str], notes: List[st
         return estimate
 
     tail = "; " + _TWICE + "; " + _FILLED
+
+    def offline(cls: str, note: str, space: Tuple[ParamSpec, ...], defaults: Dict[str, float],
+                make: Callable[[Dict[str, float], int], Any]) -> Tuple[str, Adapter]:
+        """derivative's class ``cls`` as an offline method ``derivative-<cls>``, applied twice."""
+        return cls, Adapter(f"derivative-{cls.lower()}", "derivative", False, lib, note + tail, _fixed(*space),
+                            _const(**defaults), bind(make))
+
+    def rounded(p: Dict[str, float], key: str) -> int:
+        return int(round(p[key]))
+
     candidates = [
-        ("FiniteDifference", Adapter(
-            "derivative-finitedifference", "derivative", False, lib,
-            "symmetric finite difference through 2k+1 points" + tail,
-            _fixed(ParamSpec("k", 1, 50, log=True, integer=True)), _const(k=1.0),
-            bind(lambda p, w: dv.FiniteDifference(k=int(round(p["k"])))))),
-        ("SavitzkyGolay", Adapter(
-            "derivative-savitzkygolay", "derivative", False, lib,
-            "local least-squares polynomial on ±half_window samples" + tail,
-            _fixed(ParamSpec("order", 1, 4, integer=True), ParamSpec("half_window", 2, 200, log=True, integer=True)),
-            _const(order=2.0, half_window=10.0),
-            bind(lambda p, w: dv.SavitzkyGolay(order=int(round(p["order"])), left=int(round(p["half_window"])),
-                                               right=int(round(p["half_window"])), iwindow=True)))),
-        ("Spline", Adapter(
-            "derivative-spline", "derivative", False, lib,
-            "smoothing cubic spline (scipy splrep, absolute s); s for the position, s2 for the velocity pass" + tail,
-            _fixed(ParamSpec("s", 1e-16, 1.0, log=True), ParamSpec("s2", 1e-12, 1e3, log=True)),
-            _const(s=1e-6, s2=1e-3),
-            bind(lambda p, w: dv.Spline(s=_pass(p, "s", w))))),
-        ("Kalman", Adapter(
-            "derivative-kalman", "derivative", False, lib,
-            "Kalman smoother (dense global solve); alpha for the position, alpha2 for the velocity pass" + tail,
-            _fixed(ParamSpec("alpha", 1e-12, 1e6, log=True), ParamSpec("alpha2", 1e-12, 1e6, log=True)),
-            _const(alpha=1e-4, alpha2=1e-2),
-            bind(lambda p, w: dv.Kalman(alpha=_pass(p, "alpha", w))))),
-        ("TrendFiltered", Adapter(
-            "derivative-trendfiltered", "derivative", False, lib,
-            "trend filtering (sklearn Lasso, max_iter 1000)" + tail,
-            _fixed(ParamSpec("order", 0, 2, integer=True), ParamSpec("alpha", 1e-10, 1e2, log=True)),
-            _const(order=1.0, alpha=1e-4),
-            bind(lambda p, w: dv.TrendFiltered(order=int(round(p["order"])), alpha=float(p["alpha"]),
-                                               max_iter=1000)))),
+        offline("FiniteDifference", "symmetric finite difference through 2k+1 points",
+                (ParamSpec("k", 1, 50, log=True, integer=True),), {"k": 1.0},
+                lambda p, w: dv.FiniteDifference(k=rounded(p, "k"))),
+        offline("SavitzkyGolay", "local least-squares polynomial on ±half_window samples",
+                (ParamSpec("order", 1, 4, integer=True), ParamSpec("half_window", 2, 200, log=True, integer=True)),
+                {"order": 2.0, "half_window": 10.0},
+                lambda p, w: dv.SavitzkyGolay(order=rounded(p, "order"), left=rounded(p, "half_window"),
+                                              right=rounded(p, "half_window"), iwindow=True)),
+        offline("Spline", "smoothing cubic spline (scipy splrep, absolute s); s for the position, s2 for the "
+                "velocity pass", (ParamSpec("s", 1e-16, 1.0, log=True), ParamSpec("s2", 1e-12, 1e3, log=True)),
+                {"s": 1e-6, "s2": 1e-3}, lambda p, w: dv.Spline(s=_pass(p, "s", w))),
+        offline("Kalman", "Kalman smoother (dense global solve); alpha for the position, alpha2 for the velocity "
+                "pass", (ParamSpec("alpha", 1e-12, 1e6, log=True), ParamSpec("alpha2", 1e-12, 1e6, log=True)),
+                {"alpha": 1e-4, "alpha2": 1e-2}, lambda p, w: dv.Kalman(alpha=_pass(p, "alpha", w))),
+        offline("TrendFiltered", "trend filtering (sklearn Lasso, max_iter 1000)",
+                (ParamSpec("order", 0, 2, integer=True), ParamSpec("alpha", 1e-10, 1e2, log=True)),
+                {"order": 1.0, "alpha": 1e-4},
+                lambda p, w: dv.TrendFiltered(order=rounded(p, "order"), alpha=float(p["alpha"]), max_iter=1000)),
     ]
     return [adapter for cls, adapter in candidates if hasattr(dv, cls)]
 

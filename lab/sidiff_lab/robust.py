@@ -105,7 +105,7 @@ def scenario_names(h: float) -> List[str]:
     Parameters
     ----------
     h : float
-        Sampling period [s].
+        Sampling period of the row [s].
 
     Returns
     -------

@@ -26,6 +26,7 @@ from sidiff_lab.compare import Settings, compare
 from sidiff.tuning.spaces import sidiff_space
 from sidiff_lab.methods import registry
 from sidiff_lab.report import add_ratios, nominal_against_constant_theta, ranking, target_table
+from sidiff_lab.rows import ResultRow
 from sidiff_lab.scenarios import ScenarioSpec, generate, nominal
 from sidiff.tuning.tuner import Budget, best_at, bounds, converged, decode, encode, score, tune
 
@@ -53,7 +54,7 @@ def run(tmp_path_factory):
 
 def test_every_method_has_one_row_per_scenario_and_protocol(run):
     result, settings, _ = run
-    keys = [(r["protocol"], r["scenario"], r["method"]) for r in result["rows"]]
+    keys = [(r.protocol, r.scenario, r.method) for r in result["rows"]]
     assert len(keys) == len(set(keys)) == 2 * 3 * len(METHODS)
 
 
@@ -62,49 +63,50 @@ def test_once_scores_the_nominal_parameters_unchanged_on_the_other_scenarios(run
     rows = result["rows"]
     nom = nominal(H, N)
     for m in METHODS:
-        tuned = next(r for r in rows if r["protocol"] == "oracle" and r["scenario"] == nom.name and r["method"] == m)
+        tuned = next(r for r in rows if r.protocol == "oracle" and r.scenario == nom.name and r.method == m)
         for r in rows:
-            if r["protocol"] != "once" or r["method"] != m:
+            if r.protocol != "once" or r.method != m:
                 continue
-            assert r["tuned_on"] == nom.name
-            assert r["params"] == tuned["params"]
-            spec = next(s for s in settings.scenario_list if s.name == r["scenario"])
+            assert r.tuned_on == nom.name
+            assert r.params == tuned.params
+            spec = next(s for s in settings.scenario_list if s.name == r.scenario)
             # Re-score independently: the same parameters on the held-out seed give the same J, bit for bit.
             method = registry(peers=False).get(m)
-            j = score(method, generate(spec, settings.heldout_seeds[0]), tuned["params"])
-            assert r["score_heldout"] == j
+            j = score(method, generate(spec, settings.heldout_seeds[0]), tuned.params)
+            assert r.score_heldout == j
     # On the nominal scenario itself the once row is the oracle row.
     for m in METHODS:
-        a = next(r for r in rows if r["protocol"] == "oracle" and r["scenario"] == nom.name and r["method"] == m)
-        b = next(r for r in rows if r["protocol"] == "once" and r["scenario"] == nom.name and r["method"] == m)
-        assert a["score_heldout"] == b["score_heldout"] and a["params"] == b["params"]
+        a = next(r for r in rows if r.protocol == "oracle" and r.scenario == nom.name and r.method == m)
+        b = next(r for r in rows if r.protocol == "once" and r.scenario == nom.name and r.method == m)
+        assert a.score_heldout == b.score_heldout and a.params == b.params
 
 
 def test_oracle_tunes_each_scenario_on_its_own(run):
     result, settings, _ = run
     method = registry(peers=False).get("baseline-kalman")
-    rows = [r for r in result["rows"] if r["protocol"] == "oracle" and r["method"] == method.name]
-    assert {r["tuned_on"] for r in rows} == {r["scenario"] for r in rows}
+    rows = [r for r in result["rows"] if r.protocol == "oracle" and r.method == method.name]
+    assert {r.tuned_on for r in rows} == {r.scenario for r in rows}
     for r in rows:
         # Its training J is the score of its parameters on that scenario's own training seed.
-        spec = next(s for s in settings.scenario_list if s.name == r["scenario"])
-        assert r["score_train"] == score(method, generate(spec, settings.train_seeds[0]), r["params"])
+        spec = next(s for s in settings.scenario_list if s.name == r.scenario)
+        assert r.score_train == score(method, generate(spec, settings.train_seeds[0]), r.params)
 
 
 def test_ratios_are_one_for_the_best_oracle_method_and_above_for_the_rest(run):
     result, _, _ = run
     rows = result["rows"]
-    for sc in {r["scenario"] for r in rows}:
-        orc = [r for r in rows if r["scenario"] == sc and r["protocol"] == "oracle" and r["status"] == "ok"]
-        assert min(r["ratio_to_best_oracle"] for r in orc) == 1.0
+    for sc in {r.scenario for r in rows}:
+        orc = [r for r in rows if r.scenario == sc and r.protocol == "oracle" and r.status == "ok"]
+        assert min(r.ratio_to_best_oracle for r in orc) == 1.0
         for r in rows:
-            if r["scenario"] == sc and r["status"] == "ok":
-                if r["protocol"] == "oracle":
-                    assert r["ratio_to_best_oracle"] >= 1.0
+            if r.scenario == sc and r.status == "ok":
+                if r.protocol == "oracle":
+                    assert r.ratio_to_best_oracle >= 1.0
         # once can only be worse than (or equal to) oracle up to the tuning's own luck on held-out seeds:
         # on the nominal scenario both are the same row.
-    rk = {d["method"]: d for d in ranking(rows)}
-    assert rk["naive-difference"]["once_median"] == rk["naive-difference"]["oracle_median"]   # not tuned
+    rk = {d.method: d for d in ranking(rows)}
+    naive = rk["naive-difference"].protocols
+    assert naive["once"].median == naive["oracle"].median   # not tuned
 
 
 def test_report_has_both_protocols_and_the_convergence_columns(run):
@@ -126,38 +128,47 @@ def test_the_summary_tables_are_the_ranking_and_the_once_ratios_of_the_rows(run)
     start = text.index("## Summary")
     summary = text[start:text.index("\n## ", start + 1)]      # up to the next section
     lines = [ln for ln in summary.splitlines() if ln.startswith("| ")]
-    by_method = {d["method"]: d for d in ranking(result["rows"])}
+    by_method = {d.method: d for d in ranking(result["rows"])}
     for m in METHODS:                   # every one is causal: one row in each table
         first, second = [ln for ln in lines if ln.startswith(f"| {m} |")]
         d = by_method[m]
-        assert f"| {_g(d['oracle_median'])} / {_g(d['oracle_worst'])} |" in first
+        assert f"| {_g(d.protocols['oracle'].median)} / {_g(d.protocols['oracle'].worst)} |" in first
         # The second table: the once ratios on the sines at this h, column by column (nominal first).
         cells = [c.strip() for c in second.strip("|").split("|")][1:]
         nom, other, switching = _specs()
-        want = [next(r for r in result["rows"] if r["protocol"] == "once" and r["method"] == m
-                     and r["scenario"] == sp.name) for sp in (nom, other, switching)]
-        assert cells == ([_g(r["ratio_to_best_oracle"]) + _mark(r) for r in want]
-                         + [_g(max(r["ratio_to_best_oracle"] for r in want))])
+        want = [next(r for r in result["rows"] if r.protocol == "once" and r.method == m
+                     and r.scenario == sp.name) for sp in (nom, other, switching)]
+        assert cells == ([_g(r.ratio_to_best_oracle) + _mark(r) for r in want]
+                         + [_g(max(r.ratio_to_best_oracle for r in want))])
     assert "σ 0.0001 (nominal)" in summary
+
+
+def _result_row(**fields):
+    """A results row with the given fields, the others those of a small made-up scenario."""
+    base = dict(protocol="oracle", tuned_on="s", method="m", family="baseline", causal=True, library="",
+                scenario="s", signal="sines", noise="white", noise_std_m=1e-4, quantisation_m=0.0, h_s=H,
+                duration_s=60.0, window_from_s=6.0, n_samples=300, budget=10, tuned=True, timed="C++ process()",
+                status="ok")
+    return ResultRow(**{**base, **fields})
 
 
 def test_add_ratios_uses_causal_oracle_rows_only():
     rows = [
-        {"scenario": "s", "protocol": "oracle", "causal": True, "status": "ok", "score_heldout": 2.0},
-        {"scenario": "s", "protocol": "oracle", "causal": False, "status": "ok", "score_heldout": 0.5},
-        {"scenario": "s", "protocol": "once", "causal": True, "status": "ok", "score_heldout": 1.0},
-        {"scenario": "s", "protocol": "oracle", "causal": True, "status": "failed", "score_heldout": 0.1},
+        _result_row(protocol="oracle", causal=True, status="ok", score_heldout=2.0),
+        _result_row(protocol="oracle", causal=False, status="ok", score_heldout=0.5),
+        _result_row(protocol="once", causal=True, status="ok", score_heldout=1.0),
+        _result_row(protocol="oracle", causal=True, status="failed", score_heldout=0.1),
     ]
     add_ratios(rows)
-    assert [r["ratio_to_best_oracle"] for r in rows[:3]] == [1.0, 0.25, 0.5]
-    assert math.isnan(rows[3]["ratio_to_best_oracle"])
+    assert [r.ratio_to_best_oracle for r in rows[:3]] == [1.0, 0.25, 0.5]
+    assert math.isnan(rows[3].ratio_to_best_oracle)
 
 
 def _row(method, scenario, signal, noise, sigma, h, ratio, protocol="once", tuned_on="", j=None, lag=0.5):
-    return {"method": method, "scenario": scenario, "signal": signal, "noise": noise, "noise_std_m": sigma,
-            "h_s": h, "protocol": protocol, "causal": True, "status": "ok", "tuned_on": tuned_on or scenario,
-            "ratio_to_best_oracle": ratio, "score_heldout": ratio if j is None else j,
-            "j_lag": lag, "j_noise": 1.0 - lag, "tuned": True, "converged": True}
+    return _result_row(method=method, scenario=scenario, signal=signal, noise=noise, noise_std_m=sigma, h_s=h,
+                       protocol=protocol, causal=True, status="ok", tuned_on=tuned_on or scenario,
+                       ratio_to_best_oracle=ratio, score_heldout=ratio if j is None else j, j_lag=lag,
+                       j_noise=1.0 - lag, tuned=True, converged=True)
 
 
 def test_the_target_table_covers_its_grid_only_and_splits_by_h():
@@ -176,18 +187,19 @@ def test_the_target_table_covers_its_grid_only_and_splits_by_h():
         _row("n", "sines_h0.02_noise1e-05", "sines", "white", 1e-5, 0.02, 1.5),
     ]
     (n, m) = target_table(rows)
-    assert (n["method"], m["method"]) == ("n", "m")
-    assert m["n"] == 4 and m["missing"] == 0
-    assert m["median"] == 2.5 and m["worst"] == 4.0 and m["worst_scenario"] == "chirp_h0.02_noise0.001"
-    assert (m["h0.02_median"], m["h0.02_worst"], m["h0.2_median"]) == (2.0, 4.0, 3.0)
-    assert m["lag_share"] == pytest.approx(0.5)       # median of 0.5, 0.9, 0.5, 0.5
+    assert (n.method, m.method) == ("n", "m")
+    assert m.n == 4 and m.missing == 0
+    assert m.median == 2.5 and m.worst == 4.0 and m.worst_scenario == "chirp_h0.02_noise0.001"
+    assert (m.by_h[0.02], m.by_h[0.2][0]) == ((2.0, 4.0), 3.0)
+    assert list(m.by_h) == [0.2, 0.02]                 # the longest h first
+    assert m.lag_share == pytest.approx(0.5)           # median of 0.5, 0.9, 0.5, 0.5
 
 
 def test_the_nominal_ratio_is_against_the_constant_theta_cascade_tuned_there():
     rows = [_row("sidiff-case1", "nom", "sines", "white", 1e-4, 0.02, 1.0, j=0.2),
             _row("sidiff-scaled", "nom", "sines", "white", 1e-4, 0.02, 1.2, j=0.25),
             _row("sidiff-scaled", "other", "sines", "white", 1e-3, 0.02, 1.2, tuned_on="nom", j=9.0)]
-    got = {(d["method"], d["scenario"]): d["ratio"] for d in nominal_against_constant_theta(rows)}
+    got = {(d.method, d.scenario): d.ratio for d in nominal_against_constant_theta(rows)}
     assert got == {("sidiff-case1", "nom"): 1.0, ("sidiff-scaled", "nom"): pytest.approx(1.25)}
 
 
@@ -271,7 +283,7 @@ def test_a_dask_cluster_gives_the_same_rows_as_the_serial_run(run, tmp_path):
     dask = compare(tmp_path, replace(settings, executor="dask", jobs=2), progress=None)
 
     def key(rows):
-        return {(r["protocol"], r["scenario"], r["method"]): (r["status"], r["score_heldout"], r["params"])
+        return {(r.protocol, r.scenario, r.method): (r.status, r.score_heldout, r.params)
                 for r in rows}
     assert key(dask["rows"]) == key(result["rows"])
 

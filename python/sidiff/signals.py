@@ -84,33 +84,31 @@ def portable_sin(x: npt.ArrayLike) -> NDArray[np.float64]:
     ValueError
         For a finite |x| ≥ 1.6e6.
     """
-    x = np.asarray(x, dtype=np.float64)
-    sin_r, cos_r, _, q = _reduce(x)
-    out = np.select([q == 0, q == 1, q == 2], [sin_r, cos_r, -sin_r], -cos_r)
-    return np.where(np.isfinite(x), out, np.nan)
+    return _quarter_turns(x, 0)
 
 
 def portable_cos(x: npt.ArrayLike) -> NDArray[np.float64]:
-    """cos x, within about 1 ulp and bit-identical on every CPU (see :func:`portable_sin`).
+    """cos x = sin(x + π/2), within about 1 ulp and bit-identical on every CPU (see :func:`portable_sin`).
 
     Parameters
     ----------
     x : array_like
-        Radians, |x| < 1.6e6; NaN and ±inf give NaN.
+        Radians, in the range of :func:`portable_sin` (``ValueError`` outside); NaN and ±inf give NaN.
 
     Returns
     -------
     numpy.ndarray of float64
         cos x.
-
-    Raises
-    ------
-    ValueError
-        For a finite |x| ≥ 1.6e6.
     """
+    return _quarter_turns(x, 1)
+
+
+def _quarter_turns(x: npt.ArrayLike, turns: int) -> NDArray[np.float64]:
+    """sin(x + turns·π/2) from the reduction of x: the quadrant picks ±sin r or ±cos r."""
     x = np.asarray(x, dtype=np.float64)
     sin_r, cos_r, _, q = _reduce(x)
-    out = np.select([q == 0, q == 1, q == 2], [cos_r, -sin_r, -cos_r], sin_r)
+    q = (q + turns) % 4
+    out = np.select([q == 0, q == 1, q == 2], [sin_r, cos_r, -sin_r], -cos_r)
     return np.where(np.isfinite(x), out, np.nan)
 
 

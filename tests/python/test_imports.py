@@ -99,3 +99,25 @@ def test_the_library_imports_nothing_of_the_lab():
     used = {t for m in load if m.startswith("sidiff.") or m == "sidiff"
             for t in load[m] | {t for _, t in inner[m]}}
     assert not [t for t in used if t.startswith("sidiff_lab")]
+
+
+def test_no_circle_even_through_imports_inside_functions():
+    # Two modules that import each other inside functions close no load-time circle, but dodge one all
+    # the same: the graph with every import, at load time or inside a function, has no circle either.
+    _, load, inner = _graph()
+    every = {m: load[m] | {t for _, t in inner[m] if t != m} for m in load}
+    assert sorted(m for m in every if m in _reachable(every, m)) == []
+
+
+def test_no_import_hides_from_the_graph():
+    # importlib.import_module and __import__ take a module's name as a value the graph cannot read: an
+    # import the tests above would not see. Neither package uses them.
+    hidden = []
+    for path in _modules().values():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call):
+                f = node.func
+                name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+                if name in ("import_module", "__import__"):
+                    hidden.append((str(path.relative_to(ROOT)), node.lineno))
+    assert hidden == []

@@ -35,7 +35,7 @@ from sidiff.cascade import Cascade
 from sidiff.config import Config, preset
 from sidiff.tuning.method import Method, Param
 from sidiff.tuning.runs import Signal
-from sidiff.tuning.spaces import sidiff_config, sidiff_params, sidiff_space
+from sidiff.tuning.spaces import CascadeRunner, sidiff_config, sidiff_params, sidiff_space
 from sidiff.tuning.tuner import Budget, score
 from sidiff.tuning.tuner import tune as lab_tune
 
@@ -109,7 +109,6 @@ def _default(h: float, base: Config, names: Tuple[str, ...]) -> Dict[str, float]
 
 
 def _runner(h: float, params: Dict[str, float], base: Config) -> Any:
-    from sidiff.tuning.spaces import CascadeRunner
     return CascadeRunner(sidiff_config(base, params, h))
 
 
@@ -167,9 +166,10 @@ def prepare(exp: Experiment, seeds: Sequence[int], against: str = "reference") -
     return tuple(out)
 
 
-@dataclass
+@dataclass(frozen=True)
 class TuneResult:
-    """The outcome of :func:`tune`.
+    """The outcome of :func:`tune`: the best configuration, its scores beside the paper's adaptive preset's,
+    and how the search went.
 
     Attributes
     ----------

@@ -12,7 +12,6 @@ numba.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
 
 from .params import BenchParams, ControllerParams, Scenario, SensorParams
@@ -24,14 +23,16 @@ if TYPE_CHECKING:
 __all__ = ["BenchParams", "BenchRun", "ControllerParams", "SampledRun", "Scenario", "SensorParams", "sample_run",
            "simulate", "simulate_seeds"]
 
-_LAZY = {"BenchRun": ".simulation", "simulate": ".simulation", "simulate_seeds": ".simulation",
-         "SampledRun": ".sampling", "sample_run": ".sampling"}
-
 
 def __getattr__(name: str) -> Any:
     """The simulation's names, imported on first use (module docstring)."""
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    if name in ("BenchRun", "simulate", "simulate_seeds"):
+        from . import simulation
+        value = getattr(simulation, name)
+    elif name in ("SampledRun", "sample_run"):
+        from . import sampling
+        value = getattr(sampling, name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value

@@ -200,17 +200,20 @@ class Budget:
         return pop * gens
 
     def most(self, dim: int) -> int:
-        """Most evaluations for ``dim`` tuned parameters, the extension included.
+        """Most evaluations for ``dim`` tuned parameters, the extension included: a count, which no time
+        limit changes.
 
         Parameters
         ----------
         dim : int
-            Number of tuned parameters.
+            Number of tuned parameters (it sets the population and the plan,
+            :meth:`plan`).
 
         Returns
         -------
         int
-            Evaluations, at most.
+            Evaluations at most: the plan's population × its most generations
+            (``extend`` × the planned ones, at least those).
         """
         pop, _, most = self.plan(dim)
         return pop * most
@@ -781,7 +784,7 @@ def finite_points(space: Sequence[Param]) -> Optional[List[Dict[str, float]]]:
     Parameters
     ----------
     space : sequence of Param
-        The parameter space.
+        The parameter space, searched exhaustively when this is not ``None``.
 
     Returns
     -------
