@@ -199,7 +199,7 @@ def _cmd_generalise(args: argparse.Namespace) -> int:
     if per_dim < 1 or args.jobs < 1:
         raise UsageError("--per-dim and --jobs: must be >= 1")
     _check_out_folder(Path(args.out), ("generalise.csv", "generalise.md"))
-    run(Path(args.out), per_dim, args.jobs, args.quick)
+    run(Path(args.out), per_dim, args.jobs, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv))
     print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
     return 0
 
@@ -210,7 +210,7 @@ def _truth_free_methods() -> List[str]:
 
 def _cmd_truth_free(args: argparse.Namespace) -> int:
     from sidiff.tuning.recording import PER_DIM
-    from .truthfree import TRUTH_PER_DIM, example_figure, run, summary
+    from .truthfree import TRUTH_PER_DIM, example_figure, run
     per_dim = PER_DIM if args.per_dim is None else args.per_dim
     truth_per_dim = TRUTH_PER_DIM if args.truth_per_dim is None else args.truth_per_dim
     if per_dim < 1 or args.jobs < 1 or truth_per_dim < 1:
@@ -222,8 +222,9 @@ def _cmd_truth_free(args: argparse.Namespace) -> int:
         what = "no method given" if not methods else ", ".join(unknown) + ": not a lab method with parameters to tune"
         raise UsageError(f"argument --methods: {what}; choose from {', '.join(allowed)}")
     _check_out_folder(Path(args.out), ("truth_free.csv", "truth_free.md", "tune_from_recording.png"))
-    rows = run(Path(args.out), methods, per_dim, args.jobs, args.quick, truth_per_dim)
-    print(summary(rows, per_dim, truth_per_dim))
+    rows = run(Path(args.out), methods, per_dim, args.jobs, args.quick, truth_per_dim,
+               command="python3 -m sidiff_lab " + " ".join(args.argv))
+    print((Path(args.out) / "truth_free.md").read_text(encoding="utf-8").rstrip())
     scores = example_figure(Path(args.out) / "tune_from_recording.png", per_dim, truth_per_dim)
     print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
     return 0

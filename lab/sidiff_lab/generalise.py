@@ -43,6 +43,7 @@ from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import Budget, score, tune
 
 from .executors import map_rows, pool_map
+from .machine import counted_budget, machine, provenance
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, nominal
 
@@ -148,7 +149,7 @@ def _tune_once(job: Tuple[str, float, int]) -> Dict[str, Any]:
     name, h, per_dim = job
     method = get_method(name, peers=False)
     runs = [generate(nominal(h), seed) for seed in TRAIN_SEEDS]
-    res = tune(method, runs, Budget.with_plan(per_dim))
+    res = tune(method, runs, counted_budget(per_dim))
     return {"method": name, "h_s": h, "params": res.params}
 
 
@@ -179,7 +180,7 @@ def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dic
     t0 = time.process_time()
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
     held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
-    _, best, per = oracle_best_j(train, held, Budget.with_plan(per_dim))
+    _, best, per = oracle_best_j(train, held, counted_budget(per_dim))
     robust = get_method("sidiff-robust", peers=False)
     j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
     row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_robust": j_robust, "j_best": best,
@@ -192,7 +193,8 @@ def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dic
     return row
 
 
-def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool = False) -> List[Dict[str, Any]]:
+def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool = False,
+        command: str = "python3 -m sidiff_lab generalise") -> List[Dict[str, Any]]:
     """Run the check and write ``generalise.csv`` and ``generalise.md`` into ``out``.
 
     Parameters
@@ -205,23 +207,27 @@ def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool 
         Worker processes.
     quick : bool
         One family at h = 0.005 s and σ = 0.1 mm (a smoke run).
+    command : str, optional
+        The command line, named in generalise.md with the machine and the run time.
 
     Returns
     -------
     list of dict
         The rows.
     """
+    t0 = time.perf_counter()
     cells = [(f, h, s) for f in FAMILIES for h in H_S for s in NOISE_M]
     if quick:
         cells = [("sine", 0.005, 1e-4)]
     once = once_params(sorted({h for _, h, _ in cells}), per_dim, jobs)
     work = [(f, h, s, per_dim, {m: p for (m, hh), p in once.items() if hh == h}) for f, h, s in cells]
     rows = map_rows(_one, work, jobs, out / "generalise.csv")
-    (out / "generalise.md").write_text(summary(rows, per_dim), encoding="utf-8")
+    head = provenance(command, time.perf_counter() - t0, machine())
+    (out / "generalise.md").write_text(summary(rows, per_dim, head), encoding="utf-8")
     return rows
 
 
-def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
+def summary(rows: Sequence[Dict[str, Any]], per_dim: int, head: Sequence[str] = ()) -> str:
     """The report: the preset's ratio to the best oracle-tuned reference, per scenario and in all.
 
     Parameters
@@ -230,6 +236,8 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
         Rows of :func:`run`.
     per_dim : int
         The references' budget (for the text).
+    head : sequence of str, optional
+        Lines after the title (:func:`sidiff_lab.machine.provenance`).
 
     Returns
     -------
@@ -238,7 +246,7 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int) -> str:
     """
     q = np.array([float(r["ratio"]) for r in rows])
     worst = max(rows, key=lambda r: float(r["ratio"]))
-    lines = ["# The robust preset away from the lab: signals and h it was not tuned on", "",
+    lines = ["# The robust preset away from the lab: signals and h it was not tuned on", "", *head,
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the untuned `robust` preset over the "
              f"best held-out J of the references {', '.join(REFERENCES)}, each tuned on seeds "
              f"{', '.join(map(str, TRAIN_SEEDS))} of the same scenario ({per_dim} evaluations per parameter).", "",

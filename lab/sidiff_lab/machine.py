@@ -1,17 +1,40 @@
 # SPDX-License-Identifier: MIT
-"""What a published table names besides its rows: the command, the machine (CPU model, cores) and
-the run time."""
+"""Results that reproduce: the tuning budget of a study driven by evaluation counts alone
+(:func:`counted_budget`), and what a published table names besides its rows: the command, the
+machine (CPU model, cores) and the run time (:func:`provenance`)."""
 
 from __future__ import annotations
 
+import math
 import os
 import platform
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Dict, List, Mapping
 
 import numpy as np
 
-__all__ = ["cpu_model", "machine", "provenance"]
+from sidiff.tuning.tuner import Budget
+
+__all__ = ["counted_budget", "cpu_model", "machine", "provenance"]
+
+
+def counted_budget(per_dim: int) -> Budget:
+    """The lab's rule with ``per_dim`` planned evaluations per parameter (:meth:`Budget.with_plan`) and no
+    time limit: the tuning, its extension included, is driven by its evaluation counts alone, so that a
+    study's rows depend on counts, seeds and the inputs' bits, not on the machine's speed.
+
+    Parameters
+    ----------
+    per_dim : int
+        Planned evaluations per tuned parameter, as for :meth:`Budget.with_plan`.
+
+    Returns
+    -------
+    Budget
+        ``Budget.with_plan(per_dim)`` with ``max_seconds`` infinite.
+    """
+    return replace(Budget.with_plan(per_dim), max_seconds=math.inf)
 
 
 def cpu_model() -> str:

@@ -27,9 +27,10 @@ import numpy as np
 
 from sidiff.tuning.criterion import targets
 from sidiff.tuning.recording import PER_DIM, recording
-from sidiff.tuning.tuner import Budget, score, tune
+from sidiff.tuning.tuner import score, tune
 
 from .executors import map_rows
+from .machine import counted_budget, machine, provenance
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, grid
 
@@ -41,7 +42,7 @@ TRAIN_SEEDS = (0, 1, 2)
 HELDOUT_SEEDS = (1001, 1002)
 #: Evaluations per parameter of the truth-tuned reference: the lab's (a reference as good as the lab gets it,
 #: not one as weak as the tuning it judges).
-TRUTH_PER_DIM = 250                     # = Budget().per_dim (tests/python/test_tune_data.py keeps them equal)
+TRUTH_PER_DIM = 250                     # = sidiff.tuning.tuner.Budget().per_dim (tests/python/test_tune_data.py keeps them equal)
 
 
 def scenarios() -> List[ScenarioSpec]:
@@ -61,9 +62,9 @@ def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
     train = [generate(spec, s) for s in TRAIN_SEEDS]
     held = [generate(spec, s) for s in HELDOUT_SEEDS]
     t0 = time.process_time()
-    truth = tune(method, train, Budget.with_plan(truth_per_dim))
+    truth = tune(method, train, counted_budget(truth_per_dim))
     recs = [recording(t.y, t.h, warmup_s=t.start * t.h, seed=t.seed) for t in train]
-    free = tune(method, recs, Budget.with_plan(per_dim))
+    free = tune(method, recs, counted_budget(per_dim))
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
     return {"scenario": spec.name, "family": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
@@ -73,7 +74,8 @@ def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
 
 
 def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = PER_DIM,
-        jobs: int = 2, quick: bool = False, truth_per_dim: int = TRUTH_PER_DIM) -> List[Dict[str, Any]]:
+        jobs: int = 2, quick: bool = False, truth_per_dim: int = TRUTH_PER_DIM,
+        command: str = "python3 -m sidiff_lab truth-free") -> List[Dict[str, Any]]:
     """Run the check and write ``truth_free.csv`` and ``truth_free.md`` into ``out``.
 
     Parameters
@@ -90,22 +92,27 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
         Only the scenarios at h = 0.02 s with white noise (a smoke run).
     truth_per_dim : int
         Evaluations per tuned parameter of the truth-tuned reference.
+    command : str, optional
+        The command line, named in truth_free.md with the machine and the run time.
 
     Returns
     -------
     list of dict
         The rows.
     """
+    t0 = time.perf_counter()
     specs = scenarios()
     if quick:
         specs = [s for s in specs if s.h_s == 0.02 and s.noise == "white"]
     work = [(s, m, per_dim, truth_per_dim) for s in specs for m in methods]
     rows = map_rows(_one, work, jobs, out / "truth_free.csv")
-    (out / "truth_free.md").write_text(summary(rows, per_dim, truth_per_dim), encoding="utf-8")
+    head = provenance(command, time.perf_counter() - t0, machine())
+    (out / "truth_free.md").write_text(summary(rows, per_dim, truth_per_dim, head), encoding="utf-8")
     return rows
 
 
-def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM) -> str:
+def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM,
+            head: Sequence[str] = ()) -> str:
     """The distribution of the ratios per method, as Markdown.
 
     Parameters
@@ -114,13 +121,15 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = T
         Rows of :func:`run`.
     per_dim, truth_per_dim : int
         The budgets used (for the text).
+    head : sequence of str, optional
+        Lines after the title (:func:`sidiff_lab.machine.provenance`).
 
     Returns
     -------
     str
         The report.
     """
-    lines = ["# Tuning from a recording alone: truth-free J / truth-tuned J", "",
+    lines = ["# Tuning from a recording alone: truth-free J / truth-tuned J", "", *head,
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the parameters tuned on the same "
              f"training runs (seeds {', '.join(map(str, TRAIN_SEEDS))}) by the truth-free criterion "
              "(sidiff.tuning.recording) and against the truth; "
@@ -164,8 +173,8 @@ def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUT
     spec = ScenarioSpec("stickslip", 2e-5, 0.001, 8.0, 0.8)
     log, later = generate(spec, 0), generate(spec, 1001)
     method = get_method("sidiff-scaled", peers=False)
-    free = tune_recording(method, log.y, spec.h_s, Budget.with_plan(per_dim)).result.params
-    truth = tune(method, [log], Budget.with_plan(truth_per_dim)).params
+    free = tune_recording(method, log.y, spec.h_s, counted_budget(per_dim)).result.params
+    truth = tune(method, [log], counted_budget(truth_per_dim)).params
     runs = {"robust preset (h only)": method.defaults(spec.h_s), "tuned from the log alone": free,
             "tuned against the truth": truth}
     scores = {k: score(method, later, p) for k, p in runs.items()}

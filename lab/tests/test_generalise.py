@@ -4,6 +4,7 @@ families' exact derivatives, the oracle reference, the report and the command's 
 """
 
 import csv
+import os
 import subprocess
 import sys
 
@@ -72,6 +73,11 @@ def test_generalise_quick_report(tmp_path):
     text = (tmp_path / "generalise.md").read_text()
     assert f"| sine | 0.005 | 0.0001 | {r['ratio']:.3g} |" in text
     assert f"| baseline-kalman, tuned once | {r['once_baseline-kalman']:.3g} |" in text
+    # A published table names its command, the machine and the run time (their presence, not their values).
+    head = text.split("\n| ", 1)[0].splitlines()
+    assert "Command: `python3 -m sidiff_lab generalise`" in head
+    assert any(line.startswith("Machine: ") and f", {os.cpu_count()} cores (" in line for line in head)
+    assert any(line.startswith("Run time: ") and line.endswith(" s.") for line in head)
 
 
 def test_oracle_best_is_the_best_reference():

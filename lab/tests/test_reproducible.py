@@ -16,7 +16,12 @@ from pathlib import Path
 
 import pytest
 
+from sidiff.tuning import clock
+from sidiff.tuning.spaces import get_method
+from sidiff.tuning.tuner import Budget, tune
 from sidiff_lab.compare import Settings
+from sidiff_lab.machine import counted_budget
+from sidiff_lab.scenarios import generate, nominal
 
 ROOT = Path(__file__).resolve().parents[2]
 #: What differs from run to run by its nature: the times, and nothing else.
@@ -83,3 +88,18 @@ def test_the_report_names_its_command_machine_and_run_time(runs):
         machine = lines["Machine"]
         assert f"{os.cpu_count()} cores" in machine and "unknown" not in machine, label
         assert lines["Run time"].startswith("Run time: ") and " s (" in lines["Run time"], label
+
+
+def test_a_counted_budget_is_driven_by_evaluation_counts_alone():
+    # Every interval the tuner measures costs 100 s on a manual clock: any time limit acts at once.
+    # The studies' budget has none, so the tuning runs its evaluations (and gives the result of a run
+    # without the clock), where the lab's default limit refuses it.
+    method, runs = get_method("baseline-kalman"), [generate(nominal(0.2, 300), 0)]
+    with clock.use(clock.ManualClock(per_reading=100.0)):
+        counted = tune(method, runs, counted_budget(2))
+        limited = tune(method, runs, Budget.with_plan(2))
+    free = tune(method, runs, counted_budget(2))           # the real clock: no limit acts either
+    assert counted.status == "ok" and counted.evaluations > 1
+    assert (counted.params, counted.score_train, counted.evaluations) == (free.params, free.score_train,
+                                                                         free.evaluations)
+    assert limited.status == "skipped" and "limit" in limited.reason

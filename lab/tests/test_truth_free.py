@@ -4,11 +4,14 @@ scenarios, the lab's check of it (``make truth-free``, sidiff_lab.truthfree), an
 peer sidiff_lab.adaptive_window."""
 
 import math
+import os
 
 import numpy as np
 
 from sidiff.tuning import recording as R
 from sidiff.tuning.tuner import Budget, score, tune
+from sidiff_lab import truthfree
+from sidiff_lab.machine import machine, provenance
 from sidiff_lab.methods import get_method
 from sidiff_lab.scenarios import ScenarioSpec, generate
 
@@ -42,7 +45,6 @@ def test_truth_free_tuning_lands_near_truth_tuning():
 def test_the_check_measures_the_budget_that_tune_data_uses(monkeypatch):
     """`make truth-free` validates `tune --data`: both plan PER_DIM evaluations per parameter by default."""
     import inspect
-    from sidiff_lab import truthfree
     assert inspect.signature(truthfree.run).parameters["per_dim"].default == R.PER_DIM
     assert truthfree.TRUTH_PER_DIM == Budget().per_dim      # the reference gets the lab's budget
     seen = []
@@ -67,3 +69,12 @@ def test_the_adaptive_window_is_exact_without_noise_and_widens_with_noise():
     # largest of these draws) is 2·√(N L) ≈ 0.079 m/s with the ideal window; a plain difference errs by up
     # to 2N/h ≈ 0.6 m/s. The bound (deterministic seed) sits 4 % above the measured error.
     assert np.max(np.abs(err)) < 0.06
+
+
+def test_the_summary_names_its_command_machine_and_run_time():
+    head = provenance("python3 -m sidiff_lab truth-free --quick", 12.5, machine())
+    text = truthfree.summary([{"method": "m", "ratio": 1.1, "scenario": "s"}], 100, 250, head)
+    lines = text.splitlines()
+    assert lines[0].startswith("# ") and lines[2] == "Command: `python3 -m sidiff_lab truth-free --quick`"
+    assert lines[4].startswith("Machine: ") and f", {os.cpu_count()} cores (" in lines[4]
+    assert lines[6] == "Run time: 12.5 s."
