@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, List, Optional, Sequence, TypeVar
 
@@ -184,7 +184,8 @@ def _cmd_robust_tune(args: argparse.Namespace) -> int:
     best = robust.oracle_best(Path(args.oracle))          # OracleError (a ValueError): one line, status 2
     robust.check_oracle(best, Path(args.oracle), hs)
     rows, reports = robust.tune_table(best, hs)
-    csvio.write_atomic(out, csvio.json_text({"rows": rows, "reports": reports, "oracle": args.oracle}), "--out")
+    csvio.write_atomic(out, csvio.json_text({"rows": rows, "reports": [asdict(r) for r in reports],
+                                             "oracle": args.oracle}), "--out")
     print(robust.format_table(rows, reports))
     return 0
 

@@ -10,6 +10,8 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Dict, List, Sequence, Tuple, TypeVar
 
+from .rows import CsvRecord
+
 if TYPE_CHECKING:
     from distributed import Client  # Any here: distributed has no type information
 
@@ -18,6 +20,7 @@ __all__ = ["process_executor", "dask_executor", "map_rows", "pool_map"]
 _R = TypeVar("_R")
 
 _J = TypeVar("_J")
+_C = TypeVar("_C", bound=CsvRecord)
 
 
 def process_executor(workers: int) -> ProcessPoolExecutor:
@@ -81,14 +84,14 @@ def pool_map(fn: Callable[[_J], _R], work: Sequence[_J], jobs: int) -> List[_R]:
     return [fn(w) for w in work]
 
 
-def map_rows(fn: Callable[[_J], Dict[str, Any]], work: Sequence[_J], jobs: int, csv_path: Path) -> List[Dict[str, Any]]:
+def map_rows(fn: Callable[[_J], _C], work: Sequence[_J], jobs: int, csv_path: Path) -> List[_C]:
     """Run ``fn`` on every job, in a pool of ``jobs`` spawned processes when there are several, and write
-    the rows (one dict per job, in the jobs' order) to ``csv_path``.
+    the rows (one record per job, in the jobs' order) to ``csv_path``.
 
     Parameters
     ----------
     fn : callable
-        A picklable function of one job returning one row.
+        A picklable function of one job returning one row (:class:`~sidiff_lab.rows.CsvRecord`).
     work : sequence
         The jobs (at least one).
     jobs : int
@@ -98,13 +101,14 @@ def map_rows(fn: Callable[[_J], Dict[str, Any]], work: Sequence[_J], jobs: int, 
 
     Returns
     -------
-    list of dict
+    list of CsvRecord
         The rows.
     """
     rows = pool_map(fn, work, jobs)
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     with open(csv_path, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        cells = [r.to_csv() for r in rows]
+        writer = csv.DictWriter(fh, fieldnames=list(cells[0]))
         writer.writeheader()
-        writer.writerows(rows)
+        writer.writerows(cells)
     return rows

@@ -44,6 +44,7 @@ from sidiff.tuning.tuner import Budget, score, tune
 
 from .executors import map_rows, pool_map
 from .machine import counted_budget, machine, provenance
+from .rows import GeneraliseRow
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, nominal
 
@@ -175,7 +176,7 @@ def once_params(h_values: Sequence[float], per_dim: int, jobs: int) -> Dict[Tupl
     return {(g["method"], g["h_s"]): g["params"] for g in got}
 
 
-def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dict[str, Any]:
+def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> GeneraliseRow:
     family, h, sigma, per_dim, once = job
     t0 = time.process_time()
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
@@ -183,18 +184,15 @@ def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> Dic
     _, best, per = oracle_best_j(train, held, counted_budget(per_dim))
     robust = get_method("sidiff-robust", peers=False)
     j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
-    row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_robust": j_robust, "j_best": best,
-                           "best": min(per, key=lambda k: per[k]), "ratio": j_robust / best}
-    row.update({f"j_{k}": v for k, v in per.items()})
-    for name, params in once.items():
-        method = get_method(name, peers=False)
-        row[f"once_{name}"] = float(np.mean([score(method, s, params) for s in held])) / best
-    row["cpu_s"] = time.process_time() - t0
-    return row
+    once_ratio = {name: float(np.mean([score(get_method(name, peers=False), s, params) for s in held])) / best
+                  for name, params in once.items()}
+    return GeneraliseRow(family=family, h_s=h, noise_std_m=sigma, j_robust=j_robust, j_best=best,
+                         best=min(per, key=lambda k: per[k]), ratio=j_robust / best, references=per, once=once_ratio,
+                         cpu_s=time.process_time() - t0)
 
 
 def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool = False,
-        command: str = "python3 -m sidiff_lab generalise") -> List[Dict[str, Any]]:
+        command: str = "python3 -m sidiff_lab generalise") -> List[GeneraliseRow]:
     """Run the check and write ``generalise.csv`` and ``generalise.md`` into ``out``.
 
     Parameters
@@ -208,11 +206,11 @@ def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool 
     quick : bool
         One family at h = 0.005 s and σ = 0.1 mm (a smoke run).
     command : str, optional
-        The command line, named in generalise.md with the machine and the run time.
+        The command line, for the head of generalise.md.
 
     Returns
     -------
-    list of dict
+    list of GeneraliseRow
         The rows.
     """
     t0 = time.perf_counter()
@@ -227,12 +225,12 @@ def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool 
     return rows
 
 
-def summary(rows: Sequence[Dict[str, Any]], per_dim: int, head: Sequence[str] = ()) -> str:
+def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = ()) -> str:
     """The report: the preset's ratio to the best oracle-tuned reference, per scenario and in all.
 
     Parameters
     ----------
-    rows : sequence of dict
+    rows : sequence of GeneraliseRow
         Rows of :func:`run`.
     per_dim : int
         The references' budget (for the text).
@@ -244,31 +242,30 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int, head: Sequence[str] = 
     str
         Markdown.
     """
-    q = np.array([float(r["ratio"]) for r in rows])
-    worst = max(rows, key=lambda r: float(r["ratio"]))
+    q = np.array([r.ratio for r in rows])
+    worst = max(rows, key=lambda r: r.ratio)
     lines = ["# The robust preset away from the lab: signals and h it was not tuned on", "", *head,
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the untuned `robust` preset over the "
              f"best held-out J of the references {', '.join(REFERENCES)}, each tuned on seeds "
              f"{', '.join(map(str, TRAIN_SEEDS))} of the same scenario ({per_dim} evaluations per parameter).", "",
-             f"Over {len(rows)} scenarios: median ratio {np.median(q):.3g}, worst {worst['ratio']:.3g} "
-             f"({worst['family']}, h = {worst['h_s']:g} s, σ = {worst['noise_std_m']:g} m); "
+             f"Over {len(rows)} scenarios: median ratio {np.median(q):.3g}, worst {worst.ratio:.3g} "
+             f"({worst.family}, h = {worst.h_s:g} s, σ = {worst.noise_std_m:g} m); "
              f"ratio ≤ 1.5 in {np.mean(q <= 1.5):.0%}, ≤ 2 in {np.mean(q <= 2.0):.0%}.", "",
              "| family | h [s] | σ [m] | ratio | best reference |", "|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['family']} | {r['h_s']:g} | {r['noise_std_m']:g} | {float(r['ratio']):.3g} | {r['best']} |")
+        lines.append(f"| {r.family} | {r.h_s:g} | {r.noise_std_m:g} | {r.ratio:.3g} | {r.best} |")
     lines += ["", "Fixed configurations: the preset, and each reference tuned once per h on the lab's nominal "
               "scenario at that h (sines, σ = 0.1 mm), all scored unchanged on these scenarios; ratio to the "
               "same best oracle-tuned reference.", "",
               "| configuration | median | worst | ≤ 2 |", "|---|---|---|---|",
               f"| robust preset | {np.median(q):.3g} | {q.max():.3g} | {np.mean(q <= 2.0):.0%} |"]
     for name in REFERENCES:
-        key = f"once_{name}"
-        if key in rows[0]:
-            qo = np.array([float(r[key]) for r in rows])
+        if name in rows[0].once:
+            qo = np.array([r.once[name] for r in rows])
             lines.append(f"| {name}, tuned once | {np.median(qo):.3g} | {qo.max():.3g} | {np.mean(qo <= 2.0):.0%} |")
     lines += ["", "| h [s] | median | worst |", "|---|---|---|"]
-    for h in sorted({float(r["h_s"]) for r in rows}):
-        qh = [float(r["ratio"]) for r in rows if float(r["h_s"]) == h]
+    for h in sorted({r.h_s for r in rows}):
+        qh = [r.ratio for r in rows if r.h_s == h]
         lines.append(f"| {h:g} | {np.median(qh):.3g} | {max(qh):.3g} |")
     lines += ["", "Every row: `generalise.csv`."]
     return "\n".join(lines) + "\n"

@@ -30,6 +30,7 @@ from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import Budget, tune
 
 from .methods import get_method
+from .rows import RobustReport
 from .scenarios import _synthetic, generate
 
 __all__ = ["FAMILIES", "H_S", "NOISE_M", "SEEDS", "OracleError", "check_oracle", "format_table", "oracle_best",
@@ -168,7 +169,7 @@ def training_runs(h: float, best: Dict[str, float]) -> List[Signal]:
 
 
 def tune_table(best: Dict[str, float], h_values: Sequence[float] = H_S,
-               budget: Budget = Budget()) -> Tuple[List[Tuple[float, ...]], List[Dict[str, Any]]]:
+               budget: Budget = Budget()) -> Tuple[List[Tuple[float, ...]], List[RobustReport]]:
     """Tune the table's rows.
 
     Parameters
@@ -189,19 +190,18 @@ def tune_table(best: Dict[str, float], h_values: Sequence[float] = H_S,
     # depend on the previous one): the first member of the tuner's initial population.
     method = replace(get_method("sidiff-scaled", peers=False), default=lambda h: dict(START))
     rows: List[Tuple[float, ...]] = []
-    reports: List[Dict[str, Any]] = []
+    reports: List[RobustReport] = []
     for h in h_values:
         res = tune(method, training_runs(h, best), budget)
         p = res.params
         rows.append((math.log10(h),) + tuple(math.log10(p[f"stages.{st}.{key}"]) if log else p[f"stages.{st}.{key}"]
                                               for key, log in _ROW for st in ("a", "b")))
-        reports.append({"h": h, "mean_ratio_train": res.score_train, "evaluations": res.evaluations,
-                        "j25": res.j25, "j50": res.j50, "j100": res.j100, "converged": res.converged,
-                        "params": p})
+        reports.append(RobustReport(h=h, mean_ratio_train=res.score_train, evaluations=res.evaluations,
+                                    j25=res.j25, j50=res.j50, j100=res.j100, converged=res.converged, params=p))
     return rows, reports
 
 
-def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[Dict[str, Any]]) -> str:
+def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[RobustReport]) -> str:
     """The rows in the C++ and Python forms, and the tunings' convergence (what ``robust-tune`` prints).
 
     Parameters
@@ -222,7 +222,7 @@ def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[Dict[str, 
         lines.append(f"    ({r[0]!r}, ({r[1]!r}, {r[2]!r}), ({r[3]!r}, {r[4]!r}),\n"
                      f"     ({r[5]!r}, {r[6]!r}), ({r[7]!r}, {r[8]!r})),")
     for rep in reports:
-        lines.append(f"h = {rep['h']:g}: mean J/J_best on the training runs {rep['mean_ratio_train']:.4g}, "
-                     f"{rep['evaluations']} evaluations, J after 25/50/100 %: {rep['j25']:.4g} / {rep['j50']:.4g} / "
-                     f"{rep['j100']:.4g}, {'converged' if rep['converged'] else 'NOT converged'}")
+        lines.append(f"h = {rep.h:g}: mean J/J_best on the training runs {rep.mean_ratio_train:.4g}, "
+                     f"{rep.evaluations} evaluations, J after 25/50/100 %: {rep.j25:.4g} / {rep.j50:.4g} / "
+                     f"{rep.j100:.4g}, {'converged' if rep.converged else 'NOT converged'}")
     return "\n".join(lines) + "\n"

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
-from typing import Any, Dict, Mapping, Optional, Tuple
+from typing import Any, Dict, Mapping, Optional, Protocol, Tuple
 
-__all__ = ["CostLine", "NominalRatio", "ProtocolRanking", "Ranking", "ResultRow", "SpeedLine", "TargetLine"]
+__all__ = ["CostLine", "CsvRecord", "GeneraliseRow", "NominalRatio", "ProtocolRanking", "Ranking", "ResultRow", "SpeedLine",
+           "RobustReport", "TargetLine", "TruthFreeRow"]
 
 
 @dataclass
@@ -318,3 +319,148 @@ class NominalRatio:
     h_s: float
     scenario: str
     ratio: float
+
+
+class CsvRecord(Protocol):
+    """A study's row that :func:`sidiff_lab.executors.map_rows` writes: its CSV columns in order."""
+
+    def to_csv(self) -> Dict[str, Any]:
+        """Column name to value, in the CSV's order.
+
+        Returns
+        -------
+        dict of str to object
+            The columns.
+        """
+
+
+@dataclass
+class TruthFreeRow:
+    """One method on one scenario of ``truth-free`` (:mod:`sidiff_lab.truthfree`).
+
+    Attributes
+    ----------
+    scenario, family, noise : str
+        The scenario's name, signal family and kind of noise.
+    noise_std_m, h_s : float
+        Noise σ [m] and sampling period [s].
+    method : str
+        The method.
+    j_truth_tuned, j_truth_free : float
+        Held-out J of the parameters tuned against the truth, and by the truth-free criterion.
+    ratio : float
+        ``j_truth_free / j_truth_tuned``.
+    window : int
+        The criterion's window on the first training run, in samples.
+    converged_truth, converged_free : bool or None
+        Whether each tuning converged.
+    cpu_s : float
+        CPU time of the row [s].
+    """
+
+    scenario: str
+    family: str
+    noise: str
+    noise_std_m: float
+    h_s: float
+    method: str
+    j_truth_tuned: float
+    j_truth_free: float
+    ratio: float
+    window: int
+    converged_truth: Optional[bool]
+    converged_free: Optional[bool]
+    cpu_s: float
+
+    def to_csv(self) -> Dict[str, Any]:
+        """The row's columns in truth_free.csv, in its order.
+
+        Returns
+        -------
+        dict of str to object
+            Field name to value.
+        """
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass
+class GeneraliseRow:
+    """One scenario of ``generalise`` (:mod:`sidiff_lab.generalise`): the robust preset against references.
+
+    Attributes
+    ----------
+    family : str
+        The signal family.
+    h_s, noise_std_m : float
+        Sampling period [s] and noise σ [m].
+    j_robust, j_best : float
+        Held-out J of the untuned robust preset, and the best of the oracle-tuned references.
+    best : str
+        The reference that gave ``j_best``.
+    ratio : float
+        ``j_robust / j_best``.
+    references : dict of str to float
+        Held-out J of each oracle-tuned reference (columns ``j_<name>``).
+    once : dict of str to float
+        Each reference tuned once on the nominal scenario of this h, its held-out J over ``j_best``
+        (columns ``once_<name>``).
+    cpu_s : float
+        CPU time of the row [s].
+    """
+
+    family: str
+    h_s: float
+    noise_std_m: float
+    j_robust: float
+    j_best: float
+    best: str
+    ratio: float
+    references: Dict[str, float]
+    once: Dict[str, float]
+    cpu_s: float
+
+    def to_csv(self) -> Dict[str, Any]:
+        """The row's columns in generalise.csv, in its order (the references' by name).
+
+        Returns
+        -------
+        dict of str to object
+            Column name to value.
+        """
+        out: Dict[str, Any] = {"family": self.family, "h_s": self.h_s, "noise_std_m": self.noise_std_m,
+                               "j_robust": self.j_robust, "j_best": self.j_best, "best": self.best,
+                               "ratio": self.ratio}
+        out.update({f"j_{k}": v for k, v in self.references.items()})
+        out.update({f"once_{k}": v for k, v in self.once.items()})
+        out["cpu_s"] = self.cpu_s
+        return out
+
+
+@dataclass
+class RobustReport:
+    """How the tuning of one row of the robust preset's table went (:func:`sidiff_lab.robust.tune_table`).
+
+    Attributes
+    ----------
+    h : float
+        The row's sampling period [s].
+    mean_ratio_train : float
+        Its training J: the mean over the training runs of J / the best oracle J there.
+    evaluations : int
+        Evaluations spent.
+    j25, j50, j100 : float
+        Best training J after 25, 50 and 100 % of them.
+    converged : bool or None
+        Whether the tuning converged.
+    params : dict of str to float
+        The parameters found, by field path.
+    """
+
+    h: float
+    mean_ratio_train: float
+    evaluations: int
+    j25: float
+    j50: float
+    j100: float
+    converged: Optional[bool]
+    params: Dict[str, float]

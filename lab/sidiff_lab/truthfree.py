@@ -26,11 +26,12 @@ from typing import Any, Dict, List, Sequence, Tuple
 import numpy as np
 
 from sidiff.tuning.criterion import targets
-from sidiff.tuning.recording import PER_DIM, recording
+from sidiff.tuning.recording import PER_DIM, recording, tune_recording
 from sidiff.tuning.tuner import score, tune
 
 from .executors import map_rows
 from .machine import counted_budget, machine, provenance
+from .rows import TruthFreeRow
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, grid
 
@@ -56,7 +57,7 @@ def scenarios() -> List[ScenarioSpec]:
     return [s for s in grid() if s.family != "bench" and s.noise_std_m > 0]
 
 
-def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
+def _one(job: Tuple[ScenarioSpec, str, int, int]) -> TruthFreeRow:
     spec, name, per_dim, truth_per_dim = job
     method = get_method(name, peers=False)
     train = [generate(spec, s) for s in TRAIN_SEEDS]
@@ -67,15 +68,15 @@ def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
     free = tune(method, recs, counted_budget(per_dim))
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
-    return {"scenario": spec.name, "family": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
-            "h_s": spec.h_s, "method": name, "j_truth_tuned": j_truth, "j_truth_free": j_free,
-            "ratio": j_free / j_truth, "window": targets(recs[0])[4], "converged_truth": truth.converged,
-            "converged_free": free.converged, "cpu_s": time.process_time() - t0}
+    return TruthFreeRow(scenario=spec.name, family=spec.family, noise=spec.noise, noise_std_m=spec.noise_std_m,
+                        h_s=spec.h_s, method=name, j_truth_tuned=j_truth, j_truth_free=j_free, ratio=j_free / j_truth,
+                        window=targets(recs[0])[4], converged_truth=truth.converged, converged_free=free.converged,
+                        cpu_s=time.process_time() - t0)
 
 
 def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = PER_DIM,
         jobs: int = 2, quick: bool = False, truth_per_dim: int = TRUTH_PER_DIM,
-        command: str = "python3 -m sidiff_lab truth-free") -> List[Dict[str, Any]]:
+        command: str = "python3 -m sidiff_lab truth-free") -> List[TruthFreeRow]:
     """Run the check and write ``truth_free.csv`` and ``truth_free.md`` into ``out``.
 
     Parameters
@@ -93,12 +94,14 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
     truth_per_dim : int
         Evaluations per tuned parameter of the truth-tuned reference.
     command : str, optional
-        The command line, named in truth_free.md with the machine and the run time.
+        The command line, which truth_free.md names (with the machine and
+        the run time) at its head.
 
     Returns
     -------
-    list of dict
-        The rows.
+    list of TruthFreeRow
+        The rows, one per scenario and method, as truth_free.csv has
+        them.
     """
     t0 = time.perf_counter()
     specs = scenarios()
@@ -111,13 +114,13 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
     return rows
 
 
-def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM,
+def summary(rows: Sequence[TruthFreeRow], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM,
             head: Sequence[str] = ()) -> str:
     """The distribution of the ratios per method, as Markdown.
 
     Parameters
     ----------
-    rows : sequence of dict
+    rows : sequence of TruthFreeRow
         Rows of :func:`run`.
     per_dim, truth_per_dim : int
         The budgets used (for the text).
@@ -137,13 +140,13 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = T
              f"reference (both run on to convergence). Target: ratio ≤ {TARGET_RATIO} in at least "
              f"{TARGET_SHARE:.0%} of the scenarios.", "",
              "| method | scenarios | ratio ≤ 1.25 | median | 90th percentile | worst (scenario) |", "|---|---|---|---|---|---|"]
-    for name in dict.fromkeys(r["method"] for r in rows):
-        mine = [r for r in rows if r["method"] == name]
-        q = np.array([r["ratio"] for r in mine])
-        worst = max(mine, key=lambda r: float(r["ratio"]))
+    for name in dict.fromkeys(r.method for r in rows):
+        mine = [r for r in rows if r.method == name]
+        q = np.array([r.ratio for r in mine])
+        worst = max(mine, key=lambda r: float(r.ratio))
         share = float(np.mean(q <= TARGET_RATIO))
         lines.append(f"| {name} | {len(mine)} | {share:.0%} | {np.median(q):.3g} | {np.quantile(q, 0.9):.3g} | "
-                     f"{worst['ratio']:.3g} ({worst['scenario']}) |")
+                     f"{worst.ratio:.3g} ({worst.scenario}) |")
     lines += ["", "Every row: `truth_free.csv`."]
     return "\n".join(lines) + "\n"
 
@@ -169,7 +172,6 @@ def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUT
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from sidiff.tuning.recording import tune_recording
     spec = ScenarioSpec("stickslip", 2e-5, 0.001, 8.0, 0.8)
     log, later = generate(spec, 0), generate(spec, 1001)
     method = get_method("sidiff-scaled", peers=False)

@@ -56,10 +56,10 @@ def test_generalise_quick_report(tmp_path):
         rows = generalise.run(tmp_path, per_dim=8, jobs=1, quick=True)
     assert len(rows) == 1
     r = rows[0]
-    refs = {k[2:]: r[k] for k in r if k.startswith("j_") and k not in ("j_robust", "j_best")}
+    refs = r.references
     assert set(refs) == set(generalise.REFERENCES)
-    assert r["j_best"] == min(refs.values()) and r["best"] == min(refs, key=refs.get)
-    assert r["ratio"] == pytest.approx(r["j_robust"] / r["j_best"], rel=1e-12)
+    assert r.j_best == min(refs.values()) and r.best == min(refs, key=refs.get)
+    assert r.ratio == pytest.approx(r.j_robust / r.j_best, rel=1e-12)
     # the tune-once columns: each reference tuned on the lab's nominal scenario at this h, re-scored here
     # independently (same tuner seed and budget: the same parameters, so the same J to rounding)
     once = generalise.once_params([0.005], 8, 1)
@@ -67,12 +67,17 @@ def test_generalise_quick_report(tmp_path):
         method = get_method(name, peers=False)
         held = [generalise.signal("sine", 0.005, 1e-4, s) for s in generalise.HELDOUT_SEEDS]
         j = float(np.mean([score(method, s, once[(name, 0.005)]) for s in held]))
-        assert r[f"once_{name}"] == pytest.approx(j / r["j_best"], rel=1e-9)
+        assert r.once[name] == pytest.approx(j / r.j_best, rel=1e-9)
     with open(tmp_path / "generalise.csv", newline="") as fh:
-        assert len(list(csv.DictReader(fh))) == 1
+        table = list(csv.DictReader(fh))
+    # One row, its columns the record's: the scenario, the scores, j_<reference>, once_<reference>, the time.
+    assert len(table) == 1 and list(table[0]) == (
+        ["family", "h_s", "noise_std_m", "j_robust", "j_best", "best", "ratio"]
+        + [f"j_{k}" for k in refs] + [f"once_{k}" for k in r.once] + ["cpu_s"])
+    assert float(table[0]["ratio"]) == r.ratio          # written with repr: the same float
     text = (tmp_path / "generalise.md").read_text()
-    assert f"| sine | 0.005 | 0.0001 | {r['ratio']:.3g} |" in text
-    assert f"| baseline-kalman, tuned once | {r['once_baseline-kalman']:.3g} |" in text
+    assert f"| sine | 0.005 | 0.0001 | {r.ratio:.3g} |" in text
+    assert f"| baseline-kalman, tuned once | {r.once['baseline-kalman']:.3g} |" in text
     # A published table names its command, the machine and the run time (their presence, not their values).
     head = text.split("\n| ", 1)[0].splitlines()
     assert "Command: `python3 -m sidiff_lab generalise`" in head
