@@ -350,8 +350,9 @@ class TruthFreeRow:
         Held-out J of the parameters tuned against the truth, and by the truth-free criterion.
     ratio : float
         ``j_truth_free / j_truth_tuned``.
-    window : int
-        The criterion's window on the first training run, in samples.
+    model_order, model_lam : int, float
+        The criterion's model of the first training run (:class:`sidiff.tuning.likelihood.ModelFit`): its
+        state size and its λ.
     converged_truth, converged_free : bool or None
         Whether each tuning converged.
     cpu_s : float
@@ -367,7 +368,8 @@ class TruthFreeRow:
     j_truth_tuned: float
     j_truth_free: float
     ratio: float
-    window: int
+    model_order: int
+    model_lam: float
     converged_truth: Optional[bool]
     converged_free: Optional[bool]
     cpu_s: float

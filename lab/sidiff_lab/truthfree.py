@@ -68,10 +68,11 @@ def _one(job: Tuple[ScenarioSpec, str, int, int]) -> TruthFreeRow:
     free = tune(method, recs, counted_budget(per_dim))
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
+    model = targets(recs[0])[4]
     return TruthFreeRow(scenario=spec.name, family=spec.family, noise=spec.noise, noise_std_m=spec.noise_std_m,
                         h_s=spec.h_s, method=name, j_truth_tuned=j_truth, j_truth_free=j_free, ratio=j_free / j_truth,
-                        window=targets(recs[0])[4], converged_truth=truth.converged, converged_free=free.converged,
-                        cpu_s=time.process_time() - t0)
+                        model_order=model.order, model_lam=model.lam, converged_truth=truth.converged,
+                        converged_free=free.converged, cpu_s=time.process_time() - t0)
 
 
 def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = PER_DIM,

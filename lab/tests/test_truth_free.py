@@ -75,8 +75,8 @@ def test_the_adaptive_window_is_exact_without_noise_and_widens_with_noise():
 def test_the_summary_names_its_command_machine_and_run_time():
     head = provenance("python3 -m sidiff_lab truth-free --quick", 12.5, machine())
     row = TruthFreeRow(scenario="s", family="sines", noise="white", noise_std_m=1e-4, h_s=0.02, method="m",
-                       j_truth_tuned=1.0, j_truth_free=1.1, ratio=1.1, window=40, converged_truth=True,
-                       converged_free=True, cpu_s=1.0)
+                       j_truth_tuned=1.0, j_truth_free=1.1, ratio=1.1, model_order=3, model_lam=1e-3,
+                       converged_truth=True, converged_free=True, cpu_s=1.0)
     text = truthfree.summary([row], 100, 250, head)
     lines = text.splitlines()
     assert lines[0].startswith("# ") and lines[2] == "Command: `python3 -m sidiff_lab truth-free --quick`"
