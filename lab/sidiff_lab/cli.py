@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, List, Optional, Sequence, TypeVar
 
@@ -66,6 +66,8 @@ def add_compare(sub: "argparse._SubParsersAction[_P]") -> None:
                    help="skip a method whose estimated tuning time exceeds this (default 30, --quick 5)")
     p.add_argument("--seed", type=int, default=0, help="optimiser seed, default 0")
     p.add_argument("--methods", default=None, help="comma-separated method names (default: all available)")
+    p.add_argument("--scenarios", default=None,
+                   help="comma-separated scenario names of the grid (default: all of it)")
     p.add_argument("--no-peers", action="store_true", help="leave out the peer packages even if installed")
     p.add_argument("--max-samples", type=int, default=2000,
                    help="longest synthetic run in samples (duration min(200 s, N h)), default 2000")
@@ -119,6 +121,13 @@ def run_compare(args: argparse.Namespace) -> int:
     settings = replace(base, budget=budget, jobs=args.jobs, peers=not args.no_peers, methods=methods,
                        max_samples=args.max_samples, protocols=protocols, executor=args.executor,
                        peer_python=args.peer_python)
+    if args.scenarios:
+        wanted = [x.strip() for x in args.scenarios.split(",") if x.strip()]
+        specs = {s.name: s for s in settings.scenarios()}
+        unknown = [x for x in wanted if x not in specs]
+        if unknown:
+            raise ValueError(f"--scenarios: not in the grid: {', '.join(unknown)}; the grid: {', '.join(specs)}")
+        settings = replace(settings, scenario_list=tuple(specs[x] for x in wanted))
     command = "python3 -m sidiff_lab " + " ".join(getattr(args, "argv", sys.argv[1:]))
     out = Path(args.out)
     result = compare(out, settings, command=command, progress=True)
@@ -175,7 +184,8 @@ def _cmd_robust_tune(args: argparse.Namespace) -> int:
     best = robust.oracle_best(Path(args.oracle))          # OracleError (a ValueError): one line, status 2
     robust.check_oracle(best, Path(args.oracle), hs)
     rows, reports = robust.tune_table(best, hs)
-    csvio.write_atomic(out, csvio.json_text({"rows": rows, "reports": reports, "oracle": args.oracle}), "--out")
+    csvio.write_atomic(out, csvio.json_text({"rows": rows, "reports": [asdict(r) for r in reports],
+                                             "oracle": args.oracle}), "--out")
     print(robust.format_table(rows, reports))
     return 0
 
@@ -190,7 +200,7 @@ def _cmd_generalise(args: argparse.Namespace) -> int:
     if per_dim < 1 or args.jobs < 1:
         raise UsageError("--per-dim and --jobs: must be >= 1")
     _check_out_folder(Path(args.out), ("generalise.csv", "generalise.md"))
-    run(Path(args.out), per_dim, args.jobs, args.quick)
+    run(Path(args.out), per_dim, args.jobs, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv))
     print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
     return 0
 
@@ -201,7 +211,7 @@ def _truth_free_methods() -> List[str]:
 
 def _cmd_truth_free(args: argparse.Namespace) -> int:
     from sidiff.tuning.recording import PER_DIM
-    from .truthfree import TRUTH_PER_DIM, example_figure, run, summary
+    from .truthfree import TRUTH_PER_DIM, example_figure, run
     per_dim = PER_DIM if args.per_dim is None else args.per_dim
     truth_per_dim = TRUTH_PER_DIM if args.truth_per_dim is None else args.truth_per_dim
     if per_dim < 1 or args.jobs < 1 or truth_per_dim < 1:
@@ -213,8 +223,9 @@ def _cmd_truth_free(args: argparse.Namespace) -> int:
         what = "no method given" if not methods else ", ".join(unknown) + ": not a lab method with parameters to tune"
         raise UsageError(f"argument --methods: {what}; choose from {', '.join(allowed)}")
     _check_out_folder(Path(args.out), ("truth_free.csv", "truth_free.md", "tune_from_recording.png"))
-    rows = run(Path(args.out), methods, per_dim, args.jobs, args.quick, truth_per_dim)
-    print(summary(rows, per_dim, truth_per_dim))
+    rows = run(Path(args.out), methods, per_dim, args.jobs, args.quick, truth_per_dim,
+               command="python3 -m sidiff_lab " + " ".join(args.argv))
+    print((Path(args.out) / "truth_free.md").read_text(encoding="utf-8").rstrip())
     scores = example_figure(Path(args.out) / "tune_from_recording.png", per_dim, truth_per_dim)
     print("example (docs/tuning.md): held-out J " + ", ".join(f"{k} {v:.3g}" for k, v in scores.items()))
     return 0
@@ -305,6 +316,17 @@ def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
     p.add_argument("--temperature-drift", type=float, default=0.0, help="slow temperature drift [K], default 0")
 
 
+def _add_study(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str, tuned: str,
+               quick: str) -> argparse.ArgumentParser:
+    """A study's subcommand with the options every study has: --out, --per-dim, --jobs, --quick."""
+    p: argparse.ArgumentParser = sub.add_parser(name, help=about)
+    p.add_argument("--out", default=out, help=f"output folder, default {out}")
+    p.add_argument("--per-dim", type=int, default=None, help=f"evaluations per tuned parameter of {tuned}")
+    p.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
+    p.add_argument("--quick", action="store_true", help=quick)
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python3 -m sidiff_lab`` and its subcommands.
 
@@ -329,24 +351,17 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--h", default="0.002,0.02,0.2", help="the rows' sampling periods, comma-separated")
     rb.set_defaults(func=_cmd_robust_tune)
 
-    ge = sub.add_parser("generalise", help="the robust preset on signals and h it was not tuned on, against "
-                                           "oracle-tuned references")
-    ge.add_argument("--out", default="results/generalise", help="output folder, default results/generalise")
-    ge.add_argument("--per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the references (default: the lab's, 250)")
-    ge.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
-    ge.add_argument("--quick", action="store_true", help="one scenario (a smoke run)")
+    ge = _add_study(sub, "generalise", "the robust preset on signals and h it was not tuned on, against "
+                                      "oracle-tuned references", "results/generalise",
+                    "the references (default: the lab's, 250)", "one scenario (a smoke run)")
     ge.set_defaults(func=_cmd_generalise)
 
-    tf = sub.add_parser("truth-free", help="the lab's check of tune --data: truth-free against truth-tuned J")
-    tf.add_argument("--out", default="results/truth_free", help="output folder, default results/truth_free")
+    tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",
+                    "results/truth_free", "the truth-free tuning (default: tune --data's, 100)",
+                    "only the white-noise scenarios at h = 0.02 s")
     tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
-    tf.add_argument("--per-dim", type=int, default=None,
-                    help="evaluations per tuned parameter of the truth-free tuning (default: tune --data's, 100)")
     tf.add_argument("--truth-per-dim", type=int, default=None,
                     help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
-    tf.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
-    tf.add_argument("--quick", action="store_true", help="only the white-noise scenarios at h = 0.02 s")
     tf.set_defaults(func=_cmd_truth_free)
 
     r = sub.add_parser("reproduce", help="the paper's experiment on the simulated bench (Figs. 4-12, SSE)")

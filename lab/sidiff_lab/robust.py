@@ -30,6 +30,7 @@ from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import Budget, tune
 
 from .methods import get_method
+from .rows import RobustReport
 from .scenarios import _synthetic, generate
 
 __all__ = ["FAMILIES", "H_S", "NOISE_M", "SEEDS", "OracleError", "check_oracle", "format_table", "oracle_best",
@@ -40,8 +41,11 @@ FAMILIES = ("sines", "chirp", "accel_steps", "stickslip")
 NOISE_M = (1e-5, 1e-4, 1e-3)
 SEEDS = (0, 1)
 #: The tuning's first candidate: the paper's gains and α (Section V.A), σ₀ of 10 µm and 0.1 mm/s.
-START = {"lambda1_a": 1.5, "lambda2_a": 0.625, "alpha_a": 0.75, "noise_ref_a": 1e-5,
-         "lambda1_b": 1.5, "lambda2_b": 0.625, "alpha_b": 0.7, "noise_ref_b": 1e-4}
+START = {"stages.a.lambda1": 1.5, "stages.a.lambda2": 0.625, "stages.a.alpha": 0.75,
+         "stages.a.adaptation.noise_ref": 1e-5, "stages.b.lambda1": 1.5, "stages.b.lambda2": 0.625,
+         "stages.b.alpha": 0.7, "stages.b.adaptation.noise_ref": 1e-4}
+#: The settings of a row of the robust table after its log10 h, each for stages a and b (log10: ``True``).
+_ROW = (("lambda1", True), ("lambda2", True), ("alpha", False), ("adaptation.noise_ref", True))
 
 
 #: The columns of a lab results.csv that :func:`oracle_best` reads.
@@ -102,7 +106,7 @@ def scenario_names(h: float) -> List[str]:
     Parameters
     ----------
     h : float
-        Sampling period [s].
+        Sampling period of the row [s].
 
     Returns
     -------
@@ -165,7 +169,7 @@ def training_runs(h: float, best: Dict[str, float]) -> List[Signal]:
 
 
 def tune_table(best: Dict[str, float], h_values: Sequence[float] = H_S,
-               budget: Budget = Budget()) -> Tuple[List[Tuple[float, ...]], List[Dict[str, Any]]]:
+               budget: Budget = Budget()) -> Tuple[List[Tuple[float, ...]], List[RobustReport]]:
     """Tune the table's rows.
 
     Parameters
@@ -186,20 +190,18 @@ def tune_table(best: Dict[str, float], h_values: Sequence[float] = H_S,
     # depend on the previous one): the first member of the tuner's initial population.
     method = replace(get_method("sidiff-scaled", peers=False), default=lambda h: dict(START))
     rows: List[Tuple[float, ...]] = []
-    reports: List[Dict[str, Any]] = []
+    reports: List[RobustReport] = []
     for h in h_values:
         res = tune(method, training_runs(h, best), budget)
         p = res.params
-        rows.append((math.log10(h), math.log10(p["lambda1_a"]), math.log10(p["lambda1_b"]),
-                     math.log10(p["lambda2_a"]), math.log10(p["lambda2_b"]), p["alpha_a"], p["alpha_b"],
-                     math.log10(p["noise_ref_a"]), math.log10(p["noise_ref_b"])))
-        reports.append({"h": h, "mean_ratio_train": res.score_train, "evaluations": res.evaluations,
-                        "j25": res.j25, "j50": res.j50, "j100": res.j100, "converged": res.converged,
-                        "params": p})
+        rows.append((math.log10(h),) + tuple(math.log10(p[f"stages.{st}.{key}"]) if log else p[f"stages.{st}.{key}"]
+                                              for key, log in _ROW for st in ("a", "b")))
+        reports.append(RobustReport(h=h, mean_ratio_train=res.score_train, evaluations=res.evaluations,
+                                    j25=res.j25, j50=res.j50, j100=res.j100, converged=res.converged, params=p))
     return rows, reports
 
 
-def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[Dict[str, Any]]) -> str:
+def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[RobustReport]) -> str:
     """The rows in the C++ and Python forms, and the tunings' convergence (what ``robust-tune`` prints).
 
     Parameters
@@ -220,7 +222,7 @@ def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[Dict[str, 
         lines.append(f"    ({r[0]!r}, ({r[1]!r}, {r[2]!r}), ({r[3]!r}, {r[4]!r}),\n"
                      f"     ({r[5]!r}, {r[6]!r}), ({r[7]!r}, {r[8]!r})),")
     for rep in reports:
-        lines.append(f"h = {rep['h']:g}: mean J/J_best on the training runs {rep['mean_ratio_train']:.4g}, "
-                     f"{rep['evaluations']} evaluations, J after 25/50/100 %: {rep['j25']:.4g} / {rep['j50']:.4g} / "
-                     f"{rep['j100']:.4g}, {'converged' if rep['converged'] else 'NOT converged'}")
+        lines.append(f"h = {rep.h:g}: mean J/J_best on the training runs {rep.mean_ratio_train:.4g}, "
+                     f"{rep.evaluations} evaluations, J after 25/50/100 %: {rep.j25:.4g} / {rep.j50:.4g} / "
+                     f"{rep.j100:.4g}, {'converged' if rep.converged else 'NOT converged'}")
     return "\n".join(lines) + "\n"

@@ -26,10 +26,12 @@ from typing import Any, Dict, List, Sequence, Tuple
 import numpy as np
 
 from sidiff.tuning.criterion import targets
-from sidiff.tuning.recording import PER_DIM, SEARCHES, best_of, recording
-from sidiff.tuning.tuner import Budget, score, tune
+from sidiff.tuning.recording import PER_DIM, SEARCHES, best_of, recording, tune_recording
+from sidiff.tuning.tuner import score, tune
 
 from .executors import map_rows
+from .machine import counted_budget, machine, provenance
+from .rows import TruthFreeRow
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, grid
 
@@ -41,7 +43,7 @@ TRAIN_SEEDS = (0, 1, 2)
 HELDOUT_SEEDS = (1001, 1002)
 #: Evaluations per parameter of the truth-tuned reference: the lab's (a reference as good as the lab gets it,
 #: not one as weak as the tuning it judges).
-TRUTH_PER_DIM = 250                     # = Budget().per_dim (tests/python/test_tune_data.py keeps them equal)
+TRUTH_PER_DIM = 250                     # = sidiff.tuning.tuner.Budget().per_dim (tests/python/test_tune_data.py keeps them equal)
 
 
 def scenarios() -> List[ScenarioSpec]:
@@ -55,28 +57,28 @@ def scenarios() -> List[ScenarioSpec]:
     return [s for s in grid() if s.family != "bench" and s.noise_std_m > 0]
 
 
-def _one(job: Tuple[ScenarioSpec, str, int, int]) -> Dict[str, Any]:
+def _one(job: Tuple[ScenarioSpec, str, int, int]) -> TruthFreeRow:
     spec, name, per_dim, truth_per_dim = job
     method = get_method(name, peers=False)
     train = [generate(spec, s) for s in TRAIN_SEEDS]
     held = [generate(spec, s) for s in HELDOUT_SEEDS]
     t0 = time.process_time()
     # Both as tune --data searches: the best of SEARCHES seeds (one search stops on a plateau now and then).
-    truth = best_of(method, train, Budget.with_plan(truth_per_dim), SEARCHES)
+    truth = best_of(method, train, counted_budget(truth_per_dim), SEARCHES)
     recs = [recording(t.y, t.h, warmup_s=t.start * t.h, seed=t.seed) for t in train]
-    free = best_of(method, recs, Budget.with_plan(per_dim), SEARCHES)
+    free = best_of(method, recs, counted_budget(per_dim), SEARCHES)
     j_truth = float(np.mean([score(method, s, truth.params) for s in held]))
     j_free = float(np.mean([score(method, s, free.params) for s in held]))
     model = targets(recs[0])[4]
-    return {"scenario": spec.name, "family": spec.family, "noise": spec.noise, "noise_std_m": spec.noise_std_m,
-            "h_s": spec.h_s, "method": name, "j_truth_tuned": j_truth, "j_truth_free": j_free,
-            "ratio": j_free / j_truth, "model_order": model.order,
-            "innovation_autocorrelation": model.whiteness.max_autocorrelation, "converged_truth": truth.converged,
-            "converged_free": free.converged, "cpu_s": time.process_time() - t0}
+    return TruthFreeRow(scenario=spec.name, family=spec.family, noise=spec.noise, noise_std_m=spec.noise_std_m,
+                        h_s=spec.h_s, method=name, j_truth_tuned=j_truth, j_truth_free=j_free, ratio=j_free / j_truth,
+                        model_order=model.order, model_lam=model.lam, converged_truth=truth.converged,
+                        converged_free=free.converged, cpu_s=time.process_time() - t0)
 
 
 def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman"), per_dim: int = PER_DIM,
-        jobs: int = 2, quick: bool = False, truth_per_dim: int = TRUTH_PER_DIM) -> List[Dict[str, Any]]:
+        jobs: int = 2, quick: bool = False, truth_per_dim: int = TRUTH_PER_DIM,
+        command: str = "python3 -m sidiff_lab truth-free") -> List[TruthFreeRow]:
     """Run the check and write ``truth_free.csv`` and ``truth_free.md`` into ``out``.
 
     Parameters
@@ -93,37 +95,46 @@ def run(out: Path, methods: Sequence[str] = ("sidiff-scaled", "baseline-kalman")
         Only the scenarios at h = 0.02 s with white noise (a smoke run).
     truth_per_dim : int
         Evaluations per tuned parameter of the truth-tuned reference.
+    command : str, optional
+        The command line, which truth_free.md names (with the machine and
+        the run time) at its head.
 
     Returns
     -------
-    list of dict
-        The rows.
+    list of TruthFreeRow
+        The rows, one per scenario and method, as truth_free.csv has
+        them.
     """
+    t0 = time.perf_counter()
     specs = scenarios()
     if quick:
         specs = [s for s in specs if s.h_s == 0.02 and s.noise == "white"]
     work = [(s, m, per_dim, truth_per_dim) for s in specs for m in methods]
     rows = map_rows(_one, work, jobs, out / "truth_free.csv")
-    (out / "truth_free.md").write_text(summary(rows, per_dim, truth_per_dim), encoding="utf-8")
+    head = provenance(command, time.perf_counter() - t0, machine())
+    (out / "truth_free.md").write_text(summary(rows, per_dim, truth_per_dim, head), encoding="utf-8")
     return rows
 
 
-def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM) -> str:
+def summary(rows: Sequence[TruthFreeRow], per_dim: int, truth_per_dim: int = TRUTH_PER_DIM,
+            head: Sequence[str] = ()) -> str:
     """The distribution of the ratios per method, as Markdown.
 
     Parameters
     ----------
-    rows : sequence of dict
+    rows : sequence of TruthFreeRow
         Rows of :func:`run`.
     per_dim, truth_per_dim : int
         The budgets used (for the text).
+    head : sequence of str, optional
+        Lines after the title (:func:`sidiff_lab.machine.provenance`).
 
     Returns
     -------
     str
         The report.
     """
-    lines = ["# Tuning from a recording alone: truth-free J / truth-tuned J", "",
+    lines = ["# Tuning from a recording alone: truth-free J / truth-tuned J", "", *head,
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the parameters tuned on the same "
              f"training runs (seeds {', '.join(map(str, TRAIN_SEEDS))}) by the truth-free criterion "
              "(sidiff.tuning.recording) and against the truth; "
@@ -131,13 +142,13 @@ def summary(rows: Sequence[Dict[str, Any]], per_dim: int, truth_per_dim: int = T
              f"reference (both run on to convergence). Target: ratio ≤ {TARGET_RATIO} in at least "
              f"{TARGET_SHARE:.0%} of the scenarios.", "",
              "| method | scenarios | ratio ≤ 1.25 | median | 90th percentile | worst (scenario) |", "|---|---|---|---|---|---|"]
-    for name in dict.fromkeys(r["method"] for r in rows):
-        mine = [r for r in rows if r["method"] == name]
-        q = np.array([r["ratio"] for r in mine])
-        worst = max(mine, key=lambda r: float(r["ratio"]))
+    for name in dict.fromkeys(r.method for r in rows):
+        mine = [r for r in rows if r.method == name]
+        q = np.array([r.ratio for r in mine])
+        worst = max(mine, key=lambda r: float(r.ratio))
         share = float(np.mean(q <= TARGET_RATIO))
         lines.append(f"| {name} | {len(mine)} | {share:.0%} | {np.median(q):.3g} | {np.quantile(q, 0.9):.3g} | "
-                     f"{worst['ratio']:.3g} ({worst['scenario']}) |")
+                     f"{worst.ratio:.3g} ({worst.scenario}) |")
     lines += ["", "Every row: `truth_free.csv`."]
     return "\n".join(lines) + "\n"
 
@@ -163,12 +174,11 @@ def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUT
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from sidiff.tuning.recording import tune_recording
     spec = ScenarioSpec("stickslip", 2e-5, 0.001, 8.0, 0.8)
     log, later = generate(spec, 0), generate(spec, 1001)
     method = get_method("sidiff-scaled", peers=False)
-    free = tune_recording(method, log.y, spec.h_s, Budget.with_plan(per_dim)).result.params
-    truth = tune(method, [log], Budget.with_plan(truth_per_dim)).params
+    free = tune_recording(method, log.y, spec.h_s, counted_budget(per_dim)).result.params
+    truth = tune(method, [log], counted_budget(truth_per_dim)).params
     runs = {"robust preset (h only)": method.defaults(spec.h_s), "tuned from the log alone": free,
             "tuned against the truth": truth}
     scores = {k: score(method, later, p) for k, p in runs.items()}
