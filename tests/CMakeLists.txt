@@ -246,7 +246,7 @@ if(SIDIFF_BUILD_C)
     target_link_libraries(sidiff_stream_toy PRIVATE sidiff::sidiff)
     target_compile_options(sidiff_stream_toy PRIVATE ${SIDIFF_FP_FLAGS} -O1 ${SIDIFF_TOY})
     target_compile_definitions(sidiff_stream_toy PRIVATE SIDIFF_STREAM_INLINE=1)
-    add_test(NAME toy.stream COMMAND ${CMAKE_COMMAND} -DSTREAM=$<TARGET_FILE:sidiff_stream_toy>
+    add_test(NAME toy.stream COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${SIDIFF_EMULATOR}" -DSTREAM=$<TARGET_FILE:sidiff_stream_toy>
                                      -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/toy/run_toy_stream.cmake)
   endif()
   add_executable(test_c_schema c/test_c_schema.cpp)
