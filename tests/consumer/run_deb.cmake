@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # ctest driver of package.deb: the Debian packages of `make package`, made by CPack from the build
-# tree, their metadata checked, unpacked with dpkg-deb -x into a scratch root (as dpkg -i would put
-# them under /), and the installed consumer built and run against that root, in C++ and in C.
+# tree, their metadata checked, unpacked with dpkg-deb -x into a scratch folder (as dpkg -i would put
+# them under /), and the installed consumer built and run against that folder, in C++ and in C.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 execute_process(COMMAND ${CPACK} -G DEB -B ${WORK}/debs --config ${BUILD_DIR}/CPackConfig.cmake
@@ -34,17 +34,24 @@ foreach(deb IN LISTS debs)
   else()
     message(FATAL_ERROR "${deb}: an unexpected package")
   endif()
-  execute_process(COMMAND dpkg-deb -x ${deb} ${WORK}/root RESULT_VARIABLE rc)
+  execute_process(COMMAND dpkg-deb -x ${deb} ${WORK}/unpacked RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "dpkg-deb -x ${deb} failed")
   endif()
 endforeach()
-set(usr ${WORK}/root/usr)
+# The packages' install prefix, found from their CMake package configuration (<prefix>/share/cmake/sidiff).
+file(GLOB_RECURSE config ${WORK}/unpacked/*/sidiffConfig.cmake)
+if(NOT config)
+  message(FATAL_ERROR "no sidiffConfig.cmake in the packages")
+endif()
+list(GET config 0 config)
+get_filename_component(usr ${config} DIRECTORY)       # <prefix>/share/cmake/sidiff
+get_filename_component(usr ${usr}/../../.. ABSOLUTE)
 file(GLOB clib ${usr}/lib/*/libsidiff_c.a ${usr}/lib/libsidiff_c.a)
 foreach(f include/sidiff/sidiff.hpp include/sidiff/sidiff.h include/sidiff/version.hpp
           share/cmake/sidiff/sidiffConfig.cmake share/licenses/sidiff/LICENSE bin/sidiff_stream bin/sidiff_image)
   if(NOT EXISTS ${usr}/${f})
-    message(FATAL_ERROR "not in the packages: /usr/${f}")
+    message(FATAL_ERROR "not in the packages: <prefix>/${f}")
   endif()
 endforeach()
 if(NOT clib)

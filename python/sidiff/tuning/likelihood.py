@@ -125,14 +125,20 @@ def _design(m: int, lam: float) -> Tuple[NDArray[np.float64], NDArray[np.float64
     return f, p, p[:, :1] / s, s
 
 
-def _predictors(m: int, lam: float, y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], float]:
-    """The one-step predictions x̂_{k|k−1} (n × m), the gain K and S / r, for samples ``y`` (finite, from 0)."""
+def _transfer(m: int, lam: float, out: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64],
+                                                                    NDArray[np.float64], float]:
+    """The transfer functions from y to ``out`` @ x̂_{k|k−1} (numerators, denominator), the gain K and S / r."""
     f, _, k, s = _design(m, lam)
     a = f @ (np.eye(m) - k @ np.eye(m)[:1])
-    b = f @ k
-    num, den = signal.ss2tf(a, b, np.eye(m), np.zeros((m, 1)))
+    num, den = signal.ss2tf(a, f @ k, out, np.zeros((out.shape[0], 1)))
+    return num, den, k[:, 0], s
+
+
+def _predictors(m: int, lam: float, y: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """The one-step predictions x̂_{k|k−1} (n × m), the gain K and S / r, for samples ``y`` (finite, from 0)."""
+    num, den, k, s = _transfer(m, lam, np.eye(m))
     xp = np.stack([signal.lfilter(num[i], den, y) for i in range(m)], axis=1)
-    return xp, k[:, 0], s
+    return xp, k, s
 
 
 def innovations(y: NDArray[np.float64], order: int, lam: float) -> NDArray[np.float64]:
@@ -153,9 +159,7 @@ def innovations(y: NDArray[np.float64], order: int, lam: float) -> NDArray[np.fl
         ν, one per sample (ν_0 = 0).
     """
     yy = np.asarray(y, dtype=np.float64) - float(y[0])      # the filter starts at rest at y_0
-    f, _, k, _ = _design(order, lam)
-    a = f @ (np.eye(order) - k @ np.eye(order)[:1])
-    num, den = signal.ss2tf(a, f @ k, np.eye(order)[:1], np.zeros((1, 1)))
+    num, den, _, _ = _transfer(order, lam, np.eye(order)[:1])
     nu: NDArray[np.float64] = yy - signal.lfilter(num[0], den, yy)
     return nu
 
