@@ -30,7 +30,9 @@ if(SIDIFF_TOP_LEVEL)
   set(CMAKE_CXX_EXTENSIONS OFF)
 endif()
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Release unless told otherwise, at the top level only: as a subproject (add_subdirectory,
+# FetchContent) the build type is the parent project's to choose.
+if(SIDIFF_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -54,6 +56,22 @@ target_link_libraries(sidiff INTERFACE Eigen3::Eigen)
 # without exceptions or RTTI, and a shared variant for foreign-function use.
 if(SIDIFF_BUILD_C)
   get_property(SIDIFF_SHARED_OK GLOBAL PROPERTY TARGET_SUPPORTS_SHARED_LIBS)
+  # The sources are compiled once (position-independent) for both libraries.
+  add_library(sidiff_c_objects OBJECT src/sidiff_c.cpp src/sidiff_methods.cpp)
+  target_link_libraries(sidiff_c_objects PRIVATE sidiff)
+  # -ffp-contract=off as SIDIFF_FP_FLAGS below: on a target with a fused
+  # multiply-add (aarch64, for one) GCC fuses by default, and the C API then
+  # differed from the C++ programs and from x86-64 in the last bits (aarch64:
+  # every row of the golden inputs, up to 1.6e-13 of a column's scale).
+  target_compile_options(sidiff_c_objects PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)
+  target_compile_definitions(sidiff_c_objects PRIVATE SIDIFF_C_MAX_HP_ORDER=${SIDIFF_C_MAX_HP_ORDER})
+  if(SIDIFF_C_FLOAT)
+    target_compile_definitions(sidiff_c_objects PUBLIC SIDIFF_C_FLOAT)
+  endif()
+  if(SIDIFF_C_FAST_POWF)
+    target_compile_definitions(sidiff_c_objects PRIVATE SIDIFF_C_FAST_POWF=1)
+  endif()
+  set_target_properties(sidiff_c_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set(SIDIFF_C_KINDS STATIC)
   if(SIDIFF_SHARED_OK)  # not on a bare-metal target
     list(APPEND SIDIFF_C_KINDS SHARED)
@@ -64,23 +82,14 @@ if(SIDIFF_BUILD_C)
     else()
       set(lib sidiff_c_shared)
     endif()
-    add_library(${lib} ${kind} src/sidiff_c.cpp src/sidiff_methods.cpp)
+    add_library(${lib} ${kind} $<TARGET_OBJECTS:sidiff_c_objects>)
     target_link_libraries(${lib} PRIVATE sidiff)
     target_include_directories(${lib} PUBLIC
       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-    # -ffp-contract=off as SIDIFF_FP_FLAGS below: on a target with a fused
-    # multiply-add (aarch64, for one) GCC fuses by default, and the C API then
-    # differed from the C++ programs and from x86-64 in the last bits (aarch64:
-    # every row of the golden inputs, up to 1.6e-13 of a column's scale).
-    target_compile_options(${lib} PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)
     if(SIDIFF_C_FLOAT)
       target_compile_definitions(${lib} PUBLIC SIDIFF_C_FLOAT)
     endif()
-    target_compile_definitions(${lib} PRIVATE SIDIFF_C_MAX_HP_ORDER=${SIDIFF_C_MAX_HP_ORDER})
-    if(SIDIFF_C_FAST_POWF)
-      target_compile_definitions(${lib} PRIVATE SIDIFF_C_FAST_POWF=1)
-    endif()
-    set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON OUTPUT_NAME ${lib})
+    set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON OUTPUT_NAME ${lib} LINKER_LANGUAGE CXX)
   endforeach()
   if(TARGET sidiff_c_shared)
     set_target_properties(sidiff_c_shared PROPERTIES OUTPUT_NAME sidiff_c)
@@ -182,6 +191,14 @@ if(SIDIFF_BUILD_BENCH)
     target_compile_options(sidiff_bench_native PRIVATE ${SIDIFF_FP_FLAGS} -O2 -march=native)
     target_compile_definitions(sidiff_bench_native PRIVATE SIDIFF_BENCH_INLINE=1)
   endif()
+  # Built by `make bench` and `make soak` (the target sidiff_benchmarks), not by every build: they
+  # measure, they test nothing, and they take a minute of compiling.
+  set(SIDIFF_BENCH_PROGRAMS sidiff_bench sidiff_soak)
+  if(TARGET sidiff_bench_native)
+    list(APPEND SIDIFF_BENCH_PROGRAMS sidiff_bench_native)
+  endif()
+  set_target_properties(${SIDIFF_BENCH_PROGRAMS} PROPERTIES EXCLUDE_FROM_ALL ON)
+  add_custom_target(sidiff_benchmarks DEPENDS ${SIDIFF_BENCH_PROGRAMS})
 endif()
 
 if(SIDIFF_BUILD_PYTHON)

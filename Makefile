@@ -109,6 +109,7 @@ fuzz: sanitize
 
 # 10^9 steps of the adaptive cascade: error statistics and time per block.
 soak: build
+	cmake --build $(BUILD) -j$(JOBS) --target sidiff_benchmarks
 	$(BUILD)/sidiff_soak 1e9 10
 
 # clang-format and clang-tidy (Debian's clang 14); warnings are errors.
@@ -130,6 +131,7 @@ tune: build
 
 # Benchmarks (not tests): figures printed and written to build/bench.json.
 bench: build mcu
+	cmake --build $(BUILD) -j$(JOBS) --target sidiff_benchmarks
 	PYTHONPATH=python $(PYTHON) bench/bench.py --build $(BUILD)
 
 # The comparison lab (the sidiff-lab package, lab/): sidiff, the baselines and the peer libraries pynumdiff

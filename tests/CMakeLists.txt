@@ -22,13 +22,12 @@ if(NOT SIDIFF_PYTHON)
   set(SIDIFF_PYTHON /usr/bin/python3)
 endif()
 
-# Catch2's runner (its main), compiled once for every Catch2 program, at -O1:
-# after test_baselines.cpp the longest translation unit of the tests to
-# compile (the aarch64 cross compiler: 25 s at -O3, 13 s at -O1), and it holds
-# no code of the project's.
+# Catch2's runner (its main), compiled once for every Catch2 program, without optimisation: after
+# test_baselines.cpp the longest translation unit of the tests to compile (GCC 12: 39 s of CPU at
+# -O1, 29 s at -O0), and it holds no code of the project's, only the runner's registration and reports.
 add_library(sidiff_catch_main OBJECT cpp/main.cpp)
 target_link_libraries(sidiff_catch_main PUBLIC Catch2::Catch2)
-target_compile_options(sidiff_catch_main PRIVATE ${SIDIFF_WARNINGS} -O1)
+target_compile_options(sidiff_catch_main PRIVATE ${SIDIFF_WARNINGS} -O0)
 
 # A Catch2 program (sidiff_program, see the top-level CMakeLists.txt) whose
 # test cases ctest runs one by one, named PREFIX<test case>.
@@ -46,6 +45,23 @@ sidiff_catch_tests(sidiff_tests "cpp."
   cpp/test_baselines.cpp
   cpp/test_methods.cpp
   cpp/test_firmware.cpp)
+
+# Test files that instantiate the same templates are compiled together, one translation unit a
+# group (CMake's unity build): the cascade's tests 53 -> 34 s of CPU, the configuration's and the
+# firmware's 40 -> 31 s, the bank's and the dispatch's 52 -> 30 s (GCC 12, -O3), in each of the
+# three trees that build them. test_baselines.cpp stays alone: it shares little with the others and
+# is the longest file to compile. The files of a group share one anonymous namespace, so their
+# helpers must not share a name.
+function(sidiff_unity_groups target)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  foreach(group IN LISTS ARGN)
+    string(REPLACE "+" ";" files "${group}")
+    foreach(f IN LISTS files)
+      set_source_files_properties(cpp/${f}.cpp TARGET_DIRECTORY ${target} PROPERTIES UNITY_GROUP "${group}")
+    endforeach()
+  endforeach()
+endfunction()
+sidiff_unity_groups(sidiff_tests test_cascade+test_methods+test_stage+test_butterworth test_config+test_firmware)
 
 # Zero heap allocations in 10^5 steps: every operator new form replaced, the
 # malloc family wrapped by the linker, Eigen's run-time check on
@@ -155,6 +171,7 @@ endif()
 # The multi-channel bank: its own Catch2 executable and no-allocation check;
 # with them, the run-time dispatch of the bank and cascade kernels (sidiff::simd).
 sidiff_catch_tests(bank_tests "bank." cpp/test_bank.cpp cpp/test_simd.cpp)
+sidiff_unity_groups(bank_tests test_bank+test_simd)
 target_link_libraries(bank_tests PRIVATE sidiff::simd)
 sidiff_program(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
 target_link_libraries(test_bank_no_alloc PRIVATE sidiff::simd)

@@ -31,12 +31,17 @@ else()
   set(extra -DSIDIFF_SOURCE_DIR=${SOURCE_DIR})
   set(src ${SOURCE_DIR}/tests/consumer/${MODE})
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${src} -B ${WORK}/build ${extra} -DCMAKE_BUILD_TYPE=Release
+# No build type: the consumer is compiled without optimisation (half the compile time of -O3). What
+# these tests check is the packaging (the targets, their usage requirements, the licence); the
+# program checks its velocity to 1 mm/s, not to the bit. Only the consumer's program is built
+# (--target app): the add_subdirectory and FetchContent consumers would otherwise build sidiff's C
+# library too, which the package.deb test builds a consumer against.
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${src} -B ${WORK}/build ${extra} -DCMAKE_BUILD_TYPE=
                 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer configure failed")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build RESULT_VARIABLE rc)
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/build --target app RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer build failed")
 endif()

@@ -62,7 +62,7 @@ if(NOT rc EQUAL 0 OR NOT v MATCHES "${VERSION}")
   message(FATAL_ERROR "the packaged sidiff_stream --version: '${v}'")
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer/installed -B ${WORK}/build
-                -DCMAKE_PREFIX_PATH=${usr} -DSIDIFF_REQUIRE_C=ON -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)
+                -DCMAKE_PREFIX_PATH=${usr} -DSIDIFF_REQUIRE_C=ON -DCMAKE_BUILD_TYPE= RESULT_VARIABLE rc)  # -O0: see run_consumer.cmake
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer configure against the packages failed")
 endif()
