@@ -24,9 +24,8 @@ from typing import Any, Mapping, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-from .baselines.config import METHODS as BASELINE_METHODS
-from .baselines.config import BaselineConfig
-from .config import Config, ConfigError, _read_json_file
+from .config import METHODS as BASELINE_METHODS
+from .config import BaselineConfig, Config, ConfigError, read_json_file
 
 __all__ = ["METHODS", "load_config", "make"]
 
@@ -56,7 +55,7 @@ def load_config(source: Union[Mapping[str, Any], str, Path]) -> AnyConfig:
         ``config`` when the file cannot be read or is not a JSON object, else naming the field.
     """
     if isinstance(source, (str, Path)):
-        data = _read_json_file(source)
+        data = read_json_file(source)
     else:
         data = source
     if not isinstance(data, Mapping):

@@ -216,7 +216,7 @@ class BaselineEstimate:
     """The result of step k of a baseline: ``t = (k+1)·h``, the sample
     ``y_k`` consumed, the estimates after the step and ``valid`` (False when
     ``y_k`` was not finite). What time the estimates refer to is stated per
-    method (``python/sidiff/baselines/reference.py``).
+    method (:mod:`sidiff.reference`).
 
     Attributes
     ----------

@@ -3,7 +3,7 @@
 
     make schema        # or: PYTHONPATH=python /usr/bin/python3 tests/data/generate_schema.py
 
-The Python configurations (sidiff.config, sidiff.baselines.config) take their
+The Python configurations (sidiff.config: the cascade's and the baselines') take their
 field lists, choices, defaults, the paper's presets, the robust preset's table
 and constants, the baselines' identifiers and parameter names from that file, so that they are written once, in the C++ headers
 (include/sidiff/schema.hpp, config.hpp, status_table.h), and the NumPy

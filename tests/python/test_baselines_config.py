@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""BaselineConfig (python/sidiff/baselines/config.py): validation (every rule
+"""BaselineConfig (sidiff.config): validation (every rule
 names its field and range), the JSON form, defaults and tuning bounds, and
 their agreement with the C++ library (include/sidiff/baselines/*.hpp through
 sidiff._core.baselines): the same defaults and the same field for every

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 """Golden, live: the C++ baselines (sidiff._core.baselines) against the
-per-step Python reference (sidiff.baselines.reference) on every scenario of
+per-step Python reference (sidiff.reference) on every scenario of
 tests/data/baseline_scenarios.py (seven methods; noise from 0 to 1e-3;
 quantisation; h from 0.001 to 0.2; NaN/Inf bursts, leading NaNs; at least
 one run of 10^4 steps per method), and the committed golden files

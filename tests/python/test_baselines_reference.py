@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""The Python reference of the baselines (sidiff.baselines.reference) against
+"""The Python reference of the baselines (sidiff.reference) against
 independent formulations (SciPy's DARE solver and sosfilt, a brute-force
 FOAW, the equations written out in NumPy), and the interface shared with the
 C++ backend: step == process, reset, state get/set across backends, float32,
@@ -18,7 +18,7 @@ import scipy.linalg
 import scipy.signal
 
 from sidiff.baselines import METHODS, BaselineConfig, BaselineTrace, default_config, make
-from sidiff.baselines.reference import FOAW_CAPACITY, kalman_design
+from sidiff.reference import FOAW_CAPACITY, kalman_design
 
 
 def noisy(n=1500, h=0.2, noise=1e-4, seed=0, bad=True):

@@ -12,7 +12,7 @@ import pytest
 import sidiff
 from sidiff import Bank, Cascade, preset
 from sidiff.baselines import make
-from sidiff.baselines.config import default_config
+from sidiff.config import default_config
 from sidiff.factory import load_config
 from sidiff.reference import ReferenceCascade
 

@@ -3,8 +3,9 @@
 
 Seven methods (identifiers of :data:`METHODS`), each in C++
 (``include/sidiff/baselines/``, via ``sidiff._core.baselines``) and as a
-per-step Python reference (:mod:`sidiff.baselines.reference`, where every
-discretisation and non-finite rule is written out):
+per-step Python reference (:mod:`sidiff.reference`, where every
+discretisation and non-finite rule is written out, beside the cascade's); their configuration is
+:class:`sidiff.config.BaselineConfig`, of the one configuration family:
 
 - ``explicit_euler``: eq. (5) with sgn(e), explicit Euler, cascaded
   (α = 1/2 is Levant's first-order robust exact differentiator);
@@ -30,8 +31,9 @@ from typing import TYPE_CHECKING, Union
 import numpy as np
 import numpy.typing as npt
 
-from .config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig,
-                     default_config, param_space)
+from ..config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig,
+                      default_config, param_space)
+from ..reference import BaselineReference, make_reference
 from ..trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -53,12 +55,11 @@ BACKENDS = ("cpp", "reference")
 
 if TYPE_CHECKING:
     from .cpp import CppBaseline
-    from .reference import _Reference
 
 
 #: What :func:`make` returns: the C++ object or the per-step reference of the method
 #: (the same interface: ``step``, ``process``, ``reset``, ``get_state``, ``set_state``, ``steps``).
-BaselineDifferentiator = Union["CppBaseline", "_Reference"]
+BaselineDifferentiator = Union["CppBaseline", BaselineReference]
 
 
 def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.float64) -> BaselineDifferentiator:
@@ -98,7 +99,6 @@ def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np
     if backend == "reference":
         if dt != np.float64:
             raise ValueError("dtype: the reference backend computes in float64 only")
-        from .reference import make_reference
         return make_reference(config)
     from .cpp import CppBaseline
     return CppBaseline(config, dt)

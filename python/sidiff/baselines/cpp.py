@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 """The C++-backed baselines: a thin wrapper over ``sidiff._core.baselines``,
-with the interface of the Python reference (:mod:`sidiff.baselines.reference`);
+with the interface of the Python reference (:class:`sidiff.reference.BaselineReference`);
 ``process`` runs the whole loop in C++ with the GIL released."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import numpy.typing as npt
 from .. import _core
 from ..differentiator import CppDifferentiator
 from ..trace import BaselineEstimate, BaselineTrace
-from .config import INTEGER_PARAMS, METHODS, BaselineConfig
+from ..config import INTEGER_PARAMS, METHODS, BaselineConfig
 
 __all__ = ["CppBaseline", "CORE_CLASSES"]
 

@@ -22,7 +22,7 @@ from typing import Any, Callable, Dict, List, Optional, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..baselines.config import BaselineConfig
+from ..config import BaselineConfig
 from ..config import Config
 from .recording import MAX_SAMPLES, PER_DIM, RecordingError, RecordingTune, tune_recording
 from .spaces import TUNE_DATA_METHODS, get_method
