@@ -26,7 +26,7 @@ import numpy as np
 
 from .config import ROBUST_H_RANGE, Config, ConfigError, PRESETS, preset
 from . import csvio
-from .csvio import InputError, atomic_output, check_distinct, iter_samples, read_samples
+from .csvio import InputError, atomic_output, iter_samples, read_samples
 from .trace import write_rows
 
 if TYPE_CHECKING:
@@ -94,7 +94,7 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
         raise UsageError("argument --h: required with --preset robust (it is made for the sampling period)")
     else:
         source = preset(args.preset, h=args.h)
-    check_distinct(args.input, args.output)
+    csvio.check_files({"": args.input}, {"--output": args.output})
     diff = make(source, backend=args.backend)
     progress = _Progress(sys.stderr) if sys.stderr.isatty() else None
     # Block by block (csvio.BLOCK samples): memory stays bounded for any input, and the object carries

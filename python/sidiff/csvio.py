@@ -15,7 +15,7 @@ from typing import IO, Any, Callable, Iterator, Mapping, Optional, Union
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["BLOCK", "InputError", "atomic_output", "check_distinct", "check_files", "check_writable", "decode_utf8",
+__all__ = ["BLOCK", "InputError", "atomic_output", "check_files", "check_writable", "decode_utf8",
            "iter_samples", "json_text", "read_samples", "same_file", "write_atomic"]
 
 
@@ -225,33 +225,8 @@ def decode_utf8(data: bytes) -> str:
                          "save it as UTF-8") from None
 
 
-def check_distinct(input_path: Union[str, Path], output_path: Union[str, Path]) -> None:
-    """Refuse an output that is the input file under another name.
-
-    The same file is the same device and inode, which also catches symbolic
-    and hard links; an output that does not exist yet cannot be the input.
-
-    Parameters
-    ----------
-    input_path, output_path : str or Path
-        The command's input and output files.
-
-    Raises
-    ------
-    InputError
-        Naming both paths when they are the same file.
-    """
-    try:
-        same = os.path.samefile(input_path, output_path)
-    except OSError:          # one of them does not exist (the input's error comes when it is read)
-        return
-    if same:
-        raise InputError(f"--output {output_path} is the input file {input_path}: writing it would destroy "
-                         "the input")
-
-
 def same_file(a: Union[str, Path], b: Union[str, Path]) -> bool:
-    """Whether two paths name the same file, as :func:`check_distinct` decides it.
+    """Whether two paths name the same file.
 
     Both exist: the same device and inode (symbolic and hard links too).
     Otherwise: the same path once symbolic links are resolved (two outputs
@@ -281,7 +256,7 @@ def check_files(inputs: Mapping[str, Union[str, Path, None]], outputs: Mapping[s
     ----------
     inputs, outputs : mapping of str to path or None
         What the command reads and writes, by the name the message gives
-        them (an option, ``"the report"``); ``None`` entries are left out.
+        them (an option, ``"the report"``; ``""`` for a positional input); ``None`` entries are left out.
 
     Raises
     ------
@@ -292,8 +267,8 @@ def check_files(inputs: Mapping[str, Union[str, Path, None]], outputs: Mapping[s
     for i, (name, path) in enumerate(outs):
         for iname, ipath in inputs.items():
             if ipath is not None and same_file(ipath, path):
-                raise InputError(f"{name} {path} is the input file {iname} {ipath}: writing it would destroy "
-                                 "the input")
+                raise InputError(f"{name} {path} is the input file {(iname + ' ') if iname else ''}{ipath}: "
+                                 "writing it would destroy the input")
         for other, opath in outs[:i]:
             if same_file(opath, path):
                 raise InputError(f"{name} {path} is the same file as {other} {opath}: one would overwrite "
