@@ -143,7 +143,7 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
   if(NOT _npy_rc EQUAL 0)
     set(SIDIFF_NPY_WIDE "")
   endif()
-  foreach(f test_golden_regenerate.py test_baselines_golden.py test_golden_live.py test_simd.py)
+  foreach(f test_golden_regenerate.py test_golden_live.py test_simd.py)
     add_test(NAME narrow.pytest.${f}
       COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${f}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

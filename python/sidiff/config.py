@@ -46,6 +46,7 @@ import decimal
 import json
 import math
 import numbers
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union
@@ -80,6 +81,12 @@ __all__ = [
     "JsonConfig",
     "default_config",
     "param_space",
+    "BaselineRules",
+    "BASELINE_RULES",
+    "register_baseline",
+    "baseline_rules",
+    "check_param",
+    "check_integer_param",
 ]
 
 # The schema is written once, in the C++ headers: _schema.py is generated from them (make schema).
@@ -401,7 +408,7 @@ class Config(JsonConfig):
         ConfigError
             Naming the field (``stages.a.alpha``) and its allowed range.
         """
-        self.h = _check_real("h", self.h, math.inf, lower_open=True)
+        self.h = _check_field("h", self.h)
         _check_choice("projector", self.projector, PROJECTORS)
         _check_choice("init", self.init, INITS)
         if not isinstance(self.stages, Stages):
@@ -686,7 +693,7 @@ def robust(h: float) -> Config:
     ConfigError
         ``h`` when it is not a finite number > 0, or outside :data:`ROBUST_H_RANGE`.
     """
-    h = _check_real("h", h, math.inf, lower_open=True)
+    h = _check_field("h", h)
     lo_h, hi_h = ROBUST_H_RANGE
     if not lo_h <= h <= hi_h:
         raise ConfigError("h", f"out of range for the robust preset, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
@@ -753,7 +760,7 @@ def preset(name: str, h: Optional[float] = None) -> Config:
         return robust(h)
     config = PRESETS[name]()
     if h is not None:
-        config.h = _check_real("h", h, math.inf, lower_open=True)
+        config.h = _check_field("h", h)
         config.validate()
     return config
 
@@ -763,12 +770,11 @@ def preset(name: str, h: Optional[float] = None) -> Config:
 # ---------------------------------------------------------------------------
 
 def _validate_stage(path: str, stage: Stage, h: float) -> None:
+    # The fields in the order of the C++ schema (schema.hpp), each range from its table (_schema.FIELD_RANGES).
     # Each value checked is stored back as a Python float (int for hp_order): any real number type is
     # accepted (NumPy scalars, Fraction, Decimal), and what the library and the JSON see is plain.
-    stage.lambda1 = _check_real(f"{path}.lambda1", stage.lambda1, math.inf, lower_open=True)
-    stage.lambda2 = _check_real(f"{path}.lambda2", stage.lambda2, math.inf, lower_open=True)
-    stage.alpha = _check_real(f"{path}.alpha", stage.alpha, 1.0, lower_open=False, upper_open=True, lower=0.0)
-    stage.theta = _check_real(f"{path}.theta", stage.theta, 1.0, lower_open=False, upper_open=False, lower=0.0)
+    for key in ("lambda1", "lambda2", "alpha", "theta"):
+        setattr(stage, key, _check_field(f"{path}.{key}", getattr(stage, key)))
     ad = stage.adaptation
     if ad is None:
         return
@@ -777,24 +783,47 @@ def _validate_stage(path: str, stage: Stage, h: float) -> None:
     p = f"{path}.adaptation"
     # The law first: it decides which fields are used and checked (docs/spec.md §4.1), as in C++.
     _check_choice(f"{p}.law", ad.law, LAWS)
-    paper = ad.law == "paper"
-    if paper:
-        ad.gain = _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
-        ad.epsilon = _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
-    ad.tau = _check_real(f"{p}.tau", ad.tau, math.inf, lower_open=True)
-    if paper:
-        ad.hp_order = _integer(f"{p}.hp_order", ad.hp_order)
-        nyquist = 1.0 / (2.0 * h)
-        ad.hp_cutoff_hz = _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True,
-                                      upper_open=True, range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
-    _check_choice(f"{p}.lp", ad.lp, LOW_PASS_MODES)
-    ad.theta_max = _check_real(f"{p}.theta_max", ad.theta_max, 1.0, lower_open=True, upper_open=False)
-    if ad.lp == "euler" and not h <= ad.tau:
-        raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
-    if not paper:
-        ad.noise_ref = _check_real(f"{p}.noise_ref", ad.noise_ref, math.inf, lower_open=True)
-        ad.exponent = _check_real(f"{p}.exponent", ad.exponent, 2.0, lower_open=True, upper_open=False)
-        ad.clip = _check_real(f"{p}.clip", ad.clip, math.inf, lower_open=False, lower=1.0)
+    used = set(sum(LAW_KEYS[ad.law], ()))
+    for key in _ADAPTATION_KEYS:
+        if key == "law" or key not in used:
+            continue
+        value = getattr(ad, key)
+        if key == "hp_order":
+            setattr(ad, key, _integer(f"{p}.{key}", value))
+        elif key == "hp_cutoff_hz":
+            nyquist = 1.0 / (2.0 * h)
+            setattr(ad, key, _check_real(f"{p}.{key}", value, nyquist, lower_open=True, upper_open=True,
+                                         range_text=f"(0, 1/(2h)) = (0, {nyquist:g})"))
+        elif _schema.FIELD_KINDS[f"stages.a.adaptation.{key}"] == "choice":
+            _check_choice(f"{p}.{key}", value, _schema.CHOICES[key])
+        else:
+            setattr(ad, key, _check_field(f"{p}.{key}", value))
+        if key == "theta_max" and ad.lp == "euler" and not h <= ad.tau:
+            raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
+
+
+#: The adaptation's fields in the order of the C++ schema.
+_ADAPTATION_KEYS: Tuple[str, ...] = tuple(f.rsplit(".", 1)[1] for f in _schema.FIELD_PATHS
+                                          if f.startswith("stages.a.adaptation."))
+
+
+def _bounds(path: str) -> Tuple[float, float, bool, bool]:
+    """(lower, upper, lower open, upper open) of a real field, read from its C++ range text
+    (:data:`sidiff._schema.FIELD_RANGES`: ``finite, > 0``, ``finite, >= 1``, ``[0, 1)``, ``(0, 2]``)."""
+    text = _schema.FIELD_RANGES[path]
+    m = re.match(r"finite, (>=?) ([0-9.e+-]+)", text)
+    if m:
+        return float(m[2]), math.inf, m[1] == ">", True
+    m = re.match(r"([\[(])([0-9.e+-]+), ([0-9.e+-]+)([\])])", text)
+    if m is None:
+        raise ValueError(f"{path}: no bounds in its range text {text!r}")
+    return float(m[2]), float(m[3]), m[1] == "(", m[4] == ")"
+
+
+def _check_field(path: str, value: Any) -> float:
+    """:func:`_check_real` of a real field of the cascade against the range of the C++ schema."""
+    lower, upper, lower_open, upper_open = _bounds(path)
+    return _check_real(path, value, upper, lower_open=lower_open, upper_open=upper_open, lower=lower)
 
 
 def _fmt_range(lower: float, upper: float, lower_open: bool, upper_open: bool) -> str:
@@ -999,7 +1028,7 @@ class BaselineConfig(JsonConfig):
             Naming the field (``method``, ``h``, ``params.<name>``) and its range.
         """
         _check_method(self.method)
-        _check_real("h", self.h, math.inf, lower_open=True)
+        _check_field("h", self.h)
         if not isinstance(self.params, Mapping):
             raise ConfigError("params", f"must be an object, got {type(self.params).__name__}")
         names = PARAMS[self.method]
@@ -1010,7 +1039,7 @@ class BaselineConfig(JsonConfig):
         for key in names:
             if key not in self.params:
                 raise ConfigError(f"params.{key}", "required parameter is missing")
-        _RULES[self.method](self.params, float(self.h))
+        baseline_rules(self.method).check(self.params, float(self.h))
         return self
 
     # -- dict / JSON -------------------------------------------------------
@@ -1057,7 +1086,7 @@ class BaselineConfig(JsonConfig):
         method = data["method"]
         _check_method(method)
         h = data["h"]
-        _check_real("h", h, math.inf, lower_open=True)
+        _check_field("h", h)
         h = float(h)
         given = data.get("params", {})
         if not isinstance(given, Mapping):
@@ -1091,26 +1120,7 @@ def default_config(method: str, h: float = 0.2) -> BaselineConfig:
     µm-level noise (2 µm white, 10 µm quantisation); the C++ library has the
     same values (``XConfig::defaults(h)``).
 
-    - ``explicit_euler``: the paper's gains and exponents, λ1 = 1.5,
-      λ2 = 0.625, α_a = 0.75, α_b = 0.7: eq. (5) with sgn in place of the
-      projector, the explicit counterpart of the paper's cascade.
-    - ``implicit_euler``: the paper's gains λ1 = 1.5, λ2 = 0.625, both stages.
-    - ``hgo``: the paper's gains λ1 = 1.5, λ2 = 0.625 (poles of
-      s² + λ1 s + λ2 at −0.75 ± 0.25i rad/s); for h > 2/3 s, where they leave
-      the stability region, λ1 = 1/h and λ2 = min(0.625, 1/h²).
-    - ``levant2``: Levant's gains k1 = 3, k2 = 1.5, k3 = 1.1 and
-      L = 3e-4 m/s³, about twice the signal's |y'''| ≤ 0.04·0.15³ = 1.35e-4 m/s³.
-    - ``kalman``: r = 1e-11 m² (2 µm white noise and 10 µm quantisation:
-      4e-12 + 8.3e-12 m²) and q = 1e-8 m²/s⁵, the decade of the white-jerk
-      density that gives the smallest velocity and acceleration errors on
-      the paper's signal at h = 0.2 s (1e-10 and 1e-6 give 2–3 times more).
-    - ``lowpass_diff``: order 2, cut-off min(1, 0.4/h) Hz (40 times the
-      signal's 0.024 Hz, to keep the filter's delay small; 0.4/h keeps it
-      below Nyquist).
-    - ``foaw``: d = 1e-5 m (the noise band: 10 µm quantisation steps with
-      2 µm noise), n_max = min(64, max(2, round(3.2/h))) (windows up to
-      3.2 s: 16 samples at h = 0.2), d_v = 2e-4 m/s (about the velocity
-      noise of the short windows, 2d/h = 1e-4 m/s, doubled), n_max_v = n_max.
+    Each method's reference class (:mod:`sidiff.reference`) gives them, with their reasons.
 
     Parameters
     ----------
@@ -1130,44 +1140,9 @@ def default_config(method: str, h: float = 0.2) -> BaselineConfig:
         ``method`` or ``h`` when invalid.
     """
     _check_method(method)
-    _check_real("h", h, math.inf, lower_open=True)
+    _check_field("h", h)
     h = float(h)
-    if method == "explicit_euler":
-        p = {"lambda1_a": 1.5, "lambda2_a": 0.625, "alpha_a": 0.75,
-             "lambda1_b": 1.5, "lambda2_b": 0.625, "alpha_b": 0.7}
-    elif method == "implicit_euler":
-        p = {"lambda1_a": 1.5, "lambda2_a": 0.625, "lambda1_b": 1.5, "lambda2_b": 0.625}
-    elif method == "hgo":
-        l1, l2 = _hgo_default_gains(h)
-        p = {"lambda1_a": l1, "lambda2_a": l2, "lambda1_b": l1, "lambda2_b": l2}
-    elif method == "levant2":
-        p = {"L": 3e-4, "k1": 3.0, "k2": 1.5, "k3": 1.1}
-    elif method == "kalman":
-        p = {"q": 1e-8, "r": 1e-11}
-    elif method == "lowpass_diff":
-        p = {"order": 2, "cutoff_hz": min(1.0, 0.4 / h)}
-    else:  # foaw
-        n = _foaw_default_window(h)
-        p = {"d": 1e-5, "n_max": n, "d_v": 2e-4, "n_max_v": n}
-    return BaselineConfig(method, h, p).validate()
-
-
-def _hgo_default_gains(h: float) -> Tuple[float, float]:
-    # The paper's gains where stable by a margin (λ1 h ≤ 1), else λ1 = 1/h,
-    # λ2 = min(0.625, 1/h²): then λ2 h² ≤ 1 < 4 − 2 λ1 h = 2.
-    if 1.5 * h <= 1.0:
-        return 1.5, 0.625
-    return 1.0 / h, min(0.625, 1.0 / (h * h))
-
-
-def _foaw_default_window(h: float) -> int:
-    # round(3.2/h) clipped to [2, 64], written as FoawConfig::defaults does
-    w = 3.2 / h
-    if not w < FOAW_MAX_WINDOW:
-        return FOAW_MAX_WINDOW
-    if w < 2.0:
-        return 2
-    return int(math.floor(w + 0.5))
+    return BaselineConfig(method, h, baseline_rules(method).defaults(h)).validate()
 
 
 def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bool]]:
@@ -1193,31 +1168,7 @@ def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bo
         One entry per parameter of :data:`PARAMS` ``[method]``.
     """
     d = default_config(method, h).params
-    h = float(h)
-    if method in ("explicit_euler", "implicit_euler"):
-        space = {}
-        for s in ("a", "b"):
-            space[f"lambda1_{s}"] = (0.01, 100.0, True)
-            space[f"lambda2_{s}"] = (1e-4, 1e3, True)
-            if method == "explicit_euler":
-                space[f"alpha_{s}"] = (0.5, 0.99, False)
-    elif method == "hgo":
-        space = {}
-        for s in ("a", "b"):
-            space[f"lambda1_{s}"] = (min(0.01, 0.01 / h), min(100.0, 1.0 / h), True)
-            space[f"lambda2_{s}"] = (min(1e-4, 1e-4 / (h * h)), min(1e3, 1.0 / (h * h)), True)
-    elif method == "levant2":
-        space = {"L": (1e-7, 1.0, True), "k1": (0.5, 10.0, True), "k2": (0.5, 10.0, True),
-                 "k3": (1.0, 5.0, True)}
-    elif method == "kalman":
-        # keep the bandwidth (q/r)^(1/6)·h inside its validity range at the corners
-        space = {"q": (1e-16, 1e-4, True), "r": (1e-14, 1e-6, True)}
-    elif method == "lowpass_diff":
-        nyq = 1.0 / (2.0 * h)
-        space = {"order": (1, MAX_LP_ORDER, False), "cutoff_hz": (min(1e-3, 1e-3 * nyq), 0.9 * nyq, True)}
-    else:
-        space = {"d": (1e-7, 1e-3, True), "n_max": (1, FOAW_MAX_WINDOW, False),
-                 "d_v": (1e-6, 1e-2, True), "n_max_v": (1, FOAW_MAX_WINDOW, False)}
+    space = baseline_rules(method).space(float(h))
     for name, (lo, hi, log) in list(space.items()):
         v = d[name]
         space[name] = (min(lo, v), max(hi, v), log)
@@ -1253,12 +1204,59 @@ def _real(value: Any) -> Any:
     return value
 
 
-def _positive(p: Mapping[str, Any], name: str) -> float:
-    _check_real(f"params.{name}", _real(p[name]), math.inf, lower_open=True)
-    return float(p[name])
+def check_param(p: Mapping[str, Any], name: str, upper: float = math.inf, *, lower_open: bool = True,
+                upper_open: bool = True, lower: float = 0.0, range_text: Optional[str] = None) -> float:
+    """A real parameter of a baseline checked against its range (finite and > 0 by default).
+
+    Parameters
+    ----------
+    p : mapping
+        The parameters (name → value).
+    name : str
+        The parameter's name; the error names ``params.<name>``.
+    upper, lower : float, optional
+        The range's ends (default (0, inf)).
+    lower_open, upper_open : bool, optional
+        Whether each end is excluded.
+    range_text : str, optional
+        The range as the message gives it (default: from the ends).
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``params.<name>`` and the range.
+    """
+    return _check_real(f"params.{name}", _real(p[name]), upper, lower_open=lower_open, upper_open=upper_open,
+                       lower=lower, range_text=range_text)
 
 
-def _integer_in(p: Mapping[str, Any], name: str, low: int, high: int) -> int:
+def check_integer_param(p: Mapping[str, Any], name: str, low: int, high: int) -> int:
+    """An integer parameter of a baseline in ``{low, ..., high}`` (an integral float counts).
+
+    Parameters
+    ----------
+    p : mapping
+        The parameters (name → value).
+    name : str
+        The parameter's name; the error names ``params.<name>``.
+    low, high : int
+        The allowed range, both included.
+
+    Returns
+    -------
+    int
+        The value.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``params.<name>`` and the range.
+    """
     v = _real(p[name]) if not isinstance(p[name], numbers.Integral) else p[name]
     ok = not isinstance(v, bool) and type(v).__name__ != "bool_" and (
         isinstance(v, numbers.Integral) or (isinstance(v, float) and v.is_integer()))
@@ -1267,69 +1265,71 @@ def _integer_in(p: Mapping[str, Any], name: str, low: int, high: int) -> int:
     return int(v)
 
 
-def _rules_explicit(p: Mapping[str, Any], h: float) -> None:
-    for s in ("a", "b"):
-        _positive(p, f"lambda1_{s}")
-        _positive(p, f"lambda2_{s}")
-        _check_real(f"params.alpha_{s}", _real(p[f"alpha_{s}"]), 1.0, lower_open=False, upper_open=True, lower=0.5,
-                    range_text="[0.5, 1) (explicit Euler: |e|^(2*alpha-1) must stay bounded as e -> 0)")
+@dataclass(frozen=True)
+class BaselineRules:
+    """The Python side of a baseline's configuration, which its reference class gives
+    (:class:`sidiff.reference.BaselineReference`: ``_defaults``, ``_check``, ``_space``).
+
+    Attributes
+    ----------
+    defaults : callable
+        ``defaults(h)``: every parameter's default at ``h`` (as the C++ ``XConfig::defaults(h)``).
+    check : callable
+        ``check(params, h)``: the method's rules in the C++ order, :class:`ConfigError` on the first violated.
+    space : callable
+        ``space(h)``: the tuning box, name → ``(low, high, log)`` (:func:`param_space` widens it to the defaults).
+    """
+
+    defaults: Callable[[float], Dict[str, Any]]
+    check: Callable[[Mapping[str, Any], float], None]
+    space: Callable[[float], Dict[str, Tuple[float, float, bool]]]
 
 
-def _rules_implicit(p: Mapping[str, Any], h: float) -> None:
-    for s in ("a", "b"):
-        _positive(p, f"lambda1_{s}")
-        _positive(p, f"lambda2_{s}")
+#: Each baseline's rules, registered by its reference class when :mod:`sidiff.reference` is loaded
+#: (``import sidiff`` loads it).
+BASELINE_RULES: Dict[str, BaselineRules] = {}
 
 
-def _rules_hgo(p: Mapping[str, Any], h: float) -> None:
-    for s in ("a", "b"):
-        l1 = _positive(p, f"lambda1_{s}")
-        l2 = _positive(p, f"lambda2_{s}")
-        if not l1 * h < 2.0:
-            raise ConfigError(f"params.lambda1_{s}", f"{p[f'lambda1_{s}']!r} is out of range: must be in "
-                                                     f"(0, 2/h) = (0, {2.0 / h:g}) for a stable discretisation")
-        if not l2 * h * h < 4.0 - 2.0 * l1 * h:
-            bound = (4.0 - 2.0 * l1 * h) / (h * h)
-            raise ConfigError(f"params.lambda2_{s}", f"{p[f'lambda2_{s}']!r} is out of range: must be in "
-                                                     f"(0, (4 - 2*lambda1*h)/h^2) = (0, {bound:g}) "
-                                                     "for a stable discretisation")
+def register_baseline(method: str, rules: BaselineRules) -> None:
+    """Make ``method``'s defaults, rules and tuning box those of :func:`default_config`, validation and
+    :func:`param_space` (done by each reference class of :mod:`sidiff.reference`).
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    rules : BaselineRules
+        Its defaults, rules and tuning box.
+
+    Raises
+    ------
+    ValueError
+        For a method the C++ registry does not list (:data:`METHODS`).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} is not in the C++ registry (include/sidiff/methods.hpp, make schema)")
+    BASELINE_RULES[method] = rules
 
 
-def _rules_levant2(p: Mapping[str, Any], h: float) -> None:
-    for name in ("L", "k1", "k2", "k3"):
-        _positive(p, name)
+def baseline_rules(method: str) -> BaselineRules:
+    """The registered rules of ``method``.
 
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
 
-def _rules_kalman(p: Mapping[str, Any], h: float) -> None:
-    q = _positive(p, "q")
-    r = _positive(p, "r")
-    lo, hi = KALMAN_BANDWIDTH_RANGE
-    beta = math.pow(q / r, 1.0 / 6.0) * h        # dimensionless bandwidth, (q/r)^(1/6) in rad/s
-    if not lo <= beta <= hi:
-        raise ConfigError("params.q", f"{p['q']!r} is out of range: the bandwidth (q/r)^(1/6)*h = {beta:g} "
-                                      f"must be in [{lo:g}, {hi:g}]")
+    Returns
+    -------
+    BaselineRules
+        Its defaults, rules and tuning box.
 
-
-def _rules_lowpass(p: Mapping[str, Any], h: float) -> None:
-    _integer_in(p, "order", 1, MAX_LP_ORDER)
-    nyquist = 1.0 / (2.0 * h)
-    _check_real("params.cutoff_hz", _real(p["cutoff_hz"]), nyquist, lower_open=True, upper_open=True,
-                range_text=f"(0, 1/(2h)) = (0, {nyquist:g}) Hz")
-
-
-def _rules_foaw(p: Mapping[str, Any], h: float) -> None:
-    _positive(p, "d")
-    _integer_in(p, "n_max", 1, FOAW_MAX_WINDOW)
-    _positive(p, "d_v")
-    _integer_in(p, "n_max_v", 1, FOAW_MAX_WINDOW)
-
-
-_RULES = {
-    "explicit_euler": _rules_explicit,
-    "implicit_euler": _rules_implicit,
-    "levant2": _rules_levant2,
-    "hgo": _rules_hgo,
-    "kalman": _rules_kalman,
-    "lowpass_diff": _rules_lowpass,
-    "foaw": _rules_foaw,
-}
+    Raises
+    ------
+    ConfigError
+        ``method`` when no reference class gives them.
+    """
+    rules = BASELINE_RULES.get(method)
+    if rules is None:
+        raise ConfigError("method", f"{method!r} has no Python reference class (sidiff.reference) to give its rules")
+    return rules

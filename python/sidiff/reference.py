@@ -13,7 +13,7 @@ with :mod:`math`; only the Butterworth high-pass uses SciPy
 (``scipy.signal.butter`` / ``sosfilt`` / ``sosfilt_zi``, §4).
 
 The baselines (``include/sidiff/baselines/*.hpp``, checked against this module by
-``tests/python/test_baselines_golden.py``) follow below the cascade, in the same style: one class
+``tests/python/test_golden_live.py``) follow below the cascade, in the same style: one class
 per method on the shared machinery of :class:`BaselineReference`; :data:`REFERENCE_CLASSES` maps
 each method to its class.
 
@@ -114,14 +114,15 @@ from __future__ import annotations
 import math
 import struct
 import sys
-from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Type, Union
 
 import numpy as np
 import numpy.typing as npt
 import scipy.signal
 
-from .config import (FOAW_MAX_WINDOW, INITS, LAWS, LOW_PASS_MODES, PARAMS, PROJECTORS, Adaptation, BaselineConfig,
-                     Config, Stage)
+from .config import (FOAW_MAX_WINDOW, INITS, KALMAN_BANDWIDTH_RANGE, LAWS, LOW_PASS_MODES, MAX_LP_ORDER, METHODS,
+                     PARAMS, PROJECTORS, Adaptation, BaselineConfig, BaselineRules, Config, ConfigError, Stage,
+                     check_integer_param, check_param, register_baseline)
 from .differentiator import StepLoop, sample
 from .trace import BaselineEstimate, BaselineTrace, Estimate, Trace
 
@@ -1000,6 +1001,10 @@ FOAW_CAPACITY = FOAW_MAX_WINDOW + 1
 # Common machinery
 # ---------------------------------------------------------------------------
 
+#: The baselines' reference classes by method, as they are defined (:class:`BaselineReference`).
+_DEFINED: Dict[str, Type["BaselineReference"]] = {}
+
+
 class BaselineReference(StepLoop):
     """What every baseline's reference shares: step counter, first-sample seeding, process() and state checks.
 
@@ -1019,6 +1024,28 @@ class BaselineReference(StepLoop):
     _layout: Dict[str, Optional[Union[int, str]]] = {}
 
     TRACE = BaselineTrace
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.method:        # a method's class: its rules become its configuration's (sidiff.config)
+            register_baseline(cls.method, BaselineRules(cls._defaults, cls._check, cls._space))
+            _DEFINED[cls.method] = cls
+
+    # -- the method's configuration (sidiff.config: default_config, validate, param_space) ----------
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        """Every parameter's default at ``h``, as the C++ ``XConfig::defaults(h)``."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        """The method's rules in the C++ order (``ConfigError`` naming ``params.<name>``)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        """The tuning box, name → (low, high, log), every point valid at ``h``."""
+        raise NotImplementedError
 
     def __init__(self, config: BaselineConfig) -> None:
         config.validate()
@@ -1154,6 +1181,17 @@ class _TwoStage(BaselineReference):
 
     _layout = {"z1_a": None, "z2_a": None, "z1_b": None, "z2_b": None}
 
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        for s in ("a", "b"):
+            check_param(p, f"lambda1_{s}")
+            check_param(p, f"lambda2_{s}")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {k: v for s in ("a", "b") for k, v in ((f"lambda1_{s}", (0.01, 100.0, True)),
+                                                     (f"lambda2_{s}", (1e-4, 1e3, True)))}
+
     def _setup(self, p: Dict[str, Any]) -> None:
         self._pa = self._stage_params(p, "a")
         self._pb = self._stage_params(p, "b")
@@ -1208,6 +1246,27 @@ class ReferenceExplicitEuler(_TwoStage):
 
     method = "explicit_euler"
 
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # The paper's gains and exponents: eq. (5) with sgn in place of the projector, the explicit
+        # counterpart of the paper's cascade.
+        return {"lambda1_a": 1.5, "lambda2_a": 0.625, "alpha_a": 0.75,
+                "lambda1_b": 1.5, "lambda2_b": 0.625, "alpha_b": 0.7}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        for s in ("a", "b"):
+            check_param(p, f"lambda1_{s}")
+            check_param(p, f"lambda2_{s}")
+            check_param(p, f"alpha_{s}", 1.0, lower_open=False, lower=0.5,
+                        range_text="[0.5, 1) (explicit Euler: |e|^(2*alpha-1) must stay bounded as e -> 0)")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {k: v for s in ("a", "b") for k, v in ((f"lambda1_{s}", (0.01, 100.0, True)),
+                                                     (f"lambda2_{s}", (1e-4, 1e3, True)),
+                                                     (f"alpha_{s}", (0.5, 0.99, False)))}
+
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         h = self._h
         e = u - z1
@@ -1232,6 +1291,10 @@ class ReferenceImplicitEuler(_TwoStage):
 
     method = "implicit_euler"
 
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        return {"lambda1_a": 1.5, "lambda2_a": 0.625, "lambda1_b": 1.5, "lambda2_b": 0.625}   # the paper's gains
+
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         e = u - z1
         thr = c["h_lambda1"]                              # λ1 h
@@ -1248,6 +1311,34 @@ class ReferenceHgo(_TwoStage):
     """
 
     method = "hgo"
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # The paper's gains (poles of s² + λ1 s + λ2 at −0.75 ± 0.25i rad/s) where stable by a margin
+        # (λ1 h ≤ 1), else λ1 = 1/h, λ2 = min(0.625, 1/h²): then λ2 h² ≤ 1 < 4 − 2 λ1 h = 2.
+        l1, l2 = (1.5, 0.625) if 1.5 * h <= 1.0 else (1.0 / h, min(0.625, 1.0 / (h * h)))
+        return {"lambda1_a": l1, "lambda2_a": l2, "lambda1_b": l1, "lambda2_b": l2}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        for s in ("a", "b"):
+            l1 = check_param(p, f"lambda1_{s}")
+            l2 = check_param(p, f"lambda2_{s}")
+            if not l1 * h < 2.0:
+                raise ConfigError(f"params.lambda1_{s}", f"{p[f'lambda1_{s}']!r} is out of range: must be in "
+                                                         f"(0, 2/h) = (0, {2.0 / h:g}) for a stable discretisation")
+            if not l2 * h * h < 4.0 - 2.0 * l1 * h:
+                bound = (4.0 - 2.0 * l1 * h) / (h * h)
+                raise ConfigError(f"params.lambda2_{s}", f"{p[f'lambda2_{s}']!r} is out of range: must be in "
+                                                         f"(0, (4 - 2*lambda1*h)/h^2) = (0, {bound:g}) "
+                                                         "for a stable discretisation")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        # Inside the stability region: λ1 h ≤ 1, λ2 h² ≤ 1.
+        return {k: v for s in ("a", "b") for k, v in (
+            (f"lambda1_{s}", (min(0.01, 0.01 / h), min(100.0, 1.0 / h), True)),
+            (f"lambda2_{s}", (min(1e-4, 1e-4 / (h * h)), min(1e3, 1.0 / (h * h)), True)))}
 
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         return self._semi_implicit(z1, z2, u - z1, c)     # N = e: z2⁺ = z2 + h λ2 e, z1⁺ = z1 + h (z2⁺ + λ1 e)
@@ -1268,6 +1359,20 @@ class ReferenceLevant2(BaselineReference):
 
     method = "levant2"
     _layout = {"z0": None, "z1": None, "z2": None}
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # Levant's gains; L about twice the paper signal's |y‴| ≤ 0.04·0.15³ = 1.35e-4 m/s³.
+        return {"L": 3e-4, "k1": 3.0, "k2": 1.5, "k3": 1.1}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        for name in ("L", "k1", "k2", "k3"):
+            check_param(p, name)
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {"L": (1e-7, 1.0, True), "k1": (0.5, 10.0, True), "k2": (0.5, 10.0, True), "k3": (1.0, 5.0, True)}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
@@ -1391,6 +1496,27 @@ class ReferenceKalman(BaselineReference):
     method = "kalman"
     _layout = {"x": 3}
 
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # r: 2 µm white noise and 10 µm quantisation (4e-12 + 8.3e-12 m²); q: the decade of the white-jerk
+        # density with the smallest errors on the paper's signal at h = 0.2 s (1e-10 and 1e-6: 2–3 × more).
+        return {"q": 1e-8, "r": 1e-11}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        q = check_param(p, "q")
+        r = check_param(p, "r")
+        lo, hi = KALMAN_BANDWIDTH_RANGE
+        beta = math.pow(q / r, 1.0 / 6.0) * h        # dimensionless bandwidth, (q/r)^(1/6) in rad/s
+        if not lo <= beta <= hi:
+            raise ConfigError("params.q", f"{p['q']!r} is out of range: the bandwidth (q/r)^(1/6)*h = {beta:g} "
+                                          f"must be in [{lo:g}, {hi:g}]")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        # keeps the bandwidth (q/r)^(1/6)·h inside its validity range at the corners
+        return {"q": (1e-16, 1e-4, True), "r": (1e-14, 1e-6, True)}
+
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         q, r = float(p["q"]), float(p["r"])
@@ -1440,6 +1566,22 @@ class ReferenceLowpassDiff(BaselineReference):
 
     method = "lowpass_diff"
     _layout = {"lp": "sections", "u_prev": None, "f_prev": None, "v_prev": None}
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # Cut-off 40 times the paper signal's 0.024 Hz (a small delay), 0.4/h keeps it below Nyquist.
+        return {"order": 2, "cutoff_hz": min(1.0, 0.4 / h)}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        check_integer_param(p, "order", 1, MAX_LP_ORDER)
+        nyquist = 1.0 / (2.0 * h)
+        check_param(p, "cutoff_hz", nyquist, range_text=f"(0, 1/(2h)) = (0, {nyquist:g}) Hz")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        nyq = 1.0 / (2.0 * h)
+        return {"order": (1, MAX_LP_ORDER, False), "cutoff_hz": (min(1e-3, 1e-3 * nyq), 0.9 * nyq, True)}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
@@ -1547,6 +1689,27 @@ class ReferenceFoaw(BaselineReference):
     method = "foaw"
     _layout = {"y": FOAW_CAPACITY, "v": FOAW_CAPACITY}
 
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # d: the noise band (10 µm quantisation steps, 2 µm noise); windows up to 3.2 s, round(3.2/h) in
+        # [2, 64] written as FoawConfig::defaults does; d_v about the short windows' velocity noise
+        # (2d/h = 1e-4 m/s at h = 0.2), doubled.
+        w = 3.2 / h
+        n = FOAW_MAX_WINDOW if not w < FOAW_MAX_WINDOW else 2 if w < 2.0 else int(math.floor(w + 0.5))
+        return {"d": 1e-5, "n_max": n, "d_v": 2e-4, "n_max_v": n}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        check_param(p, "d")
+        check_integer_param(p, "n_max", 1, FOAW_MAX_WINDOW)
+        check_param(p, "d_v")
+        check_integer_param(p, "n_max_v", 1, FOAW_MAX_WINDOW)
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {"d": (1e-7, 1e-3, True), "n_max": (1, FOAW_MAX_WINDOW, False),
+                "d_v": (1e-6, 1e-2, True), "n_max_v": (1, FOAW_MAX_WINDOW, False)}
+
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         self._d = float(p["d"])
@@ -1582,9 +1745,9 @@ class ReferenceFoaw(BaselineReference):
         self.wv.load(v["v"])
 
 
-#: The reference class of each method, in the order of ``METHODS``.
-REFERENCE_CLASSES = {cls.method: cls for cls in (ReferenceExplicitEuler, ReferenceImplicitEuler, ReferenceLevant2,
-                                                 ReferenceHgo, ReferenceKalman, ReferenceLowpassDiff, ReferenceFoaw)}
+#: The reference class of each method, in the order of ``METHODS`` (each registers itself when defined;
+#: a method of the registry without one is missing here, which tests/python/test_config.py names).
+REFERENCE_CLASSES: Dict[str, Type[BaselineReference]] = {m: _DEFINED[m] for m in METHODS if m in _DEFINED}
 
 
 def make_reference(config: BaselineConfig) -> BaselineReference:

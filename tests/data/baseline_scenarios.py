@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 """Scenarios of the baseline differentiators, shared by the live comparison
 of the C++ backend with the Python reference
-(tests/python/test_baselines_golden.py) and the committed golden files
+(tests/python/test_golden_live.py) and the committed golden files
 (golden/baseline_*.csv, written by generate_golden.py, checked by ctest
 through ``sidiff_stream --method``).
 
