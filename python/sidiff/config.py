@@ -84,7 +84,6 @@ __all__ = [
     "BaselineRules",
     "BASELINE_RULES",
     "register_baseline",
-    "baseline_rules",
     "check_param",
     "check_integer_param",
 ]
@@ -1039,7 +1038,7 @@ class BaselineConfig(JsonConfig):
         for key in names:
             if key not in self.params:
                 raise ConfigError(f"params.{key}", "required parameter is missing")
-        baseline_rules(self.method).check(self.params, float(self.h))
+        _baseline_rules(self.method).check(self.params, float(self.h))
         return self
 
     # -- dict / JSON -------------------------------------------------------
@@ -1142,7 +1141,7 @@ def default_config(method: str, h: float = 0.2) -> BaselineConfig:
     _check_method(method)
     _check_field("h", h)
     h = float(h)
-    return BaselineConfig(method, h, baseline_rules(method).defaults(h)).validate()
+    return BaselineConfig(method, h, _baseline_rules(method).defaults(h)).validate()
 
 
 def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bool]]:
@@ -1168,7 +1167,7 @@ def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bo
         One entry per parameter of :data:`PARAMS` ``[method]``.
     """
     d = default_config(method, h).params
-    space = baseline_rules(method).space(float(h))
+    space = _baseline_rules(method).space(float(h))
     for name, (lo, hi, log) in list(space.items()):
         v = d[name]
         space[name] = (min(lo, v), max(hi, v), log)
@@ -1240,22 +1239,15 @@ def check_integer_param(p: Mapping[str, Any], name: str, low: int, high: int) ->
 
     Parameters
     ----------
-    p : mapping
-        The parameters (name → value).
-    name : str
-        The parameter's name; the error names ``params.<name>``.
+    p, name : mapping, str
+        As for :func:`check_param`.
     low, high : int
         The allowed range, both included.
 
     Returns
     -------
     int
-        The value.
-
-    Raises
-    ------
-    ConfigError
-        Naming ``params.<name>`` and the range.
+        The value (``ConfigError`` naming ``params.<name>`` and the range when it is not one).
     """
     v = _real(p[name]) if not isinstance(p[name], numbers.Integral) else p[name]
     ok = not isinstance(v, bool) and type(v).__name__ != "bool_" and (
@@ -1311,24 +1303,8 @@ def register_baseline(method: str, rules: BaselineRules) -> None:
     BASELINE_RULES[method] = rules
 
 
-def baseline_rules(method: str) -> BaselineRules:
-    """The registered rules of ``method``.
-
-    Parameters
-    ----------
-    method : str
-        One of :data:`METHODS`.
-
-    Returns
-    -------
-    BaselineRules
-        Its defaults, rules and tuning box.
-
-    Raises
-    ------
-    ConfigError
-        ``method`` when no reference class gives them.
-    """
+def _baseline_rules(method: str) -> BaselineRules:
+    """The registered rules of ``method``; ``ConfigError`` naming ``method`` when no reference class gave them."""
     rules = BASELINE_RULES.get(method)
     if rules is None:
         raise ConfigError("method", f"{method!r} has no Python reference class (sidiff.reference) to give its rules")

@@ -67,7 +67,7 @@ proceeds normally. State keys ``z1_a, z2_a, z1_b, z2_b``.
     z2⁺ = z2 + h k3 L sgn e
 
 This is the recursive form ż0 = v0 = z1 + k1 L^(1/3)⌈e⌋^(2/3),
-ż1 = v1 = z2 − k2 L^(1/2)⌈z1 − v0⌋^(1/2), ż2 = −k3 L sgn(z2 − v1) written
+ż1 = v1 = z2 − k2 L^(1/2)⌈z1 − v0⌋^(1/2), ż2 = −k3 L _sgn(z2 − v1) written
 out: ``z1 − v0 = −k1 L^(1/3)⌈e⌋^(2/3)``, so the middle gain is
 ``k2 √k1 L^(2/3)`` (homogeneous: every term of ż1 is in m/s²). Outputs
 ``z0, z1, z2`` refer to ``t_{k+1}``. Non-finite: ``e`` taken as 0
@@ -139,8 +139,6 @@ __all__ = [
     "THIRD_DIFFERENCE_SOS",
     "low_pass",
     "design_highpass",
-    "sgn",
-    "in_state_range",
     "check_state_keys",
     "check_fingerprint",
     "finite_float",
@@ -171,19 +169,8 @@ __all__ = [
 STATE_LIMIT = sys.float_info.max / 4.0
 
 
-def in_state_range(v: float) -> bool:
-    """Whether ``|v| ≤`` :data:`STATE_LIMIT` (False for NaN and ±inf).
-
-    Parameters
-    ----------
-    v : float
-        A state value.
-
-    Returns
-    -------
-    bool
-        True inside the state's range.
-    """
+def _in_state_range(v: float) -> bool:
+    """Whether ``|v| ≤`` :data:`STATE_LIMIT` (False for NaN and ±inf)."""
     return abs(v) <= STATE_LIMIT
 
 
@@ -253,10 +240,10 @@ def config_fingerprint(config: Config) -> str:
 
 
 def signed_power(x: float, p: float) -> float:
-    """``⌈x⌋^p = |x|^p · sgn(x)`` with ``sgn(0) = 0`` (§1).
+    """``⌈x⌋^p = |x|^p · _sgn(x)`` with ``_sgn(0) = 0`` (§1).
 
     So ``signed_power(0, p) == 0`` for every ``p``, including ``p = 0``
-    (where ``|0|^0 = 1`` but ``sgn(0) = 0``).  A NaN ``x`` gives NaN.
+    (where ``|0|^0 = 1`` but ``_sgn(0) = 0``).  A NaN ``x`` gives NaN.
 
     Parameters
     ----------
@@ -268,7 +255,7 @@ def signed_power(x: float, p: float) -> float:
     Returns
     -------
     float
-        ``|x|^p · sgn(x)``.
+        ``|x|^p · _sgn(x)``.
     """
     x = float(x)
     if x > 0.0:
@@ -280,19 +267,8 @@ def signed_power(x: float, p: float) -> float:
     return math.nan
 
 
-def sgn(x: float) -> float:
-    """``sgn`` with ``sgn(0) = 0`` (§1).
-
-    Parameters
-    ----------
-    x : float
-        The argument.
-
-    Returns
-    -------
-    float
-        1.0, -1.0 or 0.0 (also for NaN).
-    """
+def _sgn(x: float) -> float:
+    """``sgn`` with ``_sgn(0) = 0`` (§1)."""
     if x > 0.0:
         return 1.0
     if x < 0.0:
@@ -367,8 +343,8 @@ def stage_update(z1: float, z2: float, u: float, theta: float, h: float,
         saturated = abs_e_pow >= lambda1 * h                    # (9) as printed, §2
 
     if saturated:
-        # N = sgn(e) in (7); here |e| ≥ (λ1 h)^(1/(1−α)) > 0, so |e|^(2α−1) is finite.
-        s = sgn(e)
+        # N = _sgn(e) in (7); here |e| ≥ (λ1 h)^(1/(1−α)) > 0, so |e|^(2α−1) is finite.
+        s = _sgn(e)
         z2_next = z2 + h * lambda2 * math.pow(abs(e), 2.0 * alpha - 1.0) * s
         z1_next = z1 + h * (z2_next + lambda1 * math.pow(abs(e), alpha) * s)   # uses z2⁺ (semi-implicit)
     else:
@@ -398,7 +374,7 @@ def stage_predict(z1: float, z2: float, h: float) -> Tuple[float, float]:
     z1 = float(z1)
     z2 = float(z2)
     z1_next = z1 + float(h) * z2
-    return (z1_next if in_state_range(z1_next) else z1), z2
+    return (z1_next if _in_state_range(z1_next) else z1), z2
 
 
 def theta_law(r: float, gain: float, epsilon: float, theta_max: float) -> float:
@@ -692,9 +668,9 @@ class _StageRuntime:
                                           p.lambda1, p.lambda2, p.alpha, projector, scale, e_limit)
                 except OverflowError:                   # math.pow near overflow: not finite either
                     z1 = z2 = math.inf
-            filters_in_range = (in_state_range(r) and in_state_range(ebar)
+            filters_in_range = (_in_state_range(r) and _in_state_range(ebar)
                                 and (zi is None or bool(np.all(np.abs(zi) <= STATE_LIMIT))))
-            if filters_in_range and in_state_range(z1) and in_state_range(z2):
+            if filters_in_range and _in_state_range(z1) and _in_state_range(z2):
                 self.z1, self.z2, self.r, self.zi, self.ebar = z1, z2, r, zi, ebar
                 return theta, (0.0 if ad is None else self.r), hp, True
             if not filters_in_range and self.zi_unit is not None:
@@ -960,7 +936,7 @@ def check_fingerprint(value: Any, own: str) -> None:
 
 
 def finite_float(path: str, value: Any) -> float:
-    """A state's number as a float inside the state's range (:func:`in_state_range`).
+    """A state's number as a float inside the state's range (:data:`STATE_LIMIT`).
 
     Parameters
     ----------
@@ -982,7 +958,7 @@ def finite_float(path: str, value: Any) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{path}: must be a number, got {value!r}")
     v = float(value)
-    if not in_state_range(v):
+    if not _in_state_range(v):
         raise ValueError(f"{path}: must be finite, |v| <= {STATE_LIMIT:.6g} (the state's range), got {v!r}")
     return v
 
@@ -1032,21 +1008,6 @@ class BaselineReference(StepLoop):
             _DEFINED[cls.method] = cls
 
     # -- the method's configuration (sidiff.config: default_config, validate, param_space) ----------
-    @staticmethod
-    def _defaults(h: float) -> Dict[str, Any]:
-        """Every parameter's default at ``h``, as the C++ ``XConfig::defaults(h)``."""
-        raise NotImplementedError
-
-    @staticmethod
-    def _check(p: Mapping[str, Any], h: float) -> None:
-        """The method's rules in the C++ order (``ConfigError`` naming ``params.<name>``)."""
-        raise NotImplementedError
-
-    @staticmethod
-    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        """The tuning box, name → (low, high, log), every point valid at ``h``."""
-        raise NotImplementedError
-
     def __init__(self, config: BaselineConfig) -> None:
         config.validate()
         if config.method != self.method:
@@ -1169,6 +1130,21 @@ class BaselineReference(StepLoop):
     def __repr__(self) -> str:
         return f"{type(self).__name__}(h={self._h}, steps={self._steps})"
 
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        """Every parameter's default at ``h``, as the C++ ``XConfig::defaults(h)``."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        """The method's rules in the C++ order (``ConfigError`` naming ``params.<name>``)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        """The tuning box, name → (low, high, log), every point valid at ``h``."""
+        raise NotImplementedError
+
 
 
 
@@ -1180,17 +1156,6 @@ class _TwoStage(BaselineReference):
     """Stage a on y_k, stage b on z2^a from before the step."""
 
     _layout = {"z1_a": None, "z2_a": None, "z1_b": None, "z2_b": None}
-
-    @staticmethod
-    def _check(p: Mapping[str, Any], h: float) -> None:
-        for s in ("a", "b"):
-            check_param(p, f"lambda1_{s}")
-            check_param(p, f"lambda2_{s}")
-
-    @staticmethod
-    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        return {k: v for s in ("a", "b") for k, v in ((f"lambda1_{s}", (0.01, 100.0, True)),
-                                                     (f"lambda2_{s}", (1e-4, 1e3, True)))}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         self._pa = self._stage_params(p, "a")
@@ -1234,9 +1199,20 @@ class _TwoStage(BaselineReference):
     def _load(self, v: Dict[str, Any]) -> None:
         self.z1_a, self.z2_a, self.z1_b, self.z2_b = v["z1_a"], v["z2_a"], v["z1_b"], v["z2_b"]
 
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        for s in ("a", "b"):
+            check_param(p, f"lambda1_{s}")
+            check_param(p, f"lambda2_{s}")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {k: v for s in ("a", "b") for k, v in ((f"lambda1_{s}", (0.01, 100.0, True)),
+                                                     (f"lambda2_{s}", (1e-4, 1e3, True)))}
+
 
 class ReferenceExplicitEuler(_TwoStage):
-    """Eq. (5) with sgn(e) for the projector, explicit Euler, cascaded.
+    """Eq. (5) with _sgn(e) for the projector, explicit Euler, cascaded.
 
     Parameters
     ----------
@@ -1245,6 +1221,18 @@ class ReferenceExplicitEuler(_TwoStage):
     """
 
     method = "explicit_euler"
+
+    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
+        h = self._h
+        e = u - z1
+        if e == 0.0:
+            return z1 + h * z2, z2                        # |e|^… sgn e := 0 at e = 0 (no 0^negative)
+        a = abs(e)
+        s = _sgn(e)
+        p = math.pow(a, c["alpha"])                       # |e|^α
+        z1n = z1 + h * (z2 + c["lambda1"] * p * s)        # z1⁺ = z1 + h (z2 + λ1 |e|^α sgn e)
+        z2n = z2 + c["h_lambda2"] * (p * (p / a)) * s     # z2⁺ = z2 + h λ2 |e|^(2α−1) sgn e
+        return z1n, z2n
 
     @staticmethod
     def _defaults(h: float) -> Dict[str, Any]:
@@ -1267,18 +1255,6 @@ class ReferenceExplicitEuler(_TwoStage):
                                                      (f"lambda2_{s}", (1e-4, 1e3, True)),
                                                      (f"alpha_{s}", (0.5, 0.99, False)))}
 
-    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
-        h = self._h
-        e = u - z1
-        if e == 0.0:
-            return z1 + h * z2, z2                        # |e|^… sgn e := 0 at e = 0 (no 0^negative)
-        a = abs(e)
-        s = sgn(e)
-        p = math.pow(a, c["alpha"])                       # |e|^α
-        z1n = z1 + h * (z2 + c["lambda1"] * p * s)        # z1⁺ = z1 + h (z2 + λ1 |e|^α sgn e)
-        z2n = z2 + c["h_lambda2"] * (p * (p / a)) * s     # z2⁺ = z2 + h λ2 |e|^(2α−1) sgn e
-        return z1n, z2n
-
 
 class ReferenceImplicitEuler(_TwoStage):
     """Eq. (3) with the projector (4), read with |e| (Acary–Brogliato), cascaded.
@@ -1291,14 +1267,14 @@ class ReferenceImplicitEuler(_TwoStage):
 
     method = "implicit_euler"
 
-    @staticmethod
-    def _defaults(h: float) -> Dict[str, Any]:
-        return {"lambda1_a": 1.5, "lambda2_a": 0.625, "lambda1_b": 1.5, "lambda2_b": 0.625}   # the paper's gains
-
     def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
         e = u - z1
         thr = c["h_lambda1"]                              # λ1 h
-        return self._semi_implicit(z1, z2, e / thr if abs(e) < thr else sgn(e), c)   # N: (4) with |e|
+        return self._semi_implicit(z1, z2, e / thr if abs(e) < thr else _sgn(e), c)   # N: (4) with |e|
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        return {"lambda1_a": 1.5, "lambda2_a": 0.625, "lambda1_b": 1.5, "lambda2_b": 0.625}   # the paper's gains
 
 
 class ReferenceHgo(_TwoStage):
@@ -1311,6 +1287,9 @@ class ReferenceHgo(_TwoStage):
     """
 
     method = "hgo"
+
+    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
+        return self._semi_implicit(z1, z2, u - z1, c)     # N = e: z2⁺ = z2 + h λ2 e, z1⁺ = z1 + h (z2⁺ + λ1 e)
 
     @staticmethod
     def _defaults(h: float) -> Dict[str, Any]:
@@ -1340,9 +1319,6 @@ class ReferenceHgo(_TwoStage):
             (f"lambda1_{s}", (min(0.01, 0.01 / h), min(100.0, 1.0 / h), True)),
             (f"lambda2_{s}", (min(1e-4, 1e-4 / (h * h)), min(1e3, 1.0 / (h * h)), True)))}
 
-    def _update(self, z1: float, z2: float, u: float, c: Dict[str, float]) -> Tuple[float, float]:
-        return self._semi_implicit(z1, z2, u - z1, c)     # N = e: z2⁺ = z2 + h λ2 e, z1⁺ = z1 + h (z2⁺ + λ1 e)
-
 
 # ---------------------------------------------------------------------------
 # Levant's second-order robust exact differentiator
@@ -1359,20 +1335,6 @@ class ReferenceLevant2(BaselineReference):
 
     method = "levant2"
     _layout = {"z0": None, "z1": None, "z2": None}
-
-    @staticmethod
-    def _defaults(h: float) -> Dict[str, Any]:
-        # Levant's gains; L about twice the paper signal's |y‴| ≤ 0.04·0.15³ = 1.35e-4 m/s³.
-        return {"L": 3e-4, "k1": 3.0, "k2": 1.5, "k3": 1.1}
-
-    @staticmethod
-    def _check(p: Mapping[str, Any], h: float) -> None:
-        for name in ("L", "k1", "k2", "k3"):
-            check_param(p, name)
-
-    @staticmethod
-    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        return {"L": (1e-7, 1.0, True), "k1": (0.5, 10.0, True), "k2": (0.5, 10.0, True), "k3": (1.0, 5.0, True)}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
@@ -1393,7 +1355,7 @@ class ReferenceLevant2(BaselineReference):
         if finite:
             e = y - z0
             a = abs(e)
-            s = sgn(e)
+            s = _sgn(e)
             p1 = math.pow(a, 1.0 / 3.0)                           # |e|^(1/3)
             p2 = p1 * p1                                          # |e|^(2/3)
             self.z0 = z0 + h * (z1 + self._g0 * p2 * s)
@@ -1409,6 +1371,20 @@ class ReferenceLevant2(BaselineReference):
 
     def _load(self, v: Dict[str, Any]) -> None:
         self.z0, self.z1, self.z2 = v["z0"], v["z1"], v["z2"]
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # Levant's gains; L about twice the paper signal's |y‴| ≤ 0.04·0.15³ = 1.35e-4 m/s³.
+        return {"L": 3e-4, "k1": 3.0, "k2": 1.5, "k3": 1.1}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        for name in ("L", "k1", "k2", "k3"):
+            check_param(p, name)
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {"L": (1e-7, 1.0, True), "k1": (0.5, 10.0, True), "k2": (0.5, 10.0, True), "k3": (1.0, 5.0, True)}
 
 
 # ---------------------------------------------------------------------------
@@ -1496,27 +1472,6 @@ class ReferenceKalman(BaselineReference):
     method = "kalman"
     _layout = {"x": 3}
 
-    @staticmethod
-    def _defaults(h: float) -> Dict[str, Any]:
-        # r: 2 µm white noise and 10 µm quantisation (4e-12 + 8.3e-12 m²); q: the decade of the white-jerk
-        # density with the smallest errors on the paper's signal at h = 0.2 s (1e-10 and 1e-6: 2–3 × more).
-        return {"q": 1e-8, "r": 1e-11}
-
-    @staticmethod
-    def _check(p: Mapping[str, Any], h: float) -> None:
-        q = check_param(p, "q")
-        r = check_param(p, "r")
-        lo, hi = KALMAN_BANDWIDTH_RANGE
-        beta = math.pow(q / r, 1.0 / 6.0) * h        # dimensionless bandwidth, (q/r)^(1/6) in rad/s
-        if not lo <= beta <= hi:
-            raise ConfigError("params.q", f"{p['q']!r} is out of range: the bandwidth (q/r)^(1/6)*h = {beta:g} "
-                                          f"must be in [{lo:g}, {hi:g}]")
-
-    @staticmethod
-    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        # keeps the bandwidth (q/r)^(1/6)·h inside its validity range at the corners
-        return {"q": (1e-16, 1e-4, True), "r": (1e-14, 1e-6, True)}
-
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         q, r = float(p["q"]), float(p["r"])
@@ -1550,6 +1505,27 @@ class ReferenceKalman(BaselineReference):
     def _load(self, v: Dict[str, Any]) -> None:
         self.x = list(v["x"])
 
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # r: 2 µm white noise and 10 µm quantisation (4e-12 + 8.3e-12 m²); q: the decade of the white-jerk
+        # density with the smallest errors on the paper's signal at h = 0.2 s (1e-10 and 1e-6: 2–3 × more).
+        return {"q": 1e-8, "r": 1e-11}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        q = check_param(p, "q")
+        r = check_param(p, "r")
+        lo, hi = KALMAN_BANDWIDTH_RANGE
+        beta = math.pow(q / r, 1.0 / 6.0) * h        # dimensionless bandwidth, (q/r)^(1/6) in rad/s
+        if not lo <= beta <= hi:
+            raise ConfigError("params.q", f"{p['q']!r} is out of range: the bandwidth (q/r)^(1/6)*h = {beta:g} "
+                                          f"must be in [{lo:g}, {hi:g}]")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        # keeps the bandwidth (q/r)^(1/6)·h inside its validity range at the corners
+        return {"q": (1e-16, 1e-4, True), "r": (1e-14, 1e-6, True)}
+
 
 # ---------------------------------------------------------------------------
 # Butterworth low-pass, then backward differences
@@ -1566,22 +1542,6 @@ class ReferenceLowpassDiff(BaselineReference):
 
     method = "lowpass_diff"
     _layout = {"lp": "sections", "u_prev": None, "f_prev": None, "v_prev": None}
-
-    @staticmethod
-    def _defaults(h: float) -> Dict[str, Any]:
-        # Cut-off 40 times the paper signal's 0.024 Hz (a small delay), 0.4/h keeps it below Nyquist.
-        return {"order": 2, "cutoff_hz": min(1.0, 0.4 / h)}
-
-    @staticmethod
-    def _check(p: Mapping[str, Any], h: float) -> None:
-        check_integer_param(p, "order", 1, MAX_LP_ORDER)
-        nyquist = 1.0 / (2.0 * h)
-        check_param(p, "cutoff_hz", nyquist, range_text=f"(0, 1/(2h)) = (0, {nyquist:g}) Hz")
-
-    @staticmethod
-    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        nyq = 1.0 / (2.0 * h)
-        return {"order": (1, MAX_LP_ORDER, False), "cutoff_hz": (min(1e-3, 1e-3 * nyq), 0.9 * nyq, True)}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
@@ -1630,6 +1590,22 @@ class ReferenceLowpassDiff(BaselineReference):
         lp = v["lp"]
         self.zi = [[lp[2 * i], lp[2 * i + 1]] for i in range(len(self._coef))]
         self.u_prev, self.f_prev, self.v_prev = v["u_prev"], v["f_prev"], v["v_prev"]
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # Cut-off 40 times the paper signal's 0.024 Hz (a small delay), 0.4/h keeps it below Nyquist.
+        return {"order": 2, "cutoff_hz": min(1.0, 0.4 / h)}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        check_integer_param(p, "order", 1, MAX_LP_ORDER)
+        nyquist = 1.0 / (2.0 * h)
+        check_param(p, "cutoff_hz", nyquist, range_text=f"(0, 1/(2h)) = (0, {nyquist:g}) Hz")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        nyq = 1.0 / (2.0 * h)
+        return {"order": (1, MAX_LP_ORDER, False), "cutoff_hz": (min(1e-3, 1e-3 * nyq), 0.9 * nyq, True)}
 
 
 # ---------------------------------------------------------------------------
@@ -1689,27 +1665,6 @@ class ReferenceFoaw(BaselineReference):
     method = "foaw"
     _layout = {"y": FOAW_CAPACITY, "v": FOAW_CAPACITY}
 
-    @staticmethod
-    def _defaults(h: float) -> Dict[str, Any]:
-        # d: the noise band (10 µm quantisation steps, 2 µm noise); windows up to 3.2 s, round(3.2/h) in
-        # [2, 64] written as FoawConfig::defaults does; d_v about the short windows' velocity noise
-        # (2d/h = 1e-4 m/s at h = 0.2), doubled.
-        w = 3.2 / h
-        n = FOAW_MAX_WINDOW if not w < FOAW_MAX_WINDOW else 2 if w < 2.0 else int(math.floor(w + 0.5))
-        return {"d": 1e-5, "n_max": n, "d_v": 2e-4, "n_max_v": n}
-
-    @staticmethod
-    def _check(p: Mapping[str, Any], h: float) -> None:
-        check_param(p, "d")
-        check_integer_param(p, "n_max", 1, FOAW_MAX_WINDOW)
-        check_param(p, "d_v")
-        check_integer_param(p, "n_max_v", 1, FOAW_MAX_WINDOW)
-
-    @staticmethod
-    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        return {"d": (1e-7, 1e-3, True), "n_max": (1, FOAW_MAX_WINDOW, False),
-                "d_v": (1e-6, 1e-2, True), "n_max_v": (1, FOAW_MAX_WINDOW, False)}
-
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         self._d = float(p["d"])
@@ -1743,6 +1698,27 @@ class ReferenceFoaw(BaselineReference):
     def _load(self, v: Dict[str, Any]) -> None:
         self.wy.load(v["y"])
         self.wv.load(v["v"])
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # d: the noise band (10 µm quantisation steps, 2 µm noise); windows up to 3.2 s, round(3.2/h) in
+        # [2, 64] written as FoawConfig::defaults does; d_v about the short windows' velocity noise
+        # (2d/h = 1e-4 m/s at h = 0.2), doubled.
+        w = 3.2 / h
+        n = FOAW_MAX_WINDOW if not w < FOAW_MAX_WINDOW else 2 if w < 2.0 else int(math.floor(w + 0.5))
+        return {"d": 1e-5, "n_max": n, "d_v": 2e-4, "n_max_v": n}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        check_param(p, "d")
+        check_integer_param(p, "n_max", 1, FOAW_MAX_WINDOW)
+        check_param(p, "d_v")
+        check_integer_param(p, "n_max_v", 1, FOAW_MAX_WINDOW)
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {"d": (1e-7, 1e-3, True), "n_max": (1, FOAW_MAX_WINDOW, False),
+                "d_v": (1e-6, 1e-2, True), "n_max_v": (1, FOAW_MAX_WINDOW, False)}
 
 
 #: The reference class of each method, in the order of ``METHODS`` (each registers itself when defined;

@@ -32,8 +32,8 @@ from sidiff import _core
 from sidiff.baselines import (INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig, default_config, make,
                               param_space)
 from sidiff.cascade import to_core_config
-from sidiff.config import (BASELINE_RULES, Adaptation, BaselineRules, Config, ConfigError, Stage, Stages,
-                           baseline_rules, preset, register_baseline)
+from sidiff.config import (BASELINE_RULES, Adaptation, BaselineRules, Config, ConfigError, Stage, Stages, preset,
+                           register_baseline)
 from sidiff.reference import REFERENCE_CLASSES, BaselineReference
 
 # The JSON example of spec §9, copied verbatim.
@@ -653,17 +653,23 @@ def test_every_method_of_the_registry_has_one_reference_class_which_gives_its_ru
     assert tuple(REFERENCE_CLASSES) == METHODS
     assert sorted(BASELINE_RULES) == sorted(METHODS)
     for method, cls in REFERENCE_CLASSES.items():
-        assert baseline_rules(method) == BaselineRules(cls._defaults, cls._check, cls._space)
+        assert BASELINE_RULES[method] == BaselineRules(cls._defaults, cls._check, cls._space)
 
 
 def test_a_reference_class_of_a_method_the_registry_lacks_is_refused_naming_the_registry():
     with pytest.raises(ValueError, match=r"'toy' is not in the C\+\+ registry \(include/sidiff/methods\.hpp"):
         type("ReferenceToy", (BaselineReference,), {"method": "toy"})
     with pytest.raises(ValueError, match="toy"):
-        register_baseline("toy", baseline_rules("kalman"))
+        register_baseline("toy", BASELINE_RULES["kalman"])
     assert "toy" not in BASELINE_RULES
-    with pytest.raises(ConfigError, match=r"^method: 'toy' has no Python reference class"):
-        baseline_rules("toy")
+
+
+def test_a_method_of_the_registry_without_a_reference_class_is_named(monkeypatch):
+    monkeypatch.delitem(BASELINE_RULES, "kalman")
+    for call in (lambda: default_config("kalman"), lambda: param_space("kalman"),
+                 lambda: BaselineConfig("kalman", 0.2, {"q": 1.0, "r": 1.0}).validate()):
+        with pytest.raises(ConfigError, match=r"^method: 'kalman' has no Python reference class"):
+            call()
 
 
 @pytest.mark.parametrize("method", METHODS)
