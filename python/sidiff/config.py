@@ -47,6 +47,7 @@ import json
 import math
 import numbers
 import re
+from copy import deepcopy
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union
@@ -591,12 +592,7 @@ class Config(JsonConfig):
         Config
             A new configuration sharing no mutable part with ``self``.
         """
-        return Config(
-            h=self.h,
-            stages=Stages(a=_copy_stage(self.stages.a), b=_copy_stage(self.stages.b)),
-            projector=self.projector,
-            init=self.init,
-        )
+        return deepcopy(self)
 
 
 # ---------------------------------------------------------------------------
@@ -916,9 +912,14 @@ def _integer(path: str, value: Any) -> int:
     return int(value)
 
 
+#: A stage's keys in the order of the C++ schema (``adaptation`` last).
+_STAGE_KEYS: Tuple[str, ...] = tuple(f.split(".")[2] for f in _schema.FIELD_PATHS
+                                     if f.startswith("stages.a.") and f.count(".") == 2)
+
+
 def _stage_from_dict(path: str, data: Any) -> Stage:
     d = _as_mapping(path, data)
-    _check_keys(f"{path}.", d, required=("lambda1", "lambda2", "alpha", "theta", "adaptation"), optional=())
+    _check_keys(f"{path}.", d, required=_STAGE_KEYS, optional=())
     adaptation = None
     if d["adaptation"] is not None:
         p = f"{path}.adaptation"
@@ -927,38 +928,19 @@ def _stage_from_dict(path: str, data: Any) -> Stage:
         _check_choice(f"{p}.law", law, LAWS)
         required, optional = LAW_KEYS[law]
         _check_keys(f"{p}.", ad, required=required, optional=optional)
-        default = Adaptation(**_DEFAULT)  # the fields a law does not use: C++'s defaults
-        adaptation = Adaptation(
-            gain=_number(f"{p}.gain", ad.get("gain", default.gain)),
-            epsilon=_number(f"{p}.epsilon", ad.get("epsilon", default.epsilon)),
-            tau=_number(f"{p}.tau", ad["tau"]),
-            lp=_string(f"{p}.lp", ad["lp"]),
-            hp_order=ad.get("hp_order", 4),           # checked (and made an int) by validate(), in schema order
-            hp_cutoff_hz=_number(f"{p}.hp_cutoff_hz", ad.get("hp_cutoff_hz", 1.0)),
-            theta_max=_number(f"{p}.theta_max", ad.get("theta_max", 1.0)),
-            law=law,
-            noise_ref=_number(f"{p}.noise_ref", ad.get("noise_ref", default.noise_ref)),
-            exponent=_number(f"{p}.exponent", ad.get("exponent", default.exponent)),
-            clip=_number(f"{p}.clip", ad.get("clip", default.clip)),
-        )
-    return Stage(
-        lambda1=_number(f"{path}.lambda1", d["lambda1"]),
-        lambda2=_number(f"{path}.lambda2", d["lambda2"]),
-        alpha=_number(f"{path}.alpha", d["alpha"]),
-        theta=_number(f"{path}.theta", d["theta"]),
-        adaptation=adaptation,
-    )
+        # The fields a law does not use keep C++'s defaults; hp_order is checked (and made an int) by
+        # validate(), in schema order.
+        kinds = {k: _schema.FIELD_KINDS[f"stages.a.adaptation.{k}"] for k in _ADAPTATION_KEYS}
+        adaptation = Adaptation(**{k: _string(f"{p}.{k}", v) if kinds[k] == "choice" else
+                                   v if kinds[k] == "integer" else _number(f"{p}.{k}", v)
+                                   for k, v in {**_DEFAULT, **ad, "law": law}.items()})
+    return Stage(**{k: _number(f"{path}.{k}", d[k]) for k in _STAGE_KEYS[:-1]}, adaptation=adaptation)
 
 
 def _stage_to_dict(stage: Stage) -> Dict[str, Any]:
     ad = stage.adaptation
-    return {
-        "lambda1": stage.lambda1,
-        "lambda2": stage.lambda2,
-        "alpha": stage.alpha,
-        "theta": stage.theta,
-        "adaptation": None if ad is None else _adaptation_to_dict(ad),
-    }
+    return {**{k: getattr(stage, k) for k in _STAGE_KEYS[:-1]},
+            "adaptation": None if ad is None else _adaptation_to_dict(ad)}
 
 
 def _adaptation_to_dict(ad: Adaptation) -> Dict[str, Any]:
@@ -969,11 +951,6 @@ def _adaptation_to_dict(ad: Adaptation) -> Dict[str, Any]:
     return {"gain": ad.gain, "epsilon": ad.epsilon, "tau": ad.tau, "hp_order": ad.hp_order,
             "hp_cutoff_hz": ad.hp_cutoff_hz, "lp": ad.lp, "theta_max": ad.theta_max}
 
-
-def _copy_stage(stage: Stage) -> Stage:
-    ad = stage.adaptation
-    return Stage(stage.lambda1, stage.lambda2, stage.alpha, stage.theta,
-                 None if ad is None else replace(ad))
 
 # ---------------------------------------------------------------------------
 # The baselines: one configuration per method, (method, h, params)
