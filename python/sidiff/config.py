@@ -1,11 +1,43 @@
 # SPDX-License-Identifier: MIT
-"""Configuration of the cascade: dataclasses mirroring the JSON schema (spec §9).
+"""Configuration of every method: the cascade's dataclasses mirroring the JSON schema (spec §9) and
+the baselines' :class:`BaselineConfig` (method, h, params), one family with one JSON side
+(:class:`JsonConfig`) and one error type (:class:`ConfigError`).
 
 Every field is named after its JSON key, so an error message can name the
-field by its JSON path (``stages.a.alpha``).  Validation follows spec §6 in
+field by its JSON path (``stages.a.alpha``, ``params.q``).  Validation follows spec §6 in
 a fixed order; the first violated rule raises a :class:`ValueError` whose
 message names the field and its allowed range.  The C++ library applies the
-same rules in the same order (``include/sidiff/config.hpp``).
+same rules in the same order (``include/sidiff/config.hpp``, ``include/sidiff/baselines/*.hpp``);
+the field lists, defaults and presets come from its tables through the generated ``_schema.py``.
+
+The baselines
+-------------
+JSON form (one object; ``params`` may omit parameters, which then take the
+values of :func:`default_config` for that method and ``h``)::
+
+    {"method": "levant2", "h": 0.2, "params": {"L": 0.0005, "k1": 3.0, "k2": 1.5, "k3": 1.1}}
+
+Validation applies the rules below in a fixed order (method, h, then the
+parameters in the order of :data:`PARAMS`, each followed by the rules that
+involve it); the first violated rule raises :class:`sidiff.config.ConfigError`
+(a :class:`ValueError`) whose message names the field (``method``, ``h``,
+``params.<name>``) and its allowed range. The C++ library reports the same field.
+
+==============  =========================================================
+method          rules
+==============  =========================================================
+explicit_euler  lambda1_*, lambda2_* finite > 0; alpha_* in [0.5, 1)
+implicit_euler  lambda1_*, lambda2_* finite > 0
+levant2         L, k1, k2, k3 finite > 0
+hgo             lambda1_*, lambda2_* finite > 0; lambda1_*·h < 2 and
+                lambda2_*·h² < 4 − 2·lambda1_*·h (stable discretisation)
+kalman          q, r finite > 0; (q/r)^(1/6)·h in [1e-9, 1e9]
+lowpass_diff    order in {1, ..., 8}; cutoff_hz in (0, 1/(2h))
+foaw            d, d_v finite > 0; n_max, n_max_v in {1, ..., 64}
+==============  =========================================================
+
+``*`` is ``a`` (position → velocity stage) or ``b`` (velocity →
+acceleration stage) of the cascaded methods.
 """
 
 from __future__ import annotations
@@ -14,7 +46,9 @@ import decimal
 import json
 import math
 import numbers
-from dataclasses import dataclass, replace
+import re
+from copy import deepcopy
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union
 
@@ -39,6 +73,20 @@ __all__ = [
     "robust",
     "ROBUST_H_RANGE",
     "ROBUST_TABLE",
+    "METHODS",
+    "PARAMS",
+    "INTEGER_PARAMS",
+    "FOAW_MAX_WINDOW",
+    "KALMAN_BANDWIDTH_RANGE",
+    "BaselineConfig",
+    "JsonConfig",
+    "default_config",
+    "param_space",
+    "BaselineRules",
+    "BASELINE_RULES",
+    "register_baseline",
+    "check_param",
+    "check_integer_param",
 ]
 
 # The schema is written once, in the C++ headers: _schema.py is generated from them (make schema).
@@ -84,8 +132,24 @@ def _parse_json(text: str) -> Any:
         raise ConfigError("config", "not a configuration: JSON nested too deeply") from None
 
 
-def _read_json_file(path: Union[str, Path]) -> Any:
-    """:func:`_parse_json` of a UTF-8 file; ``ConfigError("config", ...)`` if it cannot be read or decoded."""
+def read_json_file(path: Union[str, Path]) -> Any:
+    """The JSON values of a UTF-8 file, read as strictly as a configuration must be (:meth:`JsonConfig.load`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    object
+        What the JSON text holds (no key repeated in an object).
+
+    Raises
+    ------
+    ConfigError
+        ``config`` when the file cannot be read, is not UTF-8 or is not JSON.
+    """
     from .csvio import decode_utf8
     try:
         text = decode_utf8(Path(path).read_bytes())
@@ -220,7 +284,7 @@ class JsonConfig:
             ``config`` when the file cannot be read or is not JSON, else
             naming the field.
         """
-        return cls.from_dict(_read_json_file(path))
+        return cls.from_dict(read_json_file(path))
 
 
 
@@ -344,7 +408,7 @@ class Config(JsonConfig):
         ConfigError
             Naming the field (``stages.a.alpha``) and its allowed range.
         """
-        self.h = _check_real("h", self.h, math.inf, lower_open=True)
+        self.h = _check_field("h", self.h)
         _check_choice("projector", self.projector, PROJECTORS)
         _check_choice("init", self.init, INITS)
         if not isinstance(self.stages, Stages):
@@ -528,12 +592,7 @@ class Config(JsonConfig):
         Config
             A new configuration sharing no mutable part with ``self``.
         """
-        return Config(
-            h=self.h,
-            stages=Stages(a=_copy_stage(self.stages.a), b=_copy_stage(self.stages.b)),
-            projector=self.projector,
-            init=self.init,
-        )
+        return deepcopy(self)
 
 
 # ---------------------------------------------------------------------------
@@ -629,7 +688,7 @@ def robust(h: float) -> Config:
     ConfigError
         ``h`` when it is not a finite number > 0, or outside :data:`ROBUST_H_RANGE`.
     """
-    h = _check_real("h", h, math.inf, lower_open=True)
+    h = _check_field("h", h)
     lo_h, hi_h = ROBUST_H_RANGE
     if not lo_h <= h <= hi_h:
         raise ConfigError("h", f"out of range for the robust preset, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
@@ -696,7 +755,7 @@ def preset(name: str, h: Optional[float] = None) -> Config:
         return robust(h)
     config = PRESETS[name]()
     if h is not None:
-        config.h = _check_real("h", h, math.inf, lower_open=True)
+        config.h = _check_field("h", h)
         config.validate()
     return config
 
@@ -706,12 +765,11 @@ def preset(name: str, h: Optional[float] = None) -> Config:
 # ---------------------------------------------------------------------------
 
 def _validate_stage(path: str, stage: Stage, h: float) -> None:
+    # The fields in the order of the C++ schema (schema.hpp), each range from its table (_schema.FIELD_RANGES).
     # Each value checked is stored back as a Python float (int for hp_order): any real number type is
     # accepted (NumPy scalars, Fraction, Decimal), and what the library and the JSON see is plain.
-    stage.lambda1 = _check_real(f"{path}.lambda1", stage.lambda1, math.inf, lower_open=True)
-    stage.lambda2 = _check_real(f"{path}.lambda2", stage.lambda2, math.inf, lower_open=True)
-    stage.alpha = _check_real(f"{path}.alpha", stage.alpha, 1.0, lower_open=False, upper_open=True, lower=0.0)
-    stage.theta = _check_real(f"{path}.theta", stage.theta, 1.0, lower_open=False, upper_open=False, lower=0.0)
+    for key in ("lambda1", "lambda2", "alpha", "theta"):
+        setattr(stage, key, _check_field(f"{path}.{key}", getattr(stage, key)))
     ad = stage.adaptation
     if ad is None:
         return
@@ -720,24 +778,47 @@ def _validate_stage(path: str, stage: Stage, h: float) -> None:
     p = f"{path}.adaptation"
     # The law first: it decides which fields are used and checked (docs/spec.md §4.1), as in C++.
     _check_choice(f"{p}.law", ad.law, LAWS)
-    paper = ad.law == "paper"
-    if paper:
-        ad.gain = _check_real(f"{p}.gain", ad.gain, math.inf, lower_open=True)
-        ad.epsilon = _check_real(f"{p}.epsilon", ad.epsilon, math.inf, lower_open=True)
-    ad.tau = _check_real(f"{p}.tau", ad.tau, math.inf, lower_open=True)
-    if paper:
-        ad.hp_order = _integer(f"{p}.hp_order", ad.hp_order)
-        nyquist = 1.0 / (2.0 * h)
-        ad.hp_cutoff_hz = _check_real(f"{p}.hp_cutoff_hz", ad.hp_cutoff_hz, nyquist, lower_open=True,
-                                      upper_open=True, range_text=f"(0, 1/(2h)) = (0, {nyquist:g})")
-    _check_choice(f"{p}.lp", ad.lp, LOW_PASS_MODES)
-    ad.theta_max = _check_real(f"{p}.theta_max", ad.theta_max, 1.0, lower_open=True, upper_open=False)
-    if ad.lp == "euler" and not h <= ad.tau:
-        raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
-    if not paper:
-        ad.noise_ref = _check_real(f"{p}.noise_ref", ad.noise_ref, math.inf, lower_open=True)
-        ad.exponent = _check_real(f"{p}.exponent", ad.exponent, 2.0, lower_open=True, upper_open=False)
-        ad.clip = _check_real(f"{p}.clip", ad.clip, math.inf, lower_open=False, lower=1.0)
+    used = set(sum(LAW_KEYS[ad.law], ()))
+    for key in _ADAPTATION_KEYS:
+        if key == "law" or key not in used:
+            continue
+        value = getattr(ad, key)
+        if key == "hp_order":
+            setattr(ad, key, _integer(f"{p}.{key}", value))
+        elif key == "hp_cutoff_hz":
+            nyquist = 1.0 / (2.0 * h)
+            setattr(ad, key, _check_real(f"{p}.{key}", value, nyquist, lower_open=True, upper_open=True,
+                                         range_text=f"(0, 1/(2h)) = (0, {nyquist:g})"))
+        elif _schema.FIELD_KINDS[f"stages.a.adaptation.{key}"] == "choice":
+            _check_choice(f"{p}.{key}", value, _schema.CHOICES[key])
+        else:
+            setattr(ad, key, _check_field(f"{p}.{key}", value))
+        if key == "theta_max" and ad.lp == "euler" and not h <= ad.tau:
+            raise ConfigError(f"{p}.tau", f"{ad.tau!r} is out of range: the \"euler\" low-pass needs tau >= h = {h!r}")
+
+
+#: The adaptation's fields in the order of the C++ schema.
+_ADAPTATION_KEYS: Tuple[str, ...] = tuple(f.rsplit(".", 1)[1] for f in _schema.FIELD_PATHS
+                                          if f.startswith("stages.a.adaptation."))
+
+
+def _bounds(path: str) -> Tuple[float, float, bool, bool]:
+    """(lower, upper, lower open, upper open) of a real field, read from its C++ range text
+    (:data:`sidiff._schema.FIELD_RANGES`: ``finite, > 0``, ``finite, >= 1``, ``[0, 1)``, ``(0, 2]``)."""
+    text = _schema.FIELD_RANGES[path]
+    m = re.match(r"finite, (>=?) ([0-9.e+-]+)", text)
+    if m:
+        return float(m[2]), math.inf, m[1] == ">", True
+    m = re.match(r"([\[(])([0-9.e+-]+), ([0-9.e+-]+)([\])])", text)
+    if m is None:
+        raise ValueError(f"{path}: no bounds in its range text {text!r}")
+    return float(m[2]), float(m[3]), m[1] == "(", m[4] == ")"
+
+
+def _check_field(path: str, value: Any) -> float:
+    """:func:`_check_real` of a real field of the cascade against the range of the C++ schema."""
+    lower, upper, lower_open, upper_open = _bounds(path)
+    return _check_real(path, value, upper, lower_open=lower_open, upper_open=upper_open, lower=lower)
 
 
 def _fmt_range(lower: float, upper: float, lower_open: bool, upper_open: bool) -> str:
@@ -831,9 +912,14 @@ def _integer(path: str, value: Any) -> int:
     return int(value)
 
 
+#: A stage's keys in the order of the C++ schema (``adaptation`` last).
+_STAGE_KEYS: Tuple[str, ...] = tuple(f.split(".")[2] for f in _schema.FIELD_PATHS
+                                     if f.startswith("stages.a.") and f.count(".") == 2)
+
+
 def _stage_from_dict(path: str, data: Any) -> Stage:
     d = _as_mapping(path, data)
-    _check_keys(f"{path}.", d, required=("lambda1", "lambda2", "alpha", "theta", "adaptation"), optional=())
+    _check_keys(f"{path}.", d, required=_STAGE_KEYS, optional=())
     adaptation = None
     if d["adaptation"] is not None:
         p = f"{path}.adaptation"
@@ -842,38 +928,19 @@ def _stage_from_dict(path: str, data: Any) -> Stage:
         _check_choice(f"{p}.law", law, LAWS)
         required, optional = LAW_KEYS[law]
         _check_keys(f"{p}.", ad, required=required, optional=optional)
-        default = Adaptation(**_DEFAULT)  # the fields a law does not use: C++'s defaults
-        adaptation = Adaptation(
-            gain=_number(f"{p}.gain", ad.get("gain", default.gain)),
-            epsilon=_number(f"{p}.epsilon", ad.get("epsilon", default.epsilon)),
-            tau=_number(f"{p}.tau", ad["tau"]),
-            lp=_string(f"{p}.lp", ad["lp"]),
-            hp_order=ad.get("hp_order", 4),           # checked (and made an int) by validate(), in schema order
-            hp_cutoff_hz=_number(f"{p}.hp_cutoff_hz", ad.get("hp_cutoff_hz", 1.0)),
-            theta_max=_number(f"{p}.theta_max", ad.get("theta_max", 1.0)),
-            law=law,
-            noise_ref=_number(f"{p}.noise_ref", ad.get("noise_ref", default.noise_ref)),
-            exponent=_number(f"{p}.exponent", ad.get("exponent", default.exponent)),
-            clip=_number(f"{p}.clip", ad.get("clip", default.clip)),
-        )
-    return Stage(
-        lambda1=_number(f"{path}.lambda1", d["lambda1"]),
-        lambda2=_number(f"{path}.lambda2", d["lambda2"]),
-        alpha=_number(f"{path}.alpha", d["alpha"]),
-        theta=_number(f"{path}.theta", d["theta"]),
-        adaptation=adaptation,
-    )
+        # The fields a law does not use keep C++'s defaults; hp_order is checked (and made an int) by
+        # validate(), in schema order.
+        kinds = {k: _schema.FIELD_KINDS[f"stages.a.adaptation.{k}"] for k in _ADAPTATION_KEYS}
+        adaptation = Adaptation(**{k: _string(f"{p}.{k}", v) if kinds[k] == "choice" else
+                                   v if kinds[k] == "integer" else _number(f"{p}.{k}", v)
+                                   for k, v in {**_DEFAULT, **ad, "law": law}.items()})
+    return Stage(**{k: _number(f"{path}.{k}", d[k]) for k in _STAGE_KEYS[:-1]}, adaptation=adaptation)
 
 
 def _stage_to_dict(stage: Stage) -> Dict[str, Any]:
     ad = stage.adaptation
-    return {
-        "lambda1": stage.lambda1,
-        "lambda2": stage.lambda2,
-        "alpha": stage.alpha,
-        "theta": stage.theta,
-        "adaptation": None if ad is None else _adaptation_to_dict(ad),
-    }
+    return {**{k: getattr(stage, k) for k in _STAGE_KEYS[:-1]},
+            "adaptation": None if ad is None else _adaptation_to_dict(ad)}
 
 
 def _adaptation_to_dict(ad: Adaptation) -> Dict[str, Any]:
@@ -885,7 +952,337 @@ def _adaptation_to_dict(ad: Adaptation) -> Dict[str, Any]:
             "hp_cutoff_hz": ad.hp_cutoff_hz, "lp": ad.lp, "theta_max": ad.theta_max}
 
 
-def _copy_stage(stage: Stage) -> Stage:
-    ad = stage.adaptation
-    return Stage(stage.lambda1, stage.lambda2, stage.alpha, stage.theta,
-                 None if ad is None else replace(ad))
+# ---------------------------------------------------------------------------
+# The baselines: one configuration per method, (method, h, params)
+# ---------------------------------------------------------------------------
+
+#: The method identifiers, their parameter names (in validation order), the integer ones and the FOAW
+#: windows' capacity: the C++ registry's and tables' (generated ``sidiff._schema``).
+METHODS: Tuple[str, ...] = _schema.BASELINE_METHODS
+PARAMS: Dict[str, Tuple[str, ...]] = _schema.BASELINE_PARAMS
+INTEGER_PARAMS = frozenset(_schema.INTEGER_PARAMS)
+FOAW_MAX_WINDOW: int = _schema.FOAW_MAX_WINDOW
+
+#: Allowed range of the Kalman filter's dimensionless bandwidth (q/r)^(1/6)·h.
+KALMAN_BANDWIDTH_RANGE = (1e-9, 1e9)
+
+#: The largest order of lowpass_diff's Butterworth low-pass (the high-pass's bound, ``kMaxHpOrder``).
+MAX_LP_ORDER = MAX_HP_ORDER
+
+
+@dataclass
+class BaselineConfig(JsonConfig):
+    """A baseline differentiator and its parameters.
+
+    Attributes
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    h : float
+        Sampling period, seconds, finite and > 0.
+    params : dict
+        Every parameter of :data:`PARAMS` ``[method]`` (name → number).
+    """
+
+    method: str
+    h: float
+    params: Dict[str, Any] = field(default_factory=dict)
+
+    # -- validation --------------------------------------------------------
+    def validate(self) -> "BaselineConfig":
+        """Check every rule (module docstring); raise :class:`ConfigError`
+        naming the field on the first violated one. Returns ``self``.
+
+        Returns
+        -------
+        BaselineConfig
+            ``self``.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field (``method``, ``h``, ``params.<name>``) and its range.
+        """
+        _check_method(self.method)
+        _check_field("h", self.h)
+        if not isinstance(self.params, Mapping):
+            raise ConfigError("params", f"must be an object, got {type(self.params).__name__}")
+        names = PARAMS[self.method]
+        for key in self.params:
+            if key not in names:
+                raise ConfigError(f"params.{key}", f"unknown parameter of method {self.method!r}; "
+                                                   f"allowed: {', '.join(names)}")
+        for key in names:
+            if key not in self.params:
+                raise ConfigError(f"params.{key}", "required parameter is missing")
+        _baseline_rules(self.method).check(self.params, float(self.h))
+        return self
+
+    # -- dict / JSON -------------------------------------------------------
+    def to_dict(self) -> Dict[str, Any]:
+        """The JSON object, every parameter present, in table order.
+
+        Returns
+        -------
+        dict
+            ``{"method", "h", "params"}``.
+        """
+        names = PARAMS.get(self.method, tuple(self.params))
+        return {"method": self.method, "h": self.h,
+                "params": {k: self.params[k] for k in names if k in self.params}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "BaselineConfig":
+        """Build and validate a configuration from its JSON object. Missing
+        parameters take the values of :func:`default_config` (``method``, ``h``).
+
+        Parameters
+        ----------
+        data : mapping
+            ``{"method": str, "h": float, "params": {...}}``, ``params`` optional.
+
+        Returns
+        -------
+        BaselineConfig
+            The configuration, the missing parameters at their defaults, validated.
+
+        Raises
+        ------
+        ConfigError
+            Naming the field.
+        """
+        if not isinstance(data, Mapping):
+            raise ConfigError("config", f"must be an object, got {type(data).__name__}")
+        for key in data:
+            if key not in ("method", "h", "params"):
+                raise ConfigError(key, "unknown key; allowed keys: method, h, params")
+        for key in ("method", "h"):
+            if key not in data:
+                raise ConfigError(key, "required key is missing")
+        method = data["method"]
+        _check_method(method)
+        h = data["h"]
+        _check_field("h", h)
+        h = float(h)
+        given = data.get("params", {})
+        if not isinstance(given, Mapping):
+            raise ConfigError("params", f"must be an object, got {type(given).__name__}")
+        params = dict(default_config(method, h).params)
+        for key, value in given.items():
+            if key not in PARAMS[method]:
+                raise ConfigError(f"params.{key}", f"unknown parameter of method {method!r}; "
+                                                   f"allowed: {', '.join(PARAMS[method])}")
+            params[key] = _json_number(key, value)
+        return cls(method=method, h=h, params=params).validate()
+
+    def copy(self) -> "BaselineConfig":
+        """A copy with its own ``params`` dict.
+
+        Returns
+        -------
+        BaselineConfig
+            A new configuration; changing its parameters leaves ``self`` unchanged.
+        """
+        return BaselineConfig(self.method, self.h, dict(self.params))
+
+
+# ---------------------------------------------------------------------------
+# Defaults and tuning bounds
+# ---------------------------------------------------------------------------
+
+def default_config(method: str, h: float = 0.2) -> BaselineConfig:
+    """Default parameters of ``method`` at sampling period ``h``, chosen for
+    the paper's signal ``0.04 sin(0.15 t)`` m sampled at ``h = 0.2`` s with
+    µm-level noise (2 µm white, 10 µm quantisation); the C++ library has the
+    same values (``XConfig::defaults(h)``).
+
+    Each method's reference class (:mod:`sidiff.reference`) gives them, with their reasons.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    h : float, optional
+        Sampling period, seconds (default 0.2).
+
+    Returns
+    -------
+    BaselineConfig
+        A validated configuration with every parameter of the method.
+
+    Raises
+    ------
+    ConfigError
+        ``method`` or ``h`` when invalid.
+    """
+    _check_method(method)
+    _check_field("h", h)
+    h = float(h)
+    return BaselineConfig(method, h, _baseline_rules(method).defaults(h)).validate()
+
+
+def param_space(method: str, h: float = 0.2) -> Dict[str, Tuple[float, float, bool]]:
+    """Bounds for tuning: name → ``(low, high, log)``, both inclusive.
+
+    ``log`` True means search ``log(value)`` uniformly. Integer parameters
+    (:data:`INTEGER_PARAMS`) have integer bounds and ``log`` False; an
+    optimiser must round them. Every point of the box is a valid
+    configuration at this ``h`` (the HGO box lies in its stability region:
+    λ1 h ≤ 1, λ2 h² ≤ 1), and the box contains :func:`default_config`
+    ``(method, h)``. Scales are those of the paper's signal (metres,
+    0.04 sin(0.15 t)): gains from 1/100 to 100 times the defaults where the
+    stability or Nyquist limits allow.
+
+    Parameters
+    ----------
+    method, h : str, float
+        As for :func:`default_config` (``h`` in seconds, default 0.2).
+
+    Returns
+    -------
+    dict of str to (low, high, log)
+        One entry per parameter of :data:`PARAMS` ``[method]``.
+    """
+    d = default_config(method, h).params
+    space = _baseline_rules(method).space(float(h))
+    for name, (lo, hi, log) in list(space.items()):
+        v = d[name]
+        space[name] = (min(lo, v), max(hi, v), log)
+    return space
+
+
+# ---------------------------------------------------------------------------
+# Rules
+# ---------------------------------------------------------------------------
+
+def _check_method(method: Any) -> None:
+    if not isinstance(method, str) or method not in METHODS:
+        raise ConfigError("method", f"unknown value {method!r}; allowed: {', '.join(repr(m) for m in METHODS)}")
+
+
+def _json_number(key: str, value: Any) -> Any:
+    """A JSON number (integral floats of integer parameters become ints);
+    anything else is passed on for validate() to report with its range."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return value
+    if key in INTEGER_PARAMS:
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        return value
+    return float(value)
+
+
+def _real(value: Any) -> Any:
+    """NumPy scalars (an optimiser's output) as Python floats; other values unchanged."""
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, int, float)) \
+            and not type(value).__name__ == "bool_":
+        return float(value)
+    return value
+
+
+def check_param(p: Mapping[str, Any], name: str, upper: float = math.inf, *, lower_open: bool = True,
+                upper_open: bool = True, lower: float = 0.0, range_text: Optional[str] = None) -> float:
+    """A real parameter of a baseline checked against its range (finite and > 0 by default).
+
+    Parameters
+    ----------
+    p : mapping
+        The parameters (name → value).
+    name : str
+        The parameter's name; the error names ``params.<name>``.
+    upper, lower : float, optional
+        The range's ends (default (0, inf)).
+    lower_open, upper_open : bool, optional
+        Whether each end is excluded.
+    range_text : str, optional
+        The range as the message gives it (default: from the ends).
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``params.<name>`` and the range.
+    """
+    return _check_real(f"params.{name}", _real(p[name]), upper, lower_open=lower_open, upper_open=upper_open,
+                       lower=lower, range_text=range_text)
+
+
+def check_integer_param(p: Mapping[str, Any], name: str, low: int, high: int) -> int:
+    """An integer parameter of a baseline in ``{low, ..., high}`` (an integral float counts).
+
+    Parameters
+    ----------
+    p, name : mapping, str
+        As for :func:`check_param`.
+    low, high : int
+        The allowed range, both included.
+
+    Returns
+    -------
+    int
+        The value (``ConfigError`` naming ``params.<name>`` and the range when it is not one).
+    """
+    v = _real(p[name]) if not isinstance(p[name], numbers.Integral) else p[name]
+    ok = not isinstance(v, bool) and type(v).__name__ != "bool_" and (
+        isinstance(v, numbers.Integral) or (isinstance(v, float) and v.is_integer()))
+    if not ok or not low <= v <= high:
+        raise ConfigError(f"params.{name}", f"{v!r} is out of range: must be an integer in {{{low}, ..., {high}}}")
+    return int(v)
+
+
+@dataclass(frozen=True)
+class BaselineRules:
+    """The Python side of a baseline's configuration, which its reference class gives
+    (:class:`sidiff.reference.BaselineReference`: ``_defaults``, ``_check``, ``_space``).
+
+    Attributes
+    ----------
+    defaults : callable
+        ``defaults(h)``: every parameter's default at ``h`` (as the C++ ``XConfig::defaults(h)``).
+    check : callable
+        ``check(params, h)``: the method's rules in the C++ order, :class:`ConfigError` on the first violated.
+    space : callable
+        ``space(h)``: the tuning box, name → ``(low, high, log)`` (:func:`param_space` widens it to the defaults).
+    """
+
+    defaults: Callable[[float], Dict[str, Any]]
+    check: Callable[[Mapping[str, Any], float], None]
+    space: Callable[[float], Dict[str, Tuple[float, float, bool]]]
+
+
+#: Each baseline's rules, registered by its reference class when :mod:`sidiff.reference` is loaded
+#: (``import sidiff`` loads it).
+BASELINE_RULES: Dict[str, BaselineRules] = {}
+
+
+def register_baseline(method: str, rules: BaselineRules) -> None:
+    """Make ``method``'s defaults, rules and tuning box those of :func:`default_config`, validation and
+    :func:`param_space` (done by each reference class of :mod:`sidiff.reference`).
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`METHODS`.
+    rules : BaselineRules
+        Its defaults, rules and tuning box.
+
+    Raises
+    ------
+    ValueError
+        For a method the C++ registry does not list (:data:`METHODS`).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} is not in the C++ registry (include/sidiff/methods.hpp, make schema)")
+    BASELINE_RULES[method] = rules
+
+
+def _baseline_rules(method: str) -> BaselineRules:
+    """The registered rules of ``method``; ``ConfigError`` naming ``method`` when no reference class gave them."""
+    rules = BASELINE_RULES.get(method)
+    if rules is None:
+        raise ConfigError("method", f"{method!r} has no Python reference class (sidiff.reference) to give its rules")
+    return rules
