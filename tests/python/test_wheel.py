@@ -25,8 +25,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "LICENSE", "cmake", "include", "bindings", "src",
            "python", "lab")
-CORE_TESTS = ("test_cascade.py", "test_golden_live.py", "test_config.py", "test_bank.py", "test_reference.py",
-              "test_simd.py")
+#: The test files run again against the installed wheel: those of the compiled module (the cascade, the bank,
+#: the dispatch, the golden comparison of the module with the reference) and of the configuration, which
+#: reads the module's schema. The NumPy reference's own tests (test_reference.py) are not run again: the
+#: wheel's Python files are the repository's, byte for byte (asserted below), and the source tree's run
+#: tests them.
+CORE_TESTS = ("test_cascade.py", "test_golden_live.py", "test_config.py", "test_bank.py", "test_simd.py")
 
 
 def _copy_sources(dst: Path) -> None:
@@ -112,6 +116,10 @@ def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
     shipped = _wheel_python(wheel)
     assert not [n for n in shipped if n.startswith(LAB_MODULES)], sorted(shipped)
     assert "sidiff/tuning/recording.py" in shipped and "sidiff/_core/__init__.pyi" in shipped
+    with zipfile.ZipFile(wheel) as z:
+        changed = [n for n in shipped if n.startswith("sidiff/") and not n.endswith("_version.py")
+                   and z.read(n) != (ROOT / "python" / n).read_bytes()]
+    assert not changed, changed
     share = sum(shipped.values()) / _repository_python_lines()
     assert share <= LIBRARY_SHARE, f"the wheel holds {share:.1%} of the repository's Python lines"
     subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--no-deps", str(wheel)], env=env, cwd=tmp_path,
