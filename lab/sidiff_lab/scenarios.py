@@ -32,6 +32,22 @@ sensor noise and, for the synthetic signals, the phases and the moves.
   run shorter than 4/0.3 ≈ 13 s the first stick is scaled by 0.3 T_run/4 s
   (0.3 to 1.2 s in the 4 s runs at h = 2 ms), so that the metrics window
   (after 10 % of the run) holds a slip.
+- ``encoder``: trapezoidal moves of 5 to 20 mm between standstills of 15 to
+  35 % of the run (``sidiff_lab.signals``), read by an encoder
+  (``quantisation``).
+- ``standstills``: rests of four lengths, 0.5, 2, 6 and 15 % of the run
+  (each once per round of four, in random order), each followed by a move
+  of 4 % of the run over 2 to 10 mm with the velocity
+  (D/T_m)(1 − cos 2πs/T_m): the acceleration is continuous, the jerk steps;
+  read by an encoder (``quantisation``) of 10 µm or 100 µm.
+- ``decaying``: a ring-down 0.01 e^(−λt) sin(ωt + φ) m with 8 to 12
+  cycles in the run and an amplitude that falls by a factor of 100 to 1000
+  over it.
+- ``vanderpol``: a Van der Pol oscillator x'' = μ(1 − x²)x' − x (μ from 0.5
+  to 2.5, a random start at radius 0.5 to 3, so that a run holds its
+  transient to the limit cycle), six time units 2π in the run, 5 mm per
+  unit of x, integrated by fixed RK4 steps that give the same bits on every
+  CPU (``sidiff_lab.signals``).
 
 The position noise is chosen by ``ScenarioSpec.noise``, one of
 :data:`NOISE_KINDS` (n samples, sample k at t_k = k h, run length
@@ -97,10 +113,14 @@ from sidiff.tuning.runs import RunSpec, Signal
 
 from .signals import exact_signal
 
-__all__ = ["FAMILIES", "NOISE_KINDS", "SWITCH_HIGH_M", "SWITCH_LOW_M", "ScenarioSpec", "Signal", "bench_change_s",
+__all__ = ["FAMILIES", "LATE_FAMILIES", "NOISE_KINDS", "SWITCH_HIGH_M", "SWITCH_LOW_M", "ScenarioSpec", "Signal", "bench_change_s",
            "generate", "grid", "nominal"]
 
-FAMILIES = ("bench", "sines", "chirp", "accel_steps", "stickslip", "encoder")
+FAMILIES = ("bench", "sines", "chirp", "accel_steps", "stickslip", "encoder", "standstills", "decaying", "vanderpol")
+#: The families that ``grid`` adds last: standstills (quantised), decaying oscillations, a nonlinear system.
+LATE_FAMILIES = ("standstills", "decaying", "vanderpol")
+LATE_NOISE_M = (1e-5, 1e-4)   # the white-noise levels of decaying and vanderpol in the grid
+COARSE_QUANTISATION_M = 1e-4  # the coarse encoder of standstills
 NOISE_KINDS = ("white", "switching", "ramp", "outliers", "quantisation", "dropouts")
 SYNTHETIC_NOISE_M = (0.0, 1e-5, 1e-4, 1e-3)
 BENCH_NOISE_M = (2e-6, 1e-5, 1e-4, 1e-3)      # 2e-6: the paper's setting (SensorParams default)
@@ -223,8 +243,10 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
     scenarios: at each synthetic h, sines with ``switching``, ``ramp``,
     ``outliers`` (σ = 1e-4 m), ``quantisation`` (q = 1e-5 m) and
     ``dropouts`` (σ = 1e-4 m); stickslip (white) at each h and σ; the bench
-    with ``switching`` at each bench h; last, the quantised ``encoder`` (moves between
-    standstills, q = 1e-5 m) at each synthetic h. The quick grid: the bench at σ = 2e-6
+    with ``switching`` at each bench h; the quantised ``encoder`` (moves between
+    standstills, q = 1e-5 m) at each synthetic h; last, at each synthetic h, ``standstills``
+    quantised by q = 1e-5 and 1e-4 m, then ``decaying`` and ``vanderpol`` with white noise of
+    σ = 1e-5 and 1e-4 m (:data:`LATE_NOISE_M`). The quick grid: the bench at σ = 2e-6
     and 1e-4 m, sines at σ = 1e-5 and 1e-4 m, sines with ``switching``, all
     at h = 0.2 s.
 
@@ -257,6 +279,10 @@ def grid(quick: bool = False, max_samples: int = 2000) -> List[ScenarioSpec]:
     specs += [_bench(SWITCH_HIGH_M, h, noise_kind="switching") for h in BENCH_H_S]
     specs += [_synthetic("encoder", 0.0, h, max_samples, quantisation=QUANTISATION_M, noise="quantisation")
               for h in SYNTHETIC_H_S]
+    for h in SYNTHETIC_H_S:
+        specs += [_synthetic("standstills", 0.0, h, max_samples, quantisation=q, noise="quantisation")
+                  for q in (QUANTISATION_M, COARSE_QUANTISATION_M)]
+        specs += [_synthetic(f, n, h, max_samples) for f in ("decaying", "vanderpol") for n in LATE_NOISE_M]
     return specs
 
 

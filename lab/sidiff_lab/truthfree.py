@@ -33,7 +33,7 @@ from .executors import map_rows
 from .machine import counted_budget, machine, provenance
 from .rows import TruthFreeRow
 from .methods import get_method
-from .scenarios import ScenarioSpec, generate, grid
+from .scenarios import LATE_FAMILIES, ScenarioSpec, generate, grid
 
 __all__ = ["TARGET_RATIO", "TARGET_SHARE", "run", "scenarios"]
 
@@ -47,14 +47,16 @@ TRUTH_PER_DIM = 250                     # = sidiff.tuning.tuner.Budget().per_dim
 
 
 def scenarios() -> List[ScenarioSpec]:
-    """The synthetic scenarios of the full grid with noise (σ > 0; quantisation alone is left out).
+    """The synthetic scenarios of the full grid with noise (σ > 0; quantisation alone is left out), the
+    families the grid adds last (:data:`~sidiff_lab.scenarios.LATE_FAMILIES`) left out: the check keeps the
+    scenarios its published figures come from.
 
     Returns
     -------
     list of ScenarioSpec
         The scenarios, in the grid's order.
     """
-    return [s for s in grid() if s.family != "bench" and s.noise_std_m > 0]
+    return [s for s in grid() if s.family != "bench" and s.family not in LATE_FAMILIES and s.noise_std_m > 0]
 
 
 def _one(job: Tuple[ScenarioSpec, str, int, int]) -> TruthFreeRow:

@@ -370,6 +370,9 @@ def test_the_grid_keeps_the_old_scenarios_first_and_adds_the_new_ones():
         expect |= {f"stickslip_h{h:g}_noise{n:g}" for n in SYNTHETIC_NOISE_M}
     expect |= {f"bench_h{h:g}_switching" for h in BENCH_H_S}
     expect |= {f"encoder_h{h:g}_quant1e-05" for h in SYNTHETIC_H_S}     # moves between standstills, quantised
+    for h in SYNTHETIC_H_S:                                              # the late families (test_late_families)
+        expect |= {f"standstills_h{h:g}_quant1e-05", f"standstills_h{h:g}_quant0.0001"}
+        expect |= {f"{f}_h{h:g}_noise{n:g}" for f in ("decaying", "vanderpol") for n in (1e-5, 1e-4)}
     assert new == expect and len(names) == len(OLD_FULL) + len(expect)
     by_name = {sp.name: sp for sp in specs}
     assert by_name["sines_h0.02_outliers0.0001"].noise == "outliers"
