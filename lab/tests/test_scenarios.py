@@ -236,7 +236,7 @@ def test_outliers_are_one_percent_of_the_samples_at_50_sigma_in_bursts_of_1_to_5
 def test_quantisation_noise_is_an_encoder_on_the_exact_position():
     for sp in [sp for sp in grid() if sp.noise == "quantisation"] + [_spec("quantisation", 0.0, 1e-5)]:
         q = sp.quantisation_m
-        assert q == 1e-5 and sp.noise_std_m == 0.0
+        assert q in (1e-5, 1e-4) and sp.noise_std_m == 0.0       # 1e-4: the coarse encoder of standstills
         y, x = generate(sp, 2).y, _exact(sp, 2)
         m = y / q
         # y = q·integer: y/q is within a few ulp of an integer (|m| ≤ 5200: ≤ 2.3e-12); 1e-9 is ample.
