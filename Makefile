@@ -144,7 +144,7 @@ compare: build
 	@test -x $(PEER_VENV)/bin/python || $(PYTHON) -m venv $(PEER_VENV) \
 	  || echo "sidiff: could not create $(PEER_VENV): comparing without the peer packages" >&2
 	@if test -x $(PEER_VENV)/bin/python; then \
-	  if $(PEER_VENV)/bin/python -m pip install -q --disable-pip-version-check --upgrade pynumdiff derivative; then \
+	  if $(PEER_VENV)/bin/python -m pip install -q --disable-pip-version-check --upgrade pynumdiff derivative filterpy pykalman OneEuroFilter; then \
 	    echo "sidiff: peer packages in $(PEER_VENV): $$($(PEER_VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative', 'numpy', 'scipy')))")"; \
 	  else echo "sidiff: pip could not install pynumdiff and derivative into $(PEER_VENV): comparing without them" >&2; fi; \
 	fi

@@ -26,7 +26,8 @@ estimates after sample k and are compared with the truth at t_{k+1}.
   tuned separately for that second pass.
 
 ``naive-difference`` (backward differences, NumPy) is the floor and always
-there. The peer packages (pynumdiff, derivative) run in a worker process with
+there. The peer packages (pynumdiff, derivative; the filters users pick: filterpy's
+Kalman filter and IMM, pykalman, the 1€ filter) run in a worker process with
 the interpreter of their own virtual environment (:mod:`sidiff_lab.peers`,
 :mod:`sidiff_lab.peer_worker`), which also holds their adapters.
 :func:`registry` leaves out what is missing and says so in its notes.
@@ -185,7 +186,7 @@ def registry(peers: bool = True, baselines: bool = True, peer_python: Optional[s
     Parameters
     ----------
     peers : bool, optional
-        Include the peer packages (pynumdiff, derivative) when their
+        Include the peer packages (:data:`PEER_PACKAGES`) when their
         interpreter has them (they run in a worker process of their own:
         :mod:`sidiff_lab.peers`).
     baselines : bool, optional
@@ -212,7 +213,7 @@ def registry(peers: bool = True, baselines: bool = True, peer_python: Optional[s
         notes += peer_notes
         versions.update(peer_versions)
     else:
-        notes.append("peer packages (pynumdiff, derivative): left out (--no-peers)")
+        notes.append(f"peer packages ({', '.join(PEER_PACKAGES)}): left out (--no-peers)")
     return Registry(methods, notes, versions)
 
 

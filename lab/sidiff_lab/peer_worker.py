@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""The peer libraries (pynumdiff, derivative) behind a pipe, in their own interpreter.
+"""The peer libraries (pynumdiff, derivative, filterpy, pykalman, OneEuroFilter) behind a pipe, in their own interpreter.
 
 A standalone script: it imports the standard library, NumPy and the peer
 packages (and SciPy, which they need), never ``sidiff``. The comparison lab
@@ -27,7 +27,8 @@ two interpreters need not share a NumPy major version. Requests (``op``):
     package to its version, ``failed`` each package that did not import to
     the reason, ``notes`` the methods left out; ``methods`` lists the
     available methods, each with ``name``, ``family`` (``pynumdiff``,
-    ``derivative`` or ``selftest``), ``causal``, ``library``, ``note``, and
+    ``derivative``, ``filterpy``, ``pykalman``, ``oneeuro`` or
+    ``selftest``), ``causal``, ``library``, ``note``, and
     its ``space`` (``name``, ``low``, ``high``, ``log``, ``integer``) and
     ``defaults`` for the request's ``h``.
 ``describe`` (``name``, ``h``)
@@ -55,10 +56,16 @@ Conventions (those of :mod:`sidiff_lab.methods`)
   the same method to their own velocity; the parameters whose meaning depends
   on the signal's scale (spline smoothing, Kalman ratio, TV weight) have a
   separately tuned second-pass value (``s2``, ``alpha2``, ``gamma2``).
-- The causal forward Kalman filter gives its one-step prediction
-  x̂_{k+1|k}.
-- NaN samples (dropouts): the causal Kalman filter skips the measurement
-  update (predicts only); pynumdiff's Kalman smoother and spline, which
+- The causal forward Kalman filters (pynumdiff's, filterpy's, its IMM,
+  pykalman's) give their one-step prediction x̂_{k+1|k}; the 1€ filter's
+  velocity is the backward difference of its output (it lags half a
+  sample more).
+- The filters users tune from the record itself (``filterpy-kalman-likelihood``,
+  ``filterpy-imm-likelihood``, ``pykalman-em``, ``oneeuro-auto``) and the
+  1€ filter's defaults (``oneeuro-default``) have no parameter for the lab
+  to tune; each call tunes on the record it is given, inside the call.
+- NaN samples (dropouts): the causal Kalman filters skip the measurement
+  update (predict only), the 1€ filter holds its output; pynumdiff's Kalman smoother and spline, which
   handle missing data themselves, get them as they are; every other method
   gets them filled by linear interpolation over the sample index (leading and
   trailing ones: the nearest sample) before the call (:func:`fill_nan`).
@@ -67,6 +74,7 @@ Conventions (those of :mod:`sidiff_lab.methods`)
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import signal
@@ -81,7 +89,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["PROTOCOL", "ProtocolError", "ParamSpec", "Adapter", "read_message", "write_message",
-           "to_next", "fill_nan", "load_adapters", "serve", "main"]
+           "to_next", "fill_nan", "noise_std", "likelihood_search", "filterpy_run", "filterpy_likelihood_s", "imm_run",
+           "pykalman_run", "one_euro_auto", "one_euro_pass", "load_adapters", "serve", "main"]
 
 #: Version of the protocol (``hello`` returns it).
 PROTOCOL = 1
@@ -302,7 +311,7 @@ class Adapter:
     Attributes
     ----------
     name, family : str
-        Name of the method in the lab's tables; ``pynumdiff``, ``derivative`` or ``selftest``.
+        Name of the method in the lab's tables; ``pynumdiff``, ``derivative``, ``filterpy``, ``pykalman``, ``oneeuro`` or ``selftest``.
     causal : bool
         The estimate after sample k uses samples 0 … k only.
     library, note : str
@@ -453,7 +462,7 @@ def _package(name: str, load: Callable[[], Any], versions: Dict[str, str],
     except Exception as exc:
         failed[name] = f"{type(exc).__name__}: {_line(exc)}"
         return None
-    version = str(getattr(module, "__version__", "?"))
+    version = str(getattr(module, "__version__", "") or _versions_of(name).get(name, "?"))
     versions[name] = version
     return module, f"{name} {version}"
 
@@ -633,6 +642,512 @@ def _derivative(versions: Dict[str, str], failed: Dict[str, str], notes: List[st
     return [adapter for cls, adapter in candidates if hasattr(dv, cls)]
 
 
+# ---------------------------------------------------------------------------
+# The filters users pick: filterpy's Kalman filter and IMM, pykalman's EM, the 1€ filter
+# ---------------------------------------------------------------------------
+# Each is causal (a filter: the estimate after sample k uses samples 0 … k) and comes twice or thrice:
+# tuned the way its users tune it, from the record alone (no parameter for the lab to tune: the tuning
+# runs inside each call, on the record given, and its time is the call's), and with parameters the
+# lab tunes against the truth (oracle). The self-tuned ones see the whole record to choose their
+# parameters (as a user tunes on a recording), then filter it causally.
+
+#: The search of the process noise: s = log10(q h⁴ / R) on a grid of this step over [LOW, HIGH], then
+#: a bounded Brent search within one grid step of the grid's best.
+LIKELIHOOD_LOW, LIKELIHOOD_HIGH, LIKELIHOOD_STEP = -14.0, 6.0, 2.0
+#: The IMM's models: process noise 10^±IMM_SPREAD around the centre, staying probability IMM_STAY.
+IMM_SPREAD = 1.0
+IMM_STAY = 0.97
+#: pykalman's EM iterations (its documentation's example uses 5).
+EM_ITERATIONS = 5
+#: The 1€ filter's defaults (its package's): min cut-off 1 Hz, β = 0, derivative cut-off 1 Hz.
+ONE_EURO_DEFAULTS = {"mincutoff": 1.0, "beta": 0.0, "dcutoff": 1.0}
+
+
+def noise_std(y: FloatArray) -> float:
+    """The position noise's σ from the record alone: the MAD of its third differences (NaN skipped).
+
+    σ̂ = 1.4826 · median|Δ³y − median Δ³y| / √20 (Δ³ of white noise has variance 20σ²). Where most
+    third differences are 0 (quantised standstills), the plain standard deviation of Δ³y / √20; never
+    below 1e-12 of the record's largest |y| (and 1e-15), so that a noise-free record still gives an R > 0.
+
+    Parameters
+    ----------
+    y : numpy.ndarray of float64
+        The samples.
+
+    Returns
+    -------
+    float
+        σ̂ (> 0).
+    """
+    x = y[np.isfinite(y)]
+    floor = 1e-12 * float(np.max(np.abs(x))) + 1e-15 if x.size else 1e-15
+    if x.size < 8:
+        return floor
+    d3 = np.diff(x, 3)
+    mad = float(np.median(np.abs(d3 - np.median(d3))))
+    sigma = 1.4826 * mad / math.sqrt(20.0) if mad > 0 else float(np.std(d3)) / math.sqrt(20.0)
+    return max(sigma, floor)
+
+
+def likelihood_search(nll: Callable[[float], float], low: float = LIKELIHOOD_LOW, high: float = LIKELIHOOD_HIGH,
+                      step: float = LIKELIHOOD_STEP) -> float:
+    """The minimiser of ``nll`` over [low, high]: the best point of a grid of ``step``, then SciPy's bounded
+    Brent search (``minimize_scalar``, xatol 0.02) within one step of it, as a user writes it.
+
+    Parameters
+    ----------
+    nll : callable
+        The negative log-likelihood of a parameter (NaN or inf: worst).
+    low, high, step : float, optional
+        The range and the grid's step.
+
+    Returns
+    -------
+    float
+        The parameter.
+    """
+    from scipy.optimize import minimize_scalar
+
+    def f(s: float) -> float:
+        v = float(nll(float(s)))
+        return v if math.isfinite(v) else math.inf
+
+    grid = np.arange(low, high + 0.5 * step, step)
+    values = [f(float(g)) for g in grid]
+    best = float(grid[int(np.argmin(values))])
+    res = minimize_scalar(f, bounds=(max(low, best - step), min(high, best + step)), method="bounded",
+                          options={"xatol": 0.02})
+    return float(res.x) if float(res.fun) <= min(values) else best
+
+
+def _ca_matrices(h: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """Constant-acceleration transition F, observation H and the white-noise shape of Q for variance 1
+    (filterpy's ``Q_discrete_white_noise(3, h, 1)``: the acceleration's increment per step of variance 1)."""
+    F = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+    H = np.array([[1.0, 0.0, 0.0]])
+    g = np.array([[0.5 * h * h], [h], [1.0]])
+    return F, H, g @ g.T
+
+
+def _start(y: FloatArray, r: float, h: float) -> Tuple[FloatArray, FloatArray]:
+    """The filters' prior at t_0: the first finite sample, at rest; P0 = diag(c², (cω)², (cω²)²), c the
+    record's standard deviation (at least √R), ω = 2π/(20h): a motion of the record's size at a twentieth
+    of the sampling rate is within one standard deviation of the prior."""
+    finite = y[np.isfinite(y)]
+    y0 = float(finite[0]) if finite.size else 0.0
+    scale = max(float(np.std(finite)) if finite.size else 0.0, math.sqrt(r))
+    w = 2.0 * math.pi / (20.0 * h)
+    return np.array([y0, 0.0, 0.0]), np.diag([scale ** 2, (scale * w) ** 2, (scale * w * w) ** 2])
+
+
+def _q_of(s: float, r: float, h: float) -> float:
+    """The variance q of Q = q·(white-noise shape) for s = log10(q h⁴ / R)."""
+    return float(r * 10.0 ** s / h ** 4)
+
+
+def filterpy_run(kf_class: Any, y: FloatArray, h: float, q: float, r: float,
+                 q_shape: Optional[FloatArray] = None) -> Tuple[FloatArray, FloatArray, float]:
+    """filterpy's ``KalmanFilter`` (class ``kf_class``), constant acceleration, over the record: the one-step
+    predictions x̂_{k+1|k} (velocity, acceleration) and the log-likelihood of the innovations.
+
+    The loop a filterpy user writes: ``update(z)`` (skipped for a NaN sample), ``predict()``, the prior
+    ``kf.x`` is the estimate for t_{k+1}. The log-likelihood is Σ log N(kf.y; 0, kf.S) over the updates,
+    what ``kf.log_likelihood`` returns after each (computed here from ``kf.y`` and ``kf.S``: the same
+    value, without SciPy's ``multivariate_normal`` per sample).
+
+    Parameters
+    ----------
+    kf_class : type
+        ``filterpy.kalman.KalmanFilter`` (or a stand-in with its interface).
+    y : numpy.ndarray of float64
+        The samples.
+    h, q, r : float
+        Sampling period [s], process noise variance, measurement noise variance.
+    q_shape : numpy.ndarray, optional
+        Q for q = 1 (default: the white-noise shape of :func:`_ca_matrices`).
+
+    Returns
+    -------
+    velocity, acceleration : numpy.ndarray of float64
+        One per sample, for t_{k+1}.
+    loglik : float
+        The innovations' log-likelihood (−inf if an innovation variance came out ≤ 0 or NaN).
+    """
+    F, H, shape = _ca_matrices(h)
+    kf = kf_class(dim_x=3, dim_z=1)
+    kf.F, kf.H = F, H
+    kf.Q = q * (shape if q_shape is None else q_shape)
+    kf.R = np.array([[r]])
+    x0, P0 = _start(y, r, h)
+    kf.x, kf.P = x0.reshape(3, 1), P0
+    n = y.shape[0]
+    out = np.empty((n, 3))
+    ll = 0.0
+    for k in range(n):
+        z = float(y[k])
+        if math.isfinite(z):
+            kf.update(z)
+            S, e = float(np.asarray(kf.S).reshape(-1)[0]), float(np.asarray(kf.y).reshape(-1)[0])
+            # (S ≤ 0: the covariance lost its definiteness to rounding; that q is the worst.)
+            ll = ll - 0.5 * (math.log(2.0 * math.pi * S) + e * e / S) if S > 0 else -math.inf
+        kf.predict()
+        out[k] = np.asarray(kf.x).reshape(-1)
+    return np.ascontiguousarray(out[:, 1]), np.ascontiguousarray(out[:, 2]), ll
+
+
+def filterpy_likelihood_s(kf_class: Any, y: FloatArray, h: float, r: float,
+                          q_shape: Optional[FloatArray] = None) -> float:
+    """s = log10(q h⁴/R) of the process noise that maximises the innovations' likelihood.
+
+    Parameters
+    ----------
+    kf_class : type
+        As for :func:`filterpy_run`.
+    y : numpy.ndarray of float64
+        The samples.
+    h, r : float
+        Sampling period [s], measurement noise variance.
+    q_shape : numpy.ndarray, optional
+        As for :func:`filterpy_run`.
+
+    Returns
+    -------
+    float
+        s, by :func:`likelihood_search` of the negated :func:`filterpy_run` log-likelihood.
+    """
+    return likelihood_search(lambda s: -filterpy_run(kf_class, y, h, _q_of(s, r, h), r, q_shape)[2])
+
+
+def imm_run(kf_class: Any, imm_class: Any, y: FloatArray, h: float, centre_q: float, r: float,
+            spread: float = IMM_SPREAD, stay: float = IMM_STAY) -> Tuple[FloatArray, FloatArray]:
+    """filterpy's ``IMMEstimator`` over three constant-acceleration filters of process noise centre_q ·
+    10^(−spread, 0, +spread), equal initial probabilities, staying probability ``stay`` (the rest split
+    evenly); ``update(z)`` (skipped for NaN), ``predict()``: the mixed prior is the estimate for t_{k+1}.
+
+    Parameters
+    ----------
+    kf_class, imm_class : type
+        ``filterpy.kalman.KalmanFilter`` and ``IMMEstimator`` (or stand-ins).
+    y : numpy.ndarray of float64
+        The samples.
+    h, centre_q, r : float
+        Sampling period [s], the middle model's q, measurement noise variance.
+    spread, stay : float, optional
+        Decades between the models; probability of staying in a model.
+
+    Returns
+    -------
+    velocity, acceleration : numpy.ndarray of float64
+        One per sample, for t_{k+1}.
+    """
+    F, H, shape = _ca_matrices(h)
+    x0, P0 = _start(y, r, h)
+    filters = []
+    for e in (-spread, 0.0, spread):
+        kf = kf_class(dim_x=3, dim_z=1)
+        kf.F, kf.H, kf.Q, kf.R = F, H, centre_q * 10.0 ** e * shape, np.array([[r]])
+        kf.x, kf.P = x0.reshape(3, 1).copy(), P0.copy()
+        filters.append(kf)
+    M = np.full((3, 3), 0.5 * (1.0 - stay))
+    np.fill_diagonal(M, stay)
+    imm = imm_class(filters, np.full(3, 1.0 / 3.0), M)
+    n = y.shape[0]
+    out = np.empty((n, 3))
+    for k in range(n):
+        z = float(y[k])
+        if math.isfinite(z):
+            imm.update(z)
+        imm.predict()
+        out[k] = np.asarray(imm.x).reshape(-1)
+    return np.ascontiguousarray(out[:, 1]), np.ascontiguousarray(out[:, 2])
+
+
+def _import_filterpy() -> Any:
+    import filterpy
+    import filterpy.kalman
+    return filterpy
+
+
+def _filterpy(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
+    got = _package("filterpy", _import_filterpy, versions, failed)
+    if got is None:
+        return []
+    fp, lib = got
+    from filterpy.common import Q_discrete_white_noise
+    KF, IMM = fp.kalman.KalmanFilter, fp.kalman.IMMEstimator
+    space = _fixed(ParamSpec("s", LIKELIHOOD_LOW, LIKELIHOOD_HIGH))
+    model = ("constant-acceleration KalmanFilter (Q = q·Q_discrete_white_noise(3, h, 1), R = σ̂² from the "
+             "record's third differences, x0 = first sample at rest, P0 uninformative), update then predict, the "
+             "prior x̂_{k+1|k}; causal; a NaN sample: predict only")
+
+    def shape(h: float) -> FloatArray:
+        return np.asarray(Q_discrete_white_noise(dim=3, dt=h, var=1.0), dtype=np.float64)
+
+    def kf_oracle(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        r = noise_std(y) ** 2
+        v, a, _ = filterpy_run(KF, y, h, _q_of(float(p["s"]), r, h), r, shape(h))
+        return v, a
+
+    def kf_likelihood(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        r = noise_std(y) ** 2
+        s = filterpy_likelihood_s(KF, y, h, r, shape(h))
+        v, a, _ = filterpy_run(KF, y, h, _q_of(s, r, h), r, shape(h))
+        return v, a
+
+    def imm_likelihood(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        r = noise_std(y) ** 2
+        return imm_run(KF, IMM, y, h, _q_of(filterpy_likelihood_s(KF, y, h, r, shape(h)), r, h), r)
+
+    def imm_oracle(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        r = noise_std(y) ** 2
+        return imm_run(KF, IMM, y, h, _q_of(float(p["s"]), r, h), r)
+
+    search = (f"q chosen per record by the innovations' log-likelihood (kf.log_likelihood summed): a grid of "
+              f"s = log10(q h⁴/R) from {LIKELIHOOD_LOW:g} to {LIKELIHOOD_HIGH:g} by {LIKELIHOOD_STEP:g}, then "
+              f"SciPy's bounded Brent search within a step of its best")
+    imm = (f"IMMEstimator over three such filters of q·10^(−{IMM_SPREAD:g}, 0, +{IMM_SPREAD:g}), staying probability "
+           f"{IMM_STAY:g}, equal initial probabilities, the mixed prior x̂_{{k+1|k}}; causal; a NaN sample: predict only")
+    return [
+        Adapter("filterpy-kalman-likelihood", "filterpy", True, lib,
+                f"{model}; {search} (not tuned by the lab)", _fixed(), _const(), kf_likelihood),
+        Adapter("filterpy-kalman", "filterpy", True, lib, f"{model}; s = log10(q h⁴/R) tuned by the lab",
+                space, _const(s=-8.0), kf_oracle),
+        Adapter("filterpy-imm-likelihood", "filterpy", True, lib,
+                f"{imm}; the middle q chosen as filterpy-kalman-likelihood's (not tuned by the lab)",
+                _fixed(), _const(), imm_likelihood),
+        Adapter("filterpy-imm", "filterpy", True, lib, f"{imm}; the middle s = log10(q h⁴/R) tuned by the lab",
+                space, _const(s=-8.0), imm_oracle),
+    ]
+
+
+def pykalman_run(kf_class: Any, y: FloatArray, h: float, q: Optional[float], r: float,
+                 em_iterations: int = 0) -> Tuple[FloatArray, FloatArray]:
+    """pykalman's ``KalmanFilter`` (class ``kf_class``), constant acceleration: ``em()`` on the transition and
+    observation covariances (``em_iterations`` > 0, from Q = q·(white-noise shape), R = r) or those
+    covariances as given, then ``filter()`` (forward only); the predictions x̂_{k+1|k} = F x̂_{k|k}.
+
+    Parameters
+    ----------
+    kf_class : type
+        ``pykalman.KalmanFilter`` (or a stand-in).
+    y : numpy.ndarray of float64
+        The samples (NaN: masked, no update).
+    h, q, r : float
+        Sampling period [s], process noise variance (the start of EM), measurement noise variance.
+    em_iterations : int, optional
+        EM iterations (0: none).
+
+    Returns
+    -------
+    velocity, acceleration : numpy.ndarray of float64
+        One per sample, for t_{k+1}.
+    """
+    F, H, shape = _ca_matrices(h)
+    x0, P0 = _start(y, r, h)
+    kf = kf_class(transition_matrices=F, observation_matrices=H, transition_covariance=(q or 0.0) * shape,
+                  observation_covariance=np.array([[r]]), initial_state_mean=x0, initial_state_covariance=P0)
+    ma: Any = np.ma                                   # (untyped in NumPy's stubs)
+    z = ma.masked_invalid(y.reshape(-1, 1))
+    if em_iterations > 0:
+        kf = kf.em(z, n_iter=em_iterations, em_vars=["transition_covariance", "observation_covariance"])
+    means, _ = kf.filter(z)
+    pred = np.asarray(means) @ F.T
+    return np.ascontiguousarray(pred[:, 1]), np.ascontiguousarray(pred[:, 2])
+
+
+def _import_pykalman() -> Any:
+    import pykalman
+    return pykalman
+
+
+def _pykalman(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
+    got = _package("pykalman", _import_pykalman, versions, failed)
+    if got is None:
+        return []
+    pk, lib = got
+    KF = pk.KalmanFilter
+
+    def em(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        r = noise_std(y) ** 2
+        return pykalman_run(KF, y, h, _q_of(0.0, r, h), r, EM_ITERATIONS)
+
+    def oracle(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        r = noise_std(y) ** 2
+        return pykalman_run(KF, y, h, _q_of(float(p["s"]), r, h), r)
+
+    model = ("constant-acceleration KalmanFilter, filter() (forward only), the prediction F x̂_{k|k}; causal; NaN "
+             "samples masked (no update)")
+    return [
+        Adapter("pykalman-em", "pykalman", True, lib,
+                f"{model}; transition and observation covariances fitted per record by em() ({EM_ITERATIONS} "
+                f"iterations, as pykalman's documentation) from Q = (R/h⁴)·(white-noise shape), R = σ̂² "
+                f"(not tuned by the lab)", _fixed(), _const(), em),
+        Adapter("pykalman-kalman", "pykalman", True, lib,
+                f"{model}; Q = q·(white-noise shape), R = σ̂², s = log10(q h⁴/R) tuned by the lab",
+                _fixed(ParamSpec("s", LIKELIHOOD_LOW, LIKELIHOOD_HIGH)), _const(s=-8.0), oracle),
+    ]
+
+
+def _alpha_cutoff(alpha: float, h: float) -> float:
+    """The 1€ filter's cut-off [Hz] for the smoothing factor α at sampling period h (α = 1/(1 + τ/h), τ = 1/2πf)."""
+    return alpha / ((1.0 - alpha) * 2.0 * math.pi * h)
+
+
+def one_euro_auto(x: FloatArray, h: float) -> Tuple[float, float]:
+    """(mincutoff, β) by the 1€ filter's authors' procedure, made automatic on the record.
+
+    The authors (Casiez, Roussel & Vogel, CHI 2012) set β = 0 and lower mincutoff until the jitter at
+    rest or at slow speed is gone while the lag stays acceptable, then raise β until the lag of fast
+    moves is acceptable. Here, with σ̂ the record's noise (:func:`noise_std`) and the speeds
+    |x_{k+w} − x_{k−w}|/(2wh), w = max(1, n/100):
+
+    1. a low pass of factor α leaves a jitter σ_j = σ̂ √(α/(2 − α)) and a lag of (1 − α)/α samples, a
+       position error v h (1 − α)/α at speed v. mincutoff is the cut-off at which the two are equal at
+       the slow speed v_s, the 10th percentile of the speeds above three times the noise's own
+       (σ̂/(√2 w h)); that noise level when none is above it;
+    2. β makes the cut-off at the fast speed v_f (the 95th percentile of the speeds) the one whose lag
+       error at v_f is that same σ_j: β = (f_c(v_f) − mincutoff)/v_f, at least 0.
+
+    Cut-offs are capped at the Nyquist frequency 1/(2h).
+
+    Parameters
+    ----------
+    x : numpy.ndarray of float64
+        The record (NaN skipped).
+    h : float
+        Sampling period [s].
+
+    Returns
+    -------
+    mincutoff : float
+        [Hz].
+    beta : float
+        [Hz per unit of x per second].
+    """
+    x = x[np.isfinite(x)]
+    sigma = noise_std(x)
+    nyquist = 0.5 / h
+    if x.size < 8:
+        return nyquist, 0.0
+    w = max(1, x.size // 100)
+    speed = np.abs(x[2 * w:] - x[:-2 * w]) / (2 * w * h)
+    floor = 3.0 * sigma / (math.sqrt(2.0) * w * h)
+    moving = speed[speed > floor]
+    v_slow = float(np.percentile(moving, 10)) if moving.size else floor
+    v_fast = max(float(np.percentile(speed, 95)), v_slow)
+
+    def excess(log_alpha: float) -> float:          # jitter − lag error at v_slow: rises with α
+        a = math.exp(log_alpha)
+        return sigma * math.sqrt(a / (2.0 - a)) - v_slow * h * (1.0 - a) / a
+
+    lo, hi = math.log(1e-9), math.log(1.0 - 1e-12)
+    if excess(hi) <= 0.0:
+        alpha = 1.0 - 1e-12
+    elif excess(lo) >= 0.0:
+        alpha = 1e-9
+    else:
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if excess(mid) < 0.0 else (lo, mid)
+        alpha = math.exp(0.5 * (lo + hi))
+    mincutoff = min(_alpha_cutoff(alpha, h), nyquist)
+    jitter = sigma * math.sqrt(alpha / (2.0 - alpha))
+    alpha_fast = 1.0 / (1.0 + jitter / (v_fast * h)) if v_fast > 0 else alpha
+    fast = min(_alpha_cutoff(min(alpha_fast, 1.0 - 1e-12), h), nyquist)
+    beta = max(0.0, (fast - mincutoff) / v_fast) if v_fast > 0 else 0.0
+    return mincutoff, beta
+
+
+def one_euro_pass(filter_class: Any, x: FloatArray, h: float, mincutoff: float, beta: float,
+                  dcutoff: float) -> FloatArray:
+    """The derivative of the 1€-filtered record: a ``filter_class(freq=1/h, mincutoff, beta, dcutoff)``
+    called on each sample (no timestamps: the rate stays 1/h), then backward differences of its output
+    (0 at the first sample). A NaN sample is not given to the filter: the output holds.
+
+    Parameters
+    ----------
+    filter_class : type
+        ``OneEuroFilter.OneEuroFilter`` (or a stand-in).
+    x : numpy.ndarray of float64
+        The record.
+    h, mincutoff, beta, dcutoff : float
+        Sampling period [s] and the filter's parameters.
+
+    Returns
+    -------
+    numpy.ndarray of float64
+        The derivative after each sample.
+    """
+    f = filter_class(freq=1.0 / h, mincutoff=mincutoff, beta=beta, dcutoff=dcutoff)
+    n = x.shape[0]
+    out = np.empty(n)
+    last: Optional[float] = None
+    for k in range(n):
+        z = float(x[k])
+        if math.isfinite(z):
+            last = float(f(z))
+        out[k] = last if last is not None else 0.0
+    d = np.zeros(n)
+    d[1:] = np.diff(out) / h
+    first = int(np.argmax(np.isfinite(x))) if np.isfinite(x).any() else n
+    d[:first + 1] = 0.0                                   # nothing filtered yet, or the first output
+    return d
+
+
+def _import_one_euro() -> Any:
+    import OneEuroFilter
+    return OneEuroFilter
+
+
+def _one_euro(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
+    got = _package("OneEuroFilter", _import_one_euro, versions, failed)
+    if got is None:
+        return []
+    mod, lib = got
+    cls = mod.OneEuroFilter
+    dc = ONE_EURO_DEFAULTS["dcutoff"]
+
+    def run(y: FloatArray, h: float, first: Tuple[float, float], second: Optional[Tuple[float, float]]
+            ) -> Tuple[FloatArray, FloatArray]:
+        v = one_euro_pass(cls, y, h, first[0], first[1], dc)
+        mc2, b2 = second if second is not None else one_euro_auto(v, h)
+        return v, one_euro_pass(cls, v, h, mc2, b2, dc)
+
+    def default(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        pair = (ONE_EURO_DEFAULTS["mincutoff"], ONE_EURO_DEFAULTS["beta"])
+        return run(y, h, pair, pair)
+
+    def auto(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        return run(y, h, one_euro_auto(y, h), None)
+
+    def oracle(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
+        return run(y, h, (float(p["mincutoff"]), float(p["beta"])), (float(p["mincutoff2"]), float(p["beta2"])))
+
+    def space(h: float) -> Tuple[ParamSpec, ...]:
+        top = 0.5 / h
+        return (ParamSpec("mincutoff", 1e-4 * top, top, log=True), ParamSpec("beta", 1e-3, 1e7, log=True),
+                ParamSpec("mincutoff2", 1e-4 * top, top, log=True), ParamSpec("beta2", 1e-3, 1e7, log=True))
+
+    base = ("1€ filter (OneEuroFilter, freq = 1/h, dcutoff 1 Hz) on the samples, velocity = backward difference "
+            "of its output; the acceleration: a second 1€ filter on that velocity, differenced the same way; causal "
+            "(it refers to t_{k−1/2}, compared at t_{k+1} like every causal method); a NaN sample: the output holds")
+    return [
+        Adapter("oneeuro-default", "oneeuro", True, lib,
+                f"{base}; the package's defaults (mincutoff 1 Hz, β = 0) for both filters (not tuned)",
+                _fixed(), _const(), default),
+        Adapter("oneeuro-auto", "oneeuro", True, lib,
+                f"{base}; mincutoff and β per record by the authors' procedure made automatic (mincutoff: the "
+                f"jitter of the noise σ̂ equal to the lag error at the slow speed; β: the lag error at the fast "
+                f"speed equal to that jitter; sidiff_lab.peer_worker.one_euro_auto), the second filter the same "
+                f"on the velocity (not tuned by the lab)", _fixed(), _const(), auto),
+        Adapter("oneeuro", "oneeuro", True, lib,
+                f"{base}; mincutoff, β and the second filter's mincutoff2, β2 tuned by the lab (β ≥ 1e-3, "
+                f"which for these signals is β = 0)", space,
+                lambda h: {"mincutoff": 1.0, "beta": 1e-3, "mincutoff2": 1.0, "beta2": 1e-3}, oracle),
+    ]
+
+
 def load_adapters() -> Tuple[List[Adapter], Dict[str, str], Dict[str, str], List[str]]:
     """Import the peer packages and build their adapters (the selftest first, always there).
 
@@ -653,6 +1168,9 @@ def load_adapters() -> Tuple[List[Adapter], Dict[str, str], Dict[str, str], List
     adapters = [_selftest()]
     adapters += _pynumdiff(versions, failed, notes)
     adapters += _derivative(versions, failed, notes)
+    adapters += _filterpy(versions, failed, notes)
+    adapters += _pykalman(versions, failed, notes)
+    adapters += _one_euro(versions, failed, notes)
     return adapters, versions, failed, notes
 
 

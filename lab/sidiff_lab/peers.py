@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""The peer libraries (pynumdiff, derivative) in their own interpreter: the lab's side.
+"""The peer libraries (pynumdiff, derivative, filterpy, pykalman, OneEuroFilter) in their own interpreter: the lab's side.
 
 The peers run in :mod:`sidiff_lab.peer_worker`, a standalone script started
 with the interpreter of their own virtual environment (``.venv-peers``, made
@@ -54,7 +54,7 @@ __all__ = ["PEER_PACKAGES", "ENV_VAR", "DEFAULT_VENV", "WORKER", "TIMED", "PeerE
            "find_peer_python", "client", "shutdown", "peer_methods"]
 
 #: Peer packages, installed by ``make compare`` into .venv-peers and run in their own process.
-PEER_PACKAGES = ("pynumdiff", "derivative")
+PEER_PACKAGES = ("pynumdiff", "derivative", "filterpy", "pykalman", "OneEuroFilter")
 
 FloatArray = NDArray[np.float64]
 

@@ -35,7 +35,7 @@ NOT_CONVERGED = "†"
 #: Figure files and the CSV that holds each one's data.
 FIGURES_ERROR = "error_vs_noise_h{h}.png"
 FIGURES = {"accuracy_vs_cost.png": "accuracy_vs_cost.csv", FIGURES_ERROR: "error_vs_noise.csv"}
-PEER_FAMILIES = ("pynumdiff", "derivative")
+PEER_FAMILIES = ("pynumdiff", "derivative", "filterpy", "pykalman", "oneeuro")
 CAUSAL_FOOTNOTE = ("causal: *yes* = the estimate after sample k uses samples 0…k only (usable in a control "
                    "loop); *no* = offline: the method sees the whole record, future samples included, so its "
                    "errors are not comparable with a real-time differentiator's.")

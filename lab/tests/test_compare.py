@@ -222,7 +222,7 @@ def test_report_names_absent_peer_packages(quick):
     report = (out / "report.md").read_text()
     assert "| causal |" in report and "offline" in report
     assert not any(r["family"] in ("pynumdiff", "derivative") for r in rows)
-    assert "peer packages (pynumdiff, derivative): left out (--no-peers)" in report
+    assert "peer packages (pynumdiff, derivative, filterpy, pykalman, OneEuroFilter): left out (--no-peers)" in report
     assert "python3 -m sidiff_lab compare" in report and "held-out (1001,)" in report
 
 

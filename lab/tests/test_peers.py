@@ -122,7 +122,7 @@ def test_hello_lists_the_selftest(client):
     assert st["space"] == [{"name": "k", "low": 1.0, "high": 8.0, "log": False, "integer": True}]
     assert st["defaults"] == {"k": 1.0}
     # Debian's Python has no peer package: each one is reported with the reason.
-    for pkg in ("pynumdiff", "derivative"):
+    for pkg in peers.PEER_PACKAGES:
         assert pkg in hello["versions"] or pkg in hello["failed"]
     assert hello["pid"] == client.pid
 
@@ -271,11 +271,11 @@ def test_peer_methods_builds_lab_methods():
     v2, _ = m.run(y, 0.02, {})                 # defaults: k = 1
     np.testing.assert_array_equal(v2, _expected(y, 0.02, 1)[0])
     # Debian's Python lacks the peers (unless installed there): the notes say so.
-    for pkg in ("pynumdiff", "derivative"):
+    for pkg in peers.PEER_PACKAGES:
         assert pkg in versions or any(n.startswith(pkg + ": not installed") and "make compare" in n for n in notes)
     # Without the selftest, only real peers are listed.
     methods, _, _ = peers.peer_methods(PYTHON)
-    assert all(m.family in ("pynumdiff", "derivative") for m in methods)
+    assert all(m.family in ("pynumdiff", "derivative", "filterpy", "pykalman", "oneeuro") for m in methods)
 
 
 def test_one_worker_per_process_and_interpreter():
@@ -289,7 +289,7 @@ def test_missing_interpreter_gives_no_methods_and_a_note(tmp_path):
     methods, notes, versions = peers.peer_methods(missing, include_selftest=True)
     assert methods == [] and versions == {}
     # One note per package, in the words the report expects ("<package>: not installed").
-    assert [n.split(":")[0] for n in notes] == ["pynumdiff", "derivative"]
+    assert [n.split(":")[0] for n in notes] == ["pynumdiff", "derivative", "filterpy", "pykalman", "OneEuroFilter"]
     for n in notes:
         assert "not installed" in n and missing in n and "make compare" in n
 
@@ -300,7 +300,7 @@ def test_interpreter_that_cannot_run_the_worker_gives_a_note(tmp_path):
     fake.chmod(0o755)
     methods, notes, _ = peers.peer_methods(str(fake), include_selftest=True)
     assert methods == []
-    assert len(notes) == 2 and all("did not start" in n and str(fake) in n for n in notes)
+    assert len(notes) == len(peers.PEER_PACKAGES) and all("did not start" in n and str(fake) in n for n in notes)
 
 
 def test_discovery_order(monkeypatch, tmp_path):
