@@ -4,7 +4,8 @@
 ``python3 -m sidiff_lab compare --out DIR [--quick]`` (``make compare`` for
 the full run with the peer packages): every method of :mod:`.methods` (the
 sidiff cascade in Case 1 and Case 2, the baselines of ``sidiff.baselines``,
-pynumdiff and derivative when installed) on every scenario of
+the peer libraries pynumdiff, derivative, filterpy, pykalman and the 1€
+filter when installed) on every scenario of
 :mod:`.scenarios` (the simulated bench of :mod:`.plant`, synthetic signals
 with exact derivatives), tuned the same way (:mod:`sidiff.tuning`), scored on
 held-out seeds (:mod:`.metrics`), timed, reported (:mod:`.report`);
