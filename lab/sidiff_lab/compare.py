@@ -432,9 +432,10 @@ def _specs(settings: Settings) -> List[ScenarioSpec]:
 
 def _jobs(settings: Settings, reg: Registry) -> List[Tuple[ScenarioSpec, str]]:
     names = _names(settings, reg)
-    # The nominal tunings first (the once-scoring waits for them), then the peers' dense global solvers
-    # (the slow jobs), the longest runs first.
-    order = {"derivative": 0, "pynumdiff": 1, "baseline": 2, "sidiff": 3, "reference": 4}
+    # The nominal tunings first (the once-scoring waits for them), then the peers' dense global solvers and
+    # Python-loop filters (the slow jobs), the longest runs first.
+    order = {"derivative": 0, "pynumdiff": 1, "filterpy": 1, "pykalman": 1, "oneeuro": 2, "baseline": 2, "sidiff": 3,
+             "reference": 4}
     fam = {m.name: m.family for m in reg.methods}
     specs = _specs(settings)
     noms = {settings.nominal(s.h_s) for s in specs} if "once" in settings.protocols else set()
