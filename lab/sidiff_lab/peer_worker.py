@@ -89,7 +89,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["PROTOCOL", "ProtocolError", "ParamSpec", "Adapter", "read_message", "write_message",
-           "to_next", "fill_nan", "noise_std", "likelihood_search", "filterpy_run", "filterpy_likelihood_s", "imm_run",
+           "to_next", "fill_nan", "noise_std", "likelihood_search", "filterpy_run", "concentrated",
+           "filterpy_likelihood_s", "imm_run",
            "pykalman_run", "one_euro_auto", "one_euro_pass", "load_adapters", "serve", "main"]
 
 #: Version of the protocol (``hello`` returns it).
@@ -747,7 +748,7 @@ def _q_of(s: float, r: float, h: float) -> float:
 
 
 def filterpy_run(kf_class: Any, y: FloatArray, h: float, q: float, r: float,
-                 q_shape: Optional[FloatArray] = None) -> Tuple[FloatArray, FloatArray, float]:
+                 q_shape: Optional[FloatArray] = None) -> Tuple[FloatArray, FloatArray, float, float]:
     """filterpy's ``KalmanFilter`` (class ``kf_class``), constant acceleration, over the record: the one-step
     predictions x̂_{k+1|k} (velocity, acceleration) and the log-likelihood of the innovations.
 
@@ -773,6 +774,9 @@ def filterpy_run(kf_class: Any, y: FloatArray, h: float, q: float, r: float,
         One per sample, for t_{k+1}.
     loglik : float
         The innovations' log-likelihood (−inf if an innovation variance came out ≤ 0 or NaN).
+    scale : float
+        The mean of e²/S over the updates: the factor on Q and R (together) that maximises the
+        likelihood at this ratio q/R (NaN without an update).
     """
     F, H, shape = _ca_matrices(h)
     kf = kf_class(dim_x=3, dim_z=1)
@@ -783,7 +787,7 @@ def filterpy_run(kf_class: Any, y: FloatArray, h: float, q: float, r: float,
     kf.x, kf.P = x0.reshape(3, 1), P0
     n = y.shape[0]
     out = np.empty((n, 3))
-    ll = 0.0
+    ll, nis, m = 0.0, 0.0, 0
     for k in range(n):
         z = float(y[k])
         if math.isfinite(z):
@@ -791,14 +795,41 @@ def filterpy_run(kf_class: Any, y: FloatArray, h: float, q: float, r: float,
             S, e = float(np.asarray(kf.S).reshape(-1)[0]), float(np.asarray(kf.y).reshape(-1)[0])
             # (S ≤ 0: the covariance lost its definiteness to rounding; that q is the worst.)
             ll = ll - 0.5 * (math.log(2.0 * math.pi * S) + e * e / S) if S > 0 else -math.inf
+            nis, m = nis + (e * e / S if S > 0 else math.inf), m + 1
         kf.predict()
         out[k] = np.asarray(kf.x).reshape(-1)
-    return np.ascontiguousarray(out[:, 1]), np.ascontiguousarray(out[:, 2]), ll
+    return np.ascontiguousarray(out[:, 1]), np.ascontiguousarray(out[:, 2]), ll, nis / m if m else math.nan
+
+
+def concentrated(loglik: float, scale: float, updates: int) -> float:
+    """The log-likelihood at the best scale of Q and R for their ratio: Q and R (and so every innovation
+    variance S) multiplied by ``scale`` = mean e²/S adds m/2 (scale − ln scale − 1).
+
+    Parameters
+    ----------
+    loglik, scale : float
+        :func:`filterpy_run`'s log-likelihood and scale.
+    updates : int
+        Its number of updates m (the finite samples).
+
+    Returns
+    -------
+    float
+        The concentrated log-likelihood (−inf where the scale is not a positive number).
+    """
+    if not (scale > 0 and math.isfinite(scale) and math.isfinite(loglik)):
+        return -math.inf
+    return loglik + 0.5 * updates * (scale - math.log(scale) - 1.0)
 
 
 def filterpy_likelihood_s(kf_class: Any, y: FloatArray, h: float, r: float,
-                          q_shape: Optional[FloatArray] = None) -> float:
-    """s = log10(q h⁴/R) of the process noise that maximises the innovations' likelihood.
+                          q_shape: Optional[FloatArray] = None) -> Tuple[float, float]:
+    """s = log10(q h⁴/R) that maximises the innovations' likelihood, R at its best for each s.
+
+    The search runs over the ratio alone: for each s the filter runs with the nominal R = ``r`` and the
+    likelihood is concentrated over a common factor on Q and R (:func:`concentrated`), so that R comes
+    from the likelihood as well (a fixed R from a noise estimate made it track the noise where the
+    estimate was low: switching noise, the bench's quantised sensor).
 
     Parameters
     ----------
@@ -813,10 +844,20 @@ def filterpy_likelihood_s(kf_class: Any, y: FloatArray, h: float, r: float,
 
     Returns
     -------
-    float
-        s, by :func:`likelihood_search` of the negated :func:`filterpy_run` log-likelihood.
+    s : float
+        By :func:`likelihood_search` of the negated concentrated log-likelihood.
+    r : float
+        The measurement noise variance at s: ``r`` times the best scale (Q = q(s, that R)).
     """
-    return likelihood_search(lambda s: -filterpy_run(kf_class, y, h, _q_of(s, r, h), r, q_shape)[2])
+    updates = int(np.count_nonzero(np.isfinite(y)))
+
+    def nll(s: float) -> float:
+        _, _, ll, scale = filterpy_run(kf_class, y, h, _q_of(s, r, h), r, q_shape)
+        return -concentrated(ll, scale, updates)
+
+    s = likelihood_search(nll)
+    scale = filterpy_run(kf_class, y, h, _q_of(s, r, h), r, q_shape)[3]
+    return s, r * scale if scale > 0 and math.isfinite(scale) else r
 
 
 def imm_run(kf_class: Any, imm_class: Any, y: FloatArray, h: float, centre_q: float, r: float,
@@ -878,34 +919,36 @@ def _filterpy(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]
     KF, IMM = fp.kalman.KalmanFilter, fp.kalman.IMMEstimator
     space = _fixed(ParamSpec("s", LIKELIHOOD_LOW, LIKELIHOOD_HIGH))
     model = ("constant-acceleration KalmanFilter (Q = q·Q_discrete_white_noise(3, h, 1), R = σ̂² from the "
-             "record's third differences, x0 = first sample at rest, P0 uninformative), update then predict, the "
-             "prior x̂_{k+1|k}; causal; a NaN sample: predict only")
+             "record's third differences unless the likelihood chooses it, x0 = first sample at rest, P0 "
+             "uninformative), update then predict, the prior x̂_{k+1|k}; causal; a NaN sample: predict only")
 
     def shape(h: float) -> FloatArray:
         return np.asarray(Q_discrete_white_noise(dim=3, dt=h, var=1.0), dtype=np.float64)
 
     def kf_oracle(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
         r = noise_std(y) ** 2
-        v, a, _ = filterpy_run(KF, y, h, _q_of(float(p["s"]), r, h), r, shape(h))
+        v, a, _, _ = filterpy_run(KF, y, h, _q_of(float(p["s"]), r, h), r, shape(h))
         return v, a
 
     def kf_likelihood(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
         r = noise_std(y) ** 2
-        s = filterpy_likelihood_s(KF, y, h, r, shape(h))
-        v, a, _ = filterpy_run(KF, y, h, _q_of(s, r, h), r, shape(h))
+        s, r = filterpy_likelihood_s(KF, y, h, r, shape(h))
+        v, a, _, _ = filterpy_run(KF, y, h, _q_of(s, r, h), r, shape(h))
         return v, a
 
     def imm_likelihood(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
         r = noise_std(y) ** 2
-        return imm_run(KF, IMM, y, h, _q_of(filterpy_likelihood_s(KF, y, h, r, shape(h)), r, h), r)
+        s, r = filterpy_likelihood_s(KF, y, h, r, shape(h))
+        return imm_run(KF, IMM, y, h, _q_of(s, r, h), r)
 
     def imm_oracle(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
         r = noise_std(y) ** 2
         return imm_run(KF, IMM, y, h, _q_of(float(p["s"]), r, h), r)
 
-    search = (f"q chosen per record by the innovations' log-likelihood (kf.log_likelihood summed): a grid of "
-              f"s = log10(q h⁴/R) from {LIKELIHOOD_LOW:g} to {LIKELIHOOD_HIGH:g} by {LIKELIHOOD_STEP:g}, then "
-              f"SciPy's bounded Brent search within a step of its best")
+    search = (f"q/R chosen per record by the innovations' log-likelihood (kf.log_likelihood summed), R at its "
+              f"maximum-likelihood value for each ratio (the likelihood concentrated over a common factor on Q "
+              f"and R): a grid of s = log10(q h⁴/R) from {LIKELIHOOD_LOW:g} to {LIKELIHOOD_HIGH:g} by "
+              f"{LIKELIHOOD_STEP:g}, then SciPy's bounded Brent search within a step of its best")
     imm = (f"IMMEstimator over three such filters of q·10^(−{IMM_SPREAD:g}, 0, +{IMM_SPREAD:g}), staying probability "
            f"{IMM_STAY:g}, equal initial probabilities, the mixed prior x̂_{{k+1|k}}; causal; a NaN sample: predict only")
     return [
@@ -914,7 +957,7 @@ def _filterpy(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]
         Adapter("filterpy-kalman", "filterpy", True, lib, f"{model}; s = log10(q h⁴/R) tuned by the lab",
                 space, _const(s=-8.0), kf_oracle),
         Adapter("filterpy-imm-likelihood", "filterpy", True, lib,
-                f"{imm}; the middle q chosen as filterpy-kalman-likelihood's (not tuned by the lab)",
+                f"{imm}; the middle q and R chosen as filterpy-kalman-likelihood's (not tuned by the lab)",
                 _fixed(), _const(), imm_likelihood),
         Adapter("filterpy-imm", "filterpy", True, lib, f"{imm}; the middle s = log10(q h⁴/R) tuned by the lab",
                 space, _const(s=-8.0), imm_oracle),

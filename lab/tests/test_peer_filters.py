@@ -122,22 +122,31 @@ def test_likelihood_search_finds_the_minimum_between_grid_points_and_keeps_the_g
     assert pw.likelihood_search(lambda s: math.nan if s > -5 else (s + 7) ** 2) == pytest.approx(-7, abs=0.03)
 
 
-def test_filterpy_run_predicts_the_next_state_and_its_likelihood_picks_the_true_process_noise():
+def test_filterpy_run_predicts_the_next_state_and_its_likelihood_picks_the_true_noises():
     h, q, r = 0.01, 1e-6, 1e-8
     y, v, a = _ca_record(3000, h, q, r, 2)
     s_true = math.log10(q * h ** 4 / r)
-    s = pw.filterpy_likelihood_s(FakeKF, y, h, r)
-    assert abs(s - s_true) < 0.5, (s, s_true)          # the likelihood recovers the simulating model's q
-    vq, aq, ll = pw.filterpy_run(FakeKF, y, h, pw._q_of(s_true, r, h), r)
-    vb, _, llb = pw.filterpy_run(FakeKF, y, h, pw._q_of(s_true + 3, r, h), r)
+    # From a nominal R a hundred times too small, the likelihood recovers the simulating model's ratio q/R
+    # and its R (a fixed R that low makes the filter's own likelihood prefer tracking the noise).
+    s, r_ml = pw.filterpy_likelihood_s(FakeKF, y, h, r / 100)
+    assert abs(s - s_true) < 0.5, (s, s_true)
+    assert r_ml == pytest.approx(r, rel=0.1)
+    s_fixed = pw.likelihood_search(lambda s: -pw.filterpy_run(FakeKF, y, h, pw._q_of(s, r / 100, h), r / 100)[2])
+    assert s_fixed > s_true + 1                          # what the concentration mends
+    vq, aq, ll, scale = pw.filterpy_run(FakeKF, y, h, pw._q_of(s_true, r, h), r)
+    assert scale == pytest.approx(1.0, rel=0.1)          # the true model's innovations are white of variance S
+    vb, _, llb, _ = pw.filterpy_run(FakeKF, y, h, pw._q_of(s_true + 3, r, h), r)
     assert ll > llb
+    n = int(np.isfinite(y).sum())
+    assert pw.concentrated(ll, 1.0, n) == ll and pw.concentrated(ll, 2.0, n) > ll
+    assert pw.concentrated(ll, 0.0, n) == -math.inf
     err = np.sqrt(np.mean((vq[100:] - v[100:]) ** 2))
     lagged = np.sqrt(np.mean((vq[100:-1] - v[101:]) ** 2))     # one sample off: the alignment matters
     assert err < np.sqrt(np.mean((vb[100:] - v[100:]) ** 2)) and err < 0.7 * lagged
     # A NaN sample is a prediction only: the output stays finite and the record's length.
     y2 = y.copy()
     y2[500:505] = np.nan
-    v2, a2, _ = pw.filterpy_run(FakeKF, y2, h, pw._q_of(s_true, r, h), r)
+    v2, a2, _, _ = pw.filterpy_run(FakeKF, y2, h, pw._q_of(s_true, r, h), r)
     assert v2.shape == y.shape and np.all(np.isfinite(v2)) and np.all(np.isfinite(a2))
     # (the prior's scale, the finite samples' standard deviation, moves a little with the NaNs)
     np.testing.assert_allclose(v2[:500], vq[:500], rtol=1e-5, atol=0)
@@ -148,7 +157,7 @@ def test_filterpy_run_is_exact_on_a_noise_free_parabola():
     h = 0.02
     t = np.arange(400) * h
     y = 0.3 * t * t - 0.1 * t + 0.05                  # a = 0.6, v(t) = 0.6 t − 0.1
-    v, a, _ = pw.filterpy_run(FakeKF, y, h, pw._q_of(-12, 1e-12, h), 1e-12)
+    v, a, _, _ = pw.filterpy_run(FakeKF, y, h, pw._q_of(-12, 1e-12, h), 1e-12)
     np.testing.assert_allclose(v[50:], 0.6 * (t[50:] + h) - 0.1, rtol=0, atol=1e-5)
     np.testing.assert_allclose(a[50:], 0.6, rtol=0, atol=1e-4)
 
@@ -161,7 +170,7 @@ def test_imm_mixes_its_models_and_follows_a_change_of_dynamics():
     v = np.concatenate([v_slow, v_fast])
     centre = 1e-6                                        # spread 2: the models 1e-8, 1e-6, 1e-4
     vi, ai = pw.imm_run(FakeKF, FakeIMM, y, h, centre, r, spread=2.0)
-    vk, _, _ = pw.filterpy_run(FakeKF, y, h, centre, r)
+    vk = pw.filterpy_run(FakeKF, y, h, centre, r)[0]
     assert vi.shape == y.shape and np.all(np.isfinite(vi)) and np.all(np.isfinite(ai))
     e_imm = np.sqrt(np.mean((vi[100:] - v[100:]) ** 2))
     e_kf = np.sqrt(np.mean((vk[100:] - v[100:]) ** 2))
@@ -202,7 +211,7 @@ def test_pykalman_run_masks_nan_and_predicts_one_step():
     vp, ap = pw.pykalman_run(FakePK, y, h, q, r, em_iterations=5)
     assert seen["em"] == (5, ("transition_covariance", "observation_covariance"))
     assert seen["mask"].sum() == 1 and seen["mask"][100]
-    vf, _, _ = pw.filterpy_run(FakeKF, y, h, q, r)     # the same filter through filterpy's loop
+    vf = pw.filterpy_run(FakeKF, y, h, q, r)[0]        # the same filter through filterpy's loop
     np.testing.assert_allclose(vp, vf, rtol=0, atol=1e-9 * np.max(np.abs(vf)))
     pw.pykalman_run(FakePK, y, h, q, r)
     assert seen["em"] == (5, ("transition_covariance", "observation_covariance"))   # no em() without iterations
