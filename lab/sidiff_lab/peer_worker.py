@@ -674,7 +674,7 @@ def noise_std(y: FloatArray) -> float:
     Parameters
     ----------
     y : numpy.ndarray of float64
-        The samples.
+        The record, NaN where a sample is missing.
 
     Returns
     -------
@@ -904,19 +904,21 @@ def imm_run(kf_class: Any, imm_class: Any, y: FloatArray, h: float, centre_q: fl
     return np.ascontiguousarray(out[:, 1]), np.ascontiguousarray(out[:, 2])
 
 
-def _import_filterpy() -> Any:
-    import filterpy
-    import filterpy.kalman
-    return filterpy
+def _importer(*modules: str) -> Callable[[], Any]:
+    """A loader for :func:`_package`: imports ``modules`` in order, returns the first."""
+    def load() -> Any:
+        import importlib
+        loaded = [importlib.import_module(m) for m in modules]
+        return loaded[0]
+    return load
 
 
 def _filterpy(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
-    got = _package("filterpy", _import_filterpy, versions, failed)
+    got = _package("filterpy", _importer("filterpy", "filterpy.kalman", "filterpy.common"), versions, failed)
     if got is None:
         return []
-    fp, lib = got
-    from filterpy.common import Q_discrete_white_noise
-    KF, IMM = fp.kalman.KalmanFilter, fp.kalman.IMMEstimator
+    KF, IMM = got[0].kalman.KalmanFilter, got[0].kalman.IMMEstimator
+    Q_discrete_white_noise, lib = got[0].common.Q_discrete_white_noise, got[1]
     space = _fixed(ParamSpec("s", LIKELIHOOD_LOW, LIKELIHOOD_HIGH))
     model = ("constant-acceleration KalmanFilter (Q = q·Q_discrete_white_noise(3, h, 1), R = σ̂² from the "
              "record's third differences unless the likelihood chooses it, x0 = first sample at rest, P0 "
@@ -984,10 +986,10 @@ def pykalman_run(kf_class: Any, y: FloatArray, h: float, q: Optional[float], r: 
     Returns
     -------
     velocity, acceleration : numpy.ndarray of float64
-        One per sample, for t_{k+1}.
+        One per sample, the predictions F x̂_{k|k} for t_{k+1}.
     """
-    F, H, shape = _ca_matrices(h)
     x0, P0 = _start(y, r, h)
+    F, H, shape = _ca_matrices(h)
     kf = kf_class(transition_matrices=F, observation_matrices=H, transition_covariance=(q or 0.0) * shape,
                   observation_covariance=np.array([[r]]), initial_state_mean=x0, initial_state_covariance=P0)
     ma: Any = np.ma                                   # (untyped in NumPy's stubs)
@@ -999,17 +1001,12 @@ def pykalman_run(kf_class: Any, y: FloatArray, h: float, q: Optional[float], r: 
     return np.ascontiguousarray(pred[:, 1]), np.ascontiguousarray(pred[:, 2])
 
 
-def _import_pykalman() -> Any:
-    import pykalman
-    return pykalman
-
-
 def _pykalman(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
-    got = _package("pykalman", _import_pykalman, versions, failed)
-    if got is None:
+    """pykalman's filter: EM-fitted, and lab-tuned."""
+    got = _package("pykalman", _importer("pykalman"), versions, failed)
+    KF, lib = (got[0].KalmanFilter, got[1]) if got is not None else (None, "")
+    if KF is None:
         return []
-    pk, lib = got
-    KF = pk.KalmanFilter
 
     def em(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
         r = noise_std(y) ** 2
@@ -1138,17 +1135,12 @@ def one_euro_pass(filter_class: Any, x: FloatArray, h: float, mincutoff: float, 
     return d
 
 
-def _import_one_euro() -> Any:
-    import OneEuroFilter
-    return OneEuroFilter
-
-
 def _one_euro(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
-    got = _package("OneEuroFilter", _import_one_euro, versions, failed)
-    if got is None:
+    """The 1€ filter: its defaults, its authors' procedure, and lab-tuned."""
+    got = _package("OneEuroFilter", _importer("OneEuroFilter"), versions, failed)
+    if not got:
         return []
-    mod, lib = got
-    cls = mod.OneEuroFilter
+    cls, lib = got[0].OneEuroFilter, got[1]
     dc = ONE_EURO_DEFAULTS["dcutoff"]
 
     def run(y: FloatArray, h: float, first: Tuple[float, float], second: Optional[Tuple[float, float]]
