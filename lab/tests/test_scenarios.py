@@ -236,7 +236,7 @@ def test_outliers_are_one_percent_of_the_samples_at_50_sigma_in_bursts_of_1_to_5
 def test_quantisation_noise_is_an_encoder_on_the_exact_position():
     for sp in [sp for sp in grid() if sp.noise == "quantisation"] + [_spec("quantisation", 0.0, 1e-5)]:
         q = sp.quantisation_m
-        assert q == 1e-5 and sp.noise_std_m == 0.0
+        assert q in (1e-5, 1e-4) and sp.noise_std_m == 0.0       # 1e-4: the coarse encoder of standstills
         y, x = generate(sp, 2).y, _exact(sp, 2)
         m = y / q
         # y = q·integer: y/q is within a few ulp of an integer (|m| ≤ 5200: ≤ 2.3e-12); 1e-9 is ample.
@@ -370,6 +370,9 @@ def test_the_grid_keeps_the_old_scenarios_first_and_adds_the_new_ones():
         expect |= {f"stickslip_h{h:g}_noise{n:g}" for n in SYNTHETIC_NOISE_M}
     expect |= {f"bench_h{h:g}_switching" for h in BENCH_H_S}
     expect |= {f"encoder_h{h:g}_quant1e-05" for h in SYNTHETIC_H_S}     # moves between standstills, quantised
+    for h in SYNTHETIC_H_S:                                              # the late families (test_late_families)
+        expect |= {f"standstills_h{h:g}_quant1e-05", f"standstills_h{h:g}_quant0.0001"}
+        expect |= {f"{f}_h{h:g}_noise{n:g}" for f in ("decaying", "vanderpol") for n in (1e-5, 1e-4)}
     assert new == expect and len(names) == len(OLD_FULL) + len(expect)
     by_name = {sp.name: sp for sp in specs}
     assert by_name["sines_h0.02_outliers0.0001"].noise == "outliers"
