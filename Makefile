@@ -134,8 +134,9 @@ bench: build mcu
 	cmake --build $(BUILD) -j$(JOBS) --target sidiff_benchmarks
 	PYTHONPATH=python $(PYTHON) bench/bench.py --build $(BUILD)
 
-# The comparison lab (the sidiff-lab package, lab/): sidiff, the baselines and the peer libraries pynumdiff
-# and derivative on the same data (report, CSV and figures in results/compare).
+# The comparison lab (the sidiff-lab package, lab/): sidiff, the baselines and the peer libraries users
+# pick (pynumdiff, derivative, filterpy, pykalman, OneEuroFilter) on the same data (report, CSV and
+# figures in results/compare).
 # The peers get their own virtual environment, .venv-peers, without Debian's
 # packages (pynumdiff 0.3 needs NumPy 2 and SciPy >= 1.15), and run in their
 # own process (lab/sidiff_lab/peer_worker.py) that the lab, on Debian's
@@ -147,8 +148,8 @@ compare: build
 	  || echo "sidiff: could not create $(PEER_VENV): comparing without the peer packages" >&2
 	@if test -x $(PEER_VENV)/bin/python; then \
 	  if $(PEER_VENV)/bin/python -m pip install -q --disable-pip-version-check --upgrade pynumdiff derivative filterpy pykalman OneEuroFilter; then \
-	    echo "sidiff: peer packages in $(PEER_VENV): $$($(PEER_VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative', 'numpy', 'scipy')))")"; \
-	  else echo "sidiff: pip could not install pynumdiff and derivative into $(PEER_VENV): comparing without them" >&2; fi; \
+	    echo "sidiff: peer packages in $(PEER_VENV): $$($(PEER_VENV)/bin/python -c "import importlib.metadata as m; print(', '.join(p + ' ' + m.version(p) for p in ('pynumdiff', 'derivative', 'filterpy', 'pykalman', 'OneEuroFilter', 'numpy', 'scipy')))")"; \
+	  else echo "sidiff: pip could not install the peer packages into $(PEER_VENV): comparing without them" >&2; fi; \
 	fi
 	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab compare --out results/compare --peer-python $(PEER_VENV)/bin/python
 
