@@ -452,6 +452,22 @@ def _import_derivative() -> Any:
     return derivative
 
 
+def _import_filterpy() -> Any:
+    import filterpy.common
+    import filterpy.kalman
+    return filterpy
+
+
+def _import_pykalman() -> Any:
+    import pykalman
+    return pykalman
+
+
+def _import_oneeuro() -> Any:
+    import OneEuroFilter
+    return OneEuroFilter
+
+
 def _package(name: str, load: Callable[[], Any], versions: Dict[str, str],
              failed: Dict[str, str]) -> Optional[Tuple[Any, str]]:
     """(the package ``load`` imports, "name version"), its version recorded; ``None``, the reason recorded,
@@ -904,17 +920,8 @@ def imm_run(kf_class: Any, imm_class: Any, y: FloatArray, h: float, centre_q: fl
     return np.ascontiguousarray(out[:, 1]), np.ascontiguousarray(out[:, 2])
 
 
-def _importer(*modules: str) -> Callable[[], Any]:
-    """A loader for :func:`_package`: imports ``modules`` in order, returns the first."""
-    def load() -> Any:
-        import importlib
-        loaded = [importlib.import_module(m) for m in modules]
-        return loaded[0]
-    return load
-
-
 def _filterpy(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
-    got = _package("filterpy", _importer("filterpy", "filterpy.kalman", "filterpy.common"), versions, failed)
+    got = _package("filterpy", _import_filterpy, versions, failed)
     if got is None:
         return []
     KF, IMM = got[0].kalman.KalmanFilter, got[0].kalman.IMMEstimator
@@ -1003,7 +1010,7 @@ def pykalman_run(kf_class: Any, y: FloatArray, h: float, q: Optional[float], r: 
 
 def _pykalman(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
     """pykalman's filter: EM-fitted, and lab-tuned."""
-    got = _package("pykalman", _importer("pykalman"), versions, failed)
+    got = _package("pykalman", _import_pykalman, versions, failed)
     KF, lib = (got[0].KalmanFilter, got[1]) if got is not None else (None, "")
     if KF is None:
         return []
@@ -1137,7 +1144,7 @@ def one_euro_pass(filter_class: Any, x: FloatArray, h: float, mincutoff: float, 
 
 def _one_euro(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
     """The 1€ filter: its defaults, its authors' procedure, and lab-tuned."""
-    got = _package("OneEuroFilter", _importer("OneEuroFilter"), versions, failed)
+    got = _package("OneEuroFilter", _import_oneeuro, versions, failed)
     if not got:
         return []
     cls, lib = got[0].OneEuroFilter, got[1]
