@@ -289,6 +289,9 @@ def test_one_euro_auto_balances_jitter_and_lag_and_raises_beta_with_motion():
     assert 0 < mc <= 0.5 / h and beta >= 0
 
 
+# The packages live in the peers' environment (`make compare` makes it), not in Debian's Python that
+# runs the tests: skipped there, run where they are installed.
+@pytest.mark.may_skip
 def test_the_real_packages_match_the_stand_ins_where_installed():
     filterpy = pytest.importorskip("filterpy.kalman", reason="filterpy is in the peers' environment only")
     from filterpy.common import Q_discrete_white_noise
@@ -301,6 +304,9 @@ def test_the_real_packages_match_the_stand_ins_where_installed():
     assert real[2] == pytest.approx(fake[2], rel=1e-9)
 
 
+# The packages live in the peers' environment (`make compare` makes it), not in Debian's Python that
+# runs the tests: skipped there, run where they are installed.
+@pytest.mark.may_skip
 def test_the_real_imm_and_one_euro_filter_match_the_stand_ins_where_installed():
     kalman = pytest.importorskip("filterpy.kalman", reason="filterpy is in the peers' environment only")
     h, r = 0.01, 1e-8
