@@ -5,8 +5,8 @@
 PYTHON   ?= /usr/bin/python3
 BUILD    ?= build
 JOBS     ?= 2
-APT_PACKAGES := make cmake g++ libeigen3-dev pybind11-dev catch2 \
-                python3-dev python3-numpy python3-scipy python3-pytest \
+APT_PACKAGES := make cmake ninja-build g++ libeigen3-dev pybind11-dev catch2 \
+                python3-dev python3-numpy python3-scipy python3-pytest python3-pytest-xdist \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
@@ -26,8 +26,16 @@ deps:
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
+# Every tree is generated for Ninja: the main tree builds in 374 s of CPU with it and 445 s with
+# CMake's Makefile generator (GCC 12, 2 cores, one machine, the same sources).
+GENERATOR ?= -G Ninja
+
+# The main tree: the library, its tools, the Python module, the golden files, the C API, the
+# examples, the packages and the Python tests. The C++ unit and real-time test programs are built
+# in the sanitizer tree below, and run there (SIDIFF_BUILD_UNIT_TESTS=OFF here: compiled once).
 $(BUILD)/CMakeCache.txt:
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON)
+	cmake -S . -B $(BUILD) $(GENERATOR) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PYTHON) \
+	  -DSIDIFF_BUILD_UNIT_TESTS=OFF
 
 configure: deps $(BUILD)/CMakeCache.txt
 
@@ -35,24 +43,30 @@ configure: deps $(BUILD)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD) -j$(JOBS)
 
-# The fast subset a developer runs between edits (under 2 minutes on 2 cores): the C++ unit and
-# real-time tests, the golden files through sidiff_stream and the C API, and the Python tests of
-# the library's core (reference, bindings, configuration, state, inputs); `make test` runs everything.
-CHECK_TESTS := ^(cpp|bank|realtime|golden|c_api)\.|^pytest\.test_(reference|cascade|config|scaled_law|standstill_and_bursts|defects_inputs|state_fingerprints|bank|golden_regenerate)\.py$$
-check: build
-	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -R '$(CHECK_TESTS)'
+# The fast subset a developer runs between edits (under 2 minutes on 2 cores once built): the C++
+# unit and real-time tests (in the sanitizer tree), the golden files through sidiff_stream and the C
+# API, and the Python tests of the library's core (reference, bindings, configuration, state,
+# inputs); `make test` runs everything.
+CHECK_PYTESTS := reference cascade config scaled_law standstill_and_bursts defects_inputs state_fingerprints bank golden_regenerate
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+PYTEST_ENV = PYTHONPATH=python:$(abspath $(BUILD))/python_testing SIDIFF_STREAM=$(abspath $(BUILD))/sidiff_stream \
+  SIDIFF_BUILD_DIR=$(abspath $(BUILD))
+check: build sanitize
+	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS) -R '^(cpp|bank|realtime)\.'
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -R '^(golden|c_api)\.'
+	$(PYTEST_ENV) $(PYTHON) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadfile $(CHECK_PYTESTS:%=tests/python/test_%.py)
 
-# C++ tests, golden files and pytest, all through ctest; then the C++ tests
-# again in a separate tree built with AddressSanitizer and UBSan.
+# The main tree's ctest (golden files, C API, examples, packages, the Python tests); the sanitizer
+# tree's (the C++ unit and real-time tests, the golden files and the C API under AddressSanitizer
+# and UBSan); the Cortex-M4F's and aarch64's (in their targets below).
 test: build sanitize mcu cross-aarch64
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
-	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j$(JOBS)
+	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS)
 
-# The sanitizer tree (CMake preset asan-ubsan: no Python module, no benchmark).
+# The sanitizer tree (CMake preset asan-ubsan: no Python module, benchmark, example or package test).
 SAN_BUILD ?= $(BUILD)/asan-ubsan
 sanitize: deps
-	@test -f $(SAN_BUILD)/CMakeCache.txt || cmake -S . -B $(SAN_BUILD) --preset asan-ubsan > /dev/null
+	@test -f $(SAN_BUILD)/CMakeCache.txt || cmake -S . -B $(SAN_BUILD) --preset asan-ubsan $(GENERATOR) > /dev/null
 	cmake --build $(SAN_BUILD) -j$(JOBS)
 
 # The Cortex-M4F target (tests/mcu): the `firmware` C API and test programs
@@ -63,26 +77,33 @@ MCU_BUILD ?= $(BUILD)/mcu
 MCU_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
 mcu: build
 	$(call need,$(MCU_PACKAGES))
-	@test -f $(MCU_BUILD)/CMakeCache.txt || cmake -S . -B $(MCU_BUILD) --preset firmware-cortex-m4f \
+	@test -f $(MCU_BUILD)/CMakeCache.txt || cmake -S . -B $(MCU_BUILD) --preset firmware-cortex-m4f $(GENERATOR) \
 	  -DSIDIFF_HOST_STREAM=$(abspath $(BUILD))/sidiff_stream -DSIDIFF_HOST_IMAGE=$(abspath $(BUILD))/sidiff_image \
 	  -DSIDIFF_PYTHON=$(PYTHON) > /dev/null
 	cmake --build $(MCU_BUILD) -j$(JOBS)
 	cd $(MCU_BUILD) && ctest --output-on-failure
 
-# A second architecture: the C++ tests, sidiff_stream and the golden files
-# cross-built for 64-bit Arm Linux (Debian's g++-aarch64-linux-gnu, -O2) and
-# run by ctest under QEMU user mode; with them the cross.identical tests,
-# the aarch64 sidiff_stream against this machine's on every golden input.
+# A second architecture: sidiff_stream, the C API and the golden files cross-built for 64-bit Arm
+# Linux (Debian's g++-aarch64-linux-gnu, -O2) and run by ctest under QEMU user mode; with them the
+# cross.identical tests, the aarch64 sidiff_stream against this machine's on every golden input, in
+# double and float, and the determinism of -O0 against -O2 there. `make cross-aarch64
+# CROSS_UNIT_TESTS=ON` builds and runs the C++ unit and real-time tests there too (about 3 minutes
+# more of compiling on 2 cores: `make test` runs them in the sanitizer tree).
 CROSS_BUILD ?= $(BUILD)/aarch64
 CROSS_PACKAGES := g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 CROSS_HOST_STREAM ?= $(abspath $(BUILD))/sidiff_stream
+CROSS_UNIT_TESTS ?= OFF
 cross-aarch64: build
 	$(call need,$(CROSS_PACKAGES))
-	@test -f $(CROSS_BUILD)/CMakeCache.txt || cmake -S . -B $(CROSS_BUILD) \
-	  --toolchain cmake/toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release \
-	  "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELEASE=-O2 -DNDEBUG" \
-	  -DSIDIFF_BUILD_PYTHON=OFF -DSIDIFF_BUILD_BENCH=OFF \
-	  -DSIDIFF_HOST_STREAM=$(CROSS_HOST_STREAM) > /dev/null
+	@if test -f $(CROSS_BUILD)/CMakeCache.txt; then \
+	  cmake $(CROSS_BUILD) -DSIDIFF_BUILD_UNIT_TESTS=$(CROSS_UNIT_TESTS) > /dev/null; \
+	else \
+	  cmake -S . -B $(CROSS_BUILD) $(GENERATOR) \
+	    --toolchain cmake/toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release \
+	    "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" "-DCMAKE_C_FLAGS_RELEASE=-O2 -DNDEBUG" \
+	    -DSIDIFF_BUILD_PYTHON=OFF -DSIDIFF_BUILD_BENCH=OFF -DSIDIFF_BUILD_UNIT_TESTS=$(CROSS_UNIT_TESTS) \
+	    -DSIDIFF_HOST_STREAM=$(CROSS_HOST_STREAM) > /dev/null; \
+	fi
 	cmake --build $(CROSS_BUILD) -j$(JOBS)
 	cd $(CROSS_BUILD) && ctest --output-on-failure -j$(JOBS)
 
@@ -92,13 +113,19 @@ define need
 	  || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$p; }; done
 endef
 
-# valgrind memcheck on the C++ test programs (not in CI: minutes).
-memcheck: build
+# valgrind memcheck on the C++ test programs (not in CI: minutes), built without sanitizers in a
+# tree of their own (the main tree does not build them, the sanitizer tree's cannot run under valgrind).
+MEMCHECK_BUILD ?= $(BUILD)/memcheck
+MEMCHECK_PROGRAMS := tests/sidiff_tests tests/bank_tests tests/test_no_exceptions tests/test_c_api
+memcheck: deps
 	$(call need,valgrind)
-	@for t in tests/sidiff_tests tests/bank_tests tests/test_no_exceptions tests/test_c_api; do \
+	@test -f $(MEMCHECK_BUILD)/CMakeCache.txt || cmake -S . -B $(MEMCHECK_BUILD) $(GENERATOR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DSIDIFF_BUILD_PYTHON=OFF -DSIDIFF_BUILD_BENCH=OFF -DSIDIFF_BUILD_EXAMPLES=OFF -DSIDIFF_PACKAGE_TESTS=OFF > /dev/null
+	cmake --build $(MEMCHECK_BUILD) -j$(JOBS) --target $(notdir $(MEMCHECK_PROGRAMS))
+	@for t in $(MEMCHECK_PROGRAMS); do \
 	  echo "valgrind $$t"; \
 	  valgrind --tool=memcheck --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite -q \
-	    $(BUILD)/$$t > /dev/null || exit 1; \
+	    $(MEMCHECK_BUILD)/$$t > /dev/null || exit 1; \
 	done; echo "memcheck: clean"
 
 # A long seeded fuzz run under the sanitizers (make test runs a short one).

@@ -22,62 +22,69 @@ if(NOT SIDIFF_PYTHON)
   set(SIDIFF_PYTHON /usr/bin/python3)
 endif()
 
-# Catch2's runner (its main), compiled once for every Catch2 program, without optimisation: after
-# test_baselines.cpp the longest translation unit of the tests to compile (GCC 12: 39 s of CPU at
-# -O1, 29 s at -O0), and it holds no code of the project's, only the runner's registration and reports.
-add_library(sidiff_catch_main OBJECT cpp/main.cpp)
-target_link_libraries(sidiff_catch_main PUBLIC Catch2::Catch2)
-target_compile_options(sidiff_catch_main PRIVATE ${SIDIFF_WARNINGS} -O0)
+# The C++ unit and real-time test programs (Catch2; no allocation, no exception), with the bank's and
+# the dispatch's below: SIDIFF_BUILD_UNIT_TESTS. `make test` builds and runs them in the sanitizer
+# tree (AddressSanitizer and UBSan), not again in the main tree: the main tree's C++ runs are the
+# optimised tools and module (golden files, C API, Python tests), and the unit tests' ~170 s of
+# compiling (GCC 12, -O3) are then spent once.
+if(SIDIFF_BUILD_UNIT_TESTS)
+  # Catch2's runner (its main), compiled once for every Catch2 program, without optimisation: after
+  # test_baselines.cpp the longest translation unit of the tests to compile (GCC 12: 39 s of CPU at
+  # -O1, 29 s at -O0), and it holds no code of the project's, only the runner's registration and reports.
+  add_library(sidiff_catch_main OBJECT cpp/main.cpp)
+  target_link_libraries(sidiff_catch_main PUBLIC Catch2::Catch2)
+  target_compile_options(sidiff_catch_main PRIVATE ${SIDIFF_WARNINGS} -O0)
 
-# A Catch2 program (sidiff_program, see the top-level CMakeLists.txt) whose
-# test cases ctest runs one by one, named PREFIX<test case>.
-function(sidiff_catch_tests name prefix)
-  sidiff_program(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE sidiff_catch_main Catch2::Catch2)
-  catch_discover_tests(${name} TEST_PREFIX "${prefix}")
-endfunction()
+  # A Catch2 program (sidiff_program, see the top-level CMakeLists.txt) whose
+  # test cases ctest runs one by one, named PREFIX<test case>.
+  function(sidiff_catch_tests name prefix)
+    sidiff_program(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE sidiff_catch_main Catch2::Catch2)
+    catch_discover_tests(${name} TEST_PREFIX "${prefix}")
+  endfunction()
 
-sidiff_catch_tests(sidiff_tests "cpp."
-  cpp/test_config.cpp
-  cpp/test_stage.cpp
-  cpp/test_butterworth.cpp
-  cpp/test_cascade.cpp
-  cpp/test_baselines.cpp
-  cpp/test_methods.cpp
-  cpp/test_firmware.cpp)
+  sidiff_catch_tests(sidiff_tests "cpp."
+    cpp/test_config.cpp
+    cpp/test_stage.cpp
+    cpp/test_butterworth.cpp
+    cpp/test_cascade.cpp
+    cpp/test_baselines.cpp
+    cpp/test_methods.cpp
+    cpp/test_firmware.cpp)
 
-# Test files that instantiate the same templates are compiled together, one translation unit a
-# group (CMake's unity build): the cascade's tests 53 -> 34 s of CPU, the configuration's and the
-# firmware's 40 -> 31 s, the bank's and the dispatch's 52 -> 30 s (GCC 12, -O3), in each of the
-# three trees that build them. test_baselines.cpp stays alone: it shares little with the others and
-# is the longest file to compile. The files of a group share one anonymous namespace, so their
-# helpers must not share a name.
-function(sidiff_unity_groups target)
-  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
-  foreach(group IN LISTS ARGN)
-    string(REPLACE "+" ";" files "${group}")
-    foreach(f IN LISTS files)
-      set_source_files_properties(cpp/${f}.cpp TARGET_DIRECTORY ${target} PROPERTIES UNITY_GROUP "${group}")
+  # Test files that instantiate the same templates are compiled together, one translation unit a
+  # group (CMake's unity build): the cascade's tests 53 -> 34 s of CPU, the configuration's and the
+  # firmware's 40 -> 31 s, the bank's and the dispatch's 52 -> 30 s (GCC 12, -O3), in each of the
+  # three trees that build them. test_baselines.cpp stays alone: it shares little with the others and
+  # is the longest file to compile. The files of a group share one anonymous namespace, so their
+  # helpers must not share a name.
+  function(sidiff_unity_groups target)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+    foreach(group IN LISTS ARGN)
+      string(REPLACE "+" ";" files "${group}")
+      foreach(f IN LISTS files)
+        set_source_files_properties(cpp/${f}.cpp TARGET_DIRECTORY ${target} PROPERTIES UNITY_GROUP "${group}")
+      endforeach()
     endforeach()
-  endforeach()
-endfunction()
-sidiff_unity_groups(sidiff_tests test_cascade+test_methods+test_stage+test_butterworth test_config+test_firmware)
+  endfunction()
+  sidiff_unity_groups(sidiff_tests test_cascade+test_methods+test_stage+test_butterworth test_config+test_firmware)
 
-# Zero heap allocations in 10^5 steps: every operator new form replaced, the
-# malloc family wrapped by the linker, Eigen's run-time check on
-# (tests/cpp/counting_new.hpp).
-function(sidiff_count_allocations target)
-  target_link_options(${target} PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
-endfunction()
-sidiff_program(test_no_alloc cpp/test_no_alloc.cpp)
-target_link_libraries(test_no_alloc PRIVATE sidiff::simd)
-sidiff_count_allocations(test_no_alloc)
-add_test(NAME realtime.no_alloc COMMAND test_no_alloc)
+  # Zero heap allocations in 10^5 steps: every operator new form replaced, the
+  # malloc family wrapped by the linker, Eigen's run-time check on
+  # (tests/cpp/counting_new.hpp).
+  function(sidiff_count_allocations target)
+    target_link_options(${target} PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
+  endfunction()
+  sidiff_program(test_no_alloc cpp/test_no_alloc.cpp)
+  target_link_libraries(test_no_alloc PRIVATE sidiff::simd)
+  sidiff_count_allocations(test_no_alloc)
+  add_test(NAME realtime.no_alloc COMMAND test_no_alloc)
 
-# The headers in a firmware-like translation unit.
-sidiff_program(test_no_exceptions cpp/test_no_exceptions.cpp)
-target_compile_options(test_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
-add_test(NAME realtime.no_exceptions COMMAND test_no_exceptions)
+  # The headers in a firmware-like translation unit.
+  sidiff_program(test_no_exceptions cpp/test_no_exceptions.cpp)
+  target_compile_options(test_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+  add_test(NAME realtime.no_exceptions COMMAND test_no_exceptions)
+endif()
 
 # Committed golden files (generated by the NumPy reference, see
 # tests/data/README.md), checked through the sidiff_stream program.
@@ -119,34 +126,38 @@ foreach(line IN LISTS SIDIFF_GOLDEN)
   endif()
 endforeach()
 
-# Python tests, one ctest entry per file so that ctest -j runs them in parallel.
-# Not in a cross tree: they load sidiff._core, a module for the host's Python.
+# Python tests. Not in a cross tree: they load sidiff._core, a module for the host's Python.
+# One pytest process a suite, its files spread over SIDIFF_PYTEST_WORKERS processes by pytest-xdist
+# (--dist loadfile: a file's tests run in one process, so a module's fixtures are computed once). One
+# process a file, as before, spent ~1.5 s of CPU a file on starting Python and importing NumPy, SciPy
+# and numba again (measured on 9 files: 36.5 s of CPU one process a file, 22.7 s in one process).
+# pytest names each failing test by file and name; `ctest -V -R pytest.library` shows them all.
+set(SIDIFF_PYTEST_WORKERS 2 CACHE STRING "Processes a pytest suite of ctest spreads its files over (pytest-xdist)")
 if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
-  file(GLOB SIDIFF_PYTESTS CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/python ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
-  foreach(f IN LISTS SIDIFF_PYTESTS)
-    add_test(NAME pytest.${f}
-      COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${f}
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(pytest.${f} PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_BINARY_DIR}/python_testing;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1")
-  endforeach()
-  # The longest entries first (ctest -j starts the costliest ones first; a fresh
-  # tree has no timing history): the wheel test builds the module again in a
-  # virtual environment (90 s), the typing checks run mypy (25 s). Started last,
-  # the wheel test alone took the last 90 s of the run on one core.
-  set_tests_properties(pytest.test_wheel.py PROPERTIES COST 1000)
-  set_tests_properties(pytest.test_typing.py PROPERTIES COST 500)
-
-  # The tests of the comparison lab (the sidiff-lab package, lab/), one entry per file as well: the lab on
-  # the path beside the library, which it imports as any user would.
-  file(GLOB SIDIFF_LAB_PYTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/lab/tests ${PROJECT_SOURCE_DIR}/lab/tests/test_*.py)
-  foreach(f IN LISTS SIDIFF_LAB_PYTESTS)
-    add_test(NAME lab.pytest.${f}
-      COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/lab/tests/${f}
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(lab.pytest.${f} PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_SOURCE_DIR}/lab:${PROJECT_BINARY_DIR}/python_testing;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1")
-  endforeach()
+  set(SIDIFF_PYTEST ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider)
+  # One OpenBLAS thread a process: the suites run several processes on the cores, and OpenBLAS's
+  # idle threads spin while they wait (test_likelihood.py with test_tune_data.py: 117 s of CPU, 37 of
+  # them in the kernel, with its default threads; 60 s with one).
+  set(SIDIFF_PYTEST_ENV "SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1;OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
+  set(SIDIFF_LIBRARY_PATH "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_BINARY_DIR}/python_testing")
+  # The wheel test on its own, started first (COST): it builds the module again in a virtual
+  # environment, about two minutes of one core, which would otherwise be the last thing running.
+  add_test(NAME pytest.wheel COMMAND ${SIDIFF_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_wheel.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pytest.wheel PROPERTIES COST 1000 ENVIRONMENT "${SIDIFF_LIBRARY_PATH};${SIDIFF_PYTEST_ENV}")
+  # The library's tests (tests/python), the wheel's aside.
+  add_test(NAME pytest.library
+    COMMAND ${SIDIFF_PYTEST} -n ${SIDIFF_PYTEST_WORKERS} --dist loadfile
+            --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_wheel.py ${CMAKE_CURRENT_SOURCE_DIR}/python
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pytest.library PROPERTIES COST 900 ENVIRONMENT "${SIDIFF_LIBRARY_PATH};${SIDIFF_PYTEST_ENV}")
+  # The tests of the comparison lab (the sidiff-lab package, lab/): the lab on the path beside the
+  # library, which it imports as any user would.
+  add_test(NAME pytest.lab
+    COMMAND ${SIDIFF_PYTEST} -n ${SIDIFF_PYTEST_WORKERS} --dist loadfile ${PROJECT_SOURCE_DIR}/lab/tests
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pytest.lab PROPERTIES COST 800
+    ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_SOURCE_DIR}/lab:${PROJECT_BINARY_DIR}/python_testing;${SIDIFF_PYTEST_ENV}")
 
   # The golden and SIMD tests a second time with the wide vector paths disabled: NumPy's
   # (NPY_DISABLE_CPU_FEATURES: every AVX and FMA feature this machine has beyond NumPy's
@@ -159,35 +170,37 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
   if(NOT _npy_rc EQUAL 0)
     set(SIDIFF_NPY_WIDE "")
   endif()
+  set(SIDIFF_NARROW_FILES "")
   foreach(f test_golden_regenerate.py test_golden_live.py test_simd.py)
-    add_test(NAME narrow.pytest.${f}
-      COMMAND ${SIDIFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/${f}
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(narrow.pytest.${f} PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_BINARY_DIR}/python_testing;SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1;SIDIFF_SIMD_LIMIT=sse2;NPY_DISABLE_CPU_FEATURES=${SIDIFF_NPY_WIDE}")
+    list(APPEND SIDIFF_NARROW_FILES ${CMAKE_CURRENT_SOURCE_DIR}/python/${f})
   endforeach()
+  add_test(NAME narrow.pytest COMMAND ${SIDIFF_PYTEST} ${SIDIFF_NARROW_FILES} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(narrow.pytest PROPERTIES COST 700
+    ENVIRONMENT "${SIDIFF_LIBRARY_PATH};${SIDIFF_PYTEST_ENV};SIDIFF_SIMD_LIMIT=sse2;NPY_DISABLE_CPU_FEATURES=${SIDIFF_NPY_WIDE}")
 endif()
 
-# The multi-channel bank: its own Catch2 executable and no-allocation check;
-# with them, the run-time dispatch of the bank and cascade kernels (sidiff::simd).
-sidiff_catch_tests(bank_tests "bank." cpp/test_bank.cpp cpp/test_simd.cpp)
-sidiff_unity_groups(bank_tests test_bank+test_simd)
-target_link_libraries(bank_tests PRIVATE sidiff::simd)
-sidiff_program(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
-target_link_libraries(test_bank_no_alloc PRIVATE sidiff::simd)
-sidiff_count_allocations(test_bank_no_alloc)
-add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)
-set_tests_properties(realtime.bank_no_alloc PROPERTIES COST 300)  # 20 s (every variant's kernels): early
+if(SIDIFF_BUILD_UNIT_TESTS)
+  # The multi-channel bank: its own Catch2 executable and no-allocation check;
+  # with them, the run-time dispatch of the bank and cascade kernels (sidiff::simd).
+  sidiff_catch_tests(bank_tests "bank." cpp/test_bank.cpp cpp/test_simd.cpp)
+  sidiff_unity_groups(bank_tests test_bank+test_simd)
+  target_link_libraries(bank_tests PRIVATE sidiff::simd)
+  sidiff_program(test_bank_no_alloc cpp/test_bank_no_alloc.cpp)
+  target_link_libraries(test_bank_no_alloc PRIVATE sidiff::simd)
+  sidiff_count_allocations(test_bank_no_alloc)
+  add_test(NAME realtime.bank_no_alloc COMMAND test_bank_no_alloc)
+  set_tests_properties(realtime.bank_no_alloc PROPERTIES COST 300)  # 20 s (every variant's kernels): early
 
-# The dispatch on a CPU that lacks the wide variants (as SIDIFF_SIMD_LIMIT makes it look):
-# select() refuses them and SIDIFF_SIMD=avx512 falls back to sse2 with one line on stderr;
-# then each variant forced through SIDIFF_SIMD, the [simd] tests run under it.
-add_test(NAME simd.limit_sse2_fallback COMMAND bank_tests "[simd]")
-set_tests_properties(simd.limit_sse2_fallback PROPERTIES ENVIRONMENT "SIDIFF_SIMD_LIMIT=sse2;SIDIFF_SIMD=avx512")
-foreach(v IN LISTS SIDIFF_SIMD_VARIANTS)
-  add_test(NAME simd.forced_${v} COMMAND bank_tests "[simd]")
-  set_tests_properties(simd.forced_${v} PROPERTIES ENVIRONMENT "SIDIFF_SIMD=${v}")
-endforeach()
+  # The dispatch on a CPU that lacks the wide variants (as SIDIFF_SIMD_LIMIT makes it look):
+  # select() refuses them and SIDIFF_SIMD=avx512 falls back to sse2 with one line on stderr;
+  # then each variant forced through SIDIFF_SIMD, the [simd] tests run under it.
+  add_test(NAME simd.limit_sse2_fallback COMMAND bank_tests "[simd]")
+  set_tests_properties(simd.limit_sse2_fallback PROPERTIES ENVIRONMENT "SIDIFF_SIMD_LIMIT=sse2;SIDIFF_SIMD=avx512")
+  foreach(v IN LISTS SIDIFF_SIMD_VARIANTS)
+    add_test(NAME simd.forced_${v} COMMAND bank_tests "[simd]")
+    set_tests_properties(simd.forced_${v} PROPERTIES ENVIRONMENT "SIDIFF_SIMD=${v}")
+  endforeach()
+endif()
 # The one-definition proof (src/simd/kernels.inc): the variants' objects export only their
 # table and no weak symbol, and reference no allocation, exception or I/O
 # (cmake/check_simd_objects.cmake, also run after every build of sidiff_simd); on x86-64,
@@ -197,10 +210,12 @@ add_test(NAME simd.objects_export_only_their_table
           -P ${PROJECT_SOURCE_DIR}/cmake/check_simd_objects.cmake)
 list(LENGTH SIDIFF_SIMD_VARIANTS _sidiff_simd_count)
 if(_sidiff_simd_count GREATER 1)
-  set(SIDIFF_ISA_CHECKED $<TARGET_FILE:bank_tests> $<TARGET_FILE:test_bank_no_alloc> $<TARGET_FILE:test_no_alloc>)
-  if(TARGET sidiff_stream)
-    list(APPEND SIDIFF_ISA_CHECKED $<TARGET_FILE:sidiff_stream>)
-  endif()
+  set(SIDIFF_ISA_CHECKED "")
+  foreach(t bank_tests test_bank_no_alloc test_no_alloc sidiff_stream)
+    if(TARGET ${t})
+      list(APPEND SIDIFF_ISA_CHECKED $<TARGET_FILE:${t}>)
+    endif()
+  endforeach()
   add_test(NAME simd.no_wide_instructions_outside_the_kernels
     COMMAND ${SIDIFF_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cpp/check_simd_isa.py --objdump ${CMAKE_OBJDUMP}
             ${SIDIFF_ISA_CHECKED})
@@ -211,7 +226,7 @@ endif()
 # nested CMake projects with the host's default compiler (no toolchain file
 # is passed down) and run what they build natively; the main tree runs them,
 # and what they check, the arch-independent package, is the same for both.
-if(NOT CMAKE_CROSSCOMPILING)
+if(NOT CMAKE_CROSSCOMPILING AND SIDIFF_PACKAGE_TESTS)
   foreach(mode installed subdirectory fetchcontent)
     add_test(NAME package.consumer_${mode}
       COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
@@ -295,7 +310,7 @@ endif()
 # The firmware preset configures and builds (float C API, -Os, no exceptions/RTTI).
 # Not in a cross tree: the preset is a configuration of its own, with the
 # host's default compiler.
-if(NOT CMAKE_CROSSCOMPILING)
+if(NOT CMAKE_CROSSCOMPILING AND SIDIFF_PACKAGE_TESTS)
   add_test(NAME package.firmware_preset
     COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/firmware_preset
             -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_firmware_preset.cmake)
@@ -343,4 +358,6 @@ if(CMAKE_CROSSCOMPILING AND TARGET sidiff_stream)
 endif()
 
 # The examples (examples/), built and run as tests.
-add_subdirectory(${PROJECT_SOURCE_DIR}/examples ${PROJECT_BINARY_DIR}/examples)
+if(SIDIFF_BUILD_EXAMPLES)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/examples ${PROJECT_BINARY_DIR}/examples)
+endif()

@@ -118,13 +118,25 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple, Type, Union
 
 import numpy as np
 import numpy.typing as npt
-import scipy.signal
 
 from .config import (FOAW_MAX_WINDOW, INITS, KALMAN_BANDWIDTH_RANGE, LAWS, LOW_PASS_MODES, MAX_LP_ORDER, METHODS,
                      PARAMS, PROJECTORS, Adaptation, BaselineConfig, BaselineRules, Config, ConfigError, Stage,
                      check_integer_param, check_param, register_baseline)
 from .differentiator import StepLoop, sample
 from .trace import BaselineEstimate, BaselineTrace, Estimate, Trace
+
+#: scipy.signal, imported when the first filter is designed (_signal()): its import takes 0.4 s, more
+#: than the rest of the library's, and a program that runs only the compiled cascade never needs it.
+_scipy_signal: Any = None
+
+
+def _signal() -> Any:
+    """``scipy.signal``, imported on first use."""
+    global _scipy_signal
+    if _scipy_signal is None:
+        import scipy.signal
+        _scipy_signal = scipy.signal
+    return _scipy_signal
 
 __all__ = [
     "STATE_LIMIT",
@@ -538,7 +550,7 @@ def design_highpass(order: int, cutoff_hz: float, h: float) -> npt.NDArray[np.fl
     ndarray, shape (ceil(order/2), 6)
         The sections in SciPy's layout ``[b0, b1, b2, a0, a1, a2]``.
     """
-    sos: npt.NDArray[np.float64] = scipy.signal.butter(order, cutoff_hz, "highpass", fs=1.0 / h, output="sos")
+    sos: npt.NDArray[np.float64] = _signal().butter(order, cutoff_hz, "highpass", fs=1.0 / h, output="sos")
     return sos
 
 
@@ -633,7 +645,7 @@ class _StageRuntime:
                 if ad is not None:
                     # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); r_{k+1} = LP(r_k, |hp_k|).
                     # The scaled law (docs/spec.md §4.1): hp_k = Δ³u_k, r clipped, λ2 times 1 − θ_k.
-                    out, zi = scipy.signal.sosfilt(self.sos, [u], zi=self.zi)
+                    out, zi = _signal().sosfilt(self.sos, [u], zi=self.zi)
                     hp = float(out[0])
                     if ad.law == "scaled":
                         rho0 = ad.noise_ref * THIRD_DIFFERENCE_MEAN_ABS
@@ -1545,9 +1557,9 @@ class ReferenceLowpassDiff(BaselineReference):
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
-        self.sos: npt.NDArray[np.float64] = scipy.signal.butter(int(p["order"]), float(p["cutoff_hz"]), "lowpass",
+        self.sos: npt.NDArray[np.float64] = _signal().butter(int(p["order"]), float(p["cutoff_hz"]), "lowpass",
                                                                 fs=1.0 / h, output="sos")
-        self.zi_unit: npt.NDArray[np.float64] = scipy.signal.sosfilt_zi(self.sos)   # steady state of a unit constant
+        self.zi_unit: npt.NDArray[np.float64] = _signal().sosfilt_zi(self.sos)   # steady state of a unit constant
         self._coef = [[float(v) for v in row] for row in self.sos]
 
     def _length(self, key: str) -> int:
