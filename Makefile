@@ -44,15 +44,15 @@ build: configure
 	cmake --build $(BUILD) -j$(JOBS)
 
 # The fast subset a developer runs between edits (under 2 minutes on 2 cores once built): the C++
-# unit and real-time tests (in the sanitizer tree), the golden files through sidiff_stream and the C
-# API, and the Python tests of the library's core (reference, bindings, configuration, state,
-# inputs); `make test` runs everything.
+# unit tests (in the sanitizer tree), the golden files through sidiff_stream and the C API, and the
+# Python tests of the library's core (reference, bindings, configuration, state, inputs); `make test`
+# runs everything, the real-time checks too (75 s under the sanitizers, most of this target's time).
 CHECK_PYTESTS := reference cascade config scaled_law standstill_and_bursts defects_inputs state_fingerprints bank golden_regenerate
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 PYTEST_ENV = PYTHONPATH=python:$(abspath $(BUILD))/python_testing SIDIFF_STREAM=$(abspath $(BUILD))/sidiff_stream \
   SIDIFF_BUILD_DIR=$(abspath $(BUILD))
 check: build sanitize
-	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS) -R '^(cpp|bank|realtime)\.'
+	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS) -R '^(cpp|bank)\.'
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -R '^(golden|c_api)\.'
 	$(PYTEST_ENV) $(PYTHON) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadfile $(CHECK_PYTESTS:%=tests/python/test_%.py)
 
