@@ -140,3 +140,21 @@ def test_every_example_is_small_run_by_ctest_and_named_in_the_readme():
         assert f"examples/{p.name}" in README, p.name
         assert p.stem in cmake, p.name                      # a ctest entry example.<stem> builds or runs it
     assert "add_subdirectory(${PROJECT_SOURCE_DIR}/examples" in (ROOT / "tests" / "CMakeLists.txt").read_text()
+
+
+def test_the_cmake_snippets_are_what_the_consumer_projects_build():
+    # The README's CMake lines (their comments aside) are those of the consumers ctest builds
+    # (package.consumer_installed, package.consumer_fetchcontent): no placeholder a user must guess.
+    consumers = {m: "\n".join(line.split("#", 1)[0] for line in
+                               (ROOT / "tests" / "consumer" / m / "CMakeLists.txt").read_text(encoding="utf-8").splitlines())
+                 for m in ("installed", "fetchcontent")}
+    blocks = _blocks("cmake")
+    assert len(blocks) == 2 and "<" not in "".join(blocks), blocks
+    for block, mode in zip(blocks, ("installed", "fetchcontent")):
+        for line in block.splitlines():
+            code = line.split("#", 1)[0].strip()
+            if code.startswith("target_link_libraries(app"):
+                assert "sidiff::sidiff" in consumers[mode], mode
+                continue
+            code = code.replace("${CMAKE_SOURCE_DIR}/third_party/sidiff", "${SIDIFF_SOURCE_DIR}")
+            assert code in consumers[mode], (mode, code)
