@@ -1,24 +1,25 @@
 # SPDX-License-Identifier: MIT
-"""The C++-backed cascade: a thin wrapper over ``sidiff._core``.
+"""The C++ methods: thin wrappers over ``sidiff._core``, on one base (:class:`CppDifferentiator`).
 
 ``Cascade(config)`` has the same interface as
-:class:`sidiff.reference.ReferenceCascade`; ``process`` runs the whole loop
-in C++ with the GIL released.
+:class:`sidiff.reference.ReferenceCascade`, ``CppBaseline(config)`` as the
+baselines' references (:class:`sidiff.reference.BaselineReference`);
+``process`` runs the whole loop in C++ with the GIL released.
 """
 
 from __future__ import annotations
 
-from typing import List
+from typing import Dict, List
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from .config import Config, ConfigError
+from .config import INTEGER_PARAMS, METHODS, BaselineConfig, Config, ConfigError
 from .differentiator import CppDifferentiator
-from .trace import Estimate, Trace
+from .trace import BaselineEstimate, BaselineTrace, Estimate, Trace
 
-__all__ = ["Cascade", "to_core_config"]
+__all__ = ["CORE_CLASSES", "Cascade", "CppBaseline", "to_core_config"]
 
 _SCHEMA: List[_core._ConfigField] = []
 
@@ -101,3 +102,42 @@ class Cascade(CppDifferentiator[Trace, Estimate]):
 
     def __repr__(self) -> str:
         return f"Cascade(h={self.config.h}, dtype={self.dtype.name}, steps={self.steps})"
+
+
+#: method -> the name of its C++ class (one for both scalars, chosen by ``dtype``): the
+#: identifier in CamelCase, as the bindings name them (``lowpass_diff`` -> ``LowpassDiff``).
+CORE_CLASSES = {m: "".join(part.capitalize() for part in m.split("_")) for m in METHODS}
+
+
+def _core_params(config: BaselineConfig) -> Dict[str, float]:
+    # integral floats of integer parameters are passed as ints; the C++ side
+    # checks the integer value again
+    return {k: (int(v) if isinstance(v, float) and v.is_integer() and k in INTEGER_PARAMS else v)
+            for k, v in config.params.items()}
+
+
+class CppBaseline(CppDifferentiator[BaselineTrace, BaselineEstimate]):
+    """A baseline differentiator in C++.
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Validated on construction (:class:`sidiff.config.ConfigError` naming the field otherwise).
+    dtype : numpy dtype
+        ``np.float64`` or ``np.float32``: the scalar of the C++ object.
+        Inputs and outputs are float64 arrays either way.
+    """
+
+    TRACE = BaselineTrace
+
+    def __init__(self, config: BaselineConfig, dtype: npt.DTypeLike = np.float64) -> None:
+        config.validate()
+        self.config = config.copy()
+        cls = getattr(_core.baselines, CORE_CLASSES[config.method])
+        self._impl = cls(float(config.h), _core_params(config), dtype)
+        self.dtype = self._impl.dtype
+        self._h = float(config.h)
+        self.method = config.method
+
+    def __repr__(self) -> str:
+        return f"CppBaseline({self.method!r}, h={self.config.h}, dtype={self.dtype.name}, steps={self.steps})"

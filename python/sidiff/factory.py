@@ -24,8 +24,10 @@ from typing import Any, Mapping, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+from .cascade import Cascade, CppBaseline
 from .config import METHODS as BASELINE_METHODS
 from .config import BaselineConfig, Config, ConfigError, read_json_file
+from .reference import ReferenceCascade, make_reference
 
 __all__ = ["METHODS", "load_config", "make"]
 
@@ -33,6 +35,9 @@ __all__ = ["METHODS", "load_config", "make"]
 METHODS: Tuple[str, ...] = ("cascade",) + BASELINE_METHODS
 
 AnyConfig = Union[Config, BaselineConfig]
+
+#: Where a differentiator runs: the C++ library, or the per-step NumPy reference.
+BACKENDS = ("cpp", "reference")
 
 
 def load_config(source: Union[Mapping[str, Any], str, Path]) -> AnyConfig:
@@ -95,17 +100,16 @@ def make(config: AnyConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.floa
         On an unknown backend, a dtype the backend does not have, or an invalid
         configuration (a :class:`ConfigError` naming the field).
     """
-    if isinstance(config, BaselineConfig):
-        from .baselines import make as make_baseline
-        return make_baseline(config, backend=backend, dtype=dtype)
-    if not isinstance(config, Config):
+    if not isinstance(config, (Config, BaselineConfig)):
         raise ValueError(f"config: must be a Config or a BaselineConfig, got {type(config).__name__}")
-    if backend == "reference":
-        if np.dtype(dtype) != np.float64:
-            raise ValueError("dtype: the reference backend computes in float64 only")
-        from .reference import ReferenceCascade
-        return ReferenceCascade(config)
-    if backend != "cpp":
+    if backend not in BACKENDS:
         raise ValueError(f"backend: unknown value {backend!r}; allowed: 'cpp', 'reference'")
-    from .cascade import Cascade
-    return Cascade(config, dtype)
+    dt = np.dtype(dtype)
+    if dt not in (np.float64, np.float32):
+        raise ValueError(f"dtype: must be float64 or float32, got {dt}")
+    if backend == "reference" and dt != np.float64:
+        raise ValueError("dtype: the reference backend computes in float64 only")
+    if isinstance(config, Config):
+        return ReferenceCascade(config) if backend == "reference" else Cascade(config, dt)
+    config.validate()
+    return make_reference(config) if backend == "reference" else CppBaseline(config, dt)

@@ -794,7 +794,7 @@ def test_each_rule_names_its_field_in_python_and_cpp(method, h, over, field, sta
 
 
 def _core_ctor(method):
-    from sidiff.baselines.cpp import CORE_CLASSES
+    from sidiff.cascade import CORE_CLASSES
     return getattr(_core.baselines, CORE_CLASSES[method])
 
 

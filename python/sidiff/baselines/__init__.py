@@ -26,14 +26,16 @@ discretisation and non-finite rule is written out, beside the cascade's); their 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Union
+from typing import Union
 
 import numpy as np
 import numpy.typing as npt
 
+from ..cascade import CppBaseline
 from ..config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, BaselineConfig,
                       default_config, param_space)
 from ..reference import BaselineReference, make_reference
+from ..factory import make as _make_any
 from ..trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
 
 __all__ = [
@@ -51,15 +53,9 @@ __all__ = [
     "param_space",
 ]
 
-BACKENDS = ("cpp", "reference")
-
-if TYPE_CHECKING:
-    from .cpp import CppBaseline
-
-
 #: What :func:`make` returns: the C++ object or the per-step reference of the method
 #: (the same interface: ``step``, ``process``, ``reset``, ``get_state``, ``set_state``, ``steps``).
-BaselineDifferentiator = Union["CppBaseline", BaselineReference]
+BaselineDifferentiator = Union[CppBaseline, BaselineReference]
 
 
 def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.float64) -> BaselineDifferentiator:
@@ -85,20 +81,10 @@ def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np
     Returns
     -------
     BaselineDifferentiator
-        A :class:`sidiff.baselines.cpp.CppBaseline` or the reference class
+        A :class:`sidiff.cascade.CppBaseline` or the reference class
         of ``config.method``, in the initial state.
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend: unknown value {backend!r}; allowed: 'cpp', 'reference'")
     if not isinstance(config, BaselineConfig):
         raise ValueError(f"config: must be a BaselineConfig, got {type(config).__name__}")
-    config.validate()
-    dt = np.dtype(dtype)
-    if dt not in (np.float64, np.float32):
-        raise ValueError(f"dtype: must be float64 or float32, got {dt}")
-    if backend == "reference":
-        if dt != np.float64:
-            raise ValueError("dtype: the reference backend computes in float64 only")
-        return make_reference(config)
-    from .cpp import CppBaseline
-    return CppBaseline(config, dt)
+    made: BaselineDifferentiator = _make_any(config, backend, dtype)
+    return made
