@@ -143,6 +143,13 @@ endif()
 # the optimisation level and match the NumPy reference operation by operation.
 set(SIDIFF_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror)
 set(SIDIFF_FP_FLAGS -ffp-contract=off)
+# A tree built with sanitizers (the asan-ubsan preset): without optimisation already, so the -O0/-O2
+# determinism check and the toy method's plumbing stay with the main tree.
+if(CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set(SIDIFF_SANITIZED ON)
+else()
+  set(SIDIFF_SANITIZED OFF)
+endif()
 
 # A program of the project's own on the library, with the warnings and the
 # floating-point flags: sidiff_program(NAME SOURCE...).
@@ -165,7 +172,7 @@ if(SIDIFF_BUILD_TOOLS)
   if(SIDIFF_INSTALL)
     install(TARGETS sidiff_stream sidiff_image RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
   endif()
-  if(SIDIFF_BUILD_TESTS)
+  if(SIDIFF_BUILD_TESTS AND NOT SIDIFF_SANITIZED)
     # The same program without optimisation, on the headers' inline cascade
     # (not the dispatched kernels): the determinism test compares its output
     # with the optimised, dispatched one byte for byte.
