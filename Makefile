@@ -46,11 +46,12 @@ build: configure
 # The fast subset a developer runs between edits (under 2 minutes on 2 cores once built): the C++
 # unit tests (in the sanitizer tree), the golden files through sidiff_stream and the C API, and the
 # Python tests of the library's core (reference, bindings, configuration, state, inputs); `make test`
-# runs everything, the real-time checks too (75 s under the sanitizers, most of this target's time).
+# runs everything, the real-time checks too (75 s under the sanitizers: they would be most of this
+# target's time).
 CHECK_PYTESTS := reference cascade config scaled_law standstill_and_bursts defects_inputs state_fingerprints bank golden_regenerate
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 PYTEST_ENV = PYTHONPATH=python:$(abspath $(BUILD))/python_testing SIDIFF_STREAM=$(abspath $(BUILD))/sidiff_stream \
-  SIDIFF_BUILD_DIR=$(abspath $(BUILD))
+  SIDIFF_BUILD_DIR=$(abspath $(BUILD)) OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
 check: build sanitize
 	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS) -R '^(cpp|bank)\.'
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -R '^(golden|c_api)\.'
@@ -87,8 +88,8 @@ mcu: build
 # Linux (Debian's g++-aarch64-linux-gnu, -O2) and run by ctest under QEMU user mode; with them the
 # cross.identical tests, the aarch64 sidiff_stream against this machine's on every golden input, in
 # double and float, and the determinism of -O0 against -O2 there. `make cross-aarch64
-# CROSS_UNIT_TESTS=ON` builds and runs the C++ unit and real-time tests there too (about 3 minutes
-# more of compiling on 2 cores: `make test` runs them in the sanitizer tree).
+# CROSS_UNIT_TESTS=ON` builds and runs the C++ unit and real-time tests there too (240 s more on 2
+# cores, building and running under QEMU: `make test` runs them in the sanitizer tree).
 CROSS_BUILD ?= $(BUILD)/aarch64
 CROSS_PACKAGES := g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 CROSS_HOST_STREAM ?= $(abspath $(BUILD))/sidiff_stream

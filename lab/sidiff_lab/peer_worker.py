@@ -1011,9 +1011,9 @@ def pykalman_run(kf_class: Any, y: FloatArray, h: float, q: Optional[float], r: 
 def _pykalman(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
     """pykalman's filter: EM-fitted, and lab-tuned."""
     got = _package("pykalman", _import_pykalman, versions, failed)
-    KF, lib = (got[0].KalmanFilter, got[1]) if got is not None else (None, "")
-    if KF is None:
+    if got is None:
         return []
+    KF, lib = got[0].KalmanFilter, got[1]
 
     def em(y: FloatArray, h: float, p: Dict[str, float]) -> Tuple[FloatArray, FloatArray]:
         r = noise_std(y) ** 2
@@ -1145,7 +1145,7 @@ def one_euro_pass(filter_class: Any, x: FloatArray, h: float, mincutoff: float, 
 def _one_euro(versions: Dict[str, str], failed: Dict[str, str], notes: List[str]) -> List[Adapter]:
     """The 1€ filter: its defaults, its authors' procedure, and lab-tuned."""
     got = _package("OneEuroFilter", _import_oneeuro, versions, failed)
-    if not got:
+    if got is None:
         return []
     cls, lib = got[0].OneEuroFilter, got[1]
     dc = ONE_EURO_DEFAULTS["dcutoff"]

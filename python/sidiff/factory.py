@@ -111,5 +111,4 @@ def make(config: AnyConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.floa
         raise ValueError("dtype: the reference backend computes in float64 only")
     if isinstance(config, Config):
         return ReferenceCascade(config) if backend == "reference" else Cascade(config, dt)
-    config.validate()
-    return make_reference(config) if backend == "reference" else CppBaseline(config, dt)
+    return make_reference(config) if backend == "reference" else CppBaseline(config, dt)   # both validate it

@@ -153,8 +153,5 @@ def test_the_cmake_snippets_are_what_the_consumer_projects_build():
     for block, mode in zip(blocks, ("installed", "fetchcontent")):
         for line in block.splitlines():
             code = line.split("#", 1)[0].strip()
-            if code.startswith("target_link_libraries(app"):
-                assert "sidiff::sidiff" in consumers[mode], mode
-                continue
             code = code.replace("${CMAKE_SOURCE_DIR}/third_party/sidiff", "${SIDIFF_SOURCE_DIR}")
             assert code in consumers[mode], (mode, code)
