@@ -12,9 +12,16 @@ set(SIDIFF_EMULATOR "")
 if(CMAKE_CROSSCOMPILING)
   set(SIDIFF_EMULATOR "${CMAKE_CROSSCOMPILING_EMULATOR}")
   # Under the emulator (10-50 times slower) the longest loops of a few checks
-  # are shortened (SIDIFF_TEST_EMULATED: the no-allocation step counts, the
-  # fast power's sweep); what they check stays the same.
+  # are shortened (SIDIFF_TEST_EMULATED: the fast power's sweep); what they
+  # check stays the same.
   add_compile_definitions(SIDIFF_TEST_EMULATED=1)
+endif()
+# The real-time checks' step counts (test_no_alloc.cpp, test_bank_no_alloc.cpp) are shortened
+# under the emulator and under the sanitizers (-O0 and instrumented, 20-50 times slower: 72 s of
+# the sanitizer tree's ctest at 10^5 steps a configuration): SIDIFF_TEST_SHORT. The same bursts of
+# bad samples (every 1000 steps, an infinity every 5000) run, fewer times each.
+if(CMAKE_CROSSCOMPILING OR SIDIFF_SANITIZED)
+  add_compile_definitions(SIDIFF_TEST_SHORT=1)
 endif()
 
 set(SIDIFF_PYTHON "${Python3_EXECUTABLE}")

@@ -592,7 +592,22 @@ class Config(JsonConfig):
         Config
             A new configuration sharing no mutable part with ``self``.
         """
-        return deepcopy(self)
+        # Level by level: below the Config, Stages, Stage and Adaptation objects the fields of a valid
+        # configuration are numbers and strings, which need no copy (a tuning copies a configuration
+        # twice per evaluation: deepcopy was 13 % of `tune --data`'s time). Anything else is deep-copied.
+        out: Config = _copy_tree(self)
+        return out
+
+
+_TREE = (int, float, str, type(None))
+
+
+def _copy_tree(obj: Any) -> Any:
+    if not isinstance(obj, (Config, Stages, Stage, Adaptation)):
+        return obj if isinstance(obj, _TREE) else deepcopy(obj)
+    out = object.__new__(type(obj))
+    out.__dict__.update({k: (v if isinstance(v, _TREE) else _copy_tree(v)) for k, v in obj.__dict__.items()})
+    return out
 
 
 # ---------------------------------------------------------------------------

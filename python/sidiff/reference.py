@@ -114,7 +114,7 @@ from __future__ import annotations
 import math
 import struct
 import sys
-from typing import Any, Dict, List, Mapping, Optional, Tuple, Type, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Type, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -151,6 +151,7 @@ __all__ = [
     "THIRD_DIFFERENCE_SOS",
     "low_pass",
     "design_highpass",
+    "sos_step",
     "check_state_keys",
     "check_fingerprint",
     "finite_float",
@@ -588,6 +589,38 @@ def unit_steady_state(sos: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return zi
 
 
+def sos_step(sos: Sequence[Sequence[float]], zi: Sequence[Sequence[float]],
+             x: float) -> Tuple[float, List[List[float]]]:
+    """One sample through second-order sections: the output and the sections' next state.
+
+    Transposed direct form II, section after section, in ``scipy.signal.sosfilt``'s order of
+    operations (``y = b0 x + s0``, ``s0' = b1 x − a1 y + s1``, ``s1' = b2 x − a2 y``, ``a0 = 1``),
+    in Python floats: the same bits as ``sosfilt(sos, [x], zi=zi)`` where the C compiler does not
+    fuse a multiply and an add (x86-64), and on every CPU (no FMA here); a per-sample call of
+    ``sosfilt`` itself was 60 % of the reference's time.
+
+    Parameters
+    ----------
+    sos : sequence of rows ``[b0, b1, b2, a0, a1, a2]``
+        The sections, in SciPy's layout.
+    zi : sequence of pairs of float
+        Their state, one ``(s0, s1)`` a section (not changed).
+    x : float
+        The input sample.
+
+    Returns
+    -------
+    tuple
+        (output, next state as a list of ``[s0, s1]`` lists).
+    """
+    state: List[List[float]] = []
+    for (b0, b1, b2, _, a1, a2), (s0, s1) in zip(sos, zi):
+        y = b0 * x + s0
+        state.append([b1 * x - a1 * y + s1, b2 * x - a2 * y])
+        x = y
+    return x, state
+
+
 # ---------------------------------------------------------------------------
 # The cascade (Sec. III.C, Fig. 2 and Fig. 3)
 # ---------------------------------------------------------------------------
@@ -645,8 +678,9 @@ class _StageRuntime:
                 if ad is not None:
                     # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); r_{k+1} = LP(r_k, |hp_k|).
                     # The scaled law (docs/spec.md §4.1): hp_k = Δ³u_k, r clipped, λ2 times 1 − θ_k.
-                    out, zi = _signal().sosfilt(self.sos, [u], zi=self.zi)
-                    hp = float(out[0])
+                    assert self.sos is not None and self.zi is not None     # set with the adaptation
+                    hp, next_zi = sos_step(self.sos.tolist(), self.zi.tolist(), float(u))
+                    zi = np.array(next_zi, dtype=np.float64)
                     if ad.law == "scaled":
                         rho0 = ad.noise_ref * THIRD_DIFFERENCE_MEAN_ABS
                         r = noise_scale_update(self.r, abs(hp), h, ad.tau, ad.lp, ad.clip, rho0)
@@ -1576,14 +1610,8 @@ class ReferenceLowpassDiff(BaselineReference):
         self.v_prev = 0.0
 
     def _filter(self, x: float) -> float:
-        # transposed direct form II per section, scipy.signal.sosfilt's order
-        for c, s in zip(self._coef, self.zi):
-            b0, b1, b2, _, a1, a2 = c
-            out = b0 * x + s[0]
-            s[0] = b1 * x - a1 * out + s[1]
-            s[1] = b2 * x - a2 * out
-            x = out
-        return x
+        out, self.zi = sos_step(self._coef, self.zi, x)
+        return out
 
     def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         h = self._h

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Real-time rule for the bank: after construction, step(), process(), state(),
 // set_state(), reset() and reset(y0) allocate nothing (every allocation route
-// counted around 10^5 steps, counting_new.hpp); nor do the dispatched kernels
+// counted around 10^5 steps, 2*10^4 under qemu or the sanitizers, counting_new.hpp); nor do the dispatched kernels
 // (include/sidiff/simd.hpp: step, process, process_columns) of every variant
 // the CPU supports.
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
@@ -15,6 +15,12 @@
 #include <memory>
 #include <vector>
 
+#if SIDIFF_TEST_SHORT
+constexpr int kSteps = 20000;  // under qemu or the sanitizers (tests/CMakeLists.txt): the same bursts, fewer of them
+#else
+constexpr int kSteps = 100000;
+#endif
+
 template <class S, int C>
 long count(const sidiff::Config& cfg) {
   sidiff::Bank<S, C> bank(cfg);
@@ -22,7 +28,7 @@ long count(const sidiff::Config& cfg) {
   double acc = 0;
   const long before = g_allocations;
   forbid_eigen_malloc();
-  for (int k = 0; k < 100000; ++k) {
+  for (int k = 0; k < kSteps; ++k) {
     for (int c = 0; c < C; ++c) y(c) = static_cast<S>(0.04 * std::sin(0.15 * k * cfg.h_s + c));
     if (k % 1000 > 995) y(1) = std::numeric_limits<S>::quiet_NaN();
     acc += static_cast<double>(bank.step(y).z2_b.sum());
@@ -41,13 +47,13 @@ long count(const sidiff::Config& cfg) {
   return after - before;
 }
 
-// The dispatched bank kernels of every supported variant: 2·10^4 steps through step(),
-// 2·10^4 rows through process() and through process_columns().
+// The dispatched bank kernels of every supported variant: kSteps / 5 steps through step(), as many
+// rows through process() and through process_columns().
 template <class S, int C>
 long count_dispatched(const sidiff::Config& cfg) {
   namespace sv = sidiff::simd;
   using B = sidiff::Bank<S, C>;
-  constexpr std::size_t n = 20000;
+  constexpr std::size_t n = kSteps / 5;
   std::vector<S> rows(n * C);
   std::vector<double> rows_d(n * C);
   for (std::size_t k = 0; k < n; ++k)
@@ -90,12 +96,12 @@ int main() {
                      count<double, 8>(sidiff::presets::paper_adaptive()) +
                      count<double, 3>(sidiff::presets::paper_constant()) +
                      count<float, 16>(sidiff::presets::robust(0.001)) + count<double, 8>(sidiff::presets::robust(0.02));
-  std::printf("bank allocations in 5 x 10^5 steps: %ld\n", total);
+  std::printf("bank allocations in 5 x %d steps: %ld\n", kSteps, total);
   const long dispatched = count_dispatched<float, 16>(sidiff::presets::paper_adaptive()) +
                           count_dispatched<double, 8>(sidiff::presets::paper_adaptive()) +
                           count_dispatched<float, 16>(sidiff::presets::robust(0.001));
-  std::printf("allocations in the dispatched bank kernels (3 banks x 6 x 10^4 steps per supported variant): %ld\n",
-              dispatched);
+  std::printf("allocations in the dispatched bank kernels (3 banks x 3 x %d steps per supported variant): %ld\n",
+              kSteps / 5, dispatched);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
   return total == 0 && dispatched == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

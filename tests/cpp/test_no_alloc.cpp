@@ -100,8 +100,8 @@ long baseline_allocations(int n) {
 
 int main() {
   if (!counter_counts()) return 1;
-#if SIDIFF_TEST_EMULATED
-  constexpr int n = 20000;  // under qemu (tests/CMakeLists.txt): the same bursts, fewer of them
+#if SIDIFF_TEST_SHORT
+  constexpr int n = 20000;  // under qemu or the sanitizers (tests/CMakeLists.txt): the same bursts, fewer of them
 #else
   constexpr int n = 100000;
 #endif

@@ -60,8 +60,8 @@ def _run_measured(inp, stderr=None):
 
 def test_memory_does_not_grow_with_the_input_and_progress_shows_on_a_terminal(tmp_path):
     small, big = tmp_path / "small.csv", tmp_path / "big.csv"
-    _write_input(small, 200_000)                         # both many blocks: the block's memory is in both
-    _write_input(big, 800_000)                           # 16 MB in
+    _write_input(small, 100_000)                         # both two blocks or more: the block's memory is in both
+    _write_input(big, 400_000)                           # 8 MB in
     status, kib_small, p_small = _run_measured(small)
     assert status == 0 and p_small.stderr == ""          # not a terminal: no progress
     master, slave = pty.openpty()
@@ -80,9 +80,10 @@ def test_memory_does_not_grow_with_the_input_and_progress_shows_on_a_terminal(tm
     finally:
         os.close(master)
     assert status == 0
-    # 4× the samples, no more memory: measured +0.9 MB (VmHWM). Reading the whole input, running it and
-    # writing it, as the CLI did, holds the 13 columns of every sample: +125 MB from 200,000 to 800,000
-    # samples (measured 246 MB in all at 800,000, against 96 MB streamed).
+    # 4× the samples, no more memory: measured +0.9 MB (VmHWM) from 200,000 to 800,000 samples. Reading
+    # the whole input, running it and writing it, as the CLI did, holds the 13 columns of every sample:
+    # +125 MB from 200,000 to 800,000 samples (measured 246 MB in all at 800,000, against 96 MB
+    # streamed), so about +60 MB from 100,000 to 400,000, six times the bound.
     assert kib_big - kib_small < 10 * 1024, (kib_small, kib_big)
     text = seen.decode()
     assert "differentiate: " in text and "MiB read" in text and text.endswith("\n"), text[-200:]
@@ -106,7 +107,7 @@ def test_sidiff_stream_writes_rows_before_its_input_ends_and_its_memory_is_flat(
     assert (first + rest).count(b"\n") == 2001
     # The same output as the whole input at once, and memory flat in the input's length.
     peaks = []
-    for n in (200_000, 800_000):
+    for n in (100_000, 400_000):
         path = tmp_path / f"in{n}.csv"
         _write_input(path, n)
         code = ("import re, subprocess, sys; "
@@ -116,5 +117,6 @@ def test_sidiff_stream_writes_rows_before_its_input_ends_and_its_memory_is_flat(
         out = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=300).stdout.split()
         assert out[0] == "0"
         peaks.append(int(out[1]))
-    # Measured 10 MB for both (it read the whole input before: 131 MB for a 201 MB file).
+    # Measured 10 MB for 200,000 and 800,000 samples (it read the whole input before: 131 MB for a 201 MB
+    # file, so about 50 MB more at 400,000 than at 100,000: 25 times the bound).
     assert peaks[1] - peaks[0] < 2 * 1024 and peaks[1] < 50 * 1024, peaks

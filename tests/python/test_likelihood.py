@@ -101,7 +101,8 @@ def test_sidiff_tune_tunes_an_array_and_warns_of_correlated_innovations():
     assert report["model"]["order"] in L.ORDERS and report["score"] <= report["score_default"] * (1 + 1e-12)
     rng = np.random.default_rng(3)
     coloured = np.convolve(rng.standard_normal(t.size), np.ones(20) / 20, mode="same") * 3e-3
-    flagged = sidiff.tune(_sine(2400, h, 0.0)[1] + coloured, h, budget=Budget.with_plan(4))
+    # The warning is the recording model's check, whatever the method: one method tuned, not three.
+    flagged = sidiff.tune(_sine(2400, h, 0.0)[1] + coloured, h, method="sidiff-case1", budget=Budget.with_plan(4))
     assert any("innovations are correlated" in w for w in flagged.warnings), flagged.warnings
     with pytest.raises(ValueError, match="not tuned from data"):
         sidiff.tune(y, h, method="bogus")

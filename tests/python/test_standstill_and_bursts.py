@@ -55,7 +55,9 @@ def test_motion_after_a_rest_of_any_length_is_followed_as_after_a_short_one(back
     # within 3 % by 0.5 s and 0.1 % by 3.9 s.
     assert abs(short_vel[1] - V) < 0.03 * V and abs(short_vel[3] - V) < 1e-3 * V
     # Before the floor, a 30 s rest left the velocity at 0.0000 and the position 0.05 / 0.1 / 0.4 m behind.
-    rests = (30.0, 3600.0) if backend == "cpp" else (30.0,)    # the reference runs 28k samples/s: 1 h is C++'s
+    # The reference runs ~3k samples/s: 10 s of rest for it (without the floor ē decays as e^(-t/τ), τ = 20 ms:
+    # e^-500 by then, which pins the stage as surely as the subnormal it reaches at ~15 s), 30 s and 1 h for C++.
+    rests = (30.0, 3600.0) if backend == "cpp" else (10.0,)
     for rest in rests:
         x, y, k0 = encoder(rest)
         pos, vel = errors_after_restart(run(backend, y, dtype), x, k0)
@@ -69,7 +71,7 @@ def test_motion_after_a_rest_of_any_length_is_followed_as_after_a_short_one(back
 def test_the_estimators_stay_at_their_floor_through_a_standstill_in_both_backends():
     cfg = sidiff.preset("robust", h=H)
     rho0 = {s: getattr(cfg.stages, s).adaptation.noise_ref * np.sqrt(40.0 / np.pi) for s in "ab"}
-    x, y, k0 = encoder(30.0, after_s=0.01)
+    x, y, k0 = encoder(10.0, after_s=0.01)   # the floor is reached within 1 s; 10 s keep the reference quick
     ref = ReferenceCascade(cfg)
     ref.process(y[:k0])
     cpp = sidiff.Cascade(cfg)

@@ -74,9 +74,11 @@ def test_a_short_recording_is_refused():
 def tuned(tmp_path_factory):
     d = tmp_path_factory.mktemp("tune_data")
     y = _recording(d / "rec.csv")
-    for lang in ("c", "cpp", "stream"):
+    # The C emission with the tuning the checks below read; the C++ and stream emissions with a small one
+    # (their tests compare what was emitted with the JSON written beside it, whatever its numbers).
+    for lang, per_dim in (("c", "20"), ("cpp", "2"), ("stream", "2")):
         subprocess.run([PY, "-m", "sidiff", "tune", "--data", str(d / "rec.csv"), "--out", str(d / f"cfg_{lang}.json"),
-                        "--emit", lang, "--per-dim", "20", "--max-seconds", "inf"], check=True, env=ENV,
+                        "--emit", lang, "--per-dim", per_dim, "--max-seconds", "inf"], check=True, env=ENV,
                        capture_output=True)
     return d, y
 

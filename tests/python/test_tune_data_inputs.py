@@ -76,8 +76,9 @@ def test_a_long_log_is_tuned_on_representative_pieces(tmp_path, capsys):
     # with status 0 ("tuned nan"). Now: 4 pieces of 5,000 samples, one from the middle of each quarter.
     y = _signal(60000, 0.001)
     _write(tmp_path / "long.csv", y)
+    # One method (the pieces are the recording's, whatever the method; the default tunes three in turn).
     rc, out, err = _run(capsys, "tune", "--data", tmp_path / "long.csv", "--h", "0.001", "--out",
-                        tmp_path / "cfg.json", "--per-dim", "2", "--max-seconds", "inf")
+                        tmp_path / "cfg.json", "--per-dim", "2", "--max-seconds", "inf", "--method", "sidiff-case1")
     assert rc == 0, err
     report = json.loads((tmp_path / "cfg_report.json").read_text())
     assert (report["pieces"], report["piece_samples"]) == (4, 5000)
@@ -153,10 +154,10 @@ def test_h_from_timestamps_is_the_logged_period(tmp_path, t0, h):
 
 
 def test_h_from_epoch_timestamps_goes_into_the_configuration_and_the_code(tmp_path, capsys):
-    n, h = 2400, 1e-4
+    n, h = 800, 1e-4                     # float64 moves the mean period by at most 2.4e-7/799 s: 3e-6 relative
     _write(tmp_path / "r.csv", _signal(n, h), 1.7e9 + np.arange(n) * h)
     rc, _, err = _run(capsys, "tune", "--data", tmp_path / "r.csv", "--out", tmp_path / "cfg.json", "--per-dim", "1",
-                      "--emit", "stream", "--max-seconds", "inf")
+                      "--emit", "stream", "--max-seconds", "inf", "--method", "sidiff-case1")
     assert rc == 0, err
     assert Config.load(tmp_path / "cfg.json").h == 1e-4
     assert json.loads((tmp_path / "cfg_report.json").read_text())["h"] == 1e-4

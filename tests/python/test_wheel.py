@@ -132,8 +132,11 @@ def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):
                           capture_output=True, text=True, env=env, cwd=tmp_path, check=True).stdout.split()
     assert simd[0] == simd[-1] and simd[1] == "sse2", simd
     tests = [str(ROOT / "tests" / "python" / t) for t in CORE_TESTS]
-    run = subprocess.run([str(py), "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests], capture_output=True,
-                         text=True, env=env, cwd=tmp_path)
+    # The golden cases of 10,000 samples or more aside ("long" in their names: 17 of the 25 s of CPU
+    # these files take, spent in the NumPy reference, whose files are the repository's): the wheel's module
+    # is still compared with the reference on every other golden case, every law and method among them.
+    run = subprocess.run([str(py), "-m", "pytest", "-q", "-p", "no:cacheprovider", "-k", "not long", *tests],
+                         capture_output=True, text=True, env=env, cwd=tmp_path)
     assert run.returncode == 0, run.stdout[-4000:]
     assert " passed" in run.stdout.strip().splitlines()[-1]
     # The lab's wheel (setuptools, pure Python: built without the network) on the installed library.

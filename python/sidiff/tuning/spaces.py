@@ -120,7 +120,10 @@ def _no_space(h: float) -> Tuple[Param, ...]:
     return ()
 
 
+@lru_cache(maxsize=16)
 def _sidiff_base(h: float, adaptive: object) -> Config:
+    # Once per (h, law): every evaluation of a tuning starts from it (the robust preset's table
+    # and validation were 9 % of `tune --data`'s time). Shared: callers copy it before changing it.
     if adaptive == "scaled":
         return preset("robust", h=float(h))
     cfg = preset("paper-adaptive" if adaptive else "paper-constant")

@@ -78,7 +78,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import clock
-from .criterion import prediction_score, targets
+from .criterion import attach, prediction_score, targets
 from .method import Method, Param
 from .runs import Signal
 
@@ -820,10 +820,18 @@ def _prepare(sig: Signal) -> Signal:
 
 
 def _prefix(sig: Signal, m: int) -> Signal:
-    """The first m samples of a run, its window starting at the same fraction."""
+    """The first m samples of a run, its window starting at the same fraction. A recording's prefix takes
+    the first m of the run's targets (when computed: :func:`_prepare`) rather than a model fitted to it
+    again: it only times the method (the three methods' prefixes of an 800-sample log were 12 of its 13
+    model fits, half of a short `tune --data`)."""
     start = min(sig.start, m // 2)
-    return replace(sig, t=sig.t[:m], y=sig.y[:m], velocity=sig.velocity[:m], acceleration=sig.acceleration[:m],
-                   start=start)
+    out = replace(sig, t=sig.t[:m], y=sig.y[:m], velocity=sig.velocity[:m], acceleration=sig.acceleration[:m],
+                  start=start)
+    whole = sig.__dict__.get("_targets")
+    if whole is not None:
+        v, a, nv, na, model = whole
+        attach(out, v[:m], a[:m], model, (nv, na))
+    return out
 
 
 def _one_line(exc: BaseException) -> str:
