@@ -1,6 +1,16 @@
 # SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.18)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Release is -O2 (CMake's default is -O3), as Debian builds its packages and as the benchmarks, the SIMD
+# kernels and the aarch64 tree are compiled: the module's process() measured no slower (paper-adaptive
+# and robust, three runs each, within the machine's noise), and a fifth less CPU to compile (GCC 12:
+# bindings/baselines.cpp 27 -> 21 s, src/sidiff_stream.cpp 27 -> 22 s). A parent project's or the
+# user's setting is kept (set before this project is configured).
+foreach(_lang C CXX)
+  if(NOT DEFINED CMAKE_${_lang}_FLAGS_RELEASE)
+    set(CMAKE_${_lang}_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Flags of the Release build")
+  endif()
+endforeach()
 # The version is written here only: CMake generates sidiff/version.hpp and python/sidiff/_version.py
 # from it, and pyproject.toml reads it from this line.
 project(sidiff VERSION 0.1.0 DESCRIPTION "Semi-implicit θ-adaptive homogeneous differentiator" LANGUAGES C CXX)
@@ -277,7 +287,33 @@ if(SIDIFF_INSTALL AND SIDIFF_TOP_LEVEL AND NOT CMAKE_CROSSCOMPILING)
   set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME sidiff-tools)
   set(CPACK_DEBIAN_TOOLS_PACKAGE_SECTION science)
   set(CPACK_DEBIAN_TOOLS_PACKAGE_SHLIBDEPS ON)
-  set(CPACK_COMPONENT_DEV_DESCRIPTION "sidiff: the C++17 header-only library (Eigen), its C API as a static library, CMake package configs")
-  set(CPACK_COMPONENT_TOOLS_DESCRIPTION "sidiff: sidiff_stream (CSV in, estimates out) and sidiff_image (cascade images for firmware)")
+  # The extended descriptions in lines of at most 80 characters (lintian: extended-description-line-too-long).
+  set(CPACK_COMPONENT_DEV_DESCRIPTION
+      "The C++17 header-only library (Eigen), its C API as a static library\nand the CMake package configurations (find_package(sidiff)).")
+  set(CPACK_COMPONENT_TOOLS_DESCRIPTION
+      "sidiff_stream (CSV samples in, estimates out) and sidiff_image\n(configuration images for firmware).")
+  # What lintian asks of every binary package (`make package` runs it): the programs stripped (the
+  # static C library is not: CMake strips executables and shared libraries only), and in
+  # /usr/share/doc/<package> the copyright (the MIT licence) and, for a native package, changelog.gz.
+  set(CPACK_STRIP_FILES ON)
+  string(TIMESTAMP SIDIFF_DEB_DATE "%a, %d %b %Y %H:%M:%S +0000" UTC)   # SOURCE_DATE_EPOCH when set
+  set(SIDIFF_DEB_CHANGELOG ${PROJECT_BINARY_DIR}/deb/changelog)
+  file(WRITE ${SIDIFF_DEB_CHANGELOG}
+       "sidiff (${PROJECT_VERSION}) unstable; urgency=medium\n\n"
+       "  * sidiff ${PROJECT_VERSION}; the changes are listed in CHANGELOG.md of the source.\n\n"
+       " -- ${CPACK_PACKAGE_CONTACT}  ${SIDIFF_DEB_DATE}\n")
+  execute_process(COMMAND gzip -9nc INPUT_FILE ${SIDIFF_DEB_CHANGELOG} OUTPUT_FILE ${SIDIFF_DEB_CHANGELOG}.gz
+                  RESULT_VARIABLE _gzip_rc)
+  foreach(_pkg IN ITEMS dev:libsidiff-dev tools:sidiff-tools)
+    string(REPLACE ":" ";" _pkg ${_pkg})
+    list(GET _pkg 0 _component)
+    list(GET _pkg 1 _name)
+    install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/${_name} RENAME copyright COMPONENT ${_component}
+            EXCLUDE_FROM_ALL)
+    if(_gzip_rc EQUAL 0)
+      install(FILES ${SIDIFF_DEB_CHANGELOG}.gz DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/${_name} RENAME changelog.gz
+              COMPONENT ${_component} EXCLUDE_FROM_ALL)
+    endif()
+  endforeach()
   include(CPack)
 endif()

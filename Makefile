@@ -200,12 +200,14 @@ schema: build
 
 # Debian packages by CPack, into $(BUILD): libsidiff-dev (headers, CMake package configs, the C
 # library; Depends on libeigen3-dev) and sidiff-tools (sidiff_stream, sidiff_image). make test checks
-# them (ctest package.deb: unpacked, a consumer built against them). lintian, where it is installed,
-# prints its findings on them.
+# them (ctest package.deb: unpacked, a consumer built against them; linted where lintian is
+# installed). Here lintian is installed when missing (128 Debian packages with its Perl modules,
+# which is why make test does not ask for it) and an error fails the target; its warnings are
+# printed (two remain: no manual page for sidiff_stream and sidiff_image).
 package: build
+	$(call need,lintian)
 	cd $(BUILD) && cpack -G DEB
-	@if command -v lintian > /dev/null; then lintian $(BUILD)/*.deb || echo "sidiff: lintian findings above"; \
-	else echo "sidiff: lintian is not installed: the packages were not linted"; fi
+	lintian --fail-on error $(BUILD)/*.deb
 
 clean:
 	rm -rf $(BUILD) python/sidiff/_core*.so

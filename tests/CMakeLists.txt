@@ -33,7 +33,7 @@ endif()
 # the dispatch's included: SIDIFF_BUILD_UNIT_TESTS. `make test` builds and runs them in the sanitizer
 # tree (AddressSanitizer and UBSan), not again in the main tree: the main tree's C++ runs are the
 # optimised tools and module (golden files, C API, Python tests), and the unit tests' ~170 s of
-# compiling (GCC 12, -O3) are then spent once.
+# compiling (GCC 12, then at -O3) are spent once.
 if(SIDIFF_BUILD_UNIT_TESTS)
   # Catch2's runner (its main), compiled once for every Catch2 program, without optimisation: after
   # test_baselines.cpp the longest translation unit of the tests to compile (GCC 12: 39 s of CPU at
