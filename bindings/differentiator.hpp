@@ -149,7 +149,7 @@ inline py::arg_v dtype_arg() { return py::arg("dtype") = py::str("float64"); }
 inline void set_config_error(const Validation& v) {
   const std::string message = std::string("out of range, allowed ") + v.range() + " (" + to_string(v.status) + ")";
   py::object error = py::module_::import("sidiff.config").attr("ConfigError")(std::string(v.field()), message);
-  PyErr_SetObject(error.get_type().ptr(), error.ptr());
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(error.ptr())), error.ptr());  // (get_type() is deprecated in pybind11 3)
 }
 
 /// Raise the package's `ConfigError` for `v`.
