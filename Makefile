@@ -46,8 +46,8 @@ build: configure
 # The fast subset a developer runs between edits (under 2 minutes on 2 cores once built): the C++
 # unit tests (in the sanitizer tree), the golden files through sidiff_stream and the C API, and the
 # Python tests of the library's core (reference, bindings, configuration, state, inputs); `make test`
-# runs everything, the real-time checks too (75 s under the sanitizers: they would be most of this
-# target's time).
+# runs everything, the real-time checks too (18 s under the sanitizers since their step counts were
+# shortened, 72 s before).
 CHECK_PYTESTS := reference cascade config scaled_law standstill_and_bursts defects_inputs state_fingerprints bank golden_regenerate
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 PYTEST_ENV = PYTHONPATH=python:$(abspath $(BUILD))/python_testing SIDIFF_STREAM=$(abspath $(BUILD))/sidiff_stream \

@@ -635,6 +635,7 @@ class _StageRuntime:
         self.adaptation: Optional[Adaptation] = stage.adaptation
         # HP design (set by the cascade, which knows h); None without adaptation.
         self.sos: Optional[npt.NDArray[np.float64]] = None
+        self.sos_rows: List[List[float]] = []        # the same sections as Python floats, for sos_step
         self.zi_unit: Optional[npt.NDArray[np.float64]] = None
         self.z1 = 0.0
         self.z2 = 0.0
@@ -678,8 +679,8 @@ class _StageRuntime:
                 if ad is not None:
                     # Case 2 (eq. (10), Fig. 3, §4): hp_k = HP(u_k); r_{k+1} = LP(r_k, |hp_k|).
                     # The scaled law (docs/spec.md §4.1): hp_k = Δ³u_k, r clipped, λ2 times 1 − θ_k.
-                    assert self.sos is not None and self.zi is not None     # set with the adaptation
-                    hp, next_zi = sos_step(self.sos.tolist(), self.zi.tolist(), float(u))
+                    assert self.zi is not None                   # set with the adaptation
+                    hp, next_zi = sos_step(self.sos_rows, self.zi.tolist(), float(u))
                     zi = np.array(next_zi, dtype=np.float64)
                     if ad.law == "scaled":
                         rho0 = ad.noise_ref * THIRD_DIFFERENCE_MEAN_ABS
@@ -771,6 +772,7 @@ class ReferenceCascade(StepLoop):
             if ad is not None:
                 rt.sos = (THIRD_DIFFERENCE_SOS.copy() if ad.law == "scaled"
                           else design_highpass(ad.hp_order, ad.hp_cutoff_hz, h))
+                rt.sos_rows = rt.sos.tolist()
                 rt.zi_unit = unit_steady_state(rt.sos)   # steady state for a unit constant input (§5)
             self._stages[name] = rt
         self._steps = 0
