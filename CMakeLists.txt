@@ -181,6 +181,19 @@ if(SIDIFF_BUILD_TOOLS)
   target_link_libraries(sidiff_stream PRIVATE sidiff::simd)
   if(SIDIFF_INSTALL)
     install(TARGETS sidiff_stream sidiff_image RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
+    # Their manual pages (docs/man), compressed as Debian's policy asks (gzip -9n: no name, no time stamp).
+    file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/man)
+    foreach(_page IN ITEMS sidiff_stream.1 sidiff_image.1)
+      set(_src ${CMAKE_CURRENT_SOURCE_DIR}/docs/man/${_page})
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_src})  # compressed again when edited
+      execute_process(COMMAND gzip -9nc INPUT_FILE ${_src} OUTPUT_FILE ${PROJECT_BINARY_DIR}/man/${_page}.gz
+                      RESULT_VARIABLE _gzip_rc)
+      if(_gzip_rc EQUAL 0)
+        install(FILES ${PROJECT_BINARY_DIR}/man/${_page}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT tools)
+      else()
+        install(FILES ${_src} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT tools)
+      endif()
+    endforeach()
   endif()
   if(SIDIFF_BUILD_TESTS AND NOT SIDIFF_SANITIZED)
     # The same program without optimisation, on the headers' inline cascade

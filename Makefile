@@ -198,16 +198,20 @@ golden: deps
 schema: build
 	PYTHONPATH=python $(PYTHON) tests/data/generate_schema.py
 
-# Debian packages by CPack, into $(BUILD): libsidiff-dev (headers, CMake package configs, the C
-# library; Depends on libeigen3-dev) and sidiff-tools (sidiff_stream, sidiff_image). make test checks
-# them (ctest package.deb: unpacked, a consumer built against them; linted where lintian is
-# installed). Here lintian is installed when missing (128 Debian packages with its Perl modules,
-# which is why make test does not ask for it) and an error fails the target; its warnings are
-# printed (two remain: no manual page for sidiff_stream and sidiff_image).
+# The distributables, built and checked. Debian packages by CPack, into $(BUILD): libsidiff-dev
+# (headers, CMake package configs, the C library; Depends on libeigen3-dev) and sidiff-tools
+# (sidiff_stream, sidiff_image, their manual pages). make test checks them too (ctest package.deb:
+# unpacked, a consumer built against them; linted where lintian is installed). Here lintian is
+# installed when missing (128 Debian packages with its Perl modules, which is why make test does not
+# ask for it) and any error or warning fails the target. Then the Python wheels as pip builds them
+# (tests/python/test_wheel.py: `pip wheel .` in a fresh virtual environment with scikit-build-core and
+# pybind11 from PyPI, the core tests against the installed wheel, the lab's wheel on it), which make
+# test leaves out: it compiles the module a second time, a sixth of make test's CPU.
 package: build
 	$(call need,lintian)
 	cd $(BUILD) && cpack -G DEB
-	lintian --fail-on error $(BUILD)/*.deb
+	lintian --fail-on error,warning $(BUILD)/*.deb
+	$(PYTEST_ENV) $(PYTHON) -m pytest -q -p no:cacheprovider tests/python/test_wheel.py
 
 clean:
 	rm -rf $(BUILD) python/sidiff/_core*.so

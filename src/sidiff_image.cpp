@@ -6,6 +6,7 @@
 // none of the design, validation or double arithmetic.
 //
 //   sidiff_image [--float] [--name NAME] --preset paper-adaptive [--set FIELD=VALUE ...] > image.h
+//   sidiff_image --help | --version
 //
 // --preset (required) and --set as sidiff_stream takes them, read by the same
 // parser (src/tool_set.hpp: the robust preset is made for the h of its first
@@ -15,6 +16,7 @@
 // A bad argument or configuration: exit status 2 and one line on stderr.
 #include <sidiff/cascade.hpp>
 #include <sidiff/schema.hpp>
+#include <sidiff/version.hpp>
 
 #include "tool_set.hpp"
 
@@ -97,7 +99,20 @@ int main(int argc, char** argv) {
       args += std::string(" ") + argv[i + 1];
       return argv[++i];
     };
-    if (a == "--float") {
+    if (a == "--help" || a == "-h") {
+      std::puts("usage: sidiff_image [--float] [--name NAME] --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...]"
+                " > image.h");
+      std::printf("       sidiff_image [--float] [--name NAME] --preset robust --set h=VALUE [--set FIELD=VALUE ...]"
+                  " > image.h (h in [%g, %g] s)\n",
+                  sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax);
+      std::puts("       sidiff_image --version");
+      std::puts("writes the cascade's image, a C initialiser for sidiff_cascade_init_image (sidiff.h); --float for a C"
+                " API built with SIDIFF_C_FLOAT");
+      return 0;
+    } else if (a == "--version") {
+      std::puts("sidiff_image " SIDIFF_VERSION_STRING);
+      return 0;
+    } else if (a == "--float") {
       use_float = true;
     } else if (a == "--name") {
       name = value();
@@ -110,7 +125,8 @@ int main(int argc, char** argv) {
     } else if (a == "--set") {
       check(config_args.set(value()));
     } else {
-      fail("unknown argument '" + a + "' (sidiff_image [--float] [--name NAME] --preset P [--set FIELD=VALUE ...])");
+      fail("unknown argument '" + a + "' (sidiff_image [--float] [--name NAME] --preset P [--set FIELD=VALUE ...]; see"
+           " --help)");
     }
   }
   sidiff::Config config;

@@ -172,12 +172,9 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
   # them in the kernel, with its default threads; 60 s with one).
   set(SIDIFF_PYTEST_ENV "SIDIFF_STREAM=$<TARGET_FILE:sidiff_stream>;SIDIFF_BUILD_DIR=${PROJECT_BINARY_DIR};SIDIFF_REQUIRE_ALL=1;OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
   set(SIDIFF_LIBRARY_PATH "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${PROJECT_BINARY_DIR}/python_testing")
-  # The wheel test on its own, started first (COST): it builds the module again in a virtual
-  # environment, about two minutes of one core, which would otherwise be the last thing running.
-  add_test(NAME pytest.wheel COMMAND ${SIDIFF_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_wheel.py
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(pytest.wheel PROPERTIES COST 1000 ENVIRONMENT "${SIDIFF_LIBRARY_PATH};${SIDIFF_PYTEST_ENV}")
-  # The library's tests (tests/python), the wheel's aside.
+  # The library's tests (tests/python), but for the wheel's build (test_wheel.py: `make package` runs it,
+  # as it compiles the module a second time with PyPI's pybind11; test_distributions.py checks here what
+  # the wheels are made of).
   add_test(NAME pytest.library
     COMMAND ${SIDIFF_PYTEST} -n ${SIDIFF_PYTEST_WORKERS} --dist loadfile
             --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_wheel.py ${CMAKE_CURRENT_SOURCE_DIR}/python
@@ -243,7 +240,7 @@ if(NOT CMAKE_CROSSCOMPILING AND SIDIFF_PACKAGE_TESTS)
               -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   endforeach()
-  set_tests_properties(package.consumer_fetchcontent PROPERTIES COST 300)  # 10-20 s: early, as the wheel test
+  set_tests_properties(package.consumer_fetchcontent PROPERTIES COST 300)  # 10-20 s: started early
   # The Debian packages (make package): CPack, dpkg-deb, the consumer against the unpacked root. Not in
   # a sanitizer tree: its C library needs the sanitizer runtime that a consumer does not link.
   if(SIDIFF_INSTALL AND SIDIFF_TOP_LEVEL AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")

@@ -14,13 +14,13 @@ list(LENGTH debs n)
 if(NOT n EQUAL 2)
   message(FATAL_ERROR "expected 2 packages (libsidiff-dev, sidiff-tools), got: ${debs}")
 endif()
-# lintian, where installed (`make package` installs it): no error tag on either package.
+# lintian, where installed (`make package` installs it): no error or warning tag on either package.
 find_program(LINTIAN lintian)
 if(LINTIAN)
-  execute_process(COMMAND ${LINTIAN} --fail-on error ${debs} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND ${LINTIAN} --fail-on error,warning ${debs} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message(STATUS "lintian:\n${out}")
   if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "lintian reports errors on the packages:\n${out}${err}")
+    message(FATAL_ERROR "lintian reports errors or warnings on the packages:\n${out}${err}")
   endif()
 else()
   message(STATUS "lintian is not installed: the packages are not linted (make package installs it)")
@@ -62,7 +62,8 @@ file(GLOB clib ${usr}/lib/*/libsidiff_c.a ${usr}/lib/libsidiff_c.a)
 foreach(f include/sidiff/sidiff.hpp include/sidiff/sidiff.h include/sidiff/version.hpp
           share/cmake/sidiff/sidiffConfig.cmake share/licenses/sidiff/LICENSE bin/sidiff_stream bin/sidiff_image
           share/doc/libsidiff-dev/copyright share/doc/libsidiff-dev/changelog.gz
-          share/doc/sidiff-tools/copyright share/doc/sidiff-tools/changelog.gz)
+          share/doc/sidiff-tools/copyright share/doc/sidiff-tools/changelog.gz
+          share/man/man1/sidiff_stream.1.gz share/man/man1/sidiff_image.1.gz)
   if(NOT EXISTS ${usr}/${f})
     message(FATAL_ERROR "not in the packages: <prefix>/${f}")
   endif()

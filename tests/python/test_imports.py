@@ -121,3 +121,17 @@ def test_no_import_hides_from_the_graph():
                 if name in ("import_module", "__import__"):
                     hidden.append((str(path.relative_to(ROOT)), node.lineno))
     assert hidden == []
+
+
+def test_the_command_line_starts_without_scipy_unless_it_tunes():
+    # sidiff.tuning loads its names on first use: the parser (which lists tune --data's methods from
+    # sidiff.tuning.spaces) and differentiate import neither the criterion nor SciPy (scipy.stats alone
+    # is about 0.4 s of the start of every command); tune --data imports them when it runs.
+    import subprocess
+    import sys
+    code = ("import sys, sidiff.cli as c; c.build_parser(); import sidiff.tuning as t; t.get_method; "
+            "print(sorted(m for m in sys.modules if m == 'scipy' or m.startswith('sidiff.tuning.')))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    loaded = eval(p.stdout)
+    assert "scipy" not in loaded and "sidiff.tuning.spaces" in loaded, loaded
+    assert not [m for m in loaded if m.endswith((".criterion", ".likelihood", ".tuner", ".recording"))], loaded

@@ -1,13 +1,16 @@
 # SPDX-License-Identifier: MIT
-"""The Python wheels: `pip wheel .` (pyproject.toml, scikit-build-core,
-pybind11) in a fresh virtual environment builds the extension into the
-library's wheel, which holds the library alone (no module of the comparison
-lab, the experiments or the bench simulation: those are the sidiff-lab
-package, lab/pyproject.toml); installed, the core test files pass against
-it, not the source tree, and the lab's wheel runs on it.
+"""The Python wheels, built as a user builds them: `pip wheel .` (pyproject.toml, scikit-build-core,
+pybind11 from PyPI) in a fresh virtual environment builds the extension into the library's wheel,
+which holds the library alone (no module of the comparison lab, the experiments or the bench
+simulation: those are the sidiff-lab package, lab/pyproject.toml); installed, the core test files
+pass against it, not the source tree, and the lab's wheel runs on it.
 
-Needs the build tools from PyPI (scikit-build-core, pybind11); when they
-cannot be had (no network, no venv) the test is skipped and says why.
+Run by `make package` with the Debian packages it builds, not by `make test`: it compiles the
+extension a second time (about 230 s of CPU on 2 cores, a sixth of `make test`'s). `make test` checks
+what the wheel is made of without building it (test_distributions.py).
+
+Needs the build tools from PyPI (scikit-build-core, pybind11); when they cannot be had (no network,
+no venv) the test is skipped and says why.
 """
 
 import os
@@ -21,6 +24,8 @@ import zipfile
 from pathlib import Path
 
 import pytest
+
+from test_distributions import LAB_MODULES, LIBRARY_SHARE, _lines, _repository_python_lines
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("CMakeLists.txt", "pyproject.toml", "README.md", "LICENSE", "cmake", "include", "bindings", "src",
@@ -43,23 +48,6 @@ def _copy_sources(dst: Path) -> None:
             shutil.copy2(src, dst / name)
 
 
-#: The library's wheel holds at most this share of the repository's Python package code (the .py and .pyi
-#: files of python/sidiff and lab/sidiff_lab): measured 51 % (8,068 of 15,926 lines) when the lab moved out.
-LIBRARY_SHARE = 0.55
-#: Modules of the lab's package that the library's wheel must not ship.
-LAB_MODULES = ("sidiff/lab/", "sidiff/experiments/", "sidiff/plant/", "sidiff_lab/")
-
-
-def _lines(text: str) -> int:
-    return text.count("\n") + (0 if text.endswith("\n") or not text else 1)
-
-
-def _repository_python_lines() -> int:
-    files = [p for d in ("python/sidiff", "lab/sidiff_lab") for p in (ROOT / d).rglob("*.py*")
-             if p.suffix in (".py", ".pyi") and "__pycache__" not in p.parts and p.name != "_version.py"]
-    return sum(_lines(p.read_text(encoding="utf-8")) for p in files)
-
-
 def _wheel_python(wheel: Path) -> dict:
     with zipfile.ZipFile(wheel) as z:
         return {n: _lines(z.read(n).decode("utf-8")) for n in z.namelist() if n.endswith((".py", ".pyi"))}
@@ -70,20 +58,6 @@ def _wheel_metadata(wheel: Path) -> list:
         (name,) = [n for n in z.namelist() if n.endswith(".dist-info/METADATA")]
         text = z.read(name).decode("utf-8")
     return text.split("\n\n", 1)[0].splitlines()  # the headers, not the README after them
-
-
-def test_the_lab_is_a_package_of_its_own_that_depends_on_sidiff():
-    t = tomllib.loads((ROOT / "lab" / "pyproject.toml").read_text(encoding="utf-8"))
-    names = [re.split(r"[ <>=!~;\[]", d, maxsplit=1)[0] for d in t["project"]["dependencies"]]
-    assert t["project"]["name"] == "sidiff-lab" and "sidiff" in names, names
-    assert "version" in t["project"]["dynamic"]
-    # It imports beside the library (PYTHONPATH=python:lab), with its command line; the library has none of it.
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(ROOT / d) for d in ("python", "lab")))
-    p = subprocess.run([sys.executable, "-c", "import sidiff_lab, sidiff_lab.cli, sidiff.cli; "
-                        "print(sidiff_lab.cli.build_parser().prog)"], capture_output=True, text=True, env=env, cwd=ROOT)
-    assert p.returncode == 0 and p.stdout.strip() == "python3 -m sidiff_lab", p.stderr
-    # No source of them in the library's tree (a checkout's stale __pycache__ folders aside).
-    assert not [p for d in ("lab", "experiments", "plant") for p in (ROOT / "python" / "sidiff" / d).glob("**/*.py")]
 
 
 def test_pip_install_builds_the_wheel_and_the_tests_pass(tmp_path):

@@ -9,13 +9,50 @@
 - :mod:`.clock`: the tuner's cost clock (CPU seconds).
 
 The comparison lab (the sidiff-lab package) tunes its methods with the same modules.
+
+The names below are loaded on first use (PEP 562): importing one light submodule (``.spaces``, which the
+command line's parser reads for its method list, or ``.clock``) does not import the criterion's SciPy
+(``scipy.signal`` and ``scipy.stats``: about 0.4 s of the command line's start).
 """
 
-from .method import Method, Param
-from .runs import RunSpec, Signal
-from .tuner import Budget, TuneResult, tune
-from .recording import RecordingError, tune_recording
-from .spaces import get_method
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .method import Method, Param
+    from .recording import RecordingError, tune_recording
+    from .runs import RunSpec, Signal
+    from .spaces import get_method
+    from .tuner import Budget, TuneResult, tune
 
 __all__ = ["Budget", "Method", "Param", "RecordingError", "RunSpec", "Signal", "TuneResult", "get_method", "tune",
            "tune_recording"]
+
+
+def __getattr__(name: str) -> Any:
+    # Each name from the submodule that defines it, imported on first use (then kept in the package).
+    if name in ("Method", "Param"):
+        from . import method
+        where: Any = method
+    elif name in ("RunSpec", "Signal"):
+        from . import runs
+        where = runs
+    elif name in ("Budget", "TuneResult", "tune"):
+        from . import tuner
+        where = tuner
+    elif name in ("RecordingError", "tune_recording"):
+        from . import recording
+        where = recording
+    elif name == "get_method":
+        from . import spaces
+        where = spaces
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(where, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
