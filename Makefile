@@ -10,7 +10,7 @@ APT_PACKAGES := make cmake ninja-build g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise golden schema package memcheck fuzz soak lint clean
+.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise invariances golden schema package memcheck fuzz soak lint clean
 
 all: build
 
@@ -188,6 +188,10 @@ truth-free: build
 # The robust preset on signals and sampling periods it was not tuned on, against oracle-tuned references.
 generalise: build
 	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab generalise --out results/generalise
+
+# The untuned configurations' invariances (scale, sine response, standstill): results/invariances.
+invariances: build
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab invariances --out results/invariances
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

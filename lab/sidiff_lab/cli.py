@@ -5,7 +5,7 @@
                                   [--per-dim N] [--protocols oracle,once] [--methods a,b] [--no-peers]
                                   [--peer-python PATH]
     python3 -m sidiff_lab compare --out DIR --report-only     # report again from DIR/results.json
-    python3 -m sidiff_lab truth-free | generalise | robust-tune | reproduce | tune ...
+    python3 -m sidiff_lab truth-free | generalise | invariances | robust-tune | reproduce | tune ...
 
 ``compare`` writes DIR/report.md, results.csv, results.json, the figures and
 their CSV, and prints the headline of the report; ``reproduce`` is the
@@ -204,6 +204,13 @@ def _cmd_generalise(args: argparse.Namespace) -> int:
     print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
     return 0
 
+def _cmd_invariances(args: argparse.Namespace) -> int:
+    from .invariances import run
+    _check_out_folder(Path(args.out), ("invariances.json", "invariances.md"))
+    run(Path(args.out), args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv))
+    print((Path(args.out) / "invariances.md").read_text(encoding="utf-8").rstrip())
+    return 0
+
 def _truth_free_methods() -> List[str]:
     """The methods ``truth-free`` can check: the lab's (without the peer packages) that have parameters to tune."""
     from .methods import registry
@@ -355,6 +362,10 @@ def build_parser() -> argparse.ArgumentParser:
                                       "oracle-tuned references", "results/generalise",
                     "the references (default: the lab's, 250)", "one scenario (a smoke run)")
     ge.set_defaults(func=_cmd_generalise)
+    inv = sub.add_parser("invariances", help="the untuned configurations' invariances: scale, sine response, standstill")
+    inv.add_argument("--out", default="results/invariances", help="output folder, default results/invariances")
+    inv.add_argument("--quick", action="store_true", help="h = 0.01 s only, two frequencies a decade")
+    inv.set_defaults(func=_cmd_invariances)
 
     tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",
                     "results/truth_free", "the truth-free tuning (default: tune --data's, 100)",

@@ -1,0 +1,97 @@
+# SPDX-License-Identifier: MIT
+"""The invariances check (``sidiff_lab.invariances``): each measurement against a case with a known
+answer, one that must fail, the report and the command."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from sidiff_lab import invariances as inv
+
+
+class _BackwardDifference:
+    """v_k = (y_k − y_{k−1}) / h, position y_k: on a sine of ω its gain is exactly sin(ωh/2) / (ωh/2)."""
+
+    def __init__(self, h):
+        self.h = h
+
+    def process(self, y):
+        y = np.asarray(y, dtype=np.float64)
+        v = np.concatenate([[0.0], np.diff(y) / self.h])
+        return SimpleNamespace(velocity=v, position=y)
+
+
+class _Square:
+    """A deliberately unit-dependent "differentiator": v = y² / h."""
+
+    def __init__(self, h):
+        self.h = h
+
+    def process(self, y):
+        y = np.asarray(y, dtype=np.float64)
+        return SimpleNamespace(velocity=y * y / self.h, position=y)
+
+
+@pytest.mark.parametrize("freq", [0.1, 3.0, 100.0])
+def test_the_sine_gain_of_a_backward_difference_is_its_exact_transfer_function(freq):
+    h = 1e-3
+    gain, residual = inv.sine_gain(_BackwardDifference(h), h, freq, 0.01)
+    half = math.pi * freq * h
+    # The backward difference of a sampled sine is a sine: the least-squares fit is exact to rounding
+    # (the velocity's last bits over ~10^4 samples: 1e-9 of the gain is 10^6 ulps of margin).
+    assert gain == pytest.approx(math.sin(half) / half, rel=1e-9)
+    assert residual < 1e-9
+
+
+def test_the_scale_error_is_rounding_for_a_linear_method_and_of_order_one_for_a_unit_dependent_one():
+    h = 0.01
+    for c in inv.SCALES:
+        # The baselines' Kalman filter is linear: v(c·y) = c·v(y) to a few ulps (1e-12: 10^3 ulps of margin).
+        assert inv.scale_error(inv.CONFIGS["baseline-kalman"], h, c) < 1e-12
+        assert inv.scale_error(_Square, h, c) > 0.5
+
+
+def test_the_standstill_error_of_an_estimate_that_holds_the_sample_is_the_ramps_step():
+    # position = y_k estimates x_{k+1}: the error is one step of the ramp (V h) plus the rounding to counts.
+    h = 0.01
+    err = inv.standstill_error(_BackwardDifference, h, 5.0)
+    assert 0.1 * h - inv.COUNT_M <= err <= 0.1 * h + inv.COUNT_M
+
+
+def test_the_robust_preset_follows_a_restart_after_a_long_rest_at_10_ms():
+    # Before the scaled law's drift rule (docs/spec.md §4.1) the stage was still 44 mm behind 0.5 s after a
+    # restart that followed 30 s of rest (1.2 mm after 1 s of rest); with it, 2.3 mm. The invariance's own
+    # criterion (1.5 times the short rest's error plus a count) still fails there (2.0 times): reported.
+    row = inv.measure("robust", inv.CONFIGS["robust"], 0.01, [1.0])
+    (_, short), (_, long) = row.rests
+    assert long < 5e-3 and short < 2e-3, row.rests
+
+
+def test_the_quick_run_writes_the_report_and_is_the_same_twice(tmp_path):
+    first = inv.run(tmp_path / "one", quick=True)
+    second = inv.run(tmp_path / "two", quick=True)
+    assert first == second   # fixed inputs: the same numbers, bit for bit
+    assert [r.config for r in first] == list(inv.CONFIGS)
+    data = json.loads((tmp_path / "one" / "invariances.json").read_text(encoding="utf-8"))
+    assert len(data["rows"]) == len(inv.CONFIGS) and {"gain_holds", "scale_holds", "standstill_holds"} <= set(data["rows"][0])
+    text = (tmp_path / "one" / "invariances.md").read_text(encoding="utf-8")
+    assert text.startswith("# Invariances") and "Command: `python3 -m sidiff_lab invariances`" in text
+    for name in inv.CONFIGS:
+        assert f"| {name} | 0.01 |" in text and f"## {name}, h = 0.01 s: sine gain" in text
+    # Every gain is a positive number, and the frequencies reach a tenth of the sampling rate.
+    assert all(g > 0 for r in first for _, _, g, _ in r.gains)
+    assert max(f for _, f, _, _ in first[0].gains) == pytest.approx(10.0)
+
+
+def test_the_command_prints_the_report(tmp_path):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([os.environ.get("PYTHONPATH", "")]))
+    p = subprocess.run([sys.executable, "-m", "sidiff_lab", "invariances", "--quick", "--out", str(tmp_path)],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith("# Invariances") and (tmp_path / "invariances.md").is_file()
