@@ -251,15 +251,7 @@ struct BankStage {
                          pand(pand(pcmp_lt(zero, eb_i), pcmp_lt(pmul(p_clip2, eb_i), ae_raw)),
                               pcmp_lt(pmul(pset1<Packet>(Scalar(0.5)), ae_raw), jump)));
           r_new = pmax(clipped_mean(r_i, ax), p_rho0);
-          // A drift (not rough; u_k − u_{k−1}, u_{k−1} − u_{k−2} = −(s0 + s1) of the first section, and e of
-          // one sign): ē rises by up to κ a sample, to |e| (adaptation.hpp).
-          const Packet s0f = ploadu<Packet>(s0[0].data() + i), s1f = ploadu<Packet>(s1[0].data() + i);
-          const Packet du = psub(uu, s1f), dprev = pnegate(padd(s0f, s1f));
-          const Packet rising = pand(pand(pcmp_lt(zero, du), pcmp_lt(zero, dprev)), pcmp_lt(zero, e_raw));
-          const Packet falling = pand(pand(pcmp_lt(du, zero), pcmp_lt(dprev, zero)), pcmp_lt(e_raw, zero));
-          const Packet eb_mean = pmax(clipped_mean(eb_i, ae_raw), p_rho0);
-          const Packet eb_cap = pmin(pmul(p_clip, eb_i), ae_raw);
-          eb_new = pselect(rough, eb_i, pselect(por(rising, falling), pmax(eb_mean, eb_cap), eb_mean));
+          eb_new = pselect(rough, eb_i, pmax(clipped_mean(eb_i, ae_raw), p_rho0));
           const Packet limit =
               pselect(pcmp_lt(zero, eb_i), pmul(p_clip, eb_i), pset1<Packet>(std::numeric_limits<Scalar>::infinity()));
           e = pselect(pcmp_lt(limit, e_raw), limit, pselect(pcmp_lt(e_raw, pnegate(limit)), pnegate(limit), e_raw));

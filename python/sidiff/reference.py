@@ -449,30 +449,6 @@ def theta_scaled(r: float, noise_ref: float, exponent: float, theta_max: float) 
     return min(float(theta_max), 1.0 - min(1.0, x))
 
 
-def steady_drift(u: float, s0: float, s1: float, e: float) -> bool:
-    """The scaled law's drift (docs/spec.md §4.1): the input moved the same way on this sample and the one
-    before, and the innovation points that way too: a motion the stage lags behind, which its innovation
-    clip must not hold back (after a standstill the clip sits at κ ρ₀).
-
-    Parameters
-    ----------
-    u : float
-        The sample ``u_k``.
-    s0, s1 : float
-        The states of Δ³'s first section before the sample: ``s1 = u_{k−1}`` and ``s0 = u_{k−2} − 2 u_{k−1}``,
-        so that ``u_{k−1} − u_{k−2}`` is computed as ``−(s0 + s1)``.
-    e : float
-        The stage's innovation ``u_k − z1_k``.
-
-    Returns
-    -------
-    bool
-        ``u_k − u_{k−1}``, ``−(s0 + s1)`` and ``e`` all positive, or all negative.
-    """
-    du, dprev = u - float(s1), -(float(s0) + float(s1))
-    return (du > 0.0 and dprev > 0.0 and e > 0.0) or (du < 0.0 and dprev < 0.0 and e < 0.0)
-
-
 def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip: float,
                        floor: float = 0.0) -> float:
     """One step of the scaled law's estimators r and ē (docs/spec.md §4.1).
@@ -715,12 +691,9 @@ class _StageRuntime:
                         if self.ebar > 0.0:
                             e_limit = ad.clip * self.ebar
                         rough = self.r > 0.0 and abs(hp) > ad.clip * self.r
-                        drift = not rough and steady_drift(float(u), self.zi[0, 0], self.zi[0, 1], float(u) - self.z1)
                         if not rough:
                             ebar = noise_scale_update(self.ebar, abs(float(u) - self.z1), h, ad.tau, ad.lp, ad.clip,
                                                       rho0)
-                            if drift:   # a motion the stage lags behind: ē rises by up to κ a sample, to |e|
-                                ebar = max(ebar, min(ad.clip * self.ebar, abs(float(u) - self.z1)))
                         elif (self.gates_outliers and (steps >= 0xFFFFFFFF or steps >= 5.0 / _lp_take(h, ad.tau, ad.lp))
                               and abs(hp) > ad.clip * ad.clip * self.r and self.ebar > 0.0
                               and abs(float(u) - self.z1) > ad.clip * ad.clip * self.ebar

@@ -68,38 +68,6 @@ def test_motion_after_a_rest_of_any_length_is_followed_as_after_a_short_one(back
         assert np.all(np.abs(vel - short_vel) <= 1e-2 * V), (rest, vel, short_vel)
 
 
-def _restart_error(backend, h, rest_s, dtype=np.float64):
-    """The worst position error from 0.05 s to 4 s after the restart of :func:`encoder`'s move, at ``h``."""
-    t1 = np.arange(int(round(1.0 / h))) * h
-    x1 = 0.02 * (1.0 - np.cos(np.pi * t1)) / 2.0
-    x2 = x1[-1] + V * np.arange(1, int(round(4.0 / h)) + 1) * h
-    x = np.concatenate([x1, np.full(int(round(rest_s / h)), x1[-1]), x2])
-    y = Q * np.round(x / Q)
-    cfg = sidiff.preset("robust", h=h)
-    if backend == "reference":
-        z1 = ReferenceCascade(cfg).process(y).z1_a
-    elif backend == "bank":
-        z1 = sidiff.Bank(cfg, 2).process(np.column_stack([y, y]))["z1_a"][:, 1]
-    else:
-        z1 = sidiff.Cascade(cfg, dtype=dtype).process(y).z1_a
-    k = x.size - x2.size + int(round(0.05 / h))
-    return float(np.max(np.abs(z1[k:-1] - x[k + 1:])))   # the estimate after step k is for t_{k+1}
-
-
-@pytest.mark.parametrize("backend,dtype,h", [(b, d, h) for b, d in (("cpp", np.float64), ("cpp", np.float32),
-                                                                   ("bank", np.float64)) for h in (1e-4, 1e-3, 1e-2)]
-                         + [("reference", np.float64, 1e-2)])   # the reference's arithmetic is the C++'s
-def test_a_long_rest_is_followed_as_a_short_one_at_other_sampling_periods(backend, dtype, h):
-    # The test above at h = 1 ms, now at 0.1 ms and 10 ms too. At 10 ms a 0.1 m/s restart moves 100 counts a
-    # sample while the clip a standstill leaves is κ ρ₀ = 2.8 µm: ē grew by 1 + d(κ − 1) = 1.15 a sample, and
-    # the stage stayed 44 mm behind (6.6 times the 6.7 mm after a 1 s rest) until the drift rule (docs/spec.md
-    # §4.1) let ē rise by κ a sample: 8.5 mm against 6.3 (1.35 times), in every backend. The bound, 1.5 times
-    # plus one count, holds at every h here (1.0 at 0.1 and 1 ms: the floor is reached within the short rest).
-    rest = 30.0 if backend != "reference" else 10.0   # the floor is reached within 2 s at every h here
-    short, long = _restart_error(backend, h, 1.0, dtype), _restart_error(backend, h, rest, dtype)
-    assert long <= 1.5 * short + Q, (h, short, long)
-
-
 def test_the_estimators_stay_at_their_floor_through_a_standstill_in_both_backends():
     cfg = sidiff.preset("robust", h=H)
     rho0 = {s: getattr(cfg.stages, s).adaptation.noise_ref * np.sqrt(40.0 / np.pi) for s in "ab"}
