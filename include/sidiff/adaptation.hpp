@@ -24,9 +24,13 @@
 // Both estimators are floored at ρ₀ = σ₀ √(40/π), so that a standstill of any
 // length leaves them where a short one does (below ρ₀, θ = 0 anyway). A sample
 // is *rough* when its |Δ³u| exceeds κ r_k (r's clip acts): then ē holds, so that
-// an outlier cannot raise its own clip. Rough beyond κ² r_k with |e| beyond κ² ē_k
-// and a jump from the previous sample beyond |e|/2 (an abrupt departure: a motion
-// that the stage lags behind drifts away instead), it is an *outlier* (`AdaptationStep::outlier`; stage a only, from step k with
+// an outlier cannot raise its own clip. On a sample that is not rough where the input
+// moved the same way on this sample and the one before and e points that way too (a
+// *drift*: a motion the stage lags behind), ē rises by up to κ a sample, to |e|, so that
+// the motion escapes a clip left at κ ρ₀ by a standstill; a sample equal to the previous
+// one (a standstill, a quantised input between counts) does not lower ē. Rough beyond
+// κ² r_k with |e| beyond κ² ē_k and jumps |Δu| and |Δ²u| both beyond |e|/2 (an abrupt
+// departure: a motion that the stage lags behind drifts away instead), it is an *outlier* (`AdaptationStep::outlier`; stage a only, from step k with
 // k ≥ 5/d, about 5 τ, when the estimators have left their start): the stage does not use it (it
 // predicts, valid = 0), r and ē hold (a burst moves neither, so that it is forgotten
 // as soon as it ends; a lasting roughness still raises r through its samples that
@@ -165,7 +169,8 @@ class NoiseAdaptation {
   AdaptationStep<Scalar> update(Scalar u, Scalar z1, bool gate = false) noexcept {
     const Scalar theta_k = theta();
     const Scalar limit = e_limit();
-    const Scalar u_prev = hp_.state()(0, 1);  // Δ³'s first section (b2 = 1, a2 = 0) holds u_{k−1}
+    const Scalar s0 = hp_.state()(0, 0);      // Δ³'s first section: s0 = u_{k−2} − 2 u_{k−1}
+    const Scalar u_prev = hp_.state()(0, 1);  // and (b2 = 1, a2 = 0) s1 = u_{k−1}
     const Scalar hp = hp_.step(u);
     const Scalar a = std::fabs(hp);
     if (!scaled_) {
@@ -175,12 +180,36 @@ class NoiseAdaptation {
     const Scalar ae = std::fabs(u - z1);
     const bool rough = r_ > Scalar(0) && a > clip_ * r_;
     const Scalar clip2 = clip_ * clip_;
+    // An abrupt departure from the previous sample and from the input's own motion: |Δu| and |Δ²u|
+    // (Δ²u_k = u_k + s0, the first section's output) beyond |e|/2; a motion the stage lags behind
+    // (a restart, a change of speed) moves by about the same increment each sample instead.
+    const Scalar half = Scalar(0.5) * ae;
     const bool outlier = gate && rough && a > clip2 * r_ && ebar_ > Scalar(0) && ae > clip2 * ebar_ &&
-                         std::fabs(u - u_prev) > Scalar(0.5) * ae;  // an abrupt departure, not a drift
+                         std::fabs(u - u_prev) > half && std::fabs(u + s0) > half;
     if (outlier) return {theta_k, hp, scale(theta_k), limit, true};  // r and ē hold; Δ³ advanced
     r_ = floored(clipped_mean(r_, a));
-    if (!rough) ebar_ = floored(clipped_mean(ebar_, ae));
+    if (!rough) {
+      Scalar next = floored(clipped_mean(ebar_, ae));
+      if (drifts(u, s0, u_prev, u - z1)) {
+        // A motion the stage lags behind (after a standstill κ ē is κ ρ₀): ē rises by up to κ a sample, to |e|.
+        const Scalar grown = clip_ * ebar_;
+        const Scalar cap = grown < ae ? grown : ae;
+        next = cap > next ? cap : next;
+      }
+      // A sample equal to the previous one (a standstill, a quantised input between two counts) does not
+      // lower ē: after a rest of any length the clip is the one the rest began with.
+      if (u == u_prev && ebar_ > next) next = ebar_;
+      ebar_ = next;
+    }
     return {theta_k, hp, scale(theta_k), limit, false};
+  }
+
+  /// The scaled law's drift (docs/spec.md §4.1): u_k − u_{k−1}, u_{k−1} − u_{k−2} (computed −(s0 + s1) from
+  /// Δ³'s first section before the sample) and the innovation `e` all positive, or all negative.
+  static bool drifts(Scalar u, Scalar s0, Scalar s1, Scalar e) noexcept {
+    const Scalar du = u - s1, dprev = -(s0 + s1);
+    return (du > Scalar(0) && dprev > Scalar(0) && e > Scalar(0)) ||
+           (du < Scalar(0) && dprev < Scalar(0) && e < Scalar(0));
   }
 
   /// A held step (non-finite input): θ from the held r, hp reported as 0.

@@ -245,13 +245,24 @@ struct BankStage {
           // |e| beyond κ² ē) is not used: r and ē hold, its Δ³ sections advance (adaptation.hpp).
           const Packet ax = pabs(x), ae_raw = pabs(e_raw), p_clip2 = pmul(p_clip, p_clip);
           const Packet rough = pand(pcmp_lt(zero, r_i), pcmp_lt(pmul(p_clip, r_i), ax));
-          // u_{k−1} is the second state of Δ³'s first section (b2 = 1, a2 = 0), before this sample.
-          const Packet jump = pabs(psub(uu, ploadu<Packet>(s1[0].data() + i)));
+          // u_{k−1} is the second state s1 of Δ³'s first section (b2 = 1, a2 = 0), before this sample, and
+          // Δ²u_k = u_k + s0 its output: an outlier jumps by more than |e|/2 in both (adaptation.hpp).
+          const Packet s0f = ploadu<Packet>(s0[0].data() + i), s1f = ploadu<Packet>(s1[0].data() + i);
+          const Packet half = pmul(pset1<Packet>(Scalar(0.5)), ae_raw);
+          const Packet jumps = pand(pcmp_lt(half, pabs(psub(uu, s1f))), pcmp_lt(half, pabs(padd(uu, s0f))));
           outlier = pand(pand(pand(gated, good), pand(rough, pcmp_lt(pmul(p_clip2, r_i), ax))),
-                         pand(pand(pcmp_lt(zero, eb_i), pcmp_lt(pmul(p_clip2, eb_i), ae_raw)),
-                              pcmp_lt(pmul(pset1<Packet>(Scalar(0.5)), ae_raw), jump)));
+                         pand(pand(pcmp_lt(zero, eb_i), pcmp_lt(pmul(p_clip2, eb_i), ae_raw)), jumps));
           r_new = pmax(clipped_mean(r_i, ax), p_rho0);
-          eb_new = pselect(rough, eb_i, pmax(clipped_mean(eb_i, ae_raw), p_rho0));
+          // A drift (not rough; u_k − u_{k−1}, u_{k−1} − u_{k−2} = −(s0 + s1) and e of one sign): ē rises by up
+          // to κ a sample, to |e|; a sample equal to the previous one does not lower ē (adaptation.hpp).
+          const Packet du = psub(uu, s1f), dprev = pnegate(padd(s0f, s1f));
+          const Packet rising = pand(pand(pcmp_lt(zero, du), pcmp_lt(zero, dprev)), pcmp_lt(zero, e_raw));
+          const Packet falling = pand(pand(pcmp_lt(du, zero), pcmp_lt(dprev, zero)), pcmp_lt(e_raw, zero));
+          const Packet eb_mean = pmax(clipped_mean(eb_i, ae_raw), p_rho0);
+          const Packet eb_cap = pmin(pmul(p_clip, eb_i), ae_raw);
+          const Packet eb_drift = pselect(por(rising, falling), pmax(eb_mean, eb_cap), eb_mean);
+          const Packet repeat = pcmp_eq(uu, s1f);
+          eb_new = pselect(rough, eb_i, pselect(repeat, pmax(eb_drift, eb_i), eb_drift));
           const Packet limit =
               pselect(pcmp_lt(zero, eb_i), pmul(p_clip, eb_i), pset1<Packet>(std::numeric_limits<Scalar>::infinity()));
           e = pselect(pcmp_lt(limit, e_raw), limit, pselect(pcmp_lt(e_raw, pnegate(limit)), pnegate(limit), e_raw));

@@ -64,13 +64,41 @@ def test_the_standstill_error_of_an_estimate_that_holds_the_sample_is_the_ramps_
     assert 0.1 * h - inv.COUNT_M <= err <= 0.1 * h + inv.COUNT_M
 
 
-def test_the_standstill_check_separates_the_robust_preset_at_1_ms_from_10_ms():
-    # At h = 1 ms the estimators' floor ρ₀ is far above a count and the restart after 30 s is followed as after
-    # 1 s (3.1 against 3.4 mm); at 10 ms the clip a standstill leaves, κ ρ₀ = 2.8 µm, holds back a restart that
-    # moves 100 counts a sample (44 against 1.2 mm): the check reports both (docs/results.md).
-    assert inv.measure("robust", inv.CONFIGS["robust"], 0.001, [1.0]).standstill_holds
-    row = inv.measure("robust", inv.CONFIGS["robust"], 0.01, [1.0])
-    assert not row.standstill_holds and row.rests[-1][1] > 10 * row.rests[0][1], row.rests
+class _FreezesAfterALongRest:
+    """position = y_k, except that after more than 10 s of repeated samples it holds the rest's value for 1 s
+    of motion: the defect the standstill check is for (known answer: a 30 s rest fails, a 1 s rest holds)."""
+
+    def __init__(self, h):
+        self.h = h
+
+    def process(self, y):
+        y = np.asarray(y, dtype=np.float64)
+        out, still, frozen = y.copy(), 0, 0
+        for k in range(1, y.size):
+            if y[k] == y[k - 1]:
+                still += 1
+            else:
+                if still * self.h > 10.0:
+                    frozen = int(round(1.0 / self.h))
+                still = 0
+            if frozen:
+                out[k], frozen = out[k - 1], frozen - 1
+        return SimpleNamespace(velocity=np.concatenate([[0.0], np.diff(out) / self.h]), position=out)
+
+
+def test_the_standstill_check_fails_a_differentiator_that_freezes_after_a_long_rest():
+    row = inv.measure("freezes", _FreezesAfterALongRest, 0.01, [1.0])
+    # 1 s rest: one step of the ramp plus a count; 30 s: frozen 1 s while the ramp moves 0.1 m.
+    assert row.rests[0][1] <= 0.1 * 0.01 + inv.COUNT_M and row.rests[-1][1] > 0.09, row.rests
+    assert not row.standstill_holds
+
+
+@pytest.mark.parametrize("h", [0.001, 0.01])
+def test_the_robust_preset_follows_a_restart_after_30_s_as_after_1_s(h):
+    # Before a repeated sample stopped lowering ē (docs/spec.md §4.1), the clip that a standstill left at
+    # h = 10 ms, κ ρ₀ = 2.8 µm, held back a restart that moves 100 counts a sample: 44 mm after 30 s against
+    # 1.2 mm after 1 s. Measured now: 3.1 / 3.4 mm at 1 ms, 0.98 / 1.0 mm at 10 ms (docs/results.md).
+    assert inv.measure("robust", inv.CONFIGS["robust"], h, [1.0]).standstill_holds
 
 
 def test_the_quick_run_writes_the_report_and_is_the_same_twice(tmp_path):

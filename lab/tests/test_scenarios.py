@@ -406,9 +406,11 @@ def test_the_lab_has_an_encoder_family_with_standstills_and_the_preset_follows_i
         moving = ~still
         # The preset's own lag is large on quantised moves (docs/tuning.md); what is asserted here is that
         # no standstill stops it: the velocity estimate rises during every move, and at most a few samples
-        # at a move's start are refused as outliers (measured: 0 at h = 0.2 and 0.002 s, 3-6 at 0.02 s).
+        # at a move's start are refused as outliers (measured: 0 at h = 0.2 and 0.002 s, 4 at 0.02 s; 7 when
+        # the jump test looked at Δu alone, which refused a deceleration at a constant count rate ten samples
+        # in a row once ē rose on a drift, docs/spec.md §4.1).
         d = np.diff(np.concatenate([[0], moving.astype(int), [0]]))
         for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
             peak = np.max(np.abs(sig.velocity[a:b]))
             assert np.max(np.abs(tr.z2_a[a:b])) > 0.5 * peak, (spec.name, a)
-        assert np.sum(~tr.valid.astype(bool)) <= 10, spec.name
+        assert np.sum(~tr.valid.astype(bool)) <= 6, spec.name

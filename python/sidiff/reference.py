@@ -449,6 +449,54 @@ def theta_scaled(r: float, noise_ref: float, exponent: float, theta_max: float) 
     return min(float(theta_max), 1.0 - min(1.0, x))
 
 
+def steady_drift(u: float, s0: float, s1: float, e: float) -> bool:
+    """The scaled law's drift (docs/spec.md §4.1): the input moved the same way on this sample and the one
+    before, and the innovation points that way too: a motion the stage lags behind, which its innovation
+    clip must not hold back (after a standstill the clip sits at κ ρ₀).
+
+    Parameters
+    ----------
+    u : float
+        The sample ``u_k``.
+    s0, s1 : float
+        The states of Δ³'s first section before the sample: ``s1 = u_{k−1}`` and ``s0 = u_{k−2} − 2 u_{k−1}``,
+        so that ``u_{k−1} − u_{k−2}`` is computed as ``−(s0 + s1)``.
+    e : float
+        The stage's innovation ``u_k − z1_k``.
+
+    Returns
+    -------
+    bool
+        ``u_k − u_{k−1}``, ``−(s0 + s1)`` and ``e`` all positive, or all negative.
+    """
+    du, dprev = u - float(s1), -(float(s0) + float(s1))
+    return (du > 0.0 and dprev > 0.0 and e > 0.0) or (du < 0.0 and dprev < 0.0 and e < 0.0)
+
+
+def abrupt_jump(u: float, s0: float, s1: float, e: float) -> bool:
+    """The outlier rule's jump test (docs/spec.md §4.1): the sample departs by more than half its innovation
+    both from the previous sample (``|u_k − u_{k−1}|``) and from the input's own motion (``|Δ²u_k|``,
+    computed ``u_k + s0``, the first section's output). A motion that the stage lags behind (a restart, a
+    change of speed) moves by about the same increment each sample and fails the second test.
+
+    Parameters
+    ----------
+    u : float
+        The sample ``u_k``.
+    s0, s1 : float
+        The states of Δ³'s first section before the sample (:func:`steady_drift`).
+    e : float
+        The stage's innovation ``u_k − z1_k``.
+
+    Returns
+    -------
+    bool
+        ``|u − s1| > |e|/2`` and ``|u + s0| > |e|/2``.
+    """
+    half = 0.5 * abs(e)
+    return abs(u - float(s1)) > half and abs(u + float(s0)) > half
+
+
 def noise_scale_update(r: float, x: float, h: float, tau: float, mode: str, clip: float,
                        floor: float = 0.0) -> float:
     """One step of the scaled law's estimators r and ē (docs/spec.md §4.1).
@@ -691,14 +739,21 @@ class _StageRuntime:
                         if self.ebar > 0.0:
                             e_limit = ad.clip * self.ebar
                         rough = self.r > 0.0 and abs(hp) > ad.clip * self.r
+                        s0, s1 = float(self.zi[0, 0]), float(self.zi[0, 1])   # u_{k−2} − 2u_{k−1}, u_{k−1}
+                        e_raw = float(u) - self.z1
                         if not rough:
-                            ebar = noise_scale_update(self.ebar, abs(float(u) - self.z1), h, ad.tau, ad.lp, ad.clip,
-                                                      rho0)
+                            ebar = noise_scale_update(self.ebar, abs(e_raw), h, ad.tau, ad.lp, ad.clip, rho0)
+                            if steady_drift(float(u), s0, s1, e_raw):
+                                # A motion the stage lags behind: ē rises by up to κ a sample, to |e|.
+                                ebar = max(ebar, min(ad.clip * self.ebar, abs(e_raw)))
+                            if float(u) == s1:
+                                # A sample equal to the previous one (a standstill, a quantised input between two
+                                # counts) does not lower ē: after a rest the clip is the one the rest began with.
+                                ebar = max(ebar, self.ebar)
                         elif (self.gates_outliers and (steps >= 0xFFFFFFFF or steps >= 5.0 / _lp_take(h, ad.tau, ad.lp))
                               and abs(hp) > ad.clip * ad.clip * self.r and self.ebar > 0.0
                               and abs(float(u) - self.z1) > ad.clip * ad.clip * self.ebar
-                              and self.zi is not None   # Δ³'s first section holds u_{k−1} in its second state:
-                              and abs(float(u) - float(self.zi[0, 1])) > 0.5 * abs(float(u) - self.z1)  # abrupt
+                              and abrupt_jump(float(u), s0, s1, e_raw)   # from u_{k−1} and from the motion
                               and zi is not None and bool(np.all(np.abs(zi) <= STATE_LIMIT))):
                             # An outlier (docs/spec.md §4.1): rough beyond κ² r_k with an innovation beyond
                             # κ² ē_k. Not used: the stage predicts, r and ē hold (a lasting roughness raises

@@ -68,19 +68,78 @@ def test_motion_after_a_rest_of_any_length_is_followed_as_after_a_short_one(back
         assert np.all(np.abs(vel - short_vel) <= 1e-2 * V), (rest, vel, short_vel)
 
 
-def test_the_estimators_stay_at_their_floor_through_a_standstill_in_both_backends():
+def _restart(backend, h, rest_s, dtype=np.float64, move_s=1.0):
+    """:func:`encoder`'s move at ``h`` (a 2 cm move of ``move_s``, the rest, a ramp at V for 4 s): the worst
+    position error from 0.05 s to 4 s after the restart, and the worst during the first move."""
+    t1 = np.arange(int(round(move_s / h))) * h
+    x1 = 0.02 * (1.0 - np.cos(np.pi * t1 / move_s)) / 2.0
+    x2 = x1[-1] + V * np.arange(1, int(round(4.0 / h)) + 1) * h
+    x = np.concatenate([x1, np.full(int(round(rest_s / h)), x1[-1]), x2])
+    y = Q * np.round(x / Q)
+    cfg = sidiff.preset("robust", h=h)
+    if backend == "reference":
+        z1 = ReferenceCascade(cfg).process(y).z1_a
+    elif backend == "bank":
+        z1 = sidiff.Bank(cfg, 2).process(np.column_stack([y, y]))["z1_a"][:, 1]
+    else:
+        z1 = sidiff.Cascade(cfg, dtype=dtype).process(y).z1_a
+    err = np.abs(z1[:-1] - x[1:])   # the estimate after step k is for t_{k+1}
+    k = x.size - x2.size + int(round(0.05 / h))
+    return float(np.max(err[k:])), float(np.max(err[:x1.size - 1]))
+
+
+HS = (1e-4, 1e-3, 1e-2, 3e-2, 1e-1)
+
+
+@pytest.mark.parametrize("backend,dtype,h", [(b, d, h) for b, d in (("cpp", np.float64), ("cpp", np.float32),
+                                                                   ("bank", np.float64)) for h in HS]
+                         + [("reference", np.float64, h) for h in (1e-2, 3e-2, 1e-1)])
+def test_a_long_rest_is_followed_as_a_short_one_at_every_sampling_period(backend, dtype, h):
+    # The test above at h = 1 ms, from 0.1 ms to 0.1 s. At 10 ms a 0.1 m/s restart moves 100 counts a sample
+    # while the clip that ē's decay at rest left was κ ρ₀ = 2.8 µm; ē grew by 1 + d(κ − 1) = 1.15 a sample, and
+    # the stage stayed 44 mm behind after a 30 s rest against 1.2 mm after 1 s (117 against 9.5 mm at 30 ms,
+    # 136 against 49 at 0.1 s). Now a repeated sample does not lower ē (docs/spec.md §4.1), and after 30 s
+    # the error is at most the 1 s rest's (measured, reference: 0.98 / 1.0 mm at 10 ms, 1.1 / 1.2 at 30 ms).
+    # The bound, 1.5 times plus one count, leaves room for the state a 1 s rest leaves short of its fixed point.
+    rest = 30.0 if backend != "reference" else 10.0   # ē's old decay reached ρ₀ within 5 s at these h
+    short, _ = _restart(backend, h, 1.0, dtype)
+    long, _ = _restart(backend, h, rest, dtype)
+    assert long <= 1.5 * short + Q, (h, short, long)
+
+
+@pytest.mark.parametrize("backend,h", [("cpp", h) for h in HS] + [("reference", 3e-2)])
+def test_a_move_from_rest_is_not_held_back_by_the_clip_the_start_leaves(backend, h):
+    # From the start ē is at its floor ρ₀ and the clip at κ ρ₀, far below a count: before the drift rule (ē rises
+    # by up to κ a sample on a motion the stage lags behind, docs/spec.md §4.1) a 2 cm move in 1 s at h = 30 ms
+    # was 92 mm behind... of a 20 mm move: the stage had not started (measured 0.81 mm with it). A 2 cm move in
+    # 2 s peaks at 15.7 mm/s; 5 mm is a third of a second of that at every h here (the preset's lag at 0.1 s is
+    # a few samples).
+    _, first = _restart(backend, h, 1.0, move_s=2.0)
+    assert first < 5e-3, (h, first)
+
+
+def test_through_a_standstill_r_rests_at_its_floor_and_the_measurements_e_bar_where_the_rest_began():
     cfg = sidiff.preset("robust", h=H)
     rho0 = {s: getattr(cfg.stages, s).adaptation.noise_ref * np.sqrt(40.0 / np.pi) for s in "ab"}
-    x, y, k0 = encoder(10.0, after_s=0.01)   # the floor is reached within 1 s; 10 s keep the reference quick
-    ref = ReferenceCascade(cfg)
-    ref.process(y[:k0])
-    cpp = sidiff.Cascade(cfg)
-    cpp.process(y[:k0])
-    for state in (ref.get_state(), cpp.get_state()):
-        for s in "ab":
-            # At rest Δ³ = 0 and e → 0: without the floor both decayed to the smallest subnormal.
-            assert state[s]["r"] == pytest.approx(rho0[s], rel=1e-12)
-            assert state[s]["ebar"] == pytest.approx(rho0[s], rel=1e-12)
+    states = []
+    for rest in (1.0, 10.0):   # r reaches its floor within 1 s; 10 s keep the reference quick
+        x, y, k0 = encoder(rest, after_s=0.01)
+        ref = ReferenceCascade(cfg)
+        ref.process(y[:k0])
+        cpp = sidiff.Cascade(cfg)
+        cpp.process(y[:k0])
+        for state in (ref.get_state(), cpp.get_state()):
+            for s in "ab":
+                # At rest Δ³ = 0: without the floor r decayed to the smallest subnormal.
+                assert state[s]["r"] == pytest.approx(rho0[s], rel=1e-12)
+            # Stage b's input (the velocity estimate) decays, it does not repeat: its ē reaches the floor too.
+            assert state["b"]["ebar"] == pytest.approx(rho0["b"], rel=1e-12)
+            # Stage a's samples repeat, and a repeated sample does not lower ē: it stays where the rest began
+            # (measured 3.39 ρ₀), above the floor that pinned a restart at h = 10 ms.
+            assert state["a"]["ebar"] > 2.0 * rho0["a"]
+            states.append(state["a"]["ebar"])
+    # The same after 1 s and 10 s, in both backends (the reference's arithmetic is the C++'s to 1e-12).
+    assert max(states) == pytest.approx(min(states), rel=1e-12), states
 
 
 def burst_signal(kind: str, length: int, size: float, seed: int = 0):
