@@ -17,7 +17,7 @@ import numpy.typing as npt
 from . import _core
 from .config import INTEGER_PARAMS, METHODS, BaselineConfig, Config, ConfigError
 from .differentiator import CppDifferentiator
-from .trace import BaselineEstimate, BaselineTrace, Estimate, Trace
+from .trace import BASELINE_COLUMNS, COLUMNS
 
 __all__ = ["CORE_CLASSES", "Cascade", "CppBaseline", "to_core_config"]
 
@@ -80,7 +80,7 @@ def to_core_config(config: Config, validate: bool = False) -> _core.Config:
     return core
 
 
-class Cascade(CppDifferentiator[Trace, Estimate]):
+class Cascade(CppDifferentiator):
     """The θ-projector cascade of the paper (Fig. 2, eq. (7), (9), (10)), in C++.
 
     Parameters
@@ -92,7 +92,7 @@ class Cascade(CppDifferentiator[Trace, Estimate]):
         cascade. Inputs and outputs are float64 arrays either way.
     """
 
-    TRACE = Trace
+    COLUMNS = COLUMNS   # the spec §9 columns
 
     def __init__(self, config: Config, dtype: npt.DTypeLike = np.float64) -> None:
         self.config = config.copy()
@@ -116,7 +116,7 @@ def _core_params(config: BaselineConfig) -> Dict[str, float]:
             for k, v in config.params.items()}
 
 
-class CppBaseline(CppDifferentiator[BaselineTrace, BaselineEstimate]):
+class CppBaseline(CppDifferentiator):
     """A baseline differentiator in C++.
 
     Parameters
@@ -128,7 +128,7 @@ class CppBaseline(CppDifferentiator[BaselineTrace, BaselineEstimate]):
         Inputs and outputs are float64 arrays either way.
     """
 
-    TRACE = BaselineTrace
+    COLUMNS = BASELINE_COLUMNS
 
     def __init__(self, config: BaselineConfig, dtype: npt.DTypeLike = np.float64) -> None:
         config.validate()

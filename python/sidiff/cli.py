@@ -101,7 +101,7 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
     # its state from one block to the next, so the file is the same, byte for byte, as one whole run.
     try:
         with atomic_output(args.output) as fh:
-            fh.write(",".join(diff.TRACE.COLUMNS) + "\n")
+            fh.write(",".join(diff.COLUMNS) + "\n")
             for y in iter_samples(args.input, block=csvio.BLOCK, progress=None if progress is None else progress.update):
                 write_rows(fh, diff.process(y))
     except OSError as exc:

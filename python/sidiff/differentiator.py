@@ -26,18 +26,16 @@ import decimal
 import functools
 import numbers
 import threading
-from typing import Any, Callable, ClassVar, Dict, Generic, Iterable, Optional, Tuple, Type, TypeVar, cast
+from typing import Any, Callable, ClassVar, Dict, Iterable, Optional, Tuple, Type, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
 
-from .trace import Columns
+from .trace import Estimate, Trace
 
 __all__ = ["CppDifferentiator", "StepLoop", "locked", "samples"]
 
-Tr = TypeVar("Tr", bound=Columns)
-Rw = TypeVar("Rw")
-D = TypeVar("D", bound="CppDifferentiator[Any, Any]")
+D = TypeVar("D", bound="CppDifferentiator")
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
@@ -99,18 +97,19 @@ def samples(y: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return np.ascontiguousarray(arr)
 
 
-class CppDifferentiator(Generic[Tr, Rw]):
-    """A C++ differentiator; subclasses build ``self._impl`` and set ``TRACE``.
+class CppDifferentiator:
+    """A C++ differentiator; subclasses build ``self._impl`` and set ``COLUMNS``.
 
     Attributes
     ----------
-    TRACE : type
-        The method's trace class; its ``ROW`` is the row :meth:`step` returns.
+    COLUMNS : tuple of str
+        The method's columns (:data:`sidiff.trace.COLUMNS` for the cascade, else
+        :data:`sidiff.trace.BASELINE_COLUMNS`): those of its rows and traces.
     dtype : numpy.dtype
         The scalar of the C++ object (inputs and outputs are float64 either way).
     """
 
-    TRACE: ClassVar[Type[Any]]
+    COLUMNS: ClassVar[Tuple[str, ...]]
     _impl: Any
     _h: float
     dtype: np.dtype[Any]
@@ -139,7 +138,7 @@ class CppDifferentiator(Generic[Tr, Rw]):
         return self.__copy__()
 
     @locked
-    def step(self, y: float) -> Rw:
+    def step(self, y: float) -> Estimate:
         """Consume one sample ``y_k``; return the row of step k (``t = (k+1)·h``).
 
         Parameters
@@ -149,16 +148,15 @@ class CppDifferentiator(Generic[Tr, Rw]):
 
         Returns
         -------
-        the method's row (:class:`sidiff.Estimate`, :class:`sidiff.baselines.BaselineEstimate`)
-            The row of step k.
+        Estimate
+            The row of step k, in the method's columns.
         """
         k = self._impl.steps
         v = sample(y)
-        row: Rw = self.TRACE.ROW(float(k + 1) * self._h, v, *self._impl.step(v))
-        return row
+        return Estimate(self.COLUMNS, (float(k + 1) * self._h, v, *self._impl.step(v)))
 
     @locked
-    def process(self, y: npt.ArrayLike) -> Tr:
+    def process(self, y: npt.ArrayLike) -> Trace:
         """Run over a 1-D array in C++ (GIL released), continuing from the current state.
 
         Parameters
@@ -168,8 +166,8 @@ class CppDifferentiator(Generic[Tr, Rw]):
 
         Returns
         -------
-        the method's trace (:class:`sidiff.Trace`, :class:`sidiff.baselines.BaselineTrace`)
-            One row per sample.
+        Trace
+            One row per sample, in the method's columns.
 
         Raises
         ------
@@ -178,8 +176,7 @@ class CppDifferentiator(Generic[Tr, Rw]):
         """
         arr = samples(y)
         cols = self._impl.process(arr)
-        trace: Tr = self.TRACE(cols[0], arr.copy(), *cols[1:])
-        return trace
+        return Trace(self.COLUMNS, [cols[0], arr.copy(), *cols[1:]])
 
     @locked
     def reset(self) -> None:
@@ -245,9 +242,9 @@ class CppDifferentiator(Generic[Tr, Rw]):
 class StepLoop:
     """``process`` as a loop over ``step``, for the per-step references."""
 
-    TRACE: ClassVar[Type[Any]]
+    COLUMNS: ClassVar[Tuple[str, ...]]
 
-    def step(self, y: float) -> Any:  # pragma: no cover - defined by each reference
+    def step(self, y: float) -> Estimate:  # pragma: no cover - defined by each reference
         """Consume one sample; each reference defines it.
 
         Parameters
@@ -257,12 +254,12 @@ class StepLoop:
 
         Returns
         -------
-        the method's row
+        Estimate
             The row of this step.
         """
         raise NotImplementedError
 
-    def process(self, y: npt.ArrayLike) -> Any:
+    def process(self, y: npt.ArrayLike) -> Trace:
         """:meth:`step` on each sample of the 1-D array ``y``, in Python; the rows as the method's trace.
 
         Parameters
@@ -272,8 +269,8 @@ class StepLoop:
 
         Returns
         -------
-        the method's trace
+        Trace
             One row per sample, in order.
         """
-        rows: Iterable[Any] = (self.step(v) for v in samples(y))
-        return self.TRACE.from_estimates(rows)
+        rows: Iterable[Estimate] = (self.step(v) for v in samples(y))
+        return Trace.from_estimates(rows, self.COLUMNS)

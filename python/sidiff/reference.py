@@ -123,7 +123,7 @@ from .config import (FOAW_MAX_WINDOW, INITS, KALMAN_BANDWIDTH_RANGE, LAWS, LOW_P
                      PARAMS, PROJECTORS, Adaptation, BaselineConfig, BaselineRules, Config, ConfigError, Stage,
                      check_integer_param, check_param, register_baseline)
 from .differentiator import StepLoop, sample
-from .trace import BaselineEstimate, BaselineTrace, Estimate, Trace
+from .trace import BASELINE_COLUMNS, COLUMNS, Estimate
 
 #: scipy.signal, imported when the first filter is designed (_signal()): its import takes 0.4 s, more
 #: than the rest of the library's, and a program that runs only the compiled cascade never needs it.
@@ -812,7 +812,7 @@ class ReferenceCascade(StepLoop):
     states at step k.
     """
 
-    TRACE = Trace
+    COLUMNS = COLUMNS   # the spec §9 columns
 
     def __init__(self, config: Config) -> None:
         config.validate()
@@ -972,15 +972,15 @@ class ReferenceCascade(StepLoop):
         theta_b, r_b, hp_b, used_b = sb.step(u_b, h, projector)
 
         self._steps = k + 1
-        return Estimate(
-            t=float(k + 1) * h,       # estimates refer to t_{k+1} = (k+1)·h (§3, §9)
-            y=y,
-            z1_a=sa.z1, z2_a=sa.z2, z1_b=sb.z1, z2_b=sb.z2,
-            theta_a=theta_a, theta_b=theta_b,
-            r_a=r_a, r_b=r_b,
-            hp_a=hp_a, hp_b=hp_b,
-            valid=used_a and used_b,      # §7: used_a is False for a non-finite y
-        )
+        return Estimate(COLUMNS, (
+            float(k + 1) * h,       # t: estimates refer to t_{k+1} = (k+1)·h (§3, §9)
+            y,
+            sa.z1, sa.z2, sb.z1, sb.z2,
+            theta_a, theta_b,
+            r_a, r_b,
+            hp_a, hp_b,
+            used_a and used_b,      # valid (§7): used_a is False for a non-finite y
+        ))
 
 
 # ---------------------------------------------------------------------------
@@ -1102,7 +1102,7 @@ class BaselineReference(StepLoop):
     #: or "sections" (the length given by :meth:`_length`)
     _layout: Dict[str, Optional[Union[int, str]]] = {}
 
-    TRACE = BaselineTrace
+    COLUMNS = BASELINE_COLUMNS
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -1153,7 +1153,7 @@ class BaselineReference(StepLoop):
         """Samples consumed since construction or reset."""
         return int(self._steps)
 
-    def step(self, y: float) -> BaselineEstimate:
+    def step(self, y: float) -> Estimate:
         """Consume one sample ``y_k``; return the row of step k.
 
         Parameters
@@ -1164,7 +1164,7 @@ class BaselineReference(StepLoop):
 
         Returns
         -------
-        BaselineEstimate
+        Estimate
             The row of step k, ``t = (k+1)·h``.
         """
         y = sample(y)
@@ -1175,8 +1175,7 @@ class BaselineReference(StepLoop):
         k = self._steps
         p, v, a = self._advance(y, finite)
         self._steps = k + 1
-        return BaselineEstimate(t=float(k + 1) * self._h, y=y, position=p, velocity=v,
-                                acceleration=a, valid=finite)
+        return Estimate(BASELINE_COLUMNS, (float(k + 1) * self._h, y, p, v, a, finite))
 
     def get_state(self) -> Dict[str, Any]:
         """The whole state as a dict (layout shared with the C++ backend).

@@ -1,163 +1,306 @@
 # SPDX-License-Identifier: MIT
 """The per-step output of a differentiator as NumPy arrays, and its CSV.
 
-One implementation for every method: :class:`Columns` holds what the traces
-share (length, stacking rows, joining runs, the CSV); each method's trace
-only declares its columns. The cascade's are the spec §9 columns
-(:class:`Trace`); every baseline's are ``t, y, position, velocity,
-acceleration, valid`` (:class:`BaselineTrace`), the names and order of the
-C++ binding's ``columns`` between ``t, y`` and ``valid``.
+One row type (:class:`Estimate`) and one trace type (:class:`Trace`) for
+every method; what differs between methods is only their columns, named by
+the method's differentiator. The cascade's are the spec §9 columns
+(:data:`COLUMNS`); every other method's are ``t, y, position, velocity,
+acceleration, valid`` (:data:`BASELINE_COLUMNS`, the names and order of the
+C++ binding's ``columns`` between ``t, y`` and ``valid``). Every row and
+trace has ``position``, ``velocity`` and ``acceleration``: for the cascade
+they are ``z1_a``, ``z2_a`` and ``z2_b``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import IO, Any, ClassVar, Dict, Iterable, Tuple, Type, TypeVar, Union
+from typing import IO, Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from .csvio import atomic_output
 
-__all__ = ["BASELINE_COLUMNS", "COLUMNS", "BaselineEstimate", "BaselineTrace", "Columns", "Estimate", "Trace",
-           "write_csv", "write_rows"]
+__all__ = ["BASELINE_COLUMNS", "COLUMNS", "Estimate", "Trace", "write_csv", "write_rows"]
 
-#: Column order of the output CSV (spec §9).
+#: Column order of the cascade's output CSV (spec §9).
 COLUMNS = ("t", "y", "z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b",
            "r_a", "r_b", "hp_a", "hp_b", "valid")
 
-#: Column order of the baseline CSV (written by ``to_csv``, the CLI and ``sidiff_stream --method``).
+#: Column order of every other method's CSV (written by ``to_csv``, the CLI and ``sidiff_stream --method``).
 BASELINE_COLUMNS = ("t", "y", "position", "velocity", "acceleration", "valid")
 
-T = TypeVar("T", bound="Columns")
+#: The column that holds each motion estimate, where the method's columns do not name it so.
+_MOTION: Dict[str, str] = {"position": "z1_a", "velocity": "z2_a", "acceleration": "z2_b"}
 
 
-@dataclass(frozen=True)
+def _motion_column(columns: Sequence[str], name: str) -> str:
+    return name if name in columns else _MOTION[name]
+
+
+def _check_columns(columns: Sequence[str]) -> Tuple[str, ...]:
+    cols = tuple(columns)
+    if cols[:2] != ("t", "y") or cols[-1:] != ("valid",) or len(set(cols)) != len(cols):
+        raise ValueError(f"columns: must be t, y, the method's distinct columns, valid; got {cols!r}")
+    if not all(n in cols or c in cols for n, c in _MOTION.items()):
+        raise ValueError(f"columns: must name position, velocity and acceleration (or z1_a, z2_a, z2_b); "
+                         f"got {cols!r}")
+    return cols
+
+
 class Estimate:
-    """The result of one step k: one row of the §9 table.
+    """The result of one step k, for any method: one row of its table.
 
     ``t = (k+1)·h`` is the time the estimates refer to; ``y`` is the sample
-    consumed; ``z*`` are the states after the step; ``theta_*`` and ``hp_*``
-    are the values used in the step; ``r_*`` is the low-pass state
-    ``r_{k+1}``; ``valid`` is False when the sample was not finite (spec §7).
+    consumed; the method's columns follow (the cascade's: the states after
+    the step, θ and hp used in it, the low-pass state ``r_{k+1}``; spec §9);
+    ``valid`` is False when the sample was not used (spec §7). Each column is
+    an attribute; the row is immutable and compares equal to a row of the
+    same columns and values.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        The method's columns (:data:`COLUMNS`, :data:`BASELINE_COLUMNS`).
+    values : sequence
+        One value per column, in order.
 
     Attributes
     ----------
-    t : float
-        ``(k+1)·h``, seconds.
-    y : float
-        The sample ``y_k``.
-    z1_a, z2_a : float
-        State of stage ``a`` after the step: position and velocity.
-    z1_b, z2_b : float
-        State of stage ``b`` after the step: smoothed velocity and acceleration.
-    theta_a, theta_b : float
-        θ of each stage used in the step (eq. (9), (10)).
-    r_a, r_b : float
-        Low-pass state ``r_{k+1}`` of each stage (0 without adaptation).
-    hp_a, hp_b : float
-        High-pass output of each stage (0 without adaptation or for a
-        non-finite input).
-    valid : bool
-        False when the sample was not finite (spec §7).
+    COLUMNS : tuple of str
+        The columns, in order.
     """
 
-    t: float
-    y: float
-    z1_a: float
-    z2_a: float
-    z1_b: float
-    z2_b: float
-    theta_a: float
-    theta_b: float
-    r_a: float
-    r_b: float
-    hp_a: float
-    hp_b: float
-    valid: bool
+    __slots__ = ("COLUMNS", "_values")
+    COLUMNS: Tuple[str, ...]
+    _values: Tuple[Any, ...]
+
+    def __init__(self, columns: Sequence[str], values: Sequence[Any]) -> None:
+        cols = _check_columns(columns)
+        vals = tuple(values)
+        if len(vals) != len(cols):
+            raise ValueError(f"values: must hold one value per column ({len(cols)}), got {len(vals)}")
+        object.__setattr__(self, "COLUMNS", cols)
+        object.__setattr__(self, "_values", tuple(bool(v) if c == "valid" else float(v) for c, v in zip(cols, vals)))
+
+    def __getattr__(self, name: str) -> Any:
+        if not name.startswith("_"):
+            try:
+                return self._values[self.COLUMNS.index(name)]
+            except ValueError:
+                pass
+        raise AttributeError(f"{type(self).__name__} has no column {name!r}")
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("an Estimate is immutable")
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Estimate) and (self.COLUMNS, self._values) == (other.COLUMNS, other._values)
+
+    def __hash__(self) -> int:
+        return hash((self.COLUMNS, self._values))
+
+    def __repr__(self) -> str:
+        return "Estimate(" + ", ".join(f"{c}={v!r}" for c, v in zip(self.COLUMNS, self._values)) + ")"
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (Estimate, (self.COLUMNS, self._values))
+
+    def as_dict(self) -> Dict[str, Any]:
+        """The row as ``{column: value}``, in column order.
+
+        Returns
+        -------
+        dict
+            One entry per column.
+        """
+        return dict(zip(self.COLUMNS, self._values))
+
+    @property
+    def t(self) -> float:
+        """``(k+1)·h``, seconds."""
+        return float(self._values[0])
+
+    @property
+    def y(self) -> float:
+        """The sample ``y_k``."""
+        return float(self._values[1])
+
+    @property
+    def valid(self) -> bool:
+        """False when the sample was not used (spec §7)."""
+        return bool(self._values[-1])
 
     @property
     def position(self) -> float:
-        """Position estimate ``z1^a``."""
-        return self.z1_a
+        """Position estimate (the cascade's ``z1^a``)."""
+        return float(self._values[self.COLUMNS.index(_motion_column(self.COLUMNS, "position"))])
 
     @property
     def velocity(self) -> float:
-        """Velocity estimate ``z2^a``."""
-        return self.z2_a
+        """Velocity estimate (the cascade's ``z2^a``; its ``z1_b`` is the smoothed one)."""
+        return float(self._values[self.COLUMNS.index(_motion_column(self.COLUMNS, "velocity"))])
 
     @property
     def acceleration(self) -> float:
-        """Acceleration estimate ``z2^b``."""
-        return self.z2_b
+        """Acceleration estimate (the cascade's ``z2^b``)."""
+        return float(self._values[self.COLUMNS.index(_motion_column(self.COLUMNS, "acceleration"))])
 
 
-@dataclass
-class Columns:
-    """What every trace has: one array per column of ``COLUMNS`` (``valid`` boolean).
+class Trace:
+    """Outputs of a run of any method: one array per column (``valid`` boolean, the others float64).
 
-    A method's trace is a dataclass deriving from this one, with a field per
-    column after ``t`` and ``y`` (``valid`` last) and ``ROW`` (its per-step
-    row class) set; its ``COLUMNS`` are the fields of ``ROW``, in order.
+    Each column is an attribute (``trace.velocity``, the cascade's ``trace.z1_b``); ``len(trace)``
+    is the number of steps.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        The method's columns (:data:`COLUMNS`, :data:`BASELINE_COLUMNS`).
+    arrays : sequence of array_like
+        One 1-D array per column, all of one length.
 
     Attributes
     ----------
-    t : ndarray of float64
-        ``(k+1)·h`` of each step, seconds.
-    y : ndarray of float64
-        The samples.
+    COLUMNS : tuple of str
+        The columns, in order.
     """
 
-    COLUMNS: ClassVar[Tuple[str, ...]]
-    ROW: ClassVar[Type[Any]]
-    t: npt.NDArray[np.float64]
-    y: npt.NDArray[np.float64]
+    COLUMNS: Tuple[str, ...]
+    _data: Dict[str, npt.NDArray[Any]]
 
-    def __init_subclass__(cls, **kwargs: Any) -> None:
-        super().__init_subclass__(**kwargs)
-        cls.COLUMNS = tuple(f.name for f in fields(cls.ROW))
+    def __init__(self, columns: Sequence[str], arrays: Sequence[npt.ArrayLike]) -> None:
+        cols = _check_columns(columns)
+        if len(arrays) != len(cols):
+            raise ValueError(f"arrays: must hold one array per column ({len(cols)}), got {len(arrays)}")
+        data = {c: np.asarray(a, dtype=bool if c == "valid" else np.float64) for c, a in zip(cols, arrays)}
+        n = data["t"].shape
+        if any(a.ndim != 1 or a.shape != n for a in data.values()):
+            raise ValueError("arrays: must be 1-D and of one length")
+        self.COLUMNS = cols
+        self._data = data
+
+    def __getattr__(self, name: str) -> npt.NDArray[Any]:
+        if not name.startswith("_"):
+            data: Dict[str, npt.NDArray[Any]] = self.__dict__.get("_data", {})
+            if name in data:
+                return data[name]
+        raise AttributeError(f"{type(self).__name__} has no column {name!r}")
 
     def __len__(self) -> int:
-        return int(self.t.shape[0])
+        return int(self._data["t"].shape[0])
+
+    def __repr__(self) -> str:
+        return f"Trace({len(self)} steps; columns {', '.join(self.COLUMNS)})"
+
+    def column(self, name: str) -> npt.NDArray[Any]:
+        """One column by name.
+
+        Parameters
+        ----------
+        name : str
+            A name of :attr:`COLUMNS`.
+
+        Returns
+        -------
+        ndarray
+            The column (not a copy).
+        """
+        if name not in self._data:
+            raise KeyError(f"column {name!r}: this trace has {', '.join(self.COLUMNS)}")
+        return self._data[name]
+
+    def as_dict(self) -> Dict[str, npt.NDArray[Any]]:
+        """The columns as ``{name: array}``, in column order (the arrays, not copies).
+
+        Returns
+        -------
+        dict
+            One entry per column.
+        """
+        return dict(self._data)
+
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """``(k+1)·h`` of each step, seconds."""
+        return self._data["t"]
+
+    @property
+    def y(self) -> npt.NDArray[np.float64]:
+        """The samples."""
+        return self._data["y"]
+
+    @property
+    def valid(self) -> npt.NDArray[np.bool_]:
+        """False where the sample was not used (spec §7)."""
+        return self._data["valid"]
+
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """Position estimate at ``t`` (the cascade's ``z1^a``)."""
+        return self._data[_motion_column(self.COLUMNS, "position")]
+
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Velocity estimate (the cascade's ``z2^a``; ``z1_b`` is its smoothed one)."""
+        return self._data[_motion_column(self.COLUMNS, "velocity")]
+
+    @property
+    def acceleration(self) -> npt.NDArray[np.float64]:
+        """Acceleration estimate (the cascade's ``z2^b``)."""
+        return self._data[_motion_column(self.COLUMNS, "acceleration")]
 
     @classmethod
-    def from_estimates(cls: Type[T], rows: Iterable[Any]) -> T:
+    def from_estimates(cls, rows: Iterable[Estimate], columns: Optional[Sequence[str]] = None) -> "Trace":
         """Stack per-step rows into a trace.
 
         Parameters
         ----------
-        rows : iterable of the method's row class (:class:`Estimate`, :class:`BaselineEstimate`)
-            The rows, in step order (may be empty).
+        rows : iterable of Estimate
+            The rows, in step order, all of the same columns.
+        columns : sequence of str, optional
+            The columns; required when ``rows`` may be empty, else those of the first row.
 
         Returns
         -------
-        trace of the same class
+        Trace
             One array element per row.
         """
         rows = list(rows)
-        data: Dict[str, npt.NDArray[Any]] = {}
-        for f in fields(cls.ROW):
-            dtype = bool if f.name == "valid" else np.float64
-            data[f.name] = np.array([getattr(r, f.name) for r in rows], dtype=dtype)
-        return cls(**data)
+        if columns is None:
+            if not rows:
+                raise ValueError("columns: needed to stack no rows")
+            columns = rows[0].COLUMNS
+        cols = _check_columns(columns)
+        if any(r.COLUMNS != cols for r in rows):
+            raise ValueError("rows: must all have the trace's columns")
+        values: List[List[Any]] = [[] for _ in cols]
+        for r in rows:
+            for j, v in enumerate(r._values):
+                values[j].append(v)
+        return cls(cols, values)
 
     @classmethod
-    def concatenate(cls: Type[T], traces: Iterable[T]) -> T:
+    def concatenate(cls, traces: Iterable["Trace"]) -> "Trace":
         """Join traces end to end (e.g. the pieces of a run continued by ``process``).
 
         Parameters
         ----------
-        traces : iterable of traces of this class
-            At least one trace.
+        traces : iterable of Trace
+            At least one trace; all of the same columns.
 
         Returns
         -------
-        trace of the same class
+        Trace
             Every column concatenated in order.
         """
         traces = list(traces)
-        return cls(**{name: np.concatenate([getattr(t, name) for t in traces]) for name in cls.COLUMNS})
+        if not traces:
+            raise ValueError("traces: at least one is needed")
+        cols = traces[0].COLUMNS
+        if any(t.COLUMNS != cols for t in traces):
+            raise ValueError("traces: must all have the same columns")
+        return cls(cols, [np.concatenate([t._data[c] for t in traces]) for c in cols])
 
     def to_csv(self, path: Union[str, Path]) -> None:
         """Write the CSV of ``COLUMNS`` (17 significant digits, ``nan``/``inf`` as such, ``valid`` 1/0).
@@ -170,92 +313,7 @@ class Columns:
         write_csv(path, self)
 
 
-@dataclass
-class Trace(Columns):
-    """Outputs of a cascade run, one array per §9 column (``valid`` is boolean).
-
-    Attributes
-    ----------
-    t, y, z1_a, z2_a, z1_b, z2_b, theta_a, theta_b, r_a, r_b, hp_a, hp_b : ndarray of float64
-        The §9 columns, one value per step, as in :class:`Estimate`.
-    valid : ndarray of bool
-        False where the sample was not finite (spec §7).
-    """
-
-    ROW: ClassVar[Type[Any]] = Estimate
-    z1_a: npt.NDArray[np.float64]
-    z2_a: npt.NDArray[np.float64]
-    z1_b: npt.NDArray[np.float64]
-    z2_b: npt.NDArray[np.float64]
-    theta_a: npt.NDArray[np.float64]
-    theta_b: npt.NDArray[np.float64]
-    r_a: npt.NDArray[np.float64]
-    r_b: npt.NDArray[np.float64]
-    hp_a: npt.NDArray[np.float64]
-    hp_b: npt.NDArray[np.float64]
-    valid: npt.NDArray[np.bool_]
-
-    @property
-    def position(self) -> npt.NDArray[np.float64]:
-        """Position estimate ``z1^a`` (at ``t``)."""
-        return self.z1_a
-
-    @property
-    def velocity(self) -> npt.NDArray[np.float64]:
-        """Velocity estimate ``z2^a`` (``z1_b`` is the smoothed one)."""
-        return self.z2_a
-
-    @property
-    def acceleration(self) -> npt.NDArray[np.float64]:
-        """Acceleration estimate ``z2^b``."""
-        return self.z2_b
-
-
-@dataclass(frozen=True)
-class BaselineEstimate:
-    """The result of step k of a baseline: ``t = (k+1)·h``, the sample
-    ``y_k`` consumed, the estimates after the step and ``valid`` (False when
-    ``y_k`` was not finite). What time the estimates refer to is stated per
-    method (:mod:`sidiff.reference`).
-
-    Attributes
-    ----------
-    t, y : float
-        ``(k+1)·h`` [s] and the sample ``y_k``, as in :class:`Estimate`.
-    position, velocity, acceleration : float
-        The estimates after the step.
-    valid : bool
-        False when ``y_k`` was not finite.
-    """
-
-    t: float
-    y: float
-    position: float
-    velocity: float
-    acceleration: float
-    valid: bool
-
-
-@dataclass
-class BaselineTrace(Columns):
-    """Outputs of a baseline run, one array per column (``valid`` is boolean).
-
-    Attributes
-    ----------
-    t, y, position, velocity, acceleration : ndarray of float64
-        The columns, one value per step, as in :class:`BaselineEstimate`.
-    valid : ndarray of bool
-        False where the sample was not finite.
-    """
-
-    ROW: ClassVar[Type[Any]] = BaselineEstimate
-    position: npt.NDArray[np.float64]
-    velocity: npt.NDArray[np.float64]
-    acceleration: npt.NDArray[np.float64]
-    valid: npt.NDArray[np.bool_]
-
-
-def write_csv(path: Union[str, Path], trace: Columns) -> None:
+def write_csv(path: Union[str, Path], trace: Trace) -> None:
     """Write ``trace`` as its CSV: the header ``trace.COLUMNS``, then one row
     per step, floats with 17 significant digits so that they read back exactly.
 
@@ -263,7 +321,7 @@ def write_csv(path: Union[str, Path], trace: Columns) -> None:
     ----------
     path : str or Path
         Output file, replaced only once the whole file is written (:func:`~sidiff.csvio.atomic_output`).
-    trace : Trace or BaselineTrace
+    trace : Trace
         The run to write; ``valid`` is written as 1/0.
     """
     with atomic_output(path) as fh:
@@ -271,7 +329,7 @@ def write_csv(path: Union[str, Path], trace: Columns) -> None:
         write_rows(fh, trace)
 
 
-def write_rows(fh: IO[str], trace: Columns) -> None:
+def write_rows(fh: IO[str], trace: Trace) -> None:
     """Append ``trace``'s rows (no header) to an open CSV, formatted as :func:`write_csv` writes them:
     the CLI writes a long run block by block with it, the same bytes as one whole write.
 
@@ -279,7 +337,7 @@ def write_rows(fh: IO[str], trace: Columns) -> None:
     ----------
     fh : text file
         Open for writing.
-    trace : Trace or BaselineTrace
+    trace : Trace
         The rows to write.
     """
     columns = trace.COLUMNS

@@ -161,7 +161,8 @@ def compare_traces(a, b, tol: float = 1e-9) -> float:
     zeros must agree exactly; NaN, ±inf and ``valid`` exactly); asserts it is
     at most ``tol``."""
     worst = 0.0
-    for name in type(b).COLUMNS:
+    assert a.COLUMNS == b.COLUMNS
+    for name in b.COLUMNS:
         x, z = getattr(a, name), getattr(b, name)
         assert x.shape == z.shape, name
         if name == "valid":

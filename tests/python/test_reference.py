@@ -29,7 +29,7 @@ import scipy.signal
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sidiff.baselines import METHODS, BaselineConfig, BaselineTrace, default_config, make
+from sidiff.baselines import METHODS, BaselineConfig, default_config, make
 from sidiff.config import Config, ConfigError, Stage, Stages, paper_adaptive, paper_constant
 from sidiff.reference import (
     FOAW_CAPACITY,
@@ -818,10 +818,10 @@ def test_step_equals_process_and_reset_restarts(method, backend):
     cfg = default_config(method, 0.2)
     y = noisy(300)
     a = make(cfg, backend=backend)
-    stepped = BaselineTrace.from_estimates(a.step(v) for v in y)
+    stepped = Trace.from_estimates(a.step(v) for v in y)
     b = make(cfg, backend=backend)
     tr = b.process(y[:100])
-    tr = BaselineTrace.concatenate([tr, b.process(y[100:])])
+    tr = Trace.concatenate([tr, b.process(y[100:])])
     for name in ("t", "y", "position", "velocity", "acceleration", "valid"):
         assert np.array_equal(getattr(stepped, name), getattr(tr, name), equal_nan=name == "y"), name
     assert np.array_equal(tr.t, (np.arange(len(y)) + 1.0) * 0.2)

@@ -36,14 +36,12 @@ from ..config import (FOAW_MAX_WINDOW, INTEGER_PARAMS, METHODS, PARAMS, Baseline
                       default_config, param_space)
 from ..reference import BaselineReference, make_reference
 from ..factory import make as _make_any
-from ..trace import BASELINE_COLUMNS, BaselineEstimate, BaselineTrace
+from ..trace import BASELINE_COLUMNS
 
 __all__ = [
     "BASELINE_COLUMNS",
     "BaselineConfig",
     "BaselineDifferentiator",
-    "BaselineEstimate",
-    "BaselineTrace",
     "FOAW_MAX_WINDOW",
     "INTEGER_PARAMS",
     "METHODS",
@@ -59,8 +57,8 @@ BaselineDifferentiator = Union[CppBaseline, BaselineReference]
 
 
 def make(config: BaselineConfig, backend: str = "cpp", dtype: npt.DTypeLike = np.float64) -> BaselineDifferentiator:
-    """A differentiator for ``config`` with ``process(y) -> BaselineTrace``,
-    ``step(y) -> BaselineEstimate``, ``reset()``, ``get_state()``,
+    """A differentiator for ``config`` with ``process(y) -> Trace``,
+    ``step(y) -> Estimate`` (in :data:`BASELINE_COLUMNS`), ``reset()``, ``get_state()``,
     ``set_state(state)``.
 
     ``backend``: ``"cpp"`` (the C++ library; ``process`` runs its loop with
