@@ -10,7 +10,7 @@ APT_PACKAGES := make cmake ninja-build g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise invariances golden schema package memcheck fuzz soak lint clean
+.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise invariances designs golden schema package memcheck fuzz soak lint clean
 
 all: build
 
@@ -192,6 +192,11 @@ generalise: build
 # The untuned configurations' invariances (scale, sine response, standstill): results/invariances.
 invariances: build
 	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab invariances --out results/invariances
+
+# Candidate untuned designs (banks of Kalman lanes) on generalise's held-out runs: results/designs.
+# Needs results/generalise/generalise.csv from a full make generalise.
+designs: build
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab designs --out results/designs
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

@@ -5,7 +5,7 @@
                                   [--per-dim N] [--protocols oracle,once] [--methods a,b] [--no-peers]
                                   [--peer-python PATH]
     python3 -m sidiff_lab compare --out DIR --report-only     # report again from DIR/results.json
-    python3 -m sidiff_lab truth-free | generalise | invariances | robust-tune | reproduce | tune ...
+    python3 -m sidiff_lab truth-free | generalise | invariances | designs | robust-tune | reproduce | tune ...
 
 ``compare`` writes DIR/report.md, results.csv, results.json, the figures and
 their CSV, and prints the headline of the report; ``reproduce`` is the
@@ -211,6 +211,16 @@ def _cmd_invariances(args: argparse.Namespace) -> int:
     print((Path(args.out) / "invariances.md").read_text(encoding="utf-8").rstrip())
     return 0
 
+def _cmd_designs(args: argparse.Namespace) -> int:
+    from .designs import run
+    ref = Path(args.reference)
+    if not ref.is_file():
+        raise UsageError(f"--reference {ref}: not a file (make generalise writes it)")
+    _check_out_folder(Path(args.out), ("designs.md",))
+    run(Path(args.out), ref, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv))
+    print((Path(args.out) / "designs.md").read_text(encoding="utf-8").rstrip())
+    return 0
+
 def _truth_free_methods() -> List[str]:
     """The methods ``truth-free`` can check: the lab's (without the peer packages) that have parameters to tune."""
     from .methods import registry
@@ -366,6 +376,13 @@ def build_parser() -> argparse.ArgumentParser:
     inv.add_argument("--out", default="results/invariances", help="output folder, default results/invariances")
     inv.add_argument("--quick", action="store_true", help="h = 0.01 s only, two frequencies a decade")
     inv.set_defaults(func=_cmd_invariances)
+    de = sub.add_parser("designs", help="candidate untuned designs (banks of Kalman lanes) on generalise's "
+                                         "held-out runs, against its oracle-tuned references")
+    de.add_argument("--out", default="results/designs", help="output folder, default results/designs")
+    de.add_argument("--reference", default="results/generalise/generalise.csv",
+                    help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
+    de.add_argument("--quick", action="store_true", help="the first three scenarios, h = 0.01 s invariances only")
+    de.set_defaults(func=_cmd_designs)
 
     tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",
                     "results/truth_free", "the truth-free tuning (default: tune --data's, 100)",

@@ -1,0 +1,444 @@
+# SPDX-License-Identifier: MIT
+"""Candidate designs for an untuned differentiator that follows the signal's dynamics as well as its noise.
+
+Each design runs a bank of K linear lanes, one estimator per bandwidth, and decides per sample, causally,
+which lane (or which blend) to report. The lanes are the steady-state Kalman filters of the
+constant-acceleration model (white jerk; :mod:`sidiff.tuning.likelihood`, order m = 3) at geometrically
+spaced λ = q h⁵ / r, from a bandwidth of about 10⁻³ of the sampling rate to one that follows every
+sample; lane i reports the one-step predictions of velocity and acceleration at t_{k+1} (the project's
+convention). Being linear and of fixed λ, a lane scales with y; the designs below take every decision
+from ratios, so that the whole estimate scales with y (no level in the input's unit).
+
+- ``ici``: Katkovnik's intersection of confidence intervals (Lepski's method). The noise level σ̂_k is
+  estimated on line from the sixth difference Δ⁶y (white noise: E|Δ⁶n| = √(2/π)·√924·σ; a smooth
+  signal at a tenth of the sampling rate adds (2 sin(π/10))⁶ = 0.056 of its amplitude), by a causal
+  running mean of |Δ⁶y| clipped at κ times itself (outliers move it by a bounded factor). Lane i's
+  velocity has the noise standard deviation s_i = σ̂ g_i (g_i from the lane's transfer function). From
+  the fastest lane to the slowest, the intervals [v_i − Γ s_i, v_i + Γ s_i] are intersected; the slowest
+  lane whose interval still meets all faster ones' is reported. Without noise (σ̂ = 0) that is the
+  fastest lane; with noise, the slowest lane whose bias stays within the faster lanes' noise. The
+  acceleration is selected the same way with its own gains.
+- ``likelihood``: the lanes weighted by their recent innovation likelihoods with a Markov switching
+  prior (the mode probabilities of an interacting-multiple-model filter, Blom & Bar-Shalom; without the
+  interaction step, since the lanes are steady-state filters of one model): μ_i ∝ N(ν_i; 0, S_i σ̂²) ·
+  Σ_j p_ji μ_j, p_ii = p_stay; the estimate is Σ μ_i v_i.
+- ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
+  is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
+  run causally.
+
+``python3 -m sidiff_lab designs --out results/designs`` scores them, untuned, on the held-out scenarios of
+``make generalise`` against the oracle-tuned references of its last full run (``results/generalise``),
+beside the robust preset, and writes ``designs.md``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+import warnings
+from functools import partial
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, Callable, Dict, List, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import linalg, signal
+
+from sidiff.tuning.likelihood import fit
+from sidiff.tuning.method import Method, Runner
+from sidiff.tuning.runs import Signal
+from sidiff.tuning.tuner import score
+
+from . import invariances as inv
+from .generalise import HELDOUT_SEEDS, signal as held_signal
+from .machine import machine, provenance
+from .methods import get_method
+from .twice import hold_last
+
+__all__ = ["DESIGNS", "Lanes", "ici", "kalman_likelihood", "lanes", "likelihood_bank", "ml_bank", "noise_level", "run"]
+
+FloatArray = NDArray[np.float64]
+#: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
+#: to about one sample, 1.47× apart.
+LANES3: Tuple[Tuple[int, float], ...] = tuple((3, float(g)) for g in np.arange(-20.0, 4.01, 1.0))
+#: The lanes of ``ml-bank``: those and order 4 (white snap) over a like range of bandwidths.
+LANES: Tuple[Tuple[int, float], ...] = LANES3 + tuple((4, float(g)) for g in np.arange(-30.0, 4.01, 1.5))
+#: ``ml-bank``'s memory: the running mean of each lane's ν² has the input weight 1/MEMORY [samples].
+MEMORY = 1000.0
+#: The sixth difference's mean |Δ⁶n| over σ for white noise n: √(2/π)·√C(12, 6).
+DIFF6_MEAN_ABS = math.sqrt(2.0 / math.pi) * math.sqrt(924.0)
+#: The noise estimator's running-mean length [samples] and clip.
+NOISE_SAMPLES = 200.0
+NOISE_CLIP = 4.0
+#: The intervals' half-width in noise standard deviations.
+GAMMA = 6.0
+#: The switching prior's probability of staying in a lane.
+P_STAY = 0.99
+
+
+def _kalman(m: int, lam: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The steady-state Kalman filter of the white (m−1)-th derivative model at λ (time unit h, r = 1):
+    the closed loop a (x̂_{k+1|k} = a x̂_{k|k−1} + b y_k), b, and the innovation variance S / r."""
+    f = np.array([[1.0 / math.factorial(j - i) if j >= i else 0.0 for j in range(m)] for i in range(m)])
+    q = np.array([[1.0 / (math.factorial(m - 1 - i) * math.factorial(m - 1 - j) * (2 * m - 1 - i - j))
+                   for j in range(m)] for i in range(m)])
+    hm = np.zeros((1, m))
+    hm[0, 0] = 1.0
+    p = linalg.solve_discrete_are(f.T, hm.T, lam * q, np.eye(1))
+    s = float(p[0, 0]) + 1.0
+    k = p[:, :1] / s
+    return f @ (np.eye(m) - k @ hm), f @ k, np.array([s])
+
+
+class Lanes:
+    """The bank's lanes: their transfer functions and noise gains (``r = 1``).
+
+    Parameters
+    ----------
+    lanes : sequence of (int, float)
+        (order m, log10 λ) of each lane, slowest first within an order.
+
+    Attributes
+    ----------
+    num : list of ndarray
+        Per lane, the numerators of y → (position, velocity·h, acceleration·h²) at t_{k+1} and the
+        innovation ν_k = y_k − ŷ_{k|k−1}.
+    den : list of ndarray
+        Per lane, the common denominator.
+    gain_v, gain_a : ndarray
+        Per lane, the noise standard deviation of velocity·h and acceleration·h² per unit σ.
+    s : ndarray
+        Per lane, the innovation variance per unit r.
+    """
+
+    def __init__(self, lanes: Sequence[Tuple[int, float]]) -> None:
+        self.num: List[FloatArray] = []
+        self.den: List[FloatArray] = []
+        gv, ga, ss = [], [], []
+        for m, g in lanes:
+            with warnings.catch_warnings():    # the Riccati solve is ill-conditioned at the grid's ends (λ 1e-30)
+                warnings.simplefilter("ignore", linalg.LinAlgWarning)
+                a, b, s = _kalman(m, 10.0 ** g)
+            hm = np.eye(m)[:1]
+            # Outputs after sample k: the prediction x̂_{k+1|k} (the next state), and ν_k.
+            c = np.vstack([a[:3], -hm])
+            d = np.vstack([b[:3], [[1.0]]])
+            num, den = signal.ss2tf(a, b, c, d)
+            self.num.append(num)
+            self.den.append(den)
+            x = linalg.solve_discrete_lyapunov(a, b @ b.T)       # the prediction's covariance from unit noise
+            cov = a @ x @ a.T + b @ b.T                          # of x̂_{k+1|k}: one more step of the recursion
+            gv.append(math.sqrt(cov[1, 1]))
+            ga.append(math.sqrt(cov[2, 2]))
+            ss.append(float(s[0]))
+        self.gain_v = np.array(gv)
+        self.gain_a = np.array(ga)
+        self.s = np.array(ss)
+
+    def outputs(self, y: FloatArray) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Every lane on ``y`` (finite), from rest at y_0.
+
+        Parameters
+        ----------
+        y : ndarray
+            The samples.
+
+        Returns
+        -------
+        tuple of ndarray
+            (position, velocity·h, acceleration·h², innovation), each of shape (lanes, n).
+        """
+        y0 = float(y[0])
+        yy = y - y0
+        out = np.stack([np.stack([signal.lfilter(nm[i], dn, yy) for i in range(4)])
+                        for nm, dn in zip(self.num, self.den)])
+        return out[:, 0] + y0, out[:, 1], out[:, 2], out[:, 3]
+
+
+_LANES: Dict[Tuple[Tuple[int, float], ...], Lanes] = {}
+
+
+def lanes(grid: Sequence[Tuple[int, float]] = LANES) -> Lanes:
+    """The lanes of a grid (built once per grid).
+
+    Parameters
+    ----------
+    grid : sequence of (int, float)
+        (order, log10 λ) of each lane.
+
+    Returns
+    -------
+    Lanes
+        Their filters and gains.
+    """
+    key = tuple((int(m), float(g)) for m, g in grid)
+    if key not in _LANES:
+        _LANES[key] = Lanes(key)
+    return _LANES[key]
+
+
+def noise_level(y: FloatArray, samples: float = NOISE_SAMPLES, clip: float = NOISE_CLIP) -> FloatArray:
+    """σ̂_k from y_0 … y_k: a running mean of |Δ⁶y| clipped at ``clip`` times itself, over its white-noise mean.
+
+    Parameters
+    ----------
+    y : ndarray
+        The samples (finite).
+    samples : float
+        The running mean's length (its input weight is 1/samples).
+    clip : float
+        κ: a sample beyond κ times the current mean enters as κ times it.
+
+    Returns
+    -------
+    ndarray
+        σ̂ per sample (0 for the first six).
+    """
+    d6 = np.zeros_like(y)
+    c = np.array([1.0, -6.0, 15.0, -20.0, 15.0, -6.0, 1.0])
+    d6[6:] = np.abs(np.convolve(y, c, mode="valid"))
+    out = np.zeros_like(y)
+    m, w = 0.0, 1.0 / samples
+    for k in range(6, y.size):
+        x = d6[k]
+        m = x if m == 0.0 else m + w * (min(x, clip * m) - m)
+        out[k] = m
+    result: FloatArray = out / DIFF6_MEAN_ABS
+    return result
+
+
+def _select(est: FloatArray, half: FloatArray) -> NDArray[np.intp]:
+    """Intersection of confidence intervals over lanes ordered fastest first (axis 0): for each sample,
+    the index of the last lane whose interval meets every faster lane's."""
+    lo = np.maximum.accumulate(est - half, axis=0)
+    hi = np.minimum.accumulate(est + half, axis=0)
+    idx: NDArray[np.intp] = np.count_nonzero(lo <= hi, axis=0) - 1   # true up to a lane, false after it
+    return idx
+
+
+def _bank(y: FloatArray, grid: Sequence[Tuple[int, float]], noise: bool = True
+          ) -> Tuple[Lanes, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The lanes of ``grid`` on ``y`` (a bad sample replaced by the last good one): the lanes, their
+    position, velocity·h, acceleration·h² and innovations, and σ̂ (zeros unless ``noise``)."""
+    y = hold_last(np.asarray(y, dtype=np.float64))
+    ln = lanes(grid)
+    p, v, a, nu = ln.outputs(y)
+    return ln, p, v, a, nu, (noise_level(y) if noise else np.zeros_like(y))
+
+
+Design = Callable[[FloatArray, float], Tuple[FloatArray, FloatArray, FloatArray]]
+
+
+def ici(y: FloatArray, h: float, gamma: float = GAMMA, grid: Sequence[Tuple[int, float]] = LANES3
+        ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The intersection-of-confidence-intervals bank (module docstring).
+
+    Parameters
+    ----------
+    y : ndarray
+        The samples; a bad one is replaced by the last good one.
+    h : float
+        Sampling period [s].
+    gamma : float
+        Γ, the intervals' half-width in noise standard deviations.
+    grid : sequence of (int, float)
+        The lanes, slowest first.
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}; the position of the velocity's lane).
+    """
+    ln, p, v, a, _, sigma = _bank(y, grid)
+    cols = np.arange(y.size)
+    iv = _select(v[::-1], gamma * ln.gain_v[::-1, None] * sigma[None, :])
+    ia = _select(a[::-1], gamma * ln.gain_a[::-1, None] * sigma[None, :])
+    k = len(ln.s) - 1
+    return p[k - iv, cols], v[k - iv, cols] / h, a[k - ia, cols] / (h * h)
+
+
+def likelihood_bank(y: FloatArray, h: float, p_stay: float = P_STAY, grid: Sequence[Tuple[int, float]] = LANES3
+                    ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The lanes blended by their innovation likelihoods with a switching prior (module docstring).
+
+    Parameters
+    ----------
+    y : ndarray
+        The samples; a bad one is replaced by the last good one.
+    h : float
+        Sampling period [s].
+    p_stay : float
+        The prior probability of staying in a lane from one sample to the next.
+    grid : sequence of (int, float)
+        The lanes.
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    ln, p, v, a, nu, sigma = _bank(y, grid)
+    k_lanes, n = v.shape
+    mu = np.full(k_lanes, 1.0 / k_lanes)
+    move = (1.0 - p_stay) / (k_lanes - 1)
+    po, vo, ao = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        prior = p_stay * mu + move * (1.0 - mu)
+        if sigma[k] > 0.0:
+            var = ln.s * sigma[k] ** 2
+            logl = -0.5 * (nu[:, k] ** 2 / var + np.log(var))
+            w = prior * np.exp(logl - logl.max())
+        else:                                       # no noise seen yet: the lanes that predicted best
+            w = prior * (np.abs(nu[:, k]) == np.abs(nu[:, k]).min())
+        mu = w / w.sum()
+        po[k], vo[k], ao[k] = mu @ p[:, k], mu @ v[:, k], mu @ a[:, k]
+    return po, vo / h, ao / (h * h)
+
+
+def ml_bank(y: FloatArray, h: float, memory: float = MEMORY, grid: Sequence[Tuple[int, float]] = LANES
+            ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The lane of the largest recent innovation likelihood: per sample, the lane whose running mean of
+    ν² (input weight 1/``memory``) is smallest (module docstring).
+
+    With r profiled out, a lane's log-likelihood over the memory is −(N/2)(log mean ν² + 1)
+    (:mod:`sidiff.tuning.likelihood`): the smallest mean square innovation is the maximum-likelihood lane,
+    what the likelihood-tuned Kalman filter does once for a whole record, here on line.
+
+    Parameters
+    ----------
+    y : ndarray
+        The samples; a bad one is replaced by the last good one.
+    h : float
+        Sampling period [s].
+    memory : float
+        N, the running means' length [samples].
+    grid : sequence of (int, float)
+        The lanes.
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    _, p, v, a, nu, _ = _bank(y, grid, noise=False)
+    w = 1.0 / memory
+    ms = signal.lfilter([w], [1.0, w - 1.0], nu * nu, axis=1)
+    idx = np.argmin(ms, axis=0)
+    cols = np.arange(y.size)
+    return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
+
+
+def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The steady-state Kalman filter whose order and λ are fitted on ``y`` itself by the innovation
+    likelihood (what a filterpy user does), run causally.
+
+    Parameters
+    ----------
+    y : ndarray
+        The samples; a bad one is replaced by the last good one.
+    h : float
+        Sampling period [s].
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    y = hold_last(np.asarray(y, dtype=np.float64))
+    model = fit(y, start=min(100, y.size // 10))
+    p, v, a, _ = lanes(((model.order, math.log10(model.lam)),)).outputs(y)
+    return p[0], v[0] / h, a[0] / (h * h)
+
+
+class _Maker:
+    """A design as an object with ``process(y)`` (position and velocity), for :mod:`.invariances`."""
+
+    def __init__(self, design: Design, h: float) -> None:
+        self.design, self.h = design, h
+
+    def process(self, y: FloatArray) -> Any:
+        p, v, a = self.design(np.asarray(y, dtype=np.float64), self.h)
+        return SimpleNamespace(position=p, velocity=v, acceleration=a)
+
+
+def _method(name: str, design: Design, note: str) -> Method:
+    def factory(h: float, params: Dict[str, float]) -> Runner:
+        def runner(y: FloatArray) -> Tuple[FloatArray, FloatArray]:
+            _, v, a = design(y, h)
+            return v, a
+        return runner
+    return Method(name, "reference", True, "NumPy (design study)", lambda h: (), lambda h: {}, factory, note,
+                  "NumPy call")
+
+
+#: The designs, by name: the function and its note.
+DESIGNS: Dict[str, Tuple[Design, str]] = {
+    "ici": (ici, f"intersection of confidence intervals over {len(LANES3)} Kalman lanes, Γ = {GAMMA:g}"),
+    "likelihood": (likelihood_bank, f"the {len(LANES3)} lanes blended by innovation likelihood, p_stay {P_STAY:g}"),
+    "ml-bank": (ml_bank, f"the lane of least running mean ν² among {len(LANES)} (orders 3 and 4), "
+                         f"memory {MEMORY:g} samples"),
+    "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
+                                             "likelihood (not untuned: it sees the whole run first)"),
+}
+
+
+def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv"), quick: bool = False,
+        command: str = "python3 -m sidiff_lab designs") -> List[Dict[str, Any]]:
+    """Score every design and the robust preset, untuned, on ``make generalise``'s held-out runs, and
+    measure their invariances (:mod:`.invariances`, h = 1 and 10 ms).
+
+    Parameters
+    ----------
+    out : Path
+        Output folder (``designs.md``).
+    reference_csv : Path
+        ``generalise.csv`` of a full run: each scenario's best oracle-tuned held-out J.
+    quick : bool, optional
+        The first three scenarios, and the invariances at h = 0.01 s only (a smoke run).
+    command : str, optional
+        The command line, for the report's head.
+
+    Returns
+    -------
+    list of dict
+        One row per scenario: family, h, σ, J_best and each method's ratio.
+    """
+    t0 = time.perf_counter()
+    with open(reference_csv, newline="", encoding="utf-8") as fh:
+        cells = [(r["family"], float(r["h_s"]), float(r["noise_std_m"]), float(r["j_best"]))
+                 for r in csv.DictReader(fh)]
+    if quick:
+        cells = cells[:3]
+    methods = {name: _method(name, fn, note) for name, (fn, note) in DESIGNS.items()}
+    methods["robust"] = get_method("sidiff-robust", peers=False)
+    rows: List[Dict[str, Any]] = []
+    for family, h, sigma, best in cells:
+        held: List[Signal] = [held_signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
+        row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_best": best}
+        for name, m in methods.items():
+            row[name] = float(np.mean([score(m, s, m.defaults(h)) for s in held])) / best
+        rows.append(row)
+    makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()}
+    makers["robust"] = inv.CONFIGS["robust"]
+    hs = (0.01,) if quick else inv.H_S
+    invariance = [inv.measure(name, mk, hh, inv.frequencies(hh, 2 if quick else 4)) for name, mk in makers.items()
+                  for hh in hs]
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(methods)
+    lines = list(provenance(command, time.perf_counter() - t0, machine()))
+    lines += ["", f"Held-out J over the best oracle-tuned reference of `make generalise` ({reference_csv}), "
+              f"{len(rows)} scenarios:", "", "| method | median | worst | within 1.3 | note |", "|---|---|---|---|---|"]
+    for name in names:
+        r = np.array([row[name] for row in rows])
+        lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {np.mean(r <= 1.3):.0%} | "
+                     f"{methods[name].note} |")
+    table = [ln for ln in inv.report(invariance, ()).split("\n## ")[0].splitlines() if ln.startswith("|")]
+    lines += ["", "Invariances (as `make invariances`):", "", *table]
+    lines += ["", "| family | h [s] | σ [m] | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
+    for row in rows:
+        lines.append(f"| {row['family']} | {row['h_s']:g} | {row['noise_std_m']:g} | "
+                     + " | ".join(f"{row[n]:.3g}" for n in names) + " |")
+    (out / "designs.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return rows

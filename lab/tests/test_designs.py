@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: MIT
+"""The design study (``sidiff_lab.designs``): its pieces against known answers, its command."""
+
+import csv
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from sidiff_lab import designs as D
+
+
+def test_a_lanes_noise_gain_is_the_standard_deviation_of_its_estimates_on_white_noise():
+    # 200,000 samples of unit white noise: the sample standard deviation of a lane's output errs by about
+    # 1/sqrt(2 n_eff); with correlation times of up to ~30 samples n_eff >= 6,000, so 1 % is 2.6 sigma... 3 %.
+    grid = ((3, -8.0), (3, 0.0), (4, -6.0))
+    ln = D.lanes(grid)
+    n = 200_000
+    y = np.random.default_rng(0).standard_normal(n)
+    _, v, a, nu = ln.outputs(y)
+    for i in range(len(grid)):
+        assert np.std(v[i, 2000:]) == pytest.approx(ln.gain_v[i], rel=0.03), grid[i]
+        assert np.std(a[i, 2000:]) == pytest.approx(ln.gain_a[i], rel=0.03), grid[i]
+        # The innovations of the model's own filter on pure noise: variance S (the model's q adds nothing here
+        # but the filter's own noise), at least 1 (the measurement's).
+        assert np.var(nu[i, 2000:]) >= 0.97
+
+
+def test_every_lane_follows_a_parabola_exactly_once_settled():
+    # The white-jerk (order 3) and white-snap (order 4) models' steady-state filters have zero steady-state
+    # error on a parabola: velocity and acceleration exact to rounding after the transient.
+    h = 0.01
+    k = np.arange(4000)
+    y = 0.3 + 0.2 * (k * h) + 0.5 * 0.7 * (k * h) ** 2
+    ln = D.lanes(((3, -4.0), (3, 2.0), (4, -3.0)))
+    _, v, a, _ = ln.outputs(y)
+    t_next = (k + 1) * h
+    np.testing.assert_allclose(v[:, -100:] / h, np.broadcast_to(0.2 + 0.7 * t_next[-100:], (3, 100)), rtol=1e-6)
+    np.testing.assert_allclose(a[:, -100:] / h ** 2, 0.7, rtol=1e-5)
+
+
+def test_the_intersection_rule_picks_the_last_lane_whose_interval_meets_every_faster_ones():
+    est = np.array([[0.0, 0.0], [0.5, 3.0], [0.9, 0.1], [2.5, 0.0]])     # lanes fastest first, two samples
+    half = np.array([[2.0, 2.0], [1.0, 0.5], [0.5, 0.5], [0.2, 0.1]])
+    # Sample 0: [−2, 2] ∩ [−0.5, 1.5] ∩ [0.4, 1.4] = [0.4, 1.4]; lane 3's [2.3, 2.7] misses it: lane 2.
+    # Sample 1: lane 1's [2.5, 3.5] misses [−2, 2]: lane 0.
+    assert D._select(est, half).tolist() == [2, 0]
+    # Without noise every interval is a point: the fastest lane, unless the lanes agree exactly.
+    assert D._select(est, np.zeros_like(est)).tolist() == [0, 0]
+
+
+def test_the_noise_level_of_white_noise_is_its_standard_deviation():
+    # 20,000 samples: the running mean's average has a relative standard error of about 0.5 %; the clip at
+    # 4 times the mean cuts |Δ⁶n| beyond 4 mean absolute values (probability 7e-5): 3 % is a wide margin.
+    sigma = 2.5e-3
+    y = 1.0 + sigma * np.random.default_rng(3).standard_normal(20_000)
+    est = D.noise_level(y)
+    assert np.mean(est[1000:]) == pytest.approx(sigma, rel=0.03)
+    assert np.all(D.noise_level(np.full(500, 7.0)) == 0.0)
+
+
+@pytest.mark.parametrize("design,rtol", [("ici", 1e-9), ("ml-bank", 1e-9), ("likelihood", 1e-6)])
+def test_the_banks_scale_with_the_input(design, rtol):
+    # Linear lanes and decisions taken on ratios: y times c gives every estimate times c, to rounding (1e-9);
+    # the likelihood blend exponentiates log-likelihood differences of up to ~1e8, which magnifies the
+    # lanes' last-bit differences by as much (measured 3.4e-9): 1e-6 for it.
+    fn = D.DESIGNS[design][0]
+    h = 0.005
+    k = np.arange(1500)
+    y = 0.01 * np.sin(2 * np.pi * 0.7 * k * h) + 1e-4 * np.random.default_rng(1).standard_normal(k.size)
+    base = fn(y, h)
+    for c in (1e3, 1e-3):
+        for got, want in zip(fn(c * y, h), base):
+            np.testing.assert_allclose(got / c, want, rtol=rtol, atol=rtol * np.max(np.abs(want)))
+
+
+def test_the_likelihood_tuned_filter_is_the_lane_of_the_fitted_model():
+    from sidiff.tuning.likelihood import fit
+
+    h = 0.01
+    k = np.arange(3000)
+    y = 0.02 * np.sin(2 * np.pi * 0.3 * k * h) + 1e-4 * np.random.default_rng(2).standard_normal(k.size)
+    model = fit(y, start=100)
+    p, v, a = D.kalman_likelihood(y, h)
+    lp, lv, la, _ = D.lanes(((model.order, float(np.log10(model.lam))),)).outputs(y)
+    np.testing.assert_array_equal(v, lv[0] / h)
+    np.testing.assert_array_equal(p, lp[0])
+
+
+def test_the_command_scores_the_designs_against_a_reference_file(tmp_path):
+    ref = tmp_path / "generalise.csv"
+    with open(ref, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["family", "h_s", "noise_std_m", "j_best"])
+        for fam in ("sine", "multisine", "fast"):
+            w.writerow([fam, 0.01, 1e-4, 0.05])
+    env = dict(os.environ)
+    p = subprocess.run([sys.executable, "-m", "sidiff_lab", "designs", "--quick", "--reference", str(ref),
+                        "--out", str(tmp_path / "out")], capture_output=True, text=True, env=env, timeout=600)
+    assert p.returncode == 0, p.stderr
+    text = (tmp_path / "out" / "designs.md").read_text(encoding="utf-8")
+    for name in (*D.DESIGNS, "robust"):
+        assert f"| {name} |" in text
+    assert "| sine | 0.01 | 0.0001 |" in text and "| ml-bank | 0.01 |" in text
+    missing = subprocess.run([sys.executable, "-m", "sidiff_lab", "designs", "--reference", str(tmp_path / "no.csv"),
+                              "--out", str(tmp_path / "x")], capture_output=True, text=True, env=env, timeout=120)
+    assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "make generalise" in missing.stderr
