@@ -381,7 +381,7 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--out", default="results/designs", help="output folder, default results/designs")
     de.add_argument("--reference", default="results/generalise/generalise.csv",
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
-    de.add_argument("--quick", action="store_true", help="the first three scenarios, h = 0.01 s invariances only")
+    de.add_argument("--quick", action="store_true", help="the first scenario; invariances at h = 0.01 s, one frequency a decade")
     de.set_defaults(func=_cmd_designs)
 
     tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",

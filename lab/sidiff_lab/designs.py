@@ -396,7 +396,8 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     reference_csv : Path
         ``generalise.csv`` of a full run: each scenario's best oracle-tuned held-out J.
     quick : bool, optional
-        The first three scenarios, and the invariances at h = 0.01 s only (a smoke run).
+        The first scenario, and the invariances of ``ml-bank`` and the preset at h = 0.01 s at one
+        frequency a decade (a smoke run).
     command : str, optional
         The command line, for the report's head.
 
@@ -410,7 +411,7 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         cells = [(r["family"], float(r["h_s"]), float(r["noise_std_m"]), float(r["j_best"]))
                  for r in csv.DictReader(fh)]
     if quick:
-        cells = cells[:3]
+        cells = cells[:1]
     methods = {name: _method(name, fn, note) for name, (fn, note) in DESIGNS.items()}
     methods["robust"] = get_method("sidiff-robust", peers=False)
     rows: List[Dict[str, Any]] = []
@@ -422,8 +423,10 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         rows.append(row)
     makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()}
     makers["robust"] = inv.CONFIGS["robust"]
+    if quick:   # the fit of kalman-likelihood takes most of a run's time; a smoke run measures two
+        makers = {name: makers[name] for name in ("ml-bank", "robust")}
     hs = (0.01,) if quick else inv.H_S
-    invariance = [inv.measure(name, mk, hh, inv.frequencies(hh, 2 if quick else 4)) for name, mk in makers.items()
+    invariance = [inv.measure(name, mk, hh, inv.frequencies(hh, 1 if quick else 4)) for name, mk in makers.items()
                   for hh in hs]
     out.mkdir(parents=True, exist_ok=True)
     names = list(methods)
