@@ -57,7 +57,7 @@ from .machine import machine, provenance
 from .methods import get_method
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "Lanes", "ici", "kalman_likelihood", "lanes", "likelihood_bank", "ml_bank", "noise_level", "run"]
+__all__ = ["DESIGNS", "Lanes", "RULES", "bank", "kalman_likelihood", "lanes", "noise_level", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -218,72 +218,26 @@ def _select(est: FloatArray, half: FloatArray) -> NDArray[np.intp]:
     return idx
 
 
-def _bank(y: FloatArray, grid: Sequence[Tuple[int, float]], noise: bool = True
-          ) -> Tuple[Lanes, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The lanes of ``grid`` on ``y`` (a bad sample replaced by the last good one): the lanes, their
-    position, velocity·h, acceleration·h² and innovations, and σ̂ (zeros unless ``noise``)."""
-    y = hold_last(np.asarray(y, dtype=np.float64))
-    ln = lanes(grid)
-    p, v, a, nu = ln.outputs(y)
-    return ln, p, v, a, nu, (noise_level(y) if noise else np.zeros_like(y))
-
-
 Design = Callable[[FloatArray, float], Tuple[FloatArray, FloatArray, FloatArray]]
 
 
-def ici(y: FloatArray, h: float, gamma: float = GAMMA, grid: Sequence[Tuple[int, float]] = LANES3
-        ) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """The intersection-of-confidence-intervals bank (module docstring).
-
-    Parameters
-    ----------
-    y : ndarray
-        The samples; a bad one is replaced by the last good one.
-    h : float
-        Sampling period [s].
-    gamma : float
-        Γ, the intervals' half-width in noise standard deviations.
-    grid : sequence of (int, float)
-        The lanes, slowest first.
-
-    Returns
-    -------
-    tuple of ndarray
-        Position, velocity and acceleration after each sample (at t_{k+1}; the position of the velocity's lane).
-    """
-    ln, p, v, a, _, sigma = _bank(y, grid)
-    cols = np.arange(y.size)
-    iv = _select(v[::-1], gamma * ln.gain_v[::-1, None] * sigma[None, :])
-    ia = _select(a[::-1], gamma * ln.gain_a[::-1, None] * sigma[None, :])
+def _ici(ln: Lanes, p: FloatArray, v: FloatArray, a: FloatArray, nu: FloatArray, sigma: FloatArray,
+         gamma: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The intersection rule (module docstring): each estimate from the lane :func:`_select` picks."""
+    cols = np.arange(v.shape[1])
     k = len(ln.s) - 1
-    return p[k - iv, cols], v[k - iv, cols] / h, a[k - ia, cols] / (h * h)
+    iv = k - _select(v[::-1], gamma * ln.gain_v[::-1, None] * sigma[None, :])
+    ia = k - _select(a[::-1], gamma * ln.gain_a[::-1, None] * sigma[None, :])
+    return p[iv, cols], v[iv, cols], a[ia, cols]
 
 
-def likelihood_bank(y: FloatArray, h: float, p_stay: float = P_STAY, grid: Sequence[Tuple[int, float]] = LANES3
-                    ) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """The lanes blended by their innovation likelihoods with a switching prior (module docstring).
-
-    Parameters
-    ----------
-    y : ndarray
-        The samples; a bad one is replaced by the last good one.
-    h : float
-        Sampling period [s].
-    p_stay : float
-        The prior probability of staying in a lane from one sample to the next.
-    grid : sequence of (int, float)
-        The lanes.
-
-    Returns
-    -------
-    tuple of ndarray
-        Position, velocity and acceleration after each sample (at t_{k+1}).
-    """
-    ln, p, v, a, nu, sigma = _bank(y, grid)
+def _blend(ln: Lanes, p: FloatArray, v: FloatArray, a: FloatArray, nu: FloatArray, sigma: FloatArray,
+           p_stay: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The lanes weighted by their mode probabilities: μ_i ∝ N(ν_i; 0, S_i σ̂²) Σ_j p_ji μ_j."""
     k_lanes, n = v.shape
     mu = np.full(k_lanes, 1.0 / k_lanes)
     move = (1.0 - p_stay) / (k_lanes - 1)
-    po, vo, ao = np.empty(n), np.empty(n), np.empty(n)
+    out = np.empty((3, n))
     for k in range(n):
         prior = p_stay * mu + move * (1.0 - mu)
         if sigma[k] > 0.0:
@@ -293,18 +247,30 @@ def likelihood_bank(y: FloatArray, h: float, p_stay: float = P_STAY, grid: Seque
         else:                                       # no noise seen yet: the lanes that predicted best
             w = prior * (np.abs(nu[:, k]) == np.abs(nu[:, k]).min())
         mu = w / w.sum()
-        po[k], vo[k], ao[k] = mu @ p[:, k], mu @ v[:, k], mu @ a[:, k]
-    return po, vo / h, ao / (h * h)
+        out[:, k] = mu @ p[:, k], mu @ v[:, k], mu @ a[:, k]
+    return out[0], out[1], out[2]
 
 
-def ml_bank(y: FloatArray, h: float, memory: float = MEMORY, grid: Sequence[Tuple[int, float]] = LANES
-            ) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """The lane of the largest recent innovation likelihood: per sample, the lane whose running mean of
-    ν² (input weight 1/``memory``) is smallest (module docstring).
+def _most_likely(ln: Lanes, p: FloatArray, v: FloatArray, a: FloatArray, nu: FloatArray, sigma: FloatArray,
+                 memory: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The lane of least running mean ν² (input weight 1/memory): with r profiled out, a lane's
+    log-likelihood over the memory is −(N/2)(log mean ν² + 1) (:mod:`sidiff.tuning.likelihood`)."""
+    w = 1.0 / memory
+    idx = np.argmin(signal.lfilter([w], [1.0, w - 1.0], nu * nu, axis=1), axis=0)
+    cols = np.arange(v.shape[1])
+    return p[idx, cols], v[idx, cols], a[idx, cols]
 
-    With r profiled out, a lane's log-likelihood over the memory is −(N/2)(log mean ν² + 1)
-    (:mod:`sidiff.tuning.likelihood`): the smallest mean square innovation is the maximum-likelihood lane,
-    what the likelihood-tuned Kalman filter does once for a whole record, here on line.
+
+#: The bank's rules: the function and the lanes each uses.
+RULES: Dict[str, Tuple[Callable[..., Tuple[FloatArray, FloatArray, FloatArray]], Tuple[Tuple[int, float], ...]]] = {
+    "ici": (_ici, LANES3),
+    "likelihood": (_blend, LANES3),
+    "ml": (_most_likely, LANES),
+}
+
+
+def bank(y: FloatArray, h: float, rule: str, setting: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """A bank of Kalman lanes on ``y`` and the estimates its rule reports (module docstring).
 
     Parameters
     ----------
@@ -312,22 +278,24 @@ def ml_bank(y: FloatArray, h: float, memory: float = MEMORY, grid: Sequence[Tupl
         The samples; a bad one is replaced by the last good one.
     h : float
         Sampling period [s].
-    memory : float
-        N, the running means' length [samples].
-    grid : sequence of (int, float)
-        The lanes.
+    rule : str
+        ``"ici"`` (intersection of confidence intervals), ``"likelihood"`` (blend by mode probabilities) or
+        ``"ml"`` (the lane of largest recent likelihood).
+    setting : float
+        The rule's one constant: Γ, the probability of staying in a lane, or the memory [samples].
 
     Returns
     -------
     tuple of ndarray
         Position, velocity and acceleration after each sample (at t_{k+1}).
     """
-    _, p, v, a, nu, _ = _bank(y, grid, noise=False)
-    w = 1.0 / memory
-    ms = signal.lfilter([w], [1.0, w - 1.0], nu * nu, axis=1)
-    idx = np.argmin(ms, axis=0)
-    cols = np.arange(y.size)
-    return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
+    fn, grid = RULES[rule]
+    yy = hold_last(np.asarray(y, dtype=np.float64))
+    ln = lanes(grid)
+    p, v, a, nu = ln.outputs(yy)
+    sigma = noise_level(yy) if rule != "ml" else np.zeros_like(yy)
+    pos, vel, acc = fn(ln, p, v, a, nu, sigma, setting)
+    return pos, vel / h, acc / (h * h)
 
 
 def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
@@ -336,10 +304,8 @@ def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, 
 
     Parameters
     ----------
-    y : ndarray
-        The samples; a bad one is replaced by the last good one.
-    h : float
-        Sampling period [s].
+    y, h : ndarray, float
+        The samples (a bad one is replaced by the last good one) and the sampling period [s].
 
     Returns
     -------
@@ -375,9 +341,9 @@ def _method(name: str, design: Design, note: str) -> Method:
 
 #: The designs, by name: the function and its note.
 DESIGNS: Dict[str, Tuple[Design, str]] = {
-    "ici": (ici, f"intersection of confidence intervals over {len(LANES3)} Kalman lanes, Γ = {GAMMA:g}"),
-    "likelihood": (likelihood_bank, f"the {len(LANES3)} lanes blended by innovation likelihood, p_stay {P_STAY:g}"),
-    "ml-bank": (ml_bank, f"the lane of least running mean ν² among {len(LANES)} (orders 3 and 4), "
+    "ici": (partial(bank, rule="ici", setting=GAMMA), f"intersection of confidence intervals over {len(LANES3)} Kalman lanes, Γ = {GAMMA:g}"),
+    "likelihood": (partial(bank, rule="likelihood", setting=P_STAY), f"the {len(LANES3)} lanes blended by innovation likelihood, p_stay {P_STAY:g}"),
+    "ml-bank": (partial(bank, rule="ml", setting=MEMORY), f"the lane of least running mean ν² among {len(LANES)} (orders 3 and 4), "
                          f"memory {MEMORY:g} samples"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),

@@ -152,10 +152,8 @@ def standstill_error(maker: Maker, h: float, rest_s: float) -> float:
 
     Parameters
     ----------
-    maker : callable
-        ``maker(h)``: a differentiator in its initial state.
-    h : float
-        Sampling period [s].
+    maker, h : callable, float
+        ``maker(h)`` makes a differentiator in its initial state for the sampling period h [s].
     rest_s : float
         The standstill [s].
 

@@ -193,23 +193,6 @@ class Trace:
     def __repr__(self) -> str:
         return f"Trace({len(self)} steps; columns {', '.join(self.COLUMNS)})"
 
-    def column(self, name: str) -> npt.NDArray[Any]:
-        """One column by name.
-
-        Parameters
-        ----------
-        name : str
-            A name of :attr:`COLUMNS`.
-
-        Returns
-        -------
-        ndarray
-            The column (not a copy).
-        """
-        if name not in self._data:
-            raise KeyError(f"column {name!r}: this trace has {', '.join(self.COLUMNS)}")
-        return self._data[name]
-
     def as_dict(self) -> Dict[str, npt.NDArray[Any]]:
         """The columns as ``{name: array}``, in column order (the arrays, not copies).
 

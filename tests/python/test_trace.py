@@ -72,5 +72,3 @@ def test_rows_and_traces_check_their_columns_and_survive_copies_and_pickles():
         Trace.from_estimates([])
     empty = Trace.from_estimates([], COLUMNS)
     assert len(empty) == 0 and empty.COLUMNS == COLUMNS
-    with pytest.raises(KeyError, match="this trace has t, y, position"):
-        Trace.from_estimates([row]).column("z1_a")
