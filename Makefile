@@ -194,9 +194,11 @@ invariances: build
 	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab invariances --out results/invariances
 
 # Candidate untuned designs (banks of Kalman lanes) on generalise's held-out runs: results/designs.
-# Needs results/generalise/generalise.csv from a full make generalise.
+# Needs results/generalise/generalise.csv from a full make generalise; scores the lab's grid too where
+# results/compare/results.csv (a full make compare) exists.
 designs: build
-	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab designs --out results/designs
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab designs --out results/designs \
+	  $$(test -f results/compare/results.csv && echo --grid results/compare/results.csv)
 
 # Regenerate the committed golden files with the NumPy reference.
 golden: deps

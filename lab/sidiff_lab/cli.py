@@ -217,7 +217,10 @@ def _cmd_designs(args: argparse.Namespace) -> int:
     if not ref.is_file():
         raise UsageError(f"--reference {ref}: not a file (make generalise writes it)")
     _check_out_folder(Path(args.out), ("designs.md",))
-    run(Path(args.out), ref, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv))
+    grid_csv = Path(args.grid) if args.grid else None
+    if grid_csv is not None and not grid_csv.is_file():
+        raise UsageError(f"--grid {grid_csv}: not a file (make compare writes it)")
+    run(Path(args.out), ref, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv), grid_csv=grid_csv)
     print((Path(args.out) / "designs.md").read_text(encoding="utf-8").rstrip())
     return 0
 
@@ -381,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--out", default="results/designs", help="output folder, default results/designs")
     de.add_argument("--reference", default="results/generalise/generalise.csv",
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
+    de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too")
     de.add_argument("--quick", action="store_true", help="the first scenario; invariances at h = 0.01 s, one frequency a decade")
     de.set_defaults(func=_cmd_designs)
 

@@ -40,7 +40,7 @@ import warnings
 from functools import partial
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Callable, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -55,9 +55,10 @@ from . import invariances as inv
 from .generalise import HELDOUT_SEEDS, signal as held_signal
 from .machine import machine, provenance
 from .methods import get_method
+from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "Lanes", "RULES", "bank", "kalman_likelihood", "lanes", "noise_level", "run"]
+__all__ = ["DESIGNS", "Lanes", "RULES", "bank", "grid_rows", "kalman_likelihood", "lanes", "noise_level", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -350,8 +351,52 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
 }
 
 
+def _ratios(methods: Dict[str, Method], held: Sequence[Signal], h: float, best: float) -> Dict[str, float]:
+    """Each method's held-out J (mean over ``held``) over ``best``."""
+    return {name: float(np.mean([score(m, s, m.defaults(h)) for s in held])) / best for name, m in methods.items()}
+
+
+def _summary(rows: Sequence[Dict[str, Any]], methods: Dict[str, Method]) -> List[str]:
+    lines = ["| method | median | worst | within 1.3 | note |", "|---|---|---|---|---|"]
+    for name, m in methods.items():
+        r = np.array([row[name] for row in rows])
+        lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {np.mean(r <= 1.3):.0%} | {m.note} |")
+    return lines
+
+
+def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
+    """The methods on the lab's grid (:func:`sidiff_lab.scenarios.grid`), on the held-out seeds of
+    ``make compare``, over each scenario's best oracle-tuned causal J in its ``results.csv``.
+
+    Parameters
+    ----------
+    results_csv : Path
+        ``results.csv`` of a full ``make compare`` run.
+    methods : dict of str to Method
+        The methods scored, untuned (their defaults).
+
+    Returns
+    -------
+    list of dict
+        One row per scenario of the grid that the file scores: scenario, h, J_best and each method's ratio.
+    """
+    best: Dict[str, float] = {}
+    with open(results_csv, newline="", encoding="utf-8") as fh:
+        for r in csv.DictReader(fh):
+            j = float(r["score_heldout"] or "nan")
+            if r["protocol"] == "oracle" and r["causal"] == "True" and math.isfinite(j):
+                best[r["scenario"]] = min(best.get(r["scenario"], math.inf), j)
+    rows: List[Dict[str, Any]] = []
+    for spec in grid():
+        if spec.name in best and best[spec.name] > 0.0:
+            held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
+            rows.append({"scenario": spec.name, "h_s": spec.h_s, "j_best": best[spec.name],
+                         **_ratios(methods, held, spec.h_s, best[spec.name])})
+    return rows
+
+
 def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv"), quick: bool = False,
-        command: str = "python3 -m sidiff_lab designs") -> List[Dict[str, Any]]:
+        command: str = "python3 -m sidiff_lab designs", grid_csv: Optional[Path] = None) -> List[Dict[str, Any]]:
     """Score every design and the robust preset, untuned, on ``make generalise``'s held-out runs, and
     measure their invariances (:mod:`.invariances`, h = 1 and 10 ms).
 
@@ -366,6 +411,8 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         frequency a decade (a smoke run).
     command : str, optional
         The command line, for the report's head.
+    grid_csv : Path, optional
+        ``results.csv`` of a full ``make compare``: the lab's grid is scored too (:func:`grid_rows`).
 
     Returns
     -------
@@ -383,10 +430,9 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     rows: List[Dict[str, Any]] = []
     for family, h, sigma, best in cells:
         held: List[Signal] = [held_signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
-        row: Dict[str, Any] = {"family": family, "h_s": h, "noise_std_m": sigma, "j_best": best}
-        for name, m in methods.items():
-            row[name] = float(np.mean([score(m, s, m.defaults(h)) for s in held])) / best
-        rows.append(row)
+        rows.append({"family": family, "h_s": h, "noise_std_m": sigma, "j_best": best,
+                     **_ratios(methods, held, h, best)})
+    lab_rows = grid_rows(grid_csv, methods) if grid_csv is not None else []
     makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()}
     makers["robust"] = inv.CONFIGS["robust"]
     if quick:   # the fit of kalman-likelihood takes most of a run's time; a smoke run measures two
@@ -398,16 +444,19 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     names = list(methods)
     lines = list(provenance(command, time.perf_counter() - t0, machine()))
     lines += ["", f"Held-out J over the best oracle-tuned reference of `make generalise` ({reference_csv}), "
-              f"{len(rows)} scenarios:", "", "| method | median | worst | within 1.3 | note |", "|---|---|---|---|---|"]
-    for name in names:
-        r = np.array([row[name] for row in rows])
-        lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {np.mean(r <= 1.3):.0%} | "
-                     f"{methods[name].note} |")
+              f"{len(rows)} scenarios:", "", *_summary(rows, methods)]
+    if grid_csv is not None:
+        lines += ["", f"The lab's grid: held-out J over the best oracle-tuned causal method of `make compare` "
+                  f"({grid_csv}), {len(lab_rows)} scenarios:", "", *_summary(lab_rows, methods)]
     table = [ln for ln in inv.report(invariance, ()).split("\n## ")[0].splitlines() if ln.startswith("|")]
     lines += ["", "Invariances (as `make invariances`):", "", *table]
     lines += ["", "| family | h [s] | σ [m] | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
     for row in rows:
         lines.append(f"| {row['family']} | {row['h_s']:g} | {row['noise_std_m']:g} | "
                      + " | ".join(f"{row[n]:.3g}" for n in names) + " |")
+    if lab_rows:
+        lines += ["", "| scenario | h [s] | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
+        lines += [f"| {row['scenario']} | {row['h_s']:g} | " + " | ".join(f"{row[n]:.3g}" for n in names) + " |"
+                  for row in lab_rows]
     (out / "designs.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     return rows

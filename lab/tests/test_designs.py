@@ -108,3 +108,23 @@ def test_the_command_scores_the_designs_against_a_reference_file(tmp_path):
     missing = subprocess.run([sys.executable, "-m", "sidiff_lab", "designs", "--reference", str(tmp_path / "no.csv"),
                               "--out", str(tmp_path / "x")], capture_output=True, text=True, env=env, timeout=120)
     assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "make generalise" in missing.stderr
+
+
+def test_the_lab_grid_is_scored_against_the_best_oracle_tuned_causal_method_of_a_compare_run(tmp_path):
+    from sidiff_lab.scenarios import grid
+
+    specs = [s for s in grid() if s.family != "bench" and s.h_s == 0.02][:2]
+    path = tmp_path / "results.csv"
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["protocol", "causal", "scenario", "score_heldout"])
+        for spec in specs:
+            w.writerows([["oracle", "True", spec.name, "0.5"], ["oracle", "True", spec.name, "0.25"],
+                         ["oracle", "False", spec.name, "0.01"],      # offline: not a reference
+                         ["once", "True", spec.name, "0.001"],        # the other protocol: not a reference
+                         ["oracle", "True", spec.name, "nan"]])       # a failed method
+    methods = {"ml-bank": D._method("ml-bank", *D.DESIGNS["ml-bank"])}
+    rows = D.grid_rows(path, methods)
+    assert [r["scenario"] for r in rows] == [s.name for s in specs]
+    for r in rows:
+        assert r["j_best"] == 0.25 and r["ml-bank"] > 0.0
