@@ -22,13 +22,18 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   prior (the mode probabilities of an interacting-multiple-model filter, Blom & Bar-Shalom; without the
   interaction step, since the lanes are steady-state filters of one model): μ_i ∝ N(ν_i; 0, S_i σ̂²) ·
   Σ_j p_ji μ_j, p_ii = p_stay; the estimate is Σ μ_i v_i.
+- ``ml-bank``: the lane of the largest recent innovation likelihood, orders 3 and 4: per sample the
+  lane whose running mean of ν² is smallest (with r profiled out, a lane's log-likelihood over the
+  memory is −(N/2)(log mean ν² + 1)): on line, what the likelihood-tuned Kalman filter does once for a
+  whole record.
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
 
 ``python3 -m sidiff_lab designs --out results/designs`` scores them, untuned, on the held-out scenarios of
 ``make generalise`` against the oracle-tuned references of its last full run (``results/generalise``),
-beside the robust preset, and writes ``designs.md``.
+beside the robust preset, and writes ``designs.md``; with ``--grid results/compare/results.csv`` (a
+full ``make compare``) it scores the lab's grid too.
 """
 
 from __future__ import annotations
@@ -46,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, signal
 
-from sidiff.tuning.likelihood import fit
+from sidiff.tuning.likelihood import fit, steady_state
 from sidiff.tuning.method import Method, Runner
 from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import score
@@ -79,18 +84,11 @@ GAMMA = 6.0
 P_STAY = 0.99
 
 
-def _kalman(m: int, lam: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """The steady-state Kalman filter of the white (m−1)-th derivative model at λ (time unit h, r = 1):
-    the closed loop a (x̂_{k+1|k} = a x̂_{k|k−1} + b y_k), b, and the innovation variance S / r."""
-    f = np.array([[1.0 / math.factorial(j - i) if j >= i else 0.0 for j in range(m)] for i in range(m)])
-    q = np.array([[1.0 / (math.factorial(m - 1 - i) * math.factorial(m - 1 - j) * (2 * m - 1 - i - j))
-                   for j in range(m)] for i in range(m)])
-    hm = np.zeros((1, m))
-    hm[0, 0] = 1.0
-    p = linalg.solve_discrete_are(f.T, hm.T, lam * q, np.eye(1))
-    s = float(p[0, 0]) + 1.0
-    k = p[:, :1] / s
-    return f @ (np.eye(m) - k @ hm), f @ k, np.array([s])
+def _kalman(m: int, lam: float) -> Tuple[FloatArray, FloatArray, float]:
+    """The steady-state filter of :func:`sidiff.tuning.likelihood.steady_state` as a closed loop:
+    x̂_{k+1|k} = a x̂_{k|k−1} + b y_k, and the innovation variance S / r."""
+    f, _, k, s = steady_state(m, lam)
+    return f @ (np.eye(m) - k @ np.eye(m)[:1]), f @ k, s
 
 
 class Lanes:
@@ -133,7 +131,7 @@ class Lanes:
             cov = a @ x @ a.T + b @ b.T                          # of x̂_{k+1|k}: one more step of the recursion
             gv.append(math.sqrt(cov[1, 1]))
             ga.append(math.sqrt(cov[2, 2]))
-            ss.append(float(s[0]))
+            ss.append(s)
         self.gain_v = np.array(gv)
         self.gain_a = np.array(ga)
         self.s = np.array(ss)
@@ -315,7 +313,7 @@ def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, 
     """
     y = hold_last(np.asarray(y, dtype=np.float64))
     model = fit(y, start=min(100, y.size // 10))
-    p, v, a, _ = lanes(((model.order, math.log10(model.lam)),)).outputs(y)
+    p, v, a, _ = Lanes(((model.order, math.log10(model.lam)),)).outputs(y)   # one-off: not cached
     return p[0], v[0] / h, a[0] / (h * h)
 
 

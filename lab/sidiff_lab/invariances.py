@@ -17,7 +17,8 @@ they come (a preset, or a method's defaults at h), untuned:
     python3 -m sidiff_lab invariances --out results/invariances [--quick]
 
 writes ``invariances.json`` and ``invariances.md`` (the tables and which invariance holds). Every
-number comes from fixed inputs (seeded noise, exact sines): two runs give the same report.
+number comes from fixed inputs (seeded noise, sines of the portable :func:`sidiff.signals.portable_sin`, the
+same bits on every CPU): two runs give the same report.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from numpy.typing import NDArray
 
 from sidiff.config import default_config, preset
 from sidiff.factory import make
+from sidiff.signals import portable_cos, portable_sin
 
 from .machine import machine, provenance
 
@@ -107,11 +109,11 @@ def sine_gain(diff: Any, h: float, freq: float, amplitude: float) -> Tuple[float
     omega = 2.0 * math.pi * freq
     n = int(math.ceil(max(8.0 / freq, 20.0) / h))
     t = h * np.arange(1, n + 1, dtype=np.float64)   # t of row k: (k+1)·h (spec §9); y_k sampled at k·h
-    y = amplitude * np.sin(omega * h * np.arange(n, dtype=np.float64))
+    y = amplitude * portable_sin(omega * h * np.arange(n, dtype=np.float64))
     v = np.asarray(diff.process(y).velocity, dtype=np.float64)
     keep = max(int(round(3.0 / freq / h)), n // 4)
     tt, vv = t[-keep:], v[-keep:]
-    basis = np.column_stack([np.sin(omega * tt), np.cos(omega * tt), np.ones_like(tt)])
+    basis = np.column_stack([portable_sin(omega * tt), portable_cos(omega * tt), np.ones_like(tt)])
     coef, *_ = np.linalg.lstsq(basis, vv, rcond=None)
     fitted = math.hypot(coef[0], coef[1])
     residual = float(np.sqrt(np.mean((vv - basis @ coef) ** 2)))
@@ -139,7 +141,7 @@ def scale_error(maker: Maker, h: float, c: float, seed: int = 0) -> float:
     """
     n = int(round(20.0 / h))
     k = np.arange(n, dtype=np.float64)
-    y = 5e-3 * np.sin(2.0 * math.pi * 0.5 * h * k) + 1e-4 * np.random.default_rng(seed).standard_normal(n)
+    y = 5e-3 * portable_sin(2.0 * math.pi * 0.5 * h * k) + 1e-4 * np.random.default_rng(seed).standard_normal(n)
     v = np.asarray(maker(h).process(y).velocity, dtype=np.float64)
     vc = np.asarray(maker(h).process(c * y).velocity, dtype=np.float64)
     return float(np.max(np.abs(vc / c - v)) / np.max(np.abs(v)))

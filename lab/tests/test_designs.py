@@ -15,7 +15,8 @@ from sidiff_lab import designs as D
 
 def test_a_lanes_noise_gain_is_the_standard_deviation_of_its_estimates_on_white_noise():
     # 200,000 samples of unit white noise: the sample standard deviation of a lane's output errs by about
-    # 1/sqrt(2 n_eff); with correlation times of up to ~30 samples n_eff >= 6,000, so 1 % is 2.6 sigma... 3 %.
+    # 1/sqrt(2 n_eff); the slowest lane here (order 3, λ = 1e-8) has a time constant of 43 samples (its pole
+    # radius), so n_eff ≈ n / 86 ≈ 2,300 and that error about 1.5 %: 3 % is twice it.
     grid = ((3, -8.0), (3, 0.0), (4, -6.0))
     ln = D.lanes(grid)
     n = 200_000
@@ -24,8 +25,8 @@ def test_a_lanes_noise_gain_is_the_standard_deviation_of_its_estimates_on_white_
     for i in range(len(grid)):
         assert np.std(v[i, 2000:]) == pytest.approx(ln.gain_v[i], rel=0.03), grid[i]
         assert np.std(a[i, 2000:]) == pytest.approx(ln.gain_a[i], rel=0.03), grid[i]
-        # The innovations of the model's own filter on pure noise: variance S (the model's q adds nothing here
-        # but the filter's own noise), at least 1 (the measurement's).
+        # On pure noise ν_k = y_k − ŷ_k with ŷ_k a function of the past samples only: Var ν = 1 + Var ŷ >= 1;
+        # the sample variance of 198,000 values errs by about 0.3 %, so 0.97 is ten of those below 1.
         assert np.var(nu[i, 2000:]) >= 0.97
 
 
@@ -77,17 +78,20 @@ def test_the_banks_scale_with_the_input(design, rtol):
             np.testing.assert_allclose(got / c, want, rtol=rtol, atol=rtol * np.max(np.abs(want)))
 
 
-def test_the_likelihood_tuned_filter_is_the_lane_of_the_fitted_model():
-    from sidiff.tuning.likelihood import fit
+def test_a_lanes_innovations_are_those_of_the_librarys_likelihood_filter():
+    # Two constructions of the same steady-state filter: the lane's transfer functions (ss2tf of its closed
+    # loop, four outputs) and sidiff.tuning.likelihood.innovations (its own transfer function, one output).
+    # Both are lfilter runs from rest at y_0 of rational functions with the same poles: they agree to
+    # rounding, 1e-9 of the innovations' scale (the recursions' rounding is ~1e-13 of it over 3,000 steps).
+    from sidiff.tuning.likelihood import fit, innovations
 
     h = 0.01
     k = np.arange(3000)
     y = 0.02 * np.sin(2 * np.pi * 0.3 * k * h) + 1e-4 * np.random.default_rng(2).standard_normal(k.size)
     model = fit(y, start=100)
-    p, v, a = D.kalman_likelihood(y, h)
-    lp, lv, la, _ = D.lanes(((model.order, float(np.log10(model.lam))),)).outputs(y)
-    np.testing.assert_array_equal(v, lv[0] / h)
-    np.testing.assert_array_equal(p, lp[0])
+    _, _, _, nu = D.lanes(((model.order, float(np.log10(model.lam))),)).outputs(y)
+    want = innovations(y, model.order, model.lam)
+    np.testing.assert_allclose(nu[0], want, rtol=0, atol=1e-9 * np.max(np.abs(want)))
 
 
 def test_the_command_scores_the_designs_against_a_reference_file(tmp_path):

@@ -14,7 +14,7 @@ they are ``z1_a``, ``z2_a`` and ``z2_b``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import IO, Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import IO, Any, Dict, Iterable, List, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -38,13 +38,20 @@ def _motion_column(columns: Sequence[str], name: str) -> str:
     return name if name in columns else _MOTION[name]
 
 
+#: Column tuples already checked (a method's are checked on its first row, not on every step).
+_CHECKED: Set[Tuple[str, ...]] = {COLUMNS, BASELINE_COLUMNS}
+
+
 def _check_columns(columns: Sequence[str]) -> Tuple[str, ...]:
     cols = tuple(columns)
+    if cols in _CHECKED:
+        return cols
     if cols[:2] != ("t", "y") or cols[-1:] != ("valid",) or len(set(cols)) != len(cols):
         raise ValueError(f"columns: must be t, y, the method's distinct columns, valid; got {cols!r}")
     if not all(n in cols or c in cols for n, c in _MOTION.items()):
         raise ValueError(f"columns: must name position, velocity and acceleration (or z1_a, z2_a, z2_b); "
                          f"got {cols!r}")
+    _CHECKED.add(cols)
     return cols
 
 
@@ -81,7 +88,7 @@ class Estimate:
         if len(vals) != len(cols):
             raise ValueError(f"values: must hold one value per column ({len(cols)}), got {len(vals)}")
         object.__setattr__(self, "COLUMNS", cols)
-        object.__setattr__(self, "_values", tuple(bool(v) if c == "valid" else float(v) for c, v in zip(cols, vals)))
+        object.__setattr__(self, "_values", (*map(float, vals[:-1]), bool(vals[-1])))   # valid is the last column
 
     def __getattr__(self, name: str) -> Any:
         if not name.startswith("_"):

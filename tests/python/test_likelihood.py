@@ -17,7 +17,7 @@ from sidiff.tuning.criterion import model_targets
 
 def _kalman_loop(y, order, lam):
     """The textbook recursions (predict, update; then the RTS pass), sample by sample."""
-    f, p, k, _ = L._design(order, lam)
+    f, p, k, _ = L.steady_state(order, lam)
     x = np.zeros(order)
     yy = y - y[0]
     xp, xf, nu = [], [], []

@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, optimize, signal, stats
 
-__all__ = ["ModelFit", "Whiteness", "fit", "innovations", "smooth", "whiteness"]
+__all__ = ["ModelFit", "Whiteness", "fit", "innovations", "smooth", "steady_state", "whiteness"]
 
 #: The model orders tried (the state's size m: position and m − 1 derivatives).
 ORDERS: Tuple[int, ...] = (3, 4)
@@ -115,8 +115,21 @@ def _model(m: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
     return f, q
 
 
-def _design(m: int, lam: float) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]:
-    """F, the prediction covariance P (r = 1), the gain K = P Hᵀ / S and S / r of the steady-state filter."""
+def steady_state(m: int, lam: float) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]:
+    """The steady-state Kalman filter of the model (module docstring) at λ, in time units of h, r = 1.
+
+    Parameters
+    ----------
+    m : int
+        State size (3: white jerk, 4: white snap).
+    lam : float
+        λ = q h^(2m−1) / r.
+
+    Returns
+    -------
+    tuple
+        F, the prediction covariance P, the gain K = P Hᵀ / S (m × 1) and S / r.
+    """
     f, q = _model(m)
     hm = np.zeros((1, m))
     hm[0, 0] = 1.0
@@ -128,7 +141,7 @@ def _design(m: int, lam: float) -> Tuple[NDArray[np.float64], NDArray[np.float64
 def _transfer(m: int, lam: float, out: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64],
                                                                     NDArray[np.float64], float]:
     """The transfer functions from y to ``out`` @ x̂_{k|k−1} (numerators, denominator), the gain K and S / r."""
-    f, _, k, s = _design(m, lam)
+    f, _, k, s = steady_state(m, lam)
     a = f @ (np.eye(m) - k @ np.eye(m)[:1])
     num, den = signal.ss2tf(a, f @ k, out, np.zeros((out.shape[0], 1)))
     return num, den, k[:, 0], s
@@ -243,7 +256,7 @@ def fit(y: NDArray[np.float64], start: int = 0) -> ModelFit:
             best = (ll, order, log_lam, ms)
     ll, order, log_lam, ms = best
     lam = 10.0 ** log_lam
-    s = _design(order, lam)[3]
+    s = steady_state(order, lam)[3]
     nu = innovations(yf, order, lam)[use]
     return ModelFit(order, lam, math.sqrt(ms / s), math.sqrt(ms), ll, n, whiteness(nu))
 
@@ -268,7 +281,7 @@ def smooth(y: NDArray[np.float64], model: ModelFit, h: float) -> Tuple[NDArray[n
     yf, ok = _filled(np.asarray(y, dtype=np.float64))
     y0 = float(yf[0])
     m = model.order
-    f, p, k, _ = _design(m, model.lam)
+    f, p, k, _ = steady_state(m, model.lam)
     xp, gain, _ = _predictors(m, model.lam, yf - y0)         # x̂_{k|k−1}
     xf = xp + np.outer(yf - y0 - xp[:, 0], gain)             # x̂_{k|k}
     pf = (np.eye(m) - np.outer(gain, np.eye(m)[0])) @ p
