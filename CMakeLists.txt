@@ -237,13 +237,10 @@ endif()
 if(SIDIFF_BUILD_PYTHON)
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(_core
-    bindings/module.cpp
-    bindings/config.cpp
-    bindings/cascade.cpp
-    bindings/baselines.cpp
-    bindings/bank.cpp
-    bindings/simd.cpp)
+  # The module's sources (also built with the tests' toy method: tests/CMakeLists.txt, "toy.python").
+  set(SIDIFF_CORE_SOURCES bindings/module.cpp bindings/config.cpp bindings/cascade.cpp bindings/baselines.cpp
+                          bindings/bank.cpp bindings/simd.cpp)
+  pybind11_add_module(_core ${SIDIFF_CORE_SOURCES})
   target_link_libraries(_core PRIVATE sidiff::sidiff sidiff::simd)
   target_compile_options(_core PRIVATE ${SIDIFF_FP_FLAGS})
   # The NumPy the module is built with: pybind11 reads NumPy's C API at run time, and under another

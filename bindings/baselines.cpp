@@ -1,14 +1,15 @@
 // SPDX-License-Identifier: MIT
 // Bindings of the baseline differentiators (include/sidiff/baselines/), in the
 // submodule sidiff._core.baselines: the shared front-end template
-// (differentiator.hpp) for every method of SIDIFF_BASELINES, one class each
+// (differentiator.hpp) for every method of the registry (methods.hpp), one class each
 // (ExplicitEuler, Levant2, ...), constructed from (h, params dict, dtype) as
-// the JSON form names them; the state in the dict layout of the Python
-// reference (python/sidiff/baselines/reference.py).
+// the JSON form names them; the state in the dict layout its header gives
+// (`State::layout`), the Python reference's (python/sidiff/reference.py).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <memory>
@@ -59,37 +60,27 @@ py::dict params_dict(const Config& c) {
   return d;
 }
 
-// -- the state dict's values, one overload per state type -------------------
+// -- the state dict's values, from the state's own layout (the core header) ----
 
-template <class Impl, class Scalar>
-std::vector<StateField<Impl>> fields(const Impl&, const bl::TwoStageState<Scalar>*) {
-  using S = bl::TwoStageState<Scalar>;
-  return {number_field("z1_a", &S::z1_a), number_field("z2_a", &S::z2_a), number_field("z1_b", &S::z1_b),
-          number_field("z2_b", &S::z2_b)};
-}
+/// Collects the fields that `State::layout(v, core)` names, in its order.
+template <class Impl>
+struct FieldCollector {
+  using State = typename Impl::state_type;
+  using Scalar = typename Impl::scalar_type;
+  std::vector<StateField<Impl>>& out;
 
-template <class Impl, class Scalar>
-std::vector<StateField<Impl>> fields(const Impl&, const bl::Levant2State<Scalar>*) {
-  using S = bl::Levant2State<Scalar>;
-  return {number_field("z0", &S::z0), number_field("z1", &S::z1), number_field("z2", &S::z2)};
-}
+  void operator()(const char* key, Scalar State::*m) const { out.push_back(number_field(key, m)); }
+  template <std::size_t N>
+  void operator()(const char* key, std::array<Scalar, N> State::*m, std::size_t count = N) const {
+    out.push_back(list_field(key, m, count));
+  }
+};
 
-template <class Impl, class Scalar>
-std::vector<StateField<Impl>> fields(const Impl&, const bl::KalmanState<Scalar>*) {
-  return {list_field("x", &bl::KalmanState<Scalar>::x)};
-}
-
-template <class Impl, class Scalar>
-std::vector<StateField<Impl>> fields(const Impl& impl, const bl::LowpassDiffState<Scalar>*) {
-  using S = bl::LowpassDiffState<Scalar>;
-  return {list_field("lp", &S::lp, static_cast<std::size_t>(2 * impl.core().sections())),
-          number_field("u_prev", &S::u_prev), number_field("f_prev", &S::f_prev), number_field("v_prev", &S::v_prev)};
-}
-
-template <class Impl, class Scalar>
-std::vector<StateField<Impl>> fields(const Impl&, const bl::FoawState<Scalar>*) {
-  using S = bl::FoawState<Scalar>;
-  return {list_field("y", &S::y), list_field("v", &S::v)};
+template <class Impl>
+std::vector<StateField<Impl>> fields(const Impl& impl) {
+  std::vector<StateField<Impl>> out;
+  Impl::state_type::layout(FieldCollector<Impl>{out}, impl.core());
+  return out;
 }
 
 // -- method-specific read-only properties -----------------------------------
@@ -144,7 +135,7 @@ struct Binding<Differentiator<Scalar, Core>> {
                                           column<E, &E::z2_b>("acceleration")};
 
   static std::vector<StateField<Impl>> state(const Impl& impl) {
-    return fields(impl, static_cast<const typename Impl::state_type*>(nullptr));
+    return fields(impl);
   }
 
   template <class Cls>

@@ -31,6 +31,18 @@ def test_the_committed_schema_file_is_what_the_generator_writes_from_the_built_m
     assert (ROOT / "python" / "sidiff" / "_schema.py").read_text(encoding="utf-8") == _generator().schema_text()
 
 
+def test_the_stubs_name_one_class_per_method_of_the_built_module_as_the_generator_writes_them():
+    # The block of method classes in the compiled module's stubs is make schema's too.
+    pytest.importorskip("sidiff._core")
+    gen = _generator()
+    stub = (ROOT / "python" / "sidiff" / "_core" / "baselines.pyi").read_text(encoding="utf-8")
+    assert stub == gen.stub_text()
+    from sidiff import _core
+    block = stub[stub.index(gen.STUB_MARK):].splitlines()[1:]
+    assert [ln.split("(")[0].split()[1] for ln in block] == [gen.class_name(m) for m in _core.baselines.methods()]
+    assert all(hasattr(_core.baselines, gen.class_name(m)) for m in _core.baselines.methods())
+
+
 def _dataclass_paths(klass, prefix=""):
     """Every field's JSON path as the Python dataclasses spell it (an optional part: present or null)."""
     out = []
