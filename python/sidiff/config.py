@@ -55,6 +55,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
 import numpy as np
 
 from . import _schema
+from .csvio import decode_utf8
 
 __all__ = [
     "Adaptation",
@@ -150,7 +151,6 @@ def read_json_file(path: Union[str, Path]) -> Any:
     ConfigError
         ``config`` when the file cannot be read, is not UTF-8 or is not JSON.
     """
-    from .csvio import decode_utf8
     try:
         text = decode_utf8(Path(path).read_bytes())
     except OSError as exc:

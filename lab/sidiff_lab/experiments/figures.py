@@ -16,8 +16,8 @@ import numpy.typing as npt  # noqa: E402
 if TYPE_CHECKING:
     from matplotlib.figure import Figure  # Any here: Debian's matplotlib has no type information
 
-    from ..plant import BenchRun
-    from .paper import CaseResult, SampledRun
+    from ..plant import BenchRun, SampledRun
+    from . import CaseResult
 
 __all__ = ["FIGURES", "FIGURE_FILES", "captions", "paper_figures"]
 

@@ -32,6 +32,7 @@ from sidiff.config import Config, preset
 from sidiff.trace import Trace
 
 from ..metrics import sse
+from . import CaseResult
 from ..plant import BenchParams, BenchRun, ControllerParams, SampledRun, Scenario, SensorParams, sample_run, simulate
 
 __all__ = ["CaseResult", "Experiment", "SampledRun", "sample_run", "sse_table", "run_cases", "reproduce"]
@@ -70,28 +71,6 @@ def sse_table(trace: Trace, s: SampledRun, steady_from_s: float) -> Dict[str, Di
             "acceleration": sse((trace.z2_b - a)[m]),
         }
     return out
-
-
-@dataclass
-class CaseResult:
-    """One case of the experiment on one run.
-
-    Attributes
-    ----------
-    name : str
-        ``"constant"`` or ``"adaptive"`` (the keys of ``CASES``).
-    config : Config
-        The cascade's configuration.
-    trace : Trace
-        Its output.
-    sse : dict
-        Its :func:`sse_table`.
-    """
-
-    name: str
-    config: Config
-    trace: Trace
-    sse: Dict[str, Dict[str, float]]
 
 
 def run_cases(s: SampledRun, steady_from_s: float, configs: Optional[Dict[str, Config]] = None) -> Dict[str, CaseResult]:

@@ -17,7 +17,9 @@ from typing import Dict, List, Mapping, Optional, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import _core
 from .. import baselines as bl
+from ..cascade import Cascade
 from ..config import Config, preset
 from .method import Method, Param, Runner, find_method
 
@@ -204,7 +206,6 @@ class CascadeRunner:
     """
 
     def __init__(self, cfg: Config) -> None:
-        from ..cascade import Cascade
         self.config = cfg
         self.cascade = Cascade(cfg)
 
@@ -253,8 +254,7 @@ def sidiff_methods() -> List[Method]:
         ``sidiff-case1``, ``sidiff-case2``, ``sidiff-paper-case1``, ``sidiff-paper-case2``,
         ``sidiff-scaled``, ``sidiff-robust``, in this order.
     """
-    from .. import __version__
-    lib = f"sidiff {__version__} (C++)"
+    lib = f"sidiff {_core.version} (C++)"
     tuned_note = ("λ1, λ2, α of both stages and {what} tuned (sidiff.tuning.spaces.sidiff_space); the rest as in "
                   "the paper's preset, which is the first member of the initial population")
     out = []
