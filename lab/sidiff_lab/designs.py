@@ -26,6 +26,13 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   lane whose running mean of ν² is smallest (with r profiled out, a lane's log-likelihood over the
   memory is −(N/2)(log mean ν² + 1)): on line, what the likelihood-tuned Kalman filter does once for a
   whole record.
+- ``ml-exact``: ``ml-bank``'s lanes and rule with the start-up of the exact likelihood: each lane is the
+  time-varying Kalman filter from a diffuse prior on the derivatives (position: the first sample, with
+  the noise's variance), so that a lane reports the least-squares polynomial through the samples so far
+  until its gain has settled to the steady state, and the rule weighs each innovation by its predicted
+  variance: per sample the lane of least log mean(ν²/S̃) + mean log S̃ over the memory (S̃ = S / r; the
+  profile log-likelihood with r out), the first m samples (the diffuse part) left out. The gains do not
+  depend on the data: they are computed once per lane, up to the sample where they have settled.
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
@@ -51,7 +58,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, signal
 
-from sidiff.tuning.likelihood import fit, steady_state
+from sidiff.tuning.likelihood import fit, model, steady_state
 from sidiff.tuning.method import Method, Runner
 from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import score
@@ -63,7 +70,8 @@ from .methods import get_method
 from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "Lanes", "RULES", "bank", "grid_rows", "kalman_likelihood", "lanes", "noise_level", "run"]
+__all__ = ["DESIGNS", "Lanes", "RULES", "StartedLanes", "bank", "exact_bank", "grid_rows", "kalman_likelihood", "lanes",
+           "noise_level", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -82,6 +90,11 @@ NOISE_CLIP = 4.0
 GAMMA = 6.0
 #: The switching prior's probability of staying in a lane.
 P_STAY = 0.99
+#: ``ml-exact``: the prior variance of the derivatives per unit r (diffuse: the lanes scale with y, and a
+#: signal's velocity per sample is far below 10⁴ noise standard deviations), and the relative change of
+#: the prediction covariance below which a lane's gain has settled.
+DIFFUSE = 1e8
+SETTLED = 1e-13
 
 
 def _kalman(m: int, lam: float) -> Tuple[FloatArray, FloatArray, float]:
@@ -154,6 +167,125 @@ class Lanes:
         out = np.stack([np.stack([signal.lfilter(nm[i], dn, yy) for i in range(4)])
                         for nm, dn in zip(self.num, self.den)])
         return out[:, 0] + y0, out[:, 1], out[:, 2], out[:, 3]
+
+
+class StartedLanes:
+    """The lanes of :class:`Lanes` as time-varying Kalman filters from a diffuse start (``ml-exact``).
+
+    Parameters
+    ----------
+    lanes : sequence of (int, float)
+        (order m, log10 λ) of each lane.
+
+    Attributes
+    ----------
+    groups : list of dict
+        Per order m: ``m``, ``idx`` (its lanes' indices in ``lanes``), ``f`` (F), ``gains`` (K_k: k, lane,
+        m) and ``var`` (S_k / r: k, lane) as far as a run has needed them or until every lane of the group
+        has settled (``settled``); past the last row, the last.
+    """
+
+    def __init__(self, lanes: Sequence[Tuple[int, float]]) -> None:
+        self.groups: List[Dict[str, Any]] = []
+        for m in sorted({int(mm) for mm, _ in lanes}):
+            idx = np.array([i for i, (mm, _) in enumerate(lanes) if mm == m], dtype=np.intp)
+            lam = np.array([10.0 ** g for mm, g in lanes if mm == m])
+            f, q = model(m)
+            p = np.zeros((lam.size, m, m))
+            p[:, 0, 0] = 1.0                                      # after y_0: the position is y_0, ± the noise
+            p[:, range(1, m), range(1, m)] = DIFFUSE
+            self.groups.append({"m": m, "idx": idx, "f": f, "q": lam[:, None, None] * q[None], "p": p,
+                                "gains": [np.zeros((lam.size, m))], "var": [np.ones(lam.size)], "settled": False})
+
+    def _extend(self, g: Dict[str, Any], n: int) -> None:
+        """The gains of group ``g`` up to sample n − 1 (the Riccati recursion does not depend on the data)."""
+        m, f, p = g["m"], g["f"], g["p"]
+        eye = np.eye(m)
+        while len(g["gains"]) < n and not g["settled"]:
+            pp = f @ p @ f.T + g["q"]
+            s = pp[:, 0, 0] + 1.0
+            k = pp[:, :, 0] / s[:, None]
+            ikh = eye - k[:, :, None] * eye[0]
+            new = ikh @ pp @ np.transpose(ikh, (0, 2, 1)) + k[:, :, None] * k[:, None, :]   # Joseph form
+            new = 0.5 * (new + np.transpose(new, (0, 2, 1)))
+            g["gains"].append(k)
+            g["var"].append(s)
+            g["settled"] = len(g["gains"]) > 2 * m and np.max(np.abs(new - p) / (np.abs(p) + 1e-300)) < SETTLED
+            p = new
+        g["p"] = p
+
+    def outputs(self, y: FloatArray) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Every lane on ``y`` (finite), started at y_0.
+
+        Parameters
+        ----------
+        y : ndarray
+            The samples.
+
+        Returns
+        -------
+        tuple of ndarray
+            (position, velocity·h, acceleration·h², innovation ν_k, its predicted variance S_k / r), each of
+            shape (lanes, n); the outputs after sample k are the predictions x̂_{k+1|k}; ν_0 = 0, S_0 = 1.
+        """
+        n = y.size
+        y0 = float(y[0])
+        yy = y - y0
+        k_lanes = sum(g["idx"].size for g in self.groups)
+        out = np.empty((k_lanes, 3, n))
+        nu = np.zeros((k_lanes, n))
+        var = np.ones((k_lanes, n))
+        for g in self.groups:
+            self._extend(g, n)
+            idx, f = g["idx"], g["f"]
+            gains, s = np.array(g["gains"][:n]), np.array(g["var"][:n])
+            last = gains.shape[0] - 1
+            xp = np.zeros((idx.size, g["m"])) @ f.T               # x̂_{1|0}: at rest at y_0
+            out[idx, :, 0] = xp[:, :3]
+            for k in range(1, n):
+                e = yy[k] - xp[:, 0]
+                xp = (xp + gains[min(k, last)] * e[:, None]) @ f.T
+                out[idx, :, k] = xp[:, :3]
+                nu[idx, k] = e
+            var[idx] = s[np.minimum(np.arange(n), last)].T
+        return out[:, 0] + y0, out[:, 1], out[:, 2], nu, var
+
+
+_STARTED: Dict[Tuple[Tuple[int, float], ...], StartedLanes] = {}
+
+
+def exact_bank(y: FloatArray, h: float, memory: float = MEMORY) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """``ml-exact`` (module docstring) on ``y``: the lanes of :data:`LANES` from a diffuse start, and per
+    sample the lane of least profile log-likelihood over the memory.
+
+    Parameters
+    ----------
+    y : ndarray
+        The samples; a bad one is replaced by the last good one.
+    h : float
+        Sampling period [s].
+    memory : float, optional
+        The running means' input weight is 1/memory [samples].
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    yy = hold_last(np.asarray(y, dtype=np.float64))
+    if LANES not in _STARTED:
+        _STARTED[LANES] = StartedLanes(LANES)
+    p, v, a, nu, s = _STARTED[LANES].outputs(yy)
+    skip = max(m for m, _ in LANES)                               # the diffuse part: no likelihood
+    w = 1.0 / memory
+    e, logs, used = nu * nu / s, np.log(s), np.ones(yy.size)
+    e[:, :skip] = logs[:, :skip] = used[:skip] = 0.0
+    mean = partial(signal.lfilter, [w], [1.0, w - 1.0])          # running sums; over their common weight:
+    weight = np.maximum(mean(used), 1e-300)                      # a mean over every sample so far at first
+    crit = np.log(np.maximum(mean(e, axis=1) / weight, 1e-300)) + mean(logs, axis=1) / weight
+    idx = np.argmin(crit, axis=0)
+    cols = np.arange(yy.size)
+    return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
 
 
 _LANES: Dict[Tuple[Tuple[int, float], ...], Lanes] = {}
@@ -344,6 +476,8 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
     "likelihood": (partial(bank, rule="likelihood", setting=P_STAY), f"the {len(LANES3)} lanes blended by innovation likelihood, p_stay {P_STAY:g}"),
     "ml-bank": (partial(bank, rule="ml", setting=MEMORY), f"the lane of least running mean ν² among {len(LANES)} (orders 3 and 4), "
                          f"memory {MEMORY:g} samples"),
+    "ml-exact": (exact_bank, f"ml-bank's {len(LANES)} lanes as Kalman filters from a diffuse start, the exact "
+                             f"likelihood's weights, memory {MEMORY:g} samples"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),
 }

@@ -63,7 +63,7 @@ def test_the_noise_level_of_white_noise_is_its_standard_deviation():
     assert np.all(D.noise_level(np.full(500, 7.0)) == 0.0)
 
 
-@pytest.mark.parametrize("design,rtol", [("ici", 1e-9), ("ml-bank", 1e-9), ("likelihood", 1e-6)])
+@pytest.mark.parametrize("design,rtol", [("ici", 1e-9), ("ml-bank", 1e-9), ("ml-exact", 1e-9), ("likelihood", 1e-6)])
 def test_the_banks_scale_with_the_input(design, rtol):
     # Linear lanes and decisions taken on ratios: y times c gives every estimate times c, to rounding (1e-9);
     # the likelihood blend exponentiates log-likelihood differences of up to ~1e8, which magnifies the
@@ -92,6 +92,63 @@ def test_a_lanes_innovations_are_those_of_the_librarys_likelihood_filter():
     _, _, _, nu = D.lanes(((model.order, float(np.log10(model.lam))),)).outputs(y)
     want = innovations(y, model.order, model.lam)
     np.testing.assert_allclose(nu[0], want, rtol=0, atol=1e-9 * np.max(np.abs(want)))
+
+
+def _textbook_kalman(y, m, lam, diffuse):
+    """The Kalman filter written out plainly (predict, gain, update P = (I − K H) P), r = 1, from the
+    prior of ml-exact: position y_0 with variance 1, derivatives 0 with variance ``diffuse``."""
+    from sidiff.tuning.likelihood import model
+
+    f, q = model(m)
+    x = np.zeros(m)
+    x[0] = y[0]
+    p = np.diag([1.0] + [diffuse] * (m - 1))
+    nu, vel, s_out = [0.0], [(f @ x)[1]], [1.0]
+    for yk in y[1:]:
+        x, p = f @ x, f @ p @ f.T + lam * q
+        s = p[0, 0] + 1.0
+        k = p[:, 0] / s
+        e = yk - x[0]
+        x, p = x + k * e, p - np.outer(k, p[0, :])
+        nu.append(e)
+        vel.append((f @ x)[1])
+        s_out.append(s)
+    return np.array(nu), np.array(vel), np.array(s_out)
+
+
+@pytest.mark.parametrize("m,log_lam", [(3, -4.0), (4, -6.0)])
+def test_a_started_lane_is_the_textbook_kalman_filter_from_the_same_prior(m, log_lam):
+    # Two constructions of one time-varying filter: ml-exact's (the gains computed once in the Joseph form,
+    # then applied to the data) and the textbook recursion above. A prior variance of 1e6 keeps the textbook
+    # form's cancellation in P − K H P small (the lab's 1e8 costs it ~1e-8 of relative accuracy in the
+    # first steps); 1e-7 of the scale covers the rest of both recursions' rounding over 800 steps.
+    h = 0.01
+    k = np.arange(800)
+    y = 0.3 + 0.02 * np.sin(2 * np.pi * 0.5 * k * h) + 1e-4 * np.random.default_rng(5).standard_normal(k.size)
+    old = D.DIFFUSE
+    try:
+        D.DIFFUSE = 1e6
+        _, v, _, nu, s = D.StartedLanes(((m, log_lam),)).outputs(y)
+    finally:
+        D.DIFFUSE = old
+    want_nu, want_v, want_s = _textbook_kalman(y, m, 10.0 ** log_lam, 1e6)
+    np.testing.assert_allclose(nu[0], want_nu, rtol=0, atol=1e-7 * np.max(np.abs(want_nu)))
+    np.testing.assert_allclose(v[0], want_v, rtol=0, atol=1e-7 * np.max(np.abs(want_v)))
+    np.testing.assert_allclose(s[0], want_s, rtol=1e-7)
+
+
+def test_a_started_lane_settles_to_the_steady_state_lane():
+    # Once its gain has settled the started lane is the steady-state one (Lanes: another construction,
+    # transfer functions from rest at y_0); the start's effect has decayed by then, through poles of radius
+    # 0.8 here (λ = 1e-2): 1e-9 of the scale after 400 samples.
+    h = 0.01
+    k = np.arange(1200)
+    y = 0.02 * np.sin(2 * np.pi * 0.5 * k * h) + 1e-4 * np.random.default_rng(6).standard_normal(k.size)
+    grid = ((3, -2.0),)
+    _, v, _, nu, s = D.StartedLanes(grid).outputs(y)
+    _, v_ss, _, nu_ss = D.Lanes(grid).outputs(y)
+    np.testing.assert_allclose(v[0, 400:], v_ss[0, 400:], rtol=0, atol=1e-9 * np.max(np.abs(v_ss)))
+    np.testing.assert_allclose(s[0, -1], D.Lanes(grid).s[0], rtol=1e-12)
 
 
 def test_the_command_scores_the_designs_against_a_reference_file(tmp_path):

@@ -107,8 +107,19 @@ class ModelFit:
     whiteness: Whiteness
 
 
-def _model(m: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """F and Q of the white (m−1)-th derivative model, time unit h."""
+def model(m: int) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """F and Q of the white (m−1)-th derivative model, time unit h.
+
+    Parameters
+    ----------
+    m : int
+        State size (3: white jerk, 4: white snap).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The transition F (m × m) and the process noise Q per unit q h^(2m−1) (m × m).
+    """
     f = np.array([[1.0 / math.factorial(j - i) if j >= i else 0.0 for j in range(m)] for i in range(m)])
     q = np.array([[1.0 / (math.factorial(m - 1 - i) * math.factorial(m - 1 - j) * (2 * m - 1 - i - j))
                    for j in range(m)] for i in range(m)])
@@ -130,7 +141,7 @@ def steady_state(m: int, lam: float) -> Tuple[NDArray[np.float64], NDArray[np.fl
     tuple
         F, the prediction covariance P, the gain K = P Hᵀ / S (m × 1) and S / r.
     """
-    f, q = _model(m)
+    f, q = model(m)
     hm = np.zeros((1, m))
     hm[0, 0] = 1.0
     p = linalg.solve_discrete_are(f.T, hm.T, lam * q, np.eye(1))
