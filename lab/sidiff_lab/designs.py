@@ -32,7 +32,8 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   until its gain has settled to the steady state, and the rule weighs each innovation by its predicted
   variance: per sample the lane of least log mean(ν²/S̃) + mean log S̃ over the memory (S̃ = S / r; the
   profile log-likelihood with r out), the first m samples (the diffuse part) left out. The gains do not
-  depend on the data: they are computed once per lane, up to the sample where they have settled.
+  depend on the data: they are computed once per lane, up to the sample where they have settled. Its
+  lanes add a flat fastest one (:data:`LANES_EXACT`).
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
@@ -70,7 +71,7 @@ from .methods import get_method
 from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "Lanes", "RULES", "StartedLanes", "bank", "exact_bank", "grid_rows", "kalman_likelihood", "lanes",
+__all__ = ["DESIGNS", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank", "exact_bank", "grid_rows", "kalman_likelihood", "lanes",
            "noise_level", "run"]
 
 FloatArray = NDArray[np.float64]
@@ -79,6 +80,11 @@ FloatArray = NDArray[np.float64]
 LANES3: Tuple[Tuple[int, float], ...] = tuple((3, float(g)) for g in np.arange(-20.0, 4.01, 1.0))
 #: The lanes of ``ml-bank``: those and order 4 (white snap) over a like range of bandwidths.
 LANES: Tuple[Tuple[int, float], ...] = LANES3 + tuple((4, float(g)) for g in np.arange(-30.0, 4.01, 1.5))
+#: The lanes of ``ml-exact``: those and a flat fastest lane, order 7 (white sixth derivative) at λ = 1e8,
+#: nearly the polynomial through the last seven samples: its velocity gain on a sine is within 0.4 % of
+#: one up to a tenth of the sampling rate (order 3 and 4 lanes peak at 1.45 and 1.28 there), so that the
+#: noise-free sine, for which it predicts best, comes out at its amplitude.
+LANES_EXACT: Tuple[Tuple[int, float], ...] = LANES + ((7, 8.0),)
 #: ``ml-bank``'s memory: the running mean of each lane's ν² has the input weight 1/MEMORY [samples].
 MEMORY = 1000.0
 #: The sixth difference's mean |Δ⁶n| over σ for white noise n: √(2/π)·√C(12, 6).
@@ -254,8 +260,9 @@ class StartedLanes:
 _STARTED: Dict[Tuple[Tuple[int, float], ...], StartedLanes] = {}
 
 
-def exact_bank(y: FloatArray, h: float, memory: float = MEMORY) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """``ml-exact`` (module docstring) on ``y``: the lanes of :data:`LANES` from a diffuse start, and per
+def exact_bank(y: FloatArray, h: float, memory: float = MEMORY,
+               grid: Tuple[Tuple[int, float], ...] = LANES_EXACT) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """``ml-exact`` (module docstring) on ``y``: the lanes of :data:`LANES_EXACT` from a diffuse start, and per
     sample the lane of least profile log-likelihood over the memory.
 
     Parameters
@@ -266,6 +273,8 @@ def exact_bank(y: FloatArray, h: float, memory: float = MEMORY) -> Tuple[FloatAr
         Sampling period [s].
     memory : float, optional
         The running means' input weight is 1/memory [samples].
+    grid : tuple of (int, float), optional
+        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
 
     Returns
     -------
@@ -273,10 +282,10 @@ def exact_bank(y: FloatArray, h: float, memory: float = MEMORY) -> Tuple[FloatAr
         Position, velocity and acceleration after each sample (at t_{k+1}).
     """
     yy = hold_last(np.asarray(y, dtype=np.float64))
-    if LANES not in _STARTED:
-        _STARTED[LANES] = StartedLanes(LANES)
-    p, v, a, nu, s = _STARTED[LANES].outputs(yy)
-    skip = max(m for m, _ in LANES)                               # the diffuse part: no likelihood
+    if grid not in _STARTED:
+        _STARTED[grid] = StartedLanes(grid)
+    p, v, a, nu, s = _STARTED[grid].outputs(yy)
+    skip = max(m for m, _ in grid)                               # the diffuse part: no likelihood
     w = 1.0 / memory
     e, logs, used = nu * nu / s, np.log(s), np.ones(yy.size)
     e[:, :skip] = logs[:, :skip] = used[:skip] = 0.0
@@ -476,8 +485,8 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
     "likelihood": (partial(bank, rule="likelihood", setting=P_STAY), f"the {len(LANES3)} lanes blended by innovation likelihood, p_stay {P_STAY:g}"),
     "ml-bank": (partial(bank, rule="ml", setting=MEMORY), f"the lane of least running mean ν² among {len(LANES)} (orders 3 and 4), "
                          f"memory {MEMORY:g} samples"),
-    "ml-exact": (exact_bank, f"ml-bank's {len(LANES)} lanes as Kalman filters from a diffuse start, the exact "
-                             f"likelihood's weights, memory {MEMORY:g} samples"),
+    "ml-exact": (exact_bank, f"ml-bank's {len(LANES)} lanes and a flat one (order 7) as Kalman filters from a "
+                             f"diffuse start, the exact likelihood's weights, memory {MEMORY:g} samples"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),
 }

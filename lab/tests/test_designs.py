@@ -151,6 +151,21 @@ def test_a_started_lane_settles_to_the_steady_state_lane():
     np.testing.assert_allclose(s[0, -1], D.Lanes(grid).s[0], rtol=1e-12)
 
 
+def test_the_flat_lane_passes_a_sine_up_to_a_tenth_of_the_sampling_rate_at_its_amplitude():
+    # Its transfer function (another construction than the invariance check's runs): velocity·h over the
+    # true one, i ω e^{iω} at t_{k+1}, from 0.1 % to 10 % of the sampling rate, within the invariance's ±5 %
+    # (0.996-1.004 computed); the white-jerk lanes at the same λ peak at 1.45, which is what it is for.
+    (flat,) = [g for g in D.LANES_EXACT if g[0] == 7]
+    w = 2 * np.pi * np.array([0.001, 0.01, 0.03, 0.05, 0.08, 0.1])
+
+    def gain(lane):
+        ln = D.Lanes((lane,))
+        return np.abs(signal.freqz(ln.num[0][1], ln.den[0], worN=w)[1]) / w
+
+    assert np.all(np.abs(gain(flat) - 1.0) < 0.01), gain(flat)
+    assert gain((3, flat[1]))[-1] > 1.3
+
+
 def test_the_command_scores_the_designs_against_a_reference_file(tmp_path):
     ref = tmp_path / "generalise.csv"
     with open(ref, "w", newline="", encoding="utf-8") as fh:
