@@ -241,20 +241,16 @@ if(SIDIFF_BUILD_PYTHON)
   # major version its dtype checks fail in confusing ways, so sidiff/__init__.py compares the two.
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy; print(numpy.__version__)"
                   OUTPUT_VARIABLE SIDIFF_NUMPY_BUILT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  # The module's sources but the registry's bindings, compiled once: the tests link them again with
-  # baselines.cpp built with their toy method (tests/CMakeLists.txt, "toy"). Without link-time
-  # optimisation (NO_EXTRAS): the numerical kernels are the dispatched sidiff::simd and the header
-  # templates, inlined within each file, and LTO's serial link cost 45 s of CPU a build.
-  add_library(sidiff_core_objects OBJECT bindings/module.cpp bindings/config.cpp bindings/cascade.cpp
-                                         bindings/bank.cpp bindings/simd.cpp)
-  target_link_libraries(sidiff_core_objects PRIVATE pybind11::module sidiff::sidiff sidiff::simd)
-  set_target_properties(sidiff_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
-                                                       VISIBILITY_INLINES_HIDDEN ON)
-  target_compile_options(sidiff_core_objects PRIVATE ${SIDIFF_FP_FLAGS})
-  target_compile_definitions(sidiff_core_objects PRIVATE "SIDIFF_NUMPY_BUILT=\"${SIDIFF_NUMPY_BUILT}\"")
-  pybind11_add_module(_core NO_EXTRAS bindings/baselines.cpp $<TARGET_OBJECTS:sidiff_core_objects>)
+  # The module's sources (built again with the tests' toy method: tests/CMakeLists.txt, "toy"). With
+  # pybind11's link-time optimisation, which also makes the build cheaper: the code of pybind11's
+  # templates is emitted once at the link rather than in every file (measured: 115 s of CPU to build
+  # the module, 159 s without LTO).
+  set(SIDIFF_CORE_SOURCES bindings/module.cpp bindings/config.cpp bindings/cascade.cpp bindings/baselines.cpp
+                          bindings/bank.cpp bindings/simd.cpp)
+  pybind11_add_module(_core ${SIDIFF_CORE_SOURCES})
   target_link_libraries(_core PRIVATE sidiff::sidiff sidiff::simd)
   target_compile_options(_core PRIVATE ${SIDIFF_FP_FLAGS})
+  target_compile_definitions(_core PRIVATE "SIDIFF_NUMPY_BUILT=\"${SIDIFF_NUMPY_BUILT}\"")
   if(SKBUILD)
     # Wheel build (pyproject.toml, scikit-build-core): into the package.
     install(TARGETS _core LIBRARY DESTINATION sidiff)
@@ -275,7 +271,7 @@ if(SIDIFF_BUILD_TESTS)
   if(SIDIFF_BUILD_PYTHON AND NOT SKBUILD)
     # Test-only bindings (Butterworth design, SOS filtering), kept out of the shipped sidiff._core:
     # into the build tree, where the Python tests find them (tests/CMakeLists.txt, conftest.py).
-    pybind11_add_module(sidiff_testing NO_EXTRAS bindings/testing_module.cpp bindings/filters.cpp)
+    pybind11_add_module(sidiff_testing bindings/testing_module.cpp bindings/filters.cpp)
     target_link_libraries(sidiff_testing PRIVATE sidiff::sidiff)
     target_compile_options(sidiff_testing PRIVATE ${SIDIFF_FP_FLAGS})
     set_target_properties(sidiff_testing PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python_testing)

@@ -294,13 +294,15 @@ if(SIDIFF_BUILD_C)
     # The compiled Python module with the toy (sidiff._core, into toy_python/): test_toy_method.py puts it
     # into a copy of the Python package, regenerates that copy's _schema.py from it (make schema's
     # script) and adds the toy's reference class, as a new method's author does, then finds the toy in
-    # sidiff.config, both backends and the command line. The module's other files are the library's
-    # objects; the registry's bindings are compiled again, with the toy and unoptimised (16 s of CPU).
+    # sidiff.config, both backends and the command line. Unoptimised and without LTO (NO_EXTRAS): it is
+    # there for the registry's plumbing (about 100 s of CPU to compile, GCC 12; compiling only
+    # baselines.cpp again and the other files once for it measured the same: they are most of it).
     if(SIDIFF_BUILD_PYTHON AND NOT SKBUILD)
-      pybind11_add_module(sidiff_core_toy NO_EXTRAS ${PROJECT_SOURCE_DIR}/bindings/baselines.cpp
-                                                    $<TARGET_OBJECTS:sidiff_core_objects>)
+      list(TRANSFORM SIDIFF_CORE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE _toy_core_sources)
+      pybind11_add_module(sidiff_core_toy NO_EXTRAS ${_toy_core_sources})
       target_link_libraries(sidiff_core_toy PRIVATE sidiff::sidiff sidiff::simd)
       target_compile_options(sidiff_core_toy PRIVATE ${SIDIFF_FP_FLAGS} -O0 ${SIDIFF_TOY})
+      target_compile_definitions(sidiff_core_toy PRIVATE "SIDIFF_NUMPY_BUILT=\"${SIDIFF_NUMPY_BUILT}\"")
       set_target_properties(sidiff_core_toy PROPERTIES OUTPUT_NAME _core
                             LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/toy_python)
     endif()

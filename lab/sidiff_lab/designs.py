@@ -221,18 +221,18 @@ class StartedLanes:
         g["p"] = p
 
     def outputs(self, y: FloatArray) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Every lane on ``y`` (finite), started at y_0.
+        """Every lane on ``y`` (finite), started at y_0, its gains extended as far as ``y`` needs.
 
         Parameters
         ----------
         y : ndarray
-            The samples.
+            The samples, finite.
 
         Returns
         -------
         tuple of ndarray
-            (position, velocity·h, acceleration·h², innovation ν_k, its predicted variance S_k / r), each of
-            shape (lanes, n); the outputs after sample k are the predictions x̂_{k+1|k}; ν_0 = 0, S_0 = 1.
+            Per lane (axis 0) and sample: position, velocity·h, acceleration·h² (the predictions
+            x̂_{k+1|k} after sample k), the innovation ν_k and its predicted variance S_k / r (ν_0 = 0, S_0 = 1).
         """
         n = y.size
         y0 = float(y[0])
@@ -267,10 +267,8 @@ def exact_bank(y: FloatArray, h: float, memory: float = MEMORY,
 
     Parameters
     ----------
-    y : ndarray
-        The samples; a bad one is replaced by the last good one.
-    h : float
-        Sampling period [s].
+    y, h : ndarray, float
+        The samples (a bad one is replaced by the last good one) and the sampling period [s].
     memory : float, optional
         The running means' input weight is 1/memory [samples].
     grid : tuple of (int, float), optional

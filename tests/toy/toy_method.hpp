@@ -49,12 +49,10 @@ struct ToyState {
   std::uint64_t steps = 0;
   bool seeded = false;
   std::uint64_t config = 0;
-  /// The state dict's values (docs/api.md; the bindings' dicts, the reference's `_layout`), in order:
-  /// `v(key, member)`, or `v(key, member, count)` for the first `count` values of a list.
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
-    v("x", &ToyState::x);
-    v("v", &ToyState::v);
+    each_field(v, "x", &ToyState::x, "v", &ToyState::v);
   }
 };
 

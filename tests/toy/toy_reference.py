@@ -15,13 +15,7 @@ from sidiff.reference import BaselineReference, check_param  # noqa: F401
 
 
 class ReferenceToy(BaselineReference):
-    """The tests' α-β tracker (tests/toy/toy_method.hpp), in the C++ operation order.
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"toy"``, validated (:func:`make_reference`).
-    """
+    """The tests' α-β tracker (tests/toy/toy_method.hpp), in the C++ operation order."""
 
     method = "toy"
     _layout = {"x": None, "v": None}

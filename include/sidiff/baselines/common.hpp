@@ -40,6 +40,21 @@
 
 namespace sidiff::baselines {
 
+/// The body of a state's `layout(v, core)`: `v(key, member)` for each (key, member) pair, in order. A
+/// state struct names its dict layout so (the bindings' state dicts, the reference's `_layout`):
+///
+///   template <class V, class Core>
+///   static void layout(V&& v, const Core&) { each_field(v, "z0", &S::z0, "z1", &S::z1); }
+///
+/// and a list of which only the first `count` values are in use calls `v(key, member, count)` itself.
+template <class V>
+void each_field(V&) noexcept {}
+template <class V, class M, class... Rest>
+void each_field(V& v, const char* key, M member, Rest... rest) {
+  v(key, member);
+  each_field(v, rest...);
+}
+
 /// One named parameter of a configuration: a real (double) or an integer
 /// (int) member, read and written through small generated functions.
 template <class Config>

@@ -85,12 +85,10 @@ struct FoawState {
   bool operator==(const FoawState& o) const noexcept {
     return y == o.y && v == o.v && steps == o.steps && seeded == o.seeded && config == o.config;
   }
-  /// The state dict's values (docs/api.md; the bindings' dicts, the reference's `_layout`), in order:
-  /// `v(key, member)`, or `v(key, member, count)` for the first `count` values of a list.
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
-    v("y", &FoawState::y);
-    v("v", &FoawState::v);
+    each_field(v, "y", &FoawState::y, "v", &FoawState::v);
   }
 };
 

@@ -125,11 +125,10 @@ struct KalmanState {
   std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const KalmanState& o) const noexcept { return x == o.x && steps == o.steps && seeded == o.seeded && config == o.config; }
-  /// The state dict's values (docs/api.md; the bindings' dicts, the reference's `_layout`), in order:
-  /// `v(key, member)`, or `v(key, member, count)` for the first `count` values of a list.
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
-    v("x", &KalmanState::x);
+    each_field(v, "x", &KalmanState::x);
   }
 };
 

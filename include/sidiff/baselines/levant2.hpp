@@ -71,13 +71,10 @@ struct Levant2State {
   bool operator==(const Levant2State& o) const noexcept {
     return z0 == o.z0 && z1 == o.z1 && z2 == o.z2 && steps == o.steps && seeded == o.seeded && config == o.config;
   }
-  /// The state dict's values (docs/api.md; the bindings' dicts, the reference's `_layout`), in order:
-  /// `v(key, member)`, or `v(key, member, count)` for the first `count` values of a list.
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
-    v("z0", &Levant2State::z0);
-    v("z1", &Levant2State::z1);
-    v("z2", &Levant2State::z2);
+    each_field(v, "z0", &Levant2State::z0, "z1", &Levant2State::z1, "z2", &Levant2State::z2);
   }
 };
 

@@ -66,14 +66,12 @@ struct LowpassDiffState {
     return lp == o.lp && u_prev == o.u_prev && f_prev == o.f_prev && v_prev == o.v_prev && steps == o.steps &&
            seeded == o.seeded && config == o.config;
   }
-  /// The state dict's values (docs/api.md; the bindings' dicts, the reference's `_layout`), in order:
-  /// `v(key, member)`, or `v(key, member, count)` for the first `count` values of a list.
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core& core) {
-    v("lp", &LowpassDiffState::lp, static_cast<std::size_t>(2 * core.sections()));  // the sections in use
-    v("u_prev", &LowpassDiffState::u_prev);
-    v("f_prev", &LowpassDiffState::f_prev);
-    v("v_prev", &LowpassDiffState::v_prev);
+    v("lp", &LowpassDiffState::lp, static_cast<std::size_t>(2 * core.sections()));
+    each_field(v, "u_prev", &LowpassDiffState::u_prev, "f_prev", &LowpassDiffState::f_prev,
+               "v_prev", &LowpassDiffState::v_prev);
   }
 };
 

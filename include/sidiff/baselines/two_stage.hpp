@@ -34,14 +34,11 @@ struct TwoStageState {
     return z1_a == o.z1_a && z2_a == o.z2_a && z1_b == o.z1_b && z2_b == o.z2_b && steps == o.steps &&
            seeded == o.seeded && config == o.config;
   }
-  /// The state dict's values (docs/api.md; the bindings' dicts, the reference's `_layout`), in order:
-  /// `v(key, member)`, or `v(key, member, count)` for the first `count` values of a list.
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
-    v("z1_a", &TwoStageState::z1_a);
-    v("z2_a", &TwoStageState::z2_a);
-    v("z1_b", &TwoStageState::z1_b);
-    v("z2_b", &TwoStageState::z2_b);
+    each_field(v, "z1_a", &TwoStageState::z1_a, "z2_a", &TwoStageState::z2_a, "z1_b", &TwoStageState::z1_b,
+               "z2_b", &TwoStageState::z2_b);
   }
 };
 
