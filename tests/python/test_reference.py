@@ -43,7 +43,7 @@ from sidiff.reference import (
     theta_law,
     unit_steady_state,
 )
-from sidiff.trace import COLUMNS, Trace
+from sidiff import COLUMNS, Trace
 
 PROJ = ("continuous", "printed")
 
