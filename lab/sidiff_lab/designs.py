@@ -31,7 +31,8 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   the noise's variance), so that a lane reports the least-squares polynomial through the samples so far
   until its gain has settled to the steady state, and the rule weighs each innovation by its predicted
   variance: per sample the lane of least log mean(ν²/S̃) + mean log S̃ over the memory (S̃ = S / r; the
-  profile log-likelihood with r out), the first m samples (the diffuse part) left out. The gains do not
+  profile log-likelihood with r out), the first samples (the diffuse part, as many as the highest
+  order) left out. The gains do not
   depend on the data: they are computed once per lane, up to the sample where they have settled. Its
   lanes add a flat fastest one (:data:`LANES_EXACT`).
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
@@ -71,8 +72,8 @@ from .methods import get_method
 from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank", "exact_bank", "grid_rows", "kalman_likelihood", "lanes",
-           "noise_level", "run"]
+__all__ = ["DESIGNS", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank", "exact_bank", "grid_rows",
+           "kalman_likelihood", "lanes", "noise_level", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -182,6 +183,8 @@ class StartedLanes:
     ----------
     lanes : sequence of (int, float)
         (order m, log10 λ) of each lane.
+    diffuse : float, optional
+        The prior variance of the derivatives per unit r (default :data:`DIFFUSE`).
 
     Attributes
     ----------
@@ -191,7 +194,7 @@ class StartedLanes:
         has settled (``settled``); past the last row, the last.
     """
 
-    def __init__(self, lanes: Sequence[Tuple[int, float]]) -> None:
+    def __init__(self, lanes: Sequence[Tuple[int, float]], diffuse: float = DIFFUSE) -> None:
         self.groups: List[Dict[str, Any]] = []
         for m in sorted({int(mm) for mm, _ in lanes}):
             idx = np.array([i for i, (mm, _) in enumerate(lanes) if mm == m], dtype=np.intp)
@@ -199,7 +202,7 @@ class StartedLanes:
             f, q = model(m)
             p = np.zeros((lam.size, m, m))
             p[:, 0, 0] = 1.0                                      # after y_0: the position is y_0, ± the noise
-            p[:, range(1, m), range(1, m)] = DIFFUSE
+            p[:, range(1, m), range(1, m)] = diffuse
             self.groups.append({"m": m, "idx": idx, "f": f, "q": lam[:, None, None] * q[None], "p": p,
                                 "gains": [np.zeros((lam.size, m))], "var": [np.ones(lam.size)], "settled": False})
 
@@ -244,8 +247,10 @@ class StartedLanes:
         for g in self.groups:
             self._extend(g, n)
             idx, f = g["idx"], g["f"]
-            gains, s = np.array(g["gains"][:n]), np.array(g["var"][:n])
-            last = gains.shape[0] - 1
+            if "table" not in g or len(g["table"][0]) != len(g["gains"]):
+                g["table"] = (np.array(g["gains"]), np.array(g["var"]))   # as arrays, again only when extended
+            gains, s = g["table"]
+            last = min(gains.shape[0], n) - 1
             xp = np.zeros((idx.size, g["m"])) @ f.T               # x̂_{1|0}: at rest at y_0
             out[idx, :, 0] = xp[:, :3]
             for k in range(1, n):

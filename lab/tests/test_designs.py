@@ -119,18 +119,13 @@ def _textbook_kalman(y, m, lam, diffuse):
 @pytest.mark.parametrize("m,log_lam", [(3, -4.0), (4, -6.0)])
 def test_a_started_lane_is_the_textbook_kalman_filter_from_the_same_prior(m, log_lam):
     # Two constructions of one time-varying filter: ml-exact's (the gains computed once in the Joseph form,
-    # then applied to the data) and the textbook recursion above. A prior variance of 1e6 keeps the textbook
-    # form's cancellation in P − K H P small (the lab's 1e8 costs it ~1e-8 of relative accuracy in the
-    # first steps); 1e-7 of the scale covers the rest of both recursions' rounding over 800 steps.
+    # then applied to the data) and the textbook recursion above. With a prior variance of 1e6 they differ by
+    # at most 6e-11 of the scale here (measured; with the lab's 1e8, 5e-9: the textbook form's cancellation
+    # in P − K H P); 1e-7 leaves a margin for other compilers' and CPUs' rounding.
     h = 0.01
     k = np.arange(800)
     y = 0.3 + 0.02 * np.sin(2 * np.pi * 0.5 * k * h) + 1e-4 * np.random.default_rng(5).standard_normal(k.size)
-    old = D.DIFFUSE
-    try:
-        D.DIFFUSE = 1e6
-        _, v, _, nu, s = D.StartedLanes(((m, log_lam),)).outputs(y)
-    finally:
-        D.DIFFUSE = old
+    _, v, _, nu, s = D.StartedLanes(((m, log_lam),), diffuse=1e6).outputs(y)
     want_nu, want_v, want_s = _textbook_kalman(y, m, 10.0 ** log_lam, 1e6)
     np.testing.assert_allclose(nu[0], want_nu, rtol=0, atol=1e-7 * np.max(np.abs(want_nu)))
     np.testing.assert_allclose(v[0], want_v, rtol=0, atol=1e-7 * np.max(np.abs(want_v)))
@@ -140,7 +135,7 @@ def test_a_started_lane_is_the_textbook_kalman_filter_from_the_same_prior(m, log
 def test_a_started_lane_settles_to_the_steady_state_lane():
     # Once its gain has settled the started lane is the steady-state one (Lanes: another construction,
     # transfer functions from rest at y_0); the start's effect has decayed by then, through poles of radius
-    # 0.8 here (λ = 1e-2): 1e-9 of the scale after 400 samples.
+    # 0.79 here (λ = 1e-2): 0.79^400 ~ 1e-41; measured 1.4e-13 of the scale (rounding), against 1e-9.
     h = 0.01
     k = np.arange(1200)
     y = 0.02 * np.sin(2 * np.pi * 0.5 * k * h) + 1e-4 * np.random.default_rng(6).standard_normal(k.size)

@@ -53,7 +53,8 @@ def _value(core_cfg: Any, field: Dict[str, Any]) -> Any:
 
 def _core_of(package: Path) -> Any:
     """The compiled module of the package at ``package`` (imported from there, first on the path)."""
-    sys.path.insert(0, str(package.parent))
+    if str(package.parent) not in sys.path:
+        sys.path.insert(0, str(package.parent))
     from sidiff import _core
     where = Path(_core.__file__).resolve().parent
     if where != package.resolve():

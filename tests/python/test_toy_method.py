@@ -77,7 +77,7 @@ ref2.set_state(sa)
 more = 0.31 + 1e-3 * np.arange(50)
 ca, cb = cpp.process(more), ref2.process(more)
 assert np.array_equal(ca.velocity, cb.velocity), "the state did not carry over"
-# Float: the C++ core in single precision, close to double (a gain of one: rounding of 1e-7 relative).
+# Float: the C++ core in single precision, close to double (measured: 4e-8 apart, 1.3e-7 relative; 1e-6 + 1e-5 y).
 f = baselines.make(cfg, backend="cpp", dtype=np.float32).process(y)
 assert np.allclose(f.position, a.position, rtol=1e-5, atol=1e-6, equal_nan=True)
 # The tuner's space: from the reference class's box, at any h.
