@@ -103,6 +103,15 @@ P_STAY = 0.99
 DIFFUSE = 1e8
 SETTLED = 1e-13
 
+# The log and exp of arrays by the C library's scalar functions: NumPy's vector loops for them round
+# differently between CPUs (sidiff.signals says why), and a design's rows must not.
+_log = np.frompyfunc(math.log, 1, 1)
+_exp = np.frompyfunc(math.exp, 1, 1)
+
+
+def _portable(f: Any, x: FloatArray) -> FloatArray:
+    return np.asarray(f(np.asarray(x, dtype=np.float64)), dtype=np.float64)
+
 
 def _kalman(m: int, lam: float) -> Tuple[FloatArray, FloatArray, float]:
     """The steady-state filter of :func:`sidiff.tuning.likelihood.steady_state` as a closed loop:
@@ -290,11 +299,11 @@ def exact_bank(y: FloatArray, h: float, memory: float = MEMORY,
     p, v, a, nu, s = _STARTED[grid].outputs(yy)
     skip = max(m for m, _ in grid)                               # the diffuse part: no likelihood
     w = 1.0 / memory
-    e, logs, used = nu * nu / s, np.log(s), np.ones(yy.size)
+    e, logs, used = nu * nu / s, _portable(_log, s), np.ones(yy.size)
     e[:, :skip] = logs[:, :skip] = used[:skip] = 0.0
     mean = partial(signal.lfilter, [w], [1.0, w - 1.0])          # running sums; over their common weight:
     weight = np.maximum(mean(used), 1e-300)                      # a mean over every sample so far at first
-    crit = np.log(np.maximum(mean(e, axis=1) / weight, 1e-300)) + mean(logs, axis=1) / weight
+    crit = _portable(_log, np.maximum(mean(e, axis=1) / weight, 1e-300)) + mean(logs, axis=1) / weight
     idx = np.argmin(crit, axis=0)
     cols = np.arange(yy.size)
     return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
@@ -385,8 +394,8 @@ def _blend(ln: Lanes, p: FloatArray, v: FloatArray, a: FloatArray, nu: FloatArra
         prior = p_stay * mu + move * (1.0 - mu)
         if sigma[k] > 0.0:
             var = ln.s * sigma[k] ** 2
-            logl = -0.5 * (nu[:, k] ** 2 / var + np.log(var))
-            w = prior * np.exp(logl - logl.max())
+            logl = -0.5 * (nu[:, k] ** 2 / var + _portable(_log, var))
+            w = prior * _portable(_exp, logl - logl.max())
         else:                                       # no noise seen yet: the lanes that predicted best
             w = prior * (np.abs(nu[:, k]) == np.abs(nu[:, k]).min())
         mu = w / w.sum()

@@ -39,6 +39,7 @@ from typing import Any, Callable, Dict, List, Sequence, Tuple
 import numpy as np
 from numpy.typing import NDArray
 
+from sidiff.signals import portable_cos, portable_exp, portable_sin
 from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import Budget, score, tune
 
@@ -70,7 +71,8 @@ def _sum_of_sines(amp: NDArray[np.float64], freq: NDArray[np.float64], phase: ND
 
     def shape(t: NDArray[np.float64]) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         arg = w * t[:, None] + phase
-        return ((amp * np.sin(arg)).sum(1), (amp * w * np.cos(arg)).sum(1), (-amp * w * w * np.sin(arg)).sum(1))
+        sin, cos = portable_sin(arg), portable_cos(arg)     # NumPy's own round differently between CPUs
+        return (amp * sin).sum(1), (amp * w * cos).sum(1), (-amp * w * w * sin).sum(1)
     return shape
 
 
@@ -78,8 +80,9 @@ def _shape(family: str, rng: np.random.Generator) -> _Shape:
     if family == "sine":
         return _sum_of_sines(np.array([5e-3]), np.array([0.5]), rng.uniform(0.0, 2.0 * math.pi, 1))
     if family == "multisine":
-        f = np.exp(rng.uniform(math.log(0.05), math.log(2.0), 8))
-        return _sum_of_sines(2e-4 * f ** -1.5, f, rng.uniform(0.0, 2.0 * math.pi, 8))
+        log_f = rng.uniform(math.log(0.05), math.log(2.0), 8)
+        amp = 2e-4 * portable_exp(-1.5 * log_f)                    # f^-1.5: NumPy's power is vectorised too
+        return _sum_of_sines(amp, portable_exp(log_f), rng.uniform(0.0, 2.0 * math.pi, 8))
     if family == "fast":
         return _sum_of_sines(np.array([2e-2, 1e-3, 1e-4]), np.array([0.2, 3.0, 7.0]),
                              rng.uniform(0.0, 2.0 * math.pi, 3))

@@ -2,6 +2,7 @@
 """The design study (``sidiff_lab.designs``): its pieces against known answers, its command."""
 
 import csv
+import hashlib
 import os
 import subprocess
 import sys
@@ -11,6 +12,9 @@ import pytest
 from scipy import signal
 
 from sidiff_lab import designs as D
+from sidiff_lab import generalise
+
+from narrow import narrow_digest
 
 
 def test_a_lanes_noise_gain_is_the_standard_deviation_of_its_estimates_on_white_noise():
@@ -61,6 +65,23 @@ def test_the_noise_level_of_white_noise_is_its_standard_deviation():
     est = D.noise_level(y)
     assert np.mean(est[1000:]) == pytest.approx(sigma, rel=0.03)
     assert np.all(D.noise_level(np.full(500, 7.0)) == 0.0)
+
+
+def _digest():
+    """The bits of every design's estimates on two held-out runs."""
+    out = hashlib.sha256()
+    for family, h, sigma in (("multisine", 0.005, 1e-5), ("fast", 0.05, 1e-3)):
+        s = generalise.signal(family, h, sigma, 2)
+        for fn, _ in D.DESIGNS.values():
+            for arr in fn(s.y[:600], h):
+                out.update(np.ascontiguousarray(arr, dtype="<f8").tobytes())
+    return out.hexdigest()
+
+
+def test_the_designs_give_the_same_bits_with_numpys_wide_vector_paths_disabled():
+    # The designs' logs and exps go through the C library's scalar functions: NumPy's vector loops
+    # for them round differently between CPUs, and a lane picked on a tie would change.
+    assert narrow_digest("test_designs") == _digest()
 
 
 @pytest.mark.parametrize("design,rtol", [("ici", 1e-9), ("ml-bank", 1e-9), ("ml-exact", 1e-9), ("likelihood", 1e-6)])

@@ -4,6 +4,7 @@ families' exact derivatives, the oracle reference, the report and the command's 
 """
 
 import csv
+import hashlib
 import os
 import subprocess
 import sys
@@ -17,10 +18,30 @@ from sidiff_lab.methods import get_method
 from sidiff.tuning.tuner import score
 from sidiff.tuning.tuner import Budget
 
+from narrow import narrow_digest
+
 
 def _central(y, h):
     """(y[k+2] − y[k]) / 2h: the velocity at t_{k+1}, the instant of truth[k], with error h² x‴ / 6."""
     return (y[2:] - y[:-2]) / (2.0 * h)
+
+
+def _digest():
+    """The bits of every held-out family's samples and truth, two seeds at each h (σ = 0.1 mm)."""
+    out = hashlib.sha256()
+    for family in generalise.FAMILIES:
+        for h in generalise.H_S:
+            for seed in (0, 5):
+                s = generalise.signal(family, h, 1e-4, seed)
+                for arr in (s.y, s.velocity, s.acceleration):
+                    out.update(np.ascontiguousarray(arr, dtype="<f8").tobytes())
+    return out.hexdigest()
+
+
+def test_the_held_out_runs_are_the_same_bits_with_numpys_wide_vector_paths_disabled():
+    # The sines, their frequencies and amplitudes come from the library's portable functions: NumPy's
+    # sin, cos, exp and power take other roundings on other CPUs, and the rows with them.
+    assert narrow_digest("test_generalise") == _digest()
 
 
 @pytest.mark.parametrize("family", generalise.FAMILIES)

@@ -5,11 +5,7 @@ same bits with NumPy's wide vector paths disabled) and the properties they are t
 
 import hashlib
 import math
-import os
-import subprocess
-import sys
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,7 +13,7 @@ import pytest
 from sidiff_lab import signals
 from sidiff_lab.scenarios import LATE_FAMILIES, SYNTHETIC_H_S, ScenarioSpec, generate, grid
 
-ROOT = Path(__file__).resolve().parents[2]
+from narrow import narrow_digest
 
 
 def _late(family=None):
@@ -148,16 +144,8 @@ def _digest():
 
 
 def test_the_runs_are_the_same_bits_with_numpys_wide_vector_paths_disabled():
-    import numpy.core._multiarray_umath as m
-    wide = " ".join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__
-                    and (f.startswith("AVX") or f in ("FMA3", "FMA4", "F16C", "XOP")))
     here = _digest()
-    code = "import sys; sys.path[:0] = sys.argv[1:]; import test_late_families as t; print(t._digest())"
-    env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=wide)
-    paths = [str(Path(__file__).parent), str(ROOT / "python"), str(ROOT / "lab")]
-    out = subprocess.run([sys.executable, "-c", code, *paths], capture_output=True, text=True, env=env, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == here
+    assert narrow_digest("test_late_families") == here
     # And a second call in this process, past the cache, gives them again.
     from sidiff_lab import scenarios
     scenarios._generate.cache_clear()

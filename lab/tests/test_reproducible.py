@@ -4,10 +4,12 @@ bits alone. A time limit may stop a method (its row then says so, status ``skipp
 the row of a method it did not stop; nor may NumPy's wide vector paths change any row.
 
 The run is ``compare --quick`` at its smallest (one scenario, 200 samples, no peers), which still
-tunes every method of the lab: once with its time limit halved, and once with it doubled and NumPy's
-wide vector paths (AVX, AVX2, AVX-512, FMA) disabled. The rows of every method that neither limit
-stopped must agree to the last digit written, the timing columns aside."""
+tunes every method of the lab: once with its time limit halved, and once with it doubled, NumPy's
+wide vector paths (AVX, AVX2, AVX-512, FMA) disabled and OpenBLAS's oldest kernels. The rows of
+every method that neither limit stopped must agree to the last digit written, the timing columns
+aside."""
 
+import ast
 import csv
 import os
 import subprocess
@@ -23,17 +25,11 @@ from sidiff_lab.compare import Settings
 from sidiff_lab.machine import counted_budget
 from sidiff_lab.scenarios import generate, nominal
 
+from narrow import narrow_blas, wide_features
+
 ROOT = Path(__file__).resolve().parents[2]
 #: What differs from run to run by its nature: the times, and nothing else.
 TIMING_COLUMNS = ("ns_per_sample", "tune_seconds", "tune_cpu_seconds")
-
-
-def _wide():
-    """Every AVX and FMA feature this machine has beyond NumPy's baseline (as tests/CMakeLists.txt's
-    narrow tests): disabled, NumPy's ufuncs run the code a CPU without them runs."""
-    import numpy.core._multiarray_umath as m
-    return " ".join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__
-                    and (f.startswith("AVX") or f in ("FMA3", "FMA4", "F16C", "XOP")))
 
 
 QUICK_LIMIT_S = Settings.quick_mode().budget.max_seconds      # compare --quick's --max-tune-seconds
@@ -54,7 +50,8 @@ def _run(out, limit, **env):
 def runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("reproducible")
     return {"halved": _run(tmp / "halved", QUICK_LIMIT_S / 2),
-            "doubled, narrow": _run(tmp / "narrow", QUICK_LIMIT_S * 2, NPY_DISABLE_CPU_FEATURES=_wide())}
+            "doubled, narrow": _run(tmp / "narrow", QUICK_LIMIT_S * 2, NPY_DISABLE_CPU_FEATURES=wide_features(),
+                                    **narrow_blas())}
 
 
 def test_every_method_has_the_same_rows_unless_a_time_limit_stopped_it(runs):
@@ -103,3 +100,31 @@ def test_a_counted_budget_is_driven_by_evaluation_counts_alone():
     assert (counted.params, counted.score_train, counted.evaluations) == (free.params, free.score_train,
                                                                          free.evaluations)
     assert limited.status == "skipped" and "limit" in limited.reason
+
+
+
+#: NumPy's ufuncs whose float64 loops take other roundings on CPUs with other vector units (AVX-512's
+#: short-vector math library among them): the lab's rows use sidiff.signals' portable functions or the C
+#: library's scalar ones instead.
+CPU_DEPENDENT_UFUNCS = {"sin", "cos", "tan", "exp", "exp2", "expm1", "log", "log2", "log10", "log1p", "power",
+                        "float_power", "sinh", "cosh", "tanh", "arcsin", "arccos", "arctan", "arctan2", "arcsinh",
+                        "arccosh", "arctanh", "cbrt", "hypot"}
+
+
+def _numpy_reads(source):
+    """(line, name) of every ``np.<name>`` / ``numpy.<name>`` read in a module's code (not in its text)."""
+    return [(node.lineno, node.attr) for node in ast.walk(ast.parse(source)) if isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name) and node.value.id in ("np", "numpy")]
+
+
+def test_no_lab_module_computes_with_numpys_cpu_dependent_ufuncs():
+    # The narrow runs change NumPy's loops only where this CPU has wider ones than the baseline; on a CPU
+    # without AVX-512 the float64 sin, exp, log and power loops are the baseline's already and those runs
+    # cannot tell. So the code itself is read: a call to one of them anywhere in the lab (the peers'
+    # worker included) fails here on every CPU.
+    found = [(p.relative_to(ROOT).as_posix(), line, name)
+             for p in sorted((ROOT / "lab" / "sidiff_lab").rglob("*.py"))
+             for line, name in _numpy_reads(p.read_text(encoding="utf-8")) if name in CPU_DEPENDENT_UFUNCS]
+    assert found == []
+    # The scan sees a call, and not a docstring's text.
+    assert _numpy_reads('"""np.exp(x)"""\nimport numpy as np\n\nnp.sin(np.pi)\n') == [(4, "sin"), (4, "pi")]
