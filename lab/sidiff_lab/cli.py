@@ -195,12 +195,16 @@ def _check_out_folder(out: Path, files: Sequence[str]) -> None:
         csvio.check_writable(out / name, "--out")
 
 def _cmd_generalise(args: argparse.Namespace) -> int:
-    from .generalise import REFERENCE_PER_DIM, run
+    from .generalise import REFERENCE_PER_DIM, SEARCHES, run
     per_dim = REFERENCE_PER_DIM if args.per_dim is None else args.per_dim
+    searches = SEARCHES if args.searches is None else args.searches
     if per_dim < 1 or args.jobs < 1:
         raise UsageError("--per-dim and --jobs: must be >= 1")
+    if searches < 1:
+        raise UsageError(f"--searches {searches}: must be >= 1")
     _check_out_folder(Path(args.out), ("generalise.csv", "generalise.md"))
-    run(Path(args.out), per_dim, args.jobs, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv))
+    run(Path(args.out), per_dim, args.jobs, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv),
+        searches=searches)
     print((Path(args.out) / "generalise.md").read_text(encoding="utf-8").rstrip())
     return 0
 
@@ -374,6 +378,8 @@ def build_parser() -> argparse.ArgumentParser:
     ge = _add_study(sub, "generalise", "the robust preset on signals and h it was not tuned on, against "
                                       "oracle-tuned references", "results/generalise",
                     "the references (default: the lab's, 250)", "one scenario (a smoke run)")
+    ge.add_argument("--searches", type=int, default=None,
+                    help="independent searches of every tuning, the best on the training runs kept (default 3)")
     ge.set_defaults(func=_cmd_generalise)
     inv = sub.add_parser("invariances", help="the untuned configurations' invariances: scale, sine response, standstill")
     inv.add_argument("--out", default="results/invariances", help="output folder, default results/invariances")

@@ -7,8 +7,8 @@ families the lab does not have, at sampling periods between and below the
 table's rows (h = 0.001, 0.005, 0.05 s), at σ = 10 µm, 0.1 mm and 1 mm,
 against the oracle-tuned references of :data:`REFERENCES` (a Kalman filter, a
 low-pass with differences, the constant-θ cascade and the scaled law, each
-tuned on two seeds of that very scenario with the lab's tuner, scored on two
-other seeds):
+tuned on two seeds of that very scenario with the lab's tuner, the best of
+:data:`SEARCHES` independent searches, scored on two other seeds):
 
 - ``sine``: one sine of 5 mm at 0.5 Hz, random phase;
 - ``multisine``: eight sines at log-uniform random frequencies in
@@ -24,7 +24,7 @@ fair comparison of fixed configurations the references are also tuned
 the lab's tune-once protocol, :func:`sidiff_lab.scenarios.nominal`), and
 scored unchanged on every held-out scenario (columns ``once_<method>``).
 
-    python3 -m sidiff_lab generalise --out results/generalise [--quick]
+    python3 -m sidiff_lab generalise --out results/generalise [--quick] [--searches N]
 
 writes ``generalise.csv`` (one row per scenario) and ``generalise.md``.
 """
@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence, Tuple
 
@@ -40,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sidiff.signals import portable_cos, portable_exp, portable_sin
+from sidiff.tuning.recording import best_of
 from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import Budget, score, tune
 
@@ -49,7 +51,8 @@ from .rows import GeneraliseRow
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, nominal
 
-__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "once_params", "oracle_best_j", "run", "signal", "summary"]
+__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "SEARCHES", "once_params", "oracle_best_j", "run", "signal",
+           "summary"]
 
 FAMILIES = ("sine", "multisine", "fast")
 H_S = (0.001, 0.005, 0.05)
@@ -57,6 +60,11 @@ NOISE_M = (1e-5, 1e-4, 1e-3)
 #: The oracle-tuned references (causal): the best of them on a scenario is its J_best.
 REFERENCES = ("baseline-kalman", "baseline-lowpass_diff", "sidiff-case1", "sidiff-scaled")
 TRAIN_SEEDS = (0, 1)
+#: Independent searches of every reference's tuning (tuner seeds 0, 1, 2), the best on the training runs
+#: kept: one search of differential evolution stops now and then on a plateau that its convergence test
+#: (under 2 % over the last half) passes; the constant-θ cascade on the vibrating move at h = 50 ms and
+#: σ = 1 mm scored a held-out J of 0.69 or 1.41 as the inputs moved by an ulp.
+SEARCHES = 3
 HELDOUT_SEEDS = (1001, 1002)
 #: Evaluations per tuned parameter of the references' tunings: the lab's.
 REFERENCE_PER_DIM = Budget().per_dim
@@ -121,8 +129,9 @@ def signal(family: str, h: float, sigma: float, seed: int) -> Signal:
 
 
 def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget,
-                  references: Sequence[str] = REFERENCES) -> Tuple[float, float, Dict[str, float]]:
-    """Tune every reference on ``runs`` and score it on ``held``.
+                  references: Sequence[str] = REFERENCES,
+                  searches: int = SEARCHES) -> Tuple[float, float, Dict[str, float], Dict[str, float]]:
+    """Tune every reference on ``runs`` (the best of ``searches`` seeds) and score it on ``held``.
 
     Parameters
     ----------
@@ -131,33 +140,42 @@ def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget
     held : sequence of Signal
         The runs scored (may be ``runs`` themselves).
     budget : Budget
-        The tuner's budget.
+        The tuner's budget; search i has seed ``budget.seed`` + i.
     references : sequence of str
         Lab methods.
+    searches : int
+        Independent searches per reference; the one of least training J is kept.
 
     Returns
     -------
     tuple
-        (best training J, best held-out J, held-out J per reference).
+        (best training J, best held-out J, held-out J per reference, and per reference the spread of its
+        searches: the largest held-out J of a search over the smallest, 1 when they agree).
     """
-    train_best, per = math.inf, {}
+    train_best, per, spread = math.inf, {}, {}
     for name in references:
         method = get_method(name, peers=False)
-        res = tune(method, runs, budget)
-        train_best = min(train_best, res.score_train)
-        per[name] = float(np.mean([score(method, s, res.params) for s in held]))
-    return train_best, min(per.values()), per
+        found = []
+        for i in range(max(searches, 1)):
+            res = tune(method, runs, replace(budget, seed=budget.seed + i))
+            found.append((res.score_train, float(np.mean([score(method, s, res.params) for s in held]))))
+        train, heldout = min(found)
+        train_best = min(train_best, train)
+        per[name] = heldout
+        spread[name] = max(j for _, j in found) / min(j for _, j in found)
+    return train_best, min(per.values()), per, spread
 
 
-def _tune_once(job: Tuple[str, float, int]) -> Dict[str, Any]:
-    name, h, per_dim = job
+def _tune_once(job: Tuple[str, float, int, int]) -> Dict[str, Any]:
+    name, h, per_dim, searches = job
     method = get_method(name, peers=False)
     runs = [generate(nominal(h), seed) for seed in TRAIN_SEEDS]
-    res = tune(method, runs, counted_budget(per_dim))
+    res = best_of(method, runs, counted_budget(per_dim), searches)
     return {"method": name, "h_s": h, "params": res.params}
 
 
-def once_params(h_values: Sequence[float], per_dim: int, jobs: int) -> Dict[Tuple[str, float], Dict[str, float]]:
+def once_params(h_values: Sequence[float], per_dim: int, jobs: int,
+                searches: int = SEARCHES) -> Dict[Tuple[str, float], Dict[str, float]]:
     """Every reference tuned once per h on the lab's nominal scenario at that h (the tune-once protocol).
 
     Parameters
@@ -168,34 +186,37 @@ def once_params(h_values: Sequence[float], per_dim: int, jobs: int) -> Dict[Tupl
         Evaluations per tuned parameter.
     jobs : int
         Worker processes.
+    searches : int
+        Independent searches per tuning, the best kept (:func:`sidiff.tuning.recording.best_of`).
 
     Returns
     -------
     dict
         (method, h) → its parameters.
     """
-    work = [(m, h, per_dim) for m in REFERENCES for h in h_values]
+    work = [(m, h, per_dim, searches) for m in REFERENCES for h in h_values]
     got = pool_map(_tune_once, work, jobs)
     return {(g["method"], g["h_s"]): g["params"] for g in got}
 
 
-def _one(job: Tuple[str, float, float, int, Dict[str, Dict[str, float]]]) -> GeneraliseRow:
-    family, h, sigma, per_dim, once = job
+def _one(job: Tuple[str, float, float, int, int, Dict[str, Dict[str, float]]]) -> GeneraliseRow:
+    family, h, sigma, per_dim, searches, once = job
     t0 = time.process_time()
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
     held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
-    _, best, per = oracle_best_j(train, held, counted_budget(per_dim))
+    _, best, per, spread = oracle_best_j(train, held, counted_budget(per_dim), searches=searches)
     robust = get_method("sidiff-robust", peers=False)
     j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
     once_ratio = {name: float(np.mean([score(get_method(name, peers=False), s, params) for s in held])) / best
                   for name, params in once.items()}
     return GeneraliseRow(family=family, h_s=h, noise_std_m=sigma, j_robust=j_robust, j_best=best,
-                         best=min(per, key=lambda k: per[k]), ratio=j_robust / best, references=per, once=once_ratio,
+                         best=min(per, key=lambda k: per[k]), ratio=j_robust / best, references=per, spread=spread,
+                         once=once_ratio,
                          cpu_s=time.process_time() - t0)
 
 
 def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool = False,
-        command: str = "python3 -m sidiff_lab generalise") -> List[GeneraliseRow]:
+        command: str = "python3 -m sidiff_lab generalise", searches: int = SEARCHES) -> List[GeneraliseRow]:
     """Run the check and write ``generalise.csv`` and ``generalise.md`` into ``out``.
 
     Parameters
@@ -210,6 +231,8 @@ def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool 
         One family at h = 0.005 s and σ = 0.1 mm (a smoke run).
     command : str, optional
         The command line, for the head of generalise.md.
+    searches : int
+        Independent searches of every tuning, the best kept (:data:`SEARCHES`).
 
     Returns
     -------
@@ -220,15 +243,15 @@ def run(out: Path, per_dim: int = REFERENCE_PER_DIM, jobs: int = 2, quick: bool 
     cells = [(f, h, s) for f in FAMILIES for h in H_S for s in NOISE_M]
     if quick:
         cells = [("sine", 0.005, 1e-4)]
-    once = once_params(sorted({h for _, h, _ in cells}), per_dim, jobs)
-    work = [(f, h, s, per_dim, {m: p for (m, hh), p in once.items() if hh == h}) for f, h, s in cells]
+    once = once_params(sorted({h for _, h, _ in cells}), per_dim, jobs, searches)
+    work = [(f, h, s, per_dim, searches, {m: p for (m, hh), p in once.items() if hh == h}) for f, h, s in cells]
     rows = map_rows(_one, work, jobs, out / "generalise.csv")
     head = provenance(command, time.perf_counter() - t0, machine())
-    (out / "generalise.md").write_text(summary(rows, per_dim, head), encoding="utf-8")
+    (out / "generalise.md").write_text(summary(rows, per_dim, head, searches), encoding="utf-8")
     return rows
 
 
-def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = ()) -> str:
+def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (), searches: int = SEARCHES) -> str:
     """The report: the preset's ratio to the best oracle-tuned reference, per scenario and in all.
 
     Parameters
@@ -239,6 +262,8 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
         The references' budget (for the text).
     head : sequence of str, optional
         Lines after the title (:func:`sidiff_lab.machine.provenance`).
+    searches : int
+        The searches of every tuning (for the text).
 
     Returns
     -------
@@ -250,7 +275,8 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
     lines = ["# The robust preset away from the lab: signals and h it was not tuned on", "", *head,
              f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the untuned `robust` preset over the "
              f"best held-out J of the references {', '.join(REFERENCES)}, each tuned on seeds "
-             f"{', '.join(map(str, TRAIN_SEEDS))} of the same scenario ({per_dim} evaluations per parameter).", "",
+             f"{', '.join(map(str, TRAIN_SEEDS))} of the same scenario ({per_dim} evaluations per parameter, "
+             f"the best of {searches} searches by training J).", "",
              f"Over {len(rows)} scenarios: median ratio {np.median(q):.3g}, worst {worst.ratio:.3g} "
              f"({worst.family}, h = {worst.h_s:g} s, σ = {worst.noise_std_m:g} m); "
              f"ratio ≤ 1.5 in {np.mean(q <= 1.5):.0%}, ≤ 2 in {np.mean(q <= 2.0):.0%}.", "",
@@ -270,5 +296,10 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
     for h in sorted({r.h_s for r in rows}):
         qh = [r.ratio for r in rows if r.h_s == h]
         lines.append(f"| {h:g} | {np.median(qh):.3g} | {max(qh):.3g} |")
-    lines += ["", "Every row: `generalise.csv`."]
+    spreads = [(v, name, r) for r in rows for name, v in r.spread.items()]
+    worst_spread, name, r = max(spreads, key=lambda x: x[0])
+    lines += ["", f"The searches of one tuning (held-out J of the worst over the best): within 1 % in "
+              f"{np.mean([v <= 1.01 for v, _, _ in spreads]):.0%} of the {len(spreads)} tunings, within 10 % in "
+              f"{np.mean([v <= 1.1 for v, _, _ in spreads]):.0%}; the widest {worst_spread:.3g} ({name}, {r.family}, "
+              f"h = {r.h_s:g} s, σ = {r.noise_std_m:g} m).", "", "Every row: `generalise.csv`."]
     return "\n".join(lines) + "\n"

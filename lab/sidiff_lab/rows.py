@@ -403,6 +403,9 @@ class GeneraliseRow:
         ``j_robust / j_best``.
     references : dict of str to float
         Held-out J of each oracle-tuned reference (columns ``j_<name>``).
+    spread : dict of str to float
+        Each reference's independent searches: the largest held-out J of one over the smallest (columns
+        ``spread_<name>``; 1 when they agree).
     once : dict of str to float
         Each reference tuned once on the nominal scenario of this h, its held-out J over ``j_best``
         (columns ``once_<name>``).
@@ -418,6 +421,7 @@ class GeneraliseRow:
     best: str
     ratio: float
     references: Dict[str, float]
+    spread: Dict[str, float]
     once: Dict[str, float]
     cpu_s: float
 
@@ -433,6 +437,7 @@ class GeneraliseRow:
                                "j_robust": self.j_robust, "j_best": self.j_best, "best": self.best,
                                "ratio": self.ratio}
         out.update({f"j_{k}": v for k, v in self.references.items()})
+        out.update({f"spread_{k}": v for k, v in self.spread.items()})
         out.update({f"once_{k}": v for k, v in self.once.items()})
         out["cpu_s"] = self.cpu_s
         return out

@@ -8,15 +8,15 @@ import hashlib
 import os
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from sidiff.tuning import clock
+from sidiff.tuning.tuner import Budget, score, tune
 from sidiff_lab import generalise
 from sidiff_lab.methods import get_method
-from sidiff.tuning.tuner import score
-from sidiff.tuning.tuner import Budget
 
 from narrow import narrow_digest
 
@@ -94,7 +94,8 @@ def test_generalise_quick_report(tmp_path):
     # One row, its columns the record's: the scenario, the scores, j_<reference>, once_<reference>, the time.
     assert len(table) == 1 and list(table[0]) == (
         ["family", "h_s", "noise_std_m", "j_robust", "j_best", "best", "ratio"]
-        + [f"j_{k}" for k in refs] + [f"once_{k}" for k in r.once] + ["cpu_s"])
+        + [f"j_{k}" for k in refs] + [f"spread_{k}" for k in refs] + [f"once_{k}" for k in r.once] + ["cpu_s"])
+    assert all(v >= 1.0 for v in r.spread.values())
     assert float(table[0]["ratio"]) == r.ratio          # written with repr: the same float
     text = (tmp_path / "generalise.md").read_text()
     assert f"| sine | 0.005 | 0.0001 | {r.ratio:.3g} |" in text
@@ -108,14 +109,33 @@ def test_generalise_quick_report(tmp_path):
 
 def test_oracle_best_is_the_best_reference():
     runs = [generalise.signal("sine", 0.05, 1e-4, s) for s in (0,)]
-    train, held, per = generalise.oracle_best_j(runs, runs, Budget(per_dim=6, min_evaluations=12),
-                                               ("baseline-kalman", "baseline-lowpass_diff"))
+    budget = Budget(per_dim=6, min_evaluations=12)
+    train, held, per, spread = generalise.oracle_best_j(runs, runs, budget, ("baseline-kalman", "baseline-lowpass_diff"))
     assert held == min(per.values())
     assert train <= held * (1 + 1e-12)    # scored on the runs it was tuned on: the tuner's best is that J
+    assert all(v >= 1.0 for v in spread.values())
+
+
+def test_the_oracle_keeps_the_search_of_least_training_j_and_reports_the_spread():
+    runs, held = [generalise.signal("fast", 0.05, 1e-3, 0)], [generalise.signal("fast", 0.05, 1e-3, 1001)]
+    budget = Budget(per_dim=6, min_evaluations=12)
+    method = get_method("sidiff-case1", peers=False)
+    found = []
+    for seed in (0, 1, 2):
+        res = tune(method, runs, replace(budget, seed=seed))
+        found.append((res.score_train, float(np.mean([score(method, s, res.params) for s in held]))))
+    _, best, per, spread = generalise.oracle_best_j(runs, held, budget, ("sidiff-case1",), searches=3)
+    assert best == per["sidiff-case1"] == min(found)[1]
+    assert spread["sidiff-case1"] == max(j for _, j in found) / min(j for _, j in found)
+    # Three seeds of so short a search land apart (the check needs them to, to tell the spread from 1).
+    assert spread["sidiff-case1"] > 1.0
+    one = generalise.oracle_best_j(runs, held, budget, ("sidiff-case1",), searches=1)
+    assert one[2]["sidiff-case1"] == found[0][1] and one[3]["sidiff-case1"] == 1.0
 
 
 @pytest.mark.parametrize("argv,msg", [(["generalise", "--per-dim", "0"], "--per-dim"),
-                                      (["generalise", "--jobs", "0"], "--jobs")])
+                                      (["generalise", "--jobs", "0"], "--jobs"),
+                                      (["generalise", "--searches", "0"], "--searches 0: must be >= 1")])
 def test_commands_refuse_bad_arguments(argv, msg):
     p = subprocess.run([sys.executable, "-m", "sidiff_lab", *argv], capture_output=True, text=True, timeout=60)
     assert p.returncode == 2
