@@ -8,7 +8,8 @@ table's rows (h = 0.001, 0.005, 0.05 s), at σ = 10 µm, 0.1 mm and 1 mm,
 against the oracle-tuned references of :data:`REFERENCES` (a Kalman filter, a
 low-pass with differences, the constant-θ cascade and the scaled law, each
 tuned on two seeds of that very scenario with the lab's tuner, the best of
-:data:`SEARCHES` independent searches, scored on two other seeds):
+:data:`SEARCHES` independent searches and, for the low-pass, of a grid of its
+order and cut-off (:func:`grid`), scored on two other seeds):
 
 - ``sine``: one sine of 5 mm at 0.5 Hz, random phase;
 - ``multisine``: eight sines at log-uniform random frequencies in
@@ -31,11 +32,12 @@ writes ``generalise.csv`` (one row per scenario) and ``generalise.md``.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +45,7 @@ from numpy.typing import NDArray
 from sidiff.signals import portable_cos, portable_exp, portable_sin
 from sidiff.tuning.recording import best_of
 from sidiff.tuning.runs import Signal
+from sidiff.tuning.method import Param
 from sidiff.tuning.tuner import Budget, score, tune
 
 from .executors import map_rows, pool_map
@@ -51,7 +54,7 @@ from .rows import GeneraliseRow
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, nominal
 
-__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "SEARCHES", "once_params", "oracle_best_j", "run", "signal",
+__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "SEARCHES", "GRID_POINTS", "grid", "once_params", "oracle_best_j", "run", "signal",
            "summary"]
 
 FAMILIES = ("sine", "multisine", "fast")
@@ -65,6 +68,10 @@ TRAIN_SEEDS = (0, 1)
 #: (under 2 % over the last half) passes; the constant-θ cascade on the vibrating move at h = 50 ms and
 #: σ = 1 mm scored a held-out J of 0.69 or 1.41 as the inputs moved by an ulp.
 SEARCHES = 3
+#: Values of the one real parameter of a reference whose other parameters are integers (the low-pass's
+#: cut-off beside its order), every combination of which is also scored: differential evolution misses
+#: narrow optima there (an order-8 low-pass at a sine's frequency lags it by one whole period).
+GRID_POINTS = 150
 HELDOUT_SEEDS = (1001, 1002)
 #: Evaluations per tuned parameter of the references' tunings: the lab's.
 REFERENCE_PER_DIM = Budget().per_dim
@@ -128,10 +135,37 @@ def signal(family: str, h: float, sigma: float, seed: int) -> Signal:
     return Signal(spec, seed, tk + h, y, v, a, start)
 
 
+def grid(space: Sequence[Param], points: int = GRID_POINTS) -> Optional[List[Dict[str, float]]]:
+    """Every combination of a space's integers with ``points`` values of its one real parameter.
+
+    Parameters
+    ----------
+    space : sequence of Param
+        A method's space.
+    points : int
+        Values of the real parameter, evenly spaced (in log10 where it is searched so) between its bounds.
+
+    Returns
+    -------
+    list of dict of str to float, or None
+        The points, or ``None`` unless the space has exactly one real parameter (searched linearly or in
+        log10) beside its integers.
+    """
+    reals = [p for p in space if not p.integer]
+    if len(reals) != 1 or reals[0].log1m:
+        return None
+    r = reals[0]
+    values = np.geomspace(r.low, r.high, points) if r.log else np.linspace(r.low, r.high, points)
+    axes = [[float(v) for v in values] if not p.integer else
+            [float(i) for i in range(int(math.ceil(p.low)), int(math.floor(p.high)) + 1)] for p in space]
+    return [{p.name: v for p, v in zip(space, combo)} for combo in itertools.product(*axes)]
+
+
 def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget,
-                  references: Sequence[str] = REFERENCES,
-                  searches: int = SEARCHES) -> Tuple[float, float, Dict[str, float], Dict[str, float]]:
-    """Tune every reference on ``runs`` (the best of ``searches`` seeds) and score it on ``held``.
+                  references: Sequence[str] = REFERENCES, searches: int = SEARCHES,
+                  points: int = GRID_POINTS) -> Tuple[float, float, Dict[str, float], Dict[str, float],
+                                                      Dict[str, float]]:
+    """Tune every reference on ``runs`` (the best of ``searches`` seeds and of a grid) and score it on ``held``.
 
     Parameters
     ----------
@@ -145,25 +179,39 @@ def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget
         Lab methods.
     searches : int
         Independent searches per reference; the one of least training J is kept.
+    points : int
+        For a reference with one real parameter beside integers (:func:`grid`), the best point of that
+        grid on the training runs is a candidate too (0: none).
 
     Returns
     -------
     tuple
-        (best training J, best held-out J, held-out J per reference, and per reference the spread of its
-        searches: the largest held-out J of a search over the smallest, 1 when they agree).
+        (best training J, best held-out J, held-out J per reference, per reference the spread of its
+        searches (the largest held-out J of a search over the smallest, 1 when they agree), and per
+        reference with a grid the searches' best training J over the grid's: above 1 where the grid
+        found better).
     """
-    train_best, per, spread = math.inf, {}, {}
+    h = runs[0].spec.h_s
+    train_best, per, spread, gain = math.inf, {}, {}, {}
     for name in references:
         method = get_method(name, peers=False)
+
+        def held_j(params: Dict[str, float]) -> float:
+            return float(np.mean([score(method, s, params) for s in held]))
         found = []
         for i in range(max(searches, 1)):
             res = tune(method, runs, replace(budget, seed=budget.seed + i))
-            found.append((res.score_train, float(np.mean([score(method, s, res.params) for s in held]))))
-        train, heldout = min(found)
-        train_best = min(train_best, train)
-        per[name] = heldout
+            found.append((res.score_train, held_j(res.params)))
         spread[name] = max(j for _, j in found) / min(j for _, j in found)
-    return train_best, min(per.values()), per, spread
+        points_ = grid(method.space(h), points) if points > 0 else None
+        if points_ is not None:
+            j_grid, at = min((float(np.mean([score(method, s, p) for s in runs])), i)
+                             for i, p in enumerate(points_))
+            gain[name] = min(found)[0] / j_grid
+            found.append((j_grid, held_j(points_[at])))
+        train, per[name] = min(found)
+        train_best = min(train_best, train)
+    return train_best, min(per.values()), per, spread, gain
 
 
 def _tune_once(job: Tuple[str, float, int, int]) -> Dict[str, Any]:
@@ -204,14 +252,14 @@ def _one(job: Tuple[str, float, float, int, int, Dict[str, Dict[str, float]]]) -
     t0 = time.process_time()
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
     held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
-    _, best, per, spread = oracle_best_j(train, held, counted_budget(per_dim), searches=searches)
+    _, best, per, spread, gain = oracle_best_j(train, held, counted_budget(per_dim), searches=searches)
     robust = get_method("sidiff-robust", peers=False)
     j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
     once_ratio = {name: float(np.mean([score(get_method(name, peers=False), s, params) for s in held])) / best
                   for name, params in once.items()}
     return GeneraliseRow(family=family, h_s=h, noise_std_m=sigma, j_robust=j_robust, j_best=best,
                          best=min(per, key=lambda k: per[k]), ratio=j_robust / best, references=per, spread=spread,
-                         once=once_ratio,
+                         grid=gain, once=once_ratio,
                          cpu_s=time.process_time() - t0)
 
 
@@ -298,6 +346,12 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
         lines.append(f"| {h:g} | {np.median(qh):.3g} | {max(qh):.3g} |")
     spreads = [(v, name, r) for r in rows for name, v in r.spread.items()]
     worst_spread, name, r = max(spreads, key=lambda x: x[0])
+    for name in rows[0].grid:
+        g = np.array([r.grid[name] for r in rows])
+        lines += ["", f"{name} also scored on a grid ({GRID_POINTS} values of its real parameter with every value of "
+                  f"its integers): the searches' best training J within 1 % of the grid's in {np.mean(g <= 1.01):.0%} "
+                  f"of the scenarios, above it in {int(np.sum(g > 1.01))} (up to {g.max():.3g} ×), where the "
+                  f"grid's point is the reference's tuning."]
     lines += ["", f"The searches of one tuning (held-out J of the worst over the best): within 1 % in "
               f"{np.mean([v <= 1.01 for v, _, _ in spreads]):.0%} of the {len(spreads)} tunings, within 10 % in "
               f"{np.mean([v <= 1.1 for v, _, _ in spreads]):.0%}; the widest {worst_spread:.3g} ({name}, {r.family}, "

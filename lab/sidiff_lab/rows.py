@@ -406,6 +406,9 @@ class GeneraliseRow:
     spread : dict of str to float
         Each reference's independent searches: the largest held-out J of one over the smallest (columns
         ``spread_<name>``; 1 when they agree).
+    grid : dict of str to float
+        For a reference also scored on a grid (:func:`sidiff_lab.generalise.grid`), its searches' best
+        training J over the grid's (columns ``grid_<name>``; above 1 where the grid found better).
     once : dict of str to float
         Each reference tuned once on the nominal scenario of this h, its held-out J over ``j_best``
         (columns ``once_<name>``).
@@ -422,6 +425,7 @@ class GeneraliseRow:
     ratio: float
     references: Dict[str, float]
     spread: Dict[str, float]
+    grid: Dict[str, float]
     once: Dict[str, float]
     cpu_s: float
 
@@ -438,6 +442,7 @@ class GeneraliseRow:
                                "ratio": self.ratio}
         out.update({f"j_{k}": v for k, v in self.references.items()})
         out.update({f"spread_{k}": v for k, v in self.spread.items()})
+        out.update({f"grid_{k}": v for k, v in self.grid.items()})
         out.update({f"once_{k}": v for k, v in self.once.items()})
         out["cpu_s"] = self.cpu_s
         return out

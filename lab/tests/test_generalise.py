@@ -5,6 +5,7 @@ families' exact derivatives, the oracle reference, the report and the command's 
 
 import csv
 import hashlib
+import math
 import os
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import pytest
 from sidiff.tuning import clock
 from sidiff.tuning.tuner import Budget, score, tune
 from sidiff_lab import generalise
+from sidiff_lab.machine import counted_budget
 from sidiff_lab.methods import get_method
 
 from narrow import narrow_digest
@@ -74,7 +76,7 @@ def test_held_out_noise_and_seeds():
 
 def test_generalise_quick_report(tmp_path):
     with clock.use(clock.ManualClock()):      # no time limit acts, whatever the machine's speed
-        rows = generalise.run(tmp_path, per_dim=8, jobs=1, quick=True)
+        rows = generalise.run(tmp_path, per_dim=8, jobs=1, quick=True, searches=1)
     assert len(rows) == 1
     r = rows[0]
     refs = r.references
@@ -83,7 +85,7 @@ def test_generalise_quick_report(tmp_path):
     assert r.ratio == pytest.approx(r.j_robust / r.j_best, rel=1e-12)
     # the tune-once columns: each reference tuned on the lab's nominal scenario at this h, re-scored here
     # independently (same tuner seed and budget: the same parameters, so the same J to rounding)
-    once = generalise.once_params([0.005], 8, 1)
+    once = generalise.once_params([0.005], 8, 1, searches=1)
     for name in generalise.REFERENCES:
         method = get_method(name, peers=False)
         held = [generalise.signal("sine", 0.005, 1e-4, s) for s in generalise.HELDOUT_SEEDS]
@@ -94,7 +96,8 @@ def test_generalise_quick_report(tmp_path):
     # One row, its columns the record's: the scenario, the scores, j_<reference>, once_<reference>, the time.
     assert len(table) == 1 and list(table[0]) == (
         ["family", "h_s", "noise_std_m", "j_robust", "j_best", "best", "ratio"]
-        + [f"j_{k}" for k in refs] + [f"spread_{k}" for k in refs] + [f"once_{k}" for k in r.once] + ["cpu_s"])
+        + [f"j_{k}" for k in refs] + [f"spread_{k}" for k in refs] + ["grid_baseline-lowpass_diff"]
+        + [f"once_{k}" for k in r.once] + ["cpu_s"])
     assert all(v >= 1.0 for v in r.spread.values())
     assert float(table[0]["ratio"]) == r.ratio          # written with repr: the same float
     text = (tmp_path / "generalise.md").read_text()
@@ -110,10 +113,37 @@ def test_generalise_quick_report(tmp_path):
 def test_oracle_best_is_the_best_reference():
     runs = [generalise.signal("sine", 0.05, 1e-4, s) for s in (0,)]
     budget = Budget(per_dim=6, min_evaluations=12)
-    train, held, per, spread = generalise.oracle_best_j(runs, runs, budget, ("baseline-kalman", "baseline-lowpass_diff"))
+    train, held, per, spread, gain = generalise.oracle_best_j(runs, runs, budget,
+                                                              ("baseline-kalman", "baseline-lowpass_diff"))
     assert held == min(per.values())
     assert train <= held * (1 + 1e-12)    # scored on the runs it was tuned on: the tuner's best is that J
     assert all(v >= 1.0 for v in spread.values())
+    # the low-pass (an integer order, a real cut-off) is also scored on the grid; the Kalman filter (two
+    # real parameters) is not
+    assert set(gain) == {"baseline-lowpass_diff"} and gain["baseline-lowpass_diff"] > 0.0
+
+
+def test_the_grid_is_every_integer_with_every_value_of_the_one_real_parameter():
+    space = get_method("baseline-lowpass_diff", peers=False).space(0.005)
+    points = generalise.grid(space, 5)
+    order, cutoff = space
+    assert len(points) == 8 * 5 and points[0] == {"order": 1.0, "cutoff_hz": cutoff.low}
+    assert points[-1] == {"order": 8.0, "cutoff_hz": pytest.approx(cutoff.high, rel=1e-12)}
+    # log-spaced (the cut-off is searched in log10): equal ratios
+    cut = [p["cutoff_hz"] for p in points[:5]]
+    assert np.allclose(np.diff(np.log(cut)), math.log(cutoff.high / cutoff.low) / 4, rtol=1e-12)
+    assert generalise.grid(get_method("baseline-kalman", peers=False).space(0.005)) is None
+
+
+def test_the_grid_finds_the_low_pass_that_the_searches_miss():
+    # One sine at h = 50 ms, σ = 0.1 mm: the searches stop at a broadband low-pass (order 2, 2.9 Hz,
+    # training J 0.65), the grid finds an order-8 one at the sine's 0.5 Hz, which lags it by a whole
+    # period (J 0.14 at 150 points): the reference's tuning is the grid's.
+    runs = [generalise.signal("sine", 0.05, 1e-4, s) for s in generalise.TRAIN_SEEDS]
+    _, best, per, _, gain = generalise.oracle_best_j(runs, runs, counted_budget(40), ("baseline-lowpass_diff",),
+                                                     searches=1)
+    assert gain["baseline-lowpass_diff"] > 3.0
+    assert best == per["baseline-lowpass_diff"] < 0.2
 
 
 def test_the_oracle_keeps_the_search_of_least_training_j_and_reports_the_spread():
@@ -124,7 +154,8 @@ def test_the_oracle_keeps_the_search_of_least_training_j_and_reports_the_spread(
     for seed in (0, 1, 2):
         res = tune(method, runs, replace(budget, seed=seed))
         found.append((res.score_train, float(np.mean([score(method, s, res.params) for s in held]))))
-    _, best, per, spread = generalise.oracle_best_j(runs, held, budget, ("sidiff-case1",), searches=3)
+    _, best, per, spread, gain = generalise.oracle_best_j(runs, held, budget, ("sidiff-case1",), searches=3)
+    assert gain == {}                       # four real parameters: no grid
     assert best == per["sidiff-case1"] == min(found)[1]
     assert spread["sidiff-case1"] == max(j for _, j in found) / min(j for _, j in found)
     # Three seeds of so short a search land apart (the check needs them to, to tell the spread from 1).
