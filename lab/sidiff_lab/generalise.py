@@ -54,8 +54,8 @@ from .rows import GeneraliseRow
 from .methods import get_method
 from .scenarios import ScenarioSpec, generate, nominal
 
-__all__ = ["FAMILIES", "H_S", "NOISE_M", "REFERENCES", "SEARCHES", "GRID_POINTS", "grid", "once_params", "oracle_best_j", "run", "signal",
-           "summary"]
+__all__ = ["FAMILIES", "GRID_POINTS", "H_S", "NOISE_M", "REFERENCES", "SEARCHES", "grid", "once_params", "oracle_best_j",
+           "run", "signal", "summary"]
 
 FAMILIES = ("sine", "multisine", "fast")
 H_S = (0.001, 0.005, 0.05)
@@ -209,7 +209,7 @@ def oracle_best_j(runs: Sequence[Signal], held: Sequence[Signal], budget: Budget
                              for i, p in enumerate(points_))
             gain[name] = min(found)[0] / j_grid
             found.append((j_grid, held_j(points_[at])))
-        train, per[name] = min(found)
+        train, per[name] = min(found, key=lambda f: f[0])     # the least training J (the first of equals)
         train_best = min(train_best, train)
     return train_best, min(per.values()), per, spread, gain
 
@@ -344,14 +344,14 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
     for h in sorted({r.h_s for r in rows}):
         qh = [r.ratio for r in rows if r.h_s == h]
         lines.append(f"| {h:g} | {np.median(qh):.3g} | {max(qh):.3g} |")
-    spreads = [(v, name, r) for r in rows for name, v in r.spread.items()]
-    worst_spread, name, r = max(spreads, key=lambda x: x[0])
-    for name in rows[0].grid:
-        g = np.array([r.grid[name] for r in rows])
-        lines += ["", f"{name} also scored on a grid ({GRID_POINTS} values of its real parameter with every value of "
+    for gridded in rows[0].grid:
+        g = np.array([row.grid[gridded] for row in rows])
+        lines += ["", f"{gridded} also scored on a grid ({GRID_POINTS} values of its real parameter with every value of "
                   f"its integers): the searches' best training J within 1 % of the grid's in {np.mean(g <= 1.01):.0%} "
                   f"of the scenarios, above it in {int(np.sum(g > 1.01))} (up to {g.max():.3g} ×), where the "
                   f"grid's point is the reference's tuning."]
+    spreads = [(v, name, r) for r in rows for name, v in r.spread.items()]
+    worst_spread, name, r = max(spreads, key=lambda x: x[0])
     lines += ["", f"The searches of one tuning (held-out J of the worst over the best): within 1 % in "
               f"{np.mean([v <= 1.01 for v, _, _ in spreads]):.0%} of the {len(spreads)} tunings, within 10 % in "
               f"{np.mean([v <= 1.1 for v, _, _ in spreads]):.0%}; the widest {worst_spread:.3g} ({name}, {r.family}, "

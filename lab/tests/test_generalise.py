@@ -103,6 +103,9 @@ def test_generalise_quick_report(tmp_path):
     text = (tmp_path / "generalise.md").read_text()
     assert f"| sine | 0.005 | 0.0001 | {r.ratio:.3g} |" in text
     assert f"| baseline-kalman, tuned once | {r.once['baseline-kalman']:.3g} |" in text
+    widest = max(r.spread, key=r.spread.get)
+    assert f"the widest {r.spread[widest]:.3g} ({widest}, sine, h = 0.005 s" in text
+    assert "baseline-lowpass_diff also scored on a grid" in text
     # A published table names its command, the machine and the run time (their presence, not their values).
     head = text.split("\n| ", 1)[0].splitlines()
     assert "Command: `python3 -m sidiff_lab generalise`" in head
