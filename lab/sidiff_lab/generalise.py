@@ -340,6 +340,12 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
         if name in rows[0].once:
             qo = np.array([r.once[name] for r in rows])
             lines.append(f"| {name}, tuned once | {np.median(qo):.3g} | {qo.max():.3g} | {np.mean(qo <= 2.0):.0%} |")
+    lp = "baseline-lowpass_diff"        # its tuning can lag a sine by a whole period, which a pure sine hides
+    if all(lp in r.references and len(r.references) > 1 for r in rows):
+        others = np.array([r.j_robust / min(j for k, j in r.references.items() if k != lp) for r in rows])
+        lines += ["", f"Against the best of the references but {lp} (an order-8 low-pass at a sine's frequency "
+                  f"lags it by one whole period, which a pure sine does not show): median {np.median(others):.3g}, "
+                  f"worst {others.max():.3g}."]
     lines += ["", "| h [s] | median | worst |", "|---|---|---|"]
     for h in sorted({r.h_s for r in rows}):
         qh = [r.ratio for r in rows if r.h_s == h]

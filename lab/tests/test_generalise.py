@@ -106,6 +106,9 @@ def test_generalise_quick_report(tmp_path):
     widest = max(r.spread, key=r.spread.get)
     assert f"the widest {r.spread[widest]:.3g} ({widest}, sine, h = 0.005 s" in text
     assert "baseline-lowpass_diff also scored on a grid" in text
+    others = r.j_robust / min(j for k, j in refs.items() if k != "baseline-lowpass_diff")
+    assert "Against the best of the references but baseline-lowpass_diff" in text
+    assert f"median {others:.3g}, worst {others:.3g}." in text
     # A published table names its command, the machine and the run time (their presence, not their values).
     head = text.split("\n| ", 1)[0].splitlines()
     assert "Command: `python3 -m sidiff_lab generalise`" in head
