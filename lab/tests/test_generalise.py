@@ -98,7 +98,7 @@ def test_generalise_quick_report(tmp_path):
         ["family", "h_s", "noise_std_m", "j_robust", "j_best", "best", "ratio"]
         + [f"j_{k}" for k in refs] + [f"spread_{k}" for k in refs] + ["grid_baseline-lowpass_diff"]
         + [f"once_{k}" for k in r.once] + ["cpu_s"])
-    assert all(v >= 1.0 for v in r.spread.values())
+    assert r.spread == {k: 1.0 for k in refs}          # one search each: nothing to spread
     assert float(table[0]["ratio"]) == r.ratio          # written with repr: the same float
     text = (tmp_path / "generalise.md").read_text()
     assert f"| sine | 0.005 | 0.0001 | {r.ratio:.3g} |" in text
@@ -123,7 +123,7 @@ def test_oracle_best_is_the_best_reference():
                                                               ("baseline-kalman", "baseline-lowpass_diff"))
     assert held == min(per.values())
     assert train <= held * (1 + 1e-12)    # scored on the runs it was tuned on: the tuner's best is that J
-    assert all(v >= 1.0 for v in spread.values())
+    assert set(spread) == set(per)
     # the low-pass (an integer order, a real cut-off) is also scored on the grid; the Kalman filter (two
     # real parameters) is not
     assert set(gain) == {"baseline-lowpass_diff"} and gain["baseline-lowpass_diff"] > 0.0

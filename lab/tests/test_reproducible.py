@@ -102,7 +102,6 @@ def test_a_counted_budget_is_driven_by_evaluation_counts_alone():
     assert limited.status == "skipped" and "limit" in limited.reason
 
 
-
 #: NumPy's ufuncs whose float64 loops take other roundings on CPUs with other vector units (AVX-512's
 #: short-vector math library among them): the lab's rows use sidiff.signals' portable functions or the C
 #: library's scalar ones instead.
@@ -120,8 +119,9 @@ def _numpy_reads(source):
 def test_no_lab_module_computes_with_numpys_cpu_dependent_ufuncs():
     # The narrow runs change NumPy's loops only where this CPU has wider ones than the baseline; on a CPU
     # without AVX-512 the float64 sin, exp, log and power loops are the baseline's already and those runs
-    # cannot tell. So the code itself is read: a call to one of them anywhere in the lab (the peers'
-    # worker included) fails here on every CPU.
+    # cannot tell. So the code itself is read: a call to one of them by name anywhere in the lab (the
+    # peers' worker included) fails here on every CPU. The ``**`` operator on arrays (NumPy's power) is
+    # not a name and is not seen.
     found = [(p.relative_to(ROOT).as_posix(), line, name)
              for p in sorted((ROOT / "lab" / "sidiff_lab").rglob("*.py"))
              for line, name in _numpy_reads(p.read_text(encoding="utf-8")) if name in CPU_DEPENDENT_UFUNCS]
