@@ -10,7 +10,7 @@ APT_PACKAGES := make cmake ninja-build g++ libeigen3-dev pybind11-dev catch2 \
                 python3-hypothesis python3-matplotlib python3-numba python3-tqdm \
                 python3-distributed python3-venv python3-mypy
 
-.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise invariances designs golden schema package memcheck fuzz soak lint clean
+.PHONY: all deps configure build check test sanitize mcu cross-aarch64 demo tune bench compare truth-free generalise invariances designs golden schema lanes package memcheck fuzz soak lint clean
 
 all: build
 
@@ -208,6 +208,11 @@ golden: deps
 # the C++ tables, through the built module (tests/python/test_schema_file.py checks it).
 schema: build
 	PYTHONPATH=python $(PYTHON) tests/data/generate_schema.py
+
+# Regenerate the lanes of kalman_bank (include/sidiff/baselines/kalman_bank_lanes.hpp) from SciPy's Riccati
+# solution; then make schema.
+lanes: deps
+	PYTHONPATH=python $(PYTHON) tests/data/generate_lanes.py
 
 # The distributables, built and checked. Debian packages by CPack, into $(BUILD): libsidiff-dev
 # (headers, CMake package configs, the C library; Depends on libeigen3-dev) and sidiff-tools

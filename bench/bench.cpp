@@ -34,6 +34,7 @@
 #include <time.h>
 
 #include <sidiff/bank.hpp>
+#include <sidiff/baselines/kalman_bank.hpp>
 #include <sidiff/sidiff.hpp>
 #ifndef SIDIFF_BENCH_INLINE
 #include <sidiff/simd.hpp>
@@ -131,6 +132,26 @@ class CascadeRun {
   sidiff::Cascade<Scalar> c_;
   const std::vector<Scalar>& y_;
   std::array<sidiff::Estimate<Scalar>, kBlock> out_{};
+};
+
+// kalman_bank (include/sidiff/baselines/kalman_bank.hpp), the untuned bank of 49 lanes, step by step
+// (headers' inline code in every build: it has no dispatched kernel).
+template <class Scalar>
+class KalmanBankRun {
+ public:
+  explicit KalmanBankRun(const std::vector<Scalar>& y) : y_(y) {
+    if (!b_.configure(sidiff::baselines::KalmanBankConfig::defaults(1e-3)).ok()) std::abort();
+  }
+  void operator()() {
+    b_.reset();
+    double acc = 0.0;
+    for (Scalar v : y_) acc += static_cast<double>(b_.step(v).acceleration());
+    g_sink = g_sink + acc;
+  }
+
+ private:
+  sidiff::baselines::KalmanBank<Scalar> b_;
+  const std::vector<Scalar>& y_;
 };
 
 // The floor: what any implementation of this recursion must compute per
@@ -342,6 +363,8 @@ int main(int argc, char** argv) {
   groups.push_back({{"cascade_robust_double", n, CascadeRun<double>(robust_1k, yd)},
                     {"cascade_robust_float", n, CascadeRun<float>(robust_1k, yf)}});
   groups.push_back({{"cpp_columns_loop", n, ColumnsRun(adaptive_1k, yd)}});
+  groups.push_back({{"kalman_bank_double", n, KalmanBankRun<double>(yd)},
+                    {"kalman_bank_float", n, KalmanBankRun<float>(yf)}});
 
   for (int r = -1; r < reps; ++r) {  // round -1: warm-up, not counted
     for (auto& g : groups) {
@@ -394,6 +417,8 @@ int main(int argc, char** argv) {
   j.num("floor_bound_ratio", ad / min_of("floor_double"), "%.3f");
   j.num("bank_float16_speedup", af / min_of("bank_float16_per_channel"), "%.3f");
   j.num("bank_double8_speedup", ad / min_of("bank_double8_per_channel"), "%.3f");
+  j.num("kalman_bank_ratio_adaptive_double", min_of("kalman_bank_double") / ad, "%.3f");
+  j.num("kalman_bank_ratio_adaptive_float", min_of("kalman_bank_float") / af, "%.3f");
   j.integer("bank_samples", static_cast<long long>(bank_samples));
   j.integer("cpp_columns_loop_samples", static_cast<long long>(n));
   j.integer("sizeof_cascade_double", sizeof(sidiff::Cascade<double>));

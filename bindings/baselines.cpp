@@ -249,6 +249,18 @@ void bind_baselines(py::module_& m) {
       py::arg("method"), py::arg("h"), py::arg("params"), py::arg("as_float") = false,
       "The C++ validation of (h, params over the defaults): dict ok, status, code, field, range.");
   b.attr("FOAW_MAX_WINDOW") = bl::kFoawMaxWindow;
+  b.def(
+      "kalman_bank_lanes",
+      []() -> py::list {
+        py::list out;
+        for (const bl::KalmanBankLane& lane : bl::kKalmanBankLanes) {
+          py::list gain;
+          for (int j = 0; j < lane.order; ++j) gain.append(lane.gain[j]);
+          out.append(py::make_tuple(lane.order, lane.log10_lambda, py::tuple(gain), lane.s, lane.switch_at));
+        }
+        return out;
+      },
+      "The lanes of kalman_bank (kalman_bank_lanes.hpp): (order, log10 lambda, gain, S / r, switch) each.");
 }
 
 }  // namespace sidiff::python

@@ -3,6 +3,7 @@
 //
 //   cascade          the cascade of two semi-implicit stages (Fig. 2)        cascade.hpp
 //   explicit_euler … foaw, the seven baselines                              baselines/*.hpp
+//   kalman_bank      49 Kalman lanes, the most likely reported (docs/spec.md §10)  baselines/kalman_bank.hpp
 //
 // SIDIFF_METHODS lists every method, one line each:
 // X(identifier, front-end template, configuration type, one-line summary).
@@ -15,8 +16,8 @@
 // schema (schema.hpp) or a baseline's parameter table (`ParamTable`,
 // baselines/common.hpp). docs/adding-a-method.md walks through a new one.
 //
-// The enum values are stable (the seven baselines keep theirs; the cascade
-// came after them). A build may append methods of its own by defining
+// The enum values are stable (the seven baselines keep theirs, the cascade
+// came after them, kalman_bank after it). A build may append methods of its own by defining
 // SIDIFF_EXTRA_METHODS(X) before including this header (the toy method of the
 // tests does).
 #pragma once
@@ -32,6 +33,7 @@
 #include "sidiff/baselines/hgo.hpp"             // hgo
 #include "sidiff/baselines/implicit_euler.hpp"  // implicit_euler
 #include "sidiff/baselines/kalman.hpp"          // kalman
+#include "sidiff/baselines/kalman_bank.hpp"     // kalman_bank
 #include "sidiff/baselines/levant2.hpp"         // levant2
 #include "sidiff/baselines/lowpass_diff.hpp"    // lowpass_diff
 #include "sidiff/cascade.hpp"                   // cascade
@@ -62,6 +64,8 @@ using CascadeOf = Cascade<Scalar>;
     "Butterworth low-pass, then backward differences")                                                            \
   X(foaw, baselines::Foaw, baselines::FoawConfig, "first-order adaptive windowing (end-fit), twice")              \
   X(cascade, CascadeOf, Config, "the cascade of two semi-implicit stages (Fig. 2), eq. (7), (9), (10)")          \
+  X(kalman_bank, baselines::KalmanBank, baselines::KalmanBankConfig,                                              \
+    "49 Kalman lanes from an expanding-memory start, the most likely one reported")                              \
   SIDIFF_EXTRA_METHODS(X)
 
 namespace sidiff {

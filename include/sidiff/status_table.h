@@ -29,7 +29,7 @@
   X(invalid_theta_max, INVALID_THETA_MAX, 14, "stages.b.adaptation.theta_max", "stages.a.adaptation.theta_max", "stages.b.adaptation.theta_max", "(0, 1]") /* θ_max must be in (0, 1] */ \
   X(euler_needs_h_le_tau, EULER_NEEDS_H_LE_TAU, 15, "stages.b.adaptation.tau", "stages.a.adaptation.tau", "stages.b.adaptation.tau", ">= h (the \"euler\" low-pass needs h <= tau)") /* the "euler" low-pass needs h ≤ τ */ \
   X(invalid_state, INVALID_STATE, 16, "state", "state.a", "state.b", "finite values within |v| <= max/4 (the state range), r >= 0") /* a state to restore holds a non-finite or negative value */ \
-  X(invalid_method, INVALID_METHOD, 17, "method", "method", "method", "one of \"explicit_euler\", \"implicit_euler\", \"levant2\", \"hgo\", \"kalman\", \"lowpass_diff\", \"foaw\", \"cascade\"") /* method must be an identifier of the registry (methods.hpp; tests/cpp/test_methods.cpp checks the list) */ \
+  X(invalid_method, INVALID_METHOD, 17, "method", "method", "method", "one of \"explicit_euler\", \"implicit_euler\", \"levant2\", \"hgo\", \"kalman\", \"lowpass_diff\", \"foaw\", \"cascade\", \"kalman_bank\"") /* method must be an identifier of the registry (methods.hpp; tests/cpp/test_methods.cpp checks the list) */ \
   X(invalid_param_lambda1, INVALID_PARAM_LAMBDA1, 18, "params.lambda1_b", "params.lambda1_a", "params.lambda1_b", "finite, > 0") /* params.lambda1_a / _b must be finite and > 0 */ \
   X(invalid_param_lambda2, INVALID_PARAM_LAMBDA2, 19, "params.lambda2_b", "params.lambda2_a", "params.lambda2_b", "finite, > 0") /* params.lambda2_a / _b must be finite and > 0 */ \
   X(invalid_param_alpha, INVALID_PARAM_ALPHA, 20, "params.alpha_b", "params.alpha_a", "params.alpha_b", "[0.5, 1) (explicit Euler: |e|^(2*alpha-1) must stay bounded as e -> 0)") /* params.alpha_a / _b must be in [0.5, 1) (explicit Euler) */ \
@@ -55,6 +55,7 @@
   X(invalid_clip, INVALID_CLIP, 40, "stages.b.adaptation.clip", "stages.a.adaptation.clip", "stages.b.adaptation.clip", "finite, >= 1") /* scaled law: clip must be finite and >= 1 */ \
   X(hp_order_capacity, HP_ORDER_CAPACITY, 41, "stages.b.adaptation.hp_order", "stages.a.adaptation.hp_order", "stages.b.adaptation.hp_order", "{1, ..., the object's compile-time maximum (CascadeOptions max_hp_order; SIDIFF_C_MAX_HP_ORDER in the C API)}") /* the high-pass order exceeds what an object built with a smaller maximum holds */ \
   X(invalid_image, INVALID_IMAGE, 42, "image", "image.a", "image.b", "an image as a cascade makes it (Cascade::image, sidiff_image_from_config): flags 0 or 1, finite stable high-pass sections (the scaled law: the two of its third difference), its checksum over its fields") /* a cascade image to load is not one a cascade made (checksum, flags, high-pass design) */ \
-  X(steps_mismatch, STEPS_MISMATCH, 43, "state.steps", "state.steps", "state.steps", "the same step count in every channel (a bank's channels step together)") /* a bank's state to restore holds channels of different step counts */
+  X(steps_mismatch, STEPS_MISMATCH, 43, "state.steps", "state.steps", "state.steps", "the same step count in every channel (a bank's channels step together)") /* a bank's state to restore holds channels of different step counts */ \
+  X(invalid_param_memory, INVALID_PARAM_MEMORY, 44, "params.memory", "params.memory", "params.memory", "finite, >= 1 (samples)") /* kalman_bank: memory must be finite and >= 1 */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

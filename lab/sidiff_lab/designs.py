@@ -35,6 +35,14 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   order) left out. The gains do not
   depend on the data: they are computed once per lane, up to the sample where they have settled. Its
   lanes add a flat fastest one (:data:`LANES_EXACT`).
+- ``ml-emp``: ``ml-exact`` made portable (no stored gains): each lane starts as Morrison's
+  expanding-memory polynomial filter, the least-squares polynomial of degree m − 1 through every sample so
+  far in recursive form, whose gains are rational functions of the sample count (docs/spec.md §10),
+  and switches to its steady-state gain at the first sample where the expanding-memory position gain is no
+  larger (Brookner's start of a fading-memory filter); its predicted innovation variance is
+  S̃ = 1 / (1 − K₀) while it expands, the steady-state S / r after. The rule is the lane of least
+  mean(ν²/S̃) · S̃_k over the memory: ml-exact's with the lane's current S̃ in place of its mean log, so that
+  a step needs no logarithm.
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
@@ -60,6 +68,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, signal
 
+from sidiff.baselines import default_config, make as make_baseline
+from sidiff.reference import EMP_NUMERATORS
 from sidiff.tuning.likelihood import fit, model, steady_state
 from sidiff.tuning.method import Method, Runner
 from sidiff.tuning.runs import Signal
@@ -72,8 +82,8 @@ from .methods import get_method
 from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank", "exact_bank", "grid_rows",
-           "kalman_likelihood", "lanes", "noise_level", "run"]
+__all__ = ["DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank", "emp_bank",
+           "emp_gains", "exact_bank", "grid_rows", "kalman_likelihood", "lanes", "library_bank", "noise_level", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -185,6 +195,23 @@ class Lanes:
         return out[:, 0] + y0, out[:, 1], out[:, 2], out[:, 3]
 
 
+def _run(yy: FloatArray, f: FloatArray, lanes: int,
+         gain_at: Callable[[int], FloatArray]) -> Tuple[FloatArray, FloatArray]:
+    """Lanes of one order on ``yy`` (relative to y_0) from the zero state: x̂ ← F (x̂ + g_k e_k), the gains
+    (lanes × m) of sample k from ``gain_at(k)``; the predictions' first three components (lanes, 3, n) and
+    the innovations e_k (lanes, n)."""
+    n = yy.size
+    out = np.empty((lanes, 3, n))
+    nu = np.zeros((lanes, n))
+    xp = np.zeros((lanes, f.shape[0]))
+    for k in range(n):
+        e = yy[k] - xp[:, 0]
+        xp = (xp + gain_at(k) * e[:, None]) @ f.T
+        out[:, :, k] = xp[:, :3]
+        nu[:, k] = e
+    return out, nu
+
+
 class StartedLanes:
     """The lanes of :class:`Lanes` as time-varying Kalman filters from a diffuse start (``ml-exact``).
 
@@ -260,13 +287,12 @@ class StartedLanes:
                 g["table"] = (np.array(g["gains"]), np.array(g["var"]))   # as arrays, again only when extended
             gains, s = g["table"]
             last = min(gains.shape[0], n) - 1
-            xp = np.zeros((idx.size, g["m"])) @ f.T               # x̂_{1|0}: at rest at y_0
-            out[idx, :, 0] = xp[:, :3]
-            for k in range(1, n):
-                e = yy[k] - xp[:, 0]
-                xp = (xp + gains[min(k, last)] * e[:, None]) @ f.T
-                out[idx, :, k] = xp[:, :3]
-                nu[idx, k] = e
+
+            def gain_at(k: int, table: FloatArray = gains, end: int = last) -> FloatArray:
+                row: FloatArray = table[min(k, end)]
+                return row
+
+            out[idx], nu[idx] = _run(yy, f, idx.size, gain_at)
             var[idx] = s[np.minimum(np.arange(n), last)].T
         return out[:, 0] + y0, out[:, 1], out[:, 2], nu, var
 
@@ -304,6 +330,140 @@ def exact_bank(y: FloatArray, h: float, memory: float = MEMORY,
     mean = partial(signal.lfilter, [w], [1.0, w - 1.0])          # running sums; over their common weight:
     weight = np.maximum(mean(used), 1e-300)                      # a mean over every sample so far at first
     crit = _portable(_log, np.maximum(mean(e, axis=1) / weight, 1e-300)) + mean(logs, axis=1) / weight
+    idx = np.argmin(crit, axis=0)
+    cols = np.arange(yy.size)
+    return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
+
+
+def emp_gains(m: int, n: int) -> FloatArray:
+    """The expanding-memory filter's gains (``sidiff.reference.EMP_NUMERATORS``, docs/spec.md §10: the
+    least-squares polynomial of degree m − 1 through samples 0 … k in recursive form) at samples 0 … n − 1,
+    vectorised.
+
+    Parameters
+    ----------
+    m : int
+        Order (3, 4 or 7).
+    n : int
+        Number of samples.
+
+    Returns
+    -------
+    ndarray
+        Shape (n, m): row k the gains of position, velocity·h, …, (m − 1)-th derivative·h^(m−1) at sample k.
+    """
+    k = np.arange(n, dtype=np.float64)
+    den = np.ones(n)
+    for j in range(1, m + 1):
+        den *= k + j
+    return np.stack([np.polyval(np.array(c[::-1], dtype=np.float64), k) / den for c in EMP_NUMERATORS[m]], axis=1)
+
+
+class EmpLanes:
+    """The lanes of :class:`Lanes` from an expanding-memory start (``ml-emp``): per lane, the expanding-memory
+    gains (:func:`emp_gains`) up to its switch, then its steady-state gain.
+
+    Parameters
+    ----------
+    lanes : sequence of (int, float)
+        (order m, log10 λ) of each lane.
+
+    Attributes
+    ----------
+    groups : list of dict
+        Per order m: ``m``, ``idx`` (its lanes' indices in ``lanes``), ``f`` (F), ``gain`` (the steady-state
+        gains: lane, m), ``s`` (their S / r) and ``switch`` (per lane, the first sample whose expanding-memory
+        position gain is at most the steady-state one).
+    """
+
+    def __init__(self, lanes: Sequence[Tuple[int, float]]) -> None:
+        self.groups: List[Dict[str, Any]] = []
+        for m in sorted({int(mm) for mm, _ in lanes}):
+            idx = np.array([i for i, (mm, _) in enumerate(lanes) if mm == m], dtype=np.intp)
+            gains, ss = [], []
+            for g in (g for mm, g in lanes if mm == m):
+                with warnings.catch_warnings():   # the Riccati solve is ill-conditioned at the grid's ends
+                    warnings.simplefilter("ignore", linalg.LinAlgWarning)
+                    _, _, k, s = steady_state(m, 10.0 ** g)
+                gains.append(k[:, 0])
+                ss.append(s)
+            gain = np.array(gains)
+            # The expanding-memory position gain falls as (m² / k) for large k: the first k at or below a
+            # lane's steady gain lies below m² / gain₀ + m; search that far.
+            horizon = int(np.ceil(m * m / np.min(gain[:, 0]))) + m + 2
+            k0 = emp_gains(m, horizon)[:, 0]
+            switch = np.array([int(np.argmax(k0 <= g0)) for g0 in gain[:, 0]], dtype=np.intp)
+            self.groups.append({"m": m, "idx": idx, "f": model(m)[0], "gain": gain, "s": np.array(ss),
+                                "switch": switch})
+
+    def outputs(self, y: FloatArray) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Every lane on ``y`` (finite), from the zero state relative to y_0.
+
+        Parameters
+        ----------
+        y : ndarray
+            The samples, finite.
+
+        Returns
+        -------
+        tuple of ndarray
+            Per lane (axis 0) and sample: position, velocity·h, acceleration·h² (the predictions
+            x̂_{k+1|k} after sample k), the innovation ν_k and its predicted variance S̃_k (infinite where
+            the expanding-memory position gain is 1: at sample m − 1 and before).
+        """
+        n = y.size
+        y0 = float(y[0])
+        yy = y - y0
+        k_lanes = sum(g["idx"].size for g in self.groups)
+        out = np.empty((k_lanes, 3, n))
+        nu = np.zeros((k_lanes, n))
+        var = np.ones((k_lanes, n))
+        cols = np.arange(n)
+        for g in self.groups:
+            m, idx, f = g["m"], g["idx"], g["f"]
+            emp = emp_gains(m, n)
+            expanding = cols[None, :] < g["switch"][:, None]                # lane, sample
+            out[idx], nu[idx] = _run(yy, f, idx.size,
+                                     lambda k: np.where(expanding[:, k, None], emp[k][None, :], g["gain"]))
+            with np.errstate(divide="ignore"):
+                s_emp = 1.0 / (1.0 - emp[:, 0])
+            var[idx] = np.where(expanding, s_emp[None, :], g["s"][:, None])
+        return out[:, 0] + y0, out[:, 1], out[:, 2], nu, var
+
+
+_EMP: Dict[Tuple[Tuple[int, float], ...], EmpLanes] = {}
+
+
+def emp_bank(y: FloatArray, h: float, memory: float = MEMORY,
+             grid: Tuple[Tuple[int, float], ...] = LANES_EXACT) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """``ml-emp`` (module docstring) on ``y``: the lanes of :data:`LANES_EXACT` from an expanding-memory start,
+    and per sample the lane of least mean(ν²/S̃) · S̃_k over the memory.
+
+    Parameters
+    ----------
+    y, h : ndarray, float
+        The samples (a bad one is replaced by the last good one) and the sampling period [s].
+    memory : float, optional
+        The running mean's input weight is 1/memory [samples].
+    grid : tuple of (int, float), optional
+        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    yy = hold_last(np.asarray(y, dtype=np.float64))
+    if grid not in _EMP:
+        _EMP[grid] = EmpLanes(grid)
+    p, v, a, nu, s = _EMP[grid].outputs(yy)
+    skip = max(m for m, _ in grid)                       # S̃ is infinite up to sample m − 1: no likelihood
+    e = nu * nu / s
+    e[:, :skip] = 0.0
+    s[:, :skip] = 1.0
+    # A running mean over the samples so far at first (its sum over its weight): the weight is common to the
+    # lanes and leaves the pick alone, so the sum is compared.
+    crit = signal.lfilter([1.0 / memory], [1.0, 1.0 / memory - 1.0], e, axis=1) * s
     idx = np.argmin(crit, axis=0)
     cols = np.arange(yy.size)
     return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
@@ -470,6 +630,24 @@ def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, 
     return p[0], v[0] / h, a[0] / (h * h)
 
 
+def library_bank(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The library's ``kalman_bank`` (docs/spec.md §10: ``ml-emp`` in the C++ core, a bad sample predicted
+    rather than held) at its defaults.
+
+    Parameters
+    ----------
+    y, h : ndarray, float
+        The samples and the sampling period [s].
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    tr = make_baseline(default_config("kalman_bank", h)).process(np.asarray(y, dtype=np.float64))
+    return tr.position, tr.velocity, tr.acceleration
+
+
 class _Maker:
     """A design as an object with ``process(y)`` (position and velocity), for :mod:`.invariances`."""
 
@@ -499,6 +677,9 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
                          f"memory {MEMORY:g} samples"),
     "ml-exact": (exact_bank, f"ml-bank's {len(LANES)} lanes and a flat one (order 7) as Kalman filters from a "
                              f"diffuse start, the exact likelihood's weights, memory {MEMORY:g} samples"),
+    "ml-emp": (emp_bank, f"ml-exact's lanes from an expanding-memory start (closed-form gains), the lane of least "
+                         f"mean(ν²/S̃)·S̃ over {MEMORY:g} samples"),
+    "kalman_bank": (library_bank, "the library's kalman_bank: ml-emp in the C++ core (docs/spec.md §10), defaults"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),
 }

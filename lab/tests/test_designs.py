@@ -84,7 +84,8 @@ def test_the_designs_give_the_same_bits_with_numpys_wide_vector_paths_disabled()
     assert narrow_digest("test_designs") == _digest()
 
 
-@pytest.mark.parametrize("design,rtol", [("ici", 1e-9), ("ml-bank", 1e-9), ("ml-exact", 1e-9), ("likelihood", 1e-6)])
+@pytest.mark.parametrize("design,rtol", [("ici", 1e-9), ("ml-bank", 1e-9), ("ml-exact", 1e-9), ("ml-emp", 1e-9),
+                                         ("kalman_bank", 1e-9), ("likelihood", 1e-6)])
 def test_the_banks_scale_with_the_input(design, rtol):
     # Linear lanes and decisions taken on ratios: y times c gives every estimate times c, to rounding (1e-9);
     # the likelihood blend exponentiates log-likelihood differences of up to ~1e8, which magnifies the
@@ -220,3 +221,38 @@ def test_the_lab_grid_is_scored_against_the_best_oracle_tuned_causal_method_of_a
     assert [r["scenario"] for r in rows] == [s.name for s in specs]
     for r in rows:
         assert r["j_best"] == 0.25 and r["ml-bank"] > 0.0
+
+
+@pytest.mark.parametrize("m", [3, 4, 7])
+def test_an_expanding_lane_is_the_least_squares_polynomial_through_the_samples_so_far(m):
+    # From the zero state the recursion is the least-squares fit from sample m − 1 on, whatever the data:
+    # its prediction of the next velocity is the fit's derivative at t_{k+1}. np.polyfit solves the same fit
+    # another way; the two agree to 1e-7 of the velocity's scale (measured 2e-10 for order 7 over 80 samples,
+    # whose Vandermonde system is the worst conditioned).
+    y = np.random.default_rng(m).standard_normal(80)
+    lanes = D.EmpLanes(((m, -20.0),))                     # λ = 1e-20: it switches after sample 290 or later
+    assert lanes.groups[0]["switch"][0] > 80
+    _, v, _, _, s = lanes.outputs(y)
+    for k in range(m - 1, 80):
+        c = np.polyfit(np.arange(k + 1) - (k + 1.0), y[: k + 1], m - 1)   # the polynomial in t − t_{k+1}
+        assert v[0, k] == pytest.approx(c[-2], abs=1e-7 * np.max(np.abs(v[0, m:]))), k
+    assert np.isinf(s[0, m - 1]) and np.all(np.isfinite(s[0, m:])) and np.all(s[0, m:] > 1.0)
+
+
+def test_an_expanding_lane_switches_to_its_steady_state_gain_and_then_is_the_steady_state_lane():
+    # After its switch a lane has the steady-state gain, and once the start has decayed (poles of radius 0.79
+    # at λ = 1e-2: 0.79^400 ~ 1e-41) it is the steady-state lane of another construction (Lanes: transfer
+    # functions from rest at y_0), to rounding: 1e-9 of the scale.
+    h = 0.01
+    k = np.arange(1200)
+    y = 0.02 * np.sin(2 * np.pi * 0.5 * k * h) + 1e-4 * np.random.default_rng(6).standard_normal(k.size)
+    grid = ((3, -2.0),)
+    lanes = D.EmpLanes(grid)
+    (g,) = lanes.groups
+    sw = int(g["switch"][0])
+    emp0 = D.emp_gains(3, sw + 1)[:, 0]
+    assert emp0[sw] <= g["gain"][0, 0] < emp0[sw - 1]
+    _, v, _, _, s = lanes.outputs(y)
+    _, v_ss, _, _ = D.Lanes(grid).outputs(y)
+    np.testing.assert_allclose(v[0, 400:], v_ss[0, 400:], rtol=0, atol=1e-9 * np.max(np.abs(v_ss)))
+    assert s[0, sw] == D.Lanes(grid).s[0] and s[0, sw - 1] == 1.0 / (1.0 - emp0[sw - 1])

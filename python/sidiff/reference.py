@@ -107,6 +107,14 @@ downwards and the first that fits is taken. Position output ``u_k``
 ``u_k = u_{k−1} + h v_{k−1}``. Seeded with the position window full of
 ``y_f`` and the velocity window full of 0. State keys ``y`` and ``v``: the
 65 values of each window, newest first.
+
+``kalman_bank`` (docs/spec.md §10): 49 lanes, the steady-state Kalman
+filters of the white (m−1)-th derivative model at fixed λ (time units of h;
+``_schema.KALMAN_BANK_LANES``), each started as Morrison's expanding-memory
+polynomial filter (the least-squares polynomial through the samples so far,
+closed-form gains :func:`expanding_gains`) until its switch; per sample the
+lane of least ``c_i S̃_i``, ``c_i`` the running mean of ``e_i²/S̃_i``. State
+keys ``x`` (every lane's prediction, relative to ``y0``), ``c``, ``y0``, ``n``.
 """
 
 from __future__ import annotations
@@ -122,6 +130,7 @@ import numpy.typing as npt
 from .config import (FOAW_MAX_WINDOW, INITS, KALMAN_BANDWIDTH_RANGE, LAWS, LOW_PASS_MODES, MAX_LP_ORDER, METHODS,
                      PARAMS, PROJECTORS, Adaptation, BaselineConfig, BaselineRules, Config, ConfigError, Stage,
                      check_integer_param, check_param, register_baseline)
+from . import _schema
 from .differentiator import StepLoop, sample
 from .trace import BASELINE_COLUMNS, COLUMNS, Estimate
 
@@ -1815,6 +1824,180 @@ class ReferenceFoaw(BaselineReference):
     def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
         return {"d": (1e-7, 1e-3, True), "n_max": (1, FOAW_MAX_WINDOW, False),
                 "d_v": (1e-6, 1e-2, True), "n_max_v": (1, FOAW_MAX_WINDOW, False)}
+
+
+# ---------------------------------------------------------------------------
+# A bank of Kalman lanes from an expanding-memory start, the most likely lane reported
+# ---------------------------------------------------------------------------
+
+#: Morrison's expanding-memory gains (docs/spec.md §10): per order m, the numerators' coefficients, lowest
+#: power first, as ``expanding_gains`` in include/sidiff/baselines/kalman_bank.hpp.
+EMP_NUMERATORS: Dict[int, Tuple[Tuple[int, ...], ...]] = {
+    3: ((6, 9, 9), (18, 36), (60,)),
+    4: ((24, 56, 24, 16), (100, 120, 120), (240, 480), (840,)),
+    7: ((5040, 12348, 14896, 5145, 2695, 147, 49), (24696, 62916, 41160, 29400, 2940, 1176),
+        (118776, 185220, 202860, 35280, 17640), (370440, 829080, 264600, 176400), (1552320, 1164240, 1164240),
+        (2328480, 4656960), (8648640,)),
+}
+#: Samples that enter no criterion, and the cap of the count of samples used (kalman_bank.hpp).
+KALMAN_BANK_SKIP = 7
+KALMAN_BANK_COUNT_CAP = max(lane[4] for lane in _schema.KALMAN_BANK_LANES) + 1
+
+
+def expanding_gains(m: int, n: float) -> List[float]:
+    """The expanding-memory filter's gains of order ``m`` at sample ``n``: N_i(n) / ((n+1)…(n+m)), the
+    numerators by Horner's rule from the highest power (the C++ operations in their order).
+
+    Parameters
+    ----------
+    m : int
+        Order: 3, 4 or 7.
+    n : float
+        The sample's index (samples used before it).
+
+    Returns
+    -------
+    list of float
+        The gains of position, velocity·h, …, the (m−1)-th derivative·h^(m−1).
+    """
+    den = 1.0
+    for j in range(1, m + 1):
+        den = den * (n + float(j))
+    out = []
+    for c in EMP_NUMERATORS[m]:
+        t = float(c[-1])
+        for coef in reversed(c[:-1]):
+            t = t * n + float(coef)
+        out.append(t / den)
+    return out
+
+
+class ReferenceKalmanBank(BaselineReference):
+    """49 Kalman lanes from an expanding-memory start, the most likely one reported (docs/spec.md §10).
+
+    Parameters
+    ----------
+    config : BaselineConfig
+        Method ``"kalman_bank"``, validated (:func:`make_reference`).
+
+    Attributes
+    ----------
+    selected : int
+        The lane the last step reported (an index of ``sidiff._schema.KALMAN_BANK_LANES``).
+    """
+
+    method = "kalman_bank"
+    _layout = {"x": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c": len(_schema.KALMAN_BANK_LANES),
+               "y0": None, "n": None}
+
+    def _setup(self, p: Dict[str, Any]) -> None:
+        h = self._h
+        self._w = 1.0 / float(p["memory"])
+        self._hh = h * h
+        self._lanes = [(int(m), [float(g) for g in gain], float(s), 1.0 / float(s), int(sw))
+                       for m, _, gain, s, sw in _schema.KALMAN_BANK_LANES]
+        self._offset = [0]
+        for m, *_ in self._lanes:
+            self._offset.append(self._offset[-1] + m)
+        self._last_switch = {m: max(sw for mm, *_, sw in self._lanes if mm == m) for m in EMP_NUMERATORS}
+        self._inv_fact = [1.0 / float(math.factorial(j)) for j in range(7)]
+        self._s_emp: Dict[int, float] = {m: 0.0 for m in EMP_NUMERATORS}
+        self.selected = 0
+
+    def _zero(self) -> None:
+        self.x = [0.0] * self._offset[-1]
+        self.c = [0.0] * len(self._lanes)
+        self.y0 = 0.0
+        self.n = 0
+
+    def _seed(self, y: float) -> None:
+        self._zero()
+        self.y0 = y
+
+    def _gains_at(self, n: int) -> Dict[int, Tuple[List[float], float]]:
+        """G_m(n) and 1 − G_m(n)_0 of each order still expanding at n; S̃ of those from sample 7 on."""
+        out = {}
+        for m in EMP_NUMERATORS:
+            if n >= self._last_switch[m]:
+                continue
+            g = expanding_gains(m, float(n))
+            one_minus = 1.0 - g[0]
+            if n >= KALMAN_BANK_SKIP:
+                self._s_emp[m] = 1.0 / one_minus
+            out[m] = (g, one_minus)
+        return out
+
+    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
+        x, lanes, off = self.x, self._lanes, self._offset
+        use = finite
+        e: List[float] = []
+        if use:
+            u = y - self.y0
+            e = [u - x[off[i]] for i in range(len(lanes))]
+            use = all(math.isfinite(ei * ei) for ei in e)          # the criterion would overflow: not used
+        if use:
+            n = self.n
+            emp = self._gains_at(n)
+            for i, (m, gain, _, inv_s, sw) in enumerate(lanes):
+                expanding = n < sw
+                g = emp[m][0] if expanding else gain
+                ei, o = e[i], off[i]
+                for j in range(m):
+                    x[o + j] = x[o + j] + g[j] * ei                    # x_{k|k} = x_{k|k−1} + g e
+                if n >= KALMAN_BANK_SKIP:
+                    q = ei * ei * (emp[m][1] if expanding else inv_s)  # e² / S̃
+                    self.c[i] = self.c[i] + self._w * (q - self.c[i])
+            if self.n < KALMAN_BANK_COUNT_CAP:
+                self.n += 1
+        f = self._inv_fact
+        for i, (m, *_) in enumerate(lanes):                            # x̂ = F x
+            o = off[i]
+            for j in range(m):
+                t = x[o + j]
+                for l in range(j + 1, m):
+                    t = t + f[l - j] * x[o + l]
+                x[o + j] = t
+        b = self.selected = self._select()
+        o = off[b]
+        return self.y0 + x[o], x[o + 1] / self._h, x[o + 2] / self._hh
+
+    def _select(self) -> int:
+        """argmin_i c_i S̃_i(n − 1), the first of equals; lane 0 before any criterion."""
+        if self.n <= KALMAN_BANK_SKIP:
+            return 0
+        n = self.n - 1
+        best, best_c = 0, 0.0
+        for i, (m, _, s, _, sw) in enumerate(self._lanes):
+            crit = self.c[i] * (self._s_emp[m] if n < sw else s)
+            if i == 0 or crit < best_c:
+                best, best_c = i, crit
+        return best
+
+    def _values(self) -> Dict[str, Any]:
+        return {"x": list(self.x), "c": list(self.c), "y0": self.y0, "n": float(self.n)}
+
+    def _load(self, v: Dict[str, Any]) -> None:
+        n = v["n"]
+        if not (0.0 <= n <= KALMAN_BANK_COUNT_CAP and n == math.floor(n)):
+            raise ValueError(f"state.n: must be an integer in [0, {KALMAN_BANK_COUNT_CAP}], got {n!r}")
+        if any(c < 0.0 for c in v["c"]):
+            raise ValueError("state.c: must hold values >= 0")
+        self.x, self.c, self.y0, self.n = list(v["x"]), list(v["c"]), v["y0"], int(n)
+        if self.n > 0:
+            self._gains_at(self.n - 1)                                 # S̃ of the last sample used
+
+    @staticmethod
+    def _defaults(h: float) -> Dict[str, Any]:
+        # The memory of the design study (docs/results.md): 300, 1,000 and 3,000 samples scored alike.
+        return {"memory": 1000.0}
+
+    @staticmethod
+    def _check(p: Mapping[str, Any], h: float) -> None:
+        check_param(p, "memory", lower=1.0, lower_open=False, range_text="finite, >= 1 (samples)")
+
+    @staticmethod
+    def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
+        return {"memory": (10.0, 1e5, True)}
 
 
 #: The reference class of each method, in the order of ``METHODS`` (each registers itself when defined;

@@ -47,7 +47,8 @@ int main(void) {
   CHECK(strcmp(sidiff_status_string(SIDIFF_HP_ORDER_CAPACITY), "hp_order_capacity") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_IMAGE), "invalid_image") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_STEPS_MISMATCH), "steps_mismatch") == 0);
-  CHECK(strcmp(sidiff_status_string((sidiff_status)44), "unknown") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_PARAM_MEMORY), "invalid_param_memory") == 0);
+  CHECK(strcmp(sidiff_status_string((sidiff_status)45), "unknown") == 0);
 
   /* The robust preset outside its supported h (issue 21, 11): SIDIFF_INVALID_H, and validation names
    * h and the preset's range, not a stage field the caller never set. */

@@ -44,10 +44,10 @@ int main(void) {
   CHECK(found_cascade);
 #ifdef SIDIFF_TOY_METHOD
   /* The toy build (tests/toy/toy_method.hpp): its method after the registry's own. */
-  CHECK(n == 9);
-  CHECK(n == 9 && strcmp(sidiff_method_name(8), "toy") == 0);
+  CHECK(n == 10);
+  CHECK(n == 10 && strcmp(sidiff_method_name(9), "toy") == 0);
 #else
-  CHECK(n == 8);
+  CHECK(n == 9);
 #endif
   {
     sidiff_differentiator* d = NULL;

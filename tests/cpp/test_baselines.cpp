@@ -24,7 +24,7 @@ using namespace sidiff::baselines;
 #define SIDIFF_ALL_BASELINES                                                                                           \
   ExplicitEuler<double>, ExplicitEuler<float>, ImplicitEuler<double>, ImplicitEuler<float>, Levant2<double>,           \
       Levant2<float>, Hgo<double>, Hgo<float>, Kalman<double>, Kalman<float>, LowpassDiff<double>, LowpassDiff<float>, \
-      Foaw<double>, Foaw<float>
+      Foaw<double>, Foaw<float>, KalmanBank<double>, KalmanBank<float>
 
 namespace {
 
@@ -83,6 +83,10 @@ constexpr std::size_t scalar_count(const LowpassDiffState<S>*) {
 template <class S>
 constexpr std::size_t scalar_count(const FoawState<S>*) {
   return 2 * kFoawCapacity;
+}
+template <class S>
+constexpr std::size_t scalar_count(const KalmanBankState<S>*) {
+  return kKalmanBankStateSize + kKalmanBankLaneCount + 2;
 }
 
 template <class Config>
@@ -1026,4 +1030,61 @@ TEMPLATE_TEST_CASE("foaw: sine in, cosine out", "[baselines][foaw]", double, flo
   CHECK(e.p < (is_float<S>() ? 1e-7 : 1e-15));  // the position is the sample
   CHECK(e.v < 0.01);
   CHECK(e.a < 0.15);
+}
+
+// ---------------------------------------------------------------------------
+// kalman_bank
+// ---------------------------------------------------------------------------
+
+TEMPLATE_TEST_CASE("kalman_bank: a sample whose criterion would overflow is not used, and the state stays finite",
+                   "[baselines][kalman_bank]", double, float) {
+  using S = TestType;
+  KalmanBank<S> b;
+  for (int k = 0; k < 100; ++k) REQUIRE(b.step(static_cast<S>(0.01 * k)).valid);
+  const auto before = b.state();
+  const S huge = std::numeric_limits<S>::max() / S(4);  // finite; its e² is not
+  const Estimate<S> e = b.step(huge);
+  CHECK_FALSE(e.valid);
+  CHECK(all_finite(e));
+  const auto after = b.state();
+  CHECK(after.c == before.c);  // not counted
+  CHECK(after.n == before.n);
+  CHECK(b.step(static_cast<S>(1.0)).valid);
+}
+
+TEMPLATE_TEST_CASE("kalman_bank: set_state refuses a count out of range or a negative criterion",
+                   "[baselines][kalman_bank]", double, float) {
+  using S = TestType;
+  KalmanBank<S> b;
+  for (int k = 0; k < 50; ++k) b.step(static_cast<S>(0.001 * k));
+  const auto good = b.state();
+  for (S n : {S(-1), S(0.5), static_cast<S>(kKalmanBankCountCap + 1)}) {
+    auto bad = good;
+    bad.n = n;
+    CHECK(b.set_state(bad).status == Status::invalid_state);
+  }
+  auto bad = good;
+  bad.c[3] = S(-1e-30);
+  CHECK(b.set_state(bad).status == Status::invalid_state);
+  CHECK(b.state() == good);
+  auto capped = good;
+  capped.n = static_cast<S>(kKalmanBankCountCap);  // every lane past its switch: valid
+  CHECK(b.set_state(capped).ok());
+}
+
+TEST_CASE("kalman_bank: the lanes' table is consistent", "[baselines][kalman_bank]") {
+  // Orders 3, 4, 7 only, in blocks; the switches at or after the first sample with a criterion's S̃ finite;
+  // the count's cap past every switch and exact in float.
+  int previous = 0;
+  for (const KalmanBankLane& lane : kKalmanBankLanes) {
+    CHECK((lane.order == 3 || lane.order == 4 || lane.order == 7));
+    CHECK(lane.order >= previous);
+    previous = lane.order;
+    CHECK(lane.switch_at >= lane.order);
+    CHECK(lane.switch_at < kKalmanBankCountCap);
+    CHECK(lane.s >= 1.0);
+    CHECK(lane.gain[0] > 0.0);
+    CHECK(lane.gain[0] < 1.0);
+  }
+  CHECK(static_cast<double>(static_cast<float>(kKalmanBankCountCap)) == kKalmanBankCountCap);
 }

@@ -275,7 +275,7 @@ TEST_CASE("the status table: values 0 … N-1 in order, every code named, the C 
     CHECK(names.insert(to_string(kStatuses[i])).second);
     CHECK(std::string(to_string(kStatuses[i])) != "unknown");
   }
-  CHECK(kStatusCount == 44);
+  CHECK(kStatusCount == 45);
   CHECK(static_cast<int>(SIDIFF_INVALID_FOAW_N_MAX) == static_cast<int>(Status::invalid_foaw_n_max));
   CHECK(static_cast<int>(SIDIFF_KALMAN_NOT_CONVERGED) == static_cast<int>(Status::kalman_not_converged));
 }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The registry of the methods (include/sidiff/methods.hpp): one list of all
-// eight, stable enum values, one estimate type, the texts that list the
+// nine, stable enum values, one estimate type, the texts that list the
 // methods derived from it.
 #include <catch2/catch.hpp>
 
@@ -12,9 +12,9 @@
 
 using sidiff::Method;
 
-TEST_CASE("methods: the registry lists the cascade and the seven baselines, values stable", "[methods]") {
-  CHECK(sidiff::kMethodCount == 8);
-  CHECK(sidiff::baselines::kMethodCount == 7);
+TEST_CASE("methods: the registry lists the cascade and the eight baselines, values stable", "[methods]") {
+  CHECK(sidiff::kMethodCount == 9);
+  CHECK(sidiff::baselines::kMethodCount == 8);
   // The baselines' values predate the cascade's registration (Python METHODS order).
   CHECK(static_cast<int>(Method::explicit_euler) == 0);
   CHECK(static_cast<int>(Method::implicit_euler) == 1);
@@ -24,6 +24,7 @@ TEST_CASE("methods: the registry lists the cascade and the seven baselines, valu
   CHECK(static_cast<int>(Method::lowpass_diff) == 5);
   CHECK(static_cast<int>(Method::foaw) == 6);
   CHECK(static_cast<int>(Method::cascade) == 7);
+  CHECK(static_cast<int>(Method::kalman_bank) == 8);
   for (int i = 0; i < sidiff::kMethodCount; ++i) {
     Method m = Method::foaw;
     REQUIRE(sidiff::parse_method(sidiff::to_string(static_cast<Method>(i)), m));

@@ -139,12 +139,13 @@ int main() {
       baseline_allocations<bl::Kalman>(n),
       baseline_allocations<bl::LowpassDiff>(n),
       baseline_allocations<bl::Foaw>(n),
+      baseline_allocations<bl::KalmanBank>(n),
       allocations_in_steps<bl::Foaw<double>>(longest, n),
       allocations_in_steps<bl::Foaw<float>>(longest, n),
   };
   long baseline_total = 0;
   for (long c : baseline_counts) baseline_total += c;
-  std::printf("allocations in %d steps x 30 baseline differentiators: %ld\n", n, baseline_total);
+  std::printf("allocations in %d steps x 34 baseline differentiators: %ld\n", n, baseline_total);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
   return total == 0 && baseline_total == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

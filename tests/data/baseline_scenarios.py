@@ -122,4 +122,14 @@ BASELINE_SCENARIOS: List[BaselineScenario] = [
                      n=4000, signal="paper", noise=0.0, quantisation=1e-5),
     BaselineScenario("foaw_ramp_windows_1", "foaw", ("h=0.1", "params.n_max=1", "params.n_max_v=1"),
                      signal="ramp", noise=1e-6),
+    # kalman_bank
+    BaselineScenario("kb_paper", "kalman_bank", golden=True),
+    BaselineScenario("kb_h1ms_long", "kalman_bank", ("h=0.001",), n=10000, signal="multisine", noise=1e-5),
+    BaselineScenario("kb_bursts_memory", "kalman_bank", ("h=0.01", "params.memory=200"), signal="multisine",
+                     noise=1e-3, offset=0.3, bad=((0, 4, "nan"),) + INF_BURSTS, golden=True),
+    BaselineScenario("kb_quantised", "kalman_bank", ("h=0.002",), n=4000, signal="paper", noise=0.0,
+                     quantisation=1e-5),
+    # past the last lane's switch (sample 34,432): every lane at its steady-state gain, the count capped
+    BaselineScenario("kb_past_every_switch", "kalman_bank", ("h=0.005", "params.memory=3000"), n=36000,
+                     signal="accel_steps", noise=1e-4),
 ]

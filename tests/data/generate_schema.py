@@ -154,6 +154,9 @@ def schema_text(package: Path = PACKAGE) -> str:
         f"INTEGER_PARAMS: Tuple[str, ...] = {_fmt(integer)}",
         "#: Compile-time capacity of the FOAW windows (``sidiff::baselines::kFoawMaxWindow``).",
         f"FOAW_MAX_WINDOW = {int(baselines.FOAW_MAX_WINDOW)}",
+        "#: The lanes of kalman_bank (``sidiff::baselines::kKalmanBankLanes``, tests/data/generate_lanes.py): per lane",
+        "#: the order m, log10 λ, the steady-state gain (m values), S / r and the sample of its switch.",
+        f"KALMAN_BANK_LANES: Tuple[Tuple[Any, ...], ...] = {_fmt(tuple(tuple(l) for l in baselines.kalman_bank_lanes()))}",
         "",
     ]
     return "\n".join(lines)

@@ -630,9 +630,9 @@ def test_every_status_code_is_exposed_to_python():
     from sidiff import _core
     table = (Path(__file__).resolve().parents[2] / "include" / "sidiff" / "status_table.h").read_text()
     names = re.findall(r"^\s+X\((\w+), ", table, re.M)
-    assert len(names) == 44
+    assert len(names) == 45
     assert list(_core.Status.__members__) == names
-    assert [int(v) for v in _core.Status.__members__.values()] == list(range(44))
+    assert [int(v) for v in _core.Status.__members__.values()] == list(range(45))
 
 
 # ---------------------------------------------------------------------------
@@ -642,8 +642,9 @@ def test_every_status_code_is_exposed_to_python():
 HS = (1e-5, 0.001, 0.01, 0.2, 0.7, 1.0, 3.0, 100.0)
 
 
-def test_methods_are_the_seven_of_the_brief_in_cpp_order():
-    assert METHODS == ("explicit_euler", "implicit_euler", "levant2", "hgo", "kalman", "lowpass_diff", "foaw")
+def test_methods_are_the_seven_of_the_brief_and_the_kalman_bank_in_cpp_order():
+    assert METHODS == ("explicit_euler", "implicit_euler", "levant2", "hgo", "kalman", "lowpass_diff", "foaw",
+                       "kalman_bank")
     assert tuple(_core.baselines.methods()) == METHODS
 
 
@@ -771,6 +772,9 @@ RULES = [
     ("foaw", 0.2, {"n_max": 65}, "params.n_max", "invalid_foaw_n_max", "{1, ..., 64}"),
     ("foaw", 0.2, {"d_v": INF}, "params.d_v", "invalid_foaw_d", "(0, inf)"),
     ("foaw", 0.2, {"n_max_v": -1}, "params.n_max_v", "invalid_foaw_n_max", "{1, ..., 64}"),
+    ("kalman_bank", 0.2, {"memory": 0.5}, "params.memory", "invalid_param_memory", ">= 1"),
+    ("kalman_bank", 0.2, {"memory": INF}, "params.memory", "invalid_param_memory", ">= 1"),
+    ("kalman_bank", 0.2, {"memory": NAN}, "params.memory", "invalid_param_memory", ">= 1"),
 ]
 
 
@@ -804,7 +808,7 @@ def test_rule_table_covers_every_status_of_the_baselines():
                         "hgo_unstable_lambda1", "hgo_unstable_lambda2", "invalid_param_L", "invalid_param_k1",
                         "invalid_param_k2", "invalid_param_k3", "invalid_param_q", "invalid_param_r",
                         "kalman_bandwidth", "invalid_lp_order", "invalid_lp_cutoff", "invalid_foaw_d",
-                        "invalid_foaw_n_max"}
+                        "invalid_foaw_n_max", "invalid_param_memory"}
     # every parameter of every method appears in at least one rule
     for m in METHODS:
         touched = {k for r in RULES if r[0] == m for k in r[2]}

@@ -896,6 +896,9 @@ FLOAT_BOUNDS = {
     "kalman": (2e-6, 6e-6, 1e-5),
     "lowpass_diff": (2e-7, 5e-7, 3e-6),
     "foaw": (3e-7, 2e-6, 7e-6),
+    # kalman_bank's pick is a discrete decision: on near-ties float picks a neighbouring lane (17 of the
+    # 1,500 samples here, 1.2e-5 m, 4.4e-5 m/s, 3.9e-4 m/s² at most; velocity amplitude 8e-3).
+    "kalman_bank": (1.2e-4, 4.4e-4, 3.9e-3),
 }
 
 

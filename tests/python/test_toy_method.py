@@ -125,9 +125,11 @@ def test_the_generated_files_name_the_toy_and_nothing_else_changed(toy):
     schema = (package / "_schema.py").read_text(encoding="utf-8")
     library = (ROOT / "python" / "sidiff" / "_schema.py").read_text(encoding="utf-8")
     assert "'toy'" in schema and "'toy'" not in library
-    # Only the baselines' lines change: the method list and the parameter table gain the toy.
+    # Only the baselines' lines change: the method list and the parameter table gain the toy (after the
+    # registry's last method, whose line then ends with a comma).
+    from sidiff.config import METHODS
     changed = [ln for ln in schema.splitlines() if ln not in library.splitlines()]
-    assert changed and all("toy" in ln or "foaw" in ln or "BASELINE" in ln for ln in changed), changed
+    assert changed and all("toy" in ln or f"'{METHODS[-1]}'" in ln or "BASELINE" in ln for ln in changed), changed
     stub = (package / "_core" / "baselines.pyi").read_text(encoding="utf-8")
     assert stub.rstrip().endswith("class Toy(_Baseline): ..."), stub[-200:]
 

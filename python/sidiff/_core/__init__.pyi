@@ -85,6 +85,7 @@ class Status(_Enum):
     hp_order_capacity: ClassVar[Status]
     invalid_image: ClassVar[Status]
     steps_mismatch: ClassVar[Status]
+    invalid_param_memory: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):

@@ -1,0 +1,371 @@
+// SPDX-License-Identifier: MIT
+// sidiff baselines: `kalman_bank`, a bank of Kalman lanes from an expanding-memory
+// start and, per sample, the lane of largest recent innovation likelihood
+// (docs/spec.md §10; the design study, docs/results.md, calls it ml-emp).
+//
+// Lanes (kalman_bank_lanes.hpp, a generated constant): the steady-state Kalman
+// filters of the white (m−1)-th derivative model at 49 fixed λ = q h^(2m−1)/r
+// (m = 3: 25 lanes, m = 4: 23, one flat lane m = 7), in time units of h, so the
+// same at every h. Lane i holds x̂ = x_{k+1|k} relative to the offset y0 (the
+// first finite sample): position, velocity·h, acceleration·h², ….
+//
+// Step, for a sample used (finite, and every lane's e² finite), n samples used
+// before it:
+//
+//   e_i   = (y_k − y0) − x̂_i[0]
+//   g     = n < switch_i ? G_m(n) : K_i                 (Morrison's expanding
+//           memory polynomial filter: G_m(n)_j = N_j(n) / ((n+1)(n+2)…(n+m)))
+//   x_i  += g e_i;  x̂_i = F x_i                       (F_jl = 1/(l−j)!)
+//   c_i  += w (e_i² / S̃_i − c_i)   if n ≥ 7,  w = 1/memory,
+//           S̃_i = n < switch_i ? 1/(1 − G_m(n)_0) : S_i
+//
+// and then n = n + 1 (stopping at kKalmanBankCountCap, past every switch). A
+// sample not used (non-finite, or one whose e² overflows): every lane only
+// predicts, x̂_i = F x̂_i; not valid. The estimate reported is lane b's x̂,
+// b = argmin_i c_i S̃_i(n − 1) (the first of equals), lane 0 while n ≤ 7: the
+// profile likelihood of the lane's innovations over the memory, with its
+// current predicted variance. Every decision is a ratio of lanes' numbers, so
+// the estimate scales with y; without noise the flat lane predicts best and
+// a sine passes at its amplitude.
+//
+// Cost: 49 lanes, 174 state values, no transcendental function; the lanes'
+// constants are compile-time tables (read-only data), the lanes of each order
+// a loop of fixed length. The selection is a discrete decision, written with
+// the same operations in the same order as the Python reference, which then
+// picks the same lanes bit for bit.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+#include <utility>
+
+#include "sidiff/baselines/common.hpp"
+#include "sidiff/baselines/kalman_bank_lanes.hpp"
+
+namespace sidiff::baselines {
+
+namespace detail {
+constexpr int kalman_bank_state_size() noexcept {
+  int n = 0;
+  for (const KalmanBankLane& lane : kKalmanBankLanes) n += lane.order;
+  return n;
+}
+constexpr int kalman_bank_last_switch() noexcept {
+  int n = 0;
+  for (const KalmanBankLane& lane : kKalmanBankLanes) n = lane.switch_at > n ? lane.switch_at : n;
+  return n;
+}
+}  // namespace detail
+
+/// State values of all the lanes (the sum of their orders).
+inline constexpr int kKalmanBankStateSize = detail::kalman_bank_state_size();
+/// Samples at the start that enter no criterion: S̃ is infinite up to sample m − 1 of the highest order.
+inline constexpr int kKalmanBankSkip = 7;
+/// The count of samples used stops here: every lane has switched to its steady-state gain.
+inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1;
+/// The orders of the lanes (every lane's is one of them).
+inline constexpr int kKalmanBankOrders[3] = {3, 4, 7};
+
+/// Parameters (JSON `params`).
+struct KalmanBankConfig {
+  double h_s = 0.2;        ///< sampling period [s]
+  double memory = 1000.0;  ///< the criterion's memory [samples] (its running mean's weight is 1/memory), ≥ 1
+
+  /// Defaults at sampling period `h_s` (the same at every h: the lanes are in time units of h).
+  static KalmanBankConfig defaults(double h_s) noexcept { return with_h(KalmanBankConfig{}, h_s); }
+};
+
+template <>
+struct ParamTable<KalmanBankConfig> {
+  using C = KalmanBankConfig;
+  static constexpr const char* method = "kalman_bank";
+  static constexpr Param<C> params[] = {real_param<C, &C::memory>("memory")};
+};
+
+/// h finite > 0; memory finite and ≥ 1.
+inline Validation validate(const KalmanBankConfig& c) noexcept {
+  if (const Validation v = detail::validate_h(c.h_s); !v.ok()) return v;
+  if (!(detail::finite(c.memory) && c.memory >= 1.0)) return {Status::invalid_param_memory, Where::config};
+  return {};
+}
+
+/// State: every lane's x̂ (lane after lane, in the table's order), every lane's criterion sum, the
+/// offset and the count of samples used.
+template <class Scalar>
+struct KalmanBankState {
+  std::array<Scalar, kKalmanBankStateSize> x{};
+  std::array<Scalar, kKalmanBankLaneCount> c{};
+  Scalar y0{};
+  Scalar n{};
+  std::uint64_t steps = 0;
+  bool seeded = false;
+  std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
+
+  bool operator==(const KalmanBankState& o) const noexcept {
+    return x == o.x && c == o.c && y0 == o.y0 && n == o.n && steps == o.steps && seeded == o.seeded &&
+           config == o.config;
+  }
+  /// The state dict's keys and members, in order (common.hpp, `each_field`).
+  template <class V, class Core>
+  static void layout(V&& v, const Core&) {
+    each_field(v, "x", &KalmanBankState::x, "c", &KalmanBankState::c, "y0", &KalmanBankState::y0, "n",
+               &KalmanBankState::n);
+  }
+};
+
+namespace detail {
+
+/// Morrison's expanding-memory gains of order m at sample n: N_j(n) / ((n+1)(n+2)…(n+m)), the numerators
+/// by Horner's rule from the highest power; `out` gets m values.
+template <class Scalar>
+void expanding_gains(int m, Scalar n, Scalar* out) noexcept {
+  // Coefficients, lowest power first (docs/spec.md §10; tests/data/generate_lanes.py derives them), in
+  // Scalar: integers below 2^24, exact in float.
+  static constexpr Scalar k3[3][3] = {{6, 9, 9}, {18, 36}, {60}};
+  static constexpr Scalar k4[4][4] = {{24, 56, 24, 16}, {100, 120, 120}, {240, 480}, {840}};
+  static constexpr Scalar k7[7][7] = {{5040, 12348, 14896, 5145, 2695, 147, 49},
+                                      {24696, 62916, 41160, 29400, 2940, 1176},
+                                      {118776, 185220, 202860, 35280, 17640},
+                                      {370440, 829080, 264600, 176400},
+                                      {1552320, 1164240, 1164240},
+                                      {2328480, 4656960},
+                                      {8648640}};
+  Scalar den = Scalar(1);
+  for (int j = 1; j <= m; ++j) den = den * (n + static_cast<Scalar>(j));
+  for (int i = 0; i < m; ++i) {
+    const Scalar* c = m == 3 ? k3[i] : m == 4 ? k4[i] : k7[i];
+    const int top = m - 1 - i;  // N_i has degree m − 1 − i
+    Scalar t = c[top];
+    for (int p = top - 1; p >= 0; --p) t = t * n + c[p];
+    out[i] = t / den;
+  }
+}
+
+/// The lanes of one order: a block of the table, [first, first + count), whose states start at `offset`.
+struct KalmanBankGroup {
+  int order = 0, first = 0, count = 0, offset = 0, last_switch = 0;
+};
+
+constexpr KalmanBankGroup kalman_bank_group(int order) noexcept {
+  KalmanBankGroup g;
+  g.order = order;
+  g.first = -1;
+  int offset = 0;
+  for (int i = 0; i < kKalmanBankLaneCount; ++i) {
+    const KalmanBankLane& lane = kKalmanBankLanes[i];
+    if (lane.order == order) {
+      if (g.first < 0) {
+        g.first = i;
+        g.offset = offset;
+      }
+      ++g.count;
+      g.last_switch = lane.switch_at > g.last_switch ? lane.switch_at : g.last_switch;
+    }
+    offset += lane.order;
+  }
+  return g;
+}
+
+inline constexpr KalmanBankGroup kKalmanBankGroups[3] = {kalman_bank_group(3), kalman_bank_group(4),
+                                                        kalman_bank_group(7)};
+static_assert(kKalmanBankGroups[0].first == 0 &&
+                  kKalmanBankGroups[1].first == kKalmanBankGroups[0].count &&
+                  kKalmanBankGroups[2].first == kKalmanBankGroups[1].first + kKalmanBankGroups[1].count &&
+                  kKalmanBankGroups[2].first + kKalmanBankGroups[2].count == kKalmanBankLaneCount,
+              "the lanes come in blocks of orders 3, 4, 7");
+
+/// The lanes' constants in `Scalar`, made at compile time (read-only data, flash on a microcontroller):
+/// the gains lane after lane as the states, S and 1/S (the division in double, then rounded once).
+template <class Scalar>
+struct KalmanBankConstants {
+  std::array<Scalar, kKalmanBankStateSize> gain{};
+  std::array<Scalar, kKalmanBankLaneCount> s{}, inv_s{};
+};
+template <class Scalar>
+constexpr KalmanBankConstants<Scalar> kalman_bank_constants() noexcept {
+  KalmanBankConstants<Scalar> k{};
+  int o = 0;
+  for (int i = 0; i < kKalmanBankLaneCount; ++i) {
+    const KalmanBankLane& lane = kKalmanBankLanes[i];
+    for (int j = 0; j < lane.order; ++j) k.gain[static_cast<std::size_t>(o + j)] = static_cast<Scalar>(lane.gain[j]);
+    k.s[static_cast<std::size_t>(i)] = static_cast<Scalar>(lane.s);
+    k.inv_s[static_cast<std::size_t>(i)] = static_cast<Scalar>(1.0 / lane.s);
+    o += lane.order;
+  }
+  return k;
+}
+
+template <class Scalar>
+class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Scalar>, Scalar> {
+ public:
+  static constexpr int L = kKalmanBankLaneCount;
+
+  explicit KalmanBankCore(const KalmanBankConfig& c) noexcept
+      : h_(static_cast<Scalar>(c.h_s)),
+        hh_(static_cast<Scalar>(c.h_s * c.h_s)),
+        w_(static_cast<Scalar>(1.0 / c.memory)) {}
+
+  void zero() noexcept {
+    x_.fill(Scalar(0));
+    c_.fill(Scalar(0));
+    y0_ = Scalar(0);
+    n_ = 0;
+  }
+  void seed(Scalar y) noexcept {
+    zero();
+    y0_ = y;
+  }
+
+  Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
+    const Scalar u = y - y0_;
+    bool use = finite_y;
+    if (use) {  // every e_i² finite ⇔ (max |e_i|)² finite: squaring and its rounding are monotonic
+      Scalar emax = Scalar(0);
+      for (const KalmanBankGroup& g : kKalmanBankGroups)
+        for (int i = 0; i < g.count; ++i) {
+          const Scalar a = std::fabs(u - x_[at(g.offset + i * g.order)]);
+          emax = a > emax ? a : emax;
+        }
+      use = finite(emax * emax);  // else the criterion would overflow: the sample is not used
+    }
+    const int n = n_;
+    if (use) gains_at(n);  // G_m(n) and 1 − G_m(n)_0 of every order still expanding
+    step_group<3>(0, u, n, use);
+    step_group<4>(1, u, n, use);
+    step_group<7>(2, u, n, use);
+    if (use && n_ < kKalmanBankCountCap) ++n_;
+    const int b = select();
+    const Scalar* x = &x_[at(offset_of(b))];
+    return Estimate<Scalar>::motion(y0_ + x[0], x[1] / h_, x[2] / hh_, use);
+  }
+
+  KalmanBankState<Scalar> save() const noexcept {
+    KalmanBankState<Scalar> s;
+    s.x = x_;
+    s.c = c_;
+    s.y0 = y0_;
+    s.n = static_cast<Scalar>(n_);
+    return s;
+  }
+  bool restorable(const KalmanBankState<Scalar>& s) const noexcept {
+    if (!all_finite(s.x) || !all_finite(s.c) || !finite(s.y0)) return false;
+    for (Scalar v : s.c)
+      if (v < Scalar(0)) return false;
+    return s.n >= Scalar(0) && s.n <= static_cast<Scalar>(kKalmanBankCountCap) && s.n == std::floor(s.n);
+  }
+  void restore(const KalmanBankState<Scalar>& s) noexcept {
+    x_ = s.x;
+    c_ = s.c;
+    y0_ = s.y0;
+    n_ = static_cast<int>(s.n);
+    if (n_ > 0) gains_at(n_ - 1);  // S̃ of the last sample used, for the selection
+  }
+
+  /// The lane the last step reported (an index of kKalmanBankLanes).
+  int selected() const noexcept { return select(); }
+
+ private:
+  static constexpr std::size_t at(int i) noexcept { return static_cast<std::size_t>(i); }
+  static constexpr KalmanBankConstants<Scalar> kK = kalman_bank_constants<Scalar>();
+  /// 1/j!, rounded once from double.
+  static constexpr Scalar kInvFact[7] = {Scalar(1.0), Scalar(1.0), Scalar(1.0 / 2.0), Scalar(1.0 / 6.0),
+                                         Scalar(1.0 / 24.0), Scalar(1.0 / 120.0), Scalar(1.0 / 720.0)};
+
+  static int offset_of(int lane) noexcept {
+    for (const KalmanBankGroup& g : kKalmanBankGroups)
+      if (lane < g.first + g.count) return g.offset + (lane - g.first) * g.order;
+    return 0;  // not reached
+  }
+
+  /// G_m(n), 1 − G_m(n)_0 and S̃ = 1/(1 − G_m(n)_0) (from sample kKalmanBankSkip on: before, G_m(n)_0 can
+  /// be 1) for each order some lane of which still expands at n.
+  void gains_at(int n) noexcept {
+    for (int g = 0; g < 3; ++g) {
+      if (n >= kKalmanBankGroups[g].last_switch) continue;
+      expanding_gains(kKalmanBankGroups[g].order, static_cast<Scalar>(n), emp_[at(g)].data());
+      one_minus_g0_[at(g)] = Scalar(1) - emp_[at(g)][0];
+      if (n >= kKalmanBankSkip) s_emp_[at(g)] = Scalar(1) / one_minus_g0_[at(g)];
+    }
+  }
+
+  /// f(0), f(1), …, f(M − 1), each index a compile-time constant (the loops of a lane, unrolled).
+  template <int M, class F>
+  static void unrolled(F&& f) noexcept {
+    unrolled_impl(f, std::make_integer_sequence<int, M>{});
+  }
+  template <class F, int... J>
+  static void unrolled_impl(F& f, std::integer_sequence<int, J...>) noexcept {
+    (f(std::integral_constant<int, J>{}), ...);
+  }
+
+  /// The lanes of order M (group gi): the update by sample u (when used), the criterion, the prediction.
+  template <int M>
+  void step_group(int gi, Scalar u, int n, bool use) noexcept {
+    const KalmanBankGroup& g = kKalmanBankGroups[gi];
+    const bool count = use && n >= kKalmanBankSkip;
+    for (int i = 0; i < g.count; ++i) {
+      const int lane = g.first + i;
+      Scalar* xs = &x_[at(g.offset + i * M)];
+      Scalar x[M];
+      unrolled<M>([&](auto j) { x[j] = xs[j]; });
+      if (use) {
+        const bool expanding = n < kKalmanBankLanes[lane].switch_at;
+        const Scalar* k = expanding ? emp_[at(gi)].data() : &kK.gain[at(g.offset + i * M)];
+        const Scalar e = u - x[0];
+        unrolled<M>([&](auto j) { x[j] = x[j] + k[j] * e; });  // x_{k|k} = x_{k|k−1} + g e
+        if (count) {
+          const Scalar q = e * e * (expanding ? one_minus_g0_[at(gi)] : kK.inv_s[at(lane)]);  // e²/S̃
+          c_[at(lane)] = c_[at(lane)] + w_ * (q - c_[at(lane)]);
+        }
+      }
+      unrolled<M>([&](auto j) {  // x̂ = F x: x_j + x_{j+1} + x_{j+2}/2! + … in that order
+        constexpr int J = decltype(j)::value;
+        Scalar t = x[J];
+        unrolled<M - J - 1>([&](auto d) {
+          constexpr int D = decltype(d)::value + 1;  // l = J + D
+          t = D == 1 ? t + x[J + D] : t + kInvFact[D] * x[J + D];
+        });
+        xs[J] = t;
+      });
+    }
+  }
+
+  /// argmin_i c_i S̃_i(n − 1), the first of equals; lane 0 before any criterion.
+  int select() const noexcept {
+    if (n_ <= kKalmanBankSkip) return 0;
+    const int n = n_ - 1;  // the index of the last sample used
+    int best = 0;
+    Scalar best_c = Scalar(0);
+    for (int gi = 0; gi < 3; ++gi) {
+      const KalmanBankGroup& g = kKalmanBankGroups[gi];
+      for (int lane = g.first; lane < g.first + g.count; ++lane) {
+        const Scalar s = n < kKalmanBankLanes[lane].switch_at ? s_emp_[at(gi)] : kK.s[at(lane)];
+        const Scalar crit = c_[at(lane)] * s;
+        if (lane == 0 || crit < best_c) {
+          best = lane;
+          best_c = crit;
+        }
+      }
+    }
+    return best;
+  }
+
+  Scalar h_{}, hh_{}, w_{};
+  std::array<std::array<Scalar, 7>, 3> emp_{};
+  std::array<Scalar, 3> one_minus_g0_{};
+  std::array<Scalar, 3> s_emp_{};  ///< S̃ of the expanding lanes of each order at the last sample used
+  std::array<Scalar, kKalmanBankStateSize> x_{};
+  std::array<Scalar, L> c_{};
+  Scalar y0_{};
+  int n_ = 0;
+};
+
+}  // namespace detail
+
+/// The bank of Kalman lanes and its most likely lane. `Scalar` is `float` or `double`.
+template <class Scalar>
+using KalmanBank = Baseline<Scalar, detail::KalmanBankCore<Scalar>>;
+
+}  // namespace sidiff::baselines

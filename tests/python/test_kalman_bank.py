@@ -1,0 +1,149 @@
+# SPDX-License-Identifier: MIT
+"""kalman_bank (docs/spec.md §10): its constants against their derivations, and the invariances it is
+for (scale, offset, sine gain, standstill), on both backends."""
+
+import importlib.util
+import math
+import re
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sidiff import _schema
+from sidiff.baselines import BaselineConfig, default_config, make
+from sidiff.reference import EMP_NUMERATORS, KALMAN_BANK_COUNT_CAP, expanding_gains
+
+ROOT = Path(__file__).resolve().parents[2]
+HEADER = (ROOT / "include" / "sidiff" / "baselines" / "kalman_bank.hpp").read_text(encoding="utf-8")
+
+
+def _generator():
+    spec = importlib.util.spec_from_file_location("generate_lanes", ROOT / "tests" / "data" / "generate_lanes.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _least_squares_weights(d, k):
+    """Exactly, the weight of sample k in the derivatives at t_k of the least-squares polynomial of degree d
+    through samples 0 … k (k ≥ d): with τ = k − t, the coefficient c_i of τⁱ weighs y_k by (G⁻¹)_{i0},
+    G_ij = Σ τ^(i+j), and the i-th derivative in t is (−1)ⁱ i! c_i."""
+    n = d + 1
+    a = [[sum(Fraction(t) ** (i + j) for t in range(k + 1)) for j in range(n)] + [Fraction(int(i == 0))]
+         for i in range(n)]
+    for c in range(n):
+        for r in range(n):
+            if r != c:
+                f = a[r][c] / a[c][c]
+                a[r] = [x - f * z for x, z in zip(a[r], a[c])]
+    return [(-1) ** i * math.factorial(i) * a[i][n] / a[i][i] for i in range(n)]
+
+
+@pytest.mark.parametrize("m", sorted(EMP_NUMERATORS))
+def test_the_expanding_memory_gains_are_the_least_squares_weights_of_the_newest_sample(m):
+    # Exact rational arithmetic: the closed forms equal the weights at every k tried; in floating point
+    # (expanding_gains, the C++ operations) they agree to a few roundings.
+    for k in (m - 1, m, m + 3, 2 * m + 7, 60):
+        den = math.prod(k + j for j in range(1, m + 1))
+        closed = [Fraction(sum(c * k ** p for p, c in enumerate(cs)), den) for cs in EMP_NUMERATORS[m]]
+        exact = _least_squares_weights(m - 1, k)
+        assert closed == exact, (m, k)
+        np.testing.assert_allclose(expanding_gains(m, float(k)), [float(v) for v in exact], rtol=1e-14)
+
+
+def test_the_headers_coefficients_are_the_references():
+    for m, rows in EMP_NUMERATORS.items():
+        body = re.search(rf"k{m}\[{m}\]\[{m}\] = \{{(.*?)\}};", HEADER, re.S).group(1)
+        got = [tuple(int(v) for v in re.findall(r"\d+", row)) for row in re.findall(r"\{([\d, ]+)\}", body)]
+        assert got == list(rows), m
+
+
+def test_the_lanes_are_the_generators_and_their_switches_follow_from_their_gains():
+    # The committed table (through the built module and make schema) against a fresh Riccati solution:
+    # LAPACK's last bits differ between CPUs, so within 1e-9 (the slowest lanes' solve is ill-conditioned,
+    # rcond ~ 1e-17: measured agreement 1e-12 here); the switches exactly, in rational arithmetic.
+    gen = _generator()
+    lanes = _schema.KALMAN_BANK_LANES
+    assert [(m, g) for m, g, *_ in lanes] == list(gen.LANES)
+    assert KALMAN_BANK_COUNT_CAP == max(sw for *_, sw in lanes) + 1 == 34433
+    for (m, g, gain, s, sw), (_, _, k_new, s_new, _) in zip(lanes, gen.table()):
+        assert len(gain) == m
+        np.testing.assert_allclose(gain, k_new, rtol=1e-9)
+        assert s == pytest.approx(s_new, rel=1e-9)
+        assert gen.emp_position_gain(m, sw) <= Fraction(gain[0]) < gen.emp_position_gain(m, sw - 1), (m, g)
+
+
+def _sine(f, h, n, amp=1.0):
+    t = np.arange(n) * h
+    return amp * np.sin(2 * np.pi * f * t), amp * 2 * np.pi * f * np.cos(2 * np.pi * f * (t + h))
+
+
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+def test_the_estimate_scales_with_the_input_and_shifts_with_an_offset(backend):
+    # A power of two scales every floating-point value exactly: the same lanes are picked and every
+    # estimate is c times, bit for bit. An offset only moves the position (y0 holds it).
+    h = 0.005
+    y = 0.01 * _sine(0.7, h, 1500)[0] + 1e-4 * np.random.default_rng(1).standard_normal(1500)
+    d = make(default_config("kalman_bank", h), backend=backend)
+    base = d.process(y)
+    for c in (2.0 ** 10, 2.0 ** -20):
+        d.reset()
+        tr = d.process(c * y)
+        for col in ("position", "velocity", "acceleration"):
+            np.testing.assert_array_equal(getattr(tr, col), c * getattr(base, col))
+    d.reset()
+    shifted = d.process(y + 0.25)
+    # the offset is removed exactly by u = y − y0 up to the rounding of y + 0.25 (ulp 5.6e-17): the lanes'
+    # velocities then differ by ~1e-13 of their scale, and a lane picked on a near-tie could differ
+    assert np.mean(np.abs(shifted.velocity - base.velocity) <= 1e-9 * np.max(np.abs(base.velocity))) > 0.99
+    np.testing.assert_allclose(shifted.position - 0.25, base.position, atol=1e-6)
+
+
+@pytest.mark.parametrize("h", [0.001, 0.01])
+def test_a_noise_free_sine_comes_out_at_its_amplitude_below_a_tenth_of_the_sampling_rate(h):
+    # The invariance of docs/results.md: settled velocity amplitude within 0.95-1.05 of the truth from
+    # 0.1 % to 10 % of the sampling rate (the flat lane is what a noise-free sine selects).
+    for frac in (0.001, 0.01, 0.03, 0.1):
+        f = frac / h
+        n = max(4000, int(8 / (f * h)))
+        y, v_true = _sine(f, h, n)
+        tr = make(default_config("kalman_bank", h)).process(y)
+        half = slice(n // 2, n)
+        gain = np.max(np.abs(tr.velocity[half])) / np.max(np.abs(v_true[half]))
+        assert 0.95 <= gain <= 1.05, (h, f, gain)
+
+
+def test_a_long_standstill_does_not_stop_it_from_following_the_next_motion():
+    # 30,000 samples at rest (h = 1 ms; the velocity's RMS there is 3e-8 m/s), then a ramp of 0.1 m/s: the
+    # slow lanes' innovations grow as the ramp starts, the fast ones become the likeliest, and from 50
+    # samples on the velocity is unbiased (measured mean error 2e-5 of the slope, against 1e-3 here) with a
+    # noise of 1.1 % of the slope (against 3 %: the fast lanes stay picked for about a memory).
+    h = 0.001
+    rest = np.full(30000, 0.2)
+    ramp = 0.2 + 0.1 * h * np.arange(1, 3001)
+    y = np.concatenate([rest, ramp]) + 1e-6 * np.random.default_rng(4).standard_normal(33000)
+    tr = make(default_config("kalman_bank", h)).process(y)
+    assert np.sqrt(np.mean(tr.velocity[20000:30000] ** 2)) < 1e-6
+    err = tr.velocity[30050:] - 0.1
+    assert abs(np.mean(err)) < 1e-4 and np.sqrt(np.mean(err ** 2)) < 3e-3
+
+
+def test_a_polynomial_is_followed_exactly_from_the_first_samples():
+    # Every lane is the exact least-squares fit while it expands: a parabola is reproduced exactly from
+    # sample 2 on by the order-3 lanes (lane 0 is reported for the first 7 samples), and after that by
+    # whichever lane is likeliest (all predict it to rounding).
+    h = 0.01
+    k = np.arange(400)
+    y = 0.3 + 0.2 * (k * h) + 0.5 * 0.7 * (k * h) ** 2
+    tr = make(default_config("kalman_bank", h)).process(y)
+    t_next = (k + 1) * h
+    np.testing.assert_allclose(tr.velocity[2:], (0.2 + 0.7 * t_next)[2:], rtol=1e-6)
+    np.testing.assert_allclose(tr.acceleration[2:], 0.7, rtol=1e-5)
+
+
+def test_its_memory_is_validated_and_is_its_only_parameter():
+    assert default_config("kalman_bank", 0.01).params == {"memory": 1000.0}
+    with pytest.raises(ValueError, match=r"params\.memory: .*>= 1"):
+        BaselineConfig("kalman_bank", 0.01, {"memory": 0.9}).validate()
