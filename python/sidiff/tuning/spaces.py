@@ -285,14 +285,20 @@ def sidiff_methods() -> List[Method]:
 
 
 def baseline_methods() -> List[Method]:
-    """The baselines of :mod:`sidiff.baselines` as methods (``baseline-<name>``), their spaces from ``param_space``.
+    """The baselines of :mod:`sidiff.baselines` as methods (``baseline-<name>``), their spaces from ``param_space``,
+    and ``kalman_bank`` untuned (``untuned-kalman_bank``: its defaults, as a user runs it).
 
     Returns
     -------
     list of Method
-        One per name of ``sidiff.baselines.METHODS``, in that order.
+        One per name of ``sidiff.baselines.METHODS``, in that order, then the untuned bank.
     """
-    return [_baseline_method(name) for name in bl.METHODS]
+    tuned = [_baseline_method(name) for name in bl.METHODS]
+    bank = _baseline_method("kalman_bank")
+    untuned = Method("untuned-kalman_bank", "baseline", True, bank.library, _no_space, bank.default, bank.factory,
+                     "not tuned: kalman_bank at its defaults (docs/spec.md §10: nothing in the input's unit, "
+                     "memory 1,000 samples)", "C++ process()")
+    return tuned + [untuned]
 
 
 def _baseline_method(name: str) -> Method:
