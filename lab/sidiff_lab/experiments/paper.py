@@ -27,6 +27,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+from sidiff.baselines import default_config, make as make_baseline
 from sidiff.cascade import Cascade
 from sidiff.config import Config, preset
 from sidiff.trace import Trace
@@ -35,7 +36,7 @@ from ..metrics import sse
 from . import CaseResult
 from ..plant import BenchParams, BenchRun, ControllerParams, SampledRun, Scenario, SensorParams, sample_run, simulate
 
-__all__ = ["CaseResult", "Experiment", "SampledRun", "sample_run", "sse_table", "run_cases", "reproduce"]
+__all__ = ["CaseResult", "Experiment", "SampledRun", "bank_sse", "sample_run", "sse_table", "run_cases", "reproduce"]
 
 CASES = {"constant": "paper-constant", "adaptive": "paper-adaptive", "robust": "robust"}
 #: The sensor whose noise changes mid-run: σ from ... to ... m at the middle of the SSE window.
@@ -70,6 +71,31 @@ def sse_table(trace: Trace, s: SampledRun, steady_from_s: float) -> Dict[str, Di
             "velocity_z1b": sse((trace.z1_b - v)[m]),
             "acceleration": sse((trace.z2_b - a)[m]),
         }
+    return out
+
+
+def bank_sse(s: SampledRun, steady_from_s: float) -> Dict[str, Dict[str, float]]:
+    """The untuned ``kalman_bank`` (docs/spec.md §10, not a cascade) on the run, in :func:`sse_table`'s layout:
+    its one velocity in both velocity columns.
+
+    Parameters
+    ----------
+    s : SampledRun
+        The run.
+    steady_from_s : float
+        Start of the window, s.
+
+    Returns
+    -------
+    dict
+        ``{"reference"|"truth": {"velocity_z2a", "velocity_z1b", "acceleration": SSE}}``.
+    """
+    tr = make_baseline(default_config("kalman_bank", s.h)).process(s.y)
+    m = s.t >= steady_from_s
+    out = {}
+    for against, (v, a) in {"reference": (s.v_ref, s.a_ref), "truth": (s.v_true, s.a_true)}.items():
+        vel = sse((tr.velocity - v)[m])
+        out[against] = {"velocity_z2a": vel, "velocity_z1b": vel, "acceleration": sse((tr.acceleration - a)[m])}
     return out
 
 
@@ -193,6 +219,7 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     per_seed: List[Dict[str, Dict[str, Dict[str, float]]]] = []
+    bank_per_seed: List[Dict[str, Dict[str, Dict[str, float]]]] = []
     timings: List[float] = []
     first: Optional[Tuple[BenchRun, SampledRun, Dict[str, CaseResult]]] = None
     for seed in exp.seeds:
@@ -200,6 +227,7 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
         run, s, cases = _noise_run(exp, exp.sensor, seed)
         timings.append(time.perf_counter() - ts)
         per_seed.append({name: c.sse for name, c in cases.items()})
+        bank_per_seed.append({"kalman_bank": bank_sse(s, exp.steady_from_s), "constant": cases["constant"].sse})
         if first is None:
             first = (run, s, cases)
     assert first is not None  # exp.seeds is not empty
@@ -239,6 +267,8 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
         "sse_stats": _aggregate(per_seed),
         "normalised_sse": _normalised(per_seed),
         "normalised_sse_robust": _normalised(per_seed, "robust"),
+        "sse_stats_kalman_bank": _aggregate(bank_per_seed)["kalman_bank"],
+        "normalised_sse_kalman_bank": _normalised(bank_per_seed, "kalman_bank"),
         "switching_sensor": {"noise_std_m": list(SWITCH_NOISE_M), "change_s": change_s,
                              "sse": _aggregate([{n: c.sse for n, c in r.items()} for r in switch_rows])},
         "theta": theta,
@@ -330,11 +360,19 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
             def cell(m: str) -> str:
                 return f"{d[m]['mean']:.3e}" + (f" ± {d[m]['std']:.1e}" if len(seeds) > 1 else "")
             lines.append(f"| {case} | {against} | {cell('velocity_z2a')} | {cell('velocity_z1b')} | {cell('acceleration')} |")
+    kb = summary["sse_stats_kalman_bank"]
+    for against in ("reference", "truth"):
+        d = kb[against]
+        lines.append(f"| kalman_bank | {against} | {d['velocity_z2a']['mean']:.3e} | (its one velocity) | "
+                     f"{d['acceleration']['mean']:.3e} |")
     lines += ["", "`robust` is not the paper's: the project's scaled law (docs/spec.md §4.1) from the robust preset "
-              "at this h (docs/tuning.md), untuned for this bench.", ""]
+              "at this h (docs/tuning.md), untuned for this bench. `kalman_bank` is no cascade: the untuned bank "
+              "of Kalman lanes (docs/spec.md §10) at its defaults; its velocity is scored against both of Case 1's "
+              "velocity columns.", ""]
     lines += ["Normalised SSE (Fig. 5; Case 1 = 1; below 1 means better than the constant θ):", "",
               "| case | against | velocity z2_a | velocity z1_b | acceleration |", "|---|---|---|---|---|"]
-    for case, key in (("adaptive", "normalised_sse"), ("robust", "normalised_sse_robust")):
+    for case, key in (("adaptive", "normalised_sse"), ("robust", "normalised_sse_robust"),
+                      ("kalman_bank", "normalised_sse_kalman_bank")):
         for against in ("reference", "truth"):
             d = summary[key][against]
             lines.append(f"| {case} | {against} | {d['velocity_z2a']:.3f} | {d['velocity_z1b']:.3f} | "
