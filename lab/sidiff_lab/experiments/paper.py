@@ -63,14 +63,17 @@ def sse_table(trace: Trace, s: SampledRun, steady_from_s: float) -> Dict[str, Di
     dict
         ``{"reference"|"truth": {"velocity_z2a", "velocity_z1b", "acceleration": SSE}}``.
     """
+    return _sse_against(s, steady_from_s, trace.z2_a, trace.z1_b, trace.z2_b)
+
+
+def _sse_against(s: SampledRun, steady_from_s: float, v_a: npt.NDArray[np.float64], v_b: npt.NDArray[np.float64],
+                 acc: npt.NDArray[np.float64]) -> Dict[str, Dict[str, float]]:
+    """SSE of two velocity estimates and an acceleration estimate against the reference and the truth."""
     m = s.t >= steady_from_s
     out = {}
     for against, (v, a) in {"reference": (s.v_ref, s.a_ref), "truth": (s.v_true, s.a_true)}.items():
-        out[against] = {
-            "velocity_z2a": sse((trace.z2_a - v)[m]),
-            "velocity_z1b": sse((trace.z1_b - v)[m]),
-            "acceleration": sse((trace.z2_b - a)[m]),
-        }
+        out[against] = {"velocity_z2a": sse((v_a - v)[m]), "velocity_z1b": sse((v_b - v)[m]),
+                        "acceleration": sse((acc - a)[m])}
     return out
 
 
@@ -91,12 +94,7 @@ def bank_sse(s: SampledRun, steady_from_s: float) -> Dict[str, Dict[str, float]]
         ``{"reference"|"truth": {"velocity_z2a", "velocity_z1b", "acceleration": SSE}}``.
     """
     tr = make_baseline(default_config("kalman_bank", s.h)).process(s.y)
-    m = s.t >= steady_from_s
-    out = {}
-    for against, (v, a) in {"reference": (s.v_ref, s.a_ref), "truth": (s.v_true, s.a_true)}.items():
-        vel = sse((tr.velocity - v)[m])
-        out[against] = {"velocity_z2a": vel, "velocity_z1b": vel, "acceleration": sse((tr.acceleration - a)[m])}
-    return out
+    return _sse_against(s, steady_from_s, tr.velocity, tr.velocity, tr.acceleration)
 
 
 def run_cases(s: SampledRun, steady_from_s: float, configs: Optional[Dict[str, Config]] = None) -> Dict[str, CaseResult]:
