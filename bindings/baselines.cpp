@@ -117,6 +117,13 @@ void extras(py::class_<Dual<bl::Kalman<double>, bl::Kalman<float>>>& cls) {
           "Doubling iterations of the Riccati solution.");
 }
 
+void extras(py::class_<Dual<bl::KalmanBank<double>, bl::KalmanBank<float>>>& cls) {
+  using Self = Dual<bl::KalmanBank<double>, bl::KalmanBank<float>>;
+  cls.def_property_readonly(
+      "selected", [](const Self& s) { return s.visit([](const auto& b) { return b.core().selected(); }); },
+      "The lane the last step reported: an index of kalman_bank_lanes() (order, log10 lambda, ...).");
+}
+
 void extras(py::class_<Dual<bl::LowpassDiff<double>, bl::LowpassDiff<float>>>& cls) {
   using Self = Dual<bl::LowpassDiff<double>, bl::LowpassDiff<float>>;
   cls.def_property_readonly("sections",

@@ -1958,6 +1958,8 @@ class ReferenceKalmanBank(BaselineReference):
                     t = t + f[l - j] * x[o + l]
                 x[o + j] = t
         b = self.selected = self._select()
+        if use and self.n == 2:       # the second sample: the line through the two (the lanes' fit is not determined)
+            return self.y0 + (u + u), u / self._h, 0.0
         o = off[b]
         return self.y0 + x[o], x[o + 1] / self._h, x[o + 2] / self._hh
 

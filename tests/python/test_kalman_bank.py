@@ -133,7 +133,8 @@ def test_a_long_standstill_does_not_stop_it_from_following_the_next_motion():
 def test_a_polynomial_is_followed_exactly_from_the_first_samples():
     # Every lane is the exact least-squares fit while it expands: a parabola is reproduced exactly from
     # sample 2 on by the order-3 lanes (lane 0 is reported for the first 7 samples), and after that by
-    # whichever lane is likeliest (all predict it to rounding).
+    # whichever lane is likeliest (all predict it to rounding); velocity to 1e-6 relative (measured 1e-10:
+    # the lanes' rounding), acceleration to 1e-5 (two roundings of h² more).
     h = 0.01
     k = np.arange(400)
     y = 0.3 + 0.2 * (k * h) + 0.5 * 0.7 * (k * h) ** 2
@@ -141,9 +142,35 @@ def test_a_polynomial_is_followed_exactly_from_the_first_samples():
     t_next = (k + 1) * h
     np.testing.assert_allclose(tr.velocity[2:], (0.2 + 0.7 * t_next)[2:], rtol=1e-6)
     np.testing.assert_allclose(tr.acceleration[2:], 0.7, rtol=1e-5)
+    # The second sample: the line through the first two (its slope, no acceleration), exactly.
+    assert tr.velocity[1] == (y[1] - y[0]) / h and tr.acceleration[1] == 0.0
+    assert tr.position[1] == y[0] + ((y[1] - y[0]) + (y[1] - y[0]))
 
 
 def test_its_memory_is_validated_and_is_its_only_parameter():
     assert default_config("kalman_bank", 0.01).params == {"memory": 1000.0}
     with pytest.raises(ValueError, match=r"params\.memory: .*>= 1"):
         BaselineConfig("kalman_bank", 0.01, {"memory": 0.9}).validate()
+
+
+def test_the_cpp_object_and_the_reference_pick_the_same_lane_at_every_step():
+    # The pick is a discrete decision written with the same operations in both (docs/spec.md §10): the
+    # same lane at every sample, through bursts of bad samples and a change of noise level.
+    from sidiff import _core
+    from sidiff.reference import make_reference
+
+    h = 0.002
+    rng = np.random.default_rng(7)
+    n = 6000
+    y = 0.02 * _sine(0.8, h, n)[0] + np.where(np.arange(n) < 3000, 1e-5, 1e-3) * rng.standard_normal(n)
+    y[[100, 101, 2500, 4000]] = np.nan
+    cfg = default_config("kalman_bank", h)
+    cpp = _core.baselines.KalmanBank(h, dict(cfg.params))
+    ref = make_reference(cfg)
+    picks = []
+    for v in y:
+        cpp.step(float(v))
+        ref.step(float(v))
+        assert cpp.selected == ref.selected, len(picks)
+        picks.append(ref.selected)
+    assert len(set(picks)) > 5                                # the pick moves: the test is not vacuous

@@ -22,7 +22,8 @@
 // and then n = n + 1 (stopping at kKalmanBankCountCap, past every switch). A
 // sample not used (non-finite, or one whose e² overflows): every lane only
 // predicts, x̂_i = F x̂_i; not valid. The estimate reported is lane b's x̂,
-// b = argmin_i c_i S̃_i(n − 1) (the first of equals), lane 0 while n ≤ 7: the
+// b = argmin_i c_i S̃_i(n − 1) (the first of equals), lane 0 while n ≤ 7 (at the
+// second sample used, the line through the first two instead): the
 // profile likelihood of the lane's innovations over the memory, with its
 // current predicted variance. Every decision is a ratio of lanes' numbers, so
 // the estimate scales with y; without noise the flat lane predicts best and
@@ -236,6 +237,8 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     step_group<4>(1, u, n, use);
     step_group<7>(2, u, n, use);
     if (use && n_ < kKalmanBankCountCap) ++n_;
+    if (use && n_ == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
+      return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), use);
     const int b = select();
     const Scalar* x = &x_[at(offset_of(b))];
     return Estimate<Scalar>::motion(y0_ + x[0], x[1] / h_, x[2] / hh_, use);
