@@ -197,7 +197,7 @@ invariances: build
 # Needs results/generalise/generalise.csv from a full make generalise; scores the lab's grid too where
 # results/compare/results.csv (a full make compare) exists.
 designs: build
-	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab designs --out results/designs \
+	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab designs --out results/designs --lab-h 0.002,0.02,0.2 \
 	  $$(test -f results/compare/results.csv && echo --grid results/compare/results.csv)
 
 # Regenerate the committed golden files with the NumPy reference.

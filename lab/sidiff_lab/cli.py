@@ -224,7 +224,12 @@ def _cmd_designs(args: argparse.Namespace) -> int:
     grid_csv = Path(args.grid) if args.grid else None
     if grid_csv is not None and not grid_csv.is_file():
         raise UsageError(f"--grid {grid_csv}: not a file (make compare writes it)")
-    run(Path(args.out), ref, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv), grid_csv=grid_csv)
+    lab_h = [float(v) for v in args.lab_h.split(",") if v]
+    for v in lab_h:
+        if v not in (0.002, 0.02, 0.2):
+            raise UsageError(f"--lab-h {v:g}: the lab's grid has h = 0.002, 0.02 and 0.2 s")
+    run(Path(args.out), ref, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv), grid_csv=grid_csv,
+        lab_h=lab_h)
     print((Path(args.out) / "designs.md").read_text(encoding="utf-8").rstrip())
     return 0
 
@@ -392,6 +397,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
     de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too")
     de.add_argument("--quick", action="store_true", help="the first scenario; invariances at h = 0.01 s, one frequency a decade")
+    de.add_argument("--lab-h", default="", help="comma-separated h of the lab's grid (0.002, 0.02, 0.2) at which "
+                                                "kalman_bank and the gated designs are scored against the robust preset")
     de.set_defaults(func=_cmd_designs)
 
     tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",

@@ -82,8 +82,9 @@ from .methods import get_method
 from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank", "emp_bank",
-           "emp_gains", "exact_bank", "grid_rows", "kalman_likelihood", "lanes", "library_bank", "noise_level", "run"]
+__all__ = ["AGAINST_ROBUST", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank",
+           "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows", "kalman_likelihood", "lanes",
+           "library_bank", "noise_level", "robust_rows", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -469,6 +470,147 @@ def emp_bank(y: FloatArray, h: float, memory: float = MEMORY,
     return p[idx, cols], v[idx, cols] / h, a[idx, cols] / (h * h)
 
 
+#: The gate of ``ml-gate-*``: a sample whose innovation in the reported lane exceeds this many of that lane's
+#: predicted innovation deviations is suspect, after this many samples of criterion.
+GATE_SIGMAS = 5.0
+GATE_WARM_UP = 50
+
+
+class _Bank:
+    """``ml-emp``'s lanes, one sample at a time (for rules that hold samples back): the states of every order's
+    lanes, their criterion sums, the count of samples used and the criterion's weight."""
+
+    def __init__(self, lanes: EmpLanes, n_max: int) -> None:
+        self.lanes = lanes
+        self.emp = [emp_gains(g["m"], n_max + 1) for g in lanes.groups]
+        self.count = sum(int(g["idx"].size) for g in lanes.groups)
+        self.skip = max(int(g["m"]) for g in lanes.groups)
+
+    def zero(self) -> Tuple[List[FloatArray], FloatArray, int, float]:
+        return [np.zeros((g["idx"].size, g["m"])) for g in self.lanes.groups], np.zeros(self.count), 0, 0.0
+
+    def s_tilde(self, n: int) -> FloatArray:
+        """S̃ of every lane at sample n (infinite up to sample m − 1 of its order)."""
+        s = np.empty(self.count)
+        for g, emp in zip(self.lanes.groups, self.emp):
+            with np.errstate(divide="ignore"):
+                s[g["idx"]] = np.where(n < g["switch"], 1.0 / (1.0 - emp[n][0]), g["s"])
+        return s
+
+    def update(self, st: Tuple[List[FloatArray], FloatArray, int, float],
+               u: float) -> Tuple[List[FloatArray], FloatArray, int, float]:
+        xs, c, n, weight = st
+        c = c.copy()
+        out = []
+        s = self.s_tilde(n)
+        for g, emp, x in zip(self.lanes.groups, self.emp, xs):
+            e = u - x[:, 0]
+            gain = np.where((n < g["switch"])[:, None], emp[n][None, :], g["gain"])
+            out.append((x + gain * e[:, None]) @ g["f"].T)
+            if n >= self.skip:
+                c[g["idx"]] = c[g["idx"]] + (e * e / s[g["idx"]] - c[g["idx"]]) / MEMORY
+        if n >= self.skip:
+            weight = weight + (1.0 - weight) / MEMORY
+        return out, c, n + 1, weight
+
+    def predict(self, st: Tuple[List[FloatArray], FloatArray, int, float]) -> Tuple[List[FloatArray], FloatArray,
+                                                                                   int, float]:
+        xs, c, n, weight = st
+        return [x @ g["f"].T for g, x in zip(self.lanes.groups, xs)], c, n, weight
+
+    def lane(self, st: Tuple[List[FloatArray], FloatArray, int, float], i: int) -> FloatArray:
+        for g, x in zip(self.lanes.groups, st[0]):
+            j = np.nonzero(g["idx"] == i)[0]
+            if j.size:
+                row: FloatArray = x[int(j[0]), :3]
+                return row
+        raise IndexError(i)
+
+    def deviation2(self, st: Tuple[List[FloatArray], FloatArray, int, float], i: int) -> float:
+        """Lane i's predicted innovation variance: its criterion's mean times its S̃."""
+        _, c, n, weight = st
+        return float(c[i] / max(weight, 1e-300) * self.s_tilde(max(n - 1, 0))[i])
+
+    def select(self, st: Tuple[List[FloatArray], FloatArray, int, float]) -> int:
+        _, c, n, _ = st
+        return 0 if n <= self.skip else int(np.argmin(c * self.s_tilde(n - 1)))
+
+
+def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGMAS,
+               grid: Tuple[Tuple[int, float], ...] = LANES_EXACT) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """``ml-gate-<hold>``: ``ml-emp`` with a gate for outliers. A sample whose innovation in the reported lane
+    exceeds ``sigmas`` of that lane's predicted deviations is suspect: it is held out of every lane and its step
+    reports the bank's prediction, as for a missing sample. The next samples decide: one that lies within the
+    bound of the prediction made before the suspect run ends it as outliers (they are dropped); a run longer
+    than ``hold`` samples is a change that stays (the held samples are used, in order). Causal; a sudden change
+    is seen ``hold`` samples late.
+
+    Parameters
+    ----------
+    y, h : ndarray, float
+        The samples (a bad one is predicted over) and the sampling period [s].
+    hold : int, optional
+        The longest run of suspect samples that can be dropped.
+    sigmas : float, optional
+        The gate, in predicted innovation deviations of the reported lane.
+    grid : tuple of (int, float), optional
+        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    yy = np.asarray(y, dtype=np.float64)
+    if grid not in _EMP:
+        _EMP[grid] = EmpLanes(grid)
+    bank = _Bank(_EMP[grid], yy.size)
+    st = bank.zero()
+    out = np.zeros((yy.size, 3))
+    finite = np.isfinite(yy)
+    y0 = float(yy[int(np.argmax(finite))]) if finite.any() else 0.0
+    b = 0
+    base: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None   # the state before a suspect run
+    ahead: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None  # base predicted over the run
+    held: List[Optional[float]] = []
+    for k in range(yy.size):
+        if not finite[k]:
+            if base is not None and ahead is not None:
+                ahead = bank.predict(ahead)
+                held.append(None)
+                out[k] = bank.lane(ahead, b)
+                continue
+            st = bank.predict(st)
+            out[k] = bank.lane(st, b)
+            continue
+        u = float(yy[k]) - y0
+        if base is not None and ahead is not None:
+            e = u - float(bank.lane(ahead, b)[0])
+            if e * e <= sigmas * sigmas * bank.deviation2(base, b):
+                st = ahead                                     # the run was outliers: dropped
+            elif len(held) < hold:
+                held.append(u)
+                ahead = bank.predict(ahead)
+                out[k] = bank.lane(ahead, b)
+                continue
+            else:
+                st = base                                      # a change that stays: the held samples used
+                for v in held:
+                    st = bank.predict(st) if v is None else bank.update(st, v)
+            base, ahead, held = None, None, []
+        if st[2] > bank.skip + GATE_WARM_UP:
+            e = u - float(bank.lane(st, b)[0])
+            if e * e > sigmas * sigmas * bank.deviation2(st, b):
+                base, held = st, [u]                           # suspect: reported as a missing sample
+                ahead = bank.predict(st)
+                out[k] = bank.lane(ahead, b)
+                continue
+        st = bank.update(st, u)
+        b = bank.select(st)
+        out[k] = bank.lane(st, b)
+    return out[:, 0] + y0, out[:, 1] / h, out[:, 2] / (h * h)
+
+
 _LANES: Dict[Tuple[Tuple[int, float], ...], Lanes] = {}
 
 
@@ -680,6 +822,9 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
     "ml-emp": (emp_bank, f"ml-exact's lanes from an expanding-memory start (closed-form gains), the lane of least "
                          f"mean(ν²/S̃)·S̃ over {MEMORY:g} samples"),
     "kalman_bank": (library_bank, "the library's kalman_bank: ml-emp in the C++ core (docs/spec.md §10), defaults"),
+    "ml-gate-1": (partial(gated_bank, hold=1), f"ml-emp with an outlier gate at {GATE_SIGMAS:g} deviations of the "
+                                               "reported lane, a suspect sample dropped if the next returns"),
+    "ml-gate-5": (partial(gated_bank, hold=5), f"the same, runs of up to 5 suspect samples dropped"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),
 }
@@ -729,8 +874,40 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, A
     return rows
 
 
+#: The designs ``--lab-h`` scores on the lab's grid against the robust preset (the others are slow there).
+AGAINST_ROBUST: Tuple[str, ...] = ("kalman_bank", "ml-gate-1", "ml-gate-5")
+
+
+def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
+    """The methods on the lab's grid at sampling period ``h`` (its scenarios but the bench), on the held-out
+    seeds of ``make compare``, their J over the untuned robust preset's (no full ``make compare`` needed).
+
+    Parameters
+    ----------
+    h : float
+        The grid's sampling period [s] (0.002, 0.02 or 0.2).
+    methods : dict of str to Method
+        The methods scored, untuned (their defaults).
+
+    Returns
+    -------
+    list of dict
+        One row per scenario: scenario, h, the robust preset's J and each method's ratio to it.
+    """
+    robust = get_method("sidiff-robust", peers=False)
+    rows: List[Dict[str, Any]] = []
+    for spec in grid():
+        if spec.family == "bench" or spec.h_s != h:
+            continue
+        held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
+        j = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
+        rows.append({"scenario": spec.name, "h_s": h, "j_robust": j, **_ratios(methods, held, h, j)})
+    return rows
+
+
 def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv"), quick: bool = False,
-        command: str = "python3 -m sidiff_lab designs", grid_csv: Optional[Path] = None) -> List[Dict[str, Any]]:
+        command: str = "python3 -m sidiff_lab designs", grid_csv: Optional[Path] = None,
+        lab_h: Sequence[float] = ()) -> List[Dict[str, Any]]:
     """Score every design and the robust preset, untuned, on ``make generalise``'s held-out runs, and
     measure their invariances (:mod:`.invariances`, h = 1 and 10 ms).
 
@@ -747,6 +924,9 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         The command line, for the report's head.
     grid_csv : Path, optional
         ``results.csv`` of a full ``make compare``: the lab's grid is scored too (:func:`grid_rows`).
+    lab_h : sequence of float, optional
+        Sampling periods at which :data:`AGAINST_ROBUST` is scored on the lab's grid against the robust preset
+        (:func:`robust_rows`).
 
     Returns
     -------
@@ -767,7 +947,11 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         rows.append({"family": family, "h_s": h, "noise_std_m": sigma, "j_best": best,
                      **_ratios(methods, held, h, best)})
     lab_rows = grid_rows(grid_csv, methods) if grid_csv is not None else []
-    makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()}
+    against = {name: methods[name] for name in AGAINST_ROBUST}
+    robust_tables = [(hh, robust_rows(hh, against)) for hh in lab_h]
+    # The gated prototypes run sample by sample in Python: the invariances' long runs are left to the others.
+    makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()
+                                    if not name.startswith("ml-gate")}
     makers["robust"] = inv.CONFIGS["robust"]
     if quick:   # the fit of kalman-likelihood takes most of a run's time; a smoke run measures two
         makers = {name: makers[name] for name in ("ml-bank", "robust")}
@@ -782,6 +966,16 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     if grid_csv is not None:
         lines += ["", f"The lab's grid: held-out J over the best oracle-tuned causal method of `make compare` "
                   f"({grid_csv}), {len(lab_rows)} scenarios:", "", *_summary(lab_rows, methods)]
+    for hh, rows_h in robust_tables:
+        r_names = list(against)
+        lines += ["", f"The lab's grid at h = {hh:g} s ({len(rows_h)} scenarios, the bench apart): held-out J over the "
+                  "untuned robust preset's (below 1: better than the preset):", "",
+                  "| design | median | worst | better than the preset |", "|---|---|---|---|"]
+        for name in r_names:
+            r = np.array([row[name] for row in rows_h])
+            lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {int(np.sum(r < 1.0))} of {r.size} |")
+        lines += ["", "| scenario | " + " | ".join(r_names) + " |", "|---|" + "---|" * len(r_names)]
+        lines += [f"| {row['scenario']} | " + " | ".join(f"{row[n]:.3g}" for n in r_names) + " |" for row in rows_h]
     table = [ln for ln in inv.report(invariance, ()).split("\n## ")[0].splitlines() if ln.startswith("|")]
     lines += ["", "Invariances (as `make invariances`):", "", *table]
     lines += ["", "| family | h [s] | σ [m] | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]

@@ -256,3 +256,18 @@ def test_an_expanding_lane_switches_to_its_steady_state_gain_and_then_is_the_ste
     _, v_ss, _, _ = D.Lanes(grid).outputs(y)
     np.testing.assert_allclose(v[0, 400:], v_ss[0, 400:], rtol=0, atol=1e-9 * np.max(np.abs(v_ss)))
     assert s[0, sw] == D.Lanes(grid).s[0] and s[0, sw - 1] == 1.0 / (1.0 - emp0[sw - 1])
+
+
+@pytest.mark.parametrize("hold", [1, 5])
+def test_the_gate_drops_an_isolated_outlier_as_if_the_sample_were_missing(hold):
+    # A 50σ outlier after the gate's warm-up is held out of every lane and then dropped: the run is the one
+    # with that sample missing (NaN), bit for bit, everywhere; without the gate (ml-emp) it is not.
+    h = 0.005
+    k = np.arange(1500)
+    y = 0.01 * np.sin(2 * np.pi * 0.7 * k * h) + 1e-4 * np.random.default_rng(3).standard_normal(k.size)
+    spike, gap = y.copy(), y.copy()
+    spike[900] += 50 * 1e-4
+    gap[900] = np.nan
+    for got, want in zip(D.gated_bank(spike, h, hold=hold), D.gated_bank(gap, h, hold=hold)):
+        np.testing.assert_array_equal(got, want)
+    assert not np.array_equal(D.emp_bank(spike, h)[1], D.emp_bank(gap, h)[1])
