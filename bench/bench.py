@@ -225,10 +225,9 @@ def main() -> int:
           f"SosFilter<double> {res['sizeof_sos_filter_double']} B, Config {res['sizeof_config']} B, "
           f"CascadeState<double> {res['sizeof_state_double']} B, Bank<float,16> {res['sizeof_bank_float16']} B, "
           f"Bank<double,8> {res['sizeof_bank_double8']} B")
-    r0 = res
-    print(f"kalman_bank (49 lanes), ns/sample, {r0['dispatch_variant']} build: double "
-          f"{r0['kalman_bank_double_ns']:.1f} = {r0['kalman_bank_ratio_adaptive_double']:.2f}x the adaptive "
-          f"Cascade<double> (target ≤ 8), float {r0['kalman_bank_float_ns']:.1f}")
+    print(f"kalman_bank (49 lanes), ns/sample, {res['dispatch_variant']} build: double "
+          f"{res['kalman_bank_double_ns']:.1f} = {res['kalman_bank_ratio_adaptive_double']:.2f}x the adaptive "
+          f"Cascade<double> (target ≤ 8), float {res['kalman_bank_float_ns']:.1f}")
     if "mcu_methods" in res and "kalman_bank" in res["mcu_methods"]:
         kb = res["mcu_methods"]["kalman_bank"]
         print(f"Cortex-M4F kalman_bank<float>: {kb['instructions_per_step']:.0f} instructions/step "

@@ -43,6 +43,10 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   S̃ = 1 / (1 − K₀) while it expands, the steady-state S / r after. The rule is the lane of least
   mean(ν²/S̃) · S̃_k over the memory: ml-exact's with the lane's current S̃ in place of its mean log, so that
   a step needs no logarithm.
+- ``kalman_bank``: ``ml-emp`` as the library runs it (C++, docs/spec.md §10); a bad sample is predicted over.
+- ``ml-gate-1``, ``ml-gate-5``: ``ml-emp`` with an outlier gate (:func:`gated_bank`): a suspect sample is held
+  out of every lane and reported as missing, dropped if the run returns to the prediction within 1 or 5
+  samples, used otherwise.
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
@@ -213,6 +217,25 @@ def _run(yy: FloatArray, f: FloatArray, lanes: int,
     return out, nu
 
 
+def _outputs(groups: Sequence[Dict[str, Any]], y: FloatArray,
+             group: Callable[[Dict[str, Any], int], Tuple[Callable[[int], FloatArray], FloatArray]]
+             ) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Every lane of ``groups`` on ``y`` (finite) from the zero state relative to y_0, each order's gains and
+    predicted innovation variances (lanes × n) from ``group(g, n)``: position, velocity·h, acceleration·h²,
+    innovations and variances per lane and sample."""
+    n = y.size
+    y0 = float(y[0])
+    yy = y - y0
+    k_lanes = sum(g["idx"].size for g in groups)
+    out = np.empty((k_lanes, 3, n))
+    nu = np.zeros((k_lanes, n))
+    var = np.ones((k_lanes, n))
+    for g in groups:
+        gain_at, var[g["idx"]] = group(g, n)
+        out[g["idx"]], nu[g["idx"]] = _run(yy, g["f"], g["idx"].size, gain_at)
+    return out[:, 0] + y0, out[:, 1], out[:, 2], nu, var
+
+
 class StartedLanes:
     """The lanes of :class:`Lanes` as time-varying Kalman filters from a diffuse start (``ml-exact``).
 
@@ -274,16 +297,8 @@ class StartedLanes:
             Per lane (axis 0) and sample: position, velocity·h, acceleration·h² (the predictions
             x̂_{k+1|k} after sample k), the innovation ν_k and its predicted variance S_k / r (ν_0 = 0, S_0 = 1).
         """
-        n = y.size
-        y0 = float(y[0])
-        yy = y - y0
-        k_lanes = sum(g["idx"].size for g in self.groups)
-        out = np.empty((k_lanes, 3, n))
-        nu = np.zeros((k_lanes, n))
-        var = np.ones((k_lanes, n))
-        for g in self.groups:
+        def group(g: Dict[str, Any], n: int) -> Tuple[Callable[[int], FloatArray], FloatArray]:
             self._extend(g, n)
-            idx, f = g["idx"], g["f"]
             if "table" not in g or len(g["table"][0]) != len(g["gains"]):
                 g["table"] = (np.array(g["gains"]), np.array(g["var"]))   # as arrays, again only when extended
             gains, s = g["table"]
@@ -293,9 +308,10 @@ class StartedLanes:
                 row: FloatArray = table[min(k, end)]
                 return row
 
-            out[idx], nu[idx] = _run(yy, f, idx.size, gain_at)
-            var[idx] = s[np.minimum(np.arange(n), last)].T
-        return out[:, 0] + y0, out[:, 1], out[:, 2], nu, var
+            var: FloatArray = s[np.minimum(np.arange(n), last)].T
+            return gain_at, var
+
+        return _outputs(self.groups, y, group)
 
 
 _STARTED: Dict[Tuple[Tuple[int, float], ...], StartedLanes] = {}
@@ -412,24 +428,20 @@ class EmpLanes:
             x̂_{k+1|k} after sample k), the innovation ν_k and its predicted variance S̃_k (infinite where
             the expanding-memory position gain is 1: at sample m − 1 and before).
         """
-        n = y.size
-        y0 = float(y[0])
-        yy = y - y0
-        k_lanes = sum(g["idx"].size for g in self.groups)
-        out = np.empty((k_lanes, 3, n))
-        nu = np.zeros((k_lanes, n))
-        var = np.ones((k_lanes, n))
-        cols = np.arange(n)
-        for g in self.groups:
-            m, idx, f = g["m"], g["idx"], g["f"]
-            emp = emp_gains(m, n)
-            expanding = cols[None, :] < g["switch"][:, None]                # lane, sample
-            out[idx], nu[idx] = _run(yy, f, idx.size,
-                                     lambda k: np.where(expanding[:, k, None], emp[k][None, :], g["gain"]))
+        def group(g: Dict[str, Any], n: int) -> Tuple[Callable[[int], FloatArray], FloatArray]:
+            emp = emp_gains(g["m"], n)
+            expanding = np.arange(n)[None, :] < g["switch"][:, None]        # lane, sample
+
+            def gain_at(k: int) -> FloatArray:
+                row: FloatArray = np.where(expanding[:, k, None], emp[k][None, :], g["gain"])
+                return row
+
             with np.errstate(divide="ignore"):
                 s_emp = 1.0 / (1.0 - emp[:, 0])
-            var[idx] = np.where(expanding, s_emp[None, :], g["s"][:, None])
-        return out[:, 0] + y0, out[:, 1], out[:, 2], nu, var
+            var: FloatArray = np.where(expanding, s_emp[None, :], g["s"][:, None])
+            return gain_at, var
+
+        return _outputs(self.groups, y, group)
 
 
 _EMP: Dict[Tuple[Tuple[int, float], ...], EmpLanes] = {}

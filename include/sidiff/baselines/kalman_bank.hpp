@@ -66,8 +66,6 @@ inline constexpr int kKalmanBankStateSize = detail::kalman_bank_state_size();
 inline constexpr int kKalmanBankSkip = 7;
 /// The count of samples used stops here: every lane has switched to its steady-state gain.
 inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1;
-/// The orders of the lanes (every lane's is one of them).
-inline constexpr int kKalmanBankOrders[3] = {3, 4, 7};
 
 /// Parameters (JSON `params`).
 struct KalmanBankConfig {

@@ -294,7 +294,7 @@ def baseline_methods() -> List[Method]:
         One per name of ``sidiff.baselines.METHODS``, in that order, then the untuned bank.
     """
     tuned = [_baseline_method(name) for name in bl.METHODS]
-    bank = _baseline_method("kalman_bank")
+    bank = tuned[bl.METHODS.index("kalman_bank")]
     untuned = Method("untuned-kalman_bank", "baseline", True, bank.library, _no_space, bank.default, bank.factory,
                      "not tuned: kalman_bank at its defaults (docs/spec.md §10: nothing in the input's unit, "
                      "memory 1,000 samples)", "C++ process()")
