@@ -190,14 +190,23 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
 
   # The golden and SIMD tests a second time with the wide vector paths disabled: NumPy's
   # (NPY_DISABLE_CPU_FEATURES: every AVX and FMA feature this machine has beyond NumPy's
-  # baseline, so that its ufuncs run the code a CPU without them runs) and sidiff's
+  # baseline and among those NumPy dispatches on, so that its ufuncs run the code a CPU without
+  # them runs; naming one it does not dispatch on makes NumPy ignore the list with a warning),
+  # OpenBLAS's (OPENBLAS_CORETYPE: its oldest kernels of the architecture) and sidiff's
   # (SIDIFF_SIMD_LIMIT=sse2). A machine with AVX-512 then checks what one without it sees:
   # the golden inputs and outputs must come out byte for byte the same.
   execute_process(
-    COMMAND ${SIDIFF_PYTHON} -c "import numpy.core._multiarray_umath as m; print(' '.join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__ and (f.startswith('AVX') or f in ('FMA3', 'FMA4', 'F16C', 'XOP'))))"
+    COMMAND ${SIDIFF_PYTHON} -c "import numpy.core._multiarray_umath as m; d = set(getattr(m, '__cpu_dispatch__', m.__cpu_features__)); print(' '.join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__ and f in d and (f.startswith('AVX') or f in ('FMA3', 'FMA4', 'F16C', 'XOP'))))"
     OUTPUT_VARIABLE SIDIFF_NPY_WIDE OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _npy_rc)
   if(NOT _npy_rc EQUAL 0)
     set(SIDIFF_NPY_WIDE "")
+  endif()
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    set(SIDIFF_BLAS_NARROW "OPENBLAS_CORETYPE=Prescott")
+  elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+    set(SIDIFF_BLAS_NARROW "OPENBLAS_CORETYPE=ARMV8")
+  else()
+    set(SIDIFF_BLAS_NARROW "OPENBLAS_CORETYPE=")
   endif()
   set(SIDIFF_NARROW_FILES "")
   foreach(f test_golden_regenerate.py test_golden_live.py test_simd.py)
@@ -205,7 +214,7 @@ if(SIDIFF_BUILD_PYTHON AND NOT CMAKE_CROSSCOMPILING)
   endforeach()
   add_test(NAME narrow.pytest COMMAND ${SIDIFF_PYTEST} ${SIDIFF_NARROW_FILES} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(narrow.pytest PROPERTIES COST 700
-    ENVIRONMENT "${SIDIFF_LIBRARY_PATH};${SIDIFF_PYTEST_ENV};SIDIFF_SIMD_LIMIT=sse2;NPY_DISABLE_CPU_FEATURES=${SIDIFF_NPY_WIDE}")
+    ENVIRONMENT "${SIDIFF_LIBRARY_PATH};${SIDIFF_PYTEST_ENV};SIDIFF_SIMD_LIMIT=sse2;NPY_DISABLE_CPU_FEATURES=${SIDIFF_NPY_WIDE};${SIDIFF_BLAS_NARROW}")
 endif()
 
 # The one-definition proof (src/simd/kernels.inc): the variants' objects export only their

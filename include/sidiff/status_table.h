@@ -56,6 +56,7 @@
   X(hp_order_capacity, HP_ORDER_CAPACITY, 41, "stages.b.adaptation.hp_order", "stages.a.adaptation.hp_order", "stages.b.adaptation.hp_order", "{1, ..., the object's compile-time maximum (CascadeOptions max_hp_order; SIDIFF_C_MAX_HP_ORDER in the C API)}") /* the high-pass order exceeds what an object built with a smaller maximum holds */ \
   X(invalid_image, INVALID_IMAGE, 42, "image", "image.a", "image.b", "an image as a cascade makes it (Cascade::image, sidiff_image_from_config): flags 0 or 1, finite stable high-pass sections (the scaled law: the two of its third difference), its checksum over its fields") /* a cascade image to load is not one a cascade made (checksum, flags, high-pass design) */ \
   X(steps_mismatch, STEPS_MISMATCH, 43, "state.steps", "state.steps", "state.steps", "the same step count in every channel (a bank's channels step together)") /* a bank's state to restore holds channels of different step counts */ \
-  X(invalid_param_memory, INVALID_PARAM_MEMORY, 44, "params.memory", "params.memory", "params.memory", "finite, >= 1 (samples)") /* kalman_bank: memory must be finite and >= 1 */
+  X(invalid_param_memory, INVALID_PARAM_MEMORY, 44, "params.memory", "params.memory", "params.memory", "finite, >= 1 (samples)") /* kalman_bank: memory must be finite and >= 1 */ \
+  X(invalid_param_hold, INVALID_PARAM_HOLD, 45, "params.hold", "params.hold", "params.hold", "{0, ..., 16} (samples; 0: no outlier gate)") /* kalman_bank: hold must be an integer in [0, 16] */
 
 #endif /* SIDIFF_STATUS_TABLE_H */

@@ -46,7 +46,8 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
 - ``kalman_bank``: ``ml-emp`` as the library runs it (C++, docs/spec.md §10); a bad sample is predicted over.
 - ``ml-gate-1``, ``ml-gate-5``: ``ml-emp`` with an outlier gate (:func:`gated_bank`): a suspect sample is held
   out of every lane and reported as missing, dropped if the run returns to the prediction within 1 or 5
-  samples, used otherwise.
+  samples, used otherwise. ``ml-gate-5b`` (:func:`bounded_gate_bank`): a gate of its own that an outlier
+  of any size widens by a bounded factor; what the library's ``kalman_bank`` runs.
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
@@ -623,6 +624,100 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
     return out[:, 0] + y0, out[:, 1] / h, out[:, 2] / (h * h)
 
 
+def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GATE_SIGMAS,
+                      grid: Tuple[Tuple[int, float], ...] = LANES_EXACT) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """``ml-gate-5b``: ``ml-gate-5`` with a gate of its own, what the library's ``kalman_bank`` runs
+    (docs/spec.md §10). The gate's variance G/W is a running mean of the reported lane's squared innovation
+    (the criterion's memory); a sample whose e² exceeds ``sigmas``² of it (and |e| 16 ε |u|: not rounding) is
+    suspect and starts a run, whose bound stays that of its start. A held sample teaches the gate only that bound (an outlier of any size
+    widens it by a bounded factor); a sample back within the bound drops the run; a run longer than ``hold``
+    is a change that stays: the gate forgets the bounds it learnt and learns the run's e² instead, the held
+    samples are used, and the likeliest lane is picked anew (else a slow lane picked at rest stays picked
+    through a new motion that it cannot follow).
+
+    Parameters
+    ----------
+    y, h : ndarray, float
+        The samples (a bad one is predicted over) and the sampling period [s].
+    hold : int, optional
+        The longest run of suspect samples that can be dropped.
+    sigmas : float, optional
+        The gate, in deviations.
+    grid : tuple of (int, float), optional
+        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
+
+    Returns
+    -------
+    tuple of ndarray
+        Position, velocity and acceleration after each sample (at t_{k+1}).
+    """
+    yy = np.asarray(y, dtype=np.float64)
+    if grid not in _EMP:
+        _EMP[grid] = EmpLanes(grid)
+    bank = _Bank(_EMP[grid], yy.size)
+    st = bank.zero()
+    out = np.zeros((yy.size, 3))
+    finite = np.isfinite(yy)
+    y0 = float(yy[int(np.argmax(finite))]) if finite.any() else 0.0
+    k2 = sigmas * sigmas
+    rounding = 16.0 * np.finfo(np.float64).eps                         # a deviation of rounding is never suspect
+    b = 0
+    gate = (0.0, 0.0)                                                  # the gate's running sum and weight
+    start = (0.0, 0.0)                                                 # ... at the run's start
+    base: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None   # the state before a suspect run
+    ahead: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None  # base predicted over the run
+    held: List[Optional[float]] = []
+    e2: List[float] = []                                               # the run's e²
+
+    def learn(g: Tuple[float, float], v: float) -> Tuple[float, float]:
+        return g[0] + (v - g[0]) / MEMORY, g[1] + (1.0 - g[1]) / MEMORY
+
+    for k in range(yy.size):
+        if not finite[k]:
+            if base is not None and ahead is not None:
+                ahead = bank.predict(ahead)
+                held.append(None)
+                out[k] = bank.lane(ahead, b)
+                continue
+            st = bank.predict(st)
+            out[k] = bank.lane(st, b)
+            continue
+        u = float(yy[k]) - y0
+        if base is not None and ahead is not None:
+            e = u - float(bank.lane(ahead, b)[0])
+            bound = k2 * (start[0] / start[1])
+            if e * e <= bound or abs(e) <= rounding * abs(u):
+                st = ahead                                             # the run was outliers: dropped
+            elif len(held) < hold:
+                held.append(u)
+                e2.append(e * e)
+                gate = learn(gate, bound)
+                ahead = bank.predict(ahead)
+                out[k] = bank.lane(ahead, b)
+                continue
+            else:                                                      # a change that stays
+                st, gate = base, start
+                for v in held:
+                    st = bank.predict(st) if v is None else bank.update(st, v)
+                for ee in e2:
+                    gate = learn(gate, ee)
+                b = bank.select(st)
+            base, ahead, held, e2 = None, None, [], []
+        e = u - float(bank.lane(st, b)[0])
+        if st[2] > bank.skip + GATE_WARM_UP and e * e > k2 * (gate[0] / gate[1]) and abs(e) > rounding * abs(u):
+            base, held, e2, start = st, [u], [e * e], gate             # suspect: reported as a missing sample
+            gate = learn(gate, k2 * (start[0] / start[1]))
+            ahead = bank.predict(st)
+            out[k] = bank.lane(ahead, b)
+            continue
+        if st[2] > bank.skip:
+            gate = learn(gate, e * e)
+        st = bank.update(st, u)
+        b = bank.select(st)
+        out[k] = bank.lane(st, b)
+    return out[:, 0] + y0, out[:, 1] / h, out[:, 2] / (h * h)
+
+
 _LANES: Dict[Tuple[Tuple[int, float], ...], Lanes] = {}
 
 
@@ -837,6 +932,8 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
     "ml-gate-1": (partial(gated_bank, hold=1), f"ml-emp with an outlier gate at {GATE_SIGMAS:g} deviations of the "
                                                "reported lane, a suspect sample dropped if the next returns"),
     "ml-gate-5": (partial(gated_bank, hold=5), f"the same, runs of up to 5 suspect samples dropped"),
+    "ml-gate-5b": (bounded_gate_bank, "ml-gate-5 with a gate of its own whose variance a held sample widens by a "
+                                      "bounded factor, and the lane picked anew after a run that stays"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),
 }
@@ -887,7 +984,7 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, A
 
 
 #: The designs ``--lab-h`` scores on the lab's grid against the robust preset (the others are slow there).
-AGAINST_ROBUST: Tuple[str, ...] = ("kalman_bank", "ml-gate-1", "ml-gate-5")
+AGAINST_ROBUST: Tuple[str, ...] = ("kalman_bank", "ml-gate-1", "ml-gate-5", "ml-gate-5b")
 
 
 def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:

@@ -15,11 +15,13 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def wide_features():
-    """Every AVX and FMA feature this machine has beyond NumPy's baseline (as tests/CMakeLists.txt's
-    narrow tests): disabled, NumPy's ufuncs run the code a CPU without them runs."""
+    """Every AVX and FMA feature this machine has beyond NumPy's baseline and among those NumPy
+    dispatches on (as tests/CMakeLists.txt's narrow tests; naming another makes NumPy ignore the
+    whole list with a warning): disabled, NumPy's ufuncs run the code a CPU without them runs."""
     import numpy.core._multiarray_umath as m
+    dispatched = set(getattr(m, "__cpu_dispatch__", m.__cpu_features__))
     return " ".join(f for f, on in m.__cpu_features__.items() if on and f not in m.__cpu_baseline__
-                    and (f.startswith("AVX") or f in ("FMA3", "FMA4", "F16C", "XOP")))
+                    and f in dispatched and (f.startswith("AVX") or f in ("FMA3", "FMA4", "F16C", "XOP")))
 
 
 def narrow_blas():

@@ -246,9 +246,9 @@ BASELINE_PARAMS: Dict[str, Tuple[str, ...]] = {'explicit_euler': ('lambda1_a', '
  'kalman': ('q', 'r'),
  'lowpass_diff': ('order', 'cutoff_hz'),
  'foaw': ('d', 'n_max', 'd_v', 'n_max_v'),
- 'kalman_bank': ('memory',)}
+ 'kalman_bank': ('memory', 'hold')}
 #: The parameters that take integer values (int members of the C++ configurations).
-INTEGER_PARAMS: Tuple[str, ...] = ('n_max', 'n_max_v', 'order')
+INTEGER_PARAMS: Tuple[str, ...] = ('hold', 'n_max', 'n_max_v', 'order')
 #: Compile-time capacity of the FOAW windows (``sidiff::baselines::kFoawMaxWindow``).
 FOAW_MAX_WINDOW = 64
 #: The lanes of kalman_bank (``sidiff::baselines::kKalmanBankLanes``, tests/data/generate_lanes.py): per lane

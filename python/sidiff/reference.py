@@ -8,9 +8,11 @@ discretization of a homogeneous differentiator", "(n)" is its equation n).
 It is written to be read beside the paper, not for speed: the C++ library
 implements the same steps and is checked against this module.
 
-This module uses no C++ code.  The stage arithmetic is done on Python floats
-with :mod:`math`; only the Butterworth high-pass uses SciPy
-(``scipy.signal.butter`` / ``sosfilt`` / ``sosfilt_zi``, §4).
+This module uses no C++ code and no SciPy.  The arithmetic is done on Python
+floats with :mod:`math`, the designs too (the Butterworth filters, §4, as
+``scipy.signal.butter`` computes them, and the Kalman filter's Riccati
+solution): NumPy's vector loops and the BLAS round differently between
+CPUs, and the golden files this module writes must be the same on all.
 
 The baselines (``include/sidiff/baselines/*.hpp``, checked against this module by
 ``tests/python/test_golden_live.py``) follow below the cascade, in the same style: one class
@@ -23,7 +25,7 @@ formed as ``p·(p/|e|)`` from ``p = |e|^α``), so that double-precision
 results agree to the last bit where the schemes would otherwise amplify
 rounding (the explicit schemes chatter; FOAW's window choice is a discrete
 decision on a floating-point band test). Designs done once at construction
-(Butterworth, Riccati) use SciPy/NumPy and differ from the C++ by rounding only.
+(Butterworth, Riccati) differ from the C++ by rounding only.
 
 Conventions shared by every method
 ----------------------------------
@@ -132,20 +134,8 @@ from .config import (FOAW_MAX_WINDOW, INITS, KALMAN_BANDWIDTH_RANGE, LAWS, LOW_P
                      check_integer_param, check_param, register_baseline)
 from . import _schema
 from .differentiator import StepLoop, sample
+from .signals import portable_cos, portable_sin
 from .trace import BASELINE_COLUMNS, COLUMNS, Estimate
-
-#: scipy.signal, imported when the first filter is designed (_signal()): its import takes 0.4 s, more
-#: than the rest of the library's, and a program that runs only the compiled cascade never needs it.
-_scipy_signal: Any = None
-
-
-def _signal() -> Any:
-    """``scipy.signal``, imported on first use."""
-    global _scipy_signal
-    if _scipy_signal is None:
-        import scipy.signal
-        _scipy_signal = scipy.signal
-    return _scipy_signal
 
 __all__ = [
     "STATE_LIMIT",
@@ -159,6 +149,7 @@ __all__ = [
     "noise_scale_update",
     "THIRD_DIFFERENCE_SOS",
     "low_pass",
+    "butterworth",
     "design_highpass",
     "sos_step",
     "check_state_keys",
@@ -590,9 +581,146 @@ def low_pass(r: float, x: float, h: float, tau: float, mode: str) -> float:
     raise ValueError(f"lp: unknown value {mode!r}; allowed: 'euler', 'exact'")
 
 
+def _cdiv(a: complex, b: complex) -> complex:
+    """a / b by Smith's division, as NumPy's loops and butterworth.hpp's ``cdiv``."""
+    if abs(b.real) >= abs(b.imag):
+        rat = b.imag / b.real
+        scl = 1.0 / (b.real + b.imag * rat)
+        return complex((a.real + a.imag * rat) * scl, (a.imag - a.real * rat) * scl)
+    rat = b.real / b.imag
+    scl = 1.0 / (b.imag + b.real * rat)
+    return complex((a.real * rat + a.imag) * scl, (a.imag * rat - a.real) * scl)
+
+
+def _cmul(a: complex, b: complex) -> complex:
+    return complex(a.real * b.real - a.imag * b.imag, a.real * b.imag + a.imag * b.real)
+
+
+def _cabs(a: complex) -> float:
+    return math.sqrt(a.real * a.real + a.imag * a.imag)
+
+
+def butterworth(order: int, cutoff_hz: float, fs_hz: float, btype: str) -> npt.NDArray[np.float64]:
+    """Digital Butterworth filter as second-order sections (§4), in Python floats.
+
+    The steps of ``scipy.signal.butter(order, cutoff_hz, btype, fs=fs_hz, output="sos")``
+    (buttap, lp2lp / lp2hp, bilinear with pre-warping, zpk2sos with pairing "nearest") in
+    the operation order of butterworth.hpp, so that it equals SciPy's design to rounding and
+    is the same on every CPU: SciPy's own runs through NumPy's vector loops (``tan``, complex
+    products), whose last bits differ between CPUs, and the golden files must not. The
+    sines, cosines and tangent are :func:`sidiff.signals.portable_sin` / ``portable_cos``.
+
+    Parameters
+    ----------
+    order : int
+        1 … 8.
+    cutoff_hz : float
+        Cut-off, Hz, in ``(0, fs_hz/2)``.
+    fs_hz : float
+        Sampling rate, Hz.
+    btype : {"lowpass", "highpass"}
+        Filter type.
+
+    Returns
+    -------
+    ndarray, shape (ceil(order/2), 6)
+        The sections in SciPy's layout ``[b0, b1, b2, a0, a1, a2]``.
+    """
+    n = min(max(int(order), 1), 8)
+    wn = 2.0 * cutoff_hz / fs_hz
+    half = math.pi * wn / 2.0
+    warped = 4.0 * (float(portable_sin(half)) / float(portable_cos(half)))     # pre-warping (fs = 2)
+    angles = [(math.pi * float(-n + 1 + 2 * i)) * (1.0 / float(2 * n)) for i in range(n)]
+    p = [complex(-float(c), -float(sn)) for c, sn in zip(portable_cos(angles), portable_sin(angles))]   # buttap
+    fs2 = complex(4.0, 0.0)
+
+    def prod_fs2_minus(poles: List[complex]) -> complex:
+        out = fs2 - poles[0]
+        for q in poles[1:]:
+            out = _cmul(out, fs2 - q)
+        return out
+
+    if btype == "highpass":
+        prod_neg_p = -p[0]
+        for q in p[1:]:
+            prod_neg_p = _cmul(prod_neg_p, -q)
+        k = _cdiv(complex(1.0, 0.0), prod_neg_p).real
+        p = [_cdiv(complex(warped, 0.0), q) for q in p]                  # lp2hp: ω / p, N zeros at 0
+        prod_z = 1.0
+        for _ in range(n):
+            prod_z *= 4.0
+        k = k * _cdiv(complex(prod_z, 0.0), prod_fs2_minus(p)).real
+        z = [1.0] * n                                                       # (4 + 0)/(4 − 0)
+    elif btype == "lowpass":
+        p = [_cmul(complex(warped, 0.0), q) for q in p]                   # lp2lp: ω p
+        k = 1.0
+        for _ in range(n):
+            k *= warped
+        k = k * _cdiv(complex(1.0, 0.0), prod_fs2_minus(p)).real
+        z = [-1.0] * n                                                      # zeros at infinity → −1
+    else:
+        raise ValueError(f"btype: unknown value {btype!r}; allowed: 'lowpass', 'highpass'")
+    p = [_cdiv(fs2 + q, fs2 - q) for q in p]                              # bilinear z = (4 + s)/(4 − s)
+
+    # zpk2sos, pairing "nearest": one pole of each conjugate pair and the real ones; odd orders
+    # padded with a pole and a zero at the origin; complex poles by real part, then real ones.
+    pl: List[complex] = []
+    for q in p:
+        if abs(q.imag) <= 100.0 * 2.220446049250313e-16 * _cabs(q):
+            pl.append(complex(q.real, 0.0))
+        elif q.imag > 0.0:
+            pl.append(q)
+    if n % 2 == 1:
+        pl.append(complex(0.0, 0.0))
+        z.append(0.0)
+    pl.sort(key=lambda q: (q.imag == 0.0, q.real, abs(q.imag)))
+    z.sort()
+
+    def worst(real_only: bool) -> int:
+        """The pole closest to the unit circle (the first on ties)."""
+        best, best_d = -1, 0.0
+        for i, q in enumerate(pl):
+            if real_only and q.imag != 0.0:
+                continue
+            d = abs(1.0 - _cabs(q))
+            if best < 0 or d < best_d:
+                best, best_d = i, d
+        return max(best, 0)
+
+    def take_nearest_zero(to: complex) -> float:
+        best = min(range(len(z)), key=lambda i: (_cabs(complex(z[i], 0.0) - to), i))
+        return z.pop(best)
+
+    sections = (n + 1) // 2
+    sos = np.zeros((sections, 6))
+    for si in range(sections - 1, -1, -1):
+        p1 = pl.pop(worst(False))
+        a2 = b2 = 0.0
+        if p1.imag == 0.0 and not any(q.imag == 0.0 for q in pl):
+            z1 = take_nearest_zero(p1)                                      # a first-order section
+            a1, b1 = -p1.real, -z1
+        else:
+            if p1.imag == 0.0:
+                p2 = pl.pop(worst(True))
+                a1 = -p1.real + -p2.real
+                a2 = (-p1.real) * (-p2.real)
+            else:
+                p2 = p1.conjugate()                                         # [1, −2 Re p1, |p1|²]
+                a1 = -p1.real + -p2.real
+                a2 = (-p1.real) * (-p2.real) - (-p1.imag) * (-p2.imag)
+            z1 = take_nearest_zero(p1)
+            z2 = take_nearest_zero(p1)
+            b1 = -z1 + -z2
+            b2 = (-z1) * (-z2) + 0.0                                        # no negative zero
+        sos[si] = (1.0, b1, b2, 1.0, a1, a2)
+    sos[0, :3] *= k
+    return sos
+
+
 def design_highpass(order: int, cutoff_hz: float, h: float) -> npt.NDArray[np.float64]:
     """Butterworth high-pass of Fig. 3 as second-order sections (§4):
-    ``scipy.signal.butter(order, cutoff_hz, "highpass", fs=1/h, output="sos")``.
+    ``butterworth(order, cutoff_hz, 1/h, "highpass")``, SciPy's
+    ``butter(order, cutoff_hz, "highpass", fs=1/h, output="sos")`` to rounding.
 
     Parameters
     ----------
@@ -608,8 +736,7 @@ def design_highpass(order: int, cutoff_hz: float, h: float) -> npt.NDArray[np.fl
     ndarray, shape (ceil(order/2), 6)
         The sections in SciPy's layout ``[b0, b1, b2, a0, a1, a2]``.
     """
-    sos: npt.NDArray[np.float64] = _signal().butter(order, cutoff_hz, "highpass", fs=1.0 / h, output="sos")
-    return sos
+    return butterworth(order, cutoff_hz, 1.0 / h, "highpass")
 
 
 def unit_steady_state(sos: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -1144,6 +1271,10 @@ class BaselineReference(StepLoop):
     def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         raise NotImplementedError
 
+    def _used(self) -> bool:
+        """Whether the last step used its finite sample (a method that may not use one says so here)."""
+        return True
+
     def _values(self) -> Dict[str, Any]:
         raise NotImplementedError
 
@@ -1184,7 +1315,7 @@ class BaselineReference(StepLoop):
         k = self._steps
         p, v, a = self._advance(y, finite)
         self._steps = k + 1
-        return Estimate(BASELINE_COLUMNS, (float(k + 1) * self._h, y, p, v, a, finite))
+        return Estimate(BASELINE_COLUMNS, (float(k + 1) * self._h, y, p, v, a, finite and self._used()))
 
     def get_state(self) -> Dict[str, Any]:
         """The whole state as a dict (layout shared with the C++ backend).
@@ -1506,6 +1637,39 @@ KALMAN_MAX_DOUBLINGS = 64
 KALMAN_TOLERANCE = 1e-12
 
 
+Matrix3 = List[List[float]]
+
+
+def _mul3(a: Matrix3, b: Matrix3) -> Matrix3:
+    """a·b of two 3×3 matrices, each sum from left to right."""
+    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)] for i in range(3)]
+
+
+def _add3(a: Matrix3, b: Matrix3) -> Matrix3:
+    return [[a[i][j] + b[i][j] for j in range(3)] for i in range(3)]
+
+
+def _transpose3(a: Matrix3) -> Matrix3:
+    return [[a[j][i] for j in range(3)] for i in range(3)]
+
+
+def _inverse3(a: Matrix3) -> Optional[Matrix3]:
+    """a⁻¹ by Gauss–Jordan elimination with partial pivoting; None when a is singular or not finite."""
+    m = [a[i][:] + [1.0 if i == j else 0.0 for j in range(3)] for i in range(3)]
+    for c in range(3):
+        p = max(range(c, 3), key=lambda i: abs(m[i][c]))
+        if not (abs(m[p][c]) > 0.0 and math.isfinite(m[p][c])):
+            return None
+        m[c], m[p] = m[p], m[c]
+        pivot = m[c][c]
+        m[c] = [v / pivot for v in m[c]]
+        for i in range(3):
+            if i != c and m[i][c] != 0.0:
+                f = m[i][c]
+                m[i] = [vi - f * vc for vi, vc in zip(m[i], m[c])]
+    return [row[3:] for row in m]
+
+
 def kalman_design(h: float, q: float, r: float) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
                                                          npt.NDArray[np.float64], int]:
     """``(F, Q, P, iterations)``: the exact discretisation and the steady-state
@@ -1539,27 +1703,30 @@ def kalman_design(h: float, q: float, r: float) -> Tuple[npt.NDArray[np.float64]
     h3 = h2 * h
     h4 = h3 * h
     h5 = h4 * h
-    F = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
-    Q = q * np.array([[h5 / 20.0, h4 / 8.0, h3 / 6.0],
-                      [h4 / 8.0, h3 / 3.0, h2 / 2.0],
-                      [h3 / 6.0, h2 / 2.0, h]])
-    A = F.T.copy()
-    G = np.zeros((3, 3))
-    G[0, 0] = 1.0 / r
-    X = Q.copy()
-    eye = np.eye(3)
+    F = [[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]]
+    Q = [[q * (h5 / 20.0), q * (h4 / 8.0), q * (h3 / 6.0)],
+         [q * (h4 / 8.0), q * (h3 / 3.0), q * (h2 / 2.0)],
+         [q * (h3 / 6.0), q * (h2 / 2.0), q * h]]
+    # In Python floats, one rounding per operation: NumPy's matmul and inv call the BLAS and LAPACK
+    # kernels picked for the CPU, whose last bits differ between CPUs (the golden files must not).
+    A = _transpose3(F)
+    G = [[1.0 / r, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    X = [row[:] for row in Q]
+    eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     for i in range(1, KALMAN_MAX_DOUBLINGS + 1):
-        Wi = np.linalg.inv(eye + G @ X)
-        A_next = A @ Wi @ A
-        G_next = G + A @ Wi @ G @ A.T
-        X_next = X + A.T @ X @ Wi @ A
-        change = float(np.max(np.abs(X_next - X)))
-        scale = float(np.max(np.abs(X_next)))
+        Wi = _inverse3(_add3(eye, _mul3(G, X)))
+        if Wi is None:
+            break
+        A_next = _mul3(_mul3(A, Wi), A)
+        G_next = _add3(G, _mul3(_mul3(_mul3(A, Wi), G), _transpose3(A)))
+        X_next = _add3(X, _mul3(_mul3(_mul3(_transpose3(A), X), Wi), A))
+        change = max(abs(X_next[j][k] - X[j][k]) for j in range(3) for k in range(3))
+        scale = max(abs(X_next[j][k]) for j in range(3) for k in range(3))
         A, G, X = A_next, G_next, X_next
-        if not np.all(np.isfinite(X)):
+        if not all(math.isfinite(v) for row in X for v in row):
             break
         if change <= KALMAN_TOLERANCE * scale:
-            return F, Q, X, i
+            return np.array(F), np.array(Q), np.array(X), i
     raise ValueError("params.q: the steady-state Riccati equation did not converge "
                      f"(q = {q!r}, r = {r!r}, h = {h!r})")
 
@@ -1656,9 +1823,8 @@ class ReferenceLowpassDiff(BaselineReference):
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
-        self.sos: npt.NDArray[np.float64] = _signal().butter(int(p["order"]), float(p["cutoff_hz"]), "lowpass",
-                                                                fs=1.0 / h, output="sos")
-        self.zi_unit: npt.NDArray[np.float64] = _signal().sosfilt_zi(self.sos)   # steady state of a unit constant
+        self.sos: npt.NDArray[np.float64] = butterworth(int(p["order"]), float(p["cutoff_hz"]), 1.0 / h, "lowpass")
+        self.zi_unit: npt.NDArray[np.float64] = unit_steady_state(self.sos)   # steady state of a unit constant
         self._coef = [[float(v) for v in row] for row in self.sos]
 
     def _length(self, key: str) -> int:
@@ -1842,6 +2008,12 @@ EMP_NUMERATORS: Dict[int, Tuple[Tuple[int, ...], ...]] = {
 #: Samples that enter no criterion, and the cap of the count of samples used (kalman_bank.hpp).
 KALMAN_BANK_SKIP = 7
 KALMAN_BANK_COUNT_CAP = max(lane[4] for lane in _schema.KALMAN_BANK_LANES) + 1
+#: The outlier gate (kalman_bank.hpp): it tests a sample once this many are used; its bound on e² in gate
+#: variances (5 deviations); the largest hold.
+KALMAN_BANK_GATE_FROM = KALMAN_BANK_SKIP + 50
+KALMAN_BANK_GATE2 = 25.0
+KALMAN_BANK_MAX_HOLD = 16
+KALMAN_BANK_ROUNDING_ULPS = 16.0
 
 
 def expanding_gains(m: int, n: float) -> List[float]:
@@ -1873,7 +2045,8 @@ def expanding_gains(m: int, n: float) -> List[float]:
 
 
 class ReferenceKalmanBank(BaselineReference):
-    """49 Kalman lanes from an expanding-memory start, the most likely one reported (docs/spec.md §10).
+    """49 Kalman lanes from an expanding-memory start, the most likely one reported, an outlier gate
+    (docs/spec.md §10).
 
     Parameters
     ----------
@@ -1888,11 +2061,15 @@ class ReferenceKalmanBank(BaselineReference):
 
     method = "kalman_bank"
     _layout = {"x": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c": len(_schema.KALMAN_BANK_LANES),
-               "y0": None, "n": None}
+               "y0": None, "n": None,
+               "x_held": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c_held": len(_schema.KALMAN_BANK_LANES),
+               "n_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None, "gate_start": None,
+               "gate_weight_start": None, "e2_held": KALMAN_BANK_MAX_HOLD, "e2_count": None}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
         self._w = 1.0 / float(p["memory"])
+        self._hold = int(p["hold"])
         self._hh = h * h
         self._lanes = [(int(m), [float(g) for g in gain], float(s), 1.0 / float(s), int(sw))
                        for m, _, gain, s, sw in _schema.KALMAN_BANK_LANES]
@@ -1902,13 +2079,18 @@ class ReferenceKalmanBank(BaselineReference):
         self._last_switch = {m: max(sw for mm, *_, sw in self._lanes if mm == m) for m in EMP_NUMERATORS}
         self._inv_fact = [1.0 / float(math.factorial(j)) for j in range(7)]
         self._s_emp: Dict[int, float] = {m: 0.0 for m in EMP_NUMERATORS}
-        self.selected = 0
+        self._last_used = True
 
     def _zero(self) -> None:
-        self.x = [0.0] * self._offset[-1]
-        self.c = [0.0] * len(self._lanes)
+        size, count = self._offset[-1], len(self._lanes)
+        self.lanes: List[Any] = [[0.0] * size, [0.0] * count, 0]         # B: x̂, c, n
+        self.held: List[Any] = [[0.0] * size, [0.0] * count, 0]          # B': the lanes before the run, predicted
         self.y0 = 0.0
-        self.n = 0
+        self.run = 0
+        self.gate, self.gate_weight = 0.0, 0.0
+        self.selected = 0
+        self.gate_start, self.gate_weight_start = 0.0, 0.0            # the gate's mean and weight at the run's start
+        self.e2_held: List[float] = []                               # the e² of the run's finite samples
 
     def _seed(self, y: float) -> None:
         self._zero()
@@ -1927,79 +2109,190 @@ class ReferenceKalmanBank(BaselineReference):
             out[m] = (g, one_minus)
         return out
 
-    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
-        x, lanes, off = self.x, self._lanes, self._offset
-        use = finite
-        e: List[float] = []
-        if use:
-            u = y - self.y0
-            e = [u - x[off[i]] for i in range(len(lanes))]
-            use = all(math.isfinite(ei * ei) for ei in e)          # the criterion would overflow: not used
-        if use:
-            n = self.n
-            emp = self._gains_at(n)
-            for i, (m, gain, _, inv_s, sw) in enumerate(lanes):
-                expanding = n < sw
-                g = emp[m][0] if expanding else gain
-                ei, o = e[i], off[i]
-                for j in range(m):
-                    x[o + j] = x[o + j] + g[j] * ei                    # x_{k|k} = x_{k|k−1} + g e
-                if n >= KALMAN_BANK_SKIP:
-                    q = ei * ei * (emp[m][1] if expanding else inv_s)  # e² / S̃
-                    self.c[i] = self.c[i] + self._w * (q - self.c[i])
-            if self.n < KALMAN_BANK_COUNT_CAP:
-                self.n += 1
-        f = self._inv_fact
-        for i, (m, *_) in enumerate(lanes):                            # x̂ = F x
-            o = off[i]
-            for j in range(m):
-                t = x[o + j]
-                for l in range(j + 1, m):
-                    t = t + f[l - j] * x[o + l]
-                x[o + j] = t
-        b = self.selected = self._select()
-        if use and self.n == 2:       # the second sample: the line through the two (the lanes' fit is not determined)
-            return self.y0 + (u + u), u / self._h, 0.0
-        o = off[b]
-        return self.y0 + x[o], x[o + 1] / self._h, x[o + 2] / self._hh
+    def _usable(self, b: List[Any], u: float) -> bool:
+        """Every lane's e² finite in state ``b`` (else the criterion would overflow: the sample is not used)."""
+        x, off = b[0], self._offset
+        return all(math.isfinite((u - x[off[i]]) * (u - x[off[i]])) for i in range(len(self._lanes)))
 
-    def _select(self) -> int:
-        """argmin_i c_i S̃_i(n − 1), the first of equals; lane 0 before any criterion."""
-        if self.n <= KALMAN_BANK_SKIP:
+    def _update(self, b: List[Any], u: float) -> None:
+        """State ``b`` uses the sample u: update, criterion, prediction, n = n + 1 up to the cap."""
+        x, c, n = b
+        off = self._offset
+        emp = self._gains_at(n)
+        for i, (m, gain, _, inv_s, sw) in enumerate(self._lanes):
+            expanding = n < sw
+            g = emp[m][0] if expanding else gain
+            o = off[i]
+            ei = u - x[o]
+            for j in range(m):
+                x[o + j] = x[o + j] + g[j] * ei                        # x_{k|k} = x_{k|k−1} + g e
+            if n >= KALMAN_BANK_SKIP:
+                q = ei * ei * (emp[m][1] if expanding else inv_s)      # e² / S̃
+                c[i] = c[i] + self._w * (q - c[i])
+        self._predict(x, x)
+        if n < KALMAN_BANK_COUNT_CAP:
+            b[2] = n + 1
+
+    def _predict(self, src: List[float], dst: List[float]) -> None:
+        """dst = F src, every lane (x̂_j = x_j + x_{j+1} + x_{j+2}/2! + … in that order)."""
+        f, off = self._inv_fact, self._offset
+        for i, (m, *_) in enumerate(self._lanes):
+            o = off[i]
+            row = src[o:o + m]
+            for j in range(m):
+                t = row[j]
+                for l in range(j + 1, m):
+                    t = t + f[l - j] * row[l] if l - j > 1 else t + row[l]
+                dst[o + j] = t
+
+    def _report(self, b: List[Any], valid: bool) -> Tuple[float, float, float, bool]:
+        o = self._offset[self.selected]
+        x = b[0]
+        return self.y0 + x[o], x[o + 1] / self._h, x[o + 2] / self._hh, valid
+
+    def _run_bound(self) -> float:
+        """The run's bound on e²: 25 gate variances at its start."""
+        return KALMAN_BANK_GATE2 * (self.gate_start / self.gate_weight_start)
+
+    @staticmethod
+    def _rounding(e: float, u: float) -> bool:
+        """|e| ≤ 16 ε |u|: a deviation of rounding, never suspect (ε of double)."""
+        return abs(e) <= KALMAN_BANK_ROUNDING_ULPS * sys.float_info.epsilon * abs(u)
+
+    def _learn(self, v: float) -> None:
+        """The gate's running mean learns v."""
+        self.gate = self.gate + self._w * (v - self.gate)
+        self.gate_weight = self.gate_weight + self._w * (1.0 - self.gate_weight)
+
+    def _step(self, y: float, finite: bool) -> Tuple[float, float, float, bool]:
+        """One step (docs/spec.md §10): the estimate and whether the sample was used."""
+        u = y - self.y0
+        use = finite and self._usable(self.lanes, u) and (self.run == 0 or self._usable(self.held, u))
+        if not use:                                                    # every lane only predicts
+            self._predict(self.lanes[0], self.lanes[0])
+            if self.run == 0:
+                return self._report(self.lanes, False)
+            self._predict(self.held[0], self.held[0])
+            self.run = min(self.run + 1, self._hold)
+            return self._report(self.held, False)
+        if self._hold > 0 and self.run > 0:
+            e = u - self.held[0][self._offset[self.selected]]
+            ee = e * e
+            bound = self._run_bound()
+            if ee <= bound or self._rounding(e, u):                    # back within the run's bound: outliers
+                self.lanes, self.held = self.held, self.lanes
+                self.run = 0
+            elif self.run < self._hold:                                # held: the gate learns the bound
+                self.run += 1
+                self.e2_held.append(ee)
+                self._learn(bound)
+                self._predict(self.held[0], self.held[0])
+                self._update(self.lanes, u)
+                return self._report(self.held, False)
+            else:                                                      # a change that stays: its e², B's lane
+                self.run = 0
+                self.gate, self.gate_weight = self.gate_start, self.gate_weight_start
+                for v in self.e2_held:
+                    self._learn(v)
+                self.selected = self._select(self.lanes)
+        b = self.lanes
+        e = u - b[0][self._offset[self.selected]]
+        ee = e * e
+        if (self._hold > 0 and b[2] > KALMAN_BANK_GATE_FROM and ee > KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)
+                and not self._rounding(e, u)):
+            self.gate_start, self.gate_weight_start = self.gate, self.gate_weight   # suspect: a run starts
+            self.e2_held = [ee]
+            self._learn(self._run_bound())
+            self._predict(b[0], self.held[0])
+            self.held[1] = list(b[1])
+            self.held[2] = b[2]
+            self.run = 1
+            self._update(b, u)
+            return self._report(self.held, False)
+        if self._hold > 0 and b[2] > KALMAN_BANK_SKIP:
+            self._learn(ee)                                            # the gate's mean of lane b's e²
+        self._update(b, u)
+        if b[2] == 2:                 # the second sample: the line through the two (the lanes' fit is not determined)
+            return self.y0 + (u + u), u / self._h, 0.0, True
+        self.selected = self._select(b)
+        return self._report(b, True)
+
+    def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
+        p, v, a, self._last_used = self._step(y, finite)
+        return p, v, a
+
+    def _used(self) -> bool:
+        return self._last_used
+
+    def _select(self, b: List[Any]) -> int:
+        """argmin_i c_i S̃_i(n − 1) over the lanes of ``b``, the first of equals; lane 0 before any criterion."""
+        c, n_used = b[1], b[2]
+        if n_used <= KALMAN_BANK_SKIP:
             return 0
-        n = self.n - 1
+        n = n_used - 1
         best, best_c = 0, 0.0
         for i, (m, _, s, _, sw) in enumerate(self._lanes):
-            crit = self.c[i] * (self._s_emp[m] if n < sw else s)
+            crit = c[i] * (self._s_emp[m] if n < sw else s)
             if i == 0 or crit < best_c:
                 best, best_c = i, crit
         return best
 
     def _values(self) -> Dict[str, Any]:
-        return {"x": list(self.x), "c": list(self.c), "y0": self.y0, "n": float(self.n)}
+        size, count = self._offset[-1], len(self._lanes)
+        in_run = self.run > 0                                          # outside a run B' is not part of the state
+        return {"x": list(self.lanes[0]), "c": list(self.lanes[1]), "y0": self.y0, "n": float(self.lanes[2]),
+                "x_held": list(self.held[0]) if in_run else [0.0] * size,
+                "c_held": list(self.held[1]) if in_run else [0.0] * count,
+                "n_held": float(self.held[2]) if in_run else 0.0, "run": float(self.run), "gate": self.gate,
+                "gate_weight": self.gate_weight, "lane": float(self.selected),
+                "gate_start": self.gate_start if in_run else 0.0,
+                "gate_weight_start": self.gate_weight_start if in_run else 0.0,
+                "e2_held": (self.e2_held + [0.0] * KALMAN_BANK_MAX_HOLD)[:KALMAN_BANK_MAX_HOLD] if in_run
+                else [0.0] * KALMAN_BANK_MAX_HOLD,
+                "e2_count": float(len(self.e2_held)) if in_run else 0.0}
 
     def _load(self, v: Dict[str, Any]) -> None:
-        n = v["n"]
-        if not (0.0 <= n <= KALMAN_BANK_COUNT_CAP and n == math.floor(n)):
-            raise ValueError(f"state.n: must be an integer in [0, {KALMAN_BANK_COUNT_CAP}], got {n!r}")
-        if any(c < 0.0 for c in v["c"]):
-            raise ValueError("state.c: must hold values >= 0")
-        self.x, self.c, self.y0, self.n = list(v["x"]), list(v["c"]), v["y0"], int(n)
-        if self.n > 0:
-            self._gains_at(self.n - 1)                                 # S̃ of the last sample used
+        def count(key: str, top: int) -> int:
+            value = v[key]
+            if not (0.0 <= value <= top and value == math.floor(value)):
+                raise ValueError(f"state.{key}: must be an integer in [0, {top}], got {value!r}")
+            return int(value)
+
+        n, n_held = count("n", KALMAN_BANK_COUNT_CAP), count("n_held", KALMAN_BANK_COUNT_CAP)
+        run, lane = count("run", self._hold), count("lane", len(self._lanes) - 1)
+        for key in ("c", "c_held"):
+            if any(c < 0.0 for c in v[key]):
+                raise ValueError(f"state.{key}: must hold values >= 0")
+        if not v["gate"] >= 0.0:
+            raise ValueError(f"state.gate: must be >= 0, got {v['gate']!r}")
+        for key in ("gate_weight", "gate_weight_start"):
+            if not 0.0 <= v[key] <= 1.0:
+                raise ValueError(f"state.{key}: must be in [0, 1], got {v[key]!r}")
+        if not v["gate_start"] >= 0.0:
+            raise ValueError(f"state.gate_start: must be >= 0, got {v['gate_start']!r}")
+        if any(e < 0.0 for e in v["e2_held"]):
+            raise ValueError("state.e2_held: must hold values >= 0")
+        e2_count = count("e2_count", run)
+        self.lanes = [list(v["x"]), list(v["c"]), n]
+        self.held = [list(v["x_held"]), list(v["c_held"]), n_held]
+        self.y0, self.run, self.gate, self.gate_weight, self.selected = v["y0"], run, v["gate"], v["gate_weight"], lane
+        self.gate_start, self.gate_weight_start = v["gate_start"], v["gate_weight_start"]
+        self.e2_held = list(v["e2_held"][:e2_count])
 
     @staticmethod
     def _defaults(h: float) -> Dict[str, Any]:
-        # The memory of the design study (docs/results.md): 300, 1,000 and 3,000 samples scored alike.
-        return {"memory": 1000.0}
+        # The memory of the design study (docs/results.md): 300, 1,000 and 3,000 samples scored alike; the hold
+        # covers the lab's outlier bursts (1 to 5 samples).
+        return {"memory": 1000.0, "hold": 5}
 
     @staticmethod
     def _check(p: Mapping[str, Any], h: float) -> None:
         check_param(p, "memory", lower=1.0, lower_open=False, range_text="finite, >= 1 (samples)")
+        check_integer_param(p, "hold", 0, KALMAN_BANK_MAX_HOLD)
 
     @staticmethod
     def _space(h: float) -> Dict[str, Tuple[float, float, bool]]:
-        return {"memory": (10.0, 1e5, True)}
+        return {"memory": (10.0, 1e5, True), "hold": (0, KALMAN_BANK_MAX_HOLD, False)}
 
 
 #: The reference class of each method, in the order of ``METHODS`` (each registers itself when defined;

@@ -235,8 +235,9 @@ def synthetic_samples(signal: str, n: int, h: float, noise: float = 0.0, quantis
     offset : float, optional
         Constant added to the signal, m.
     bad : tuple of (start, length, kind), optional
-        Runs of non-finite samples: kind ``nan``, ``inf``, ``-inf`` or ``mix``
-        (NaN, +inf, −inf in turn).
+        Runs of bad samples: kind ``nan``, ``inf``, ``-inf`` or ``mix``
+        (NaN, +inf, −inf in turn), or a finite number, the value the samples
+        are set to (a burst of outliers).
     seed : int, optional
         Seed of the noise.
 

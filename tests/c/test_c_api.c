@@ -7,6 +7,9 @@
 
 #include "sidiff/sidiff.h"
 
+/* +1 per row of the status table (status_table.h, which sidiff.h includes) */
+#define SIDIFF_TEST_ROW(name, NAME, value, f, fa, fb, range) +1
+
 static int failures = 0;
 #define CHECK(cond)                                    \
   do {                                                 \
@@ -48,7 +51,9 @@ int main(void) {
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_IMAGE), "invalid_image") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_STEPS_MISMATCH), "steps_mismatch") == 0);
   CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_PARAM_MEMORY), "invalid_param_memory") == 0);
-  CHECK(strcmp(sidiff_status_string((sidiff_status)45), "unknown") == 0);
+  CHECK(strcmp(sidiff_status_string(SIDIFF_INVALID_PARAM_HOLD), "invalid_param_hold") == 0);
+  CHECK(strcmp(sidiff_status_string((sidiff_status)(0 SIDIFF_STATUS_TABLE(SIDIFF_TEST_ROW))), "unknown") ==
+        0); /* one past the table's last row */
 
   /* The robust preset outside its supported h (issue 21, 11): SIDIFF_INVALID_H, and validation names
    * h and the preset's range, not a stage field the caller never set. */

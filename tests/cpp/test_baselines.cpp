@@ -86,7 +86,9 @@ constexpr std::size_t scalar_count(const FoawState<S>*) {
 }
 template <class S>
 constexpr std::size_t scalar_count(const KalmanBankState<S>*) {
-  return kKalmanBankStateSize + kKalmanBankLaneCount + 2;
+  // B and B' (x̂, c, n each), y0, the run's length, the gate (mean, weight, and at the run's start), the lane,
+  // the run's e² and their count
+  return 2 * (kKalmanBankStateSize + kKalmanBankLaneCount + 1) + 1 + 1 + 4 + 1 + kKalmanBankMaxHold + 1;
 }
 
 template <class Config>
@@ -1049,7 +1051,7 @@ TEMPLATE_TEST_CASE("kalman_bank: a sample whose criterion would overflow is not 
   const auto after = b.state();
   CHECK(after.c == before.c);  // not counted
   CHECK(after.n == before.n);
-  CHECK(b.step(static_cast<S>(1.0)).valid);
+  CHECK(b.step(static_cast<S>(0.01 * 101)).valid);  // the ramp goes on (a sample off it would be an outlier)
 }
 
 TEMPLATE_TEST_CASE("kalman_bank: set_state refuses a count out of range or a negative criterion",
@@ -1070,6 +1072,81 @@ TEMPLATE_TEST_CASE("kalman_bank: set_state refuses a count out of range or a neg
   auto capped = good;
   capped.n = static_cast<S>(kKalmanBankCountCap);  // every lane past its switch: valid
   CHECK(b.set_state(capped).ok());
+}
+
+TEMPLATE_TEST_CASE("kalman_bank: the gate drops a burst of up to `hold` outliers as if the samples were missing",
+                   "[baselines][kalman_bank]", double, float) {
+  // A sine with noise; bursts of 1 and 5 samples 0.3 m off (3,000 deviations): every estimate, valid flag and
+  // the lanes' state as with those samples missing (NaN), to the bit, since no later sample comes near the
+  // gate's bound in either run. A burst of 6 (> hold) is a change that stays: its samples are used.
+  using S = TestType;
+  const double h = 0.005;
+  std::vector<S> y(1500), gap;
+  std::uint32_t r = 7u;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    r = r * 1664525u + 1013904223u;
+    const double noise = (static_cast<double>(r >> 8) / 16777216.0 - 0.5) * 3.4641e-4;  // uniform, σ = 1e-4
+    y[k] = static_cast<S>(0.02 * std::sin(2.0 * static_cast<double>(k) * h) + noise);
+  }
+  const std::vector<S> clean = y;
+  gap = y;
+  for (std::size_t k : {400u, 800u, 801u, 802u, 803u, 804u}) {
+    y[k] += S(0.3);
+    gap[k] = std::numeric_limits<S>::quiet_NaN();
+  }
+  KalmanBank<S> a(KalmanBankConfig::defaults(h)), b(KalmanBankConfig::defaults(h));
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const Estimate<S> ea = a.step(y[k]), eb = b.step(gap[k]);
+    REQUIRE(ea.valid == eb.valid);
+    REQUIRE(ea.velocity() == eb.velocity());
+    REQUIRE(ea.acceleration() == eb.acceleration());
+  }
+  CHECK(a.state().x == b.state().x);
+  CHECK(a.state().c == b.state().c);
+  // Six in a row: the first five held (not valid), then used; the lanes' state after them is that of the bank
+  // without the gate (hold = 0), which used them as they came.
+  KalmanBankConfig off = KalmanBankConfig::defaults(h);
+  off.hold = 0;
+  KalmanBank<S> gated(KalmanBankConfig::defaults(h)), plain(off);
+  for (std::size_t k = 0; k < 1206; ++k) {
+    const S v = k >= 1200 ? clean[k] + S(0.3) : clean[k];
+    const bool valid = gated.step(v).valid;
+    REQUIRE(plain.step(v).valid);
+    if (k < 1200) REQUIRE(valid);
+    if (k >= 1200 && k < 1205) REQUIRE_FALSE(valid);
+  }
+  CHECK(gated.state().x == plain.state().x);
+  CHECK(gated.state().c == plain.state().c);
+  CHECK(gated.state().n == plain.state().n);
+}
+
+TEMPLATE_TEST_CASE("kalman_bank: hold is validated, and set_state refuses a run, lane or gate out of range",
+                   "[baselines][kalman_bank]", double, float) {
+  using S = TestType;
+  KalmanBankConfig c = KalmanBankConfig::defaults(0.01);
+  for (int hold : {-1, kKalmanBankMaxHold + 1}) {
+    c.hold = hold;
+    CHECK(validate(c).status == Status::invalid_param_hold);
+  }
+  c.hold = kKalmanBankMaxHold;
+  CHECK(validate(c).ok());
+  KalmanBank<S> b(KalmanBankConfig::defaults(0.01));
+  for (int k = 0; k < 200; ++k) b.step(static_cast<S>(0.001 * k + (k == 150 ? 1.0 : 0.0)));  // in a run at 150
+  const auto good = b.state();
+  REQUIRE(good.run == S(0));
+  const auto refused = [&](auto edit) {
+    auto bad = good;
+    edit(bad);
+    return b.set_state(bad).status == Status::invalid_state;
+  };
+  CHECK(refused([](auto& s) { s.run = S(6); }));  // more than hold
+  CHECK(refused([](auto& s) { s.run = S(1.5); }));
+  CHECK(refused([](auto& s) { s.lane = S(kKalmanBankLaneCount); }));
+  CHECK(refused([](auto& s) { s.e2_count = S(1); }));  // more than the run's samples
+  CHECK(refused([](auto& s) { s.gate_weight = S(1.5); }));
+  CHECK(refused([](auto& s) { s.gate = S(-1); }));
+  CHECK(refused([](auto& s) { s.e2_held[2] = S(-1); }));
+  CHECK(b.state() == good);
 }
 
 TEST_CASE("kalman_bank: the lanes' table is consistent", "[baselines][kalman_bank]") {

@@ -275,7 +275,10 @@ TEST_CASE("the status table: values 0 … N-1 in order, every code named, the C 
     CHECK(names.insert(to_string(kStatuses[i])).second);
     CHECK(std::string(to_string(kStatuses[i])) != "unknown");
   }
-  CHECK(kStatusCount == 45);
+  // the table's rows, counted apart from kStatusCount: a row lost to the enum or the list would differ
+#define SIDIFF_TEST_ROW(name, NAME, value, f, fa, fb, range) +1
+  CHECK(kStatusCount == 0 SIDIFF_STATUS_TABLE(SIDIFF_TEST_ROW));
+#undef SIDIFF_TEST_ROW
   CHECK(static_cast<int>(SIDIFF_INVALID_FOAW_N_MAX) == static_cast<int>(Status::invalid_foaw_n_max));
   CHECK(static_cast<int>(SIDIFF_KALMAN_NOT_CONVERGED) == static_cast<int>(Status::kalman_not_converged));
 }

@@ -33,6 +33,7 @@ long allocations_in_steps(const typename D::config_type& config, int n) {
     const double t = k * config.h_s;
     Scalar y = static_cast<Scalar>(0.04 * std::sin(0.15 * t) + 1e-4 * std::sin(97.0 * t));
     if (k % 1000 >= 990) y = std::numeric_limits<Scalar>::quiet_NaN();  // bursts of bad samples
+    if (k % 1000 >= 500 && k % 1000 < 500 + (k / 1000) % 8) y += Scalar(0.3);  // outliers, runs of 0 to 7
     if (k % 5000 == 17) y = std::numeric_limits<Scalar>::infinity();
     acc += static_cast<double>(d.step(y).acceleration());  // one estimate type for every method
   }

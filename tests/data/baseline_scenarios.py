@@ -56,6 +56,9 @@ class BaselineScenario(SignalScenario):
 
 NAN_BURSTS = ((100, 5, "nan"), (400, 30, "nan"), (1500, 1, "nan"))
 INF_BURSTS = ((50, 3, "inf"), (300, 4, "-inf"), (500, 9, "mix"))
+#: Outlier bursts (the samples set to a value far from the signal), one with bad samples inside it.
+KB_OUTLIERS = ((58, 2, "0.3"), (150, 1, "0.3"), (250, 5, "-0.2"), (350, 6, "0.25"), (450, 3, "0.3"),
+               (451, 1, "nan"), (550, 1, "1e300"))
 
 BASELINE_SCENARIOS: List[BaselineScenario] = [
     # explicit_euler
@@ -129,6 +132,14 @@ BASELINE_SCENARIOS: List[BaselineScenario] = [
                      noise=1e-3, offset=0.3, bad=((0, 4, "nan"),) + INF_BURSTS, golden=True),
     BaselineScenario("kb_quantised", "kalman_bank", ("h=0.002",), n=4000, signal="paper", noise=0.0,
                      quantisation=1e-5),
+    # the outlier gate: bursts of 1 and 5 samples dropped, one of 6 (past the hold) used, a burst with bad samples
+    # inside it, a burst at the gate's first sample; without the gate, the same samples
+    BaselineScenario("kb_outliers", "kalman_bank", ("h=0.005",), n=3000, signal="multisine", noise=1e-4,
+                     bad=KB_OUTLIERS, golden=True),
+    BaselineScenario("kb_outliers_no_gate", "kalman_bank", ("h=0.005", "params.hold=0"), n=3000,
+                     signal="multisine", noise=1e-4, bad=KB_OUTLIERS),
+    BaselineScenario("kb_outliers_hold_1", "kalman_bank", ("h=0.05", "params.hold=1"), n=3000,
+                     signal="accel_steps", noise=1e-3, bad=KB_OUTLIERS),
     # past the last lane's switch (sample 34,432): every lane at its steady-state gain, the count capped
     BaselineScenario("kb_past_every_switch", "kalman_bank", ("h=0.005", "params.memory=3000"), n=36000,
                      signal="accel_steps", noise=1e-4),

@@ -153,6 +153,9 @@ int main() {
   cascade<FirmwareFast>("cascade_robust_h1ms_fastpow", sidiff::presets::robust(0.001), floor);
 
   make_signal(0.2);
+  // Outlier bursts of 1, 5 and 7 samples (kalman_bank's gate: a run dropped, one as long as its hold, one that
+  // stays), so that the largest step is one of a run's.
+  for (int k : {700, 1100, 1101, 1102, 1103, 1104, 1500, 1501, 1502, 1503, 1504, 1505, 1506}) g_y[k] += 0.3f;
   sidiff::baselines::for_each_method([&](auto tag) {
     using Tag = decltype(tag);
     using B = typename Tag::template type<float>;

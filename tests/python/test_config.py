@@ -629,10 +629,12 @@ def test_every_status_code_is_exposed_to_python():
     from pathlib import Path
     from sidiff import _core
     table = (Path(__file__).resolve().parents[2] / "include" / "sidiff" / "status_table.h").read_text()
-    names = re.findall(r"^\s+X\((\w+), ", table, re.M)
-    assert len(names) == 45
+    rows = re.findall(r"^\s+X\((\w+), \w+, (\d+), ", table, re.M)
+    names = [name for name, _ in rows]
+    assert len(rows) == table.count("  X(")                 # every row read
+    assert [int(v) for _, v in rows] == list(range(len(rows)))  # its values 0 … N − 1, in order
     assert list(_core.Status.__members__) == names
-    assert [int(v) for v in _core.Status.__members__.values()] == list(range(45))
+    assert [int(v) for v in _core.Status.__members__.values()] == list(range(len(names)))
 
 
 # ---------------------------------------------------------------------------
@@ -775,6 +777,8 @@ RULES = [
     ("kalman_bank", 0.2, {"memory": 0.5}, "params.memory", "invalid_param_memory", ">= 1"),
     ("kalman_bank", 0.2, {"memory": INF}, "params.memory", "invalid_param_memory", ">= 1"),
     ("kalman_bank", 0.2, {"memory": NAN}, "params.memory", "invalid_param_memory", ">= 1"),
+    ("kalman_bank", 0.2, {"hold": -1}, "params.hold", "invalid_param_hold", "{0, ..., 16}"),
+    ("kalman_bank", 0.2, {"hold": 17}, "params.hold", "invalid_param_hold", "{0, ..., 16}"),
 ]
 
 
@@ -808,7 +812,7 @@ def test_rule_table_covers_every_status_of_the_baselines():
                         "hgo_unstable_lambda1", "hgo_unstable_lambda2", "invalid_param_L", "invalid_param_k1",
                         "invalid_param_k2", "invalid_param_k3", "invalid_param_q", "invalid_param_r",
                         "kalman_bandwidth", "invalid_lp_order", "invalid_lp_cutoff", "invalid_foaw_d",
-                        "invalid_foaw_n_max", "invalid_param_memory"}
+                        "invalid_foaw_n_max", "invalid_param_memory", "invalid_param_hold"}
     # every parameter of every method appears in at least one rule
     for m in METHODS:
         touched = {k for r in RULES if r[0] == m for k in r[2]}

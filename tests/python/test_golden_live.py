@@ -97,7 +97,8 @@ def test_scenarios_span_the_brief():
     noises = {s.noise for s in BASELINE_SCENARIOS}
     assert min(noises) == 0.0 and max(noises) >= 1e-3
     kinds = {kind for s in BASELINE_SCENARIOS for _, _, kind in s.bad}
-    assert kinds == {"nan", "inf", "-inf", "mix"}
+    assert {"nan", "inf", "-inf", "mix"} <= kinds
+    assert all(k in ("nan", "inf", "-inf", "mix") or math.isfinite(float(k)) for k in kinds)   # else outliers
     assert any(start == 0 for s in BASELINE_SCENARIOS for start, _, _ in s.bad)   # leading bad samples
 
 
@@ -115,7 +116,10 @@ def test_baseline_cpp_matches_reference(sc):
     # finite input never yields a non-finite state
     for name in ("position", "velocity", "acceleration"):
         assert np.all(np.isfinite(getattr(cpp, name))), name
-    assert np.array_equal(cpp.valid, np.isfinite(y))
+    # a bad sample is never valid; a method may also leave a finite one unused (kalman_bank: an outlier held
+    # or an e² that overflows), and then both backends say so
+    assert not np.any(np.asarray(cpp.valid, bool) & ~np.isfinite(y))
+    assert np.array_equal(cpp.valid, ref.valid)
 
 
 def _read_csv(path: Path):

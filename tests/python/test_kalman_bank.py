@@ -147,10 +147,102 @@ def test_a_polynomial_is_followed_exactly_from_the_first_samples():
     assert tr.position[1] == y[0] + ((y[1] - y[0]) + (y[1] - y[0]))
 
 
-def test_its_memory_is_validated_and_is_its_only_parameter():
-    assert default_config("kalman_bank", 0.01).params == {"memory": 1000.0}
+def test_its_parameters_are_the_memory_and_the_hold_and_are_validated():
+    assert default_config("kalman_bank", 0.01).params == {"memory": 1000.0, "hold": 5}
     with pytest.raises(ValueError, match=r"params\.memory: .*>= 1"):
-        BaselineConfig("kalman_bank", 0.01, {"memory": 0.9}).validate()
+        BaselineConfig("kalman_bank", 0.01, {"memory": 0.9, "hold": 5}).validate()
+    for hold in (-1, 17, 2.5):
+        with pytest.raises(ValueError, match=r"params\.hold: .*\{0, \.\.\., 16\}"):
+            BaselineConfig("kalman_bank", 0.01, {"memory": 1000.0, "hold": hold}).validate()
+
+
+def _noisy_sine(h, n, sigma=1e-4, seed=5):
+    k = np.arange(n)
+    return 0.02 * np.sin(2.0 * k * h) + sigma * np.random.default_rng(seed).standard_normal(n)
+
+
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+@pytest.mark.parametrize("size", [50.0, 1e6])
+def test_the_gate_drops_bursts_of_up_to_hold_outliers_as_if_the_samples_were_missing(backend, size):
+    # Bursts of 1, 3 and 5 samples (the hold), `size` deviations off, after the gate's warm-up: the run is
+    # the one with those samples missing, bit for bit (estimates, valid flags, the lanes' state), whatever
+    # the outliers' size: a held sample teaches the gate only its bound, so no later sample comes near it
+    # in either run. Without the gate (hold = 0) the outliers are used and the velocity is off.
+    h, n = 0.005, 2000
+    y = _noisy_sine(h, n)
+    spike, gap = y.copy(), y.copy()
+    for first, length in ((300, 1), (700, 3), (1200, 5)):
+        spike[first:first + length] += size * 1e-4 * (-1) ** length
+        gap[first:first + length] = np.nan
+    cfg = default_config("kalman_bank", h)
+    a, b = make(cfg, backend=backend), make(cfg, backend=backend)
+    ta, tb = a.process(spike), b.process(gap)
+    for col in ("position", "velocity", "acceleration", "valid"):
+        np.testing.assert_array_equal(getattr(ta, col), getattr(tb, col), err_msg=col)
+    sa, sb = a.get_state(), b.get_state()
+    assert sa["x"] == sb["x"] and sa["c"] == sb["c"] and sa["n"] == sb["n"]
+    assert int(np.sum(~np.asarray(ta.valid, bool))) == 9              # the held samples only
+    plain = make(BaselineConfig("kalman_bank", h, dict(cfg.params, hold=0)), backend=backend).process(spike)
+    assert np.max(np.abs(plain.velocity - tb.velocity)[300:]) > 100 * np.max(np.abs(ta.velocity - tb.velocity))
+
+
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+def test_a_run_longer_than_the_hold_is_a_change_that_stays(backend):
+    # A step of 0.01 m (100 deviations) that stays: held for 5 samples (reported as predictions, not valid),
+    # then used: the lanes' state is then that of the bank without the gate, which used the samples as they
+    # came, and the velocity settles as it does there; the lane is picked anew (a slow lane picked before
+    # would not follow the step).
+    h, n = 0.005, 1600
+    y = _noisy_sine(h, n)
+    y[1000:] += 0.01
+    cfg = default_config("kalman_bank", h)
+    gated = make(cfg, backend=backend)
+    plain = make(BaselineConfig("kalman_bank", h, dict(cfg.params, hold=0)), backend=backend)
+    tg, tp = gated.process(y[:1006]), plain.process(y[:1006])
+    valid = np.asarray(tg.valid, bool)
+    assert valid[:1000].all() and not valid[1000:1005].any()
+    sg, sp = gated.get_state(), plain.get_state()
+    assert sg["x"] == sp["x"] and sg["c"] == sp["c"] and sg["n"] == sp["n"]
+    rest_g, rest_p = gated.process(y[1006:]), plain.process(y[1006:])
+    np.testing.assert_allclose(rest_g.velocity[200:], rest_p.velocity[200:], rtol=0, atol=1e-3)
+
+
+def test_an_outlier_of_any_size_widens_the_gate_by_a_bounded_factor():
+    # The gate's variance G/W (state gate / gate_weight) after one outlier of 1e8 deviations, over that before:
+    # the held sample teaches it its bound, 25 variances, with weight 1/memory (measured 1.03 at W = 0.8).
+    h = 0.005
+    y = _noisy_sine(h, 1000)
+    b = make(default_config("kalman_bank", h), backend="cpp")
+    b.process(y[:900])
+    before = b.get_state()
+    b.process(np.array([y[900] + 1e4]))
+    after = b.get_state()
+    assert after["run"] == 1.0
+    ratio = (after["gate"] / after["gate_weight"]) / (before["gate"] / before["gate_weight"])
+    assert 1.0 < ratio < 1.0 + 25.0 / 1000.0 / before["gate_weight"]
+
+
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+def test_a_state_saved_inside_a_run_resumes_it(backend):
+    # get_state in the middle of a burst, set_state into a fresh object: the rest of the run is the same, and
+    # both backends save the same state there.
+    h = 0.005
+    y = _noisy_sine(h, 1500)
+    y[1000:1003] += 0.05
+    cfg = default_config("kalman_bank", h)
+    whole = make(cfg, backend=backend).process(y)
+    first = make(cfg, backend=backend)
+    first.process(y[:1002])
+    state = first.get_state()
+    assert state["run"] == 2.0 and state["e2_count"] == 2.0
+    other = make(cfg, backend="reference" if backend == "cpp" else "cpp")
+    other.process(y[:1002])
+    assert other.get_state() == state
+    second = make(cfg, backend=backend)
+    second.set_state(state)
+    rest = second.process(y[1002:])
+    np.testing.assert_array_equal(rest.velocity, whole.velocity[1002:])
+    np.testing.assert_array_equal(rest.valid, whole.valid[1002:])
 
 
 def test_the_cpp_object_and_the_reference_pick_the_same_lane_at_every_step():

@@ -34,6 +34,7 @@ from sidiff.config import Config, ConfigError, Stage, Stages, paper_adaptive, pa
 from sidiff.reference import (
     FOAW_CAPACITY,
     ReferenceCascade,
+    butterworth,
     design_highpass,
     kalman_design,
     low_pass,
@@ -289,12 +290,24 @@ def test_low_pass_exact_step_response():
         low_pass(0.0, 1.0, h, tau, "bogus")
 
 
-@pytest.mark.parametrize("order,fc,h", [(4, 1.0, 0.2), (1, 0.3, 0.01), (8, 10.0, 0.001), (3, 2.4, 0.2)])
-def test_design_highpass_equals_scipy(order, fc, h):
-    sos = design_highpass(order, fc, h)
-    ref = scipy.signal.butter(order, fc, "highpass", fs=1 / h, output="sos")
-    np.testing.assert_array_equal(sos, ref)
+@pytest.mark.parametrize("btype", ["highpass", "lowpass"])
+@pytest.mark.parametrize("order,fc,h", [(4, 1.0, 0.2), (1, 0.3, 0.01), (8, 10.0, 0.001), (3, 2.4, 0.2),
+                                        (5, 24.0, 0.02), (7, 1e-6, 0.2), (2, 0.5, 0.005), (6, 1.0, 0.001)])
+def test_the_design_is_scipys_butter_to_rounding(order, fc, h, btype):
+    # Same steps, same section order and pairing; only the sines, cosines and tangent (the
+    # portable ones against NumPy's loops) and NumPy's vector complex products round differently.
+    # Measured worst 6.7e-16 of the largest coefficient over 176 designs; 4e-15 is a few ulp more.
+    sos = butterworth(order, fc, 1.0 / h, btype)
+    ref = scipy.signal.butter(order, fc, btype, fs=1 / h, output="sos")
     assert sos.shape == (ref.shape[0], 6)
+    assert np.max(np.abs(sos - ref)) <= 4e-15 * max(1.0, float(np.max(np.abs(ref))))
+    if btype == "highpass":
+        np.testing.assert_array_equal(design_highpass(order, fc, h), sos)
+
+
+def test_the_design_refuses_an_unknown_type():
+    with pytest.raises(ValueError, match="btype"):
+        butterworth(2, 1.0, 10.0, "bandpass")
 
 
 # ---------------------------------------------------------------------------
@@ -741,8 +754,10 @@ def test_lowpass_diff_is_sosfilt_then_differences(order, cutoff, h):
     cfg = BaselineConfig("lowpass_diff", h, {"order": order, "cutoff_hz": cutoff})
     y = noisy(1000, h, bad=False)
     tr = make(cfg, backend="reference").process(y)
-    sos = scipy.signal.butter(order, cutoff, "lowpass", fs=1 / h, output="sos")
-    f, _ = scipy.signal.sosfilt(sos, y, zi=scipy.signal.sosfilt_zi(sos) * y[0])
+    # The reference's design (SciPy's butter to rounding: test_the_design_is_scipys_butter_to_rounding)
+    # and steady state (sosfilt_zi's in closed form: test_highpass_start.py), filtered by SciPy.
+    sos = butterworth(order, cutoff, 1 / h, "lowpass")
+    f, _ = scipy.signal.sosfilt(sos, y, zi=unit_steady_state(sos) * y[0])
     v = np.diff(np.concatenate([[y[0]], f])) / h
     a = np.diff(np.concatenate([[0.0], v])) / h
     # the same operations (sosfilt's loop written out): equal to 1e-12 of the scale

@@ -29,16 +29,30 @@
 // the estimate scales with y; without noise the flat lane predicts best and
 // a sine passes at its amplitude.
 //
-// Cost: 49 lanes, 174 state values, no transcendental function; the lanes'
-// constants are compile-time tables (read-only data), the lanes of each order
-// a loop of fixed length. The selection is a discrete decision, written with
-// the same operations in the same order as the Python reference, which then
-// picks the same lanes bit for bit.
+// Outlier gate (params.hold > 0; docs/spec.md §10): a sample whose innovation
+// in lane b exceeds 5 gate deviations (G/W, a running mean of lane b's squared
+// innovation) starts a run of suspect samples: the held state B' (the lanes
+// before the run, predicted over it) is reported, not valid, while the lanes'
+// state B goes on using the samples. A sample back within the run's bound of
+// B''s prediction ends the run as outliers (B = B': the held samples dropped,
+// as if missing); a run longer than `hold` is a change that stays (B has used
+// every held sample, what replaying them would give, done as they came; B's
+// likeliest lane is reported). A held sample teaches the gate only its bound,
+// so that an outlier of any size widens it by a bounded factor; a run that
+// stays teaches its samples' e². The worst step is an ordinary one plus one
+// prediction of every lane; dropping is a swap of the two states.
+//
+// Cost: 49 lanes, 174 state values (twice: B and B'), no transcendental
+// function; the lanes' constants are compile-time tables (read-only data), the
+// lanes of each order a loop of fixed length. The selection is a discrete
+// decision, written with the same operations in the same order as the Python
+// reference, which then picks the same lanes bit for bit.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -64,6 +78,14 @@ constexpr int kalman_bank_last_switch() noexcept {
 inline constexpr int kKalmanBankStateSize = detail::kalman_bank_state_size();
 /// Samples at the start that enter no criterion: S̃ is infinite up to sample m − 1 of the highest order.
 inline constexpr int kKalmanBankSkip = 7;
+/// The gate tests a sample once this many samples are used (kKalmanBankSkip + 50 of criterion).
+inline constexpr int kKalmanBankGateFrom = kKalmanBankSkip + 50;
+/// The gate's bound on e² in gate variances: 5 deviations.
+inline constexpr double kKalmanBankGate2 = 25.0;
+/// The gate never calls a deviation of rounding suspect: |e| ≤ 16 ε |u| is within it (ε: the scalar's epsilon).
+inline constexpr double kKalmanBankRoundingUlps = 16.0;
+/// The largest `hold` (the e² of the held samples are kept for the gate).
+inline constexpr int kKalmanBankMaxHold = 16;
 /// The count of samples used stops here: every lane has switched to its steady-state gain.
 inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1;
 
@@ -71,6 +93,7 @@ inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1
 struct KalmanBankConfig {
   double h_s = 0.2;        ///< sampling period [s]
   double memory = 1000.0;  ///< the criterion's memory [samples] (its running mean's weight is 1/memory), ≥ 1
+  int hold = 5;            ///< the longest run of suspect samples dropped as outliers, 0 … 16 (0: no gate)
 
   /// Defaults at sampling period `h_s` (the same at every h: the lanes are in time units of h).
   static KalmanBankConfig defaults(double h_s) noexcept { return with_h(KalmanBankConfig{}, h_s); }
@@ -80,37 +103,58 @@ template <>
 struct ParamTable<KalmanBankConfig> {
   using C = KalmanBankConfig;
   static constexpr const char* method = "kalman_bank";
-  static constexpr Param<C> params[] = {real_param<C, &C::memory>("memory")};
+  static constexpr Param<C> params[] = {real_param<C, &C::memory>("memory"), int_param<C, &C::hold>("hold")};
 };
 
-/// h finite > 0; memory finite and ≥ 1.
+/// h finite > 0; memory finite and ≥ 1; hold in {0, …, 16}.
 inline Validation validate(const KalmanBankConfig& c) noexcept {
   if (const Validation v = detail::validate_h(c.h_s); !v.ok()) return v;
   if (!(detail::finite(c.memory) && c.memory >= 1.0)) return {Status::invalid_param_memory, Where::config};
+  if (!(c.hold >= 0 && c.hold <= kKalmanBankMaxHold)) return {Status::invalid_param_hold, Where::config};
   return {};
 }
 
-/// State: every lane's x̂ (lane after lane, in the table's order), every lane's criterion sum, the
-/// offset and the count of samples used.
+/// State: the lanes' state B (every lane's x̂, lane after lane in the table's order, every lane's criterion
+/// sum, the count of samples used), the offset, the held state B' (zero outside a run), the run's length,
+/// the gate's running mean and weight, the reported lane, and of the run (zero outside one): the gate's mean
+/// and weight at its start and the e² of its finite samples.
 template <class Scalar>
 struct KalmanBankState {
   std::array<Scalar, kKalmanBankStateSize> x{};
   std::array<Scalar, kKalmanBankLaneCount> c{};
   Scalar y0{};
   Scalar n{};
+  std::array<Scalar, kKalmanBankStateSize> x_held{};
+  std::array<Scalar, kKalmanBankLaneCount> c_held{};
+  Scalar n_held{};
+  Scalar run{};
+  Scalar gate{};
+  Scalar gate_weight{};
+  Scalar lane{};
+  Scalar gate_start{};
+  Scalar gate_weight_start{};
+  std::array<Scalar, kKalmanBankMaxHold> e2_held{};
+  Scalar e2_count{};
   std::uint64_t steps = 0;
   bool seeded = false;
   std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const KalmanBankState& o) const noexcept {
-    return x == o.x && c == o.c && y0 == o.y0 && n == o.n && steps == o.steps && seeded == o.seeded &&
+    return x == o.x && c == o.c && y0 == o.y0 && n == o.n && x_held == o.x_held && c_held == o.c_held &&
+           n_held == o.n_held && run == o.run && gate == o.gate && gate_weight == o.gate_weight &&
+           lane == o.lane && gate_start == o.gate_start && gate_weight_start == o.gate_weight_start &&
+           e2_held == o.e2_held && e2_count == o.e2_count && steps == o.steps && seeded == o.seeded &&
            config == o.config;
   }
   /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
     each_field(v, "x", &KalmanBankState::x, "c", &KalmanBankState::c, "y0", &KalmanBankState::y0, "n",
-               &KalmanBankState::n);
+               &KalmanBankState::n, "x_held", &KalmanBankState::x_held, "c_held", &KalmanBankState::c_held,
+               "n_held", &KalmanBankState::n_held, "run", &KalmanBankState::run, "gate", &KalmanBankState::gate,
+               "gate_weight", &KalmanBankState::gate_weight, "lane", &KalmanBankState::lane, "gate_start",
+               &KalmanBankState::gate_start, "gate_weight_start", &KalmanBankState::gate_weight_start, "e2_held",
+               &KalmanBankState::e2_held, "e2_count", &KalmanBankState::e2_count);
   }
 };
 
@@ -204,13 +248,22 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   explicit KalmanBankCore(const KalmanBankConfig& c) noexcept
       : h_(static_cast<Scalar>(c.h_s)),
         hh_(static_cast<Scalar>(c.h_s * c.h_s)),
-        w_(static_cast<Scalar>(1.0 / c.memory)) {}
+        w_(static_cast<Scalar>(1.0 / c.memory)),
+        hold_(c.hold) {}
 
   void zero() noexcept {
-    x_.fill(Scalar(0));
-    c_.fill(Scalar(0));
+    for (Lanes& b : buf_) {
+      b.x.fill(Scalar(0));
+      b.c.fill(Scalar(0));
+      b.n = 0;
+    }
+    cur_ = 0;
+    run_ = 0;
+    g_ = gw_ = g_start_ = gw_start_ = Scalar(0);
+    e2_.fill(Scalar(0));
+    e2_count_ = 0;
+    b_ = 0;
     y0_ = Scalar(0);
-    n_ = 0;
   }
   void seed(Scalar y) noexcept {
     zero();
@@ -219,55 +272,138 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
 
   Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u = y - y0_;
-    bool use = finite_y;
-    if (use) {  // every e_i² finite ⇔ (max |e_i|)² finite: squaring and its rounding are monotonic
-      Scalar emax = Scalar(0);
-      for (const KalmanBankGroup& g : kKalmanBankGroups)
-        for (int i = 0; i < g.count; ++i) {
-          const Scalar a = std::fabs(u - x_[at(g.offset + i * g.order)]);
-          emax = a > emax ? a : emax;
-        }
-      use = finite(emax * emax);  // else the criterion would overflow: the sample is not used
+    // used: finite, and every lane's e² finite (in B', too, during a run): (max |e_i|)² finite, squaring and
+    // its rounding being monotonic; else the criterion would overflow
+    bool use = finite_y && usable(buf_[at(cur_)], u) && (run_ == 0 || usable(buf_[at(1 - cur_)], u));
+    if (!use) {  // every lane only predicts (B' too, during a run, whose length counts the sample)
+      predict(buf_[at(cur_)], buf_[at(cur_)]);
+      if (run_ == 0) return report(buf_[at(cur_)], false);
+      predict(buf_[at(1 - cur_)], buf_[at(1 - cur_)]);
+      run_ = run_ < hold_ ? run_ + 1 : hold_;
+      return report(buf_[at(1 - cur_)], false);
     }
-    const int n = n_;
-    if (use) gains_at(n);  // G_m(n) and 1 − G_m(n)_0 of every order still expanding
-    step_group<3>(0, u, n, use);
-    step_group<4>(1, u, n, use);
-    step_group<7>(2, u, n, use);
-    if (use && n_ < kKalmanBankCountCap) ++n_;
-    if (use && n_ == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
-      return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), use);
-    const int b = select();
-    const Scalar* x = &x_[at(offset_of(b))];
-    return Estimate<Scalar>::motion(y0_ + x[0], x[1] / h_, x[2] / hh_, use);
+    if (hold_ > 0 && run_ > 0) {
+      Lanes& held = buf_[at(1 - cur_)];
+      const Scalar e = u - held.x[at(offset_of(b_))];
+      const Scalar ee = e * e;
+      const Scalar bound = run_bound();
+      if (ee <= bound || rounding(e, u)) {  // back within the run's bound: the run was outliers, dropped
+        cur_ = 1 - cur_;
+        run_ = 0;
+      } else if (run_ < hold_) {  // held: the gate learns the bound; B' predicts, B uses the sample
+        ++run_;
+        e2_[at(e2_count_++)] = ee;
+        learn(bound);
+        predict(held, held);
+        update(buf_[at(cur_)], u);
+        return report(held, false);
+      } else {  // a change that stays: the gate learns the run's e², B has used every held sample; its lane
+        run_ = 0;
+        g_ = g_start_;
+        gw_ = gw_start_;
+        for (int j = 0; j < e2_count_; ++j) learn(e2_[at(j)]);
+        b_ = select(buf_[at(cur_)]);
+      }
+    }
+    Lanes& b = buf_[at(cur_)];
+    const Scalar e = u - b.x[at(offset_of(b_))];
+    const Scalar ee = e * e;
+    if (hold_ > 0 && b.n > kKalmanBankGateFrom && ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) &&
+        !rounding(e, u)) {
+      // suspect: a run starts; B' = B predicted over the sample, B uses it
+      g_start_ = g_;
+      gw_start_ = gw_;
+      e2_count_ = 0;
+      e2_[at(e2_count_++)] = ee;
+      learn(run_bound());
+      Lanes& h = buf_[at(1 - cur_)];
+      predict(b, h);
+      h.c = b.c;
+      h.n = b.n;
+      run_ = 1;
+      update(b, u);
+      return report(h, false);
+    }
+    if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
+    update(b, u);
+    if (b.n == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
+      return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
+    b_ = select(b);
+    return report(b, true);
   }
 
   KalmanBankState<Scalar> save() const noexcept {
     KalmanBankState<Scalar> s;
-    s.x = x_;
-    s.c = c_;
+    const Lanes& b = buf_[at(cur_)];
+    s.x = b.x;
+    s.c = b.c;
     s.y0 = y0_;
-    s.n = static_cast<Scalar>(n_);
+    s.n = static_cast<Scalar>(b.n);
+    if (run_ > 0) {  // outside a run B' is not part of the state (the next run starts it afresh)
+      const Lanes& h = buf_[at(1 - cur_)];
+      s.x_held = h.x;
+      s.c_held = h.c;
+      s.n_held = static_cast<Scalar>(h.n);
+      s.gate_start = g_start_;
+      s.gate_weight_start = gw_start_;
+      s.e2_held = e2_;
+      s.e2_count = static_cast<Scalar>(e2_count_);
+    }
+    s.run = static_cast<Scalar>(run_);
+    s.gate = g_;
+    s.gate_weight = gw_;
+    s.lane = static_cast<Scalar>(b_);
     return s;
   }
   bool restorable(const KalmanBankState<Scalar>& s) const noexcept {
-    if (!all_finite(s.x) || !all_finite(s.c) || !finite(s.y0)) return false;
+    if (!all_finite(s.x) || !all_finite(s.c) || !finite(s.y0) || !all_finite(s.x_held) || !all_finite(s.c_held) ||
+        !all_finite(s.e2_held))
+      return false;
     for (Scalar v : s.c)
       if (v < Scalar(0)) return false;
-    return s.n >= Scalar(0) && s.n <= static_cast<Scalar>(kKalmanBankCountCap) && s.n == std::floor(s.n);
+    for (Scalar v : s.c_held)
+      if (v < Scalar(0)) return false;
+    for (Scalar v : s.e2_held)
+      if (v < Scalar(0)) return false;
+    const auto weight = [](Scalar v) { return v >= Scalar(0) && v <= Scalar(1); };
+    const auto count = [](Scalar v, double top) { return v >= Scalar(0) && v <= top && v == std::floor(v); };
+    return count(s.n, kKalmanBankCountCap) && count(s.n_held, kKalmanBankCountCap) && count(s.run, hold_) &&
+           count(s.lane, L - 1) && finite(s.gate) && s.gate >= Scalar(0) && weight(s.gate_weight) &&
+           finite(s.gate_start) && s.gate_start >= Scalar(0) && weight(s.gate_weight_start) &&
+           count(s.e2_count, s.run);
   }
   void restore(const KalmanBankState<Scalar>& s) noexcept {
-    x_ = s.x;
-    c_ = s.c;
+    cur_ = 0;
+    Lanes& b = buf_[0];
+    Lanes& h = buf_[1];
+    b.x = s.x;
+    b.c = s.c;
+    b.n = static_cast<int>(s.n);
+    h.x = s.x_held;
+    h.c = s.c_held;
+    h.n = static_cast<int>(s.n_held);
     y0_ = s.y0;
-    n_ = static_cast<int>(s.n);
-    if (n_ > 0) gains_at(n_ - 1);  // S̃ of the last sample used, for the selection
+    run_ = static_cast<int>(s.run);
+    g_ = s.gate;
+    gw_ = s.gate_weight;
+    b_ = static_cast<int>(s.lane);
+    g_start_ = s.gate_start;
+    gw_start_ = s.gate_weight_start;
+    e2_ = s.e2_held;
+    e2_count_ = static_cast<int>(s.e2_count);
   }
 
   /// The lane the last step reported (an index of kKalmanBankLanes).
-  int selected() const noexcept { return select(); }
+  int selected() const noexcept { return b_; }
 
  private:
+  /// One state of the lanes: every lane's x̂, its criterion sum, the count of samples used.
+  struct Lanes {
+    std::array<Scalar, kKalmanBankStateSize> x{};
+    std::array<Scalar, L> c{};
+    int n = 0;
+  };
+
   static constexpr std::size_t at(int i) noexcept { return static_cast<std::size_t>(i); }
   static constexpr KalmanBankConstants<Scalar> kK = kalman_bank_constants<Scalar>();
   /// 1/j!, rounded once from double.
@@ -278,6 +414,52 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     for (const KalmanBankGroup& g : kKalmanBankGroups)
       if (lane < g.first + g.count) return g.offset + (lane - g.first) * g.order;
     return 0;  // not reached
+  }
+
+  /// The run's bound on e²: 25 gate variances at its start, 25 · (G / W).
+  Scalar run_bound() const noexcept { return static_cast<Scalar>(kKalmanBankGate2) * (g_start_ / gw_start_); }
+  /// |e| ≤ 16 ε |u|: a deviation of rounding, never suspect.
+  static bool rounding(Scalar e, Scalar u) noexcept {
+    return std::fabs(e) <= static_cast<Scalar>(kKalmanBankRoundingUlps) * std::numeric_limits<Scalar>::epsilon() *
+                               std::fabs(u);
+  }
+  /// The gate's running mean learns v.
+  void learn(Scalar v) noexcept {
+    g_ = g_ + w_ * (v - g_);
+    gw_ = gw_ + w_ * (Scalar(1) - gw_);
+  }
+
+  /// Every lane's e² = (u − x̂_i[0])² finite in `b`.
+  static bool usable(const Lanes& b, Scalar u) noexcept {
+    Scalar emax = Scalar(0);
+    for (const KalmanBankGroup& g : kKalmanBankGroups)
+      for (int i = 0; i < g.count; ++i) {
+        const Scalar a = std::fabs(u - b.x[at(g.offset + i * g.order)]);
+        emax = a > emax ? a : emax;
+      }
+    return finite(emax * emax);
+  }
+
+  /// Lane b_ of `b` as the estimate.
+  Estimate<Scalar> report(const Lanes& b, bool valid) const noexcept {
+    const Scalar* x = &b.x[at(offset_of(b_))];
+    return Estimate<Scalar>::motion(y0_ + x[0], x[1] / h_, x[2] / hh_, valid);
+  }
+
+  /// `b` uses the sample u (update, criterion, prediction; n = n + 1 up to the cap).
+  void update(Lanes& b, Scalar u) noexcept {
+    const int n = b.n;
+    gains_at(n);  // G_m(n) and 1 − G_m(n)_0 of every order still expanding
+    step_group<3>(0, b, b, u, n, true);
+    step_group<4>(1, b, b, u, n, true);
+    step_group<7>(2, b, b, u, n, true);
+    if (b.n < kKalmanBankCountCap) ++b.n;
+  }
+  /// to.x = F from.x, every lane (`to` may be `from`).
+  void predict(const Lanes& from, Lanes& to) noexcept {
+    step_group<3>(0, from, to, Scalar(0), 0, false);
+    step_group<4>(1, from, to, Scalar(0), 0, false);
+    step_group<7>(2, from, to, Scalar(0), 0, false);
   }
 
   /// G_m(n), 1 − G_m(n)_0 and S̃ = 1/(1 − G_m(n)_0) (from sample kKalmanBankSkip on: before, G_m(n)_0 can
@@ -301,14 +483,16 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     (f(std::integral_constant<int, J>{}), ...);
   }
 
-  /// The lanes of order M (group gi): the update by sample u (when used), the criterion, the prediction.
+  /// The lanes of order M (group gi) from `from` into `to`: the update by sample u (when used), the
+  /// criterion, the prediction.
   template <int M>
-  void step_group(int gi, Scalar u, int n, bool use) noexcept {
+  void step_group(int gi, const Lanes& from, Lanes& to, Scalar u, int n, bool use) noexcept {
     const KalmanBankGroup& g = kKalmanBankGroups[gi];
     const bool count = use && n >= kKalmanBankSkip;
     for (int i = 0; i < g.count; ++i) {
       const int lane = g.first + i;
-      Scalar* xs = &x_[at(g.offset + i * M)];
+      const Scalar* xs = &from.x[at(g.offset + i * M)];
+      Scalar* out = &to.x[at(g.offset + i * M)];
       Scalar x[M];
       unrolled<M>([&](auto j) { x[j] = xs[j]; });
       if (use) {
@@ -318,7 +502,7 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
         unrolled<M>([&](auto j) { x[j] = x[j] + k[j] * e; });  // x_{k|k} = x_{k|k−1} + g e
         if (count) {
           const Scalar q = e * e * (expanding ? one_minus_g0_[at(gi)] : kK.inv_s[at(lane)]);  // e²/S̃
-          c_[at(lane)] = c_[at(lane)] + w_ * (q - c_[at(lane)]);
+          to.c[at(lane)] = to.c[at(lane)] + w_ * (q - to.c[at(lane)]);
         }
       }
       unrolled<M>([&](auto j) {  // x̂ = F x: x_j + x_{j+1} + x_{j+2}/2! + … in that order
@@ -328,22 +512,22 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
           constexpr int D = decltype(d)::value + 1;  // l = J + D
           t = D == 1 ? t + x[J + D] : t + kInvFact[D] * x[J + D];
         });
-        xs[J] = t;
+        out[J] = t;
       });
     }
   }
 
-  /// argmin_i c_i S̃_i(n − 1), the first of equals; lane 0 before any criterion.
-  int select() const noexcept {
-    if (n_ <= kKalmanBankSkip) return 0;
-    const int n = n_ - 1;  // the index of the last sample used
+  /// argmin_i c_i S̃_i(n − 1) over the lanes of `b`, the first of equals; lane 0 before any criterion.
+  int select(const Lanes& b) const noexcept {
+    if (b.n <= kKalmanBankSkip) return 0;
+    const int n = b.n - 1;  // the index of the last sample used
     int best = 0;
     Scalar best_c = Scalar(0);
     for (int gi = 0; gi < 3; ++gi) {
       const KalmanBankGroup& g = kKalmanBankGroups[gi];
       for (int lane = g.first; lane < g.first + g.count; ++lane) {
         const Scalar s = n < kKalmanBankLanes[lane].switch_at ? s_emp_[at(gi)] : kK.s[at(lane)];
-        const Scalar crit = c_[at(lane)] * s;
+        const Scalar crit = b.c[at(lane)] * s;
         if (lane == 0 || crit < best_c) {
           best = lane;
           best_c = crit;
@@ -354,13 +538,19 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   }
 
   Scalar h_{}, hh_{}, w_{};
+  int hold_ = 0;
   std::array<std::array<Scalar, 7>, 3> emp_{};
   std::array<Scalar, 3> one_minus_g0_{};
   std::array<Scalar, 3> s_emp_{};  ///< S̃ of the expanding lanes of each order at the last sample used
-  std::array<Scalar, kKalmanBankStateSize> x_{};
-  std::array<Scalar, L> c_{};
+  std::array<Lanes, 2> buf_{};     ///< B = buf_[cur_], B' = buf_[1 − cur_]
+  int cur_ = 0;
+  int run_ = 0;                    ///< suspect samples held (0: no run)
+  Scalar g_{}, gw_{};              ///< the gate's running mean of lane b's e² and its weight
+  Scalar g_start_{}, gw_start_{};  ///< … at the run's start
+  std::array<Scalar, kKalmanBankMaxHold> e2_{};  ///< the e² of the run's finite samples
+  int e2_count_ = 0;
+  int b_ = 0;                      ///< the lane reported
   Scalar y0_{};
-  int n_ = 0;
 };
 
 }  // namespace detail

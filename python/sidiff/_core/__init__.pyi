@@ -86,6 +86,7 @@ class Status(_Enum):
     invalid_image: ClassVar[Status]
     steps_mismatch: ClassVar[Status]
     invalid_param_memory: ClassVar[Status]
+    invalid_param_hold: ClassVar[Status]
     __members__: ClassVar[dict[str, Status]]
 
 class Where(_Enum):
