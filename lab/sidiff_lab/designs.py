@@ -633,7 +633,9 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
     widens it by a bounded factor); a sample back within the bound drops the run; a run longer than ``hold``
     is a change that stays: the gate forgets the bounds it learnt and learns the run's e² instead, the held
     samples are used, and the likeliest lane is picked anew (else a slow lane picked at rest stays picked
-    through a new motion that it cannot follow).
+    through a new motion that it cannot follow). After a gap (a missing sample outside a run) no run starts
+    until ``hold`` samples in a row are within the gate; till then every sample is used and teaches the gate
+    its e².
 
     Parameters
     ----------
@@ -668,6 +670,7 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
     ahead: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None  # base predicted over the run
     held: List[Optional[float]] = []
     e2: List[float] = []                                               # the run's e²
+    reacquire = 0                                                      # after a gap: samples within to re-arm
 
     def learn(g: Tuple[float, float], v: float) -> Tuple[float, float]:
         return g[0] + (v - g[0]) / MEMORY, g[1] + (1.0 - g[1]) / MEMORY
@@ -680,6 +683,7 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
                 out[k] = bank.lane(ahead, b)
                 continue
             st = bank.predict(st)
+            reacquire = hold                                           # a gap: the prediction runs on unchecked
             out[k] = bank.lane(st, b)
             continue
         u = float(yy[k]) - y0
@@ -705,13 +709,18 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
             base, ahead, held, e2 = None, None, [], []
         e = u - float(bank.lane(st, b)[0])
         if st[2] > bank.skip + GATE_WARM_UP and e * e > k2 * (gate[0] / gate[1]) and abs(e) > rounding * abs(u):
-            base, held, e2, start = st, [u], [e * e], gate             # suspect: reported as a missing sample
-            gate = learn(gate, k2 * (start[0] / start[1]))
-            ahead = bank.predict(st)
-            out[k] = bank.lane(ahead, b)
-            continue
-        if st[2] > bank.skip:
-            gate = learn(gate, e * e)
+            if reacquire == 0:
+                base, held, e2, start = st, [u], [e * e], gate         # suspect: reported as a missing sample
+                gate = learn(gate, k2 * (start[0] / start[1]))
+                ahead = bank.predict(st)
+                out[k] = bank.lane(ahead, b)
+                continue
+            gate = learn(gate, e * e)                                  # reacquiring: used, as any sample
+            reacquire = hold
+        else:
+            reacquire = max(reacquire - 1, 0)
+            if st[2] > bank.skip:
+                gate = learn(gate, e * e)
         st = bank.update(st, u)
         b = bank.select(st)
         out[k] = bank.lane(st, b)

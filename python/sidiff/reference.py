@@ -2063,8 +2063,8 @@ class ReferenceKalmanBank(BaselineReference):
     _layout = {"x": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c": len(_schema.KALMAN_BANK_LANES),
                "y0": None, "n": None,
                "x_held": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c_held": len(_schema.KALMAN_BANK_LANES),
-               "n_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None, "gate_start": None,
-               "gate_weight_start": None, "e2_held": KALMAN_BANK_MAX_HOLD, "e2_count": None}
+               "n_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None, "run_bound": None,
+               "gate_run": None, "gate_weight_run": None, "reacquire": None}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
@@ -2089,8 +2089,9 @@ class ReferenceKalmanBank(BaselineReference):
         self.run = 0
         self.gate, self.gate_weight = 0.0, 0.0
         self.selected = 0
-        self.gate_start, self.gate_weight_start = 0.0, 0.0            # the gate's mean and weight at the run's start
-        self.e2_held: List[float] = []                               # the e² of the run's finite samples
+        self.run_bound = 0.0                                          # the run's bound on e²
+        self.gate_run, self.gate_weight_run = 0.0, 0.0                # the gate from the run's start, its e² learnt
+        self.reacquire = 0                                            # after a gap: samples within still to re-arm
 
     def _seed(self, y: float) -> None:
         self._zero()
@@ -2150,10 +2151,6 @@ class ReferenceKalmanBank(BaselineReference):
         x = b[0]
         return self.y0 + x[o], x[o + 1] / self._h, x[o + 2] / self._hh, valid
 
-    def _run_bound(self) -> float:
-        """The run's bound on e²: 25 gate variances at its start."""
-        return KALMAN_BANK_GATE2 * (self.gate_start / self.gate_weight_start)
-
     @staticmethod
     def _rounding(e: float, u: float) -> bool:
         """|e| ≤ 16 ε |u|: a deviation of rounding, never suspect (ε of double)."""
@@ -2164,13 +2161,19 @@ class ReferenceKalmanBank(BaselineReference):
         self.gate = self.gate + self._w * (v - self.gate)
         self.gate_weight = self.gate_weight + self._w * (1.0 - self.gate_weight)
 
+    def _learn_run(self, v: float) -> None:
+        """The run's gate (the gate from the run's start) learns v: what the gate becomes if the run stays."""
+        self.gate_run = self.gate_run + self._w * (v - self.gate_run)
+        self.gate_weight_run = self.gate_weight_run + self._w * (1.0 - self.gate_weight_run)
+
     def _step(self, y: float, finite: bool) -> Tuple[float, float, float, bool]:
         """One step (docs/spec.md §10): the estimate and whether the sample was used."""
         u = y - self.y0
         use = finite and self._usable(self.lanes, u) and (self.run == 0 or self._usable(self.held, u))
         if not use:                                                    # every lane only predicts
             self._predict(self.lanes[0], self.lanes[0])
-            if self.run == 0:
+            if self.run == 0:                                          # a gap: the next samples reacquire
+                self.reacquire = self._hold
                 return self._report(self.lanes, False)
             self._predict(self.held[0], self.held[0])
             self.run = min(self.run + 1, self._hold)
@@ -2178,39 +2181,43 @@ class ReferenceKalmanBank(BaselineReference):
         if self._hold > 0 and self.run > 0:
             e = u - self.held[0][self._offset[self.selected]]
             ee = e * e
-            bound = self._run_bound()
+            bound = self.run_bound
             if ee <= bound or self._rounding(e, u):                    # back within the run's bound: outliers
                 self.lanes, self.held = self.held, self.lanes
                 self.run = 0
             elif self.run < self._hold:                                # held: the gate learns the bound
                 self.run += 1
-                self.e2_held.append(ee)
+                self._learn_run(ee)
                 self._learn(bound)
                 self._predict(self.held[0], self.held[0])
                 self._update(self.lanes, u)
                 return self._report(self.held, False)
             else:                                                      # a change that stays: its e², B's lane
                 self.run = 0
-                self.gate, self.gate_weight = self.gate_start, self.gate_weight_start
-                for v in self.e2_held:
-                    self._learn(v)
+                self.gate, self.gate_weight = self.gate_run, self.gate_weight_run
                 self.selected = self._select(self.lanes)
         b = self.lanes
         e = u - b[0][self._offset[self.selected]]
         ee = e * e
         if (self._hold > 0 and b[2] > KALMAN_BANK_GATE_FROM and ee > KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)
-                and not self._rounding(e, u)):
-            self.gate_start, self.gate_weight_start = self.gate, self.gate_weight   # suspect: a run starts
-            self.e2_held = [ee]
-            self._learn(self._run_bound())
-            self._predict(b[0], self.held[0])
-            self.held[1] = list(b[1])
-            self.held[2] = b[2]
-            self.run = 1
-            self._update(b, u)
-            return self._report(self.held, False)
-        if self._hold > 0 and b[2] > KALMAN_BANK_SKIP:
-            self._learn(ee)                                            # the gate's mean of lane b's e²
+                and not self._rounding(e, u)):                         # suspect
+            if self.reacquire == 0:                                    # a run starts
+                self.run_bound = KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)
+                self.gate_run, self.gate_weight_run = self.gate, self.gate_weight
+                self._learn_run(ee)
+                self._learn(self.run_bound)
+                self._predict(b[0], self.held[0])
+                self.held[1] = list(b[1])
+                self.held[2] = b[2]
+                self.run = 1
+                self._update(b, u)
+                return self._report(self.held, False)
+            self._learn(ee)                                            # reacquiring after a gap: used, as any
+            self.reacquire = self._hold
+        else:
+            self.reacquire = max(self.reacquire - 1, 0)
+            if self._hold > 0 and b[2] > KALMAN_BANK_SKIP:
+                self._learn(ee)                                        # the gate's mean of lane b's e²
         self._update(b, u)
         if b[2] == 2:                 # the second sample: the line through the two (the lanes' fit is not determined)
             return self.y0 + (u + u), u / self._h, 0.0, True
@@ -2245,11 +2252,10 @@ class ReferenceKalmanBank(BaselineReference):
                 "c_held": list(self.held[1]) if in_run else [0.0] * count,
                 "n_held": float(self.held[2]) if in_run else 0.0, "run": float(self.run), "gate": self.gate,
                 "gate_weight": self.gate_weight, "lane": float(self.selected),
-                "gate_start": self.gate_start if in_run else 0.0,
-                "gate_weight_start": self.gate_weight_start if in_run else 0.0,
-                "e2_held": (self.e2_held + [0.0] * KALMAN_BANK_MAX_HOLD)[:KALMAN_BANK_MAX_HOLD] if in_run
-                else [0.0] * KALMAN_BANK_MAX_HOLD,
-                "e2_count": float(len(self.e2_held)) if in_run else 0.0}
+                "run_bound": self.run_bound if in_run else 0.0,
+                "gate_run": self.gate_run if in_run else 0.0,
+                "gate_weight_run": self.gate_weight_run if in_run else 0.0,
+                "reacquire": float(self.reacquire)}
 
     def _load(self, v: Dict[str, Any]) -> None:
         def count(key: str, top: int) -> int:
@@ -2260,24 +2266,21 @@ class ReferenceKalmanBank(BaselineReference):
 
         n, n_held = count("n", KALMAN_BANK_COUNT_CAP), count("n_held", KALMAN_BANK_COUNT_CAP)
         run, lane = count("run", self._hold), count("lane", len(self._lanes) - 1)
+        reacquire = count("reacquire", self._hold)
         for key in ("c", "c_held"):
             if any(c < 0.0 for c in v[key]):
                 raise ValueError(f"state.{key}: must hold values >= 0")
-        if not v["gate"] >= 0.0:
-            raise ValueError(f"state.gate: must be >= 0, got {v['gate']!r}")
-        for key in ("gate_weight", "gate_weight_start"):
+        for key in ("gate", "run_bound", "gate_run"):
+            if not v[key] >= 0.0:
+                raise ValueError(f"state.{key}: must be >= 0, got {v[key]!r}")
+        for key in ("gate_weight", "gate_weight_run"):
             if not 0.0 <= v[key] <= 1.0:
                 raise ValueError(f"state.{key}: must be in [0, 1], got {v[key]!r}")
-        if not v["gate_start"] >= 0.0:
-            raise ValueError(f"state.gate_start: must be >= 0, got {v['gate_start']!r}")
-        if any(e < 0.0 for e in v["e2_held"]):
-            raise ValueError("state.e2_held: must hold values >= 0")
-        e2_count = count("e2_count", run)
         self.lanes = [list(v["x"]), list(v["c"]), n]
         self.held = [list(v["x_held"]), list(v["c_held"]), n_held]
         self.y0, self.run, self.gate, self.gate_weight, self.selected = v["y0"], run, v["gate"], v["gate_weight"], lane
-        self.gate_start, self.gate_weight_start = v["gate_start"], v["gate_weight_start"]
-        self.e2_held = list(v["e2_held"][:e2_count])
+        self.run_bound, self.gate_run, self.gate_weight_run = v["run_bound"], v["gate_run"], v["gate_weight_run"]
+        self.reacquire = reacquire
 
     @staticmethod
     def _defaults(h: float) -> Dict[str, Any]:

@@ -86,9 +86,9 @@ constexpr std::size_t scalar_count(const FoawState<S>*) {
 }
 template <class S>
 constexpr std::size_t scalar_count(const KalmanBankState<S>*) {
-  // B and B' (x̂, c, n each), y0, the run's length, the gate (mean, weight, and at the run's start), the lane,
-  // the run's e² and their count
-  return 2 * (kKalmanBankStateSize + kKalmanBankLaneCount + 1) + 1 + 1 + 4 + 1 + kKalmanBankMaxHold + 1;
+  // B and B' (x̂, c, n each), y0, the run's length, the gate (mean, weight), the lane, the run's bound and the
+  // run's gate (mean, weight: the gate from the run's start, learning the run's e²)
+  return 2 * (kKalmanBankStateSize + kKalmanBankLaneCount + 1) + 1 + 1 + 2 + 1 + 3;
 }
 
 template <class Config>
@@ -1142,10 +1142,11 @@ TEMPLATE_TEST_CASE("kalman_bank: hold is validated, and set_state refuses a run,
   CHECK(refused([](auto& s) { s.run = S(6); }));  // more than hold
   CHECK(refused([](auto& s) { s.run = S(1.5); }));
   CHECK(refused([](auto& s) { s.lane = S(kKalmanBankLaneCount); }));
-  CHECK(refused([](auto& s) { s.e2_count = S(1); }));  // more than the run's samples
   CHECK(refused([](auto& s) { s.gate_weight = S(1.5); }));
+  CHECK(refused([](auto& s) { s.gate_weight_run = S(-0.5); }));
   CHECK(refused([](auto& s) { s.gate = S(-1); }));
-  CHECK(refused([](auto& s) { s.e2_held[2] = S(-1); }));
+  CHECK(refused([](auto& s) { s.gate_run = S(-1); }));
+  CHECK(refused([](auto& s) { s.run_bound = std::numeric_limits<S>::infinity(); }));
   CHECK(b.state() == good);
 }
 

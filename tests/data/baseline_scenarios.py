@@ -59,6 +59,10 @@ INF_BURSTS = ((50, 3, "inf"), (300, 4, "-inf"), (500, 9, "mix"))
 #: Outlier bursts (the samples set to a value far from the signal), one with bad samples inside it.
 KB_OUTLIERS = ((58, 2, "0.3"), (150, 1, "0.3"), (250, 5, "-0.2"), (350, 6, "0.25"), (450, 3, "0.3"),
                (451, 1, "nan"), (550, 1, "1e300"))
+# gaps outside a run, from 1 to 100 samples (the bank reacquires after each), an outlier right after one and a
+# burst right after another
+KB_GAPS = ((100, 1, "nan"), (150, 10, "nan"), (200, 30, "inf"), (280, 100, "nan"), (420, 20, "nan"),
+           (440, 1, "0.3"), (500, 3, "nan"), (503, 5, "-0.2"))
 
 BASELINE_SCENARIOS: List[BaselineScenario] = [
     # explicit_euler
@@ -136,6 +140,8 @@ BASELINE_SCENARIOS: List[BaselineScenario] = [
     # inside it, a burst at the gate's first sample; without the gate, the same samples
     BaselineScenario("kb_outliers", "kalman_bank", ("h=0.005",), n=3000, signal="multisine", noise=1e-4,
                      bad=KB_OUTLIERS, golden=True),
+    BaselineScenario("kb_gaps", "kalman_bank", ("h=0.005",), n=3000, signal="multisine", noise=1e-4, bad=KB_GAPS,
+                     golden=True),
     BaselineScenario("kb_outliers_no_gate", "kalman_bank", ("h=0.005", "params.hold=0"), n=3000,
                      signal="multisine", noise=1e-4, bad=KB_OUTLIERS),
     BaselineScenario("kb_outliers_hold_1", "kalman_bank", ("h=0.05", "params.hold=1"), n=3000,

@@ -222,6 +222,51 @@ def test_an_outlier_of_any_size_widens_the_gate_by_a_bounded_factor():
     assert 1.0 < ratio < 1.0 + 25.0 / 1000.0 / before["gate_weight"]
 
 
+@pytest.mark.parametrize("h", [0.002, 0.02, 0.2])
+def test_after_a_gap_every_sample_is_used(h):
+    # Gaps of 1 to 100 missing samples in two noisy two-tone signals at three sampling periods, four noise seeds:
+    # the prediction runs on unchecked through a gap, and the samples after it would otherwise start runs of
+    # suspect samples (5 samples not valid after a 30-sample gap at h = 0.2 s). With the bank reacquiring, every
+    # sample after the gap is used; the two backends agree bit for bit (one seed: the reference is slow).
+    n = 400 if h == 0.2 else 3000
+    t = np.arange(n) * h
+    cfg = default_config("kalman_bank", h)
+    for w in (0.15, 0.75):
+        for seed in range(4):
+            noise = 1e-4 * np.random.default_rng(seed).standard_normal(n)
+            y = 0.04 * np.sin(w * t) + 0.001 * np.sin(20.0 * w * t) + noise
+            for gap in (1, 3, 10, 30, 100):
+                yy = np.concatenate([y[: n // 2], np.full(gap, np.nan), y[n // 2:]])
+                out = make(cfg, backend="cpp").process(yy)
+                assert out.valid[n // 2 + gap:].all(), (w, seed, gap, np.flatnonzero(~out.valid[n // 2 + gap:]))
+                if seed == 0 and gap == 30:
+                    ref = make(cfg, backend="reference").process(yy)
+                    np.testing.assert_array_equal(out.velocity, ref.velocity)
+
+
+def test_after_a_gap_no_run_starts_until_hold_samples_in_a_row_are_within_the_gate():
+    # The rule's bookkeeping (state reacquire, R): a gap sets R to the hold; a sample outside the gate while R > 0
+    # is used (valid, no run: the known price of the rule, an outlier right after a gap goes through) and sets R
+    # back to the hold; each sample within counts R down; at R = 0 an outlier starts a run again.
+    h = 0.005
+    y = _noisy_sine(h, 1000)
+    y[900:910] = np.nan
+    y[910] += 0.05                                            # 500 deviations, right after the gap
+    y[950] += 0.05                                            # the same, once the gate is armed again
+    b = make(default_config("kalman_bank", h), backend="cpp")
+    b.process(y[:910])
+    assert b.get_state()["reacquire"] == 5.0 and b.get_state()["run"] == 0.0
+    out = b.process(y[910:911])
+    assert out.valid[0] and b.get_state()["run"] == 0.0 and b.get_state()["reacquire"] == 5.0
+    counts = []
+    for v in y[911:950]:
+        b.process(np.array([v]))
+        counts.append(b.get_state()["reacquire"])
+    assert counts[-1] == 0.0 and all(a >= c - 1 or c == 5.0 for a, c in zip([5.0] + counts, counts))
+    out = b.process(y[950:951])
+    assert not out.valid[0] and b.get_state()["run"] == 1.0
+
+
 @pytest.mark.parametrize("backend", ["cpp", "reference"])
 def test_a_state_saved_inside_a_run_resumes_it(backend):
     # get_state in the middle of a burst, set_state into a fresh object: the rest of the run is the same, and
@@ -234,7 +279,7 @@ def test_a_state_saved_inside_a_run_resumes_it(backend):
     first = make(cfg, backend=backend)
     first.process(y[:1002])
     state = first.get_state()
-    assert state["run"] == 2.0 and state["e2_count"] == 2.0
+    assert state["run"] == 2.0 and state["run_bound"] > 0.0 and state["gate_weight_run"] > 0.0
     other = make(cfg, backend="reference" if backend == "cpp" else "cpp")
     other.process(y[:1002])
     assert other.get_state() == state

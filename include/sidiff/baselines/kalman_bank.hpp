@@ -39,7 +39,10 @@
 // every held sample, what replaying them would give, done as they came; B's
 // likeliest lane is reported). A held sample teaches the gate only its bound,
 // so that an outlier of any size widens it by a bounded factor; a run that
-// stays teaches its samples' e². The worst step is an ordinary one plus one
+// stays teaches its samples' e². After a gap (a sample not used outside a
+// run) the prediction has run on unchecked: no run starts until `hold`
+// samples in a row are within the gate; till then every sample is used and
+// teaches the gate its e² (held samples are the ones that teach only a bound). The worst step is an ordinary one plus one
 // prediction of every lane; dropping is a swap of the two states.
 //
 // Cost: 49 lanes, 174 state values (twice: B and B'), no transcendental
@@ -84,7 +87,7 @@ inline constexpr int kKalmanBankGateFrom = kKalmanBankSkip + 50;
 inline constexpr double kKalmanBankGate2 = 25.0;
 /// The gate never calls a deviation of rounding suspect: |e| ≤ 16 ε |u| is within it (ε: the scalar's epsilon).
 inline constexpr double kKalmanBankRoundingUlps = 16.0;
-/// The largest `hold` (the e² of the held samples are kept for the gate).
+/// The largest `hold`: a run delays the estimate by its length.
 inline constexpr int kKalmanBankMaxHold = 16;
 /// The count of samples used stops here: every lane has switched to its steady-state gain.
 inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1;
@@ -116,8 +119,9 @@ inline Validation validate(const KalmanBankConfig& c) noexcept {
 
 /// State: the lanes' state B (every lane's x̂, lane after lane in the table's order, every lane's criterion
 /// sum, the count of samples used), the offset, the held state B' (zero outside a run), the run's length,
-/// the gate's running mean and weight, the reported lane, and of the run (zero outside one): the gate's mean
-/// and weight at its start and the e² of its finite samples.
+/// the gate's running mean and weight, the reported lane, of the run (zero outside one): its bound on e² and
+/// the gate's mean and weight as the run's own e² teach them from its start; and whether the bank reacquires
+/// after a gap (the samples within the gate still needed to re-arm it).
 template <class Scalar>
 struct KalmanBankState {
   std::array<Scalar, kKalmanBankStateSize> x{};
@@ -131,10 +135,10 @@ struct KalmanBankState {
   Scalar gate{};
   Scalar gate_weight{};
   Scalar lane{};
-  Scalar gate_start{};
-  Scalar gate_weight_start{};
-  std::array<Scalar, kKalmanBankMaxHold> e2_held{};
-  Scalar e2_count{};
+  Scalar run_bound{};
+  Scalar gate_run{};
+  Scalar gate_weight_run{};
+  Scalar reacquire{};
   std::uint64_t steps = 0;
   bool seeded = false;
   std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
@@ -142,9 +146,8 @@ struct KalmanBankState {
   bool operator==(const KalmanBankState& o) const noexcept {
     return x == o.x && c == o.c && y0 == o.y0 && n == o.n && x_held == o.x_held && c_held == o.c_held &&
            n_held == o.n_held && run == o.run && gate == o.gate && gate_weight == o.gate_weight &&
-           lane == o.lane && gate_start == o.gate_start && gate_weight_start == o.gate_weight_start &&
-           e2_held == o.e2_held && e2_count == o.e2_count && steps == o.steps && seeded == o.seeded &&
-           config == o.config;
+           lane == o.lane && run_bound == o.run_bound && gate_run == o.gate_run &&
+           gate_weight_run == o.gate_weight_run && reacquire == o.reacquire && steps == o.steps && seeded == o.seeded && config == o.config;
   }
   /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
@@ -152,9 +155,9 @@ struct KalmanBankState {
     each_field(v, "x", &KalmanBankState::x, "c", &KalmanBankState::c, "y0", &KalmanBankState::y0, "n",
                &KalmanBankState::n, "x_held", &KalmanBankState::x_held, "c_held", &KalmanBankState::c_held,
                "n_held", &KalmanBankState::n_held, "run", &KalmanBankState::run, "gate", &KalmanBankState::gate,
-               "gate_weight", &KalmanBankState::gate_weight, "lane", &KalmanBankState::lane, "gate_start",
-               &KalmanBankState::gate_start, "gate_weight_start", &KalmanBankState::gate_weight_start, "e2_held",
-               &KalmanBankState::e2_held, "e2_count", &KalmanBankState::e2_count);
+               "gate_weight", &KalmanBankState::gate_weight, "lane", &KalmanBankState::lane, "run_bound",
+               &KalmanBankState::run_bound, "gate_run", &KalmanBankState::gate_run, "gate_weight_run",
+               &KalmanBankState::gate_weight_run, "reacquire", &KalmanBankState::reacquire);
   }
 };
 
@@ -259,9 +262,8 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     }
     cur_ = 0;
     run_ = 0;
-    g_ = gw_ = g_start_ = gw_start_ = Scalar(0);
-    e2_.fill(Scalar(0));
-    e2_count_ = 0;
+    g_ = gw_ = bound_ = g_run_ = gw_run_ = Scalar(0);
+    reacquire_ = 0;
     b_ = 0;
     y0_ = Scalar(0);
   }
@@ -277,7 +279,10 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     bool use = finite_y && usable(buf_[at(cur_)], u) && (run_ == 0 || usable(buf_[at(1 - cur_)], u));
     if (!use) {  // every lane only predicts (B' too, during a run, whose length counts the sample)
       predict(buf_[at(cur_)], buf_[at(cur_)]);
-      if (run_ == 0) return report(buf_[at(cur_)], false);
+      if (run_ == 0) {  // a gap: the prediction runs on unchecked, the next samples reacquire
+        reacquire_ = hold_;
+        return report(buf_[at(cur_)], false);
+      }
       predict(buf_[at(1 - cur_)], buf_[at(1 - cur_)]);
       run_ = run_ < hold_ ? run_ + 1 : hold_;
       return report(buf_[at(1 - cur_)], false);
@@ -286,22 +291,21 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       Lanes& held = buf_[at(1 - cur_)];
       const Scalar e = u - held.x[at(offset_of(b_))];
       const Scalar ee = e * e;
-      const Scalar bound = run_bound();
+      const Scalar bound = bound_;
       if (ee <= bound || rounding(e, u)) {  // back within the run's bound: the run was outliers, dropped
         cur_ = 1 - cur_;
         run_ = 0;
       } else if (run_ < hold_) {  // held: the gate learns the bound; B' predicts, B uses the sample
         ++run_;
-        e2_[at(e2_count_++)] = ee;
+        learn_run(ee);
         learn(bound);
         predict(held, held);
         update(buf_[at(cur_)], u);
         return report(held, false);
-      } else {  // a change that stays: the gate learns the run's e², B has used every held sample; its lane
+      } else {  // a change that stays: the gate as the run's e² taught it, B has used every held sample; its lane
         run_ = 0;
-        g_ = g_start_;
-        gw_ = gw_start_;
-        for (int j = 0; j < e2_count_; ++j) learn(e2_[at(j)]);
+        g_ = g_run_;
+        gw_ = gw_run_;
         b_ = select(buf_[at(cur_)]);
       }
     }
@@ -309,22 +313,27 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     const Scalar e = u - b.x[at(offset_of(b_))];
     const Scalar ee = e * e;
     if (hold_ > 0 && b.n > kKalmanBankGateFrom && ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) &&
-        !rounding(e, u)) {
-      // suspect: a run starts; B' = B predicted over the sample, B uses it
-      g_start_ = g_;
-      gw_start_ = gw_;
-      e2_count_ = 0;
-      e2_[at(e2_count_++)] = ee;
-      learn(run_bound());
-      Lanes& h = buf_[at(1 - cur_)];
-      predict(b, h);
-      h.c = b.c;
-      h.n = b.n;
-      run_ = 1;
-      update(b, u);
-      return report(h, false);
+        !rounding(e, u)) {  // suspect
+      if (reacquire_ == 0) {  // a run starts; B' = B predicted over the sample, B uses it
+        bound_ = static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_);
+        g_run_ = g_;
+        gw_run_ = gw_;
+        learn_run(ee);
+        learn(bound_);
+        Lanes& h = buf_[at(1 - cur_)];
+        predict(b, h);
+        h.c = b.c;
+        h.n = b.n;
+        run_ = 1;
+        update(b, u);
+        return report(h, false);
+      }
+      learn(ee);  // reacquiring after a gap: the sample is used, and teaches the gate as any sample used
+      reacquire_ = hold_;
+    } else {
+      reacquire_ = reacquire_ > 0 ? reacquire_ - 1 : 0;
+      if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
     }
-    if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
     update(b, u);
     if (b.n == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
       return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
@@ -344,33 +353,30 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       s.x_held = h.x;
       s.c_held = h.c;
       s.n_held = static_cast<Scalar>(h.n);
-      s.gate_start = g_start_;
-      s.gate_weight_start = gw_start_;
-      s.e2_held = e2_;
-      s.e2_count = static_cast<Scalar>(e2_count_);
+      s.run_bound = bound_;
+      s.gate_run = g_run_;
+      s.gate_weight_run = gw_run_;
     }
     s.run = static_cast<Scalar>(run_);
+    s.reacquire = static_cast<Scalar>(reacquire_);
     s.gate = g_;
     s.gate_weight = gw_;
     s.lane = static_cast<Scalar>(b_);
     return s;
   }
   bool restorable(const KalmanBankState<Scalar>& s) const noexcept {
-    if (!all_finite(s.x) || !all_finite(s.c) || !finite(s.y0) || !all_finite(s.x_held) || !all_finite(s.c_held) ||
-        !all_finite(s.e2_held))
+    if (!all_finite(s.x) || !all_finite(s.c) || !finite(s.y0) || !all_finite(s.x_held) || !all_finite(s.c_held))
       return false;
     for (Scalar v : s.c)
       if (v < Scalar(0)) return false;
     for (Scalar v : s.c_held)
       if (v < Scalar(0)) return false;
-    for (Scalar v : s.e2_held)
-      if (v < Scalar(0)) return false;
     const auto weight = [](Scalar v) { return v >= Scalar(0) && v <= Scalar(1); };
     const auto count = [](Scalar v, double top) { return v >= Scalar(0) && v <= top && v == std::floor(v); };
     return count(s.n, kKalmanBankCountCap) && count(s.n_held, kKalmanBankCountCap) && count(s.run, hold_) &&
            count(s.lane, L - 1) && finite(s.gate) && s.gate >= Scalar(0) && weight(s.gate_weight) &&
-           finite(s.gate_start) && s.gate_start >= Scalar(0) && weight(s.gate_weight_start) &&
-           count(s.e2_count, s.run);
+           finite(s.run_bound) && s.run_bound >= Scalar(0) && finite(s.gate_run) && s.gate_run >= Scalar(0) &&
+           weight(s.gate_weight_run) && count(s.reacquire, hold_);
   }
   void restore(const KalmanBankState<Scalar>& s) noexcept {
     cur_ = 0;
@@ -387,10 +393,10 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     g_ = s.gate;
     gw_ = s.gate_weight;
     b_ = static_cast<int>(s.lane);
-    g_start_ = s.gate_start;
-    gw_start_ = s.gate_weight_start;
-    e2_ = s.e2_held;
-    e2_count_ = static_cast<int>(s.e2_count);
+    bound_ = s.run_bound;
+    g_run_ = s.gate_run;
+    gw_run_ = s.gate_weight_run;
+    reacquire_ = static_cast<int>(s.reacquire);
   }
 
   /// The lane the last step reported (an index of kKalmanBankLanes).
@@ -417,7 +423,6 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   }
 
   /// The run's bound on e²: 25 gate variances at its start, 25 · (G / W).
-  Scalar run_bound() const noexcept { return static_cast<Scalar>(kKalmanBankGate2) * (g_start_ / gw_start_); }
   /// |e| ≤ 16 ε |u|: a deviation of rounding, never suspect.
   static bool rounding(Scalar e, Scalar u) noexcept {
     return std::fabs(e) <= static_cast<Scalar>(kKalmanBankRoundingUlps) * std::numeric_limits<Scalar>::epsilon() *
@@ -427,6 +432,11 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   void learn(Scalar v) noexcept {
     g_ = g_ + w_ * (v - g_);
     gw_ = gw_ + w_ * (Scalar(1) - gw_);
+  }
+  /// The run's gate (the gate from the run's start) learns v: what the gate becomes if the run stays.
+  void learn_run(Scalar v) noexcept {
+    g_run_ = g_run_ + w_ * (v - g_run_);
+    gw_run_ = gw_run_ + w_ * (Scalar(1) - gw_run_);
   }
 
   /// Every lane's e² = (u − x̂_i[0])² finite in `b`.
@@ -546,9 +556,9 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   int cur_ = 0;
   int run_ = 0;                    ///< suspect samples held (0: no run)
   Scalar g_{}, gw_{};              ///< the gate's running mean of lane b's e² and its weight
-  Scalar g_start_{}, gw_start_{};  ///< … at the run's start
-  std::array<Scalar, kKalmanBankMaxHold> e2_{};  ///< the e² of the run's finite samples
-  int e2_count_ = 0;
+  Scalar bound_{};                 ///< the run's bound on e²: 25 gate variances at its start
+  Scalar g_run_{}, gw_run_{};      ///< the gate from the run's start as the run's e² teach it
+  int reacquire_ = 0;              ///< after a gap: samples within the gate still to re-arm it (no run starts)
   int b_ = 0;                      ///< the lane reported
   Scalar y0_{};
 };
