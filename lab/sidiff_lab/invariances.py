@@ -53,6 +53,7 @@ CONFIGS: Dict[str, Maker] = {
     "baseline-kalman": lambda h: make(default_config("kalman", h)),
     "baseline-lowpass_diff": lambda h: make(default_config("lowpass_diff", h)),
     "baseline-hgo": lambda h: make(default_config("hgo", h)),
+    "baseline-kalman_bank": lambda h: make(default_config("kalman_bank", h)),
 }
 H_S = (0.001, 0.01)
 #: Settled velocity amplitude over the true one that counts as following a sine.
