@@ -2013,6 +2013,8 @@ KALMAN_BANK_COUNT_CAP = max(lane[4] for lane in _schema.KALMAN_BANK_LANES) + 1
 KALMAN_BANK_GATE_FROM = KALMAN_BANK_SKIP + 50
 KALMAN_BANK_GATE2 = 25.0
 KALMAN_BANK_MAX_HOLD = 16
+#: The most predictions a state owes (samples since its last one used): past it the prediction stands still.
+KALMAN_BANK_MAX_PENDING = 1 << 24
 KALMAN_BANK_ROUNDING_ULPS = 16.0
 
 
@@ -2061,9 +2063,9 @@ class ReferenceKalmanBank(BaselineReference):
 
     method = "kalman_bank"
     _layout = {"x": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c": len(_schema.KALMAN_BANK_LANES),
-               "y0": None, "n": None,
+               "y0": None, "n": None, "pending": None,
                "x_held": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c_held": len(_schema.KALMAN_BANK_LANES),
-               "n_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None, "run_bound": None,
+               "n_held": None, "pending_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None, "run_bound": None,
                "gate_run": None, "gate_weight_run": None, "reacquire": None}
 
     def _setup(self, p: Dict[str, Any]) -> None:
@@ -2083,8 +2085,8 @@ class ReferenceKalmanBank(BaselineReference):
 
     def _zero(self) -> None:
         size, count = self._offset[-1], len(self._lanes)
-        self.lanes: List[Any] = [[0.0] * size, [0.0] * count, 0]         # B: x̂, c, n
-        self.held: List[Any] = [[0.0] * size, [0.0] * count, 0]          # B': the lanes before the run, predicted
+        self.lanes: List[Any] = [[0.0] * size, [0.0] * count, 0, 0]      # B: x, c, n, p (x̂ = F^p x)
+        self.held: List[Any] = [[0.0] * size, [0.0] * count, 0, 0]       # B': the lanes before the run
         self.y0 = 0.0
         self.run = 0
         self.gate, self.gate_weight = 0.0, 0.0
@@ -2110,46 +2112,68 @@ class ReferenceKalmanBank(BaselineReference):
             out[m] = (g, one_minus)
         return out
 
+    def _powers(self, p: int) -> List[float]:
+        """The coefficients of F^p: a_d = p^d / d! (p^d by repeated multiplication, then times 1/d!)."""
+        a, pw = [1.0, float(p)], float(p)
+        for d in range(2, 7):
+            pw = pw * p
+            a.append(pw * self._inv_fact[d])
+        return a
+
+    @staticmethod
+    def _predicted(x: List[float], o: int, m: int, j: int, a: List[float]) -> float:
+        """x̂_j = x_j + a_1 x_{j+1} + a_2 x_{j+2} + … (in that order) of the lane of order m at offset o."""
+        t = x[o + j]
+        for d in range(1, m - j):
+            t = t + a[d] * x[o + j + d]
+        return t
+
+    def _position(self, b: List[Any], lane: int) -> float:
+        """x̂_0 of ``lane`` in state ``b``."""
+        return self._predicted(b[0], self._offset[lane], self._lanes[lane][0], 0, self._powers(b[3]))
+
     def _usable(self, b: List[Any], u: float) -> bool:
         """Every lane's e² finite in state ``b`` (else the criterion would overflow: the sample is not used)."""
-        x, off = b[0], self._offset
-        return all(math.isfinite((u - x[off[i]]) * (u - x[off[i]])) for i in range(len(self._lanes)))
+        x, off, a = b[0], self._offset, self._powers(b[3])
+        return all(math.isfinite((u - self._predicted(x, off[i], lane[0], 0, a)) ** 2)
+                   for i, lane in enumerate(self._lanes))
 
-    def _update(self, b: List[Any], u: float) -> None:
-        """State ``b`` uses the sample u: update, criterion, prediction, n = n + 1 up to the cap."""
-        x, c, n = b
+    def _update(self, b: List[Any], u: float) -> Optional[List[Any]]:
+        """State ``b`` after the sample u: every lane's prediction F^p x, update and criterion; n = n + 1 up to
+        the cap, p = 1. None when some lane's e² is not finite (the sample is not used)."""
+        x, c, n, p = b
         off = self._offset
+        s_emp = dict(self._s_emp)
         emp = self._gains_at(n)
+        a = self._powers(p)
+        nx, nc = list(x), list(c)
         for i, (m, gain, _, inv_s, sw) in enumerate(self._lanes):
             expanding = n < sw
             g = emp[m][0] if expanding else gain
             o = off[i]
-            ei = u - x[o]
+            xh = [self._predicted(x, o, m, j, a) for j in range(m)]    # x̂ = F^p x
+            ei = u - xh[0]
+            if not math.isfinite(ei * ei):
+                self._s_emp = s_emp                                    # S̃ stays that of the last sample used
+                return None
             for j in range(m):
-                x[o + j] = x[o + j] + g[j] * ei                        # x_{k|k} = x_{k|k−1} + g e
+                nx[o + j] = xh[j] + g[j] * ei                          # x_{k|k} = x_{k|k−1} + g e
             if n >= KALMAN_BANK_SKIP:
                 q = ei * ei * (emp[m][1] if expanding else inv_s)      # e² / S̃
-                c[i] = c[i] + self._w * (q - c[i])
-        self._predict(x, x)
-        if n < KALMAN_BANK_COUNT_CAP:
-            b[2] = n + 1
+                nc[i] = c[i] + self._w * (q - c[i])
+        return [nx, nc, n + 1 if n < KALMAN_BANK_COUNT_CAP else n, 1]
 
-    def _predict(self, src: List[float], dst: List[float]) -> None:
-        """dst = F src, every lane (x̂_j = x_j + x_{j+1} + x_{j+2}/2! + … in that order)."""
-        f, off = self._inv_fact, self._offset
-        for i, (m, *_) in enumerate(self._lanes):
-            o = off[i]
-            row = src[o:o + m]
-            for j in range(m):
-                t = row[j]
-                for l in range(j + 1, m):
-                    t = t + f[l - j] * row[l] if l - j > 1 else t + row[l]
-                dst[o + j] = t
+    @staticmethod
+    def _owe(b: List[Any]) -> None:
+        """A sample not used: the state owes a prediction more (up to KALMAN_BANK_MAX_PENDING)."""
+        b[3] = min(b[3] + 1, KALMAN_BANK_MAX_PENDING)
 
     def _report(self, b: List[Any], valid: bool) -> Tuple[float, float, float, bool]:
-        o = self._offset[self.selected]
-        x = b[0]
-        return self.y0 + x[o], x[o + 1] / self._h, x[o + 2] / self._hh, valid
+        """Lane ``selected`` of ``b``: position, velocity and acceleration of x̂ = F^p x."""
+        lane = self.selected
+        o, m, a = self._offset[lane], self._lanes[lane][0], self._powers(b[3])
+        xh = [self._predicted(b[0], o, m, j, a) for j in range(3)]
+        return self.y0 + xh[0], xh[1] / self._h, xh[2] / self._hh, valid
 
     @staticmethod
     def _rounding(e: float, u: float) -> bool:
@@ -2166,63 +2190,72 @@ class ReferenceKalmanBank(BaselineReference):
         self.gate_run = self.gate_run + self._w * (v - self.gate_run)
         self.gate_weight_run = self.gate_weight_run + self._w * (1.0 - self.gate_weight_run)
 
+    def _not_used(self) -> Tuple[float, float, float, bool]:
+        """A sample not used: every lane owes a prediction more (B' too, during a run, whose length counts it);
+        outside a run it is a gap, and the bank reacquires."""
+        self._owe(self.lanes)
+        if self.run == 0:
+            self.reacquire = self._hold
+            return self._report(self.lanes, False)
+        self._owe(self.held)
+        self.run = min(self.run + 1, self._hold)
+        return self._report(self.held, False)
+
     def _step(self, y: float, finite: bool) -> Tuple[float, float, float, bool]:
         """One step (docs/spec.md §10): the estimate and whether the sample was used."""
         u = y - self.y0
-        use = finite and self._usable(self.lanes, u) and (self.run == 0 or self._usable(self.held, u))
-        if not use:                                                    # every lane only predicts
-            self._predict(self.lanes[0], self.lanes[0])
-            if self.run == 0:                                          # a gap: the next samples reacquire
-                self.reacquire = self._hold
-                return self._report(self.lanes, False)
-            self._predict(self.held[0], self.held[0])
-            self.run = min(self.run + 1, self._hold)
-            return self._report(self.held, False)
+        if not finite:
+            return self._not_used()
         if self._hold > 0 and self.run > 0:
-            e = u - self.held[0][self._offset[self.selected]]
+            e = u - self._position(self.held, self.selected)
             ee = e * e
-            bound = self.run_bound
-            if ee <= bound or self._rounding(e, u):                    # back within the run's bound: outliers
+            if ee <= self.run_bound or self._rounding(e, u):           # back within the run's bound: outliers
                 self.lanes, self.held = self.held, self.lanes
                 self.run = 0
             elif self.run < self._hold:                                # held: the gate learns the bound
+                if not self._usable(self.lanes, u):                    # used: every lane's e² finite in B
+                    return self._not_used()
                 self.run += 1
                 self._learn_run(ee)
-                self._learn(bound)
-                self._predict(self.held[0], self.held[0])
-                self._update(self.lanes, u)
+                self._learn(self.run_bound)
+                self._owe(self.held)
+                new = self._update(self.lanes, u)
+                assert new is not None                                 # usable, checked above
+                self.lanes = new
                 return self._report(self.held, False)
             else:                                                      # a change that stays: its e², B's lane
                 self.run = 0
                 self.gate, self.gate_weight = self.gate_run, self.gate_weight_run
                 self.selected = self._select(self.lanes)
         b = self.lanes
-        e = u - b[0][self._offset[self.selected]]
+        e = u - self._position(b, self.selected)
         ee = e * e
-        if (self._hold > 0 and b[2] > KALMAN_BANK_GATE_FROM and ee > KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)
-                and not self._rounding(e, u)):                         # suspect
-            if self.reacquire == 0:                                    # a run starts
-                self.run_bound = KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)
-                self.gate_run, self.gate_weight_run = self.gate, self.gate_weight
-                self._learn_run(ee)
-                self._learn(self.run_bound)
-                self._predict(b[0], self.held[0])
-                self.held[1] = list(b[1])
-                self.held[2] = b[2]
-                self.run = 1
-                self._update(b, u)
-                return self._report(self.held, False)
-            self._learn(ee)                                            # reacquiring after a gap: used, as any
+        suspect = (self._hold > 0 and b[2] > KALMAN_BANK_GATE_FROM
+                   and ee > KALMAN_BANK_GATE2 * (self.gate / self.gate_weight) and not self._rounding(e, u))
+        new = self._update(b, u)
+        if new is None:
+            return self._not_used()
+        self.lanes = new
+        if suspect and self.reacquire == 0:                            # a run starts: B' = B before the sample
+            self.run_bound = KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)
+            self.gate_run, self.gate_weight_run = self.gate, self.gate_weight
+            self._learn_run(ee)
+            self._learn(self.run_bound)
+            self.held = b
+            self._owe(self.held)
+            self.run = 1
+            return self._report(self.held, False)
+        if suspect:                                                    # reacquiring after a gap: used, as any
+            self._learn(ee)
             self.reacquire = self._hold
         else:
             self.reacquire = max(self.reacquire - 1, 0)
             if self._hold > 0 and b[2] > KALMAN_BANK_SKIP:
                 self._learn(ee)                                        # the gate's mean of lane b's e²
-        self._update(b, u)
-        if b[2] == 2:                 # the second sample: the line through the two (the lanes' fit is not determined)
+        if new[2] == 2:               # the second sample: the line through the two (the lanes' fit is not determined)
             return self.y0 + (u + u), u / self._h, 0.0, True
-        self.selected = self._select(b)
-        return self._report(b, True)
+        self.selected = self._select(new)
+        return self._report(new, True)
 
     def _advance(self, y: float, finite: bool) -> Tuple[float, float, float]:
         p, v, a, self._last_used = self._step(y, finite)
@@ -2248,9 +2281,11 @@ class ReferenceKalmanBank(BaselineReference):
         size, count = self._offset[-1], len(self._lanes)
         in_run = self.run > 0                                          # outside a run B' is not part of the state
         return {"x": list(self.lanes[0]), "c": list(self.lanes[1]), "y0": self.y0, "n": float(self.lanes[2]),
+                "pending": float(self.lanes[3]),
                 "x_held": list(self.held[0]) if in_run else [0.0] * size,
                 "c_held": list(self.held[1]) if in_run else [0.0] * count,
-                "n_held": float(self.held[2]) if in_run else 0.0, "run": float(self.run), "gate": self.gate,
+                "n_held": float(self.held[2]) if in_run else 0.0,
+                "pending_held": float(self.held[3]) if in_run else 0.0, "run": float(self.run), "gate": self.gate,
                 "gate_weight": self.gate_weight, "lane": float(self.selected),
                 "run_bound": self.run_bound if in_run else 0.0,
                 "gate_run": self.gate_run if in_run else 0.0,
@@ -2265,6 +2300,7 @@ class ReferenceKalmanBank(BaselineReference):
             return int(value)
 
         n, n_held = count("n", KALMAN_BANK_COUNT_CAP), count("n_held", KALMAN_BANK_COUNT_CAP)
+        p, p_held = count("pending", KALMAN_BANK_MAX_PENDING), count("pending_held", KALMAN_BANK_MAX_PENDING)
         run, lane = count("run", self._hold), count("lane", len(self._lanes) - 1)
         reacquire = count("reacquire", self._hold)
         for key in ("c", "c_held"):
@@ -2276,8 +2312,8 @@ class ReferenceKalmanBank(BaselineReference):
         for key in ("gate_weight", "gate_weight_run"):
             if not 0.0 <= v[key] <= 1.0:
                 raise ValueError(f"state.{key}: must be in [0, 1], got {v[key]!r}")
-        self.lanes = [list(v["x"]), list(v["c"]), n]
-        self.held = [list(v["x_held"]), list(v["c_held"]), n_held]
+        self.lanes = [list(v["x"]), list(v["c"]), n, p]
+        self.held = [list(v["x_held"]), list(v["c_held"]), n_held, p_held]
         self.y0, self.run, self.gate, self.gate_weight, self.selected = v["y0"], run, v["gate"], v["gate_weight"], lane
         self.run_bound, self.gate_run, self.gate_weight_run = v["run_bound"], v["gate_run"], v["gate_weight_run"]
         self.reacquire = reacquire

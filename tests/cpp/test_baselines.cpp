@@ -86,9 +86,10 @@ constexpr std::size_t scalar_count(const FoawState<S>*) {
 }
 template <class S>
 constexpr std::size_t scalar_count(const KalmanBankState<S>*) {
-  // B and B' (x̂, c, n each), y0, the run's length, the gate (mean, weight), the lane, the run's bound and the
-  // run's gate (mean, weight: the gate from the run's start, learning the run's e²)
-  return 2 * (kKalmanBankStateSize + kKalmanBankLaneCount + 1) + 1 + 1 + 2 + 1 + 3;
+  // B and B' (x, c, n and the predictions owed, each), y0, the run's length, the gate (mean, weight), the lane,
+  // the run's bound and the run's gate (mean, weight: the gate from the run's start, learning the run's e²), the
+  // samples still to reacquire
+  return 2 * (kKalmanBankStateSize + kKalmanBankLaneCount + 2) + 1 + 1 + 2 + 1 + 3 + 1;
 }
 
 template <class Config>
@@ -1147,6 +1148,9 @@ TEMPLATE_TEST_CASE("kalman_bank: hold is validated, and set_state refuses a run,
   CHECK(refused([](auto& s) { s.gate = S(-1); }));
   CHECK(refused([](auto& s) { s.gate_run = S(-1); }));
   CHECK(refused([](auto& s) { s.run_bound = std::numeric_limits<S>::infinity(); }));
+  CHECK(refused([](auto& s) { s.pending = S(-1); }));
+  CHECK(refused([](auto& s) { s.pending_held = S(2.5); }));
+  CHECK(refused([](auto& s) { s.reacquire = S(6); }));  // more than hold
   CHECK(b.state() == good);
 }
 

@@ -244,6 +244,35 @@ def test_after_a_gap_every_sample_is_used(h):
                     np.testing.assert_array_equal(out.velocity, ref.velocity)
 
 
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+def test_a_gap_owes_predictions_instead_of_making_them(backend):
+    # Through a gap the lanes' x (after their last sample used) stands still and the state counts the
+    # predictions owed (pending); each step reports lane b's F^p x, x̂_j = Σ_d x_{j+d} p^d / d!, here
+    # recomputed from the saved state (to 1e-12 of the velocity's scale: a few roundings of sums of at most seven
+    # terms). The first sample after the gap updates from F^p x in one step.
+    h = 0.005
+    y = _noisy_sine(h, 700)
+    y[600:640] = np.nan
+    cfg = default_config("kalman_bank", h)
+    b = make(cfg, backend=backend)
+    b.process(y[:600])
+    before = b.get_state()
+    assert before["pending"] == 1.0
+    lane = int(before["lane"])
+    orders = [m for m, *_ in _schema.KALMAN_BANK_LANES]
+    o, m = sum(orders[:lane]), orders[lane]
+    x = np.array(before["x"][o:o + m])
+    for k in range(40):
+        out = b.process(y[600 + k:601 + k])
+        state = b.get_state()
+        p = k + 2
+        assert state["x"] == before["x"] and state["pending"] == float(p) and not out.valid[0]
+        v = sum(x[1 + d] * p ** d / math.factorial(d) for d in range(m - 1)) / h
+        assert abs(out.velocity[0] - v) <= 1e-12 * max(abs(v), 0.02 * 2.0)
+    out = b.process(y[640:641])
+    assert out.valid[0] and b.get_state()["pending"] == 1.0 and b.get_state()["x"] != before["x"]
+
+
 def test_after_a_gap_no_run_starts_until_hold_samples_in_a_row_are_within_the_gate():
     # The rule's bookkeeping (state reacquire, R): a gap sets R to the hold; a sample outside the gate while R > 0
     # is used (valid, no run: the known price of the rule, an outlier right after a gap goes through) and sets R

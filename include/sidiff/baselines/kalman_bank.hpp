@@ -42,8 +42,15 @@
 // stays teaches its samples' e². After a gap (a sample not used outside a
 // run) the prediction has run on unchecked: no run starts until `hold`
 // samples in a row are within the gate; till then every sample is used and
-// teaches the gate its e² (held samples are the ones that teach only a bound). The worst step is an ordinary one plus one
-// prediction of every lane; dropping is a swap of the two states.
+// teaches the gate its e² (held samples are the ones that teach only a bound).
+//
+// Predictions are owed, not made: a state keeps each lane's x after its last
+// sample used and the count p of samples since; its prediction F^p x is
+// computed where it is needed (the next update, the lane reported). A sample
+// not used costs a count; a step of a run updates B and predicts one lane of
+// B'; dropping a run is a swap of the two states; outside a run the update is
+// written into the other state, kept if every lane's e² is finite. No step
+// costs much more than an ordinary one.
 //
 // Cost: 49 lanes, 174 state values (twice: B and B'), no transcendental
 // function; the lanes' constants are compile-time tables (read-only data), the
@@ -91,6 +98,8 @@ inline constexpr double kKalmanBankRoundingUlps = 16.0;
 inline constexpr int kKalmanBankMaxHold = 16;
 /// The count of samples used stops here: every lane has switched to its steady-state gain.
 inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1;
+/// The most predictions a state owes (samples since its last one used): past it the prediction stands still.
+inline constexpr int kKalmanBankMaxPending = 1 << 24;
 
 /// Parameters (JSON `params`).
 struct KalmanBankConfig {
@@ -117,8 +126,8 @@ inline Validation validate(const KalmanBankConfig& c) noexcept {
   return {};
 }
 
-/// State: the lanes' state B (every lane's x̂, lane after lane in the table's order, every lane's criterion
-/// sum, the count of samples used), the offset, the held state B' (zero outside a run), the run's length,
+/// State: the lanes' state B (every lane's x after its last sample used, lane after lane in the table's order,
+/// every lane's criterion sum, the count of samples used, the predictions owed since), the offset, the held state B' (zero outside a run), the run's length,
 /// the gate's running mean and weight, the reported lane, of the run (zero outside one): its bound on e² and
 /// the gate's mean and weight as the run's own e² teach them from its start; and whether the bank reacquires
 /// after a gap (the samples within the gate still needed to re-arm it).
@@ -128,9 +137,11 @@ struct KalmanBankState {
   std::array<Scalar, kKalmanBankLaneCount> c{};
   Scalar y0{};
   Scalar n{};
+  Scalar pending{};
   std::array<Scalar, kKalmanBankStateSize> x_held{};
   std::array<Scalar, kKalmanBankLaneCount> c_held{};
   Scalar n_held{};
+  Scalar pending_held{};
   Scalar run{};
   Scalar gate{};
   Scalar gate_weight{};
@@ -144,8 +155,8 @@ struct KalmanBankState {
   std::uint64_t config = 0;  ///< fingerprint of the configuration and scalar (docs/api.md)
 
   bool operator==(const KalmanBankState& o) const noexcept {
-    return x == o.x && c == o.c && y0 == o.y0 && n == o.n && x_held == o.x_held && c_held == o.c_held &&
-           n_held == o.n_held && run == o.run && gate == o.gate && gate_weight == o.gate_weight &&
+    return x == o.x && c == o.c && y0 == o.y0 && n == o.n && pending == o.pending && x_held == o.x_held &&
+           c_held == o.c_held && n_held == o.n_held && pending_held == o.pending_held && run == o.run && gate == o.gate && gate_weight == o.gate_weight &&
            lane == o.lane && run_bound == o.run_bound && gate_run == o.gate_run &&
            gate_weight_run == o.gate_weight_run && reacquire == o.reacquire && steps == o.steps && seeded == o.seeded && config == o.config;
   }
@@ -153,8 +164,9 @@ struct KalmanBankState {
   template <class V, class Core>
   static void layout(V&& v, const Core&) {
     each_field(v, "x", &KalmanBankState::x, "c", &KalmanBankState::c, "y0", &KalmanBankState::y0, "n",
-               &KalmanBankState::n, "x_held", &KalmanBankState::x_held, "c_held", &KalmanBankState::c_held,
-               "n_held", &KalmanBankState::n_held, "run", &KalmanBankState::run, "gate", &KalmanBankState::gate,
+               &KalmanBankState::n, "pending", &KalmanBankState::pending, "x_held", &KalmanBankState::x_held,
+               "c_held", &KalmanBankState::c_held, "n_held", &KalmanBankState::n_held, "pending_held",
+               &KalmanBankState::pending_held, "run", &KalmanBankState::run, "gate", &KalmanBankState::gate,
                "gate_weight", &KalmanBankState::gate_weight, "lane", &KalmanBankState::lane, "run_bound",
                &KalmanBankState::run_bound, "gate_run", &KalmanBankState::gate_run, "gate_weight_run",
                &KalmanBankState::gate_weight_run, "reacquire", &KalmanBankState::reacquire);
@@ -259,6 +271,7 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       b.x.fill(Scalar(0));
       b.c.fill(Scalar(0));
       b.n = 0;
+      b.p = 0;
     }
     cur_ = 0;
     run_ = 0;
@@ -274,33 +287,22 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
 
   Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u = y - y0_;
-    // used: finite, and every lane's e² finite (in B', too, during a run): (max |e_i|)² finite, squaring and
-    // its rounding being monotonic; else the criterion would overflow
-    bool use = finite_y && usable(buf_[at(cur_)], u) && (run_ == 0 || usable(buf_[at(1 - cur_)], u));
-    if (!use) {  // every lane only predicts (B' too, during a run, whose length counts the sample)
-      predict(buf_[at(cur_)], buf_[at(cur_)]);
-      if (run_ == 0) {  // a gap: the prediction runs on unchecked, the next samples reacquire
-        reacquire_ = hold_;
-        return report(buf_[at(cur_)], false);
-      }
-      predict(buf_[at(1 - cur_)], buf_[at(1 - cur_)]);
-      run_ = run_ < hold_ ? run_ + 1 : hold_;
-      return report(buf_[at(1 - cur_)], false);
-    }
+    if (!finite_y) return not_used();
     if (hold_ > 0 && run_ > 0) {
       Lanes& held = buf_[at(1 - cur_)];
-      const Scalar e = u - held.x[at(offset_of(b_))];
+      const Scalar e = u - position(held, b_);
       const Scalar ee = e * e;
-      const Scalar bound = bound_;
-      if (ee <= bound || rounding(e, u)) {  // back within the run's bound: the run was outliers, dropped
+      if (ee <= bound_ || rounding(e, u)) {  // back within the run's bound: the run was outliers, dropped
         cur_ = 1 - cur_;
         run_ = 0;
-      } else if (run_ < hold_) {  // held: the gate learns the bound; B' predicts, B uses the sample
+      } else if (run_ < hold_) {  // held: the gate learns the bound; B' owes a prediction more, B uses the sample
+        if (!usable(buf_[at(cur_)], u)) return not_used();  // used: every lane's e² finite in B
         ++run_;
         learn_run(ee);
-        learn(bound);
-        predict(held, held);
-        update(buf_[at(cur_)], u);
+        learn(bound_);
+        owe(held);
+        Lanes& b = buf_[at(cur_)];
+        update(b, b, u);
         return report(held, false);
       } else {  // a change that stays: the gate as the run's e² taught it, B has used every held sample; its lane
         run_ = 0;
@@ -309,36 +311,37 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
         b_ = select(buf_[at(cur_)]);
       }
     }
+    // Outside a run the update of B is written into the other state, kept if every lane's e² is finite; when a
+    // run starts, the state before the sample stays behind as B'.
     Lanes& b = buf_[at(cur_)];
-    const Scalar e = u - b.x[at(offset_of(b_))];
+    const Scalar e = u - position(b, b_);
     const Scalar ee = e * e;
-    if (hold_ > 0 && b.n > kKalmanBankGateFrom && ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) &&
-        !rounding(e, u)) {  // suspect
-      if (reacquire_ == 0) {  // a run starts; B' = B predicted over the sample, B uses it
-        bound_ = static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_);
-        g_run_ = g_;
-        gw_run_ = gw_;
-        learn_run(ee);
-        learn(bound_);
-        Lanes& h = buf_[at(1 - cur_)];
-        predict(b, h);
-        h.c = b.c;
-        h.n = b.n;
-        run_ = 1;
-        update(b, u);
-        return report(h, false);
-      }
-      learn(ee);  // reacquiring after a gap: the sample is used, and teaches the gate as any sample used
+    const bool suspect = hold_ > 0 && b.n > kKalmanBankGateFrom &&
+                         ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) && !rounding(e, u);
+    if (!update(b, buf_[at(1 - cur_)], u)) return not_used();
+    cur_ = 1 - cur_;
+    if (suspect && reacquire_ == 0) {  // a run starts: B' = B before the sample, owing its prediction
+      bound_ = static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_);
+      g_run_ = g_;
+      gw_run_ = gw_;
+      learn_run(ee);
+      learn(bound_);
+      owe(b);
+      run_ = 1;
+      return report(b, false);
+    }
+    if (suspect) {  // reacquiring after a gap: the sample is used, and teaches the gate as any sample used
+      learn(ee);
       reacquire_ = hold_;
     } else {
       reacquire_ = reacquire_ > 0 ? reacquire_ - 1 : 0;
       if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
     }
-    update(b, u);
-    if (b.n == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
+    const Lanes& now = buf_[at(cur_)];
+    if (now.n == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
       return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
-    b_ = select(b);
-    return report(b, true);
+    b_ = select(now);
+    return report(now, true);
   }
 
   KalmanBankState<Scalar> save() const noexcept {
@@ -348,11 +351,13 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     s.c = b.c;
     s.y0 = y0_;
     s.n = static_cast<Scalar>(b.n);
+    s.pending = static_cast<Scalar>(b.p);
     if (run_ > 0) {  // outside a run B' is not part of the state (the next run starts it afresh)
       const Lanes& h = buf_[at(1 - cur_)];
       s.x_held = h.x;
       s.c_held = h.c;
       s.n_held = static_cast<Scalar>(h.n);
+      s.pending_held = static_cast<Scalar>(h.p);
       s.run_bound = bound_;
       s.gate_run = g_run_;
       s.gate_weight_run = gw_run_;
@@ -373,10 +378,11 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       if (v < Scalar(0)) return false;
     const auto weight = [](Scalar v) { return v >= Scalar(0) && v <= Scalar(1); };
     const auto count = [](Scalar v, double top) { return v >= Scalar(0) && v <= top && v == std::floor(v); };
-    return count(s.n, kKalmanBankCountCap) && count(s.n_held, kKalmanBankCountCap) && count(s.run, hold_) &&
-           count(s.lane, L - 1) && finite(s.gate) && s.gate >= Scalar(0) && weight(s.gate_weight) &&
-           finite(s.run_bound) && s.run_bound >= Scalar(0) && finite(s.gate_run) && s.gate_run >= Scalar(0) &&
-           weight(s.gate_weight_run) && count(s.reacquire, hold_);
+    return count(s.n, kKalmanBankCountCap) && count(s.n_held, kKalmanBankCountCap) &&
+           count(s.pending, kKalmanBankMaxPending) && count(s.pending_held, kKalmanBankMaxPending) &&
+           count(s.run, hold_) && count(s.lane, L - 1) && finite(s.gate) && s.gate >= Scalar(0) &&
+           weight(s.gate_weight) && finite(s.run_bound) && s.run_bound >= Scalar(0) && finite(s.gate_run) &&
+           s.gate_run >= Scalar(0) && weight(s.gate_weight_run) && count(s.reacquire, hold_);
   }
   void restore(const KalmanBankState<Scalar>& s) noexcept {
     cur_ = 0;
@@ -385,9 +391,11 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     b.x = s.x;
     b.c = s.c;
     b.n = static_cast<int>(s.n);
+    b.p = static_cast<int>(s.pending);
     h.x = s.x_held;
     h.c = s.c_held;
     h.n = static_cast<int>(s.n_held);
+    h.p = static_cast<int>(s.pending_held);
     y0_ = s.y0;
     run_ = static_cast<int>(s.run);
     g_ = s.gate;
@@ -403,11 +411,13 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   int selected() const noexcept { return b_; }
 
  private:
-  /// One state of the lanes: every lane's x̂, its criterion sum, the count of samples used.
+  /// One state of the lanes: every lane's x (x_{k|k}, after its last sample used), its criterion sum, the
+  /// count of samples used, and the predictions it owes (its prediction x̂ = F^p x).
   struct Lanes {
     std::array<Scalar, kKalmanBankStateSize> x{};
     std::array<Scalar, L> c{};
     int n = 0;
+    int p = 0;
   };
 
   static constexpr std::size_t at(int i) noexcept { return static_cast<std::size_t>(i); }
@@ -421,8 +431,8 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       if (lane < g.first + g.count) return g.offset + (lane - g.first) * g.order;
     return 0;  // not reached
   }
+  static int order_of(int lane) noexcept { return kKalmanBankLanes[lane].order; }
 
-  /// The run's bound on e²: 25 gate variances at its start, 25 · (G / W).
   /// |e| ≤ 16 ε |u|: a deviation of rounding, never suspect.
   static bool rounding(Scalar e, Scalar u) noexcept {
     return std::fabs(e) <= static_cast<Scalar>(kKalmanBankRoundingUlps) * std::numeric_limits<Scalar>::epsilon() *
@@ -438,38 +448,124 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     g_run_ = g_run_ + w_ * (v - g_run_);
     gw_run_ = gw_run_ + w_ * (Scalar(1) - gw_run_);
   }
+  /// A sample not used: the state owes one prediction more (up to kKalmanBankMaxPending).
+  static void owe(Lanes& b) noexcept { b.p = b.p < kKalmanBankMaxPending ? b.p + 1 : kKalmanBankMaxPending; }
 
-  /// Every lane's e² = (u − x̂_i[0])² finite in `b`.
+  /// The coefficients of F^p: a_d = p^d / d! (p^d by repeated multiplication, then times 1/d!); for p = 1
+  /// exactly 1/d!.
+  static void powers(int p, Scalar (&a)[7]) noexcept {
+    const Scalar s = static_cast<Scalar>(p);
+    Scalar pw = s;
+    a[0] = Scalar(1);
+    a[1] = s;
+    for (int d = 2; d < 7; ++d) {
+      pw = pw * s;
+      a[d] = pw * kInvFact[d];
+    }
+  }
+
+  /// A sample not used: every lane owes a prediction more (B' too, during a run, whose length counts it);
+  /// outside a run it is a gap, and the bank reacquires.
+  Estimate<Scalar> not_used() noexcept {
+    Lanes& b = buf_[at(cur_)];
+    owe(b);
+    if (run_ == 0) {
+      reacquire_ = hold_;
+      return report(b, false);
+    }
+    Lanes& h = buf_[at(1 - cur_)];
+    owe(h);
+    run_ = run_ < hold_ ? run_ + 1 : hold_;
+    return report(h, false);
+  }
+
+  /// x̂_0 of lane `lane` of `b`.
+  static Scalar position(const Lanes& b, int lane) noexcept {
+    Scalar a[7];
+    powers(b.p, a);
+    const Scalar* x = &b.x[at(offset_of(lane))];
+    Scalar t = x[0];
+    for (int d = 1; d < order_of(lane); ++d) t = t + a[d] * x[d];
+    return t;
+  }
+
+  /// Every lane's e² = (u − x̂_i[0])² finite in `b` ((max |e_i|)² finite: squaring and its rounding are monotonic).
   static bool usable(const Lanes& b, Scalar u) noexcept {
     Scalar emax = Scalar(0);
-    for (const KalmanBankGroup& g : kKalmanBankGroups)
-      for (int i = 0; i < g.count; ++i) {
-        const Scalar a = std::fabs(u - b.x[at(g.offset + i * g.order)]);
-        emax = a > emax ? a : emax;
-      }
+    if (b.p == 1) {
+      check_group<3, true>(0, b, u, nullptr, emax);
+      check_group<4, true>(1, b, u, nullptr, emax);
+      check_group<7, true>(2, b, u, nullptr, emax);
+    } else {
+      Scalar a[7];
+      powers(b.p, a);
+      check_group<3, false>(0, b, u, a, emax);
+      check_group<4, false>(1, b, u, a, emax);
+      check_group<7, false>(2, b, u, a, emax);
+    }
     return finite(emax * emax);
   }
+  /// The largest |u − x̂_i[0]| over the lanes of order M (group gi) of `b` into emax (a NaN stays).
+  template <int M, bool One>
+  static void check_group(int gi, const Lanes& b, Scalar u, const Scalar* a, Scalar& emax) noexcept {
+    const KalmanBankGroup& g = kKalmanBankGroups[gi];
+    Scalar ca[M] = {};
+    if constexpr (!One) unrolled<M>([&](auto d) { ca[d] = a[d]; });
+    for (int i = 0; i < g.count; ++i) {
+      const Scalar* x = &b.x[at(g.offset + i * M)];
+      Scalar t = x[0];
+      unrolled<M - 1>([&](auto d) {
+        constexpr int D = decltype(d)::value + 1;
+        if constexpr (One)
+          t = D == 1 ? t + x[D] : t + kInvFact[D] * x[D];
+        else
+          t = t + ca[D] * x[D];
+      });
+      const Scalar e = std::fabs(u - t);
+      emax = e > emax || e != e ? e : emax;
+    }
+  }
 
-  /// Lane b_ of `b` as the estimate.
+  /// Lane b_ of `b` as the estimate: position, velocity and acceleration of x̂ = F^p x.
   Estimate<Scalar> report(const Lanes& b, bool valid) const noexcept {
+    Scalar a[7];
+    powers(b.p, a);
     const Scalar* x = &b.x[at(offset_of(b_))];
-    return Estimate<Scalar>::motion(y0_ + x[0], x[1] / h_, x[2] / hh_, valid);
+    const int m = order_of(b_);
+    Scalar xh[3];
+    for (int j = 0; j < 3; ++j) {
+      Scalar t = x[j];
+      for (int d = 1; j + d < m; ++d) t = t + a[d] * x[j + d];
+      xh[j] = t;
+    }
+    return Estimate<Scalar>::motion(y0_ + xh[0], xh[1] / h_, xh[2] / hh_, valid);
   }
 
-  /// `b` uses the sample u (update, criterion, prediction; n = n + 1 up to the cap).
-  void update(Lanes& b, Scalar u) noexcept {
-    const int n = b.n;
+  /// `to` = `from` after the sample u (`to` may be `from`): every lane's prediction F^p x, update and criterion;
+  /// n = n + 1 up to the cap, p = 1. False, and `to` not to be used, when some lane's e² is not finite.
+  bool update(const Lanes& from, Lanes& to, Scalar u) noexcept {
+    const int n = from.n;
+    const std::array<Scalar, 3> s_emp = s_emp_;
     gains_at(n);  // G_m(n) and 1 − G_m(n)_0 of every order still expanding
-    step_group<3>(0, b, b, u, n, true);
-    step_group<4>(1, b, b, u, n, true);
-    step_group<7>(2, b, b, u, n, true);
-    if (b.n < kKalmanBankCountCap) ++b.n;
-  }
-  /// to.x = F from.x, every lane (`to` may be `from`).
-  void predict(const Lanes& from, Lanes& to) noexcept {
-    step_group<3>(0, from, to, Scalar(0), 0, false);
-    step_group<4>(1, from, to, Scalar(0), 0, false);
-    step_group<7>(2, from, to, Scalar(0), 0, false);
+    Scalar emax = Scalar(0);
+    if (from.p == 1) {
+      step_group<3, true>(0, from, to, u, n, nullptr, emax);
+      step_group<4, true>(1, from, to, u, n, nullptr, emax);
+      step_group<7, true>(2, from, to, u, n, nullptr, emax);
+    } else {
+      Scalar a[7];
+      powers(from.p, a);
+      step_group<3, false>(0, from, to, u, n, a, emax);
+      step_group<4, false>(1, from, to, u, n, a, emax);
+      step_group<7, false>(2, from, to, u, n, a, emax);
+    }
+    if (!finite(emax * emax)) {
+      s_emp_ = s_emp;  // S̃ stays that of the last sample used
+      return false;
+    }
+    to.n = n < kKalmanBankCountCap ? n + 1 : n;
+    to.p = 1;
+    return true;
   }
 
   /// G_m(n), 1 − G_m(n)_0 and S̃ = 1/(1 − G_m(n)_0) (from sample kKalmanBankSkip on: before, G_m(n)_0 can
@@ -493,37 +589,46 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     (f(std::integral_constant<int, J>{}), ...);
   }
 
-  /// The lanes of order M (group gi) from `from` into `to`: the update by sample u (when used), the
-  /// criterion, the prediction.
-  template <int M>
-  void step_group(int gi, const Lanes& from, Lanes& to, Scalar u, int n, bool use) noexcept {
+  /// The lanes of order M (group gi) from `from` into `to`: the prediction x̂ = F^p x (One: p = 1, else with
+  /// the coefficients a), the update by sample u, the criterion; the largest |e| into emax.
+  template <int M, bool One>
+  void step_group(int gi, const Lanes& from, Lanes& to, Scalar u, int n, const Scalar* a, Scalar& emax) noexcept {
     const KalmanBankGroup& g = kKalmanBankGroups[gi];
-    const bool count = use && n >= kKalmanBankSkip;
+    const bool count = n >= kKalmanBankSkip;
+    Scalar ca[M] = {};  // the coefficients, local: no store aliases them
+    if constexpr (!One) unrolled<M>([&](auto d) { ca[d] = a[d]; });
     for (int i = 0; i < g.count; ++i) {
       const int lane = g.first + i;
       const Scalar* xs = &from.x[at(g.offset + i * M)];
       Scalar* out = &to.x[at(g.offset + i * M)];
       Scalar x[M];
       unrolled<M>([&](auto j) { x[j] = xs[j]; });
-      if (use) {
-        const bool expanding = n < kKalmanBankLanes[lane].switch_at;
-        const Scalar* k = expanding ? emp_[at(gi)].data() : &kK.gain[at(g.offset + i * M)];
-        const Scalar e = u - x[0];
-        unrolled<M>([&](auto j) { x[j] = x[j] + k[j] * e; });  // x_{k|k} = x_{k|k−1} + g e
-        if (count) {
-          const Scalar q = e * e * (expanding ? one_minus_g0_[at(gi)] : kK.inv_s[at(lane)]);  // e²/S̃
-          to.c[at(lane)] = to.c[at(lane)] + w_ * (q - to.c[at(lane)]);
-        }
-      }
-      unrolled<M>([&](auto j) {  // x̂ = F x: x_j + x_{j+1} + x_{j+2}/2! + … in that order
+      Scalar xh[M];
+      unrolled<M>([&](auto j) {  // x̂ = F^p x: x_j + a_1 x_{j+1} + a_2 x_{j+2} + … in that order
         constexpr int J = decltype(j)::value;
         Scalar t = x[J];
         unrolled<M - J - 1>([&](auto d) {
           constexpr int D = decltype(d)::value + 1;  // l = J + D
-          t = D == 1 ? t + x[J + D] : t + kInvFact[D] * x[J + D];
+          if constexpr (One)
+            t = D == 1 ? t + x[J + D] : t + kInvFact[D] * x[J + D];
+          else
+            t = t + ca[D] * x[J + D];
         });
-        out[J] = t;
+        xh[J] = t;
       });
+      const bool expanding = n < kKalmanBankLanes[lane].switch_at;
+      const Scalar* k = expanding ? emp_[at(gi)].data() : &kK.gain[at(g.offset + i * M)];
+      const Scalar e = u - xh[0];
+      const Scalar ae = std::fabs(e);
+      emax = ae > emax || ae != ae ? ae : emax;  // a NaN stays
+      unrolled<M>([&](auto j) { out[j] = xh[j] + k[j] * e; });  // x_{k|k} = x_{k|k−1} + g e
+      const Scalar c0 = from.c[at(lane)];
+      if (count) {
+        const Scalar q = e * e * (expanding ? one_minus_g0_[at(gi)] : kK.inv_s[at(lane)]);  // e²/S̃
+        to.c[at(lane)] = c0 + w_ * (q - c0);
+      } else {
+        to.c[at(lane)] = c0;
+      }
     }
   }
 
@@ -532,13 +637,24 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     if (b.n <= kKalmanBankSkip) return 0;
     const int n = b.n - 1;  // the index of the last sample used
     int best = 0;
-    Scalar best_c = Scalar(0);
+    Scalar best_c = b.c[0] * (n < kKalmanBankLanes[0].switch_at ? s_emp_[0] : kK.s[0]);  // lane 0, the first
     for (int gi = 0; gi < 3; ++gi) {
       const KalmanBankGroup& g = kKalmanBankGroups[gi];
-      for (int lane = g.first; lane < g.first + g.count; ++lane) {
-        const Scalar s = n < kKalmanBankLanes[lane].switch_at ? s_emp_[at(gi)] : kK.s[at(lane)];
-        const Scalar crit = b.c[at(lane)] * s;
-        if (lane == 0 || crit < best_c) {
+      const int end = g.first + g.count;
+      if (n >= g.last_switch) {  // every lane of the group at its steady state
+        for (int lane = g.first; lane < end; ++lane) {
+          const Scalar crit = b.c[at(lane)] * kK.s[at(lane)];
+          if (crit < best_c) {
+            best = lane;
+            best_c = crit;
+          }
+        }
+        continue;
+      }
+      const Scalar se = s_emp_[at(gi)];
+      for (int lane = g.first; lane < end; ++lane) {
+        const Scalar crit = b.c[at(lane)] * (n < kKalmanBankLanes[lane].switch_at ? se : kK.s[at(lane)]);
+        if (crit < best_c) {
           best = lane;
           best_c = crit;
         }
