@@ -2135,8 +2135,11 @@ class ReferenceKalmanBank(BaselineReference):
     def _usable(self, b: List[Any], u: float) -> bool:
         """Every lane's e² finite in state ``b`` (else the criterion would overflow: the sample is not used)."""
         x, off, a = b[0], self._offset, self._powers(b[3])
-        return all(math.isfinite((u - self._predicted(x, off[i], lane[0], 0, a)) ** 2)
-                   for i, lane in enumerate(self._lanes))
+        for i, lane in enumerate(self._lanes):
+            e = u - self._predicted(x, off[i], lane[0], 0, a)
+            if not math.isfinite(e * e):                               # e * e: inf on overflow (** 2 raises)
+                return False
+        return True
 
     def _update(self, b: List[Any], u: float) -> Optional[List[Any]]:
         """State ``b`` after the sample u: every lane's prediction F^p x, update and criterion; n = n + 1 up to

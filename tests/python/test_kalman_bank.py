@@ -319,6 +319,44 @@ def test_a_state_saved_inside_a_run_resumes_it(backend):
     np.testing.assert_array_equal(rest.valid, whole.valid[1002:])
 
 
+@pytest.mark.parametrize("seed,hold", [(0, 5), (1, 1), (2, 16), (3, 5)])
+def test_the_cpp_object_and_the_reference_agree_bit_for_bit_through_random_defects(seed, hold):
+    # Random gaps of 1 to 30 samples (NaN, ±inf), outliers of 30 to 1e6 deviations alone and in bursts of up to
+    # 8, samples of 1e300 (whose e² overflows), some right after a gap or inside a burst: every branch of the
+    # gate (a run dropped, held, kept as a change; reacquiring; a sample not used inside a run) and the owed
+    # predictions. The two backends give the same estimates, validity and final state, bit for bit.
+    rng = np.random.default_rng(seed)
+    h = 0.005
+    n = 2500
+    y = _noisy_sine(h, n, seed=seed)
+    k = 80
+    while k < n - 40:
+        kind = rng.integers(6)
+        length = int(rng.integers(1, 31 if kind == 0 else 9))
+        if kind == 0:
+            y[k:k + length] = np.nan
+        elif kind == 1:
+            y[k:k + length] = rng.choice([np.inf, -np.inf], size=length)
+        elif kind in (2, 3):
+            y[k:k + length] += 1e-4 * 10.0 ** rng.uniform(1.5, 6.0) * rng.choice([-1.0, 1.0])
+        elif kind == 4:
+            y[k] = 1e300
+            length = 1
+        else:                                                          # a burst with 1e300 and NaN inside
+            length = 4
+            y[k:k + length] += 0.05
+            y[k + 2], y[k + 3] = 1e300, np.nan
+        k += length + int(rng.integers(1, 120))
+    cfg = default_config("kalman_bank", h)
+    cfg = BaselineConfig("kalman_bank", h, dict(cfg.params, hold=hold)).validate()
+    cpp, ref = make(cfg, backend="cpp"), make(cfg, backend="reference")
+    a, b = cpp.process(y), ref.process(y)
+    for col in ("position", "velocity", "acceleration", "valid"):
+        np.testing.assert_array_equal(getattr(a, col), getattr(b, col), err_msg=col)
+    assert cpp.get_state() == ref.get_state()
+    assert 0.02 < np.mean(~np.asarray(a.valid)) < 0.5                 # the defects are there: not vacuous
+
+
 def test_the_cpp_object_and_the_reference_pick_the_same_lane_at_every_step():
     # The pick is a discrete decision written with the same operations in both (docs/spec.md §10): the
     # same lane at every sample, through bursts of bad samples and a change of noise level.
