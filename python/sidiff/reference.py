@@ -2014,7 +2014,7 @@ KALMAN_BANK_GATE_FROM = KALMAN_BANK_SKIP + 50
 KALMAN_BANK_GATE2 = 25.0
 KALMAN_BANK_MAX_HOLD = 16
 #: The most predictions a state owes (samples since its last one used): past it the prediction stands still.
-KALMAN_BANK_MAX_PENDING = 1 << 24
+KALMAN_BANK_MAX_PENDING = 1 << 21
 KALMAN_BANK_ROUNDING_ULPS = 16.0
 
 
@@ -2230,6 +2230,21 @@ class ReferenceKalmanBank(BaselineReference):
                 self.run = 0
                 self.gate, self.gate_weight = self.gate_run, self.gate_weight_run
                 self.selected = self._select(self.lanes)
+        out = self._outside_run(u)
+        if out is not None:
+            return out
+        if not math.isfinite(u * u):                                   # a sample too large to square: not used
+            return self._not_used()
+        # Some lane's prediction is too far from a sample of sane size (a gap longer than a lane's extrapolation
+        # holds): the bank starts again from this sample, as from the first one.
+        self._seed(y)
+        out = self._outside_run(0.0)
+        assert out is not None                                         # from the zero state: every e² is 0
+        return out
+
+    def _outside_run(self, u: float) -> Optional[Tuple[float, float, float, bool]]:
+        """A step outside a run (docs/spec.md §10, the gate's steps 2 and 3); None, and nothing changed, when
+        some lane's e² is not finite."""
         b = self.lanes
         e = u - self._position(b, self.selected)
         ee = e * e
@@ -2237,7 +2252,7 @@ class ReferenceKalmanBank(BaselineReference):
                    and ee > KALMAN_BANK_GATE2 * (self.gate / self.gate_weight) and not self._rounding(e, u))
         new = self._update(b, u)
         if new is None:
-            return self._not_used()
+            return None
         self.lanes = new
         if suspect and self.reacquire == 0:                            # a run starts: B' = B before the sample
             self.run_bound = KALMAN_BANK_GATE2 * (self.gate / self.gate_weight)

@@ -1151,7 +1151,35 @@ TEMPLATE_TEST_CASE("kalman_bank: hold is validated, and set_state refuses a run,
   CHECK(refused([](auto& s) { s.pending = S(-1); }));
   CHECK(refused([](auto& s) { s.pending_held = S(2.5); }));
   CHECK(refused([](auto& s) { s.reacquire = S(6); }));  // more than hold
+  CHECK(refused([](auto& s) { s.pending = S(kKalmanBankMaxPending + 1); }));
   CHECK(b.state() == good);
+}
+
+TEMPLATE_TEST_CASE("kalman_bank: a gap of any length leaves the lanes usable", "[baselines][kalman_bank]", double,
+                   float) {
+  // The longest gap the state counts (kKalmanBankMaxPending predictions owed, set through the state rather
+  // than stepped through): a further missing sample keeps the count there, every estimate stays finite, and the
+  // next samples are used (F^p's coefficients, p^d / d!, are finite in float up to that count: a gap of any
+  // length must not leave the bank refusing every sample).
+  using S = TestType;
+  KalmanBank<S> b(KalmanBankConfig::defaults(0.001));
+  const auto y = noisy_sine<S>(600, 0.001, 1e-4, 9);
+  for (int k = 0; k < 500; ++k) REQUIRE(b.step(y[static_cast<std::size_t>(k)]).valid);
+  auto s = b.state();
+  s.pending = S(kKalmanBankMaxPending);
+  REQUIRE(b.set_state(s).ok());
+  const Estimate<S> gap = b.step(std::numeric_limits<S>::quiet_NaN());
+  CHECK_FALSE(gap.valid);
+  CHECK(all_finite(gap));
+  CHECK(b.state().pending == S(kKalmanBankMaxPending));
+  int used = 0;
+  for (int k = 500; k < 600; ++k) {
+    const Estimate<S> e = b.step(y[static_cast<std::size_t>(k)]);
+    CHECK(all_finite(e));
+    used += e.valid ? 1 : 0;
+  }
+  CHECK(used == 100);
+  CHECK(b.state().pending == S(1));
 }
 
 TEST_CASE("kalman_bank: the lanes' table is consistent", "[baselines][kalman_bank]") {

@@ -273,6 +273,34 @@ def test_a_gap_owes_predictions_instead_of_making_them(backend):
     assert out.valid[0] and b.get_state()["pending"] == 1.0 and b.get_state()["x"] != before["x"]
 
 
+def test_a_lane_whose_prediction_diverged_restarts_the_bank_at_the_next_sample():
+    # A state whose flat lane (order 7, the last) carries a sixth component of 1e150, owing the most predictions
+    # (x̂_0 ~ 1e150 · p^6 / 6!, e² beyond the double range): the next sample, of sane size, restarts the bank
+    # (y0 is that sample, n = 1, valid), and both backends do so bit for bit; a sample of 1e300 (u² overflows)
+    # is not used instead.
+    h = 0.005
+    y = _noisy_sine(h, 600)
+    cfg = default_config("kalman_bank", h)
+    first = make(cfg, backend="cpp")
+    first.process(y[:500])
+    state = first.get_state()
+    state["x"] = list(state["x"])
+    state["x"][-1] = 1e150
+    state["pending"] = float(2 ** 21)
+    outs = []
+    for backend in ("cpp", "reference"):
+        b = make(cfg, backend=backend)
+        b.set_state(state)
+        bad = b.process(np.array([1e300]))
+        assert not bad.valid[0] and b.get_state()["pending"] == float(2 ** 21)
+        out = b.process(y[500:561])
+        assert out.valid.all()
+        outs.append((out, b.get_state()))
+    (a, sa), (r, sr) = outs
+    assert sa == sr and sa["y0"] == y[500] and sa["n"] == 61.0
+    np.testing.assert_array_equal(a.velocity, r.velocity)
+
+
 def test_after_a_gap_no_run_starts_until_hold_samples_in_a_row_are_within_the_gate():
     # The rule's bookkeeping (state reacquire, R): a gap sets R to the hold; a sample outside the gate while R > 0
     # is used (valid, no run: the known price of the rule, an outlier right after a gap goes through) and sets R

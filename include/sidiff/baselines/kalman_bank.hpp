@@ -99,7 +99,9 @@ inline constexpr int kKalmanBankMaxHold = 16;
 /// The count of samples used stops here: every lane has switched to its steady-state gain.
 inline constexpr int kKalmanBankCountCap = detail::kalman_bank_last_switch() + 1;
 /// The most predictions a state owes (samples since its last one used): past it the prediction stands still.
-inline constexpr int kKalmanBankMaxPending = 1 << 24;
+/// p^6 stays finite in float (2^126), so that F^p has finite coefficients: a gap of any length leaves the lanes
+/// usable.
+inline constexpr int kKalmanBankMaxPending = 1 << 21;
 
 /// Parameters (JSON `params`).
 struct KalmanBankConfig {
@@ -311,37 +313,14 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
         b_ = select(buf_[at(cur_)]);
       }
     }
-    // Outside a run the update of B is written into the other state, kept if every lane's e² is finite; when a
-    // run starts, the state before the sample stays behind as B'.
-    Lanes& b = buf_[at(cur_)];
-    const Scalar e = u - position(b, b_);
-    const Scalar ee = e * e;
-    const bool suspect = hold_ > 0 && b.n > kKalmanBankGateFrom &&
-                         ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) && !rounding(e, u);
-    if (!update(b, buf_[at(1 - cur_)], u)) return not_used();
-    cur_ = 1 - cur_;
-    if (suspect && reacquire_ == 0) {  // a run starts: B' = B before the sample, owing its prediction
-      bound_ = static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_);
-      g_run_ = g_;
-      gw_run_ = gw_;
-      learn_run(ee);
-      learn(bound_);
-      owe(b);
-      run_ = 1;
-      return report(b, false);
-    }
-    if (suspect) {  // reacquiring after a gap: the sample is used, and teaches the gate as any sample used
-      learn(ee);
-      reacquire_ = hold_;
-    } else {
-      reacquire_ = reacquire_ > 0 ? reacquire_ - 1 : 0;
-      if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
-    }
-    const Lanes& now = buf_[at(cur_)];
-    if (now.n == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
-      return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
-    b_ = select(now);
-    return report(now, true);
+    Estimate<Scalar> out;
+    if (outside_run(u, out)) return out;
+    if (!finite(u * u)) return not_used();  // a sample too large to square: not used
+    // Some lane's prediction is too far from a sample of sane size (a gap longer than a lane's extrapolation
+    // holds, in float): the bank starts again from this sample, as from the first one.
+    seed(y);
+    outside_run(Scalar(0), out);  // from the zero state: every e² is 0
+    return out;
   }
 
   KalmanBankState<Scalar> save() const noexcept {
@@ -462,6 +441,45 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       pw = pw * s;
       a[d] = pw * kInvFact[d];
     }
+  }
+
+  /// A step outside a run with the sample u (docs/spec.md §10, the gate's steps 2 and 3): the update of B is
+  /// written into the other state, kept if every lane's e² is finite (else false, and nothing changed); when a
+  /// run starts, the state before the sample stays behind as B'.
+  bool outside_run(Scalar u, Estimate<Scalar>& out) noexcept {
+    Lanes& b = buf_[at(cur_)];
+    const Scalar e = u - position(b, b_);
+    const Scalar ee = e * e;
+    const bool suspect = hold_ > 0 && b.n > kKalmanBankGateFrom &&
+                         ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) && !rounding(e, u);
+    if (!update(b, buf_[at(1 - cur_)], u)) return false;
+    cur_ = 1 - cur_;
+    if (suspect && reacquire_ == 0) {  // a run starts: B' = B before the sample, owing its prediction
+      bound_ = static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_);
+      g_run_ = g_;
+      gw_run_ = gw_;
+      learn_run(ee);
+      learn(bound_);
+      owe(b);
+      run_ = 1;
+      out = report(b, false);
+      return true;
+    }
+    if (suspect) {  // reacquiring after a gap: the sample is used, and teaches the gate as any sample used
+      learn(ee);
+      reacquire_ = hold_;
+    } else {
+      reacquire_ = reacquire_ > 0 ? reacquire_ - 1 : 0;
+      if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
+    }
+    const Lanes& now = buf_[at(cur_)];
+    if (now.n == 2) {  // the second sample: the line through the two (the lanes' fit is not yet determined)
+      out = Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
+      return true;
+    }
+    b_ = select(now);
+    out = report(now, true);
+    return true;
   }
 
   /// A sample not used: every lane owes a prediction more (B' too, during a run, whose length counts it);
