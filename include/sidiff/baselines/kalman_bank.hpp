@@ -313,14 +313,15 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
         b_ = select(buf_[at(cur_)]);
       }
     }
-    Estimate<Scalar> out;
-    if (outside_run(u, out)) return out;
-    if (!finite(u * u)) return not_used();  // a sample too large to square: not used
-    // Some lane's prediction is too far from a sample of sane size (a gap longer than a lane's extrapolation
-    // holds, in float): the bank starts again from this sample, as from the first one.
+    // Outside a run; when some lane's prediction is too far from a sample of sane size (a gap longer than a
+    // lane's extrapolation holds, in float), the bank starts again from this sample, as from the first one (from
+    // the zero state every e² is 0). A sample too large to square is not used.
+    bool ok = false;
+    const Estimate<Scalar> out = outside_run(u, ok);
+    if (ok) return out;
+    if (!finite(u * u)) return not_used();
     seed(y);
-    outside_run(Scalar(0), out);  // from the zero state: every e² is 0
-    return out;
+    return outside_run(Scalar(0), ok);
   }
 
   KalmanBankState<Scalar> save() const noexcept {
@@ -444,15 +445,16 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   }
 
   /// A step outside a run with the sample u (docs/spec.md §10, the gate's steps 2 and 3): the update of B is
-  /// written into the other state, kept if every lane's e² is finite (else false, and nothing changed); when a
-  /// run starts, the state before the sample stays behind as B'.
-  bool outside_run(Scalar u, Estimate<Scalar>& out) noexcept {
+  /// written into the other state, kept if every lane's e² is finite (else ok = false, and nothing changed); when
+  /// a run starts, the state before the sample stays behind as B'.
+  Estimate<Scalar> outside_run(Scalar u, bool& ok) noexcept {
     Lanes& b = buf_[at(cur_)];
     const Scalar e = u - position(b, b_);
     const Scalar ee = e * e;
     const bool suspect = hold_ > 0 && b.n > kKalmanBankGateFrom &&
                          ee > static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_) && !rounding(e, u);
-    if (!update(b, buf_[at(1 - cur_)], u)) return false;
+    ok = update(b, buf_[at(1 - cur_)], u);
+    if (!ok) return Estimate<Scalar>{};
     cur_ = 1 - cur_;
     if (suspect && reacquire_ == 0) {  // a run starts: B' = B before the sample, owing its prediction
       bound_ = static_cast<Scalar>(kKalmanBankGate2) * (g_ / gw_);
@@ -462,8 +464,7 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       learn(bound_);
       owe(b);
       run_ = 1;
-      out = report(b, false);
-      return true;
+      return report(b, false);
     }
     if (suspect) {  // reacquiring after a gap: the sample is used, and teaches the gate as any sample used
       learn(ee);
@@ -473,13 +474,10 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       if (hold_ > 0 && b.n > kKalmanBankSkip) learn(ee);  // the gate's mean of lane b's e²
     }
     const Lanes& now = buf_[at(cur_)];
-    if (now.n == 2) {  // the second sample: the line through the two (the lanes' fit is not yet determined)
-      out = Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
-      return true;
-    }
+    if (now.n == 2)  // the second sample: the line through the two (the lanes' fit is not yet determined)
+      return Estimate<Scalar>::motion(y0_ + (u + u), u / h_, Scalar(0), true);
     b_ = select(now);
-    out = report(now, true);
-    return true;
+    return report(now, true);
   }
 
   /// A sample not used: every lane owes a prediction more (B' too, during a run, whose length counts it);
@@ -510,22 +508,24 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   /// Every lane's e² = (u − x̂_i[0])² finite in `b` ((max |e_i|)² finite: squaring and its rounding are monotonic).
   static bool usable(const Lanes& b, Scalar u) noexcept {
     Scalar emax = Scalar(0);
+    int nan = 0;
     if (b.p == 1) {
-      check_group<3, true>(0, b, u, nullptr, emax);
-      check_group<4, true>(1, b, u, nullptr, emax);
-      check_group<7, true>(2, b, u, nullptr, emax);
+      check_group<3, true>(0, b, u, nullptr, emax, nan);
+      check_group<4, true>(1, b, u, nullptr, emax, nan);
+      check_group<7, true>(2, b, u, nullptr, emax, nan);
     } else {
       Scalar a[7];
       powers(b.p, a);
-      check_group<3, false>(0, b, u, a, emax);
-      check_group<4, false>(1, b, u, a, emax);
-      check_group<7, false>(2, b, u, a, emax);
+      check_group<3, false>(0, b, u, a, emax, nan);
+      check_group<4, false>(1, b, u, a, emax, nan);
+      check_group<7, false>(2, b, u, a, emax, nan);
     }
-    return finite(emax * emax);
+    return nan == 0 && finite(emax * emax);
   }
-  /// The largest |u − x̂_i[0]| over the lanes of order M (group gi) of `b` into emax (a NaN stays).
+  /// The largest |u − x̂_i[0]| over the lanes of order M (group gi) of `b` into emax; nan set by a NaN (apart
+  /// from the max's chain: a NaN test in it took 18 % of the host's step).
   template <int M, bool One>
-  static void check_group(int gi, const Lanes& b, Scalar u, const Scalar* a, Scalar& emax) noexcept {
+  static void check_group(int gi, const Lanes& b, Scalar u, const Scalar* a, Scalar& emax, int& nan) noexcept {
     const KalmanBankGroup& g = kKalmanBankGroups[gi];
     Scalar ca[M] = {};
     if constexpr (!One) unrolled<M>([&](auto d) { ca[d] = a[d]; });
@@ -540,7 +540,8 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
           t = t + ca[D] * x[D];
       });
       const Scalar e = std::fabs(u - t);
-      emax = e > emax || e != e ? e : emax;
+      emax = e > emax ? e : emax;
+      nan |= static_cast<int>(e != e);
     }
   }
 
@@ -566,18 +567,19 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     const std::array<Scalar, 3> s_emp = s_emp_;
     gains_at(n);  // G_m(n) and 1 − G_m(n)_0 of every order still expanding
     Scalar emax = Scalar(0);
+    int nan = 0;
     if (from.p == 1) {
-      step_group<3, true>(0, from, to, u, n, nullptr, emax);
-      step_group<4, true>(1, from, to, u, n, nullptr, emax);
-      step_group<7, true>(2, from, to, u, n, nullptr, emax);
+      step_group<3, true>(0, from, to, u, n, nullptr, emax, nan);
+      step_group<4, true>(1, from, to, u, n, nullptr, emax, nan);
+      step_group<7, true>(2, from, to, u, n, nullptr, emax, nan);
     } else {
       Scalar a[7];
       powers(from.p, a);
-      step_group<3, false>(0, from, to, u, n, a, emax);
-      step_group<4, false>(1, from, to, u, n, a, emax);
-      step_group<7, false>(2, from, to, u, n, a, emax);
+      step_group<3, false>(0, from, to, u, n, a, emax, nan);
+      step_group<4, false>(1, from, to, u, n, a, emax, nan);
+      step_group<7, false>(2, from, to, u, n, a, emax, nan);
     }
-    if (!finite(emax * emax)) {
+    if (nan != 0 || !finite(emax * emax)) {
       s_emp_ = s_emp;  // S̃ stays that of the last sample used
       return false;
     }
@@ -608,9 +610,10 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   }
 
   /// The lanes of order M (group gi) from `from` into `to`: the prediction x̂ = F^p x (One: p = 1, else with
-  /// the coefficients a), the update by sample u, the criterion; the largest |e| into emax.
+  /// the coefficients a), the update by sample u, the criterion; the largest |e| into emax, nan set by a NaN.
   template <int M, bool One>
-  void step_group(int gi, const Lanes& from, Lanes& to, Scalar u, int n, const Scalar* a, Scalar& emax) noexcept {
+  void step_group(int gi, const Lanes& from, Lanes& to, Scalar u, int n, const Scalar* a, Scalar& emax,
+                  int& nan) noexcept {
     const KalmanBankGroup& g = kKalmanBankGroups[gi];
     const bool count = n >= kKalmanBankSkip;
     Scalar ca[M] = {};  // the coefficients, local: no store aliases them
@@ -638,7 +641,8 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       const Scalar* k = expanding ? emp_[at(gi)].data() : &kK.gain[at(g.offset + i * M)];
       const Scalar e = u - xh[0];
       const Scalar ae = std::fabs(e);
-      emax = ae > emax || ae != ae ? ae : emax;  // a NaN stays
+      emax = ae > emax ? ae : emax;
+      nan |= static_cast<int>(ae != ae);
       unrolled<M>([&](auto j) { out[j] = xh[j] + k[j] * e; });  // x_{k|k} = x_{k|k−1} + g e
       const Scalar c0 = from.c[at(lane)];
       if (count) {
