@@ -43,7 +43,9 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
   S̃ = 1 / (1 − K₀) while it expands, the steady-state S / r after. The rule is the lane of least
   mean(ν²/S̃) · S̃_k over the memory: ml-exact's with the lane's current S̃ in place of its mean log, so that
   a step needs no logarithm.
-- ``kalman_bank``: ``ml-emp`` as the library runs it (C++, docs/spec.md §10); a bad sample is predicted over.
+- ``kalman_bank``: ``ml-emp`` as the library runs it (C++, docs/spec.md §10) with its outlier gate;
+  ``kalman_bank-hold-<k>``: the same with hold = k (0: no gate), on the lab's grid to show the gate against the
+  length of the lab's bursts.
 - ``ml-gate-1``, ``ml-gate-5``: ``ml-emp`` with an outlier gate (:func:`gated_bank`): a suspect sample is held
   out of every lane and reported as missing, dropped if the run returns to the prediction within 1 or 5
   samples, used otherwise. ``ml-gate-5b`` (:func:`bounded_gate_bank`): a gate of its own that an outlier
@@ -73,8 +75,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, signal
 
-from sidiff.baselines import default_config, make as make_baseline
+from sidiff.baselines import BaselineConfig, default_config, make as make_baseline
 from sidiff.reference import EMP_NUMERATORS
+from sidiff.signals import portable_cos, portable_sin
 from sidiff.tuning.likelihood import fit, model, steady_state
 from sidiff.tuning.method import Method, Runner
 from sidiff.tuning.runs import Signal
@@ -87,8 +90,8 @@ from .methods import get_method
 from .scenarios import generate, grid
 from .twice import hold_last
 
-__all__ = ["AGAINST_ROBUST", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES", "StartedLanes", "bank",
-           "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows", "kalman_likelihood", "lanes",
+__all__ = ["AGAINST_ROBUST", "BURST_HOLDS", "BURST_LENGTHS", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES",
+           "StartedLanes", "bank", "burst_rows", "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows", "kalman_likelihood", "lanes",
            "library_bank", "noise_level", "robust_rows", "run"]
 
 FloatArray = NDArray[np.float64]
@@ -888,21 +891,26 @@ def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, 
     return p[0], v[0] / h, a[0] / (h * h)
 
 
-def library_bank(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
-    """The library's ``kalman_bank`` (docs/spec.md §10: ``ml-emp`` in the C++ core, a bad sample predicted
-    rather than held) at its defaults.
+def library_bank(y: FloatArray, h: float, hold: Optional[int] = None) -> Tuple[FloatArray, FloatArray, FloatArray]:
+    """The library's ``kalman_bank`` (docs/spec.md §10: ``ml-emp`` in the C++ core with its outlier gate) at its
+    defaults, or with another ``hold``.
 
     Parameters
     ----------
     y, h : ndarray, float
         The samples and the sampling period [s].
+    hold : int, optional
+        The gate's hold (None: the default, 5; 0: no gate).
 
     Returns
     -------
     tuple of ndarray
         Position, velocity and acceleration after each sample (at t_{k+1}).
     """
-    tr = make_baseline(default_config("kalman_bank", h)).process(np.asarray(y, dtype=np.float64))
+    cfg = default_config("kalman_bank", h)
+    if hold is not None:
+        cfg = BaselineConfig("kalman_bank", h, dict(cfg.params, hold=hold)).validate()
+    tr = make_baseline(cfg).process(np.asarray(y, dtype=np.float64))
     return tr.position, tr.velocity, tr.acceleration
 
 
@@ -938,6 +946,8 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
     "ml-emp": (emp_bank, f"ml-exact's lanes from an expanding-memory start (closed-form gains), the lane of least "
                          f"mean(ν²/S̃)·S̃ over {MEMORY:g} samples"),
     "kalman_bank": (library_bank, "the library's kalman_bank: ml-emp in the C++ core (docs/spec.md §10), defaults"),
+    **{f"kalman_bank-hold-{k}": (partial(library_bank, hold=k), f"kalman_bank with hold = {k}" +
+                                 (" (no gate)" if k == 0 else "")) for k in (0, 3, 8, 16)},
     "ml-gate-1": (partial(gated_bank, hold=1), f"ml-emp with an outlier gate at {GATE_SIGMAS:g} deviations of the "
                                                "reported lane, a suspect sample dropped if the next returns"),
     "ml-gate-5": (partial(gated_bank, hold=5), f"the same, runs of up to 5 suspect samples dropped"),
@@ -993,7 +1003,49 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, A
 
 
 #: The designs ``--lab-h`` scores on the lab's grid against the robust preset (the others are slow there).
-AGAINST_ROBUST: Tuple[str, ...] = ("kalman_bank", "ml-gate-1", "ml-gate-5", "ml-gate-5b")
+AGAINST_ROBUST: Tuple[str, ...] = ("kalman_bank", "kalman_bank-hold-0", "kalman_bank-hold-3", "kalman_bank-hold-8",
+                                   "kalman_bank-hold-16", "ml-gate-1", "ml-gate-5", "ml-gate-5b")
+
+
+#: The burst study (:func:`burst_rows`): the bursts' lengths [samples] and the holds compared.
+BURST_LENGTHS = (1, 5, 6, 8, 12)
+BURST_HOLDS = (0, 5, 8, 16)
+
+
+def burst_rows(h: float = 0.002, n: int = 20000, seed: int = 3) -> List[Dict[str, Any]]:
+    """``kalman_bank``'s gate against bursts longer than the lab's: two sines (20 and 10 mm at 2 and 7 rad/s),
+    σ = 0.1 mm, 1 % of the samples in bursts of 5 mm (50σ, the sign at random, the bursts placed at random so
+    that some touch), for each length of :data:`BURST_LENGTHS` and each hold of :data:`BURST_HOLDS`.
+
+    Parameters
+    ----------
+    h : float, optional
+        Sampling period [s].
+    n : int, optional
+        Samples per run.
+    seed : int, optional
+        The noise's and the bursts' seed.
+
+    Returns
+    -------
+    list of dict
+        Per burst length (``burst``): the velocity RMSE against the truth [m/s] from sample 1,000 on, per hold.
+    """
+    t = h * np.arange(n, dtype=np.float64)
+    position = 0.02 * portable_sin(2.0 * t) + 0.01 * portable_sin(7.0 * t)
+    velocity = 0.04 * portable_cos(2.0 * t) + 0.07 * portable_cos(7.0 * t)
+    rng = np.random.default_rng(seed)
+    rows: List[Dict[str, Any]] = []
+    for burst in BURST_LENGTHS:
+        y = position + 1e-4 * rng.standard_normal(n)
+        for s in rng.choice(np.arange(500, n - 20), size=n // 100 // burst, replace=False):
+            y[s:s + burst] += 5e-3 * rng.choice([-1.0, 1.0])
+        row: Dict[str, Any] = {"burst": burst}
+        for hold in BURST_HOLDS:
+            v = library_bank(y, h, hold)[1]                            # row k: the velocity at t_{k+1}
+            row[f"hold {hold}"] = float(np.sqrt(np.mean((v[1000:n - 1] - velocity[1001:n]) ** 2)))
+        rows.append(row)
+    return rows
 
 
 def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
@@ -1094,6 +1146,12 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
             lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {int(np.sum(r < 1.0))} of {r.size} |")
         lines += ["", "| scenario | " + " | ".join(r_names) + " |", "|---|" + "---|" * len(r_names)]
         lines += [f"| {row['scenario']} | " + " | ".join(f"{row[n]:.3g}" for n in r_names) + " |" for row in rows_h]
+    if not quick:
+        holds = [f"hold {k}" for k in BURST_HOLDS]
+        lines += ["", "kalman_bank's gate against the length of outlier bursts (`burst_rows`: h = 2 ms, two sines, "
+                  "σ = 0.1 mm, 1 % of the samples in bursts of 5 mm); velocity RMSE against the truth [m/s]:", "",
+                  "| burst length | " + " | ".join(holds) + " |", "|---|" + "---|" * len(holds)]
+        lines += [f"| {row['burst']} | " + " | ".join(f"{row[k]:.3g}" for k in holds) + " |" for row in burst_rows()]
     table = [ln for ln in inv.report(invariance, ()).split("\n## ")[0].splitlines() if ln.startswith("|")]
     lines += ["", "Invariances (as `make invariances`):", "", *table]
     lines += ["", "| family | h [s] | σ [m] | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]

@@ -271,3 +271,16 @@ def test_the_gate_drops_an_isolated_outlier_as_if_the_sample_were_missing(hold):
     for got, want in zip(D.gated_bank(spike, h, hold=hold), D.gated_bank(gap, h, hold=hold)):
         np.testing.assert_array_equal(got, want)
     assert not np.array_equal(D.emp_bank(spike, h)[1], D.emp_bank(gap, h)[1])
+
+
+def test_the_burst_study_shows_the_gate_ending_at_its_hold():
+    # kalman_bank's velocity RMSE with outlier bursts of 1 to 12 samples (burst_rows): a burst shorter than the
+    # hold is dropped (every gate as good as the longest one on single outliers, and the longest gate better than
+    # none on every length); a burst longer than the default hold (6 and 8 samples) is a change that stays, and
+    # hold 5 is then within 25 % of no gate at all, while hold 16 is at least ten times better.
+    rows = {r["burst"]: r for r in D.burst_rows()}
+    assert rows[1]["hold 5"] == rows[1]["hold 16"] < rows[1]["hold 0"]
+    assert all(r["hold 16"] < r["hold 0"] for r in rows.values())
+    for burst in (6, 8):
+        assert rows[burst]["hold 5"] > 0.75 * rows[burst]["hold 0"]
+        assert rows[burst]["hold 16"] < 0.1 * rows[burst]["hold 0"]
