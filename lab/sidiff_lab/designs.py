@@ -91,8 +91,8 @@ from .scenarios import generate, grid
 from .twice import hold_last
 
 __all__ = ["AGAINST_ROBUST", "BURST_HOLDS", "BURST_LENGTHS", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES",
-           "StartedLanes", "bank", "burst_rows", "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows", "kalman_likelihood", "lanes",
-           "library_bank", "noise_level", "robust_rows", "run"]
+           "StartedLanes", "bank", "burst_rows", "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows",
+           "kalman_likelihood", "lanes", "library_bank", "noise_level", "robust_rows", "run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -534,6 +534,13 @@ class _Bank:
         xs, c, n, weight = st
         return [x @ g["f"].T for g, x in zip(self.lanes.groups, xs)], c, n, weight
 
+    def replay(self, st: Tuple[List[FloatArray], FloatArray, int, float],
+               held: Sequence[Optional[float]]) -> Tuple[List[FloatArray], FloatArray, int, float]:
+        """``st`` after the held samples in order (None: a missing one, predicted over)."""
+        for v in held:
+            st = self.predict(st) if v is None else self.update(st, v)
+        return st
+
     def lane(self, st: Tuple[List[FloatArray], FloatArray, int, float], i: int) -> FloatArray:
         for g, x in zip(self.lanes.groups, st[0]):
             j = np.nonzero(g["idx"] == i)[0]
@@ -550,6 +557,18 @@ class _Bank:
     def select(self, st: Tuple[List[FloatArray], FloatArray, int, float]) -> int:
         _, c, n, _ = st
         return 0 if n <= self.skip else int(np.argmin(c * self.s_tilde(n - 1)))
+
+
+def _sample_by_sample(y: FloatArray, grid: Tuple[Tuple[int, float], ...]
+                      ) -> Tuple[FloatArray, "_Bank", FloatArray, NDArray[np.bool_], float]:
+    """What the gated banks start from: the samples as float64, a bank of ``grid``'s lanes (the lanes built
+    once per grid), the output rows, which samples are finite, and the offset y0 (the first finite sample)."""
+    yy = np.asarray(y, dtype=np.float64)
+    if grid not in _EMP:
+        _EMP[grid] = EmpLanes(grid)
+    finite = np.isfinite(yy)
+    y0 = float(yy[int(np.argmax(finite))]) if finite.any() else 0.0
+    return yy, _Bank(_EMP[grid], yy.size), np.zeros((yy.size, 3)), finite, y0
 
 
 def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGMAS,
@@ -577,14 +596,8 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
     tuple of ndarray
         Position, velocity and acceleration after each sample (at t_{k+1}).
     """
-    yy = np.asarray(y, dtype=np.float64)
-    if grid not in _EMP:
-        _EMP[grid] = EmpLanes(grid)
-    bank = _Bank(_EMP[grid], yy.size)
+    yy, bank, out, finite, y0 = _sample_by_sample(y, grid)
     st = bank.zero()
-    out = np.zeros((yy.size, 3))
-    finite = np.isfinite(yy)
-    y0 = float(yy[int(np.argmax(finite))]) if finite.any() else 0.0
     b = 0
     base: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None   # the state before a suspect run
     ahead: Optional[Tuple[List[FloatArray], FloatArray, int, float]] = None  # base predicted over the run
@@ -610,9 +623,7 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
                 out[k] = bank.lane(ahead, b)
                 continue
             else:
-                st = base                                      # a change that stays: the held samples used
-                for v in held:
-                    st = bank.predict(st) if v is None else bank.update(st, v)
+                st = bank.replay(base, held)                   # a change that stays: the held samples used
             base, ahead, held = None, None, []
         if st[2] > bank.skip + GATE_WARM_UP:
             e = u - float(bank.lane(st, b)[0])
@@ -632,8 +643,8 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
     """``ml-gate-5b``: ``ml-gate-5`` with a gate of its own, what the library's ``kalman_bank`` runs
     (docs/spec.md §10). The gate's variance G/W is a running mean of the reported lane's squared innovation
     (the criterion's memory); a sample whose e² exceeds ``sigmas``² of it (and |e| 16 ε |u|: not rounding) is
-    suspect and starts a run, whose bound stays that of its start. A held sample teaches the gate only that bound (an outlier of any size
-    widens it by a bounded factor); a sample back within the bound drops the run; a run longer than ``hold``
+    suspect and starts a run, whose bound stays that of its start. A held sample teaches the gate only that
+    bound (an outlier of any size widens it by a bounded factor); a sample back within the bound drops the run; a run longer than ``hold``
     is a change that stays: the gate forgets the bounds it learnt and learns the run's e² instead, the held
     samples are used, and the likeliest lane is picked anew (else a slow lane picked at rest stays picked
     through a new motion that it cannot follow). After a gap (a missing sample outside a run) no run starts
@@ -656,14 +667,8 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
     tuple of ndarray
         Position, velocity and acceleration after each sample (at t_{k+1}).
     """
-    yy = np.asarray(y, dtype=np.float64)
-    if grid not in _EMP:
-        _EMP[grid] = EmpLanes(grid)
-    bank = _Bank(_EMP[grid], yy.size)
+    yy, bank, out, finite, y0 = _sample_by_sample(y, grid)
     st = bank.zero()
-    out = np.zeros((yy.size, 3))
-    finite = np.isfinite(yy)
-    y0 = float(yy[int(np.argmax(finite))]) if finite.any() else 0.0
     k2 = sigmas * sigmas
     rounding = 16.0 * np.finfo(np.float64).eps                         # a deviation of rounding is never suspect
     b = 0
@@ -703,9 +708,7 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
                 out[k] = bank.lane(ahead, b)
                 continue
             else:                                                      # a change that stays
-                st, gate = base, start
-                for v in held:
-                    st = bank.predict(st) if v is None else bank.update(st, v)
+                st, gate = bank.replay(base, held), start
                 for ee in e2:
                     gate = learn(gate, ee)
                 b = bank.select(st)

@@ -2065,8 +2065,8 @@ class ReferenceKalmanBank(BaselineReference):
     _layout = {"x": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c": len(_schema.KALMAN_BANK_LANES),
                "y0": None, "n": None, "pending": None,
                "x_held": sum(lane[0] for lane in _schema.KALMAN_BANK_LANES), "c_held": len(_schema.KALMAN_BANK_LANES),
-               "n_held": None, "pending_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None, "run_bound": None,
-               "gate_run": None, "gate_weight_run": None, "reacquire": None}
+               "n_held": None, "pending_held": None, "run": None, "gate": None, "gate_weight": None, "lane": None,
+               "run_bound": None, "gate_run": None, "gate_weight_run": None, "reacquire": None}
 
     def _setup(self, p: Dict[str, Any]) -> None:
         h = self._h
@@ -2112,6 +2112,11 @@ class ReferenceKalmanBank(BaselineReference):
             out[m] = (g, one_minus)
         return out
 
+    def _last_s_emp(self, n: int) -> None:
+        """S̃ of the last sample used by a state that has used n (the pick's; none before the first)."""
+        if n > 0:
+            self._gains_at(n - 1)
+
     def _powers(self, p: int) -> List[float]:
         """The coefficients of F^p: a_d = p^d / d! (p^d by repeated multiplication, then times 1/d!)."""
         a, pw = [1.0, float(p)], float(p)
@@ -2132,21 +2137,11 @@ class ReferenceKalmanBank(BaselineReference):
         """x̂_0 of ``lane`` in state ``b``."""
         return self._predicted(b[0], self._offset[lane], self._lanes[lane][0], 0, self._powers(b[3]))
 
-    def _usable(self, b: List[Any], u: float) -> bool:
-        """Every lane's e² finite in state ``b`` (else the criterion would overflow: the sample is not used)."""
-        x, off, a = b[0], self._offset, self._powers(b[3])
-        for i, lane in enumerate(self._lanes):
-            e = u - self._predicted(x, off[i], lane[0], 0, a)
-            if not math.isfinite(e * e):                               # e * e: inf on overflow (** 2 raises)
-                return False
-        return True
-
     def _update(self, b: List[Any], u: float) -> Optional[List[Any]]:
         """State ``b`` after the sample u: every lane's prediction F^p x, update and criterion; n = n + 1 up to
         the cap, p = 1. None when some lane's e² is not finite (the sample is not used)."""
         x, c, n, p = b
         off = self._offset
-        s_emp = dict(self._s_emp)
         emp = self._gains_at(n)
         a = self._powers(p)
         nx, nc = list(x), list(c)
@@ -2157,7 +2152,7 @@ class ReferenceKalmanBank(BaselineReference):
             xh = [self._predicted(x, o, m, j, a) for j in range(m)]    # x̂ = F^p x
             ei = u - xh[0]
             if not math.isfinite(ei * ei):
-                self._s_emp = s_emp                                    # S̃ stays that of the last sample used
+                self._last_s_emp(n)                                    # S̃ stays that of the last sample used
                 return None
             for j in range(m):
                 nx[o + j] = xh[j] + g[j] * ei                          # x_{k|k} = x_{k|k−1} + g e
@@ -2209,22 +2204,21 @@ class ReferenceKalmanBank(BaselineReference):
         u = y - self.y0
         if not finite:
             return self._not_used()
-        if self._hold > 0 and self.run > 0:
+        if self.run > 0:                                               # (a run needs hold > 0)
             e = u - self._position(self.held, self.selected)
             ee = e * e
             if ee <= self.run_bound or self._rounding(e, u):           # back within the run's bound: outliers
                 self.lanes, self.held = self.held, self.lanes
                 self.run = 0
             elif self.run < self._hold:                                # held: the gate learns the bound
-                if not self._usable(self.lanes, u):                    # used: every lane's e² finite in B
+                new = self._update(self.lanes, u)
+                if new is None:                                        # used: every lane's e² finite in B
                     return self._not_used()
+                self.lanes = new
                 self.run += 1
                 self._learn_run(ee)
                 self._learn(self.run_bound)
                 self._owe(self.held)
-                new = self._update(self.lanes, u)
-                assert new is not None                                 # usable, checked above
-                self.lanes = new
                 return self._report(self.held, False)
             else:                                                      # a change that stays: its e², B's lane
                 self.run = 0
@@ -2335,6 +2329,7 @@ class ReferenceKalmanBank(BaselineReference):
         self.y0, self.run, self.gate, self.gate_weight, self.selected = v["y0"], run, v["gate"], v["gate_weight"], lane
         self.run_bound, self.gate_run, self.gate_weight_run = v["run_bound"], v["gate_run"], v["gate_weight_run"]
         self.reacquire = reacquire
+        self._last_s_emp(n)                                            # for a pick before the next update
 
     @staticmethod
     def _defaults(h: float) -> Dict[str, Any]:

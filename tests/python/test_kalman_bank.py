@@ -204,6 +204,8 @@ def test_a_run_longer_than_the_hold_is_a_change_that_stays(backend):
     sg, sp = gated.get_state(), plain.get_state()
     assert sg["x"] == sp["x"] and sg["c"] == sp["c"] and sg["n"] == sp["n"]
     rest_g, rest_p = gated.process(y[1006:]), plain.process(y[1006:])
+    # The same lanes from here; only a later sample the gate held would part them (measured: no difference at
+    # all). 1e-3 m/s is 0.3 % of the velocity's peak (0.3 m/s, the step's transient): settled as without a gate.
     np.testing.assert_allclose(rest_g.velocity[200:], rest_p.velocity[200:], rtol=0, atol=1e-3)
 
 
@@ -383,6 +385,29 @@ def test_the_cpp_object_and_the_reference_agree_bit_for_bit_through_random_defec
         np.testing.assert_array_equal(getattr(a, col), getattr(b, col), err_msg=col)
     assert cpp.get_state() == ref.get_state()
     assert 0.02 < np.mean(~np.asarray(a.valid)) < 0.5                 # the defects are there: not vacuous
+
+
+@pytest.mark.parametrize("backend", ["cpp", "reference"])
+def test_a_state_restored_inside_a_run_that_stays_continues_bit_for_bit(backend):
+    # Saved at the last held sample of a run that becomes a change that stays (a step of 0.05 at sample 300,
+    # while most lanes still have their expanding-memory gain): the lane picked when the run is kept, before any
+    # update, uses S̃ of the last sample used, which a restored object must derive from n as the original holds it.
+    h = 0.005
+    y = _noisy_sine(h, 600)
+    y[300:] += 0.05
+    cfg = default_config("kalman_bank", h)
+    original = make(cfg, backend=backend)
+    whole = original.process(y)
+    first = make(cfg, backend=backend)
+    first.process(y[:305])
+    state = first.get_state()
+    assert state["run"] == 5.0                                    # the hold: the next sample ends the run
+    second = make(cfg, backend=backend)
+    second.set_state(state)
+    rest = second.process(y[305:])
+    np.testing.assert_array_equal(rest.velocity, whole.velocity[305:])
+    np.testing.assert_array_equal(rest.valid, whole.valid[305:])
+    assert second.get_state() == original.get_state()             # the gate too, which the pick at the run's end feeds
 
 
 def test_the_cpp_object_and_the_reference_pick_the_same_lane_at_every_step():

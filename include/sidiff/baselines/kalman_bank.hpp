@@ -129,10 +129,11 @@ inline Validation validate(const KalmanBankConfig& c) noexcept {
 }
 
 /// State: the lanes' state B (every lane's x after its last sample used, lane after lane in the table's order,
-/// every lane's criterion sum, the count of samples used, the predictions owed since), the offset, the held state B' (zero outside a run), the run's length,
-/// the gate's running mean and weight, the reported lane, of the run (zero outside one): its bound on e² and
-/// the gate's mean and weight as the run's own e² teach them from its start; and whether the bank reacquires
-/// after a gap (the samples within the gate still needed to re-arm it).
+/// every lane's criterion sum, the count of samples used, the predictions owed since), the offset, the held
+/// state B' (zero outside a run), the run's length, the gate's running mean and weight, the reported lane, of
+/// the run (zero outside one): its bound on e² and the gate's mean and weight as the run's own e² teach them
+/// from its start; and whether the bank reacquires after a gap (the samples within the gate still needed to
+/// re-arm it).
 template <class Scalar>
 struct KalmanBankState {
   std::array<Scalar, kKalmanBankStateSize> x{};
@@ -158,9 +159,10 @@ struct KalmanBankState {
 
   bool operator==(const KalmanBankState& o) const noexcept {
     return x == o.x && c == o.c && y0 == o.y0 && n == o.n && pending == o.pending && x_held == o.x_held &&
-           c_held == o.c_held && n_held == o.n_held && pending_held == o.pending_held && run == o.run && gate == o.gate && gate_weight == o.gate_weight &&
-           lane == o.lane && run_bound == o.run_bound && gate_run == o.gate_run &&
-           gate_weight_run == o.gate_weight_run && reacquire == o.reacquire && steps == o.steps && seeded == o.seeded && config == o.config;
+           c_held == o.c_held && n_held == o.n_held && pending_held == o.pending_held && run == o.run &&
+           gate == o.gate && gate_weight == o.gate_weight && lane == o.lane && run_bound == o.run_bound &&
+           gate_run == o.gate_run && gate_weight_run == o.gate_weight_run && reacquire == o.reacquire &&
+           steps == o.steps && seeded == o.seeded && config == o.config;
   }
   /// The state dict's keys and members, in order (common.hpp, `each_field`).
   template <class V, class Core>
@@ -290,7 +292,7 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   Estimate<Scalar> advance(Scalar y, bool finite_y) noexcept {
     const Scalar u = y - y0_;
     if (!finite_y) return not_used();
-    if (hold_ > 0 && run_ > 0) {
+    if (run_ > 0) {  // (a run needs hold > 0)
       Lanes& held = buf_[at(1 - cur_)];
       const Scalar e = u - position(held, b_);
       const Scalar ee = e * e;
@@ -385,6 +387,7 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     g_run_ = s.gate_run;
     gw_run_ = s.gate_weight_run;
     reacquire_ = static_cast<int>(s.reacquire);
+    last_s_emp(b.n);  // for a pick before the next update
   }
 
   /// The lane the last step reported (an index of kKalmanBankLanes).
@@ -505,7 +508,8 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     return t;
   }
 
-  /// Every lane's e² = (u − x̂_i[0])² finite in `b` ((max |e_i|)² finite: squaring and its rounding are monotonic).
+  /// Every lane's e² = (u − x̂_i[0])² finite in `b` ((max |e_i|)² finite: squaring and its rounding are
+  /// monotonic).
   static bool usable(const Lanes& b, Scalar u) noexcept {
     Scalar emax = Scalar(0);
     int nan = 0;
@@ -564,7 +568,6 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
   /// n = n + 1 up to the cap, p = 1. False, and `to` not to be used, when some lane's e² is not finite.
   bool update(const Lanes& from, Lanes& to, Scalar u) noexcept {
     const int n = from.n;
-    const std::array<Scalar, 3> s_emp = s_emp_;
     gains_at(n);  // G_m(n) and 1 − G_m(n)_0 of every order still expanding
     Scalar emax = Scalar(0);
     int nan = 0;
@@ -580,7 +583,7 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
       step_group<7, false>(2, from, to, u, n, a, emax, nan);
     }
     if (nan != 0 || !finite(emax * emax)) {
-      s_emp_ = s_emp;  // S̃ stays that of the last sample used
+      last_s_emp(from.n);  // S̃ stays that of the last sample used
       return false;
     }
     to.n = n < kKalmanBankCountCap ? n + 1 : n;
@@ -588,6 +591,10 @@ class KalmanBankCore : public BaselineTypes<KalmanBankConfig, KalmanBankState<Sc
     return true;
   }
 
+  /// S̃ of the last sample used by a state that has used n (the pick's; none before the first).
+  void last_s_emp(int n) noexcept {
+    if (n > 0) gains_at(n - 1);
+  }
   /// G_m(n), 1 − G_m(n)_0 and S̃ = 1/(1 − G_m(n)_0) (from sample kKalmanBankSkip on: before, G_m(n)_0 can
   /// be 1) for each order some lane of which still expands at n.
   void gains_at(int n) noexcept {
