@@ -12,3 +12,7 @@ held-out seeds (:mod:`.metrics`), timed, reported (:mod:`.report`);
 :mod:`.experiments` holds the paper's experiment and the bench's tuning. The
 lab uses the sidiff library as any user would, through its public names.
 """
+
+from . import kernels as _kernels
+
+_kernels.pin()      # before NumPy is loaded: the same BLAS kernels on every CPU (sidiff_lab.kernels)

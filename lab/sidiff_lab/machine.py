@@ -16,6 +16,8 @@ import numpy as np
 
 from sidiff.tuning.tuner import Budget
 
+from . import kernels
+
 __all__ = ["counted_budget", "cpu_model", "machine", "provenance"]
 
 
@@ -61,10 +63,11 @@ def machine() -> Dict[str, Any]:
     Returns
     -------
     dict of str to object
-        ``cpu`` (model), ``cpus`` (cores the system has), ``platform``, ``python``, ``numpy``.
+        ``cpu`` (model), ``cpus`` (cores the system has), ``platform``, ``python``, ``numpy``, ``blas``
+        (the kernels this process runs, :func:`sidiff_lab.kernels.active`).
     """
     return {"cpu": cpu_model(), "cpus": os.cpu_count(), "platform": platform.platform(),
-            "python": platform.python_version(), "numpy": np.__version__}
+            "python": platform.python_version(), "numpy": np.__version__, "blas": kernels.active()}
 
 
 def provenance(command: str, seconds: float, where: Mapping[str, Any], detail: str = "") -> List[str]:
@@ -89,5 +92,5 @@ def provenance(command: str, seconds: float, where: Mapping[str, Any], detail: s
     return [f"Command: `{command}`", "",
             f"Machine: {where.get('cpu', 'unknown')}, {where.get('cpus', 'unknown')} cores "
             f"({where.get('platform', 'unknown')}), Python {where.get('python', 'unknown')}, "
-            f"NumPy {where.get('numpy', 'unknown')}.", "",
+            f"NumPy {where.get('numpy', 'unknown')}, BLAS kernels {where.get('blas', 'unknown')}.", "",
             f"Run time: {seconds:.1f} s" + (f" ({detail})" if detail else "") + ".", ""]

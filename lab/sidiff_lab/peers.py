@@ -61,7 +61,7 @@ FloatArray = NDArray[np.float64]
 #: Environment variable naming the peers' interpreter.
 ENV_VAR = "SIDIFF_PEER_PYTHON"
 #: The peers' virtual environment that ``make compare`` creates.
-DEFAULT_VENV = Path(__file__).resolve().parents[3] / ".venv-peers"
+DEFAULT_VENV = Path(__file__).resolve().parents[2] / ".venv-peers"
 #: The worker script.
 WORKER = Path(__file__).with_name("peer_worker.py")
 #: What ``ns/sample`` measures for a peer method.

@@ -1,6 +1,10 @@
 # SPDX-License-Identifier: MIT
 """The lab's tests share the library tests' set-up (tests/python/conftest.py: tests/data and the
-test-only bindings on the path, a skip failing under make test); it is loaded from there by path."""
+test-only bindings on the path, a skip failing under make test); it is loaded from there by path.
+The lab is imported first, before NumPy, so that the tests run the BLAS kernels a lab command runs
+(sidiff_lab.kernels) and their results are the commands' bits."""
+
+import sidiff_lab  # noqa: F401  (first: it pins OpenBLAS's kernels before NumPy loads them)
 
 import importlib.util
 from pathlib import Path

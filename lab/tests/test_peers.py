@@ -309,6 +309,10 @@ def test_discovery_order(monkeypatch, tmp_path):
     assert peers.find_peer_python() == (str(tmp_path / "env-python"), "$" + peers.ENV_VAR)
     monkeypatch.delenv(peers.ENV_VAR)
     path, origin = peers.find_peer_python()
+    # The default is the folder `make compare` creates (PEER_VENV) at the repository's root.
+    root = Path(__file__).resolve().parents[2]
+    assert peers.DEFAULT_VENV == root / ".venv-peers"
+    assert "PEER_VENV ?= .venv-peers" in (root / "Makefile").read_text(encoding="utf-8")
     venv = peers.DEFAULT_VENV / "bin" / "python"
     assert (path, origin) == ((str(venv), ".venv-peers") if venv.exists() else (None, ""))
     # A relative path is made absolute, symbolic links kept (a venv's python is one).

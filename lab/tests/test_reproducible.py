@@ -12,6 +12,7 @@ aside."""
 import ast
 import csv
 import os
+import platform
 import subprocess
 import sys
 from pathlib import Path
@@ -21,6 +22,7 @@ import pytest
 from sidiff.tuning import clock
 from sidiff.tuning.spaces import get_method
 from sidiff.tuning.tuner import Budget, tune
+from sidiff_lab import kernels
 from sidiff_lab.compare import Settings
 from sidiff_lab.machine import counted_budget
 from sidiff_lab.scenarios import generate, nominal
@@ -84,6 +86,7 @@ def test_the_report_names_its_command_machine_and_run_time(runs):
         assert lines["Command"].startswith("Command: `python3 -m sidiff_lab compare --quick"), label
         machine = lines["Machine"]
         assert f"{os.cpu_count()} cores" in machine and "unknown" not in machine, label
+        assert "BLAS kernels OpenBLAS" in machine or "BLAS kernels not OpenBLAS" in machine, label
         assert lines["Run time"].startswith("Run time: ") and " s (" in lines["Run time"], label
 
 
@@ -128,3 +131,61 @@ def test_no_lab_module_computes_with_numpys_cpu_dependent_ufuncs():
     assert found == []
     # The scan sees a call, and not a docstring's text.
     assert _numpy_reads('"""np.exp(x)"""\nimport numpy as np\n\nnp.sin(np.pi)\n') == [(4, "sin"), (4, "pi")]
+
+
+#: A computation of the lab's rows that goes through LAPACK and BLAS: the innovation-likelihood fit of the
+#: truth-free check and the design study (SciPy's Riccati solver, ss2tf, small matrix products), on the
+#: nominal scenario at three periods; printed to the last bit, after the kernels the process ran.
+_FIT = """import sys; sys.path[:0] = sys.argv[1:]
+import sidiff_lab
+from sidiff_lab.kernels import active
+from sidiff_lab.scenarios import generate, nominal
+from sidiff.tuning.likelihood import fit
+print(active())
+for h in (0.002, 0.02, 0.2):
+    m = fit(generate(nominal(h, 2000), 0).y)
+    print(m.order, repr(m.lam), repr(m.log_likelihood))
+"""
+
+#: Kernel sets OpenBLAS picks on other CPUs of this architecture, as a caller's OPENBLAS_CORETYPE (the lab
+#: overrides it, so naming one this CPU cannot run is safe).
+_OTHER_CORES = {"x86_64": ("Nehalem", "Haswell", "SkylakeX"), "aarch64": ("CortexA57", "NeoverseN1")}
+
+
+def _fit(**env):
+    base = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "SIDIFF_LAB_BLAS")}
+    out = subprocess.run([sys.executable, "-c", _FIT, str(ROOT / "python"), str(ROOT / "lab")],
+                         capture_output=True, text=True, env={**base, **env}, timeout=120)
+    assert out.returncode == 0, out.stderr
+    kernels, *rows = out.stdout.strip().splitlines()
+    return kernels, rows
+
+
+def test_the_lab_runs_the_same_blas_kernels_whatever_the_cpu_picks():
+    # OpenBLAS picks its kernels by the CPU: a caller's OPENBLAS_CORETYPE stands for another CPU's pick.
+    # The lab asks for the architecture's oldest kernels before NumPy loads (sidiff_lab.kernels), so every
+    # such process runs those and computes the same bits; with the pin off (SIDIFF_LAB_BLAS=native) this
+    # machine's own pick runs, whose last bits may differ (on this test's first machine, an AVX-512 EPYC
+    # whose OpenBLAS 0.3.21 picks Haswell's kernels, λ differed by 3e-6 of itself at h = 2 ms).
+    pinned = _fit()
+    native = _fit(SIDIFF_LAB_BLAS="native")
+    if pinned[0] == "not OpenBLAS":            # a BLAS that does not pick kernels by CPU: nothing to pin
+        assert native == pinned
+        return
+    assert pinned[0].endswith(" " + kernels.OLDEST[platform.machine()]), pinned[0]
+    others = _OTHER_CORES.get(platform.machine(), ())
+    for core in others:
+        assert _fit(OPENBLAS_CORETYPE=core) == pinned, core
+    # The pin off, the caller's choice stands (the oldest of the others runs on every CPU of the
+    # architecture); bit for bit or not, it fits the same model orders.
+    if others:
+        chosen = _fit(SIDIFF_LAB_BLAS="native", OPENBLAS_CORETYPE=others[0])
+        assert chosen[0].endswith(" " + others[0]), chosen[0]
+        assert [r.split()[0] for r in chosen[1]] == [r.split()[0] for r in pinned[1]]
+    assert native[0].startswith("OpenBLAS "), native[0]
+
+
+def test_the_lab_tests_run_the_kernels_a_lab_command_runs():
+    # conftest.py imports the lab before NumPy: a digest computed here is what a command computes.
+    pinned, active = kernels.pinned_core(), kernels.active()
+    assert pinned is None or active == "not OpenBLAS" or active.endswith(" " + pinned), active
