@@ -53,6 +53,10 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
 - ``kalman-likelihood``: the reference users pick, not untuned: one lane whose λ (and order m = 3 or 4)
   is fitted on the whole run by the innovation likelihood (:func:`sidiff.tuning.likelihood.fit`), then
   run causally.
+- ``tune-data``, ``tune-data-kalman``: what ``tune --data`` gives, not untuned either: the scaled law's cascade
+  (its default method) or the Kalman filter (``--method baseline-kalman``) tuned on the whole run by
+  :func:`sidiff.tuning.data.tune_data` (the samples alone), then run causally on it. The two are scored on
+  ``make generalise``'s runs and the lab's grid (:data:`TUNED_FROM_THE_RUN`), not in the invariances.
 
 ``python3 -m sidiff_lab designs --out results/designs`` scores them, untuned, on the held-out scenarios of
 ``make generalise`` against the oracle-tuned references of its last full run (``results/generalise``),
@@ -78,8 +82,10 @@ from scipy import linalg, signal
 from sidiff.baselines import BaselineConfig, default_config, make as make_baseline
 from sidiff.reference import EMP_NUMERATORS
 from sidiff.signals import portable_cos, portable_sin
+from sidiff.tuning.data import tune_data
 from sidiff.tuning.likelihood import fit, model, steady_state
 from sidiff.tuning.method import Method, Runner
+from sidiff.tuning.spaces import get_method as tune_data_method
 from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import score
 
@@ -92,7 +98,8 @@ from .twice import hold_last
 
 __all__ = ["AGAINST_ROBUST", "BURST_HOLDS", "BURST_LENGTHS", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES",
            "StartedLanes", "bank", "burst_rows", "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows",
-           "kalman_likelihood", "lanes", "library_bank", "noise_level", "robust_rows", "run"]
+           "kalman_likelihood", "lanes", "library_bank", "noise_level", "robust_rows", "run", "TUNED_FROM_THE_RUN",
+           "tuned_from_the_run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -894,6 +901,29 @@ def kalman_likelihood(y: FloatArray, h: float) -> Tuple[FloatArray, FloatArray, 
     return p[0], v[0] / h, a[0] / (h * h)
 
 
+def tuned_from_the_run(y: FloatArray, h: float, method: str = "sidiff-scaled") -> Tuple[FloatArray, FloatArray,
+                                                                                        FloatArray]:
+    """What ``tune --data`` gives a user with this recording: ``method`` tuned on ``y`` itself from its samples
+    alone (:func:`sidiff.tuning.data.tune_data`, its defaults), then run causally on ``y``.
+
+    Parameters
+    ----------
+    y, h : ndarray, float
+        The samples and the sampling period [s].
+    method : str, optional
+        The method ``tune --data`` tunes (``--method``; default its own, the scaled law's cascade).
+
+    Returns
+    -------
+    tuple of ndarray
+        Position (NaN: not scored), velocity and acceleration after each sample (at t_{k+1}).
+    """
+    y = np.asarray(y, dtype=np.float64)
+    params = tune_data(y, h, method=method).recording.result.params
+    v, a = tune_data_method(method).run(y, h, params)
+    return np.full(y.size, np.nan), v, a                # the tuner's methods give no position
+
+
 def library_bank(y: FloatArray, h: float, hold: Optional[int] = None) -> Tuple[FloatArray, FloatArray, FloatArray]:
     """The library's ``kalman_bank`` (docs/spec.md §10: ``ml-emp`` in the C++ core with its outlier gate) at its
     defaults, or with another ``hold``.
@@ -958,7 +988,13 @@ DESIGNS: Dict[str, Tuple[Design, str]] = {
                                       "bounded factor, and the lane picked anew after a run that stays"),
     "kalman-likelihood": (kalman_likelihood, "one Kalman filter, λ and order fitted on the run by the innovation "
                                              "likelihood (not untuned: it sees the whole run first)"),
+    "tune-data": (tuned_from_the_run, "the scaled law's cascade tuned by `tune --data` on the run itself (not "
+                                      "untuned: it sees the whole run first)"),
+    "tune-data-kalman": (partial(tuned_from_the_run, method="baseline-kalman"),
+                         "the Kalman filter tuned by `tune --data --method baseline-kalman` on the run itself"),
 }
+#: The designs that tune on the run first (seconds a run): left out of the invariances and the bits' digest.
+TUNED_FROM_THE_RUN: Tuple[str, ...] = ("tune-data", "tune-data-kalman")
 
 
 def _ratios(methods: Dict[str, Method], held: Sequence[Signal], h: float, best: float) -> Dict[str, float]:
@@ -1124,7 +1160,7 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     robust_tables = [(hh, robust_rows(hh, against)) for hh in lab_h]
     # The gated prototypes run sample by sample in Python: the invariances' long runs are left to the others.
     makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()
-                                    if not name.startswith("ml-gate")}
+                                    if not name.startswith("ml-gate") and name not in TUNED_FROM_THE_RUN}
     makers["robust"] = inv.CONFIGS["robust"]
     if quick:   # the fit of kalman-likelihood takes most of a run's time; a smoke run measures two
         makers = {name: makers[name] for name in ("ml-bank", "robust")}

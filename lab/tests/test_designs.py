@@ -11,6 +11,9 @@ import numpy as np
 import pytest
 from scipy import signal
 
+import sidiff
+from sidiff.baselines import make
+
 from sidiff_lab import designs as D
 from sidiff_lab import generalise
 
@@ -72,10 +75,23 @@ def _digest():
     out = hashlib.sha256()
     for family, h, sigma in (("multisine", 0.005, 1e-5), ("fast", 0.05, 1e-3)):
         s = generalise.signal(family, h, sigma, 2)
-        for fn, _ in D.DESIGNS.values():
+        for fn, _ in (d for name, d in D.DESIGNS.items() if name not in D.TUNED_FROM_THE_RUN):
             for arr in fn(s.y[:600], h):
                 out.update(np.ascontiguousarray(arr, dtype="<f8").tobytes())
     return out.hexdigest()
+
+
+def test_tune_data_as_a_design_is_what_a_user_of_tune_data_gets():
+    # The design tunes on the run and runs the result on it: the velocity a user gets from sidiff.tune's
+    # configuration in sidiff.Cascade (or the Kalman filter's in sidiff.baselines.make), bit for bit.
+    h = 0.01
+    y = generalise.signal("multisine", h, 1e-4, 1001).y[:800]
+    for design, method in (("tune-data", "sidiff-scaled"), ("tune-data-kalman", "baseline-kalman")):
+        _, v, a = D.DESIGNS[design][0](y, h)
+        cfg = sidiff.tune(y, h, method=method).config
+        trace = sidiff.Cascade(cfg).process(y) if method == "sidiff-scaled" else make(cfg).process(y)
+        assert np.array_equal(v, trace.velocity), design
+        assert np.array_equal(a, trace.acceleration), design
 
 
 def test_the_designs_give_the_same_bits_with_numpys_wide_vector_paths_disabled():
