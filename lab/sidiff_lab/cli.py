@@ -228,8 +228,10 @@ def _cmd_designs(args: argparse.Namespace) -> int:
     for v in lab_h:
         if v not in (0.002, 0.02, 0.2):
             raise UsageError(f"--lab-h {v:g}: the lab's grid has h = 0.002, 0.02 and 0.2 s")
+    if args.jobs < 1:
+        raise UsageError("argument --jobs: must be >= 1")
     run(Path(args.out), ref, args.quick, command="python3 -m sidiff_lab " + " ".join(args.argv), grid_csv=grid_csv,
-        lab_h=lab_h)
+        lab_h=lab_h, jobs=args.jobs)
     print((Path(args.out) / "designs.md").read_text(encoding="utf-8").rstrip())
     return 0
 
@@ -395,7 +397,9 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--out", default="results/designs", help="output folder, default results/designs")
     de.add_argument("--reference", default="results/generalise/generalise.csv",
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
-    de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too")
+    de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too "
+                                               "(kalman_bank, kalman-likelihood, tune-data, tune-data-kalman, robust)")
+    de.add_argument("--jobs", type=int, default=2, help="worker processes for the lab's grid, default 2")
     de.add_argument("--quick", action="store_true", help="the first scenario; invariances at h = 0.01 s, one frequency a decade")
     de.add_argument("--lab-h", default="", help="comma-separated h of the lab's grid (0.002, 0.02, 0.2) at which "
                                                 "kalman_bank and the gated designs are scored against the robust preset")

@@ -90,6 +90,7 @@ from sidiff.tuning.runs import Signal
 from sidiff.tuning.tuner import score
 
 from . import invariances as inv
+from .executors import pool_map
 from .generalise import HELDOUT_SEEDS, signal as held_signal
 from .machine import machine, provenance
 from .methods import get_method
@@ -98,8 +99,8 @@ from .twice import hold_last
 
 __all__ = ["AGAINST_ROBUST", "BURST_HOLDS", "BURST_LENGTHS", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES",
            "StartedLanes", "bank", "burst_rows", "emp_bank", "emp_gains", "exact_bank", "gated_bank", "grid_rows",
-           "kalman_likelihood", "lanes", "library_bank", "noise_level", "robust_rows", "run", "TUNED_FROM_THE_RUN",
-           "tuned_from_the_run"]
+           "kalman_likelihood", "lanes", "library_bank", "noise_level", "robust_rows", "run", "ON_THE_GRID",
+           "TUNED_FROM_THE_RUN", "tuned_from_the_run"]
 
 FloatArray = NDArray[np.float64]
 #: The lanes of ``ici`` and ``likelihood`` (order 3, log10 λ): from a time constant of about 2,000 samples
@@ -1010,7 +1011,20 @@ def _summary(rows: Sequence[Dict[str, Any]], methods: Dict[str, Method]) -> List
     return lines
 
 
-def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
+def _named(names: Sequence[str]) -> Dict[str, Method]:
+    """The designs of ``names`` as methods, ``robust`` the preset."""
+    return {name: (get_method("sidiff-robust", peers=False) if name == "robust" else _method(name, *DESIGNS[name]))
+            for name in names}
+
+
+def _grid_row(job: Tuple[str, float, Tuple[str, ...]]) -> Dict[str, Any]:
+    name, best, names = job
+    spec = next(s for s in grid() if s.name == name)
+    held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
+    return {"scenario": name, "h_s": spec.h_s, "j_best": best, **_ratios(_named(names), held, spec.h_s, best)}
+
+
+def grid_rows(results_csv: Path, methods: Dict[str, Method], jobs: int = 1) -> List[Dict[str, Any]]:
     """The methods on the lab's grid (:func:`sidiff_lab.scenarios.grid`), on the held-out seeds of
     ``make compare``, over each scenario's best oracle-tuned causal J in its ``results.csv``.
 
@@ -1019,7 +1033,10 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, A
     results_csv : Path
         ``results.csv`` of a full ``make compare`` run.
     methods : dict of str to Method
-        The methods scored, untuned (their defaults).
+        The methods scored, untuned (their defaults); with ``jobs`` > 1 designs of :data:`DESIGNS` or
+        ``robust``, rebuilt by name in each worker.
+    jobs : int, optional
+        Worker processes, one scenario a job.
 
     Returns
     -------
@@ -1032,13 +1049,20 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method]) -> List[Dict[str, A
             j = float(r["score_heldout"] or "nan")
             if r["protocol"] == "oracle" and r["causal"] == "True" and math.isfinite(j):
                 best[r["scenario"]] = min(best.get(r["scenario"], math.inf), j)
+    scored = [spec for spec in grid() if spec.name in best and best[spec.name] > 0.0]
+    if jobs > 1:
+        return pool_map(_grid_row, [(spec.name, best[spec.name], tuple(methods)) for spec in scored], jobs)
     rows: List[Dict[str, Any]] = []
-    for spec in grid():
-        if spec.name in best and best[spec.name] > 0.0:
-            held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
-            rows.append({"scenario": spec.name, "h_s": spec.h_s, "j_best": best[spec.name],
-                         **_ratios(methods, held, spec.h_s, best[spec.name])})
+    for spec in scored:
+        held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
+        rows.append({"scenario": spec.name, "h_s": spec.h_s, "j_best": best[spec.name],
+                     **_ratios(methods, held, spec.h_s, best[spec.name])})
     return rows
+
+
+#: The designs ``--grid`` scores on the lab's grid (every design would take an hour there): the library's
+#: bank, the likelihood-fitted Kalman filter, what ``tune --data`` gives and the robust preset.
+ON_THE_GRID: Tuple[str, ...] = ("kalman_bank", "kalman-likelihood", "tune-data", "tune-data-kalman", "robust")
 
 
 #: The designs ``--lab-h`` scores on the lab's grid against the robust preset (the others are slow there).
@@ -1116,7 +1140,7 @@ def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
 
 def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv"), quick: bool = False,
         command: str = "python3 -m sidiff_lab designs", grid_csv: Optional[Path] = None,
-        lab_h: Sequence[float] = ()) -> List[Dict[str, Any]]:
+        lab_h: Sequence[float] = (), jobs: int = 1) -> List[Dict[str, Any]]:
     """Score every design and the robust preset, untuned, on ``make generalise``'s held-out runs, and
     measure their invariances (:mod:`.invariances`, h = 1 and 10 ms).
 
@@ -1132,10 +1156,13 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     command : str, optional
         The command line, for the report's head.
     grid_csv : Path, optional
-        ``results.csv`` of a full ``make compare``: the lab's grid is scored too (:func:`grid_rows`).
+        ``results.csv`` of a full ``make compare``: the lab's grid is scored too (:func:`grid_rows`), by the
+        designs of :data:`ON_THE_GRID`.
     lab_h : sequence of float, optional
         Sampling periods at which :data:`AGAINST_ROBUST` is scored on the lab's grid against the robust preset
         (:func:`robust_rows`).
+    jobs : int, optional
+        Worker processes for the lab's grid.
 
     Returns
     -------
@@ -1155,7 +1182,8 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         held: List[Signal] = [held_signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
         rows.append({"family": family, "h_s": h, "noise_std_m": sigma, "j_best": best,
                      **_ratios(methods, held, h, best)})
-    lab_rows = grid_rows(grid_csv, methods) if grid_csv is not None else []
+    on_grid = {name: methods[name] for name in ON_THE_GRID}
+    lab_rows = grid_rows(grid_csv, on_grid, jobs) if grid_csv is not None else []
     against = {name: methods[name] for name in AGAINST_ROBUST}
     robust_tables = [(hh, robust_rows(hh, against)) for hh in lab_h]
     # The gated prototypes run sample by sample in Python: the invariances' long runs are left to the others.
@@ -1174,7 +1202,10 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
               f"{len(rows)} scenarios:", "", *_summary(rows, methods)]
     if grid_csv is not None:
         lines += ["", f"The lab's grid: held-out J over the best oracle-tuned causal method of `make compare` "
-                  f"({grid_csv}), {len(lab_rows)} scenarios:", "", *_summary(lab_rows, methods)]
+                  f"({grid_csv}), {len(lab_rows)} scenarios:", "", *_summary(lab_rows, on_grid)]
+        for hh in sorted({r["h_s"] for r in lab_rows}):
+            at = [r for r in lab_rows if r["h_s"] == hh]
+            lines += ["", f"At h = {hh:g} s ({len(at)} scenarios):", "", *_summary(at, on_grid)]
     for hh, rows_h in robust_tables:
         r_names = list(against)
         lines += ["", f"The lab's grid at h = {hh:g} s ({len(rows_h)} scenarios, the bench apart): held-out J over the "

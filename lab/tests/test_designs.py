@@ -237,6 +237,8 @@ def test_the_lab_grid_is_scored_against_the_best_oracle_tuned_causal_method_of_a
     assert [r["scenario"] for r in rows] == [s.name for s in specs]
     for r in rows:
         assert r["j_best"] == 0.25 and r["ml-bank"] > 0.0
+    # In two worker processes, the designs rebuilt there by name: the same rows, in the same order.
+    assert D.grid_rows(path, methods, jobs=2) == rows
 
 
 @pytest.mark.parametrize("m", [3, 4, 7])
