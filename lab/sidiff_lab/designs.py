@@ -1047,7 +1047,7 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method], jobs: int = 1) -> L
     with open(results_csv, newline="", encoding="utf-8") as fh:
         for r in csv.DictReader(fh):
             j = float(r["score_heldout"] or "nan")
-            if r["protocol"] == "oracle" and r["causal"] == "True" and math.isfinite(j):
+            if r["protocol"] == "oracle" and r["causal"] == "yes" and math.isfinite(j):     # as report.py writes it
                 best[r["scenario"]] = min(best.get(r["scenario"], math.inf), j)
     scored = [spec for spec in grid() if spec.name in best and best[spec.name] > 0.0]
     if jobs > 1:

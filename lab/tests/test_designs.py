@@ -16,6 +16,7 @@ from sidiff.baselines import make
 
 from sidiff_lab import designs as D
 from sidiff_lab import generalise
+from sidiff_lab.report import _fmt
 
 from narrow import narrow_digest
 
@@ -227,11 +228,12 @@ def test_the_lab_grid_is_scored_against_the_best_oracle_tuned_causal_method_of_a
     with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["protocol", "causal", "scenario", "score_heldout"])
+        yes, no = _fmt(True), _fmt(False)         # a causal flag as compare's results.csv writes it
         for spec in specs:
-            w.writerows([["oracle", "True", spec.name, "0.5"], ["oracle", "True", spec.name, "0.25"],
-                         ["oracle", "False", spec.name, "0.01"],      # offline: not a reference
-                         ["once", "True", spec.name, "0.001"],        # the other protocol: not a reference
-                         ["oracle", "True", spec.name, "nan"]])       # a failed method
+            w.writerows([["oracle", yes, spec.name, "0.5"], ["oracle", yes, spec.name, "0.25"],
+                         ["oracle", no, spec.name, "0.01"],           # offline: not a reference
+                         ["once", yes, spec.name, "0.001"],           # the other protocol: not a reference
+                         ["oracle", yes, spec.name, "nan"]])          # a failed method
     methods = {"ml-bank": D._method("ml-bank", *D.DESIGNS["ml-bank"])}
     rows = D.grid_rows(path, methods)
     assert [r["scenario"] for r in rows] == [s.name for s in specs]
