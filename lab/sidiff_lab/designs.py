@@ -83,6 +83,7 @@ from sidiff.baselines import BaselineConfig, default_config, make as make_baseli
 from sidiff.reference import EMP_NUMERATORS
 from sidiff.signals import portable_cos, portable_sin
 from sidiff.tuning.data import tune_data
+from sidiff.tuning.recording import RecordingError
 from sidiff.tuning.likelihood import fit, model, steady_state
 from sidiff.tuning.method import Method, Runner
 from sidiff.tuning.spaces import get_method as tune_data_method
@@ -917,12 +918,17 @@ def tuned_from_the_run(y: FloatArray, h: float, method: str = "sidiff-scaled") -
     Returns
     -------
     tuple of ndarray
-        Position (NaN: not scored), velocity and acceleration after each sample (at t_{k+1}).
+        Position (NaN: not scored), velocity and acceleration after each sample (at t_{k+1}); all NaN
+        where ``tune --data`` refuses the recording (:class:`~sidiff.tuning.recording.RecordingError`).
     """
     y = np.asarray(y, dtype=np.float64)
-    params = tune_data(y, h, method=method).recording.result.params
+    nan = np.full(y.size, np.nan)
+    try:
+        params = tune_data(y, h, method=method).recording.result.params
+    except RecordingError:          # tune --data refuses the recording (bad samples too often): no estimate
+        return nan, nan, nan
     v, a = tune_data_method(method).run(y, h, params)
-    return np.full(y.size, np.nan), v, a                # the tuner's methods give no position
+    return nan, v, a                                   # the tuner's methods give no position
 
 
 def library_bank(y: FloatArray, h: float, hold: Optional[int] = None) -> Tuple[FloatArray, FloatArray, FloatArray]:
@@ -1006,8 +1012,13 @@ def _ratios(methods: Dict[str, Method], held: Sequence[Signal], h: float, best: 
 def _summary(rows: Sequence[Dict[str, Any]], methods: Dict[str, Method]) -> List[str]:
     lines = ["| method | median | worst | within 1.3 | note |", "|---|---|---|---|---|"]
     for name, m in methods.items():
-        r = np.array([row[name] for row in rows])
-        lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {np.mean(r <= 1.3):.0%} | {m.note} |")
+        every = np.array([row[name] for row in rows], dtype=np.float64)
+        r = every[np.isfinite(every)]       # a scenario without an estimate (tune --data refused it) is counted apart
+        gone = f"; no estimate on {every.size - r.size} of {every.size}" if r.size < every.size else ""
+        if r.size == 0:
+            lines.append(f"| {name} | – | – | – | {m.note}{gone} |")
+            continue
+        lines.append(f"| {name} | {np.median(r):.3g} | {r.max():.3g} | {np.mean(r <= 1.3):.0%} | {m.note}{gone} |")
     return lines
 
 

@@ -95,6 +95,17 @@ def test_tune_data_as_a_design_is_what_a_user_of_tune_data_gets():
         assert np.array_equal(a, trace.acceleration), design
 
 
+def test_a_recording_tune_data_refuses_gives_no_estimate_and_is_counted_apart():
+    # Every other sample missing: no piece has 100 finite samples in a row to score, tune --data refuses.
+    y = generalise.signal("sine", 0.01, 1e-4, 1001).y[:800].copy()
+    y[::2] = np.nan
+    p, v, a = D.tuned_from_the_run(y, 0.01)
+    assert np.isnan(p).all() and np.isnan(v).all() and np.isnan(a).all()
+    methods = {"tune-data": D._method("tune-data", *D.DESIGNS["tune-data"])}
+    lines = D._summary([{"tune-data": 1.2}, {"tune-data": float("nan")}, {"tune-data": 2.0}], methods)
+    assert lines[-1].startswith("| tune-data | 1.6 | 2 | 50% |") and lines[-1].endswith("no estimate on 1 of 3 |")
+
+
 def test_the_designs_give_the_same_bits_with_numpys_wide_vector_paths_disabled():
     # The designs' logs and exps go through the C library's scalar functions: NumPy's vector loops
     # for them round differently between CPUs, and a lane picked on a tie would change.
