@@ -95,7 +95,7 @@ from .executors import pool_map
 from .generalise import HELDOUT_SEEDS, signal as held_signal
 from .machine import machine, provenance
 from .methods import get_method
-from .scenarios import generate, grid
+from .scenarios import ScenarioSpec, generate, grid
 from .twice import hold_last
 
 __all__ = ["AGAINST_ROBUST", "BURST_HOLDS", "BURST_LENGTHS", "DESIGNS", "EmpLanes", "LANES_EXACT", "Lanes", "RULES",
@@ -1028,14 +1028,13 @@ def _named(names: Sequence[str]) -> Dict[str, Method]:
             for name in names}
 
 
-def _grid_row(job: Tuple[str, float, Tuple[str, ...]]) -> Dict[str, Any]:
-    name, best, names = job
-    spec = next(s for s in grid() if s.name == name)
+def _grid_row(job: Tuple[ScenarioSpec, float, Tuple[str, ...]]) -> Dict[str, Any]:
+    spec, best, names = job
     held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
-    return {"scenario": name, "h_s": spec.h_s, "j_best": best, **_ratios(_named(names), held, spec.h_s, best)}
+    return {"scenario": spec.name, "h_s": spec.h_s, "j_best": best, **_ratios(_named(names), held, spec.h_s, best)}
 
 
-def grid_rows(results_csv: Path, methods: Dict[str, Method], jobs: int = 1) -> List[Dict[str, Any]]:
+def grid_rows(results_csv: Path, names: Sequence[str], jobs: int = 1) -> List[Dict[str, Any]]:
     """The methods on the lab's grid (:func:`sidiff_lab.scenarios.grid`), on the held-out seeds of
     ``make compare``, over each scenario's best oracle-tuned causal J in its ``results.csv``.
 
@@ -1043,11 +1042,11 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method], jobs: int = 1) -> L
     ----------
     results_csv : Path
         ``results.csv`` of a full ``make compare`` run.
-    methods : dict of str to Method
-        The methods scored, untuned (their defaults); with ``jobs`` > 1 designs of :data:`DESIGNS` or
-        ``robust``, rebuilt by name in each worker.
+    names : sequence of str
+        The designs scored, untuned (their defaults): of :data:`DESIGNS`, or ``robust`` (the preset); each
+        job builds them by name.
     jobs : int, optional
-        Worker processes, one scenario a job.
+        Worker processes, one scenario a job (1: in this process).
 
     Returns
     -------
@@ -1060,15 +1059,8 @@ def grid_rows(results_csv: Path, methods: Dict[str, Method], jobs: int = 1) -> L
             j = float(r["score_heldout"] or "nan")
             if r["protocol"] == "oracle" and r["causal"] == "yes" and math.isfinite(j):     # as report.py writes it
                 best[r["scenario"]] = min(best.get(r["scenario"], math.inf), j)
-    scored = [spec for spec in grid() if spec.name in best and best[spec.name] > 0.0]
-    if jobs > 1:
-        return pool_map(_grid_row, [(spec.name, best[spec.name], tuple(methods)) for spec in scored], jobs)
-    rows: List[Dict[str, Any]] = []
-    for spec in scored:
-        held = [generate(spec, seed) for seed in HELDOUT_SEEDS]
-        rows.append({"scenario": spec.name, "h_s": spec.h_s, "j_best": best[spec.name],
-                     **_ratios(methods, held, spec.h_s, best[spec.name])})
-    return rows
+    work = [(spec, best[spec.name], tuple(names)) for spec in grid() if best.get(spec.name, 0.0) > 0.0]
+    return pool_map(_grid_row, work, jobs)
 
 
 #: The designs ``--grid`` scores on the lab's grid (every design would take an hour there): the library's
@@ -1186,15 +1178,14 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
                  for r in csv.DictReader(fh)]
     if quick:
         cells = cells[:1]
-    methods = {name: _method(name, fn, note) for name, (fn, note) in DESIGNS.items()}
-    methods["robust"] = get_method("sidiff-robust", peers=False)
+    methods = _named((*DESIGNS, "robust"))
     rows: List[Dict[str, Any]] = []
     for family, h, sigma, best in cells:
         held: List[Signal] = [held_signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
         rows.append({"family": family, "h_s": h, "noise_std_m": sigma, "j_best": best,
                      **_ratios(methods, held, h, best)})
     on_grid = {name: methods[name] for name in ON_THE_GRID}
-    lab_rows = grid_rows(grid_csv, on_grid, jobs) if grid_csv is not None else []
+    lab_rows = grid_rows(grid_csv, ON_THE_GRID, jobs) if grid_csv is not None else []
     against = {name: methods[name] for name in AGAINST_ROBUST}
     robust_tables = [(hh, robust_rows(hh, against)) for hh in lab_h]
     # The gated prototypes run sample by sample in Python: the invariances' long runs are left to the others.

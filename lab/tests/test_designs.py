@@ -245,13 +245,12 @@ def test_the_lab_grid_is_scored_against_the_best_oracle_tuned_causal_method_of_a
                          ["oracle", no, spec.name, "0.01"],           # offline: not a reference
                          ["once", yes, spec.name, "0.001"],           # the other protocol: not a reference
                          ["oracle", yes, spec.name, "nan"]])          # a failed method
-    methods = {"ml-bank": D._method("ml-bank", *D.DESIGNS["ml-bank"])}
-    rows = D.grid_rows(path, methods)
+    rows = D.grid_rows(path, ("ml-bank",))
     assert [r["scenario"] for r in rows] == [s.name for s in specs]
     for r in rows:
         assert r["j_best"] == 0.25 and r["ml-bank"] > 0.0
     # In two worker processes, the designs rebuilt there by name: the same rows, in the same order.
-    assert D.grid_rows(path, methods, jobs=2) == rows
+    assert D.grid_rows(path, ("ml-bank",), jobs=2) == rows
 
 
 @pytest.mark.parametrize("m", [3, 4, 7])

@@ -157,8 +157,8 @@ def _fit(**env):
     out = subprocess.run([sys.executable, "-c", _FIT, str(ROOT / "python"), str(ROOT / "lab")],
                          capture_output=True, text=True, env={**base, **env}, timeout=120)
     assert out.returncode == 0, out.stderr
-    kernels, *rows = out.stdout.strip().splitlines()
-    return kernels, rows
+    core, *rows = out.stdout.strip().splitlines()
+    return core, rows
 
 
 def test_the_lab_runs_the_same_blas_kernels_whatever_the_cpu_picks():
