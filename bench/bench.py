@@ -32,6 +32,7 @@ import argparse
 import gc
 import json
 import os
+import platform
 import subprocess
 import sys
 import time
@@ -97,7 +98,23 @@ def _alternate(a, b, reps: int) -> tuple:
     return _stats(ta), _stats(tb)
 
 
+def machine() -> str:
+    """The CPU model and the number of CPUs this process may run on (Linux's /proc/cpuinfo), and the OS."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace").splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() in ("model name", "Model", "Hardware") and value.strip():
+                model = value.strip()
+                break
+    except OSError:
+        pass
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return f"{model}, {cpus} CPUs ({platform.system()} {platform.release()}, {platform.machine()})"
+
+
 def main() -> int:
+    started = time.perf_counter()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default="build")
     ap.add_argument("--samples", type=float, default=3e5, help="C++ samples per repetition")
@@ -186,6 +203,9 @@ def main() -> int:
     mcu = build / "mcu" / "mcu.json"
     if mcu.exists():
         res.update(json.loads(mcu.read_text()))
+    res["command"] = "make bench"
+    res["machine"] = machine()
+    res["run_time_s"] = round(time.perf_counter() - started, 1)
     (build / "bench.json").write_text(json.dumps(res, indent=2) + "\n")
 
     def fig(r, key):
@@ -194,6 +214,8 @@ def main() -> int:
     print(f"sidiff benchmark: minima of {args.reps} interleaved repetitions on the thread's CPU clock, pinned to "
           f"CPU {cpu}; C++ over {int(args.samples)} samples at h = {res['h_s']} s; kernels: {res['dispatch_variant']} "
           f"(available: {res.get('dispatch_available', '?')})")
+    print(f"Command: make bench. Machine: {res['machine']}. Run time: {res['run_time_s']:.0f} s (the C++ programs "
+          "and the Python rounds; the build and make mcu before them not counted).")
     print("(± = spread, (p90 − min)/min over the repetitions)")
     print()
     print("| build | what | ns/sample | floor ns/sample | ratio to floor |")

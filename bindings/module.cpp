@@ -4,8 +4,10 @@
 #include "bindings.hpp"
 #include "differentiator.hpp"
 
+#include <sidiff/methods.hpp>
 #include <sidiff/sidiff.hpp>
 #include <sidiff/version.hpp>
+
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "C++ core of sidiff: the θ-projector cascade of Michel et al. (eq. (7), (9), (10)).";
@@ -22,6 +24,14 @@ PYBIND11_MODULE(_core, m) {
       sidiff::python::set_config_error(e.validation);  // sidiff.config.ConfigError, with .field
     }
   });
+  m.def(
+      "methods",
+      [] {
+        pybind11::list out;
+        for (int i = 0; i < sidiff::kMethodCount; ++i) out.append(sidiff::to_string(static_cast<sidiff::Method>(i)));
+        return out;
+      },
+      "The identifiers of every method of the registry (include/sidiff/methods.hpp), in its order.");
   sidiff::python::bind_config(m);
   sidiff::python::bind_cascade(m);
   sidiff::python::bind_baselines(m);

@@ -347,11 +347,17 @@ def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
     p.add_argument("--temperature-drift", type=float, default=0.0, help="slow temperature drift [K], default 0")
 
 
+def _add_command(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str) -> argparse.ArgumentParser:
+    """A subcommand that writes into a folder: its parser, with --out."""
+    p: argparse.ArgumentParser = sub.add_parser(name, help=about)
+    p.add_argument("--out", default=out, help=f"output folder, default {out}")
+    return p
+
+
 def _add_study(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str, tuned: str,
                quick: str) -> argparse.ArgumentParser:
     """A study's subcommand with the options every study has: --out, --per-dim, --jobs, --quick."""
-    p: argparse.ArgumentParser = sub.add_parser(name, help=about)
-    p.add_argument("--out", default=out, help=f"output folder, default {out}")
+    p = _add_command(sub, name, about, out)
     p.add_argument("--per-dim", type=int, default=None, help=f"evaluations per tuned parameter of {tuned}")
     p.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
     p.add_argument("--quick", action="store_true", help=quick)
@@ -388,13 +394,12 @@ def build_parser() -> argparse.ArgumentParser:
     ge.add_argument("--searches", type=int, default=None,
                     help="independent searches of every tuning, the best on the training runs kept (default 3)")
     ge.set_defaults(func=_cmd_generalise)
-    inv = sub.add_parser("invariances", help="the untuned configurations' invariances: scale, sine response, standstill")
-    inv.add_argument("--out", default="results/invariances", help="output folder, default results/invariances")
+    inv = _add_command(sub, "invariances", "the untuned configurations' invariances: scale, sine response, standstill",
+                       "results/invariances")
     inv.add_argument("--quick", action="store_true", help="h = 0.01 s only, two frequencies a decade")
     inv.set_defaults(func=_cmd_invariances)
-    de = sub.add_parser("designs", help="candidate untuned designs (banks of Kalman lanes) on generalise's "
-                                         "held-out runs, against its oracle-tuned references")
-    de.add_argument("--out", default="results/designs", help="output folder, default results/designs")
+    de = _add_command(sub, "designs", "candidate untuned designs (banks of Kalman lanes) on generalise's held-out "
+                                      "runs, against its oracle-tuned references", "results/designs")
     de.add_argument("--reference", default="results/generalise/generalise.csv",
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
     de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too "
@@ -413,8 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
     tf.set_defaults(func=_cmd_truth_free)
 
-    r = sub.add_parser("reproduce", help="the paper's experiment on the simulated bench (Figs. 4-12, SSE)")
-    r.add_argument("--out", default="results/paper", help="output folder, default results/paper")
+    r = _add_command(sub, "reproduce", "the paper's experiment on the simulated bench (Figs. 4-12, SSE)", "results/paper")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     _add_bench_options(r)
     r.set_defaults(func=_cmd_reproduce)

@@ -73,7 +73,7 @@ import warnings
 from functools import partial
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Type, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -327,9 +327,6 @@ class StartedLanes:
         return _outputs(self.groups, y, group)
 
 
-_STARTED: Dict[Tuple[Tuple[int, float], ...], StartedLanes] = {}
-
-
 def exact_bank(y: FloatArray, h: float, memory: float = MEMORY,
                grid: Tuple[Tuple[int, float], ...] = LANES_EXACT) -> Tuple[FloatArray, FloatArray, FloatArray]:
     """``ml-exact`` (module docstring) on ``y``: the lanes of :data:`LANES_EXACT` from a diffuse start, and per
@@ -350,9 +347,7 @@ def exact_bank(y: FloatArray, h: float, memory: float = MEMORY,
         Position, velocity and acceleration after each sample (at t_{k+1}).
     """
     yy = hold_last(np.asarray(y, dtype=np.float64))
-    if grid not in _STARTED:
-        _STARTED[grid] = StartedLanes(grid)
-    p, v, a, nu, s = _STARTED[grid].outputs(yy)
+    p, v, a, nu, s = _lanes(StartedLanes, grid).outputs(yy)
     skip = max(m for m, _ in grid)                               # the diffuse part: no likelihood
     w = 1.0 / memory
     e, logs, used = nu * nu / s, _portable(_log, s), np.ones(yy.size)
@@ -427,19 +422,19 @@ class EmpLanes:
                                 "switch": switch})
 
     def outputs(self, y: FloatArray) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Every lane on ``y`` (finite), from the zero state relative to y_0.
+        """Every lane on ``y`` from the zero state relative to y_0: the five arrays of
+        :meth:`StartedLanes.outputs`, but for the last, S̃_k, infinite where the expanding-memory position
+        gain is 1 (at sample m − 1 and before).
 
         Parameters
         ----------
         y : ndarray
-            The samples, finite.
+            Finite samples; the first is the state's origin.
 
         Returns
         -------
         tuple of ndarray
-            Per lane (axis 0) and sample: position, velocity·h, acceleration·h² (the predictions
-            x̂_{k+1|k} after sample k), the innovation ν_k and its predicted variance S̃_k (infinite where
-            the expanding-memory position gain is 1: at sample m − 1 and before).
+            As :meth:`StartedLanes.outputs`.
         """
         def group(g: Dict[str, Any], n: int) -> Tuple[Callable[[int], FloatArray], FloatArray]:
             emp = emp_gains(g["m"], n)
@@ -457,7 +452,16 @@ class EmpLanes:
         return _outputs(self.groups, y, group)
 
 
-_EMP: Dict[Tuple[Tuple[int, float], ...], EmpLanes] = {}
+_BUILT: Dict[Tuple[type, Tuple[Tuple[int, float], ...]], Any] = {}
+_L = TypeVar("_L", StartedLanes, EmpLanes)
+
+
+def _lanes(kind: Type[_L], grid: Tuple[Tuple[int, float], ...]) -> _L:
+    """The lanes of ``grid`` of a kind (:class:`StartedLanes`, :class:`EmpLanes`), built once per kind and grid."""
+    if (kind, grid) not in _BUILT:
+        _BUILT[kind, grid] = kind(grid)
+    lanes: _L = _BUILT[kind, grid]
+    return lanes
 
 
 def emp_bank(y: FloatArray, h: float, memory: float = MEMORY,
@@ -467,22 +471,18 @@ def emp_bank(y: FloatArray, h: float, memory: float = MEMORY,
 
     Parameters
     ----------
-    y, h : ndarray, float
-        The samples (a bad one is replaced by the last good one) and the sampling period [s].
+    y, h, grid
+        As in :func:`exact_bank`.
     memory : float, optional
-        The running mean's input weight is 1/memory [samples].
-    grid : tuple of (int, float), optional
-        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
+        The weight 1/memory of the running mean's input [samples].
 
     Returns
     -------
     tuple of ndarray
-        Position, velocity and acceleration after each sample (at t_{k+1}).
+        As :func:`exact_bank`'s.
     """
     yy = hold_last(np.asarray(y, dtype=np.float64))
-    if grid not in _EMP:
-        _EMP[grid] = EmpLanes(grid)
-    p, v, a, nu, s = _EMP[grid].outputs(yy)
+    p, v, a, nu, s = _lanes(EmpLanes, grid).outputs(yy)
     skip = max(m for m, _ in grid)                       # S̃ is infinite up to sample m − 1: no likelihood
     e = nu * nu / s
     e[:, :skip] = 0.0
@@ -573,11 +573,9 @@ def _sample_by_sample(y: FloatArray, grid: Tuple[Tuple[int, float], ...]
     """What the gated banks start from: the samples as float64, a bank of ``grid``'s lanes (the lanes built
     once per grid), the output rows, which samples are finite, and the offset y0 (the first finite sample)."""
     yy = np.asarray(y, dtype=np.float64)
-    if grid not in _EMP:
-        _EMP[grid] = EmpLanes(grid)
     finite = np.isfinite(yy)
     y0 = float(yy[int(np.argmax(finite))]) if finite.any() else 0.0
-    return yy, _Bank(_EMP[grid], yy.size), np.zeros((yy.size, 3)), finite, y0
+    return yy, _Bank(_lanes(EmpLanes, grid), yy.size), np.zeros((yy.size, 3)), finite, y0
 
 
 def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGMAS,
@@ -662,19 +660,15 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
 
     Parameters
     ----------
-    y, h : ndarray, float
-        The samples (a bad one is predicted over) and the sampling period [s].
-    hold : int, optional
-        The longest run of suspect samples that can be dropped.
+    y, h, hold, grid
+        As in :func:`gated_bank` (here ``hold`` 5 by default).
     sigmas : float, optional
         The gate, in deviations.
-    grid : tuple of (int, float), optional
-        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
 
     Returns
     -------
     tuple of ndarray
-        Position, velocity and acceleration after each sample (at t_{k+1}).
+        As :func:`gated_bank`'s.
     """
     yy, bank, out, finite, y0 = _sample_by_sample(y, grid)
     st = bank.zero()

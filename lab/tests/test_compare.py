@@ -240,13 +240,15 @@ def test_report_only_writes_the_report_again_from_results_json(quick):
 
 
 def test_every_in_tree_method_has_its_parameter_space_documented():
-    """docs/lab.md's table names every method of the registry without peers, and its defaults lie in its space."""
+    """docs/lab.md's table names every method of the registry without peers, and its defaults lie in its space
+    (a library method the table does not name has the row of `baseline-<method>`: its reference class's box)."""
     text = (ROOT / "docs" / "lab.md").read_text(encoding="utf-8")
     reg = registry(peers=False)
     names = [m.name for m in reg.methods]
     assert {"seeber-haimovich", "aldana-lopez", "window-ls"} <= set(names)
     for m in reg.methods:
-        assert f"`{m.name}`" in text or m.name.startswith("sidiff-paper"), m.name
+        assert (f"`{m.name}`" in text or m.name.startswith("sidiff-paper")
+                or (m.name.startswith("baseline-") and "| `baseline-<method>` |" in text)), m.name
         for h in (0.002, 0.02, 0.2):
             space, default = m.space(h), m.defaults(h)
             for p in space:

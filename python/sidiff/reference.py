@@ -435,12 +435,12 @@ def theta_scaled(r: float, noise_ref: float, exponent: float, theta_max: float) 
     exponent : float
         p in (0, 2].
     theta_max : float
-        Upper bound of θ, in ``(0, 1]``.
+        θ's clip, as in :func:`theta_law`.
 
     Returns
     -------
     float
-        ``θ_k``.
+        ``θ_k`` of the scaled law.
     """
     r = float(r)
     if not r > 0.0:
@@ -1454,13 +1454,7 @@ class _TwoStage(BaselineReference):
 
 
 class ReferenceExplicitEuler(_TwoStage):
-    """Eq. (5) with _sgn(e) for the projector, explicit Euler, cascaded.
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"explicit_euler"``, validated (:func:`make_reference`).
-    """
+    """Eq. (5) with _sgn(e) for the projector, explicit Euler, cascaded."""
 
     method = "explicit_euler"
 
@@ -1499,13 +1493,7 @@ class ReferenceExplicitEuler(_TwoStage):
 
 
 class ReferenceImplicitEuler(_TwoStage):
-    """Eq. (3) with the projector (4), read with |e| (Acary–Brogliato), cascaded.
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"implicit_euler"``, validated (:func:`make_reference`).
-    """
+    """Eq. (3) with the projector (4), read with |e| (Acary–Brogliato), cascaded."""
 
     method = "implicit_euler"
 
@@ -1520,13 +1508,7 @@ class ReferenceImplicitEuler(_TwoStage):
 
 
 class ReferenceHgo(_TwoStage):
-    """Linear high-gain observer: the α → 1 limit of (7), semi-implicit order, cascaded.
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"hgo"``, validated (:func:`make_reference`).
-    """
+    """Linear high-gain observer: the α → 1 limit of (7), semi-implicit order, cascaded."""
 
     method = "hgo"
 
@@ -1567,13 +1549,7 @@ class ReferenceHgo(_TwoStage):
 # ---------------------------------------------------------------------------
 
 class ReferenceLevant2(BaselineReference):
-    """Levant's second-order robust exact differentiator, explicit Euler (module docstring).
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"levant2"``, validated (:func:`make_reference`).
-    """
+    """Levant's second-order robust exact differentiator, explicit Euler (module docstring)."""
 
     method = "levant2"
     _layout = {"z0": None, "z1": None, "z2": None}
@@ -1734,11 +1710,6 @@ def kalman_design(h: float, q: float, r: float) -> Tuple[npt.NDArray[np.float64]
 class ReferenceKalman(BaselineReference):
     """Steady-state Kalman filter, constant-acceleration model (module docstring).
 
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"kalman"``, validated (:func:`make_reference`).
-
     Attributes
     ----------
     gain : list of float
@@ -1810,13 +1781,7 @@ class ReferenceKalman(BaselineReference):
 # ---------------------------------------------------------------------------
 
 class ReferenceLowpassDiff(BaselineReference):
-    """Butterworth low-pass, then backward differences (module docstring).
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"lowpass_diff"``, validated (:func:`make_reference`).
-    """
+    """Butterworth low-pass, then backward differences (module docstring)."""
 
     method = "lowpass_diff"
     _layout = {"lp": "sections", "u_prev": None, "f_prev": None, "v_prev": None}
@@ -1925,13 +1890,7 @@ class _Window:
 
 
 class ReferenceFoaw(BaselineReference):
-    """End-fit first-order adaptive windowing, twice (module docstring).
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"foaw"``, validated (:func:`make_reference`).
-    """
+    """End-fit first-order adaptive windowing, twice (module docstring)."""
 
     method = "foaw"
     _layout = {"y": FOAW_CAPACITY, "v": FOAW_CAPACITY}
@@ -2049,11 +2008,6 @@ def expanding_gains(m: int, n: float) -> List[float]:
 class ReferenceKalmanBank(BaselineReference):
     """49 Kalman lanes from an expanding-memory start, the most likely one reported, an outlier gate
     (docs/spec.md §10).
-
-    Parameters
-    ----------
-    config : BaselineConfig
-        Method ``"kalman_bank"``, validated (:func:`make_reference`).
 
     Attributes
     ----------

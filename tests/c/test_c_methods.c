@@ -42,12 +42,11 @@ int main(void) {
     sidiff_differentiator_destroy(d);
   }
   CHECK(found_cascade);
+  CHECK(n >= 9); /* the nine of this release, then any added after them */
+  CHECK(strcmp(sidiff_method_name(8), "kalman_bank") == 0);
 #ifdef SIDIFF_TOY_METHOD
-  /* The toy build (tests/toy/toy_method.hpp): its method after the registry's own. */
-  CHECK(n == 10);
-  CHECK(n == 10 && strcmp(sidiff_method_name(9), "toy") == 0);
-#else
-  CHECK(n == 9);
+  /* The toy build (tests/toy/toy_method.hpp): its method after the registry's own, the last. */
+  CHECK(strcmp(sidiff_method_name(n - 1), "toy") == 0);
 #endif
   {
     sidiff_differentiator* d = NULL;

@@ -6,8 +6,10 @@
 // settling.
 #include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -15,16 +17,20 @@
 #include <sidiff/baselines.hpp>
 #include <sidiff/sidiff.hpp>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
 using namespace sidiff;
 using namespace sidiff::baselines;
 
-#define SIDIFF_ALL_BASELINES                                                                                           \
-  ExplicitEuler<double>, ExplicitEuler<float>, ImplicitEuler<double>, ImplicitEuler<float>, Levant2<double>,           \
-      Levant2<float>, Hgo<double>, Hgo<float>, Kalman<double>, Kalman<float>, LowpassDiff<double>, LowpassDiff<float>, \
-      Foaw<double>, Foaw<float>, KalmanBank<double>, KalmanBank<float>
+// Every baseline front end in double and float, from the registry (methods.hpp): a new method is in
+// every TEMPLATE_LIST_TEST_CASE below by its registry line.
+static_assert(std::tuple_size<FrontEnds>::value == 2 * static_cast<std::size_t>(sidiff::baselines::kMethodCount),
+              "two front ends (double, float) per method configured by (h, params)");
+static_assert(std::is_same<std::tuple_element_t<0, FrontEnds>, ExplicitEuler<double>>::value &&
+                  std::is_same<std::tuple_element_t<1, FrontEnds>, ExplicitEuler<float>>::value,
+              "enum order, double then float");
 
 namespace {
 
@@ -63,33 +69,45 @@ bool all_finite(const Estimate<S>& e) {
   return std::isfinite(e.position()) && std::isfinite(e.velocity()) && std::isfinite(e.acceleration());
 }
 
-// Number of Scalars at the start of each state struct (before `steps`).
+// The Scalars of a state struct, counted from the members its `layout` names (whole members: lowpass_diff's
+// unused section slots too), and checked against the struct: its Scalars come first and contiguous, then
+// `steps`, so they fill the bytes before `steps` but for the padding to its alignment.
 template <class S>
-constexpr std::size_t scalar_count(const TwoStageState<S>*) {
-  return 4;
+struct ScalarCounter {
+  std::size_t& n;
+  template <class State>
+  void operator()(const char*, S State::*) const {
+    ++n;
+  }
+  template <class State, std::size_t N>
+  void operator()(const char*, std::array<S, N> State::*, std::size_t = N) const {
+    n += N;
+  }
+};
+
+template <class B>
+std::size_t scalar_count(const B& b) {
+  using State = typename B::state_type;
+  using S = typename B::scalar_type;
+  std::size_t n = 0;
+  State::layout(ScalarCounter<S>{n}, b.core());
+  const State s{};
+  const auto before_steps =
+      static_cast<std::size_t>(reinterpret_cast<const char*>(&s.steps) - reinterpret_cast<const char*>(&s));
+  REQUIRE(n * sizeof(S) <= before_steps);
+  REQUIRE(before_steps < n * sizeof(S) + alignof(std::uint64_t));
+  return n;
 }
-template <class S>
-constexpr std::size_t scalar_count(const Levant2State<S>*) {
-  return 3;
-}
-template <class S>
-constexpr std::size_t scalar_count(const KalmanState<S>*) {
-  return 3;
-}
-template <class S>
-constexpr std::size_t scalar_count(const LowpassDiffState<S>*) {
-  return 8 + 3;
-}
-template <class S>
-constexpr std::size_t scalar_count(const FoawState<S>*) {
-  return 2 * kFoawCapacity;
-}
-template <class S>
-constexpr std::size_t scalar_count(const KalmanBankState<S>*) {
-  // B and B' (x, c, n and the predictions owed, each), y0, the run's length, the gate (mean, weight), the lane,
-  // the run's bound and the run's gate (mean, weight: the gate from the run's start, learning the run's e²), the
-  // samples still to reacquire
-  return 2 * (kKalmanBankStateSize + kKalmanBankLaneCount + 2) + 1 + 1 + 2 + 1 + 3 + 1;
+
+/// A FOAW configuration: h, then the band d and cap n_max of the position window and of the velocity's.
+FoawConfig foaw_config(double h, double d, int n_max, double d_v, int n_max_v) {
+  FoawConfig c;
+  c.h_s = h;
+  c.d = d;
+  c.n_max = n_max;
+  c.d_v = d_v;
+  c.n_max_v = n_max_v;
+  return c;
 }
 
 template <class Config>
@@ -149,10 +167,10 @@ SineErrors sine_errors(B& b, double h, int n, int last, double shift_p, double s
 // Shared behaviour, every method and scalar
 // ---------------------------------------------------------------------------
 
-TEMPLATE_TEST_CASE(
+TEMPLATE_LIST_TEST_CASE(
     "baselines: leading bad samples keep the zero state, the first finite sample seeds "
     "without transient",
-    "[baselines]", SIDIFF_ALL_BASELINES) {
+    "[baselines]", FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;  // the defaults at h = 0.2 s
@@ -184,10 +202,10 @@ TEMPLATE_TEST_CASE(
   CHECK(b.steps() == 203u);
 }
 
-TEMPLATE_TEST_CASE(
+TEMPLATE_LIST_TEST_CASE(
     "baselines: bad samples are not valid, keep the state finite, and the next finite sample "
     "resumes",
-    "[baselines]", SIDIFF_ALL_BASELINES) {
+    "[baselines]", FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;
@@ -207,7 +225,7 @@ TEMPLATE_TEST_CASE(
   }
 }
 
-TEMPLATE_TEST_CASE("baselines: state save/restore continues bit for bit", "[baselines]", SIDIFF_ALL_BASELINES) {
+TEMPLATE_LIST_TEST_CASE("baselines: state save/restore continues bit for bit", "[baselines]", FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   auto y = noisy_sine<S>(1500, 0.2, 1e-4, 3);
@@ -226,8 +244,8 @@ TEMPLATE_TEST_CASE("baselines: state save/restore continues bit for bit", "[base
   }
 }
 
-TEMPLATE_TEST_CASE("baselines: set_state rejects non-finite values and changes nothing", "[baselines]",
-                   SIDIFF_ALL_BASELINES) {
+TEMPLATE_LIST_TEST_CASE("baselines: set_state rejects non-finite values and changes nothing", "[baselines]",
+                   FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;
@@ -236,7 +254,7 @@ TEMPLATE_TEST_CASE("baselines: set_state rejects non-finite values and changes n
   // Put a NaN into each Scalar of the state in turn (the state structs start
   // with their Scalars, contiguous, then `steps` and `seeded`); lowpass_diff's
   // unused section slots are required finite too.
-  const std::size_t n_scalars = scalar_count(static_cast<const typename B::state_type*>(nullptr));
+  const std::size_t n_scalars = scalar_count(b);
   for (std::size_t i = 0; i < n_scalars; ++i) {
     auto bad = good;
     S* values = reinterpret_cast<S*>(&bad);
@@ -248,7 +266,7 @@ TEMPLATE_TEST_CASE("baselines: set_state rejects non-finite values and changes n
   }
 }
 
-TEMPLATE_TEST_CASE("baselines: reset and reset(y0)", "[baselines]", SIDIFF_ALL_BASELINES) {
+TEMPLATE_LIST_TEST_CASE("baselines: reset and reset(y0)", "[baselines]", FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;
@@ -265,8 +283,8 @@ TEMPLATE_TEST_CASE("baselines: reset and reset(y0)", "[baselines]", SIDIFF_ALL_B
   for (std::size_t i = 0; i < y.size(); ++i) REQUIRE(same(b.step(y[i]), first[i]));
 }
 
-TEMPLATE_TEST_CASE("baselines: random finite input never gives a non-finite state", "[baselines]",
-                   SIDIFF_ALL_BASELINES) {
+TEMPLATE_LIST_TEST_CASE("baselines: random finite input never gives a non-finite state", "[baselines]",
+                   FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   std::mt19937 rng(5);
@@ -281,8 +299,8 @@ TEMPLATE_TEST_CASE("baselines: random finite input never gives a non-finite stat
   }
 }
 
-TEMPLATE_TEST_CASE("baselines: defaults are valid at every h and equal config_type{} at h = 0.2", "[baselines]",
-                   SIDIFF_ALL_BASELINES) {
+TEMPLATE_LIST_TEST_CASE("baselines: defaults are valid at every h and equal config_type{} at h = 0.2", "[baselines]",
+                   FrontEnds) {
   using B = TestType;
   using Config = typename B::config_type;
   using S = typename B::scalar_type;
@@ -931,12 +949,7 @@ TEMPLATE_TEST_CASE("lowpass_diff: exact slope of a ramp, exact acceleration of a
 
 TEMPLATE_TEST_CASE("foaw: the longest window that fits the band", "[baselines][foaw]", double, float) {
   using S = TestType;
-  FoawConfig c;
-  c.h_s = 1.0;
-  c.d = 0.1;
-  c.n_max = 8;
-  c.d_v = 0.1;
-  c.n_max_v = 8;
+  const FoawConfig c = foaw_config(1.0, 0.1, 8, 0.1, 8);
   Foaw<S> b(c);
   // history (oldest → newest): 0 0 0 0 0 0 0 0 0 | 1 2 3 4 — seeded with 0.
   b.reset(S(0));
@@ -973,12 +986,7 @@ TEMPLATE_TEST_CASE(
   using S = TestType;
   {
     // Dyadic ramp: every slope (w_0 − w_n)/(n h) of exact multiples is exact.
-    FoawConfig c;
-    c.h_s = 0.0625;
-    c.d = 1e-6;
-    c.n_max = 10;
-    c.d_v = 1e-6;
-    c.n_max_v = 7;
+    const FoawConfig c = foaw_config(0.0625, 1e-6, 10, 1e-6, 7);
     Foaw<S> b(c);
     Estimate<S> e;
     for (int k = 0; k < 100; ++k) {
@@ -1022,12 +1030,7 @@ TEMPLATE_TEST_CASE("foaw: sine in, cosine out", "[baselines][foaw]", double, flo
   // the velocity when the window length changes (measured 0.09): bound 0.15.
   // Estimates refer to t_k.
   using S = TestType;
-  FoawConfig c;
-  c.h_s = 0.01;
-  c.d = 1e-5;
-  c.n_max = 64;
-  c.d_v = 1e-4;
-  c.n_max_v = 64;
+  const FoawConfig c = foaw_config(0.01, 1e-5, 64, 1e-4, 64);
   Foaw<S> b(c);
   const SineErrors e = sine_errors(b, 0.01, 3000, 1000, 0.0, 0.0, 0.0);
   CHECK(e.p < (is_float<S>() ? 1e-7 : 1e-15));  // the position is the sample

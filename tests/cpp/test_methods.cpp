@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The registry of the methods (include/sidiff/methods.hpp): one list of all
-// nine, stable enum values, one estimate type, the texts that list the
-// methods derived from it.
+// of them, the nine of this release at stable enum values (a new method comes
+// after them), one estimate type, the texts that list the methods derived
+// from it.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -13,8 +14,9 @@
 using sidiff::Method;
 
 TEST_CASE("methods: the registry lists the cascade and the eight baselines, values stable", "[methods]") {
-  CHECK(sidiff::kMethodCount == 9);
-  CHECK(sidiff::baselines::kMethodCount == 8);
+  // At least the nine below, at their values: a method added later takes the next value.
+  CHECK(sidiff::kMethodCount >= 9);
+  CHECK(sidiff::baselines::kMethodCount == sidiff::kMethodCount - 1);  // all but the cascade
   // The baselines' values predate the cascade's registration (Python METHODS order).
   CHECK(static_cast<int>(Method::explicit_euler) == 0);
   CHECK(static_cast<int>(Method::implicit_euler) == 1);

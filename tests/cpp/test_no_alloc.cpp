@@ -87,15 +87,19 @@ long dispatched_allocations(const sidiff::Config& config, int n) {
   return total;
 }
 
-template <template <class> class Method>
-long baseline_allocations(int n) {
-  using Config = typename Method<double>::config_type;
+/// Every method configured by (h, params), from the registry (a new method is here by its registry line):
+/// double and float, at its defaults for h = 0.2 s and 1 ms. `fronts` counts the front ends run.
+long baseline_allocations(int n, int& fronts) {
   long total = 0;
-  for (double h : {0.2, 0.001}) {
-    const Config c = Config::defaults(h);
-    total += allocations_in_steps<Method<double>>(c, n);
-    total += allocations_in_steps<Method<float>>(c, n);
-  }
+  sidiff::baselines::for_each_method([&](auto tag) {
+    using Tag = decltype(tag);
+    for (double h : {0.2, 0.001}) {
+      const typename Tag::config_type c = Tag::config_type::defaults(h);
+      total += allocations_in_steps<typename Tag::template type<double>>(c, n);
+      total += allocations_in_steps<typename Tag::template type<float>>(c, n);
+      fronts += 2;
+    }
+  });
   return total;
 }
 
@@ -132,21 +136,15 @@ int main() {
   namespace bl = sidiff::baselines;
   bl::FoawConfig longest = bl::FoawConfig::defaults(0.001);  // n_max = n_max_v = 64: the longest band tests
   longest.d = longest.d_v = 1e-12;
+  int fronts = 2;  // the longest FOAW bands below
   const long baseline_counts[] = {
-      baseline_allocations<bl::ExplicitEuler>(n),
-      baseline_allocations<bl::ImplicitEuler>(n),
-      baseline_allocations<bl::Levant2>(n),
-      baseline_allocations<bl::Hgo>(n),
-      baseline_allocations<bl::Kalman>(n),
-      baseline_allocations<bl::LowpassDiff>(n),
-      baseline_allocations<bl::Foaw>(n),
-      baseline_allocations<bl::KalmanBank>(n),
+      baseline_allocations(n, fronts),
       allocations_in_steps<bl::Foaw<double>>(longest, n),
       allocations_in_steps<bl::Foaw<float>>(longest, n),
   };
   long baseline_total = 0;
   for (long c : baseline_counts) baseline_total += c;
-  std::printf("allocations in %d steps x 34 baseline differentiators: %ld\n", n, baseline_total);
+  std::printf("allocations in %d steps x %d baseline differentiators: %ld\n", n, fronts, baseline_total);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
   return total == 0 && baseline_total == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

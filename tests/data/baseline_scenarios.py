@@ -8,6 +8,12 @@ through ``sidiff_stream --method``).
 A scenario is a method, ``--set`` overrides in sidiff_stream's syntax
 (``h=VALUE``, ``params.NAME=VALUE``) applied over ``default_config(method, h)``,
 and a generated input signal (the generator of scenarios.py).
+
+A method of the registry that has no scenarios of its own below gets
+:func:`default_scenarios` (its defaults at three h, a long run, non-finite
+bursts, two golden files): a new method is tested here by its registry line
+and reference class, and its author adds scenarios of its own as its
+parameters call for.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ import numpy as np
 
 from scenarios import SignalScenario, stream_args
 
-from sidiff.baselines import INTEGER_PARAMS, BaselineConfig, default_config
+from sidiff.baselines import INTEGER_PARAMS, METHODS, BaselineConfig, default_config
 
 
 @dataclass(frozen=True)
@@ -64,7 +70,7 @@ KB_OUTLIERS = ((58, 2, "0.3"), (150, 1, "0.3"), (250, 5, "-0.2"), (350, 6, "0.25
 KB_GAPS = ((100, 1, "nan"), (150, 10, "nan"), (200, 30, "inf"), (280, 100, "nan"), (420, 20, "nan"),
            (440, 1, "0.3"), (500, 3, "nan"), (503, 5, "-0.2"))
 
-BASELINE_SCENARIOS: List[BaselineScenario] = [
+_OWN_SCENARIOS: List[BaselineScenario] = [
     # explicit_euler
     BaselineScenario("ee_paper", "explicit_euler", golden=True),
     BaselineScenario("ee_levant1_h1ms_long", "explicit_euler",
@@ -150,3 +156,17 @@ BASELINE_SCENARIOS: List[BaselineScenario] = [
     BaselineScenario("kb_past_every_switch", "kalman_bank", ("h=0.005", "params.memory=3000"), n=36000,
                      signal="accel_steps", noise=1e-4),
 ]
+
+
+def default_scenarios(method: str) -> List[BaselineScenario]:
+    """The scenarios of a method without its own: its defaults at h = 0.2 s (the paper's signal, golden), at
+    1 ms over 10,000 samples with a NaN burst, and at 10 ms on a noisy multisine with ±inf bursts (golden)."""
+    return [BaselineScenario(f"{method}_defaults", method, golden=True),
+            BaselineScenario(f"{method}_h1ms_long", method, ("h=0.001",), n=10000, signal="multisine", noise=1e-5,
+                             bad=((7000, 20, "nan"),)),
+            BaselineScenario(f"{method}_bursts", method, ("h=0.01",), signal="multisine", noise=1e-4,
+                             bad=INF_BURSTS, golden=True)]
+
+
+BASELINE_SCENARIOS: List[BaselineScenario] = _OWN_SCENARIOS + [
+    s for m in METHODS if m not in {o.method for o in _OWN_SCENARIOS} for s in default_scenarios(m)]

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
-"""Regenerate python/sidiff/_schema.py, and the method classes of the compiled module's stubs
-(python/sidiff/_core/baselines.pyi), from the C++ library's tables.
+"""Regenerate python/sidiff/_schema.py, the method classes and status codes of the compiled module's
+stubs (python/sidiff/_core/baselines.pyi, __init__.pyi) and the method list in the text of the status
+``invalid_method`` (include/sidiff/status_table.h), from the C++ library's tables.
 
     make schema        # or: PYTHONPATH=python /usr/bin/python3 tests/data/generate_schema.py
 
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import types
 from pprint import pformat
 from pathlib import Path
 from typing import Any, Dict, List
@@ -40,6 +42,16 @@ def _fmt(obj: Any) -> str:
     return pformat(obj, width=110, sort_dicts=False)
 
 
+def _items(mapping: Dict[str, Any]) -> str:
+    """A dict, one item a line (however long), as a dict literal."""
+    return "{" + "".join(f"{k!r}: {v!r},\n " for k, v in mapping.items()).rstrip() + "}"
+
+
+def _rows(rows: Any) -> str:
+    """A table of tuples, one row a line (however long), as a tuple literal."""
+    return "(" + "".join(f"{repr(tuple(r))},\n " for r in rows).rstrip() + ")"
+
+
 def _value(core_cfg: Any, field: Dict[str, Any]) -> Any:
     v = core_cfg.get_field(field["path"])
     if field["kind"] == "choice":
@@ -52,9 +64,13 @@ def _value(core_cfg: Any, field: Dict[str, Any]) -> Any:
 
 
 def _core_of(package: Path) -> Any:
-    """The compiled module of the package at ``package`` (imported from there, first on the path)."""
-    if str(package.parent) not in sys.path:
-        sys.path.insert(0, str(package.parent))
+    """The compiled module of the package at ``package``, imported from there without the package's own
+    modules: the package's __init__ is not run, so that a reference class of a method the schema does not
+    list yet (the state this script mends) cannot stop it."""
+    if "sidiff" not in sys.modules:
+        shell = types.ModuleType("sidiff")
+        shell.__path__ = [str(package)]
+        sys.modules["sidiff"] = shell
     from sidiff import _core
     where = Path(_core.__file__).resolve().parent
     if where != package.resolve():
@@ -81,6 +97,34 @@ def stub_text(package: Path = PACKAGE) -> str:
         base = f"_{name}" if f"class _{name}(" in head else "_Baseline"
         lines.append(f"class {name}({base}): ...")
     return head + "\n".join(lines) + "\n"
+
+
+#: The status table's row of ``invalid_method``: its range text (the last string of the row) lists the registry.
+_INVALID_METHOD_ROW = re.compile(r'(X\(invalid_method, INVALID_METHOD, \d+, "method", "method", "method", )"(?:[^"\\]|\\.)*"\)')
+
+
+def status_table_text(package: Path = PACKAGE, header: Path = ROOT / "include" / "sidiff" / "status_table.h") -> str:
+    """The text of ``status_table.h`` with the range text of ``invalid_method`` listing every method of the
+    built module's registry (``one of "explicit_euler", ...``, as ``sidiff::method_list()`` writes it)."""
+    _core = _core_of(package)
+    text = header.read_text(encoding="utf-8")
+    listed = "one of " + ", ".join(f'\\"{m}\\"' for m in _core.methods())
+    new, n = _INVALID_METHOD_ROW.subn(lambda m: m.group(1) + '"' + listed + '")', text)
+    if n != 1:
+        raise SystemExit(f"generate_schema: {header} has no row X(invalid_method, ...) to write the method list into")
+    return new
+
+
+def status_stub_text(package: Path = PACKAGE) -> str:
+    """The text of ``_core/__init__.pyi`` with the members of ``class Status`` from the built module."""
+    _core = _core_of(package)
+    path = package / "_core" / "__init__.pyi"
+    text = path.read_text(encoding="utf-8")
+    start = text.index("class Status(_Enum):")
+    body = text.index("\n\n", start) + 2                 # after the docstring
+    end = text.index("    __members__: ClassVar[dict[str, Status]]", body)
+    members = "".join(f"    {name}: ClassVar[Status]\n" for name in _core.Status.__members__)
+    return text[:body] + members + text[end:]
 
 
 def schema_text(package: Path = PACKAGE) -> str:
@@ -138,10 +182,10 @@ def schema_text(package: Path = PACKAGE) -> str:
         "#: A default-constructed ``AdaptationConfig`` (the fields a JSON object may leave out).",
         f"DEFAULT_ADAPTATION: Dict[str, Any] = {_fmt(adaptation)}",
         "#: The paper's presets (``sidiff::presets``), every field by its path.",
-        f"PRESETS: Dict[str, Dict[str, Any]] = {_fmt(presets)}",
+        f"PRESETS: Dict[str, Dict[str, Any]] = {_items(presets)}",
         "#: The robust preset's table (``presets::kRobustTable``): per row log10 h, then log10 λ1 (a, b),",
         "#: log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b).",
-        f"ROBUST_TABLE: Tuple[Tuple[float, ...], ...] = {_fmt(tuple(tuple(r) for r in table))}",
+        f"ROBUST_TABLE: Tuple[Tuple[float, ...], ...] = {_rows(table)}",
         "#: The robust preset's constants: the scaled law's p and κ, τ / h, the low-pass and θ_max.",
         f"ROBUST_CONSTANTS: Dict[str, Any] = {_fmt(robust_constants)}",
         "#: The sampling periods the robust preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``).",
@@ -156,7 +200,7 @@ def schema_text(package: Path = PACKAGE) -> str:
         f"FOAW_MAX_WINDOW = {int(baselines.FOAW_MAX_WINDOW)}",
         "#: The lanes of kalman_bank (``sidiff::baselines::kKalmanBankLanes``, tests/data/generate_lanes.py): per lane",
         "#: the order m, log10 λ, the steady-state gain (m values), S / r and the sample of its switch.",
-        f"KALMAN_BANK_LANES: Tuple[Tuple[Any, ...], ...] = {_fmt(tuple(tuple(l) for l in baselines.kalman_bank_lanes()))}",
+        f"KALMAN_BANK_LANES: Tuple[Tuple[Any, ...], ...] = {_rows(baselines.kalman_bank_lanes())}",
         "",
     ]
     return "\n".join(lines)
@@ -166,8 +210,12 @@ def main(argv: Any = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--package", type=Path, default=PACKAGE, help="the package folder (default python/sidiff)")
     package = parser.parse_args(argv).package
-    for target, text in ((package / "_schema.py", schema_text(package)),
-                         (package / "_core" / "baselines.pyi", stub_text(package))):
+    outputs = [(package / "_schema.py", schema_text(package)),
+               (package / "_core" / "baselines.pyi", stub_text(package)),
+               (package / "_core" / "__init__.pyi", status_stub_text(package))]
+    if package.resolve() == PACKAGE.resolve():         # the headers of this checkout (a copy's are its own)
+        outputs.append((ROOT / "include" / "sidiff" / "status_table.h", status_table_text(package)))
+    for target, text in outputs:
         target.write_text(text, encoding="utf-8")
         print(f"wrote {target}")
     return 0

@@ -645,8 +645,9 @@ HS = (1e-5, 0.001, 0.01, 0.2, 0.7, 1.0, 3.0, 100.0)
 
 
 def test_methods_are_the_seven_of_the_brief_and_the_kalman_bank_in_cpp_order():
-    assert METHODS == ("explicit_euler", "implicit_euler", "levant2", "hgo", "kalman", "lowpass_diff", "foaw",
-                       "kalman_bank")
+    # These eight first, in the registry's order; a method added later comes after them.
+    assert METHODS[:8] == ("explicit_euler", "implicit_euler", "levant2", "hgo", "kalman", "lowpass_diff", "foaw",
+                           "kalman_bank")
     assert tuple(_core.baselines.methods()) == METHODS
 
 
@@ -813,10 +814,43 @@ def test_rule_table_covers_every_status_of_the_baselines():
                         "invalid_param_k2", "invalid_param_k3", "invalid_param_q", "invalid_param_r",
                         "kalman_bandwidth", "invalid_lp_order", "invalid_lp_cutoff", "invalid_foaw_d",
                         "invalid_foaw_n_max", "invalid_param_memory", "invalid_param_hold"}
-    # every parameter of every method appears in at least one rule
-    for m in METHODS:
+    # every parameter of every method of the table appears in at least one rule (a method added after these
+    # is checked against C++ by the probes below)
+    assert {r[0] for r in RULES} >= set(METHODS[:8])
+    for m in {r[0] for r in RULES}:
         touched = {k for r in RULES if r[0] == m for k in r[2]}
         assert touched == set(PARAMS[m]), m
+
+
+def _probes(value):
+    """Values to try in place of a parameter's default: the edges of every rule of the methods here (signs,
+    zero, non-finite, far out of scale), and for an integer the integers about its range."""
+    if isinstance(value, int):
+        return [-1, 0, 1, value + 1, 2 * value + 1, 10 ** 6]
+    return [0.0, -value, -0.0, NAN, INF, -INF, value * 1e-12, value * 1e6, value * 1e12, 1e300, 1e-300, 0.5, 1.0]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_probes_of_every_parameter_give_the_same_field_and_verdict_in_python_and_cpp(method):
+    # The rules of a method are written twice, in its header and its reference class: the same verdict on
+    # every probe, the same field named when refused, at h from 1 ms to 1 s; and every parameter has a rule
+    # (some probe of it is refused).
+    refused = set()
+    for h in (0.001, 0.01, 0.2, 1.0):
+        base = default_config(method, h).params
+        for name in PARAMS[method]:
+            for value in _probes(base[name]):
+                params = dict(base, **{name: value})
+                cpp = _core.baselines.validate(method, h, params)
+                try:
+                    BaselineConfig(method, h, params).validate()
+                    field = None
+                except ConfigError as exc:
+                    field = exc.field
+                assert field == (None if cpp["ok"] else cpp["field"]), (method, h, name, value, cpp)
+                if field is not None:
+                    refused.add(name)
+    assert refused == set(PARAMS[method]), (method, set(PARAMS[method]) - refused)
 
 
 def test_float_validation_rounds_like_cpp():

@@ -931,7 +931,14 @@ def test_float32_follows_float64(method):
     y = noisy(1500, bad=True, noise=2e-6)
     d = make(cfg).process(y)
     f = make(cfg, dtype=np.float32).process(y)
-    bp, bv, ba = FLOAT_BOUNDS[method]
+    if method in FLOAT_BOUNDS:
+        bp, bv, ba = FLOAT_BOUNDS[method]
+    else:
+        # A method without bounds of its own (added after these): 1 % of each column's range in double. The
+        # methods above differ by 2e-4 of it at most (explicit_euler's acceleration), but for kalman_bank's
+        # discrete pick (3.5e-4 of the velocity's, 5.8e-3 of the acceleration's range); float's 2^-24 of the
+        # samples leaves that margin to any stable method.
+        bp, bv, ba = (0.01 * float(np.ptp(np.nan_to_num(c))) for c in (d.position, d.velocity, d.acceleration))
     assert np.max(np.abs(d.position - f.position)) < bp
     assert np.max(np.abs(d.velocity - f.velocity)) < bv
     assert np.max(np.abs(d.acceleration - f.acceleration)) < ba

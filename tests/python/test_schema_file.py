@@ -43,6 +43,17 @@ def test_the_stubs_name_one_class_per_method_of_the_built_module_as_the_generato
     assert all(hasattr(_core.baselines, gen.class_name(m)) for m in _core.baselines.methods())
 
 
+def test_the_status_codes_of_the_stubs_and_the_method_list_of_invalid_method_are_the_generators():
+    # make schema writes the stub's Status members and the text of invalid_method (the registry's methods)
+    # from the built module: a new method or status needs no edit of either by hand.
+    core = pytest.importorskip("sidiff._core")
+    gen = _generator()
+    assert (ROOT / "python" / "sidiff" / "_core" / "__init__.pyi").read_text(encoding="utf-8") == gen.status_stub_text()
+    assert (ROOT / "include" / "sidiff" / "status_table.h").read_text(encoding="utf-8") == gen.status_table_text()
+    header = (ROOT / "include" / "sidiff" / "status_table.h").read_text(encoding="utf-8")
+    assert all(f'\\"{m}\\"' in header for m in core.methods()), core.methods()
+
+
 def _dataclass_paths(klass, prefix=""):
     """Every field's JSON path as the Python dataclasses spell it (an optional part: present or null)."""
     out = []

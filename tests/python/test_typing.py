@@ -217,6 +217,11 @@ def docstring_problems(names: Sequence[str], package: ModuleType) -> Tuple[int, 
             section = _section(doc, "Parameters")
             if not section and inspect.isclass(obj) and dataclasses.is_dataclass(obj):
                 section = _section(doc, "Attributes")   # dataclass fields, the constructor's arguments
+            if not section and inspect.isclass(obj):
+                # A constructor inherited: documented where it is defined (a reference class's, by the base's).
+                owner = next((k for k in obj.__mro__ if "__init__" in vars(k)), obj)
+                if owner is not obj:
+                    section = _section(inspect.getdoc(owner) or "", "Parameters")
             if not section:
                 problems.append(f"{qual}: takes {', '.join(params)} but has no Parameters section")
             else:

@@ -4,7 +4,7 @@
 # -DEMULATOR=<the cross tree's emulator, empty natively>
 file(WRITE ${WORK}/toy_in.csv "y\n1\n2\n")
 execute_process(COMMAND ${EMULATOR} ${STREAM} --help OUTPUT_VARIABLE help RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0 OR NOT help MATCHES "\\|cascade\\|kalman_bank\\|toy ")
+if(NOT rc EQUAL 0 OR NOT help MATCHES "\\|cascade\\|([a-z0-9_]+\\|)*toy ")  # the last of the list
   message(FATAL_ERROR "--help does not offer the toy method:\n${help}")
 endif()
 execute_process(COMMAND ${EMULATOR} ${STREAM} --method toy --set h=1 INPUT_FILE ${WORK}/toy_in.csv OUTPUT_VARIABLE out

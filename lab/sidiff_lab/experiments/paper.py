@@ -84,14 +84,14 @@ def bank_sse(s: SampledRun, steady_from_s: float) -> Dict[str, Dict[str, float]]
     Parameters
     ----------
     s : SampledRun
-        The run.
+        The run, the bank's input.
     steady_from_s : float
-        Start of the window, s.
+        As in :func:`sse_table`.
 
     Returns
     -------
     dict
-        ``{"reference"|"truth": {"velocity_z2a", "velocity_z1b", "acceleration": SSE}}``.
+        As :func:`sse_table`'s.
     """
     tr = make_baseline(default_config("kalman_bank", s.h)).process(s.y)
     return _sse_against(s, steady_from_s, tr.velocity, tr.velocity, tr.acceleration)

@@ -197,6 +197,9 @@ class _ConfigField(TypedDict):
     status: str
     range: str
 
+def methods() -> list[str]:
+    """The identifiers of every method of the registry (include/sidiff/methods.hpp), in its order."""
+
 def config_fields() -> list[_ConfigField]:
     """The configuration schema (include/sidiff/schema.hpp): path, kind, choices, status and range of every field."""
 
