@@ -43,35 +43,27 @@ void bind_config(py::module_& m) {
         return os.str();
       });
 
-  py::class_<AdaptationConfig>(m, "AdaptationConfig", "θ adaptation of one stage (eq. (10)).")
-      .def(py::init<>())
-      .def_readwrite("gain", &AdaptationConfig::gain)
-      .def_readwrite("epsilon", &AdaptationConfig::epsilon)
-      .def_readwrite("tau_s", &AdaptationConfig::tau_s)
-      .def_readwrite("hp_order", &AdaptationConfig::hp_order)
-      .def_readwrite("hp_cutoff_hz", &AdaptationConfig::hp_cutoff_hz)
-      .def_readwrite("lp", &AdaptationConfig::lp)
-      .def_readwrite("theta_max", &AdaptationConfig::theta_max)
-      .def_readwrite("law", &AdaptationConfig::law)
-      .def_readwrite("noise_ref", &AdaptationConfig::noise_ref)
-      .def_readwrite("exponent", &AdaptationConfig::exponent)
-      .def_readwrite("clip", &AdaptationConfig::clip);
+  // The members of the configuration structs, as C++ names them (tau_s, adaptive, h_s), from the schema's
+  // rows (schema.hpp): each stage's fields once, from stage a's rows.
+  py::class_<AdaptationConfig> adaptation(m, "AdaptationConfig", "θ adaptation of one stage (eq. (10)).");
+  py::class_<StageConfig> stage(m, "StageConfig", "One semi-implicit stage (eq. (7), (9)).");
+  py::class_<Config> config(m, "Config", "Configuration of the cascade; defaults are the paper's Case 1.");
+  adaptation.def(py::init<>());
+  stage.def(py::init<>());
+  config.def(py::init<>());
+#define SIDIFF_BIND_TOP(path, T, member, ...) config.def_readwrite(#member, &Config::member);
+#define SIDIFF_BIND_STAGE(s, name, T, member, ...) stage.def_readwrite(#member, &StageConfig::member);
+#define SIDIFF_BIND_ADAPT(s, name, T, member, ...) adaptation.def_readwrite(#member, &AdaptationConfig::member);
+#define SIDIFF_BIND_NONE(...)
+  SIDIFF_CONFIG_SCHEMA(SIDIFF_BIND_TOP, SIDIFF_BIND_NONE, SIDIFF_BIND_NONE)
+  SIDIFF_CONFIG_SCHEMA_STAGE(a, SIDIFF_BIND_STAGE, SIDIFF_BIND_ADAPT)
+#undef SIDIFF_BIND_TOP
+#undef SIDIFF_BIND_STAGE
+#undef SIDIFF_BIND_ADAPT
+#undef SIDIFF_BIND_NONE
+  stage.def_readwrite("adaptation", &StageConfig::adaptation);
 
-  py::class_<StageConfig>(m, "StageConfig", "One semi-implicit stage (eq. (7), (9)).")
-      .def(py::init<>())
-      .def_readwrite("lambda1", &StageConfig::lambda1)
-      .def_readwrite("lambda2", &StageConfig::lambda2)
-      .def_readwrite("alpha", &StageConfig::alpha)
-      .def_readwrite("theta", &StageConfig::theta)
-      .def_readwrite("adaptive", &StageConfig::adaptive)
-      .def_readwrite("adaptation", &StageConfig::adaptation);
-
-  py::class_<Config>(m, "Config", "Configuration of the cascade; defaults are the paper's Case 1.")
-      .def(py::init<>())
-      .def_readwrite("h_s", &Config::h_s)
-      .def_readwrite("projector", &Config::projector)
-      .def_readwrite("init", &Config::init)
-      .def_readwrite("a", &Config::a)
+  config.def_readwrite("a", &Config::a)
       .def_readwrite("b", &Config::b)
       .def("__repr__",
            [](const Config& c) {

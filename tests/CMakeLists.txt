@@ -127,34 +127,29 @@ add_executable(golden_compare cpp/golden_compare.cpp)
 target_compile_options(golden_compare PRIVATE ${SIDIFF_WARNINGS})
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/manifest.txt)
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/manifest.txt SIDIFF_GOLDEN REGEX "^[^#]")
+# One golden file through sidiff_stream: ctest entry `test`, outputs in `out`.
+function(sidiff_golden_test test name args out)
+  add_test(NAME ${test}
+    COMMAND ${CMAKE_COMMAND}
+      "-DEMULATOR=${SIDIFF_EMULATOR}"
+      -DSTREAM=$<TARGET_FILE:sidiff_stream>
+      -DCOMPARE=$<TARGET_FILE:golden_compare>
+      -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/golden
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${out}
+      -DNAME=${name}
+      "-DARGS=${args}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/run_golden.cmake)
+endfunction()
 foreach(line IN LISTS SIDIFF_GOLDEN)
   string(REGEX MATCH "^([^ ]+) +(.*)$" _match "${line}")
   set(name "${CMAKE_MATCH_1}")
   set(args "${CMAKE_MATCH_2}")
-  add_test(NAME golden.${name}
-    COMMAND ${CMAKE_COMMAND}
-      "-DEMULATOR=${SIDIFF_EMULATOR}"
-      -DSTREAM=$<TARGET_FILE:sidiff_stream>
-      -DCOMPARE=$<TARGET_FILE:golden_compare>
-      -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/golden
-      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/golden
-      -DNAME=${name}
-      "-DARGS=${args}"
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/run_golden.cmake)
+  sidiff_golden_test(golden.${name} ${name} "${args}" golden)
   # Again with sidiff's wide vector paths disabled (SIDIFF_SIMD_LIMIT=sse2), as a CPU without them
   # runs it (natively: a cross tree's target has one variant).
   if(NOT CMAKE_CROSSCOMPILING)
-  add_test(NAME narrow.golden.${name}
-    COMMAND ${CMAKE_COMMAND}
-      "-DEMULATOR=${SIDIFF_EMULATOR}"
-      -DSTREAM=$<TARGET_FILE:sidiff_stream>
-      -DCOMPARE=$<TARGET_FILE:golden_compare>
-      -DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/golden
-      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/golden_narrow
-      -DNAME=${name}
-      "-DARGS=${args}"
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/run_golden.cmake)
-  set_tests_properties(narrow.golden.${name} PROPERTIES ENVIRONMENT "SIDIFF_SIMD_LIMIT=sse2")
+    sidiff_golden_test(narrow.golden.${name} ${name} "${args}" golden_narrow)
+    set_tests_properties(narrow.golden.${name} PROPERTIES ENVIRONMENT "SIDIFF_SIMD_LIMIT=sse2")
   endif()
 endforeach()
 
