@@ -197,16 +197,18 @@ inline constexpr int kMethodCount = [] {
 namespace detail {
 /// A method's front ends in double and float, if it is configured by (h, params); else none.
 template <class Tag>
-using FrontEndPair = std::conditional_t<Tag::by_params,
-                                        std::tuple<typename Tag::template type<double>, typename Tag::template type<float>>,
-                                        std::tuple<>>;
+using FrontEndPair =
+    std::conditional_t<Tag::by_params,
+                       std::tuple<typename Tag::template type<double>, typename Tag::template type<float>>,
+                       std::tuple<>>;
 }  // namespace detail
 
 /// Every front end of the methods configured by (h, params), double then float, in enum order, as
 /// `std::tuple<ExplicitEuler<double>, ExplicitEuler<float>, ...>`: a type list for tests that cover
 /// every method (Catch2's TEMPLATE_LIST_TEST_CASE), so that a new method is in them by its registry line.
 using FrontEnds = decltype(std::tuple_cat(
-#define SIDIFF_FRONT_ENTRY(id, Front, Cfg, text) std::declval<detail::FrontEndPair<MethodTag<Method::id, Front, Cfg>>>(),
+#define SIDIFF_FRONT_ENTRY(id, Front, Cfg, text) \
+  std::declval<detail::FrontEndPair<MethodTag<Method::id, Front, Cfg>>>(),
     SIDIFF_METHODS(SIDIFF_FRONT_ENTRY)
 #undef SIDIFF_FRONT_ENTRY
         std::tuple<>{}));
