@@ -109,19 +109,32 @@ void run_process(C& c, const Y* y, std::size_t n, E* out) {
 }
 #endif
 
-// The cascade over y: process() over blocks of 256 samples (the estimates stay in L1/L2).
+// A cascade configured once, and the samples it runs over: what the cascade's runs below share.
 template <class Scalar>
-class CascadeRun {
+class ConfiguredCascade {
  public:
-  CascadeRun(const sidiff::Config& config, const std::vector<Scalar>& y) : y_(y) {
+  ConfiguredCascade(const sidiff::Config& config, const std::vector<Scalar>& y) : y_(y) {
     if (!c_.configure(config).ok()) std::abort();
   }
+
+ protected:
+  sidiff::Cascade<Scalar> c_;
+  const std::vector<Scalar>& y_;
+};
+
+// The cascade over y: process() over blocks of 256 samples (the estimates stay in L1/L2).
+template <class Scalar>
+class CascadeRun : ConfiguredCascade<Scalar> {
+ public:
+  using ConfiguredCascade<Scalar>::ConfiguredCascade;
   void operator()() {
-    c_.reset();
+    auto& c = this->c_;
+    const std::vector<Scalar>& y = this->y_;
+    c.reset();
     double acc = 0.0;
-    for (std::size_t i = 0; i < y_.size(); i += kBlock) {
-      const std::size_t m = std::min(kBlock, y_.size() - i);
-      run_process(c_, y_.data() + i, m, out_.data());
+    for (std::size_t i = 0; i < y.size(); i += kBlock) {
+      const std::size_t m = std::min(kBlock, y.size() - i);
+      run_process(c, y.data() + i, m, out_.data());
       acc += static_cast<double>(out_[m - 1].z2_b);
     }
     g_sink = g_sink + acc;
@@ -129,8 +142,6 @@ class CascadeRun {
 
  private:
   static constexpr std::size_t kBlock = 256;
-  sidiff::Cascade<Scalar> c_;
-  const std::vector<Scalar>& y_;
   std::array<sidiff::Estimate<Scalar>, kBlock> out_{};
 };
 
@@ -244,11 +255,9 @@ class BankRun {
 // output columns (t, the ten values, valid) in freshly allocated, uninitialised
 // arrays, as the NumPy arrays the bindings return (their page faults included);
 // in the default build through process_columns, the bindings' kernel.
-class ColumnsRun {
+class ColumnsRun : ConfiguredCascade<double> {
  public:
-  ColumnsRun(const sidiff::Config& config, const std::vector<double>& y) : y_(y) {
-    if (!c_.configure(config).ok()) std::abort();
-  }
+  using ConfiguredCascade<double>::ConfiguredCascade;
   void operator()() {
     c_.reset();
     const std::size_t n = y_.size();
@@ -285,10 +294,6 @@ class ColumnsRun {
 #endif
     g_sink = g_sink + cols[4][n - 1];
   }
-
- private:
-  sidiff::Cascade<double> c_;
-  const std::vector<double>& y_;
 };
 
 struct Kernel {
