@@ -543,6 +543,14 @@ class _Bank:
         xs, c, n, weight = st
         return [x @ g["f"].T for g, x in zip(self.lanes.groups, xs)], c, n, weight
 
+    def hold(self, ahead: Tuple[List[FloatArray], FloatArray, int, float], held: List[Optional[float]],
+             value: Optional[float], b: int) -> Tuple[Tuple[List[FloatArray], FloatArray, int, float], FloatArray]:
+        """A sample held back during a suspect run (``value``, None for a missing one) appended to ``held``:
+        the state ahead predicted over it, and lane ``b``'s row reported for it."""
+        held.append(value)
+        ahead = self.predict(ahead)
+        return ahead, self.lane(ahead, b)
+
     def replay(self, st: Tuple[List[FloatArray], FloatArray, int, float],
                held: Sequence[Optional[float]]) -> Tuple[List[FloatArray], FloatArray, int, float]:
         """``st`` after the held samples in order (None: a missing one, predicted over)."""
@@ -596,12 +604,12 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
     sigmas : float, optional
         The gate, in predicted innovation deviations of the reported lane.
     grid : tuple of (int, float), optional
-        (order, log10 λ) of each lane (default :data:`LANES_EXACT`).
+        As in :func:`exact_bank`.
 
     Returns
     -------
     tuple of ndarray
-        Position, velocity and acceleration after each sample (at t_{k+1}).
+        As :func:`exact_bank`'s.
     """
     yy, bank, out, finite, y0 = _sample_by_sample(y, grid)
     st = bank.zero()
@@ -612,9 +620,7 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
     for k in range(yy.size):
         if not finite[k]:
             if base is not None and ahead is not None:
-                ahead = bank.predict(ahead)
-                held.append(None)
-                out[k] = bank.lane(ahead, b)
+                ahead, out[k] = bank.hold(ahead, held, None, b)
                 continue
             st = bank.predict(st)
             out[k] = bank.lane(st, b)
@@ -625,9 +631,7 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
             if e * e <= sigmas * sigmas * bank.deviation2(base, b):
                 st = ahead                                     # the run was outliers: dropped
             elif len(held) < hold:
-                held.append(u)
-                ahead = bank.predict(ahead)
-                out[k] = bank.lane(ahead, b)
+                ahead, out[k] = bank.hold(ahead, held, u, b)
                 continue
             else:
                 st = bank.replay(base, held)                   # a change that stays: the held samples used
@@ -667,8 +671,8 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
 
     Returns
     -------
-    tuple of ndarray
-        As :func:`gated_bank`'s.
+    position, velocity, acceleration : ndarray
+        After each sample (at t_{k+1}).
     """
     yy, bank, out, finite, y0 = _sample_by_sample(y, grid)
     st = bank.zero()
@@ -689,9 +693,7 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
     for k in range(yy.size):
         if not finite[k]:
             if base is not None and ahead is not None:
-                ahead = bank.predict(ahead)
-                held.append(None)
-                out[k] = bank.lane(ahead, b)
+                ahead, out[k] = bank.hold(ahead, held, None, b)
                 continue
             st = bank.predict(st)
             reacquire = hold                                           # a gap: the prediction runs on unchecked
@@ -704,11 +706,9 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
             if e * e <= bound or abs(e) <= rounding * abs(u):
                 st = ahead                                             # the run was outliers: dropped
             elif len(held) < hold:
-                held.append(u)
                 e2.append(e * e)
                 gate = learn(gate, bound)
-                ahead = bank.predict(ahead)
-                out[k] = bank.lane(ahead, b)
+                ahead, out[k] = bank.hold(ahead, held, u, b)
                 continue
             else:                                                      # a change that stays
                 st, gate = bank.replay(base, held), start
