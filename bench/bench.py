@@ -99,7 +99,8 @@ def _alternate(a, b, reps: int) -> tuple:
 
 
 def machine() -> str:
-    """The CPU model and the number of CPUs this process may run on (Linux's /proc/cpuinfo), and the OS."""
+    """The CPU model (Linux's /proc/cpuinfo) and the machine's number of CPUs (the benchmark pins itself to
+    one), and the OS."""
     model = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace").splitlines():
@@ -109,8 +110,7 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return f"{model}, {cpus} CPUs ({platform.system()} {platform.release()}, {platform.machine()})"
+    return f"{model}, {os.cpu_count()} CPUs ({platform.system()} {platform.release()}, {platform.machine()})"
 
 
 def main() -> int:
