@@ -8,7 +8,6 @@
 #include <sidiff/sidiff.hpp>
 #include <sidiff/version.hpp>
 
-
 PYBIND11_MODULE(_core, m) {
   m.doc() = "C++ core of sidiff: the θ-projector cascade of Michel et al. (eq. (7), (9), (10)).";
   m.attr("version") = pybind11::str(SIDIFF_VERSION_STRING);  // generated from project(VERSION)

@@ -418,7 +418,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
     tf.set_defaults(func=_cmd_truth_free)
 
-    r = _add_command(sub, "reproduce", "the paper's experiment on the simulated bench (Figs. 4-12, SSE)", "results/paper")
+    r = _add_command(sub, "reproduce", "the paper's experiment on the simulated bench (Figs. 4-12, SSE)",
+                     "results/paper")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     _add_bench_options(r)
     r.set_defaults(func=_cmd_reproduce)

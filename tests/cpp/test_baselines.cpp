@@ -245,7 +245,7 @@ TEMPLATE_LIST_TEST_CASE("baselines: state save/restore continues bit for bit", "
 }
 
 TEMPLATE_LIST_TEST_CASE("baselines: set_state rejects non-finite values and changes nothing", "[baselines]",
-                   FrontEnds) {
+                        FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   B b;
@@ -284,7 +284,7 @@ TEMPLATE_LIST_TEST_CASE("baselines: reset and reset(y0)", "[baselines]", FrontEn
 }
 
 TEMPLATE_LIST_TEST_CASE("baselines: random finite input never gives a non-finite state", "[baselines]",
-                   FrontEnds) {
+                        FrontEnds) {
   using B = TestType;
   using S = typename B::scalar_type;
   std::mt19937 rng(5);
@@ -300,7 +300,7 @@ TEMPLATE_LIST_TEST_CASE("baselines: random finite input never gives a non-finite
 }
 
 TEMPLATE_LIST_TEST_CASE("baselines: defaults are valid at every h and equal config_type{} at h = 0.2", "[baselines]",
-                   FrontEnds) {
+                        FrontEnds) {
   using B = TestType;
   using Config = typename B::config_type;
   using S = typename B::scalar_type;

@@ -49,8 +49,8 @@ def test_the_status_codes_of_the_stubs_and_the_method_list_of_invalid_method_are
     core = pytest.importorskip("sidiff._core")
     gen = _generator()
     assert (ROOT / "python" / "sidiff" / "_core" / "__init__.pyi").read_text(encoding="utf-8") == gen.status_stub_text()
-    assert (ROOT / "include" / "sidiff" / "status_table.h").read_text(encoding="utf-8") == gen.status_table_text()
     header = (ROOT / "include" / "sidiff" / "status_table.h").read_text(encoding="utf-8")
+    assert header == gen.status_table_text()
     assert all(f'\\"{m}\\"' in header for m in core.methods()), core.methods()
 
 
