@@ -21,7 +21,7 @@ import argparse
 import sys
 from dataclasses import asdict, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, List, Optional, Sequence, TypeVar
+from typing import TYPE_CHECKING, Callable, List, Optional, Sequence, TypeVar
 
 from sidiff import csvio
 from sidiff.cli import Parser, UsageError, run_cli
@@ -347,17 +347,19 @@ def _add_bench_options(p: argparse.ArgumentParser, seeds: bool = True) -> None:
     p.add_argument("--temperature-drift", type=float, default=0.0, help="slow temperature drift [K], default 0")
 
 
-def _add_command(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str) -> argparse.ArgumentParser:
-    """A subcommand that writes into a folder: its parser, with --out."""
+def _add_command(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str,
+                 func: Callable[[argparse.Namespace], int]) -> argparse.ArgumentParser:
+    """A subcommand that writes into a folder, run by ``func``: its parser, with --out."""
     p: argparse.ArgumentParser = sub.add_parser(name, help=about)
     p.add_argument("--out", default=out, help=f"output folder, default {out}")
+    p.set_defaults(func=func)
     return p
 
 
-def _add_study(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str, tuned: str,
-               quick: str) -> argparse.ArgumentParser:
-    """A study's subcommand with the options every study has: --out, --per-dim, --jobs, --quick."""
-    p = _add_command(sub, name, about, out)
+def _add_study(sub: "argparse._SubParsersAction[_P]", name: str, about: str, out: str,
+               func: Callable[[argparse.Namespace], int], tuned: str, quick: str) -> argparse.ArgumentParser:
+    """A study's subcommand, run by ``func``, with the options every study has: --out, --per-dim, --jobs, --quick."""
+    p = _add_command(sub, name, about, out, func)
     p.add_argument("--per-dim", type=int, default=None, help=f"evaluations per tuned parameter of {tuned}")
     p.add_argument("--jobs", type=int, default=2, help="worker processes, default 2")
     p.add_argument("--quick", action="store_true", help=quick)
@@ -389,17 +391,15 @@ def build_parser() -> argparse.ArgumentParser:
     rb.set_defaults(func=_cmd_robust_tune)
 
     ge = _add_study(sub, "generalise", "the robust preset on signals and h it was not tuned on, against "
-                                      "oracle-tuned references", "results/generalise",
+                                      "oracle-tuned references", "results/generalise", _cmd_generalise,
                     "the references (default: the lab's, 250)", "one scenario (a smoke run)")
     ge.add_argument("--searches", type=int, default=None,
                     help="independent searches of every tuning, the best on the training runs kept (default 3)")
-    ge.set_defaults(func=_cmd_generalise)
     inv = _add_command(sub, "invariances", "the untuned configurations' invariances: scale, sine response, standstill",
-                       "results/invariances")
+                       "results/invariances", _cmd_invariances)
     inv.add_argument("--quick", action="store_true", help="h = 0.01 s only, two frequencies a decade")
-    inv.set_defaults(func=_cmd_invariances)
     de = _add_command(sub, "designs", "candidate untuned designs (banks of Kalman lanes) on generalise's held-out "
-                                      "runs, against its oracle-tuned references", "results/designs")
+                                      "runs, against its oracle-tuned references", "results/designs", _cmd_designs)
     de.add_argument("--reference", default="results/generalise/generalise.csv",
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
     de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too "
@@ -408,21 +408,18 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--quick", action="store_true", help="the first scenario; invariances at h = 0.01 s, one frequency a decade")
     de.add_argument("--lab-h", default="", help="comma-separated h of the lab's grid (0.002, 0.02, 0.2) at which "
                                                 "kalman_bank and the gated designs are scored against the robust preset")
-    de.set_defaults(func=_cmd_designs)
 
     tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",
-                    "results/truth_free", "the truth-free tuning (default: tune --data's, 100)",
+                    "results/truth_free", _cmd_truth_free, "the truth-free tuning (default: tune --data's, 100)",
                     "only the white-noise scenarios at h = 0.02 s")
     tf.add_argument("--methods", default="sidiff-scaled,baseline-kalman", help="lab methods, comma-separated")
     tf.add_argument("--truth-per-dim", type=int, default=None,
                     help="evaluations per tuned parameter of the truth-tuned reference (default: the lab's, 250)")
-    tf.set_defaults(func=_cmd_truth_free)
 
     r = _add_command(sub, "reproduce", "the paper's experiment on the simulated bench (Figs. 4-12, SSE)",
-                     "results/paper")
+                     "results/paper", _cmd_reproduce)
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     _add_bench_options(r)
-    r.set_defaults(func=_cmd_reproduce)
 
     tu = sub.add_parser("tune", help="tune the adaptation on the simulated bench (SSE; make tune)")
     tu.add_argument("--data", default=None, help=argparse.SUPPRESS)   # the library's tune --data: refused, saying so

@@ -551,6 +551,18 @@ class _Bank:
         ahead = self.predict(ahead)
         return ahead, self.lane(ahead, b)
 
+    def missing(self, st: Tuple[List[FloatArray], FloatArray, int, float],
+                ahead: Optional[Tuple[List[FloatArray], FloatArray, int, float]], held: List[Optional[float]],
+                b: int) -> Tuple[Tuple[List[FloatArray], FloatArray, int, float],
+                                 Optional[Tuple[List[FloatArray], FloatArray, int, float]], FloatArray]:
+        """A missing sample: held during a suspect run (``ahead`` not None), else predicted over. Returns the
+        state, the state ahead and lane ``b``'s row reported for it."""
+        if ahead is not None:
+            ahead, row = self.hold(ahead, held, None, b)
+            return st, ahead, row
+        st = self.predict(st)
+        return st, None, self.lane(st, b)
+
     def replay(self, st: Tuple[List[FloatArray], FloatArray, int, float],
                held: Sequence[Optional[float]]) -> Tuple[List[FloatArray], FloatArray, int, float]:
         """``st`` after the held samples in order (None: a missing one, predicted over)."""
@@ -619,11 +631,7 @@ def gated_bank(y: FloatArray, h: float, hold: int = 1, sigmas: float = GATE_SIGM
     held: List[Optional[float]] = []
     for k in range(yy.size):
         if not finite[k]:
-            if base is not None and ahead is not None:
-                ahead, out[k] = bank.hold(ahead, held, None, b)
-                continue
-            st = bank.predict(st)
-            out[k] = bank.lane(st, b)
+            st, ahead, out[k] = bank.missing(st, ahead, held, b)
             continue
         u = float(yy[k]) - y0
         if base is not None and ahead is not None:
@@ -692,12 +700,9 @@ def bounded_gate_bank(y: FloatArray, h: float, hold: int = 5, sigmas: float = GA
 
     for k in range(yy.size):
         if not finite[k]:
-            if base is not None and ahead is not None:
-                ahead, out[k] = bank.hold(ahead, held, None, b)
-                continue
-            st = bank.predict(st)
-            reacquire = hold                                           # a gap: the prediction runs on unchecked
-            out[k] = bank.lane(st, b)
+            if ahead is None:
+                reacquire = hold                                       # a gap: the prediction runs on unchecked
+            st, ahead, out[k] = bank.missing(st, ahead, held, b)
             continue
         u = float(yy[k]) - y0
         if base is not None and ahead is not None:
