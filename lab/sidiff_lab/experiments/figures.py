@@ -174,7 +174,8 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     ):
         fig, ax = plt.subplots(figsize=(8, 3.6))
         for col in cols:
-            ax.plot(s.t, getattr(a, col), lw=1.0, label=col.replace("_a", "$^a$").replace("_b", "$^b$"))
+            name, stage = col.split("_")                                # theta_a -> θ^a, as the axis reads
+            ax.plot(s.t, getattr(a, col), lw=1.0, label=f"{'θ' if name == 'theta' else name}$^{stage}$")
         ax.set_xlabel("time (s)")
         ax.set_ylabel(ylabel)
         ax.set_title(title)
