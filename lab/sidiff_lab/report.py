@@ -280,7 +280,8 @@ def ranking(rows: Sequence[ResultRow]) -> List[Ranking]:
         out.append(Ranking(method=name, causal=rs[0].causal, protocols=protocols,
                            tunings=len(tuned), converged=sum(_is_converged(r) for r in tuned),
                            gap=float(np.median(gaps)) if gaps else math.nan,
-                           gap_worst=float(np.max(gaps)) if gaps else math.nan))
+                           gap_worst=float(np.max(gaps)) if gaps else math.nan,
+                           skipped=sum(r.protocol == "oracle" and r.tuned and r.status == "skipped" for r in rs)))
     return out
 
 
@@ -593,9 +594,8 @@ def _ranking_section(rows: Sequence[ResultRow]) -> List[str]:
             cells += [_g(q.median), f"{_g(q.worst)} ({q.worst_scenario or '–'})", str(q.missing)]
         cells += [f"{_g(d.protocols[p].clean_median)} ({_g(d.protocols[p].clean_worst)})" for p in protos]
         cells += [_g(d.protocols[p].lag_share, 2) for p in protos]
-        conv = f"{d.converged}/{d.tunings}" if d.tunings else "not tuned"
         L.append(f"| {d.method}{mark} | {_yn(d.causal)} | " + " | ".join(cells)
-                 + f" | {conv} | {_g(d.gap)} ({_g(d.gap_worst)}) |")
+                 + f" | {d.tunings_text()} | {_g(d.gap)} ({_g(d.gap_worst)}) |")
     L.append("")
     return L
 
@@ -616,10 +616,9 @@ def _summary_section(rows: Sequence[ResultRow], signal: str = "sines") -> List[s
          "| method | oracle: median / worst ratio | tune once: median / worst ratio | tune once, σ = 0: median "
          "| lag share (once) | tunings converged |", "|---|---|---|---|---|---|"]
     for d in rk:
-        conv = f"{d.converged}/{d.tunings}" if d.tunings else "not tuned"
         orc, once = d.protocols["oracle"], d.protocols["once"]
         L.append(f"| {d.method} | {_g(orc.median)} / {_g(orc.worst)} | {_g(once.median)} / "
-                 f"{_g(once.worst)} | {_g(once.clean_median)} | {_g(once.lag_share, 2)} | {conv} |")
+                 f"{_g(once.worst)} | {_g(once.clean_median)} | {_g(once.lag_share, 2)} | {d.tunings_text()} |")
     sr = [r for r in rows if r.protocol == "once" and r.signal == signal and r.h_s == h
           and not _noise_free(r)]
     if sr:

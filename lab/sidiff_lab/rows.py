@@ -206,6 +206,9 @@ class Ranking:
         Oracle tunings of the method, and how many converged.
     gap, gap_worst : float
         Median and worst held-out J / training J of those tunings.
+    skipped : int
+        Oracle tunings a time limit skipped (a tuned method skipped everywhere has no tunings, and is
+        not "not tuned").
     """
 
     method: str
@@ -215,6 +218,21 @@ class Ranking:
     converged: int
     gap: float
     gap_worst: float
+    skipped: int = 0
+
+    def tunings_text(self) -> str:
+        """The report's "converged" cell.
+
+        Returns
+        -------
+        str
+            ``converged/tunings`` (and how many a time limit skipped), ``none: skipped on N (time limit)``,
+            or ``not tuned`` for a method without parameters to tune.
+        """
+        skipped = f"skipped on {self.skipped} (time limit)" if self.skipped else ""
+        if self.tunings:
+            return f"{self.converged}/{self.tunings}" + (f", {skipped}" if skipped else "")
+        return f"none: {skipped}" if skipped else "not tuned"
 
 
 @dataclass

@@ -109,6 +109,27 @@ def test_ratios_are_one_for_the_best_oracle_method_and_above_for_the_rest(run):
     assert naive["once"].median == naive["oracle"].median   # not tuned
 
 
+def test_a_tuned_method_a_time_limit_skipped_says_so_and_is_not_called_untuned(run):
+    result, _, _ = run
+    rows = result["rows"]
+    # baseline-kalman's rows as a peer whose every tuning the time limit skipped (what compare writes then).
+    skipped = [replace(r, method="kalman-skipped", status="skipped", reason="... > the 30 s limit per tuning",
+                       ratio_to_best_oracle=math.nan) for r in rows if r.method == "baseline-kalman"]
+    rk = {d.method: d for d in ranking(list(rows) + skipped)}
+    n = sum(r.protocol == "oracle" for r in skipped)
+    assert n > 0 and rk["kalman-skipped"].tunings == 0
+    assert rk["kalman-skipped"].tunings_text() == f"none: skipped on {n} (time limit)"
+    assert rk["naive-difference"].tunings_text() == "not tuned"
+    tuned = rk["baseline-kalman"]
+    assert tuned.skipped == 0 and tuned.tunings_text() == f"{tuned.converged}/{tuned.tunings}"
+    # One scenario skipped beside tunings that ran: both counts.
+    one = replace(skipped[0], method="baseline-kalman")
+    part = {d.method: d for d in ranking([r for r in rows if not (r.method == one.method and r.scenario == one.scenario
+                                                                  and r.protocol == one.protocol)] + [one])}
+    k = part["baseline-kalman"]
+    assert (k.skipped, k.tunings) == (1 if one.protocol == "oracle" else 0, tuned.tunings - (one.protocol == "oracle"))
+
+
 def test_report_has_both_protocols_and_the_convergence_columns(run):
     _, _, out = run
     text = (out / "report.md").read_text()
