@@ -2,9 +2,12 @@
 // sidiff: the C API's methods (include/sidiff/sidiff.h, sidiff_method_* and
 // sidiff_differentiator_*): every method of the registry
 // (include/sidiff/methods.hpp) by its identifier, one object type for all, in
-// sidiff_real. Its own translation unit: firmware that links only the cascade's
-// functions links none of the baselines. Built without exceptions or RTTI;
-// nothing here allocates after creation.
+// sidiff_real, on the heap or in caller memory. Its own translation unit:
+// firmware that links only the cascade's functions links none of the
+// baselines. Built without exceptions or RTTI; nothing here allocates after
+// creation, and sidiff_differentiator_init nothing at all.
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -28,6 +31,7 @@ sidiff_status status_to_c(sidiff::Status s) { return static_cast<sidiff_status>(
 
 // The object behind the opaque type: one implementation per method (`Impl`).
 struct sidiff_differentiator {
+  bool owned = false;  ///< from sidiff_differentiator_create (destroy frees it), not caller memory
   virtual ~sidiff_differentiator() = default;
   virtual sidiff_estimate step(Real y) noexcept = 0;
   virtual sidiff_status set(const char* field, double value) noexcept = 0;
@@ -83,23 +87,62 @@ const char* sidiff_method_name(int i) {
   return sidiff::to_string(static_cast<sidiff::Method>(i));
 }
 
-sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_differentiator** out) {
+namespace {
+
+/// Construct method `name` at its defaults for h_s: in `memory` (`size` bytes), or on the heap when memory is
+/// NULL; the status of the first check that fails, and nothing constructed then.
+sidiff_status construct(void* memory, size_t size, const char* name, double h_s, sidiff_differentiator** out) {
   if (!name || !out) return SIDIFF_NULL_ARGUMENT;
   *out = nullptr;
   sidiff::Method m{};
   if (!sidiff::parse_method(name, m)) return SIDIFF_INVALID_METHOD;
   return sidiff::visit(m, [&](auto tag) -> sidiff_status {
-    using Tag = decltype(tag);
-    Impl<Tag>* d = new (std::nothrow) Impl<Tag>(Tag::config_type::defaults(h_s));
-    if (!d) return SIDIFF_NULL_ARGUMENT;
-    const sidiff::Validation v = d->diff.configure(d->config);
-    if (!v.ok()) {
-      delete d;
-      return status_to_c(v.status);
+    using T = Impl<decltype(tag)>;
+    static_assert(sizeof(T) <= SIDIFF_DIFFERENTIATOR_MAX_SIZE, "raise SIDIFF_DIFFERENTIATOR_MAX_SIZE (sidiff.h)");
+    const typename T::Config config = T::Config::defaults(h_s);
+    using sidiff::validate_for;  // the cascade's; the baselines' by argument-dependent lookup
+    const sidiff::Validation v = validate_for<Real>(config);
+    if (!v.ok()) return status_to_c(v.status);
+    const bool owned = memory == nullptr;
+    if (owned) {
+      // The registry's strictest alignment, which sidiff_differentiator_destroy frees with.
+      memory = ::operator new(sizeof(T), std::align_val_t(sidiff_differentiator_align()), std::nothrow);
+      if (!memory) return SIDIFF_BUFFER_TOO_SMALL;
+    } else if (size < sizeof(T)) {
+      return SIDIFF_BUFFER_TOO_SMALL;
+    } else if (reinterpret_cast<std::uintptr_t>(memory) % alignof(T) != 0) {
+      return SIDIFF_BUFFER_MISALIGNED;
     }
+    T* d = new (memory) T(config);
+    d->owned = owned;
+    (void)d->diff.configure(d->config);  // validated above: the rules and the same rules in Real
     *out = d;
     return SIDIFF_OK;
   });
+}
+
+}  // namespace
+
+sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_differentiator** out) {
+  return construct(nullptr, 0, name, h_s, out);
+}
+
+size_t sidiff_differentiator_size(const char* name) {
+  sidiff::Method m{};
+  if (!name || !sidiff::parse_method(name, m)) return 0;
+  return sidiff::visit(m, [](auto tag) -> size_t { return sizeof(Impl<decltype(tag)>); });
+}
+
+size_t sidiff_differentiator_align(void) {
+  size_t a = 1;
+  sidiff::for_each_method([&a](auto tag) { a = std::max(a, alignof(Impl<decltype(tag)>)); });
+  return a;
+}
+
+sidiff_status sidiff_differentiator_init(void* memory, size_t size, const char* name, double h_s,
+                                         sidiff_differentiator** out) {
+  if (!memory) return SIDIFF_NULL_ARGUMENT;
+  return construct(memory, size, name, h_s, out);
 }
 
 sidiff_status sidiff_differentiator_set(sidiff_differentiator* d, const char* field, double value) {
@@ -113,4 +156,9 @@ sidiff_estimate sidiff_differentiator_step(sidiff_differentiator* d, sidiff_real
   return sidiff_estimate{nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, 0};
 }
 
-void sidiff_differentiator_destroy(sidiff_differentiator* d) { delete d; }
+void sidiff_differentiator_destroy(sidiff_differentiator* d) {
+  if (!d || !d->owned) return;  // caller memory (sidiff_differentiator_init) needs no clean-up
+  const size_t align = sidiff_differentiator_align();
+  d->~sidiff_differentiator();
+  ::operator delete(d, std::align_val_t(align));
+}

@@ -191,6 +191,18 @@ typedef struct sidiff_differentiator sidiff_differentiator;
  *  cascade: Case 1) with one heap allocation; free with sidiff_differentiator_destroy.
  *  SIDIFF_INVALID_METHOD for an unknown name, the method's status for an invalid h_s. */
 sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_differentiator** out);
+/** Memory for any method of the registry in sidiff_real (a static buffer's size: the build fails to
+ *  compile when a method needs more); the memory method `name` needs (0 for an unknown name or NULL);
+ *  the strictest alignment of them all. */
+#define SIDIFF_DIFFERENTIATOR_MAX_SIZE 8192
+size_t sidiff_differentiator_size(const char* name);
+size_t sidiff_differentiator_align(void);
+/** Create the method `name` at its defaults for h_s in caller memory (no allocation at all), as
+ *  sidiff_differentiator_create does on the heap; SIDIFF_BUFFER_TOO_SMALL when size is below
+ *  sidiff_differentiator_size(name), SIDIFF_BUFFER_MISALIGNED when memory is not aligned to
+ *  sidiff_differentiator_align(). Nothing to free (sidiff_differentiator_destroy leaves it alone). */
+sidiff_status sidiff_differentiator_init(void* memory, size_t size, const char* name, double h_s,
+                                         sidiff_differentiator** out);
 /** Set one field and reconfigure (the state is reset): "h" or "params.NAME" (a baseline), a
  *  JSON path of the schema (the cascade; a choice by its index). SIDIFF_UNKNOWN_FIELD for a
  *  field the method does not have, the status of the rule a value breaks (nothing changes then). */
@@ -198,7 +210,8 @@ sidiff_status sidiff_differentiator_set(sidiff_differentiator* d, const char* fi
 /** Consume one sample: position z1_a, velocity z2_a, acceleration z2_b, valid (the
  *  cascade: every member). With d NULL: NaNs, valid = 0. */
 sidiff_estimate sidiff_differentiator_step(sidiff_differentiator* d, sidiff_real y);
-/** Free a differentiator from sidiff_differentiator_create (NULL is allowed). */
+/** Free a differentiator from sidiff_differentiator_create (NULL is allowed; one from
+ *  sidiff_differentiator_init is left alone). */
 void sidiff_differentiator_destroy(sidiff_differentiator* d);
 
 /** Name of a status ("invalid_alpha"). */

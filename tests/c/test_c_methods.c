@@ -2,12 +2,21 @@
 /* The C API's methods: every method of the registry by its identifier
  * (sidiff_method_*, sidiff_differentiator_*), checked from C. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "sidiff/sidiff.h"
 
 static int failures = 0;
+
+/* Caller memory for any method (no heap): aligned as the registry's strictest member needs. */
+static union {
+  unsigned char bytes[SIDIFF_DIFFERENTIATOR_MAX_SIZE + 64];
+  long double align_ld;
+  void* align_p;
+  double align_d;
+} memory;
 #define CHECK(cond)                                                 \
   do {                                                              \
     if (!(cond)) {                                                  \
@@ -15,6 +24,17 @@ static int failures = 0;
       ++failures;                                                   \
     }                                                               \
   } while (0)
+
+/* Two estimates with the same bits in every member (NaNs included; the struct's padding aside). */
+static int same_bits(const sidiff_estimate* a, const sidiff_estimate* b) {
+  const sidiff_real* x[] = {&a->z1_a, &a->z2_a, &a->z1_b, &a->z2_b, &a->theta_a,
+                            &a->theta_b, &a->r_a, &a->r_b, &a->hp_a, &a->hp_b};
+  const sidiff_real* y[] = {&b->z1_a, &b->z2_a, &b->z1_b, &b->z2_b, &b->theta_a,
+                            &b->theta_b, &b->r_a, &b->r_b, &b->hp_a, &b->hp_b};
+  for (int i = 0; i < 10; ++i)
+    if (memcmp(x[i], y[i], sizeof(sidiff_real)) != 0) return 0;
+  return a->valid == b->valid;
+}
 
 int main(void) {
   const int n = sidiff_method_count();
@@ -40,8 +60,48 @@ int main(void) {
     CHECK(e.valid == 0);
     CHECK(isfinite((double)e.z2_a));
     sidiff_differentiator_destroy(d);
+
+    /* The same method in caller memory: its size within the maximum, the same estimates bit for bit,
+     * and the buffer checks. */
+    {
+      const size_t size = sidiff_differentiator_size(name);
+      const size_t align = sidiff_differentiator_align();
+      sidiff_differentiator* heap = NULL;
+      sidiff_differentiator* here = NULL;
+      int same = 1;
+      CHECK(size > 0 && size <= SIDIFF_DIFFERENTIATOR_MAX_SIZE);
+      CHECK(align > 0 && (align & (align - 1)) == 0 && ((uintptr_t)memory.bytes % align) == 0);
+      CHECK(sidiff_differentiator_init(memory.bytes, size - 1, name, 0.01, &here) == SIDIFF_BUFFER_TOO_SMALL);
+      CHECK(here == NULL);
+      if (align > 1)
+        CHECK(sidiff_differentiator_init(memory.bytes + 1, size, name, 0.01, &here) == SIDIFF_BUFFER_MISALIGNED);
+      CHECK(sidiff_differentiator_init(memory.bytes, size, name, -1.0, &here) == SIDIFF_INVALID_H);
+      CHECK(sidiff_differentiator_init(NULL, size, name, 0.01, &here) == SIDIFF_NULL_ARGUMENT);
+      CHECK(sidiff_differentiator_init(memory.bytes, size, name, 0.01, &here) == SIDIFF_OK);
+      CHECK(here != NULL && (void*)here == (void*)memory.bytes);
+      CHECK(sidiff_differentiator_create(name, 0.01, &heap) == SIDIFF_OK);
+      for (int k = 0; k < 2000; ++k) {
+        const sidiff_real y = (sidiff_real)(sin(0.01 * k) + ((k % 97) == 13 ? NAN : 0.0));
+        const sidiff_estimate a = sidiff_differentiator_step(heap, y);
+        const sidiff_estimate b = sidiff_differentiator_step(here, y);
+        if (!same_bits(&a, &b)) same = 0;
+      }
+      CHECK(same);
+      CHECK(sidiff_differentiator_set(here, "h", 0.02) == SIDIFF_OK);
+      sidiff_differentiator_destroy(here); /* caller memory: left alone */
+      CHECK(isfinite((double)sidiff_differentiator_step(here, (sidiff_real)1.0).z1_a));
+      sidiff_differentiator_destroy(heap);
+    }
   }
   CHECK(found_cascade);
+  CHECK(sidiff_differentiator_size("savitzky") == 0);
+  CHECK(sidiff_differentiator_size(NULL) == 0);
+  {
+    sidiff_differentiator* d = NULL;
+    CHECK(sidiff_differentiator_init(memory.bytes, sizeof memory.bytes, "savitzky", 0.01, &d) == SIDIFF_INVALID_METHOD);
+    CHECK(sidiff_differentiator_init(memory.bytes, sizeof memory.bytes, NULL, 0.01, &d) == SIDIFF_NULL_ARGUMENT);
+    CHECK(sidiff_differentiator_init(memory.bytes, sizeof memory.bytes, "kalman", 0.01, NULL) == SIDIFF_NULL_ARGUMENT);
+  }
   CHECK(n >= 9); /* the nine of this release, then any added after them */
   CHECK(strcmp(sidiff_method_name(8), "kalman_bank") == 0);
 #ifdef SIDIFF_TOY_METHOD

@@ -7,10 +7,12 @@
 // baseline differentiator (the seven methods, double and float, at h = 0.2 s
 // and h = 1 ms, FOAW with its longest windows), then the dispatched kernels
 // (include/sidiff/simd.hpp: process and process_columns, every variant the CPU
-// supports), and requires a count of zero.
+// supports), then the C API's every method made in caller memory (sidiff_differentiator_init: no
+// allocation at all, its creation included), and requires a count of zero.
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
 
 #include <sidiff/baselines.hpp>
+#include <sidiff/sidiff.h>
 #include <sidiff/sidiff.hpp>
 #include <sidiff/simd.hpp>
 
@@ -103,6 +105,29 @@ long baseline_allocations(int n, int& fronts) {
   return total;
 }
 
+/// The C API's methods in caller memory: allocations in sidiff_differentiator_init (the creation counts
+/// too), n steps with bursts of bad samples, and a reconfiguration, for every method of the registry.
+long c_api_allocations(int n) {
+  alignas(64) static unsigned char memory[SIDIFF_DIFFERENTIATOR_MAX_SIZE];
+  long total = 0;
+  double acc = 0.0;
+  for (int i = 0; i < sidiff_method_count(); ++i) {
+    const long before = g_allocations;
+    sidiff_differentiator* d = nullptr;
+    if (sidiff_differentiator_init(memory, sizeof memory, sidiff_method_name(i), 0.001, &d) != SIDIFF_OK) return -1;
+    for (int k = 0; k < n; ++k) {
+      sidiff_real y = static_cast<sidiff_real>(0.04 * std::sin(0.15 * k * 0.001));
+      if (k % 1000 >= 990) y = std::numeric_limits<sidiff_real>::quiet_NaN();
+      acc += static_cast<double>(sidiff_differentiator_step(d, y).z2_a);
+    }
+    (void)sidiff_differentiator_set(d, "h", 0.002);
+    sidiff_differentiator_destroy(d);  // caller memory: nothing to free
+    total += g_allocations - before;
+  }
+  if (!std::isfinite(acc)) std::printf("non-finite output\n");
+  return total;
+}
+
 int main() {
   if (!counter_counts()) return 1;
 #if SIDIFF_TEST_SHORT
@@ -145,6 +170,9 @@ int main() {
   long baseline_total = 0;
   for (long c : baseline_counts) baseline_total += c;
   std::printf("allocations in %d steps x %d baseline differentiators: %ld\n", n, fronts, baseline_total);
+  const long c_api = c_api_allocations(n / 10);
+  std::printf("allocations in sidiff_differentiator_init and %d steps x %d C API methods in caller memory: %ld\n",
+              n / 10, sidiff_method_count(), c_api);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
-  return total == 0 && baseline_total == 0 && g_eigen_violations == 0 ? 0 : 1;
+  return total == 0 && baseline_total == 0 && c_api == 0 && g_eigen_violations == 0 ? 0 : 1;
 }
