@@ -6,7 +6,6 @@
 // firmware that links only the cascade's functions links none of the
 // baselines. Built without exceptions or RTTI; nothing here allocates after
 // creation, and sidiff_differentiator_init nothing at all.
-#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -33,6 +32,8 @@ sidiff_status status_to_c(sidiff::Status s) { return static_cast<sidiff_status>(
 struct sidiff_differentiator {
   bool owned = false;  ///< from sidiff_differentiator_create (destroy frees it), not caller memory
   virtual ~sidiff_differentiator() = default;
+  /// End the object's life; free its memory when it came from the heap (owned).
+  virtual void release() noexcept = 0;
   virtual sidiff_estimate step(Real y) noexcept = 0;
   virtual sidiff_status set(const char* field, double value) noexcept = 0;
 };
@@ -46,6 +47,12 @@ struct Impl final : sidiff_differentiator {
   typename Tag::template type<Real> diff;
 
   explicit Impl(const Config& c) noexcept : config(c) {}
+
+  void release() noexcept override {
+    const bool heap = owned;
+    this->~Impl();
+    if (heap) ::operator delete(static_cast<void*>(this), std::align_val_t(SIDIFF_DIFFERENTIATOR_MAX_ALIGN));
+  }
 
   sidiff_estimate step(Real y) noexcept override { return estimate_to_c(diff.step(y)); }
 
@@ -99,23 +106,25 @@ sidiff_status construct(void* memory, size_t size, const char* name, double h_s,
   return sidiff::visit(m, [&](auto tag) -> sidiff_status {
     using T = Impl<decltype(tag)>;
     static_assert(sizeof(T) <= SIDIFF_DIFFERENTIATOR_MAX_SIZE, "raise SIDIFF_DIFFERENTIATOR_MAX_SIZE (sidiff.h)");
-    const typename T::Config config = T::Config::defaults(h_s);
-    using sidiff::validate_for;  // the cascade's; the baselines' by argument-dependent lookup
-    const sidiff::Validation v = validate_for<Real>(config);
-    if (!v.ok()) return status_to_c(v.status);
+    static_assert(alignof(T) <= SIDIFF_DIFFERENTIATOR_MAX_ALIGN, "raise SIDIFF_DIFFERENTIATOR_MAX_ALIGN (sidiff.h)");
     const bool owned = memory == nullptr;
     if (owned) {
-      // The registry's strictest alignment, which sidiff_differentiator_destroy frees with.
-      memory = ::operator new(sizeof(T), std::align_val_t(sidiff_differentiator_align()), std::nothrow);
+      memory = ::operator new(sizeof(T), std::align_val_t(SIDIFF_DIFFERENTIATOR_MAX_ALIGN), std::nothrow);
       if (!memory) return SIDIFF_BUFFER_TOO_SMALL;
     } else if (size < sizeof(T)) {
       return SIDIFF_BUFFER_TOO_SMALL;
-    } else if (reinterpret_cast<std::uintptr_t>(memory) % alignof(T) != 0) {
+    } else if (reinterpret_cast<std::uintptr_t>(memory) % SIDIFF_DIFFERENTIATOR_MAX_ALIGN != 0) {
       return SIDIFF_BUFFER_MISALIGNED;
     }
-    T* d = new (memory) T(config);
+    T* d = new (memory) T(T::Config::defaults(h_s));
     d->owned = owned;
-    (void)d->diff.configure(d->config);  // validated above: the rules and the same rules in Real
+    // The front end's own checks (the rules, the same in Real, what its fixed-size members hold); on
+    // failure nothing is left: the object is destroyed (and freed, from the heap).
+    const sidiff::Validation v = d->diff.configure(d->config);
+    if (!v.ok()) {
+      d->release();
+      return status_to_c(v.status);
+    }
     *out = d;
     return SIDIFF_OK;
   });
@@ -133,14 +142,11 @@ size_t sidiff_differentiator_size(const char* name) {
   return sidiff::visit(m, [](auto tag) -> size_t { return sizeof(Impl<decltype(tag)>); });
 }
 
-size_t sidiff_differentiator_align(void) {
-  size_t a = 1;
-  sidiff::for_each_method([&a](auto tag) { a = std::max(a, alignof(Impl<decltype(tag)>)); });
-  return a;
-}
+size_t sidiff_differentiator_align(void) { return SIDIFF_DIFFERENTIATOR_MAX_ALIGN; }
 
 sidiff_status sidiff_differentiator_init(void* memory, size_t size, const char* name, double h_s,
                                          sidiff_differentiator** out) {
+  if (out) *out = nullptr;
   if (!memory) return SIDIFF_NULL_ARGUMENT;
   return construct(memory, size, name, h_s, out);
 }
@@ -157,8 +163,5 @@ sidiff_estimate sidiff_differentiator_step(sidiff_differentiator* d, sidiff_real
 }
 
 void sidiff_differentiator_destroy(sidiff_differentiator* d) {
-  if (!d || !d->owned) return;  // caller memory (sidiff_differentiator_init) needs no clean-up
-  const size_t align = sidiff_differentiator_align();
-  d->~sidiff_differentiator();
-  ::operator delete(d, std::align_val_t(align));
+  if (d && d->owned) d->release();  // caller memory (sidiff_differentiator_init) needs no clean-up
 }

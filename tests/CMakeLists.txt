@@ -87,7 +87,11 @@ if(SIDIFF_BUILD_UNIT_TESTS)
     target_link_options(${target} PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
   endfunction()
   sidiff_program(test_no_alloc cpp/test_no_alloc.cpp)
-  target_link_libraries(test_no_alloc PRIVATE sidiff::simd sidiff::c)
+  target_link_libraries(test_no_alloc PRIVATE sidiff::simd)
+  if(TARGET sidiff::c)  # the C API's methods in caller memory too
+    target_link_libraries(test_no_alloc PRIVATE sidiff::c)
+    target_compile_definitions(test_no_alloc PRIVATE SIDIFF_TEST_C_API=1)
+  endif()
   sidiff_count_allocations(test_no_alloc)
   add_test(NAME realtime.no_alloc COMMAND test_no_alloc)
 

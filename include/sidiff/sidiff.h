@@ -191,16 +191,19 @@ typedef struct sidiff_differentiator sidiff_differentiator;
  *  cascade: Case 1) with one heap allocation; free with sidiff_differentiator_destroy.
  *  SIDIFF_INVALID_METHOD for an unknown name, the method's status for an invalid h_s. */
 sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_differentiator** out);
-/** Memory for any method of the registry in sidiff_real (a static buffer's size: the build fails to
- *  compile when a method needs more); the memory method `name` needs (0 for an unknown name or NULL);
- *  the strictest alignment of them all. */
+/** Memory for any method of the registry in sidiff_real, and the alignment it needs (a static buffer's:
+ *  `_Alignas(SIDIFF_DIFFERENTIATOR_MAX_ALIGN) unsigned char m[SIDIFF_DIFFERENTIATOR_MAX_SIZE]`; the library
+ *  fails to compile when a method needs more); the memory method `name` needs (0 for an unknown name or
+ *  NULL); the alignment again, as a function. */
 #define SIDIFF_DIFFERENTIATOR_MAX_SIZE 8192
+#define SIDIFF_DIFFERENTIATOR_MAX_ALIGN 16
 size_t sidiff_differentiator_size(const char* name);
 size_t sidiff_differentiator_align(void);
 /** Create the method `name` at its defaults for h_s in caller memory (no allocation at all), as
- *  sidiff_differentiator_create does on the heap; SIDIFF_BUFFER_TOO_SMALL when size is below
- *  sidiff_differentiator_size(name), SIDIFF_BUFFER_MISALIGNED when memory is not aligned to
- *  sidiff_differentiator_align(). Nothing to free (sidiff_differentiator_destroy leaves it alone). */
+ *  sidiff_differentiator_create does on the heap. Checked in this order: SIDIFF_NULL_ARGUMENT,
+ *  SIDIFF_INVALID_METHOD, SIDIFF_BUFFER_TOO_SMALL (size below sidiff_differentiator_size(name)),
+ *  SIDIFF_BUFFER_MISALIGNED (memory not a multiple of SIDIFF_DIFFERENTIATOR_MAX_ALIGN), then the method's
+ *  status for h_s; *out is NULL on failure. Nothing to free (sidiff_differentiator_destroy leaves it alone). */
 sidiff_status sidiff_differentiator_init(void* memory, size_t size, const char* name, double h_s,
                                          sidiff_differentiator** out);
 /** Set one field and reconfigure (the state is reset): "h" or "params.NAME" (a baseline), a

@@ -122,12 +122,13 @@ def test_a_tuned_method_a_time_limit_skipped_says_so_and_is_not_called_untuned(r
     assert rk["naive-difference"].tunings_text() == "not tuned"
     tuned = rk["baseline-kalman"]
     assert tuned.skipped == 0 and tuned.tunings_text() == f"{tuned.converged}/{tuned.tunings}"
-    # One scenario skipped beside tunings that ran: both counts.
-    one = replace(skipped[0], method="baseline-kalman")
+    # One oracle tuning skipped beside tunings that ran: both counts, in the text too.
+    one = replace(next(r for r in skipped if r.protocol == "oracle"), method="baseline-kalman")
     part = {d.method: d for d in ranking([r for r in rows if not (r.method == one.method and r.scenario == one.scenario
                                                                   and r.protocol == one.protocol)] + [one])}
     k = part["baseline-kalman"]
-    assert (k.skipped, k.tunings) == (1 if one.protocol == "oracle" else 0, tuned.tunings - (one.protocol == "oracle"))
+    assert (k.skipped, k.tunings) == (1, tuned.tunings - 1) and k.tunings > 0
+    assert k.tunings_text() == f"{k.converged}/{k.tunings}, skipped on 1 (time limit)"
 
 
 def test_report_has_both_protocols_and_the_convergence_columns(run):

@@ -10,13 +10,8 @@
 
 static int failures = 0;
 
-/* Caller memory for any method (no heap): aligned as the registry's strictest member needs. */
-static union {
-  unsigned char bytes[SIDIFF_DIFFERENTIATOR_MAX_SIZE + 64];
-  long double align_ld;
-  void* align_p;
-  double align_d;
-} memory;
+/* Caller memory for any method (no heap), as sidiff.h says to declare it (and room to misalign it). */
+static _Alignas(SIDIFF_DIFFERENTIATOR_MAX_ALIGN) unsigned char memory[SIDIFF_DIFFERENTIATOR_MAX_SIZE + 64];
 #define CHECK(cond)                                                 \
   do {                                                              \
     if (!(cond)) {                                                  \
@@ -70,15 +65,18 @@ int main(void) {
       sidiff_differentiator* here = NULL;
       int same = 1;
       CHECK(size > 0 && size <= SIDIFF_DIFFERENTIATOR_MAX_SIZE);
-      CHECK(align > 0 && (align & (align - 1)) == 0 && ((uintptr_t)memory.bytes % align) == 0);
-      CHECK(sidiff_differentiator_init(memory.bytes, size - 1, name, 0.01, &here) == SIDIFF_BUFFER_TOO_SMALL);
+      CHECK(align == SIDIFF_DIFFERENTIATOR_MAX_ALIGN && (align & (align - 1)) == 0 && ((uintptr_t)memory % align) == 0);
+      CHECK(sidiff_differentiator_init(memory, size - 1, name, 0.01, &here) == SIDIFF_BUFFER_TOO_SMALL);
       CHECK(here == NULL);
       if (align > 1)
-        CHECK(sidiff_differentiator_init(memory.bytes + 1, size, name, 0.01, &here) == SIDIFF_BUFFER_MISALIGNED);
-      CHECK(sidiff_differentiator_init(memory.bytes, size, name, -1.0, &here) == SIDIFF_INVALID_H);
+        CHECK(sidiff_differentiator_init(memory + 1, size, name, 0.01, &here) == SIDIFF_BUFFER_MISALIGNED);
+      CHECK(sidiff_differentiator_init(memory, size, name, -1.0, &here) == SIDIFF_INVALID_H);
+      CHECK(here == NULL);
+      here = (sidiff_differentiator*)memory;
       CHECK(sidiff_differentiator_init(NULL, size, name, 0.01, &here) == SIDIFF_NULL_ARGUMENT);
-      CHECK(sidiff_differentiator_init(memory.bytes, size, name, 0.01, &here) == SIDIFF_OK);
-      CHECK(here != NULL && (void*)here == (void*)memory.bytes);
+      CHECK(here == NULL);
+      CHECK(sidiff_differentiator_init(memory, size, name, 0.01, &here) == SIDIFF_OK);
+      CHECK(here != NULL && (void*)here == (void*)memory);
       CHECK(sidiff_differentiator_create(name, 0.01, &heap) == SIDIFF_OK);
       for (int k = 0; k < 2000; ++k) {
         const sidiff_real y = (sidiff_real)(sin(0.01 * k) + ((k % 97) == 13 ? NAN : 0.0));
@@ -98,9 +96,9 @@ int main(void) {
   CHECK(sidiff_differentiator_size(NULL) == 0);
   {
     sidiff_differentiator* d = NULL;
-    CHECK(sidiff_differentiator_init(memory.bytes, sizeof memory.bytes, "savitzky", 0.01, &d) == SIDIFF_INVALID_METHOD);
-    CHECK(sidiff_differentiator_init(memory.bytes, sizeof memory.bytes, NULL, 0.01, &d) == SIDIFF_NULL_ARGUMENT);
-    CHECK(sidiff_differentiator_init(memory.bytes, sizeof memory.bytes, "kalman", 0.01, NULL) == SIDIFF_NULL_ARGUMENT);
+    CHECK(sidiff_differentiator_init(memory, sizeof memory, "savitzky", 0.01, &d) == SIDIFF_INVALID_METHOD);
+    CHECK(sidiff_differentiator_init(memory, sizeof memory, NULL, 0.01, &d) == SIDIFF_NULL_ARGUMENT);
+    CHECK(sidiff_differentiator_init(memory, sizeof memory, "kalman", 0.01, NULL) == SIDIFF_NULL_ARGUMENT);
   }
   CHECK(n >= 9); /* the nine of this release, then any added after them */
   CHECK(strcmp(sidiff_method_name(8), "kalman_bank") == 0);

@@ -12,7 +12,9 @@
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
 
 #include <sidiff/baselines.hpp>
+#if SIDIFF_TEST_C_API
 #include <sidiff/sidiff.h>
+#endif
 #include <sidiff/sidiff.hpp>
 #include <sidiff/simd.hpp>
 
@@ -106,9 +108,11 @@ long baseline_allocations(int n, int& fronts) {
 }
 
 /// The C API's methods in caller memory: allocations in sidiff_differentiator_init (the creation counts
-/// too), n steps with bursts of bad samples, and a reconfiguration, for every method of the registry.
+/// too), n steps with bursts of bad samples, and a reconfiguration, for every method of the registry
+/// (-1 when one fails). A build without the C library (SIDIFF_BUILD_C off) has none to count.
 long c_api_allocations(int n) {
-  alignas(64) static unsigned char memory[SIDIFF_DIFFERENTIATOR_MAX_SIZE];
+#if SIDIFF_TEST_C_API
+  alignas(SIDIFF_DIFFERENTIATOR_MAX_ALIGN) static unsigned char memory[SIDIFF_DIFFERENTIATOR_MAX_SIZE];
   long total = 0;
   double acc = 0.0;
   for (int i = 0; i < sidiff_method_count(); ++i) {
@@ -120,12 +124,16 @@ long c_api_allocations(int n) {
       if (k % 1000 >= 990) y = std::numeric_limits<sidiff_real>::quiet_NaN();
       acc += static_cast<double>(sidiff_differentiator_step(d, y).z2_a);
     }
-    (void)sidiff_differentiator_set(d, "h", 0.002);
+    if (sidiff_differentiator_set(d, "h", 0.002) != SIDIFF_OK) return -1;
     sidiff_differentiator_destroy(d);  // caller memory: nothing to free
     total += g_allocations - before;
   }
   if (!std::isfinite(acc)) std::printf("non-finite output\n");
   return total;
+#else
+  (void)n;
+  return 0;
+#endif
 }
 
 int main() {
@@ -171,8 +179,8 @@ int main() {
   for (long c : baseline_counts) baseline_total += c;
   std::printf("allocations in %d steps x %d baseline differentiators: %ld\n", n, fronts, baseline_total);
   const long c_api = c_api_allocations(n / 10);
-  std::printf("allocations in sidiff_differentiator_init and %d steps x %d C API methods in caller memory: %ld\n",
-              n / 10, sidiff_method_count(), c_api);
+  std::printf("allocations in sidiff_differentiator_init and %d steps per C API method in caller memory: %ld\n",
+              n / 10, c_api);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
   return total == 0 && baseline_total == 0 && c_api == 0 && g_eigen_violations == 0 ? 0 : 1;
 }
