@@ -62,6 +62,11 @@ def _save(fig: Figure, path: Path, rect: Tuple[float, float, float, float] = (0.
     plt.close(fig)
 
 
+def _legend_beside(ax: Any) -> None:
+    """The legend to the right of the axes, where it hides no curve (tight_layout makes room for it)."""
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+
+
 def _smoothed(run: BenchRun, x: npt.NDArray[np.float64], t: npt.NDArray[np.float64],
               window_s: float = 1.0) -> npt.NDArray[np.float64]:
     """x of the 1 kHz log averaged over a centred window, at times t."""
@@ -72,7 +77,7 @@ def _smoothed(run: BenchRun, x: npt.NDArray[np.float64], t: npt.NDArray[np.float
 
 def _estimate_plot(path: Path, t: npt.NDArray[np.float64], est_list: Sequence[Tuple[str, npt.NDArray[np.float64]]],
                    ref: npt.NDArray[np.float64], truth: npt.NDArray[np.float64], ylabel: str, title: str) -> None:
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    fig, ax = plt.subplots(figsize=(9.6, 3.6))
     ax.plot(t, truth, color="0.6", lw=1.0, label="true plant state (1 s average)")
     ax.plot(t, ref, "k--", lw=1.2, label="reference derivative")
     for label, est in est_list:
@@ -85,7 +90,7 @@ def _estimate_plot(path: Path, t: npt.NDArray[np.float64], est_list: Sequence[Tu
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    _legend_beside(ax)
     _save(fig, path)
 
 
@@ -116,7 +121,7 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     paths = [out / f for f in FIGURE_FILES]
     c, a = cases["constant"].trace, cases["adaptive"].trace
 
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    fig, ax = plt.subplots(figsize=(9.6, 3.6))
     ax.plot(run.t, run.y_ref, "k--", lw=1.2, label="reference $y_{ref}$")
     ax.plot(run.t, run.y_meas, lw=0.8, label="measured position (1 kHz)")
     ax.plot(s.t - s.h, s.y, ".", ms=2.5, label=f"sampled at h = {s.h} s")
@@ -124,7 +129,7 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     ax.set_ylabel("position (m)")
     ax.set_title("Fig. 4: reference and measured position")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _legend_beside(ax)
     _save(fig, paths[0])
 
     ns = summary["normalised_sse"]
@@ -172,7 +177,7 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
         (paths[7], ("r_a", "r_b"), "low-pass output r (a: m, b: m/s)", "Fig. 11: LP filter outputs, θ adaptive"),
         (paths[8], ("theta_a", "theta_b"), "θ (dimensionless)", "Fig. 12: θ variations, θ adaptive"),
     ):
-        fig, ax = plt.subplots(figsize=(8, 3.6))
+        fig, ax = plt.subplots(figsize=(9.6, 3.6))
         for col in cols:
             name, stage = col.split("_")                                # theta_a -> θ^a, as the axis reads
             ax.plot(s.t, getattr(a, col), lw=1.0, label=f"{'θ' if name == 'theta' else name}$^{stage}$")
@@ -180,6 +185,6 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
         ax.set_ylabel(ylabel)
         ax.set_title(title)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _legend_beside(ax)
         _save(fig, path)
     return paths
