@@ -185,7 +185,7 @@ compare: build
 truth-free: build
 	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab truth-free --out results/truth_free
 
-# The robust preset on signals and sampling periods it was not tuned on, against oracle-tuned references.
+# The scaled preset on signals and sampling periods it was not tuned on, against oracle-tuned references.
 generalise: build
 	PYTHONPATH=python:lab $(PYTHON) -m sidiff_lab generalise --out results/generalise
 

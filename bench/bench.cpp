@@ -347,7 +347,7 @@ int main(int argc, char** argv) {
   constexpr double h = 1e-3;
   sidiff::Config adaptive_1k = adaptive, constant_1k = constant;
   adaptive_1k.h_s = constant_1k.h_s = h;
-  const sidiff::Config robust_1k = sidiff::presets::robust(h);  // the scaled law
+  const sidiff::Config scaled_1k = sidiff::presets::scaled(h);  // the scaled law
   const auto yd = signal<double>(n, h);
   const auto yf = signal<float>(n, h);
   const std::size_t bank_samples = 2 * n;  // channel-samples per repetition
@@ -365,8 +365,8 @@ int main(int argc, char** argv) {
                     {"floor_constant_double", n, floor_run<double, false>(constant_1k, yd)}});
   groups.push_back({{"cascade_constant_float", n, CascadeRun<float>(constant_1k, yf)},
                     {"floor_constant_float", n, floor_run<float, false>(constant_1k, yf)}});
-  groups.push_back({{"cascade_robust_double", n, CascadeRun<double>(robust_1k, yd)},
-                    {"cascade_robust_float", n, CascadeRun<float>(robust_1k, yf)}});
+  groups.push_back({{"cascade_scaled_double", n, CascadeRun<double>(scaled_1k, yd)},
+                    {"cascade_scaled_float", n, CascadeRun<float>(scaled_1k, yf)}});
   groups.push_back({{"cpp_columns_loop", n, ColumnsRun(adaptive_1k, yd)}});
   groups.push_back({{"kalman_bank_double", n, KalmanBankRun<double>(yd)},
                     {"kalman_bank_float", n, KalmanBankRun<float>(yf)}});

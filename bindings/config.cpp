@@ -123,19 +123,19 @@ void bind_config(py::module_& m) {
 
   m.def("paper_constant", &presets::paper_constant, "Preset of the paper's Case 1 (constant θ).");
   m.def("paper_adaptive", &presets::paper_adaptive, "Preset of the paper's Case 2 (adaptive θ).");
-  m.def("robust_config", &presets::robust, py::arg("h"),
-        "The robust preset for sampling period h (the scaled law, docs/spec.md §8).");
+  m.def("scaled_config", &presets::scaled, py::arg("h"),
+        "The scaled preset for sampling period h (the scaled law tuned once per h, docs/tuning.md).");
   m.def(
-      "robust_table",
+      "scaled_table",
       [] {
         std::vector<std::vector<double>> rows;
-        for (const presets::RobustRow& r : presets::kRobustTable)
+        for (const presets::ScaledRow& r : presets::kScaledTable)
           rows.push_back({r.log10_h, r.log10_lambda1[0], r.log10_lambda1[1], r.log10_lambda2[0], r.log10_lambda2[1],
                           r.alpha[0], r.alpha[1], r.log10_noise_ref[0], r.log10_noise_ref[1]});
         return rows;
       },
-      "The robust preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b).");
-  m.attr("robust_h_range") = py::make_tuple(presets::kRobustHMin, presets::kRobustHMax);
+      "The scaled preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b).");
+  m.attr("scaled_h_range") = py::make_tuple(presets::kScaledHMin, presets::kScaledHMax);
   m.def("validate", &validate, py::arg("config"), "Check the rules of spec §6; returns a Validation.");
 }
 

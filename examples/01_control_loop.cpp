@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// 01: a 1 kHz control loop. The robust preset made for h = 1 ms gives the velocity and acceleration
-// of a noisy position sensor, one sample at a time: step() is noexcept and allocates nothing.
-#include <sidiff/sidiff.hpp>
+// 01: a 1 kHz control loop. The robust preset for h = 1 ms (kalman_bank, nothing to tune) gives the
+// velocity and acceleration of a noisy position sensor, one sample at a time: step() is noexcept and
+// allocates nothing.
+#include <sidiff/robust.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +10,7 @@
 
 int main() {
   const double h = 0.001;                                   // the loop's period [s]
-  sidiff::Cascade<double> diff;
+  sidiff::Robust<double> diff;
   if (!diff.configure(sidiff::presets::robust(h))) return 2;  // a status, no exception
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0.0, 1e-5);        // 10 µm of sensor noise
@@ -30,8 +31,8 @@ int main() {
   }
   const double rms = std::sqrt(se / n);
   std::printf("velocity RMS error %.2e m/s (%.1f %% of the amplitude)\n", rms, 100.0 * rms / (0.02 * w));
-  // The check ctest runs: within 20 % of the velocity's amplitude (0.063 m/s). Measured 12.9 %: the
-  // preset's velocity amplitude is 1.08 times the true one at 0.5 Hz (it rings near 1 Hz at 1 kHz,
-  // docs/tuning.md), so this catches a broken or diverging cascade, not a fine accuracy claim.
-  return rms < 0.2 * 0.02 * w ? 0 : 1;
+  // The check ctest runs: within 5 % of the velocity's amplitude (0.063 m/s). Measured 0.3 %: the
+  // bank's lanes follow a noise-free sine below a tenth of the sampling rate within 0.4 % (docs/tuning.md),
+  // so what is left is the noise's share; the bound catches a broken or diverging differentiator.
+  return rms < 0.05 * 0.02 * w ? 0 : 1;
 }

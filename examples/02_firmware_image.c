@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT
  * 02: a firmware loop from a cascade image. The host designs the cascade once:
- *     sidiff_image --name g_image --preset robust --set h=0.001 > image.h
+ *     sidiff_image --name g_image --preset scaled --set h=0.001 > image.h
  * (the build runs it); the firmware only loads the image into static memory and steps it: no
  * configuration, no filter design, no heap (docs/firmware.md). */
 #include <math.h>

@@ -34,7 +34,7 @@ print(header.splitlines()[0])
 v_true = np.gradient(0.1 * np.sin(0.8 * t) * np.exp(-0.02 * t), h)
 shifted = np.roll(v_true, -1)[:-1]                          # the estimates are at t_{k+1}
 err = {name: float(np.sqrt(np.mean((sidiff.Cascade(c).process(y).velocity[:-1] - shifted)[500:] ** 2)))
-       for name, c in (("robust preset", sidiff.preset("robust", h=h)), ("tuned from the log", tuned))}
+       for name, c in (("scaled preset", sidiff.preset("scaled", h=h)), ("tuned from the log", tuned))}
 print(", ".join(f"{k}: velocity RMS error {v:.2e} m/s" for k, v in err.items()))
 
 # The checks ctest runs: the C initialiser was written, the configuration round-trips, and the tuned

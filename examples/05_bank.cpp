@@ -9,7 +9,7 @@
 int main() {
   constexpr int kJoints = 16;
   const float h = 0.002f;                                   // 500 Hz
-  sidiff::Bank<float, kJoints> joints(sidiff::presets::robust(h));
+  sidiff::Bank<float, kJoints> joints(sidiff::presets::scaled(h));
   Eigen::Array<float, kJoints, 1> q;                        // joint positions [rad]
   sidiff::Bank<float, kJoints>::Estimate est;
   float worst = 0.0f;

@@ -13,7 +13,7 @@ add_test(NAME example.05_bank COMMAND example_05_bank)
 if(SIDIFF_BUILD_C AND TARGET sidiff_image AND NOT CMAKE_CROSSCOMPILING)
   set(EXAMPLE_IMAGE ${CMAKE_CURRENT_BINARY_DIR}/image.h)
   add_custom_command(OUTPUT ${EXAMPLE_IMAGE}
-    COMMAND sidiff_image $<$<BOOL:${SIDIFF_C_FLOAT}>:--float> --name g_image --preset robust --set h=0.001
+    COMMAND sidiff_image $<$<BOOL:${SIDIFF_C_FLOAT}>:--float> --name g_image --preset scaled --set h=0.001
             > ${EXAMPLE_IMAGE}
     DEPENDS sidiff_image COMMENT "the example's cascade image (sidiff_image)")
   add_executable(example_02_firmware_image 02_firmware_image.c ${EXAMPLE_IMAGE})

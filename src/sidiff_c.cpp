@@ -135,9 +135,9 @@ void sidiff_config_paper_adaptive(sidiff_config* cfg) {
   if (cfg) from_cpp(sidiff::presets::paper_adaptive(), cfg);
 }
 
-sidiff_status sidiff_config_robust(sidiff_config* cfg, double h_s) {
+sidiff_status sidiff_config_scaled(sidiff_config* cfg, double h_s) {
   if (!cfg) return SIDIFF_NULL_ARGUMENT;
-  from_cpp(sidiff::presets::robust(h_s), cfg);
+  from_cpp(sidiff::presets::scaled(h_s), cfg);
   return std::isnan(cfg->h_s) ? SIDIFF_INVALID_H : SIDIFF_OK;  // h outside the preset's range: written as NaN
 }
 

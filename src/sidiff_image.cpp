@@ -9,8 +9,10 @@
 //   sidiff_image --help | --version
 //
 // --preset (required) and --set as sidiff_stream takes them, read by the same
-// parser (src/tool_set.hpp: the robust preset is made for the h of its first
-// --set, which must be h=VALUE); --float for a C API built with
+// parser (src/tool_set.hpp: the scaled preset is made for the h of its first
+// --set, which must be h=VALUE; the robust preset, kalman_bank, is no cascade
+// and has no image: sidiff_differentiator_init makes it from its name and h);
+// --float for a C API built with
 // SIDIFF_C_FLOAT. Numbers are written as C99 hexadecimal floating constants:
 // exact; the image's checksum (sidiff::image_checksum) is over those numbers.
 // A bad argument or configuration: exit status 2 and one line on stderr.
@@ -102,9 +104,9 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::puts("usage: sidiff_image [--float] [--name NAME] --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...]"
                 " > image.h");
-      std::printf("       sidiff_image [--float] [--name NAME] --preset robust --set h=VALUE [--set FIELD=VALUE ...]"
+      std::printf("       sidiff_image [--float] [--name NAME] --preset scaled --set h=VALUE [--set FIELD=VALUE ...]"
                   " > image.h (h in [%g, %g] s)\n",
-                  sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax);
+                  sidiff::presets::kScaledHMin, sidiff::presets::kScaledHMax);
       std::puts("       sidiff_image --version");
       std::puts("writes the cascade's image, a C initialiser for sidiff_cascade_init_image (sidiff.h); --float for a C"
                 " API built with SIDIFF_C_FLOAT");

@@ -3,6 +3,7 @@
 // spec §9 CSV on stdout. No Python needed; firmware-like use of the library.
 //
 //   sidiff_stream --preset paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > out.csv
+//   sidiff_stream --preset robust --set h=VALUE [--set params.NAME=VALUE ...]   (kalman_bank, robust.hpp)
 //   sidiff_stream --method NAME [--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv
 //   sidiff_stream --version   (prints `sidiff_stream X.Y.Z`, the project's version)
 //
@@ -33,6 +34,7 @@
 #include <sidiff/simd.hpp>
 #endif
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -389,7 +391,7 @@ int main(int argc, char** argv) {
   // --preset and --set of the cascade: the parser sidiff_image uses too (src/tool_set.hpp).
   sidiff_tools::ConfigArgs config_args("--preset or --method");
   bool use_float = false;
-  bool have_method = false;
+  bool have_method = false, robust_preset = false;
   sidiff::Method method = sidiff::Method::cascade;
   Sets baseline_sets;
   for (int i = 1; i < argc; ++i) {
@@ -406,8 +408,16 @@ int main(int argc, char** argv) {
       if (method == sidiff::Method::cascade) check(config_args.preset("paper-constant"));  // Config::defaults
       have_method = true;
     } else if (arg == "--preset") {
+      if (robust_preset) fail("--preset: given twice (a later one would drop the --set before it)");
       if (have_method) fail("--preset: only one of --preset, --method");
-      check(config_args.preset(value()));
+      const std::string name = value();
+      if (name == "robust" && !config_args.have_preset()) {
+        // The robust preset is a method at its defaults for h (include/sidiff/robust.hpp): kalman_bank.
+        method = sidiff::Method::kalman_bank;
+        have_method = robust_preset = true;
+      } else {
+        check(config_args.preset(name));
+      }
     } else if (arg == "--set") {
       const std::string kv = value();
       if (!have_method || method == sidiff::Method::cascade) {
@@ -426,10 +436,13 @@ int main(int argc, char** argv) {
       std::puts(
           "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
           "out.csv");
+      std::puts(
+          "       sidiff_stream --preset robust --set h=VALUE [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv"
+          " (the robust preset: --method kalman_bank)");
       std::printf(
-          "       sidiff_stream --preset robust --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv"
+          "       sidiff_stream --preset scaled --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv"
           " (h in [%g, %g] s)\n",
-          sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax);
+          sidiff::presets::kScaledHMin, sidiff::presets::kScaledHMax);
       std::printf(
           "       sidiff_stream --method %s [--set h=VALUE] [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv"
           " (cascade: --set FIELD=VALUE of the schema)\n",
@@ -449,6 +462,9 @@ int main(int argc, char** argv) {
     sidiff::Config preset;  // --preset or --method is required: said before the input is read
     check(config_args.finish(preset));
   }
+  if (robust_preset && std::none_of(baseline_sets.begin(), baseline_sets.end(),
+                                    [](const auto& kv) { return kv.first == "h"; }))
+    fail("--preset robust: needs --set h=VALUE (the sampling period)");
 
   // The input, read as it comes: header, then one sample per line. A UTF-8 byte-order mark before
   // the header is not data; spaces in the header are ignored ("t, y").

@@ -77,9 +77,11 @@ inline std::string config_error(const sidiff::Validation& v) {
 }
 
 // The cascade's configuration from --preset NAME and --set FIELD=VALUE, read in their order: the
-// preset once, then each --set onto it; the robust preset is made for its h, which must be its first
-// --set (docs/spec.md §8), given once and within the preset's range (presets::kRobustHMin ...
-// kRobustHMax). `required` names what must come first ("--preset", or "--preset or --method").
+// preset once, then each --set onto it; the scaled preset is made for its h, which must be its first
+// --set (docs/spec.md §8), given once and within the preset's range (presets::kScaledHMin ...
+// kScaledHMax). The robust preset is no cascade (the method kalman_bank, robust.hpp): refused here
+// with a line that says so (sidiff_stream runs it as --method kalman_bank). `required` names what must
+// come first ("--preset", or "--preset or --method").
 class ConfigArgs {
  public:
   explicit ConfigArgs(std::string required) : required_(std::move(required)) {}
@@ -91,10 +93,13 @@ class ConfigArgs {
       config_ = sidiff::presets::paper_constant();
     else if (name == "paper-adaptive")
       config_ = sidiff::presets::paper_adaptive();
+    else if (name == "scaled")
+      scaled_ = true;
     else if (name == "robust")
-      robust_ = true;
+      return "--preset robust: the robust preset is the method kalman_bank, not a cascade (the scaled law's "
+             "cascade is --preset scaled)";
     else
-      return "--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, robust";
+      return "--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, scaled";
     have_preset_ = true;
     return std::string();
   }
@@ -105,22 +110,22 @@ class ConfigArgs {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos) return "--set: expected FIELD=VALUE, got '" + item + "'";
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-    if (robust_ && key == "h") {
-      if (other_sets_ || robust_h_) return "--set h: with --preset robust, h must be the first --set (given once)";
+    if (scaled_ && key == "h") {
+      if (other_sets_ || scaled_h_) return "--set h: with --preset scaled, h must be the first --set (given once)";
       double h = 0.0;
       const std::string err = number(value, "h", h);
       if (!err.empty()) return err;
-      if (!(h >= sidiff::presets::kRobustHMin && h <= sidiff::presets::kRobustHMax)) {
+      if (!(h >= sidiff::presets::kScaledHMin && h <= sidiff::presets::kScaledHMax)) {
         char text[160];
-        std::snprintf(text, sizeof text, "h: out of range for --preset robust, allowed [%g, %g] (seconds), got %g (invalid_h)",
-                      sidiff::presets::kRobustHMin, sidiff::presets::kRobustHMax, h);
+        std::snprintf(text, sizeof text, "h: out of range for --preset scaled, allowed [%g, %g] (seconds), got %g (invalid_h)",
+                      sidiff::presets::kScaledHMin, sidiff::presets::kScaledHMax, h);
         return text;
       }
-      config_ = sidiff::presets::robust(h);
-      robust_h_ = true;
+      config_ = sidiff::presets::scaled(h);
+      scaled_h_ = true;
       return std::string();
     }
-    if (robust_ && !robust_h_) return "--preset robust: its first --set must be h=VALUE (the sampling period)";
+    if (scaled_ && !scaled_h_) return "--preset scaled: its first --set must be h=VALUE (the sampling period)";
     other_sets_ = true;
     return set_field(config_, key, value);
   }
@@ -128,7 +133,7 @@ class ConfigArgs {
   // After the last argument: "" with `out` the configuration, else the one-line message.
   std::string finish(sidiff::Config& out) const {
     if (!have_preset_) return required_ + " is required";
-    if (robust_ && !robust_h_) return "--preset robust: needs --set h=VALUE (the sampling period)";
+    if (scaled_ && !scaled_h_) return "--preset scaled: needs --set h=VALUE (the sampling period)";
     out = config_;
     return std::string();
   }
@@ -138,7 +143,7 @@ class ConfigArgs {
  private:
   std::string required_;
   sidiff::Config config_{};
-  bool have_preset_ = false, robust_ = false, robust_h_ = false, other_sets_ = false;
+  bool have_preset_ = false, scaled_ = false, scaled_h_ = false, other_sets_ = false;
 };
 
 }  // namespace sidiff_tools

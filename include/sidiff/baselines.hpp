@@ -24,3 +24,4 @@
 #include <cstring>
 
 #include "sidiff/methods.hpp"
+#include "sidiff/robust.hpp"  // the robust preset: kalman_bank at its defaults (sidiff::Robust<S>)

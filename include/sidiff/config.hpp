@@ -113,15 +113,16 @@ inline Config paper_adaptive() noexcept {
   return c;
 }
 
-/// One row of the `robust` preset's table: a stage's tuned values at one h.
-struct RobustRow {
+/// One row of the `scaled` preset's table: a stage's tuned values at one h.
+struct ScaledRow {
   double log10_h;
   double log10_lambda1[2], log10_lambda2[2], alpha[2], log10_noise_ref[2];  ///< stage a, b
 };
 
-/// The `robust` preset's table (docs/tuning.md): the scaled law tuned once per
-/// h at h = 0.002, 0.02 and 0.2 s (`python3 -m sidiff robust-tune`, python/sidiff/lab/robust.py).
-inline constexpr RobustRow kRobustTable[3] = {
+/// The `scaled` preset's table (docs/tuning.md): the scaled law tuned once per
+/// h at h = 0.002, 0.02 and 0.2 s (`python3 -m sidiff_lab robust-tune`, lab/sidiff_lab/robust.py; the
+/// preset was named `robust` until the robust preset became kalman_bank's, baselines/kalman_bank.hpp).
+inline constexpr ScaledRow kScaledTable[3] = {
     {-2.6989700043360187,
      {0.5747677318304276, 0.8456336593468435},
      {1.9583481625147963, -0.5238116360204477},
@@ -139,32 +140,33 @@ inline constexpr RobustRow kRobustTable[3] = {
      {-3.8681854633262116, -13.863547226977682}},
 };
 
-/// The sampling periods the `robust` preset supports, in seconds (docs/parameters.md):
+/// The sampling periods the `scaled` preset supports, in seconds (docs/parameters.md):
 /// its table extended along its end segments gives, for every h in
-/// [kRobustHMin, kRobustHMax], parameters that are finite and valid in double and
+/// [kScaledHMin, kScaledHMax], parameters that are finite and valid in double and
 /// in float (the extremes, λ2^b ≈ 4e-14 and σ₀^b ≈ 4e-30 at 10 s, σ₀^a ≈ 3e3 at
 /// 1 µs, are still 8 decades inside float's range); beyond, the extrapolation
 /// leaves it (h = 1e300: λ2^b underflows to 0; 1e-127: σ₀^a overflows). The
 /// range text of `Status::invalid_h` (status_table.h) states the same numbers.
-inline constexpr double kRobustHMin = 1e-6;
-inline constexpr double kRobustHMax = 10.0;
+inline constexpr double kScaledHMin = 1e-6;
+inline constexpr double kScaledHMax = 10.0;
 
-/// The `robust` preset for sampling period `h_s`: the scaled law
+/// The `scaled` preset for sampling period `h_s`: the scaled law
 /// (docs/spec.md §4.1) on both stages, p = 2/7, κ = 4, τ = 20 h ("exact"
 /// low-pass), θ_max = 1. λ1, λ2, σ₀ (in log10) and α are interpolated linearly
-/// in log10 h between the rows of `kRobustTable`, and extended beyond its ends
+/// in log10 h between the rows of `kScaledTable`, and extended beyond its ends
 /// along its end segments; α is kept in [0, 0.95]. An `h_s` outside
-/// [kRobustHMin, kRobustHMax] (a non-finite or non-positive one included) is
+/// [kScaledHMin, kScaledHMax] (a non-finite or non-positive one included) is
 /// returned as NaN, so that validation refuses it naming `h` (`Status::invalid_h`,
 /// whose range states the preset's), not a stage field the caller never set.
-inline Config robust(double h_s) noexcept {
+/// (The `robust` preset, which needs no table, is kalman_bank's: baselines/kalman_bank.hpp.)
+inline Config scaled(double h_s) noexcept {
   Config c{};
-  const bool supported = h_s >= kRobustHMin && h_s <= kRobustHMax;  // false for NaN
+  const bool supported = h_s >= kScaledHMin && h_s <= kScaledHMax;  // false for NaN
   c.h_s = supported ? h_s : std::numeric_limits<double>::quiet_NaN();
-  const double x = supported ? std::log10(h_s) : kRobustTable[1].log10_h;
-  const int i = x < kRobustTable[1].log10_h ? 0 : 1;  // the segment: [0, 1] below the middle row, [1, 2] above
-  const RobustRow& lo = kRobustTable[i];
-  const RobustRow& hi = kRobustTable[i + 1];
+  const double x = supported ? std::log10(h_s) : kScaledTable[1].log10_h;
+  const int i = x < kScaledTable[1].log10_h ? 0 : 1;  // the segment: [0, 1] below the middle row, [1, 2] above
+  const ScaledRow& lo = kScaledTable[i];
+  const ScaledRow& hi = kScaledTable[i + 1];
   const double w = (x - lo.log10_h) / (hi.log10_h - lo.log10_h);
   const auto mix = [w](double a, double b) { return a + w * (b - a); };
   StageConfig* stages[2] = {&c.a, &c.b};

@@ -98,12 +98,13 @@ typedef struct sidiff_cascade sidiff_cascade; /**< opaque */
 
 void sidiff_config_paper_constant(sidiff_config* cfg);
 void sidiff_config_paper_adaptive(sidiff_config* cfg);
-/** The `robust` preset for sampling period h_s (docs/tuning.md): the scaled
- *  law on both stages. It supports h_s in [1e-6, 10] s (C++
- *  sidiff::presets::kRobustHMin, kRobustHMax): outside (a non-finite or
+/** The `scaled` preset for sampling period h_s (docs/tuning.md): the scaled
+ *  law on both stages, tuned once per h. It supports h_s in [1e-6, 10] s (C++
+ *  sidiff::presets::kScaledHMin, kScaledHMax): outside (a non-finite or
  *  non-positive h_s included) it returns SIDIFF_INVALID_H and writes h_s as
- *  NaN, so that sidiff_validate names "h" and that range. */
-sidiff_status sidiff_config_robust(sidiff_config* cfg, double h_s);
+ *  NaN, so that sidiff_validate names "h" and that range. (The `robust` preset
+ *  is no cascade: the method SIDIFF_ROBUST_METHOD at its defaults, below.) */
+sidiff_status sidiff_config_scaled(sidiff_config* cfg, double h_s);
 
 /** Validate (spec §6). On failure, *field (if not NULL) names the field, e.g.
  *  "stages.b.adaptation.tau", and *range (if not NULL) its allowed range. */
@@ -196,6 +197,9 @@ sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_
  *  fails to compile when a method needs more); the memory method `name` needs (0 for an unknown name or
  *  NULL); the alignment again, as a function. */
 #define SIDIFF_DIFFERENTIATOR_MAX_SIZE 8192
+/** The robust preset, what to run when nothing is tuned (C++ include/sidiff/robust.hpp): this method at
+ *  its defaults for h, e.g. sidiff_differentiator_init(m, sizeof m, SIDIFF_ROBUST_METHOD, 0.001, &d). */
+#define SIDIFF_ROBUST_METHOD "kalman_bank"
 #define SIDIFF_DIFFERENTIATOR_MAX_ALIGN 16
 size_t sidiff_differentiator_size(const char* name);
 size_t sidiff_differentiator_align(void);

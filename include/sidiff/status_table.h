@@ -13,7 +13,7 @@
 
 #define SIDIFF_STATUS_TABLE(X) \
   X(ok, OK, 0, "", "", "", "") /* success */ \
-  X(invalid_h, INVALID_H, 1, "h", "h", "h", "finite, > 0 (seconds); the robust preset: [1e-06, 10]") /* h must be finite and > 0 */ \
+  X(invalid_h, INVALID_H, 1, "h", "h", "h", "finite, > 0 (seconds); the scaled preset: [1e-06, 10]") /* h must be finite and > 0 */ \
   X(invalid_projector, INVALID_PROJECTOR, 2, "projector", "projector", "projector", "one of \"continuous\", \"printed\"") /* projector must be continuous or printed */ \
   X(invalid_init, INVALID_INIT, 3, "init", "init", "init", "one of \"first_sample\", \"zero\"") /* init must be first_sample or zero */ \
   X(invalid_lambda1, INVALID_LAMBDA1, 4, "stages.b.lambda1", "stages.a.lambda1", "stages.b.lambda1", "finite, > 0") /* λ1 must be finite and > 0 */ \

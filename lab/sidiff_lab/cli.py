@@ -376,13 +376,13 @@ def build_parser() -> argparse.ArgumentParser:
         raise :class:`sidiff.cli.UsageError` instead of exiting.
     """
     parser = Parser(prog="python3 -m sidiff_lab",
-                    description="The comparison lab of sidiff: differentiators compared, the robust preset checked, "
+                    description="The comparison lab of sidiff: differentiators compared, the scaled preset checked, "
                                 "the paper's experiment on the simulated bench.")
     sub = parser.add_subparsers(dest="command", parser_class=Parser)
     sub.required = True
     add_compare(sub)
 
-    rb = sub.add_parser("robust-tune", help="tune the robust preset's table (docs/tuning.md; needs a lab run)")
+    rb = sub.add_parser("robust-tune", help="tune the scaled preset's table (docs/tuning.md; needs a lab run)")
     rb.add_argument("--oracle", default="results/compare/results.csv",
                     help="results.csv of a make compare run (the best J per scenario), default "
                          "results/compare/results.csv")
@@ -390,7 +390,7 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--h", default="0.002,0.02,0.2", help="the rows' sampling periods, comma-separated")
     rb.set_defaults(func=_cmd_robust_tune)
 
-    ge = _add_study(sub, "generalise", "the robust preset on signals and h it was not tuned on, against "
+    ge = _add_study(sub, "generalise", "the scaled preset on signals and h it was not tuned on, against "
                                       "oracle-tuned references", "results/generalise", _cmd_generalise,
                     "the references (default: the lab's, 250)", "one scenario (a smoke run)")
     ge.add_argument("--searches", type=int, default=None,
@@ -403,11 +403,11 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--reference", default="results/generalise/generalise.csv",
                     help="generalise.csv of a full make generalise run (each scenario's best oracle J)")
     de.add_argument("--grid", default="", help="results.csv of a full make compare: score the lab's grid too "
-                                               "(kalman_bank, kalman-likelihood, tune-data, tune-data-kalman, robust)")
+                                               "(kalman_bank, kalman-likelihood, tune-data, tune-data-kalman, scaled-preset)")
     de.add_argument("--jobs", type=int, default=2, help="worker processes for the lab's grid, default 2")
     de.add_argument("--quick", action="store_true", help="the first scenario; invariances at h = 0.01 s, one frequency a decade")
     de.add_argument("--lab-h", default="", help="comma-separated h of the lab's grid (0.002, 0.02, 0.2) at which "
-                                                "kalman_bank and the gated designs are scored against the robust preset")
+                                                "kalman_bank and the gated designs are scored against the scaled preset")
 
     tf = _add_study(sub, "truth-free", "the lab's check of tune --data: truth-free against truth-tuned J",
                     "results/truth_free", _cmd_truth_free, "the truth-free tuning (default: tune --data's, 100)",

@@ -60,8 +60,9 @@ from ratios, so that the whole estimate scales with y (no level in the input's u
 
 ``python3 -m sidiff_lab designs --out results/designs`` scores them, untuned, on the held-out scenarios of
 ``make generalise`` against the oracle-tuned references of its last full run (``results/generalise``),
-beside the robust preset, and writes ``designs.md``; with ``--grid results/compare/results.csv`` (a
-full ``make compare``) it scores the lab's grid too.
+beside the scaled preset (named robust before kalman_bank became the robust preset), and writes
+``designs.md``; with ``--grid results/compare/results.csv`` (a full ``make compare``) it scores the lab's
+grid too.
 """
 
 from __future__ import annotations
@@ -1022,8 +1023,9 @@ def _summary(rows: Sequence[Dict[str, Any]], methods: Dict[str, Method]) -> List
 
 
 def _named(names: Sequence[str]) -> Dict[str, Method]:
-    """The designs of ``names`` as methods, ``robust`` the preset."""
-    return {name: (get_method("sidiff-robust", peers=False) if name == "robust" else _method(name, *DESIGNS[name]))
+    """The designs of ``names`` as methods, ``scaled-preset`` the scaled preset."""
+    return {name: (get_method("sidiff-scaled-preset", peers=False) if name == "scaled-preset"
+                   else _method(name, *DESIGNS[name]))
             for name in names}
 
 
@@ -1042,7 +1044,7 @@ def grid_rows(results_csv: Path, names: Sequence[str], jobs: int = 1) -> List[Di
     results_csv : Path
         ``results.csv`` of a full ``make compare`` run.
     names : sequence of str
-        The designs scored, untuned (their defaults): of :data:`DESIGNS`, or ``robust`` (the preset); each
+        The designs scored, untuned (their defaults): of :data:`DESIGNS`, or ``scaled-preset`` (the scaled preset); each
         job builds them by name.
     jobs : int, optional
         Worker processes, one scenario a job (1: in this process).
@@ -1063,11 +1065,11 @@ def grid_rows(results_csv: Path, names: Sequence[str], jobs: int = 1) -> List[Di
 
 
 #: The designs ``--grid`` scores on the lab's grid (every design would take an hour there): the library's
-#: bank, the likelihood-fitted Kalman filter, what ``tune --data`` gives and the robust preset.
-ON_THE_GRID: Tuple[str, ...] = ("kalman_bank", "kalman-likelihood", "tune-data", "tune-data-kalman", "robust")
+#: bank, the likelihood-fitted Kalman filter, what ``tune --data`` gives and the scaled preset.
+ON_THE_GRID: Tuple[str, ...] = ("kalman_bank", "kalman-likelihood", "tune-data", "tune-data-kalman", "scaled-preset")
 
 
-#: The designs ``--lab-h`` scores on the lab's grid against the robust preset (the others are slow there).
+#: The designs ``--lab-h`` scores on the lab's grid against the scaled preset (the others are slow there).
 AGAINST_ROBUST: Tuple[str, ...] = ("kalman_bank", "kalman_bank-hold-0", "kalman_bank-hold-3", "kalman_bank-hold-8",
                                    "kalman_bank-hold-16", "ml-gate-1", "ml-gate-5", "ml-gate-5b")
 
@@ -1115,7 +1117,7 @@ def burst_rows(h: float = 0.002, n: int = 20000, seed: int = 3) -> List[Dict[str
 
 def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
     """The methods on the lab's grid at sampling period ``h`` (its scenarios but the bench), on the held-out
-    seeds of ``make compare``, their J over the untuned robust preset's (no full ``make compare`` needed).
+    seeds of ``make compare``, their J over the untuned scaled preset's (no full ``make compare`` needed).
 
     Parameters
     ----------
@@ -1127,9 +1129,9 @@ def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
     Returns
     -------
     list of dict
-        One row per scenario: scenario, h, the robust preset's J and each method's ratio to it.
+        One row per scenario: scenario, h, the scaled preset's J and each method's ratio to it.
     """
-    robust = get_method("sidiff-robust", peers=False)
+    robust = get_method("sidiff-scaled-preset", peers=False)
     rows: List[Dict[str, Any]] = []
     for spec in grid():
         if spec.family == "bench" or spec.h_s != h:
@@ -1143,7 +1145,7 @@ def robust_rows(h: float, methods: Dict[str, Method]) -> List[Dict[str, Any]]:
 def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv"), quick: bool = False,
         command: str = "python3 -m sidiff_lab designs", grid_csv: Optional[Path] = None,
         lab_h: Sequence[float] = (), jobs: int = 1) -> List[Dict[str, Any]]:
-    """Score every design and the robust preset, untuned, on ``make generalise``'s held-out runs, and
+    """Score every design and the scaled preset, untuned, on ``make generalise``'s held-out runs, and
     measure their invariances (:mod:`.invariances`, h = 1 and 10 ms).
 
     Parameters
@@ -1161,7 +1163,7 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
         ``results.csv`` of a full ``make compare``: the lab's grid is scored too (:func:`grid_rows`), by the
         designs of :data:`ON_THE_GRID`.
     lab_h : sequence of float, optional
-        Sampling periods at which :data:`AGAINST_ROBUST` is scored on the lab's grid against the robust preset
+        Sampling periods at which :data:`AGAINST_ROBUST` is scored on the lab's grid against the scaled preset
         (:func:`robust_rows`).
     jobs : int, optional
         Worker processes for the lab's grid.
@@ -1177,7 +1179,7 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
                  for r in csv.DictReader(fh)]
     if quick:
         cells = cells[:1]
-    methods = _named((*DESIGNS, "robust"))
+    methods = _named((*DESIGNS, "scaled-preset"))
     rows: List[Dict[str, Any]] = []
     for family, h, sigma, best in cells:
         held: List[Signal] = [held_signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
@@ -1190,9 +1192,9 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     # The gated prototypes run sample by sample in Python: the invariances' long runs are left to the others.
     makers: Dict[str, inv.Maker] = {name: partial(_Maker, fn) for name, (fn, _) in DESIGNS.items()
                                     if not name.startswith("ml-gate") and name not in TUNED_FROM_THE_RUN}
-    makers["robust"] = inv.CONFIGS["robust"]
+    makers["scaled-preset"] = inv.CONFIGS["scaled"]
     if quick:   # the fit of kalman-likelihood takes most of a run's time; a smoke run measures two
-        makers = {name: makers[name] for name in ("ml-bank", "robust")}
+        makers = {name: makers[name] for name in ("ml-bank", "scaled-preset")}
     hs = (0.01,) if quick else inv.H_S
     invariance = [inv.measure(name, mk, hh, inv.frequencies(hh, 1 if quick else 4)) for name, mk in makers.items()
                   for hh in hs]
@@ -1210,7 +1212,7 @@ def run(out: Path, reference_csv: Path = Path("results/generalise/generalise.csv
     for hh, rows_h in robust_tables:
         r_names = list(against)
         lines += ["", f"The lab's grid at h = {hh:g} s ({len(rows_h)} scenarios, the bench apart): held-out J over the "
-                  "untuned robust preset's (below 1: better than the preset):", "",
+                  "untuned scaled preset's (below 1: better than the preset):", "",
                   "| design | median | worst | better than the preset |", "|---|---|---|---|"]
         for name in r_names:
             r = np.array([row[name] for row in rows_h])

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
-"""Does the robust preset hold away from the lab? Signals and sampling periods it was never tuned on.
+"""Does the scaled preset hold away from the lab? Signals and sampling periods it was never tuned on.
 
-The ``robust`` preset is tuned on the lab's four signal families at the
+The ``scaled`` preset (named ``robust`` before the robust preset became kalman_bank's, whose figures on
+the same runs are ``make designs``') is tuned on the lab's four signal families at the
 table's h (docs/tuning.md). This check scores it, untuned, on three signal
 families the lab does not have, at sampling periods between and below the
 table's rows (h = 0.001, 0.005, 0.05 s), at σ = 10 µm, 0.1 mm and 1 mm,
@@ -253,7 +254,7 @@ def _one(job: Tuple[str, float, float, int, int, Dict[str, Dict[str, float]]]) -
     train = [signal(family, h, sigma, s) for s in TRAIN_SEEDS]
     held = [signal(family, h, sigma, s) for s in HELDOUT_SEEDS]
     _, best, per, spread, gain = oracle_best_j(train, held, counted_budget(per_dim), searches=searches)
-    robust = get_method("sidiff-robust", peers=False)
+    robust = get_method("sidiff-scaled-preset", peers=False)
     j_robust = float(np.mean([score(robust, s, robust.defaults(h)) for s in held]))
     once_ratio = {name: float(np.mean([score(get_method(name, peers=False), s, params) for s in held])) / best
                   for name, params in once.items()}
@@ -320,8 +321,8 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
     """
     q = np.array([r.ratio for r in rows])
     worst = max(rows, key=lambda r: r.ratio)
-    lines = ["# The robust preset away from the lab: signals and h it was not tuned on", "", *head,
-             f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the untuned `robust` preset over the "
+    lines = ["# The scaled preset away from the lab: signals and h it was not tuned on", "", *head,
+             f"Held-out J (seeds {', '.join(map(str, HELDOUT_SEEDS))}) of the untuned `scaled` preset over the "
              f"best held-out J of the references {', '.join(REFERENCES)}, each tuned on seeds "
              f"{', '.join(map(str, TRAIN_SEEDS))} of the same scenario ({per_dim} evaluations per parameter, "
              f"the best of {searches} searches by training J).", "",
@@ -335,7 +336,7 @@ def summary(rows: Sequence[GeneraliseRow], per_dim: int, head: Sequence[str] = (
               "scenario at that h (sines, σ = 0.1 mm), all scored unchanged on these scenarios; ratio to the "
               "same best oracle-tuned reference.", "",
               "| configuration | median | worst | ≤ 2 |", "|---|---|---|---|",
-              f"| robust preset | {np.median(q):.3g} | {q.max():.3g} | {np.mean(q <= 2.0):.0%} |"]
+              f"| scaled preset | {np.median(q):.3g} | {q.max():.3g} | {np.mean(q <= 2.0):.0%} |"]
     for name in REFERENCES:
         if name in rows[0].once:
             qo = np.array([r.once[name] for r in rows])

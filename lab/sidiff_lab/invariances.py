@@ -47,13 +47,15 @@ FloatArray = NDArray[np.float64]
 #: ``position`` arrays.
 Maker = Callable[[float], Any]
 
-#: The configurations measured: the presets that need only h, and the baselines' defaults at h.
+#: The configurations measured: the presets that need only h (``robust``, kalman_bank's defaults, and
+#: ``scaled``, the scaled law's cascade tuned once per h, which was named ``robust`` before), and the
+#: baselines' defaults at h.
 CONFIGS: Dict[str, Maker] = {
     "robust": lambda h: make(preset("robust", h=h)),
+    "scaled": lambda h: make(preset("scaled", h=h)),
     "baseline-kalman": lambda h: make(default_config("kalman", h)),
     "baseline-lowpass_diff": lambda h: make(default_config("lowpass_diff", h)),
     "baseline-hgo": lambda h: make(default_config("hgo", h)),
-    "baseline-kalman_bank": lambda h: make(default_config("kalman_bank", h)),
 }
 H_S = (0.001, 0.01)
 #: Settled velocity amplitude over the true one that counts as following a sine.

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-"""How the ``robust`` preset's table was made (docs/tuning.md, docs/spec.md §8).
+"""How the ``scaled`` preset's table was made (docs/tuning.md, docs/spec.md §8; the preset was named
+``robust`` until kalman_bank became the robust preset, hence this module's and its command's name).
 
 For each h of the table (0.002, 0.02, 0.2 s), ``sidiff-scaled`` (the scaled
 law, :func:`sidiff.tuning.spaces.scaled_space`: λ1, λ2, α and σ₀ of both
@@ -13,8 +14,8 @@ method is good weighs as much as one where every method struggles.
 
     python3 -m sidiff_lab robust-tune --oracle results/compare/results.csv
 
-prints the rows of ``presets::kRobustTable`` (include/sidiff/config.hpp) and
-``sidiff.config.ROBUST_TABLE``, and writes them with the tunings' reports to
+prints the rows of ``presets::kScaledTable`` (include/sidiff/config.hpp) and
+``sidiff.config.SCALED_TABLE``, and writes them with the tunings' reports to
 ``--out`` (default ``results/robust/table.json``).
 """
 
@@ -44,7 +45,7 @@ SEEDS = (0, 1)
 START = {"stages.a.lambda1": 1.5, "stages.a.lambda2": 0.625, "stages.a.alpha": 0.75,
          "stages.a.adaptation.noise_ref": 1e-5, "stages.b.lambda1": 1.5, "stages.b.lambda2": 0.625,
          "stages.b.alpha": 0.7, "stages.b.adaptation.noise_ref": 1e-4}
-#: The settings of a row of the robust table after its log10 h, each for stages a and b (log10: ``True``).
+#: The settings of a row of the scaled preset's table after its log10 h, each for stages a and b (log10: ``True``).
 _ROW = (("lambda1", True), ("lambda2", True), ("alpha", False), ("adaptation.noise_ref", True))
 
 
@@ -214,10 +215,10 @@ def format_table(rows: Sequence[Tuple[float, ...]], reports: Sequence[RobustRepo
     str
         The text.
     """
-    lines = ["C++ (include/sidiff/config.hpp, kRobustTable):"]
+    lines = ["C++ (include/sidiff/config.hpp, kScaledTable):"]
     for r in rows:
         lines.append("    {%r,\n     {%r, %r},\n     {%r, %r},\n     {%r, %r},\n     {%r, %r}}," % tuple(r))
-    lines.append("Python (sidiff/config.py, ROBUST_TABLE):")
+    lines.append("Python (sidiff/config.py, SCALED_TABLE):")
     for r in rows:
         lines.append(f"    ({r[0]!r}, ({r[1]!r}, {r[2]!r}), ({r[3]!r}, {r[4]!r}),\n"
                      f"     ({r[5]!r}, {r[6]!r}), ({r[7]!r}, {r[8]!r})),")

@@ -405,7 +405,7 @@ class TruthFreeRow:
 
 @dataclass
 class GeneraliseRow:
-    """One scenario of ``generalise`` (:mod:`sidiff_lab.generalise`): the robust preset against references.
+    """One scenario of ``generalise`` (:mod:`sidiff_lab.generalise`): the scaled preset against references.
 
     Attributes
     ----------
@@ -414,7 +414,8 @@ class GeneraliseRow:
     h_s, noise_std_m : float
         Sampling period [s] and noise σ [m].
     j_robust, j_best : float
-        Held-out J of the untuned robust preset, and the best of the oracle-tuned references.
+        Held-out J of the untuned scaled preset (``j_robust``: named when it was the robust one), and the
+        best of the oracle-tuned references.
     best : str
         The reference that gave ``j_best``.
     ratio : float
@@ -468,7 +469,7 @@ class GeneraliseRow:
 
 @dataclass
 class RobustReport:
-    """How the tuning of one row of the robust preset's table went (:func:`sidiff_lab.robust.tune_table`).
+    """How the tuning of one row of the scaled preset's table went (:func:`sidiff_lab.robust.tune_table`).
 
     Attributes
     ----------

@@ -156,7 +156,7 @@ def summary(rows: Sequence[TruthFreeRow], per_dim: int, truth_per_dim: int = TRU
 
 
 def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUTH_PER_DIM) -> Dict[str, float]:
-    """docs/tuning.md's figure: a 1 kHz log of the lab's stick-slip signal (σ = 20 µm), the robust
+    """docs/tuning.md's figure: a 1 kHz log of the lab's stick-slip signal (σ = 20 µm), the scaled
     preset, the scaled law tuned from the log alone and tuned against the truth, on held-out seconds.
 
     Parameters
@@ -181,7 +181,7 @@ def example_figure(path: Path, per_dim: int = PER_DIM, truth_per_dim: int = TRUT
     method = get_method("sidiff-scaled", peers=False)
     free = tune_recording(method, log.y, spec.h_s, counted_budget(per_dim)).result.params
     truth = tune(method, [log], counted_budget(truth_per_dim)).params
-    runs = {"robust preset (h only)": method.defaults(spec.h_s), "tuned from the log alone": free,
+    runs = {"scaled preset (h only)": method.defaults(spec.h_s), "tuned from the log alone": free,
             "tuned against the truth": truth}
     scores = {k: score(method, later, p) for k, p in runs.items()}
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)

@@ -223,7 +223,7 @@ def test_the_command_scores_the_designs_against_a_reference_file(tmp_path):
                         "--out", str(tmp_path / "out")], capture_output=True, text=True, env=env, timeout=600)
     assert p.returncode == 0, p.stderr
     text = (tmp_path / "out" / "designs.md").read_text(encoding="utf-8")
-    for name in (*D.DESIGNS, "robust"):
+    for name in (*D.DESIGNS, "scaled-preset"):
         assert f"| {name} |" in text
     assert "| sine | 0.01 | 0.0001 |" in text and "| ml-bank | 0.01 |" in text
     missing = subprocess.run([sys.executable, "-m", "sidiff_lab", "designs", "--reference", str(tmp_path / "no.csv"),

@@ -94,11 +94,11 @@ def test_the_standstill_check_fails_a_differentiator_that_freezes_after_a_long_r
 
 
 @pytest.mark.parametrize("h", [0.001, 0.01])
-def test_the_robust_preset_follows_a_restart_after_30_s_as_after_1_s(h):
+def test_the_scaled_preset_follows_a_restart_after_30_s_as_after_1_s(h):
     # Before a repeated sample stopped lowering ē (docs/spec.md §4.1), the clip that a standstill left at
     # h = 10 ms, κ ρ₀ = 2.8 µm, held back a restart that moves 100 counts a sample: 44 mm after 30 s against
     # 1.2 mm after 1 s. Measured now: 3.1 / 3.4 mm at 1 ms, 0.98 / 1.0 mm at 10 ms (docs/results.md).
-    assert inv.measure("robust", inv.CONFIGS["robust"], h, [1.0]).standstill_holds
+    assert inv.measure("scaled", inv.CONFIGS["scaled"], h, [1.0]).standstill_holds
 
 
 def test_the_quick_run_writes_the_report_and_is_the_same_twice(tmp_path):

@@ -402,7 +402,7 @@ def test_the_lab_has_an_encoder_family_with_standstills_and_the_preset_follows_i
         assert q == 1e-5 and np.allclose(sig.y / q, np.round(sig.y / q), rtol=0, atol=1e-6)   # counts of 10 µm
         still = sig.velocity == 0.0
         assert 0.5 < still.mean() < 0.95                    # standstills of 15-35 % of the run each
-        tr = sidiff.Cascade(sidiff.preset("robust", h=spec.h_s)).process(sig.y)
+        tr = sidiff.Cascade(sidiff.preset("scaled", h=spec.h_s)).process(sig.y)
         moving = ~still
         # The preset's own lag is large on quantised moves (docs/tuning.md); what is asserted here is that
         # no standstill stops it: the velocity estimate rises during every move, and at most a few samples

@@ -12,7 +12,7 @@ Ghanes, Plestan, Aoustin and Barbot, with a C++ core and a NumPy reference.
 from typing import Any as _Any
 
 from .config import (Adaptation, Config, ConfigError, PRESETS, Stage, Stages, robust,
-                     paper_adaptive, paper_constant, preset)
+                     paper_adaptive, paper_constant, preset, scaled)
 from .trace import COLUMNS, Estimate, Trace
 from .reference import ReferenceCascade
 
@@ -29,6 +29,7 @@ try:
     _check_numpy(getattr(_core, "numpy_built", ""))
     from .cascade import Cascade
     from .bank import Bank
+    from .factory import make
 except ImportError as exc:  # the extension is built by `make build`
     # mypy checks the package with the module's stubs (_core/*.pyi), so these
     # fallbacks redefine names it already knows: hence the ignores.
@@ -49,6 +50,7 @@ except ImportError as exc:  # the extension is built by `make build`
 
     Cascade = _NotBuilt  # type: ignore[misc,assignment]
     Bank = _NotBuilt  # type: ignore[misc,assignment]
+    make = _NotBuilt
 
 
 def _built() -> _Any:
@@ -126,6 +128,6 @@ def __getattr__(name: str) -> _Any:
 __all__ = [
     "Adaptation", "Bank", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate",
     "PRESETS", "ReferenceCascade", "Stage", "Stages", "Trace",
-    "paper_adaptive", "paper_constant", "preset", "robust",
+    "make", "paper_adaptive", "paper_constant", "preset", "robust", "scaled",
     "set_simd_variant", "simd_variant", "simd_variants", "tune",
 ]

@@ -78,7 +78,7 @@ FIELD_KINDS: Dict[str, str] = {'h': 'real',
  'stages.b.adaptation.exponent': 'real',
  'stages.b.adaptation.clip': 'real'}
 #: Each field's allowed range as the C++ library states it (``sidiff::range_text`` of its status, status_table.h).
-FIELD_RANGES: Dict[str, str] = {'h': 'finite, > 0 (seconds); the robust preset: [1e-06, 10]',
+FIELD_RANGES: Dict[str, str] = {'h': 'finite, > 0 (seconds); the scaled preset: [1e-06, 10]',
  'projector': 'one of "continuous", "printed"',
  'init': 'one of "first_sample", "zero"',
  'stages.a.lambda1': 'finite, > 0',
@@ -135,15 +135,15 @@ DEFAULT_ADAPTATION: Dict[str, Any] = {'gain': 2.44,
 #: The paper's presets (``sidiff::presets``), every field by its path.
 PRESETS: Dict[str, Dict[str, Any]] = {'paper-constant': {'h': 0.2, 'projector': 'continuous', 'init': 'first_sample', 'stages.a.lambda1': 1.5, 'stages.a.lambda2': 0.625, 'stages.a.alpha': 0.75, 'stages.a.theta': 0.5, 'stages.a.adaptation': False, 'stages.a.adaptation.gain': 2.44, 'stages.a.adaptation.epsilon': 0.001, 'stages.a.adaptation.tau': 0.2, 'stages.a.adaptation.hp_order': 4, 'stages.a.adaptation.hp_cutoff_hz': 1.0, 'stages.a.adaptation.lp': 'euler', 'stages.a.adaptation.theta_max': 1.0, 'stages.a.adaptation.law': 'paper', 'stages.a.adaptation.noise_ref': 0.0001, 'stages.a.adaptation.exponent': 0.2857142857142857, 'stages.a.adaptation.clip': 4.0, 'stages.b.lambda1': 1.5, 'stages.b.lambda2': 0.625, 'stages.b.alpha': 0.7, 'stages.b.theta': 0.5, 'stages.b.adaptation': False, 'stages.b.adaptation.gain': 2.6, 'stages.b.adaptation.epsilon': 0.001, 'stages.b.adaptation.tau': 0.2, 'stages.b.adaptation.hp_order': 4, 'stages.b.adaptation.hp_cutoff_hz': 1.0, 'stages.b.adaptation.lp': 'euler', 'stages.b.adaptation.theta_max': 1.0, 'stages.b.adaptation.law': 'paper', 'stages.b.adaptation.noise_ref': 0.0001, 'stages.b.adaptation.exponent': 0.2857142857142857, 'stages.b.adaptation.clip': 4.0},
  'paper-adaptive': {'h': 0.2, 'projector': 'continuous', 'init': 'first_sample', 'stages.a.lambda1': 1.5, 'stages.a.lambda2': 0.625, 'stages.a.alpha': 0.75, 'stages.a.theta': 0.5, 'stages.a.adaptation': True, 'stages.a.adaptation.gain': 2.44, 'stages.a.adaptation.epsilon': 0.001, 'stages.a.adaptation.tau': 0.2, 'stages.a.adaptation.hp_order': 4, 'stages.a.adaptation.hp_cutoff_hz': 1.0, 'stages.a.adaptation.lp': 'euler', 'stages.a.adaptation.theta_max': 1.0, 'stages.a.adaptation.law': 'paper', 'stages.a.adaptation.noise_ref': 0.0001, 'stages.a.adaptation.exponent': 0.2857142857142857, 'stages.a.adaptation.clip': 4.0, 'stages.b.lambda1': 1.5, 'stages.b.lambda2': 0.625, 'stages.b.alpha': 0.7, 'stages.b.theta': 0.5, 'stages.b.adaptation': True, 'stages.b.adaptation.gain': 2.6, 'stages.b.adaptation.epsilon': 0.001, 'stages.b.adaptation.tau': 0.2, 'stages.b.adaptation.hp_order': 4, 'stages.b.adaptation.hp_cutoff_hz': 1.0, 'stages.b.adaptation.lp': 'euler', 'stages.b.adaptation.theta_max': 1.0, 'stages.b.adaptation.law': 'paper', 'stages.b.adaptation.noise_ref': 0.0001, 'stages.b.adaptation.exponent': 0.2857142857142857, 'stages.b.adaptation.clip': 4.0},}
-#: The robust preset's table (``presets::kRobustTable``): per row log10 h, then log10 λ1 (a, b),
+#: The scaled preset's table (``presets::kScaledTable``): per row log10 h, then log10 λ1 (a, b),
 #: log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b).
-ROBUST_TABLE: Tuple[Tuple[float, ...], ...] = ((-2.6989700043360187, 0.5747677318304276, 0.8456336593468435, 1.9583481625147963, -0.5238116360204477, 0.9499545019642559, 0.3438456721577711, -4.929487424140071, -5.844154233180648),
+SCALED_TABLE: Tuple[Tuple[float, ...], ...] = ((-2.6989700043360187, 0.5747677318304276, 0.8456336593468435, 1.9583481625147963, -0.5238116360204477, 0.9499545019642559, 0.3438456721577711, -4.929487424140071, -5.844154233180648),
  (-1.6989700043360187, 0.6507499957223171, 1.7104429462817703, 2.607499205557676, 2.1718249179767066, 0.9499337733511029, 0.7773510322030011, -7.475934988660811, -4.717790966581584),
  (-0.6989700043360187, 0.4368599573811365, 1.7622110865894696, 1.1767101244484568, -3.616208858686124, 0.937382675590523, 0.2904237459370188, -3.8681854633262116, -13.863547226977682),)
-#: The robust preset's constants: the scaled law's p and κ, τ / h, the low-pass and θ_max.
-ROBUST_CONSTANTS: Dict[str, Any] = {'exponent': 0.2857142857142857, 'clip': 4.0, 'tau_per_h': 20.0, 'lp': 'exact', 'theta_max': 1.0}
-#: The sampling periods the robust preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``).
-ROBUST_H_RANGE: Tuple[float, float] = (1e-06, 10.0)
+#: The scaled preset's constants: the scaled law's p and κ, τ / h, the low-pass and θ_max.
+SCALED_CONSTANTS: Dict[str, Any] = {'exponent': 0.2857142857142857, 'clip': 4.0, 'tau_per_h': 20.0, 'lp': 'exact', 'theta_max': 1.0}
+#: The sampling periods the scaled preset supports, s (``presets::kScaledHMin``, ``kScaledHMax``).
+SCALED_H_RANGE: Tuple[float, float] = (1e-06, 10.0)
 #: The methods configured by (h, params), in the order of the registry (include/sidiff/methods.hpp).
 BASELINE_METHODS: Tuple[str, ...] = ('explicit_euler', 'implicit_euler', 'levant2', 'hgo', 'kalman', 'lowpass_diff', 'foaw', 'kalman_bank')
 #: Their parameter names, in the order of each C++ table (``ParamTable``): the validation order.

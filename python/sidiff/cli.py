@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Callable, List, NoReturn, Optional, Sequence, 
 
 import numpy as np
 
-from .config import ROBUST_H_RANGE, Config, ConfigError, PRESETS, preset
+from .config import SCALED_H_RANGE, Config, ConfigError, PRESETS, preset
 from . import csvio
 from .csvio import InputError, atomic_output, iter_samples, read_samples
 from .trace import write_rows
@@ -90,8 +90,8 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
         if args.h is not None:
             raise UsageError("argument --h: only with --method or --preset (a configuration file has its own h)")
         source = load_config(args.config)
-    elif args.preset == "robust" and args.h is None:
-        raise UsageError("argument --h: required with --preset robust (it is made for the sampling period)")
+    elif args.preset in ("scaled", "robust") and args.h is None:
+        raise UsageError(f"argument --h: required with --preset {args.preset} (it is made for the sampling period)")
     else:
         source = preset(args.preset, h=args.h)
     csvio.check_files({"": args.input}, {"--output": args.output})
@@ -249,7 +249,7 @@ def _cmd_tune_data(args: argparse.Namespace) -> int:
         if path is not None:
             csvio.check_writable(path, name)
     h = args.h if args.h is not None else _h_from_t(args.data)
-    lo_h, hi_h = ROBUST_H_RANGE     # the robust preset's: every method's defaults and the criterion are made for it
+    lo_h, hi_h = SCALED_H_RANGE     # the scaled preset's: every method's defaults and the criterion are made for it
     if not lo_h <= h <= hi_h:
         raise ConfigError("h", f"out of range for tune --data, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
     y = read_samples(args.data)
@@ -314,13 +314,14 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--config", metavar="CFG.json",
                      help="configuration file (spec §9; a baseline's when it has a top-level \"method\")")
     src.add_argument("--preset", choices=sorted(PRESETS),
-                     help="named preset: robust (the scaled law, for any h; needs --h), or the paper's, as "
-                          "printed (h 0.2 unless --h; paper-adaptive has theta_max 1, which can stop a stage "
-                          "from correcting; for use, a configuration with theta_max 0.9)")
+                     help="named preset: robust (kalman_bank, nothing to tune; needs --h), scaled (the scaled "
+                          "law tuned once per h; needs --h), or the paper's, as printed (h 0.2 unless --h; "
+                          "paper-adaptive has theta_max 1, which can stop a stage from correcting; for use, a "
+                          "configuration with theta_max 0.9)")
     src.add_argument("--method", choices=_BASELINES,
                      help="a baseline differentiator with its default parameters (sidiff.baselines)")
     d.add_argument("--h", type=float, default=None, metavar="H",
-                   help="sampling period [s] of --method (default 0.2) or --preset (required by robust)")
+                   help="sampling period [s] of --method (default 0.2) or --preset (required by robust, scaled)")
     d.add_argument("--input", required=True, metavar="IN.csv", help="header 'y' or 't,y'")
     d.add_argument("--output", required=True, metavar="OUT.csv",
                    help="spec §9 columns; for a baseline t,y,position,velocity,acceleration,valid")
@@ -338,7 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "refused when t is not evenly spaced within 10 %% or has a gap)")
     tu.add_argument("--method", default="sidiff-scaled", choices=_tune_data_methods(), metavar="METHOD",
                     help="with --data: the method to tune, one whose configuration differentiate --config runs: "
-                         "sidiff-scaled (default: the scaled law from the robust preset), sidiff-case1, "
+                         "sidiff-scaled (default: the scaled law from the scaled preset), sidiff-case1, "
                          "sidiff-case2, baseline-<name> (" + ", ".join(_BASELINES) + ")")
     tu.add_argument("--emit", choices=("c", "cpp", "stream"), default=None,
                     help="with --data: also write the configuration as a C initialiser (.h), a C++ function "

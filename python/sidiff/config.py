@@ -50,7 +50,8 @@ import re
 from copy import deepcopy
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Type, TypeVar, Union
+from typing import (Any, Callable, Dict, Iterable, List, Literal, Mapping, Optional, Tuple, Type, TypeVar, Union,
+                    overload)
 
 import numpy as np
 
@@ -72,8 +73,10 @@ __all__ = [
     "paper_constant",
     "paper_adaptive",
     "robust",
-    "ROBUST_H_RANGE",
-    "ROBUST_TABLE",
+    "ROBUST_METHOD",
+    "scaled",
+    "SCALED_H_RANGE",
+    "SCALED_TABLE",
     "METHODS",
     "PARAMS",
     "INTEGER_PARAMS",
@@ -663,30 +666,33 @@ def paper_adaptive() -> Config:
     return _from_paths(_schema.PRESETS["paper-adaptive"])
 
 
-#: The ``robust`` preset's table (docs/spec.md §8, docs/tuning.md): per row log10 h, then for stages
+#: The ``scaled`` preset's table (docs/spec.md §8, docs/tuning.md): per row log10 h, then for stages
 #: (a, b) log10 λ1, log10 λ2, α and log10 σ₀ of the scaled law, tuned once per h: the C++ library's
-#: ``presets::kRobustTable`` (include/sidiff/config.hpp), through the generated _schema.py.
-ROBUST_TABLE: Tuple[Tuple[float, Tuple[float, float], Tuple[float, float], Tuple[float, float],
+#: ``presets::kScaledTable`` (include/sidiff/config.hpp), through the generated _schema.py.
+SCALED_TABLE: Tuple[Tuple[float, Tuple[float, float], Tuple[float, float], Tuple[float, float],
                           Tuple[float, float]], ...] = tuple(
-    (r[0], (r[1], r[2]), (r[3], r[4]), (r[5], r[6]), (r[7], r[8])) for r in _schema.ROBUST_TABLE)
-#: The scaled law's constants in the ``robust`` preset: p, κ, τ / h.
-ROBUST_EXPONENT: float = _schema.ROBUST_CONSTANTS["exponent"]
-ROBUST_CLIP: float = _schema.ROBUST_CONSTANTS["clip"]
-ROBUST_TAU_PER_H: float = _schema.ROBUST_CONSTANTS["tau_per_h"]
-#: The sampling periods the ``robust`` preset supports, s (``presets::kRobustHMin``, ``kRobustHMax``):
+    (r[0], (r[1], r[2]), (r[3], r[4]), (r[5], r[6]), (r[7], r[8])) for r in _schema.SCALED_TABLE)
+#: The scaled law's constants in the ``scaled`` preset: p, κ, τ / h.
+SCALED_EXPONENT: float = _schema.SCALED_CONSTANTS["exponent"]
+SCALED_CLIP: float = _schema.SCALED_CONSTANTS["clip"]
+SCALED_TAU_PER_H: float = _schema.SCALED_CONSTANTS["tau_per_h"]
+#: The sampling periods the ``scaled`` preset supports, s (``presets::kScaledHMin``, ``kScaledHMax``):
 #: there its table, extended along its end segments, gives finite parameters valid in double and float.
-ROBUST_H_RANGE: Tuple[float, float] = _schema.ROBUST_H_RANGE
+SCALED_H_RANGE: Tuple[float, float] = _schema.SCALED_H_RANGE
+#: The method of the ``robust`` preset (C++ include/sidiff/robust.hpp, C ``SIDIFF_ROBUST_METHOD``).
+ROBUST_METHOD = "kalman_bank"
 
 
-def robust(h: float) -> Config:
-    """The ``robust`` preset for sampling period ``h``: the scaled law on both stages.
+def scaled(h: float) -> Config:
+    """The ``scaled`` preset for sampling period ``h``: the scaled law on both stages, tuned once per h.
 
     The scaled law (docs/spec.md §4.1) with p = 2/7, κ = 4, τ = 20 h
     (``"exact"`` low-pass), θ_max = 1; λ1, λ2, α and σ₀ of each stage from
-    :data:`ROBUST_TABLE`, linear in log10 h between its rows (h = 0.002, 0.02,
+    :data:`SCALED_TABLE`, linear in log10 h between its rows (h = 0.002, 0.02,
     0.2 s) and along its end segments beyond them (α kept in [0, 0.95]), as
-    ``sidiff::presets::robust`` computes them. docs/tuning.md says what it was
-    tuned on and how it scores.
+    ``sidiff::presets::scaled`` computes them. docs/tuning.md says what it was
+    tuned on and how it scores; it was the ``robust`` preset before that became
+    :func:`robust` (kalman_bank), which scores better untuned.
 
     Parameters
     ----------
@@ -701,15 +707,15 @@ def robust(h: float) -> Config:
     Raises
     ------
     ConfigError
-        ``h`` when it is not a finite number > 0, or outside :data:`ROBUST_H_RANGE`.
+        ``h`` when it is not a finite number > 0, or outside :data:`SCALED_H_RANGE`.
     """
     h = _check_field("h", h)
-    lo_h, hi_h = ROBUST_H_RANGE
+    lo_h, hi_h = SCALED_H_RANGE
     if not lo_h <= h <= hi_h:
-        raise ConfigError("h", f"out of range for the robust preset, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
+        raise ConfigError("h", f"out of range for the scaled preset, allowed [{lo_h:g}, {hi_h:g}] (seconds), got {h!r}")
     x = math.log10(h)
-    i = 0 if x < ROBUST_TABLE[1][0] else 1
-    lo, hi = ROBUST_TABLE[i], ROBUST_TABLE[i + 1]
+    i = 0 if x < SCALED_TABLE[1][0] else 1
+    lo, hi = SCALED_TABLE[i], SCALED_TABLE[i + 1]
     w = (x - lo[0]) / (hi[0] - lo[0])
 
     def mix(col: int, st: int) -> float:
@@ -719,56 +725,92 @@ def robust(h: float) -> Config:
     stages = []
     for st in range(2):
         alpha = min(max(mix(3, st), 0.0), 0.95)
-        ad = Adaptation(gain=_DEFAULT["gain"], epsilon=_DEFAULT["epsilon"], tau=ROBUST_TAU_PER_H * h,
-                        lp=_schema.ROBUST_CONSTANTS["lp"], theta_max=_schema.ROBUST_CONSTANTS["theta_max"],
-                        law="scaled", noise_ref=10.0 ** mix(4, st), exponent=ROBUST_EXPONENT,
-                        clip=ROBUST_CLIP)
+        ad = Adaptation(gain=_DEFAULT["gain"], epsilon=_DEFAULT["epsilon"], tau=SCALED_TAU_PER_H * h,
+                        lp=_schema.SCALED_CONSTANTS["lp"], theta_max=_schema.SCALED_CONSTANTS["theta_max"],
+                        law="scaled", noise_ref=10.0 ** mix(4, st), exponent=SCALED_EXPONENT,
+                        clip=SCALED_CLIP)
         stages.append(Stage(lambda1=10.0 ** mix(1, st), lambda2=10.0 ** mix(2, st), alpha=alpha, theta=0.0,
                             adaptation=ad))
     return Config(h=h, stages=Stages(a=stages[0], b=stages[1])).validate()
 
 
-#: The named presets; ``robust`` takes the sampling period (``preset("robust", h=0.001)``).
-PRESETS: Dict[str, Callable[..., Config]] = {
+def robust(h: float) -> "BaselineConfig":
+    """The ``robust`` preset for sampling period ``h``: the method kalman_bank at its defaults.
+
+    What to run when nothing is tuned (docs/tuning.md): 49 Kalman lanes, the most likely reported per
+    sample, an outlier gate (docs/spec.md §10); it needs h alone and nothing in the input's unit. Run it
+    with :func:`sidiff.make` (or ``sidiff.baselines.make``); it is no :class:`Config` of the cascade, whose
+    tuned-once preset is :func:`scaled`. The same as C++ ``sidiff::presets::robust(h)``.
+
+    Parameters
+    ----------
+    h : float
+        Sampling period [s]: any finite h > 0 (the lanes are in its units; no table, no range).
+
+    Returns
+    -------
+    BaselineConfig
+        ``default_config("kalman_bank", h)``: new and validated (``memory`` 1000 samples, ``hold`` 5).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``h`` when it is not a finite number > 0.
+    """
+    return default_config(ROBUST_METHOD, h)
+
+
+#: The named presets: the cascade's (``scaled`` takes the sampling period) and ``robust``, kalman_bank's
+#: defaults for h (``preset("robust", h=0.001)``).
+PRESETS: Dict[str, Callable[..., Union[Config, "BaselineConfig"]]] = {
     "paper-constant": paper_constant,
     "paper-adaptive": paper_adaptive,
+    "scaled": scaled,
     "robust": robust,
 }
 
 
-def preset(name: str, h: Optional[float] = None) -> Config:
-    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``, ``robust``).
+@overload
+def preset(name: Literal["robust"], h: Optional[float] = None) -> "BaselineConfig": ...  # type: ignore[misc]
+@overload
+def preset(name: str, h: Optional[float] = None) -> Config: ...
+
+
+def preset(name: str, h: Optional[float] = None) -> Union[Config, "BaselineConfig"]:
+    """A fresh copy of a named preset (``paper-constant``, ``paper-adaptive``, ``scaled``, ``robust``).
 
     The paper's two are as printed (made for h = 0.2 s); ``paper-adaptive``
     keeps θ_max = 1, which can stop a stage from correcting (see
     :func:`paper_adaptive`): for use, set ``theta_max = 0.9`` on both stages.
-    ``robust`` (:func:`robust`) is made for any h and needs it.
+    ``scaled`` (:func:`scaled`) is made for any h and needs it; so is ``robust``
+    (:func:`robust`), the method kalman_bank, whose configuration is a
+    :class:`BaselineConfig` (run it with :func:`sidiff.make`).
 
     Parameters
     ----------
     name : str
         A key of :data:`PRESETS`.
     h : float, optional
-        Sampling period [s]: required by ``robust``; for the paper's presets
+        Sampling period [s]: required by ``scaled`` and ``robust``; for the paper's presets
         it replaces their h (0.2 s) and nothing else.
 
     Returns
     -------
-    Config
-        A new configuration (changing it does not change the preset).
+    Config or BaselineConfig
+        A new configuration (changing it does not change the preset); a BaselineConfig for ``robust``.
 
     Raises
     ------
     ConfigError
-        ``preset`` for an unknown name, ``h`` for ``robust`` without a valid h.
+        ``preset`` for an unknown name, ``h`` for ``scaled`` or ``robust`` without a valid h.
     """
     if name not in PRESETS:
         raise ConfigError("preset", f"unknown preset {name!r}; allowed: {', '.join(PRESETS)}")
-    if name == "robust":
+    if name in ("scaled", "robust"):
         if h is None:
-            raise ConfigError("h", "the robust preset needs the sampling period: preset(\"robust\", h=...)")
-        return robust(h)
-    config = PRESETS[name]()
+            raise ConfigError("h", f"the {name} preset needs the sampling period: preset(\"{name}\", h=...)")
+        return PRESETS[name](h)
+    config = paper_constant() if name == "paper-constant" else paper_adaptive()
     if h is not None:
         config.h = _check_field("h", h)
         config.validate()

@@ -55,19 +55,19 @@ int main(void) {
   CHECK(strcmp(sidiff_status_string((sidiff_status)(0 SIDIFF_STATUS_TABLE(SIDIFF_TEST_ROW))), "unknown") ==
         0); /* one past the table's last row */
 
-  /* The robust preset outside its supported h (issue 21, 11): SIDIFF_INVALID_H, and validation names
+  /* The scaled preset outside its supported h (issue 21, 11): SIDIFF_INVALID_H, and validation names
    * h and the preset's range, not a stage field the caller never set. */
   sidiff_config rob;
-  CHECK(sidiff_config_robust(&rob, 0.001) == SIDIFF_OK);
+  CHECK(sidiff_config_scaled(&rob, 0.001) == SIDIFF_OK);
   CHECK(sidiff_validate(&rob, &field, &range) == SIDIFF_OK);
-  CHECK(sidiff_config_robust(&rob, 1e-6) == SIDIFF_OK && sidiff_config_robust(&rob, 10.0) == SIDIFF_OK);
+  CHECK(sidiff_config_scaled(&rob, 1e-6) == SIDIFF_OK && sidiff_config_scaled(&rob, 10.0) == SIDIFF_OK);
   const double outside[] = {1e-300, 1e300, 1e-127, 11.0, 0.0, -1.0};
   for (int i = 0; i < 6; ++i) {
-    CHECK(sidiff_config_robust(&rob, outside[i]) == SIDIFF_INVALID_H);
+    CHECK(sidiff_config_scaled(&rob, outside[i]) == SIDIFF_INVALID_H);
     CHECK(sidiff_validate(&rob, &field, &range) == SIDIFF_INVALID_H);
-    CHECK(strcmp(field, "h") == 0 && strstr(range, "the robust preset: [1e-06, 10]") != NULL);
+    CHECK(strcmp(field, "h") == 0 && strstr(range, "the scaled preset: [1e-06, 10]") != NULL);
   }
-  CHECK(sidiff_config_robust(NULL, 0.001) == SIDIFF_NULL_ARGUMENT);
+  CHECK(sidiff_config_scaled(NULL, 0.001) == SIDIFF_NULL_ARGUMENT);
 
   sidiff_cascade* c = NULL;
   CHECK(sidiff_cascade_size() <= sizeof storage.bytes);
@@ -155,7 +155,7 @@ int main(void) {
   {
     static sidiff_image rimg;
     sidiff_config rcfg;
-    sidiff_config_robust(&rcfg, 0.01);
+    sidiff_config_scaled(&rcfg, 0.01);
     CHECK(sidiff_image_from_config(&rcfg, &rimg) == SIDIFF_OK);
     CHECK(rimg.b.scaled == 1 && rimg.checksum != 0);
     CHECK(sidiff_cascade_init_image(storage2.bytes, sizeof storage2.bytes, &rimg, &from_image) == SIDIFF_OK);

@@ -92,6 +92,15 @@ int main(void) {
     }
   }
   CHECK(found_cascade);
+  {
+    /* The robust preset from C: its method at its defaults, in caller memory; a 0.5 m/s ramp at 1 kHz. */
+    sidiff_differentiator* d = NULL;
+    sidiff_estimate e;
+    CHECK(strcmp(SIDIFF_ROBUST_METHOD, "kalman_bank") == 0);
+    CHECK(sidiff_differentiator_init(memory, sizeof memory, SIDIFF_ROBUST_METHOD, 0.001, &d) == SIDIFF_OK);
+    for (int k = 0; k < 200; ++k) e = sidiff_differentiator_step(d, (sidiff_real)(0.5 * 0.001 * k));
+    CHECK(e.valid == 1 && fabs((double)e.z2_a - 0.5) < 1e-3); /* float: the ramp's rounding */
+  }
   CHECK(sidiff_differentiator_size("savitzky") == 0);
   CHECK(sidiff_differentiator_size(NULL) == 0);
   {

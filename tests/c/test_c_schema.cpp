@@ -55,7 +55,7 @@ int main() {
     // A field of the scaled law is checked under that law (docs/spec.md §4.1), the others under the paper's.
     const char* last = std::strrchr(f.path, '.');
     if (last && sidiff::is_law_field(last + 1) && std::strcmp(last + 1, "law") != 0)
-      sidiff_config_robust(&c, 0.01);
+      sidiff_config_scaled(&c, 0.01);
     else
       sidiff_config_paper_adaptive(&c);
     const CMember m = member(c, f.path);

@@ -266,7 +266,7 @@ TEST_CASE("bank states carry the scalar cascade's fingerprint", "[bank]") {
 // (position), 2.5e-14 (velocity), 1.6e-13 (acceleration), 2.6e-14 (θ); float
 // 2.9e-7, 1.4e-5, 8.6e-5, 1.2e-5.
 TEST_CASE("Bank matches the scalar cascade with the scaled law", "[bank]") {
-  Config c = presets::robust(0.01);
+  Config c = presets::scaled(0.01);
   c.a.adaptation.noise_ref = 1e-5;  // θ moves on these lanes (noise 1e-4)
   c.b.adaptation.noise_ref = 1e-4;
   compare<double, 8>(c, 1e-12, 1e-12, 1e-12, 1e-12);
@@ -310,7 +310,7 @@ void same_as_sse2_kernels(const Config& cfg) {
 TEST_CASE("the sse2 kernels of the dispatch are the inline bank, bit for bit", "[bank]") {
   same_as_sse2_kernels<double, 8>(presets::paper_adaptive());
   same_as_sse2_kernels<float, 16>(presets::paper_adaptive());
-  Config c = presets::robust(0.01);
+  Config c = presets::scaled(0.01);
   c.a.adaptation.noise_ref = 1e-5;
   same_as_sse2_kernels<float, 16>(c);
 }

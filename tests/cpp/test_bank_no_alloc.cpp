@@ -95,11 +95,11 @@ int main() {
   const long total = count<float, 16>(sidiff::presets::paper_adaptive()) +
                      count<double, 8>(sidiff::presets::paper_adaptive()) +
                      count<double, 3>(sidiff::presets::paper_constant()) +
-                     count<float, 16>(sidiff::presets::robust(0.001)) + count<double, 8>(sidiff::presets::robust(0.02));
+                     count<float, 16>(sidiff::presets::scaled(0.001)) + count<double, 8>(sidiff::presets::scaled(0.02));
   std::printf("bank allocations in 5 x %d steps: %ld\n", kSteps, total);
   const long dispatched = count_dispatched<float, 16>(sidiff::presets::paper_adaptive()) +
                           count_dispatched<double, 8>(sidiff::presets::paper_adaptive()) +
-                          count_dispatched<float, 16>(sidiff::presets::robust(0.001));
+                          count_dispatched<float, 16>(sidiff::presets::scaled(0.001));
   std::printf("allocations in the dispatched bank kernels (3 banks x 3 x %d steps per supported variant): %ld\n",
               kSteps / 5, dispatched);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));

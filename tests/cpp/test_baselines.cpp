@@ -1201,3 +1201,22 @@ TEST_CASE("kalman_bank: the lanes' table is consistent", "[baselines][kalman_ban
   }
   CHECK(static_cast<double>(static_cast<float>(kKalmanBankCountCap)) == kKalmanBankCountCap);
 }
+
+TEST_CASE("the robust preset is kalman_bank at its defaults for h", "[baselines][kalman_bank][robust]") {
+  static_assert(std::is_same_v<sidiff::Robust<double>, KalmanBank<double>>);
+  static_assert(std::is_same_v<sidiff::Robust<float>, KalmanBank<float>>);
+  for (double h : {1e-6, 0.001, 0.2, 10.0}) {
+    const KalmanBankConfig c = sidiff::presets::robust(h);
+    const KalmanBankConfig d = KalmanBankConfig::defaults(h);
+    CHECK(c.h_s == h);
+    CHECK(c.memory == d.memory);
+    CHECK(c.hold == d.hold);
+    CHECK(validate(c).ok());
+  }
+  CHECK(validate(sidiff::presets::robust(0.0)).status == Status::invalid_h);
+  // A ramp of 0.5 m/s at 1 kHz: the velocity after 200 samples is the slope (the lanes track a ramp exactly).
+  sidiff::Robust<double> d(sidiff::presets::robust(0.001));
+  Estimate<double> e;
+  for (int k = 0; k < 200; ++k) e = d.step(0.5 * 0.001 * k);
+  CHECK(std::fabs(e.velocity() - 0.5) < 1e-9);
+}

@@ -324,7 +324,7 @@ TEST_CASE("float follows double on the paper scenario", "[cascade][float]") {
 // 10^(−2/7) to rounding (measured 1.0000): the power law is what it checks.
 // Bounds: 3 % on σ̂ (twice the spread) and on the ratio.
 TEST_CASE("the scaled law: sigma-hat is the noise level and 1 - theta scales as sigma^-p", "[cascade][scaled]") {
-  Config cfg = presets::robust(0.01);
+  Config cfg = presets::scaled(0.01);
   cfg.a.adaptation.noise_ref = 1e-7;  // θ in (0, 1) for σ = 1e-4 and 1e-3
   const auto run = [&](double sigma, double& sigma_hat, double& one_minus_theta) {
     Cascade<double> c(cfg);
@@ -349,7 +349,7 @@ TEST_CASE("the scaled law: sigma-hat is the noise level and 1 - theta scales as 
 
 TEST_CASE("the scaled law: an outlier moves r by at most a factor 1 + d(kappa - 1), the stage by kappa e-bar",
           "[cascade][scaled]") {
-  Config cfg = presets::robust(0.01);
+  Config cfg = presets::scaled(0.01);
   Cascade<double> c(cfg), clean(cfg);
   std::mt19937 rng(3);
   std::normal_distribution<double> w(0.0, 1e-4);
@@ -368,7 +368,7 @@ TEST_CASE("the scaled law: an outlier moves r by at most a factor 1 + d(kappa - 
 }
 
 TEST_CASE("the scaled law: a saved state continues bit for bit, through NaN bursts", "[cascade][scaled]") {
-  Config cfg = presets::robust(0.02);
+  Config cfg = presets::scaled(0.02);
   Cascade<double> a(cfg), b(cfg);
   std::mt19937 rng(5);
   std::normal_distribution<double> w(0.0, 1e-4);

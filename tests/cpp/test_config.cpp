@@ -112,7 +112,7 @@ TEST_CASE("every rule of spec §6 gives its own status naming the field", "[conf
     INFO(r.name);
     const char* last = std::strrchr(r.field, '.');
     const bool scaled_field = last && is_law_field(last + 1) && std::strcmp(last + 1, "law") != 0;
-    Config c = scaled_field ? presets::robust(0.2) : presets::paper_adaptive();  // checked under its law
+    Config c = scaled_field ? presets::scaled(0.2) : presets::paper_adaptive();  // checked under its law
     r.breaks(c);
     const Validation v = validate(c);
     CHECK(v.status == r.status);
@@ -139,7 +139,7 @@ TEST_CASE("rules that only apply with adaptation", "[config]") {
   e.a.adaptation.tau_s = e.h_s;  // h = tau is allowed (the paper's case)
   CHECK(validate(e).ok());
   // Each law checks its own fields only (docs/spec.md §4.1).
-  Config s = presets::robust(2.0);  // the paper's 1 Hz cut-off would be above Nyquist here
+  Config s = presets::scaled(2.0);  // the paper's 1 Hz cut-off would be above Nyquist here
   s.a.adaptation.gain = -1.0;
   s.b.adaptation.hp_order = 99;
   CHECK(validate(s).ok());
@@ -303,9 +303,9 @@ TEST_CASE("float refuses a high-pass below its domain, naming the cut-off; doubl
   CHECK(bank.configure(c).status == Status::float_hp_cutoff);
 }
 
-TEST_CASE("the robust preset: the table's rows at their h, log-linear between, valid for every h", "[config][robust]") {
-  for (const presets::RobustRow& row : presets::kRobustTable) {
-    const Config c = presets::robust(std::pow(10.0, row.log10_h));
+TEST_CASE("the scaled preset: the table's rows at their h, log-linear between, valid for every h", "[config][scaled]") {
+  for (const presets::ScaledRow& row : presets::kScaledTable) {
+    const Config c = presets::scaled(std::pow(10.0, row.log10_h));
     CHECK(validate(c).ok());
     CHECK(c.a.adaptation.law == AdaptationLaw::scaled);
     CHECK(c.b.adaptive);
@@ -315,42 +315,43 @@ TEST_CASE("the robust preset: the table's rows at their h, log-linear between, v
     CHECK(c.a.adaptation.tau_s == Approx(20.0 * c.h_s));
   }
   // Halfway (in log h) between two rows: the mean of their logs.
-  const presets::RobustRow& lo = presets::kRobustTable[0];
-  const presets::RobustRow& hi = presets::kRobustTable[1];
-  const Config mid = presets::robust(std::pow(10.0, 0.5 * (lo.log10_h + hi.log10_h)));
+  const presets::ScaledRow& lo = presets::kScaledTable[0];
+  const presets::ScaledRow& hi = presets::kScaledTable[1];
+  const Config mid = presets::scaled(std::pow(10.0, 0.5 * (lo.log10_h + hi.log10_h)));
   CHECK(std::log10(mid.a.lambda1) == Approx(0.5 * (lo.log10_lambda1[0] + hi.log10_lambda1[0])).margin(1e-12));
   for (double e = -6.0; e <= 1.0; e += 0.25) {  // 1 µs to 10 s
     INFO("h = 1e" << e);
-    const Config c = presets::robust(std::pow(10.0, e));
+    const Config c = presets::scaled(std::pow(10.0, e));
     CHECK(validate(c).ok());
     CHECK(validate_for<float>(c).ok());
     CHECK(c.a.alpha >= 0.0);
     CHECK(c.b.alpha <= 0.95);
   }
-  CHECK(validate(presets::robust(0.0)).status == Status::invalid_h);
-  CHECK(validate(presets::robust(std::nan(""))).status == Status::invalid_h);
+  CHECK(validate(presets::scaled(0.0)).status == Status::invalid_h);
+  CHECK(validate(presets::scaled(std::nan(""))).status == Status::invalid_h);
 }
 
-// issue 21 (11): robust(1e300) named stages.b.lambda2, robust(1e-127) stages.a.adaptation.noise_ref,
+// issue 21 (11): the scaled preset (then named robust) at 1e300 named stages.b.lambda2, at 1e-127
+// stages.a.adaptation.noise_ref,
 // fields the caller never set. Outside its supported h the preset is refused naming h and the range.
-TEST_CASE("the robust preset outside its supported h is refused naming h and the range", "[config][robust]") {
-  CHECK(validate_for<float>(presets::robust(presets::kRobustHMin)).ok());
-  CHECK(validate_for<float>(presets::robust(presets::kRobustHMax)).ok());
+TEST_CASE("the scaled preset outside its supported h is refused naming h and the range", "[config][scaled]") {
+  CHECK(validate_for<float>(presets::scaled(presets::kScaledHMin)).ok());
+  CHECK(validate_for<float>(presets::scaled(presets::kScaledHMax)).ok());
   char lo[32], hi[32];
-  std::snprintf(lo, sizeof lo, "%g", presets::kRobustHMin);
-  std::snprintf(hi, sizeof hi, "%g", presets::kRobustHMax);
-  const std::string range = std::string("the robust preset: [") + lo + ", " + hi + "]";
-  for (double h : {1e300, 1e-127, 1e-300, presets::kRobustHMax * 1.01, presets::kRobustHMin / 1.01, 0.0, -1.0,
+  std::snprintf(lo, sizeof lo, "%g", presets::kScaledHMin);
+  std::snprintf(hi, sizeof hi, "%g", presets::kScaledHMax);
+  const std::string range = std::string("the scaled preset: [") + lo + ", " + hi + "]";
+  for (double h : {1e300, 1e-127, 1e-300, presets::kScaledHMax * 1.01, presets::kScaledHMin / 1.01, 0.0, -1.0,
                    std::numeric_limits<double>::infinity()}) {
     INFO("h = " << h);
-    const Validation v = validate(presets::robust(h));
+    const Validation v = validate(presets::scaled(h));
     CHECK(v.status == Status::invalid_h);
     CHECK(std::string(v.field()) == "h");
     CHECK(std::string(v.range()).find(range) != std::string::npos);  // the numbers of config.hpp
   }
 #if SIDIFF_HAS_EXCEPTIONS
   try {
-    Cascade<double> c(presets::robust(1e300));
+    Cascade<double> c(presets::scaled(1e300));
     FAIL("accepted");
   } catch (const ConfigError& e) {
     CHECK(std::string(e.what()).rfind("h: out of range, allowed", 0) == 0);
@@ -367,7 +368,7 @@ TEST_CASE("a configuration's fingerprint is what its JSON says: a scaled stage's
           "[config][fingerprint]") {
   CHECK(config_fingerprint(presets::paper_adaptive(), 8) == 0x9b19805af0b44588u);
   CHECK(config_fingerprint(presets::paper_constant(), 8) == 0x1e7725abc471c4c6u);
-  CHECK(config_fingerprint(presets::robust(0.01), 8) == 0x386140184f1306f5u);
+  CHECK(config_fingerprint(presets::scaled(0.01), 8) == 0x386140184f1306f5u);
   Config edited = presets::paper_adaptive();
   edited.b.adaptation.law = AdaptationLaw::scaled;
   Config reloaded = edited;
@@ -402,11 +403,11 @@ TEST_CASE("a paper-law stage ignores the scaled law's fields in its fingerprint,
   p.a.adaptation.noise_ref = 0.5;  // unused by the paper's law
   p.b.adaptation.clip = 9.0;
   CHECK(config_fingerprint(p, 8) == f0);
-  Config s = presets::robust(0.01);
+  Config s = presets::scaled(0.01);
   const std::uint64_t g0 = config_fingerprint(s, 8);
   s.a.adaptation.noise_ref *= 2.0;
   CHECK(config_fingerprint(s, 8) != g0);
-  s = presets::robust(0.01);
+  s = presets::scaled(0.01);
   s.b.adaptation.exponent = 0.5;
   CHECK(config_fingerprint(s, 8) != g0);
 }

@@ -89,7 +89,7 @@ TEST_CASE("the firmware object: right-sized, no configuration copy, the same num
   CHECK(sizeof(Firmware) < sizeof(Cascade<float>));
   // Order-4 high-pass (the paper's) and the scaled law fit; the same arithmetic
   // as the full object, so bit for bit the same estimates and saved states.
-  for (const Config& cfg : {presets::paper_adaptive(), presets::robust(0.01)}) {
+  for (const Config& cfg : {presets::paper_adaptive(), presets::scaled(0.01)}) {
     Cascade<float> full;
     Firmware fw;
     REQUIRE(full.configure(cfg).ok());
@@ -123,16 +123,16 @@ TEST_CASE("the firmware object refuses a high-pass beyond its capacity, naming t
 
 // The fast power in the cascade: float with fast_powf and float with std::pow,
 // each against double, on a noisy two-sine signal with the paper's adaptive
-// preset (h = 0.2 s, 1000 steps) and with the robust preset at 1 kHz. The
+// preset (h = 0.2 s, 1000 steps) and with the scaled preset at 1 kHz. The
 // power's own error (≤ 5e-6 relative at the stage's |t| ≲ 30) enters as one
 // more rounding of |e|^(1−α), which ⌈e⌋^α amplifies near e = 0 as it does
 // float's rounding: the float cascade's error is made by the recursion, not
 // by the power. Bound: twice std::pow's error per column, plus 1e-6 of the
 // column's scale for columns where that error is near 0. Measured ratios
 // fast / std::pow of the worst errors (z1_a, z2_a, z1_b, z2_b, θ_b): paper
-// preset 1.00, 1.01, 0.95, 0.94, 0.99; robust preset 1.00, 1.07, 1.07, 0.41, 1.00.
+// preset 1.00, 1.01, 0.95, 0.94, 0.99; scaled preset 1.00, 1.07, 1.07, 0.41, 1.00.
 TEST_CASE("the cascade with the fast power follows double as closely as with std::pow", "[firmware][fast_pow]") {
-  for (const Config& cfg : {presets::paper_adaptive(), presets::robust(0.001)}) {
+  for (const Config& cfg : {presets::paper_adaptive(), presets::scaled(0.001)}) {
     Cascade<double> d(cfg);
     Cascade<float> x(cfg);
     Cascade<float, FirmwareOptions<true>> f;
@@ -165,7 +165,7 @@ TEMPLATE_TEST_CASE("a cascade image loads and runs as the configured cascade", "
   hp8.b.adaptation.hp_order = 8;
   hp8.init = Init::zero;
   hp8.projector = Projector::printed;
-  for (const Config& cfg : {presets::paper_adaptive(), presets::paper_constant(), presets::robust(0.001), hp8}) {
+  for (const Config& cfg : {presets::paper_adaptive(), presets::paper_constant(), presets::scaled(0.001), hp8}) {
     const Cascade<S> src(cfg);
     Loaded dst;
     REQUIRE(dst.load(src.image()).ok());
@@ -213,7 +213,7 @@ TEMPLATE_TEST_CASE("a corrupted cascade image is refused naming the field", "[fi
   using S = TestType;
   using Loaded = Cascade<S, CascadeOptions<kMaxHpOrder, false, false>>;
   const CascadeImage<S> paper = Cascade<S>(presets::paper_adaptive()).image();
-  const CascadeImage<S> scaled = Cascade<S>(presets::robust(0.01)).image();
+  const CascadeImage<S> scaled = Cascade<S>(presets::scaled(0.01)).image();
   Loaded dst;
   REQUIRE(dst.load(paper).ok());
   REQUIRE(dst.load(scaled).ok());
@@ -300,7 +300,7 @@ TEMPLATE_TEST_CASE("every image of a valid configuration loads", "[firmware][ima
   using S = TestType;
   using Loaded = Cascade<S, CascadeOptions<kMaxHpOrder, false, false>>;
   std::vector<Config> configs;
-  for (double e = -6.0; e <= 1.0; e += 0.25) configs.push_back(presets::robust(std::pow(10.0, e)));
+  for (double e = -6.0; e <= 1.0; e += 0.25) configs.push_back(presets::scaled(std::pow(10.0, e)));
   for (int order = 1; order <= kMaxHpOrder; ++order)
     for (double h : {1e-4, 1e-3, 0.2}) {
       Config c = presets::paper_adaptive();

@@ -2,7 +2,7 @@
 // Real-time rule: after construction, step() allocates nothing. Every
 // allocation route is counted (counting_new.hpp); the test first checks that
 // the counter sees one allocation by each route, then runs 10^5 steps per cascade type
-// (adaptive and constant, the paper's law and the scaled one of the robust preset, double and float,
+// (adaptive and constant, the paper's law and the scaled one of the scaled preset, double and float,
 // NaN bursts included) and per
 // baseline differentiator (the seven methods, double and float, at h = 0.2 s
 // and h = 1 ms, FOAW with its longest windows), then the dispatched kernels
@@ -148,18 +148,18 @@ int main() {
       allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::paper_constant(), n),
       allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::paper_adaptive(), n),
       allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::paper_constant(), n),
-      allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::robust(0.001), n),  // the scaled law
-      allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::robust(0.001), n),
+      allocations_in_steps<sidiff::Cascade<double>>(sidiff::presets::scaled(0.001), n),  // the scaled law
+      allocations_in_steps<sidiff::Cascade<float>>(sidiff::presets::scaled(0.001), n),
       // The firmware object (docs/firmware.md) with the fast power.
       allocations_in_steps<sidiff::Cascade<float, sidiff::FirmwareOptions<true>>>(sidiff::presets::paper_adaptive(), n),
-      allocations_in_steps<sidiff::Cascade<float, sidiff::FirmwareOptions<true>>>(sidiff::presets::robust(0.001), n),
+      allocations_in_steps<sidiff::Cascade<float, sidiff::FirmwareOptions<true>>>(sidiff::presets::scaled(0.001), n),
   };
   long total = 0;
   for (long c : counts) total += c;
   std::printf("allocations in %d steps x 8 cascades: %ld\n", n, total);
   const long dispatched = dispatched_allocations<double>(sidiff::presets::paper_adaptive(), n) +
                           dispatched_allocations<float>(sidiff::presets::paper_adaptive(), n) +
-                          dispatched_allocations<double>(sidiff::presets::robust(0.001), n) +
+                          dispatched_allocations<double>(sidiff::presets::scaled(0.001), n) +
                           dispatched_allocations<float>(sidiff::presets::paper_constant(), n);
   std::printf(
       "allocations in the dispatched kernels (4 cascades x 2 x %d steps per supported variant: sse2%s%s): %ld\n", n,

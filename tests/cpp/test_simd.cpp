@@ -91,9 +91,9 @@ bool same_estimate(const Estimate<S>& a, const Estimate<S>& b) {
 std::vector<Config> configs() {
   Config fast = presets::paper_adaptive();
   fast.h_s = 1e-3;
-  Config scaled = presets::robust(0.01);
+  Config scaled = presets::scaled(0.01);
   scaled.a.adaptation.noise_ref = 1e-5;  // θ moves (noise 1e-4)
-  return {presets::paper_adaptive(), presets::paper_constant(), fast, presets::robust(0.001), scaled};
+  return {presets::paper_adaptive(), presets::paper_constant(), fast, presets::scaled(0.001), scaled};
 }
 
 // The estimates of the headers' inline cascade (this baseline translation unit).
@@ -233,7 +233,7 @@ std::array<double, 4> bank_diff(const std::vector<BankEstimate<S, C>>& a, const 
 template <class S, int C>
 void check_bank_variants(const std::array<double, 4>& tol, bool wide_variants_equal) {
   KeepVariant keep;
-  Config scaled = presets::robust(0.01);
+  Config scaled = presets::scaled(0.01);
   scaled.a.adaptation.noise_ref = 1e-5;
   scaled.b.adaptation.noise_ref = 1e-4;
   const Config cfgs[] = {presets::paper_adaptive(), presets::paper_constant(), scaled};

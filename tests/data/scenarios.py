@@ -58,10 +58,10 @@ class Scenario(SignalScenario):
     sets: Tuple[str, ...] = ()
 
     def config(self) -> Config:
-        if self.preset == "robust":    # made for its h: the first override, as sidiff_stream wants it
+        if self.preset == "scaled":    # made for its h: the first override, as sidiff_stream wants it
             head, _, value = self.sets[0].partition("=")
-            assert head == "h", "a robust scenario's first override is h=VALUE"
-            return apply_sets(preset("robust", h=float(value)), self.sets[1:])
+            assert head == "h", "a scaled-preset scenario's first override is h=VALUE"
+            return apply_sets(preset("scaled", h=float(value)), self.sets[1:])
         return apply_sets(preset(self.preset), self.sets)
 
     def stream_args(self) -> List[str]:
@@ -75,7 +75,7 @@ def apply_sets(config: Config, sets) -> Config:
 
 
 #: The scaled law (docs/spec.md §4.1) on both stages, from the paper's Case 2 (independent of the
-#: robust preset's table, so that a retuning of the preset changes no golden file).
+#: scaled preset's table, so that a retuning of the preset changes no golden file).
 SCALED = ("stages.a.adaptation.law=scaled", "stages.b.adaptation.law=scaled",
           "stages.a.adaptation.noise_ref=1e-5", "stages.b.adaptation.noise_ref=3e-4",
           "stages.a.adaptation.lp=exact", "stages.b.adaptation.lp=exact")
@@ -150,8 +150,8 @@ SCENARIOS: List[Scenario] = [
     Scenario("scaled_a_constant_b_zero_init", "paper-adaptive",
              ("h=0.02", "stages.a.adaptation.law=scaled", "stages.a.adaptation.noise_ref=1e-5",
               "stages.b.adaptation=null", "init=zero"), signal="accel_steps", noise=1e-5, offset=0.3),
-    Scenario("robust_h1ms", "robust", ("h=0.001",), n=10000, signal="multisine", noise=1e-5),
-    Scenario("robust_h0p2_quantised", "robust", ("h=0.2",), quantisation=1e-5, noise=0.0),
+    Scenario("scaled_preset_h1ms", "scaled", ("h=0.001",), n=10000, signal="multisine", noise=1e-5),
+    Scenario("scaled_preset_h0p2_quantised", "scaled", ("h=0.2",), quantisation=1e-5, noise=0.0),
 ]
 
 

@@ -87,8 +87,8 @@ int main() {
         cfg = sidiff::presets::paper_constant();
       else if (std::strcmp(a, "paper-adaptive") == 0)
         cfg = sidiff::presets::paper_adaptive();
-      else if (std::strcmp(a, "robust") == 0 && b)
-        cfg = sidiff::presets::robust(std::strtod(b, nullptr));
+      else if (std::strcmp(a, "scaled") == 0 && b)
+        cfg = sidiff::presets::scaled(std::strtod(b, nullptr));
       else
         return fail("unknown preset");
     } else if (std::strcmp(key, "set") == 0 && a && b) {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The cost of a step on the Cortex-M4F (QEMU mps2-an386, -icount shift=0):
-// instructions per step of Cascade<float> (constant, adaptive, robust) and of
+// instructions per step of Cascade<float> (constant, adaptive, the scaled preset) and of
 // every baseline in float, the object's bytes and the stack a step uses.
 // Prints "key value" lines that run_mcu.py turns into build/mcu/mcu.json.
 //
@@ -149,8 +149,8 @@ int main() {
     measure("capi_adaptive", capi, capi_out, floor, static_cast<std::uint32_t>(sidiff_cascade_size()));
   }
   make_signal(0.001);
-  cascade<Full>("cascade_robust_h1ms", sidiff::presets::robust(0.001), floor);
-  cascade<FirmwareFast>("cascade_robust_h1ms_fastpow", sidiff::presets::robust(0.001), floor);
+  cascade<Full>("cascade_scaled_h1ms", sidiff::presets::scaled(0.001), floor);
+  cascade<FirmwareFast>("cascade_scaled_h1ms_fastpow", sidiff::presets::scaled(0.001), floor);
 
   make_signal(0.2);
   // Outlier bursts of 1, 5 and 7 samples (kalman_bank's gate: a run dropped, one as long as its hold, one that

@@ -63,8 +63,8 @@ def job_lines(args: list[str]) -> list[str]:
             i += 2
         else:
             raise SystemExit(f"run_golden_mcu: unsupported argument {args[i]}")
-    if preset == "robust":  # made for its h: the first --set, as sidiff_stream wants it
-        lines.append(f"preset robust {sets.pop(0)[1]}")
+    if preset == "scaled":  # made for its h: the first --set, as sidiff_stream wants it
+        lines.append(f"preset scaled {sets.pop(0)[1]}")
     else:
         lines.append(f"preset {preset}")
     lines += [f"set {k} {v}" for k, v in sets]

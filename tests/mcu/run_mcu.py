@@ -94,7 +94,7 @@ def main() -> int:
            "mcu_flash_image_fastpow_added_bytes": image_fast - empty,
            "mcu_image_check": (check.stdout + check.stderr).strip()}
     for name in ("cascade_constant", "cascade_adaptive", "cascade_adaptive_firmware", "cascade_adaptive_fastpow",
-                 "cascade_robust_h1ms", "cascade_robust_h1ms_fastpow"):
+                 "cascade_scaled_h1ms", "cascade_scaled_h1ms_fastpow"):
         res[f"mcu_{name}_instructions_per_step"] = methods[name]["instructions_per_step"]
     res["mcu_cascade_float_bytes"] = methods["cascade_adaptive"]["object_bytes"]
     res["mcu_cascade_float_firmware_bytes"] = methods["cascade_adaptive_firmware"]["object_bytes"]

@@ -52,11 +52,11 @@ def test_what_the_json_carries_still_counts():
     assert config_fingerprint(c) != before
 
 
-def test_paper_and_robust_fingerprints_are_unchanged():
+def test_paper_and_scaled_fingerprints_are_unchanged():
     # The values before the fix (and the C++ library's: tests/cpp/test_config.cpp).
     assert config_fingerprint(preset("paper-adaptive")) == "9b19805af0b44588"
     assert config_fingerprint(preset("paper-constant")) == "1e7725abc471c4c6"
-    assert config_fingerprint(preset("robust", h=0.01)) == "386140184f1306f5"
+    assert config_fingerprint(preset("scaled", h=0.01)) == "386140184f1306f5"
 
 
 def test_a_state_saved_before_the_json_round_trip_restores_after_it():

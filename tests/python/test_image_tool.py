@@ -3,7 +3,7 @@
 C initialiser of ``sidiff_image``; compiled here against the static C
 library, loaded with ``sidiff_cascade_init_image``, it runs bit for bit as
 the cascade configured from the same arguments (and as the Python Cascade),
-for the paper preset, the robust preset and settings through ``--set``.
+for the paper preset, the scaled preset and settings through ``--set``.
 A float image refuses to compile against the double C API, and bad
 arguments exit with status 2 and one line."""
 
@@ -48,13 +48,13 @@ def _samples(h: float, n: int = 1500) -> np.ndarray:
 
 CASES = [
     (["--preset", "paper-adaptive"], preset("paper-adaptive")),
-    (["--preset", "robust", "--set", "h=0.001"], preset("robust", h=0.001)),
+    (["--preset", "scaled", "--set", "h=0.001"], preset("scaled", h=0.001)),
     (["--preset", "paper-adaptive", "--set", "projector=printed", "--set", "init=zero",
       "--set", "stages.b.adaptation.hp_order=8"], None),
 ]
 
 
-@pytest.mark.parametrize("args,cfg", CASES, ids=["paper-adaptive", "robust", "printed-order8"])
+@pytest.mark.parametrize("args,cfg", CASES, ids=["paper-adaptive", "scaled", "printed-order8"])
 def test_an_image_compiled_into_a_c_program_runs_as_the_configured_cascade(args, cfg, tmp_path):
     cc = shutil.which("gcc") or shutil.which("cc")
     lib = BUILD / "libsidiff_c.a"
@@ -94,8 +94,8 @@ def test_a_float_image_does_not_compile_against_the_double_c_api(tmp_path):
 
 PA = ["--preset", "paper-adaptive"]
 BAD_ARGUMENTS = [
-    (["--preset", "robust"], "--preset robust: needs --set h=VALUE"),
-    (["--preset", "robust", "--set", "stages.a.alpha=0.5"], "its first --set must be h=VALUE"),
+    (["--preset", "scaled"], "--preset scaled: needs --set h=VALUE"),
+    (["--preset", "scaled", "--set", "stages.a.alpha=0.5"], "its first --set must be h=VALUE"),
     ([*PA, "--set", "stages.a.alpha=1.5"], "stages.a.alpha: out of range, allowed [0, 1) (invalid_alpha)"),
     ([*PA, "--set", "stages.a.lambda9=1"], "stages.a.lambda9: unknown field"),
     ([*PA, "--set", "projector=round"], "projector: unknown value 'round'; allowed: continuous, printed"),
@@ -105,16 +105,16 @@ BAD_ARGUMENTS = [
     ([*PA, "--set", "stages.a.adaptation.hp_order=2.5"], "stages.a.adaptation.hp_order: not an integer: '2.5'"),
     (["--preset", "paper-constant", "--set", "stages.a.adaptation.gain=2"], "this stage has no adaptation"),
     (["--preset", "paper-adaptive", "--preset", "robust"], "--preset: given twice"),
-    (["--preset", "fast"], "--preset: unknown preset 'fast'; allowed: paper-constant, paper-adaptive, robust"),
+    (["--preset", "fast"], "--preset: unknown preset 'fast'; allowed: paper-constant, paper-adaptive, scaled"),
     ([*PA, "--set", "h"], "--set: expected FIELD=VALUE, got 'h'"),
     ([*PA, "--set"], "--set: expected a value"),
     # issue 21 (7): a --set before the preset is refused, not dropped by it (it gave an h = 0.2 image)
     (["--set", "h=0.01", "--preset", "paper-constant"], "--set must come after --preset"),
-    # ... and the robust preset's h is given once (--set h twice gave h = 0.002 with the gains made for 1 ms)
-    (["--preset", "robust", "--set", "h=0.001", "--set", "h=0.002"], "h must be the first --set (given once)"),
-    # (11) the robust preset outside its supported h names h and the range
-    (["--preset", "robust", "--set", "h=1e300"], "h: out of range for --preset robust, allowed [1e-06, 10] (seconds)"),
-    (["--preset", "robust", "--set", "h=1e-127"], "allowed [1e-06, 10] (seconds), got 1e-127 (invalid_h)"),
+    # ... and the scaled preset's h is given once (--set h twice gave h = 0.002 with the gains made for 1 ms)
+    (["--preset", "scaled", "--set", "h=0.001", "--set", "h=0.002"], "h must be the first --set (given once)"),
+    # (11) the scaled preset outside its supported h names h and the range
+    (["--preset", "scaled", "--set", "h=1e300"], "h: out of range for --preset scaled, allowed [1e-06, 10] (seconds)"),
+    (["--preset", "scaled", "--set", "h=1e-127"], "allowed [1e-06, 10] (seconds), got 1e-127 (invalid_h)"),
     # (16) no preset: refused, not paper-adaptive
     ([], "--preset is required"),
     (["--float"], "--preset is required"),
@@ -133,10 +133,10 @@ def test_bad_arguments_exit_2_with_one_line(args, message):
 
 
 @pytest.mark.parametrize("args", [a for a, _ in BAD_ARGUMENTS] + [
-    ["--preset", "robust", "--set", "h=0.001"],
+    ["--preset", "scaled", "--set", "h=0.001"],
     ["--preset", "paper-constant", "--set", "h=0.01", "--set", "h=0.02"],
     ["--preset", "paper-adaptive", "--set", "stages.b.adaptation=null", "--set", "stages.b.adaptation=on"],
-    ["--preset", "robust", "--set", "h=10", "--set", "stages.a.alpha=0.5"],
+    ["--preset", "scaled", "--set", "h=10", "--set", "stages.a.alpha=0.5"],
 ])
 def test_sidiff_stream_and_sidiff_image_read_presets_and_sets_alike(args):
     # One parser (src/tool_set.hpp): the same argument lists accepted, the same refused with the
@@ -149,3 +149,18 @@ def test_sidiff_stream_and_sidiff_image_read_presets_and_sets_alike(args):
         assert s.stderr.startswith("sidiff_stream: error: ") and i.stderr.startswith("sidiff_image: ")
         s_msg = s.stderr[len("sidiff_stream: error: "):].replace(" or --method", "")
         assert s_msg == i.stderr[len("sidiff_image: "):]
+
+
+def test_the_robust_preset_has_no_image_and_is_a_method_in_sidiff_stream():
+    # The robust preset is no cascade (kalman_bank at its defaults): sidiff_image refuses it in one line,
+    # naming the scaled preset it can image instead; sidiff_stream runs it as --method kalman_bank.
+    i = subprocess.run([str(TOOL), "--preset", "robust", "--set", "h=0.001"], capture_output=True, text=True)
+    assert i.returncode == 2 and i.stdout == "" and len(i.stderr.splitlines()) == 1
+    assert "--preset robust: the robust preset is the method kalman_bank, not a cascade" in i.stderr
+    assert "--preset scaled" in i.stderr
+    stream = BUILD / "sidiff_stream"
+    a = subprocess.run([str(stream), "--preset", "robust", "--set", "h=0.001"], input="y\n1\n2\n",
+                       capture_output=True, text=True, check=True)
+    b = subprocess.run([str(stream), "--method", "kalman_bank", "--set", "h=0.001"], input="y\n1\n2\n",
+                       capture_output=True, text=True, check=True)
+    assert a.stdout == b.stdout and a.stdout.startswith("t,y,position,velocity,acceleration,valid\n")

@@ -110,9 +110,10 @@ def test_c_quick_start_compiles_and_runs(tmp_path):
                     str(lib), "-lstdc++", "-lm", "-o", str(tmp_path / "quick")], check=True)
     v, a = map(float, subprocess.run([str(tmp_path / "quick")], check=True, capture_output=True,
                                      text=True).stdout.split())
-    # 0.01 sin(t) at t = 5 s: velocity 0.01 cos(5) = 0.00284 (the preset lags on a noise-free sine:
-    # 0.00248 measured), acceleration -0.01 sin(5) = 0.00959.
-    assert abs(v - 0.01 * math.cos(5.0)) < 6e-4 and abs(a + 0.01 * math.sin(5.0)) < 1e-3
+    # 0.01 sin(t) at t = 5 s: velocity 0.01 cos(5) = 0.00284, acceleration -0.01 sin(5) = 0.00959 (the
+    # robust preset follows a noise-free sine without lag: both printed to their 5 digits; the bound is
+    # the printing's half unit and one more for the estimate).
+    assert abs(v - 0.01 * math.cos(5.0)) < 1.5e-5 and abs(a + 0.01 * math.sin(5.0)) < 1.5e-5
 
 
 def test_python_quick_start_runs():

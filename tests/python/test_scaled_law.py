@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-"""The scaled adaptation law (docs/spec.md §4.1) and the ``robust`` preset:
+"""The scaled adaptation law (docs/spec.md §4.1) and the ``scaled`` preset (named ``robust`` before the
+robust preset became kalman_bank's):
 configuration rules in Python, C++ and C, the reference against C++ in double
 and float, and the preset's interfaces (Python, CLI, sidiff_stream, C API).
 The golden files of the law are checked by ctest (golden.scaled_*) and live
@@ -18,7 +19,7 @@ import pytest
 
 import sidiff
 from sidiff import Cascade, ConfigError, ReferenceCascade, preset
-from sidiff.config import ROBUST_TABLE, Config
+from sidiff.config import SCALED_TABLE, Config
 from sidiff.reference import THIRD_DIFFERENCE_MEAN_ABS, noise_scale_update, theta_scaled
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,7 +37,7 @@ def _samples(n: int = 3000, h: float = 0.01, sigma: float = 1e-4, seed: int = 0)
 
 
 def _scaled(h: float = 0.01) -> Config:
-    cfg = preset("robust", h=h)
+    cfg = preset("scaled", h=h)
     cfg.stages.a.adaptation.noise_ref = 1e-5   # θ moves for σ = 1e-4 (the preset's own σ₀ may sit above it)
     cfg.stages.b.adaptation.noise_ref = 1e-4
     return cfg.validate()
@@ -170,7 +171,7 @@ def test_the_bank_runs_the_scaled_law_like_the_cascade():
         assert np.array_equal(out["valid"][:, ch], one.valid)
 
 
-# -- the robust preset ------------------------------------------------------------
+# -- the scaled preset ------------------------------------------------------------
 
 @pytest.mark.parametrize("backend", [Cascade, ReferenceCascade])
 def test_the_law_holds_the_constant_theta_cascade(backend):
@@ -182,7 +183,7 @@ def test_the_law_holds_the_constant_theta_cascade(backend):
     The lab's tuned space keeps θ_max = 1 (docs/results.md: tuning it too was measured and not kept)."""
     h, theta = 0.02, 0.6
     c1 = preset("paper-constant", h=h)
-    d = preset("robust", h=h).to_dict()
+    d = preset("scaled", h=h).to_dict()
     for st in "ab":
         s1 = getattr(c1.stages, st)
         s1.theta = theta
@@ -202,31 +203,31 @@ def test_the_law_holds_the_constant_theta_cascade(backend):
 
 def test_the_python_table_is_the_cpp_table_and_the_presets_agree():
     from sidiff import _core
-    cpp = _core.robust_table()
-    assert [tuple(r) for r in cpp] == [(r[0], *r[1], *r[2], *r[3], *r[4]) for r in ROBUST_TABLE]
-    from sidiff.config import ROBUST_H_RANGE
-    assert tuple(_core.robust_h_range) == ROBUST_H_RANGE
+    cpp = _core.scaled_table()
+    assert [tuple(r) for r in cpp] == [(r[0], *r[1], *r[2], *r[3], *r[4]) for r in SCALED_TABLE]
+    from sidiff.config import SCALED_H_RANGE
+    assert tuple(_core.scaled_h_range) == SCALED_H_RANGE
     from sidiff.cascade import to_core_config
     for h in (1e-4, 0.001, 0.002, 0.005, 0.02, 0.07, 0.2, 1.0):
-        ours, theirs = to_core_config(preset("robust", h=h)), _core.robust_config(h)
+        ours, theirs = to_core_config(preset("scaled", h=h)), _core.scaled_config(h)
         for f in _core.config_fields():
             assert ours.get_field(f["path"]) == pytest.approx(theirs.get_field(f["path"]), rel=1e-14, abs=0), \
                 (h, f["path"])
 
 
 @pytest.mark.parametrize("h", [1e-127, 1e-300, 9.9e-7, 10.01, 1e300])
-def test_robust_outside_its_h_range_names_h_and_the_range_in_every_front_end(h, tmp_path):
+def test_scaled_preset_outside_its_h_range_names_h_and_the_range_in_every_front_end(h, tmp_path):
     # Before: an OverflowError traceback (Python) and errors naming stages.a.adaptation.noise_ref or
     # stages.b.lambda2, fields the user never set (C, C++, sidiff_stream).
     with pytest.raises(ConfigError) as e:
-        preset("robust", h=h)
+        preset("scaled", h=h)
     assert e.value.field == "h" and "allowed [1e-06, 10]" in str(e.value)
     inp = tmp_path / "in.csv"
     inp.write_text("y\n0\n", encoding="ascii")
-    p = subprocess.run([sys.executable, "-m", "sidiff", "differentiate", "--preset", "robust", "--h", repr(h),
+    p = subprocess.run([sys.executable, "-m", "sidiff", "differentiate", "--preset", "scaled", "--h", repr(h),
                         "--input", str(inp), "--output", str(tmp_path / "out.csv")], capture_output=True, text=True,
                        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
-    assert p.returncode == 2 and len(p.stderr.splitlines()) == 1 and "h: out of range for the robust preset" in p.stderr
+    assert p.returncode == 2 and len(p.stderr.splitlines()) == 1 and "h: out of range for the scaled preset" in p.stderr
     # tune --data at such an h: before, a ZeroDivisionError or OverflowError traceback after reading the log.
     rec = tmp_path / "rec.csv"
     rec.write_text("y\n" + "".join(f"{0.01 * math.sin(0.01 * k)!r}\n" for k in range(500)), encoding="ascii")
@@ -238,47 +239,47 @@ def test_robust_outside_its_h_range_names_h_and_the_range_in_every_front_end(h, 
     assert not (tmp_path / "cfg.json").exists()
 
 
-def test_robust_needs_h_and_is_valid_over_decades():
+def test_scaled_preset_needs_h_and_is_valid_over_decades():
     with pytest.raises(ConfigError) as e:
-        preset("robust")
+        preset("scaled")
     assert e.value.field == "h"
     with pytest.raises(ConfigError) as e:
-        preset("robust", h=-1.0)
+        preset("scaled", h=-1.0)
     assert e.value.field == "h"
     for h in np.logspace(-6, 1, 29):
-        cfg = preset("robust", h=float(h))
+        cfg = preset("scaled", h=float(h))
         assert cfg.stages.a.adaptation.law == "scaled" and cfg.stages.b.adaptation.tau == pytest.approx(20 * h)
         Cascade(cfg, dtype="float32")          # valid in float too
 
 
-def test_robust_through_the_cli_and_sidiff_stream(tmp_path):
+def test_scaled_preset_through_the_cli_and_sidiff_stream(tmp_path):
     y = _samples(n=400, h=0.001, sigma=1e-5)
     inp = tmp_path / "in.csv"
     inp.write_text("y\n" + "\n".join(repr(float(v)) for v in y) + "\n")
     out = tmp_path / "out.csv"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "python"), os.environ.get("PYTHONPATH", "")]))
-    subprocess.run([PY, "-m", "sidiff", "differentiate", "--preset", "robust", "--h", "0.001",
+    subprocess.run([PY, "-m", "sidiff", "differentiate", "--preset", "scaled", "--h", "0.001",
                     "--input", str(inp), "--output", str(out)], check=True, env=env)
-    want = Cascade(preset("robust", h=0.001)).process(y)
+    want = Cascade(preset("scaled", h=0.001)).process(y)
     got = np.genfromtxt(out, delimiter=",", names=True)
     assert np.array_equal(got["z2_b"], want.acceleration)
-    stream = subprocess.run([str(BUILD / "sidiff_stream"), "--preset", "robust", "--set", "h=0.001"],
+    stream = subprocess.run([str(BUILD / "sidiff_stream"), "--preset", "scaled", "--set", "h=0.001"],
                             input=inp.read_bytes(), capture_output=True, check=True)
     rows = np.genfromtxt(stream.stdout.decode().splitlines(), delimiter=",", names=True)
     assert np.array_equal(rows["z2_b"], want.acceleration)
-    bad = subprocess.run([str(BUILD / "sidiff_stream"), "--preset", "robust"], input=b"y\n1\n", capture_output=True)
+    bad = subprocess.run([str(BUILD / "sidiff_stream"), "--preset", "scaled"], input=b"y\n1\n", capture_output=True)
     assert bad.returncode == 2 and b"h=VALUE" in bad.stderr and bad.stderr.count(b"\n") == 1
 
 
-def test_robust_through_the_c_api():
+def test_scaled_preset_through_the_c_api():
     lib_path = BUILD / "libsidiff_c.so"
     assert lib_path.exists(), "the shared C library is built with the tests"
     from test_c_api_ctypes import Cfg
     lib = ctypes.CDLL(str(lib_path))
-    lib.sidiff_config_robust.argtypes = [ctypes.POINTER(Cfg), ctypes.c_double]
+    lib.sidiff_config_scaled.argtypes = [ctypes.POINTER(Cfg), ctypes.c_double]
     cfg = Cfg()
-    lib.sidiff_config_robust(ctypes.byref(cfg), 0.001)
-    ours = preset("robust", h=0.001)
+    lib.sidiff_config_scaled(ctypes.byref(cfg), 0.001)
+    ours = preset("scaled", h=0.001)
     assert cfg.h_s == 0.001 and cfg.a.adaptation.law == 1 and cfg.b.adaptive == 1
     assert cfg.a.lambda1 == pytest.approx(ours.stages.a.lambda1, rel=1e-14)
     assert cfg.b.adaptation.noise_ref == pytest.approx(ours.stages.b.adaptation.noise_ref, rel=1e-14)
@@ -288,7 +289,7 @@ def test_inputs_near_overflow_follow_spec_7_with_the_scaled_law():
     # docs/spec.md §7: a burst of samples up to 0.9·max is not used where an update would leave the state
     # range; C++, the reference and the bank mark the same steps and recover to the same estimates.
     import sys
-    cfg = preset("robust", h=0.01)
+    cfg = preset("scaled", h=0.01)
     rng = np.random.default_rng(0)
     y = 0.04 * np.sin(np.arange(3000) * 0.01) + 1e-4 * rng.standard_normal(3000)
     y[1000:1100] = rng.uniform(-0.9, 0.9, 100) * sys.float_info.max

@@ -12,7 +12,7 @@ from typing import Optional, Union, get_args, get_type_hints
 import pytest
 
 from sidiff import _schema
-from sidiff.config import Adaptation, Config, preset, robust
+from sidiff.config import Adaptation, Config, preset, scaled
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = (ROOT / "docs" / "parameters.md").read_text(encoding="utf-8")
@@ -84,7 +84,7 @@ def test_the_presets_are_the_cpp_presets_field_by_field():
     core = pytest.importorskip("sidiff._core")
     cases = [("paper-constant", core.paper_constant(), preset("paper-constant")),
              ("paper-adaptive", core.paper_adaptive(), preset("paper-adaptive"))]
-    cases += [(f"robust {h}", core.robust_config(h), robust(h)) for h in (1e-6, 0.001, 0.02, 0.5, 10.0)]
+    cases += [(f"scaled {h}", core.scaled_config(h), scaled(h)) for h in (1e-6, 0.001, 0.02, 0.5, 10.0)]
     choices = {f["path"]: f["choices"] for f in core.config_fields()}
     for name, cpp, py in cases:
         for path in _schema.FIELD_PATHS:

@@ -46,9 +46,9 @@ def test_the_active_variant_is_one_of_the_supported():
 
 
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
-@pytest.mark.parametrize("preset", ["paper-adaptive", "paper-constant", "robust"])
+@pytest.mark.parametrize("preset", ["paper-adaptive", "paper-constant", "scaled"])
 def test_every_variant_gives_the_cascade_bit_for_bit(restore_variant, dtype, preset):
-    cfg = sidiff.preset(preset, h=0.001) if preset == "robust" else sidiff.preset(preset)
+    cfg = sidiff.preset(preset, h=0.001) if preset == "scaled" else sidiff.preset(preset)
     y = _signal(3000, cfg.h)
     traces = {}
     for v in sidiff.simd_variants():

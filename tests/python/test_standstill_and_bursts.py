@@ -3,7 +3,7 @@
 in both backends: the NumPy reference and the C++ library (double and float, the scalar
 cascade and the bank).
 
-- A standstill of any length leaves the robust preset following the next motion as after
+- A standstill of any length leaves the scaled preset following the next motion as after
   a short one (the estimators' floor ρ₀): a 10 µm encoder at h = 1 ms moves, rests 1 s,
   30 s or 1 h, then moves at 0.1 m/s.
 - A burst of outliers moves the estimate by a bounded amount, whatever the outliers' size,
@@ -41,7 +41,7 @@ def errors_after_restart(trace, x, k0):
 
 
 def run(backend, y, dtype=np.float64):
-    cfg = sidiff.preset("robust", h=H)
+    cfg = sidiff.preset("scaled", h=H)
     if backend == "reference":
         return ReferenceCascade(cfg).process(y)
     return sidiff.Cascade(cfg, dtype=dtype).process(y)
@@ -76,7 +76,7 @@ def _restart(backend, h, rest_s, dtype=np.float64, move_s=1.0):
     x2 = x1[-1] + V * np.arange(1, int(round(4.0 / h)) + 1) * h
     x = np.concatenate([x1, np.full(int(round(rest_s / h)), x1[-1]), x2])
     y = Q * np.round(x / Q)
-    cfg = sidiff.preset("robust", h=h)
+    cfg = sidiff.preset("scaled", h=h)
     if backend == "reference":
         z1 = ReferenceCascade(cfg).process(y).z1_a
     elif backend == "bank":
@@ -119,7 +119,7 @@ def test_a_move_from_rest_is_not_held_back_by_the_clip_the_start_leaves(backend,
 
 
 def test_through_a_standstill_r_rests_at_its_floor_and_the_measurements_e_bar_where_the_rest_began():
-    cfg = sidiff.preset("robust", h=H)
+    cfg = sidiff.preset("scaled", h=H)
     rho0 = {s: getattr(cfg.stages, s).adaptation.noise_ref * np.sqrt(40.0 / np.pi) for s in "ab"}
     states = []
     for rest in (1.0, 10.0):   # r reaches its floor within 1 s; 10 s keep the reference quick
@@ -161,7 +161,7 @@ def test_more_noise_for_good_ends_the_outlier_refusal_within_a_few_tau(backend):
     # noise of a 1 cm sine goes from 10 µm to 1 cm (x1000) at 3 s. Measured (double): 27 samples refused,
     # the last 46 samples after the change (2.3 τ); the velocity RMSE from 5 to 8 s 0.0201 m/s against
     # 0.0208 for the same noise from the start. Bounds: 5 τ (100 samples), and 10 % of the RMSE.
-    cfg = sidiff.preset("robust", h=H)
+    cfg = sidiff.preset("scaled", h=H)
     n = 8000
     t = np.arange(n) * H
     w = 2 * np.pi * 0.5
@@ -191,7 +191,7 @@ def test_more_noise_for_good_ends_the_outlier_refusal_within_a_few_tau(backend):
 @pytest.mark.parametrize("backend", ["reference", "cpp", "cpp-float", "bank"])
 @pytest.mark.parametrize("kind", ["alternating", "random"])
 def test_a_burst_of_outliers_moves_the_estimate_by_a_bounded_amount_whatever_their_size(backend, kind):
-    cfg = sidiff.preset("robust", h=H)
+    cfg = sidiff.preset("scaled", h=H)
     results = {}
     for size in (1e10, 1e300 if backend != "cpp-float" else 1e37):
         x, v, y, k0 = burst_signal(kind, 200, size)
@@ -257,7 +257,7 @@ def test_a_first_sample_beyond_the_state_range_seeds_nothing_and_later_samples_a
             same = run(as_nan)
             for col in ("z1_a", "z2_a", "z1_b", "z2_b"):
                 assert np.array_equal(getattr(tr, col), getattr(same, col)), (preset, col)
-    cfg = sidiff.preset("robust", h=0.2)
+    cfg = sidiff.preset("scaled", h=0.2)
     for tr in (ReferenceCascade(cfg).process(y[:4000]), sidiff.Cascade(cfg).process(y)):
         # The scaled law refuses the burst as outliers (after its first sample, which sets r and ē)
         # and follows the sine once it ends: within 2 mm of the samples 4,000 steps on.

@@ -16,7 +16,7 @@ Y = 0.01 * np.sin(0.05 * np.arange(200))
 
 
 def _differentiators():
-    cfg = sidiff.preset("robust", h=0.01)
+    cfg = sidiff.preset("scaled", h=0.01)
     yield "cascade", COLUMNS, sidiff.Cascade(cfg), sidiff.ReferenceCascade(cfg)
     for m in METHODS:
         c = default_config(m, 0.01)

@@ -178,7 +178,7 @@ def test_tune_data_errors_are_one_line_and_status_2(tmp_path, extra, needle):
 
 
 def test_emit_writes_every_field_exactly():
-    cfg = preset("robust", h=0.003)
+    cfg = preset("scaled", h=0.003)
     cfg.stages.b.adaptation = None
     text = emit(cfg, "cpp")
     assert "c.b.adaptive = false;" in text and "sidiff::AdaptationLaw::scaled" in text

@@ -197,7 +197,7 @@ def test_mild_jitter_is_accepted_and_averaged_out(tmp_path):
 # -- 9: only the methods the library runs -----------------------------------------------------------------
 
 @pytest.mark.parametrize("method", ["window-ls", "seeber-haimovich", "aldana-lopez", "naive-difference",
-                                    "sidiff-robust", "sidiff-paper-case2"])
+                                    "sidiff-scaled-preset", "sidiff-paper-case2"])
 def test_lab_only_methods_are_refused_with_the_allowed_ones(rec, tmp_path, capsys, method):
     err = _refused(capsys, "argument --method", "tune", "--data", rec, "--h", "0.01", "--method", method,
                    "--out", tmp_path / "c.json")

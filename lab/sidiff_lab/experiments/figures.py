@@ -25,11 +25,11 @@ __all__ = ["FIGURES", "FIGURE_FILES", "captions", "paper_figures"]
 FIGURES: Tuple[Tuple[str, str], ...] = (
     ("fig04_position.png", "Fig. 4: the reference position y_ref, the measured position (1 kHz) and its samples at "
                            "h, in m, against time in s."),
-    ("fig05_normalised_sse.png", "Fig. 5: the SSE of Case 2 (θ adaptive), of the robust preset and of the "
-                                 "untuned kalman_bank (its one velocity in both velocity groups) over Case 1's "
-                                 "(θ constant, = 1), on a log scale, for the velocity z2_a and z1_b and the "
-                                 "acceleration z2_b, against the reference derivatives (left) and the true "
-                                 "states (right); each bar carries its value."),
+    ("fig05_normalised_sse.png", "Fig. 5: the SSE of Case 2 (θ adaptive), of the scaled preset and of the "
+                                 "robust preset, the untuned kalman_bank (its one velocity in both velocity "
+                                 "groups), over Case 1's (θ constant, = 1), on a log scale, for the velocity "
+                                 "z2_a and z1_b and the acceleration z2_b, against the reference derivatives "
+                                 "(left) and the true states (right); each bar carries its value."),
     ("fig06_velocity_constant.png", "Fig. 6: the velocity estimates z2_a and z1_b of Case 1, in m/s, with the "
                                     "reference derivative and the true velocity (1 s average)."),
     ("fig07_acceleration_constant.png", "Fig. 7: the acceleration estimate z2_b of Case 1, in m/s², with the "
@@ -141,13 +141,13 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
         x = np.arange(3)
         bars = [ax.bar(x - 0.3, [1.0, 1.0, 1.0], 0.2, label="Case 1: θ constant"),
                 ax.bar(x - 0.1, [ns[against][k] for k in keys], 0.2, label="Case 2: θ adaptive")]
-        if "normalised_sse_robust" in summary:      # the project's scaled law (not the paper's)
-            bars.append(ax.bar(x + 0.1, [summary["normalised_sse_robust"][against][k] for k in keys], 0.2,
-                               label="robust preset (scaled law)"))
+        if "normalised_sse_scaled" in summary:      # the project's scaled law (not the paper's)
+            bars.append(ax.bar(x + 0.1, [summary["normalised_sse_scaled"][against][k] for k in keys], 0.2,
+                               label="scaled preset (scaled law)"))
         if "normalised_sse_kalman_bank" in summary:  # the untuned bank of Kalman lanes (no cascade)
             bars.append(ax.bar(x + 0.3, [summary["normalised_sse_kalman_bank"][against][k] for k in keys], 0.2,
-                               label="kalman_bank (untuned)"))
-        # A log scale: the ratios span decades (the robust preset's reached 710), and every bar stays visible.
+                               label="robust preset (kalman_bank, untuned)"))
+        # A log scale: the ratios span decades (the scaled preset's reached 710), and every bar stays visible.
         ax.set_yscale("log")
         for b in bars:
             ax.bar_label(b, fmt="%.3g", fontsize=6)

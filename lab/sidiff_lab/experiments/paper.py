@@ -4,8 +4,8 @@
 The bench tracks y_ref = 0.04 sin(0.15 t) m under a disturbance force; the
 measured position, sampled at h = 0.2 s, goes through the cascade in Case 1
 (``paper-constant``) and Case 2 (``paper-adaptive``), and beside them with the
-project's scaled law (the ``robust`` preset at the run's h, docs/spec.md
-§4.1), which is not the paper's. The paper's index is
+project's scaled law (the ``scaled`` preset at the run's h, docs/spec.md
+§4.1), which is not the paper's, and the untuned kalman_bank (the ``robust`` preset). The paper's index is
 SSE = (1/n) Σ e² over the steady-state window (default t ≥ 20 s), for the
 velocity (z2^a and z1^b) and the acceleration (z2^b), against the reference
 derivatives (as the paper does, assuming perfect tracking) and against the
@@ -38,7 +38,7 @@ from ..plant import BenchParams, BenchRun, ControllerParams, SampledRun, Scenari
 
 __all__ = ["CaseResult", "Experiment", "SampledRun", "bank_sse", "sample_run", "sse_table", "run_cases", "reproduce"]
 
-CASES = {"constant": "paper-constant", "adaptive": "paper-adaptive", "robust": "robust"}
+CASES = {"constant": "paper-constant", "adaptive": "paper-adaptive", "scaled": "scaled"}
 #: The sensor whose noise changes mid-run: σ from ... to ... m at the middle of the SSE window.
 SWITCH_NOISE_M = (1e-5, 1e-3)
 #: Noise levels of the sweep (σ of the sensor noise, m); quantisation stays at its default.
@@ -119,7 +119,7 @@ def run_cases(s: SampledRun, steady_from_s: float, configs: Optional[Dict[str, C
     ValueError
         If a configuration's ``h`` differs from the run's.
     """
-    configs = configs or {name: preset(p, h=s.h) if p == "robust" else preset(p) for name, p in CASES.items()}
+    configs = configs or {name: preset(p, h=s.h) if p == "scaled" else preset(p) for name, p in CASES.items()}
     out = {}
     for name, cfg in configs.items():
         if abs(cfg.h - s.h) > 1e-12:
@@ -245,8 +245,8 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
         sweep.append({"noise_std_m": sigma, "quantisation_m": sensor.quantisation_m, "sse": agg,
                       "theta_a_mean": theta_mean(rows, "adaptive", "theta_a"),
                       "theta_b_mean": theta_mean(rows, "adaptive", "theta_b"),
-                      "robust_theta_a_mean": theta_mean(rows, "robust", "theta_a"),
-                      "robust_theta_b_mean": theta_mean(rows, "robust", "theta_b")})
+                      "scaled_theta_a_mean": theta_mean(rows, "scaled", "theta_a"),
+                      "scaled_theta_b_mean": theta_mean(rows, "scaled", "theta_b")})
     # The sensor whose noise level changes in the middle of the SSE window (docs/lab.md's bench "switching").
     change_s = 0.5 * (exp.steady_from_s + exp.scenario.duration_s)
     switching = replace(exp.sensor, noise_std_m=SWITCH_NOISE_M[0], noise_std_after_m=SWITCH_NOISE_M[1],
@@ -264,7 +264,7 @@ def reproduce(exp: Experiment, out_dir: Union[str, Path], command: str = "", fig
         "sse_per_seed": per_seed,
         "sse_stats": _aggregate(per_seed),
         "normalised_sse": _normalised(per_seed),
-        "normalised_sse_robust": _normalised(per_seed, "robust"),
+        "normalised_sse_scaled": _normalised(per_seed, "scaled"),
         "sse_stats_kalman_bank": _aggregate(bank_per_seed)["kalman_bank"],
         "normalised_sse_kalman_bank": _normalised(bank_per_seed, "kalman_bank"),
         "switching_sensor": {"noise_std_m": list(SWITCH_NOISE_M), "change_s": change_s,
@@ -351,7 +351,7 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
         "| case | against | SSE velocity z2_a | SSE velocity z1_b | SSE acceleration z2_b |",
         "|---|---|---|---|---|",
     ]
-    for case in ("constant", "adaptive", "robust"):
+    for case in ("constant", "adaptive", "scaled"):
         for against in ("reference", "truth"):
             d = st[case][against]
 
@@ -363,13 +363,13 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
         d = kb[against]
         lines.append(f"| kalman_bank | {against} | {d['velocity_z2a']['mean']:.3e} | (its one velocity) | "
                      f"{d['acceleration']['mean']:.3e} |")
-    lines += ["", "`robust` is not the paper's: the project's scaled law (docs/spec.md §4.1) from the robust preset "
+    lines += ["", "`scaled` is not the paper's: the project's scaled law (docs/spec.md §4.1) from the scaled preset "
               "at this h (docs/tuning.md), untuned for this bench. `kalman_bank` is no cascade: the untuned bank "
-              "of Kalman lanes (docs/spec.md §10) at its defaults; its velocity is scored against both of Case 1's "
-              "velocity columns.", ""]
+              "of Kalman lanes (docs/spec.md §10) at its defaults, the robust preset; its velocity is scored "
+              "against both of Case 1's velocity columns.", ""]
     lines += ["Normalised SSE (Fig. 5; Case 1 = 1; below 1 means better than the constant θ):", "",
               "| case | against | velocity z2_a | velocity z1_b | acceleration |", "|---|---|---|---|---|"]
-    for case, key in (("adaptive", "normalised_sse"), ("robust", "normalised_sse_robust"),
+    for case, key in (("adaptive", "normalised_sse"), ("scaled", "normalised_sse_scaled"),
                       ("kalman_bank", "normalised_sse_kalman_bank")):
         for against in ("reference", "truth"):
             d = summary[key][against]
@@ -378,11 +378,11 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
     for against in ("reference", "truth"):
         lines += ["", f"Noise sweep, SSE against the {against if against == 'truth' else 'reference derivatives'} "
                   "(same seeds; ratio = adaptive / constant, below 1: adaptive better):", "",
-                  "| σ [m] | q [m] | mean θa | mean θb | SSE vel z2_a const | adapt | ratio | robust | ratio "
-                  "| SSE acc const | adapt | ratio | robust | ratio |",
+                  "| σ [m] | q [m] | mean θa | mean θb | SSE vel z2_a const | adapt | ratio | scaled | ratio "
+                  "| SSE acc const | adapt | ratio | scaled | ratio |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for row in summary["noise_sweep"]:
-            c, a, r = (row["sse"][k][against] for k in ("constant", "adaptive", "robust"))
+            c, a, r = (row["sse"][k][against] for k in ("constant", "adaptive", "scaled"))
             vc, va, vr = (x["velocity_z2a"]["mean"] for x in (c, a, r))
             ac, aa, ar = (x["acceleration"]["mean"] for x in (c, a, r))
             lines.append(f"| {row['noise_std_m']:g} | {row['quantisation_m']:g} | {row['theta_a_mean']:.3f} | "
@@ -394,7 +394,7 @@ def summary_markdown(summary: Dict[str, Any]) -> str:
               "| case | SSE velocity z2_a | ratio to constant | SSE acceleration z2_b | ratio to constant |",
               "|---|---|---|---|---|"]
     base = sw["sse"]["constant"]["truth"]
-    for case in ("constant", "adaptive", "robust"):
+    for case in ("constant", "adaptive", "scaled"):
         d = sw["sse"][case]["truth"]
         v, acc = d["velocity_z2a"]["mean"], d["acceleration"]["mean"]
         lines.append(f"| {case} | {v:.3e} | {v / base['velocity_z2a']['mean']:.3f} | {acc:.3e} | "

@@ -209,14 +209,14 @@ def paper_constant() -> Config:
 def paper_adaptive() -> Config:
     """Preset of the paper's Case 2 (adaptive θ)."""
 
-def robust_config(h: float) -> Config:
-    """The robust preset for sampling period h (the scaled law, docs/spec.md §8)."""
+def scaled_config(h: float) -> Config:
+    """The scaled preset for sampling period h (the scaled law tuned once per h, docs/tuning.md)."""
 
-robust_h_range: tuple[float, float]
+scaled_h_range: tuple[float, float]
 numpy_built: str
 
-def robust_table() -> list[list[float]]:
-    """The robust preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b)."""
+def scaled_table() -> list[list[float]]:
+    """The scaled preset's table: per row log10 h, log10 λ1 (a, b), log10 λ2 (a, b), α (a, b), log10 σ₀ (a, b)."""
 
 def validate(config: Config) -> Validation:
     """Check the rules of spec §6; returns a Validation."""

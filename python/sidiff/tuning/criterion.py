@@ -183,7 +183,7 @@ def attach(sig: Signal, v: NDArray[np.float64], a: NDArray[np.float64], model: M
         (the tail of a decaying oscillation) would weigh as much as the motion and reward smoothing it
         away (measured on a 0.01 m, 2 Hz oscillation decaying in 2 s, 10 s at 1 kHz, σ = 10 µm: held-out J
         42 × the truth-tuned one, its acceleration ≈ 0, with each piece's own variances; 1.8 × with the
-        recording's, the velocity's r.m.s. error 1.5 ×; the robust preset's 39 ×).
+        recording's, the velocity's r.m.s. error 1.5 ×; the scaled preset's 39 ×).
     """
     s = slice(sig.start, None)
     with warnings.catch_warnings():          # a piece without a finite target: NaN variances, said by the caller

@@ -95,7 +95,7 @@ def scaled_space(h: float) -> Tuple[Param, ...]:
 
     λ1, λ2 and α of each stage with the bounds of :func:`sidiff_space`, and the
     law's σ₀ (``noise_ref``) ∈ [1e-16, 1] in the unit of the stage's input, log.
-    The law's constants keep the ``robust`` preset's values (p = 2/7, κ = 4,
+    The law's constants keep the ``scaled`` preset's values (p = 2/7, κ = 4,
     τ = 20 h, θ_max = 1): a tuning on one noise level (the tune-once protocol's
     nominal scenario) cannot tell p, κ or τ apart, since they only act when the
     noise level changes.
@@ -124,10 +124,10 @@ def _no_space(h: float) -> Tuple[Param, ...]:
 
 @lru_cache(maxsize=16)
 def _sidiff_base(h: float, adaptive: object) -> Config:
-    # Once per (h, law): every evaluation of a tuning starts from it (the robust preset's table
+    # Once per (h, law): every evaluation of a tuning starts from it (the scaled preset's table
     # and validation were 9 % of `tune --data`'s time). Shared: callers copy it before changing it.
     if adaptive == "scaled":
-        return preset("robust", h=float(h))
+        return preset("scaled", h=float(h))
     cfg = preset("paper-adaptive" if adaptive else "paper-constant")
     cfg.h = float(h)
     return cfg
@@ -252,7 +252,7 @@ def sidiff_methods() -> List[Method]:
     -------
     list of Method
         ``sidiff-case1``, ``sidiff-case2``, ``sidiff-paper-case1``, ``sidiff-paper-case2``,
-        ``sidiff-scaled``, ``sidiff-robust``, in this order.
+        ``sidiff-scaled``, ``sidiff-scaled-preset``, in this order.
     """
     lib = f"sidiff {_core.version} (C++)"
     tuned_note = ("λ1, λ2, α of both stages and {what} tuned (sidiff.tuning.spaces.sidiff_space); the rest as in "
@@ -275,12 +275,13 @@ def sidiff_methods() -> List[Method]:
     out.append(Method("sidiff-scaled", "sidiff", True, lib, scaled_space,
                       partial(_sidiff_default, adaptive="scaled"), partial(_sidiff_factory, adaptive="scaled"),
                       "the scaled law (docs/spec.md §4.1): λ1, λ2, α and σ₀ of both stages tuned "
-                      "(sidiff.tuning.spaces.scaled_space), p, κ, τ as in the robust preset, which is the first "
+                      "(sidiff.tuning.spaces.scaled_space), p, κ, τ as in the scaled preset, which is the first "
                       "member of the initial population", "C++ process()"))
-    out.append(Method("sidiff-robust", "sidiff", True, lib, _no_space,
+    out.append(Method("sidiff-scaled-preset", "sidiff", True, lib, _no_space,
                       partial(_sidiff_default, adaptive="scaled"), partial(_sidiff_factory, adaptive="scaled"),
-                      "not tuned: the robust preset at the scenario's h (tuned once per h on four signal "
-                      "families at three noise levels, docs/tuning.md)", "C++ process()"))
+                      "not tuned: the scaled preset at the scenario's h (tuned once per h on four signal "
+                      "families at three noise levels, docs/tuning.md; named sidiff-robust in runs before the "
+                      "robust preset became kalman_bank's, untuned-kalman_bank here)", "C++ process()"))
     return out
 
 
