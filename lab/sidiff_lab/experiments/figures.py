@@ -62,9 +62,15 @@ def _save(fig: Figure, path: Path, rect: Tuple[float, float, float, float] = (0.
     plt.close(fig)
 
 
-def _legend_beside(ax: Any) -> None:
-    """The legend to the right of the axes, where it hides no curve (tight_layout makes room for it)."""
+def _time_plot_done(fig: Figure, ax: Any, path: Path, ylabel: str, title: str) -> None:
+    """A plot against time finished and saved: its labels, a grid, and the legend to the right of the axes,
+    where it hides no curve (tight_layout makes room for it)."""
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    _save(fig, path)
 
 
 def _smoothed(run: BenchRun, x: npt.NDArray[np.float64], t: npt.NDArray[np.float64],
@@ -86,12 +92,7 @@ def _estimate_plot(path: Path, t: npt.NDArray[np.float64], est_list: Sequence[Tu
     # jitters (stick-slip, control noise) far beyond them.
     lim = 1.3 * max(np.max(np.abs(ref)), max(np.percentile(np.abs(e), 99.5) for _, e in est_list))
     ax.set_ylim(-lim, lim)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    _legend_beside(ax)
-    _save(fig, path)
+    _time_plot_done(fig, ax, path, ylabel, title)
 
 
 def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Dict[str, CaseResult],
@@ -125,12 +126,7 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
     ax.plot(run.t, run.y_ref, "k--", lw=1.2, label="reference $y_{ref}$")
     ax.plot(run.t, run.y_meas, lw=0.8, label="measured position (1 kHz)")
     ax.plot(s.t - s.h, s.y, ".", ms=2.5, label=f"sampled at h = {s.h} s")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("position (m)")
-    ax.set_title("Fig. 4: reference and measured position")
-    ax.grid(alpha=0.3)
-    _legend_beside(ax)
-    _save(fig, paths[0])
+    _time_plot_done(fig, ax, paths[0], "position (m)", "Fig. 4: reference and measured position")
 
     ns = summary["normalised_sse"]
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.6), sharey=True)
@@ -181,10 +177,5 @@ def paper_figures(out: Union[str, Path], run: BenchRun, s: SampledRun, cases: Di
         for col in cols:
             name, stage = col.split("_")                                # theta_a -> θ^a, as the axis reads
             ax.plot(s.t, getattr(a, col), lw=1.0, label=f"{'θ' if name == 'theta' else name}$^{stage}$")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel(ylabel)
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-        _legend_beside(ax)
-        _save(fig, path)
+        _time_plot_done(fig, ax, path, ylabel, title)
     return paths
