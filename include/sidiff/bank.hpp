@@ -387,6 +387,7 @@ class Bank {
 
  public:
   using scalar_type = Scalar;
+  using config_type = Config;
   using Array = Eigen::Array<Scalar, Channels, 1>;
   using Mask = Eigen::Array<bool, Channels, 1>;
   using Estimate = BankEstimate<Scalar, Channels>;

@@ -28,7 +28,7 @@ try:
     from . import _core
     _check_numpy(getattr(_core, "numpy_built", ""))
     from .cascade import Cascade
-    from .bank import Bank
+    from .bank import Bank, MethodBank
     from .factory import make
 except ImportError as exc:  # the extension is built by `make build`
     # mypy checks the package with the module's stubs (_core/*.pyi), so these
@@ -50,6 +50,7 @@ except ImportError as exc:  # the extension is built by `make build`
 
     Cascade = _NotBuilt  # type: ignore[misc,assignment]
     Bank = _NotBuilt  # type: ignore[misc,assignment]
+    MethodBank = _NotBuilt  # type: ignore[misc,assignment]
     make = _NotBuilt
 
 
@@ -126,7 +127,7 @@ def __getattr__(name: str) -> _Any:
 
 
 __all__ = [
-    "Adaptation", "Bank", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate",
+    "Adaptation", "Bank", "Cascade", "COLUMNS", "Config", "ConfigError", "Estimate", "MethodBank",
     "PRESETS", "ReferenceCascade", "Stage", "Stages", "Trace",
     "make", "paper_adaptive", "paper_constant", "preset", "robust", "scaled",
     "set_simd_variant", "simd_variant", "simd_variants", "tune",

@@ -1,23 +1,28 @@
 # SPDX-License-Identifier: MIT
-"""The multi-channel bank: identical cascades for independent channels (a
-robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp)."""
+"""The multi-channel banks: identical cascades for independent channels (a
+robot's joints), run over SIMD lanes in C++ (include/sidiff/bank.hpp); and
+any method, the robust preset's kalman_bank among them, one C++ object per
+channel (:class:`MethodBank`, the counterpart of include/sidiff/method_bank.hpp)."""
 
 from __future__ import annotations
 
 import threading
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _core
 from .cascade import to_core_config
-from .config import Config
+from .config import BaselineConfig, Config
 from .differentiator import locked
+from .factory import make
 
-__all__ = ["Bank", "BANK_COLUMNS"]
+__all__ = ["Bank", "BANK_COLUMNS", "MethodBank", "METHOD_BANK_COLUMNS"]
 
 BANK_COLUMNS = ("z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b", "r_a", "r_b", "hp_a", "hp_b", "valid")
+#: What :meth:`MethodBank.process` returns: every method's estimates.
+METHOD_BANK_COLUMNS = ("position", "velocity", "acceleration", "valid")
 
 
 class Bank:
@@ -41,6 +46,9 @@ class Bank:
     """
 
     def __init__(self, config: Config, channels: int, dtype: npt.DTypeLike = np.float64) -> None:
+        if not isinstance(config, Config):
+            raise TypeError("config: a cascade's Config (a method's, such as the robust preset's kalman_bank, runs "
+                            "on channels in sidiff.MethodBank)")
         if not isinstance(channels, (int, np.integer)) or channels < 1:
             raise ValueError(f"channels: must be a positive integer, got {channels!r}")
         self.config = config.copy()
@@ -89,9 +97,7 @@ class Bank:
         ValueError
             If ``y`` does not have the shape ``(n, channels)``.
         """
-        arr = np.ascontiguousarray(y, dtype=np.float64)
-        if arr.ndim != 2 or arr.shape[1] != self.channels:
-            raise ValueError(f"y: must have shape (n, {self.channels}), got {arr.shape}")
+        arr = _samples(y, self.channels)
         n = arr.shape[0]
         parts: List[List[npt.NDArray[Any]]] = []
         for i, bank in enumerate(self._banks):
@@ -174,3 +180,67 @@ class Bank:
             for bank, old in zip(self._banks, saved):   # nothing changes: put back what was restored
                 bank.set_state(old)
             raise
+
+
+def _samples(y: npt.ArrayLike, channels: int) -> npt.NDArray[np.float64]:
+    """``y`` as a C-contiguous float64 ``(n, channels)`` array; ValueError for another shape."""
+    arr = np.ascontiguousarray(y, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != channels:
+        raise ValueError(f"y: must have shape (n, {channels}), got {arr.shape}")
+    return arr
+
+
+class MethodBank:
+    """``channels`` differentiators of one configuration, any method's (the robust preset's kalman_bank among
+    them), one C++ object per channel: channel j is, bit for bit, what ``sidiff.make(config)`` gives on
+    column j. C++ ``sidiff::MethodBank`` (include/sidiff/method_bank.hpp) is the same; unlike :class:`Bank`,
+    which runs the cascade's channels in SIMD lanes, a step costs ``channels`` scalar steps.
+
+    Parameters
+    ----------
+    config : Config or BaselineConfig
+        Validated on construction (``sidiff.preset("robust", h=...)``, for instance).
+    channels : int
+        Number of independent channels.
+    dtype : numpy dtype
+        ``np.float64`` or ``np.float32``: the objects' scalar.
+    """
+
+    def __init__(self, config: Union[Config, BaselineConfig], channels: int,
+                 dtype: npt.DTypeLike = np.float64) -> None:
+        if not isinstance(channels, (int, np.integer)) or channels < 1:
+            raise ValueError(f"channels: must be a positive integer, got {channels!r}")
+        self.config = config
+        self.channels = int(channels)
+        self._objects = [make(config, dtype=dtype) for _ in range(self.channels)]
+
+    def process(self, y: npt.ArrayLike) -> Dict[str, npt.NDArray[Any]]:
+        """Each channel's object over its column of ``y`` (as :meth:`Bank.process` takes it), from the
+        current state.
+
+        Parameters
+        ----------
+        y : array_like, shape (n, channels)
+            The samples, channel j in column j.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Position, velocity, acceleration and ``valid`` (:data:`METHOD_BANK_COLUMNS`), each ``(n, channels)``.
+
+        Raises
+        ------
+        ValueError
+            For another shape than ``(n, channels)``.
+        """
+        arr = _samples(y, self.channels)
+        traces = [d.process(np.ascontiguousarray(arr[:, j])) for j, d in enumerate(self._objects)]
+        out = {name: np.stack([np.asarray(getattr(t, name), dtype=np.float64) for t in traces], axis=1)
+               for name in METHOD_BANK_COLUMNS[:3]}
+        out["valid"] = np.stack([np.asarray(t.valid, dtype=bool) for t in traces], axis=1)
+        return out
+
+    def reset(self) -> None:
+        """Back to the initial state on every channel."""
+        for d in self._objects:
+            d.reset()

@@ -2,12 +2,16 @@
 // The multi-channel bank (bank.hpp) against the scalar cascade, channel by
 // channel, and its lane independence.
 #include <catch2/catch.hpp>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <sidiff/bank.hpp>
+#include <sidiff/baselines.hpp>
 #include <sidiff/cascade.hpp>
+#include <sidiff/method_bank.hpp>
 #include <sidiff/simd.hpp>
 #include <string>
 #include <vector>
@@ -313,4 +317,76 @@ TEST_CASE("the sse2 kernels of the dispatch are the inline bank, bit for bit", "
   Config c = presets::scaled(0.01);
   c.a.adaptation.noise_ref = 1e-5;
   same_as_sse2_kernels<float, 16>(c);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// MethodBank (method_bank.hpp): any method on independent channels, each channel bit for bit its scalar
+// object; the robust preset's RobustBank.
+
+namespace {
+
+template <class Bank>
+void check_channels_are_their_scalar_objects(const typename Bank::config_type& config, double h) {
+  using S = typename Bank::scalar_type;
+  using Front = typename Bank::front_type;
+  constexpr int C = Bank::channels;
+  Bank bank;
+  REQUIRE(bank.configure(config).ok());
+  std::array<Front, C> single;
+  for (Front& f : single) REQUIRE(f.configure(config).ok());
+  typename Bank::Array y;
+  for (int k = 0; k < 3000; ++k) {
+    for (int c = 0; c < C; ++c) {
+      const double t = k * h;
+      y(c) = static_cast<S>((0.01 + 0.002 * c) * std::sin((1.0 + 0.5 * c) * t) + 1e-5 * std::sin(977.0 * t + c));
+      if (k % 500 >= 490 - c) y(c) = std::numeric_limits<S>::quiet_NaN();  // bursts of different lengths
+    }
+    if (k == 1500) {  // reset(y0) mid-run, one channel left unseeded
+      typename Bank::Array y0 = y;
+      y0(1) = std::numeric_limits<S>::quiet_NaN();
+      bank.reset(y0);
+      for (int c = 0; c < C; ++c) single[static_cast<std::size_t>(c)].reset(y0(c));
+    }
+    const typename Bank::Estimate e = bank.step(y);
+    for (int c = 0; c < C; ++c) {
+      const auto s = single[static_cast<std::size_t>(c)].step(y(c));
+      const auto bits = [](const S& a, const S& b) { return std::memcmp(&a, &b, sizeof(S)) == 0; };  // NaN too
+      const bool same = bits(s.z1_a, e.z1_a(c)) && bits(s.z2_a, e.z2_a(c)) && bits(s.z1_b, e.z1_b(c)) &&
+                        bits(s.z2_b, e.z2_b(c)) && bits(s.theta_b, e.theta_b(c)) && bits(s.r_b, e.r_b(c)) &&
+                        s.valid == e.valid(c);
+      if (!same) FAIL("channel " << c << " differs from its scalar object at step " << k);
+    }
+  }
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("MethodBank: each channel is its scalar object, bit for bit", "[bank][method_bank]", double, float) {
+  check_channels_are_their_scalar_objects<sidiff::RobustBank<TestType, 4>>(sidiff::presets::robust(0.002), 0.002);
+  check_channels_are_their_scalar_objects<sidiff::MethodBank<sidiff::Cascade<TestType>, 3>>(
+      sidiff::presets::paper_adaptive(), 0.2);
+  check_channels_are_their_scalar_objects<sidiff::MethodBank<sidiff::baselines::Kalman<TestType>, 2>>(
+      sidiff::baselines::KalmanConfig::defaults(0.01), 0.01);
+}
+
+TEST_CASE("MethodBank: a refused configuration changes nothing", "[bank][method_bank]") {
+  sidiff::RobustBank<double, 3> bank(sidiff::presets::robust(0.001)), twin(sidiff::presets::robust(0.001));
+  sidiff::RobustBank<double, 3>::Array y = sidiff::RobustBank<double, 3>::Array::Constant(0.1);
+  for (int k = 0; k < 50; ++k) {
+    (void)bank.step(y + 0.001 * k);
+    (void)twin.step(y + 0.001 * k);
+  }
+  sidiff::baselines::KalmanBankConfig bad = sidiff::presets::robust(0.001);
+  bad.memory = 0.5;
+  const sidiff::Validation v = bank.configure(bad);
+  CHECK(v.status == sidiff::Status::invalid_param_memory);
+  CHECK(std::string(v.field()) == "params.memory");
+  for (int k = 50; k < 100; ++k) {
+    const auto a = bank.step(y + 0.001 * k), b = twin.step(y + 0.001 * k);
+    CHECK((a.z2_a == b.z2_a).all());
+  }
+  CHECK(bank.channel(2).config().memory == 1000.0);
+#if SIDIFF_HAS_EXCEPTIONS
+  CHECK_THROWS_AS((sidiff::RobustBank<float, 2>(bad)), sidiff::ConfigError);
+#endif
 }

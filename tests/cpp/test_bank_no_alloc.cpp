@@ -3,10 +3,12 @@
 // set_state(), reset() and reset(y0) allocate nothing (every allocation route
 // counted around 10^5 steps, 2*10^4 under qemu or the sanitizers, counting_new.hpp); nor do the dispatched kernels
 // (include/sidiff/simd.hpp: step, process, process_columns) of every variant
-// the CPU supports.
+// the CPU supports; nor does the method bank of the robust preset (method_bank.hpp: step, process,
+// reset, reset(y0)).
 #include "counting_new.hpp"  // first: it configures Eigen's allocation check
 
 #include <sidiff/bank.hpp>
+#include <sidiff/method_bank.hpp>
 #include <sidiff/simd.hpp>
 
 #include <cmath>
@@ -90,6 +92,32 @@ long count_dispatched(const sidiff::Config& cfg) {
   return total;
 }
 
+// Allocations in the robust preset's MethodBank after construction: steps with bursts of bad samples and
+// outliers, process, reset and reset(y0).
+template <class S, int C>
+long count_robust_bank(double h) {
+  auto bank = std::make_unique<sidiff::RobustBank<S, C>>(sidiff::presets::robust(h));  // construction may allocate
+  typename sidiff::RobustBank<S, C>::Array y;
+  double acc = 0;
+  const long before = g_allocations;
+  forbid_eigen_malloc();
+  for (int k = 0; k < kSteps / 5; ++k) {
+    for (int c = 0; c < C; ++c) y(c) = static_cast<S>(0.04 * std::sin(0.15 * k * h + c));
+    if (k % 1000 > 995) y(1) = std::numeric_limits<S>::quiet_NaN();
+    if (k % 1000 == 500) y(0) += S(1);  // an outlier for the gate
+    acc += static_cast<double>(bank->step(y).z2_a.sum());
+  }
+  S rows[4 * C] = {};
+  typename sidiff::RobustBank<S, C>::Estimate out[4];
+  bank->process(rows, 4, out);
+  bank->reset();
+  bank->reset(y);
+  allow_eigen_malloc();
+  const long after = g_allocations;
+  if (!std::isfinite(acc + static_cast<double>(out[3].z2_a.sum()))) std::printf("non-finite output\n");
+  return after - before;
+}
+
 int main() {
   if (!counter_counts()) return 1;
   const long total = count<float, 16>(sidiff::presets::paper_adaptive()) +
@@ -102,6 +130,8 @@ int main() {
                           count_dispatched<float, 16>(sidiff::presets::scaled(0.001));
   std::printf("allocations in the dispatched bank kernels (3 banks x 3 x %d steps per supported variant): %ld\n",
               kSteps / 5, dispatched);
+  const long robust = count_robust_bank<float, 16>(0.001) + count_robust_bank<double, 4>(0.01);
+  std::printf("allocations in the robust preset's method bank (2 banks x %d steps): %ld\n", kSteps / 5, robust);
   std::printf("Eigen heap allocations while forbidden: %ld\n", static_cast<long>(g_eigen_violations));
-  return total == 0 && dispatched == 0 && g_eigen_violations == 0 ? 0 : 1;
+  return total == 0 && dispatched == 0 && robust == 0 && g_eigen_violations == 0 ? 0 : 1;
 }

@@ -8,6 +8,7 @@
 // `noexcept` removed anywhere on the step path fails the build.
 #include <sidiff/bank.hpp>
 #include <sidiff/baselines.hpp>
+#include <sidiff/method_bank.hpp>
 #include <sidiff/sidiff.hpp>
 
 #include <cmath>
@@ -40,22 +41,30 @@ constexpr bool realtime_noexcept() {
   return true;
 }
 
-/// The bank's real-time surface.
+/// The real-time surface a bank of channels shares: the cascade's SIMD Bank and any MethodBank.
 template <class B>
-constexpr bool bank_noexcept() {
+constexpr bool channels_noexcept() {
   using A = typename B::Array;
-  static_assert(noexcept(std::declval<B&>().step(std::declval<const A&>())), "Bank::step() must be noexcept");
-  static_assert(noexcept(std::declval<B&>().process(nullptr, 0, nullptr)), "Bank::process() must be noexcept");
-  static_assert(noexcept(std::declval<B&>().reset()), "Bank::reset() must be noexcept");
-  static_assert(noexcept(std::declval<B&>().reset(std::declval<const A&>())), "Bank::reset(y0) must be noexcept");
-  static_assert(noexcept(std::declval<const B&>().state()), "Bank::state() must be noexcept");
-  static_assert(noexcept(std::declval<B&>().set_state(std::declval<const decltype(std::declval<const B&>().state())&>())),
-                "Bank::set_state() must be noexcept");
-  static_assert(noexcept(std::declval<B&>().configure(std::declval<const sidiff::Config&>())), "Bank::configure() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().step(std::declval<const A&>())), "step() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().process(nullptr, 0, nullptr)), "process() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().reset()), "reset() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().reset(std::declval<const A&>())), "reset(y0) must be noexcept");
+  static_assert(noexcept(std::declval<B&>().configure(std::declval<const typename B::config_type&>())),
+                "configure() must be noexcept");
   return true;
 }
 
+/// The cascade bank's: that, and its state.
+template <class B>
+constexpr bool bank_noexcept() {
+  static_assert(noexcept(std::declval<const B&>().state()), "Bank::state() must be noexcept");
+  static_assert(noexcept(std::declval<B&>().set_state(std::declval<const decltype(std::declval<const B&>().state())&>())),
+                "Bank::set_state() must be noexcept");
+  return channels_noexcept<B>();
+}
+
 static_assert(realtime_noexcept<sidiff::Cascade<double>>() && realtime_noexcept<sidiff::Cascade<float>>());
+static_assert(channels_noexcept<sidiff::RobustBank<float, 16>>() && channels_noexcept<sidiff::RobustBank<double, 4>>());
 static_assert(bank_noexcept<sidiff::Bank<float, 16>>() && bank_noexcept<sidiff::Bank<double, 8>>() &&
               bank_noexcept<sidiff::Bank<double, 3>>());
 #define SIDIFF_CHECK_METHOD(id, Front, Cfg, summary) \
@@ -89,6 +98,13 @@ int main() {
   sidiff::Bank<float, 16>::Array y = sidiff::Bank<float, 16>::Array::Constant(0.1f);
   for (int k = 0; k < 200; ++k)
     if (!bank.step(y).z2_b.isFinite().all()) ++failures;
+  sidiff::RobustBank<float, 4> robust;  // the robust preset's method bank, configured by status
+  if (!robust.configure(sidiff::presets::robust(0.01)).ok()) ++failures;
+  for (int k = 0; k < 200; ++k)
+    if (!robust.step(sidiff::RobustBank<float, 4>::Array::Constant(0.01f * static_cast<float>(k)))
+             .z2_a.isFinite()
+             .all())
+      ++failures;
   int methods = 0;
   sidiff::baselines::for_each_method([&](auto tag) {
     using Tag = decltype(tag);

@@ -120,3 +120,30 @@ def test_bank_reset_to_seeds_each_finite_channel():
     np.testing.assert_allclose(s[0]["a"]["hp"], c.get_state()["a"]["hp"], rtol=0, atol=1e-18)
     with pytest.raises(ValueError, match=r"y0: must have shape \(3,\)"):
         bank.reset_to([0.0, 1.0])
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_a_method_bank_runs_the_robust_preset_on_channels_each_its_own_object(dtype):
+    # sidiff.MethodBank (C++ method_bank.hpp): channel j is, bit for bit, sidiff.make(config) on column j,
+    # NaN bursts included; across two calls it continues from its state; reset starts it again.
+    h = 0.002
+    t = np.arange(2000) * h
+    Y = np.stack([(0.01 + 0.002 * j) * np.sin((1 + 0.5 * j) * t) + 1e-5 * np.sin(977 * t + j) for j in range(3)], axis=1)
+    Y[700:705, 1] = np.nan
+    cfg = sidiff.preset("robust", h=h)
+    bank = sidiff.MethodBank(cfg, 3, dtype)
+    first, second = bank.process(Y[:1200]), bank.process(Y[1200:])
+    for j in range(3):
+        want = sidiff.make(cfg, dtype=dtype).process(Y[:, j])
+        for name in ("position", "velocity", "acceleration"):
+            got = np.concatenate([first[name][:, j], second[name][:, j]])
+            np.testing.assert_array_equal(got, np.asarray(getattr(want, name), dtype=np.float64))
+        np.testing.assert_array_equal(np.concatenate([first["valid"][:, j], second["valid"][:, j]]), want.valid != 0)
+    assert not first["valid"][700:705, 1].any() and first["valid"][700:705, 0].all()
+    bank.reset()
+    np.testing.assert_array_equal(bank.process(Y[:1200])["velocity"], first["velocity"])
+    with pytest.raises(ValueError, match=r"shape \(n, 3\)"):
+        bank.process(Y[:, :2])
+    # The SIMD Bank is the cascade's: the robust preset is refused there, naming where it runs.
+    with pytest.raises(TypeError, match="MethodBank"):
+        sidiff.Bank(cfg, 3)
