@@ -3,7 +3,7 @@ cmake_minimum_required(VERSION 3.18)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Release is -O2 (CMake's default is -O3), as Debian builds its packages and as the benchmarks, the SIMD
 # kernels and the aarch64 tree are compiled: the module's process() measured no slower (paper-adaptive
-# and robust, three runs each, within the machine's noise), and a fifth less CPU to compile (GCC 12:
+# and scaled, then named robust, three runs each, within the machine's noise), and a fifth less CPU to compile (GCC 12:
 # bindings/baselines.cpp 27 -> 21 s, src/sidiff_stream.cpp 27 -> 22 s). A parent project's or the
 # user's setting is kept (set before this project is configured).
 foreach(_lang C CXX)

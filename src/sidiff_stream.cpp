@@ -389,7 +389,7 @@ std::string method_names(const char* sep) {
 
 int main(int argc, char** argv) {
   // --preset and --set of the cascade: the parser sidiff_image uses too (src/tool_set.hpp).
-  sidiff_tools::ConfigArgs config_args("--preset or --method");
+  sidiff_tools::ConfigArgs config_args("--preset or --method", ", robust");  // robust: handled here
   bool use_float = false;
   bool have_method = false, robust_preset = false;
   sidiff::Method method = sidiff::Method::cascade;
@@ -426,6 +426,9 @@ int main(int argc, char** argv) {
       }
       const std::size_t eq = kv.find('=');
       if (eq == std::string::npos) fail("--set: expected FIELD=VALUE, got '" + kv + "'");
+      if (robust_preset && kv.substr(0, eq) == "h" &&
+          std::any_of(baseline_sets.begin(), baseline_sets.end(), [](const auto& s) { return s.first == "h"; }))
+        fail("--set h: with --preset robust, h is given once");  // as the scaled preset's
       baseline_sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     } else if (arg == "--float") {
       use_float = true;
@@ -437,8 +440,8 @@ int main(int argc, char** argv) {
           "usage: sidiff_stream --preset paper-constant|paper-adaptive [--set FIELD=VALUE ...] [--float] < in.csv > "
           "out.csv");
       std::puts(
-          "       sidiff_stream --preset robust --set h=VALUE [--set params.NAME=VALUE ...] [--float] < in.csv > out.csv"
-          " (the robust preset: --method kalman_bank)");
+          "       sidiff_stream --preset robust --set h=VALUE [--set params.NAME=VALUE ...] [--float] < in.csv > "
+          "out.csv (the robust preset: --method kalman_bank)");
       std::printf(
           "       sidiff_stream --preset scaled --set h=VALUE [--set FIELD=VALUE ...] [--float] < in.csv > out.csv"
           " (h in [%g, %g] s)\n",

@@ -84,7 +84,9 @@ inline std::string config_error(const sidiff::Validation& v) {
 // come first ("--preset", or "--preset or --method").
 class ConfigArgs {
  public:
-  explicit ConfigArgs(std::string required) : required_(std::move(required)) {}
+  // `also`: more preset names the tool takes itself, for the list of the allowed ones (", robust").
+  explicit ConfigArgs(std::string required, std::string also = std::string())
+      : required_(std::move(required)), also_(std::move(also)) {}
 
   // --preset NAME: "" once read, else the one-line message.
   std::string preset(const std::string& name) {
@@ -99,7 +101,7 @@ class ConfigArgs {
       return "--preset robust: the robust preset is the method kalman_bank, not a cascade (the scaled law's "
              "cascade is --preset scaled)";
     else
-      return "--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, scaled";
+      return "--preset: unknown preset '" + name + "'; allowed: paper-constant, paper-adaptive, scaled" + also_;
     have_preset_ = true;
     return std::string();
   }
@@ -117,7 +119,8 @@ class ConfigArgs {
       if (!err.empty()) return err;
       if (!(h >= sidiff::presets::kScaledHMin && h <= sidiff::presets::kScaledHMax)) {
         char text[160];
-        std::snprintf(text, sizeof text, "h: out of range for --preset scaled, allowed [%g, %g] (seconds), got %g (invalid_h)",
+        std::snprintf(text, sizeof text,
+                      "h: out of range for --preset scaled, allowed [%g, %g] (seconds), got %g (invalid_h)",
                       sidiff::presets::kScaledHMin, sidiff::presets::kScaledHMax, h);
         return text;
       }
@@ -141,7 +144,7 @@ class ConfigArgs {
   bool have_preset() const { return have_preset_; }
 
  private:
-  std::string required_;
+  std::string required_, also_;
   sidiff::Config config_{};
   bool have_preset_ = false, scaled_ = false, scaled_h_ = false, other_sets_ = false;
 };

@@ -121,7 +121,7 @@ struct ScaledRow {
 
 /// The `scaled` preset's table (docs/tuning.md): the scaled law tuned once per
 /// h at h = 0.002, 0.02 and 0.2 s (`python3 -m sidiff_lab robust-tune`, lab/sidiff_lab/robust.py; the
-/// preset was named `robust` until the robust preset became kalman_bank's, baselines/kalman_bank.hpp).
+/// preset was named `robust` until the robust preset became kalman_bank's, robust.hpp).
 inline constexpr ScaledRow kScaledTable[3] = {
     {-2.6989700043360187,
      {0.5747677318304276, 0.8456336593468435},
@@ -158,7 +158,7 @@ inline constexpr double kScaledHMax = 10.0;
 /// [kScaledHMin, kScaledHMax] (a non-finite or non-positive one included) is
 /// returned as NaN, so that validation refuses it naming `h` (`Status::invalid_h`,
 /// whose range states the preset's), not a stage field the caller never set.
-/// (The `robust` preset, which needs no table, is kalman_bank's: baselines/kalman_bank.hpp.)
+/// (The `robust` preset, which needs no table, is kalman_bank's: robust.hpp.)
 inline Config scaled(double h_s) noexcept {
   Config c{};
   const bool supported = h_s >= kScaledHMin && h_s <= kScaledHMax;  // false for NaN

@@ -197,12 +197,12 @@ sidiff_status sidiff_differentiator_create(const char* name, double h_s, sidiff_
  *  fails to compile when a method needs more); the memory method `name` needs (0 for an unknown name or
  *  NULL); the alignment again, as a function. */
 #define SIDIFF_DIFFERENTIATOR_MAX_SIZE 8192
-/** The robust preset, what to run when nothing is tuned (C++ include/sidiff/robust.hpp): this method at
- *  its defaults for h, e.g. sidiff_differentiator_init(m, sizeof m, SIDIFF_ROBUST_METHOD, 0.001, &d). */
-#define SIDIFF_ROBUST_METHOD "kalman_bank"
 #define SIDIFF_DIFFERENTIATOR_MAX_ALIGN 16
 size_t sidiff_differentiator_size(const char* name);
 size_t sidiff_differentiator_align(void);
+/** The robust preset, what to run when nothing is tuned (C++ include/sidiff/robust.hpp): this method at
+ *  its defaults for h, e.g. sidiff_differentiator_init(m, sizeof m, SIDIFF_ROBUST_METHOD, 0.001, &d). */
+#define SIDIFF_ROBUST_METHOD "kalman_bank"
 /** Create the method `name` at its defaults for h_s in caller memory (no allocation at all), as
  *  sidiff_differentiator_create does on the heap. Checked in this order: SIDIFF_NULL_ARGUMENT,
  *  SIDIFF_INVALID_METHOD, SIDIFF_BUFFER_TOO_SMALL (size below sidiff_differentiator_size(name)),

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""The robust preset's check away from the lab (``sidiff_lab.generalise``): the held-out
+"""The scaled preset's check away from the lab (``sidiff_lab.generalise``): the held-out
 families' exact derivatives, the oracle reference, the report and the command's errors.
 """
 

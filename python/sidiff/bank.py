@@ -210,10 +210,31 @@ class MethodBank:
                  dtype: npt.DTypeLike = np.float64) -> None:
         if not isinstance(channels, (int, np.integer)) or channels < 1:
             raise ValueError(f"channels: must be a positive integer, got {channels!r}")
-        self.config = config
+        self.config = config.copy()
         self.channels = int(channels)
-        self._objects = [make(config, dtype=dtype) for _ in range(self.channels)]
+        self.dtype = np.dtype(dtype)
+        self._objects = [make(self.config, dtype=self.dtype) for _ in range(self.channels)]
+        self._lock = threading.Lock()
 
+    def __copy__(self) -> "MethodBank":
+        """An independent bank: same configuration, channels and dtype, each channel's state copied.
+
+        Returns
+        -------
+        MethodBank
+            The copy (its own C++ objects).
+        """
+        new = MethodBank(self.config, self.channels, self.dtype)
+        with self._lock:
+            for mine, theirs in zip(new._objects, self._objects):
+                mine.set_state(theirs.get_state())
+        return new
+
+    def __deepcopy__(self, memo: Optional[Dict[int, Any]] = None) -> "MethodBank":
+        """As :meth:`__copy__` (the copy shares nothing either way)."""
+        return self.__copy__()
+
+    @locked
     def process(self, y: npt.ArrayLike) -> Dict[str, npt.NDArray[Any]]:
         """Each channel's object over its column of ``y`` (as :meth:`Bank.process` takes it), from the
         current state.
@@ -240,6 +261,7 @@ class MethodBank:
         out["valid"] = np.stack([np.asarray(t.valid, dtype=bool) for t in traces], axis=1)
         return out
 
+    @locked
     def reset(self) -> None:
         """Back to the initial state on every channel."""
         for d in self._objects:

@@ -352,8 +352,9 @@ void check_channels_are_their_scalar_objects(const typename Bank::config_type& c
       const auto s = single[static_cast<std::size_t>(c)].step(y(c));
       const auto bits = [](const S& a, const S& b) { return std::memcmp(&a, &b, sizeof(S)) == 0; };  // NaN too
       const bool same = bits(s.z1_a, e.z1_a(c)) && bits(s.z2_a, e.z2_a(c)) && bits(s.z1_b, e.z1_b(c)) &&
-                        bits(s.z2_b, e.z2_b(c)) && bits(s.theta_b, e.theta_b(c)) && bits(s.r_b, e.r_b(c)) &&
-                        s.valid == e.valid(c);
+                        bits(s.z2_b, e.z2_b(c)) && bits(s.theta_a, e.theta_a(c)) && bits(s.theta_b, e.theta_b(c)) &&
+                        bits(s.r_a, e.r_a(c)) && bits(s.r_b, e.r_b(c)) && bits(s.hp_a, e.hp_a(c)) &&
+                        bits(s.hp_b, e.hp_b(c)) && s.valid == e.valid(c);
       if (!same) FAIL("channel " << c << " differs from its scalar object at step " << k);
     }
   }
@@ -367,6 +368,25 @@ TEMPLATE_TEST_CASE("MethodBank: each channel is its scalar object, bit for bit",
       sidiff::presets::paper_adaptive(), 0.2);
   check_channels_are_their_scalar_objects<sidiff::MethodBank<sidiff::baselines::Kalman<TestType>, 2>>(
       sidiff::baselines::KalmanConfig::defaults(0.01), 0.01);
+}
+
+TEST_CASE("MethodBank: process is step over the rows", "[bank][method_bank]") {
+  using B = sidiff::RobustBank<double, 3>;
+  B stepped(sidiff::presets::robust(0.001)), processed(sidiff::presets::robust(0.001));
+  constexpr std::size_t n = 400;
+  std::vector<double> rows(n * 3);
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t c = 0; c < 3; ++c) rows[k * 3 + c] = 0.01 * std::sin(0.01 * double(k) * (1.0 + double(c)));
+  rows[200 * 3 + 2] = std::numeric_limits<double>::quiet_NaN();
+  std::vector<B::Estimate> out(n);
+  processed.process(rows.data(), n, out.data());
+  for (std::size_t k = 0; k < n; ++k) {
+    const B::Estimate e = stepped.step(Eigen::Map<const B::Array>(rows.data() + k * 3));
+    if (!((e.z2_a == out[k].z2_a).all() && (e.z2_b == out[k].z2_b).all() && (e.valid == out[k].valid).all()))
+      FAIL("process and step differ at row " << k);
+  }
+  CHECK_FALSE(out[200].valid(2));
+  CHECK(out[200].valid(1));
 }
 
 TEST_CASE("MethodBank: a refused configuration changes nothing", "[bank][method_bank]") {

@@ -128,7 +128,8 @@ def test_a_method_bank_runs_the_robust_preset_on_channels_each_its_own_object(dt
     # NaN bursts included; across two calls it continues from its state; reset starts it again.
     h = 0.002
     t = np.arange(2000) * h
-    Y = np.stack([(0.01 + 0.002 * j) * np.sin((1 + 0.5 * j) * t) + 1e-5 * np.sin(977 * t + j) for j in range(3)], axis=1)
+    Y = np.stack([(0.01 + 0.002 * j) * np.sin((1 + 0.5 * j) * t) + 1e-5 * np.sin(977 * t + j) for j in range(3)],
+                 axis=1)
     Y[700:705, 1] = np.nan
     cfg = sidiff.preset("robust", h=h)
     bank = sidiff.MethodBank(cfg, 3, dtype)
@@ -147,3 +148,18 @@ def test_a_method_bank_runs_the_robust_preset_on_channels_each_its_own_object(dt
     # The SIMD Bank is the cascade's: the robust preset is refused there, naming where it runs.
     with pytest.raises(TypeError, match="MethodBank"):
         sidiff.Bank(cfg, 3)
+
+
+def test_a_copied_method_bank_continues_from_the_same_state_on_its_own():
+    import copy
+    cfg = sidiff.preset("robust", h=0.01)
+    y = np.stack([np.sin(0.1 * np.arange(300)), np.cos(0.07 * np.arange(300))], axis=1)
+    bank = sidiff.MethodBank(cfg, 2)
+    bank.process(y[:100])
+    twin = copy.deepcopy(bank)
+    a, b = bank.process(y[100:]), twin.process(y[100:])
+    np.testing.assert_array_equal(a["velocity"], b["velocity"])
+    twin.reset()                                     # its own objects: resetting it leaves the original alone
+    fresh = sidiff.MethodBank(cfg, 2).process(y[:100])["velocity"]
+    np.testing.assert_array_equal(twin.process(y[:100])["velocity"], fresh)
+    assert bank._objects[0] is not twin._objects[0]

@@ -147,7 +147,8 @@ def test_sidiff_stream_and_sidiff_image_read_presets_and_sets_alike(args):
     assert (s.returncode, i.returncode) in ((0, 0), (2, 2)), (s.stderr, i.stderr)
     if s.returncode == 2:
         assert s.stderr.startswith("sidiff_stream: error: ") and i.stderr.startswith("sidiff_image: ")
-        s_msg = s.stderr[len("sidiff_stream: error: "):].replace(" or --method", "")
+        # (and it takes --preset robust itself: its list of presets names it)
+        s_msg = s.stderr[len("sidiff_stream: error: "):].replace(" or --method", "").replace("scaled, robust", "scaled")
         assert s_msg == i.stderr[len("sidiff_image: "):]
 
 

@@ -112,3 +112,14 @@ def test_a_standstill_of_any_length_does_not_stop_it_from_following_the_next_mot
         assert abs(np.mean(err)) < 1e-4, rest_s
         errs.append(np.sqrt(np.mean(err ** 2)))
     assert max(errs) < 3e-3
+
+
+def test_sidiff_stream_takes_the_robust_presets_h_once_and_lists_it():
+    stream = BUILD / "sidiff_stream"
+    twice = subprocess.run([str(stream), "--preset", "robust", "--set", "h=0.001", "--set", "h=0.002"],
+                           input=b"y\n1\n", capture_output=True)
+    assert twice.returncode == 2 and twice.stderr.decode().splitlines() == [
+        "sidiff_stream: error: --set h: with --preset robust, h is given once"]
+    unknown = subprocess.run([str(stream), "--preset", "fast"], input=b"y\n1\n", capture_output=True)
+    assert unknown.returncode == 2
+    assert unknown.stderr.decode().strip().endswith("allowed: paper-constant, paper-adaptive, scaled, robust")
