@@ -20,7 +20,8 @@
 // defaults at h (XConfig::defaults(h), h = 0.2 unless `--set h=...`), then the
 // `--set params.NAME=VALUE` overrides (the cascade: `--set FIELD=VALUE` as above), and
 // writes the columns t,y,position,velocity,acceleration,valid (t = (k+1) h; the
-// cascade: its stages' columns). Every method takes the same run (`Run`).
+// cascade: its stages' columns). --preset robust runs --method kalman_bank and writes, as
+// every preset's run, spec §9's columns. Every method takes the same run (`Run`).
 //
 // The cascade runs the kernel of the CPU's instruction set (include/sidiff/simd.hpp;
 // SIDIFF_SIMD=sse2|avx2|avx512 forces one) over the samples already read, in blocks;
@@ -230,6 +231,8 @@ const Column<Scalar> kStageColumns[] = {{"z1_a", &E<Scalar>::z1_a},       {"z2_a
 template <class Scalar>
 const Column<Scalar> kMotionColumns[] = {
     {"position", &E<Scalar>::z1_a}, {"velocity", &E<Scalar>::z2_a}, {"acceleration", &E<Scalar>::z2_b}};
+// A preset's run (kPreset) writes spec §9's columns whatever method runs it (--preset robust: kalman_bank):
+// a method with one velocity has it in both velocity columns (z2_a, z1_b); its θ, r and hp are 0.
 
 // The one run of every method: configure the front end `Impl` with `config`, step it through the
 // samples as they are read, in blocks of up to kBlock (a block ending when the next line is not in
@@ -238,13 +241,13 @@ const Column<Scalar> kMotionColumns[] = {
 // t = (k+1) h, y_k, the columns and valid (1 or 0). An input error writes the rows of the samples
 // read before the bad one, then ends the run with status 2. The cascade's blocks run the kernel of
 // the CPU's instruction set (include/sidiff/simd.hpp) unless built with SIDIFF_STREAM_INLINE.
-template <class Impl>
+template <class Impl, bool kPreset = false>
 class Run {
  public:
   using Scalar = typename Impl::scalar_type;
   static constexpr std::size_t kBlock = 1024;
   static constexpr bool kStages = std::is_same<typename Impl::config_type, sidiff::Config>::value;
-  static constexpr std::size_t kColumns = kStages ? 10 : 3;
+  static constexpr std::size_t kColumns = kStages || kPreset ? 10 : 3;
 
   explicit Run(const typename Impl::config_type& config) : h_(config.h_s) {
     const sidiff::Validation v = diff_.configure(config);
@@ -270,7 +273,7 @@ class Run {
 
  private:
   static const Column<Scalar> (&columns())[kColumns] {
-    if constexpr (kStages)
+    if constexpr (kStages || kPreset)
       return kStageColumns<Scalar>;
     else
       return kMotionColumns<Scalar>;
@@ -288,7 +291,8 @@ class Run {
     }
 #endif
     for (std::size_t i = 0; i < m_; ++i) {
-      const sidiff::Estimate<Scalar> e = diff_.step(static_cast<Scalar>(y_[i]));
+      sidiff::Estimate<Scalar> e = diff_.step(static_cast<Scalar>(y_[i]));
+      if constexpr (kPreset && !kStages) e.z1_b = e.z2_a;  // its one velocity in both velocity columns
       t_[i] = static_cast<double>(diff_.steps()) * h_;  // (k + 1) h
       for (std::size_t j = 0; j < kColumns; ++j) v_[j][i] = static_cast<double>(e.*columns()[j].member);
       valid_[i] = e.valid;
@@ -365,15 +369,25 @@ typename Tag::config_type method_config(const sidiff_tools::ConfigArgs& args, co
   }
 }
 
-// The method's configuration, then its run in double or float (`Run` is 100 KB: on the heap).
-void dispatch(sidiff::Method m, const sidiff_tools::ConfigArgs& args, const Sets& sets, bool use_float, Samples& y) {
+// The method's configuration, then its run in double or float (`Run` is 100 KB: on the heap); a preset's
+// run (`preset`: --preset robust) in spec §9's columns.
+template <bool kPreset, class Tag>
+void run_as(const typename Tag::config_type& config, bool use_float, Samples& y) {
+  if (use_float)
+    std::make_unique<Run<typename Tag::template type<float>, kPreset>>(config)->run(y);
+  else
+    std::make_unique<Run<typename Tag::template type<double>, kPreset>>(config)->run(y);
+}
+
+void dispatch(sidiff::Method m, const sidiff_tools::ConfigArgs& args, const Sets& sets, bool use_float, bool preset,
+              Samples& y) {
   sidiff::visit(m, [&](auto tag) {
     using Tag = decltype(tag);
     const typename Tag::config_type config = method_config<Tag>(args, sets);
-    if (use_float)
-      std::make_unique<Run<typename Tag::template type<float>>>(config)->run(y);
+    if (preset && !std::is_same<typename Tag::config_type, sidiff::Config>::value)
+      run_as<true, Tag>(config, use_float, y);
     else
-      std::make_unique<Run<typename Tag::template type<double>>>(config)->run(y);
+      run_as<false, Tag>(config, use_float, y);
   });
 }
 
@@ -487,6 +501,6 @@ int main(int argc, char** argv) {
   else
     fail("input: header must be 'y' or 't,y', got '" + header + "'");
   Samples y(lines, two_columns);
-  dispatch(method, config_args, baseline_sets, use_float, y);
+  dispatch(method, config_args, baseline_sets, use_float, robust_preset, y);
   return 0;
 }

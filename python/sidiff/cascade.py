@@ -95,6 +95,9 @@ class Cascade(CppDifferentiator):
     COLUMNS = COLUMNS   # the spec §9 columns
 
     def __init__(self, config: Config, dtype: npt.DTypeLike = np.float64) -> None:
+        if not isinstance(config, Config):
+            raise TypeError(f"config: a cascade's Config, got {type(config).__name__} (a method's configuration, "
+                            "such as the robust preset's kalman_bank, runs with sidiff.make(config))")
         self.config = config.copy()
         self._impl = _core.Cascade(to_core_config(self.config), dtype)
         self.dtype = self._impl.dtype

@@ -27,7 +27,7 @@ import numpy as np
 from .config import SCALED_H_RANGE, Config, ConfigError, PRESETS, preset
 from . import csvio
 from .csvio import InputError, atomic_output, iter_samples, read_samples
-from .trace import write_rows
+from .trace import COLUMNS, preset_columns, write_rows
 
 if TYPE_CHECKING:
     from .baselines import BaselineConfig
@@ -99,11 +99,15 @@ def _cmd_differentiate(args: argparse.Namespace) -> int:
     progress = _Progress(sys.stderr) if sys.stderr.isatty() else None
     # Block by block (csvio.BLOCK samples): memory stays bounded for any input, and the object carries
     # its state from one block to the next, so the file is the same, byte for byte, as one whole run.
+    # A preset's run is written in spec §9's columns whatever method runs it (--preset robust: kalman_bank,
+    # its one velocity in both velocity columns, as sidiff_stream --preset robust writes it).
+    as_preset = args.preset is not None
     try:
         with atomic_output(args.output) as fh:
-            fh.write(",".join(diff.COLUMNS) + "\n")
+            fh.write(",".join(COLUMNS if as_preset else diff.COLUMNS) + "\n")
             for y in iter_samples(args.input, block=csvio.BLOCK, progress=None if progress is None else progress.update):
-                write_rows(fh, diff.process(y))
+                trace = diff.process(y)
+                write_rows(fh, preset_columns(trace) if as_preset else trace)
     except OSError as exc:
         raise InputError(f"cannot write output {args.output}: {exc.strerror}") from None
     finally:

@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from .csvio import atomic_output
 
-__all__ = ["BASELINE_COLUMNS", "COLUMNS", "Estimate", "Trace", "write_csv", "write_rows"]
+__all__ = ["BASELINE_COLUMNS", "COLUMNS", "Estimate", "Trace", "preset_columns", "write_csv", "write_rows"]
 
 #: Column order of the cascade's output CSV (spec §9).
 COLUMNS = ("t", "y", "z1_a", "z2_a", "z1_b", "z2_b", "theta_a", "theta_b",
@@ -301,6 +301,28 @@ class Trace:
             Output file, overwritten.
         """
         write_csv(path, self)
+
+
+def preset_columns(trace: Trace) -> Trace:
+    """A run in spec §9's columns, as a preset's run is written whatever method runs it (``--preset
+    robust``: kalman_bank): position in ``z1_a``, the method's one velocity in ``z2_a`` and ``z1_b``,
+    acceleration in ``z2_b``, θ, r and hp 0. A cascade's trace is returned as it is.
+
+    Parameters
+    ----------
+    trace : Trace
+        A run of any method.
+
+    Returns
+    -------
+    Trace
+        With :data:`COLUMNS`.
+    """
+    if trace.COLUMNS == COLUMNS:
+        return trace
+    zero = np.zeros(len(trace))
+    return Trace(COLUMNS, [trace.t, trace.y, trace.position, trace.velocity, trace.velocity, trace.acceleration,
+                           *([zero] * 6), trace.valid])
 
 
 def write_csv(path: Union[str, Path], trace: Trace) -> None:

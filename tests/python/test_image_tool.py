@@ -164,4 +164,6 @@ def test_the_robust_preset_has_no_image_and_is_a_method_in_sidiff_stream():
                        capture_output=True, text=True, check=True)
     b = subprocess.run([str(stream), "--method", "kalman_bank", "--set", "h=0.001"], input="y\n1\n2\n",
                        capture_output=True, text=True, check=True)
-    assert a.stdout == b.stdout and a.stdout.startswith("t,y,position,velocity,acceleration,valid\n")
+    # the same run, a preset's in spec §9's columns (test_robust_preset.py checks the numbers)
+    assert a.stdout.startswith("t,y,z1_a,z2_a,z1_b,z2_b,") and b.stdout.startswith("t,y,position,velocity,")
+    assert [r.split(",")[3] for r in a.stdout.splitlines()[1:]] == [r.split(",")[3] for r in b.stdout.splitlines()[1:]]

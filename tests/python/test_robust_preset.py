@@ -40,30 +40,39 @@ def test_the_robust_preset_needs_a_valid_h():
 
 
 def test_the_robust_preset_is_the_same_run_in_the_cli_and_sidiff_stream(tmp_path):
-    # --preset robust is --method kalman_bank at the same h, byte for byte, in both tools.
+    # --preset robust is --method kalman_bank at the same h, written in spec §9's columns as every preset's
+    # run is: position z1_a, its one velocity in z2_a and z1_b, acceleration z2_b, θ/r/hp 0; byte for byte
+    # the same file from both tools, its numbers those of --method kalman_bank's own columns.
     t = np.arange(3000) * 0.001
     y = 0.02 * np.sin(3.0 * t) + 1e-5 * np.random.default_rng(2).standard_normal(t.size)
     y[500:503] = np.nan
     src = tmp_path / "in.csv"
     src.write_text("y\n" + "\n".join(repr(float(v)) for v in y) + "\n")
-    outs = []
+    outs = {}
     for how in (["--preset", "robust"], ["--method", "kalman_bank"]):
         out = tmp_path / f"{how[1]}.csv"
         subprocess.run([sys.executable, "-m", "sidiff", "differentiate", *how, "--h", "0.001", "--input", str(src),
                         "--output", str(out)], check=True, env=ENV)
-        outs.append(out.read_bytes())
         stream = subprocess.run([str(BUILD / "sidiff_stream"), *how, "--set", "h=0.001"], input=src.read_bytes(),
                                 capture_output=True, check=True)
-        outs.append(stream.stdout)
-    assert outs[0] == outs[2] and outs[1] == outs[3]
-    assert outs[0].splitlines()[0] == b"t,y,position,velocity,acceleration,valid"
+        assert out.read_bytes() == stream.stdout, how
+        outs[how[1]] = stream.stdout.decode().splitlines()
+    assert outs["robust"][0] == "t,y,z1_a,z2_a,z1_b,z2_b,theta_a,theta_b,r_a,r_b,hp_a,hp_b,valid"
+    assert outs["kalman_bank"][0] == "t,y,position,velocity,acceleration,valid"
+    assert len(outs["robust"]) == len(outs["kalman_bank"]) == 3001
+    for a, b in zip(outs["robust"][1:], outs["kalman_bank"][1:]):
+        t_, y_, z1a, z2a, z1b, z2b, *rest, valid = a.split(",")
+        assert [t_, y_, z1a, z2a, z2b, valid] == b.split(",") and z1b == z2a and rest == ["0"] * 6
     trace = sidiff.make(preset("robust", h=0.001)).process(y)
-    assert float(outs[0].splitlines()[-1].split(b",")[3]) == trace.velocity[-1]
+    assert float(outs["robust"][-1].split(",")[3]) == trace.velocity[-1]
     # Without its h it is refused in one line, as the scaled preset is.
     bad = subprocess.run([str(BUILD / "sidiff_stream"), "--preset", "robust"], input=b"y\n1\n", capture_output=True)
     lines = bad.stderr.decode().splitlines()
     assert bad.returncode == 2 and len(lines) == 1
     assert lines[0] == "sidiff_stream: error: --preset robust: needs --set h=VALUE (the sampling period)"
+    # It is no cascade: sidiff.Cascade refuses its configuration, naming sidiff.make.
+    with pytest.raises(TypeError, match="sidiff.make"):
+        sidiff.Cascade(preset("robust", h=0.001))
 
 
 @pytest.mark.parametrize("c", [1e3, 1e-3, 37.5])
